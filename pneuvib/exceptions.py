@@ -1,0 +1,152 @@
+"""Exceptions raised by pneuvib.
+
+Every error pneuvib raises on purpose derives from :class:`PneuvibError`. The
+subclasses carry the offending data as attributes, so that callers (the CLI,
+notebooks, optimisation scripts) can react to them without parsing messages.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterable
+
+
+class PneuvibError(Exception):
+    """Base class of all pneuvib errors."""
+
+
+class MachineFileError(PneuvibError):
+    """A machine file cannot be read or parsed.
+
+    Attributes:
+        path: Path of the file.
+        reason: What went wrong.
+    """
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot read machine file '{path}': {reason}")
+
+
+class InvalidParameterError(PneuvibError):
+    """A machine parameter has a value outside what is allowed.
+
+    Attributes:
+        key: Dotted key of the parameter, e.g. ``supports.stiffness``.
+        value: The rejected value.
+        allowed: Human-readable description of the allowed values.
+    """
+
+    def __init__(self, key: str, value: Any, allowed: str):
+        self.key = key
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{key} = {value!r} is not allowed: expected {allowed}")
+
+
+class MissingKeyError(PneuvibError):
+    """A required machine parameter is missing.
+
+    Attributes:
+        key: Dotted key of the missing parameter.
+    """
+
+    def __init__(self, key: str):
+        self.key = key
+        super().__init__(f"missing required key '{key}'")
+
+
+class UnknownKeyError(PneuvibError):
+    """A key does not name any machine parameter.
+
+    Attributes:
+        key: The dotted key that was given.
+        valid_keys: The keys that are valid at that level.
+    """
+
+    def __init__(self, key: str, valid_keys: Iterable[str]):
+        self.key = key
+        self.valid_keys = sorted(valid_keys)
+        super().__init__(
+            f"unknown key '{key}'; valid keys here are: {', '.join(self.valid_keys)}"
+        )
+
+
+class OverrideSyntaxError(PneuvibError):
+    """An override is not of the form ``KEY=VALUE``.
+
+    Attributes:
+        override: The text that was given.
+    """
+
+    def __init__(self, override: str):
+        self.override = override
+        super().__init__(
+            f"override '{override}' is not of the form KEY=VALUE "
+            "(e.g. supports.stiffness=7e4)"
+        )
+
+
+class ClosureError(PneuvibError):
+    """A loop closure in a URDF cannot be turned into a constraint.
+
+    Attributes:
+        closure: Name of the closure element.
+        reason: What went wrong.
+    """
+
+    def __init__(self, closure: str, reason: str):
+        self.closure = closure
+        self.reason = reason
+        super().__init__(f"loop closure '{closure}': {reason}")
+
+
+class AssemblyError(PneuvibError):
+    """The loop closures cannot be satisfied from the given configuration.
+
+    Attributes:
+        residual: Largest closure violation reached [m].
+        iterations: Newton iterations spent.
+    """
+
+    def __init__(self, residual: float, iterations: int):
+        self.residual = residual
+        self.iterations = iterations
+        super().__init__(
+            f"the mechanism does not assemble: closure violation {residual:.3e} m "
+            f"after {iterations} Newton iterations"
+        )
+
+
+class SteadyStateNotReachedError(PneuvibError):
+    """The time simulation did not become periodic within the allowed periods.
+
+    Attributes:
+        periods: Periods simulated.
+        change: Last period-to-period change of the CM path, relative to its size.
+        tolerance: The tolerance that was asked for.
+    """
+
+    def __init__(self, periods: int, change: float, tolerance: float):
+        self.periods = periods
+        self.change = change
+        self.tolerance = tolerance
+        super().__init__(
+            f"no steady state after {periods} periods: the CM path still changes by "
+            f"{change:.2e} (relative) per period, tolerance {tolerance:.1e}; "
+            "allow more periods"
+        )
+
+
+class OutputError(PneuvibError):
+    """A result file cannot be written.
+
+    Attributes:
+        path: The file asked for.
+        reason: What went wrong.
+    """
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot write '{path}': {reason}")

@@ -1,0 +1,39 @@
+"""Machine description: typed parameters and the machine TOML files that hold them."""
+
+from pneuvib.machine.machine_file import (
+    apply_overrides,
+    load_machine,
+    machine_from_dict,
+    parse_override,
+    reference_machine_path,
+)
+from pneuvib.machine.parameters import (
+    Drive,
+    Geometry,
+    Kinematics,
+    Leg,
+    LegMasses,
+    Machine,
+    PaperResults,
+    Plate,
+    Platform,
+    Supports,
+)
+
+__all__ = [
+    "Drive",
+    "Geometry",
+    "Kinematics",
+    "Leg",
+    "LegMasses",
+    "Machine",
+    "PaperResults",
+    "Plate",
+    "Platform",
+    "Supports",
+    "apply_overrides",
+    "load_machine",
+    "machine_from_dict",
+    "parse_override",
+    "reference_machine_path",
+]

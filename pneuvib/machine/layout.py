@@ -1,0 +1,181 @@
+"""Rigid-body layout of a machine: where each body sits and what it weighs.
+
+The URDF and MJCF writers both describe the same bodies; this module computes
+them once from a :class:`~pneuvib.machine.Machine`.
+
+Coordinates: world z-up, mechanism in the x–z plane. A leg's frame has its
+origin at the base pivot and its z axis along the leg, from the base pivot to
+the platform pivot, at the reference pose; it turns about y.
+
+Assumptions where the paper gives no figures (stated here once):
+
+* The barrel reaches from the base pivot to ``BARREL_FRACTION`` of the
+  reference leg length; it is a thin-walled tube of the bore's radius with its
+  mass at mid-length.
+* The piston and rod reach from ``ROD_START_FRACTION`` of the reference length
+  to the platform pivot; they are a solid rod of half the bore's radius with
+  their mass at mid-length.
+* The platform is a uniform plate whose centre of mass is at the centre of
+  its pivot line.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pneuvib.machine.parameters import Leg, Machine, Plate
+
+BARREL_FRACTION = 0.55
+ROD_START_FRACTION = 0.45
+ROD_RADIUS_FRACTION = 0.25  # rod radius / bore
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """Mass properties of one body, in its own frame.
+
+    Attributes:
+        mass: [kg].
+        com: Centre of mass in the body frame [m], shape (3,).
+        inertia: Inertia about the centre of mass, body axes [kg m²], shape (3, 3).
+    """
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+def box_inertia(mass: float, size: np.ndarray) -> np.ndarray:
+    """Inertia of a uniform box about its centre [kg m²]; ``size`` is (x, y, z) [m]."""
+    x, y, z = np.asarray(size, dtype=float) ** 2
+    return mass / 12.0 * np.diag([y + z, x + z, x + y])
+
+
+def tube_inertia(mass: float, radius: float, length: float) -> np.ndarray:
+    """Inertia of a thin-walled tube along z about its centre [kg m²]."""
+    transverse = mass * (radius**2 / 2.0 + length**2 / 12.0)
+    return np.diag([transverse, transverse, mass * radius**2])
+
+
+def rod_inertia(mass: float, radius: float, length: float) -> np.ndarray:
+    """Inertia of a solid rod along z about its centre [kg m²]."""
+    transverse = mass * (3.0 * radius**2 + length**2) / 12.0
+    return np.diag([transverse, transverse, mass * radius**2 / 2.0])
+
+
+@dataclass(frozen=True)
+class LegLayout:
+    """One leg placed in the world.
+
+    Attributes:
+        leg: The leg's description.
+        base_pivot_in_world: Base pivot [m], shape (3,).
+        platform_pivot_in_platform: Platform pivot in the platform frame [m], shape (3,).
+        reference_length: Pivot-to-pivot length at the reference pose [m].
+        pitch: Rotation about +y that turns the world z axis onto the leg
+            direction at the reference pose [rad].
+        barrel_length: Visual length of the barrel from the base pivot [m].
+        rod_start: Where the rod starts, from the base pivot at zero stroke [m].
+        rod_radius: Visual rod radius [m].
+        cylinder: Barrel mass properties, in the leg frame.
+        piston: Piston and rod mass properties, in the leg frame at zero stroke.
+    """
+
+    leg: Leg
+    base_pivot_in_world: np.ndarray
+    platform_pivot_in_platform: np.ndarray
+    reference_length: float
+    pitch: float
+    barrel_length: float
+    rod_start: float
+    rod_radius: float
+    cylinder: RigidBody
+    piston: RigidBody
+
+    @property
+    def name(self) -> str:
+        """The leg's name."""
+        return self.leg.name
+
+    @property
+    def tip_in_piston(self) -> np.ndarray:
+        """The leg's platform-side pivot in the piston frame [m], shape (3,)."""
+        return np.array([0.0, 0.0, self.reference_length])
+
+    @property
+    def rotation_leg_to_world(self) -> np.ndarray:
+        """Rotation of the leg frame at zero joint angle, shape (3, 3)."""
+        c, s = math.cos(self.pitch), math.sin(self.pitch)
+        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+@dataclass(frozen=True)
+class MachineLayout:
+    """All bodies of a machine, placed at the reference pose.
+
+    Attributes:
+        machine: The description it was built from.
+        platform_origin_in_world: Platform frame origin (its CM) at the
+            reference pose [m], shape (3,).
+        platform: Platform mass properties, in the platform frame.
+        legs: One layout per leg, in machine order.
+    """
+
+    machine: Machine
+    platform_origin_in_world: np.ndarray
+    platform: RigidBody
+    legs: tuple[LegLayout, ...]
+
+    @classmethod
+    def from_machine(cls, machine: Machine) -> "MachineLayout":
+        """Place every body of ``machine``."""
+        platform = machine.platform
+        return cls(
+            machine=machine,
+            platform_origin_in_world=np.array([0.0, 0.0, machine.geometry.pivot_height]),
+            platform=RigidBody(
+                mass=platform.mass,
+                com=np.zeros(3),
+                inertia=box_inertia(platform.mass, plate_size(platform)),
+            ),
+            legs=tuple(_leg_layout(machine, leg) for leg in machine.legs),
+        )
+
+
+def plate_size(plate: Plate) -> np.ndarray:
+    """(length, width, thickness) of a plate [m]."""
+    return np.array([plate.length, plate.width, plate.thickness])
+
+
+def _leg_layout(machine: Machine, leg: Leg) -> LegLayout:
+    dx = leg.platform_x - leg.base_x
+    dz = machine.geometry.pivot_height
+    length = math.hypot(dx, dz)
+    radius = leg.bore / 2.0
+    barrel = BARREL_FRACTION * length
+    rod_start = ROD_START_FRACTION * length
+    rod = length - rod_start
+    masses = machine.leg_masses
+    return LegLayout(
+        leg=leg,
+        base_pivot_in_world=np.array([leg.base_x, leg.depth_y, 0.0]),
+        platform_pivot_in_platform=np.array([leg.platform_x, leg.depth_y, 0.0]),
+        reference_length=length,
+        pitch=math.atan2(dx, dz),
+        barrel_length=barrel,
+        rod_start=rod_start,
+        rod_radius=ROD_RADIUS_FRACTION * leg.bore,
+        cylinder=RigidBody(
+            mass=masses.cylinder,
+            com=np.array([0.0, 0.0, barrel / 2.0]),
+            inertia=tube_inertia(masses.cylinder, radius, barrel),
+        ),
+        piston=RigidBody(
+            mass=masses.piston,
+            com=np.array([0.0, 0.0, rod_start + rod / 2.0]),
+            inertia=rod_inertia(masses.piston, ROD_RADIUS_FRACTION * leg.bore, rod),
+        ),
+    )

@@ -1,0 +1,274 @@
+"""Typed, immutable parameter objects of a machine description.
+
+Coordinates: the world frame is z-up and the mechanism moves in the vertical
+x–z plane (the paper's Oy is our z). Base pivots lie at z = 0; the platform
+pivots lie at z = ``geometry.pivot_height`` at the reference pose. The
+platform frame's origin is the platform's centre of mass, at the centre of its
+pivot line (an assumption: the paper does not locate the CM).
+
+Each field declares its unit and the values it allows through
+:func:`parameter`; :mod:`pneuvib.machine.machine_file` reads these
+declarations to validate a machine file, so the rules live in one place.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Optional
+
+from pneuvib.exceptions import UnknownKeyError
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A constraint on a scalar parameter.
+
+    Attributes:
+        test: Returns True when a value is allowed.
+        description: What is allowed, as shown in error messages.
+    """
+
+    test: Callable[[Any], bool]
+    description: str
+
+
+POSITIVE = Rule(lambda x: x > 0 and math.isfinite(x), "a finite number > 0")
+NON_NEGATIVE = Rule(lambda x: x >= 0 and math.isfinite(x), "a finite number >= 0")
+FINITE = Rule(math.isfinite, "a finite number")
+
+
+def one_of(*choices: str) -> Rule:
+    """Rule that accepts exactly the given strings."""
+    return Rule(lambda x: x in choices, "one of " + ", ".join(repr(c) for c in choices))
+
+
+def parameter(unit: str, rule: Optional[Rule] = None, **kwargs):
+    """Declare a dataclass field with its unit and validation rule.
+
+    Args:
+        unit: SI unit in brackets' notation, e.g. ``"kg"`` or ``"N/m"``; ``"-"``
+            for dimensionless values and ``""`` for text.
+        rule: Allowed values; None accepts any value of the field's type.
+        **kwargs: Passed to :func:`dataclasses.field` (e.g. ``default``).
+    """
+    return dataclasses.field(metadata={"unit": unit, "rule": rule}, **kwargs)
+
+
+@dataclass(frozen=True)
+class Plate:
+    """A rectangular plate (base or platform).
+
+    Attributes:
+        length: Extent along x [m].
+        width: Extent along y [m].
+        thickness: Extent along z [m].
+    """
+
+    length: float = parameter("m", POSITIVE)
+    width: float = parameter("m", POSITIVE)
+    thickness: float = parameter("m", POSITIVE)
+
+
+@dataclass(frozen=True)
+class Platform(Plate):
+    """The vibrating platform (the paper's working organ).
+
+    Attributes:
+        mass: Total moving mass of the platform [kg].
+    """
+
+    mass: float = parameter("kg", POSITIVE)
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Layout shared by all legs.
+
+    Attributes:
+        pivot_height: Height of the platform pivots above the base pivots at
+            the reference pose, the paper's H0 [m].
+    """
+
+    pivot_height: float = parameter("m", POSITIVE)
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One piston-cylinder leg: revolute at the base, prismatic, revolute at the platform.
+
+    Attributes:
+        name: Unique name, e.g. ``"leg1"``.
+        base_x: x of the base pivot in the world frame [m] (the pivot is at z = 0).
+        platform_x: x of the platform pivot in the platform frame [m].
+        depth_y: y of the leg, the same at both pivots [m].
+        bore: Cylinder bore diameter [m].
+        actuator: ``"lead"`` for F0 (sin ωt + 1), ``"lag"`` for
+            F0 (sin(ωt − Δφ) + 1), or None for a passive support.
+    """
+
+    name: str = parameter("")
+    base_x: float = parameter("m", FINITE)
+    platform_x: float = parameter("m", FINITE)
+    depth_y: float = parameter("m", FINITE)
+    bore: float = parameter("m", POSITIVE)
+    actuator: Optional[str] = parameter("", one_of("lead", "lag"), default=None)
+
+    @property
+    def is_actuator(self) -> bool:
+        """True for a driven leg."""
+        return self.actuator is not None
+
+    @property
+    def piston_area(self) -> float:
+        """Piston area of the bore [m²]."""
+        return math.pi * self.bore**2 / 4.0
+
+
+@dataclass(frozen=True)
+class LegMasses:
+    """Masses of the parts that move with each leg.
+
+    Attributes:
+        cylinder: Cylinder barrel, which turns about the base pivot [kg].
+        piston: Piston and rod, which slide in the barrel [kg].
+    """
+
+    cylinder: float = parameter("kg", POSITIVE)
+    piston: float = parameter("kg", POSITIVE)
+
+
+@dataclass(frozen=True)
+class Supports:
+    """Spring and damper of every piston-cylinder leg, actuators included.
+
+    Attributes:
+        stiffness: Spring rate along the leg [N/m]; the rest length is the
+            leg's length at the reference pose.
+        damping: Viscous damping along the leg [N s/m].
+    """
+
+    stiffness: float = parameter("N/m", POSITIVE)
+    damping: float = parameter("N s/m", NON_NEGATIVE)
+
+
+@dataclass(frozen=True)
+class Drive:
+    """The actuators' forces F_lead = F0 (sin ωt + 1), F_lag = F0 (sin(ωt − Δφ) + 1).
+
+    Attributes:
+        force_amplitude: F0 [N].
+        phase_offset: Δφ, the lag of the lagging actuator [rad].
+        frequency: Drive frequency f, ω = 2π f [Hz].
+        eq47_force_amplitude: F0 of the paper's Eq. (47) [N].
+        eq47_phase: Phase of the paper's Eq. (47) [rad].
+    """
+
+    force_amplitude: float = parameter("N", NON_NEGATIVE)
+    phase_offset: float = parameter("rad", FINITE)
+    frequency: float = parameter("Hz", POSITIVE)
+    eq47_force_amplitude: float = parameter("N", NON_NEGATIVE)
+    eq47_phase: float = parameter("rad", FINITE)
+
+    @property
+    def angular_frequency(self) -> float:
+        """ω = 2π f [rad/s]."""
+        return 2.0 * math.pi * self.frequency
+
+    @property
+    def period(self) -> float:
+        """T = 1 / f [s]."""
+        return 1.0 / self.frequency
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """The CM path prescribed for the inverse kinematics (paper, section 5).
+
+    Attributes:
+        semi_axis_x: x_a [m].
+        semi_axis_z: z_a (the paper's y_a) [m].
+    """
+
+    semi_axis_x: float = parameter("m", NON_NEGATIVE)
+    semi_axis_z: float = parameter("m", NON_NEGATIVE)
+
+
+@dataclass(frozen=True)
+class PaperResults:
+    """The paper's Table 2 (ADAMS design of experiment), kept for comparison.
+
+    Attributes:
+        trial: Trial number.
+        objective: ADAMS "Platform_Xposition" [mm, absolute ADAMS coordinate].
+        dv1_force_amplitude: F0 at the optimum [N].
+        dv2_phase_offset: Phase offset at the optimum [rad].
+        dv3_stiffness_n_per_mm: Stiffness at the optimum [N/mm].
+    """
+
+    trial: int = parameter("-")
+    objective: float = parameter("mm", FINITE)
+    dv1_force_amplitude: float = parameter("N", NON_NEGATIVE)
+    dv2_phase_offset: float = parameter("rad", FINITE)
+    dv3_stiffness_n_per_mm: float = parameter("N/mm", POSITIVE)
+
+
+@dataclass(frozen=True)
+class Machine:
+    """A complete machine description, as read from a machine TOML file.
+
+    Build one with :func:`pneuvib.machine.load_machine`; derive variants with
+    :meth:`with_overrides`.
+
+    Attributes:
+        platform: The vibrating platform.
+        base: The fixed base plate.
+        geometry: Layout shared by the legs.
+        legs: The legs, in file order.
+        leg_masses: Masses moving with each leg.
+        supports: Spring and damper of every leg.
+        drive: Actuator forces.
+        kinematics: Prescribed CM path of the inverse kinematics.
+        paper_results: The paper's optimisation result.
+    """
+
+    platform: Platform
+    base: Plate
+    geometry: Geometry
+    legs: tuple[Leg, ...]
+    leg_masses: LegMasses
+    supports: Supports
+    drive: Drive
+    kinematics: Kinematics
+    paper_results: PaperResults
+
+    def leg(self, name: str) -> Leg:
+        """The leg called ``name``.
+
+        Raises:
+            UnknownKeyError: No leg has that name.
+        """
+        for leg in self.legs:
+            if leg.name == name:
+                return leg
+        raise UnknownKeyError(f"legs.{name}", [f"legs.{leg.name}" for leg in self.legs])
+
+    def with_overrides(self, overrides) -> "Machine":
+        """A copy with dotted-key overrides applied, validated again.
+
+        Args:
+            overrides: Mapping or iterable of ``"KEY=VALUE"`` strings, e.g.
+                ``["supports.stiffness=7e4", "legs.leg1.bore=0.03"]``.
+        """
+        from pneuvib.machine.machine_file import apply_overrides, machine_from_dict
+
+        return machine_from_dict(apply_overrides(self.to_dict(), overrides))
+
+    def to_dict(self) -> dict:
+        """The description as nested plain data, shaped like the TOML file."""
+        data = dataclasses.asdict(self)
+        data["legs"] = [
+            {k: v for k, v in leg.items() if v is not None} for leg in data["legs"]
+        ]
+        return data

@@ -1,0 +1,173 @@
+"""Steady state by time simulation: integrate period by period until the CM path repeats."""
+
+from __future__ import annotations
+
+import time as clock
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+from pneuvib.dynamics.machine_dynamics import MachineDynamics
+from pneuvib.exceptions import InvalidParameterError, SteadyStateNotReachedError
+from pneuvib.machine.parameters import Machine
+from pneuvib.model.machine_model import MachineModel
+from pneuvib.simulation.time_simulation import SimulationSettings, TimeSimulation
+from pneuvib.simulation.trajectory import Trajectory
+from pneuvib.steady_state.ellipse import Ellipse
+from pneuvib.steady_state.harmonics import first_harmonic
+
+ProgressCallback = Callable[[int, float], None]
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """The periodic response of the platform's CM.
+
+    Coordinates: world x–z plane, z up.
+
+    Attributes:
+        ellipse: First-harmonic ellipse about the centre of oscillation.
+        mean: Centre of oscillation (x̄, z̄) of the CM [m], shape (2,).
+        periods: Drive periods simulated until the path repeated.
+        change: Last period-to-period change of the CM path, relative to the
+            ellipse's size [-].
+        max_constraint_violation: Largest closure violation over the run [m].
+        wall_s: Wall-clock time of the run [s].
+        trajectory: The whole simulated motion, transient included.
+        steps_per_period: Samples per period in ``trajectory``.
+    """
+
+    ellipse: Ellipse
+    mean: np.ndarray
+    periods: int
+    change: float
+    max_constraint_violation: float
+    wall_s: float
+    trajectory: Trajectory
+    steps_per_period: int
+
+    def last_period(self) -> Trajectory:
+        """The final, steady period (steps_per_period samples, endpoint excluded)."""
+        n = self.steps_per_period
+        tr = self.trajectory
+        window = slice(len(tr) - 1 - n, len(tr) - 1)
+        return Trajectory(
+            time=tr.time[window],
+            q=tr.q[window],
+            v=tr.v[window],
+            platform_pose=tr.platform_pose[window],
+            max_constraint_violation=tr.max_constraint_violation,
+            projections=tr.projections,
+        )
+
+    def as_dict(self) -> dict:
+        """The result as plain JSON data (SI units, radians, plus ``alpha_deg``)."""
+        return {
+            "ellipse": self.ellipse.as_dict(),
+            "mean": {"x": float(self.mean[0]), "z": float(self.mean[1])},
+            "periods": self.periods,
+            "max_constraint_violation": self.max_constraint_violation,
+            "wall_s": self.wall_s,
+        }
+
+
+def steady_state_by_simulation(
+    simulation: TimeSimulation,
+    *,
+    tolerance: float = 1e-6,
+    max_periods: int = 200,
+    progress: Optional[ProgressCallback] = None,
+) -> SteadyState:
+    """Simulate from rest at the reference pose until the CM path is periodic.
+
+    After each period the CM samples are compared with those of the period
+    before; the run stops when the largest difference is below ``tolerance``
+    times the ellipse's size (the largest distance of the CM from its mean).
+
+    Args:
+        simulation: The configured time simulation.
+        tolerance: Relative period-to-period change accepted [-].
+        max_periods: Periods allowed before giving up.
+        progress: Called as progress(periods, change) after each period.
+
+    Raises:
+        SteadyStateNotReachedError: Still not periodic after ``max_periods``.
+    """
+    if not 0.0 < tolerance < 1.0:
+        raise InvalidParameterError("tolerance", tolerance, "a number in (0, 1)")
+    if not (isinstance(max_periods, int) and max_periods >= 2):
+        raise InvalidParameterError("periods", max_periods, "an integer >= 2")
+    start = clock.perf_counter()
+    n = simulation.settings.steps_per_period
+    pieces: list[Trajectory] = [simulation.run(n)]
+    change = np.inf
+    while True:
+        last = pieces[-1]
+        periods = len(pieces)
+        if periods >= 2:
+            change = _relative_change(pieces[-2].cm[1:], last.cm[1:])
+            if progress is not None:
+                progress(periods, change)
+            if change < tolerance:
+                break
+        if periods >= max_periods:
+            raise SteadyStateNotReachedError(periods, change, tolerance)
+        pieces.append(simulation.run(n, t0=float(last.time[-1]), q0=last.q[-1], v0=last.v[-1]))
+    trajectory = _concatenate(pieces)
+    omega = simulation.dynamics.parameters.angular_frequency
+    window = slice(len(trajectory) - 1 - n, len(trajectory) - 1)
+    t, cm = trajectory.time[window], trajectory.cm[window]
+    x_mean, xa, phase_x = first_harmonic(t, cm[:, 0], omega)
+    z_mean, za, phase_z = first_harmonic(t, cm[:, 1], omega)
+    return SteadyState(
+        ellipse=Ellipse.from_harmonics(xa, phase_x, za, phase_z),
+        mean=np.array([x_mean, z_mean]),
+        periods=periods,
+        change=float(change),
+        max_constraint_violation=trajectory.max_constraint_violation,
+        wall_s=clock.perf_counter() - start,
+        trajectory=trajectory,
+        steps_per_period=n,
+    )
+
+
+def simulate_machine(
+    machine: Machine,
+    settings: Optional[SimulationSettings] = None,
+    *,
+    tolerance: float = 1e-6,
+    max_periods: int = 200,
+    progress: Optional[ProgressCallback] = None,
+) -> SteadyState:
+    """Steady state of a machine at its nominal parameters, by time simulation.
+
+    Builds the closed-chain model from the machine's URDF, then runs
+    :func:`steady_state_by_simulation`.
+    """
+    settings = settings or SimulationSettings()
+    dynamics = MachineDynamics(
+        MachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd
+    )
+    return steady_state_by_simulation(
+        TimeSimulation(dynamics, settings), tolerance=tolerance, max_periods=max_periods, progress=progress
+    )
+
+
+def _relative_change(previous: np.ndarray, current: np.ndarray) -> float:
+    size = float(np.max(np.linalg.norm(current - current.mean(axis=0), axis=1)))
+    difference = float(np.max(np.linalg.norm(current - previous, axis=1)))
+    return difference / size if size > 0.0 else difference
+
+
+def _concatenate(pieces: list[Trajectory]) -> Trajectory:
+    first = pieces[0]
+    rest = pieces[1:]
+    return Trajectory(
+        time=np.concatenate([first.time] + [p.time[1:] for p in rest]),
+        q=np.concatenate([first.q] + [p.q[1:] for p in rest]),
+        v=np.concatenate([first.v] + [p.v[1:] for p in rest]),
+        platform_pose=np.concatenate([first.platform_pose] + [p.platform_pose[1:] for p in rest]),
+        max_constraint_violation=max(p.max_constraint_violation for p in pieces),
+        projections=sum(p.projections for p in pieces),
+    )
