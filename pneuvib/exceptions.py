@@ -150,3 +150,17 @@ class OutputError(PneuvibError):
         self.path = path
         self.reason = reason
         super().__init__(f"cannot write '{path}': {reason}")
+
+
+class BackendNotInstalledError(PneuvibError):
+    """An optional backend is not installed.
+
+    Attributes:
+        package: The missing Python package.
+        hint: How to install it.
+    """
+
+    def __init__(self, package: str, hint: str):
+        self.package = package
+        self.hint = hint
+        super().__init__(f"this needs the optional package '{package}': {hint}")

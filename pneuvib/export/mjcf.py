@@ -1,0 +1,117 @@
+"""The machine as MuJoCo MJCF, for cross-checks against an independent engine.
+
+The same bodies as the URDF (:mod:`pneuvib.machine.layout`): the platform on
+slide x, slide z and a hinge about −y (so its tilt γ has the URDF's sign),
+each leg a hinge about y at its base pivot and a slide along the leg with the
+leg's spring (``stiffness``, ``springref`` 0 at the reference pose) and
+damper, and one ``<equality connect>`` per leg closing it on the platform.
+The actuators are ``<motor>``s on their slides: set ``ctrl`` to the drive
+force [N]. World frame z up; the mechanism moves in the x–z plane.
+
+MuJoCo's equality constraints are soft; ``closure_time_constant`` sets
+their stiffness (MuJoCo's ``solref``). Pinocchio's
+``buildModelAndConstraintsFromMJCF`` reads the file too.
+"""
+
+from __future__ import annotations
+
+from xml.etree import ElementTree
+
+import numpy as np
+
+from pneuvib.machine.layout import MachineLayout, RigidBody, plate_size
+from pneuvib.machine.parameters import Machine
+from pneuvib.urdf.machine_urdf import PLATFORM_LINK, leg_joint_names, leg_link_names
+
+GRAVITY = 9.81  # [m/s²], Pinocchio's default
+
+
+def actuator_name(leg_name: str) -> str:
+    """MJCF motor of an actuator leg."""
+    return f"{leg_name}_drive"
+
+
+def machine_mjcf(
+    machine: Machine,
+    *,
+    timestep: float = 1e-4,
+    closure_time_constant: float = 2e-4,
+    integrator: str = "RK4",
+) -> str:
+    """MJCF text of the machine.
+
+    Args:
+        machine: The machine description.
+        timestep: MuJoCo's step [s].
+        closure_time_constant: ``solref`` time constant of the loop closures [s]
+            (MuJoCo needs at least twice the step).
+        integrator: MuJoCo integrator name.
+    """
+    layout = MachineLayout.from_machine(machine)
+    root = ElementTree.Element("mujoco", model="pneuvib_planar")
+    ElementTree.SubElement(root, "compiler", angle="radian", inertiafromgeom="auto", autolimits="true")
+    ElementTree.SubElement(
+        root, "option", timestep=_number(timestep), gravity=f"0 0 {-GRAVITY!r}", integrator=integrator
+    )
+    # One root body (welded to the world, no joint) holds the rest: Pinocchio's
+    # MJCF parser reads a single tree below the world.
+    world = ElementTree.SubElement(ElementTree.SubElement(root, "worldbody"), "body", name="base")
+    _geom(world, "base_plate", "box", plate_size(machine.base) / 2.0, pos=(0.0, 0.0, -machine.base.thickness / 2.0))
+    platform = ElementTree.SubElement(world, "body", name=PLATFORM_LINK, pos=_vector(layout.platform_origin_in_world))
+    for name, kind, axis in (("platform_x", "slide", "1 0 0"), ("platform_z", "slide", "0 0 1"), ("platform_tilt", "hinge", "0 -1 0")):
+        ElementTree.SubElement(platform, "joint", name=name, type=kind, axis=axis)
+    _inertial(platform, layout.platform)
+    _geom(platform, "platform_plate", "box", plate_size(machine.platform) / 2.0)
+    equality = ElementTree.Element("equality")
+    actuators = ElementTree.Element("actuator")
+    supports = machine.supports
+    for leg in layout.legs:
+        cylinder_name, piston_name = leg_link_names(leg.name)
+        pivot_name, slide_name = leg_joint_names(leg.name)
+        cylinder = ElementTree.SubElement(
+            world, "body", name=cylinder_name, pos=_vector(leg.base_pivot_in_world), euler=f"0 {leg.pitch!r} 0"
+        )
+        ElementTree.SubElement(cylinder, "joint", name=pivot_name, type="hinge", axis="0 1 0")
+        _inertial(cylinder, leg.cylinder)
+        _geom(cylinder, f"{leg.name}_barrel", "cylinder", (leg.leg.bore / 2.0, leg.barrel_length / 2.0),
+              pos=(0.0, 0.0, leg.barrel_length / 2.0))
+        piston = ElementTree.SubElement(cylinder, "body", name=piston_name)
+        ElementTree.SubElement(
+            piston, "joint", name=slide_name, type="slide", axis="0 0 1",
+            stiffness=_number(supports.stiffness), damping=_number(supports.damping), springref="0",
+        )
+        _inertial(piston, leg.piston)
+        rod = leg.reference_length - leg.rod_start
+        _geom(piston, f"{leg.name}_rod", "cylinder", (leg.rod_radius, rod / 2.0), pos=(0.0, 0.0, leg.rod_start + rod / 2.0))
+        ElementTree.SubElement(
+            equality, "connect", name=f"{leg.name}_closure", body1=piston_name, body2=PLATFORM_LINK,
+            anchor=_vector(leg.tip_in_piston), solref=f"{closure_time_constant!r} 1",
+        )
+        if leg.leg.is_actuator:
+            ElementTree.SubElement(actuators, "motor", name=actuator_name(leg.name), joint=slide_name, gear="1")
+    root.append(equality)
+    root.append(actuators)
+    ElementTree.indent(root)
+    return ElementTree.tostring(root, encoding="unicode")
+
+
+def _inertial(body: ElementTree.Element, rigid_body: RigidBody) -> None:
+    inertia = rigid_body.inertia
+    ElementTree.SubElement(
+        body, "inertial", pos=_vector(rigid_body.com), mass=_number(rigid_body.mass),
+        fullinertia=_vector([inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]),
+    )
+
+
+def _geom(body: ElementTree.Element, name: str, kind: str, size, pos=(0.0, 0.0, 0.0)) -> None:
+    ElementTree.SubElement(
+        body, "geom", name=name, type=kind, size=_vector(size), pos=_vector(pos), contype="0", conaffinity="0"
+    )
+
+
+def _vector(values) -> str:
+    return " ".join(repr(float(v)) for v in np.asarray(values, dtype=float))
+
+
+def _number(value: float) -> str:
+    return repr(float(value))

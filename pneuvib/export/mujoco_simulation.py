@@ -1,0 +1,102 @@
+"""Running the machine's MJCF in MuJoCo, an independent engine, to its steady state.
+
+MuJoCo is optional: ``pip install mujoco`` (it is in pneuvib's ``dev`` extra).
+"""
+
+from __future__ import annotations
+
+import math
+import time as clock
+from dataclasses import dataclass
+
+import numpy as np
+
+from pneuvib.exceptions import BackendNotInstalledError
+from pneuvib.export.mjcf import actuator_name, machine_mjcf
+from pneuvib.machine.parameters import Machine
+from pneuvib.steady_state.ellipse import Ellipse
+from pneuvib.steady_state.harmonics import first_harmonic
+
+
+def _import_mujoco():
+    try:
+        import mujoco
+    except ImportError:
+        raise BackendNotInstalledError("mujoco", "pip install mujoco, or pip install -e .[dev]") from None
+    return mujoco
+
+
+@dataclass(frozen=True)
+class MujocoSteadyState:
+    """MuJoCo's periodic CM response.
+
+    Attributes:
+        ellipse: First-harmonic ellipse of the platform CM (world x–z plane).
+        mean: Centre of oscillation (x̄, z̄) [m], shape (2,).
+        max_constraint_violation: Largest closure residual in the last period [m].
+        wall_s: Wall time of the stepping [s].
+    """
+
+    ellipse: Ellipse
+    mean: np.ndarray
+    max_constraint_violation: float
+    wall_s: float
+
+
+class MujocoMachine:
+    """The machine in MuJoCo, driven by F0 (sin(ωt − φ) + 1) on its actuators.
+
+    Args:
+        machine: The machine description.
+        timestep: MuJoCo's step [s]; rounded so that a period is a whole number of steps.
+        closure_time_constant: Softness of the loop closures [s]; None takes
+            twice the step, MuJoCo's stiffest safe choice.
+    """
+
+    def __init__(self, machine: Machine, *, timestep: float = 1e-4, closure_time_constant: float = None):
+        mujoco = _import_mujoco()
+        self.machine = machine
+        self.steps_per_period = max(8, round(machine.drive.period / timestep))
+        self.timestep = machine.drive.period / self.steps_per_period
+        xml = machine_mjcf(
+            machine, timestep=self.timestep, closure_time_constant=closure_time_constant or 2.0 * self.timestep
+        )
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self._mujoco = mujoco
+        self.actuators = [
+            (self.model.actuator(actuator_name(leg.name)).id, machine.drive.phase_offset if leg.actuator == "lag" else 0.0)
+            for leg in machine.legs
+            if leg.is_actuator
+        ]
+        self.cm_address = [self.model.joint(name).qposadr[0] for name in ("platform_x", "platform_z")]
+        self.height = machine.geometry.pivot_height
+
+    def steady_state(self, periods: int = 12) -> MujocoSteadyState:
+        """Step ``periods`` periods from rest; fit the last one."""
+        mujoco, model = self._mujoco, self.model
+        data = mujoco.MjData(model)
+        drive = self.machine.drive
+        omega, amplitude, dt = drive.angular_frequency, drive.force_amplitude, self.timestep
+        n = self.steps_per_period
+        samples = np.empty((n, 3))
+        worst = 0.0
+        start = clock.perf_counter()
+        for step in range(periods * n):
+            t = data.time
+            for index, lag in self.actuators:  # the force at mid-step: second order in dt
+                data.ctrl[index] = amplitude * (math.sin(omega * (t + 0.5 * dt) - lag) + 1.0)
+            row = step - (periods - 1) * n
+            if row >= 0:
+                samples[row] = (t, data.qpos[self.cm_address[0]], data.qpos[self.cm_address[1]])
+            mujoco.mj_step(model, data)
+            if row >= 0 and data.nefc:
+                worst = max(worst, float(np.max(np.abs(data.efc_pos[: data.ne]))) if data.ne else 0.0)
+        wall = clock.perf_counter() - start
+        x_mean, xa, phase_x = first_harmonic(samples[:, 0], samples[:, 1], omega)
+        z_mean, za, phase_z = first_harmonic(samples[:, 0], samples[:, 2], omega)
+        return MujocoSteadyState(
+            ellipse=Ellipse.from_harmonics(xa, phase_x, za, phase_z),
+            mean=np.array([x_mean, self.height + z_mean]),
+            max_constraint_violation=worst,
+            wall_s=wall,
+        )

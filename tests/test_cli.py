@@ -1,0 +1,61 @@
+"""The command line: JSON shape, summaries, and bad input (exit 2, no traceback)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from pneuvib.cli.main import main
+
+
+def run(*argv):
+    return subprocess.run([sys.executable, "-m", "pneuvib.cli.main", *argv], capture_output=True, text=True, timeout=300)
+
+
+def test_simulate_json_and_plot(tmp_path, capsys):
+    plot = tmp_path / "cm.png"
+    assert main(["simulate", "--json", "--plot", str(plot)]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert set(result) == {"ellipse", "mean", "periods", "max_constraint_violation", "wall_s"}
+    assert set(result["mean"]) == {"x", "z"}
+    assert result["ellipse"]["a"] >= result["ellipse"]["b"] > 0
+    assert 0.2 < result["mean"]["z"] < 0.3  # world z-up: the platform rides near its pivot height
+    assert plot.stat().st_size > 10_000 and not list(tmp_path.glob(".*"))
+
+
+def test_simulate_summary(capsys):
+    assert main(["simulate", "--set", "drive.force_amplitude=845"]) == 0
+    out = capsys.readouterr().out
+    assert "z up" in out and "x-z plane" in out
+    assert "ellipse" in out and "alpha1" in out and "drive.force_amplitude=845" in out
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["simulate", "--set", "supports.stiffness=-1"], "supports.stiffness"),
+        (["simulate", "--set", "supports.stifness=1"], "supports.stiffness"),
+        (["simulate", "--set", "leg_masses.piston"], "KEY=VALUE"),
+        (["simulate", "--machine", "/nonexistent/machine.toml"], "/nonexistent/machine.toml"),
+        (["simulate", "--periods", "2"], "no steady state"),
+        (["simulate", "--periods", "x"], "invalid int value"),
+        (["simulate", "--plot", "/nonexistent/dir/cm.png"], "does not exist"),
+        (["simulate", "--steps-per-period", "4"], "steps_per_period"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_bad_input_exits_2_without_traceback(argv, fragment):
+    completed = run(*argv)
+    assert completed.returncode == 2, completed.stderr
+    assert fragment in completed.stderr
+    assert "Traceback" not in completed.stderr
+
+
+def test_urdf_command_writes_the_file(tmp_path):
+    out = tmp_path / "machine.urdf"
+    assert main(["urdf", "--set", "legs.leg1.bore=0.03", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "drake:ball_constraint" in text and 'radius="0.015"' in text

@@ -1,0 +1,113 @@
+"""Machine files: the shipped reference, overrides and validation."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from conftest import REPOSITORY
+from pneuvib.exceptions import (
+    InvalidParameterError,
+    MachineFileError,
+    MissingKeyError,
+    OverrideSyntaxError,
+    UnknownKeyError,
+)
+from pneuvib.machine import load_machine, reference_machine_path
+
+SHARED_REFERENCE = REPOSITORY.parent / "shared" / "reference_machine.toml"
+
+
+@pytest.mark.skipif(not SHARED_REFERENCE.exists(), reason="../shared is not beside this checkout")
+def test_shipped_reference_machine_is_the_shared_one():
+    assert reference_machine_path().read_bytes() == SHARED_REFERENCE.read_bytes(), (
+        "pneuvib/machine/reference_machine.toml is out of sync with ../shared/reference_machine.toml: copy it again"
+    )
+
+
+def test_reference_machine_values(reference_machine):
+    m = reference_machine
+    assert m.platform.mass == 12.078
+    assert m.supports.stiffness == 1.0e5 and m.supports.damping == 1.5e3
+    assert m.drive.angular_frequency == pytest.approx(2 * math.pi * 16)
+    assert [leg.name for leg in m.legs] == ["leg1", "leg3", "leg2", "leg5", "leg4", "leg6"]
+    assert [leg.name for leg in m.legs if leg.is_actuator] == ["leg2", "leg5"]
+
+
+def test_paper_leg_angles(reference_machine):
+    """The assumed pivot layout reproduces the paper's beta_2,5 and beta_1,4."""
+    height = reference_machine.geometry.pivot_height
+    angles = {leg.name: math.degrees(math.atan2(height, abs(leg.platform_x - leg.base_x))) for leg in reference_machine.legs}
+    assert angles["leg2"] == pytest.approx(41.42367, abs=1e-4)
+    assert angles["leg1"] == pytest.approx(43.667781, abs=1e-4)
+
+
+def test_overrides_are_typed_and_do_not_touch_the_original(reference_machine):
+    m = reference_machine.with_overrides(["supports.stiffness=7e4", "leg_masses.piston=1e-6", "legs.leg1.bore=0.03"])
+    assert m.supports.stiffness == 70000.0 and isinstance(m.supports.stiffness, float)
+    assert m.leg_masses.piston == 1e-6
+    assert m.leg("leg1").bore == 0.03 and m.leg("leg3").bore == 0.032
+    assert reference_machine.supports.stiffness == 1.0e5
+    assert load_machine(overrides={"drive.frequency": 20}).drive.frequency == 20.0
+
+
+@pytest.mark.parametrize(
+    "override, key, fragment",
+    [
+        ("platform.mass=0", "platform.mass", "> 0"),
+        ("leg_masses.cylinder=-1", "leg_masses.cylinder", "> 0"),
+        ("supports.stiffness=0", "supports.stiffness", "> 0"),
+        ("supports.damping=-1", "supports.damping", ">= 0"),
+        ("drive.frequency=0", "drive.frequency", "> 0"),
+        ("legs.leg2.bore=0", "legs.leg2.bore", "> 0"),
+        ("legs.leg2.bore=-0.04", "legs.leg2.bore", "> 0"),
+        ("platform.mass='heavy'", "platform.mass", "a number"),
+        ("legs.leg2.actuator='both'", "legs.leg2.actuator", "'lead', 'lag'"),
+        ("geometry.pivot_height=0", "geometry.pivot_height", "> 0"),
+    ],
+)
+def test_invalid_values_name_key_value_and_allowed(reference_machine, override, key, fragment):
+    with pytest.raises(InvalidParameterError) as caught:
+        reference_machine.with_overrides([override])
+    assert caught.value.key == key
+    assert key in str(caught.value) and fragment in str(caught.value)
+
+
+def test_zero_length_leg_is_rejected(reference_machine):
+    """A leg whose pivots coincide: zero height and equal x."""
+    with pytest.raises(InvalidParameterError) as caught:
+        reference_machine.with_overrides(["geometry.pivot_height=0", "legs.leg1.platform_x=-0.381905"])
+    assert "pivot_height" in caught.value.key or "leg1" in caught.value.key
+
+
+@pytest.mark.parametrize("override", ["supports.stiff=1", "nothing.here=1", "legs.leg9.bore=0.03", "supports=1"])
+def test_unknown_keys_list_the_valid_ones(reference_machine, override):
+    with pytest.raises(UnknownKeyError) as caught:
+        reference_machine.with_overrides([override])
+    assert caught.value.valid_keys
+
+
+def test_override_syntax(reference_machine):
+    with pytest.raises(OverrideSyntaxError):
+        reference_machine.with_overrides(["supports.stiffness"])
+
+
+def test_file_errors(tmp_path):
+    text = reference_machine_path().read_text()
+    missing = tmp_path / "missing.toml"
+    missing.write_text(text.replace("damping = 1.5e3", ""))
+    with pytest.raises(MissingKeyError) as caught:
+        load_machine(missing)
+    assert caught.value.key == "supports.damping"
+    unknown = tmp_path / "unknown.toml"
+    unknown.write_text(text.replace("[supports]", "[supports]\nspring_colour = 'red'"))
+    with pytest.raises(UnknownKeyError) as caught:
+        load_machine(unknown)
+    assert caught.value.key == "supports.spring_colour" and "supports.stiffness" in caught.value.valid_keys
+    broken = tmp_path / "broken.toml"
+    broken.write_text("[platform\n")
+    with pytest.raises(MachineFileError):
+        load_machine(broken)
+    with pytest.raises(MachineFileError):
+        load_machine(tmp_path / "absent.toml")
