@@ -164,3 +164,43 @@ class BackendNotInstalledError(PneuvibError):
         self.package = package
         self.hint = hint
         super().__init__(f"this needs the optional package '{package}': {hint}")
+
+
+class StrokeLimitError(PneuvibError):
+    """A prescribed motion drives a leg past its stroke limits.
+
+    Attributes:
+        leg: Name of the leg.
+        time: First time the limit is passed [s].
+        stroke: The stroke there [m].
+        limit: The limit passed [m].
+    """
+
+    def __init__(self, leg: str, time: float, stroke: float, limit: float):
+        self.leg = leg
+        self.time = time
+        self.stroke = stroke
+        self.limit = limit
+        self.excess = stroke - limit
+        super().__init__(
+            f"{leg} leaves its stroke range at t = {time:.6g} s: stroke {stroke * 1e3:.4g} mm is "
+            f"{abs(self.excess) * 1e3:.4g} mm beyond the limit {limit * 1e3:.4g} mm "
+            "(stroke_limits.shortest/longest)"
+        )
+
+
+class SingularPoseError(PneuvibError):
+    """A prescribed motion reaches a singular pose of the mechanism.
+
+    Attributes:
+        time: First singular sample [s].
+        condition: Condition number of the velocity Jacobian there.
+    """
+
+    def __init__(self, time: float, condition: float):
+        self.time = time
+        self.condition = condition
+        super().__init__(
+            f"the platform reaches a singular pose at t = {time:.6g} s: the leg-rate Jacobian's "
+            f"condition number is {condition:.3g}"
+        )

@@ -17,6 +17,7 @@ from pneuvib.machine.parameters import (
     PaperResults,
     Plate,
     Platform,
+    StrokeLimits,
     Supports,
 )
 
@@ -30,6 +31,7 @@ __all__ = [
     "PaperResults",
     "Plate",
     "Platform",
+    "StrokeLimits",
     "Supports",
     "apply_overrides",
     "load_machine",

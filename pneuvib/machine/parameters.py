@@ -140,6 +140,23 @@ class LegMasses:
 
 
 @dataclass(frozen=True)
+class StrokeLimits:
+    """How far every leg may shorten and lengthen from its reference length.
+
+    ASSUMPTION: the paper gives no cylinder strokes. The defaults are a
+    40 mm-stroke cylinder at mid-stroke at the reference pose, ±20 mm, which
+    is ten times the largest stroke the paper's 2.5 mm × 0.5 mm ellipse needs.
+
+    Attributes:
+        shortest: Most negative stroke, leg length minus reference length [m].
+        longest: Most positive stroke [m].
+    """
+
+    shortest: float = parameter("m", Rule(lambda x: x < 0 and math.isfinite(x), "a finite number < 0"), default=-0.020)
+    longest: float = parameter("m", POSITIVE, default=0.020)
+
+
+@dataclass(frozen=True)
 class Supports:
     """Spring and damper of every piston-cylinder leg, actuators included.
 
@@ -231,6 +248,8 @@ class Machine:
         drive: Actuator forces.
         kinematics: Prescribed CM path of the inverse kinematics.
         paper_results: The paper's optimisation result.
+        stroke_limits: Stroke range of every leg (optional in the file; see
+            :class:`StrokeLimits` for the assumed default).
     """
 
     platform: Platform
@@ -242,6 +261,7 @@ class Machine:
     drive: Drive
     kinematics: Kinematics
     paper_results: PaperResults
+    stroke_limits: StrokeLimits = StrokeLimits()
 
     def leg(self, name: str) -> Leg:
         """The leg called ``name``.

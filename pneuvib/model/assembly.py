@@ -47,6 +47,22 @@ def closure_jacobian(chain: ClosedChainModel, data: pin.Data, q: np.ndarray) -> 
     return np.vstack(rows)
 
 
+def closure_bias(chain: ClosedChainModel, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """J̇ v of the closure violation: its second time derivative at zero joint acceleration [m/s²].
+
+    The closures' acceleration constraint is J a + J̇ v = 0. Shape (3 n_closures,).
+    Runs forward kinematics (with zero acceleration) on ``data``.
+    """
+    pin.forwardKinematics(chain.model, data, q, v, np.zeros(chain.model.nv))
+    return np.concatenate(
+        [
+            _point_acceleration(data, cm.joint1_id, cm.joint1_placement.translation)
+            - _point_acceleration(data, cm.joint2_id, cm.joint2_placement.translation)
+            for cm in chain.constraint_models
+        ]
+    )
+
+
 def assemble(
     chain: ClosedChainModel,
     q_guess: np.ndarray,
@@ -95,6 +111,16 @@ def project_velocity(chain: ClosedChainModel, data: pin.Data, q: np.ndarray, v: 
 
 def _point(joint_placement: pin.SE3, point: np.ndarray) -> np.ndarray:
     return joint_placement.rotation @ point + joint_placement.translation
+
+
+def _point_acceleration(data: pin.Data, joint: int, point: np.ndarray) -> np.ndarray:
+    """Classical acceleration of a point fixed to a joint, world axes."""
+    velocity, acceleration = data.v[joint], data.a[joint]
+    omega = velocity.angular
+    local = acceleration.linear + np.cross(acceleration.angular, point) + np.cross(
+        omega, velocity.linear + np.cross(omega, point)
+    )
+    return data.oMi[joint].rotation @ local
 
 
 def _point_jacobian(model: pin.Model, data: pin.Data, joint: int, placement: pin.SE3) -> np.ndarray:

@@ -1,5 +1,13 @@
-"""Plots (matplotlib, imported when a plot is made)."""
+"""Plots (matplotlib Figures, imported when a plot is made)."""
 
-from pneuvib.plotting.ellipse_plot import plot_steady_state
+from pneuvib.plotting.ellipse_plot import plot_steady_state, steady_state_figure
+from pneuvib.plotting.kinematics_plot import kinematics_figure, plot_kinematics, plot_workspace, workspace_figure
 
-__all__ = ["plot_steady_state"]
+__all__ = [
+    "kinematics_figure",
+    "plot_kinematics",
+    "plot_steady_state",
+    "plot_workspace",
+    "steady_state_figure",
+    "workspace_figure",
+]

@@ -7,29 +7,23 @@ from typing import Union
 
 import numpy as np
 
-from pneuvib.atomic_file import atomic_path
+from pneuvib.plotting.figure_file import new_figure, save_figure
 from pneuvib.steady_state.time_domain import SteadyState
 
 
-def plot_steady_state(steady_state: SteadyState, path: Union[str, Path]) -> Path:
-    """Write the CM path (transient and steady) and the fitted ellipse to an image.
+def steady_state_figure(steady_state: SteadyState):
+    """The CM path (transient and steady) and the fitted ellipse.
 
     Axes are the CM's displacement from the centre of oscillation in the world
-    x–z plane (z up) [mm]. The file is written atomically; its format follows
-    the suffix (``.png``, ``.svg``, ``.pdf``).
+    x–z plane (z up) [mm].
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib import pyplot
-
-    path = Path(path)
     millimetres = 1e3
     relative = (steady_state.trajectory.cm - steady_state.mean) * millimetres
     steady = (steady_state.last_period().cm - steady_state.mean) * millimetres
     ellipse = steady_state.ellipse
     outline = ellipse.points() * millimetres
-    figure, axes = pyplot.subplots(figsize=(6.4, 5.4), layout="constrained")
+    figure = new_figure(figsize=(6.4, 5.4))
+    axes = figure.subplots()
     axes.plot(relative[:, 0], relative[:, 1], color="0.75", lw=0.8, label="transient from rest")
     axes.plot(steady[:, 0], steady[:, 1], color="tab:blue", lw=2.0, label="steady period")
     axes.plot(outline[:, 0], outline[:, 1], "--", color="tab:red", lw=1.2, label="first-harmonic ellipse")
@@ -44,9 +38,9 @@ def plot_steady_state(steady_state: SteadyState, path: Union[str, Path]) -> Path
     )
     axes.grid(True, lw=0.3)
     axes.legend(loc="best", fontsize="small")
-    try:
-        with atomic_path(path) as temporary:
-            figure.savefig(temporary, dpi=120)
-    finally:
-        pyplot.close(figure)
-    return path
+    return figure
+
+
+def plot_steady_state(steady_state: SteadyState, path: Union[str, Path]) -> Path:
+    """Write :func:`steady_state_figure` to ``path`` atomically."""
+    return save_figure(steady_state_figure(steady_state), path)

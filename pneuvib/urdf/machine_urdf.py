@@ -30,7 +30,7 @@ from lxml import etree
 
 from pneuvib.atomic_file import atomic_path
 from pneuvib.machine.layout import LegLayout, MachineLayout, RigidBody, plate_size
-from pneuvib.machine.parameters import Machine
+from pneuvib.machine.parameters import Machine, StrokeLimits
 from pneuvib.urdf.ball_constraint import DRAKE_NAMESPACE, BallConstraint
 
 BASE_LINK = "base"
@@ -101,7 +101,7 @@ def machine_urdf(machine: Machine) -> yourdfpy.URDF:
         ),
     ]
     for leg in layout.legs:
-        leg_links, leg_joints = _leg_elements(leg)
+        leg_links, leg_joints = _leg_elements(leg, machine.stroke_limits)
         links += leg_links
         joints += leg_joints
     robot = yourdfpy.Robot(name="pneuvib_planar", links=links, joints=joints, materials=materials)
@@ -147,7 +147,7 @@ def write_urdf(machine: Machine, path: Union[str, Path]) -> Path:
     return path
 
 
-def _leg_elements(leg: LegLayout) -> tuple[list[yourdfpy.Link], list[yourdfpy.Joint]]:
+def _leg_elements(leg: LegLayout, strokes: StrokeLimits) -> tuple[list[yourdfpy.Link], list[yourdfpy.Joint]]:
     role = "actuator" if leg.leg.is_actuator else "support"
     cylinder_link, piston_link = leg_link_names(leg.name)
     pivot_joint, slide_joint = leg_joint_names(leg.name)
@@ -196,7 +196,7 @@ def _leg_elements(leg: LegLayout) -> tuple[list[yourdfpy.Link], list[yourdfpy.Jo
             origin=np.eye(4),
             axis=np.array([0.0, 0.0, 1.0]),
             limit=yourdfpy.Limit(
-                effort=1.0e4, velocity=10.0, lower=-leg.rod_start, upper=leg.barrel_length - leg.rod_start
+                effort=1.0e4, velocity=10.0, lower=strokes.shortest, upper=strokes.longest
             ),
         ),
     ]

@@ -1,0 +1,138 @@
+"""``pneuvib kinematics``: the legs' strokes and angles for a prescribed CM ellipse."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from pneuvib.atomic_file import atomic_path
+from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
+from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.kinematics.inverse_kinematics import InverseKinematics, KinematicsResult
+from pneuvib.kinematics.platform_motion import PlatformMotion
+from pneuvib.machine.parameters import Machine
+
+ELLIPSE_KEYS = ("a", "b", "alpha")
+
+
+def add_parser(subparsers) -> None:
+    """Register the command."""
+    parser = subparsers.add_parser(
+        "kinematics",
+        help="inverse kinematics of the legs for a prescribed CM ellipse",
+        description="Closed-form inverse kinematics over one period of a CM ellipse "
+        "r = centre + R(alpha) (a cos wt, b sin wt) about the reference pose; by default the "
+        "paper's section-5 path (x_a, z_a of [kinematics]). Coordinates: world frame, z up; "
+        "the platform moves in the x-z plane. Angles are leg inclinations from +x.",
+    )
+    add_machine_options(parser)
+    parser.add_argument(
+        "--ellipse", metavar="a=…,b=…,alpha=…",
+        help="semi-axes a, b [m] and inclination alpha [deg] of the CM ellipse "
+        "(default: a = kinematics.semi_axis_x, b = kinematics.semi_axis_z, alpha = 0)",
+    )
+    parser.add_argument("--tilt", type=float, default=0.0, metavar="DEG", help="platform tilt held during the motion [deg]")
+    parser.add_argument("--tilt-amplitude", type=float, default=0.0, metavar="DEG", help="tilt oscillation amplitude, in phase with x [deg]")
+    parser.add_argument("--frequency", type=float, metavar="HZ", help="frequency of the path (default drive.frequency)")
+    parser.add_argument("--samples", type=int, default=256, help="samples over the period (default 256)")
+    parser.add_argument("--legs", metavar="NAME,…", help="report only these legs")
+    output = parser.add_mutually_exclusive_group()
+    output.add_argument("--json", action="store_true", help="print one JSON object of per-leg extremes")
+    output.add_argument("--csv", metavar="FILE", help="write the sampled motion of every leg as CSV")
+    parser.add_argument("--plot", metavar="FILE.png", help="plot strokes, angles, velocities and accelerations")
+    parser.set_defaults(run=run)
+
+
+def parse_ellipse(text: str, machine: Machine) -> dict:
+    """``a=…,b=…,alpha=…`` → {"a" [m], "b" [m], "alpha" [rad]}, defaults from the machine."""
+    values = {"a": machine.kinematics.semi_axis_x, "b": machine.kinematics.semi_axis_z, "alpha": 0.0}
+    for item in filter(None, (text or "").split(",")):
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        if not sep or key not in ELLIPSE_KEYS:
+            raise InvalidParameterError("--ellipse", item, "items a=<m>, b=<m>, alpha=<deg>")
+        try:
+            value = float(raw)
+        except ValueError:
+            raise InvalidParameterError(f"ellipse.{key}", raw, "a number") from None
+        values[key] = math.radians(value) if key == "alpha" else value
+    return values
+
+
+def motion_from_options(args: argparse.Namespace, machine: Machine) -> PlatformMotion:
+    """The prescribed platform motion the options describe."""
+    ellipse = parse_ellipse(args.ellipse, machine)
+    return PlatformMotion.ellipse(
+        **ellipse,
+        frequency=args.frequency if args.frequency is not None else machine.drive.frequency,
+        centre=(0.0, machine.geometry.pivot_height),
+        tilt=math.radians(args.tilt),
+        tilt_amplitude=math.radians(args.tilt_amplitude),
+        tilt_phase=math.pi / 2.0,
+        samples=args.samples,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the command; returns the exit code."""
+    machine = machine_from_options(args)
+    for path in filter(None, (args.csv, args.plot)):
+        if not Path(path).parent.is_dir():
+            raise OutputError(path, f"folder '{Path(path).parent}' does not exist")
+    result = InverseKinematics(machine).solve(motion_from_options(args, machine))
+    names = [leg.name for leg in result.legs]
+    selected = names if not args.legs else [name.strip() for name in args.legs.split(",")]
+    legs = [result.leg(name) for name in selected]
+    if args.plot:
+        from pneuvib.plotting.kinematics_plot import plot_kinematics
+
+        plot_kinematics(KinematicsResult(result.motion, tuple(legs), result.condition), args.plot)
+    if args.csv:
+        write_csv(result.motion.time, legs, args.csv)
+    if args.json:
+        data = result.as_dict()
+        data["legs"] = {leg.name: data["legs"][leg.name] for leg in legs}
+        print(json.dumps(data))
+    else:
+        print(summary(legs, machine_label(args), result))
+        for path, what in ((args.csv, "samples"), (args.plot, "plot")):
+            if path:
+                print(f"{what} written to {path}")
+    return 0
+
+
+def write_csv(time: np.ndarray, legs, path: str) -> None:
+    """One row per sample: time [s], then stroke [m], angle [rad], velocity [m/s], acceleration [m/s²] per leg."""
+    fields = (("stroke", "m"), ("angle", "rad"), ("velocity", "m_s"), ("acceleration", "m_s2"))
+    header = ["time_s"] + [f"{leg.name}_{field}_{unit}" for leg in legs for field, unit in fields]
+    columns = [time] + [getattr(leg, field) for leg in legs for field, _ in fields]
+    with atomic_path(path) as temporary, open(temporary, "w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(header)
+        writer.writerows(np.column_stack(columns).tolist())
+
+
+def summary(legs, label: str, result: KinematicsResult) -> str:
+    """A readable table of each leg's extremes."""
+    lines = [
+        f"pneuvib kinematics: {label}",
+        "coordinates: world frame, z up; the platform moves in the x-z plane; angles from +x",
+        f"{len(result.motion)} samples over one period; largest Jacobian condition number "
+        f"{np.max(result.condition):.3g}",
+        f"{'leg':6} {'stroke [mm]':>22} {'angle [deg]':>20} {'velocity [m/s]':>20} {'accel. [m/s²]':>20}",
+    ]
+    for leg in legs:
+        ranges = leg.extremes()
+        lines.append(
+            f"{leg.name:6} "
+            f"{ranges['stroke']['min'] * 1e3:10.4f} {ranges['stroke']['max'] * 1e3:10.4f}  "
+            f"{math.degrees(ranges['angle']['min']):9.4f} {math.degrees(ranges['angle']['max']):9.4f}  "
+            f"{ranges['velocity']['min']:9.4f} {ranges['velocity']['max']:9.4f}  "
+            f"{ranges['acceleration']['min']:9.3f} {ranges['acceleration']['max']:9.3f}"
+        )
+    return "\n".join(lines)

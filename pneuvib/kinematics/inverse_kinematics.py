@@ -1,0 +1,211 @@
+"""Closed-form inverse kinematics of the revolute–prismatic–revolute legs.
+
+For leg i with base pivot B_i and platform pivot p_i (platform frame), the
+vector loop is P_i = r + R(γ) p_i, d_i = P_i − B_i, L_i = |d_i|. Its
+derivatives follow in closed form (u = d/L):
+
+    L̇ = u·Ṗ,  L̈ = u·P̈ + (|Ṗ|² − L̇²)/L,
+    θ = atan2(d_z, d_x),  θ̇ = (d × Ṗ)/L²,  θ̈ = (d × P̈)/L² − 2 L̇ θ̇ / L,
+
+with Ṗ = ṙ + γ̇ E R p, P̈ = r̈ + γ̈ E R p − γ̇² R p and E the quarter turn.
+Everything is vectorised over the time samples. World x–z plane, z up; θ is
+the leg's inclination from +x.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pneuvib.exceptions import SingularPoseError, StrokeLimitError, UnknownKeyError
+from pneuvib.kinematics.platform_motion import PlatformMotion
+from pneuvib.machine.layout import MachineLayout
+from pneuvib.machine.parameters import Machine
+
+SINGULAR_CONDITION = 1e8
+
+
+@dataclass(frozen=True)
+class LegMotion:
+    """One leg's motion over the samples of a platform motion.
+
+    Attributes:
+        name: Leg name.
+        length: Pivot-to-pivot length [m], shape (n,).
+        stroke: Length minus reference length [m], shape (n,).
+        velocity: Stroke rate [m/s], shape (n,).
+        acceleration: Stroke acceleration [m/s²], shape (n,).
+        angle: Inclination from +x in the x–z plane [rad], shape (n,).
+        angular_velocity: [rad/s], shape (n,).
+        angular_acceleration: [rad/s²], shape (n,).
+        platform_pivot: World (x, z) of the platform pivot [m], shape (n, 2).
+    """
+
+    name: str
+    length: np.ndarray
+    stroke: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    angle: np.ndarray
+    angular_velocity: np.ndarray
+    angular_acceleration: np.ndarray
+    platform_pivot: np.ndarray
+
+    def extremes(self) -> dict:
+        """{"stroke", "angle", "velocity", "acceleration"} → {"min", "max"} (SI, rad)."""
+        return {
+            key: {"min": float(np.min(values)), "max": float(np.max(values))}
+            for key, values in (
+                ("stroke", self.stroke),
+                ("angle", self.angle),
+                ("velocity", self.velocity),
+                ("acceleration", self.acceleration),
+            )
+        }
+
+
+@dataclass(frozen=True)
+class KinematicsResult:
+    """Inverse kinematics of every leg over a platform motion.
+
+    Attributes:
+        motion: The prescribed platform motion.
+        legs: One :class:`LegMotion` per leg, in machine order.
+        condition: Condition number of the leg-rate Jacobian at each sample
+            (see :meth:`InverseKinematics.condition`), shape (n,).
+    """
+
+    motion: PlatformMotion
+    legs: tuple[LegMotion, ...]
+    condition: np.ndarray
+
+    def leg(self, name: str) -> LegMotion:
+        """The motion of the leg called ``name``."""
+        for leg in self.legs:
+            if leg.name == name:
+                return leg
+        raise UnknownKeyError(f"legs.{name}", [f"legs.{leg.name}" for leg in self.legs])
+
+    def as_dict(self) -> dict:
+        """JSON data: per leg, the extremes of stroke, angle, velocity and acceleration."""
+        return {
+            "legs": {leg.name: leg.extremes() for leg in self.legs},
+            "samples": len(self.motion),
+            "max_condition_number": float(np.max(self.condition)),
+        }
+
+
+class InverseKinematics:
+    """Leg motions from platform motions, in closed form.
+
+    Args:
+        machine: The machine description (pivots and stroke limits).
+    """
+
+    def __init__(self, machine: Machine):
+        layout = MachineLayout.from_machine(machine)
+        self.machine = machine
+        self.names = [leg.name for leg in layout.legs]
+        self.base = np.array([leg.base_pivot_in_world[[0, 2]] for leg in layout.legs])  # (m, 2)
+        self.pivot = np.array([leg.platform_pivot_in_platform[[0, 2]] for leg in layout.legs])  # (m, 2)
+        self.reference_length = np.array([leg.reference_length for leg in layout.legs])
+        self.characteristic_length = machine.platform.length / 2.0  # [m], scales the tilt column
+
+    def lengths(self, pose: np.ndarray) -> np.ndarray:
+        """Leg lengths [m] at poses (x, z, γ), shape (n, m) for poses of shape (n, 3)."""
+        return np.linalg.norm(self._pivots(np.atleast_2d(pose)) - self.base, axis=2)
+
+    def velocity_jacobian(self, pose: np.ndarray) -> np.ndarray:
+        """∂L/∂(x, z, γ): leg rates from the pose rate, shape (n, m, 3)."""
+        pose = np.atleast_2d(pose)
+        arm = self._arms(pose)
+        d = self._pivots(pose) - self.base
+        unit = d / np.linalg.norm(d, axis=2, keepdims=True)
+        moment = unit[..., 0] * -arm[..., 1] + unit[..., 1] * arm[..., 0]
+        return np.stack([unit[..., 0], unit[..., 1], moment], axis=2)
+
+    def condition(self, pose: np.ndarray) -> np.ndarray:
+        """Condition number of the dimensionless leg-rate Jacobian at poses, shape (n,).
+
+        The tilt column is scaled by the platform's half-length, so that the
+        number does not depend on the choice of units; it is inf at a
+        singular pose.
+        """
+        jacobian = self.velocity_jacobian(pose) * np.array([1.0, 1.0, 1.0 / self.characteristic_length])
+        singular_values = np.linalg.svd(jacobian, compute_uv=False)
+        with np.errstate(divide="ignore"):
+            return singular_values[:, 0] / singular_values[:, -1]
+
+    def solve(self, motion: PlatformMotion, *, check_limits: bool = True) -> KinematicsResult:
+        """Every leg's motion over ``motion``.
+
+        Raises:
+            StrokeLimitError: A leg leaves ``stroke_limits`` (first leg and time).
+            SingularPoseError: The motion passes a singular pose.
+        """
+        pose, rate, acceleration = motion.pose, motion.rate, motion.acceleration
+        arm = self._arms(pose)  # R p, (n, m, 2)
+        turned = np.stack([-arm[..., 1], arm[..., 0]], axis=2)  # E R p
+        d = pose[:, None, :2] + arm - self.base
+        pivot_rate = rate[:, None, :2] + rate[:, None, 2:3] * turned
+        pivot_acceleration = (
+            acceleration[:, None, :2] + acceleration[:, None, 2:3] * turned - rate[:, None, 2:3] ** 2 * arm
+        )
+        length = np.linalg.norm(d, axis=2)
+        unit = d / length[..., None]
+        length_rate = np.sum(unit * pivot_rate, axis=2)
+        length_acceleration = np.sum(unit * pivot_acceleration, axis=2) + (
+            np.sum(pivot_rate**2, axis=2) - length_rate**2
+        ) / length
+        angle = np.arctan2(d[..., 1], d[..., 0])
+        angular_velocity = _cross(d, pivot_rate) / length**2
+        angular_acceleration = _cross(d, pivot_acceleration) / length**2 - 2.0 * length_rate * angular_velocity / length
+        condition = self.condition(pose)
+        stroke = length - self.reference_length
+        legs = tuple(
+            LegMotion(
+                name=name,
+                length=length[:, i],
+                stroke=stroke[:, i],
+                velocity=length_rate[:, i],
+                acceleration=length_acceleration[:, i],
+                angle=angle[:, i],
+                angular_velocity=angular_velocity[:, i],
+                angular_acceleration=angular_acceleration[:, i],
+                platform_pivot=pose[:, :2] + arm[:, i],
+            )
+            for i, name in enumerate(self.names)
+        )
+        result = KinematicsResult(motion=motion, legs=legs, condition=condition)
+        if check_limits:
+            self._check(result)
+        return result
+
+    def _check(self, result: KinematicsResult) -> None:
+        limits = self.machine.stroke_limits
+        time = result.motion.time
+        singular = np.flatnonzero(~(result.condition < SINGULAR_CONDITION))
+        first = (len(time), None)
+        for leg in result.legs:
+            for limit, outside in ((limits.shortest, leg.stroke < limits.shortest), (limits.longest, leg.stroke > limits.longest)):
+                hits = np.flatnonzero(outside)
+                if hits.size and hits[0] < first[0]:
+                    first = (hits[0], (leg, limit))
+        if singular.size and singular[0] < first[0]:
+            raise SingularPoseError(float(time[singular[0]]), float(result.condition[singular[0]]))
+        if first[1] is not None:
+            index, (leg, limit) = first
+            raise StrokeLimitError(leg.name, float(time[index]), float(leg.stroke[index]), limit)
+
+    def _arms(self, pose: np.ndarray) -> np.ndarray:
+        c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
+        px, pz = self.pivot[:, 0], self.pivot[:, 1]
+        return np.stack([c * px - s * pz, s * px + c * pz], axis=2)
+
+    def _pivots(self, pose: np.ndarray) -> np.ndarray:
+        return pose[:, None, :2] + self._arms(pose)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]

@@ -1,0 +1,71 @@
+"""Plots of the inverse kinematics (as the paper's MATLAB figures) and of the workspace."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Union
+
+import numpy as np
+
+from pneuvib.plotting.figure_file import new_figure, save_figure
+from pneuvib.kinematics.inverse_kinematics import KinematicsResult
+from pneuvib.kinematics.workspace import WorkspaceMap
+
+
+def kinematics_figure(result: KinematicsResult):
+    """Strokes, inclination angles, stroke velocities and accelerations over the motion."""
+    figure = new_figure(figsize=(10, 7))
+    axes = figure.subplots(2, 2, sharex=True)
+    time = result.motion.time
+    degrees = 180.0 / np.pi
+    panels = (
+        (lambda leg: leg.stroke * 1e3, "stroke [mm]"),
+        (lambda leg: (leg.angle - np.mean(leg.angle)) * degrees, "inclination from +x, about its mean [deg]"),
+        (lambda leg: leg.velocity, "stroke velocity [m/s]"),
+        (lambda leg: leg.acceleration, "stroke acceleration [m/s²]"),
+    )
+    for axis, (values, label) in zip(axes.flat, panels):
+        for leg in result.legs:
+            mean_angle = np.degrees(np.mean(leg.angle))
+            axis.plot(time, values(leg), label=f"{leg.name} (mean inclination {mean_angle:.2f}°)")
+        axis.set_ylabel(label)
+        axis.grid(True, lw=0.3)
+    for axis in axes[1]:
+        axis.set_xlabel("time t [s]")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="outside lower center", ncol=3, fontsize="small")
+    figure.suptitle("Inverse kinematics over one period (world x–z plane, z up)")
+    return figure
+
+
+def plot_kinematics(result: KinematicsResult, path: Union[str, Path]) -> Path:
+    """Write :func:`kinematics_figure` to ``path`` atomically."""
+    return save_figure(kinematics_figure(result), path)
+
+
+def workspace_figure(overview: WorkspaceMap, detail: WorkspaceMap):
+    """Condition number with the reachable region and the singular set, wide and close up."""
+    figure = new_figure(figsize=(11, 4.8))
+    axes = figure.subplots(1, 2)
+    for axis, area, scale, unit in ((axes[0], overview, 1.0, "m"), (axes[1], detail, 1e3, "mm")):
+        extent = [area.x[0] * scale, area.x[-1] * scale, area.z[0] * scale, area.z[-1] * scale]
+        finite = np.where(np.isfinite(area.condition), area.condition, np.nan)
+        image = axis.imshow(np.log10(finite), origin="lower", extent=extent, aspect="auto", cmap="viridis")
+        grid_x, grid_z = np.meshgrid(area.x * scale, area.z * scale)
+        if area.reachable.any():
+            axis.contour(grid_x, grid_z, area.reachable.astype(float), levels=[0.5], colors="white", linewidths=1.5)
+        singular = area.singular | ~np.isfinite(area.condition)
+        if singular.any():
+            axis.scatter(grid_x[singular], grid_z[singular], s=4, c="red", marker="s", label="singular (cond > 1e3)")
+            axis.legend(loc="upper right", fontsize="small")
+        axis.set_xlabel(f"CM x [{unit}]")
+        axis.set_ylabel(f"CM z [{unit}] (up)")
+        figure.colorbar(image, ax=axis, label="log10 condition number")
+    axes[0].set_title("whole plane: reachable region (white) is small")
+    axes[1].set_title("within the stroke limits (white outline)")
+    return figure
+
+
+def plot_workspace(overview: WorkspaceMap, detail: WorkspaceMap, path: Union[str, Path]) -> Path:
+    """Write :func:`workspace_figure` to ``path`` atomically."""
+    return save_figure(workspace_figure(overview, detail), path)
