@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -76,13 +77,18 @@ class MachineModel:
         """The reference pose (platform at height H0, every stroke zero), shape (nq,)."""
         return pin.neutral(self.model)
 
-    def configuration_at_pose(self, x: float, z: float, tilt: float) -> np.ndarray:
+    def configuration_at_pose(self, x: float, z: float, tilt: float, guess: Optional[np.ndarray] = None) -> np.ndarray:
         """The assembled configuration with the platform CM at (x, z) [m], tilted by γ [rad].
+
+        Args:
+            x, z, tilt: The platform pose.
+            guess: Leg joints to start Newton's method from (a nearby
+                configuration); None starts at the reference pose.
 
         Raises:
             AssemblyError: The legs cannot reach that pose.
         """
-        q = self.reference_configuration()
+        q = self.reference_configuration() if guess is None else np.array(guess, dtype=float)
         height = self.layout.platform_origin_in_world[2]
         q[self.platform_q] = [x, z - height, math.cos(tilt), math.sin(tilt)]
         platform = set(range(self.platform_v.start, self.platform_v.stop))

@@ -1,0 +1,85 @@
+"""``pneuvib view``: watch the machine move in meshcat, live or as a saved page."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import time
+import webbrowser
+from pathlib import Path
+
+from pneuvib.cli.machine_options import add_machine_options, machine_from_options
+from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.viewer.playback import DEFAULT_MAGNIFICATION
+
+SOURCES = ("simulate", "kinematics")
+
+
+def add_parser(subparsers) -> None:
+    """Register the command."""
+    parser = subparsers.add_parser(
+        "view",
+        help="show the machine moving in meshcat (browser), live or saved as HTML",
+        description="Play the machine's motion in meshcat: the steady state of a time simulation, or "
+        "the prescribed path of the inverse kinematics. Displacements are magnified about the "
+        "centre of oscillation. The server listens on 127.0.0.1 only and stops on exit. World "
+        "frame z up; the machine moves in the x-z plane.",
+    )
+    add_machine_options(parser)
+    parser.add_argument("--from", dest="source", choices=SOURCES, default="simulate", help="what to play (default simulate)")
+    parser.add_argument("--magnify", type=float, default=DEFAULT_MAGNIFICATION, help=f"displacement magnification (default {DEFAULT_MAGNIFICATION:g})")
+    parser.add_argument("--slow-motion", type=float, default=20.0, metavar="FACTOR", help="play FACTOR times slower than real time (default 20; 1 is real time)")
+    parser.add_argument("--save", metavar="FILE.html", help="write a self-contained animated page that opens offline")
+    parser.add_argument("--no-browser", action="store_true", help="do not open a browser; with --save, exit after saving")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the command; returns the exit code."""
+    from pneuvib.model.machine_model import MachineModel
+    from pneuvib.viewer.meshcat_viewer import MeshcatViewer
+    from pneuvib.viewer.playback import Playback
+
+    if args.save and not Path(args.save).parent.is_dir():
+        raise OutputError(args.save, f"folder '{Path(args.save).parent}' does not exist")
+    if not args.slow_motion >= 1.0:
+        raise InvalidParameterError("--slow-motion", args.slow_motion, "a factor >= 1")
+    machine = machine_from_options(args)
+    machine_model = MachineModel(machine)
+    playback = _playback(args, machine, machine_model, Playback)
+    signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)  # so that a kill still stops the server
+    with MeshcatViewer(machine_model) as viewer:
+        viewer.show(playback, time_scale=1.0 / args.slow_motion)
+        if args.save:
+            viewer.save(args.save)
+            print(f"saved {args.save} ({playback.caption(1.0 / args.slow_motion)})")
+            if args.no_browser:
+                return 0
+        print(f"meshcat viewer: {viewer.url}")
+        if not args.no_browser:
+            webbrowser.open(viewer.url)
+        print("serving until Ctrl-C")
+        try:
+            while True:
+                time.sleep(0.5)
+        except KeyboardInterrupt:
+            print("stopped; meshcat server shut down")
+    return 0
+
+
+def _playback(args, machine, machine_model, playback_class):
+    if args.source == "kinematics":
+        from pneuvib.kinematics.inverse_kinematics import InverseKinematics
+        from pneuvib.kinematics.platform_motion import PlatformMotion
+
+        result = InverseKinematics(machine).solve(PlatformMotion.paper_lissajous(machine, samples=64))
+        return playback_class.from_kinematics(machine_model, result, magnification=args.magnify, label="section-5 path")
+    from pneuvib.steady_state.time_domain import simulate_machine
+
+    return playback_class.from_steady_state(
+        machine_model, simulate_machine(machine), magnification=args.magnify, label="steady state"
+    )
+
+
+def _raise_keyboard_interrupt(signum, frame):
+    raise KeyboardInterrupt

@@ -1,0 +1,171 @@
+"""The meshcat backend: Pinocchio's MeshcatVisualizer on a loopback meshcat server.
+
+The viewer starts its own server process on 127.0.0.1 and stops it in
+:meth:`MeshcatViewer.close` (also on ``with`` exit and at interpreter exit),
+so no server outlives it. :meth:`MeshcatViewer.save` writes a
+self-contained HTML page, animation included, that opens offline;
+:meth:`MeshcatViewer.embed` shows the same page inline in a notebook.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import html
+import io
+import textwrap
+from pathlib import Path
+from typing import Union
+
+import numpy as np
+
+from pneuvib.atomic_file import atomic_path
+from pneuvib.exceptions import BackendNotInstalledError
+from pneuvib.model.machine_model import MachineModel
+from pneuvib.viewer.base_viewer import BaseViewer
+from pneuvib.viewer.loopback_meshcat_server import LoopbackServer
+from pneuvib.viewer.playback import Playback
+
+ROOT = "pneuvib"
+CAMERA_OFFSET = np.array([0.25, -1.05, 0.2])  # [m] from the target, world axes: a front view from slightly right and above
+
+
+def _import_meshcat():
+    try:
+        import meshcat
+        import meshcat.animation
+        import meshcat.geometry
+        import meshcat.transformations
+    except ImportError:
+        raise BackendNotInstalledError("meshcat", "pip install meshcat") from None
+    return meshcat
+
+
+def _hex(rgba) -> int:
+    r, g, b = (int(round(255 * c)) for c in rgba[:3])
+    return (r << 16) + (g << 8) + b
+
+
+class MeshcatViewer(BaseViewer):
+    """The machine in meshcat.
+
+    Args:
+        machine_model: The machine to show.
+    """
+
+    def __init__(self, machine_model: MachineModel):
+        super().__init__(machine_model)
+        meshcat = _import_meshcat()
+        from pinocchio.visualize import MeshcatVisualizer
+
+        self._meshcat = meshcat
+        self.server = LoopbackServer.start()
+        atexit.register(self.server.stop)
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):
+                self.visualizer = meshcat.Visualizer(zmq_url=self.server.zmq_url)
+            chain = machine_model.chain
+            self._pinocchio = MeshcatVisualizer(chain.model, chain.collision_model, chain.visual_model)
+            self._pinocchio.initViewer(viewer=self.visualizer)
+            self._pinocchio.loadViewerModel(rootNodeName=ROOT)
+            self._set_scene()
+        except BaseException:
+            self.close()
+            raise
+
+    @property
+    def url(self) -> str:
+        """The live viewer's address (127.0.0.1)."""
+        return self.server.web_url
+
+    def display(self, q: np.ndarray) -> None:
+        self._pinocchio.display(q)
+
+    def draw_polyline(self, name: str, points: np.ndarray, rgba, *, closed: bool = False) -> None:
+        g = self._meshcat.geometry
+        kind = g.LineLoop if closed else g.Line
+        line = kind(g.PointsGeometry(np.asarray(points, dtype=np.float32).T), g.LineBasicMaterial(color=_hex(rgba), linewidth=2))
+        self.visualizer[f"overlay/{name}"].set_object(line)
+
+    def set_caption(self, text: str) -> None:
+        g, tf = self._meshcat.geometry, self._meshcat.transformations
+        width, height = 0.9, 0.08  # [m]
+        texture = g.ImageTexture(image=g.PngImage(_caption_png(text, width / height)))
+        plate = g.Box([width, 0.001, height])
+        self.visualizer["overlay/caption"].set_object(plate, g.MeshBasicMaterial(map=texture))
+        top = self.machine_model.layout.platform_origin_in_world[2] + 0.2
+        self.visualizer["overlay/caption"].set_transform(tf.translation_matrix([0.0, self.front_y, top]))
+
+    def animate(self, playback: Playback, *, time_scale: float, repetitions: int) -> None:
+        animation_module, tf, g = self._meshcat.animation, self._meshcat.transformations, self._meshcat.geometry
+        spacing = playback.period / len(playback.time)  # [s] machine time between samples
+        frame_rate = time_scale / spacing
+        animation = animation_module.Animation(default_framerate=frame_rate)
+        marker = self.visualizer["overlay/cm_marker"]
+        marker.set_object(g.Sphere(0.008), g.MeshLambertMaterial(color=_hex((0.85, 0.1, 0.1, 1.0))))
+        live = self._pinocchio.viewer
+        try:
+            for index, (q, cm) in enumerate(zip(playback.configurations, self.in_front(playback.cm_path))):
+                with animation.at_frame(self.visualizer, index) as frame:
+                    self._pinocchio.viewer = frame
+                    self._pinocchio.display(q)
+                    frame["overlay/cm_marker"].set_transform(tf.translation_matrix(cm))
+            with animation.at_frame(self.visualizer, len(playback.configurations)) as frame:  # close the loop
+                self._pinocchio.viewer = frame
+                self._pinocchio.display(playback.configurations[0])
+                frame["overlay/cm_marker"].set_transform(tf.translation_matrix(self.in_front(playback.cm_path[:1])[0]))
+        finally:
+            self._pinocchio.viewer = live
+        self.visualizer.set_animation(animation, play=True, repetitions=repetitions)
+
+    def static_html(self) -> str:
+        """The current scene and animation as one self-contained HTML page."""
+        return self.visualizer.static_html()
+
+    def save(self, path: Union[str, Path]) -> Path:
+        """Write :meth:`static_html` to ``path`` atomically."""
+        text = self.static_html()
+        with atomic_path(path) as temporary:
+            Path(temporary).write_text(text, encoding="utf-8")
+        return Path(path)
+
+    def embed(self, height: int = 420):
+        """The scene inline in a notebook (the static page in an iframe; no server needed later)."""
+        from IPython.display import HTML
+
+        source = html.escape(self.static_html(), quote=True)
+        return HTML(f'<div><iframe srcdoc="{source}" style="width: 100%; height: {height}px; border: none"></iframe></div>')
+
+    def close(self) -> None:
+        """Disconnect and stop the server process."""
+        visualizer = getattr(self, "visualizer", None)
+        if visualizer is not None:
+            with contextlib.suppress(Exception):
+                visualizer.window.zmq_socket.close(linger=0)
+        self.server.stop()
+
+    def _set_scene(self) -> None:
+        """Light background, no grid, the camera in front of the machine."""
+        tf = self._meshcat.transformations
+        for node in ("/Grid", "/Axes"):
+            self.visualizer[node].set_property("visible", False)
+        self.visualizer["/Background"].set_property("top_color", [1.0, 1.0, 1.0])
+        self.visualizer["/Background"].set_property("bottom_color", [0.82, 0.84, 0.86])
+        target = self.machine_model.layout.platform_origin_in_world * np.array([1.0, 1.0, 0.8])
+        self.visualizer["/Cameras/default"].set_transform(tf.translation_matrix(target))
+        # the camera's position is in three.js axes under the "rotated" node: (x, z, −y) of the world
+        offset = CAMERA_OFFSET
+        self.visualizer["/Cameras/default/rotated/<object>"].set_property("position", [offset[0], offset[2], -offset[1]])
+
+
+def _caption_png(text: str, aspect: float) -> bytes:
+    """The caption rendered as a PNG image of the given aspect ratio."""
+    from pneuvib.plotting.figure_file import new_figure
+
+    height_inches = 0.4
+    figure = new_figure(figsize=(height_inches * aspect, height_inches), layout=None)
+    figure.patch.set_facecolor("white")
+    figure.text(0.5, 0.5, textwrap.fill(text, 64), ha="center", va="center", fontsize=9, linespacing=1.4)
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=200)
+    return buffer.getvalue()
