@@ -171,19 +171,20 @@ class StrokeLimitError(PneuvibError):
 
     Attributes:
         leg: Name of the leg.
-        time: First time the limit is passed [s].
+        time: First time the limit is passed [s], or None outside a motion.
         stroke: The stroke there [m].
         limit: The limit passed [m].
     """
 
-    def __init__(self, leg: str, time: float, stroke: float, limit: float):
+    def __init__(self, leg: str, time, stroke: float, limit: float):
         self.leg = leg
         self.time = time
         self.stroke = stroke
         self.limit = limit
         self.excess = stroke - limit
+        when = "" if time is None else f" at t = {time:.6g} s"
         super().__init__(
-            f"{leg} leaves its stroke range at t = {time:.6g} s: stroke {stroke * 1e3:.4g} mm is "
+            f"{leg} leaves its stroke range{when}: stroke {stroke * 1e3:.4g} mm is "
             f"{abs(self.excess) * 1e3:.4g} mm beyond the limit {limit * 1e3:.4g} mm "
             "(stroke_limits.shortest/longest)"
         )
@@ -203,4 +204,25 @@ class SingularPoseError(PneuvibError):
         super().__init__(
             f"the platform reaches a singular pose at t = {time:.6g} s: the leg-rate Jacobian's "
             f"condition number is {condition:.3g}"
+        )
+
+
+class PressureRangeError(PneuvibError):
+    """A pressure, or the stiffness it would take, is outside what the cylinder allows.
+
+    Attributes:
+        leg: Leg name.
+        quantity: What was asked for, e.g. "charge pressure" or "stiffness".
+        value: The rejected value (SI).
+        reachable: (lowest, highest) reachable values (SI).
+    """
+
+    def __init__(self, leg: str, quantity: str, value: float, reachable: tuple[float, float], unit: str):
+        self.leg = leg
+        self.quantity = quantity
+        self.value = value
+        self.reachable = reachable
+        super().__init__(
+            f"{leg}: {quantity} {value:.6g} {unit} is out of range; reachable: "
+            f"{reachable[0]:.6g} .. {reachable[1]:.6g} {unit} (pneumatics.max_pressure sets the top)"
         )

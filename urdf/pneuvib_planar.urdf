@@ -258,7 +258,7 @@
     <child link="leg1_piston"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10000.0" velocity="10.0" lower="-0.02" upper="0.02"/>
+    <limit effort="10000.0" velocity="10.0" lower="-0.0125" upper="0.0125"/>
   </joint>
   <joint name="leg3_base_pivot" type="revolute">
     <parent link="base"/>
@@ -272,7 +272,7 @@
     <child link="leg3_piston"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10000.0" velocity="10.0" lower="-0.02" upper="0.02"/>
+    <limit effort="10000.0" velocity="10.0" lower="-0.0125" upper="0.0125"/>
   </joint>
   <joint name="leg2_base_pivot" type="revolute">
     <parent link="base"/>
@@ -286,7 +286,7 @@
     <child link="leg2_piston"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10000.0" velocity="10.0" lower="-0.02" upper="0.02"/>
+    <limit effort="10000.0" velocity="10.0" lower="-0.0125" upper="0.0125"/>
   </joint>
   <joint name="leg5_base_pivot" type="revolute">
     <parent link="base"/>
@@ -300,7 +300,7 @@
     <child link="leg5_piston"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10000.0" velocity="10.0" lower="-0.02" upper="0.02"/>
+    <limit effort="10000.0" velocity="10.0" lower="-0.0125" upper="0.0125"/>
   </joint>
   <joint name="leg4_base_pivot" type="revolute">
     <parent link="base"/>
@@ -314,7 +314,7 @@
     <child link="leg4_piston"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10000.0" velocity="10.0" lower="-0.02" upper="0.02"/>
+    <limit effort="10000.0" velocity="10.0" lower="-0.0125" upper="0.0125"/>
   </joint>
   <joint name="leg6_base_pivot" type="revolute">
     <parent link="base"/>
@@ -328,7 +328,7 @@
     <child link="leg6_piston"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10000.0" velocity="10.0" lower="-0.02" upper="0.02"/>
+    <limit effort="10000.0" velocity="10.0" lower="-0.0125" upper="0.0125"/>
   </joint>
   <material name="base">
     <color rgba="0.35 0.35 0.38 1.0"/>

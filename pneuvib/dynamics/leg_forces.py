@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Optional
 
 import numpy as np
 
@@ -59,17 +60,28 @@ class ForceParameters:
 class LegForces:
     """Generalised forces of the legs on a machine model.
 
+    Springs are linear with stiffness k per leg (``parameters.stiffness``, or
+    the stiffness a leg's ``charge_pressure`` gives), or with
+    ``supports.model = "gas"`` the legs' polytropic gas springs charged to
+    that stiffness. With ``drive.model = "chamber"`` the actuators' forces
+    come from chamber pressures, which are auxiliary states of the
+    simulation; otherwise they are the ideal F0 (sin(ωt − φ) + 1).
+
     Args:
         machine_model: The model whose slide joints carry the forces.
         parameters: k, c, F0, Δφ and ω.
     """
 
     def __init__(self, machine_model: MachineModel, parameters: ForceParameters):
+        from pneuvib.pneumatics.chamber_drive import ChamberDrive
+        from pneuvib.pneumatics.gas_spring import GasSpring
+
+        machine = machine_model.machine
         self.parameters = parameters
         self.nv = machine_model.model.nv
         self.slide_q = np.array([leg.slide_q for leg in machine_model.legs])
         self.slide_v = np.array([leg.slide_v for leg in machine_model.legs])
-        legs = machine_model.machine.legs
+        legs = machine.legs
         self.n_legs = len(legs)
         # (leg index, phase lag [rad]) of each actuator
         self.actuators = [
@@ -77,26 +89,72 @@ class LegForces:
             for i, leg in enumerate(legs)
             if leg.is_actuator
         ]
+        stiffened = machine.with_overrides({"supports.stiffness": parameters.stiffness})
+        self.stiffness = np.array(
+            [
+                parameters.stiffness if leg.charge_pressure is None else GasSpring.of_leg(stiffened, leg).stiffness
+                for leg in legs
+            ]
+        )
+        self.gas_springs = (
+            [GasSpring.of_leg(stiffened, leg) for leg in legs] if machine.supports.model == "gas" else None
+        )
+        self.chambers = (
+            ChamberDrive(machine, parameters.force_amplitude, parameters.phase_offset, parameters.angular_frequency)
+            if machine.drive.model == "chamber"
+            else None
+        )
 
-    def actuator_forces(self, t: float) -> np.ndarray:
+    @property
+    def auxiliary_size(self) -> int:
+        """Number of auxiliary states (chamber pressures)."""
+        return 0 if self.chambers is None else self.chambers.size
+
+    def initial_auxiliary(self) -> np.ndarray:
+        """Auxiliary states at t = 0."""
+        return np.zeros(0) if self.chambers is None else self.chambers.initial_pressures()
+
+    def actuator_forces(self, t: float, auxiliary: Optional[np.ndarray] = None) -> np.ndarray:
         """Drive force of each leg at time t [N], zero for supports, shape (n_legs,)."""
-        p = self.parameters
         forces = np.zeros(self.n_legs)
+        if self.chambers is not None:
+            forces[self.chambers.legs] = self.chambers.forces(auxiliary)
+            return forces
+        p = self.parameters
         for index, lag in self.actuators:
             forces[index] = p.force_amplitude * (math.sin(p.angular_frequency * t - lag) + 1.0)
         return forces
 
-    def slide_forces(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Total force along each leg, positive lengthening [N], shape (n_legs,)."""
-        p = self.parameters
-        return self.actuator_forces(t) - p.stiffness * q[self.slide_q] - p.damping * v[self.slide_v]
+    def spring_forces(self, strokes: np.ndarray) -> np.ndarray:
+        """Spring force along each leg [N], lengthening, shape (n_legs,)."""
+        if self.gas_springs is None:
+            return -self.stiffness * strokes
+        return np.array([float(spring.force(s)) for spring, s in zip(self.gas_springs, strokes)])
 
-    def generalised_forces(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def slide_forces(self, t: float, q: np.ndarray, v: np.ndarray, auxiliary: Optional[np.ndarray] = None) -> np.ndarray:
+        """Total force along each leg, positive lengthening [N], shape (n_legs,)."""
+        return (
+            self.actuator_forces(t, auxiliary)
+            + self.spring_forces(q[self.slide_q])
+            - self.parameters.damping * v[self.slide_v]
+        )
+
+    def generalised_forces(self, t: float, q: np.ndarray, v: np.ndarray, auxiliary: Optional[np.ndarray] = None) -> np.ndarray:
         """The legs' forces as joint torques/forces, shape (nv,)."""
         tau = np.zeros(self.nv)
-        tau[self.slide_v] = self.slide_forces(t, q, v)
+        tau[self.slide_v] = self.slide_forces(t, q, v, auxiliary)
         return tau
+
+    def auxiliary_rates(self, t: float, q: np.ndarray, v: np.ndarray, auxiliary: np.ndarray) -> np.ndarray:
+        """Time derivative of the auxiliary states."""
+        if self.chambers is None:
+            return np.zeros(0)
+        legs = self.chambers.legs
+        return self.chambers.pressure_rates(t, auxiliary, q[self.slide_q[legs]], v[self.slide_v[legs]])
 
     def spring_energy(self, q: np.ndarray) -> float:
         """Elastic energy stored in the leg springs [J]."""
-        return 0.5 * self.parameters.stiffness * float(np.sum(q[self.slide_q] ** 2))
+        strokes = q[self.slide_q]
+        if self.gas_springs is None:
+            return 0.5 * float(np.sum(self.stiffness * strokes**2))
+        return float(sum(spring.energy(s) for spring, s in zip(self.gas_springs, strokes)))

@@ -38,10 +38,18 @@ class MachineDynamics:
         )
         self._data = machine_model.model.createData()
 
-    def acceleration(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Joint accelerations at time t [s], shape (nv,)."""
-        tau = self.forces.generalised_forces(t, q, v)
+    def acceleration(self, t: float, q: np.ndarray, v: np.ndarray, auxiliary: Optional[np.ndarray] = None) -> np.ndarray:
+        """Joint accelerations at time t [s], shape (nv,).
+
+        ``auxiliary`` are the leg forces' extra states (chamber pressures), if any.
+        """
+        tau = self.forces.generalised_forces(t, q, v, auxiliary)
         return self.closed_chain.acceleration(q, v, tau)
+
+    @property
+    def auxiliary_size(self) -> int:
+        """Number of auxiliary states the leg forces carry."""
+        return self.forces.auxiliary_size
 
     def energy(self, q: np.ndarray, v: np.ndarray) -> float:
         """Kinetic + gravitational + spring energy [J] (gravity's zero at z = 0)."""

@@ -17,6 +17,7 @@ from pneuvib.machine.parameters import (
     PaperResults,
     Plate,
     Platform,
+    Pneumatics,
     StrokeLimits,
     Supports,
 )
@@ -31,6 +32,7 @@ __all__ = [
     "PaperResults",
     "Plate",
     "Platform",
+    "Pneumatics",
     "StrokeLimits",
     "Supports",
     "apply_overrides",

@@ -106,6 +106,9 @@ class Leg:
         bore: Cylinder bore diameter [m].
         actuator: ``"lead"`` for F0 (sin ωt + 1), ``"lag"`` for
             F0 (sin(ωt − Δφ) + 1), or None for a passive support.
+        charge_pressure: Absolute cap-side pressure at the reference pose
+            [Pa]; when given, it sets this leg's stiffness instead of
+            ``supports.stiffness`` (see :mod:`pneuvib.pneumatics`).
     """
 
     name: str = parameter("")
@@ -114,6 +117,7 @@ class Leg:
     depth_y: float = parameter("m", FINITE)
     bore: float = parameter("m", POSITIVE)
     actuator: Optional[str] = parameter("", one_of("lead", "lag"), default=None)
+    charge_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
 
     @property
     def is_actuator(self) -> bool:
@@ -144,16 +148,58 @@ class StrokeLimits:
     """How far every leg may shorten and lengthen from its reference length.
 
     ASSUMPTION: the paper gives no cylinder strokes. The defaults are a
-    40 mm-stroke cylinder at mid-stroke at the reference pose, ±20 mm, which
-    is ten times the largest stroke the paper's 2.5 mm × 0.5 mm ellipse needs.
+    25 mm-stroke cylinder (a standard ISO 15552 stroke) at mid-stroke at the
+    reference pose, ±12.5 mm: six times the largest stroke the paper's
+    2.5 mm × 0.5 mm ellipse needs, and short enough that a Ø32 gas spring
+    reaches 100 N/mm below its 10 bar rating (see :class:`Pneumatics`).
 
     Attributes:
         shortest: Most negative stroke, leg length minus reference length [m].
         longest: Most positive stroke [m].
     """
 
-    shortest: float = parameter("m", Rule(lambda x: x < 0 and math.isfinite(x), "a finite number < 0"), default=-0.020)
-    longest: float = parameter("m", POSITIVE, default=0.020)
+    shortest: float = parameter("m", Rule(lambda x: x < 0 and math.isfinite(x), "a finite number < 0"), default=-0.0125)
+    longest: float = parameter("m", POSITIVE, default=0.0125)
+
+
+@dataclass(frozen=True)
+class Pneumatics:
+    """Air and cylinder data of the pneumatic model (all optional in a machine file).
+
+    ASSUMPTIONS, as the paper gives no figures: ISO 15552 cylinders (rods
+    Ø12 on Ø32 and Ø16 on Ø40 bores, rated 10 bar), 6 bar shop air, 2 cm³ of
+    dead volume per chamber (ports and fittings), and a proportional valve of
+    2 dm³/(s bar) sonic conductance.
+
+    Attributes:
+        atmospheric_pressure: Absolute ambient pressure [Pa].
+        supply_pressure: Gauge supply pressure of the actuators' valves [Pa].
+        max_pressure: Highest gauge pressure a chamber may be charged to [Pa].
+        polytropic_index: n in p V^n = const [-], 1.0 (isothermal) to 1.4
+            (adiabatic). 1.4: at 16 Hz a period (62.5 ms) is far shorter than
+            a small chamber's thermal time constant (of the order of seconds),
+            so the air has no time to exchange heat with the walls.
+        dead_volume: Volume of each chamber beyond the swept bore [m³].
+        support_rod_diameter: Rod diameter of the supports [m].
+        actuator_rod_diameter: Rod diameter of the actuators [m].
+        gas_temperature: Air temperature [K].
+        valve_sonic_conductance: ISO 6358 sonic conductance C of the
+            actuators' valves [m³/(s Pa)].
+        valve_critical_ratio: ISO 6358 critical pressure ratio b [-].
+        valve_pressure_band: Pressure error that opens the valve fully [Pa].
+    """
+
+    atmospheric_pressure: float = parameter("Pa", POSITIVE, default=101325.0)
+    supply_pressure: float = parameter("Pa", POSITIVE, default=6.0e5)
+    max_pressure: float = parameter("Pa", POSITIVE, default=10.0e5)
+    polytropic_index: float = parameter("-", Rule(lambda n: 1.0 <= n <= 1.4, "a number in [1.0, 1.4]"), default=1.4)
+    dead_volume: float = parameter("m³", POSITIVE, default=2.0e-6)
+    support_rod_diameter: float = parameter("m", POSITIVE, default=0.012)
+    actuator_rod_diameter: float = parameter("m", POSITIVE, default=0.016)
+    gas_temperature: float = parameter("K", POSITIVE, default=293.15)
+    valve_sonic_conductance: float = parameter("m³/(s Pa)", POSITIVE, default=2.0e-8)
+    valve_critical_ratio: float = parameter("-", Rule(lambda b: 0.0 <= b < 1.0, "a number in [0, 1)"), default=0.3)
+    valve_pressure_band: float = parameter("Pa", POSITIVE, default=0.3e5)
 
 
 @dataclass(frozen=True)
@@ -164,10 +210,14 @@ class Supports:
         stiffness: Spring rate along the leg [N/m]; the rest length is the
             leg's length at the reference pose.
         damping: Viscous damping along the leg [N s/m].
+        model: ``"linear"`` springs, or ``"gas"``: every leg's spring is the
+            nonlinear polytropic gas spring of its cylinder, charged to the
+            stiffness above (or to the leg's ``charge_pressure``).
     """
 
     stiffness: float = parameter("N/m", POSITIVE)
     damping: float = parameter("N s/m", NON_NEGATIVE)
+    model: str = parameter("", one_of("linear", "gas"), default="linear")
 
 
 @dataclass(frozen=True)
@@ -180,6 +230,9 @@ class Drive:
         frequency: Drive frequency f, ω = 2π f [Hz].
         eq47_force_amplitude: F0 of the paper's Eq. (47) [N].
         eq47_phase: Phase of the paper's Eq. (47) [rad].
+        model: ``"ideal"`` forces, or ``"chamber"``: each actuator's force
+            comes from its cap-chamber pressure, fed by a valve that tracks
+            the ideal force (:mod:`pneuvib.pneumatics.chamber_drive`).
     """
 
     force_amplitude: float = parameter("N", NON_NEGATIVE)
@@ -187,6 +240,7 @@ class Drive:
     frequency: float = parameter("Hz", POSITIVE)
     eq47_force_amplitude: float = parameter("N", NON_NEGATIVE)
     eq47_phase: float = parameter("rad", FINITE)
+    model: str = parameter("", one_of("ideal", "chamber"), default="ideal")
 
     @property
     def angular_frequency(self) -> float:
@@ -249,7 +303,9 @@ class Machine:
         kinematics: Prescribed CM path of the inverse kinematics.
         paper_results: The paper's optimisation result.
         stroke_limits: Stroke range of every leg (optional in the file; see
-            :class:`StrokeLimits` for the assumed default).
+            :class:`StrokeLimits` for the assumed default). The cylinders'
+            stroke is its length, the reference pose at mid-stroke.
+        pneumatics: Air and cylinder data (optional; see :class:`Pneumatics`).
     """
 
     platform: Platform
@@ -262,6 +318,7 @@ class Machine:
     kinematics: Kinematics
     paper_results: PaperResults
     stroke_limits: StrokeLimits = StrokeLimits()
+    pneumatics: Pneumatics = Pneumatics()
 
     def leg(self, name: str) -> Leg:
         """The leg called ``name``.

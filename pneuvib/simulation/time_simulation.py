@@ -58,7 +58,11 @@ class TimeSimulation:
         self.machine_model = dynamics.machine_model
         self.chain = self.machine_model.chain
         self._data = self.chain.model.createData()
-        self.integrator = CommutatorFreeRK4(self.chain.model, dynamics.acceleration)
+        self.integrator = CommutatorFreeRK4(
+            self.chain.model,
+            dynamics.acceleration,
+            dynamics.forces.auxiliary_rates if dynamics.auxiliary_size else None,
+        )
 
     @property
     def time_step(self) -> float:
@@ -77,28 +81,33 @@ class TimeSimulation:
         t0: float = 0.0,
         q0: Optional[np.ndarray] = None,
         v0: Optional[np.ndarray] = None,
+        w0: Optional[np.ndarray] = None,
     ) -> Trajectory:
-        """Integrate ``steps`` steps from (t0, q0, v0); the result holds steps + 1 samples.
+        """Integrate ``steps`` steps from (t0, q0, v0, w0); the result holds steps + 1 samples.
 
         Args:
             steps: Number of steps of :attr:`time_step`.
             t0: Start time [s].
             q0: Start configuration (assembled); None starts at the reference pose.
             v0: Start velocity (satisfying J v = 0); None starts at rest.
+            w0: Start auxiliary states (chamber pressures [Pa]); None takes
+                the leg forces' initial ones.
         """
         if q0 is None:
             q0, v_rest = self.initial_state()
             v0 = v_rest if v0 is None else v0
         v0 = np.zeros(self.chain.model.nv) if v0 is None else v0
+        w0 = self.dynamics.forces.initial_auxiliary() if w0 is None else w0
         dt = self.time_step
         qs = np.empty((steps + 1, self.chain.model.nq))
         vs = np.empty((steps + 1, self.chain.model.nv))
-        qs[0], vs[0] = q0, v0
+        ws = np.empty((steps + 1, len(w0)))
+        qs[0], vs[0], ws[0] = q0, v0, w0
         worst = self._violation(q0)
         projections = 0
-        q, v = q0, v0
+        q, v, w = q0, v0, w0
         for i in range(steps):
-            q, v = self.integrator.step(t0 + i * dt, q, v, dt)
+            q, v, w = self.integrator.step_with_auxiliary(t0 + i * dt, q, v, w, dt)
             violation = self._violation(q)
             if violation > self.settings.projection_tolerance:
                 q = assemble(self.chain, q, data=self._data)
@@ -106,7 +115,7 @@ class TimeSimulation:
                 violation = self._violation(q)
                 projections += 1
             worst = max(worst, violation)
-            qs[i + 1], vs[i + 1] = q, v
+            qs[i + 1], vs[i + 1], ws[i + 1] = q, v, w
         return Trajectory(
             time=t0 + dt * np.arange(steps + 1),
             q=qs,
@@ -114,6 +123,7 @@ class TimeSimulation:
             platform_pose=self.machine_model.platform_poses(qs),
             max_constraint_violation=worst,
             projections=projections,
+            auxiliary=ws,
         )
 
     def _violation(self, q: np.ndarray) -> float:

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Sequence
 
 import numpy as np
 
@@ -22,6 +23,8 @@ class Trajectory:
         max_constraint_violation: Largest loop-closure violation over the
             samples [m].
         projections: Steps after which drift was projected out.
+        auxiliary: Auxiliary states, e.g. actuator chamber pressures [Pa],
+            shape (n, m); m = 0 without them.
     """
 
     time: np.ndarray
@@ -30,6 +33,7 @@ class Trajectory:
     platform_pose: np.ndarray
     max_constraint_violation: float
     projections: int
+    auxiliary: np.ndarray
 
     @property
     def cm(self) -> np.ndarray:
@@ -38,3 +42,32 @@ class Trajectory:
 
     def __len__(self) -> int:
         return len(self.time)
+
+    def window(self, samples: slice) -> "Trajectory":
+        """The samples in ``samples`` (violation and projection counts are the whole run's)."""
+        return replace(
+            self,
+            time=self.time[samples],
+            q=self.q[samples],
+            v=self.v[samples],
+            platform_pose=self.platform_pose[samples],
+            auxiliary=self.auxiliary[samples],
+        )
+
+    @classmethod
+    def concatenate(cls, pieces: Sequence["Trajectory"]) -> "Trajectory":
+        """Consecutive runs as one; each piece after the first starts where the previous ended."""
+        first, rest = pieces[0], pieces[1:]
+
+        def joined(field):
+            return np.concatenate([getattr(first, field)] + [getattr(p, field)[1:] for p in rest])
+
+        return cls(
+            time=joined("time"),
+            q=joined("q"),
+            v=joined("v"),
+            platform_pose=joined("platform_pose"),
+            max_constraint_violation=max(p.max_constraint_violation for p in pieces),
+            projections=sum(p.projections for p in pieces),
+            auxiliary=joined("auxiliary"),
+        )

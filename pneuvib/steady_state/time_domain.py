@@ -49,17 +49,8 @@ class SteadyState:
 
     def last_period(self) -> Trajectory:
         """The final, steady period (steps_per_period samples, endpoint excluded)."""
-        n = self.steps_per_period
-        tr = self.trajectory
-        window = slice(len(tr) - 1 - n, len(tr) - 1)
-        return Trajectory(
-            time=tr.time[window],
-            q=tr.q[window],
-            v=tr.v[window],
-            platform_pose=tr.platform_pose[window],
-            max_constraint_violation=tr.max_constraint_violation,
-            projections=tr.projections,
-        )
+        end = len(self.trajectory) - 1
+        return self.trajectory.window(slice(end - self.steps_per_period, end))
 
     def as_dict(self) -> dict:
         """The result as plain JSON data (SI units, radians, plus ``alpha_deg``)."""
@@ -113,8 +104,10 @@ def steady_state_by_simulation(
                 break
         if periods >= max_periods:
             raise SteadyStateNotReachedError(periods, change, tolerance)
-        pieces.append(simulation.run(n, t0=float(last.time[-1]), q0=last.q[-1], v0=last.v[-1]))
-    trajectory = _concatenate(pieces)
+        pieces.append(
+            simulation.run(n, t0=float(last.time[-1]), q0=last.q[-1], v0=last.v[-1], w0=last.auxiliary[-1])
+        )
+    trajectory = Trajectory.concatenate(pieces)
     omega = simulation.dynamics.parameters.angular_frequency
     window = slice(len(trajectory) - 1 - n, len(trajectory) - 1)
     t, cm = trajectory.time[window], trajectory.cm[window]
@@ -158,16 +151,3 @@ def _relative_change(previous: np.ndarray, current: np.ndarray) -> float:
     size = float(np.max(np.linalg.norm(current - current.mean(axis=0), axis=1)))
     difference = float(np.max(np.linalg.norm(current - previous, axis=1)))
     return difference / size if size > 0.0 else difference
-
-
-def _concatenate(pieces: list[Trajectory]) -> Trajectory:
-    first = pieces[0]
-    rest = pieces[1:]
-    return Trajectory(
-        time=np.concatenate([first.time] + [p.time[1:] for p in rest]),
-        q=np.concatenate([first.q] + [p.q[1:] for p in rest]),
-        v=np.concatenate([first.v] + [p.v[1:] for p in rest]),
-        platform_pose=np.concatenate([first.platform_pose] + [p.platform_pose[1:] for p in rest]),
-        max_constraint_violation=max(p.max_constraint_violation for p in pieces),
-        projections=sum(p.projections for p in pieces),
-    )
