@@ -1,0 +1,92 @@
+"""Pinocchio-backed functions as CasADi Functions with exact Jacobians.
+
+PyPI's ``pin`` has no ``pinocchio.casadi``; :class:`JacobianCallback` wraps
+any function that returns its value together with its Jacobians, so that
+CasADi's AD (and IPOPT) can use it like a native Function.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import casadi
+import numpy as np
+
+ValueAndJacobians = Callable[..., tuple[np.ndarray, Sequence[np.ndarray]]]
+
+
+class JacobianCallback(casadi.Callback):
+    """A CasADi Function y = f(x1, …, xn) whose Jacobian ∂y/∂xi comes with the value.
+
+    Args:
+        name: The Function's name.
+        input_sizes: Sizes of the column-vector inputs.
+        output_size: Size of the column-vector output.
+        evaluate: evaluate(*inputs) → (y, [∂y/∂x1, …, ∂y/∂xn]) with numpy arrays.
+    """
+
+    def __init__(self, name: str, input_sizes: Sequence[int], output_size: int, evaluate: ValueAndJacobians):
+        casadi.Callback.__init__(self)
+        self.input_sizes = list(input_sizes)
+        self.output_size = output_size
+        self._evaluate = evaluate
+        self._cache_key = None
+        self._cache_value = None
+        self._jacobian = None
+        self.construct(name, {"enable_fd": False})
+
+    def get_n_in(self):
+        return len(self.input_sizes)
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return casadi.Sparsity.dense(self.input_sizes[i], 1)
+
+    def get_sparsity_out(self, i):
+        return casadi.Sparsity.dense(self.output_size, 1)
+
+    def value_and_jacobians(self, *inputs):
+        """Cached evaluate(): IPOPT asks for the value and the Jacobian at the same point."""
+        arrays = [np.asarray(x, dtype=float).ravel() for x in inputs]
+        key = b"".join(a.tobytes() for a in arrays)
+        if key != self._cache_key:
+            self._cache_value = self._evaluate(*arrays)
+            self._cache_key = key
+        return self._cache_value
+
+    def eval(self, arg):
+        value, _ = self.value_and_jacobians(*arg)
+        return [casadi.DM(value)]
+
+    def has_jacobian(self):
+        return True
+
+    def get_jacobian(self, name, inames, onames, opts):
+        owner = self
+
+        class Jacobian(casadi.Callback):
+            def __init__(self):
+                casadi.Callback.__init__(self)
+                self.construct(name, {"enable_fd": False})
+
+            def get_n_in(self):
+                return len(owner.input_sizes) + 1
+
+            def get_n_out(self):
+                return len(owner.input_sizes)
+
+            def get_sparsity_in(self, i):
+                size = owner.input_sizes[i] if i < len(owner.input_sizes) else owner.output_size
+                return casadi.Sparsity.dense(size, 1)
+
+            def get_sparsity_out(self, i):
+                return casadi.Sparsity.dense(owner.output_size, owner.input_sizes[i])
+
+            def eval(self, arg):
+                _, jacobians = owner.value_and_jacobians(*arg[: len(owner.input_sizes)])
+                return [casadi.DM(j) for j in jacobians]
+
+        self._jacobian = Jacobian()
+        return self._jacobian
