@@ -6,10 +6,17 @@ import argparse
 import sys
 from typing import Optional, Sequence
 
-from pneuvib.cli import kinematics_command, pneumatics_command, simulate_command, urdf_command, view_command
+from pneuvib.cli import (
+    kinematics_command,
+    optimize_command,
+    pneumatics_command,
+    simulate_command,
+    urdf_command,
+    view_command,
+)
 from pneuvib.exceptions import PneuvibError
 
-COMMANDS = (simulate_command, kinematics_command, pneumatics_command, view_command, urdf_command)
+COMMANDS = (simulate_command, kinematics_command, optimize_command, pneumatics_command, view_command, urdf_command)
 USAGE_ERROR = 2
 
 

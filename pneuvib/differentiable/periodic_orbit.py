@@ -116,14 +116,17 @@ class PeriodicOrbit:
             on top of :data:`DEFAULT_SOLVER_OPTIONS`.
     """
 
-    def __init__(self, machine: Machine, *, harmonics: int = 4, solver_options: Optional[dict] = None):
+    def __init__(self, machine: Machine, *, harmonics: int = 3, solver_options: Optional[dict] = None):
         self.machine = machine
         self.dynamics = ReducedMachineDynamics(machine)
         self.samples = 2 * harmonics + 1
         self.theta = 2.0 * np.pi * np.arange(self.samples) / self.samples
         self.derivative = spectral_derivative(self.samples)
         self.second_derivative = self.derivative @ self.derivative
-        self.residual = JacobianCallback("collocation_residual", [3 * self.samples, 5], 3 * self.samples, self._residual)
+        self.n_legs = len(machine.legs)
+        self.residual = JacobianCallback(
+            "collocation_residual_and_strokes", [3 * self.samples, 5], 3 * self.samples + self.samples * self.n_legs, self._residual
+        )
         self.ellipse = ellipse_function(self.samples)
         symbol = casadi.MX.sym("Y", 3 * self.samples)
         self._ellipse_jacobian = casadi.Function("ellipse_jacobian", [symbol], [casadi.jacobian(self.ellipse(symbol), symbol)])
@@ -131,12 +134,19 @@ class PeriodicOrbit:
         y = casadi.MX.sym("Y", 3 * self.samples)
         p = casadi.MX.sym("p", 5)
         self.solver = casadi.nlpsol(
-            "periodic_orbit", "ipopt", {"x": y, "p": p, "f": 0, "g": self.residual(y, p)}, self.solver_options
+            "periodic_orbit", "ipopt", {"x": y, "p": p, "f": 0, "g": self.collocation(y, p)}, self.solver_options
         )
-        self._last = None
+
+    def collocation(self, y, p):
+        """The collocation residual R(Y, p) (CasADi expression)."""
+        return self.residual(y, p)[: 3 * self.samples]
+
+    def strokes(self, y, p):
+        """Leg strokes at the samples, sample-major (CasADi expression) [m]."""
+        return self.residual(y, p)[3 * self.samples :]
 
     def _residual(self, y: np.ndarray, p: np.ndarray):
-        """R(Y, p) with [∂R/∂Y, ∂R/∂p], and the strokes with ∂strokes/∂Y (kept for constraints)."""
+        """[R(Y, p); strokes(Y)] with their Jacobians [∂/∂Y, ∂/∂p]."""
         m = self.samples
         omega = p[4]
         poses = y.reshape(m, 3)
@@ -164,8 +174,11 @@ class PeriodicOrbit:
             )
             strokes.append(r.strokes)
             d_strokes.append(r.d_strokes)
-        self._last = (np.array(strokes), d_strokes)
-        return residual.ravel(), [d_y, d_p]
+        stroke_y = np.zeros((m * self.n_legs, 3 * m))
+        for j, block in enumerate(d_strokes):
+            stroke_y[j * self.n_legs : (j + 1) * self.n_legs, 3 * j : 3 * j + 3] = block
+        value = np.r_[residual.ravel(), np.ravel(strokes)]
+        return value, [np.vstack([d_y, stroke_y]), np.vstack([d_p, np.zeros((m * self.n_legs, 5))])]
 
     def initial_guess(self, parameters: np.ndarray) -> np.ndarray:
         """The reference pose at every sample."""
@@ -184,9 +197,10 @@ class PeriodicOrbit:
         result = self.solver(x0=x0, p=p, lbg=0.0, ubg=0.0)
         stats = self.solver.stats()
         y = np.array(result["x"]).ravel()
-        residual, (d_y, d_p) = self.residual.value_and_jacobians(y, p)
-        strokes, _ = self._last
-        sensitivity_y = -np.linalg.solve(d_y, d_p)
+        value, (d_all_y, d_all_p) = self.residual.value_and_jacobians(y, p)
+        n = 3 * self.samples
+        residual, strokes = value[:n], value[n:].reshape(self.samples, self.n_legs)
+        sensitivity_y = -np.linalg.solve(d_all_y[:n], d_all_p[:n])
         ellipse_jacobian = self.ellipse_jacobian(y)
         values = np.array(self.ellipse(y)).ravel()
         poses = y.reshape(self.samples, 3)

@@ -1,0 +1,180 @@
+"""``pneuvib optimize``: gradient-based design of F0, Δφ and k on the periodic steady state."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from pneuvib.atomic_file import atomic_path
+from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
+from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.machine.parameters import Machine
+
+UNITS = {"force_amplitude": ("F0", 1.0, "N"), "phase_offset": ("dphi", 1.0, "rad"), "stiffness": ("k", 1e-3, "N/mm")}
+
+
+def add_parser(subparsers) -> None:
+    """Register the command."""
+    parser = subparsers.add_parser(
+        "optimize",
+        help="optimise force amplitude, phase and stiffness on the periodic steady state (CasADi + IPOPT)",
+        description="Solve the periodic orbit and the design together as one CasADi NLP with IPOPT. "
+        "'paper': maximise the CM's x-amplitude (or the major semi-axis) within a box around "
+        "nominal, as the paper's ADAMS study; 'target': match a wanted ellipse within the stroke, "
+        "supply and pressure limits. World frame z up; the ellipse lies in the x-z plane.",
+    )
+    add_machine_options(parser)
+    parser.add_argument("--problem", choices=("paper", "target"), default="paper")
+    parser.add_argument("--objective", choices=("xa", "a"), default="xa", help="paper problem: maximise xa or a (default xa)")
+    parser.add_argument("--target", metavar="a=…,b=…,alpha=…", help="target problem: semi-axes [m] and inclination [deg] or alpha=free "
+                        "(default: the paper's section 5, a = 2.5 mm, b = 0.5 mm, alpha = 0)")
+    parser.add_argument("--bounds", default="30%", metavar="PCT%", help="paper problem: box half-width around nominal (default 30%%)")
+    parser.add_argument("--verify-grid", type=int, metavar="N", help="paper problem: also evaluate an N x N x N grid over the box")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--report", metavar="DIR", help="write result.json and a plot of the optimum into DIR")
+    parser.set_defaults(run=run)
+
+
+def parse_bounds(text: str) -> float:
+    """'30%' → 0.3."""
+    try:
+        value = float(text.rstrip("%")) / 100.0
+    except ValueError:
+        raise InvalidParameterError("--bounds", text, "a percentage such as 30%") from None
+    if not 0.0 < value < 1.0:
+        raise InvalidParameterError("--bounds", text, "a percentage between 0% and 100%")
+    return value
+
+
+def parse_target(text: str, machine: Machine):
+    """'a=…,b=…,alpha=…' → Target; alpha in degrees or 'free'."""
+    from pneuvib.optimisation.design_problem import Target
+
+    values = {"a": machine.kinematics.semi_axis_x, "b": machine.kinematics.semi_axis_z, "alpha": 0.0}
+    for item in filter(None, (text or "").split(",")):
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        if not sep or key not in values:
+            raise InvalidParameterError("--target", item, "items a=<m>, b=<m>, alpha=<deg>|free")
+        if key == "alpha" and raw.strip() == "free":
+            values["alpha"] = None
+            continue
+        try:
+            number = float(raw)
+        except ValueError:
+            raise InvalidParameterError(f"target.{key}", raw, "a number") from None
+        values[key] = math.radians(number) if key == "alpha" else number
+    return Target(**values)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the command; returns the exit code."""
+    from pneuvib.optimisation.design_problem import DesignProblem
+
+    if args.report and not Path(args.report).parent.is_dir():
+        raise OutputError(args.report, f"folder '{Path(args.report).parent}' does not exist")
+    machine = machine_from_options(args)
+    bounds = parse_bounds(args.bounds)
+    target = parse_target(args.target, machine) if args.problem == "target" else None
+    problem = DesignProblem(machine, bounds=bounds)
+    print(f"{'iter':>4} {'objective':>13} {'collocation':>11}  design", file=sys.stderr)
+    if args.problem == "paper":
+        result = problem.solve_paper(args.objective, progress=_print_iteration)
+    else:
+        result = problem.solve_target(target, progress=_print_iteration)
+    comparison = _paper_comparison(problem) if args.problem == "paper" else {}
+    grid = _verify_grid(problem, result, args) if args.verify_grid else None
+    data = {**result.as_dict(), **({"comparison": comparison} if comparison else {}), **({"grid": grid} if grid else {})}
+    if args.report:
+        _write_report(Path(args.report), data, problem, result)
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(_summary(result, comparison, grid, machine_label(args)))
+    return 0
+
+
+def _print_iteration(iteration, objective, violation, design) -> None:
+    text = "  ".join(f"{UNITS[n][0]}={v * UNITS[n][1]:.6g}" for n, v in design.items() if n in UNITS)
+    print(f"{iteration:4d} {objective:13.6e} {violation:11.2e}  {text}", file=sys.stderr, flush=True)
+
+
+def _paper_comparison(problem) -> dict:
+    """pneuvib's model at nominal and at the paper's Table 2 optimum."""
+    machine = problem.machine
+    paper = machine.paper_results
+    points = {
+        "nominal": problem.nominal,
+        "paper_table2": np.array([paper.dv1_force_amplitude, paper.dv2_phase_offset, paper.dv3_stiffness_n_per_mm * 1e3,
+                                  machine.supports.damping, machine.drive.angular_frequency]),
+    }
+    comparison = {}
+    for name, p in points.items():
+        state = problem.orbit.solve(p)
+        comparison[name] = {"force_amplitude": float(p[0]), "phase_offset": float(p[1]), "stiffness": float(p[2]),
+                            "ellipse": state.ellipse.as_dict()}
+    return comparison
+
+
+def _verify_grid(problem, result, args) -> dict:
+    from pneuvib.optimisation.grid_search import grid_search
+
+    def progress(done, total):
+        print(f"\rgrid {done}/{total}", end="", file=sys.stderr, flush=True)
+
+    grid = grid_search(problem.orbit, result.bounds, args.verify_grid, args.objective, progress=progress)
+    print(file=sys.stderr)
+    return {"points": args.verify_grid, "best_design": grid.best_design, "best_objective": grid.best_objective,
+            "designs": grid.designs, "evaluations": grid.evaluations, "failures": grid.failures, "wall_s": grid.wall_s,
+            "optimum_beats_grid": bool(result.objective >= grid.best_objective * (1 - 1e-4))}
+
+
+def _summary(result, comparison, grid, label) -> str:
+    e = result.ellipse
+    design = ", ".join(f"{UNITS[n][0]} = {v * UNITS[n][1]:.6g} {UNITS[n][2]}" for n, v in result.design.items() if n in UNITS)
+    lines = [
+        f"pneuvib optimize ({result.problem}): {label}",
+        "coordinates: world frame, z up; the ellipse lies in the x-z plane",
+        f"IPOPT: {result.status} after {result.iterations} iterations, {result.evaluations} dynamics evaluations, {result.wall_s:.2f} s",
+        f"design: {design}",
+        f"active bounds: {', '.join(f'{n} {b}' for n, b in result.active_bounds.items()) or 'none'}; "
+        f"KKT residual {result.kkt_residual:.1e}; collocation residual {result.constraint_violation:.1e} m/s²",
+        f"ellipse: xa = {e.xa * 1e3:.4f} mm, za = {e.za * 1e3:.4f} mm, a = {e.a * 1e3:.4f} mm, b = {e.b * 1e3:.4f} mm, "
+        f"alpha1 = {e.alpha_deg:.2f} deg",
+    ]
+    if result.target is not None:
+        verdict = "reached" if result.reachable else "NOT reachable within the limits; closest design shown"
+        lines.append(f"target a = {result.target.a * 1e3:.4f} mm, b = {result.target.b * 1e3:.4f} mm: {verdict}; "
+                     f"relative residuals {', '.join(f'{k} {v:+.2e}' for k, v in result.residuals.items())}")
+    for name, entry in comparison.items():
+        c = entry["ellipse"]
+        lines.append(f"{name:13}: F0 = {entry['force_amplitude']:.1f} N, dphi = {entry['phase_offset']:.4f} rad, "
+                     f"k = {entry['stiffness'] / 1e3:.1f} N/mm -> xa = {c['xa'] * 1e3:.4f} mm, a = {c['a'] * 1e3:.4f} mm")
+    if grid:
+        lines.append(f"grid {grid['points']}^3 ({grid['designs']} designs, {grid['wall_s']:.1f} s): best {grid['best_objective'] * 1e3:.6f} mm "
+                     f"at {grid['best_design']}; the optimum is {'not beaten' if grid['optimum_beats_grid'] else 'BEATEN'}")
+    return "\n".join(lines)
+
+
+def _write_report(folder: Path, data: dict, problem, result) -> None:
+    from pneuvib.plotting.figure_file import new_figure, save_figure
+
+    folder.mkdir(exist_ok=True)
+    with atomic_path(folder / "result.json") as temporary:
+        temporary.write_text(json.dumps(data, indent=2))
+    figure = new_figure(figsize=(6, 5))
+    axes = figure.subplots()
+    for label, state in (("nominal", problem.orbit.solve()), ("optimum", result.steady_state)):
+        outline = state.ellipse.points() * 1e3
+        axes.plot(outline[:, 0], outline[:, 1], label=f"{label}: a = {state.ellipse.a * 1e3:.3f} mm")
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.set_xlabel("x − x̄ [mm] (world x)")
+    axes.set_ylabel("z − z̄ [mm] (world z, up)")
+    axes.grid(True, lw=0.3)
+    axes.legend()
+    save_figure(figure, folder / "ellipse.png")

@@ -1,0 +1,343 @@
+"""Gradient-based design of the drive and the supports, as one CasADi NLP over the periodic orbit.
+
+The unknowns are the periodic orbit's collocation samples Y together with
+the scaled design variables s (each design parameter = nominal × s); the
+collocation residual R(Y, p(s)) = 0 is a constraint, so IPOPT optimises the
+steady state directly (simultaneous approach) with the exact Jacobians of
+:mod:`pneuvib.differentiable`. Problems:
+
+* ``paper``: maximise the CM's x-amplitude ("Platform_Xposition", objective
+  ``xa``) or the major semi-axis (``a``) over F0, Δφ and k within a box
+  around nominal (±30 % in the paper's section 7).
+* ``target``: least squares between the ellipse (a, b, α1) and a target,
+  honouring the stroke limits, the actuators' supply limit on F0 (F0 ≤
+  F_max/2, so the force F0 (sin + 1) never exceeds F_max and never goes
+  below 0, as F0 ≥ 0) and the stiffness range the supports' pressure range
+  allows.
+"""
+
+from __future__ import annotations
+
+import math
+import time as clock
+from dataclasses import dataclass, field
+from typing import Callable, Optional, Sequence
+
+import casadi
+import numpy as np
+
+from pneuvib.differentiable.periodic_orbit import DEFAULT_SOLVER_OPTIONS, PeriodicOrbit, PeriodicSteadyState
+from pneuvib.differentiable.reduced_machine_dynamics import PARAMETER_NAMES, nominal_parameters
+from pneuvib.exceptions import InvalidParameterError
+from pneuvib.machine.parameters import Machine
+from pneuvib.pneumatics.actuator_supply import max_force_amplitude
+from pneuvib.pneumatics.gas_spring import GasSpring
+from pneuvib.steady_state.ellipse import Ellipse
+
+DESIGN_VARIABLES = ("force_amplitude", "phase_offset", "stiffness")
+OBJECTIVES = ("xa", "a")
+ProgressCallback = Callable[[int, float, float, dict], None]
+
+
+@dataclass(frozen=True)
+class Target:
+    """A wanted ellipse.
+
+    Attributes:
+        a: Major semi-axis [m].
+        b: Minor semi-axis [m].
+        alpha: Inclination α1 [rad], or None to leave it free.
+    """
+
+    a: float
+    b: float
+    alpha: Optional[float] = 0.0
+
+    def __post_init__(self):
+        for key in ("a", "b"):
+            value = getattr(self, key)
+            if not (value > 0 and math.isfinite(value)):
+                raise InvalidParameterError(f"target.{key}", value, "a finite length > 0 [m]")
+        if not self.a >= self.b:
+            raise InvalidParameterError("target.b", self.b, f"a minor semi-axis <= a = {self.a} m")
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """The outcome of a design optimisation (also when IPOPT did not converge).
+
+    Attributes:
+        problem: "paper" or "target".
+        status: IPOPT's return status.
+        success: IPOPT converged.
+        design: Design parameter name → value (SI).
+        objective: Objective value (xa or a [m] for "paper"; the weighted
+            squared relative error for "target").
+        ellipse: The ellipse at the design.
+        active_bounds: Design parameter name → "lower" or "upper", for bounds that hold.
+        kkt_residual: IPOPT's final dual infeasibility (scaled) [-].
+        constraint_violation: Largest collocation residual [m/s²].
+        iterations: IPOPT iterations.
+        evaluations: Reduced-dynamics evaluations, each with its Jacobian.
+        wall_s: Wall time [s].
+        steady_state: The periodic orbit at the design.
+        bounds: Design parameter name → (lower, upper).
+        target: The target, for "target".
+        reachable: For "target": the target was met (residual below 1e-6).
+        residuals: For "target": relative errors of (a, b[, α1]).
+    """
+
+    problem: str
+    status: str
+    success: bool
+    design: dict
+    objective: float
+    ellipse: Ellipse
+    active_bounds: dict
+    kkt_residual: float
+    constraint_violation: float
+    iterations: int
+    evaluations: int
+    wall_s: float
+    steady_state: PeriodicSteadyState
+    bounds: dict
+    target: Optional[Target] = None
+    reachable: Optional[bool] = None
+    residuals: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        """JSON-ready data (SI units, radians, plus ``alpha_deg``)."""
+        data = {
+            "problem": self.problem,
+            "status": self.status,
+            "success": self.success,
+            "design": self.design,
+            "objective": self.objective,
+            "ellipse": self.ellipse.as_dict(),
+            "active_bounds": self.active_bounds,
+            "bounds": {k: list(v) for k, v in self.bounds.items()},
+            "kkt_residual": self.kkt_residual,
+            "constraint_violation": self.constraint_violation,
+            "iterations": self.iterations,
+            "evaluations": self.evaluations,
+            "wall_s": self.wall_s,
+        }
+        if self.target is not None:
+            data["target"] = {"a": self.target.a, "b": self.target.b, "alpha": self.target.alpha}
+            data["reachable"] = self.reachable
+            data["residuals"] = self.residuals
+        return data
+
+
+class DesignProblem:
+    """Builds and solves the design NLPs of one machine.
+
+    Args:
+        machine: The machine (nominal design = its values).
+        variables: Design parameters to vary, from ``PARAMETER_NAMES``.
+        bounds: Relative half-width of the box around nominal, e.g. 0.3 for ±30 %.
+        harmonics: Harmonics of the periodic orbit.
+        solver_options: Passed straight to IPOPT through ``casadi.nlpsol``.
+    """
+
+    def __init__(
+        self,
+        machine: Machine,
+        *,
+        variables: Sequence[str] = DESIGN_VARIABLES,
+        bounds: float = 0.3,
+        harmonics: int = 3,
+        solver_options: Optional[dict] = None,
+    ):
+        unknown = [v for v in variables if v not in PARAMETER_NAMES]
+        if unknown:
+            raise InvalidParameterError("variables", unknown[0], "names from " + ", ".join(PARAMETER_NAMES))
+        if not 0.0 < bounds < 1.0:
+            raise InvalidParameterError("bounds", bounds, "a relative half-width in (0, 1), e.g. 0.3 for ±30 %")
+        self.machine = machine
+        self.variables = tuple(variables)
+        self.indices = [PARAMETER_NAMES.index(v) for v in self.variables]
+        self.nominal = nominal_parameters(machine)
+        self.relative_bounds = bounds
+        self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
+        self.solver_options = {**DEFAULT_SOLVER_OPTIONS, "ipopt.tol": 1e-10, **(solver_options or {})}
+        self.samples = self.orbit.samples
+
+    def parameters(self, scaled) -> casadi.MX:
+        """p(s): the nominal parameters with the design variables scaled by s."""
+        p = casadi.MX(casadi.DM(self.nominal))
+        for position, index in enumerate(self.indices):
+            p[index] = self.nominal[index] * scaled[position]
+        return p
+
+    def box(self, extra: Optional[dict] = None) -> dict:
+        """Physical bounds per design variable: nominal ± the relative half-width, tightened by ``extra``."""
+        result = {}
+        for name, index in zip(self.variables, self.indices):
+            low, high = sorted(self.nominal[index] * np.array([1 - self.relative_bounds, 1 + self.relative_bounds]))
+            if extra and name in extra:
+                low, high = max(low, extra[name][0]), min(high, extra[name][1])
+            result[name] = (float(low), float(high))
+        return result
+
+    def physical_limits(self) -> dict:
+        """The target problem's bounds: the supply (0 <= F0 <= F_max/2), any phase, and the
+        stiffness range the supports' pressure range allows; c and ω within ±50 % if designed."""
+        supports = [GasSpring.of_leg(self.machine, leg).stiffness_range() for leg in self.machine.legs]
+        limits = {
+            "force_amplitude": (0.0, max_force_amplitude(self.machine)),
+            "phase_offset": (-math.pi, math.pi),
+            "stiffness": (max(k[0] for k in supports), min(k[1] for k in supports)),
+        }
+        for name in ("damping", "angular_frequency"):
+            value = self.nominal[PARAMETER_NAMES.index(name)]
+            limits[name] = (0.5 * value, 1.5 * value)
+        return {name: tuple(map(float, limits[name])) for name in self.variables}
+
+    def solve_paper(self, objective: str = "xa", progress: Optional[ProgressCallback] = None) -> DesignResult:
+        """Maximise xa (or a) within the box."""
+        if objective not in OBJECTIVES:
+            raise InvalidParameterError("objective", objective, "one of " + ", ".join(OBJECTIVES))
+        index = ("xa", "za", "phase_x", "phase_z", "a", "b", "alpha").index(objective)
+        reference = self.orbit.solve()
+        scale = float(np.array(self.orbit.ellipse(reference.samples.ravel())).ravel()[index])
+        return self._solve(
+            "paper",
+            lambda y, s: -self.orbit.ellipse(y)[index] / scale,
+            lambda value: -value * scale,
+            self.box(),
+            reference,
+            progress,
+            stroke_limits=False,
+        )
+
+    def solve_target(self, target: Target, progress: Optional[ProgressCallback] = None) -> DesignResult:
+        """Least squares between the ellipse and ``target``, within every physical limit."""
+        bounds = self.physical_limits()
+        start = self.nominal.copy()
+        for name, index in zip(self.variables, self.indices):
+            start[index] = float(np.clip(start[index], *bounds[name]))
+        reference = self.orbit.solve(start)
+
+        def residuals(y):
+            e = self.orbit.ellipse(y)
+            terms = [(e[4] - target.a) / target.a, (e[5] - target.b) / target.b]
+            if target.alpha is not None:
+                terms.append(casadi.sin(e[6] - target.alpha))
+            return casadi.vertcat(*terms)
+
+        result = self._solve(
+            "target", lambda y, s: casadi.sumsqr(residuals(y)), lambda value: value, bounds, reference, progress, stroke_limits=True
+        )
+        values = self._residual_values(residuals, result.steady_state.samples.ravel())
+        names = ["a", "b", "alpha"][: len(values)]
+        return DesignResult(
+            **{**result.__dict__, "target": target, "reachable": bool(np.max(np.abs(values)) < 1e-6),
+               "residuals": dict(zip(names, map(float, values)))}
+        )
+
+    @staticmethod
+    def _residual_values(residuals, y: np.ndarray) -> np.ndarray:
+        symbol = casadi.MX.sym("Y", len(y))
+        return np.array(casadi.Function("target_residuals", [symbol], [residuals(symbol)])(y)).ravel()
+
+    def _solve(self, problem, objective, objective_value, bounds, reference, progress, *, stroke_limits: bool) -> DesignResult:
+        start = clock.perf_counter()
+        evaluations = self.orbit.dynamics.evaluations
+        n = 3 * self.samples
+        y = casadi.MX.sym("Y", n)
+        s = casadi.MX.sym("s", len(self.variables))
+        p = self.parameters(s)
+        constraints = [self.orbit.collocation(y, p)]
+        lower, upper = [np.zeros(n)], [np.zeros(n)]
+        if stroke_limits:
+            limits = self.machine.stroke_limits
+            count = self.samples * self.orbit.n_legs
+            constraints.append(self.orbit.strokes(y, p))
+            lower.append(np.full(count, limits.shortest))
+            upper.append(np.full(count, limits.longest))
+        nominal = self.nominal[self.indices]
+        s_bounds = np.array([bounds[name] for name in self.variables]) / nominal[:, None]
+        options = dict(self.solver_options)
+        if progress is not None:
+            options["iteration_callback"] = _ProgressCallback(self, n, len(self.variables), casadi.vertcat(*constraints).numel(), progress)
+        solver = casadi.nlpsol(f"design_{problem}", "ipopt", {"x": casadi.vertcat(y, s), "f": objective(y, s), "g": casadi.vertcat(*constraints)}, options)
+        x0 = np.r_[reference.samples.ravel(), reference.parameters[self.indices] / nominal]
+        result = solver(
+            x0=x0,
+            lbx=np.r_[np.full(n, -np.inf), s_bounds[:, 0]],
+            ubx=np.r_[np.full(n, np.inf), s_bounds[:, 1]],
+            lbg=np.concatenate(lower),
+            ubg=np.concatenate(upper),
+        )
+        stats = solver.stats()
+        x = np.array(result["x"]).ravel()
+        scaled = x[n:]
+        design = {name: float(nominal[i] * scaled[i]) for i, name in enumerate(self.variables)}
+        parameters = self.nominal.copy()
+        parameters[self.indices] = nominal * scaled
+        steady = self.orbit.solve(parameters, guess=x[:n])
+        multipliers = np.array(result["lam_x"]).ravel()[n:]
+        active = {}
+        for i, name in enumerate(self.variables):
+            low, high = s_bounds[i]
+            if abs(scaled[i] - low) < 1e-7 * max(1.0, abs(low)) or multipliers[i] < -1e-8:
+                active[name] = "lower"
+            elif abs(scaled[i] - high) < 1e-7 * max(1.0, abs(high)) or multipliers[i] > 1e-8:
+                active[name] = "upper"
+        iterations = stats.get("iterations", {})
+        return DesignResult(
+            problem=problem,
+            status=stats["return_status"],
+            success=bool(stats["success"]),
+            design=design,
+            objective=float(objective_value(float(result["f"]))),
+            ellipse=steady.ellipse,
+            active_bounds=active,
+            kkt_residual=float(iterations["inf_du"][-1]) if iterations.get("inf_du") else float("nan"),
+            constraint_violation=steady.residual,
+            iterations=int(stats["iter_count"]),
+            evaluations=self.orbit.dynamics.evaluations - evaluations,
+            wall_s=clock.perf_counter() - start,
+            steady_state=steady,
+            bounds=bounds,
+        )
+
+
+class _ProgressCallback(casadi.Callback):
+    """Reports each IPOPT iteration: objective, constraint violation and the design."""
+
+    def __init__(self, problem: DesignProblem, n_samples: int, n_design: int, n_constraints: int, report: ProgressCallback):
+        casadi.Callback.__init__(self)
+        self.problem, self.n, self.m, self.n_g, self.report = problem, n_samples, n_design, n_constraints, report
+        self.iteration = 0
+        self.construct("design_progress", {})
+
+    def get_n_in(self):
+        return casadi.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return casadi.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        name = casadi.nlpsol_out(i)
+        sizes = {"x": self.n + self.m, "lam_x": self.n + self.m, "g": self.n_g, "lam_g": self.n_g, "f": 1, "p": 0, "lam_p": 0}
+        return casadi.Sparsity.dense(sizes[name], 1)
+
+    def eval(self, arg):
+        values = dict(zip([casadi.nlpsol_out(i) for i in range(casadi.nlpsol_n_out())], arg))
+        x = np.array(values["x"]).ravel()
+        design = {
+            name: float(self.problem.nominal[index] * x[self.n + i])
+            for i, (name, index) in enumerate(zip(self.problem.variables, self.problem.indices))
+        }
+        violation = float(np.max(np.abs(np.array(values["g"]).ravel()[: self.n])))
+        self.report(self.iteration, float(values["f"]), violation, design)
+        self.iteration += 1
+        return [0]

@@ -1,0 +1,94 @@
+"""Design of experiments: the objective on a full grid of periodic steady states, as ADAMS would run it."""
+
+from __future__ import annotations
+
+import itertools
+import time as clock
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+from pneuvib.differentiable.periodic_orbit import PeriodicOrbit
+from pneuvib.differentiable.reduced_machine_dynamics import PARAMETER_NAMES, nominal_parameters
+from pneuvib.exceptions import InvalidParameterError
+
+ELLIPSE_FIELDS = ("xa", "za", "a", "b")
+
+
+@dataclass(frozen=True)
+class GridResult:
+    """The best grid point.
+
+    Attributes:
+        best_design: Design parameter name → value.
+        best_objective: Objective there [m].
+        values: Objective at every grid point, shape (n, n, …).
+        axes: Design parameter name → grid values.
+        designs: Number of periodic solves.
+        evaluations: Reduced-dynamics evaluations, each with its Jacobian.
+        failures: Grid points whose periodic solve did not converge.
+        wall_s: Wall time [s].
+    """
+
+    best_design: dict
+    best_objective: float
+    values: np.ndarray
+    axes: dict
+    designs: int
+    evaluations: int
+    failures: int
+    wall_s: float
+
+
+def grid_search(
+    orbit: PeriodicOrbit,
+    bounds: dict,
+    points: int,
+    objective: str = "xa",
+    progress: Optional[Callable[[int, int], None]] = None,
+) -> GridResult:
+    """Evaluate ``objective`` (an ellipse field) on a points^d grid over ``bounds``.
+
+    Args:
+        orbit: Periodic-orbit solver of the machine.
+        bounds: Design parameter name → (lower, upper), in physical units.
+        points: Grid points per parameter (>= 2; the box corners are included).
+        objective: "xa", "za", "a" or "b".
+        progress: Called as progress(done, total).
+    """
+    if objective not in ELLIPSE_FIELDS:
+        raise InvalidParameterError("objective", objective, "one of " + ", ".join(ELLIPSE_FIELDS))
+    if not (isinstance(points, int) and points >= 2):
+        raise InvalidParameterError("points", points, "an integer >= 2")
+    names = list(bounds)
+    axes = {name: np.linspace(*bounds[name], points) for name in names}
+    indices = [PARAMETER_NAMES.index(name) for name in names]
+    nominal = nominal_parameters(orbit.machine)
+    values = np.full((points,) * len(names), np.nan)
+    start, evaluations = clock.perf_counter(), orbit.dynamics.evaluations
+    guess, failures = None, 0
+    total = values.size
+    for count, position in enumerate(itertools.product(range(points), repeat=len(names))):
+        p = nominal.copy()
+        for name, index, k in zip(names, indices, position):
+            p[index] = axes[name][k]
+        state = orbit.solve(p, guess=guess)
+        if state.success:
+            guess = state.samples.ravel()
+            values[position] = getattr(state.ellipse, objective)
+        else:
+            failures += 1
+        if progress is not None:
+            progress(count + 1, total)
+    best = np.unravel_index(np.nanargmax(values), values.shape)
+    return GridResult(
+        best_design={name: float(axes[name][k]) for name, k in zip(names, best)},
+        best_objective=float(values[best]),
+        values=values,
+        axes=axes,
+        designs=total,
+        evaluations=orbit.dynamics.evaluations - evaluations,
+        failures=failures,
+        wall_s=clock.perf_counter() - start,
+    )

@@ -1,0 +1,90 @@
+"""Design optimisation: the paper's problem against a DOE grid and a reduced model, and target designs."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from pneuvib.cli.main import main
+from pneuvib.machine import load_machine
+from pneuvib.optimisation import DesignProblem, Target
+from pneuvib.steady_state import Ellipse, simulate_machine
+from reduced_platform_model import ReducedPlatformModel
+from test_cli import run
+
+MASSLESS = ["--set", "leg_masses.cylinder=1e-6", "--set", "leg_masses.piston=1e-6"]
+
+
+def test_paper_problem_optimum_against_grid_and_reduced_model(capsys):
+    """One run: the optimum with a 9 x 9 x 9 DOE grid over the same box, on massless legs."""
+    assert main(["optimize", "--json", "--verify-grid", "9", *MASSLESS]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["success"] and result["kkt_residual"] < 1e-6
+    grid = result["grid"]
+    assert grid["failures"] == 0 and grid["designs"] == 729
+    assert grid["best_objective"] <= result["objective"] * (1 + 1e-4)
+    design = result["design"]
+    assert set(design) == {"force_amplitude", "phase_offset", "stiffness"}
+    for name, bound in result["active_bounds"].items():
+        assert design[name] == pytest.approx(result["bounds"][name][0 if bound == "lower" else 1])
+    machine = load_machine(overrides=[
+        "leg_masses.cylinder=1e-6", "leg_masses.piston=1e-6",
+        f"drive.force_amplitude={design['force_amplitude']!r}",
+        f"drive.phase_offset={design['phase_offset']!r}",
+        f"supports.stiffness={design['stiffness']!r}",
+    ])
+    expected = Ellipse.from_harmonics(*ReducedPlatformModel(machine).steady_harmonics())
+    for key in ("xa", "za", "a", "b"):
+        assert result["ellipse"][key] == pytest.approx(getattr(expected, key), rel=5e-3), key
+    assert set(result["comparison"]) == {"nominal", "paper_table2"}
+
+
+@pytest.fixture(scope="module")
+def problem(reference_machine):
+    return DesignProblem(reference_machine)
+
+
+def test_major_axis_objective(problem):
+    result = problem.solve_paper("a")
+    assert result.success
+    nominal = problem.orbit.solve()
+    assert result.ellipse.a > nominal.ellipse.a
+    assert result.objective == pytest.approx(result.ellipse.a, rel=1e-9)
+
+
+def test_reachable_target_is_met_and_the_time_simulation_agrees(problem, reference_machine):
+    target = Target(a=0.6e-3, b=0.3e-3, alpha=None)
+    result = problem.solve_target(target)
+    assert result.success and result.reachable
+    assert result.ellipse.a == pytest.approx(0.6e-3, rel=1e-6)
+    assert result.design["force_amplitude"] <= problem.physical_limits()["force_amplitude"][1]
+    limits = reference_machine.stroke_limits
+    assert limits.shortest <= result.steady_state.strokes.min() and result.steady_state.strokes.max() <= limits.longest
+    machine = reference_machine.with_overrides({f"drive.{k}" if k != "stiffness" else "supports.stiffness": v for k, v in result.design.items()})
+    simulated = simulate_machine(machine).ellipse
+    assert simulated.a == pytest.approx(0.6e-3, rel=1e-3) and simulated.b == pytest.approx(0.3e-3, rel=1e-3)
+
+
+def test_unreachable_target_returns_the_closest_design(problem):
+    result = problem.solve_target(Target(a=2.5e-3, b=0.5e-3, alpha=0.0))
+    assert result.reachable is False
+    assert max(abs(v) for v in result.residuals.values()) > 1e-2
+    assert result.design["force_amplitude"] == pytest.approx(problem.physical_limits()["force_amplitude"][1], rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["--bounds", "130%"], "--bounds"),
+        (["--bounds", "abc"], "--bounds"),
+        (["--problem", "target", "--target", "a=-1"], "target.a"),
+        (["--problem", "target", "--target", "a=0.001,b=0.002"], "target.b"),
+        (["--problem", "target", "--target", "q=1"], "--target"),
+        (["--set", "supports.model=gas"], "supports.model"),
+    ],
+)
+def test_bad_input_exits_2(argv, fragment):
+    completed = run("optimize", *argv)
+    assert completed.returncode == 2, completed.stderr
+    assert fragment in completed.stderr and "Traceback" not in completed.stderr

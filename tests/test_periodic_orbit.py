@@ -1,0 +1,48 @@
+"""The periodic orbit by collocation: against the time simulation, and its sensitivities against finite differences."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pneuvib.differentiable import PeriodicOrbit, nominal_parameters
+from pneuvib.simulation import SimulationSettings
+from pneuvib.steady_state import simulate_machine
+
+
+@pytest.fixture(scope="module")
+def orbit(reference_machine):
+    return PeriodicOrbit(reference_machine)
+
+
+@pytest.mark.parametrize("design", [{}, {"supports.stiffness": 7e4, "drive.phase_offset": 2.042, "drive.force_amplitude": 845.0}])
+def test_agrees_with_time_simulation(reference_machine, design):
+    machine = reference_machine.with_overrides(design)
+    periodic = PeriodicOrbit(machine).solve()
+    assert periodic.success and periodic.residual < 1e-8
+    simulated = simulate_machine(machine, SimulationSettings(steps_per_period=128), tolerance=1e-8)
+    for key in ("xa", "za", "a", "b"):
+        assert getattr(periodic.ellipse, key) == pytest.approx(getattr(simulated.ellipse, key), rel=1e-3), key
+    assert periodic.ellipse.alpha == pytest.approx(simulated.ellipse.alpha, abs=1e-3)
+    assert periodic.mean == pytest.approx(simulated.mean, abs=1e-6)
+
+
+def test_sensitivities_match_finite_differences(orbit, reference_machine):
+    p = nominal_parameters(reference_machine)
+    base = orbit.solve(p)
+    for index, name in enumerate(("force_amplitude", "phase_offset", "stiffness", "damping", "angular_frequency")):
+        step = 1e-5 * abs(p[index])
+        up, down = p.copy(), p.copy()
+        up[index] += step
+        down[index] -= step
+        plus, minus = orbit.solve(up, guess=base.samples), orbit.solve(down, guess=base.samples)
+        for output in ("xa", "za", "a", "b"):
+            numeric = (getattr(plus.ellipse, output) - getattr(minus.ellipse, output)) / (2 * step)
+            assert base.sensitivity(output, name) == pytest.approx(numeric, rel=1e-4, abs=1e-12), (output, name)
+
+
+def test_failed_solve_returns_the_last_iterate(reference_machine):
+    orbit = PeriodicOrbit(reference_machine, solver_options={"ipopt.max_iter": 1})
+    result = orbit.solve()
+    assert not result.success and result.status
+    assert result.samples.shape == (orbit.samples, 3)
