@@ -85,12 +85,10 @@ class ReducedMachineDynamics:
             [np.nan if leg.charge_pressure is None else GasSpring.of_leg(machine, leg).stiffness for leg in legs]
         )
         self.evaluations = 0
-        self._guess = mm.reference_configuration()
 
     def configuration(self, pose: np.ndarray) -> np.ndarray:
-        """The assembled configuration at a platform pose (warm-started from the last one)."""
-        self._guess = self.machine_model.configuration_at_pose(*pose, guess=self._guess)
-        return self._guess
+        """The assembled configuration at a platform pose."""
+        return self.machine_model.configuration_at_pose(*pose)
 
     def evaluate(self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray) -> ReducedDerivatives:
         """Platform accelerations and Jacobians at (pose, rate, t, p)."""

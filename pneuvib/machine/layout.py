@@ -105,6 +105,20 @@ class LegLayout:
         """The leg's platform-side pivot in the piston frame [m], shape (3,)."""
         return np.array([0.0, 0.0, self.reference_length])
 
+    def joint_positions(self, x: float, z: float, tilt: float) -> tuple[float, float]:
+        """(base revolute angle [rad], stroke [m]) that reach the platform pivot at pose (x, z, γ).
+
+        The vector loop in closed form: the leg's inclination from +x is
+        π/2 − pitch − angle, and its stroke the pivot distance minus the
+        reference length.
+        """
+        px, pz = self.platform_pivot_in_platform[[0, 2]]
+        c, s = math.cos(tilt), math.sin(tilt)
+        dx = x + c * px - s * pz - self.base_pivot_in_world[0]
+        dz = z + s * px + c * pz - self.base_pivot_in_world[2]
+        angle = math.remainder(math.pi / 2.0 - self.pitch - math.atan2(dz, dx), 2.0 * math.pi)
+        return angle, math.hypot(dx, dz) - self.reference_length
+
     @property
     def rotation_leg_to_world(self) -> np.ndarray:
         """Rotation of the leg frame at zero joint angle, shape (3, 3)."""

@@ -80,15 +80,23 @@ class MachineModel:
     def configuration_at_pose(self, x: float, z: float, tilt: float, guess: Optional[np.ndarray] = None) -> np.ndarray:
         """The assembled configuration with the platform CM at (x, z) [m], tilted by γ [rad].
 
+        The legs start from their closed-form vector loop (or from ``guess``)
+        and Newton's method on the URDF's closures finishes the assembly.
+
         Args:
             x, z, tilt: The platform pose.
-            guess: Leg joints to start Newton's method from (a nearby
-                configuration); None starts at the reference pose.
+            guess: Leg joints to start Newton's method from instead; None
+                takes the closed form.
 
         Raises:
             AssemblyError: The legs cannot reach that pose.
         """
-        q = self.reference_configuration() if guess is None else np.array(guess, dtype=float)
+        if guess is None:
+            q = self.reference_configuration()
+            for leg, joints in zip(self.layout.legs, self.legs):
+                q[joints.pivot_q], q[joints.slide_q] = leg.joint_positions(x, z, tilt)
+        else:
+            q = np.array(guess, dtype=float)
         height = self.layout.platform_origin_in_world[2]
         q[self.platform_q] = [x, z - height, math.cos(tilt), math.sin(tilt)]
         platform = set(range(self.platform_v.start, self.platform_v.stop))
