@@ -50,15 +50,44 @@ class ReducedPlatformModel:
         rate = np.sum(unit * pivot_velocity, axis=1)
         return unit, length, rate, arm
 
-    def rhs(self, t, state):
+    def rhs(self, t, state, sinusoid=True):
         unit, length, rate, arm = self.leg_state(state)
-        drive = np.where(self.driven, self.force_amplitude * (np.sin(self.omega * t - self.lag) + 1.0), 0.0)
+        wave = np.sin(self.omega * t - self.lag) if sinusoid else 0.0
+        drive = np.where(self.driven, self.force_amplitude * (wave + 1.0), 0.0)
         force = -self.stiffness * (length - self.rest_length) - self.damping * rate + drive
         f = force[:, None] * unit
         moment = np.sum(arm[:, 0] * f[:, 1] - arm[:, 1] * f[:, 0])
         ax = f[:, 0].sum() / self.mass
         az = f[:, 1].sum() / self.mass - GRAVITY
         return np.concatenate([state[3:], [ax, az, moment / self.inertia]])
+
+    def mass_matrix(self):
+        """diag(m, m, I)."""
+        return np.diag([self.mass, self.mass, self.inertia])
+
+    def static_acceleration(self, pose):
+        """(ẍ, z̈, γ̈) at rest under gravity and the mean actuator force."""
+        return self.rhs(0.0, np.r_[pose, 0.0, 0.0, 0.0], sinusoid=False)[3:]
+
+    def equilibrium(self):
+        """The loaded static pose, by Newton with a finite-difference Jacobian."""
+        pose = np.array([0.0, self.height, 0.0])
+        for _ in range(20):
+            jacobian = self.stiffness_jacobian(pose)
+            step = np.linalg.solve(jacobian, self.static_acceleration(pose))
+            pose = pose - step
+            if np.max(np.abs(step)) < 1e-14:
+                break
+        return pose
+
+    def stiffness_jacobian(self, pose, h=1e-7):
+        """∂(static acceleration)/∂pose by central differences."""
+        columns = []
+        for i in range(3):
+            e = np.zeros(3)
+            e[i] = h
+            columns.append((self.static_acceleration(pose + e) - self.static_acceleration(pose - e)) / (2 * h))
+        return np.array(columns).T
 
     def steady_harmonics(self, periods=14, samples=256):
         """First harmonics (xa, φx, za, φz) of the CM over the last of ``periods`` periods from rest."""

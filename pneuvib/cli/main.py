@@ -8,6 +8,7 @@ from typing import Optional, Sequence
 
 from pneuvib.cli import (
     kinematics_command,
+    modes_command,
     optimize_command,
     pneumatics_command,
     simulate_command,
@@ -16,7 +17,15 @@ from pneuvib.cli import (
 )
 from pneuvib.exceptions import PneuvibError
 
-COMMANDS = (simulate_command, kinematics_command, optimize_command, pneumatics_command, view_command, urdf_command)
+COMMANDS = (
+    simulate_command,
+    kinematics_command,
+    modes_command,
+    optimize_command,
+    pneumatics_command,
+    view_command,
+    urdf_command,
+)
 USAGE_ERROR = 2
 
 

@@ -9,7 +9,9 @@ import sys
 from pathlib import Path
 
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
-from pneuvib.exceptions import OutputError
+import numpy as np
+
+from pneuvib.exceptions import InvalidParameterError, OutputError
 from pneuvib.simulation.time_simulation import SimulationSettings
 from pneuvib.steady_state.time_domain import SteadyState, simulate_machine
 
@@ -27,6 +29,13 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--periods", type=int, default=200, metavar="N", help="most drive periods to simulate (default 200)")
     parser.add_argument("--tolerance", type=float, default=1e-6, help="relative period-to-period change that counts as steady (default 1e-6)")
     parser.add_argument("--steps-per-period", type=int, default=64, metavar="N", help="integration steps per drive period (default 64)")
+    parser.add_argument(
+        "--method",
+        choices=("time", "periodic", "linear", "auto"),
+        default="time",
+        help="time simulation (default), periodic collocation (CasADi + IPOPT), the linearised model, or "
+        "auto: linear inside its validated range, else time",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
     parser.add_argument("--plot", metavar="FILE.png", help="write the CM trajectory with its ellipse")
     parser.set_defaults(run=run)
@@ -37,6 +46,8 @@ def run(args: argparse.Namespace) -> int:
     machine = machine_from_options(args)
     if args.plot and not Path(args.plot).parent.is_dir():
         raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
+    if args.method != "time":
+        return _run_other_method(args, machine)
     settings = SimulationSettings(steps_per_period=args.steps_per_period)
     progress = None if args.json or not sys.stderr.isatty() else _print_progress
     result = simulate_machine(machine, settings, tolerance=args.tolerance, max_periods=args.periods, progress=progress)
@@ -47,9 +58,64 @@ def run(args: argparse.Namespace) -> int:
 
         plot_steady_state(result, args.plot)
     if args.json:
-        print(json.dumps(result.as_dict()))
+        print(json.dumps({**result.as_dict(), "method": "time"}))
     else:
         print(summary(result, machine_label(args), args.tolerance, args.plot))
+    return 0
+
+
+def _run_other_method(args, machine) -> int:
+    """--method periodic | linear | auto (no time history: --plot needs --method time)."""
+    import time as clock
+
+    if args.plot:
+        raise InvalidParameterError("--plot", args.plot, "--method time (the other methods give no trajectory)")
+    start = clock.perf_counter()
+    method, note = args.method, ""
+    if method in ("linear", "auto"):
+        from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, within_validated_range
+
+        response = LinearModel(machine).response()
+        ellipse, mean, extra = response.ellipse, response.mean, {"periods": None, "max_constraint_violation": None}
+        if method == "auto":
+            if within_validated_range(response):
+                method, note = "linear", "inside the linear model's validated range"
+            else:
+                method = "time"
+                note = (f"largest stroke amplitude {np.max(response.stroke_amplitudes) * 1e3:.2f} mm is beyond the linear "
+                        f"model's validated {VALIDATED_STROKE_AMPLITUDE * 1e3:.1f} mm")
+                result = simulate_machine(machine, SimulationSettings(steps_per_period=args.steps_per_period),
+                                          tolerance=args.tolerance, max_periods=args.periods)
+                ellipse, mean = result.ellipse, result.mean
+                extra = {"periods": result.periods, "max_constraint_violation": result.max_constraint_violation}
+    else:
+        from pneuvib.differentiable.periodic_orbit import PeriodicOrbit
+
+        state = PeriodicOrbit(machine).solve()
+        if not state.success:
+            from pneuvib.exceptions import SteadyStateNotReachedError
+
+            raise SteadyStateNotReachedError(state.iterations, state.residual, 1e-9)
+        ellipse, mean = state.ellipse, state.mean
+        extra = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,
+                 "ipopt_iterations": state.iterations}
+    data = {"ellipse": ellipse.as_dict(), "mean": {"x": float(mean[0]), "z": float(mean[1])}, **extra,
+            "wall_s": clock.perf_counter() - start, "method": method}
+    if note:
+        data["method_note"] = note
+    if args.json:
+        print(json.dumps(data))
+        return 0
+    e = ellipse
+    print("\n".join([
+        f"pneuvib simulate --method {args.method}: {machine_label(args)}",
+        "coordinates: world frame, z up; the platform moves in the x-z plane (the paper's Oy is z)",
+        f"method used: {method}" + (f" ({note})" if note else "") + f"; {data['wall_s']:.3f} s wall",
+        f"centre of oscillation  x = {mean[0] * 1e3:9.4f} mm   z = {mean[1] * 1e3:9.4f} mm",
+        f"x amplitude  xa = {e.xa * 1e3:.4f} mm   phase_x = {math.degrees(e.phase_x):8.3f} deg",
+        f"z amplitude  za = {e.za * 1e3:.4f} mm   phase_z = {math.degrees(e.phase_z):8.3f} deg",
+        f"ellipse      a  = {e.a * 1e3:.4f} mm   b = {e.b * 1e3:.4f} mm   alpha1 = {e.alpha_deg:.3f} deg",
+    ]))
     return 0
 
 

@@ -44,6 +44,9 @@ class ReducedDerivatives:
         d_parameters: ∂/∂p, shape (3, 5).
         strokes: Leg strokes [m], shape (n_legs,).
         d_strokes: ∂strokes/∂pose, shape (n_legs, 3).
+        tangent: ∂q/∂pose in the tangent space, shape (nv, 3).
+        d_tau: ∂a/∂τ of the full chain, shape (nv, nv).
+        configuration: The assembled q, shape (nq,).
     """
 
     acceleration: np.ndarray
@@ -53,6 +56,9 @@ class ReducedDerivatives:
     d_parameters: np.ndarray
     strokes: np.ndarray
     d_strokes: np.ndarray
+    tangent: np.ndarray
+    d_tau: np.ndarray
+    configuration: np.ndarray
 
 
 class ReducedMachineDynamics:
@@ -90,8 +96,11 @@ class ReducedMachineDynamics:
         """The assembled configuration at a platform pose."""
         return self.machine_model.configuration_at_pose(*pose)
 
-    def evaluate(self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray) -> ReducedDerivatives:
-        """Platform accelerations and Jacobians at (pose, rate, t, p)."""
+    def evaluate(self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray, *, sinusoid: bool = True) -> ReducedDerivatives:
+        """Platform accelerations and Jacobians at (pose, rate, t, p).
+
+        With ``sinusoid=False`` the actuators push with their mean force F0 only.
+        """
         self.evaluations += 1
         force_amplitude, phase_offset, stiffness, damping, omega = p
         q = self.configuration(pose)
@@ -114,7 +123,9 @@ class ReducedMachineDynamics:
         strokes, stroke_rates = q[self.slide_q], v[self.slide_v]
         spring = np.where(np.isnan(self.fixed_stiffness), stiffness, self.fixed_stiffness)
         phase = omega * t - phase_offset * self.lag
-        drive = self.driven * force_amplitude * (np.sin(phase) + 1.0)
+        wave = np.sin(phase) if sinusoid else np.zeros_like(phase)
+        wave_rate = np.cos(phase) if sinusoid else np.zeros_like(phase)
+        drive = self.driven * force_amplitude * (wave + 1.0)
         tau = np.zeros(self.nv)
         tau[self.slide_v] = drive - spring * strokes - damping * stroke_rates
         result = closure.evaluate(q, v, tau, jacobian)
@@ -129,13 +140,13 @@ class ReducedMachineDynamics:
         tau_v = np.zeros((self.nv, self.nv))
         tau_v[self.slide_v, self.slide_v] = -damping
         tau_p = np.zeros((self.nv, 5))
-        tau_p[self.slide_v, 0] = self.driven * (np.sin(phase) + 1.0)
-        tau_p[self.slide_v, 1] = -self.driven * force_amplitude * np.cos(phase) * self.lag
+        tau_p[self.slide_v, 0] = self.driven * (wave + 1.0)
+        tau_p[self.slide_v, 1] = -self.driven * force_amplitude * wave_rate * self.lag
         tau_p[self.slide_v, 2] = -np.where(np.isnan(self.fixed_stiffness), strokes, 0.0)
         tau_p[self.slide_v, 3] = -stroke_rates
-        tau_p[self.slide_v, 4] = self.driven * force_amplitude * np.cos(phase) * t
+        tau_p[self.slide_v, 4] = self.driven * force_amplitude * wave_rate * t
         tau_t = np.zeros(self.nv)
-        tau_t[self.slide_v] = self.driven * force_amplitude * np.cos(phase) * omega
+        tau_t[self.slide_v] = self.driven * force_amplitude * wave_rate * omega
         a_q = result.d_q + result.d_tau @ tau_q
         a_v = result.d_v + result.d_tau @ tau_v
         da_pose = a_q @ tangent + a_v @ d_velocity
@@ -164,4 +175,7 @@ class ReducedMachineDynamics:
             d_parameters=d_parameters,
             strokes=strokes,
             d_strokes=tangent[self.slide_v],
+            tangent=tangent,
+            d_tau=result.d_tau,
+            configuration=q,
         )

@@ -1,0 +1,166 @@
+"""The machine linearised about its loaded static equilibrium: modes and the first-harmonic response.
+
+The platform's pose y = (x, z, γ) (world x–z plane, z up) is the machine's
+independent coordinate set; the legs follow through the closure Jacobian's
+null space. About the static equilibrium y0 under gravity and the mean
+actuator force F0, the exact derivatives of the closed-chain dynamics give
+
+    δÿ = A_y δy + A_ẏ δẏ + F0 Re(f e^{iωt}),
+
+and with the reduced mass M = Qᵀ M_q Q (Q = ∂q/∂y): K = −M A_y, C = −M A_ẏ,
+where K includes the geometric stiffness of the preloaded, inclined legs.
+The steady state is y = y0 + Re(Y e^{iωt}) with
+Y = (−ω² I − iω A_ẏ − A_y)⁻¹ F0 f, from which the ellipse follows. Natural
+frequencies and mode shapes solve K φ = ω² M φ; modal damping ratios are
+φᵀ C φ / (2ω) for mass-normalised shapes.
+"""
+
+from __future__ import annotations
+
+import math
+import time as clock
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from pneuvib.differentiable.reduced_machine_dynamics import ReducedMachineDynamics, nominal_parameters
+from pneuvib.exceptions import AssemblyError
+from pneuvib.machine.parameters import Machine
+from pneuvib.steady_state.ellipse import Ellipse
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Natural vibration of the linearised machine.
+
+    Attributes:
+        frequencies: Undamped natural frequencies [Hz], ascending, shape (3,).
+        shapes: Mass-normalised mode shapes, columns over (x, z, γ), shape (3, 3).
+        damping_ratios: Modal damping ratios ζ_i = φᵢᵀ C φᵢ / (2 ωᵢ) with mass-normalised φ [-]
+            (above 1: the mode is overdamped).
+        drive_frequency: [Hz].
+        regime: "pre-resonant", "post-resonant" or "between resonances".
+    """
+
+    frequencies: np.ndarray
+    shapes: np.ndarray
+    damping_ratios: np.ndarray
+    drive_frequency: float
+    regime: str
+
+
+@dataclass(frozen=True)
+class LinearResponse:
+    """The linear model's steady state.
+
+    Attributes:
+        ellipse: First-harmonic CM ellipse.
+        mean: Static equilibrium (x0, z0) of the CM [m], shape (2,).
+        equilibrium: Equilibrium pose (x0, z0, γ0), shape (3,).
+        amplitudes: Complex amplitudes Y of (x, z, γ), shape (3,).
+        stroke_amplitudes: Each leg's first-harmonic stroke amplitude [m].
+        mean_strokes: Each leg's stroke at the equilibrium [m].
+        wall_s: Wall time of the evaluation [s].
+    """
+
+    ellipse: Ellipse
+    mean: np.ndarray
+    equilibrium: np.ndarray
+    amplitudes: np.ndarray
+    stroke_amplitudes: np.ndarray
+    mean_strokes: np.ndarray
+    wall_s: float
+
+
+class LinearModel:
+    """Linearisation of a machine about its loaded equilibrium (F0, Δφ, k, c, ω given by p).
+
+    Args:
+        machine: The machine (linear springs, ideal drive).
+        parameters: p = (F0, Δφ, k, c, ω); None takes the machine's.
+    """
+
+    def __init__(self, machine: Machine, parameters: np.ndarray = None, *, dynamics: ReducedMachineDynamics = None):
+        start = clock.perf_counter()
+        self.machine = machine
+        self.dynamics = dynamics or ReducedMachineDynamics(machine)
+        self.parameters = nominal_parameters(machine) if parameters is None else np.asarray(parameters, dtype=float)
+        self.equilibrium = self._equilibrium()
+        zero = np.zeros(3)
+        p = self.parameters
+        at_rest = self.dynamics.evaluate(self.equilibrium, zero, 0.0, p, sinusoid=False)
+        self.a_pose, self.a_rate = at_rest.d_pose, at_rest.d_rate
+        self.tangent, self.d_strokes, self.mean_strokes = at_rest.tangent, at_rest.d_strokes, at_rest.strokes
+        model = self.dynamics.machine_model.model
+        mass = pin.crba(model, model.createData(), at_rest.configuration)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        self.mass = self.tangent.T @ mass @ self.tangent
+        self.stiffness = -self.mass @ self.a_pose
+        self.damping = -self.mass @ self.a_rate
+        # the drive's first harmonic per unit F0, from ∂ÿ/∂F0 at a quarter-period apart
+        omega = p[4]
+        g = [self.dynamics.evaluate(self.equilibrium, zero, t, p).d_parameters[:, 0] for t in (0.0, 0.5 * math.pi / omega, math.pi / omega)]
+        mean = 0.5 * (g[0] + g[2])
+        self.forcing = 0.5 * (g[0] - g[2]) + 1j * (mean - g[1])  # ÿ forcing = F0 Re(f e^{iωt})
+        self.wall_s = clock.perf_counter() - start
+
+    def _equilibrium(self, tolerance: float = 1e-13, iterations: int = 30) -> np.ndarray:
+        pose = np.array([0.0, self.machine.geometry.pivot_height, 0.0])
+        for _ in range(iterations):
+            r = self.dynamics.evaluate(pose, np.zeros(3), 0.0, self.parameters, sinusoid=False)
+            step = np.linalg.solve(r.d_pose, r.acceleration)
+            pose = pose - step
+            if np.max(np.abs(step)) < tolerance:
+                return pose
+        raise AssemblyError(float(np.max(np.abs(step))), iterations)
+
+    @property
+    def force(self) -> np.ndarray:
+        """Complex first-harmonic generalised force per unit F0 on (x, z, γ) [N/N, N m/N]: M f."""
+        return self.mass @ self.forcing
+
+    def response(self) -> LinearResponse:
+        """The first-harmonic steady state and its ellipse."""
+        start = clock.perf_counter()
+        amplitudes = frequency_response(self.mass, self.damping, self.stiffness, self.parameters[0] * self.force, self.parameters[4])
+        ellipse = Ellipse.from_harmonics(abs(amplitudes[0]), float(np.angle(amplitudes[0])), abs(amplitudes[1]), float(np.angle(amplitudes[1])))
+        return LinearResponse(
+            ellipse=ellipse,
+            mean=self.equilibrium[:2].copy(),
+            equilibrium=self.equilibrium.copy(),
+            amplitudes=amplitudes,
+            stroke_amplitudes=np.abs(self.d_strokes @ amplitudes),
+            mean_strokes=self.mean_strokes,
+            wall_s=self.wall_s + clock.perf_counter() - start,
+        )
+
+    def modes(self) -> Modes:
+        """Natural frequencies, mode shapes and damping ratios."""
+        eigenvalues, vectors = np.linalg.eig(np.linalg.solve(self.mass, self.stiffness))
+        order = np.argsort(eigenvalues.real)
+        squared = eigenvalues.real[order]
+        shapes = vectors.real[:, order]
+        shapes = shapes / np.sqrt(np.einsum("ij,jk,ki->i", shapes.T, self.mass, shapes))
+        frequencies = np.sqrt(squared) / (2.0 * math.pi)
+        ratios = np.einsum("ji,jk,ki->i", shapes, self.damping, shapes) / (2.0 * np.sqrt(squared))
+        drive = self.parameters[4] / (2.0 * math.pi)
+        regime = "pre-resonant" if drive < frequencies[0] else "post-resonant" if drive > frequencies[-1] else "between resonances"
+        return Modes(frequencies, shapes, ratios, drive, regime)
+
+
+def frequency_response(mass: np.ndarray, damping: np.ndarray, stiffness: np.ndarray, force: np.ndarray, omega: float) -> np.ndarray:
+    """Complex amplitudes Y of M ÿ + C ẏ + K y = Re(F e^{iωt}): Y = (K − ω² M + iω C)⁻¹ F."""
+    return np.linalg.solve(stiffness - omega**2 * mass + 1j * omega * damping, force)
+
+
+# The linear model's validated range (benchmarks/linear_accuracy.py): its ellipse error
+# against the nonlinear periodic orbit grows with the square of the largest stroke
+# amplitude, about 5e-6 per mm²: 1e-4 at 4.5 mm, 0.1 % near 14 mm (beyond the
+# 12.5 mm strokes). Within 4.5 mm it is trusted to 0.01 %.
+VALIDATED_STROKE_AMPLITUDE = 4.5e-3  # [m]
+
+
+def within_validated_range(response: LinearResponse) -> bool:
+    """The response's largest stroke amplitude is inside the validated range."""
+    return bool(np.max(response.stroke_amplitudes) <= VALIDATED_STROKE_AMPLITUDE)

@@ -1,0 +1,85 @@
+"""The linearised machine against an independent nonlinear reduced model, and the paper's section 3 as its special case."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+
+import numpy as np
+import pytest
+
+from pneuvib.cli.main import main
+from pneuvib.linear import LinearModel
+from pneuvib.linear.linear_model import frequency_response
+from pneuvib.steady_state import Ellipse
+from reduced_platform_model import ReducedPlatformModel
+
+CORNERS = [{}] + [
+    {"drive.force_amplitude": 650 * f, "drive.phase_offset": math.pi / 2 * d, "supports.stiffness": 1e5 * k}
+    for f, d, k in itertools.product((0.7, 1.3), repeat=3)
+]
+
+
+@pytest.mark.parametrize("design", CORNERS, ids=lambda d: "nominal" if not d else "corner")
+def test_linear_ellipse_matches_the_nonlinear_reduced_model(massless_legs_machine, design):
+    machine = massless_legs_machine.with_overrides(design)
+    linear = LinearModel(machine).response().ellipse
+    expected = Ellipse.from_harmonics(*ReducedPlatformModel(machine).steady_harmonics(periods=12, samples=128))
+    for key in ("xa", "za", "a", "b"):
+        assert getattr(linear, key) == pytest.approx(getattr(expected, key), rel=1e-3), key
+
+
+def test_natural_frequencies_match_an_independent_eigen_analysis(massless_legs_machine):
+    hand = ReducedPlatformModel(massless_legs_machine, damping=0.0)
+    pose = hand.equilibrium()
+    stiffness = -hand.mass_matrix() @ hand.stiffness_jacobian(pose)
+    expected = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(hand.mass_matrix(), stiffness)).real)) / (2 * math.pi)
+    model = LinearModel(massless_legs_machine)
+    assert model.equilibrium == pytest.approx(pose, abs=1e-8)  # the 1e-6 kg legs weigh a little
+    assert model.modes().frequencies == pytest.approx(expected, rel=1e-3)
+
+
+def test_paper_section_3_is_the_decoupled_special_case(reference_machine):
+    """Dropping the coupling terms of M, C, K leaves two independent oscillators, and then
+    the response is the paper's x_a = F cos α / (m sqrt((p² − ω²)² + 4 n² ω²)), tan φ = 2 n ω / (p² − ω²)."""
+    model = LinearModel(reference_machine)
+    omega = reference_machine.drive.angular_frequency
+    f0 = reference_machine.drive.force_amplitude
+    mass, damping, stiffness = (np.diag(np.diag(m)) for m in (model.mass, model.damping, model.stiffness))
+    force = f0 * model.force
+    response = frequency_response(mass, damping, stiffness, force, omega)
+    for axis in (0, 1):  # x, and the paper's y = our z
+        m, c, k = mass[axis, axis], damping[axis, axis], stiffness[axis, axis]
+        p, n = math.sqrt(k / m), c / (2 * m)
+        amplitude = abs(force[axis]) / (m * math.sqrt((p**2 - omega**2) ** 2 + 4 * n**2 * omega**2))
+        lag = math.atan2(2 * n * omega, p**2 - omega**2)
+        assert abs(response[axis]) == pytest.approx(amplitude, rel=1e-12)
+        assert math.remainder(np.angle(force[axis]) - np.angle(response[axis]) - lag, 2 * math.pi) == pytest.approx(0, abs=1e-12)
+    # the coupled machine differs: the x-tilt coupling moves x_a by tens of per cent
+    coupled = model.response().amplitudes
+    assert abs(coupled[0]) != pytest.approx(abs(response[0]), rel=0.1)
+
+
+def test_modes_command(capsys):
+    assert main(["modes", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["regime"] == "pre-resonant" and len(data["frequencies_hz"]) == 3
+    assert all(f > 16 for f in data["frequencies_hz"])
+
+
+@pytest.mark.parametrize("method", ["linear", "periodic", "auto"])
+def test_simulate_methods_agree_with_the_time_simulation(capsys, method):
+    assert main(["simulate", "--json"]) == 0
+    time_result = json.loads(capsys.readouterr().out)
+    assert main(["simulate", "--json", "--method", method]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["method"] == ("linear" if method == "auto" else method)
+    for key in ("xa", "za", "a", "b"):
+        assert result["ellipse"][key] == pytest.approx(time_result["ellipse"][key], rel=1e-3)
+
+
+def test_auto_falls_back_outside_the_validated_range(capsys):
+    assert main(["simulate", "--json", "--method", "auto", "--set", "drive.force_amplitude=2000"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["method"] == "time" and "validated" in result["method_note"]
