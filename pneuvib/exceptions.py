@@ -226,3 +226,17 @@ class PressureRangeError(PneuvibError):
             f"{leg}: {quantity} {value:.6g} {unit} is out of range; reachable: "
             f"{reachable[0]:.6g} .. {reachable[1]:.6g} {unit} (pneumatics.max_pressure sets the top)"
         )
+
+
+class SweepSpecificationError(PneuvibError):
+    """A sweep's grid or sampling is malformed.
+
+    Attributes:
+        item: The offending text.
+        reason: What is allowed.
+    """
+
+    def __init__(self, item: str, reason: str):
+        self.item = item
+        self.reason = reason
+        super().__init__(f"sweep grid '{item}': {reason}")

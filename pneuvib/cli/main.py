@@ -12,6 +12,7 @@ from pneuvib.cli import (
     optimize_command,
     pneumatics_command,
     simulate_command,
+    sweep_command,
     urdf_command,
     view_command,
 )
@@ -23,6 +24,7 @@ COMMANDS = (
     modes_command,
     optimize_command,
     pneumatics_command,
+    sweep_command,
     view_command,
     urdf_command,
 )

@@ -1,0 +1,107 @@
+"""Running a sweep on dask.distributed, writing rows as they finish."""
+
+from __future__ import annotations
+
+import time as clock
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+from pneuvib.exceptions import BackendNotInstalledError, InvalidParameterError
+from pneuvib.machine.parameters import Machine
+from pneuvib.sweep.design_evaluation import METHODS, evaluate_design
+from pneuvib.sweep.result_store import ResultStore
+
+ProgressCallback = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What a sweep run did.
+
+    Attributes:
+        total: Design points in the sweep.
+        skipped: Points already stored before this run (resumed).
+        evaluated: Points evaluated in this run.
+        failed: Evaluated points whose row carries an error.
+        workers: Dask workers used.
+        wall_s: Wall time of this run [s].
+    """
+
+    total: int
+    skipped: int
+    evaluated: int
+    failed: int
+    workers: int
+    wall_s: float
+
+
+def run_sweep(
+    machine: Machine,
+    points: list[dict],
+    store: ResultStore,
+    *,
+    method: str = "linear",
+    scheduler: Optional[str] = None,
+    workers: int = 2,
+    flush_every: float = 1.0,
+    progress: Optional[ProgressCallback] = None,
+) -> SweepSummary:
+    """Evaluate every point not yet in ``store`` on Dask; rows are written as they finish.
+
+    Args:
+        machine: The base machine; each point overrides some of its values.
+        points: Overrides per design point, in row-id order.
+        store: Where rows go.
+        method: "linear", "periodic" or "time".
+        scheduler: Address of an existing dask scheduler; None starts a LocalCluster.
+        workers: Worker processes of the LocalCluster (one thread each).
+        flush_every: Seconds between writes of finished rows.
+        progress: Called as progress(done, total) after each finished row.
+    """
+    if method not in METHODS:
+        raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
+    if scheduler is None and not (isinstance(workers, int) and workers >= 1):
+        raise InvalidParameterError("workers", workers, "an integer >= 1")
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise BackendNotInstalledError("dask.distributed", "pip install 'dask[distributed]'") from None
+    start = clock.perf_counter()
+    done = store.done_ids()
+    todo = [(i, p) for i, p in enumerate(points) if i not in done]
+    machine_data = machine.to_dict()
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1")
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    failed = 0
+    try:
+        used = len(client.scheduler_info()["workers"])
+        futures = [client.submit(evaluate_design, i, machine_data, p, method, pure=False) for i, p in todo]
+        buffer, last_flush = [], clock.perf_counter()
+        finished = len(done)
+        for future in as_completed(futures):
+            row = future.result()
+            failed += bool(row["error"])
+            buffer.append(row)
+            finished += 1
+            if progress is not None:
+                progress(finished, len(points))
+            if clock.perf_counter() - last_flush >= flush_every:
+                store.append(buffer)
+                buffer, last_flush = [], clock.perf_counter()
+        store.append(buffer)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return SweepSummary(
+        total=len(points),
+        skipped=len(done),
+        evaluated=len(todo),
+        failed=failed,
+        workers=used,
+        wall_s=clock.perf_counter() - start,
+    )
