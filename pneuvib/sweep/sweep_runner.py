@@ -12,6 +12,9 @@ from pneuvib.sweep.design_evaluation import METHODS, evaluate_design
 from pneuvib.sweep.result_store import ResultStore
 
 ProgressCallback = Callable[[int, int], None]
+# One thread per worker process: the designs' small dense algebra only loses to
+# BLAS threads fighting over the cores the other workers use.
+SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
 @dataclass(frozen=True)
@@ -24,7 +27,8 @@ class SweepSummary:
         evaluated: Points evaluated in this run.
         failed: Evaluated points whose row carries an error.
         workers: Dask workers used.
-        wall_s: Wall time of this run [s].
+        wall_s: Wall time of this run, cluster start included [s].
+        evaluation_s: Wall time from the first submitted design to the last row [s].
     """
 
     total: int
@@ -33,6 +37,7 @@ class SweepSummary:
     failed: int
     workers: int
     wall_s: float
+    evaluation_s: float
 
 
 def run_sweep(
@@ -72,13 +77,22 @@ def run_sweep(
     machine_data = machine.to_dict()
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1")
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            host="127.0.0.1",
+            env=SINGLE_THREADED,
+        )
         client = Client(cluster)
     else:
         client = Client(scheduler)
     failed = 0
     try:
         used = len(client.scheduler_info()["workers"])
+        client.run(_warm_up)  # import the heavy modules on every worker before the clock of the designs starts
+        evaluation_start = clock.perf_counter()
         futures = [client.submit(evaluate_design, i, machine_data, p, method, pure=False) for i, p in todo]
         buffer, last_flush = [], clock.perf_counter()
         finished = len(done)
@@ -93,6 +107,7 @@ def run_sweep(
                 store.append(buffer)
                 buffer, last_flush = [], clock.perf_counter()
         store.append(buffer)
+        evaluation = clock.perf_counter() - evaluation_start
     finally:
         client.close()
         if cluster is not None:
@@ -104,4 +119,11 @@ def run_sweep(
         failed=failed,
         workers=used,
         wall_s=clock.perf_counter() - start,
+        evaluation_s=evaluation,
     )
+
+
+def _warm_up() -> None:
+    import pneuvib.differentiable.periodic_orbit  # noqa: F401  (pinocchio, casadi)
+    import pneuvib.linear.linear_model  # noqa: F401
+    import pneuvib.steady_state.time_domain  # noqa: F401
