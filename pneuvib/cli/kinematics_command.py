@@ -11,14 +11,12 @@ from pathlib import Path
 import numpy as np
 
 from pneuvib.atomic_file import atomic_path
+from pneuvib.cli.ellipse_option import parse_ellipse_option
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
-from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.exceptions import OutputError
 from pneuvib.kinematics.inverse_kinematics import InverseKinematics, KinematicsResult
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.parameters import Machine
-
-ELLIPSE_KEYS = ("a", "b", "alpha")
-
 
 def add_parser(subparsers) -> None:
     """Register the command."""
@@ -48,25 +46,9 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run)
 
 
-def parse_ellipse(text: str, machine: Machine) -> dict:
-    """``a=…,b=…,alpha=…`` → {"a" [m], "b" [m], "alpha" [rad]}, defaults from the machine."""
-    values = {"a": machine.kinematics.semi_axis_x, "b": machine.kinematics.semi_axis_z, "alpha": 0.0}
-    for item in filter(None, (text or "").split(",")):
-        key, sep, raw = item.partition("=")
-        key = key.strip()
-        if not sep or key not in ELLIPSE_KEYS:
-            raise InvalidParameterError("--ellipse", item, "items a=<m>, b=<m>, alpha=<deg>")
-        try:
-            value = float(raw)
-        except ValueError:
-            raise InvalidParameterError(f"ellipse.{key}", raw, "a number") from None
-        values[key] = math.radians(value) if key == "alpha" else value
-    return values
-
-
 def motion_from_options(args: argparse.Namespace, machine: Machine) -> PlatformMotion:
     """The prescribed platform motion the options describe."""
-    ellipse = parse_ellipse(args.ellipse, machine)
+    ellipse = parse_ellipse_option(args.ellipse, "--ellipse", machine)
     return PlatformMotion.ellipse(
         **ellipse,
         frequency=args.frequency if args.frequency is not None else machine.drive.frequency,

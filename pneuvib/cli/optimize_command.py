@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from pneuvib.atomic_file import atomic_path
+from pneuvib.cli.ellipse_option import parse_ellipse_option
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
 from pneuvib.exceptions import InvalidParameterError, OutputError
 from pneuvib.machine.parameters import Machine
@@ -55,21 +55,7 @@ def parse_target(text: str, machine: Machine):
     """'a=…,b=…,alpha=…' → Target; alpha in degrees or 'free'."""
     from pneuvib.optimisation.design_problem import Target
 
-    values = {"a": machine.kinematics.semi_axis_x, "b": machine.kinematics.semi_axis_z, "alpha": 0.0}
-    for item in filter(None, (text or "").split(",")):
-        key, sep, raw = item.partition("=")
-        key = key.strip()
-        if not sep or key not in values:
-            raise InvalidParameterError("--target", item, "items a=<m>, b=<m>, alpha=<deg>|free")
-        if key == "alpha" and raw.strip() == "free":
-            values["alpha"] = None
-            continue
-        try:
-            number = float(raw)
-        except ValueError:
-            raise InvalidParameterError(f"target.{key}", raw, "a number") from None
-        values[key] = math.radians(number) if key == "alpha" else number
-    return Target(**values)
+    return Target(**parse_ellipse_option(text, "--target", machine, free_alpha=True))
 
 
 def run(args: argparse.Namespace) -> int:

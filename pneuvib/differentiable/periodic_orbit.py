@@ -16,7 +16,6 @@ to p follow from the implicit function theorem, dY/dp = −R_Y⁻¹ R_p.
 
 from __future__ import annotations
 
-import math
 import time as clock
 from dataclasses import dataclass
 from typing import Optional

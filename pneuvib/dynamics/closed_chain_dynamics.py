@@ -60,7 +60,3 @@ class ClosedChainDynamics:
         return pin.constraintDynamics(
             self.model, self.data, q, v, tau, self.constraint_models, self.constraint_datas, self.settings
         ).copy()
-
-    def constraint_forces(self) -> np.ndarray:
-        """Closure forces of the last :meth:`acceleration` call [N], shape (3 n_closures,)."""
-        return np.concatenate([cd.contact_force.linear for cd in self.constraint_datas])

@@ -9,7 +9,7 @@ leg longer (the "+1" keeps a pneumatic cylinder's force ≥ 0).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
@@ -46,10 +46,6 @@ class ForceParameters:
             stiffness=machine.supports.stiffness,
             damping=machine.supports.damping,
         )
-
-    def replace(self, **changes) -> "ForceParameters":
-        """A copy with some fields changed."""
-        return replace(self, **changes)
 
     @property
     def period(self) -> float:

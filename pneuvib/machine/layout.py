@@ -119,12 +119,6 @@ class LegLayout:
         angle = math.remainder(math.pi / 2.0 - self.pitch - math.atan2(dz, dx), 2.0 * math.pi)
         return angle, math.hypot(dx, dz) - self.reference_length
 
-    @property
-    def rotation_leg_to_world(self) -> np.ndarray:
-        """Rotation of the leg frame at zero joint angle, shape (3, 3)."""
-        c, s = math.cos(self.pitch), math.sin(self.pitch)
-        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
 
 @dataclass(frozen=True)
 class MachineLayout:

@@ -61,10 +61,6 @@ class ClosedChainModel:
         constraints = tuple(_constraint_model(model, closure) for closure in closures)
         return cls(model, geometries[0], geometries[1], closures, constraints)
 
-    def create_constraint_datas(self) -> list[pin.RigidConstraintData]:
-        """Fresh constraint data, one per closure."""
-        return [cm.createData() for cm in self.constraint_models]
-
     @property
     def constraint_dimension(self) -> int:
         """Number of closure equations: 3 per ball constraint."""
