@@ -19,7 +19,8 @@ def test_simulate_json_and_plot(tmp_path, capsys):
     plot = tmp_path / "cm.png"
     assert main(["simulate", "--json", "--plot", str(plot)]) == 0
     result = json.loads(capsys.readouterr().out)
-    assert set(result) == {"ellipse", "mean", "periods", "max_constraint_violation", "wall_s"}
+    assert set(result) >= {"ellipse", "mean", "periods", "max_constraint_violation", "wall_s"}
+    assert result["method"] == "time"
     assert set(result["mean"]) == {"x", "z"}
     assert result["ellipse"]["a"] >= result["ellipse"]["b"] > 0
     assert 0.2 < result["mean"]["z"] < 0.3  # world z-up: the platform rides near its pivot height
