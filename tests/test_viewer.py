@@ -74,11 +74,12 @@ def test_live_viewer_and_saved_page_in_chromium(scene, tmp_path):
     assert urls and not outside, outside
 
 
-def test_view_command_saves_without_display_and_leaves_no_server(tmp_path):
+@pytest.mark.parametrize("source", ["kinematics", "optimum"])
+def test_view_command_saves_without_display_and_leaves_no_server(tmp_path, source):
     out = tmp_path / "x.html"
     environment = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     completed = subprocess.run(
-        [sys.executable, "-m", "pneuvib.cli.main", "view", "--save", str(out), "--no-browser", "--from", "kinematics"],
+        [sys.executable, "-m", "pneuvib.cli.main", "view", "--save", str(out), "--no-browser", "--from", source],
         capture_output=True, text=True, timeout=300, env=environment,
     )
     assert completed.returncode == 0, completed.stderr

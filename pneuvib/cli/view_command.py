@@ -12,7 +12,7 @@ from pneuvib.cli.machine_options import add_machine_options, machine_from_option
 from pneuvib.exceptions import InvalidParameterError, OutputError
 from pneuvib.viewer.playback import DEFAULT_MAGNIFICATION
 
-SOURCES = ("simulate", "kinematics")
+SOURCES = ("simulate", "kinematics", "optimum")
 
 
 def add_parser(subparsers) -> None:
@@ -20,8 +20,9 @@ def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
         "view",
         help="show the machine moving in meshcat (browser), live or saved as HTML",
-        description="Play the machine's motion in meshcat: the steady state of a time simulation, or "
-        "the prescribed path of the inverse kinematics. Displacements are magnified about the "
+        description="Play the machine's motion in meshcat: the steady state of a time simulation, "
+        "the prescribed path of the inverse kinematics, or the steady state at the optimum of the "
+        "paper's design problem (pneuvib optimize). Displacements are magnified about the "
         "centre of oscillation. The server listens on 127.0.0.1 only and stops on exit. World "
         "frame z up; the machine moves in the x-z plane.",
     )
@@ -36,17 +37,13 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.model.machine_model import MachineModel
     from pneuvib.viewer.meshcat_viewer import MeshcatViewer
-    from pneuvib.viewer.playback import Playback
 
     if args.save and not Path(args.save).parent.is_dir():
         raise OutputError(args.save, f"folder '{Path(args.save).parent}' does not exist")
     if not args.slow_motion >= 1.0:
         raise InvalidParameterError("--slow-motion", args.slow_motion, "a factor >= 1")
-    machine = machine_from_options(args)
-    machine_model = MachineModel(machine)
-    playback = _playback(args, machine, machine_model, Playback)
+    playback, machine_model = _playback(args, machine_from_options(args))
     signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)  # so that a kill still stops the server
     with MeshcatViewer(machine_model) as viewer:
         viewer.show(playback, time_scale=1.0 / args.slow_motion)
@@ -67,18 +64,31 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _playback(args, machine, machine_model, playback_class):
+def _playback(args, machine):
+    """(what to play, the model it plays on) for ``--from``."""
+    from pneuvib.model.machine_model import MachineModel
+    from pneuvib.viewer.playback import Playback
+
     if args.source == "kinematics":
         from pneuvib.kinematics.inverse_kinematics import InverseKinematics
         from pneuvib.kinematics.platform_motion import PlatformMotion
 
+        model = MachineModel(machine)
         result = InverseKinematics(machine).solve(PlatformMotion.paper_lissajous(machine, samples=64))
-        return playback_class.from_kinematics(machine_model, result, magnification=args.magnify, label="section-5 path")
+        return Playback.from_kinematics(model, result, magnification=args.magnify, label="section-5 path"), model
     from pneuvib.steady_state.time_domain import simulate_machine
 
-    return playback_class.from_steady_state(
-        machine_model, simulate_machine(machine), magnification=args.magnify, label="steady state"
-    )
+    label = "steady state"
+    if args.source == "optimum":
+        from pneuvib.optimisation.design_problem import DesignProblem
+
+        design = DesignProblem(machine).solve_paper("xa").design
+        machine = machine.with_overrides(
+            {("supports." if name == "stiffness" else "drive.") + name: value for name, value in design.items()}
+        )
+        label = "optimum of the paper's problem (max xa)"
+    model = MachineModel(machine)
+    return Playback.from_steady_state(model, simulate_machine(machine), magnification=args.magnify, label=label), model
 
 
 def _raise_keyboard_interrupt(signum, frame):
