@@ -38,7 +38,7 @@ def test_sweep_rows_match_direct_evaluation(tmp_path, capsys, workers):
 
 def test_sweep_resumes_after_sigkill_with_every_row_once(tmp_path):
     out = tmp_path / "results.parquet"
-    argv = [sys.executable, "-m", "pneuvib.cli.main", "sweep", "--grid", "supports.stiffness=7e4:1.3e5:6",
+    argv = [sys.executable, "-m", "pneuvib.cli.main", "sweep", "--grid", "supports.stiffness=7e4:1.3e5:8",
             "--grid", "drive.phase_offset=1.1:2.04:5", "--method", "periodic", "--out", str(out), "--workers", "2"]
     process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.monotonic() + 120
@@ -48,11 +48,11 @@ def test_sweep_resumes_after_sigkill_with_every_row_once(tmp_path):
     os.killpg(process.pid, signal.SIGKILL)  # the sweep and its Dask workers, mid-run
     process.wait()
     stored = ResultStore(out).done_ids()
-    assert 0 < len(stored) < 30, "the kill must land mid-sweep"
+    assert 0 < len(stored) < 40, "the kill must land mid-sweep"
     completed = subprocess.run(argv, capture_output=True, text=True, timeout=600)
     assert completed.returncode == 0, completed.stderr
     table = ResultStore(out).read()
-    assert sorted(table["row_id"]) == list(range(30))  # every row, each once
+    assert sorted(table["row_id"]) == list(range(40))  # every row, each once
     assert f"{len(stored)} already in" in completed.stdout
 
 
