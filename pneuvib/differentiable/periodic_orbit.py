@@ -179,7 +179,7 @@ class PeriodicOrbit:
         value = np.r_[residual.ravel(), np.ravel(strokes)]
         return value, [np.vstack([d_y, stroke_y]), np.vstack([d_p, np.zeros((m * self.n_legs, 5))])]
 
-    def initial_guess(self, parameters: np.ndarray) -> np.ndarray:
+    def initial_guess(self) -> np.ndarray:
         """The reference pose at every sample."""
         pose = np.array([0.0, self.machine.geometry.pivot_height, 0.0])
         return np.tile(pose, self.samples)
@@ -192,7 +192,7 @@ class PeriodicOrbit:
         p = nominal_parameters(self.machine) if parameters is None else np.asarray(parameters, dtype=float)
         start_evaluations = self.dynamics.evaluations
         start = clock.perf_counter()
-        x0 = self.initial_guess(p) if guess is None else np.asarray(guess, dtype=float).ravel()
+        x0 = self.initial_guess() if guess is None else np.asarray(guess, dtype=float).ravel()
         result = self.solver(x0=x0, p=p, lbg=0.0, ubg=0.0)
         stats = self.solver.stats()
         y = np.array(result["x"]).ravel()

@@ -111,7 +111,8 @@ class ReducedMachineDynamics:
         closure = self.derivatives
         # tangent map Q (nv x 3) and velocity
         jacobian = closure.closure_jacobian(q)
-        legs_pinv = np.linalg.pinv(jacobian[:, self.others])
+        legs = jacobian[:, self.others]  # full column rank: every leg joint follows from the pose
+        legs_pinv = np.linalg.solve(legs.T @ legs, legs.T)
         to_platform = np.zeros((3, 3))
         to_platform[:2, :2] = rotation.T
         to_platform[2, 2] = 1.0
