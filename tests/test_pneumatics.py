@@ -75,8 +75,15 @@ def test_charge_pressure_sets_a_legs_stiffness(reference_machine):
     from pneuvib.model import MachineModel
 
     forces = MachineDynamics(MachineModel(machine)).forces
-    expected = GasSpring.of_leg(machine, machine.leg("leg1")).stiffness
-    assert forces.stiffness[0] == pytest.approx(expected) and forces.stiffness[2] == 1e5
+    # by hand: Ø32 bore, Ø12 rod, 25 mm cylinder at mid-stroke, 2 cm³ dead volume, n = 1.4
+    a1 = math.pi * 0.032**2 / 4
+    a2 = a1 - math.pi * 0.012**2 / 4
+    v1, v2 = a1 * 0.0125 + 2e-6, a2 * 0.0125 + 2e-6
+    p2 = (5e5 * a1 - 101325.0 * (a1 - a2)) / a2
+    expected = 1.4 * (5e5 * a1**2 / v1 + p2 * a2**2 / v2)
+    assert forces.stiffness[0] == pytest.approx(expected, rel=1e-12)
+    assert forces.stiffness[1] == pytest.approx(expected, rel=1e-12)  # leg3, its pair
+    assert forces.stiffness[2] == 1e5  # leg2 keeps supports.stiffness
 
 
 def test_gas_model_matches_linear_springs_at_small_amplitude(reference_machine):

@@ -9,10 +9,10 @@ import sys
 from pathlib import Path
 
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
-import numpy as np
 
 from pneuvib.exceptions import InvalidParameterError, OutputError
 from pneuvib.simulation.time_simulation import SimulationSettings
+from pneuvib.steady_state.methods import METHODS, steady_ellipse
 from pneuvib.steady_state.time_domain import SteadyState, simulate_machine
 
 
@@ -31,7 +31,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--steps-per-period", type=int, default=64, metavar="N", help="integration steps per drive period (default 64)")
     parser.add_argument(
         "--method",
-        choices=("time", "periodic", "linear", "auto"),
+        choices=METHODS,
         default="time",
         help="time simulation (default), periodic collocation (CasADi + IPOPT), the linearised model, or "
         "auto: linear inside its validated range, else time",
@@ -71,34 +71,12 @@ def _run_other_method(args, machine) -> int:
     if args.plot:
         raise InvalidParameterError("--plot", args.plot, "--method time (the other methods give no trajectory)")
     start = clock.perf_counter()
-    method, note = args.method, ""
-    if method in ("linear", "auto"):
-        from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, within_validated_range
-
-        response = LinearModel(machine).response()
-        ellipse, mean, extra = response.ellipse, response.mean, {"periods": None, "max_constraint_violation": None}
-        if method == "auto":
-            if within_validated_range(response):
-                method, note = "linear", "inside the linear model's validated range"
-            else:
-                method = "time"
-                note = (f"largest stroke amplitude {np.max(response.stroke_amplitudes) * 1e3:.2f} mm is beyond the linear "
-                        f"model's validated {VALIDATED_STROKE_AMPLITUDE * 1e3:.1f} mm")
-                result = simulate_machine(machine, SimulationSettings(steps_per_period=args.steps_per_period),
-                                          tolerance=args.tolerance, max_periods=args.periods)
-                ellipse, mean = result.ellipse, result.mean
-                extra = {"periods": result.periods, "max_constraint_violation": result.max_constraint_violation}
-    else:
-        from pneuvib.differentiable.periodic_orbit import PeriodicOrbit
-
-        state = PeriodicOrbit(machine).solve()
-        if not state.success:
-            from pneuvib.exceptions import SteadyStateNotReachedError
-
-            raise SteadyStateNotReachedError(state.iterations, state.residual, 1e-9)
-        ellipse, mean = state.ellipse, state.mean
-        extra = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,
-                 "ipopt_iterations": state.iterations}
+    result = steady_ellipse(
+        machine, args.method, settings=SimulationSettings(steps_per_period=args.steps_per_period),
+        tolerance=args.tolerance, max_periods=args.periods,
+    )
+    ellipse, mean, method, note = result.ellipse, result.mean, result.method, result.note
+    extra = result.details
     data = {"ellipse": ellipse.as_dict(), "mean": {"x": float(mean[0]), "z": float(mean[1])}, **extra,
             "wall_s": clock.perf_counter() - start, "method": method}
     if note:

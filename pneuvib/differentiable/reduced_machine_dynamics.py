@@ -20,7 +20,7 @@ from pneuvib.differentiable.constrained_dynamics_derivatives import ConstrainedD
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.machine_model import MachineModel
-from pneuvib.pneumatics.gas_spring import GasSpring
+from pneuvib.pneumatics.gas_spring import charged_stiffnesses
 
 PARAMETER_NAMES = ("force_amplitude", "phase_offset", "stiffness", "damping", "angular_frequency")
 QUARTER_TURN = np.array([[0.0, -1.0], [1.0, 0.0]])
@@ -87,9 +87,7 @@ class ReducedMachineDynamics:
         legs = machine.legs
         self.lag = np.array([1.0 if leg.actuator == "lag" else 0.0 for leg in legs])
         self.driven = np.array([1.0 if leg.is_actuator else 0.0 for leg in legs])
-        self.fixed_stiffness = np.array(
-            [np.nan if leg.charge_pressure is None else GasSpring.of_leg(machine, leg).stiffness for leg in legs]
-        )
+        self.fixed_stiffness = charged_stiffnesses(machine)
         self.evaluations = 0
 
     def configuration(self, pose: np.ndarray) -> np.ndarray:

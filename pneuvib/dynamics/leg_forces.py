@@ -70,7 +70,7 @@ class LegForces:
 
     def __init__(self, machine_model: MachineModel, parameters: ForceParameters):
         from pneuvib.pneumatics.chamber_drive import ChamberDrive
-        from pneuvib.pneumatics.gas_spring import GasSpring
+        from pneuvib.pneumatics.gas_spring import GasSpring, charged_stiffnesses
 
         machine = machine_model.machine
         self.parameters = parameters
@@ -85,16 +85,12 @@ class LegForces:
             for i, leg in enumerate(legs)
             if leg.is_actuator
         ]
-        stiffened = machine.with_overrides({"supports.stiffness": parameters.stiffness})
-        self.stiffness = np.array(
-            [
-                parameters.stiffness if leg.charge_pressure is None else GasSpring.of_leg(stiffened, leg).stiffness
-                for leg in legs
-            ]
-        )
-        self.gas_springs = (
-            [GasSpring.of_leg(stiffened, leg) for leg in legs] if machine.supports.model == "gas" else None
-        )
+        charged = charged_stiffnesses(machine)
+        self.stiffness = np.where(np.isnan(charged), parameters.stiffness, charged)
+        self.gas_springs = None
+        if machine.supports.model == "gas":  # charged to the design k, or to the leg's own pressure
+            stiffened = machine.with_overrides({"supports.stiffness": parameters.stiffness})
+            self.gas_springs = [GasSpring.of_leg(stiffened, leg) for leg in legs]
         self.chambers = (
             ChamberDrive(machine, parameters.force_amplitude, parameters.phase_offset, parameters.angular_frequency)
             if machine.drive.model == "chamber"

@@ -98,12 +98,22 @@ class LinearModel:
         self.mass = self.tangent.T @ mass @ self.tangent
         self.stiffness = -self.mass @ self.a_pose
         self.damping = -self.mass @ self.a_rate
-        # the drive's first harmonic per unit F0, from ∂ÿ/∂F0 at a quarter-period apart
-        omega = p[4]
-        g = [self.dynamics.evaluate(self.equilibrium, zero, t, p).d_parameters[:, 0] for t in (0.0, 0.5 * math.pi / omega, math.pi / omega)]
-        mean = 0.5 * (g[0] + g[2])
-        self.forcing = 0.5 * (g[0] - g[2]) + 1j * (mean - g[1])  # ÿ forcing = F0 Re(f e^{iωt})
+        self.forcing = self._drive_forcing(at_rest)
         self.wall_s = clock.perf_counter() - start
+
+    def _drive_forcing(self, at_rest) -> np.ndarray:
+        """f: platform accelerations per unit F0 of the drive's first harmonic, complex, shape (3,).
+
+        F0 sin(ωt − φ) = Re(−i e^{−iφ} F0 e^{iωt}) on each actuator's slide; at
+        rest the platform's world accelerations are (R a_xz, a_γ) of the chain's
+        response ∂a/∂τ to it.
+        """
+        dynamics = self.dynamics
+        pattern = np.zeros(dynamics.nv, dtype=complex)
+        pattern[dynamics.slide_v] = dynamics.driven * -1j * np.exp(-1j * self.parameters[1] * dynamics.lag)
+        response = (at_rest.d_tau @ pattern)[dynamics.platform]
+        c, s = math.cos(self.equilibrium[2]), math.sin(self.equilibrium[2])
+        return np.r_[np.array([[c, -s], [s, c]]) @ response[:2], response[2]]
 
     def _equilibrium(self, tolerance: float = 1e-13, iterations: int = 30) -> np.ndarray:
         pose = np.array([0.0, self.machine.geometry.pivot_height, 0.0])

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import time as clock
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Optional, Sequence
 
 import casadi
@@ -200,7 +200,7 @@ class DesignProblem:
             raise InvalidParameterError("objective", objective, "one of " + ", ".join(OBJECTIVES))
         index = ("xa", "za", "phase_x", "phase_z", "a", "b", "alpha").index(objective)
         reference = self.orbit.solve()
-        scale = float(np.array(self.orbit.ellipse(reference.samples.ravel())).ravel()[index])
+        scale = getattr(reference.ellipse, objective)  # the objective is scaled to 1 at nominal
         return self._solve(
             "paper",
             lambda y, s: -self.orbit.ellipse(y)[index] / scale,
@@ -231,9 +231,8 @@ class DesignProblem:
         )
         values = self._residual_values(residuals, result.steady_state.samples.ravel())
         names = ["a", "b", "alpha"][: len(values)]
-        return DesignResult(
-            **{**result.__dict__, "target": target, "reachable": bool(np.max(np.abs(values)) < 1e-6),
-               "residuals": dict(zip(names, map(float, values)))}
+        return replace(
+            result, target=target, reachable=bool(np.max(np.abs(values)) < 1e-6), residuals=dict(zip(names, map(float, values)))
         )
 
     @staticmethod

@@ -26,6 +26,14 @@ from pneuvib.exceptions import InvalidParameterError, PressureRangeError, Stroke
 from pneuvib.machine.parameters import Leg, Machine
 
 
+def charged_stiffnesses(machine: Machine) -> np.ndarray:
+    """Per leg, the stiffness its ``charge_pressure`` fixes [N/m], NaN where the leg
+    follows ``supports.stiffness`` (the design variable k)."""
+    return np.array(
+        [np.nan if leg.charge_pressure is None else GasSpring.of_leg(machine, leg).stiffness for leg in machine.legs]
+    )
+
+
 @dataclass(frozen=True)
 class GasSpring:
     """One leg's cylinder as a gas spring.
