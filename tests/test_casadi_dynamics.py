@@ -11,8 +11,8 @@ import pytest
 
 from pneuvib.differentiable.casadi_dynamics import closed_chain_dynamics_function, machine_dynamics_function
 from pneuvib.differentiable.constrained_dynamics_derivatives import ConstrainedDynamicsDerivatives
-from pneuvib.differentiable.reduced_machine_dynamics import nominal_parameters
-from pneuvib.dynamics import ClosedChainDynamics
+from pneuvib.differentiable.reduced_machine_dynamics import ReducedMachineDynamics, nominal_parameters
+from pneuvib.dynamics import ClosedChainDynamics, MachineDynamics
 from pneuvib.kinematics import joint_motion
 from pneuvib.model import ClosedChainModel, MachineModel
 from test_four_bar import FOUR_BAR
@@ -113,6 +113,28 @@ def test_machine_dynamics_function(reference_machine):
     assert relative_error(d_x, numeric_x) < 1e-6
     assert relative_error(d_t, numeric_t) < 1e-6
     assert relative_error(d_p, numeric_p) < 1e-6
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_reduced_dynamics_agree_with_the_full_chain(reference_machine, seed):
+    """The projected reduced dynamics (closure forces eliminated) against Pinocchio's
+    proximal constraintDynamics on the full chain, with the time simulation's leg forces."""
+    rng = np.random.default_rng(seed)
+    reduced = ReducedMachineDynamics(reference_machine)
+    machine_model = reduced.machine_model
+    pose = np.array([0.0, reference_machine.geometry.pivot_height, 0.0]) + rng.uniform(-1, 1, 3) * [3e-3, 3e-3, 0.01]
+    rate, t = rng.normal(size=3) * [0.1, 0.1, 0.5], rng.uniform(0.0, 0.06)
+    ours = reduced.evaluate(pose, rate, t, nominal_parameters(reference_machine))
+    q = machine_model.configuration_at_pose(*pose)
+    v, _ = joint_motion(machine_model, q, rate, np.zeros(3))
+    a = MachineDynamics(machine_model).acceleration(t, q, v)
+    model, data = machine_model.model, machine_model.model.createData()
+    pin.forwardKinematics(model, data, q, v, a)
+    pin.updateFramePlacements(model, data)
+    linear = pin.getFrameClassicalAcceleration(model, data, machine_model.platform_frame, pin.LOCAL_WORLD_ALIGNED).linear
+    expected = np.array([linear[0], linear[2], a[machine_model.platform_v.start + 2]])
+    assert ours.acceleration == pytest.approx(expected, abs=1e-8 * np.max(np.abs(expected)))
+    assert ours.configuration == pytest.approx(q, abs=1e-12)
 
 
 def four_bar_state():

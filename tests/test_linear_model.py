@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from pneuvib.cli.main import main
+from pneuvib.differentiable import nominal_parameters
 from pneuvib.linear import LinearModel
 from pneuvib.linear.linear_model import frequency_response
 from pneuvib.steady_state import Ellipse
@@ -83,3 +84,14 @@ def test_auto_falls_back_outside_the_validated_range(capsys):
     assert main(["simulate", "--json", "--method", "auto", "--set", "drive.force_amplitude=2000"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["method"] == "time" and "validated" in result["method_note"]
+
+
+def test_designs_solved_together_match_designs_solved_alone(reference_machine):
+    """One batched Newton iteration over many designs gives each design's own linear model."""
+    designs = [reference_machine.with_overrides(d) for d in CORNERS[1:4]]
+    parameters = np.array([nominal_parameters(machine) for machine in designs])
+    together = LinearModel.for_designs(reference_machine, parameters)
+    for machine, model in zip(designs, together):
+        alone = LinearModel(machine)
+        assert model.equilibrium == pytest.approx(alone.equilibrium, abs=1e-12)
+        assert model.response().ellipse.a == pytest.approx(alone.response().ellipse.a, rel=1e-12)

@@ -9,7 +9,8 @@ collocation residual
     R_j(Y, p) = ω² (D² Y)_j − ÿ(Y_j, ω (D Y)_j, θ_j / ω; p) = 0
 
 is a square system in Y, solved as an NLP by IPOPT with the exact Jacobian
-of the reduced dynamics (:mod:`reduced_machine_dynamics`). No transient is
+of the reduced dynamics (:mod:`reduced_machine_dynamics`, all M samples in one
+batched call), starting from the linear model's orbit. No transient is
 simulated. The ellipse is a named CasADi Function of Y, and its sensitivities
 to p follow from the implicit function theorem, dY/dp = −R_Y⁻¹ R_p.
 """
@@ -44,6 +45,14 @@ def spectral_derivative(samples: int) -> np.ndarray:
     wavenumbers = np.fft.fftfreq(samples, d=1.0 / samples)
     identity = np.eye(samples)
     return np.real(np.fft.ifft(1j * wavenumbers[:, None] * np.fft.fft(identity, axis=0), axis=0))
+
+
+def block_diagonal(blocks: np.ndarray) -> np.ndarray:
+    """The block-diagonal matrix of a stack of m (r, c) blocks, shape (m r, m c)."""
+    m, rows, columns = blocks.shape
+    result = np.zeros((m, rows, m, columns))
+    result[np.arange(m), :, np.arange(m), :] = blocks
+    return result.reshape(m * rows, m * columns)
 
 
 def ellipse_function(samples: int) -> casadi.Function:
@@ -146,43 +155,34 @@ class PeriodicOrbit:
 
     def _residual(self, y: np.ndarray, p: np.ndarray):
         """[R(Y, p); strokes(Y)] with their Jacobians [∂/∂Y, ∂/∂p]."""
-        m = self.samples
+        m, n_legs = self.samples, self.n_legs
         omega = p[4]
         poses = y.reshape(m, 3)
-        rates = omega * self.derivative @ poses
-        accelerations = omega**2 * self.second_derivative @ poses
-        residual = np.empty((m, 3))
-        d_y = np.zeros((3 * m, 3 * m))
-        d_p = np.zeros((3 * m, 5))
-        strokes, d_strokes = [], []
-        for j in range(m):
-            t = self.theta[j] / omega
-            r = self.dynamics.evaluate(poses[j], rates[j], t, p)
-            rows = slice(3 * j, 3 * j + 3)
-            residual[j] = accelerations[j] - r.acceleration
-            for k in range(m):
-                block = omega**2 * self.second_derivative[j, k] * np.eye(3) - omega * self.derivative[j, k] * r.d_rate
-                if k == j:
-                    block = block - r.d_pose
-                d_y[rows, 3 * k : 3 * k + 3] = block
-            d_p[rows] = -r.d_parameters
-            d_p[rows, 4] += (
-                2.0 * omega * (self.second_derivative @ poses)[j]
-                - r.d_rate @ (self.derivative @ poses)[j]
-                + r.d_time * self.theta[j] / omega**2
-            )
-            strokes.append(r.strokes)
-            d_strokes.append(r.d_strokes)
-        stroke_y = np.zeros((m * self.n_legs, 3 * m))
-        for j, block in enumerate(d_strokes):
-            stroke_y[j * self.n_legs : (j + 1) * self.n_legs, 3 * j : 3 * j + 3] = block
-        value = np.r_[residual.ravel(), np.ravel(strokes)]
-        return value, [np.vstack([d_y, stroke_y]), np.vstack([d_p, np.zeros((m * self.n_legs, 5))])]
+        phase_rates, phase_accelerations = self.derivative @ poses, self.second_derivative @ poses  # d/dθ, d²/dθ²
+        r = self.dynamics.evaluate_samples(poses, omega * phase_rates, self.theta / omega, p)
+        residual = omega**2 * phase_accelerations - r.acceleration
+        # ∂R_j/∂Y_k = ω² D²_jk I − ω D_jk ∂ÿ_j/∂ẏ − δ_jk ∂ÿ_j/∂y
+        d_y = np.kron(omega**2 * self.second_derivative, np.eye(3))
+        d_y -= omega * np.einsum("jk,jab->jakb", self.derivative, r.d_rate).reshape(3 * m, 3 * m)
+        d_y -= block_diagonal(r.d_pose)
+        d_p = -r.d_parameters
+        d_p[:, :, 4] += (
+            2.0 * omega * phase_accelerations
+            - np.einsum("jab,jb->ja", r.d_rate, phase_rates)
+            + r.d_time * (self.theta / omega**2)[:, None]
+        )
+        value = np.r_[residual.ravel(), r.strokes.ravel()]
+        d_value_y = np.vstack([d_y, block_diagonal(r.d_strokes)])
+        d_value_p = np.vstack([d_p.reshape(3 * m, 5), np.zeros((m * n_legs, 5))])
+        return value, [d_value_y, d_value_p]
 
-    def initial_guess(self) -> np.ndarray:
-        """The reference pose at every sample."""
-        pose = np.array([0.0, self.machine.geometry.pivot_height, 0.0])
-        return np.tile(pose, self.samples)
+    def initial_guess(self, parameters: np.ndarray) -> np.ndarray:
+        """The linear model's orbit y0 + Re(Y e^{iθ}) at the collocation phases."""
+        from pneuvib.linear.linear_model import LinearModel  # the linear model is built on this package's dynamics
+
+        response = LinearModel(self.machine, parameters, dynamics=self.dynamics).response()
+        orbit = response.equilibrium + np.real(np.outer(np.exp(1j * self.theta), response.amplitudes))
+        return orbit.ravel()
 
     def solve(self, parameters: Optional[np.ndarray] = None, guess: Optional[np.ndarray] = None) -> PeriodicSteadyState:
         """The periodic orbit at p (default: the machine's nominal parameters).
@@ -192,7 +192,7 @@ class PeriodicOrbit:
         p = nominal_parameters(self.machine) if parameters is None else np.asarray(parameters, dtype=float)
         start_evaluations = self.dynamics.evaluations
         start = clock.perf_counter()
-        x0 = self.initial_guess() if guess is None else np.asarray(guess, dtype=float).ravel()
+        x0 = self.initial_guess(p) if guess is None else np.asarray(guess, dtype=float).ravel()
         result = self.solver(x0=x0, p=p, lbg=0.0, ubg=0.0)
         stats = self.solver.stats()
         y = np.array(result["x"]).ravel()

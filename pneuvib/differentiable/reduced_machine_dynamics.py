@@ -1,29 +1,40 @@
 """The machine's dynamics in its three independent coordinates, with exact derivatives.
 
-State y = (x, z, γ, ẋ, ż, γ̇): the platform CM's world position in the x–z
-plane (z up), its tilt, and their rates. The legs follow from the closures:
-q(pose) by Newton's method, tangent map Q = ∂q/∂pose with
-δ_legs = −J_legs⁺ J_platform δ_platform, v = Q ṗ. The full closed-chain
-dynamics (:mod:`constrained_dynamics_derivatives`) then give the platform's
-acceleration. Design parameters p = (F0 [N], Δφ [rad], k [N/m], c [N s/m],
-ω [rad/s]); every leg has the spring k unless its ``charge_pressure`` fixes it.
+State y = (x, z, γ, ẏ): the platform CM's world position in the x–z plane
+(z up), its tilt, and their rates. The legs follow from the closed-form chart
+q(y) (:mod:`pneuvib.model.pose_chart`), whose tangent map Q = ∂q/∂y spans the
+closure Jacobian's null space; with v = Q ẏ and a = Q ÿ + b, projecting
+Pinocchio's inverse dynamics onto it eliminates the closure forces:
+
+    Qᵀ M Q ÿ = Qᵀ (τ − RNEA(q, v, b)).
+
+Differentiating Qᵀ (RNEA(q, v, a) − τ) = 0 gives the exact Jacobians, from
+``computeRNEADerivatives`` at the solution and the chart's derivatives:
+
+    M_r ∂ÿ/∂ẏ = −Qᵀ [(∂RNEA/∂v − ∂τ/∂v) Q + M ∂b/∂ẏ],
+    M_r ∂ÿ/∂y = −(∂Q/∂y)ᵀ λ − Qᵀ [(∂RNEA/∂q − ∂τ/∂q) Q + (∂RNEA/∂v − ∂τ/∂v) ∂v/∂y
+                                  + M ((∂Q/∂y) ÿ + ∂b/∂y)],
+
+with λ = RNEA(q, v, a) − τ the closure forces in joint space. Every call is
+batched over samples (one Pinocchio pass per sample, the algebra vectorised).
+Design parameters p = (F0 [N], Δφ [rad], k [N/m], c [N s/m], ω [rad/s]);
+every leg has the spring k unless its ``charge_pressure`` fixes it.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
+import pinocchio as pin
 
-from pneuvib.differentiable.constrained_dynamics_derivatives import ConstrainedDynamicsDerivatives
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.machine_model import MachineModel
+from pneuvib.model.pose_chart import PoseChart
 from pneuvib.pneumatics.gas_spring import charged_stiffnesses
 
 PARAMETER_NAMES = ("force_amplitude", "phase_offset", "stiffness", "damping", "angular_frequency")
-QUARTER_TURN = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
 def nominal_parameters(machine: Machine) -> np.ndarray:
@@ -45,7 +56,8 @@ class ReducedDerivatives:
         strokes: Leg strokes [m], shape (n_legs,).
         d_strokes: ∂strokes/∂pose, shape (n_legs, 3).
         tangent: ∂q/∂pose in the tangent space, shape (nv, 3).
-        d_tau: ∂a/∂τ of the full chain, shape (nv, nv).
+        d_tau: ∂ÿ/∂τ, platform accelerations per joint force, shape (3, nv).
+        reduced_mass: Qᵀ M Q, the platform's apparent inertia [kg, kg m, kg m²], shape (3, 3).
         configuration: The assembled q, shape (nq,).
     """
 
@@ -58,7 +70,12 @@ class ReducedDerivatives:
     d_strokes: np.ndarray
     tangent: np.ndarray
     d_tau: np.ndarray
+    reduced_mass: np.ndarray
     configuration: np.ndarray
+
+    def sample(self, index: int) -> "ReducedDerivatives":
+        """Sample ``index`` of a batch from :meth:`ReducedMachineDynamics.evaluate_samples`."""
+        return ReducedDerivatives(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
 
 
 class ReducedMachineDynamics:
@@ -77,11 +94,11 @@ class ReducedMachineDynamics:
             raise InvalidParameterError("drive.model", machine.drive.model, "'ideal' for the differentiable model")
         self.machine = machine
         self.machine_model = MachineModel(machine)
-        self.derivatives = ConstrainedDynamicsDerivatives(self.machine_model.chain)
+        self.chart = PoseChart(self.machine_model)
         mm = self.machine_model
+        self.model = mm.model
+        self.data = mm.model.createData()
         self.nv = mm.model.nv
-        self.platform = np.arange(mm.platform_v.start, mm.platform_v.stop)
-        self.others = np.setdiff1d(np.arange(self.nv), self.platform)
         self.slide_q = np.array([leg.slide_q for leg in mm.legs])
         self.slide_v = np.array([leg.slide_v for leg in mm.legs])
         legs = machine.legs
@@ -92,89 +109,87 @@ class ReducedMachineDynamics:
 
     def configuration(self, pose: np.ndarray) -> np.ndarray:
         """The assembled configuration at a platform pose."""
-        return self.machine_model.configuration_at_pose(*pose)
+        return self.chart.samples(np.reshape(pose, (1, 3)), np.zeros((1, 3))).configuration[0]
 
     def evaluate(self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray, *, sinusoid: bool = True) -> ReducedDerivatives:
         """Platform accelerations and Jacobians at (pose, rate, t, p).
 
         With ``sinusoid=False`` the actuators push with their mean force F0 only.
         """
-        self.evaluations += 1
-        force_amplitude, phase_offset, stiffness, damping, omega = p
-        q = self.configuration(pose)
-        gamma = pose[2]
-        c, s = math.cos(gamma), math.sin(gamma)
-        rotation = np.array([[c, -s], [s, c]])
-        d_rotation = np.array([[-s, -c], [c, -s]])
-        closure = self.derivatives
-        # tangent map Q (nv x 3) and velocity
-        jacobian = closure.closure_jacobian(q)
-        legs = jacobian[:, self.others]  # full column rank: every leg joint follows from the pose
-        legs_pinv = np.linalg.solve(legs.T @ legs, legs.T)
-        to_platform = np.zeros((3, 3))
-        to_platform[:2, :2] = rotation.T
-        to_platform[2, 2] = 1.0
-        tangent = np.zeros((self.nv, 3))
-        tangent[self.platform] = to_platform
-        tangent[self.others] = -legs_pinv @ jacobian[:, self.platform] @ to_platform
-        v = tangent @ rate
-        # leg forces
-        strokes, stroke_rates = q[self.slide_q], v[self.slide_v]
+        return self.evaluate_samples(np.reshape(pose, (1, 3)), np.reshape(rate, (1, 3)), np.array([t]), p, sinusoid=sinusoid).sample(0)
+
+    def evaluate_samples(
+        self, poses: np.ndarray, rates: np.ndarray, times: np.ndarray, p: np.ndarray, *, sinusoid: bool = True
+    ) -> ReducedDerivatives:
+        """:meth:`evaluate` at m samples at once: poses and rates (m, 3), times (m,).
+
+        ``p`` is one design, shape (5,), or one per sample, shape (m, 5).
+        Every attribute of the result gains a leading axis of length m.
+        """
+        m = len(poses)
+        self.evaluations += m
+        force_amplitude, phase_offset, stiffness, damping, omega = np.broadcast_to(p, (m, 5)).T[:, :, None]  # each (m, 1)
+        chart = self.chart.samples(poses, rates)
+        tangent, velocity = chart.tangent, chart.velocity
+        slides = self.slide_v
+        # leg forces on the slides
+        strokes, stroke_rates = chart.configuration[:, self.slide_q], velocity[:, slides]
         spring = np.where(np.isnan(self.fixed_stiffness), stiffness, self.fixed_stiffness)
-        phase = omega * t - phase_offset * self.lag
+        phase = omega * np.asarray(times, dtype=float)[:, None] - phase_offset * self.lag
         wave = np.sin(phase) if sinusoid else np.zeros_like(phase)
         wave_rate = np.cos(phase) if sinusoid else np.zeros_like(phase)
-        drive = self.driven * force_amplitude * (wave + 1.0)
-        tau = np.zeros(self.nv)
-        tau[self.slide_v] = drive - spring * strokes - damping * stroke_rates
-        result = closure.evaluate(q, v, tau, jacobian)
-        # ∂v/∂pose at fixed rate, from J v = 0
-        d_velocity = np.zeros((self.nv, 3))
-        d_velocity[self.platform[:2], 2] = d_rotation.T @ rate[:2]
-        d_velocity[self.others] = -legs_pinv @ (
-            result.closure_velocity_derivative @ tangent + jacobian[:, self.platform] @ d_velocity[self.platform]
+        tau = np.zeros((m, self.nv))
+        tau[:, slides] = self.driven * force_amplitude * (wave + 1.0) - spring * strokes - damping * stroke_rates
+        # projected inverse dynamics
+        mass = np.empty((m, self.nv, self.nv))
+        bias_force = np.empty((m, self.nv))
+        for j in range(m):
+            mass[j] = pin.crba(self.model, self.data, chart.configuration[j])
+            bias_force[j] = pin.rnea(self.model, self.data, chart.configuration[j], velocity[j], chart.bias[j])
+        tangent_t = tangent.transpose(0, 2, 1)
+        reduced_mass = tangent_t @ mass @ tangent
+        inverse = np.linalg.inv(reduced_mass)
+        to_reduced = inverse @ tangent_t  # ∂ÿ/∂τ, (m, 3, nv)
+        acceleration = np.einsum("mij,mj->mi", to_reduced, tau - bias_force)
+        joint_acceleration = np.einsum("mjk,mk->mj", tangent, acceleration)
+        closure_force = bias_force + np.einsum("mjk,mk->mj", mass, joint_acceleration) - tau
+        d_q = np.empty((m, self.nv, self.nv))
+        d_v = np.empty((m, self.nv, self.nv))
+        for j in range(m):
+            d_q[j], d_v[j], _ = pin.computeRNEADerivatives(
+                self.model, self.data, chart.configuration[j], velocity[j], joint_acceleration[j] + chart.bias[j]
+            )
+        d_q[:, slides, slides] += spring  # − ∂τ/∂q
+        d_v[:, slides, slides] += damping  # − ∂τ/∂v
+        d_tangent = chart.tangent_derivative
+        d_pose = -inverse @ (
+            np.einsum("mjik,mj->mik", d_tangent, closure_force)
+            + tangent_t
+            @ (
+                d_q @ tangent
+                + d_v @ chart.velocity_derivative
+                + mass @ (np.einsum("mjik,mi->mjk", d_tangent, acceleration) + chart.bias_pose)
+            )
         )
-        tau_q = np.zeros((self.nv, self.nv))
-        tau_q[self.slide_v, self.slide_v] = -spring
-        tau_v = np.zeros((self.nv, self.nv))
-        tau_v[self.slide_v, self.slide_v] = -damping
-        tau_p = np.zeros((self.nv, 5))
-        tau_p[self.slide_v, 0] = self.driven * (wave + 1.0)
-        tau_p[self.slide_v, 1] = -self.driven * force_amplitude * wave_rate * self.lag
-        tau_p[self.slide_v, 2] = -np.where(np.isnan(self.fixed_stiffness), strokes, 0.0)
-        tau_p[self.slide_v, 3] = -stroke_rates
-        tau_p[self.slide_v, 4] = self.driven * force_amplitude * wave_rate * t
-        tau_t = np.zeros(self.nv)
-        tau_t[self.slide_v] = self.driven * force_amplitude * wave_rate * omega
-        a_q = result.d_q + result.d_tau @ tau_q
-        a_v = result.d_v + result.d_tau @ tau_v
-        da_pose = a_q @ tangent + a_v @ d_velocity
-        da_rate = a_v @ tangent
-        da_p = result.d_tau @ tau_p
-        da_t = result.d_tau @ tau_t
-        # platform accelerations in world axes: ÿ_xz = R (a_l + ω E v_l), γ̈ = a_ω
-        a_plat, v_plat = result.acceleration[self.platform], v[self.platform]
-        inner = a_plat[:2] + v_plat[2] * QUARTER_TURN @ v_plat[:2]
-
-        def inner_derivative(d_a, d_v):
-            return d_a[self.platform[:2]] + np.outer(QUARTER_TURN @ v_plat[:2], d_v[self.platform[2]]) + v_plat[2] * QUARTER_TURN @ d_v[self.platform[:2]]
-
-        acceleration = np.r_[rotation @ inner, a_plat[2]]
-        d_pose = np.vstack([rotation @ inner_derivative(da_pose, d_velocity), da_pose[self.platform[2]]])
-        d_pose[:2, 2] += d_rotation @ inner
-        d_rate = np.vstack([rotation @ inner_derivative(da_rate, tangent), da_rate[self.platform[2]]])
-        zeros_v = np.zeros((self.nv, 5))
-        d_parameters = np.vstack([rotation @ inner_derivative(da_p, zeros_v), da_p[self.platform[2]]])
-        d_time = np.r_[rotation @ da_t[self.platform[:2]], da_t[self.platform[2]]]
+        d_rate = -to_reduced @ (d_v @ tangent + mass @ chart.bias_rate)
+        tau_p = np.zeros((m, len(slides), 5))
+        tau_p[:, :, 0] = self.driven * (wave + 1.0)
+        tau_p[:, :, 1] = -self.driven * force_amplitude * wave_rate * self.lag
+        tau_p[:, :, 2] = -np.where(np.isnan(self.fixed_stiffness), strokes, 0.0)
+        tau_p[:, :, 3] = -stroke_rates
+        tau_p[:, :, 4] = self.driven * force_amplitude * wave_rate * np.asarray(times, dtype=float)[:, None]
+        tau_t = self.driven * force_amplitude * wave_rate * omega
+        to_slides = to_reduced[:, :, slides]
         return ReducedDerivatives(
             acceleration=acceleration,
             d_pose=d_pose,
             d_rate=d_rate,
-            d_time=d_time,
-            d_parameters=d_parameters,
+            d_time=np.einsum("mil,ml->mi", to_slides, tau_t),
+            d_parameters=to_slides @ tau_p,
             strokes=strokes,
-            d_strokes=tangent[self.slide_v],
+            d_strokes=tangent[:, slides],
             tangent=tangent,
-            d_tau=result.d_tau,
-            configuration=q,
+            d_tau=to_reduced,
+            reduced_mass=reduced_mass,
+            configuration=chart.configuration,
         )

@@ -22,9 +22,8 @@ import time as clock
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
-from pneuvib.differentiable.reduced_machine_dynamics import ReducedMachineDynamics, nominal_parameters
+from pneuvib.differentiable.reduced_machine_dynamics import ReducedDerivatives, ReducedMachineDynamics, nominal_parameters
 from pneuvib.exceptions import AssemblyError
 from pneuvib.machine.parameters import Machine
 from pneuvib.steady_state.ellipse import Ellipse
@@ -73,57 +72,101 @@ class LinearResponse:
     wall_s: float
 
 
+@dataclass(frozen=True)
+class StaticEquilibrium:
+    """A design's loaded static equilibrium.
+
+    Attributes:
+        pose: (x0, z0, γ0) [m, m, rad] in the world x–z plane, z up.
+        at_rest: The reduced dynamics and their Jacobians there, at rest under the mean drive force.
+    """
+
+    pose: np.ndarray
+    at_rest: ReducedDerivatives
+
+
+def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, tolerance: float = 1e-13, iterations: int = 30) -> list[StaticEquilibrium]:
+    """The static equilibria of many designs at once, by Newton's method from the reference pose.
+
+    Args:
+        dynamics: The machine's reduced dynamics.
+        parameters: One design p = (F0, Δφ, k, c, ω) per row, shape (n, 5).
+        tolerance: Largest Newton step at convergence [m, rad].
+        iterations: Newton iterations allowed.
+
+    Raises:
+        AssemblyError: Some design did not converge (its legs cannot hold the platform).
+    """
+    parameters = np.atleast_2d(parameters)
+    n = len(parameters)
+    poses = np.tile([0.0, dynamics.machine.geometry.pivot_height, 0.0], (n, 1))
+    for _ in range(iterations):
+        r = dynamics.evaluate_samples(poses, np.zeros((n, 3)), np.zeros(n), parameters, sinusoid=False)
+        steps = np.linalg.solve(r.d_pose, r.acceleration[:, :, None])[:, :, 0]
+        largest = float(np.max(np.abs(steps)))
+        if largest < tolerance:  # the evaluation is at the equilibrium to within the step
+            return [StaticEquilibrium(poses[j], r.sample(j)) for j in range(n)]
+        poses = poses - steps
+    raise AssemblyError(largest, iterations)
+
+
 class LinearModel:
     """Linearisation of a machine about its loaded equilibrium (F0, Δφ, k, c, ω given by p).
 
     Args:
         machine: The machine (linear springs, ideal drive).
         parameters: p = (F0, Δφ, k, c, ω); None takes the machine's.
+        dynamics: The machine's reduced dynamics, to reuse across designs that share its geometry.
+        equilibrium: The design's static equilibrium, if already solved (see :meth:`for_designs`).
     """
 
-    def __init__(self, machine: Machine, parameters: np.ndarray = None, *, dynamics: ReducedMachineDynamics = None):
+    def __init__(
+        self,
+        machine: Machine,
+        parameters: np.ndarray = None,
+        *,
+        dynamics: ReducedMachineDynamics = None,
+        equilibrium: StaticEquilibrium = None,
+    ):
         start = clock.perf_counter()
         self.machine = machine
         self.dynamics = dynamics or ReducedMachineDynamics(machine)
         self.parameters = nominal_parameters(machine) if parameters is None else np.asarray(parameters, dtype=float)
-        self.equilibrium = self._equilibrium()
-        zero = np.zeros(3)
-        p = self.parameters
-        at_rest = self.dynamics.evaluate(self.equilibrium, zero, 0.0, p, sinusoid=False)
+        equilibrium = equilibrium or static_equilibria(self.dynamics, self.parameters)[0]
+        at_rest = equilibrium.at_rest
+        self.equilibrium = equilibrium.pose
         self.a_pose, self.a_rate = at_rest.d_pose, at_rest.d_rate
         self.tangent, self.d_strokes, self.mean_strokes = at_rest.tangent, at_rest.d_strokes, at_rest.strokes
-        model = self.dynamics.machine_model.model
-        mass = pin.crba(model, model.createData(), at_rest.configuration)
-        mass = np.triu(mass) + np.triu(mass, 1).T
-        self.mass = self.tangent.T @ mass @ self.tangent
+        self.mass = at_rest.reduced_mass
         self.stiffness = -self.mass @ self.a_pose
         self.damping = -self.mass @ self.a_rate
         self.forcing = self._drive_forcing(at_rest)
         self.wall_s = clock.perf_counter() - start
 
-    def _drive_forcing(self, at_rest) -> np.ndarray:
+    @classmethod
+    def for_designs(cls, machine: Machine, parameters: np.ndarray, *, dynamics: ReducedMachineDynamics = None) -> list["LinearModel"]:
+        """Linear models of many designs p (rows of ``parameters``, shape (n, 5)) that share the
+        machine's geometry, their equilibria solved together in one batched Newton iteration."""
+        start = clock.perf_counter()
+        dynamics = dynamics or ReducedMachineDynamics(machine)
+        parameters = np.atleast_2d(np.asarray(parameters, dtype=float))
+        equilibria = static_equilibria(dynamics, parameters)
+        shared = (clock.perf_counter() - start) / len(parameters)
+        models = [cls(machine, p, dynamics=dynamics, equilibrium=e) for p, e in zip(parameters, equilibria)]
+        for model in models:
+            model.wall_s += shared
+        return models
+
+    def _drive_forcing(self, at_rest: ReducedDerivatives) -> np.ndarray:
         """f: platform accelerations per unit F0 of the drive's first harmonic, complex, shape (3,).
 
-        F0 sin(ωt − φ) = Re(−i e^{−iφ} F0 e^{iωt}) on each actuator's slide; at
-        rest the platform's world accelerations are (R a_xz, a_γ) of the chain's
-        response ∂a/∂τ to it.
+        F0 sin(ωt − φ) = Re(−i e^{−iφ} F0 e^{iωt}) on each actuator's slide;
+        the platform's response is ∂ÿ/∂τ to it.
         """
         dynamics = self.dynamics
         pattern = np.zeros(dynamics.nv, dtype=complex)
         pattern[dynamics.slide_v] = dynamics.driven * -1j * np.exp(-1j * self.parameters[1] * dynamics.lag)
-        response = (at_rest.d_tau @ pattern)[dynamics.platform]
-        c, s = math.cos(self.equilibrium[2]), math.sin(self.equilibrium[2])
-        return np.r_[np.array([[c, -s], [s, c]]) @ response[:2], response[2]]
-
-    def _equilibrium(self, tolerance: float = 1e-13, iterations: int = 30) -> np.ndarray:
-        pose = np.array([0.0, self.machine.geometry.pivot_height, 0.0])
-        for _ in range(iterations):
-            r = self.dynamics.evaluate(pose, np.zeros(3), 0.0, self.parameters, sinusoid=False)
-            step = np.linalg.solve(r.d_pose, r.acceleration)
-            pose = pose - step
-            if np.max(np.abs(step)) < tolerance:
-                return pose
-        raise AssemblyError(float(np.max(np.abs(step))), iterations)
+        return at_rest.d_tau @ pattern
 
     @property
     def force(self) -> np.ndarray:

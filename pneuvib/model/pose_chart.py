@@ -1,0 +1,144 @@
+"""The closed chain's configuration as a closed-form function of the platform pose.
+
+Every leg joint follows from the platform pose y = (x, z, γ) (CM in the world
+x–z plane, z up; tilt counter-clockwise) by the vector loop of
+:meth:`~pneuvib.machine.layout.LegLayout.joint_positions`, so q(y) satisfies
+every closure exactly and Q = ∂q/∂y (in Pinocchio's tangent space) spans the
+closure Jacobian's null space. The chart gives, at each pose and rate ẏ:
+
+* q, v = Q ẏ and the velocity-product acceleration b = Q̇ ẏ, so that
+  a = Q ÿ + b;
+* their derivatives ∂Q/∂y, ∂v/∂y, ∂b/∂y and ∂b/∂ẏ,
+
+as one CasADi SX Function differentiated symbolically (exact), mapped over
+any number of samples at once. The planar joint's velocity is Pinocchio's
+local one, (Rᵀ ṙ, γ̇).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi
+import numpy as np
+
+from pneuvib.model.machine_model import MachineModel
+
+
+@dataclass(frozen=True)
+class ChartSamples:
+    """The chart at m samples (leading axis).
+
+    Attributes:
+        configuration: q, shape (m, nq).
+        tangent: Q = ∂q/∂y, shape (m, nv, 3).
+        tangent_derivative: ∂Q[:, i]/∂y_k as [..., i, k], shape (m, nv, 3, 3).
+        velocity: v = Q ẏ, shape (m, nv).
+        velocity_derivative: ∂v/∂y at fixed ẏ, shape (m, nv, 3).
+        bias: b = Q̇ ẏ, shape (m, nv).
+        bias_pose: ∂b/∂y, shape (m, nv, 3).
+        bias_rate: ∂b/∂ẏ, shape (m, nv, 3).
+    """
+
+    configuration: np.ndarray
+    tangent: np.ndarray
+    tangent_derivative: np.ndarray
+    velocity: np.ndarray
+    velocity_derivative: np.ndarray
+    bias: np.ndarray
+    bias_pose: np.ndarray
+    bias_rate: np.ndarray
+
+
+class PoseChart:
+    """q(y) and its derivatives for a machine's closed chain.
+
+    Args:
+        machine_model: The machine's Pinocchio model, whose joint indices the chart fills.
+    """
+
+    def __init__(self, machine_model: MachineModel):
+        model = machine_model.model
+        self.nq, self.nv = model.nq, model.nv
+        pose, rate = casadi.SX.sym("pose", 3), casadi.SX.sym("rate", 3)
+        x, z, tilt = pose[0], pose[1], pose[2]
+        c, s = casadi.cos(tilt), casadi.sin(tilt)
+        q = [casadi.SX(0.0)] * self.nq
+        tangent = casadi.SX.zeros(self.nv, 3)
+        height = machine_model.layout.platform_origin_in_world[2]
+        iq, iv = machine_model.platform_q.start, machine_model.platform_v.start
+        q[iq : iq + 4] = [x, z - height, c, s]
+        tangent[iv : iv + 2, 0:2] = casadi.vertcat(casadi.horzcat(c, s), casadi.horzcat(-s, c))  # Rᵀ
+        tangent[iv + 2, 2] = 1.0
+        for leg, joints in zip(machine_model.layout.legs, machine_model.legs):
+            px, pz = leg.platform_pivot_in_platform[[0, 2]]
+            bx, bz = leg.base_pivot_in_world[[0, 2]]
+            dx = x + c * px - s * pz - bx
+            dz = z + s * px + c * pz - bz
+            angle = np.pi / 2.0 - leg.pitch - casadi.atan2(dz, dx)
+            stroke = casadi.sqrt(dx**2 + dz**2) - leg.reference_length
+            q[joints.pivot_q], q[joints.slide_q] = angle, stroke
+            tangent[joints.pivot_v, :] = casadi.jacobian(angle, pose)
+            tangent[joints.slide_v, :] = casadi.jacobian(stroke, pose)
+        velocity = tangent @ rate
+        velocity_derivative = casadi.jacobian(velocity, pose)
+        bias = velocity_derivative @ rate
+        outputs = {
+            "q": casadi.vertcat(*q),
+            "Q": tangent,
+            "dQ_dpose": casadi.jacobian(casadi.vec(tangent.T), pose),  # rows (joint, column), joint-major
+            "v": velocity,
+            "dv_dpose": velocity_derivative,
+            "b": bias,
+            "db_dpose": casadi.jacobian(bias, pose),
+            "db_drate": casadi.jacobian(bias, rate),
+        }
+        self._function = casadi.Function("pose_chart", [pose, rate], list(outputs.values()), ["pose", "rate"], list(outputs))
+        # one packed, common-subexpression-eliminated output for fast batched calls
+        packed = casadi.densify(casadi.cse(casadi.vertcat(*(casadi.vec(o) for o in outputs.values()))))
+        self._packed = casadi.Function("pose_chart_packed", [pose, rate], [packed])
+        self._sizes = [o.numel() for o in outputs.values()]
+        self._buffers = {}
+
+    @property
+    def function(self) -> casadi.Function:
+        """The CasADi Function 'pose_chart': (pose, rate) → (q, Q, ∂Q/∂y, v, ∂v/∂y, b, ∂b/∂y, ∂b/∂ẏ)."""
+        return self._function
+
+    def _buffer(self, m: int):
+        """Inputs, output and call of the packed chart mapped over m samples (CasADi's FunctionBuffer)."""
+        if m not in self._buffers:
+            function = self._packed.map(m)
+            buffer, call = function.buffer()
+            poses, rates = np.zeros((m, 3)), np.zeros((m, 3))  # column-major 3 x m
+            output = np.zeros((m, sum(self._sizes)))
+            buffer.set_arg(0, memoryview(poses))
+            buffer.set_arg(1, memoryview(rates))
+            buffer.set_res(0, memoryview(output))
+            self._buffers[m] = (function, buffer, call, poses, rates, output)
+        return self._buffers[m]
+
+    def samples(self, poses: np.ndarray, rates: np.ndarray) -> ChartSamples:
+        """The chart at each row of ``poses`` and ``rates``, both shape (m, 3)."""
+        m = len(poses)
+        _, _, call, pose_in, rate_in, output = self._buffer(m)
+        pose_in[:] = poses
+        rate_in[:] = rates
+        call()
+        nv = self.nv
+        blocks = np.split(output, np.cumsum(self._sizes)[:-1], axis=1)
+
+        def per_sample(block, rows, columns):  # column-major (rows x columns) per sample → (m, rows, columns)
+            return block.reshape(m, columns, rows).transpose(0, 2, 1)
+
+        q, tangent, d_tangent, v, d_v, bias, bias_pose, bias_rate = blocks
+        return ChartSamples(
+            configuration=q.copy(),
+            tangent=per_sample(tangent, nv, 3),
+            tangent_derivative=per_sample(d_tangent, 3 * nv, 3).reshape(m, nv, 3, 3),
+            velocity=v.copy(),
+            velocity_derivative=per_sample(d_v, nv, 3),
+            bias=bias.copy(),
+            bias_pose=per_sample(bias_pose, nv, 3),
+            bias_rate=per_sample(bias_rate, nv, 3),
+        )
