@@ -8,7 +8,7 @@ import pytest
 
 from pneuvib.cli.main import main
 from pneuvib.machine import load_machine
-from pneuvib.optimisation import DesignProblem, Target
+from pneuvib.optimisation import DesignProblem, Target, grid_search
 from pneuvib.steady_state import Ellipse, simulate_machine
 from reduced_platform_model import ReducedPlatformModel
 from test_cli import run
@@ -67,10 +67,14 @@ def test_reachable_target_is_met_and_the_time_simulation_agrees(problem, referen
 
 
 def test_unreachable_target_returns_the_closest_design(problem):
-    result = problem.solve_target(Target(a=2.5e-3, b=0.5e-3, alpha=0.0))
+    target = Target(a=2.5e-3, b=0.5e-3, alpha=0.0)
+    result = problem.solve_target(target)
     assert result.reachable is False
     assert max(abs(v) for v in result.residuals.values()) > 1e-2
     assert result.design["force_amplitude"] == pytest.approx(problem.physical_limits()["force_amplitude"][1], rel=1e-6)
+    # the problem is multimodal in the phase: a brute-force DOE over the limits finds nothing closer
+    grid = grid_search(problem.orbit, problem.physical_limits(), 7, objective=problem.target_score(target))
+    assert result.objective <= -grid.best_objective * (1 + 1e-9)
 
 
 @pytest.mark.parametrize(

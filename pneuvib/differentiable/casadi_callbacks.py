@@ -56,9 +56,15 @@ class JacobianCallback(casadi.Callback):
             self._cache_key = key
         return self._cache_value
 
-    def eval(self, arg):
-        value, _ = self.value_and_jacobians(*arg)
-        return [casadi.DM(value)]
+    def has_eval_buffer(self):
+        return True
+
+    def eval_buffer(self, arg, res):
+        """Copy-free evaluation on CasADi's own buffers (column-major nonzeros)."""
+        if res[0] is not None:  # None: CasADi does not need this output
+            value, _ = self.value_and_jacobians(*(np.frombuffer(a, dtype=float) for a in arg))
+            np.frombuffer(res[0], dtype=float)[:] = value
+        return 0
 
     def has_jacobian(self):
         return True
@@ -84,9 +90,16 @@ class JacobianCallback(casadi.Callback):
             def get_sparsity_out(self, i):
                 return casadi.Sparsity.dense(owner.output_size, owner.input_sizes[i])
 
-            def eval(self, arg):
-                _, jacobians = owner.value_and_jacobians(*arg[: len(owner.input_sizes)])
-                return [casadi.DM(j) for j in jacobians]
+            def has_eval_buffer(self):
+                return True
+
+            def eval_buffer(self, arg, res):
+                inputs = [np.frombuffer(a, dtype=float) for a in arg[: len(owner.input_sizes)]]
+                _, jacobians = owner.value_and_jacobians(*inputs)
+                for buffer, jacobian in zip(res, jacobians):
+                    if buffer is not None:  # None: CasADi does not need this block
+                        np.frombuffer(buffer, dtype=float)[:] = np.ravel(jacobian, order="F")
+                return 0
 
         self._jacobian = Jacobian()
         return self._jacobian

@@ -97,7 +97,8 @@ class PoseChart:
         # one packed, common-subexpression-eliminated output for fast batched calls
         packed = casadi.densify(casadi.cse(casadi.vertcat(*(casadi.vec(o) for o in outputs.values()))))
         self._packed = casadi.Function("pose_chart_packed", [pose, rate], [packed])
-        self._sizes = [o.numel() for o in outputs.values()]
+        ends = np.cumsum([o.numel() for o in outputs.values()])
+        self._blocks = [slice(start, end) for start, end in zip(np.r_[0, ends[:-1]], ends)]
         self._buffers = {}
 
     @property
@@ -111,7 +112,7 @@ class PoseChart:
             function = self._packed.map(m)
             buffer, call = function.buffer()
             poses, rates = np.zeros((m, 3)), np.zeros((m, 3))  # column-major 3 x m
-            output = np.zeros((m, sum(self._sizes)))
+            output = np.zeros((m, self._blocks[-1].stop))
             buffer.set_arg(0, memoryview(poses))
             buffer.set_arg(1, memoryview(rates))
             buffer.set_res(0, memoryview(output))
@@ -126,7 +127,7 @@ class PoseChart:
         rate_in[:] = rates
         call()
         nv = self.nv
-        blocks = np.split(output, np.cumsum(self._sizes)[:-1], axis=1)
+        blocks = [output[:, block] for block in self._blocks]
 
         def per_sample(block, rows, columns):  # column-major (rows x columns) per sample → (m, rows, columns)
             return block.reshape(m, columns, rows).transpose(0, 2, 1)

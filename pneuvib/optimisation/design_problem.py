@@ -18,6 +18,7 @@ steady state directly (simultaneous approach) with the exact Jacobians of
 
 from __future__ import annotations
 
+import itertools
 import math
 import time as clock
 from dataclasses import dataclass, field, replace
@@ -29,12 +30,14 @@ import numpy as np
 from pneuvib.differentiable.periodic_orbit import DEFAULT_SOLVER_OPTIONS, PeriodicOrbit, PeriodicSteadyState
 from pneuvib.differentiable.reduced_machine_dynamics import PARAMETER_NAMES, nominal_parameters
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.linear.linear_model import LinearModel
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.actuator_supply import max_force_amplitude
 from pneuvib.pneumatics.gas_spring import GasSpring
 from pneuvib.steady_state.ellipse import Ellipse
 
 DESIGN_VARIABLES = ("force_amplitude", "phase_offset", "stiffness")
+SCREEN_PHASES = 12  # phase offsets screened for the target problem: every 30° over (−π, π]
 OBJECTIVES = ("xa", "a")
 ProgressCallback = Callable[[int, float, float, dict], None]
 
@@ -61,6 +64,17 @@ class Target:
         if not self.a >= self.b:
             raise InvalidParameterError("target.b", self.b, f"a minor semi-axis <= a = {self.a} m")
 
+    def residuals(self, a, b, alpha) -> list:
+        """Relative errors of a and b, and sin(α1 − α) unless α is free (floats or CasADi expressions)."""
+        terms = [(a - self.a) / self.a, (b - self.b) / self.b]
+        if self.alpha is not None:
+            terms.append(casadi.sin(alpha - self.alpha))
+        return terms
+
+    def squared_error(self, ellipse: Ellipse) -> float:
+        """The target problem's objective at an ellipse: the sum of the squared residuals."""
+        return float(sum(r**2 for r in self.residuals(ellipse.a, ellipse.b, ellipse.alpha)))
+
 
 @dataclass(frozen=True)
 class DesignResult:
@@ -78,8 +92,9 @@ class DesignResult:
         kkt_residual: IPOPT's final dual infeasibility (scaled) [-].
         constraint_violation: Largest collocation residual [m/s²].
         iterations: IPOPT iterations.
-        evaluations: Reduced-dynamics evaluations, each with its Jacobian.
-        wall_s: Wall time [s].
+        evaluations: Reduced-dynamics evaluations, each with its Jacobian, from the
+            starting solve (and the target problem's screen) to the final orbit.
+        wall_s: Wall time [s], likewise.
         steady_state: The periodic orbit at the design.
         bounds: Design parameter name → (lower, upper).
         target: The target, for "target".
@@ -199,6 +214,7 @@ class DesignProblem:
         if objective not in OBJECTIVES:
             raise InvalidParameterError("objective", objective, "one of " + ", ".join(OBJECTIVES))
         index = ("xa", "za", "phase_x", "phase_z", "a", "b", "alpha").index(objective)
+        since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         reference = self.orbit.solve()
         scale = getattr(reference.ellipse, objective)  # the objective is scaled to 1 at nominal
         return self._solve(
@@ -208,26 +224,27 @@ class DesignProblem:
             self.box(),
             reference,
             progress,
+            since,
             stroke_limits=False,
         )
 
     def solve_target(self, target: Target, progress: Optional[ProgressCallback] = None) -> DesignResult:
-        """Least squares between the ellipse and ``target``, within every physical limit."""
+        """Least squares between the ellipse and ``target``, within every physical limit.
+
+        The problem is multimodal in the phase offset (the ellipse's
+        inclination turns with it), so IPOPT starts from the best design of a
+        coarse screen of the limits by the linear model (see :meth:`screen`).
+        """
+        since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         bounds = self.physical_limits()
-        start = self.nominal.copy()
-        for name, index in zip(self.variables, self.indices):
-            start[index] = float(np.clip(start[index], *bounds[name]))
-        reference = self.orbit.solve(start)
+        reference = self.orbit.solve(self.screen(target, bounds))
 
         def residuals(y):
             e = self.orbit.ellipse(y)
-            terms = [(e[4] - target.a) / target.a, (e[5] - target.b) / target.b]
-            if target.alpha is not None:
-                terms.append(casadi.sin(e[6] - target.alpha))
-            return casadi.vertcat(*terms)
+            return casadi.vertcat(*target.residuals(e[4], e[5], e[6]))
 
         result = self._solve(
-            "target", lambda y, s: casadi.sumsqr(residuals(y)), lambda value: value, bounds, reference, progress, stroke_limits=True
+            "target", lambda y, s: casadi.sumsqr(residuals(y)), lambda value: value, bounds, reference, progress, since, stroke_limits=True
         )
         values = self._residual_values(residuals, result.steady_state.samples.ravel())
         names = ["a", "b", "alpha"][: len(values)]
@@ -235,14 +252,47 @@ class DesignProblem:
             result, target=target, reachable=bool(np.max(np.abs(values)) < 1e-6), residuals=dict(zip(names, map(float, values)))
         )
 
+    def target_score(self, target: Target) -> Callable[[PeriodicSteadyState], float]:
+        """Minus the target problem's objective at a steady state, −inf where a stroke leaves
+        its limits: the score a design-of-experiments grid maximises (see ``grid_search``)."""
+        limits = self.machine.stroke_limits
+
+        def score(state: PeriodicSteadyState) -> float:
+            if limits.shortest <= state.strokes.min() and state.strokes.max() <= limits.longest:
+                return -target.squared_error(state.ellipse)
+            return -math.inf
+
+        return score
+
+    def screen(self, target: Target, bounds: dict) -> np.ndarray:
+        """The design p of least squared error to ``target`` on a coarse grid over ``bounds``, by
+        the linear model, among the designs whose linear stroke range stays within the stroke
+        limits. The grid takes the centres of 12 equal cells of the phase offset and of 3 of
+        every other variable, so that IPOPT starts inside the bounds."""
+        axes = []
+        for name in self.variables:
+            cells = SCREEN_PHASES if name == "phase_offset" else 3
+            low, high = bounds[name]
+            axes.append(low + (high - low) * (np.arange(cells) + 0.5) / cells)
+        designs = np.tile(self.nominal, (math.prod(len(a) for a in axes), 1))
+        designs[:, self.indices] = np.array(list(itertools.product(*axes)))
+        limits = self.machine.stroke_limits
+        errors = []
+        for model in LinearModel.for_designs(self.machine, designs, dynamics=self.orbit.dynamics):
+            response = model.response()
+            strokes = np.r_[response.mean_strokes - response.stroke_amplitudes, response.mean_strokes + response.stroke_amplitudes]
+            feasible = limits.shortest <= strokes.min() and strokes.max() <= limits.longest
+            errors.append(target.squared_error(response.ellipse) if feasible else math.inf)
+        return designs[int(np.argmin(errors))]
+
     @staticmethod
     def _residual_values(residuals, y: np.ndarray) -> np.ndarray:
         symbol = casadi.MX.sym("Y", len(y))
         return np.array(casadi.Function("target_residuals", [symbol], [residuals(symbol)])(y)).ravel()
 
-    def _solve(self, problem, objective, objective_value, bounds, reference, progress, *, stroke_limits: bool) -> DesignResult:
-        start = clock.perf_counter()
-        evaluations = self.orbit.dynamics.evaluations
+    def _solve(self, problem, objective, objective_value, bounds, reference, progress, since, *, stroke_limits: bool) -> DesignResult:
+        """IPOPT from ``reference``; wall time and evaluations count from ``since`` = (clock, evaluations)."""
+        start, evaluations = since
         n = 3 * self.samples
         y = casadi.MX.sym("Y", n)
         s = casadi.MX.sym("s", len(self.variables))

@@ -3,17 +3,19 @@
 from __future__ import annotations
 
 import itertools
+import operator
 import time as clock
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Callable, Optional, Union
 
 import numpy as np
 
-from pneuvib.differentiable.periodic_orbit import PeriodicOrbit
+from pneuvib.differentiable.periodic_orbit import PeriodicOrbit, PeriodicSteadyState
 from pneuvib.differentiable.reduced_machine_dynamics import PARAMETER_NAMES, nominal_parameters
 from pneuvib.exceptions import InvalidParameterError
 
 ELLIPSE_FIELDS = ("xa", "za", "a", "b")
+Score = Callable[[PeriodicSteadyState], float]
 
 
 @dataclass(frozen=True)
@@ -22,7 +24,7 @@ class GridResult:
 
     Attributes:
         best_design: Design parameter name → value.
-        best_objective: Objective there [m].
+        best_objective: Objective there (an ellipse field [m], or the score).
         values: Objective at every grid point, shape (n, n, …).
         axes: Design parameter name → grid values.
         designs: Number of periodic solves.
@@ -45,20 +47,25 @@ def grid_search(
     orbit: PeriodicOrbit,
     bounds: dict,
     points: int,
-    objective: str = "xa",
+    objective: Union[str, Score] = "xa",
     progress: Optional[Callable[[int, int], None]] = None,
 ) -> GridResult:
-    """Evaluate ``objective`` (an ellipse field) on a points^d grid over ``bounds``.
+    """Maximise ``objective`` on a points^d grid over ``bounds``.
 
     Args:
         orbit: Periodic-orbit solver of the machine.
         bounds: Design parameter name → (lower, upper), in physical units.
         points: Grid points per parameter (>= 2; the box corners are included).
-        objective: "xa", "za", "a" or "b".
+        objective: "xa", "za", "a" or "b", or any score of the steady state
+            (e.g. minus a target's squared error, −inf where infeasible).
         progress: Called as progress(done, total).
     """
-    if objective not in ELLIPSE_FIELDS:
-        raise InvalidParameterError("objective", objective, "one of " + ", ".join(ELLIPSE_FIELDS))
+    if isinstance(objective, str):
+        if objective not in ELLIPSE_FIELDS:
+            raise InvalidParameterError("objective", objective, "one of " + ", ".join(ELLIPSE_FIELDS))
+        score = operator.attrgetter(f"ellipse.{objective}")
+    else:
+        score = objective
     if not (isinstance(points, int) and points >= 2):
         raise InvalidParameterError("points", points, "an integer >= 2")
     names = list(bounds)
@@ -76,7 +83,7 @@ def grid_search(
         state = orbit.solve(p, guess=guess)
         if state.success:
             guess = state.samples.ravel()
-            values[position] = getattr(state.ellipse, objective)
+            values[position] = score(state)
         else:
             failures += 1
         if progress is not None:

@@ -7,12 +7,12 @@ linear model inside its validated range and the time simulation outside it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Optional
+from dataclasses import dataclass, field, replace
+from typing import Optional, Sequence, Union
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError, SteadyStateNotReachedError
+from pneuvib.exceptions import InvalidParameterError, PneuvibError, SteadyStateNotReachedError
 from pneuvib.machine.parameters import Machine
 from pneuvib.simulation.time_simulation import SimulationSettings
 from pneuvib.steady_state.ellipse import Ellipse
@@ -40,6 +40,108 @@ class MethodResult:
     details: dict = field(default_factory=dict)
 
 
+class SteadyStateEvaluator:
+    """Steady-state ellipses of many designs by one method, each geometry's models built once.
+
+    Designs that differ only in the design parameters p = (F0, Δφ, k, c, ω)
+    share one reduced model (``linear``, whose static equilibria are solved
+    together, and ``auto``) or one collocation (``periodic``); ``time``
+    simulates each design on its own.
+
+    Args:
+        method: One of ``METHODS``.
+        settings, tolerance, max_periods: For the time simulation.
+    """
+
+    def __init__(self, method: str, *, settings: Optional[SimulationSettings] = None, tolerance: float = 1e-6, max_periods: int = 200):
+        if method not in METHODS:
+            raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
+        self.method = method
+        self.settings, self.tolerance, self.max_periods = settings, tolerance, max_periods
+        self._models = {}  # geometry → reduced dynamics or periodic orbit
+
+    def ellipses(self, machines: Sequence[Machine]) -> list[Union[MethodResult, PneuvibError]]:
+        """One result per machine, in order; a design that fails gives its error instead."""
+        results: list = [None] * len(machines)
+        groups: dict = {}
+        for index, machine in enumerate(machines):
+            groups.setdefault(geometry(machine), []).append(index)
+        for key, indices in groups.items():
+            for index, result in zip(indices, self._group([machines[i] for i in indices], key)):
+                results[index] = result
+        return results
+
+    def _group(self, machines: list[Machine], key: Machine) -> list:
+        if self.method == "time":
+            return [self._guarded(self._by_time_simulation, m, "") for m in machines]
+        if self.method == "periodic":
+            return [self._guarded(self._periodic, m, key) for m in machines]
+        from pneuvib.differentiable.reduced_machine_dynamics import ReducedMachineDynamics, nominal_parameters
+        from pneuvib.linear.linear_model import LinearModel
+
+        try:
+            dynamics = self._model(key, ReducedMachineDynamics)
+            models = LinearModel.for_designs(key, np.array([nominal_parameters(m) for m in machines]), dynamics=dynamics)
+        except PneuvibError as error:
+            if len(machines) == 1:
+                return [error]
+            return [result for m in machines for result in self._group([m], key)]  # find which design fails
+        return [self._guarded(self._from_linear, m, model) for m, model in zip(machines, models)]
+
+    def _model(self, key: Machine, kind):
+        if key not in self._models:
+            self._models[key] = kind(key)
+        return self._models[key]
+
+    @staticmethod
+    def _guarded(function, *args):
+        try:
+            return function(*args)
+        except PneuvibError as error:
+            return error
+
+    def _from_linear(self, machine: Machine, model) -> MethodResult:
+        from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, within_validated_range
+
+        response = model.response()
+        if self.method == "linear" or within_validated_range(response):
+            note = "inside the linear model's validated range" if self.method == "auto" else ""
+            return MethodResult(response.ellipse, response.mean, "linear", note, {"periods": None, "max_constraint_violation": None})
+        note = (
+            f"largest stroke amplitude {np.max(response.stroke_amplitudes) * 1e3:.2f} mm is beyond the linear "
+            f"model's validated {VALIDATED_STROKE_AMPLITUDE * 1e3:.1f} mm"
+        )
+        return self._by_time_simulation(machine, note)
+
+    def _periodic(self, machine: Machine, key: Machine) -> MethodResult:
+        from pneuvib.differentiable.periodic_orbit import PeriodicOrbit
+        from pneuvib.differentiable.reduced_machine_dynamics import nominal_parameters
+
+        state = self._model(key, PeriodicOrbit).solve(nominal_parameters(machine))
+        if not state.success:
+            raise SteadyStateNotReachedError(state.iterations, state.residual, 1e-9)
+        details = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,
+                   "ipopt_iterations": state.iterations}
+        return MethodResult(state.ellipse, state.mean, "periodic", "", details)
+
+    def _by_time_simulation(self, machine: Machine, note: str) -> MethodResult:
+        from pneuvib.steady_state.time_domain import simulate_machine
+
+        result = simulate_machine(machine, self.settings, tolerance=self.tolerance, max_periods=self.max_periods)
+        details = {"periods": result.periods, "max_constraint_violation": result.max_constraint_violation}
+        return MethodResult(result.ellipse, result.mean, "time", note, details)
+
+
+def geometry(machine: Machine) -> Machine:
+    """The machine with its design parameters p = (F0, Δφ, k, c, ω) set to fixed values:
+    designs with equal geometries share their models."""
+    return replace(
+        machine,
+        drive=replace(machine.drive, force_amplitude=0.0, phase_offset=0.0, frequency=1.0),
+        supports=replace(machine.supports, stiffness=1.0, damping=0.0),
+    )
+
+
 def steady_ellipse(
     machine: Machine,
     method: str,
@@ -58,35 +160,7 @@ def steady_ellipse(
     Raises:
         SteadyStateNotReachedError: The time simulation or the periodic solve did not converge.
     """
-    if method not in METHODS:
-        raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
-    if method in ("linear", "auto"):
-        from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, within_validated_range
-
-        response = LinearModel(machine).response()
-        if method == "linear" or within_validated_range(response):
-            note = "inside the linear model's validated range" if method == "auto" else ""
-            return MethodResult(response.ellipse, response.mean, "linear", note, {"periods": None, "max_constraint_violation": None})
-        note = (
-            f"largest stroke amplitude {np.max(response.stroke_amplitudes) * 1e3:.2f} mm is beyond the linear "
-            f"model's validated {VALIDATED_STROKE_AMPLITUDE * 1e3:.1f} mm"
-        )
-        return _by_time_simulation(machine, settings, tolerance, max_periods, note)
-    if method == "periodic":
-        from pneuvib.differentiable.periodic_orbit import PeriodicOrbit
-
-        state = PeriodicOrbit(machine).solve()
-        if not state.success:
-            raise SteadyStateNotReachedError(state.iterations, state.residual, 1e-9)
-        details = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,
-                   "ipopt_iterations": state.iterations}
-        return MethodResult(state.ellipse, state.mean, "periodic", "", details)
-    return _by_time_simulation(machine, settings, tolerance, max_periods, "")
-
-
-def _by_time_simulation(machine, settings, tolerance, max_periods, note) -> MethodResult:
-    from pneuvib.steady_state.time_domain import simulate_machine
-
-    result = simulate_machine(machine, settings, tolerance=tolerance, max_periods=max_periods)
-    details = {"periods": result.periods, "max_constraint_violation": result.max_constraint_violation}
-    return MethodResult(result.ellipse, result.mean, "time", note, details)
+    (result,) = SteadyStateEvaluator(method, settings=settings, tolerance=tolerance, max_periods=max_periods).ellipses([machine])
+    if isinstance(result, PneuvibError):
+        raise result
+    return result

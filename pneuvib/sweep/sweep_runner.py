@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
+import math
 import time as clock
 from dataclasses import dataclass
 from typing import Callable, Optional
 
 from pneuvib.exceptions import BackendNotInstalledError, InvalidParameterError
 from pneuvib.machine.parameters import Machine
-from pneuvib.sweep.design_evaluation import METHODS, evaluate_design
+from pneuvib.sweep.design_evaluation import METHODS, evaluate_designs
 from pneuvib.sweep.result_store import ResultStore
 
 ProgressCallback = Callable[[int, int], None]
 # One thread per worker process: the designs' small dense algebra only loses to
 # BLAS threads fighting over the cores the other workers use.
+LARGEST_CHUNK = 64  # designs per Dask task; designs of one geometry in a task share their models
 SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
@@ -61,7 +63,7 @@ def run_sweep(
         scheduler: Address of an existing dask scheduler; None starts a LocalCluster.
         workers: Worker processes of the LocalCluster (one thread each).
         flush_every: Seconds between writes of finished rows.
-        progress: Called as progress(done, total) after each finished row.
+        progress: Called as progress(done, total) after each finished chunk of rows.
     """
     if method not in METHODS:
         raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
@@ -93,14 +95,16 @@ def run_sweep(
         used = len(client.scheduler_info()["workers"])
         client.run(_warm_up)  # import the heavy modules on every worker before the clock of the designs starts
         evaluation_start = clock.perf_counter()
-        futures = [client.submit(evaluate_design, i, machine_data, p, method, pure=False) for i, p in todo]
+        size = chunk_size(len(todo), used)
+        chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
+        futures = [client.submit(evaluate_designs, chunk, machine_data, method, pure=False) for chunk in chunks]
         buffer, last_flush = [], clock.perf_counter()
         finished = len(done)
         for future in as_completed(futures):
-            row = future.result()
-            failed += bool(row["error"])
-            buffer.append(row)
-            finished += 1
+            rows = future.result()
+            failed += sum(bool(row["error"]) for row in rows)
+            buffer.extend(rows)
+            finished += len(rows)
             if progress is not None:
                 progress(finished, len(points))
             if clock.perf_counter() - last_flush >= flush_every:
@@ -121,6 +125,12 @@ def run_sweep(
         wall_s=clock.perf_counter() - start,
         evaluation_s=evaluation,
     )
+
+
+def chunk_size(designs: int, workers: int) -> int:
+    """Designs per task: about eight tasks per worker, so that the load stays balanced and
+    progress keeps moving, and at most ``LARGEST_CHUNK`` so that rows reach the store often."""
+    return max(1, min(LARGEST_CHUNK, math.ceil(designs / (8 * max(workers, 1)))))
 
 
 def _warm_up() -> None:
