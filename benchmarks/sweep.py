@@ -14,7 +14,7 @@ from pneuvib.sweep import GridAxis, ResultStore, design_points, run_sweep
 
 def main():
     machine = load_machine()
-    axes = [GridAxis.parse("supports.stiffness=7e4:1.3e5:8", machine), GridAxis.parse("drive.phase_offset=1.1:2.04:8", machine)]
+    axes = [GridAxis.parse("supports.stiffness=7e4:1.3e5:16", machine), GridAxis.parse("drive.phase_offset=1.1:2.04:16", machine)]
     points = design_points(axes)
     walls = {}
     for method in ("linear", "periodic"):

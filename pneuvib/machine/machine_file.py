@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import tomllib
 import typing
@@ -130,6 +131,7 @@ def _set_dotted(data: dict, key: str, value: Any) -> None:
     table[name] = value
 
 
+@functools.cache  # type hints of the parameter classes: resolving them dominates loading a machine
 def _field_types(cls) -> dict[str, Any]:
     hints = typing.get_type_hints(cls)
     return {f.name: hints[f.name] for f in dataclasses.fields(cls)}

@@ -15,7 +15,7 @@ from pneuvib.sweep.result_store import ResultStore
 ProgressCallback = Callable[[int, int], None]
 # One thread per worker process: the designs' small dense algebra only loses to
 # BLAS threads fighting over the cores the other workers use.
-LARGEST_CHUNK = 64  # designs per Dask task; designs of one geometry in a task share their models
+LARGEST_CHUNK = 256  # designs per Dask task; designs of one geometry in a task share their models
 SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
@@ -95,7 +95,7 @@ def run_sweep(
         used = len(client.scheduler_info()["workers"])
         client.run(_warm_up)  # import the heavy modules on every worker before the clock of the designs starts
         evaluation_start = clock.perf_counter()
-        size = chunk_size(len(todo), used)
+        size = chunk_size(len(todo), used, method)
         chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
         futures = [client.submit(evaluate_designs, chunk, machine_data, method, pure=False) for chunk in chunks]
         buffer, last_flush = [], clock.perf_counter()
@@ -127,10 +127,13 @@ def run_sweep(
     )
 
 
-def chunk_size(designs: int, workers: int) -> int:
-    """Designs per task: about eight tasks per worker, so that the load stays balanced and
-    progress keeps moving, and at most ``LARGEST_CHUNK`` so that rows reach the store often."""
-    return max(1, min(LARGEST_CHUNK, math.ceil(designs / (8 * max(workers, 1)))))
+def chunk_size(designs: int, workers: int, method: str) -> int:
+    """Designs per task. The linear and periodic methods build their model once per task
+    (about 60 ms, against 0.3 ms and 8 ms per design), so they go in two tasks per worker, at
+    most ``LARGEST_CHUNK`` designs each; the time simulation shares nothing and goes one by one."""
+    if method == "time":
+        return 1
+    return max(1, min(LARGEST_CHUNK, math.ceil(designs / (2 * max(workers, 1)))))
 
 
 def _warm_up() -> None:
