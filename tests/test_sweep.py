@@ -39,7 +39,7 @@ def test_sweep_rows_match_direct_evaluation(tmp_path, capsys, workers):
 def test_sweep_resumes_after_sigkill_with_every_row_once(tmp_path):
     out = tmp_path / "results.parquet"
     argv = [sys.executable, "-m", "pneuvib.cli.main", "sweep", "--grid", "supports.stiffness=7e4:1.3e5:8",
-            "--grid", "drive.phase_offset=1.1:2.04:5", "--method", "periodic", "--out", str(out), "--workers", "2"]
+            "--grid", "drive.phase_offset=1.1:2.04:5", "--method", "time", "--out", str(out), "--workers", "2"]
     process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not list(out.glob("part-*.parquet")):
