@@ -31,6 +31,7 @@ BATCH = 1000
 
 
 def timed(function, repeats=3):
+    """The value and the best wall time of ``repeats`` calls (this shared machine's timings are noisy)."""
     best, value = float("inf"), None
     for _ in range(repeats):
         start = time.perf_counter()
@@ -60,7 +61,7 @@ def main():
     rows = []
     ellipse, wall = timed(lambda: MujocoMachine(machine, timestep=1e-4).steady_state(periods=10).ellipse, 1)
     rows.append(("MuJoCo RK4, 100 us step, 10 periods", error(ellipse), wall))
-    ellipse, wall = timed(lambda: mujoco_50us.steady_state(periods=10).ellipse, 1)
+    ellipse, wall = timed(lambda: mujoco_50us.steady_state(periods=10).ellipse, 3)
     rows.append(("MuJoCo RK4, 50 us step, 10 periods", error(ellipse), wall))
     mujoco_wall = wall
     for steps, tolerance in ((32, 1e-2), (64, 1e-6)):
@@ -69,10 +70,10 @@ def main():
         rows.append((f"pneuvib time simulation, {steps} steps/period, tol {tolerance:g}", error(ellipse), wall))
     ellipse, wall = timed(lambda: orbit.solve().ellipse)
     rows.append(("pneuvib periodic collocation, H = 3", error(ellipse), wall))
-    ellipse, wall = timed(lambda: LinearModel(machine, dynamics=dynamics).response().ellipse, 20)
+    ellipse, wall = timed(lambda: LinearModel(machine, dynamics=dynamics).response().ellipse, 200)
     rows.append(("pneuvib linear model, one design", error(ellipse), wall))
     designs = design_batch(machine, BATCH)
-    responses, wall = timed(lambda: [model.response() for model in LinearModel.for_designs(machine, designs, dynamics=dynamics)], 3)
+    responses, wall = timed(lambda: [model.response() for model in LinearModel.for_designs(machine, designs, dynamics=dynamics)], 5)
     rows.append((f"pneuvib linear model, batch of {BATCH} designs", error(responses[0].ellipse), wall / BATCH))
     print(f"{'method':58} {'error':>9} {'wall/design':>12} {'vs MuJoCo 50 us':>16}")
     for name, err, wall in rows:

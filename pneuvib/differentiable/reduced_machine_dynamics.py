@@ -128,7 +128,8 @@ class ReducedMachineDynamics:
         """
         m = len(poses)
         self.evaluations += m
-        force_amplitude, phase_offset, stiffness, damping, omega = np.broadcast_to(p, (m, 5)).T[:, :, None]  # each (m, 1)
+        p = np.asarray(p, dtype=float)
+        force_amplitude, phase_offset, stiffness, damping, omega = p.T[:, :, None] if p.ndim == 2 else p[:, None, None]
         chart = self.chart.samples(poses, rates)
         tangent, velocity = chart.tangent, chart.velocity
         slides = self.slide_v

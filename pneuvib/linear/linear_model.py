@@ -78,15 +78,22 @@ class StaticEquilibrium:
 
     Attributes:
         pose: (x0, z0, γ0) [m, m, rad] in the world x–z plane, z up.
-        at_rest: The reduced dynamics and their Jacobians there, at rest under the mean drive force.
+        at_rest: The reduced dynamics and their Jacobians at rest under the mean drive force,
+            evaluated within the Newton tolerance of ``pose``.
     """
 
     pose: np.ndarray
     at_rest: ReducedDerivatives
 
 
-def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, tolerance: float = 1e-13, iterations: int = 30) -> list[StaticEquilibrium]:
+def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, tolerance: float = 1e-8, iterations: int = 30) -> list[StaticEquilibrium]:
     """The static equilibria of many designs at once, by Newton's method from the reference pose.
+
+    Newton converges quadratically: once its step is below ``tolerance``, the
+    pose after the step is exact to about tolerance² / sag, and the Jacobians
+    at the pose before it are within a relative tolerance / leg length of
+    their value at the equilibrium (1e-8 m: about 3e-8, far below the linear
+    model's own error). That saves the evaluation a final step would need.
 
     Args:
         dynamics: The machine's reduced dynamics.
@@ -104,9 +111,9 @@ def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, 
         r = dynamics.evaluate_samples(poses, np.zeros((n, 3)), np.zeros(n), parameters, sinusoid=False)
         steps = np.linalg.solve(r.d_pose, r.acceleration[:, :, None])[:, :, 0]
         largest = float(np.max(np.abs(steps)))
-        if largest < tolerance:  # the evaluation is at the equilibrium to within the step
-            return [StaticEquilibrium(poses[j], r.sample(j)) for j in range(n)]
         poses = poses - steps
+        if largest < tolerance:
+            return [StaticEquilibrium(poses[j], r.sample(j)) for j in range(n)]
     raise AssemblyError(largest, iterations)
 
 
