@@ -95,3 +95,11 @@ def test_designs_solved_together_match_designs_solved_alone(reference_machine):
         alone = LinearModel(machine)
         assert model.equilibrium == pytest.approx(alone.equilibrium, abs=1e-12)
         assert model.response().ellipse.a == pytest.approx(alone.response().ellipse.a, rel=1e-12)
+
+
+def test_a_model_keeps_its_values_when_another_design_is_evaluated(reference_machine):
+    first = LinearModel(reference_machine)
+    tangent, stiffness = first.tangent.copy(), first.stiffness.copy()
+    stiffer = nominal_parameters(reference_machine) * [1.3, 1.0, 1.3, 1.0, 1.0]
+    LinearModel(reference_machine, stiffer, dynamics=first.dynamics)
+    assert np.array_equal(first.tangent, tangent) and np.array_equal(first.stiffness, stiffness)

@@ -127,6 +127,7 @@ class PoseChart:
         rate_in[:] = rates
         call()
         nv = self.nv
+        output = output.copy()  # the buffer is CasADi's and the next call overwrites it
         blocks = [output[:, block] for block in self._blocks]
 
         def per_sample(block, rows, columns):  # column-major (rows x columns) per sample → (m, rows, columns)
@@ -134,12 +135,12 @@ class PoseChart:
 
         q, tangent, d_tangent, v, d_v, bias, bias_pose, bias_rate = blocks
         return ChartSamples(
-            configuration=q.copy(),
+            configuration=q,
             tangent=per_sample(tangent, nv, 3),
             tangent_derivative=per_sample(d_tangent, 3 * nv, 3).reshape(m, nv, 3, 3),
-            velocity=v.copy(),
+            velocity=v,
             velocity_derivative=per_sample(d_v, nv, 3),
-            bias=bias.copy(),
+            bias=bias,
             bias_pose=per_sample(bias_pose, nv, 3),
             bias_rate=per_sample(bias_rate, nv, 3),
         )
