@@ -107,13 +107,20 @@ def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, 
     parameters = np.atleast_2d(parameters)
     n = len(parameters)
     poses = np.tile([0.0, dynamics.machine.geometry.pivot_height, 0.0], (n, 1))
+    equilibria: list = [None] * n
+    active = np.arange(n)  # designs still iterating; each design's iterates do not depend on the others
     for _ in range(iterations):
-        r = dynamics.evaluate_samples(poses, np.zeros((n, 3)), np.zeros(n), parameters, sinusoid=False)
+        m = len(active)
+        r = dynamics.evaluate_samples(poses[active], np.zeros((m, 3)), np.zeros(m), parameters[active], sinusoid=False)
         steps = np.linalg.solve(r.d_pose, r.acceleration[:, :, None])[:, :, 0]
-        largest = float(np.max(np.abs(steps)))
-        poses = poses - steps
-        if largest < tolerance:
-            return [StaticEquilibrium(poses[j], r.sample(j)) for j in range(n)]
+        poses[active] -= steps
+        largest = np.max(np.abs(steps), axis=1)
+        for k in np.flatnonzero(largest < tolerance):
+            equilibria[active[k]] = StaticEquilibrium(poses[active[k]].copy(), r.sample(k))
+        active = active[largest >= tolerance]
+        if not len(active):
+            return equilibria
+    largest = float(np.max(largest))
     raise AssemblyError(largest, iterations)
 
 
