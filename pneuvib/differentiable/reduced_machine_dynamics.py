@@ -104,7 +104,8 @@ class ReducedMachineDynamics:
         legs = machine.legs
         self.lag = np.array([1.0 if leg.actuator == "lag" else 0.0 for leg in legs])
         self.driven = np.array([1.0 if leg.is_actuator else 0.0 for leg in legs])
-        self.fixed_stiffness = charged_stiffnesses(machine)
+        self.fixed_stiffness = charged_stiffnesses(machine)  # NaN where the leg has the design's k
+        self.free_spring = np.isnan(self.fixed_stiffness)
         self.evaluations = 0
 
     def configuration(self, pose: np.ndarray) -> np.ndarray:
@@ -135,12 +136,13 @@ class ReducedMachineDynamics:
         slides = self.slide_v
         # leg forces on the slides
         strokes, stroke_rates = chart.configuration[:, self.slide_q], velocity[:, slides]
-        spring = np.where(np.isnan(self.fixed_stiffness), stiffness, self.fixed_stiffness)
-        phase = omega * np.asarray(times, dtype=float)[:, None] - phase_offset * self.lag
-        wave = np.sin(phase) if sinusoid else np.zeros_like(phase)
-        wave_rate = np.cos(phase) if sinusoid else np.zeros_like(phase)
+        spring = np.where(self.free_spring, stiffness, self.fixed_stiffness)
+        times = np.asarray(times, dtype=float)[:, None]
+        phase = omega * times - phase_offset * self.lag
+        drive_shape = self.driven * (np.sin(phase) + 1.0) if sinusoid else self.driven  # ∂(drive force)/∂F0
+        drive_rate = self.driven * force_amplitude * np.cos(phase) if sinusoid else np.zeros_like(phase)  # ∂/∂(ωt)
         tau = np.zeros((m, self.nv))
-        tau[:, slides] = self.driven * force_amplitude * (wave + 1.0) - spring * strokes - damping * stroke_rates
+        tau[:, slides] = force_amplitude * drive_shape - spring * strokes - damping * stroke_rates
         # projected inverse dynamics
         mass = np.empty((m, self.nv, self.nv))
         bias_force = np.empty((m, self.nv))
@@ -173,20 +175,20 @@ class ReducedMachineDynamics:
             )
         )
         d_rate = -to_reduced @ (d_v @ tangent + mass @ chart.bias_rate)
-        tau_p = np.zeros((m, len(slides), 5))
-        tau_p[:, :, 0] = self.driven * (wave + 1.0)
-        tau_p[:, :, 1] = -self.driven * force_amplitude * wave_rate * self.lag
-        tau_p[:, :, 2] = -np.where(np.isnan(self.fixed_stiffness), strokes, 0.0)
-        tau_p[:, :, 3] = -stroke_rates
-        tau_p[:, :, 4] = self.driven * force_amplitude * wave_rate * np.asarray(times, dtype=float)[:, None]
-        tau_t = self.driven * force_amplitude * wave_rate * omega
-        to_slides = to_reduced[:, :, slides]
+        slide_derivatives = np.empty((m, len(slides), 6))  # slide forces by (F0, Δφ, k, c, ω) and by t
+        slide_derivatives[..., 0] = drive_shape
+        slide_derivatives[..., 1] = -drive_rate * self.lag
+        slide_derivatives[..., 2] = -strokes * self.free_spring
+        slide_derivatives[..., 3] = -stroke_rates
+        slide_derivatives[..., 4] = drive_rate * times
+        slide_derivatives[..., 5] = drive_rate * omega
+        platform_derivatives = to_reduced[:, :, slides] @ slide_derivatives
         return ReducedDerivatives(
             acceleration=acceleration,
             d_pose=d_pose,
             d_rate=d_rate,
-            d_time=np.einsum("mil,ml->mi", to_slides, tau_t),
-            d_parameters=to_slides @ tau_p,
+            d_time=platform_derivatives[:, :, 5],
+            d_parameters=platform_derivatives[:, :, :5],
             strokes=strokes,
             d_strokes=tangent[:, slides],
             tangent=tangent,
