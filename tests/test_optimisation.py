@@ -8,7 +8,7 @@ import pytest
 
 from pneuvib.cli.main import main
 from pneuvib.machine import load_machine
-from pneuvib.optimisation import DesignProblem, Target, grid_search
+from pneuvib.optimisation import DesignProblem, Target
 from pneuvib.steady_state import Ellipse, simulate_machine
 from reduced_platform_model import ReducedPlatformModel
 from test_cli import run
@@ -66,15 +66,15 @@ def test_reachable_target_is_met_and_the_time_simulation_agrees(problem, referen
     assert simulated.a == pytest.approx(0.6e-3, rel=1e-3) and simulated.b == pytest.approx(0.3e-3, rel=1e-3)
 
 
-def test_unreachable_target_returns_the_closest_design(problem):
-    target = Target(a=2.5e-3, b=0.5e-3, alpha=0.0)
-    result = problem.solve_target(target)
-    assert result.reachable is False
-    assert max(abs(v) for v in result.residuals.values()) > 1e-2
-    assert result.design["force_amplitude"] == pytest.approx(problem.physical_limits()["force_amplitude"][1], rel=1e-6)
-    # the problem is multimodal in the phase: a brute-force DOE over the limits finds nothing closer
-    grid = grid_search(problem.orbit, problem.physical_limits(), 7, objective=problem.target_score(target))
-    assert result.objective <= -grid.best_objective * (1 + 1e-9)
+def test_unreachable_target_returns_the_closest_design(problem, capsys):
+    """Section 5's target (the CLI's default) is out of reach; the problem is multimodal in the
+    phase, and a brute-force 7 x 7 x 7 DOE over the limits finds no design closer to it."""
+    assert main(["optimize", "--problem", "target", "--json", "--verify-grid", "7"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["reachable"] is False
+    assert max(abs(v) for v in result["residuals"].values()) > 1e-2
+    assert result["design"]["force_amplitude"] == pytest.approx(problem.physical_limits()["force_amplitude"][1], rel=1e-6)
+    assert result["grid"]["optimum_beats_grid"] and result["objective"] <= result["grid"]["best_objective"]
 
 
 @pytest.mark.parametrize(

@@ -113,11 +113,18 @@ def _verify_grid(problem, result, args) -> dict:
     def progress(done, total):
         print(f"\rgrid {done}/{total}", end="", file=sys.stderr, flush=True)
 
-    grid = grid_search(problem.orbit, result.bounds, args.verify_grid, args.objective, progress=progress)
+    if result.target is None:  # maximise xa or a
+        grid = grid_search(problem.orbit, result.bounds, args.verify_grid, args.objective, progress=progress)
+        best = grid.best_objective
+        beaten = result.objective < best * (1 - 1e-4)
+    else:  # minimise the squared error, within the stroke limits
+        grid = grid_search(problem.orbit, result.bounds, args.verify_grid, problem.target_score(result.target), progress=progress)
+        best = -grid.best_objective
+        beaten = result.objective > best * (1 + 1e-4) + 1e-12
     print(file=sys.stderr)
-    return {"points": args.verify_grid, "best_design": grid.best_design, "best_objective": grid.best_objective,
+    return {"points": args.verify_grid, "best_design": grid.best_design, "best_objective": best,
             "designs": grid.designs, "evaluations": grid.evaluations, "failures": grid.failures, "wall_s": grid.wall_s,
-            "optimum_beats_grid": bool(result.objective >= grid.best_objective * (1 - 1e-4))}
+            "optimum_beats_grid": not beaten}
 
 
 def _summary(result, comparison, grid, label) -> str:
@@ -142,7 +149,8 @@ def _summary(result, comparison, grid, label) -> str:
         lines.append(f"{name:13}: F0 = {entry['force_amplitude']:.1f} N, dphi = {entry['phase_offset']:.4f} rad, "
                      f"k = {entry['stiffness'] / 1e3:.1f} N/mm -> xa = {c['xa'] * 1e3:.4f} mm, a = {c['a'] * 1e3:.4f} mm")
     if grid:
-        lines.append(f"grid {grid['points']}^3 ({grid['designs']} designs, {grid['wall_s']:.1f} s): best {grid['best_objective'] * 1e3:.6f} mm "
+        best = f"squared error {grid['best_objective']:.6g}" if result.target is not None else f"{grid['best_objective'] * 1e3:.6f} mm"
+        lines.append(f"grid {grid['points']}^3 ({grid['designs']} designs, {grid['wall_s']:.1f} s): best {best} "
                      f"at {grid['best_design']}; the optimum is {'not beaten' if grid['optimum_beats_grid'] else 'BEATEN'}")
     return "\n".join(lines)
 
