@@ -137,6 +137,17 @@ def test_reduced_dynamics_agree_with_the_full_chain(reference_machine, seed):
     assert ours.configuration == pytest.approx(q, abs=1e-12)
 
 
+def test_reference_pose_rest_is_affine_in_force_and_stiffness(reference_machine):
+    """The shortcut behind the static equilibria's first Newton step, against direct evaluations."""
+    machine = reference_machine.with_overrides({"legs.leg1.charge_pressure": 5e5})  # one leg fixed by its charge
+    reduced = ReducedMachineDynamics(machine)
+    designs = nominal_parameters(machine) * (1.0 + np.random.default_rng(3).uniform(-0.5, 0.5, (4, 5)))
+    acceleration, jacobian = reduced.at_reference_pose(designs)
+    for p, a, j in zip(designs, acceleration, jacobian):
+        direct = reduced.evaluate(reduced.reference_pose, np.zeros(3), 0.0, p, sinusoid=False)
+        assert relative_error(a, direct.acceleration) < 1e-10 and relative_error(j, direct.d_pose) < 1e-10  # roundoff
+
+
 def four_bar_state():
     chain = ClosedChainModel.from_urdf(FOUR_BAR)
     return chain, np.array([0.6, -0.6, 0.6]), np.array([0.4, -0.4, 0.4]), np.array([0.3, -0.1, 0.2])

@@ -87,7 +87,8 @@ class StaticEquilibrium:
 
 
 def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, tolerance: float = 1e-8, iterations: int = 30) -> list[StaticEquilibrium]:
-    """The static equilibria of many designs at once, by Newton's method from the reference pose.
+    """The static equilibria of many designs at once, by Newton's method from the reference pose
+    (whose first step comes from :meth:`ReducedMachineDynamics.at_reference_pose`).
 
     Newton converges quadratically: once its step is below ``tolerance``, the
     pose after the step is exact to about tolerance² / sag, and the Jacobians
@@ -106,7 +107,8 @@ def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, 
     """
     parameters = np.atleast_2d(parameters)
     n = len(parameters)
-    poses = np.tile([0.0, dynamics.machine.geometry.pivot_height, 0.0], (n, 1))
+    acceleration, jacobian = dynamics.at_reference_pose(parameters)  # the first step needs no new evaluation
+    poses = dynamics.reference_pose - np.linalg.solve(jacobian, acceleration[:, :, None])[:, :, 0]
     equilibria: list = [None] * n
     active = np.arange(n)  # designs still iterating; each design's iterates do not depend on the others
     for _ in range(iterations):
