@@ -107,8 +107,8 @@ class ReducedMachineDynamics:
         self.fixed_stiffness = charged_stiffnesses(machine)  # NaN where the leg has the design's k
         self.free_spring = np.isnan(self.fixed_stiffness)
         self.reference_pose = np.array([0.0, machine.geometry.pivot_height, 0.0])
-        self._reference_basis = None
         self.evaluations = 0
+        self._reference_basis = self._rest_at_reference_basis()
 
     def configuration(self, pose: np.ndarray) -> np.ndarray:
         """The assembled configuration at a platform pose."""
@@ -125,21 +125,21 @@ class ReducedMachineDynamics:
         """ÿ and ∂ÿ/∂y at rest at the reference pose under the mean drive force, for designs p (n, 5).
 
         Every stroke is zero there, so both are affine in F0 and k (and free of Δφ, c and ω at
-        rest): three evaluations, made once, give them for any design. Shapes (n, 3), (n, 3, 3).
+        rest): three evaluations, made with the model, give them for any design. Shapes (n, 3), (n, 3, 3).
         """
-        if self._reference_basis is None:
-            basis = np.zeros((3, 5))
-            basis[1, 0] = basis[2, 2] = 1.0  # p = 0, F0 = 1 N, k = 1 N/m
-            r = self.evaluate_samples(np.tile(self.reference_pose, (3, 1)), np.zeros((3, 3)), np.zeros(3), basis, sinusoid=False)
-            self._reference_basis = [
-                (value[0], value[1] - value[0], value[2] - value[0]) for value in (r.acceleration, r.d_pose)
-            ]
         parameters = np.atleast_2d(parameters)
         force, stiffness = parameters[:, 0], parameters[:, 2]
         return tuple(
             constant + np.multiply.outer(force, per_force) + np.multiply.outer(stiffness, per_stiffness)
             for constant, per_force, per_stiffness in self._reference_basis
         )
+
+    def _rest_at_reference_basis(self) -> list:
+        """(constant, per N of F0, per N/m of k) of ÿ and of ∂ÿ/∂y, at rest at the reference pose."""
+        basis = np.zeros((3, 5))
+        basis[1, 0] = basis[2, 2] = 1.0  # p = 0, then F0 = 1 N, then k = 1 N/m
+        r = self.evaluate_samples(np.tile(self.reference_pose, (3, 1)), np.zeros((3, 3)), np.zeros(3), basis, sinusoid=False)
+        return [(value[0], value[1] - value[0], value[2] - value[0]) for value in (r.acceleration, r.d_pose)]
 
     def evaluate_samples(
         self, poses: np.ndarray, rates: np.ndarray, times: np.ndarray, p: np.ndarray, *, sinusoid: bool = True
