@@ -62,8 +62,6 @@ class DynamicsDerivatives:
         d_v: ∂a/∂v, shape (nv, nv).
         d_tau: ∂a/∂τ, shape (nv, nv).
         closure_forces: λ, world-axis forces on each closure's body A [N], shape (3 n_closures,).
-        closure_jacobian: J, shape (3 n_closures, nv).
-        closure_velocity_derivative: ∂(J v)/∂q at fixed v, shape (3 n_closures, nv).
     """
 
     acceleration: np.ndarray
@@ -71,8 +69,6 @@ class DynamicsDerivatives:
     d_v: np.ndarray
     d_tau: np.ndarray
     closure_forces: np.ndarray
-    closure_jacobian: np.ndarray
-    closure_velocity_derivative: np.ndarray
 
 
 class ConstrainedDynamicsDerivatives:
@@ -129,18 +125,13 @@ class ConstrainedDynamicsDerivatives:
         point_acceleration = accelerations[:, :3] + _cross(accelerations[:, 3:], self.points) + _cross(omega, point_velocity)
         return omega, point_velocity, point_acceleration
 
-    def closure_jacobian(self, q: np.ndarray) -> np.ndarray:
-        """J(q): the closures' relative point Jacobian, world axes, shape (3 n_closures, nv)."""
-        pin.computeJointJacobians(self.model, self.data, q)
-        rotations, jacobians = self._joint_frames()
-        return self._point_jacobian(rotations, jacobians[self.point_joint])
-
     def _point_jacobian(self, rotations, jacobians) -> np.ndarray:
+        """J(q): the closures' relative point Jacobian, world axes, shape (3 n_closures, nv)."""
         local = jacobians[:, :3] - self.skew_points @ jacobians[:, 3:]
         return self._to_rows(rotations @ local)
 
     def _acceleration_derivatives(self, rotations, jacobians):
-        """(∂α/∂q, ∂α/∂v, ∂(J v)/∂q) stacked over the closures, world axes.
+        """(∂α/∂q, ∂α/∂v) stacked over the closures, world axes.
 
         Needs ``computeForwardKinematicsDerivatives`` on ``self.data``. Per
         point p on a joint with velocity (v, ω) and acceleration (a, ω̇):
@@ -167,19 +158,17 @@ class ConstrainedDynamicsDerivatives:
         return (
             self._to_rows(rotations @ (acceleration_q - skew_acceleration @ angular)),
             self._to_rows(rotations @ acceleration_v),
-            self._to_rows(rotations @ (velocity_q - skew_velocity @ angular)),
         )
 
-    def evaluate(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, jacobian: np.ndarray = None) -> DynamicsDerivatives:
-        """a and its Jacobians at (q, v, τ); ``jacobian`` is J(q) if already known."""
+    def evaluate(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> DynamicsDerivatives:
+        """a and its Jacobians at (q, v, τ)."""
         model, data, nv = self.model, self.data, self.nv
         zero = np.zeros(nv)
         pin.forwardKinematics(model, data, q, v, zero)
         pin.computeJointJacobians(model, data, q)
         rotations, joint_jacobians = self._joint_frames()
         jacobians = joint_jacobians[self.point_joint]
-        if jacobian is None:
-            jacobian = self._point_jacobian(rotations, jacobians)
+        jacobian = self._point_jacobian(rotations, jacobians)
         bias = self._to_rows((rotations @ self._point_motion()[2][:, :, None])[:, :, 0])
         mass = pin.crba(model, data, q)
         mass = np.triu(mass) + np.triu(mass, 1).T
@@ -210,9 +199,9 @@ class ConstrainedDynamicsDerivatives:
         d_id_q, d_id_v, _ = pin.computeRNEADerivatives(model, data, q, v, acceleration, external)
         d_id_q = np.array(d_id_q) + corrections
 
-        # ∂α at the solution's acceleration (and ∂(J v)/∂q, which does not depend on it)
+        # ∂α at the solution's acceleration
         pin.computeForwardKinematicsDerivatives(model, data, q, v, acceleration)
-        d_alpha_q, d_alpha_v, d_closure_velocity = self._acceleration_derivatives(rotations, jacobians)
+        d_alpha_q, d_alpha_v = self._acceleration_derivatives(rotations, jacobians)
         projected = p @ pseudo_inverse
         return DynamicsDerivatives(
             acceleration=acceleration,
@@ -220,6 +209,4 @@ class ConstrainedDynamicsDerivatives:
             d_v=-projected @ d_alpha_v - g @ np.array(d_id_v),
             d_tau=g,
             closure_forces=closure_forces,
-            closure_jacobian=jacobian,
-            closure_velocity_derivative=d_closure_velocity,
         )

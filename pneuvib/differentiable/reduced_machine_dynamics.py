@@ -110,10 +110,6 @@ class ReducedMachineDynamics:
         self.evaluations = 0
         self._reference_basis = self._rest_at_reference_basis()
 
-    def configuration(self, pose: np.ndarray) -> np.ndarray:
-        """The assembled configuration at a platform pose."""
-        return self.chart.samples(np.reshape(pose, (1, 3)), np.zeros((1, 3))).configuration[0]
-
     def evaluate(self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray, *, sinusoid: bool = True) -> ReducedDerivatives:
         """Platform accelerations and Jacobians at (pose, rate, t, p).
 
