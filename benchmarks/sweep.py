@@ -9,7 +9,7 @@ import tempfile
 from pathlib import Path
 
 from pneuvib.machine import load_machine
-from pneuvib.sweep import GridAxis, ResultStore, design_points, run_sweep
+from pneuvib.sweep import GridAxis, ResultStore, SweepDefinition, design_points, run_sweep
 
 
 def main():
@@ -20,7 +20,8 @@ def main():
     for method in ("linear", "periodic"):
         for workers in (1, 2):
             with tempfile.TemporaryDirectory() as folder:
-                summary = run_sweep(machine, points, ResultStore(Path(folder) / "r.parquet"), method=method, workers=workers)
+                definition = SweepDefinition(machine.to_dict(), axes, method)
+                summary = run_sweep(definition, ResultStore(Path(folder) / "r.parquet"), workers=workers)
             walls[method, workers] = summary.evaluation_s
             print(f"{method:9} {workers} worker(s): {len(points)} designs in {summary.evaluation_s:.2f} s "
                   f"({summary.evaluation_s / len(points) * 1e3:.0f} ms per design; {summary.wall_s:.2f} s with the cluster's start)")

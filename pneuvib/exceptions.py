@@ -125,16 +125,26 @@ class SteadyStateNotReachedError(PneuvibError):
         periods: Periods simulated.
         change: Last period-to-period change of the CM path, relative to its size.
         tolerance: The tolerance that was asked for.
+        stalled: The change had stopped falling: the simulation's accuracy floor, which
+            more periods do not pass.
     """
 
-    def __init__(self, periods: int, change: float, tolerance: float):
+    def __init__(self, periods: int, change: float, tolerance: float, stalled: bool = False):
         self.periods = periods
         self.change = change
         self.tolerance = tolerance
+        self.stalled = stalled
+        if stalled:
+            advice = (
+                "the change has stopped falling: that is the time simulation's accuracy floor here (its closure-drift "
+                "projection); ask for a --tolerance above it, use more --steps-per-period, or use --method periodic, "
+                "which solves the periodic orbit directly"
+            )
+        else:
+            advice = "allow more periods (--periods)"
         super().__init__(
             f"no steady state after {periods} periods: the CM path still changes by "
-            f"{change:.2e} (relative) per period, tolerance {tolerance:.1e}; "
-            "allow more periods"
+            f"{change:.2e} (relative) per period, tolerance {tolerance:.1e}; {advice}"
         )
 
 
@@ -240,3 +250,44 @@ class SweepSpecificationError(PneuvibError):
         self.item = item
         self.reason = reason
         super().__init__(f"sweep grid '{item}': {reason}")
+
+
+class SweepMismatchError(PneuvibError):
+    """A sweep cannot add to an existing dataset: its definition differs from the one stored.
+
+    Attributes:
+        path: The dataset folder.
+        differences: What differs, one sentence each.
+    """
+
+    def __init__(self, path: str, differences: list[str]):
+        self.path = path
+        self.differences = list(differences)
+        super().__init__(
+            f"the dataset '{path}' holds another sweep ({'; '.join(self.differences)}); it is left as it is: "
+            "write to another --out folder, or run the dataset's own definition"
+        )
+
+
+class RunInterruptedError(PneuvibError):
+    """A long run was interrupted (Ctrl-C or SIGTERM) after keeping what it had finished.
+
+    Attributes:
+        done: Work items kept.
+        total: Work items in the run.
+        signal_number: The signal that stopped it (2 for SIGINT, 15 for SIGTERM).
+        resume_hint: How to go on.
+    """
+
+    def __init__(self, done: int, total: int, signal_number: int, what: str = "designs",
+                 resume_hint: str = "run the same command to resume"):
+        self.done = done
+        self.total = total
+        self.signal_number = signal_number
+        self.resume_hint = resume_hint
+        super().__init__(f"interrupted after {done} of {total} {what}; {resume_hint}")
+
+    @property
+    def exit_code(self) -> int:
+        """The shell's convention for a process ended by a signal: 128 + the signal's number."""
+        return 128 + self.signal_number

@@ -1,13 +1,17 @@
-"""Sweeps on Dask: rows to Parquet, resume after SIGKILL with each row exactly once, bad grids."""
+"""Sweeps on Dask: rows to Parquet keyed by design, resume after SIGKILL with each design once,
+grids that change between runs, clean interrupts, and bad grids."""
 
 from __future__ import annotations
 
+import hashlib
 import os
+import re
 import signal
 import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 pytest.importorskip("distributed")
@@ -19,41 +23,130 @@ from pneuvib.sweep import ResultStore  # noqa: E402
 from test_cli import run  # noqa: E402
 
 GRID = ["--grid", "supports.stiffness=7e4:1.3e5:4", "--grid", "drive.force_amplitude=455:845:3"]
+# 120 time simulations (about 60-80 ms each): several seconds of work after the first rows reach the disk
+LONG_SWEEP = ["sweep", "--grid", "supports.stiffness=7e4:1.3e5:24", "--grid", "drive.phase_offset=1.1:2.04:5", "--method", "time"]
+LONG_SWEEP_DESIGNS = 120
+
+
+def command(*argv):
+    return [sys.executable, "-m", "pneuvib.cli.main", *argv]
+
+
+def folder_digest(folder):
+    """Names and contents of every file in a dataset folder."""
+    digest = hashlib.sha256()
+    for path in sorted(folder.iterdir()):
+        digest.update(path.name.encode() + path.read_bytes())
+    return digest.hexdigest()
+
+
+def start_and_wait_for_rows(argv, out):
+    """Start a sweep in its own session; return it once its first rows are on disk."""
+    process = subprocess.Popen(command(*argv), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not list(out.glob("part-*.parquet")):
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() < deadline, "no rows after 120 s"
+        time.sleep(0.02)
+    return process
 
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_sweep_rows_match_direct_evaluation(tmp_path, capsys, workers):
-    out = tmp_path / "results.parquet"
+    out = tmp_path / "new" / "folder" / "results.parquet"  # parents are created
     assert main(["sweep", *GRID, "--out", str(out), "--workers", str(workers)]) == 0
     table = ResultStore(out).read()
-    assert list(table["row_id"]) == list(range(12)) and not table["error"].any()
+    assert len(table) == 12 and table["design_key"].is_unique and not table["error"].any()
+    assert list(table["supports.stiffness"]) == sorted(table["supports.stiffness"])  # sorted by the swept inputs
     row = table.iloc[5]
     machine = load_machine(overrides={"supports.stiffness": row["supports.stiffness"], "drive.force_amplitude": row["drive.force_amplitude"]})
     assert row["a"] == pytest.approx(LinearModel(machine).response().ellipse.a, rel=1e-12)
-    assert f"by {workers} workers" in capsys.readouterr().out
+    assert f"by {workers} worker{'s' if workers > 1 else ''} in" in capsys.readouterr().out
     plot = tmp_path / "map.png"
     assert main(["sweep-plot", str(out), "--x", "supports.stiffness", "--y", "drive.force_amplitude", "--out", str(plot)]) == 0
     assert plot.stat().st_size > 10_000
 
 
-def test_sweep_resumes_after_sigkill_with_every_row_once(tmp_path):
+def test_sweep_resumes_after_sigkill_with_every_design_once(tmp_path):
+    """Killed as soon as its first rows are on disk, with most designs still to go."""
     out = tmp_path / "results.parquet"
-    argv = [sys.executable, "-m", "pneuvib.cli.main", "sweep", "--grid", "supports.stiffness=7e4:1.3e5:8",
-            "--grid", "drive.phase_offset=1.1:2.04:5", "--method", "time", "--out", str(out), "--workers", "2"]
-    process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not list(out.glob("part-*.parquet")):
-        time.sleep(0.1)
-    time.sleep(0.5)
+    argv = [*LONG_SWEEP, "--out", str(out), "--workers", "2"]
+    process = start_and_wait_for_rows(argv, out)
     os.killpg(process.pid, signal.SIGKILL)  # the sweep and its Dask workers, mid-run
-    process.wait()
-    stored = ResultStore(out).done_ids()
-    assert 0 < len(stored) < 40, "the kill must land mid-sweep"
-    completed = subprocess.run(argv, capture_output=True, text=True, timeout=600)
+    process.communicate()
+    stored = ResultStore(out).done_keys()
+    assert 0 < len(stored) < LONG_SWEEP_DESIGNS - 20, "the kill must land mid-sweep"
+    completed = subprocess.run(command(*argv), capture_output=True, text=True, timeout=600)
     assert completed.returncode == 0, completed.stderr
     table = ResultStore(out).read()
-    assert sorted(table["row_id"]) == list(range(40))  # every row, each once
+    assert len(table) == LONG_SWEEP_DESIGNS and table["design_key"].is_unique  # every design, each once
+    assert set(stored) <= set(table["design_key"])
     assert f"{len(stored)} already in" in completed.stdout
+
+
+def test_a_finer_grid_adds_only_the_missing_designs(tmp_path):
+    """The new user's case: 5 stiffnesses, then 6 over the same range, into the same folder."""
+    out = tmp_path / "g.parquet"
+    phases = ["--grid", "drive.phase_offset=1.1:2.04:5"]
+    assert run("sweep", "--grid", "supports.stiffness=7e4:1.3e5:5", *phases, "--out", str(out)).returncode == 0
+    second = run("sweep", "--grid", "supports.stiffness=7e4:1.3e5:6", *phases, "--out", str(out))
+    assert second.returncode == 0, second.stderr
+    assert "30 designs, 10 already in" in second.stdout and "20 evaluated" in second.stdout  # the ends 70 and 130 kN/m are shared
+    table = ResultStore(out).read()
+    expected = np.union1d(np.linspace(7e4, 1.3e5, 5), np.linspace(7e4, 1.3e5, 6))
+    assert len(table) == 45 and table["design_key"].is_unique
+    assert np.unique(table["supports.stiffness"]) == pytest.approx(expected)
+    assert (table.groupby("supports.stiffness").size() == 5).all()
+    row = table[np.isclose(table["supports.stiffness"], 8.2e4)].iloc[0]  # a new design, evaluated as itself
+    machine = load_machine(overrides={"supports.stiffness": row["supports.stiffness"], "drive.phase_offset": row["drive.phase_offset"]})
+    assert row["a"] == pytest.approx(LinearModel(machine).response().ellipse.a, rel=1e-12)
+    assert len(ResultStore(out).manifest()["runs"]) == 2
+
+
+@pytest.mark.parametrize(
+    "change, fragment",
+    [
+        (["--method", "periodic"], "method"),
+        (["--set", "supports.damping=1000"], "supports.damping"),
+        (["--grid", "drive.force_amplitude=400:600:2"], "swept keys"),
+    ],
+)
+def test_a_different_sweep_is_refused_and_the_dataset_left_alone(tmp_path, change, fragment):
+    out = tmp_path / "r.parquet"
+    assert run("sweep", "--grid", "supports.stiffness=7e4:1.3e5:3", "--out", str(out)).returncode == 0
+    before = folder_digest(out)
+    completed = run("sweep", "--grid", "supports.stiffness=7e4:1.3e5:3", *change, "--out", str(out))
+    assert completed.returncode == 2 and fragment in completed.stderr and "Traceback" not in completed.stderr
+    assert folder_digest(out) == before
+
+
+def test_rows_without_a_definition_are_refused(tmp_path):
+    out = tmp_path / "r.parquet"
+    out.mkdir()
+    ResultStore(out).append([{"row_id": 0, "supports.stiffness": 1e5, "a": 1e-3}])  # as an older pneuvib wrote it
+    before = folder_digest(out)
+    completed = run("sweep", "--grid", "supports.stiffness=7e4:1.3e5:3", "--out", str(out))
+    assert completed.returncode == 2 and "no sweep definition" in completed.stderr
+    assert folder_digest(out) == before
+
+
+@pytest.mark.parametrize("name, group, code", [("SIGINT", True, 130), ("SIGTERM", False, 143)])
+def test_an_interrupted_sweep_says_one_line_and_keeps_its_rows(tmp_path, name, group, code):
+    """Ctrl-C reaches the terminal's whole process group; a plain kill reaches the sweep alone."""
+    out = tmp_path / "results.parquet"
+    process = start_and_wait_for_rows([*LONG_SWEEP, "--out", str(out)], out)
+    number = getattr(signal, name)
+    os.killpg(process.pid, number) if group else os.kill(process.pid, number)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == code, stderr
+    assert "Traceback" not in stderr and "leaked" not in stderr and "\r" not in stderr
+    lines = [line for line in stderr.splitlines() if line.startswith("pneuvib:")]
+    assert len(lines) == 1 and lines == stderr.splitlines()[-1:], stderr
+    match = re.fullmatch(rf"pneuvib: interrupted after (\d+) of {LONG_SWEEP_DESIGNS} designs; run the same command to resume", lines[0])
+    assert match, lines
+    assert int(match.group(1)) == len(ResultStore(out).done_keys()) > 0
+    progress = [line for line in stderr.splitlines() if line.endswith("designs stored")]  # a plain line on a non-terminal
+    assert progress and all(re.fullmatch(rf"\d+/{LONG_SWEEP_DESIGNS} designs stored", line) for line in progress)
 
 
 @pytest.mark.parametrize(
@@ -65,3 +158,25 @@ def test_sweep_resumes_after_sigkill_with_every_row_once(tmp_path):
 def test_bad_grids_exit_2(tmp_path, grid, fragment):
     completed = run("sweep", "--grid", grid, "--out", str(tmp_path / "r.parquet"))
     assert completed.returncode == 2 and fragment in completed.stderr and "Traceback" not in completed.stderr
+
+
+def test_sweep_plot_shows_one_slice_of_a_third_input_with_units(tmp_path):
+    out = tmp_path / "three.parquet"
+    assert main(["sweep", *GRID, "--grid", "drive.phase_offset=1.1:2.0:3", "--out", str(out), "--workers", "1"]) == 0
+    axes = ["--x", "supports.stiffness", "--y", "drive.force_amplitude"]
+    refused = run("sweep-plot", str(out), *axes, "--out", str(tmp_path / "mean.png"))  # it averaged over the phases
+    assert refused.returncode == 2 and "drive.phase_offset: 1.1, 1.55, 2" in refused.stderr and "--at" in refused.stderr
+    from pneuvib.plotting.sweep_plot import sweep_figure
+
+    table = ResultStore(out).read()
+    cut = table[table["drive.phase_offset"] == 1.55]
+    figure = sweep_figure(cut, "supports.stiffness", "drive.force_amplitude", "a",
+                          units={"supports.stiffness": "N/m", "drive.force_amplitude": "N", "drive.phase_offset": "rad"},
+                          fixed={"drive.phase_offset": 1.55})
+    axis = figure.axes[0]
+    assert axis.get_xlabel() == "supports.stiffness [N/m]" and axis.get_ylabel() == "drive.force_amplitude [N]"
+    assert "at drive.phase_offset = 1.55 rad" in axis.get_title() and "over 12 designs" in axis.get_title()
+    assert figure.axes[1].get_ylabel() == "a [m]"
+    plot = tmp_path / "slice.png"
+    assert main(["sweep-plot", str(out), *axes, "--at", "drive.phase_offset=1.5", "--out", str(plot)]) == 0
+    assert plot.stat().st_size > 10_000

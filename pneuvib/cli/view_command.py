@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import argparse
-import signal
+import math
+import sys
 import time
 import webbrowser
 from pathlib import Path
 
+from pneuvib.cli.interrupts import terminate_as_interrupt
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options
 from pneuvib.exceptions import InvalidParameterError, OutputError
-from pneuvib.viewer.playback import DEFAULT_MAGNIFICATION
+from pneuvib.viewer.playback import DEFAULT_MAGNIFICATION, MAX_SHOWN_DISPLACEMENT, MAX_SHOWN_TILT
 
 SOURCES = ("simulate", "kinematics", "optimum")
 
@@ -28,7 +30,10 @@ def add_parser(subparsers) -> None:
     )
     add_machine_options(parser)
     parser.add_argument("--from", dest="source", choices=SOURCES, default="simulate", help="what to play (default simulate)")
-    parser.add_argument("--magnify", type=float, default=DEFAULT_MAGNIFICATION, help=f"displacement magnification (default {DEFAULT_MAGNIFICATION:g})")
+    parser.add_argument("--magnify", type=float, default=DEFAULT_MAGNIFICATION,
+                        help=f"displacement magnification (default {DEFAULT_MAGNIFICATION:g}); the legs stay drawn between their pivots "
+                        f"at any factor, and the tilt and the CM's displacement are capped, with a warning, where the picture would "
+                        f"stop being readable (±{math.degrees(MAX_SHOWN_TILT):g}°, {MAX_SHOWN_DISPLACEMENT:.0%} of the pivot height)")
     parser.add_argument("--slow-motion", type=float, default=20.0, metavar="FACTOR", help="play FACTOR times slower than real time (default 20; 1 is real time)")
     parser.add_argument("--save", metavar="FILE.html", help="write a self-contained animated page that opens offline")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser; with --save, exit after saving")
@@ -44,8 +49,9 @@ def run(args: argparse.Namespace) -> int:
     if not args.slow_motion >= 1.0:
         raise InvalidParameterError("--slow-motion", args.slow_motion, "a factor >= 1")
     playback, machine_model = _playback(args, machine_from_options(args))
-    signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)  # so that a kill still stops the server
-    with MeshcatViewer(machine_model) as viewer:
+    for note in playback.notes:
+        print(f"pneuvib: warning: {note}", file=sys.stderr)
+    with terminate_as_interrupt(), MeshcatViewer(machine_model) as viewer:  # a kill still stops the server
         viewer.show(playback, time_scale=1.0 / args.slow_motion)
         if args.save:
             viewer.save(args.save)
@@ -90,6 +96,3 @@ def _playback(args, machine):
     model = MachineModel(machine)
     return Playback.from_steady_state(model, simulate_machine(machine), magnification=args.magnify, label=label), model
 
-
-def _raise_keyboard_interrupt(signum, frame):
-    raise KeyboardInterrupt

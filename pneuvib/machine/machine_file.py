@@ -131,6 +131,23 @@ def _set_dotted(data: dict, key: str, value: Any) -> None:
     table[name] = value
 
 
+def parameter_unit(key: str) -> str:
+    """The SI unit of a dotted machine key, e.g. ``"N/m"`` for ``supports.stiffness`` ("-" if dimensionless).
+
+    Raises:
+        UnknownKeyError: The key names no parameter.
+    """
+    parts = key.split(".")
+    sections = _field_types(Machine)
+    if parts[0] not in sections:
+        raise UnknownKeyError(key, sections)
+    cls, name = (Leg, parts[-1]) if parts[0] == "legs" and len(parts) == 3 else (sections[parts[0]], parts[-1])
+    if len(parts) != (3 if parts[0] == "legs" else 2) or not dataclasses.is_dataclass(cls) or name not in _field_types(cls):
+        raise UnknownKeyError(key, [f"{parts[0]}.{f}" for f in _field_types(cls)] if dataclasses.is_dataclass(cls) else sections)
+    field = next(f for f in dataclasses.fields(cls) if f.name == name)
+    return field.metadata.get("unit") or "-"
+
+
 @functools.cache  # type hints of the parameter classes: resolving them dominates loading a machine
 def _field_types(cls) -> dict[str, Any]:
     hints = typing.get_type_hints(cls)

@@ -51,13 +51,15 @@ class SteadyStateEvaluator:
     Args:
         method: One of ``METHODS``.
         settings, tolerance, max_periods: For the time simulation.
+        harmonics: Harmonics of the periodic collocation.
     """
 
-    def __init__(self, method: str, *, settings: Optional[SimulationSettings] = None, tolerance: float = 1e-6, max_periods: int = 200):
+    def __init__(self, method: str, *, settings: Optional[SimulationSettings] = None, tolerance: float = 1e-6, max_periods: int = 200,
+                 harmonics: int = 3):
         if method not in METHODS:
             raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
         self.method = method
-        self.settings, self.tolerance, self.max_periods = settings, tolerance, max_periods
+        self.settings, self.tolerance, self.max_periods, self.harmonics = settings, tolerance, max_periods, harmonics
         self._models = {}  # geometry → reduced dynamics or periodic orbit
 
     def ellipses(self, machines: Sequence[Machine]) -> list[Union[MethodResult, PneuvibError]]:
@@ -88,9 +90,9 @@ class SteadyStateEvaluator:
             return [result for m in machines for result in self._group([m], key)]  # find which design fails
         return [self._guarded(self._from_linear, m, model) for m, model in zip(machines, models)]
 
-    def _model(self, key: Machine, kind):
+    def _model(self, key: Machine, kind, **options):
         if key not in self._models:
-            self._models[key] = kind(key)
+            self._models[key] = kind(key, **options)
         return self._models[key]
 
     @staticmethod
@@ -117,7 +119,7 @@ class SteadyStateEvaluator:
         from pneuvib.differentiable.periodic_orbit import PeriodicOrbit
         from pneuvib.differentiable.reduced_machine_dynamics import nominal_parameters
 
-        state = self._model(key, PeriodicOrbit).solve(nominal_parameters(machine))
+        state = self._model(key, PeriodicOrbit, harmonics=self.harmonics).solve(nominal_parameters(machine))
         if not state.success:
             raise SteadyStateNotReachedError(state.iterations, state.residual, 1e-9)
         details = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import time as clock
 
-METHODS = ("linear", "periodic", "time")  # the steady-state methods a sweep offers (no "auto")
 OUTPUTS = ("xa", "za", "phase_x", "phase_z", "a", "b", "alpha_deg", "mean_x", "mean_z")
 
 
-def evaluate_designs(points: list[tuple[int, dict]], machine_data: dict, method: str) -> list[dict]:
-    """One result row per (row id, overrides): the row id, the inputs, the ellipse (SI, alpha in
+def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method: str, options: dict) -> list[dict]:
+    """One result row per (design key, overrides): the key, the inputs, the ellipse (SI, alpha in
     degrees) and the chunk's wall time per design.
+
+    ``options`` are the method's (see ``METHOD_OPTIONS``).
 
     Designs of one geometry share their models (see ``SteadyStateEvaluator``).
     A design that fails keeps its row, with ``error`` set and the outputs NaN,
@@ -18,18 +19,22 @@ def evaluate_designs(points: list[tuple[int, dict]], machine_data: dict, method:
     """
     from pneuvib.exceptions import PneuvibError
     from pneuvib.machine.machine_file import apply_overrides, machine_from_dict
+    from pneuvib.simulation.time_simulation import SimulationSettings
     from pneuvib.steady_state.methods import SteadyStateEvaluator
 
     start = clock.perf_counter()
     rows, machines = [], []
-    for row_id, overrides in points:
-        rows.append({"row_id": row_id, **overrides, "method": method, "error": ""})
+    for key, overrides in points:
+        rows.append({"design_key": key, **overrides, "method": method, "error": ""})
         try:
             machines.append(machine_from_dict(apply_overrides(machine_data, overrides)))
         except PneuvibError as error:
             machines.append(error)
     valid = [m for m in machines if not isinstance(m, PneuvibError)]
-    results = iter(SteadyStateEvaluator(method).ellipses(valid))
+    options = dict(options)
+    if "steps_per_period" in options:
+        options["settings"] = SimulationSettings(steps_per_period=options.pop("steps_per_period"))
+    results = iter(SteadyStateEvaluator(method, **options).ellipses(valid))
     for row, machine in zip(rows, machines):
         result = machine if isinstance(machine, PneuvibError) else next(results)
         if isinstance(result, PneuvibError):

@@ -1,47 +1,91 @@
 """A sweep's results as a Parquet dataset written part by part, so a sweep can resume.
 
 The output path is a folder of ``part-*.parquet`` files (pandas and pyarrow
-read it as one table). Each part is written beside its final name and
-renamed into place, so a killed sweep leaves only whole parts; a resumed
-sweep reads the row ids already stored and evaluates only the others, so no
-row is lost or stored twice.
+read it as one table) and a manifest, ``_sweep.json``, that records the
+sweep's definition: the base machine, the swept keys, the method and its
+options, and the sampling of every run that added designs (pyarrow skips
+names that start with ``_``). Each row carries its ``design_key``, so a run
+evaluates only the designs the dataset does not hold yet; a run whose
+definition does not fit the manifest is refused before anything is written.
+Each part is written beside its final name and renamed into place, so a
+killed sweep leaves only whole parts.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import uuid
 from pathlib import Path
-from typing import Union
+from typing import Optional, Union
 
-from pneuvib.exceptions import OutputError
+from pneuvib.atomic_file import atomic_path
+from pneuvib.exceptions import OutputError, SweepMismatchError
+from pneuvib.sweep.sweep_definition import SweepDefinition
+
+MANIFEST = "_sweep.json"
 
 
 class ResultStore:
-    """Append-only Parquet parts in one folder.
+    """Append-only Parquet parts in one folder, with the sweep's manifest.
 
     Args:
-        path: The dataset folder (created if missing; its parent must exist).
+        path: The dataset folder; :meth:`prepare` creates it (and its parents).
     """
 
     def __init__(self, path: Union[str, Path]):
         self.path = Path(path)
-        if not self.path.parent.is_dir():
-            raise OutputError(str(self.path), f"folder '{self.path.parent}' does not exist")
         if self.path.exists() and not self.path.is_dir():
             raise OutputError(str(self.path), "exists and is not a Parquet dataset folder")
-        self.path.mkdir(exist_ok=True)
+
+    def parts(self) -> list[Path]:
+        """The committed part files."""
+        return sorted(self.path.glob("part-*.parquet")) if self.path.is_dir() else []
+
+    def manifest(self) -> Optional[dict]:
+        """The stored definition, or None for a new folder."""
+        file = self.path / MANIFEST
+        if not file.is_file():
+            return None
+        try:
+            return json.loads(file.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as error:
+            raise OutputError(str(file), f"unreadable sweep manifest: {error}") from None
+
+    def prepare(self, definition: SweepDefinition) -> None:
+        """Check that ``definition`` may add to this dataset, then record it.
+
+        Raises:
+            SweepMismatchError: The dataset holds another sweep, or rows without a
+                manifest; nothing is changed then.
+            OutputError: The folder cannot be created or written.
+        """
+        stored = self.manifest()
+        if stored is None and self.parts():
+            raise SweepMismatchError(str(self.path), ["it holds rows but no sweep definition (_sweep.json)"])
+        runs = []
+        if stored is not None:
+            definition.check(stored, str(self.path))
+            runs = stored["runs"]
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise OutputError(str(self.path), error.strerror or str(error)) from None
         for leftover in self.path.glob(".part-*.tmp"):
             leftover.unlink()  # an interrupted write; its rows were not committed
+        manifest = definition.manifest(runs)
+        if manifest != stored:
+            with atomic_path(self.path / MANIFEST) as temporary:
+                temporary.write_text(json.dumps(manifest, indent=1), encoding="utf-8")
 
-    def done_ids(self) -> set[int]:
-        """Row ids already stored."""
+    def done_keys(self) -> set[str]:
+        """Design keys already stored."""
         import pyarrow.parquet as parquet
 
-        ids: set[int] = set()
-        for part in sorted(self.path.glob("part-*.parquet")):
-            ids.update(parquet.read_table(part, columns=["row_id"]).column("row_id").to_pylist())
-        return ids
+        keys: set[str] = set()
+        for part in self.parts():
+            keys.update(parquet.read_table(part, columns=["design_key"]).column("design_key").to_pylist())
+        return keys
 
     def append(self, rows: list[dict]) -> None:
         """Write rows as one new part, atomically."""
@@ -58,10 +102,13 @@ class ResultStore:
         temporary.replace(self.path / name)
 
     def read(self):
-        """Every stored row as a pandas DataFrame, sorted by row id."""
+        """Every stored row as a pandas DataFrame, sorted by the swept inputs."""
         import pandas
 
-        parts = sorted(self.path.glob("part-*.parquet"))
+        parts = self.parts()
         if not parts:
             return pandas.DataFrame()
-        return pandas.concat([pandas.read_parquet(p) for p in parts], ignore_index=True).sort_values("row_id", ignore_index=True)
+        table = pandas.concat([pandas.read_parquet(p) for p in parts], ignore_index=True)
+        manifest = self.manifest()
+        keys = [key for key in (manifest or {}).get("swept_keys", []) if key in table.columns]
+        return table.sort_values(keys or ["design_key"], ignore_index=True, kind="stable")

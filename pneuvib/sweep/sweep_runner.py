@@ -2,20 +2,23 @@
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
+import signal
 import time as clock
 from dataclasses import dataclass
 from typing import Callable, Optional
 
-from pneuvib.exceptions import BackendNotInstalledError, InvalidParameterError
-from pneuvib.machine.parameters import Machine
-from pneuvib.sweep.design_evaluation import METHODS, evaluate_designs
+from pneuvib.exceptions import BackendNotInstalledError, InvalidParameterError, RunInterruptedError
+from pneuvib.sweep.design_evaluation import evaluate_designs
 from pneuvib.sweep.result_store import ResultStore
+from pneuvib.sweep.sweep_definition import SweepDefinition
 
 ProgressCallback = Callable[[int, int], None]
+LARGEST_CHUNK = 256  # designs per Dask task; designs of one geometry in a task share their models
 # One thread per worker process: the designs' small dense algebra only loses to
 # BLAS threads fighting over the cores the other workers use.
-LARGEST_CHUNK = 256  # designs per Dask task; designs of one geometry in a task share their models
 SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
@@ -24,11 +27,12 @@ class SweepSummary:
     """What a sweep run did.
 
     Attributes:
-        total: Design points in the sweep.
-        skipped: Points already stored before this run (resumed).
-        evaluated: Points evaluated in this run.
-        failed: Evaluated points whose row carries an error.
+        total: Designs in this run's definition.
+        skipped: Of those, designs already stored before this run (resumed).
+        evaluated: Designs evaluated in this run.
+        failed: Evaluated designs whose row carries an error.
         workers: Dask workers used.
+        stored: Designs the dataset holds after the run (all its runs' definitions).
         wall_s: Wall time of this run, cluster start included [s].
         evaluation_s: Wall time from the first submitted design to the last row [s].
     """
@@ -38,93 +42,145 @@ class SweepSummary:
     evaluated: int
     failed: int
     workers: int
+    stored: int
     wall_s: float
     evaluation_s: float
 
 
 def run_sweep(
-    machine: Machine,
-    points: list[dict],
+    definition: SweepDefinition,
     store: ResultStore,
     *,
-    method: str = "linear",
     scheduler: Optional[str] = None,
     workers: int = 2,
     flush_every: float = 1.0,
     progress: Optional[ProgressCallback] = None,
 ) -> SweepSummary:
-    """Evaluate every point not yet in ``store`` on Dask; rows are written as they finish.
+    """Evaluate every design of ``definition`` that ``store`` does not hold yet, on Dask.
+
+    Rows are written as they finish, at most every ``flush_every`` seconds.
+    On Ctrl-C (KeyboardInterrupt, which the CLI also raises for SIGTERM) the
+    rows already finished are written, the cluster is shut down and
+    :class:`RunInterruptedError` says how many of the definition's designs
+    are stored.
 
     Args:
-        machine: The base machine; each point overrides some of its values.
-        points: Overrides per design point, in row-id order.
-        store: Where rows go.
-        method: "linear", "periodic" or "time".
+        definition: What to evaluate.
+        store: Where rows go; its manifest must admit ``definition``.
         scheduler: Address of an existing dask scheduler; None starts a LocalCluster.
         workers: Worker processes of the LocalCluster (one thread each).
         flush_every: Seconds between writes of finished rows.
-        progress: Called as progress(done, total) after each finished chunk of rows.
+        progress: Called as progress(stored, total) each time rows are written: the
+            definition's designs stored so far, out of all of them.
+
+    Raises:
+        SweepMismatchError: The dataset holds another sweep (nothing is written).
+        RunInterruptedError: Interrupted; what was finished is stored.
     """
-    if method not in METHODS:
-        raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
     if scheduler is None and not (isinstance(workers, int) and workers >= 1):
-        raise InvalidParameterError("workers", workers, "an integer >= 1")
+        raise InvalidParameterError("--workers", workers, "an integer >= 1")
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
         raise BackendNotInstalledError("dask.distributed", "pip install 'dask[distributed]'") from None
     start = clock.perf_counter()
-    done = store.done_ids()
-    todo = [(i, p) for i, p in enumerate(points) if i not in done]
-    machine_data = machine.to_dict()
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            host="127.0.0.1",
-            env=SINGLE_THREADED,
-        )
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
-    failed = 0
+    store.prepare(definition)
+    done = store.done_keys()
+    designs = {}
+    for overrides in definition.designs():
+        designs.setdefault(definition.key(overrides), overrides)
+    todo = [(key, overrides) for key, overrides in designs.items() if key not in done]
+    skipped = len(designs) - len(todo)
+    stored, failed, used = skipped, 0, 0
+    evaluation = 0.0
+    if progress is not None:
+        progress(stored, len(designs))
+    client = cluster = None
+    buffer: list = []
     try:
-        used = len(client.scheduler_info()["workers"])
-        client.run(_warm_up)  # import the heavy modules on every worker before the clock of the designs starts
-        evaluation_start = clock.perf_counter()
-        size = chunk_size(len(todo), used, method)
-        chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
-        futures = [client.submit(evaluate_designs, chunk, machine_data, method, pure=False) for chunk in chunks]
-        buffer, last_flush = [], clock.perf_counter()
-        finished = len(done)
-        for future in as_completed(futures):
-            rows = future.result()
-            failed += sum(bool(row["error"]) for row in rows)
-            buffer.extend(rows)
-            finished += len(rows)
-            if progress is not None:
-                progress(finished, len(points))
-            if clock.perf_counter() - last_flush >= flush_every:
-                store.append(buffer)
-                buffer, last_flush = [], clock.perf_counter()
-        store.append(buffer)
-        evaluation = clock.perf_counter() - evaluation_start
+        if todo:
+            if scheduler is None:
+                with _workers_ignore_interrupts():
+                    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                                           host="127.0.0.1", env=SINGLE_THREADED, silence_logs=logging.CRITICAL)
+                client = Client(cluster)
+            else:
+                client = Client(scheduler)
+            used = len(client.scheduler_info()["workers"])
+            client.run(_warm_up)  # import the heavy modules on every worker before the clock of the designs starts
+            evaluation_start = clock.perf_counter()
+            size = chunk_size(len(todo), used, definition.method)
+            chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
+            futures = [client.submit(evaluate_designs, chunk, definition.machine, definition.method, definition.options, pure=False)
+                       for chunk in chunks]
+            last_flush = clock.perf_counter()
+            for future in as_completed(futures):
+                rows = future.result()
+                failed += sum(bool(row["error"]) for row in rows)
+                buffer.extend(rows)
+                if clock.perf_counter() - last_flush >= flush_every:
+                    stored += _flush(store, buffer, progress, stored, len(designs))
+                    buffer, last_flush = [], clock.perf_counter()
+            stored += _flush(store, buffer, progress, stored, len(designs))
+            buffer = []
+            evaluation = clock.perf_counter() - evaluation_start
+    except KeyboardInterrupt as interrupt:
+        stored += _flush(store, buffer, None, stored, len(designs))
+        number = getattr(interrupt, "signal_number", signal.SIGINT)
+        raise RunInterruptedError(stored, len(designs), int(number)) from None
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        _shut_down(client, cluster)
     return SweepSummary(
-        total=len(points),
-        skipped=len(done),
+        total=len(designs),
+        skipped=skipped,
         evaluated=len(todo),
         failed=failed,
         workers=used,
+        stored=len(store.done_keys()),
         wall_s=clock.perf_counter() - start,
         evaluation_s=evaluation,
     )
+
+
+def _flush(store: ResultStore, rows: list, progress: Optional[ProgressCallback], stored: int, total: int) -> int:
+    """Write ``rows``; report the new count; return how many were written."""
+    store.append(rows)
+    if progress is not None and rows:
+        progress(stored + len(rows), total)
+    return len(rows)
+
+
+@contextlib.contextmanager
+def _workers_ignore_interrupts():
+    """Start worker processes with SIGINT ignored (inherited across exec), so that a Ctrl-C in
+    the terminal reaches only the sweep, which shuts them down, and not each worker too."""
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _shut_down(client, cluster) -> None:
+    """Close the client and the cluster without the shutdown noise of running tasks."""
+    loggers = [logging.getLogger(name) for name in ("distributed", "tornado", "asyncio")]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.CRITICAL)
+    try:
+        with contextlib.suppress(Exception):
+            if client is not None:
+                client.close(timeout=5)
+        with contextlib.suppress(Exception):
+            if cluster is not None:
+                cluster.close(timeout=5)
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
 
 
 def chunk_size(designs: int, workers: int, method: str) -> int:
