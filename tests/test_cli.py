@@ -44,7 +44,11 @@ def test_simulate_summary(capsys):
         (["simulate", "--periods", "2"], "no steady state"),
         (["simulate", "--periods", "x"], "invalid int value"),
         (["simulate", "--plot", "/nonexistent/dir/cm.png"], "does not exist"),
-        (["simulate", "--steps-per-period", "4"], "steps_per_period"),
+        (["simulate", "--steps-per-period", "4"], "--steps-per-period"),
+        (["simulate", "--steps-per-period", "8"], "7.5 %"),  # 8 was accepted, with a 7.5 % error in xa
+        (["simulate", "--periods", "1"], "--periods"),
+        (["simulate", "--method", "linear", "--tolerance", "1e-3"], "--tolerance"),
+        (["simulate", "--method", "periodic", "--steps-per-period", "32"], "--steps-per-period"),
         (["frobnicate"], "invalid choice"),
     ],
 )
@@ -60,3 +64,29 @@ def test_urdf_command_writes_the_file(tmp_path):
     assert main(["urdf", "--set", "legs.leg1.bore=0.03", "--out", str(out)]) == 0
     text = out.read_text()
     assert "drake:ball_constraint" in text and 'radius="0.015"' in text
+
+
+def test_few_steps_per_period_warn_with_the_error_they_leave():
+    completed = run("simulate", "--steps-per-period", "16", "--json")
+    assert completed.returncode == 0
+    assert "warning: --steps-per-period 16" in completed.stderr and "%" in completed.stderr
+
+
+def test_a_tolerance_below_the_floor_stops_early_and_points_to_the_periodic_method():
+    completed = run("simulate", "--tolerance", "1e-10")
+    assert completed.returncode == 2 and "Traceback" not in completed.stderr
+    assert "floor" in completed.stderr and "--method periodic" in completed.stderr
+    periods = int(completed.stderr.split("after ")[1].split(" periods")[0])
+    assert periods < 60  # not the 200 it ran before
+
+
+def test_values_that_look_like_options_are_accepted():
+    completed = run("pneumatics", "--strokes", "-0.01:0.01:5", "--json")
+    assert completed.returncode == 0, completed.stderr
+    assert json.loads(completed.stdout)["legs"]["leg1"]["force_stroke"]["stroke"][0] == -0.01
+
+
+def test_urdf_default_path_outside_the_repository(tmp_path):
+    completed = subprocess.run([sys.executable, "-m", "pneuvib.cli.main", "urdf"], capture_output=True, text=True, cwd=tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    assert "drake:ball_constraint" in (tmp_path / "urdf" / "pneuvib_planar.urdf").read_text()

@@ -180,3 +180,13 @@ def test_csv_and_plot(tmp_path, capsys):
     rows = csv_path.read_text().splitlines()
     assert rows[0].startswith("time_s,leg1_stroke_m") and len(rows) == 33
     assert plot.stat().st_size > 10_000
+
+
+def test_the_plot_merges_legs_that_move_alike(reference_machine):
+    from pneuvib.plotting.kinematics_plot import kinematics_figure, same_motion_groups
+
+    result = InverseKinematics(reference_machine).solve(PlatformMotion.paper_lissajous(reference_machine, samples=64))
+    groups = [[leg.name for leg in group] for group in same_motion_groups(result)]
+    assert groups == [["leg1", "leg3"], ["leg2"], ["leg5"], ["leg4", "leg6"]]
+    labels = [text.get_text() for text in kinematics_figure(result).legends[0].get_texts()]
+    assert len(labels) == 4 and labels[0].startswith("leg1 = leg3 (same motion)")

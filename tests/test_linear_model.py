@@ -62,11 +62,55 @@ def test_paper_section_3_is_the_decoupled_special_case(reference_machine):
     assert abs(coupled[0]) != pytest.approx(abs(response[0]), rel=0.1)
 
 
+def hand_state_matrix(hand, pose, h=1e-7):
+    """∂(ẏ, ÿ)/∂(y, ẏ) of the hand model at rest at ``pose``, by central differences."""
+    state = np.r_[pose, np.zeros(3)]
+    columns = []
+    for i in range(6):
+        e = np.zeros(6)
+        e[i] = h
+        columns.append((hand.rhs(0.0, state + e, sinusoid=False) - hand.rhs(0.0, state - e, sinusoid=False)) / (2 * h))
+    return np.array(columns).T
+
+
+@pytest.mark.parametrize("damping", [1.5e3, 100.0], ids=["overdamped", "light"])
+def test_damped_modes_are_the_hand_models_state_space_eigenvalues(massless_legs_machine, damping):
+    machine = massless_legs_machine.with_overrides({"supports.damping": damping})
+    hand = ReducedPlatformModel(machine)
+    expected = np.linalg.eigvals(hand_state_matrix(hand, hand.equilibrium()))
+    modes = LinearModel(machine).modes()
+    found = [m.eigenvalue for m in modes.damped] + [m.eigenvalue.conjugate() for m in modes.damped if m.oscillating]
+    assert len(found) == 6 and modes.overdamped == (damping > 1e3)
+    for value in expected:
+        assert min(abs(value - f) for f in found) < 1e-3 * abs(value)
+    for mode in modes.damped:
+        if mode.oscillating:
+            assert mode.damping_ratio == pytest.approx(-mode.eigenvalue.real / abs(mode.eigenvalue))
+            assert mode.natural_frequency == pytest.approx(abs(mode.eigenvalue) / (2 * math.pi))
+
+
 def test_modes_command(capsys):
     assert main(["modes", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["regime"] == "pre-resonant" and len(data["frequencies_hz"]) == 3
     assert all(f > 16 for f in data["frequencies_hz"])
+    mass = np.array(data["mass_matrix"])
+    stiffness = np.array(data["stiffness_matrix"])
+    assert [m["frequency_hz"] for m in data["modes"]] == data["frequencies_hz"]
+    for mode, column in zip(data["modes"], data["mode_shapes"]["columns"]):
+        shape = np.array([mode["shape"][c] for c in ("x", "z", "tilt")])
+        assert shape == pytest.approx(column)  # columns[i] is mode i + 1
+        assert shape @ mass @ shape == pytest.approx(1.0)  # the one normalisation, stated
+        omega = 2 * math.pi * mode["frequency_hz"]
+        assert stiffness @ shape == pytest.approx(omega**2 * mass @ shape, rel=1e-8, abs=1e-6 * np.abs(stiffness).max())
+    assert "mass" in data["shape_normalisation"] and data["overdamped"] is True
+    assert all(not m["oscillating"] for m in data["damped_modes"])
+
+
+def test_modes_summary_states_its_normalisation(capsys):
+    assert main(["modes"]) == 0
+    out = capsys.readouterr().out
+    assert "mass-normalised" in out and "overdamped" in out
 
 
 @pytest.mark.parametrize("method", ["linear", "periodic", "auto"])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
@@ -71,10 +72,56 @@ def test_unreachable_target_returns_the_closest_design(problem, capsys):
     phase, and a brute-force 7 x 7 x 7 DOE over the limits finds no design closer to it."""
     assert main(["optimize", "--problem", "target", "--json", "--verify-grid", "7"]) == 0
     result = json.loads(capsys.readouterr().out)
-    assert result["reachable"] is False
+    assert result["reachable"] is False and result["verdict"] == "unreachable" and result["proven"] is False
     assert max(abs(v) for v in result["residuals"].values()) > 1e-2
     assert result["design"]["force_amplitude"] == pytest.approx(problem.physical_limits()["force_amplitude"][1], rel=1e-6)
+    assert any(limit.startswith("force_amplitude ≤") and "supply" in limit for limit in result["limiting"])
     assert result["grid"]["optimum_beats_grid"] and result["objective"] <= result["grid"]["best_objective"]
+
+
+def test_a_missed_target_with_no_limit_active_is_not_called_unreachable(problem):
+    """a = 0.6 mm, b = 0.3 mm at 10°: the closest design presses against no limit."""
+    result = problem.solve_target(Target(a=0.6e-3, b=0.3e-3, alpha=math.radians(10.0)))
+    assert not result.reachable and result.active_bounds == {} and result.limiting == ()
+    assert result.verdict == "not reached" and result.proven is False and result.starts == 4
+    assert result.errors["alpha_deg"] == pytest.approx(result.ellipse.alpha_deg - 10.0, abs=1e-9)  # degrees, not radians
+
+
+def test_the_angle_error_is_printed_in_degrees(capsys):
+    assert main(["optimize", "--problem", "target", "--target", "a=0.6e-3,b=0.3e-3,alpha=10"]) == 0
+    line = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("target"))
+    assert "not reached" in line and "not proven unreachable" in line and "unreachable within" not in line
+    error = float(line.split("alpha ")[-1].split(" deg")[0])
+    assert abs(error) > 1.0  # about -3.4 deg; as radians it would read -0.059
+
+
+def test_bounds_mean_the_same_in_the_cli_and_the_api(capsys):
+    assert main(["optimize", "--json", "--bounds", "0.3"]) == 0
+    fraction = json.loads(capsys.readouterr().out)["bounds"]
+    assert main(["optimize", "--json", "--bounds", "30%"]) == 0
+    assert json.loads(capsys.readouterr().out)["bounds"] == fraction
+    assert fraction["stiffness"] == pytest.approx([0.7e5, 1.3e5])
+
+
+def test_the_report_draws_the_target_and_says_where_it_is(tmp_path):
+    folder = tmp_path / "new" / "report"
+    completed = run("optimize", "--problem", "target", "--target", "a=0.6e-3,b=0.3e-3,alpha=free", "--report", str(folder))
+    assert completed.returncode == 0, completed.stderr
+    assert f"report written to {folder}" in completed.stdout
+    assert json.loads((folder / "result.json").read_text())["verdict"] == "reached"
+    assert (folder / "ellipse.png").stat().st_size > 10_000
+
+
+def test_the_report_figures_have_titles_and_name_what_was_optimised(problem):
+    from pneuvib.plotting.design_plot import design_figure
+
+    nominal = problem.orbit.solve()
+    target = design_figure(nominal, problem.solve_target(Target(a=0.6e-3, b=0.3e-3, alpha=None))).axes[0]
+    assert target.get_title() == "Target problem: reached"
+    assert any(text.get_text().startswith("target: a = 0.600 mm") for text in target.get_legend().get_texts())
+    paper = design_figure(nominal, problem.solve_paper("xa"), objective="xa").axes[0]
+    assert "maximise xa" in paper.get_title()
+    assert all(text.get_text().split(": ")[1].startswith("xa = ") for text in paper.get_legend().get_texts())
 
 
 @pytest.mark.parametrize(
@@ -86,6 +133,10 @@ def test_unreachable_target_returns_the_closest_design(problem, capsys):
         (["--problem", "target", "--target", "a=0.001,b=0.002"], "target.b"),
         (["--problem", "target", "--target", "q=1"], "--target"),
         (["--set", "supports.model=gas"], "supports.model"),
+        (["--bounds", "30"], "--bounds"),  # neither 30 % nor a fraction: an error, not ±0.3 %
+        (["--problem", "target", "--objective", "a"], "--objective"),
+        (["--problem", "target", "--bounds", "20%"], "--bounds"),
+        (["--target", "a=1e-3"], "--target"),
     ],
 )
 def test_bad_input_exits_2(argv, fragment):

@@ -25,3 +25,12 @@ def test_quick_start_has_exactly_two_commands():
 def test_ci_runs_the_readme_test_command():
     test_command = quick_start_commands()[1].strip().splitlines()[-1]
     assert test_command.strip() in CI
+
+
+def test_the_python_api_example_runs(tmp_path, monkeypatch):
+    """The README's API section, as a user would paste it (its sweep writes into a scratch folder)."""
+    section = README.split("## Python API", 1)[1].split("\n## ", 1)[0]
+    (code,) = re.findall(r"```python\n(.*?)\n```", section, flags=re.S)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {})
+    assert (tmp_path / "results.parquet" / "_sweep.json").is_file()

@@ -22,16 +22,33 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run)
 
 
+SHAPE_NORMALISATION = "mass: shape^T M shape = 1, M the reduced mass over (x [m], z [m], tilt [rad]); largest entry positive"
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.linear.linear_model import LinearModel
 
     model = LinearModel(machine_from_options(args))
     modes = model.modes()
+    coordinates = ("x", "z", "tilt")
     data = {
+        "modes": [
+            {"frequency_hz": float(f), "damping_ratio": float(zeta), "shape": dict(zip(coordinates, map(float, modes.shapes[:, i])))}
+            for i, (f, zeta) in enumerate(zip(modes.frequencies, modes.damping_ratios))
+        ],
+        "shape_normalisation": SHAPE_NORMALISATION,
+        "damping_ratio_definition": "modal estimate shape^T C shape / (2 omega) of the undamped shapes; see damped_modes",
+        "damped_modes": [
+            {"eigenvalue": {"real": mode.eigenvalue.real, "imag": mode.eigenvalue.imag}, "oscillating": mode.oscillating,
+             "natural_frequency_hz": mode.natural_frequency, "damped_frequency_hz": mode.damped_frequency,
+             "damping_ratio": mode.damping_ratio, "decay_time_s": mode.decay_time}
+            for mode in modes.damped
+        ],
+        "overdamped": modes.overdamped,
         "frequencies_hz": modes.frequencies.tolist(),
         "damping_ratios": modes.damping_ratios.tolist(),
-        "mode_shapes": {"coordinates": ["x", "z", "tilt"], "columns": modes.shapes.tolist()},
+        "mode_shapes": {"coordinates": list(coordinates), "columns": modes.shapes.T.tolist(), "normalisation": SHAPE_NORMALISATION},
         "drive_frequency_hz": modes.drive_frequency,
         "regime": modes.regime,
         "equilibrium": {"x": model.equilibrium[0], "z": model.equilibrium[1], "tilt": model.equilibrium[2]},
@@ -47,11 +64,22 @@ def run(args: argparse.Namespace) -> int:
         "coordinates: platform (x [m], z [m], tilt [rad]) in the world x-z plane, z up",
         f"loaded equilibrium: x = {model.equilibrium[0] * 1e3:.4f} mm, z = {model.equilibrium[1] * 1e3:.4f} mm, "
         f"tilt = {model.equilibrium[2]:.2e} rad",
+        "undamped modes (K phi = omega^2 M phi), shapes mass-normalised (phi^T M phi = 1), with the modal damping "
+        "estimate phi^T C phi / (2 omega):",
     ]
     for i, (f, zeta) in enumerate(zip(modes.frequencies, modes.damping_ratios)):
-        shape = modes.shapes[:, i] / abs(modes.shapes[:, i]).max()
-        lines.append(f"mode {i + 1}: {f:7.3f} Hz, damping ratio {zeta:.3f}, shape (x, z, tilt) = "
-                     f"({shape[0]:+.3f}, {shape[1]:+.3f}, {shape[2]:+.3f})")
-    lines.append(f"drive {modes.drive_frequency:.2f} Hz: {modes.regime}")
+        shape = modes.shapes[:, i]
+        lines.append(f"  mode {i + 1}: {f:7.3f} Hz, modal damping {zeta:.3f}, shape (x, z, tilt) = "
+                     f"({shape[0]:+.4f}, {shape[1]:+.4f}, {shape[2]:+.4f})")
+    lines.append("damped modes (state-space eigenvalues):")
+    for mode in modes.damped:
+        if mode.oscillating:
+            lines.append(f"  oscillating: {mode.natural_frequency:7.3f} Hz natural, {mode.damped_frequency:7.3f} Hz damped, "
+                         f"damping ratio {mode.damping_ratio:.3f}")
+        else:
+            lines.append(f"  overdamped: decays as exp({mode.eigenvalue.real:.1f} t), time constant {mode.decay_time * 1e3:.2f} ms")
+    if modes.overdamped:
+        lines.append("every damped mode is overdamped: the free machine does not oscillate")
+    lines.append(f"drive {modes.drive_frequency:.2f} Hz: {modes.regime} (against the undamped frequencies)")
     print("\n".join(lines))
     return 0

@@ -12,7 +12,7 @@ import numpy as np
 from pneuvib.atomic_file import atomic_path
 from pneuvib.cli.ellipse_option import parse_ellipse_option
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
-from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 
 UNITS = {"force_amplitude": ("F0", 1.0, "N"), "phase_offset": ("dphi", 1.0, "rad"), "stiffness": ("k", 1e-3, "N/mm")}
@@ -30,25 +30,43 @@ def add_parser(subparsers) -> None:
     )
     add_machine_options(parser)
     parser.add_argument("--problem", choices=("paper", "target"), default="paper")
-    parser.add_argument("--objective", choices=("xa", "a"), default="xa", help="paper problem: maximise xa or a (default xa)")
-    parser.add_argument("--target", metavar="a=…,b=…,alpha=…", help="target problem: semi-axes [m] and inclination [deg] or alpha=free "
-                        "(default: the paper's section 5, a = 2.5 mm, b = 0.5 mm, alpha = 0)")
-    parser.add_argument("--bounds", default="30%", metavar="PCT%", help="paper problem: box half-width around nominal (default 30%%)")
+    parser.add_argument("--objective", choices=("xa", "a"), help="paper problem only: maximise xa or a (default xa)")
+    parser.add_argument("--target", metavar="a=…,b=…,alpha=…", help="target problem only: semi-axes [m] and inclination [deg] or "
+                        "alpha=free (default: the paper's section 5, a = 2.5 mm, b = 0.5 mm, alpha = 0); the Python API's "
+                        "Target takes radians")
+    parser.add_argument("--bounds", metavar="30%|0.3", help="paper problem only: box half-width around nominal, as a percentage "
+                        "with %% (30%%) or as a fraction in (0, 1) (0.3): both mean ±30 %%, as bounds=0.3 in the API (default 30%%)")
     parser.add_argument("--verify-grid", type=int, metavar="N", help="paper problem: also evaluate an N x N x N grid over the box")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--report", metavar="DIR", help="write result.json and a plot of the optimum into DIR")
+    parser.add_argument("--report", metavar="DIR", help="write result.json and ellipse.png (the optimum beside nominal, and the "
+                        "target) into DIR, created with its parents if missing")
     parser.set_defaults(run=run)
 
 
+BOUNDS_ALLOWED = "a percentage with % in (0%, 100%), e.g. 30%, or a fraction in (0, 1), e.g. 0.3 (both ±30 %)"
+
+
 def parse_bounds(text: str) -> float:
-    """'30%' → 0.3."""
+    """'30%' → 0.3 and '0.3' → 0.3, the API's relative half-width; a bare number outside (0, 1) is an error."""
+    percentage = text.strip().endswith("%")
     try:
-        value = float(text.rstrip("%")) / 100.0
+        value = float(text.strip().rstrip("%"))
     except ValueError:
-        raise InvalidParameterError("--bounds", text, "a percentage such as 30%") from None
+        raise InvalidParameterError("--bounds", text, BOUNDS_ALLOWED) from None
+    value = value / 100.0 if percentage else value
     if not 0.0 < value < 1.0:
-        raise InvalidParameterError("--bounds", text, "a percentage between 0% and 100%")
+        raise InvalidParameterError("--bounds", text, BOUNDS_ALLOWED)
     return value
+
+
+def check_problem_options(args: argparse.Namespace) -> None:
+    """Options that belong to the other problem are errors, not silently ignored."""
+    belongs = {"paper": ("--objective", "--bounds"), "target": ("--target",)}
+    for problem, options in belongs.items():
+        for option in options:
+            value = getattr(args, option.lstrip("-"))
+            if value is not None and args.problem != problem:
+                raise InvalidParameterError(option, value, f"no value with --problem {args.problem}: it sets up --problem {problem}")
 
 
 def parse_target(text: str, machine: Machine):
@@ -62,26 +80,30 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.optimisation.design_problem import DesignProblem
 
-    if args.report and not Path(args.report).parent.is_dir():
-        raise OutputError(args.report, f"folder '{Path(args.report).parent}' does not exist")
+    check_problem_options(args)
     machine = machine_from_options(args)
-    bounds = parse_bounds(args.bounds)
+    bounds = parse_bounds(args.bounds or "30%")
+    objective = args.objective or "xa"
     target = parse_target(args.target, machine) if args.problem == "target" else None
     problem = DesignProblem(machine, bounds=bounds)
     print(f"{'iter':>4} {'objective':>13} {'collocation':>11}  design", file=sys.stderr)
     if args.problem == "paper":
-        result = problem.solve_paper(args.objective, progress=_print_iteration)
+        result = problem.solve_paper(objective, progress=_print_iteration)
     else:
         result = problem.solve_target(target, progress=_print_iteration)
     comparison = _paper_comparison(problem) if args.problem == "paper" else {}
-    grid = _verify_grid(problem, result, args) if args.verify_grid else None
+    grid = _verify_grid(problem, result, objective, args.verify_grid) if args.verify_grid else None
     data = {**result.as_dict(), **({"comparison": comparison} if comparison else {}), **({"grid": grid} if grid else {})}
+    if args.problem == "paper":
+        data["objective_name"] = objective
     if args.report:
-        _write_report(Path(args.report), data, problem, result)
+        _write_report(Path(args.report), data, problem, result, objective)
     if args.json:
         print(json.dumps(data))
     else:
         print(_summary(result, comparison, grid, machine_label(args)))
+    if args.report:
+        print(f"report written to {args.report}: result.json, ellipse.png", file=sys.stderr if args.json else sys.stdout)
     return 0
 
 
@@ -107,22 +129,22 @@ def _paper_comparison(problem) -> dict:
     return comparison
 
 
-def _verify_grid(problem, result, args) -> dict:
+def _verify_grid(problem, result, objective: str, points: int) -> dict:
     from pneuvib.optimisation.grid_search import grid_search
 
     def progress(done, total):
         print(f"\rgrid {done}/{total}", end="", file=sys.stderr, flush=True)
 
     if result.target is None:  # maximise xa or a
-        grid = grid_search(problem.orbit, result.bounds, args.verify_grid, args.objective, progress=progress)
+        grid = grid_search(problem.orbit, result.bounds, points, objective, progress=progress)
         best = grid.best_objective
         beaten = result.objective < best * (1 - 1e-4)
     else:  # minimise the squared error, within the stroke limits
-        grid = grid_search(problem.orbit, result.bounds, args.verify_grid, problem.target_score(result.target), progress=progress)
+        grid = grid_search(problem.orbit, result.bounds, points, problem.target_score(result.target), progress=progress)
         best = -grid.best_objective
         beaten = result.objective > best * (1 + 1e-4) + 1e-12
     print(file=sys.stderr)
-    return {"points": args.verify_grid, "best_design": grid.best_design, "best_objective": best,
+    return {"points": points, "best_design": grid.best_design, "best_objective": best,
             "designs": grid.designs, "evaluations": grid.evaluations, "failures": grid.failures, "wall_s": grid.wall_s,
             "optimum_beats_grid": not beaten}
 
@@ -141,9 +163,7 @@ def _summary(result, comparison, grid, label) -> str:
         f"alpha1 = {e.alpha_deg:.2f} deg",
     ]
     if result.target is not None:
-        verdict = "reached" if result.reachable else "NOT reachable within the limits; closest design shown"
-        lines.append(f"target a = {result.target.a * 1e3:.4f} mm, b = {result.target.b * 1e3:.4f} mm: {verdict}; "
-                     f"relative residuals {', '.join(f'{k} {v:+.2e}' for k, v in result.residuals.items())}")
+        lines.append(_target_verdict(result))
     for name, entry in comparison.items():
         c = entry["ellipse"]
         lines.append(f"{name:13}: F0 = {entry['force_amplitude']:.1f} N, dphi = {entry['phase_offset']:.4f} rad, "
@@ -155,20 +175,26 @@ def _summary(result, comparison, grid, label) -> str:
     return "\n".join(lines)
 
 
-def _write_report(folder: Path, data: dict, problem, result) -> None:
-    from pneuvib.plotting.figure_file import new_figure, save_figure
+def _target_verdict(result) -> str:
+    target, errors = result.target, result.errors
+    alpha = "free" if target.alpha is None else f"{np.degrees(target.alpha):.2f} deg"
+    misses = [f"a {errors['a_relative'] * 100:+.3g} %", f"b {errors['b_relative'] * 100:+.3g} %"]
+    if "alpha_deg" in errors:
+        misses.append(f"alpha {errors['alpha_deg']:+.3g} deg")
+    head = f"target a = {target.a * 1e3:.4f} mm, b = {target.b * 1e3:.4f} mm, alpha = {alpha}: "
+    if result.verdict == "reached":
+        return head + f"reached (errors: {', '.join(misses)})"
+    if result.verdict == "unreachable":
+        return (head + f"unreachable within the limits; the closest design (best of {result.starts} starts) misses by "
+                f"{', '.join(misses)}, held by: {'; '.join(result.limiting)}")
+    return (head + f"not reached: the closest design found (best of {result.starts} starts) misses by {', '.join(misses)} "
+            "and presses against no limit, a local minimum of the error; not proven unreachable")
 
-    folder.mkdir(exist_ok=True)
+
+def _write_report(folder: Path, data: dict, problem, result, objective: str) -> None:
+    from pneuvib.plotting.design_plot import plot_design
+
+    folder.mkdir(parents=True, exist_ok=True)
     with atomic_path(folder / "result.json") as temporary:
         temporary.write_text(json.dumps(data, indent=2))
-    figure = new_figure(figsize=(6, 5))
-    axes = figure.subplots()
-    for label, state in (("nominal", problem.orbit.solve()), ("optimum", result.steady_state)):
-        outline = state.ellipse.points() * 1e3
-        axes.plot(outline[:, 0], outline[:, 1], label=f"{label}: a = {state.ellipse.a * 1e3:.3f} mm")
-    axes.set_aspect("equal", adjustable="datalim")
-    axes.set_xlabel("x − x̄ [mm] (world x)")
-    axes.set_ylabel("z − z̄ [mm] (world z, up)")
-    axes.grid(True, lw=0.3)
-    axes.legend()
-    save_figure(figure, folder / "ellipse.png")
+    plot_design(problem.orbit.solve(), result, folder / "ellipse.png", objective=objective, relative_bounds=problem.relative_bounds)

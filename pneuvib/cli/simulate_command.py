@@ -26,9 +26,13 @@ def add_parser(subparsers) -> None:
         "ellipse. Coordinates: world frame, z up; the platform moves in the x-z plane.",
     )
     add_machine_options(parser)
-    parser.add_argument("--periods", type=int, default=200, metavar="N", help="most drive periods to simulate (default 200)")
-    parser.add_argument("--tolerance", type=float, default=1e-6, help="relative period-to-period change that counts as steady (default 1e-6)")
-    parser.add_argument("--steps-per-period", type=int, default=64, metavar="N", help="integration steps per drive period (default 64)")
+    parser.add_argument("--periods", type=int, metavar="N", help="time simulation: most drive periods to simulate (default 200)")
+    parser.add_argument("--tolerance", type=float, help="time simulation: relative period-to-period change that counts as steady "
+                        "(default 1e-6; the simulation's own floor is a few 1e-7, below which it stops and says so)")
+    parser.add_argument("--steps-per-period", type=int, metavar="N",
+                        help=f"time simulation: integration steps per drive period, at least {MIN_STEPS_PER_PERIOD} (default 64). "
+                        "The fourth-order integrator's ellipse error on the reference machine: 0.3 %% at 16, 0.05 %% at 24, "
+                        "0.01 %% at 32, 6e-6 at 64")
     parser.add_argument(
         "--method",
         choices=METHODS,
@@ -41,16 +45,49 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run)
 
 
+MIN_STEPS_PER_PERIOD = 16  # below, the ellipse is off by several per cent (7.5 % in xa at 8 steps)
+ACCURATE_STEPS_PER_PERIOD = 32  # from here on the integration error is near 0.01 % or below
+TIME_OPTIONS = {"periods": 200, "tolerance": 1e-6, "steps_per_period": 64}
+
+
+def time_options(args: argparse.Namespace) -> dict:
+    """The time simulation's options, checked under their flags' names, defaults filled in.
+
+    Raises:
+        InvalidParameterError: A value out of range, or a time option with ``--method periodic|linear``.
+    """
+    given = {name: getattr(args, name) for name in TIME_OPTIONS if getattr(args, name) is not None}
+    if given and args.method in ("periodic", "linear"):
+        name = next(iter(given))
+        raise InvalidParameterError(f"--{name.replace('_', '-')}", given[name],
+                                    f"no value with --method {args.method}: it sets the time simulation (--method time or auto)")
+    options = {**TIME_OPTIONS, **given}
+    if not options["periods"] >= 2:
+        raise InvalidParameterError("--periods", options["periods"], "an integer >= 2")
+    if not 0.0 < options["tolerance"] < 1.0:
+        raise InvalidParameterError("--tolerance", options["tolerance"], "a number in (0, 1)")
+    steps = options["steps_per_period"]
+    if steps < MIN_STEPS_PER_PERIOD:
+        raise InvalidParameterError("--steps-per-period", steps, f"an integer >= {MIN_STEPS_PER_PERIOD}: with 8 steps the "
+                                    "fourth-order integrator misses xa by 7.5 % on the reference machine, with 16 by 0.3 %")
+    if steps < ACCURATE_STEPS_PER_PERIOD:
+        print(f"pneuvib: warning: --steps-per-period {steps} leaves an integration error of about "
+              f"{2e-4 * (ACCURATE_STEPS_PER_PERIOD / steps) ** 4 * 100:.2g} % in the ellipse (fourth order, as measured on the "
+              f"reference machine; {ACCURATE_STEPS_PER_PERIOD} or more keep it near 0.01 % or below)", file=sys.stderr)
+    return options
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
+    options = time_options(args)
     machine = machine_from_options(args)
     if args.plot and not Path(args.plot).parent.is_dir():
         raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
     if args.method != "time":
-        return _run_other_method(args, machine)
-    settings = SimulationSettings(steps_per_period=args.steps_per_period)
+        return _run_other_method(args, machine, options)
+    settings = SimulationSettings(steps_per_period=options["steps_per_period"])
     progress = None if args.json or not sys.stderr.isatty() else _print_progress
-    result = simulate_machine(machine, settings, tolerance=args.tolerance, max_periods=args.periods, progress=progress)
+    result = simulate_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"], progress=progress)
     if progress is not None:
         print(file=sys.stderr)
     if args.plot:
@@ -60,11 +97,11 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({**result.as_dict(), "method": "time"}))
     else:
-        print(summary(result, machine_label(args), args.tolerance, args.plot))
+        print(summary(result, machine_label(args), options["tolerance"], args.plot))
     return 0
 
 
-def _run_other_method(args, machine) -> int:
+def _run_other_method(args, machine, options: dict) -> int:
     """--method periodic | linear | auto (no time history: --plot needs --method time)."""
     import time as clock
 
@@ -72,8 +109,8 @@ def _run_other_method(args, machine) -> int:
         raise InvalidParameterError("--plot", args.plot, "--method time (the other methods give no trajectory)")
     start = clock.perf_counter()
     result = steady_ellipse(
-        machine, args.method, settings=SimulationSettings(steps_per_period=args.steps_per_period),
-        tolerance=args.tolerance, max_periods=args.periods,
+        machine, args.method, settings=SimulationSettings(steps_per_period=options["steps_per_period"]),
+        tolerance=options["tolerance"], max_periods=options["periods"],
     )
     ellipse, mean, method, note = result.ellipse, result.mean, result.method, result.note
     extra = result.details

@@ -30,23 +30,54 @@ from pneuvib.steady_state.ellipse import Ellipse
 
 
 @dataclass(frozen=True)
+class DampedMode:
+    """One eigenvalue (or conjugate pair) of the damped linear machine's state-space matrix.
+
+    Attributes:
+        eigenvalue: λ [1/s]; for a pair, the one with Im λ > 0.
+        oscillating: True for a complex pair, False for a real, overdamped λ.
+        natural_frequency: |λ| / 2π [Hz].
+        damped_frequency: |Im λ| / 2π [Hz] (0 when overdamped).
+        damping_ratio: −Re λ / |λ| [-] (1 for a real λ, which does not oscillate).
+        decay_time: 1 / (−Re λ), the time the motion takes to fall by e [s].
+        shape: The pose part of the eigenvector over (x, z, γ), complex, largest entry 1, shape (3,).
+    """
+
+    eigenvalue: complex
+    oscillating: bool
+    natural_frequency: float
+    damped_frequency: float
+    damping_ratio: float
+    decay_time: float
+    shape: np.ndarray
+
+
+@dataclass(frozen=True)
 class Modes:
     """Natural vibration of the linearised machine.
 
     Attributes:
         frequencies: Undamped natural frequencies [Hz], ascending, shape (3,).
-        shapes: Mass-normalised mode shapes, columns over (x, z, γ), shape (3, 3).
-        damping_ratios: Modal damping ratios ζ_i = φᵢᵀ C φᵢ / (2 ωᵢ) with mass-normalised φ [-]
-            (above 1: the mode is overdamped).
+        shapes: Undamped mode shapes, mass-normalised (φᵀ M φ = 1 with the reduced mass M
+            over (x [m], z [m], γ [rad])), one column per mode, shape (3, 3).
+        damping_ratios: Modal damping estimates ζ_i = φᵢᵀ C φᵢ / (2 ωᵢ) of the undamped
+            shapes [-]; exact for proportional damping only (see ``damped``).
+        damped: The damped system's modes from its state-space eigenvalues, by natural frequency.
         drive_frequency: [Hz].
-        regime: "pre-resonant", "post-resonant" or "between resonances".
+        regime: "pre-resonant", "post-resonant" or "between resonances" (by the undamped frequencies).
     """
 
     frequencies: np.ndarray
     shapes: np.ndarray
     damping_ratios: np.ndarray
+    damped: tuple
     drive_frequency: float
     regime: str
+
+    @property
+    def overdamped(self) -> bool:
+        """No damped mode oscillates: every state-space eigenvalue is real."""
+        return not any(mode.oscillating for mode in self.damped)
 
 
 @dataclass(frozen=True)
@@ -205,17 +236,38 @@ class LinearModel:
         )
 
     def modes(self) -> Modes:
-        """Natural frequencies, mode shapes and damping ratios."""
-        eigenvalues, vectors = np.linalg.eig(np.linalg.solve(self.mass, self.stiffness))
-        order = np.argsort(eigenvalues.real)
-        squared = eigenvalues.real[order]
-        shapes = vectors.real[:, order]
-        shapes = shapes / np.sqrt(np.einsum("ij,jk,ki->i", shapes.T, self.mass, shapes))
+        """Undamped modes (symmetric generalised eigenproblem) and damped modes (state space)."""
+        from scipy.linalg import eigh
+
+        symmetric_stiffness = 0.5 * (self.stiffness + self.stiffness.T)  # symmetric at a conservative equilibrium, to round-off
+        squared, shapes = eigh(symmetric_stiffness, 0.5 * (self.mass + self.mass.T))  # ascending, φᵀ M φ = 1
+        shapes = shapes * np.sign(shapes[np.argmax(np.abs(shapes), axis=0), np.arange(3)])  # largest entry positive
         frequencies = np.sqrt(squared) / (2.0 * math.pi)
         ratios = np.einsum("ji,jk,ki->i", shapes, self.damping, shapes) / (2.0 * np.sqrt(squared))
         drive = self.parameters[4] / (2.0 * math.pi)
         regime = "pre-resonant" if drive < frequencies[0] else "post-resonant" if drive > frequencies[-1] else "between resonances"
-        return Modes(frequencies, shapes, ratios, drive, regime)
+        return Modes(frequencies, shapes, ratios, self.damped_modes(), drive, regime)
+
+    def damped_modes(self) -> tuple:
+        """The state-space eigenvalues of δẍ = A_y δy + A_ẏ δẏ as :class:`DampedMode` s, by natural frequency."""
+        state = np.block([[np.zeros((3, 3)), np.eye(3)], [self.a_pose, self.a_rate]])
+        eigenvalues, vectors = np.linalg.eig(state)
+        modes = []
+        for value, vector in zip(eigenvalues, vectors.T):
+            if value.imag < -1e-9 * abs(value):
+                continue  # the conjugate of a pair kept once
+            oscillating = abs(value.imag) > 1e-9 * abs(value)
+            shape = vector[:3] / vector[:3][np.argmax(np.abs(vector[:3]))]
+            modes.append(DampedMode(
+                eigenvalue=complex(value) if oscillating else complex(value.real, 0.0),
+                oscillating=bool(oscillating),
+                natural_frequency=float(abs(value) / (2.0 * math.pi)),
+                damped_frequency=float(abs(value.imag) / (2.0 * math.pi)) if oscillating else 0.0,
+                damping_ratio=float(-value.real / abs(value)),
+                decay_time=float(-1.0 / value.real) if value.real < 0 else math.inf,
+                shape=shape if oscillating else shape.real,
+            ))
+        return tuple(sorted(modes, key=lambda mode: mode.natural_frequency))
 
 
 def frequency_response(mass: np.ndarray, damping: np.ndarray, stiffness: np.ndarray, force: np.ndarray, omega: float) -> np.ndarray:

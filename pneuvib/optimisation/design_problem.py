@@ -38,18 +38,21 @@ from pneuvib.steady_state.ellipse import Ellipse
 
 DESIGN_VARIABLES = ("force_amplitude", "phase_offset", "stiffness")
 SCREEN_PHASES = 12  # phase offsets screened for the target problem: every 30° over (−π, π]
+TARGET_STARTS = 4  # IPOPT starts of the target problem: the screen's best designs
+REACHED = 1e-6  # largest residual of a target that counts as met
+STROKE_CONTACT = 1e-6  # [m]: a stroke this close to its limit presses against it
 OBJECTIVES = ("xa", "a")
 ProgressCallback = Callable[[int, float, float, dict], None]
 
 
 @dataclass(frozen=True)
 class Target:
-    """A wanted ellipse.
+    """A wanted ellipse (SI: radians here; the CLI's ``--target alpha=`` takes degrees).
 
     Attributes:
         a: Major semi-axis [m].
         b: Minor semi-axis [m].
-        alpha: Inclination α1 [rad], or None to leave it free.
+        alpha: Inclination α1 of the major axis from +x [rad], or None to leave it free.
     """
 
     a: float
@@ -75,6 +78,15 @@ class Target:
         """The target problem's objective at an ellipse: the sum of the squared residuals."""
         return float(sum(r**2 for r in self.residuals(ellipse.a, ellipse.b, ellipse.alpha)))
 
+    def errors(self, ellipse: Ellipse) -> dict:
+        """How far ``ellipse`` is from the target: ``a_relative``, ``b_relative`` [-] and, unless
+        the inclination is free, ``alpha_deg``, the axis' angle error folded into (−90°, 90°] [deg]."""
+        errors = {"a_relative": (ellipse.a - self.a) / self.a, "b_relative": (ellipse.b - self.b) / self.b}
+        if self.alpha is not None:
+            folded = math.remainder(ellipse.alpha - self.alpha, math.pi)
+            errors["alpha_deg"] = math.degrees(folded if folded > -math.pi / 2 else folded + math.pi)
+        return {key: float(value) for key, value in errors.items()}
+
 
 @dataclass(frozen=True)
 class DesignResult:
@@ -98,8 +110,18 @@ class DesignResult:
         steady_state: The periodic orbit at the design.
         bounds: Design parameter name → (lower, upper).
         target: The target, for "target".
-        reachable: For "target": the target was met (residual below 1e-6).
-        residuals: For "target": relative errors of (a, b[, α1]).
+        reachable: For "target": the target was met (every residual below 1e-6).
+        residuals: For "target": the objective's terms, relative errors of a and b and
+            sin(α1 − α) [-].
+        errors: For "target": :meth:`Target.errors`, the angle's in degrees.
+        verdict: For "target": "reached"; "unreachable", when limits hold the closest design
+            (``limiting`` names them: relaxing any of them would bring the ellipse closer);
+            or "not reached", when the closest design found presses against no limit (a
+            local minimum: the target may still be reachable elsewhere).
+        limiting: For "target": the limits the closest design presses against.
+        proven: For "target": the verdict is certain. A reached target is (a design meets
+            it); a missed one is not (a local search over ``starts`` starts).
+        starts: For "target": IPOPT starts (the screen's best designs).
     """
 
     problem: str
@@ -119,6 +141,11 @@ class DesignResult:
     target: Optional[Target] = None
     reachable: Optional[bool] = None
     residuals: dict = field(default_factory=dict)
+    errors: dict = field(default_factory=dict)
+    verdict: Optional[str] = None
+    limiting: tuple = ()
+    proven: Optional[bool] = None
+    starts: int = 1
 
     def as_dict(self) -> dict:
         """JSON-ready data (SI units, radians, plus ``alpha_deg``)."""
@@ -141,6 +168,11 @@ class DesignResult:
             data["target"] = {"a": self.target.a, "b": self.target.b, "alpha": self.target.alpha}
             data["reachable"] = self.reachable
             data["residuals"] = self.residuals
+            data["errors"] = self.errors
+            data["verdict"] = self.verdict
+            data["limiting"] = list(self.limiting)
+            data["proven"] = self.proven
+            data["starts"] = self.starts
         return data
 
 
@@ -228,29 +260,69 @@ class DesignProblem:
             stroke_limits=False,
         )
 
-    def solve_target(self, target: Target, progress: Optional[ProgressCallback] = None) -> DesignResult:
+    def solve_target(self, target: Target, progress: Optional[ProgressCallback] = None, *, starts: int = TARGET_STARTS) -> DesignResult:
         """Least squares between the ellipse and ``target``, within every physical limit.
 
         The problem is multimodal in the phase offset (the ellipse's
-        inclination turns with it), so IPOPT starts from the best design of a
-        coarse screen of the limits by the linear model (see :meth:`screen`).
+        inclination turns with it), so IPOPT starts from each of the
+        ``starts`` best designs of a coarse screen of the limits by the linear
+        model (see :meth:`screen`) and the closest result is kept. Its verdict
+        names the limits that stop it, if any (see :class:`DesignResult`).
         """
+        if not (isinstance(starts, int) and starts >= 1):
+            raise InvalidParameterError("starts", starts, "an integer >= 1")
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         bounds = self.physical_limits()
-        reference = self.orbit.solve(self.screen(target, bounds))
 
         def residuals(y):
             e = self.orbit.ellipse(y)
             return casadi.vertcat(*target.residuals(e[4], e[5], e[6]))
 
-        result = self._solve(
-            "target", lambda y, s: casadi.sumsqr(residuals(y)), lambda value: value, bounds, reference, progress, since, stroke_limits=True
-        )
+        results = []
+        for start in self.screen(target, bounds, count=starts):
+            reference = self.orbit.solve(start)
+            results.append(self._solve("target", lambda y, s: casadi.sumsqr(residuals(y)), lambda value: value, bounds, reference,
+                                       progress, since, stroke_limits=True))
+        converged = [r for r in results if r.success] or results
+        result = min(converged, key=lambda r: r.objective)
         values = self._residual_values(residuals, result.steady_state.samples.ravel())
         names = ["a", "b", "alpha"][: len(values)]
+        reachable = bool(np.max(np.abs(values)) < REACHED)
+        limiting = () if reachable else self.limiting(result)
+        verdict = "reached" if reachable else "unreachable" if limiting else "not reached"
         return replace(
-            result, target=target, reachable=bool(np.max(np.abs(values)) < 1e-6), residuals=dict(zip(names, map(float, values)))
+            result, target=target, reachable=reachable, residuals=dict(zip(names, map(float, values))),
+            errors=target.errors(result.ellipse), verdict=verdict, limiting=limiting, proven=reachable, starts=len(results),
+            evaluations=self.orbit.dynamics.evaluations - since[1], wall_s=clock.perf_counter() - since[0],
         )
+
+    def limiting(self, result: DesignResult) -> tuple[str, ...]:
+        """The physical limits a design presses against: its active bounds (not the phase's,
+        which only wrap the circle) and the legs' strokes at their limits."""
+        found = []
+        for name, side in result.active_bounds.items():
+            if name == "phase_offset":
+                continue
+            value = result.bounds[name][0 if side == "lower" else 1]
+            found.append(self._bound_description(name, side, value))
+        limits = self.machine.stroke_limits
+        for index, leg in enumerate(self.machine.legs):
+            strokes = result.steady_state.strokes[:, index]
+            if strokes.max() > limits.longest - STROKE_CONTACT:
+                found.append(f"{leg.name} at its longest stroke ({limits.longest * 1e3:+.1f} mm, stroke_limits.longest)")
+            if strokes.min() < limits.shortest + STROKE_CONTACT:
+                found.append(f"{leg.name} at its shortest stroke ({limits.shortest * 1e3:+.1f} mm, stroke_limits.shortest)")
+        return tuple(found)
+
+    def _bound_description(self, name: str, side: str, value: float) -> str:
+        relation = "≥" if side == "lower" else "≤"
+        if name == "force_amplitude" and side == "upper":
+            bores = sorted({leg.bore for leg in self.machine.legs if leg.is_actuator})
+            return (f"force_amplitude ≤ {value:.1f} N (the {self.machine.pneumatics.supply_pressure / 1e5:g} bar gauge supply "
+                    f"on Ø{'/'.join(f'{b * 1e3:g}' for b in bores)} mm actuators: 2 F0 ≤ p_supply A)")
+        if name == "stiffness":
+            return f"stiffness {relation} {value / 1e3:.1f} N/mm (the supports' charge-pressure range, pneumatics.max_pressure)"
+        return f"{name} {relation} {value:.6g}"
 
     def target_score(self, target: Target) -> Callable[[PeriodicSteadyState], float]:
         """Minus the target problem's objective at a steady state, −inf where a stroke leaves
@@ -264,11 +336,12 @@ class DesignProblem:
 
         return score
 
-    def screen(self, target: Target, bounds: dict) -> np.ndarray:
-        """The design p of least squared error to ``target`` on a coarse grid over ``bounds``, by
-        the linear model, among the designs whose linear stroke range stays within the stroke
-        limits. The grid takes the centres of 12 equal cells of the phase offset and of 3 of
-        every other variable, so that IPOPT starts inside the bounds."""
+    def screen(self, target: Target, bounds: dict, count: int = 1) -> np.ndarray:
+        """The ``count`` designs p of least squared error to ``target`` on a coarse grid over
+        ``bounds``, by the linear model, among the designs whose linear stroke range stays
+        within the stroke limits; shape (count, 5), best first. The grid takes the centres of
+        12 equal cells of the phase offset and of 3 of every other variable, so that IPOPT
+        starts inside the bounds."""
         axes = []
         for name in self.variables:
             cells = SCREEN_PHASES if name == "phase_offset" else 3
@@ -283,7 +356,7 @@ class DesignProblem:
             strokes = np.r_[response.mean_strokes - response.stroke_amplitudes, response.mean_strokes + response.stroke_amplitudes]
             feasible = limits.shortest <= strokes.min() and strokes.max() <= limits.longest
             errors.append(target.squared_error(response.ellipse) if feasible else math.inf)
-        return designs[int(np.argmin(errors))]
+        return designs[np.argsort(errors, kind="stable")[:count]]
 
     @staticmethod
     def _residual_values(residuals, y: np.ndarray) -> np.ndarray:

@@ -12,8 +12,25 @@ from pneuvib.kinematics.inverse_kinematics import KinematicsResult
 from pneuvib.kinematics.workspace import WorkspaceMap
 
 
+def same_motion_groups(result: KinematicsResult) -> list[list]:
+    """Legs grouped by identical motion (the front/back pairs of a planar machine move alike)."""
+    groups: list[list] = []
+    for leg in result.legs:
+        for group in groups:
+            first = group[0]
+            if all(np.allclose(getattr(first, f), getattr(leg, f), rtol=0.0, atol=1e-12) for f in ("stroke", "angle", "velocity", "acceleration")):
+                group.append(leg)
+                break
+        else:
+            groups.append([leg])
+    return groups
+
+
 def kinematics_figure(result: KinematicsResult):
-    """Strokes, inclination angles, stroke velocities and accelerations over the motion."""
+    """Strokes, inclination angles, stroke velocities and accelerations over the motion.
+
+    Legs that move alike (the front/back pairs) share one curve, labelled with all their names.
+    """
     figure = new_figure(figsize=(10, 7))
     axes = figure.subplots(2, 2, sharex=True)
     time = result.motion.time
@@ -24,16 +41,19 @@ def kinematics_figure(result: KinematicsResult):
         (lambda leg: leg.velocity, "stroke velocity [m/s]"),
         (lambda leg: leg.acceleration, "stroke acceleration [m/s²]"),
     )
+    groups = same_motion_groups(result)
     for axis, (values, label) in zip(axes.flat, panels):
-        for leg in result.legs:
-            mean_angle = np.degrees(np.mean(leg.angle))
-            axis.plot(time, values(leg), label=f"{leg.name} (mean inclination {mean_angle:.2f}°)")
+        for group in groups:
+            leg = group[0]
+            names = " = ".join(member.name for member in group)
+            same = " (same motion)" if len(group) > 1 else ""
+            axis.plot(time, values(leg), label=f"{names}{same}, mean inclination {np.degrees(np.mean(leg.angle)):.2f}°")
         axis.set_ylabel(label)
         axis.grid(True, lw=0.3)
     for axis in axes[1]:
         axis.set_xlabel("time t [s]")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    figure.legend(handles, labels, loc="outside lower center", ncol=3, fontsize="small")
+    figure.legend(handles, labels, loc="outside lower center", ncol=min(3, len(groups)), fontsize="small")
     figure.suptitle("Inverse kinematics over one period (world x–z plane, z up)")
     return figure
 

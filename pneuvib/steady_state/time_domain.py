@@ -18,6 +18,8 @@ from pneuvib.steady_state.ellipse import Ellipse
 from pneuvib.steady_state.harmonics import first_harmonic
 
 ProgressCallback = Callable[[int, float], None]
+STALL_WINDOW = 10  # periods: the change has stalled when it fell by less than STALL_FACTOR over the last two windows
+STALL_FACTOR = 0.95
 
 
 @dataclass(frozen=True)
@@ -83,7 +85,8 @@ def steady_state_by_simulation(
         progress: Called as progress(periods, change) after each period.
 
     Raises:
-        SteadyStateNotReachedError: Still not periodic after ``max_periods``.
+        SteadyStateNotReachedError: Still not periodic after ``max_periods``, or the change
+            stopped falling above ``tolerance`` (its ``stalled`` is then True).
     """
     if not 0.0 < tolerance < 1.0:
         raise InvalidParameterError("tolerance", tolerance, "a number in (0, 1)")
@@ -93,15 +96,19 @@ def steady_state_by_simulation(
     n = simulation.settings.steps_per_period
     pieces: list[Trajectory] = [simulation.run(n)]
     change = np.inf
+    changes = []
     while True:
         last = pieces[-1]
         periods = len(pieces)
         if periods >= 2:
             change = _relative_change(pieces[-2].cm[1:], last.cm[1:])
+            changes.append(change)
             if progress is not None:
                 progress(periods, change)
             if change < tolerance:
                 break
+            if _stalled(changes):
+                raise SteadyStateNotReachedError(periods, change, tolerance, stalled=True)
         if periods >= max_periods:
             raise SteadyStateNotReachedError(periods, change, tolerance)
         pieces.append(
@@ -145,6 +152,14 @@ def simulate_machine(
     return steady_state_by_simulation(
         TimeSimulation(dynamics, settings), tolerance=tolerance, max_periods=max_periods, progress=progress
     )
+
+
+def _stalled(changes: list) -> bool:
+    """The period-to-period change no longer falls: the last window's best is not below the one before's."""
+    if len(changes) < 2 * STALL_WINDOW:
+        return False
+    recent, before = min(changes[-STALL_WINDOW:]), min(changes[-2 * STALL_WINDOW : -STALL_WINDOW])
+    return recent > STALL_FACTOR * before
 
 
 def _relative_change(previous: np.ndarray, current: np.ndarray) -> float:

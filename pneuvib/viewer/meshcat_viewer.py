@@ -22,7 +22,9 @@ import numpy as np
 from pneuvib.atomic_file import atomic_path
 from pneuvib.exceptions import BackendNotInstalledError
 from pneuvib.model.machine_model import MachineModel
+from pneuvib.urdf.machine_urdf import leg_link_names
 from pneuvib.viewer.base_viewer import BaseViewer
+from pneuvib.viewer.leg_drawing import LegDrawing
 from pneuvib.viewer.loopback_meshcat_server import LoopbackServer
 from pneuvib.viewer.playback import Playback
 
@@ -65,7 +67,10 @@ class MeshcatViewer(BaseViewer):
             with contextlib.redirect_stdout(io.StringIO()):
                 self.visualizer = meshcat.Visualizer(zmq_url=self.server.zmq_url)
             chain = machine_model.chain
-            self._pinocchio = MeshcatVisualizer(chain.model, chain.collision_model, chain.visual_model)
+            visuals = chain.visual_model.copy()  # its leg visuals stretch with the legs (see display)
+            self._pinocchio = MeshcatVisualizer(chain.model, chain.collision_model, visuals)
+            self._leg_visuals = [(leg, joints.slide_q, [visuals.getGeometryId(name) for name in _leg_visual_names(leg.name)])
+                                 for leg, joints in zip(machine_model.layout.legs, machine_model.legs)]
             self._pinocchio.initViewer(viewer=self.visualizer)
             self._pinocchio.loadViewerModel(rootNodeName=ROOT)
             self._set_scene()
@@ -79,7 +84,21 @@ class MeshcatViewer(BaseViewer):
         return self.server.web_url
 
     def display(self, q: np.ndarray) -> None:
+        self._stretch_legs(q)
         self._pinocchio.display(q)
+
+    def _stretch_legs(self, q: np.ndarray) -> None:
+        """Barrels and rods drawn between the pivots at any stroke (:class:`LegDrawing`)."""
+        import pinocchio as pin
+
+        objects = self._pinocchio.visual_model.geometryObjects
+        for leg, slide, (barrel, rod, head) in self._leg_visuals:
+            drawing = LegDrawing.at_stroke(leg, float(q[slide]))
+            for index, centre, scale in ((barrel, drawing.barrel_centre, drawing.scale), (rod, drawing.rod_centre, drawing.scale),
+                                         (head, drawing.head_position, 1.0)):
+                placement = objects[index].placement
+                objects[index].placement = pin.SE3(placement.rotation, np.array([0.0, 0.0, centre]))
+                objects[index].meshScale = np.array([1.0, 1.0, scale])
 
     def draw_polyline(self, name: str, points: np.ndarray, rgba, *, closed: bool = False) -> None:
         g = self._meshcat.geometry
@@ -108,11 +127,11 @@ class MeshcatViewer(BaseViewer):
             for index, (q, cm) in enumerate(zip(playback.configurations, self.in_front(playback.cm_path))):
                 with animation.at_frame(self.visualizer, index) as frame:
                     self._pinocchio.viewer = frame
-                    self._pinocchio.display(q)
+                    self.display(q)
                     frame["overlay/cm_marker"].set_transform(tf.translation_matrix(cm))
             with animation.at_frame(self.visualizer, len(playback.configurations)) as frame:  # close the loop
                 self._pinocchio.viewer = frame
-                self._pinocchio.display(playback.configurations[0])
+                self.display(playback.configurations[0])
                 frame["overlay/cm_marker"].set_transform(tf.translation_matrix(self.in_front(playback.cm_path[:1])[0]))
         finally:
             self._pinocchio.viewer = live
@@ -156,6 +175,12 @@ class MeshcatViewer(BaseViewer):
         # the camera's position is in three.js axes under the "rotated" node: (x, z, −y) of the world
         offset = CAMERA_OFFSET
         self.visualizer["/Cameras/default/rotated/<object>"].set_property("position", [offset[0], offset[2], -offset[1]])
+
+
+def _leg_visual_names(leg_name: str) -> tuple[str, str, str]:
+    """(barrel, rod, piston head) as Pinocchio names a leg's URDF visuals: link name and index."""
+    cylinder, piston = leg_link_names(leg_name)
+    return f"{cylinder}_0", f"{piston}_0", f"{piston}_1"
 
 
 def _caption_png(text: str, aspect: float) -> bytes:

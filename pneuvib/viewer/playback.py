@@ -2,13 +2,18 @@
 
 The machine moves millimetres on a 0.85 m frame, so displacements are
 magnified about the centre of oscillation (×50 by default): each pose
-becomes centre + M (pose − centre), tilt included, and the legs are solved
-again on the loop closures, so every frame is a real assembly of the
-machine. World frame z up; the motion is in the x–z plane.
+becomes centre + M (pose − centre), and the legs are solved again on the
+loop closures, so every frame is a real assembly of the machine (the viewer
+draws each leg stretched between its pivots, :mod:`leg_drawing`). Two caps
+keep the picture readable, each with a note: the tilt is magnified at most so
+far that it swings ±``MAX_SHOWN_TILT``, and the CM at most so far that it
+moves ``MAX_SHOWN_DISPLACEMENT`` of the pivot height. World frame z up; the
+motion is in the x–z plane.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Optional
 
@@ -20,6 +25,8 @@ from pneuvib.model.machine_model import MachineModel
 from pneuvib.steady_state.time_domain import SteadyState
 
 DEFAULT_MAGNIFICATION = 50.0
+MAX_SHOWN_TILT = math.radians(5.0)  # [rad]: beyond, the platform's ends sweep through its legs and the base
+MAX_SHOWN_DISPLACEMENT = 0.4  # of the pivot height H0: beyond, the platform nears the base
 
 
 @dataclass(frozen=True)
@@ -31,8 +38,11 @@ class Playback:
         configurations: Magnified, assembled configurations, shape (n, nq).
         cm_path: Magnified CM positions (x, z) [m], shape (n, 2).
         ellipse: Magnified ellipse outline (x, z) [m], shape (k, 2), or None.
-        magnification: Displacement factor M [-].
+        magnification: Displacement factor M asked for [-].
         label: What is shown, e.g. "steady state, nominal drive".
+        translation_magnification: The factor applied to the CM's displacement [-] (M unless capped).
+        tilt_magnification: The factor applied to the tilt [-] (M unless capped).
+        notes: What was capped and why, one sentence each.
     """
 
     time: np.ndarray
@@ -41,6 +51,9 @@ class Playback:
     ellipse: Optional[np.ndarray]
     magnification: float
     label: str
+    translation_magnification: float = 0.0
+    tilt_magnification: float = 0.0
+    notes: tuple = ()
 
     @property
     def period(self) -> float:
@@ -50,7 +63,11 @@ class Playback:
     def caption(self, time_scale: float) -> str:
         """A one-line description of the view."""
         speed = "real time" if time_scale == 1 else f"slowed ×{1 / time_scale:g}"
-        return f"pneuvib · {self.label} · displacements ×{self.magnification:g} about the centre of oscillation · {speed}"
+        if self.translation_magnification == self.tilt_magnification == self.magnification:
+            scale = f"displacements ×{self.magnification:g}"
+        else:
+            scale = f"CM displacement ×{self.translation_magnification:.3g}, tilt ×{self.tilt_magnification:.3g}"
+        return f"pneuvib · {self.label} · {scale} about the centre of oscillation · {speed}"
 
     @classmethod
     def from_poses(
@@ -79,13 +96,27 @@ class Playback:
             raise InvalidParameterError("magnify", magnification, "a number >= 1")
         poses = np.asarray(poses, dtype=float)
         centre = poses.mean(axis=0) if centre is None else np.asarray(centre, dtype=float)
-        magnified = centre + magnification * (poses - centre)
+        swing = poses - centre
+        notes = []
+        tilt_factor, translation_factor = magnification, magnification
+        largest_tilt = float(np.max(np.abs(swing[:, 2])))
+        if magnification * largest_tilt > MAX_SHOWN_TILT:
+            tilt_factor = max(1.0, MAX_SHOWN_TILT / largest_tilt)
+            notes.append(f"the tilt is shown ×{tilt_factor:.3g}, not ×{magnification:g}, so that it swings "
+                         f"±{math.degrees(MAX_SHOWN_TILT):g}° instead of ±{math.degrees(magnification * largest_tilt):.3g}°")
+        largest_shift = float(np.max(np.linalg.norm(swing[:, :2], axis=1)))
+        room = MAX_SHOWN_DISPLACEMENT * float(machine_model.layout.platform_origin_in_world[2])
+        if magnification * largest_shift > room:
+            translation_factor = max(1.0, room / largest_shift)
+            notes.append(f"the CM's displacement is shown ×{translation_factor:.3g}, not ×{magnification:g}, so that it moves "
+                         f"{room * 1e3:.0f} mm ({MAX_SHOWN_DISPLACEMENT:.0%} of the pivot height) at most")
+        magnified = centre + swing * np.array([translation_factor, translation_factor, tilt_factor])
         configurations = []
         guess = None
         for pose in magnified:
             guess = machine_model.configuration_at_pose(*pose, guess=guess)
             configurations.append(guess)
-        outline = None if ellipse is None else centre[:2] + magnification * np.asarray(ellipse)
+        outline = None if ellipse is None else centre[:2] + translation_factor * np.asarray(ellipse)
         return cls(
             time=np.asarray(time, dtype=float),
             configurations=np.array(configurations),
@@ -93,6 +124,9 @@ class Playback:
             ellipse=outline,
             magnification=magnification,
             label=label,
+            translation_magnification=translation_factor,
+            tilt_magnification=tilt_factor,
+            notes=tuple(notes),
         )
 
     @classmethod

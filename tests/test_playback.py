@@ -1,0 +1,58 @@
+"""What the viewer plays: legs drawn assembled at any length, and magnification capped where the
+picture stops being readable (no browser needed)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pneuvib.model import MachineModel
+from pneuvib.model.assembly import closure_violation
+from pneuvib.viewer.leg_drawing import LegDrawing
+from pneuvib.viewer.playback import MAX_SHOWN_DISPLACEMENT, MAX_SHOWN_TILT, Playback
+
+
+@pytest.fixture(scope="module")
+def model(reference_machine):
+    return MachineModel(reference_machine)
+
+
+@pytest.mark.parametrize("fraction", [-0.5, -0.05, 0.0, 0.05, 0.3, 1.0, 3.0])
+def test_a_leg_is_drawn_assembled_at_any_stroke(model, fraction):
+    """Barrel from the base pivot, rod to the platform pivot, overlapping, whatever the stroke."""
+    leg = model.layout.legs[0]
+    stroke = fraction * leg.reference_length
+    drawing = LegDrawing.at_stroke(leg, stroke)
+    length = leg.reference_length + stroke
+    barrel = (drawing.barrel_centre - drawing.scale * leg.barrel_length / 2, drawing.barrel_centre + drawing.scale * leg.barrel_length / 2)
+    rod_length = drawing.scale * (leg.reference_length - leg.rod_start)
+    rod = (stroke + drawing.rod_centre - rod_length / 2, stroke + drawing.rod_centre + rod_length / 2)  # along the leg from its base pivot
+    assert barrel[0] == pytest.approx(0.0, abs=1e-12)  # on the base pivot
+    assert rod[1] == pytest.approx(length)  # on the platform pivot
+    assert barrel[1] - rod[0] == pytest.approx(0.1 * length)  # they overlap by a tenth of the leg
+    assert stroke + drawing.head_position == pytest.approx(rod[0])
+
+
+def test_a_large_magnification_is_capped_with_notes_and_stays_assembled(model):
+    period = np.linspace(0.0, 1.0 / 16, 16, endpoint=False)
+    theta = 2 * math.pi * 16 * period
+    poses = np.column_stack([0.9e-3 * np.cos(theta), 0.25 + 1.4e-3 * np.sin(theta), 8e-3 * np.cos(theta + 0.3)])
+    playback = Playback.from_poses(model, period, poses, centre=np.array([0.0, 0.25, 0.0]), magnification=1000)
+    swing = playback.cm_path - [0.0, 0.25]
+    assert np.max(np.linalg.norm(swing, axis=1)) == pytest.approx(MAX_SHOWN_DISPLACEMENT * 0.25)
+    tilts = np.array([model.platform_pose(q)[2] for q in playback.configurations])
+    assert np.max(np.abs(tilts)) == pytest.approx(MAX_SHOWN_TILT)
+    assert len(playback.notes) == 2 and "tilt" in playback.notes[0] and "×1000" in playback.notes[0]
+    assert "tilt ×" in playback.caption(1 / 20)
+    data = model.model.createData()
+    assert max(np.max(np.abs(closure_violation(model.chain, data, q))) for q in playback.configurations) < 1e-9
+
+
+def test_a_small_magnification_is_not_capped(model):
+    period = np.linspace(0.0, 1.0 / 16, 8, endpoint=False)
+    poses = np.column_stack([1e-3 * np.cos(2 * math.pi * 16 * period), np.full(8, 0.25), np.zeros(8)])
+    playback = Playback.from_poses(model, period, poses, magnification=10)
+    assert playback.notes == () and playback.tilt_magnification == playback.translation_magnification == 10
+    assert "displacements ×10" in playback.caption(1.0)
