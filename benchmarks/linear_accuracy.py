@@ -12,7 +12,8 @@ import itertools
 
 import numpy as np
 
-from pneuvib.differentiable import PeriodicOrbit, nominal_parameters
+from pneuvib.machine.design_parameters import nominal_vector
+from pneuvib.steady_state import PeriodicOrbit
 from pneuvib.linear import VALIDATED_STROKE_AMPLITUDE, LinearModel
 from pneuvib.machine import load_machine
 
@@ -20,7 +21,7 @@ from pneuvib.machine import load_machine
 def main():
     machine = load_machine()
     orbit = PeriodicOrbit(machine)
-    nominal = nominal_parameters(machine)
+    nominal = nominal_vector(machine)
 
     def compare(p):
         linear = LinearModel(machine, p, dynamics=orbit.dynamics).response()

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import time
 
-from pneuvib.differentiable import PeriodicOrbit
+from pneuvib.steady_state import PeriodicOrbit
 from pneuvib.dynamics import MachineDynamics
 from pneuvib.machine import load_machine
 from pneuvib.model import MachineModel
@@ -94,7 +94,7 @@ def compare_periodic_with_time_simulation(machine, label):
                 best = (wall, steps, tolerance, simulated.periods, error(simulated.ellipse))
     wall, steps, tolerance, periods, err = best
     print(f"{label}:")
-    print(f"  periodic collocation (H = 3): error {error(periodic.ellipse):.1e}, {periodic.iterations} IPOPT iterations, "
+    print(f"  periodic collocation (H = 3): error {error(periodic.ellipse):.1e}, {periodic.iterations} Newton iterations, "
           f"{periodic.evaluations} evaluations, {periodic_wall * 1e3:.1f} ms")
     print(f"  time simulation, fastest route to 0.1 %: {steps} steps/period, tolerance {tolerance:g}, {periods} periods, "
           f"error {err:.1e}, {wall * 1e3:.1f} ms")

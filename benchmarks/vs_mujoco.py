@@ -19,7 +19,9 @@ import time
 
 import numpy as np
 
-from pneuvib.differentiable import PeriodicOrbit, ReducedMachineDynamics, nominal_parameters
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+from pneuvib.machine.design_parameters import nominal_vector
+from pneuvib.steady_state import PeriodicOrbit
 from pneuvib.export.mujoco_simulation import MujocoMachine
 from pneuvib.linear import LinearModel
 from pneuvib.machine import load_machine
@@ -82,7 +84,7 @@ def main():
 
 def design_batch(machine, count):
     """The nominal design, then count − 1 random ones within ±30 % of it (seeded)."""
-    nominal = nominal_parameters(machine)
+    nominal = nominal_vector(machine)
     spread = np.random.default_rng(0).uniform(-0.3, 0.3, (count - 1, len(nominal)))
     return np.vstack([nominal, nominal * (1.0 + spread)])
 

@@ -1,4 +1,4 @@
-"""Exact derivatives of the closed-chain dynamics against central finite differences."""
+"""Exact derivatives of the reduced dynamics against central finite differences and the full chain;\nstrict canaries of upstream's constraint-dynamics derivatives."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pneuvib.differentiable.casadi_dynamics import closed_chain_dynamics_function, machine_dynamics_function
-from pneuvib.differentiable.constrained_dynamics_derivatives import ConstrainedDynamicsDerivatives
-from pneuvib.differentiable.reduced_machine_dynamics import ReducedMachineDynamics, nominal_parameters
+from pneuvib.dynamics.casadi_dynamics import machine_dynamics_function
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.dynamics import ClosedChainDynamics, MachineDynamics
 from pneuvib.kinematics import joint_motion
 from pneuvib.model import ClosedChainModel, MachineModel
@@ -19,7 +19,9 @@ from test_four_bar import FOUR_BAR
 
 
 def relative_error(analytic, numeric):
-    return np.max(np.abs(analytic - numeric)) / np.max(np.abs(numeric))
+    scale = np.max(np.abs(numeric))
+    difference = np.max(np.abs(analytic - numeric))
+    return difference / scale if scale > 0 else difference
 
 
 def central_difference(function, x, step):
@@ -31,74 +33,9 @@ def central_difference(function, x, step):
     return np.array(columns).T
 
 
-def check_derivatives(chain, q, v, tau):
-    """The casadi Function's Jacobians (via CasADi AD) against central differences along the manifold."""
-    function = closed_chain_dynamics_function(chain)
-    model = chain.model
-    qs, vs, ts = casadi.MX.sym("q", model.nq), casadi.MX.sym("v", model.nv), casadi.MX.sym("tau", model.nv)
-    a = function(qs, vs, ts)
-    jacobians = casadi.Function("jacobians", [qs, vs, ts], [casadi.jacobian(a, qs), casadi.jacobian(a, vs), casadi.jacobian(a, ts)])
-    d_q, d_v, d_tau = (np.array(j) for j in jacobians(q, v, tau))
-    # along the manifold: q ⊕ δ, so ∂a/∂δ = ∂a/∂q · ∂q/∂δ
-    from pneuvib.differentiable.casadi_dynamics import coordinate_jacobian
-
-    d_delta = d_q @ coordinate_jacobian(model, q)
-    value = lambda q_, v_, t_: np.array(function(q_, v_, t_)).ravel()  # noqa: E731
-    step = 1e-6
-    numeric_q = central_difference(lambda d: value(pin.integrate(model, q, d), v, tau), np.zeros(model.nv), step)
-    numeric_v = central_difference(lambda d: value(q, v + d, tau), v, step)
-    numeric_tau = central_difference(lambda d: value(q, v, tau + d), tau, step)
-    assert relative_error(d_delta, numeric_q) < 1e-6
-    assert relative_error(d_v, numeric_v) < 1e-6
-    assert relative_error(d_tau, numeric_tau) < 1e-6
-    return function
-
-
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_reference_machine_derivatives(reference_machine, seed):
-    rng = np.random.default_rng(seed)
-    machine_model = MachineModel(reference_machine)
-    pose = np.array([0.0, reference_machine.geometry.pivot_height, 0.0]) + rng.uniform(-1, 1, 3) * [3e-3, 3e-3, 0.01]
-    q = machine_model.configuration_at_pose(*pose)
-    v, _ = joint_motion(machine_model, q, rng.normal(size=3) * [0.1, 0.1, 0.5], np.zeros(3))
-    tau = rng.normal(size=machine_model.model.nv) * 100
-    function = check_derivatives(machine_model.chain, q, v, tau)
-    # and the value is Pinocchio's constrained dynamics
-    expected = ClosedChainDynamics(machine_model.chain).acceleration(q, v, tau)
-    assert np.array(function(q, v, tau)).ravel() == pytest.approx(expected, abs=1e-9 * np.max(np.abs(expected)))
-
-
-def example_robot_urdf(relative: str) -> str:
-    """A URDF shipped by the example-robot-data wheel (data only: no Python loader on PyPI)."""
-    distribution = importlib.metadata.distribution("example-robot-data")
-    return str(distribution.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{relative}"))
-
-
-def robot_with_a_loop():
-    """example-robot-data's UR5 with its wrist pinned to a point in space: a closed chain."""
-    model = pin.buildModelFromUrdf(example_robot_urdf("ur_description/urdf/ur5_robot.urdf"))
-    q = pin.neutral(model) + np.array([0.2, -0.9, 1.1, -0.5, 0.6, 0.3])
-    data = model.createData()
-    pin.forwardKinematics(model, data, q)
-    joint = model.getJointId("wrist_3_joint")
-    point = pin.SE3(np.eye(3), np.array([0.0, 0.05, 0.1]))
-    anchor = data.oMi[joint] * point
-    closure = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, joint, point, 0, anchor, pin.ReferenceFrame.LOCAL)
-    return ClosedChainModel(model, pin.GeometryModel(), pin.GeometryModel(), (), (closure,)), q
-
-
-@pytest.mark.parametrize("seed", [0, 1])
-def test_example_robot_with_loop_closure_derivatives(seed):
-    chain, q = robot_with_a_loop()
-    rng = np.random.default_rng(seed)
-    v = rng.normal(size=chain.model.nv)
-    tau = rng.normal(size=chain.model.nv) * 5
-    check_derivatives(chain, q, v, tau)
-
-
 def test_machine_dynamics_function(reference_machine):
     function = machine_dynamics_function(reference_machine)
-    p = nominal_parameters(reference_machine)
+    p = nominal_vector(reference_machine)
     x = np.array([1e-3, 0.2515, 0.003, 0.05, -0.04, 0.3])
     t = 0.011
     xs, ts, ps = casadi.MX.sym("x", 6), casadi.MX.sym("t"), casadi.MX.sym("p", 5)
@@ -115,37 +52,126 @@ def test_machine_dynamics_function(reference_machine):
     assert relative_error(d_p, numeric_p) < 1e-6
 
 
+MODELS = {"linear": {}, "gas": {"supports.model": "gas"}, "chamber": {"drive.model": "chamber", "drive.force_amplitude": 300.0}}
+
+
+def random_state(machine, rng):
+    """A pose near the reference, rates, a time and (with chambers) pressures near the ideal drive's."""
+    pose = np.array([0.0, machine.geometry.pivot_height, 0.0]) + rng.uniform(-1, 1, 3) * [3e-3, 3e-3, 0.01]
+    pressures = machine.pneumatics.atmospheric_pressure + 300.0 * rng.uniform(0.3, 1.7, 2) / (np.pi * 0.02**2)
+    return pose, rng.normal(size=3) * [0.1, 0.1, 0.5], rng.uniform(0.0, 0.06), pressures
+
+
+@pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("seed", [0, 1])
-def test_reduced_dynamics_agree_with_the_full_chain(reference_machine, seed):
-    """The projected reduced dynamics (closure forces eliminated) against Pinocchio's
-    proximal constraintDynamics on the full chain, with the time simulation's leg forces."""
+def test_reduced_dynamics_agree_with_the_full_chain(reference_machine, seed, model):
+    """The projected reduced dynamics (closure forces eliminated) against Pinocchio's proximal
+    constraintDynamics on the full chain, both with the one leg-force law, for every spring and
+    drive model; and the chambers' pressure rates against the full chain's."""
+    machine = reference_machine.with_overrides(MODELS[model])
     rng = np.random.default_rng(seed)
-    reduced = ReducedMachineDynamics(reference_machine)
+    reduced = ReducedMachineDynamics(machine)
     machine_model = reduced.machine_model
-    pose = np.array([0.0, reference_machine.geometry.pivot_height, 0.0]) + rng.uniform(-1, 1, 3) * [3e-3, 3e-3, 0.01]
-    rate, t = rng.normal(size=3) * [0.1, 0.1, 0.5], rng.uniform(0.0, 0.06)
-    ours = reduced.evaluate(pose, rate, t, nominal_parameters(reference_machine))
+    pose, rate, t, pressures = random_state(machine, rng)
+    auxiliary = pressures if model == "chamber" else None
+    ours = reduced.evaluate(pose, rate, t, nominal_vector(machine), auxiliary)
     q = machine_model.configuration_at_pose(*pose)
     v, _ = joint_motion(machine_model, q, rate, np.zeros(3))
-    a = MachineDynamics(machine_model).acceleration(t, q, v)
-    model, data = machine_model.model, machine_model.model.createData()
-    pin.forwardKinematics(model, data, q, v, a)
-    pin.updateFramePlacements(model, data)
-    linear = pin.getFrameClassicalAcceleration(model, data, machine_model.platform_frame, pin.LOCAL_WORLD_ALIGNED).linear
+    full = MachineDynamics(machine_model)
+    a = full.acceleration(t, q, v, auxiliary)
+    model_, data = machine_model.model, machine_model.model.createData()
+    pin.forwardKinematics(model_, data, q, v, a)
+    pin.updateFramePlacements(model_, data)
+    linear = pin.getFrameClassicalAcceleration(model_, data, machine_model.platform_frame, pin.LOCAL_WORLD_ALIGNED).linear
     expected = np.array([linear[0], linear[2], a[machine_model.platform_v.start + 2]])
     assert ours.acceleration == pytest.approx(expected, abs=1e-8 * np.max(np.abs(expected)))
     assert ours.configuration == pytest.approx(q, abs=1e-12)
+    if auxiliary is not None:
+        assert ours.auxiliary_rate == pytest.approx(full.auxiliary_rates(t, q, v, auxiliary), rel=1e-9)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_reduced_dynamics_jacobians_against_finite_differences(reference_machine, model):
+    """Every Jacobian the periodic orbit and the linear model use, seeded random state."""
+    machine = reference_machine.with_overrides(MODELS[model])
+    reduced = ReducedMachineDynamics(machine)
+    pose, rate, t, pressures = random_state(machine, np.random.default_rng(7))
+    w = pressures if model == "chamber" else np.zeros(0)
+    p = nominal_vector(machine)
+
+    def outputs(pose_, rate_, t_, p_, w_):
+        r = reduced.evaluate(pose_, rate_, t_, p_, w_ if len(w_) else None)
+        return np.r_[r.acceleration, r.auxiliary_rate]
+
+    r = reduced.evaluate(pose, rate, t, p, w if len(w) else None)
+    analytic = {
+        "pose": np.vstack([r.d_pose, r.auxiliary_d_pose]),
+        "rate": np.vstack([r.d_rate, r.auxiliary_d_rate]),
+        "time": np.r_[r.d_time, r.auxiliary_d_time][:, None],
+        "parameters": np.vstack([r.d_parameters, r.auxiliary_d_parameters]),
+    }
+    steps = {"pose": np.array([1e-6, 1e-6, 1e-6]), "rate": np.full(3, 1e-5), "time": np.array([1e-7]), "parameters": 1e-6 * np.abs(p)}
+    for name, step in steps.items():
+        base = {"pose": pose, "rate": rate, "time": np.array([t]), "parameters": p}[name]
+        columns = []
+        for i, h in enumerate(step):
+            e = np.zeros(len(base))
+            e[i] = h
+            args = {"pose": pose, "rate": rate, "time": np.array([t]), "parameters": p}
+            up, down = dict(args, **{name: base + e}), dict(args, **{name: base - e})
+            columns.append((outputs(up["pose"], up["rate"], up["time"][0], up["parameters"], w)
+                            - outputs(down["pose"], down["rate"], down["time"][0], down["parameters"], w)) / (2 * h))
+        numeric = np.array(columns).T
+        tolerance = 1e-5 if model == "chamber" else 1e-6  # the chamber's own derivatives are central differences
+        assert relative_error(analytic[name][:3], numeric[:3]) < tolerance, name
+        if model == "chamber":
+            assert relative_error(analytic[name][3:], numeric[3:]) < 1e-4, name
+    if model == "chamber":
+        numeric = np.array([(outputs(pose, rate, t, p, w + h * e) - outputs(pose, rate, t, p, w - h * e)) / (2 * h)
+                            for h, e in zip([10.0, 10.0], np.eye(2))]).T
+        assert relative_error(np.vstack([r.d_auxiliary, r.auxiliary_d_auxiliary]), numeric) < 1e-5
 
 
 def test_reference_pose_rest_is_affine_in_force_and_stiffness(reference_machine):
     """The shortcut behind the static equilibria's first Newton step, against direct evaluations."""
     machine = reference_machine.with_overrides({"legs.leg1.charge_pressure": 5e5})  # one leg fixed by its charge
     reduced = ReducedMachineDynamics(machine)
-    designs = nominal_parameters(machine) * (1.0 + np.random.default_rng(3).uniform(-0.5, 0.5, (4, 5)))
+    designs = nominal_vector(machine) * (1.0 + np.random.default_rng(3).uniform(-0.5, 0.5, (4, 5)))
     acceleration, jacobian = reduced.at_reference_pose(designs)
     for p, a, j in zip(designs, acceleration, jacobian):
         direct = reduced.evaluate(reduced.reference_pose, np.zeros(3), 0.0, p, sinusoid=False)
         assert relative_error(a, direct.acceleration) < 1e-10 and relative_error(j, direct.d_pose) < 1e-10  # roundoff
+
+
+def example_robot_urdf(relative: str) -> str:
+    """A URDF shipped by the example-robot-data wheel (data only: no Python loader on PyPI)."""
+    distribution = importlib.metadata.distribution("example-robot-data")
+    return str(distribution.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{relative}"))
+
+
+def test_the_generic_closure_layer_on_a_robot_with_a_loop():
+    """example-robot-data's UR5 with its wrist pinned to a point in space: assembly from a
+    disturbed configuration closes the loop, and the projected velocity keeps it closed."""
+    from pneuvib.model import assemble, closure_jacobian, closure_violation, project_velocity
+
+    model = pin.buildModelFromUrdf(example_robot_urdf("ur_description/urdf/ur5_robot.urdf"))
+    q = pin.neutral(model) + np.array([0.2, -0.9, 1.1, -0.5, 0.6, 0.3])
+    data = model.createData()
+    pin.forwardKinematics(model, data, q)
+    joint = model.getJointId("wrist_3_joint")
+    point = pin.SE3(np.eye(3), np.array([0.0, 0.05, 0.1]))
+    closure = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, joint, point, 0, data.oMi[joint] * point, pin.ReferenceFrame.LOCAL)
+    chain = ClosedChainModel(model, pin.GeometryModel(), pin.GeometryModel(), (), (closure,))
+    rng = np.random.default_rng(4)
+    disturbed = q + rng.normal(size=6) * 0.05
+    assert np.max(np.abs(closure_violation(chain, data, disturbed))) > 1e-3
+    closed = assemble(chain, disturbed, data=data)
+    assert np.max(np.abs(closure_violation(chain, data, closed))) < 1e-12
+    v = project_velocity(chain, data, closed, rng.normal(size=6))
+    assert np.max(np.abs(closure_jacobian(chain, data, closed) @ v)) < 1e-10
+    h = 1e-7  # and J is the derivative of the violation
+    moved = closure_violation(chain, data, pin.integrate(model, closed, h * v)) - closure_violation(chain, data, pin.integrate(model, closed, -h * v))
+    assert np.max(np.abs(moved / (2 * h))) < 1e-6
 
 
 def four_bar_state():
@@ -169,36 +195,29 @@ def upstream_derivatives(chain, q, v, tau):
     return data
 
 
-def test_derivative_along_the_motion_matches_pinocchios_forward_dynamics():
-    """Pinocchio writes the closure in the first body's frame, pneuvib in world axes:
-    the accelerations agree wherever J v = 0, and so do their derivatives along the
-    motion (δq = v, δv = a), which keeps J v = 0. Checked against central differences
-    of pinocchio.constraintDynamics itself."""
-    chain, q, v, tau = four_bar_state()
+def along_the_motion(chain, q, v, tau, h=1e-6):
+    """d a / d s along (δq, δv) = (v, a) (which keeps J v = 0), by central differences of
+    pinocchio.constraintDynamics itself."""
     dynamics = ClosedChainDynamics(chain)
     a = dynamics.acceleration(q, v, tau)
-    ours = ConstrainedDynamicsDerivatives(chain).evaluate(q, v, tau)
-    assert ours.acceleration == pytest.approx(a, abs=1e-9)
-    h = 1e-6
     forward = dynamics.acceleration(pin.integrate(chain.model, q, h * v), v + h * a, tau)
     backward = dynamics.acceleration(pin.integrate(chain.model, q, -h * v), v - h * a, tau)
-    numeric = (forward - backward) / (2 * h)
-    assert ours.d_q @ v + ours.d_v @ a == pytest.approx(numeric, rel=1e-6, abs=1e-6)
+    return a, (forward - backward) / (2 * h)
 
 
-@pytest.mark.xfail(reason="pin 4.1's computeConstraintDynamicsDerivatives runs with one closure but its "
-                   "derivative along the motion disagrees with finite differences of constraintDynamics; "
-                   "an XPASS means upstream is right now", strict=False)
+@pytest.mark.xfail(reason="pin 4.1's computeConstraintDynamicsDerivatives runs with one closure but its derivative "
+                   "along the motion disagrees with finite differences of constraintDynamics; this canary fails "
+                   "(XPASS, strict) when upstream is right", strict=True)
 def test_upstream_derivatives_with_one_closure():
     chain, q, v, tau = four_bar_state()
     data = upstream_derivatives(chain, q, v, tau)
-    ours = ConstrainedDynamicsDerivatives(chain).evaluate(q, v, tau)
-    assert data.ddq_dtau == pytest.approx(ours.d_tau, abs=1e-6)
-    assert data.ddq_dq @ v + data.ddq_dv @ data.ddq == pytest.approx(ours.d_q @ v + ours.d_v @ ours.acceleration, abs=1e-6)
+    a, numeric = along_the_motion(chain, q, v, tau)
+    assert data.ddq == pytest.approx(a, abs=1e-9)
+    assert data.ddq_dq @ v + data.ddq_dv @ a == pytest.approx(numeric, rel=1e-6, abs=1e-6)
 
 
-@pytest.mark.xfail(reason="pin 4.1: computeConstraintDynamicsDerivatives fails with more than one closure; "
-                   "an XPASS here means upstream works and pneuvib's own derivatives can go", strict=False)
+@pytest.mark.xfail(reason="pin 4.1: computeConstraintDynamicsDerivatives fails with more than one closure; this "
+                   "canary fails (XPASS, strict) when upstream works", strict=True)
 def test_upstream_derivatives_with_six_closures(reference_machine):
     machine_model = MachineModel(reference_machine)
     chain, model = machine_model.chain, machine_model.model
@@ -206,6 +225,5 @@ def test_upstream_derivatives_with_six_closures(reference_machine):
     v, _ = joint_motion(machine_model, q, np.array([0.05, -0.04, 0.2]), np.zeros(3))
     tau = np.linspace(-50, 50, model.nv)
     data = upstream_derivatives(chain, q, v, tau)
-    ours = ConstrainedDynamicsDerivatives(chain).evaluate(q, v, tau)
-    along_ours = ours.d_q @ v + ours.d_v @ ours.acceleration
-    assert along_ours == pytest.approx(data.ddq_dq @ v + data.ddq_dv @ data.ddq, rel=1e-6, abs=1e-6)
+    a, numeric = along_the_motion(chain, q, v, tau)
+    assert data.ddq_dq @ v + data.ddq_dv @ a == pytest.approx(numeric, rel=1e-6, abs=1e-6)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pneuvib.steady_state import Ellipse, first_harmonic, paper_axes, principal_axes
+from pneuvib.ellipse import Ellipse, first_harmonic, paper_axes, principal_axes
 
 
 @pytest.mark.parametrize("seed", range(20))

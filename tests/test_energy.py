@@ -50,15 +50,16 @@ def test_energy_is_conserved_without_drive_and_damping(reference_machine):
 def test_energy_balance_with_drive_and_damping(reference_machine):
     """E(t) - E(0) = integral of (drive force - damper force) times stroke rate, summed over legs."""
     dynamics, trajectory, energy = simulate(reference_machine, 256, 4)
-    forces = dynamics.forces
-    slide_v = forces.slide_v
-    power = np.array(
-        [
-            np.dot(forces.actuator_forces(t) - forces.parameters.damping * v[slide_v], v[slide_v])
-            for t, v in zip(trajectory.time, trajectory.v)
-        ]
-    )
+    slide_v = dynamics.slide_v
+    drive, damping = reference_machine.drive, reference_machine.supports.damping
+    lags = np.array([drive.phase_offset if leg.actuator == "lag" else 0.0 for leg in reference_machine.legs])
+    driven = np.array([leg.is_actuator for leg in reference_machine.legs])
+
+    def drive_forces(t):  # F0 (sin(ωt − φ) + 1) on the actuators, written out here
+        return np.where(driven, drive.force_amplitude * (np.sin(drive.angular_frequency * t - lags) + 1.0), 0.0)
+
+    power = np.array([np.dot(drive_forces(t) - damping * v[slide_v], v[slide_v]) for t, v in zip(trajectory.time, trajectory.v)])
     work = simpson(power, x=trajectory.time)
-    dissipated = simpson(forces.parameters.damping * np.sum(trajectory.v[:, slide_v] ** 2, axis=1), x=trajectory.time)
+    dissipated = simpson(damping * np.sum(trajectory.v[:, slide_v] ** 2, axis=1), x=trajectory.time)
     assert dissipated > 1.0  # [J]: the balance is not trivially zero
     assert energy[-1] - energy[0] == pytest.approx(work, rel=1e-5, abs=1e-6 * dissipated)

@@ -10,10 +10,9 @@ import numpy as np
 import pytest
 
 from pneuvib.cli.main import main
-from pneuvib.differentiable import nominal_parameters
+from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.linear import LinearModel
-from pneuvib.linear.linear_model import frequency_response
-from pneuvib.steady_state import Ellipse
+from pneuvib.ellipse import Ellipse
 from reduced_platform_model import ReducedPlatformModel
 
 CORNERS = [{}] + [
@@ -41,25 +40,48 @@ def test_natural_frequencies_match_an_independent_eigen_analysis(massless_legs_m
     assert model.modes().frequencies == pytest.approx(expected, rel=1e-3)
 
 
-def test_paper_section_3_is_the_decoupled_special_case(reference_machine):
-    """Dropping the coupling terms of M, C, K leaves two independent oscillators, and then
-    the response is the paper's x_a = F cos α / (m sqrt((p² − ω²)² + 4 n² ω²)), tan φ = 2 n ω / (p² − ω²)."""
-    model = LinearModel(reference_machine)
-    omega = reference_machine.drive.angular_frequency
-    f0 = reference_machine.drive.force_amplitude
-    mass, damping, stiffness = (np.diag(np.diag(m)) for m in (model.mass, model.damping, model.stiffness))
-    force = f0 * model.force
-    response = frequency_response(mass, damping, stiffness, force, omega)
-    for axis in (0, 1):  # x, and the paper's y = our z
-        m, c, k = mass[axis, axis], damping[axis, axis], stiffness[axis, axis]
-        p, n = math.sqrt(k / m), c / (2 * m)
-        amplitude = abs(force[axis]) / (m * math.sqrt((p**2 - omega**2) ** 2 + 4 * n**2 * omega**2))
-        lag = math.atan2(2 * n * omega, p**2 - omega**2)
-        assert abs(response[axis]) == pytest.approx(amplitude, rel=1e-12)
-        assert math.remainder(np.angle(force[axis]) - np.angle(response[axis]) - lag, 2 * math.pi) == pytest.approx(0, abs=1e-12)
-    # the coupled machine differs: the x-tilt coupling moves x_a by tens of per cent
-    coupled = model.response().amplitudes
-    assert abs(coupled[0]) != pytest.approx(abs(response[0]), rel=0.1)
+def test_paper_section_3_from_hand_stiffnesses(massless_legs_machine):
+    """The paper's section 3 with k_x, k_z, c_x, c_z worked out by hand from the pivot geometry.
+
+    Each leg pushes the platform with T u (u its unit vector, T = −k (L − L0) + mean drive): a
+    displacement δr turns u by (I − u uᵀ) δr / L, so the legs' translational stiffness is
+    Σ k u uᵀ − (T / L)(I − u uᵀ) and their damping Σ c u uᵀ. The machine is symmetric about
+    x = 0, so z decouples and the paper's 1-DOF formulas give its response exactly; x couples
+    with the tilt, so for x they are only the special case.
+    """
+    machine = massless_legs_machine
+    hand = ReducedPlatformModel(machine)
+    x, z, tilt = hand.equilibrium()
+    k, c, f0, omega = machine.supports.stiffness, machine.supports.damping, machine.drive.force_amplitude, machine.drive.angular_frequency
+    mass = machine.platform.mass
+    stiffness, damping, force = np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2, dtype=complex)
+    for leg in machine.legs:
+        pivot = np.array([x + leg.platform_x * math.cos(tilt), z + leg.platform_x * math.sin(tilt)])
+        d = pivot - np.array([leg.base_x, 0.0])
+        length = np.linalg.norm(d)
+        u = d / length
+        rest = math.hypot(leg.platform_x - leg.base_x, machine.geometry.pivot_height)
+        tension = -k * (length - rest) + (f0 if leg.is_actuator else 0.0)
+        stiffness += k * np.outer(u, u) - tension / length * (np.eye(2) - np.outer(u, u))
+        damping += c * np.outer(u, u)
+        if leg.is_actuator:  # F0 sin(ωt − φ) = Re(−i e^{−iφ} F0 e^{iωt}) along the leg
+            lag = machine.drive.phase_offset if leg.actuator == "lag" else 0.0
+            force += f0 * u * (-1j * np.exp(-1j * lag))
+    model = LinearModel(machine)
+    assert np.diag(model.stiffness)[:2] == pytest.approx(np.diag(stiffness), rel=1e-6)
+    assert np.diag(model.damping)[:2] == pytest.approx(np.diag(damping), rel=1e-6)
+    response = model.response()
+    for axis, name in ((1, "z"), (0, "x")):
+        p2, n = stiffness[axis, axis] / mass, damping[axis, axis] / (2 * mass)
+        amplitude = abs(force[axis]) / (mass * math.sqrt((p2 - omega**2) ** 2 + 4 * n**2 * omega**2))
+        lag = math.atan2(2 * n * omega, p2 - omega**2)
+        phase = np.angle(force[axis]) - lag
+        found = response.amplitudes[axis]
+        if name == "z":
+            assert abs(found) == pytest.approx(amplitude, rel=1e-5)
+            assert math.remainder(np.angle(found) - phase, 2 * math.pi) == pytest.approx(0.0, abs=1e-5)
+        else:  # the x-tilt coupling moves x_a by tens of per cent
+            assert abs(found) != pytest.approx(amplitude, rel=0.1)
 
 
 def hand_state_matrix(hand, pose, h=1e-7):
@@ -133,7 +155,7 @@ def test_auto_falls_back_outside_the_validated_range(capsys):
 def test_designs_solved_together_match_designs_solved_alone(reference_machine):
     """One batched Newton iteration over many designs gives each design's own linear model."""
     designs = [reference_machine.with_overrides(d) for d in CORNERS[1:4]]
-    parameters = np.array([nominal_parameters(machine) for machine in designs])
+    parameters = np.array([nominal_vector(machine) for machine in designs])
     together = LinearModel.for_designs(reference_machine, parameters)
     for machine, model in zip(designs, together):
         alone = LinearModel(machine)
@@ -144,6 +166,6 @@ def test_designs_solved_together_match_designs_solved_alone(reference_machine):
 def test_a_model_keeps_its_values_when_another_design_is_evaluated(reference_machine):
     first = LinearModel(reference_machine)
     tangent, stiffness = first.tangent.copy(), first.stiffness.copy()
-    stiffer = nominal_parameters(reference_machine) * [1.3, 1.0, 1.3, 1.0, 1.0]
+    stiffer = nominal_vector(reference_machine) * [1.3, 1.0, 1.3, 1.0, 1.0]
     LinearModel(reference_machine, stiffer, dynamics=first.dynamics)
     assert np.array_equal(first.tangent, tangent) and np.array_equal(first.stiffness, stiffness)

@@ -10,7 +10,8 @@ import pytest
 from pneuvib.cli.main import main
 from pneuvib.machine import load_machine
 from pneuvib.optimisation import DesignProblem, Target
-from pneuvib.steady_state import Ellipse, simulate_machine
+from pneuvib.ellipse import Ellipse
+from pneuvib.steady_state import simulate_machine
 from reduced_platform_model import ReducedPlatformModel
 from test_cli import run
 
@@ -39,6 +40,22 @@ def test_paper_problem_optimum_against_grid_and_reduced_model(capsys):
     for key in ("xa", "za", "a", "b"):
         assert result["ellipse"][key] == pytest.approx(getattr(expected, key), rel=5e-3), key
     assert set(result["comparison"]) == {"nominal", "paper_table2"}
+
+
+def test_an_interior_optimum_is_not_beaten_by_a_grid(reference_machine):
+    """The major axis over k alone within ±90 % peaks inside the box, so no grid reaches it
+    through a corner: a 41-point DOE over the box must not beat it, and its best point brackets it."""
+    from pneuvib.optimisation import grid_search
+
+    problem = DesignProblem(reference_machine, variables=("stiffness",), bounds=0.9)
+    result = problem.solve_paper("a")
+    low, high = result.bounds["stiffness"]
+    optimum = result.design["stiffness"]
+    assert result.success and result.active_bounds == {} and 1.5 * low < optimum < high / 1.5
+    grid = grid_search(problem.orbit, result.bounds, 41, "a")
+    assert grid.failures == 0 and grid.best_objective <= result.objective * (1 + 1e-9)
+    spacing = (high - low) / 40
+    assert abs(grid.best_design["stiffness"] - optimum) <= spacing
 
 
 @pytest.fixture(scope="module")
@@ -132,7 +149,6 @@ def test_the_report_figures_have_titles_and_name_what_was_optimised(problem):
         (["--problem", "target", "--target", "a=-1"], "target.a"),
         (["--problem", "target", "--target", "a=0.001,b=0.002"], "target.b"),
         (["--problem", "target", "--target", "q=1"], "--target"),
-        (["--set", "supports.model=gas"], "supports.model"),
         (["--bounds", "30"], "--bounds"),  # neither 30 % nor a fraction: an error, not ±0.3 %
         (["--problem", "target", "--objective", "a"], "--objective"),
         (["--problem", "target", "--bounds", "20%"], "--bounds"),

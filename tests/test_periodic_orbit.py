@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from pneuvib.differentiable import PeriodicOrbit, nominal_parameters
+from pneuvib.machine.design_parameters import nominal_vector
+from pneuvib.steady_state import PeriodicOrbit
 from pneuvib.simulation import SimulationSettings
 from pneuvib.steady_state import simulate_machine
 
@@ -27,21 +28,34 @@ def test_agrees_with_time_simulation(reference_machine, design):
 
 
 def test_sensitivities_match_finite_differences(orbit, reference_machine):
-    p = nominal_parameters(reference_machine)
+    p = nominal_vector(reference_machine)
     base = orbit.solve(p)
     for index, name in enumerate(("force_amplitude", "phase_offset", "stiffness", "damping", "angular_frequency")):
         step = 1e-5 * abs(p[index])
         up, down = p.copy(), p.copy()
         up[index] += step
         down[index] -= step
-        plus, minus = orbit.solve(up, guess=base.samples), orbit.solve(down, guess=base.samples)
+        plus, minus = orbit.solve(up, guess=base.state), orbit.solve(down, guess=base.state)
         for output in ("xa", "za", "a", "b"):
             numeric = (getattr(plus.ellipse, output) - getattr(minus.ellipse, output)) / (2 * step)
             assert base.sensitivity(output, name) == pytest.approx(numeric, rel=1e-4, abs=1e-12), (output, name)
 
 
 def test_failed_solve_returns_the_last_iterate(reference_machine):
-    orbit = PeriodicOrbit(reference_machine, solver_options={"ipopt.max_iter": 1})
+    orbit = PeriodicOrbit(reference_machine, solver_options={"max_iter": 1})
     result = orbit.solve()
-    assert not result.success and result.status
-    assert result.samples.shape == (orbit.samples, 3)
+    assert not result.success and result.status and result.iterations == 1
+    assert result.samples.shape == (orbit.samples, 3) and result.residual > 1e-9
+
+
+@pytest.mark.parametrize("model", ["gas", "chamber"])
+def test_gas_springs_and_the_chamber_drive_agree_with_the_full_chain(reference_machine, model):
+    """The new routes through the shared force law against the full chain's time simulation
+    (converged in its step: the chambers' valves have time constants near 0.4 ms)."""
+    overrides = {"gas": {"supports.model": "gas"}, "chamber": {"drive.model": "chamber", "drive.force_amplitude": 300.0}}[model]
+    machine = reference_machine.with_overrides(overrides)
+    periodic = PeriodicOrbit(machine).solve()
+    assert periodic.success and periodic.auxiliary.shape == (periodic.samples.shape[0], 2 if model == "chamber" else 0)
+    simulated = simulate_machine(machine, SimulationSettings(steps_per_period=128))
+    for key in ("xa", "za", "a", "b"):
+        assert getattr(periodic.ellipse, key) == pytest.approx(getattr(simulated.ellipse, key), rel=1e-3), key

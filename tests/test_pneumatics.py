@@ -50,9 +50,14 @@ def test_isothermal_spring_obeys_boyle(reference_machine):
 
 def test_pressure_for_100_n_per_mm_and_round_trip(reference_machine):
     support = GasSpring.of_leg(reference_machine, reference_machine.leg("leg1"))
-    # the stated figure (README): 6.81 bar absolute, 5.80 bar gauge, on the Ø32 supports
+    # by hand: k = n (p10 A1²/V10 + p20 A2²/V20), p20 = (p10 A1 − p_atm A_rod)/A2, solved for p10
+    n, atmosphere = 1.4, 101325.0
+    a1, rod = math.pi * 0.032**2 / 4, math.pi * 0.012**2 / 4
+    a2 = a1 - rod
+    v10, v20 = a1 * 0.0125 + 2e-6, a2 * 0.0125 + 2e-6
+    p10 = (1e5 / n + atmosphere * rod * a2 / v20) / (a1**2 / v10 + a1 * a2 / v20)
     assert support.stiffness == pytest.approx(1e5, rel=1e-12)
-    assert support.charge_pressure == pytest.approx(6.815e5, rel=1e-3)
+    assert support.charge_pressure == pytest.approx(p10, rel=1e-12)
     for pressure in np.linspace(1.2e5, 9.5e5, 9):
         k = support.charged(pressure).stiffness
         assert support.charge_pressure_for(k) == pytest.approx(pressure, rel=1e-9)
@@ -74,16 +79,23 @@ def test_charge_pressure_sets_a_legs_stiffness(reference_machine):
     from pneuvib.dynamics import MachineDynamics
     from pneuvib.model import MachineModel
 
-    forces = MachineDynamics(MachineModel(machine)).forces
+    dynamics = MachineDynamics(MachineModel(machine))
+    stiffness = dynamics.law.reference_stiffness(dynamics.design)
     # by hand: Ø32 bore, Ø12 rod, 25 mm cylinder at mid-stroke, 2 cm³ dead volume, n = 1.4
     a1 = math.pi * 0.032**2 / 4
     a2 = a1 - math.pi * 0.012**2 / 4
     v1, v2 = a1 * 0.0125 + 2e-6, a2 * 0.0125 + 2e-6
     p2 = (5e5 * a1 - 101325.0 * (a1 - a2)) / a2
     expected = 1.4 * (5e5 * a1**2 / v1 + p2 * a2**2 / v2)
-    assert forces.stiffness[0] == pytest.approx(expected, rel=1e-12)
-    assert forces.stiffness[1] == pytest.approx(expected, rel=1e-12)  # leg3, its pair
-    assert forces.stiffness[2] == 1e5  # leg2 keeps supports.stiffness
+    assert stiffness[0] == pytest.approx(expected, rel=1e-12)
+    assert stiffness[1] == pytest.approx(expected, rel=1e-12)  # leg3, its pair
+    assert stiffness[2] == 1e5  # leg2 keeps supports.stiffness
+    # and the force law's spring at leg1 has that slope
+    h = 1e-7
+    strokes = np.zeros((2, 6))
+    strokes[:, 0] = [h, -h]
+    forces = dynamics.law.forces(strokes, np.zeros((2, 6)), np.zeros(2), dynamics.design, sinusoid=False)
+    assert -(forces[0, 0] - forces[1, 0]) / (2 * h) == pytest.approx(expected, rel=1e-6)
 
 
 def test_gas_model_matches_linear_springs_at_small_amplitude(reference_machine):
@@ -113,11 +125,12 @@ def test_iso6358_flow_by_hand():
 def test_closed_chamber_is_polytropic(reference_machine):
     """With the valve shut (no conductance), the chamber ODE is p V^n = const."""
     machine = reference_machine.with_overrides({"pneumatics.valve_sonic_conductance": 1e-30})
-    drive = ChamberDrive(machine, 300.0, 1.0, 2 * math.pi * 16)
+    drive = ChamberDrive(machine)
+    ideal = lambda t: 300.0 * (np.sin(2 * math.pi * 16 * t - np.array([0.0, 1.0])) + 1.0)  # noqa: E731
     stroke = lambda t: 3e-3 * np.sin(40 * t) * np.ones(drive.size)  # noqa: E731
     rate = lambda t: 0.12 * np.cos(40 * t) * np.ones(drive.size)  # noqa: E731
-    start = drive.initial_pressures()
-    solution = solve_ivp(lambda t, p: drive.pressure_rates(t, p, stroke(t), rate(t)), (0, 0.2), start, rtol=1e-11, atol=1e-6)
+    start = drive.initial_pressures(ideal(0.0))
+    solution = solve_ivp(lambda t, p: drive.pressure_rates(ideal(t), p, stroke(t), rate(t)), (0, 0.2), start, rtol=1e-11, atol=1e-6)
     area = drive.area
     volume = lambda s: area * (drive.reference_position + s) + drive.dead_volume  # noqa: E731
     n = machine.pneumatics.polytropic_index

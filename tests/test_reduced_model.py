@@ -8,7 +8,7 @@ import pytest
 
 from pneuvib.cli.main import main
 from pneuvib.machine import load_machine
-from pneuvib.steady_state import Ellipse
+from pneuvib.ellipse import Ellipse
 from reduced_platform_model import ReducedPlatformModel
 
 MASSLESS = ["leg_masses.cylinder=1e-6", "leg_masses.piston=1e-6"]

@@ -12,6 +12,7 @@ import numpy as np
 from pneuvib.atomic_file import atomic_path
 from pneuvib.cli.ellipse_option import parse_ellipse_option
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
+from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 
@@ -86,11 +87,11 @@ def run(args: argparse.Namespace) -> int:
     objective = args.objective or "xa"
     target = parse_target(args.target, machine) if args.problem == "target" else None
     problem = DesignProblem(machine, bounds=bounds)
-    print(f"{'iter':>4} {'objective':>13} {'collocation':>11}  design", file=sys.stderr)
+    iterations = ProgressReport(describe=_iteration_figures, every_step=True)
     if args.problem == "paper":
-        result = problem.solve_paper(objective, progress=_print_iteration)
+        result = problem.solve_paper(objective, progress=iterations)
     else:
-        result = problem.solve_target(target, progress=_print_iteration)
+        result = problem.solve_target(target, progress=iterations)
     comparison = _paper_comparison(problem) if args.problem == "paper" else {}
     grid = _verify_grid(problem, result, objective, args.verify_grid) if args.verify_grid else None
     data = {**result.as_dict(), **({"comparison": comparison} if comparison else {}), **({"grid": grid} if grid else {})}
@@ -107,9 +108,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_iteration(iteration, objective, violation, design) -> None:
-    text = "  ".join(f"{UNITS[n][0]}={v * UNITS[n][1]:.6g}" for n, v in design.items() if n in UNITS)
-    print(f"{iteration:4d} {objective:13.6e} {violation:11.2e}  {text}", file=sys.stderr, flush=True)
+def _iteration_figures(progress) -> str:
+    figures = progress.figures
+    design = "  ".join(f"{UNITS[n][0]}={v * UNITS[n][1]:.6g}" for n, v in figures["design"].items() if n in UNITS)
+    return f"objective {figures['objective']:13.6e}  collocation {figures['collocation']:9.2e}  {design}"
 
 
 def _paper_comparison(problem) -> dict:
@@ -132,9 +134,7 @@ def _paper_comparison(problem) -> dict:
 def _verify_grid(problem, result, objective: str, points: int) -> dict:
     from pneuvib.optimisation.grid_search import grid_search
 
-    def progress(done, total):
-        print(f"\rgrid {done}/{total}", end="", file=sys.stderr, flush=True)
-
+    progress = ProgressReport()
     if result.target is None:  # maximise xa or a
         grid = grid_search(problem.orbit, result.bounds, points, objective, progress=progress)
         best = grid.best_objective
@@ -143,7 +143,7 @@ def _verify_grid(problem, result, objective: str, points: int) -> dict:
         grid = grid_search(problem.orbit, result.bounds, points, problem.target_score(result.target), progress=progress)
         best = -grid.best_objective
         beaten = result.objective > best * (1 + 1e-4) + 1e-12
-    print(file=sys.stderr)
+    progress.finish()
     return {"points": points, "best_design": grid.best_design, "best_objective": best,
             "designs": grid.designs, "evaluations": grid.evaluations, "failures": grid.failures, "wall_s": grid.wall_s,
             "optimum_beats_grid": not beaten}

@@ -86,10 +86,14 @@ def run(args: argparse.Namespace) -> int:
     if args.method != "time":
         return _run_other_method(args, machine, options)
     settings = SimulationSettings(steps_per_period=options["steps_per_period"])
-    progress = None if args.json or not sys.stderr.isatty() else _print_progress
-    result = simulate_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"], progress=progress)
-    if progress is not None:
-        print(file=sys.stderr)
+    from pneuvib.cli.progress_report import ProgressReport
+
+    progress = None if args.json or not sys.stderr.isatty() else ProgressReport()
+    try:
+        result = simulate_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"], progress=progress)
+    finally:
+        if progress is not None:
+            progress.finish()
     if args.plot:
         from pneuvib.plotting.ellipse_plot import plot_steady_state
 
@@ -132,10 +136,6 @@ def _run_other_method(args, machine, options: dict) -> int:
         f"ellipse      a  = {e.a * 1e3:.4f} mm   b = {e.b * 1e3:.4f} mm   alpha1 = {e.alpha_deg:.3f} deg",
     ]))
     return 0
-
-
-def _print_progress(periods: int, change: float) -> None:
-    print(f"\rperiod {periods}: CM path change {change:.2e}", end="", file=sys.stderr, flush=True)
 
 
 def summary(result: SteadyState, label: str, tolerance: float, plot: str = None) -> str:

@@ -67,7 +67,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     axes = [GridAxis.parse(text, machine) for text in args.grid]
     definition = SweepDefinition(machine.to_dict(), tuple(axes), args.method, latin_hypercube=args.latin_hypercube, seed=args.seed)
     store = ResultStore(args.out)
-    progress = ProgressReport("designs stored")
+    progress = ProgressReport()
     try:
         with terminate_as_interrupt():
             summary = run_sweep(definition, store, scheduler=args.scheduler, workers=args.workers, progress=progress)

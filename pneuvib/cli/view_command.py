@@ -88,10 +88,10 @@ def _playback(args, machine):
     if args.source == "optimum":
         from pneuvib.optimisation.design_problem import DesignProblem
 
-        design = DesignProblem(machine).solve_paper("xa").design
-        machine = machine.with_overrides(
-            {("supports." if name == "stiffness" else "drive.") + name: value for name, value in design.items()}
-        )
+        from pneuvib.machine.design_parameters import DesignParameters, with_design
+
+        optimum = DesignProblem(machine).solve_paper("xa").steady_state.parameters
+        machine = with_design(machine, DesignParameters.from_vector(optimum))
         label = "optimum of the paper's problem (max xa)"
     model = MachineModel(machine)
     return Playback.from_steady_state(model, simulate_machine(machine), magnification=args.magnify, label=label), model

@@ -1,7 +1,6 @@
-"""Dynamics: leg forces and the closed-chain equations of motion."""
+"""Dynamics routes: the full chain (Pinocchio's constraint dynamics) and the reduced, differentiable one."""
 
 from pneuvib.dynamics.closed_chain_dynamics import ClosedChainDynamics
-from pneuvib.dynamics.leg_forces import ForceParameters, LegForces
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
 
-__all__ = ["ClosedChainDynamics", "ForceParameters", "LegForces", "MachineDynamics"]
+__all__ = ["ClosedChainDynamics", "MachineDynamics"]

@@ -3,8 +3,8 @@
 The same bodies as the URDF (:mod:`pneuvib.machine.layout`): the platform on
 slide x, slide z and a hinge about −y (so its tilt γ has the URDF's sign),
 each leg a hinge about y at its base pivot and a slide along the leg with the
-leg's spring (``stiffness``, ``springref`` 0 at the reference pose) and
-damper, and one ``<equality connect>`` per leg closing it on the platform.
+leg's spring (``stiffness``, its small-signal k from the force law,
+``springref`` 0 at the reference pose) and damper, and one ``<equality connect>`` per leg closing it on the platform.
 The actuators are ``<motor>``s on their slides: set ``ctrl`` to the drive
 force [N]. World frame z up; the mechanism moves in the x–z plane.
 
@@ -19,6 +19,9 @@ from xml.etree import ElementTree
 
 import numpy as np
 
+from pneuvib.exceptions import InvalidParameterError
+from pneuvib.forces.leg_force_law import LegForceLaw
+from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.layout import MachineLayout, RigidBody, plate_size
 from pneuvib.machine.parameters import Machine
 from pneuvib.urdf.machine_urdf import PLATFORM_LINK, leg_joint_names, leg_link_names
@@ -47,7 +50,12 @@ def machine_mjcf(
             (MuJoCo needs at least twice the step).
         integrator: MuJoCo integrator name.
     """
+    if machine.supports.model != "linear" or machine.drive.model != "ideal":
+        raise InvalidParameterError("supports.model" if machine.supports.model != "linear" else "drive.model",
+                                    machine.supports.model if machine.supports.model != "linear" else machine.drive.model,
+                                    "linear springs and the ideal drive: MuJoCo's joint springs are linear and its motors ideal")
     layout = MachineLayout.from_machine(machine)
+    stiffness = LegForceLaw(machine).reference_stiffness(nominal_vector(machine))  # a leg's charge pressure may fix its own
     root = ElementTree.Element("mujoco", model="pneuvib_planar")
     ElementTree.SubElement(root, "compiler", angle="radian", inertiafromgeom="auto", autolimits="true")
     ElementTree.SubElement(
@@ -65,7 +73,7 @@ def machine_mjcf(
     equality = ElementTree.Element("equality")
     actuators = ElementTree.Element("actuator")
     supports = machine.supports
-    for leg in layout.legs:
+    for leg, leg_stiffness in zip(layout.legs, stiffness):
         cylinder_name, piston_name = leg_link_names(leg.name)
         pivot_name, slide_name = leg_joint_names(leg.name)
         cylinder = ElementTree.SubElement(
@@ -78,7 +86,7 @@ def machine_mjcf(
         piston = ElementTree.SubElement(cylinder, "body", name=piston_name)
         ElementTree.SubElement(
             piston, "joint", name=slide_name, type="slide", axis="0 0 1",
-            stiffness=_number(supports.stiffness), damping=_number(supports.damping), springref="0",
+            stiffness=_number(leg_stiffness), damping=_number(supports.damping), springref="0",
         )
         _inertial(piston, leg.piston)
         rod = leg.reference_length - leg.rod_start

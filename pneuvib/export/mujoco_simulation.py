@@ -5,7 +5,6 @@ MuJoCo is optional: ``pip install mujoco`` (it is in pneuvib's ``dev`` extra).
 
 from __future__ import annotations
 
-import math
 import time as clock
 from dataclasses import dataclass
 
@@ -13,9 +12,11 @@ import numpy as np
 
 from pneuvib.exceptions import BackendNotInstalledError
 from pneuvib.export.mjcf import actuator_name, machine_mjcf
+from pneuvib.forces.leg_force_law import LegForceLaw
+from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.parameters import Machine
-from pneuvib.steady_state.ellipse import Ellipse
-from pneuvib.steady_state.harmonics import first_harmonic
+from pneuvib.ellipse.ellipse import Ellipse
+from pneuvib.ellipse.harmonics import first_harmonic
 
 
 def _import_mujoco():
@@ -63,11 +64,9 @@ class MujocoMachine:
         )
         self.model = mujoco.MjModel.from_xml_string(xml)
         self._mujoco = mujoco
-        self.actuators = [
-            (self.model.actuator(actuator_name(leg.name)).id, machine.drive.phase_offset if leg.actuator == "lag" else 0.0)
-            for leg in machine.legs
-            if leg.is_actuator
-        ]
+        self.law = LegForceLaw(machine)
+        self.design = nominal_vector(machine)
+        self.actuators = [self.model.actuator(actuator_name(machine.legs[i].name)).id for i in self.law.actuators]
         self.cm_address = [self.model.joint(name).qposadr[0] for name in ("platform_x", "platform_z")]
         self.height = machine.geometry.pivot_height
 
@@ -75,16 +74,14 @@ class MujocoMachine:
         """Step ``periods`` periods from rest; fit the last one."""
         mujoco, model = self._mujoco, self.model
         data = mujoco.MjData(model)
-        drive = self.machine.drive
-        omega, amplitude, dt = drive.angular_frequency, drive.force_amplitude, self.timestep
+        omega, dt = self.machine.drive.angular_frequency, self.timestep
         n = self.steps_per_period
         samples = np.empty((n, 3))
         worst = 0.0
         start = clock.perf_counter()
         for step in range(periods * n):
             t = data.time
-            for index, lag in self.actuators:  # the force at mid-step: second order in dt
-                data.ctrl[index] = amplitude * (math.sin(omega * (t + 0.5 * dt) - lag) + 1.0)
+            data.ctrl[self.actuators] = self.law.ideal_drive(np.array([t + 0.5 * dt]), self.design)[0]  # at mid-step: second order in dt
             row = step - (periods - 1) * n
             if row >= 0:
                 samples[row] = (t, data.qpos[self.cm_address[0]], data.qpos[self.cm_address[1]])

@@ -20,10 +20,13 @@ import numpy as np
 
 from pneuvib.exceptions import SingularPoseError, StrokeLimitError, UnknownKeyError
 from pneuvib.kinematics.platform_motion import PlatformMotion
-from pneuvib.machine.layout import MachineLayout
+from pneuvib.machine.layout import MachineLayout, platform_arm, vector_loop
 from pneuvib.machine.parameters import Machine
 
-SINGULAR_CONDITION = 1e8
+# The leg-rate Jacobian's condition number (dimensionless, tilt scaled by the half-length) above
+# which a pose counts as singular: the legs then barely control some direction of the platform,
+# a leg-rate error of 1 % may move it by tens of per cent. The reference machine stays at 1.8–2.2.
+SINGULAR_CONDITION = 1e3
 
 
 @dataclass(frozen=True)
@@ -114,13 +117,13 @@ class InverseKinematics:
 
     def lengths(self, pose: np.ndarray) -> np.ndarray:
         """Leg lengths [m] at poses (x, z, γ), shape (n, m) for poses of shape (n, 3)."""
-        return np.linalg.norm(self._pivots(np.atleast_2d(pose)) - self.base, axis=2)
+        return np.linalg.norm(self._loops(np.atleast_2d(pose)), axis=2)
 
     def velocity_jacobian(self, pose: np.ndarray) -> np.ndarray:
         """∂L/∂(x, z, γ): leg rates from the pose rate, shape (n, m, 3)."""
         pose = np.atleast_2d(pose)
         arm = self._arms(pose)
-        d = self._pivots(pose) - self.base
+        d = self._loops(pose)
         unit = d / np.linalg.norm(d, axis=2, keepdims=True)
         moment = unit[..., 0] * -arm[..., 1] + unit[..., 1] * arm[..., 0]
         return np.stack([unit[..., 0], unit[..., 1], moment], axis=2)
@@ -147,7 +150,7 @@ class InverseKinematics:
         pose, rate, acceleration = motion.pose, motion.rate, motion.acceleration
         arm = self._arms(pose)  # R p, (n, m, 2)
         turned = np.stack([-arm[..., 1], arm[..., 0]], axis=2)  # E R p
-        d = pose[:, None, :2] + arm - self.base
+        d = self._loops(pose)
         pivot_rate = rate[:, None, :2] + rate[:, None, 2:3] * turned
         pivot_acceleration = (
             acceleration[:, None, :2] + acceleration[:, None, 2:3] * turned - rate[:, None, 2:3] ** 2 * arm
@@ -199,12 +202,15 @@ class InverseKinematics:
             raise StrokeLimitError(leg.name, float(time[index]), float(leg.stroke[index]), limit)
 
     def _arms(self, pose: np.ndarray) -> np.ndarray:
+        """R(γ) p of every leg at every pose, shape (n, m, 2)."""
         c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
-        px, pz = self.pivot[:, 0], self.pivot[:, 1]
-        return np.stack([c * px - s * pz, s * px + c * pz], axis=2)
+        return np.stack(platform_arm(self.pivot[:, 0], self.pivot[:, 1], c, s), axis=2)
 
-    def _pivots(self, pose: np.ndarray) -> np.ndarray:
-        return pose[:, None, :2] + self._arms(pose)
+    def _loops(self, pose: np.ndarray) -> np.ndarray:
+        """The vector loops d of every leg at every pose, shape (n, m, 2)."""
+        c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
+        x, z = pose[:, 0:1], pose[:, 1:2]
+        return np.stack(vector_loop(self.base[:, 0], self.base[:, 1], self.pivot[:, 0], self.pivot[:, 1], x, z, c, s), axis=2)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

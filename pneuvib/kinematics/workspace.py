@@ -7,10 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from pneuvib.exceptions import InvalidParameterError
-from pneuvib.kinematics.inverse_kinematics import InverseKinematics
+from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, InverseKinematics
 from pneuvib.machine.parameters import Machine
 
-SINGULAR_THRESHOLD = 1e3  # condition number above which a pose counts as (near-)singular
 
 
 @dataclass(frozen=True)
@@ -24,8 +23,7 @@ class WorkspaceMap:
         condition: Condition number of the leg-rate Jacobian (see
             :meth:`InverseKinematics.condition`), shape (nz, nx).
         reachable: Every stroke within the stroke limits, shape (nz, nx).
-        singular: Condition number above ``SINGULAR_THRESHOLD``, shape (nz, nx).
-        worst_stroke: Largest |stroke| over the legs [m], shape (nz, nx).
+        singular: Condition number above ``SINGULAR_CONDITION``, shape (nz, nx).
     """
 
     x: np.ndarray
@@ -34,7 +32,6 @@ class WorkspaceMap:
     condition: np.ndarray
     reachable: np.ndarray
     singular: np.ndarray
-    worst_stroke: np.ndarray
 
 
 def workspace_map(
@@ -75,6 +72,5 @@ def workspace_map(
         tilt=tilt,
         condition=condition.reshape(shape),
         reachable=reachable.reshape(shape),
-        singular=(condition > SINGULAR_THRESHOLD).reshape(shape),
-        worst_stroke=np.max(np.abs(strokes), axis=1).reshape(shape),
+        singular=(condition > SINGULAR_CONDITION).reshape(shape),
     )

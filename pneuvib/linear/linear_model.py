@@ -3,16 +3,30 @@
 The platform's pose y = (x, z, γ) (world x–z plane, z up) is the machine's
 independent coordinate set; the legs follow through the closure Jacobian's
 null space. About the static equilibrium y0 under gravity and the mean
-actuator force F0, the exact derivatives of the closed-chain dynamics give
+actuator force F0, the exact derivatives of the reduced dynamics (whatever
+the spring and drive models: :mod:`pneuvib.forces`) give
 
-    δÿ = A_y δy + A_ẏ δẏ + F0 Re(f e^{iωt}),
+    δÿ = A_y δy + A_ẏ δẏ + A_w δw + Re(f e^{iωt}),
+    δẇ = B_y δy + B_ẏ δẏ + B_w δw + Re(g e^{iωt}),
 
-and with the reduced mass M = Qᵀ M_q Q (Q = ∂q/∂y): K = −M A_y, C = −M A_ẏ,
-where K includes the geometric stiffness of the preloaded, inclined legs.
-The steady state is y = y0 + Re(Y e^{iωt}) with
-Y = (−ω² I − iω A_ẏ − A_y)⁻¹ F0 f, from which the ellipse follows. Natural
-frequencies and mode shapes solve K φ = ω² M φ; modal damping ratios are
-φᵀ C φ / (2ω) for mass-normalised shapes.
+with w the chambers' pressures when the drive is valve-fed (none otherwise).
+Gas springs enter through their stiffness at the equilibrium's strokes. The
+chamber drive enters through its pressures: at the equilibrium the valves
+are shut (each chamber holds the pressure of the mean force), the drive's
+first harmonic g moves each chamber's reference pressure, and the valve's
+different filling and venting gains are averaged (a central difference at the
+shut valve, which is the first harmonic of that asymmetric gain for small
+signals). With the reduced mass M = Qᵀ M_q Q (Q = ∂q/∂y): K = −M A_y,
+C = −M A_ẏ, where K includes the geometric stiffness of the preloaded,
+inclined legs. Without chambers the steady state is y = y0 + Re(Y e^{iωt})
+with (K − ω²M + iωC) Y = M f; with them, (iω I − A) X = (0, f, g) over the
+state X = (δy, δẏ, δw). The undamped modes solve the symmetric generalised
+problem K φ = ω² M φ (mass-normalised φ, φᵀ M φ = 1), with the modal damping
+estimate φᵀ C φ / (2ω) (exact for proportional damping only). The damped
+modes are the eigenvalues λ of the state matrix A: a complex pair is an
+oscillating mode with natural frequency |λ|, damped frequency |Im λ| and
+damping ratio −Re λ / |λ|; a real λ is an overdamped motion that decays as
+e^{λt}.
 """
 
 from __future__ import annotations
@@ -23,10 +37,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pneuvib.differentiable.reduced_machine_dynamics import ReducedDerivatives, ReducedMachineDynamics, nominal_parameters
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedDerivatives, ReducedMachineDynamics
+from pneuvib.ellipse.ellipse import Ellipse
 from pneuvib.exceptions import AssemblyError
+from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.parameters import Machine
-from pneuvib.steady_state.ellipse import Ellipse
 
 
 @dataclass(frozen=True)
@@ -91,6 +106,8 @@ class LinearResponse:
         amplitudes: Complex amplitudes Y of (x, z, γ), shape (3,).
         stroke_amplitudes: Each leg's first-harmonic stroke amplitude [m].
         mean_strokes: Each leg's stroke at the equilibrium [m].
+        auxiliary_mean: The chambers' pressures at the equilibrium [Pa abs], shape (a,).
+        auxiliary_amplitudes: Their complex first-harmonic amplitudes [Pa], shape (a,).
         wall_s: Wall time of the evaluation [s].
     """
 
@@ -100,6 +117,8 @@ class LinearResponse:
     amplitudes: np.ndarray
     stroke_amplitudes: np.ndarray
     mean_strokes: np.ndarray
+    auxiliary_mean: np.ndarray
+    auxiliary_amplitudes: np.ndarray
     wall_s: float
 
 
@@ -178,7 +197,7 @@ class LinearModel:
         start = clock.perf_counter()
         self.machine = machine
         self.dynamics = dynamics or ReducedMachineDynamics(machine)
-        self.parameters = nominal_parameters(machine) if parameters is None else np.asarray(parameters, dtype=float)
+        self.parameters = nominal_vector(machine) if parameters is None else np.asarray(parameters, dtype=float)
         equilibrium = equilibrium or static_equilibria(self.dynamics, self.parameters)[0]
         at_rest = equilibrium.at_rest
         self.equilibrium = equilibrium.pose
@@ -187,7 +206,11 @@ class LinearModel:
         self.mass = at_rest.reduced_mass
         self.stiffness = -self.mass @ self.a_pose
         self.damping = -self.mass @ self.a_rate
-        self.forcing = self._drive_forcing(at_rest)
+        self.a_auxiliary = at_rest.d_auxiliary
+        self.auxiliary_pose, self.auxiliary_rate = at_rest.auxiliary_d_pose, at_rest.auxiliary_d_rate
+        self.auxiliary_auxiliary = at_rest.auxiliary_d_auxiliary
+        self.auxiliary_mean = self.dynamics.law.rest_auxiliary(self.parameters)
+        self.forcing, self.auxiliary_forcing = self._drive_forcing(at_rest)
         self.wall_s = clock.perf_counter() - start
 
     @classmethod
@@ -204,26 +227,41 @@ class LinearModel:
             model.wall_s += shared
         return models
 
-    def _drive_forcing(self, at_rest: ReducedDerivatives) -> np.ndarray:
-        """f: platform accelerations per unit F0 of the drive's first harmonic, complex, shape (3,).
+    def _drive_forcing(self, at_rest: ReducedDerivatives) -> tuple[np.ndarray, np.ndarray]:
+        """The drive's first harmonic on (ÿ, ẇ): f and g, complex, shapes (3,) and (a,).
 
-        F0 sin(ωt − φ) = Re(−i e^{−iφ} F0 e^{iωt}) on each actuator's slide;
-        the platform's response is ∂ÿ/∂τ to it.
+        Each actuator's drive wave sin(ωt − φ) = Re(−i e^{−iφ} e^{iωt}) enters through the force
+        law's derivative by that wave: on the platform for the ideal drive, through the chambers'
+        reference pressures for the chamber drive.
         """
-        dynamics = self.dynamics
-        pattern = np.zeros(dynamics.nv, dtype=complex)
-        pattern[dynamics.slide_v] = dynamics.driven * -1j * np.exp(-1j * self.parameters[1] * dynamics.lag)
-        return at_rest.d_tau @ pattern
+        waves = -1j * np.exp(-1j * self.parameters[1] * self.dynamics.law.lag)
+        return at_rest.d_wave @ waves, at_rest.auxiliary_d_wave @ waves
 
     @property
-    def force(self) -> np.ndarray:
-        """Complex first-harmonic generalised force per unit F0 on (x, z, γ) [N/N, N m/N]: M f."""
+    def drive_force(self) -> np.ndarray:
+        """Complex first-harmonic generalised force of the drive on (x, z, γ) [N, N, N m]: M f."""
         return self.mass @ self.forcing
 
+    def state_matrix(self) -> np.ndarray:
+        """The linearised state equation's matrix A over (δy, δẏ, δw), shape (6 + a, 6 + a)."""
+        a = self.dynamics.auxiliary_size
+        top = np.hstack([np.zeros((3, 3)), np.eye(3), np.zeros((3, a))])
+        middle = np.hstack([self.a_pose, self.a_rate, self.a_auxiliary])
+        bottom = np.hstack([self.auxiliary_pose, self.auxiliary_rate, self.auxiliary_auxiliary])
+        return np.vstack([top, middle, bottom])
+
     def response(self) -> LinearResponse:
-        """The first-harmonic steady state and its ellipse."""
+        """The first-harmonic steady state and its ellipse (see the module's equations)."""
         start = clock.perf_counter()
-        amplitudes = frequency_response(self.mass, self.damping, self.stiffness, self.parameters[0] * self.force, self.parameters[4])
+        omega = self.parameters[4]
+        if self.dynamics.auxiliary_size == 0:
+            amplitudes = frequency_response(self.mass, self.damping, self.stiffness, self.drive_force, omega)
+            auxiliary = np.zeros(0, dtype=complex)
+        else:
+            state = self.state_matrix()
+            forcing = np.r_[np.zeros(3), self.forcing, self.auxiliary_forcing]
+            solution = np.linalg.solve(1j * omega * np.eye(len(state)) - state, forcing)
+            amplitudes, auxiliary = solution[:3], solution[6:]
         ellipse = Ellipse.from_harmonics(abs(amplitudes[0]), float(np.angle(amplitudes[0])), abs(amplitudes[1]), float(np.angle(amplitudes[1])))
         return LinearResponse(
             ellipse=ellipse,
@@ -232,6 +270,8 @@ class LinearModel:
             amplitudes=amplitudes,
             stroke_amplitudes=np.abs(self.d_strokes @ amplitudes),
             mean_strokes=self.mean_strokes,
+            auxiliary_mean=np.array(self.auxiliary_mean, copy=True),
+            auxiliary_amplitudes=auxiliary,
             wall_s=self.wall_s + clock.perf_counter() - start,
         )
 
@@ -249,9 +289,9 @@ class LinearModel:
         return Modes(frequencies, shapes, ratios, self.damped_modes(), drive, regime)
 
     def damped_modes(self) -> tuple:
-        """The state-space eigenvalues of δẍ = A_y δy + A_ẏ δẏ as :class:`DampedMode` s, by natural frequency."""
-        state = np.block([[np.zeros((3, 3)), np.eye(3)], [self.a_pose, self.a_rate]])
-        eigenvalues, vectors = np.linalg.eig(state)
+        """The eigenvalues of the :meth:`state_matrix` (chamber pressures included) as
+        :class:`DampedMode` s, by natural frequency."""
+        eigenvalues, vectors = np.linalg.eig(self.state_matrix())
         modes = []
         for value, vector in zip(eigenvalues, vectors.T):
             if value.imag < -1e-9 * abs(value):

@@ -66,6 +66,22 @@ def rod_inertia(mass: float, radius: float, length: float) -> np.ndarray:
     return np.diag([transverse, transverse, mass * radius**2 / 2.0])
 
 
+def platform_arm(pivot_x, pivot_z, cos_tilt, sin_tilt):
+    """R(γ) p: a platform pivot p = (p_x, p_z) (platform frame) turned by the tilt, in world axes [m].
+
+    Arithmetic only, so that floats, numpy arrays (broadcast) and CasADi symbols all pass.
+    """
+    return cos_tilt * pivot_x - sin_tilt * pivot_z, sin_tilt * pivot_x + cos_tilt * pivot_z
+
+
+def vector_loop(base_x, base_z, pivot_x, pivot_z, x, z, cos_tilt, sin_tilt):
+    """The leg's vector loop d = r + R(γ) p − B: from the base pivot B to the platform pivot, world
+    x–z axes [m], with the platform CM at r = (x, z) tilted by γ. The one place it is written: the
+    layout's closed-form joints, the pose chart and the inverse kinematics all call it."""
+    arm_x, arm_z = platform_arm(pivot_x, pivot_z, cos_tilt, sin_tilt)
+    return x + arm_x - base_x, z + arm_z - base_z
+
+
 @dataclass(frozen=True)
 class LegLayout:
     """One leg placed in the world.
@@ -105,6 +121,11 @@ class LegLayout:
         """The leg's platform-side pivot in the piston frame [m], shape (3,)."""
         return np.array([0.0, 0.0, self.reference_length])
 
+    def vector(self, x, z, cos_tilt, sin_tilt):
+        """:func:`vector_loop` of this leg: (d_x, d_z) from its base pivot to its platform pivot [m]."""
+        (bx, bz), (px, pz) = self.base_pivot_in_world[[0, 2]], self.platform_pivot_in_platform[[0, 2]]
+        return vector_loop(bx, bz, px, pz, x, z, cos_tilt, sin_tilt)
+
     def joint_positions(self, x: float, z: float, tilt: float) -> tuple[float, float]:
         """(base revolute angle [rad], stroke [m]) that reach the platform pivot at pose (x, z, γ).
 
@@ -112,10 +133,7 @@ class LegLayout:
         π/2 − pitch − angle, and its stroke the pivot distance minus the
         reference length.
         """
-        px, pz = self.platform_pivot_in_platform[[0, 2]]
-        c, s = math.cos(tilt), math.sin(tilt)
-        dx = x + c * px - s * pz - self.base_pivot_in_world[0]
-        dz = z + s * px + c * pz - self.base_pivot_in_world[2]
+        dx, dz = self.vector(x, z, math.cos(tilt), math.sin(tilt))
         angle = math.remainder(math.pi / 2.0 - self.pitch - math.atan2(dz, dx), 2.0 * math.pi)
         return angle, math.hypot(dx, dz) - self.reference_length
 

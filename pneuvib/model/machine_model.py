@@ -115,10 +115,6 @@ class MachineModel:
         height = self.layout.platform_origin_in_world[2]
         return np.column_stack([x, height + dz, np.arctan2(sin_tilt, cos_tilt)])
 
-    def strokes(self, q: np.ndarray) -> np.ndarray:
-        """Leg length minus reference length [m], one per leg, shape (n_legs,)."""
-        return np.array([q[leg.slide_q] for leg in self.legs])
-
     def _leg_joints(self, name: str) -> LegJoints:
         pivot, slide = (self.model.joints[self.model.getJointId(j)] for j in leg_joint_names(name))
         return LegJoints(name, slide.idx_q, slide.idx_v, pivot.idx_q, pivot.idx_v)

@@ -71,10 +71,7 @@ class PoseChart:
         tangent[iv : iv + 2, 0:2] = casadi.vertcat(casadi.horzcat(c, s), casadi.horzcat(-s, c))  # Rᵀ
         tangent[iv + 2, 2] = 1.0
         for leg, joints in zip(machine_model.layout.legs, machine_model.legs):
-            px, pz = leg.platform_pivot_in_platform[[0, 2]]
-            bx, bz = leg.base_pivot_in_world[[0, 2]]
-            dx = x + c * px - s * pz - bx
-            dz = z + s * px + c * pz - bz
+            dx, dz = leg.vector(x, z, c, s)
             angle = np.pi / 2.0 - leg.pitch - casadi.atan2(dz, dx)
             stroke = casadi.sqrt(dx**2 + dz**2) - leg.reference_length
             q[joints.pivot_q], q[joints.slide_q] = angle, stroke
@@ -93,18 +90,12 @@ class PoseChart:
             "db_dpose": casadi.jacobian(bias, pose),
             "db_drate": casadi.jacobian(bias, rate),
         }
-        self._function = casadi.Function("pose_chart", [pose, rate], list(outputs.values()), ["pose", "rate"], list(outputs))
         # one packed, common-subexpression-eliminated output for fast batched calls
         packed = casadi.densify(casadi.cse(casadi.vertcat(*(casadi.vec(o) for o in outputs.values()))))
         self._packed = casadi.Function("pose_chart_packed", [pose, rate], [packed])
         ends = np.cumsum([o.numel() for o in outputs.values()])
         self._blocks = [slice(start, end) for start, end in zip(np.r_[0, ends[:-1]], ends)]
         self._buffers = {}
-
-    @property
-    def function(self) -> casadi.Function:
-        """The CasADi Function 'pose_chart': (pose, rate) → (q, Q, ∂Q/∂y, v, ∂v/∂y, b, ∂b/∂y, ∂b/∂ẏ)."""
-        return self._function
 
     def _buffer(self, m: int):
         """Inputs, output and call of the packed chart mapped over m samples (CasADi's FunctionBuffer)."""

@@ -4,7 +4,7 @@ The unknowns are the periodic orbit's collocation samples Y together with
 the scaled design variables s (each design parameter = nominal × s); the
 collocation residual R(Y, p(s)) = 0 is a constraint, so IPOPT optimises the
 steady state directly (simultaneous approach) with the exact Jacobians of
-:mod:`pneuvib.differentiable`. Problems:
+:mod:`pneuvib.dynamics.reduced_machine_dynamics`. Problems:
 
 * ``paper``: maximise the CM's x-amplitude ("Platform_Xposition", objective
   ``xa``) or the major semi-axis (``a``) over F0, Δφ and k within a box
@@ -27,14 +27,15 @@ from typing import Callable, Optional, Sequence
 import casadi
 import numpy as np
 
-from pneuvib.differentiable.periodic_orbit import DEFAULT_SOLVER_OPTIONS, PeriodicOrbit, PeriodicSteadyState
-from pneuvib.differentiable.reduced_machine_dynamics import PARAMETER_NAMES, nominal_parameters
+from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.linear.linear_model import LinearModel
+from pneuvib.machine.design_parameters import NAMES, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.actuator_supply import max_force_amplitude
 from pneuvib.pneumatics.gas_spring import GasSpring
-from pneuvib.steady_state.ellipse import Ellipse
+from pneuvib.progress import Progress, ProgressCallback
+from pneuvib.steady_state.periodic_orbit import IPOPT_OPTIONS, PeriodicOrbit, PeriodicSteadyState
 
 DESIGN_VARIABLES = ("force_amplitude", "phase_offset", "stiffness")
 SCREEN_PHASES = 12  # phase offsets screened for the target problem: every 30° over (−π, π]
@@ -42,7 +43,6 @@ TARGET_STARTS = 4  # IPOPT starts of the target problem: the screen's best desig
 REACHED = 1e-6  # largest residual of a target that counts as met
 STROKE_CONTACT = 1e-6  # [m]: a stroke this close to its limit presses against it
 OBJECTIVES = ("xa", "a")
-ProgressCallback = Callable[[int, float, float, dict], None]
 
 
 @dataclass(frozen=True)
@@ -181,7 +181,7 @@ class DesignProblem:
 
     Args:
         machine: The machine (nominal design = its values).
-        variables: Design parameters to vary, from ``PARAMETER_NAMES``.
+        variables: Design parameters to vary, from ``design_parameters.NAMES``.
         bounds: Relative half-width of the box around nominal, e.g. 0.3 for ±30 %.
         harmonics: Harmonics of the periodic orbit.
         solver_options: Passed straight to IPOPT through ``casadi.nlpsol``.
@@ -193,21 +193,21 @@ class DesignProblem:
         *,
         variables: Sequence[str] = DESIGN_VARIABLES,
         bounds: float = 0.3,
-        harmonics: int = 3,
+        harmonics: Optional[int] = None,
         solver_options: Optional[dict] = None,
     ):
-        unknown = [v for v in variables if v not in PARAMETER_NAMES]
+        unknown = [v for v in variables if v not in NAMES]
         if unknown:
-            raise InvalidParameterError("variables", unknown[0], "names from " + ", ".join(PARAMETER_NAMES))
+            raise InvalidParameterError("variables", unknown[0], "names from " + ", ".join(NAMES))
         if not 0.0 < bounds < 1.0:
             raise InvalidParameterError("bounds", bounds, "a relative half-width in (0, 1), e.g. 0.3 for ±30 %")
         self.machine = machine
         self.variables = tuple(variables)
-        self.indices = [PARAMETER_NAMES.index(v) for v in self.variables]
-        self.nominal = nominal_parameters(machine)
+        self.indices = [NAMES.index(v) for v in self.variables]
+        self.nominal = nominal_vector(machine)
         self.relative_bounds = bounds
         self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
-        self.solver_options = {**DEFAULT_SOLVER_OPTIONS, "ipopt.tol": 1e-10, **(solver_options or {})}
+        self.solver_options = {**IPOPT_OPTIONS, "ipopt.tol": 1e-10, **(solver_options or {})}
         self.samples = self.orbit.samples
 
     def parameters(self, scaled) -> casadi.MX:
@@ -237,7 +237,7 @@ class DesignProblem:
             "stiffness": (max(k[0] for k in supports), min(k[1] for k in supports)),
         }
         for name in ("damping", "angular_frequency"):
-            value = self.nominal[PARAMETER_NAMES.index(name)]
+            value = self.nominal[NAMES.index(name)]
             limits[name] = (0.5 * value, 1.5 * value)
         return {name: tuple(map(float, limits[name])) for name in self.variables}
 
@@ -245,7 +245,7 @@ class DesignProblem:
         """Maximise xa (or a) within the box."""
         if objective not in OBJECTIVES:
             raise InvalidParameterError("objective", objective, "one of " + ", ".join(OBJECTIVES))
-        index = ("xa", "za", "phase_x", "phase_z", "a", "b", "alpha").index(objective)
+        index = ELLIPSE_OUTPUTS.index(objective)
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         reference = self.orbit.solve()
         scale = getattr(reference.ellipse, objective)  # the objective is scaled to 1 at nominal
@@ -276,7 +276,7 @@ class DesignProblem:
 
         def residuals(y):
             e = self.orbit.ellipse(y)
-            return casadi.vertcat(*target.residuals(e[4], e[5], e[6]))
+            return casadi.vertcat(*target.residuals(*(e[ELLIPSE_OUTPUTS.index(name)] for name in ("a", "b", "alpha"))))
 
         results = []
         for start in self.screen(target, bounds, count=starts):
@@ -285,7 +285,7 @@ class DesignProblem:
                                        progress, since, stroke_limits=True))
         converged = [r for r in results if r.success] or results
         result = min(converged, key=lambda r: r.objective)
-        values = self._residual_values(residuals, result.steady_state.samples.ravel())
+        values = self._residual_values(residuals, result.steady_state.state)
         names = ["a", "b", "alpha"][: len(values)]
         reachable = bool(np.max(np.abs(values)) < REACHED)
         limiting = () if reachable else self.limiting(result)
@@ -366,8 +366,8 @@ class DesignProblem:
     def _solve(self, problem, objective, objective_value, bounds, reference, progress, since, *, stroke_limits: bool) -> DesignResult:
         """IPOPT from ``reference``; wall time and evaluations count from ``since`` = (clock, evaluations)."""
         start, evaluations = since
-        n = 3 * self.samples
-        y = casadi.MX.sym("Y", n)
+        n = self.orbit.state_size
+        y = casadi.MX.sym("x", n)
         s = casadi.MX.sym("s", len(self.variables))
         p = self.parameters(s)
         constraints = [self.orbit.collocation(y, p)]
@@ -384,7 +384,7 @@ class DesignProblem:
         if progress is not None:
             options["iteration_callback"] = _ProgressCallback(self, n, len(self.variables), casadi.vertcat(*constraints).numel(), progress)
         solver = casadi.nlpsol(f"design_{problem}", "ipopt", {"x": casadi.vertcat(y, s), "f": objective(y, s), "g": casadi.vertcat(*constraints)}, options)
-        x0 = np.r_[reference.samples.ravel(), reference.parameters[self.indices] / nominal]
+        x0 = np.r_[reference.state, reference.parameters[self.indices] / nominal]
         result = solver(
             x0=x0,
             lbx=np.r_[np.full(n, -np.inf), s_bounds[:, 0]],
@@ -427,7 +427,8 @@ class DesignProblem:
 
 
 class _ProgressCallback(casadi.Callback):
-    """Reports each IPOPT iteration: objective, constraint violation and the design."""
+    """Reports each IPOPT iteration, with the figures objective, collocation (its largest
+    residual) and design (name → value)."""
 
     def __init__(self, problem: DesignProblem, n_samples: int, n_design: int, n_constraints: int, report: ProgressCallback):
         casadi.Callback.__init__(self)
@@ -460,6 +461,7 @@ class _ProgressCallback(casadi.Callback):
             for i, (name, index) in enumerate(zip(self.problem.variables, self.problem.indices))
         }
         violation = float(np.max(np.abs(np.array(values["g"]).ravel()[: self.n])))
-        self.report(self.iteration, float(values["f"]), violation, design)
+        self.report(Progress(self.iteration, None, "IPOPT iteration", {"objective": float(values["f"]), "collocation": violation,
+                                                                         "design": design}))
         self.iteration += 1
         return [0]

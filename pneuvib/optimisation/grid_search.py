@@ -10,11 +10,12 @@ from typing import Callable, Optional, Union
 
 import numpy as np
 
-from pneuvib.differentiable.periodic_orbit import PeriodicOrbit, PeriodicSteadyState
-from pneuvib.differentiable.reduced_machine_dynamics import PARAMETER_NAMES, nominal_parameters
+from pneuvib.steady_state.periodic_orbit import PeriodicOrbit, PeriodicSteadyState
+from pneuvib.ellipse.ellipse import LENGTH_OUTPUTS
+from pneuvib.machine.design_parameters import NAMES, nominal_vector
+from pneuvib.progress import Progress, ProgressCallback
 from pneuvib.exceptions import InvalidParameterError
 
-ELLIPSE_FIELDS = ("xa", "za", "a", "b")
 Score = Callable[[PeriodicSteadyState], float]
 
 
@@ -48,7 +49,7 @@ def grid_search(
     bounds: dict,
     points: int,
     objective: Union[str, Score] = "xa",
-    progress: Optional[Callable[[int, int], None]] = None,
+    progress: Optional[ProgressCallback] = None,
 ) -> GridResult:
     """Maximise ``objective`` on a points^d grid over ``bounds``.
 
@@ -58,11 +59,11 @@ def grid_search(
         points: Grid points per parameter (>= 2; the box corners are included).
         objective: "xa", "za", "a" or "b", or any score of the steady state
             (e.g. minus a target's squared error, −inf where infeasible).
-        progress: Called as progress(done, total).
+        progress: Called after each grid point.
     """
     if isinstance(objective, str):
-        if objective not in ELLIPSE_FIELDS:
-            raise InvalidParameterError("objective", objective, "one of " + ", ".join(ELLIPSE_FIELDS))
+        if objective not in LENGTH_OUTPUTS:
+            raise InvalidParameterError("objective", objective, "one of " + ", ".join(LENGTH_OUTPUTS))
         score = operator.attrgetter(f"ellipse.{objective}")
     else:
         score = objective
@@ -70,8 +71,8 @@ def grid_search(
         raise InvalidParameterError("points", points, "an integer >= 2")
     names = list(bounds)
     axes = {name: np.linspace(*bounds[name], points) for name in names}
-    indices = [PARAMETER_NAMES.index(name) for name in names]
-    nominal = nominal_parameters(orbit.machine)
+    indices = [NAMES.index(name) for name in names]
+    nominal = nominal_vector(orbit.machine)
     values = np.full((points,) * len(names), np.nan)
     start, evaluations = clock.perf_counter(), orbit.dynamics.evaluations
     guess, failures = None, 0
@@ -82,12 +83,12 @@ def grid_search(
             p[index] = axes[name][k]
         state = orbit.solve(p, guess=guess)
         if state.success:
-            guess = state.samples.ravel()
+            guess = state.state
             values[position] = score(state)
         else:
             failures += 1
         if progress is not None:
-            progress(count + 1, total)
+            progress(Progress(count + 1, total, "grid designs"))
     best = np.unravel_index(np.nanargmax(values), values.shape)
     return GridResult(
         best_design={name: float(axes[name][k]) for name, k in zip(names, best)},

@@ -8,7 +8,7 @@ from typing import Union
 import numpy as np
 
 from pneuvib.plotting.figure_file import new_figure, save_figure
-from pneuvib.kinematics.inverse_kinematics import KinematicsResult
+from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, KinematicsResult
 from pneuvib.kinematics.workspace import WorkspaceMap
 
 
@@ -76,7 +76,7 @@ def workspace_figure(overview: WorkspaceMap, detail: WorkspaceMap):
             axis.contour(grid_x, grid_z, area.reachable.astype(float), levels=[0.5], colors="white", linewidths=1.5)
         singular = area.singular | ~np.isfinite(area.condition)
         if singular.any():
-            axis.scatter(grid_x[singular], grid_z[singular], s=4, c="red", marker="s", label="singular (cond > 1e3)")
+            axis.scatter(grid_x[singular], grid_z[singular], s=4, c="red", marker="s", label=f"singular (cond > {SINGULAR_CONDITION:g})")
             axis.legend(loc="upper right", fontsize="small")
         axis.set_xlabel(f"CM x [{unit}]")
         axis.set_ylabel(f"CM z [{unit}] (up)")

@@ -23,23 +23,21 @@ from pneuvib.pneumatics.valve_flow import GAS_CONSTANT_AIR, mass_flow
 
 
 class ChamberDrive:
-    """Cap-chamber pressures of the actuators as states.
+    """Cap-chamber pressures of the actuators as states, tracking the ideal drive forces.
+
+    The ideal forces F0 (sin(ωt − φ) + 1) come from the leg-force law
+    (:mod:`pneuvib.forces`), which owns the drive; this model turns them into
+    the chambers' reference pressures and integrates the air. Every call is
+    vectorised over samples (leading axis).
 
     Args:
         machine: The machine (legs, cylinders, air data).
-        force_amplitude: F0 [N].
-        phase_offset: Δφ [rad].
-        angular_frequency: ω [rad/s].
     """
 
-    def __init__(self, machine: Machine, force_amplitude: float, phase_offset: float, angular_frequency: float):
+    def __init__(self, machine: Machine):
         air = machine.pneumatics
         self.legs = [i for i, leg in enumerate(machine.legs) if leg.is_actuator]
-        actuators = [machine.legs[i] for i in self.legs]
-        self.lags = np.array([phase_offset if leg.actuator == "lag" else 0.0 for leg in actuators])
-        self.area = np.array([leg.piston_area for leg in actuators])
-        self.force_amplitude = force_amplitude
-        self.omega = angular_frequency
+        self.area = np.array([machine.legs[i].piston_area for i in self.legs])
         self.atmosphere = air.atmospheric_pressure
         self.supply = air.atmospheric_pressure + air.supply_pressure
         self.reference_position = -machine.stroke_limits.shortest
@@ -55,22 +53,22 @@ class ChamberDrive:
         """Number of pressure states."""
         return len(self.legs)
 
-    def reference_pressure(self, t: float) -> np.ndarray:
-        """Pressures [Pa abs] that would give the ideal forces at time t."""
-        ideal = self.force_amplitude * (np.sin(self.omega * t - self.lags) + 1.0)
-        return self.atmosphere + ideal / self.area
+    def reference_pressure(self, ideal_forces: np.ndarray) -> np.ndarray:
+        """Pressures [Pa abs] that would give the ideal forces [N] (actuators on the last axis)."""
+        return self.atmosphere + ideal_forces / self.area
 
-    def initial_pressures(self) -> np.ndarray:
-        """The chamber pressures at t = 0 [Pa abs]: those of the ideal drive."""
-        return np.minimum(self.reference_pressure(0.0), self.supply)
+    def initial_pressures(self, ideal_forces: np.ndarray) -> np.ndarray:
+        """The chamber pressures that give the ideal forces at the start, within the supply [Pa abs]."""
+        return np.minimum(self.reference_pressure(ideal_forces), self.supply)
 
     def forces(self, pressures: np.ndarray) -> np.ndarray:
         """Actuator forces [N], lengthening."""
         return (pressures - self.atmosphere) * self.area
 
-    def pressure_rates(self, t: float, pressures: np.ndarray, strokes: np.ndarray, stroke_rates: np.ndarray) -> np.ndarray:
-        """ṗ [Pa/s] of each chamber."""
-        opening = np.clip((self.reference_pressure(t) - pressures) / self.band, -1.0, 1.0)
+    def pressure_rates(self, ideal_forces: np.ndarray, pressures: np.ndarray, strokes: np.ndarray, stroke_rates: np.ndarray) -> np.ndarray:
+        """ṗ [Pa/s] of each chamber, from the ideal forces it tracks [N], its pressure [Pa abs] and
+        its actuator's stroke [m] and stroke rate [m/s]."""
+        opening = np.clip((self.reference_pressure(ideal_forces) - pressures) / self.band, -1.0, 1.0)
         inflow = np.maximum(opening, 0.0) * np.maximum(
             mass_flow(self.conductance, self.critical_ratio, self.supply, pressures, self.temperature), 0.0
         )

@@ -118,8 +118,11 @@ class GasSpring:
     @property
     def rod_side_pressure(self) -> float:
         """p20 [Pa abs], which balances the cylinder at the reference pose."""
-        rod = self.cap_area - self.rod_area
-        return (self.charge_pressure * self.cap_area - self.atmospheric_pressure * rod) / self.rod_area
+        return self.rod_side_pressure_for(self.charge_pressure)
+
+    def rod_side_pressure_for(self, charge_pressure):
+        """p20 = (p10 A1 − p_atm A_rod) / A2 [Pa abs] for a cap-side charge p10 (arrays too)."""
+        return (charge_pressure * self.cap_area - self.atmospheric_pressure * (self.cap_area - self.rod_area)) / self.rod_area
 
     @property
     def volumes_at_reference(self) -> tuple[float, float]:
@@ -144,17 +147,40 @@ class GasSpring:
             self.rod_area * (self.cylinder_stroke - position) + self.dead_volume,
         )
 
-    def pressures(self, stroke):
-        """(p1, p2) [Pa abs] at stroke(s) s [m], by p V^n = const."""
+    def pressures(self, stroke, charge_pressure=None):
+        """(p1, p2) [Pa abs] at stroke(s) s [m], by p V^n = const; charged to ``charge_pressure``
+        [Pa abs] (an array broadcast with the strokes) instead of this spring's own charge."""
+        p10 = self.charge_pressure if charge_pressure is None else np.asarray(charge_pressure, dtype=float)
+        p20 = self.rod_side_pressure_for(p10)
         v10, v20 = self.volumes_at_reference
         v1, v2 = self.volumes(stroke)
         n = self.polytropic_index
-        return self.charge_pressure * (v10 / v1) ** n, self.rod_side_pressure * (v20 / v2) ** n
+        return p10 * (v10 / v1) ** n, p20 * (v20 / v2) ** n
 
-    def force(self, stroke):
-        """Lengthening force [N] at stroke(s) s [m]: the nonlinear force–stroke curve."""
-        p1, p2 = self.pressures(stroke)
+    def force(self, stroke, charge_pressure=None):
+        """Lengthening force [N] at stroke(s) s [m]: the nonlinear force–stroke curve (see :meth:`pressures`)."""
+        p1, p2 = self.pressures(stroke, charge_pressure)
         return p1 * self.cap_area - p2 * self.rod_area - self.atmospheric_pressure * (self.cap_area - self.rod_area)
+
+    def force_derivatives(self, stroke, charge_pressure=None):
+        """(∂F/∂s [N/m], ∂F/∂p10 [N/Pa]) at stroke(s) s, charged as in :meth:`pressures`.
+
+        With V1' = A1 and V2' = −A2: ∂F/∂s = −n (p1 A1²/V1 + p2 A2²/V2); and, as p20 follows
+        p10 with slope A1/A2, ∂F/∂p10 = A1 ((V10/V1)^n − (V20/V2)^n).
+        """
+        p1, p2 = self.pressures(stroke, charge_pressure)
+        v1, v2 = self.volumes(stroke)
+        (v10, v20), n = self.volumes_at_reference, self.polytropic_index
+        return (
+            -n * (p1 * self.cap_area**2 / v1 + p2 * self.rod_area**2 / v2),
+            self.cap_area * ((v10 / v1) ** n - (v20 / v2) ** n),
+        )
+
+    def charge_pressure_slope(self) -> tuple[float, float]:
+        """(slope [N/m per Pa], offset [N/m]) of the small-signal stiffness k = slope p10 + offset."""
+        v10, v20 = self.volumes_at_reference
+        n, a1, a2 = self.polytropic_index, self.cap_area, self.rod_area
+        return n * (a1**2 / v10 + a1 * a2 / v20), -n * self.atmospheric_pressure * (a1 - a2) * a2 / v20
 
     @property
     def stiffness(self) -> float:
@@ -177,11 +203,7 @@ class GasSpring:
         Raises:
             PressureRangeError: That pressure is outside the allowed range.
         """
-        v10, v20 = self.volumes_at_reference
-        n, a1, a2 = self.polytropic_index, self.cap_area, self.rod_area
-        rod = a1 - a2
-        slope = n * (a1**2 / v10 + a1 * a2 / v20)
-        offset = -n * self.atmospheric_pressure * rod * a2 / v20
+        slope, offset = self.charge_pressure_slope()
         pressure = (stiffness - offset) / slope
         low, high = self.pressure_range
         if not (low <= pressure <= high):

@@ -61,7 +61,7 @@ class TimeSimulation:
         self.integrator = CommutatorFreeRK4(
             self.chain.model,
             dynamics.acceleration,
-            dynamics.forces.auxiliary_rates if dynamics.auxiliary_size else None,
+            dynamics.auxiliary_rates if dynamics.auxiliary_size else None,
         )
 
     @property
@@ -97,7 +97,7 @@ class TimeSimulation:
             q0, v_rest = self.initial_state()
             v0 = v_rest if v0 is None else v0
         v0 = np.zeros(self.chain.model.nv) if v0 is None else v0
-        w0 = self.dynamics.forces.initial_auxiliary() if w0 is None else w0
+        w0 = self.dynamics.initial_auxiliary() if w0 is None else w0
         dt = self.time_step
         qs = np.empty((steps + 1, self.chain.model.nq))
         vs = np.empty((steps + 1, self.chain.model.nv))

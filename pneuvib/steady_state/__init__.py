@@ -1,7 +1,17 @@
-"""Steady-state analysis: first harmonics and the CM ellipse."""
+"""The steady state by any route: time simulation, periodic collocation, the linear model, and one dispatcher."""
 
-from pneuvib.steady_state.ellipse import Ellipse, paper_axes, principal_axes
-from pneuvib.steady_state.harmonics import first_harmonic
+from pneuvib.steady_state.methods import METHODS, MethodResult, SteadyStateEvaluator, steady_ellipse
+from pneuvib.steady_state.periodic_orbit import PeriodicOrbit, PeriodicSteadyState
 from pneuvib.steady_state.time_domain import SteadyState, simulate_machine, steady_state_by_simulation
 
-__all__ = ["Ellipse", "SteadyState", "first_harmonic", "paper_axes", "principal_axes", "simulate_machine", "steady_state_by_simulation"]
+__all__ = [
+    "METHODS",
+    "MethodResult",
+    "PeriodicOrbit",
+    "PeriodicSteadyState",
+    "SteadyState",
+    "SteadyStateEvaluator",
+    "simulate_machine",
+    "steady_ellipse",
+    "steady_state_by_simulation",
+]

@@ -7,15 +7,20 @@ linear model inside its validated range and the time simulation outside it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Optional, Sequence, Union
 
 import numpy as np
 
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+from pneuvib.ellipse.ellipse import Ellipse
 from pneuvib.exceptions import InvalidParameterError, PneuvibError, SteadyStateNotReachedError
+from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, within_validated_range
+from pneuvib.machine.design_parameters import geometry_of, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.simulation.time_simulation import SimulationSettings
-from pneuvib.steady_state.ellipse import Ellipse
+from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
+from pneuvib.steady_state.time_domain import simulate_machine
 
 METHODS = ("time", "periodic", "linear", "auto")
 
@@ -51,11 +56,11 @@ class SteadyStateEvaluator:
     Args:
         method: One of ``METHODS``.
         settings, tolerance, max_periods: For the time simulation.
-        harmonics: Harmonics of the periodic collocation.
+        harmonics: Harmonics of the periodic collocation; None takes its default.
     """
 
     def __init__(self, method: str, *, settings: Optional[SimulationSettings] = None, tolerance: float = 1e-6, max_periods: int = 200,
-                 harmonics: int = 3):
+                 harmonics: Optional[int] = None):
         if method not in METHODS:
             raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
         self.method = method
@@ -67,7 +72,7 @@ class SteadyStateEvaluator:
         results: list = [None] * len(machines)
         groups: dict = {}
         for index, machine in enumerate(machines):
-            groups.setdefault(geometry(machine), []).append(index)
+            groups.setdefault(geometry_of(machine), []).append(index)
         for key, indices in groups.items():
             for index, result in zip(indices, self._group([machines[i] for i in indices], key)):
                 results[index] = result
@@ -78,12 +83,9 @@ class SteadyStateEvaluator:
             return [self._guarded(self._by_time_simulation, m, "") for m in machines]
         if self.method == "periodic":
             return [self._guarded(self._periodic, m, key) for m in machines]
-        from pneuvib.differentiable.reduced_machine_dynamics import ReducedMachineDynamics, nominal_parameters
-        from pneuvib.linear.linear_model import LinearModel
-
         try:
             dynamics = self._model(key, ReducedMachineDynamics)
-            models = LinearModel.for_designs(key, np.array([nominal_parameters(m) for m in machines]), dynamics=dynamics)
+            models = LinearModel.for_designs(key, np.array([nominal_vector(m) for m in machines]), dynamics=dynamics)
         except PneuvibError as error:
             if len(machines) == 1:
                 return [error]
@@ -103,8 +105,6 @@ class SteadyStateEvaluator:
             return error
 
     def _from_linear(self, machine: Machine, model) -> MethodResult:
-        from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, within_validated_range
-
         response = model.response()
         if self.method == "linear" or within_validated_range(response):
             note = "inside the linear model's validated range" if self.method == "auto" else ""
@@ -116,10 +116,7 @@ class SteadyStateEvaluator:
         return self._by_time_simulation(machine, note)
 
     def _periodic(self, machine: Machine, key: Machine) -> MethodResult:
-        from pneuvib.differentiable.periodic_orbit import PeriodicOrbit
-        from pneuvib.differentiable.reduced_machine_dynamics import nominal_parameters
-
-        state = self._model(key, PeriodicOrbit, harmonics=self.harmonics).solve(nominal_parameters(machine))
+        state = self._model(key, PeriodicOrbit, harmonics=self.harmonics).solve(nominal_vector(machine))
         if not state.success:
             raise SteadyStateNotReachedError(state.iterations, state.residual, 1e-9)
         details = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,
@@ -127,21 +124,9 @@ class SteadyStateEvaluator:
         return MethodResult(state.ellipse, state.mean, "periodic", "", details)
 
     def _by_time_simulation(self, machine: Machine, note: str) -> MethodResult:
-        from pneuvib.steady_state.time_domain import simulate_machine
-
         result = simulate_machine(machine, self.settings, tolerance=self.tolerance, max_periods=self.max_periods)
         details = {"periods": result.periods, "max_constraint_violation": result.max_constraint_violation}
         return MethodResult(result.ellipse, result.mean, "time", note, details)
-
-
-def geometry(machine: Machine) -> Machine:
-    """The machine with its design parameters p = (F0, Δφ, k, c, ω) set to fixed values:
-    designs with equal geometries share their models."""
-    return replace(
-        machine,
-        drive=replace(machine.drive, force_amplitude=0.0, phase_offset=0.0, frequency=1.0),
-        supports=replace(machine.supports, stiffness=1.0, damping=0.0),
-    )
 
 
 def steady_ellipse(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time as clock
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Optional
 
 import numpy as np
 
@@ -12,12 +12,12 @@ from pneuvib.dynamics.machine_dynamics import MachineDynamics
 from pneuvib.exceptions import InvalidParameterError, SteadyStateNotReachedError
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.machine_model import MachineModel
+from pneuvib.progress import Progress, ProgressCallback
 from pneuvib.simulation.time_simulation import SimulationSettings, TimeSimulation
 from pneuvib.simulation.trajectory import Trajectory
-from pneuvib.steady_state.ellipse import Ellipse
-from pneuvib.steady_state.harmonics import first_harmonic
+from pneuvib.ellipse.ellipse import Ellipse
+from pneuvib.ellipse.harmonics import first_harmonic
 
-ProgressCallback = Callable[[int, float], None]
 STALL_WINDOW = 10  # periods: the change has stalled when it fell by less than STALL_FACTOR over the last two windows
 STALL_FACTOR = 0.95
 
@@ -82,7 +82,8 @@ def steady_state_by_simulation(
         simulation: The configured time simulation.
         tolerance: Relative period-to-period change accepted [-].
         max_periods: Periods allowed before giving up.
-        progress: Called as progress(periods, change) after each period.
+        progress: Called after each period with its count (no total: the run ends on
+            convergence) and the figure ``change``.
 
     Raises:
         SteadyStateNotReachedError: Still not periodic after ``max_periods``, or the change
@@ -104,7 +105,7 @@ def steady_state_by_simulation(
             change = _relative_change(pieces[-2].cm[1:], last.cm[1:])
             changes.append(change)
             if progress is not None:
-                progress(periods, change)
+                progress(Progress(periods, None, "periods", {"change": change}))
             if change < tolerance:
                 break
             if _stalled(changes):

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import time as clock
 
-OUTPUTS = ("xa", "za", "phase_x", "phase_z", "a", "b", "alpha_deg", "mean_x", "mean_z")
+from pneuvib.ellipse.ellipse import REPORTED_OUTPUTS
+
+OUTPUTS = REPORTED_OUTPUTS + ("mean_x", "mean_z")  # a row's outputs: SI, α1 in degrees
 
 
 def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method: str, options: dict) -> list[dict]:
@@ -40,9 +42,8 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
         if isinstance(result, PneuvibError):
             row.update({key: float("nan") for key in OUTPUTS}, error=str(result))
             continue
-        values, mean = result.ellipse.as_dict(), result.mean
-        row.update({key: float(values[key]) for key in OUTPUTS[:7]})
-        row.update(mean_x=float(mean[0]), mean_z=float(mean[1]))
+        row.update({key: float(value) for key, value in result.ellipse.as_dict().items()})
+        row.update(mean_x=float(result.mean[0]), mean_z=float(result.mean[1]))
     wall = (clock.perf_counter() - start) / max(len(rows), 1)
     for row in rows:
         row["wall_s"] = wall

@@ -15,14 +15,15 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Optional, Sequence
 
 from pneuvib.exceptions import InvalidParameterError, SweepMismatchError
+from pneuvib.steady_state.methods import METHODS as STEADY_STATE_METHODS
 from pneuvib.sweep.design_points import GridAxis, design_points
 
-METHODS = ("linear", "periodic", "time")  # the steady-state methods a sweep offers (no "auto")
+METHODS = tuple(m for m in STEADY_STATE_METHODS if m != "auto")  # a sweep's rows each say which method made them
 # Each method's options and their defaults (time: relative period-to-period change, most
 # periods, integration steps per period; periodic: harmonics of the collocation).
 METHOD_OPTIONS = {
     "linear": {},
-    "periodic": {"harmonics": 3},
+    "periodic": {"harmonics": None},  # None: the collocation's default for the machine's drive model
     "time": {"tolerance": 1e-6, "max_periods": 200, "steps_per_period": 64},
 }
 FORMAT = 1  # version of the manifest's layout

@@ -8,14 +8,14 @@ import math
 import signal
 import time as clock
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Optional
 
 from pneuvib.exceptions import BackendNotInstalledError, InvalidParameterError, RunInterruptedError
+from pneuvib.progress import Progress, ProgressCallback
 from pneuvib.sweep.design_evaluation import evaluate_designs
 from pneuvib.sweep.result_store import ResultStore
 from pneuvib.sweep.sweep_definition import SweepDefinition
 
-ProgressCallback = Callable[[int, int], None]
 LARGEST_CHUNK = 256  # designs per Dask task; designs of one geometry in a task share their models
 # One thread per worker process: the designs' small dense algebra only loses to
 # BLAS threads fighting over the cores the other workers use.
@@ -70,8 +70,8 @@ def run_sweep(
         scheduler: Address of an existing dask scheduler; None starts a LocalCluster.
         workers: Worker processes of the LocalCluster (one thread each).
         flush_every: Seconds between writes of finished rows.
-        progress: Called as progress(stored, total) each time rows are written: the
-            definition's designs stored so far, out of all of them.
+        progress: Called each time rows are written with the definition's designs stored so
+            far, out of all of them.
 
     Raises:
         SweepMismatchError: The dataset holds another sweep (nothing is written).
@@ -94,7 +94,7 @@ def run_sweep(
     stored, failed, used = skipped, 0, 0
     evaluation = 0.0
     if progress is not None:
-        progress(stored, len(designs))
+        progress(Progress(stored, len(designs), "designs stored"))
     client = cluster = None
     buffer: list = []
     try:
@@ -146,7 +146,7 @@ def _flush(store: ResultStore, rows: list, progress: Optional[ProgressCallback],
     """Write ``rows``; report the new count; return how many were written."""
     store.append(rows)
     if progress is not None and rows:
-        progress(stored + len(rows), total)
+        progress(Progress(stored + len(rows), total, "designs stored"))
     return len(rows)
 
 
@@ -193,6 +193,6 @@ def chunk_size(designs: int, workers: int, method: str) -> int:
 
 
 def _warm_up() -> None:
-    import pneuvib.differentiable.periodic_orbit  # noqa: F401  (pinocchio, casadi)
+    import pneuvib.steady_state.periodic_orbit  # noqa: F401  (pinocchio, casadi)
     import pneuvib.linear.linear_model  # noqa: F401
     import pneuvib.steady_state.time_domain  # noqa: F401

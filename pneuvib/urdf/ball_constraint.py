@@ -13,7 +13,7 @@ of body A to point Q of body B::
     </robot>
 
 ``p_AP`` is in body A's link frame and ``p_BQ`` in body B's [m]. Pinocchio's
-URDF parser ignores these elements; :mod:`pneuvib.model.loader` reads them.
+URDF parser ignores these elements; :class:`pneuvib.model.ClosedChainModel` reads them.
 """
 
 from __future__ import annotations

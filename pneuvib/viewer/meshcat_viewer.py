@@ -23,12 +23,14 @@ from pneuvib.atomic_file import atomic_path
 from pneuvib.exceptions import BackendNotInstalledError
 from pneuvib.model.machine_model import MachineModel
 from pneuvib.urdf.machine_urdf import leg_link_names
-from pneuvib.viewer.base_viewer import BaseViewer
 from pneuvib.viewer.leg_drawing import LegDrawing
 from pneuvib.viewer.loopback_meshcat_server import LoopbackServer
 from pneuvib.viewer.playback import Playback
 
 ROOT = "pneuvib"
+CM_PATH_COLOUR = (0.85, 0.10, 0.10, 1.0)
+ELLIPSE_COLOUR = (0.10, 0.10, 0.10, 1.0)
+DEFAULT_TIME_SCALE = 1.0 / 20.0
 CAMERA_OFFSET = np.array([0.25, -1.05, 0.2])  # [m] from the target, world axes: a front view from slightly right and above
 
 
@@ -48,15 +50,19 @@ def _hex(rgba) -> int:
     return (r << 16) + (g << 8) + b
 
 
-class MeshcatViewer(BaseViewer):
-    """The machine in meshcat.
+class MeshcatViewer:
+    """The machine in meshcat: its configurations, motion, CM path and ellipse.
+
+    World frame z up; the machine moves in the x–z plane. Lines and markers are
+    drawn just in front of the platform (towards −y), where a front view shows them.
 
     Args:
         machine_model: The machine to show.
     """
 
     def __init__(self, machine_model: MachineModel):
-        super().__init__(machine_model)
+        self.machine_model = machine_model
+        self.front_y = -(machine_model.machine.platform.width / 2.0 + 0.02)  # [m], in front of the platform
         meshcat = _import_meshcat()
         from pinocchio.visualize import MeshcatVisualizer
 
@@ -83,7 +89,29 @@ class MeshcatViewer(BaseViewer):
         """The live viewer's address (127.0.0.1)."""
         return self.server.web_url
 
+    def in_front(self, points_xz: np.ndarray) -> np.ndarray:
+        """(x, z) points [m] → world points in front of the platform, shape (n, 3)."""
+        points_xz = np.asarray(points_xz, dtype=float)
+        return np.column_stack([points_xz[:, 0], np.full(len(points_xz), self.front_y), points_xz[:, 1]])
+
+    def show(self, playback: Playback, *, time_scale: float = DEFAULT_TIME_SCALE, repetitions: int = 1000) -> None:
+        """Show a playback: first frame, CM path, ellipse, caption and the animation."""
+        self.display(playback.configurations[0])
+        self.draw_polyline("cm_path", self.in_front(playback.cm_path), CM_PATH_COLOUR, closed=True)
+        if playback.ellipse is not None:
+            self.draw_polyline("ellipse", self.in_front(playback.ellipse), ELLIPSE_COLOUR, closed=True)
+        self.set_caption(playback.caption(time_scale))
+        self.animate(playback, time_scale=time_scale, repetitions=repetitions)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
     def display(self, q: np.ndarray) -> None:
+        """Place every body at configuration ``q``."""
         self._stretch_legs(q)
         self._pinocchio.display(q)
 
@@ -101,12 +129,14 @@ class MeshcatViewer(BaseViewer):
                 objects[index].meshScale = np.array([1.0, 1.0, scale])
 
     def draw_polyline(self, name: str, points: np.ndarray, rgba, *, closed: bool = False) -> None:
+        """Draw a line through world points [m], shape (n, 3)."""
         g = self._meshcat.geometry
         kind = g.LineLoop if closed else g.Line
         line = kind(g.PointsGeometry(np.asarray(points, dtype=np.float32).T), g.LineBasicMaterial(color=_hex(rgba), linewidth=2))
         self.visualizer[f"overlay/{name}"].set_object(line)
 
     def set_caption(self, text: str) -> None:
+        """Show a caption in the scene."""
         g, tf = self._meshcat.geometry, self._meshcat.transformations
         width, height = 0.9, 0.08  # [m]
         texture = g.ImageTexture(image=g.PngImage(_caption_png(text, width / height)))
@@ -116,6 +146,7 @@ class MeshcatViewer(BaseViewer):
         self.visualizer["overlay/caption"].set_transform(tf.translation_matrix([0.0, self.front_y, top]))
 
     def animate(self, playback: Playback, *, time_scale: float, repetitions: int) -> None:
+        """Play the configurations (``time_scale`` < 1 slows down)."""
         animation_module, tf, g = self._meshcat.animation, self._meshcat.transformations, self._meshcat.geometry
         spacing = playback.period / len(playback.time)  # [s] machine time between samples
         frame_rate = time_scale / spacing

@@ -3,15 +3,19 @@
 With x − x̄ = x_a cos(ωt + φ_x) and z − z̄ = z_a cos(ωt + φ_z) (world x–z
 plane, z up; the paper's Oy is our z), the CM traces an ellipse. This module
 computes its semi-axes a ≥ b and inclination α1 two ways: with the paper's
-Eqs. (3)–(5) (``../shared/paper/SUMMARY.md``, section 3) and from the
+Eqs. (3)–(5) (the paper's section 3) and from the
 principal axes of the harmonic motion (a singular value decomposition). The
-two agree; ``tests/test_ellipse.py`` checks it.
+two agree; ``tests/test_ellipse.py`` checks it. ``ELLIPSE_OUTPUTS`` names
+the ellipse's values wherever they travel as a vector (the periodic orbit's
+ellipse Function, its sensitivities, the optimiser), and ``REPORTED_OUTPUTS``
+as they are written (JSON, sweep columns), with α1 in degrees.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
+from typing import Sequence
 
 import numpy as np
 
@@ -49,8 +53,17 @@ class Ellipse:
         a, b, alpha = principal_axes(xa, phase_x, za, phase_z)
         return cls(xa=xa, za=za, phase_x=phase_x, phase_z=phase_z, a=a, b=b, alpha=alpha)
 
+    @classmethod
+    def from_vector(cls, values: Sequence[float]) -> "Ellipse":
+        """From its values in ``ELLIPSE_OUTPUTS`` order."""
+        return cls(*map(float, values))
+
+    def to_vector(self) -> np.ndarray:
+        """Its values in ``ELLIPSE_OUTPUTS`` order, shape (7,)."""
+        return np.array([getattr(self, name) for name in ELLIPSE_OUTPUTS])
+
     def as_dict(self) -> dict:
-        """Plain values for JSON: SI units and radians, plus ``alpha_deg``."""
+        """Plain values for JSON, keyed by ``REPORTED_OUTPUTS``: SI units and radians, α1 as ``alpha_deg``."""
         values = asdict(self)
         del values["alpha"]
         values["alpha_deg"] = self.alpha_deg
@@ -62,6 +75,11 @@ class Ellipse:
         return np.column_stack(
             [self.xa * np.cos(theta + self.phase_x), self.za * np.cos(theta + self.phase_z)]
         )
+
+
+ELLIPSE_OUTPUTS = tuple(f.name for f in fields(Ellipse))  # ("xa", "za", "phase_x", "phase_z", "a", "b", "alpha")
+REPORTED_OUTPUTS = tuple("alpha_deg" if name == "alpha" else name for name in ELLIPSE_OUTPUTS)
+LENGTH_OUTPUTS = ("xa", "za", "a", "b")  # the outputs that are lengths [m]
 
 
 def principal_axes(xa: float, phase_x: float, za: float, phase_z: float) -> tuple[float, float, float]:

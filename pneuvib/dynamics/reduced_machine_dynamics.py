@@ -17,8 +17,11 @@ Differentiating Qᵀ (RNEA(q, v, a) − τ) = 0 gives the exact Jacobians, from
 
 with λ = RNEA(q, v, a) − τ the closure forces in joint space. Every call is
 batched over samples (one Pinocchio pass per sample, the algebra vectorised).
-Design parameters p = (F0 [N], Δφ [rad], k [N/m], c [N s/m], ω [rad/s]);
-every leg has the spring k unless its ``charge_pressure`` fixes it.
+The leg forces τ and their derivatives come from the one force law
+(:mod:`pneuvib.forces`), so linear or gas springs and the ideal or the
+chamber drive all run here; the chambers' pressures w are auxiliary states
+with ẇ(y, ẏ, t, w; p) beside ÿ. Design parameters p = (F0 [N], Δφ [rad],
+k [N/m], c [N s/m], ω [rad/s]) (:mod:`pneuvib.machine.design_parameters`).
 """
 
 from __future__ import annotations
@@ -28,24 +31,17 @@ from dataclasses import dataclass, fields
 import numpy as np
 import pinocchio as pin
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.forces.leg_force_law import LegForceLaw
+from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.machine_model import MachineModel
 from pneuvib.model.pose_chart import PoseChart
-from pneuvib.pneumatics.gas_spring import charged_stiffnesses
-
-PARAMETER_NAMES = ("force_amplitude", "phase_offset", "stiffness", "damping", "angular_frequency")
-
-
-def nominal_parameters(machine: Machine) -> np.ndarray:
-    """p = (F0, Δφ, k, c, ω) of a machine."""
-    drive, supports = machine.drive, machine.supports
-    return np.array([drive.force_amplitude, drive.phase_offset, supports.stiffness, supports.damping, drive.angular_frequency])
 
 
 @dataclass(frozen=True)
 class ReducedDerivatives:
-    """ÿ = platform accelerations and their Jacobians.
+    """ÿ = platform accelerations, the auxiliary rates ẇ, and their Jacobians (a auxiliary states,
+    n_a actuators; a = 0 without chambers).
 
     Attributes:
         acceleration: (ẍ, z̈, γ̈), shape (3,).
@@ -53,6 +49,14 @@ class ReducedDerivatives:
         d_rate: ∂/∂(ẋ, ż, γ̇), shape (3, 3).
         d_time: ∂/∂t, shape (3,).
         d_parameters: ∂/∂p, shape (3, 5).
+        d_auxiliary: ∂/∂w, shape (3, a).
+        d_wave: ∂/∂(each actuator's drive wave sin(ωt − φ)), shape (3, n_a).
+        auxiliary_rate: ẇ, shape (a,).
+        auxiliary_d_pose, auxiliary_d_rate: ∂ẇ/∂y, ∂ẇ/∂ẏ, shape (a, 3).
+        auxiliary_d_time: ∂ẇ/∂t, shape (a,).
+        auxiliary_d_parameters: ∂ẇ/∂p, shape (a, 5).
+        auxiliary_d_auxiliary: ∂ẇ/∂w, shape (a, a).
+        auxiliary_d_wave: ∂ẇ/∂(drive waves), shape (a, n_a).
         strokes: Leg strokes [m], shape (n_legs,).
         d_strokes: ∂strokes/∂pose, shape (n_legs, 3).
         tangent: ∂q/∂pose in the tangent space, shape (nv, 3).
@@ -66,6 +70,15 @@ class ReducedDerivatives:
     d_rate: np.ndarray
     d_time: np.ndarray
     d_parameters: np.ndarray
+    d_auxiliary: np.ndarray
+    d_wave: np.ndarray
+    auxiliary_rate: np.ndarray
+    auxiliary_d_pose: np.ndarray
+    auxiliary_d_rate: np.ndarray
+    auxiliary_d_time: np.ndarray
+    auxiliary_d_parameters: np.ndarray
+    auxiliary_d_auxiliary: np.ndarray
+    auxiliary_d_wave: np.ndarray
     strokes: np.ndarray
     d_strokes: np.ndarray
     tangent: np.ndarray
@@ -79,49 +92,44 @@ class ReducedDerivatives:
 
 
 class ReducedMachineDynamics:
-    """Platform accelerations from platform pose, rates, time and design parameters.
+    """Platform accelerations (and chamber-pressure rates) from pose, rates, time, auxiliary states and design.
 
     Args:
-        machine: The machine; linear springs and the ideal drive (the
-            differentiable model does not cover ``supports.model = "gas"`` or
-            ``drive.model = "chamber"``).
+        machine: The machine, with any spring and drive model.
     """
 
     def __init__(self, machine: Machine):
-        if machine.supports.model != "linear":
-            raise InvalidParameterError("supports.model", machine.supports.model, "'linear' for the differentiable model")
-        if machine.drive.model != "ideal":
-            raise InvalidParameterError("drive.model", machine.drive.model, "'ideal' for the differentiable model")
         self.machine = machine
         self.machine_model = MachineModel(machine)
         self.chart = PoseChart(self.machine_model)
+        self.law = LegForceLaw(machine)
         mm = self.machine_model
         self.model = mm.model
         self.data = mm.model.createData()
         self.nv = mm.model.nv
         self.slide_q = np.array([leg.slide_q for leg in mm.legs])
         self.slide_v = np.array([leg.slide_v for leg in mm.legs])
-        legs = machine.legs
-        self.lag = np.array([1.0 if leg.actuator == "lag" else 0.0 for leg in legs])
-        self.driven = np.array([1.0 if leg.is_actuator else 0.0 for leg in legs])
-        self.fixed_stiffness = charged_stiffnesses(machine)  # NaN where the leg has the design's k
-        self.free_spring = np.isnan(self.fixed_stiffness)
+        self.auxiliary_size = self.law.auxiliary_size
         self.reference_pose = np.array([0.0, machine.geometry.pivot_height, 0.0])
         self.evaluations = 0
         self._reference_basis = self._rest_at_reference_basis()
 
-    def evaluate(self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray, *, sinusoid: bool = True) -> ReducedDerivatives:
-        """Platform accelerations and Jacobians at (pose, rate, t, p).
+    def evaluate(self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray, auxiliary=None, *, sinusoid: bool = True) -> ReducedDerivatives:
+        """Platform accelerations and Jacobians at (pose, rate, t, p[, w]).
 
         With ``sinusoid=False`` the actuators push with their mean force F0 only.
         """
-        return self.evaluate_samples(np.reshape(pose, (1, 3)), np.reshape(rate, (1, 3)), np.array([t]), p, sinusoid=sinusoid).sample(0)
+        auxiliary = None if auxiliary is None else np.reshape(auxiliary, (1, -1))
+        return self.evaluate_samples(np.reshape(pose, (1, 3)), np.reshape(rate, (1, 3)), np.array([t]), p, auxiliary,
+                                     sinusoid=sinusoid).sample(0)
 
     def at_reference_pose(self, parameters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """ÿ and ∂ÿ/∂y at rest at the reference pose under the mean drive force, for designs p (n, 5).
 
-        Every stroke is zero there, so both are affine in F0 and k (and free of Δφ, c and ω at
-        rest): three evaluations, made with the model, give them for any design. Shapes (n, 3), (n, 3, 3).
+        Every stroke is zero there, where a gas spring pushes with 0 and stiffens with the k it is
+        charged to and a chamber at rest pushes with F0, so both are affine in F0 and k (and free of
+        Δφ, c and ω at rest): three evaluations, made with the model, give them for any design.
+        Shapes (n, 3), (n, 3, 3).
         """
         parameters = np.atleast_2d(parameters)
         force, stiffness = parameters[:, 0], parameters[:, 2]
@@ -131,36 +139,38 @@ class ReducedMachineDynamics:
         )
 
     def _rest_at_reference_basis(self) -> list:
-        """(constant, per N of F0, per N/m of k) of ÿ and of ∂ÿ/∂y, at rest at the reference pose."""
-        basis = np.zeros((3, 5))
-        basis[1, 0] = basis[2, 2] = 1.0  # p = 0, then F0 = 1 N, then k = 1 N/m
-        r = self.evaluate_samples(np.tile(self.reference_pose, (3, 1)), np.zeros((3, 3)), np.zeros(3), basis, sinusoid=False)
+        """(constant, per N of F0, per N/m of k) of ÿ and of ∂ÿ/∂y, at rest at the reference pose
+        (where a gas spring's charge need not be reachable: see :meth:`at_reference_pose`)."""
+        basis = np.tile(nominal_vector(self.machine), (3, 1))
+        basis[:, 0], basis[:, 2] = [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]  # p = 0, then F0 = 1 N, then k = 1 N/m
+        r = self.evaluate_samples(np.tile(self.reference_pose, (3, 1)), np.zeros((3, 3)), np.zeros(3), basis, sinusoid=False,
+                                  checked=False)
         return [(value[0], value[1] - value[0], value[2] - value[0]) for value in (r.acceleration, r.d_pose)]
 
     def evaluate_samples(
-        self, poses: np.ndarray, rates: np.ndarray, times: np.ndarray, p: np.ndarray, *, sinusoid: bool = True
+        self, poses: np.ndarray, rates: np.ndarray, times: np.ndarray, p: np.ndarray, auxiliary=None, *, sinusoid: bool = True,
+        checked: bool = True,
     ) -> ReducedDerivatives:
-        """:meth:`evaluate` at m samples at once: poses and rates (m, 3), times (m,).
+        """:meth:`evaluate` at m samples at once: poses and rates (m, 3), times (m,), auxiliary states (m, a).
 
-        ``p`` is one design, shape (5,), or one per sample, shape (m, 5).
-        Every attribute of the result gains a leading axis of length m.
+        ``p`` is one design, shape (5,), or one per sample, shape (m, 5). Auxiliary states left out
+        are the chambers' pressures at rest (:meth:`LegForceLaw.rest_auxiliary`). Every attribute of
+        the result gains a leading axis of length m.
         """
         m = len(poses)
         self.evaluations += m
         p = np.asarray(p, dtype=float)
-        force_amplitude, phase_offset, stiffness, damping, omega = p.T[:, :, None] if p.ndim == 2 else p[:, None, None]
+        law = self.law
+        if auxiliary is None:
+            auxiliary = np.broadcast_to(law.rest_auxiliary(p), (m, law.auxiliary_size))
         chart = self.chart.samples(poses, rates)
         tangent, velocity = chart.tangent, chart.velocity
         slides = self.slide_v
-        # leg forces on the slides
         strokes, stroke_rates = chart.configuration[:, self.slide_q], velocity[:, slides]
-        spring = np.where(self.free_spring, stiffness, self.fixed_stiffness)
-        times = np.asarray(times, dtype=float)[:, None]
-        phase = omega * times - phase_offset * self.lag
-        drive_shape = self.driven * (np.sin(phase) + 1.0) if sinusoid else self.driven  # ∂(drive force)/∂F0
-        drive_rate = self.driven * force_amplitude * np.cos(phase) if sinusoid else np.zeros_like(phase)  # ∂/∂(ωt)
+        times = np.asarray(times, dtype=float)
+        legs = law.evaluate(strokes, stroke_rates, times, p, auxiliary, sinusoid=sinusoid, checked=checked)
         tau = np.zeros((m, self.nv))
-        tau[:, slides] = force_amplitude * drive_shape - spring * strokes - damping * stroke_rates
+        tau[:, slides] = legs.forces
         # projected inverse dynamics
         mass = np.empty((m, self.nv, self.nv))
         bias_force = np.empty((m, self.nv))
@@ -180,8 +190,8 @@ class ReducedMachineDynamics:
             d_q[j], d_v[j], _ = pin.computeRNEADerivatives(
                 self.model, self.data, chart.configuration[j], velocity[j], joint_acceleration[j] + chart.bias[j]
             )
-        d_q[:, slides, slides] += spring  # − ∂τ/∂q
-        d_v[:, slides, slides] += damping  # − ∂τ/∂v
+        d_q[:, slides, slides] -= legs.d_stroke  # − ∂τ/∂q
+        d_v[:, slides, slides] -= legs.d_rate  # − ∂τ/∂v
         d_tangent = chart.tangent_derivative
         d_pose = -inverse @ (
             np.einsum("mjik,mj->mik", d_tangent, closure_force)
@@ -193,22 +203,26 @@ class ReducedMachineDynamics:
             )
         )
         d_rate = -to_reduced @ (d_v @ tangent + mass @ chart.bias_rate)
-        slide_derivatives = np.empty((m, len(slides), 6))  # slide forces by (F0, Δφ, k, c, ω) and by t
-        slide_derivatives[..., 0] = drive_shape
-        slide_derivatives[..., 1] = -drive_rate * self.lag
-        slide_derivatives[..., 2] = -strokes * self.free_spring
-        slide_derivatives[..., 3] = -stroke_rates
-        slide_derivatives[..., 4] = drive_rate * times
-        slide_derivatives[..., 5] = drive_rate * omega
-        platform_derivatives = to_reduced[:, :, slides] @ slide_derivatives
+        to_slides = to_reduced[:, :, slides]  # ∂ÿ/∂(slide forces), (m, 3, n_legs)
+        extra = law.evaluate_auxiliary(strokes, stroke_rates, times, p, auxiliary, sinusoid=sinusoid)
+        d_strokes, d_stroke_rates = tangent[:, slides], chart.velocity_derivative[:, slides]  # by pose; ∂ṡ/∂ẏ = d_strokes
         return ReducedDerivatives(
             acceleration=acceleration,
             d_pose=d_pose,
             d_rate=d_rate,
-            d_time=platform_derivatives[:, :, 5],
-            d_parameters=platform_derivatives[:, :, :5],
+            d_time=np.einsum("mij,mj->mi", to_slides, legs.d_time),
+            d_parameters=to_slides @ legs.d_parameters,
+            d_auxiliary=to_slides @ legs.d_auxiliary,
+            d_wave=to_slides @ legs.d_wave,
+            auxiliary_rate=extra.rates,
+            auxiliary_d_pose=extra.d_stroke @ d_strokes + extra.d_rate @ d_stroke_rates,
+            auxiliary_d_rate=extra.d_rate @ d_strokes,
+            auxiliary_d_time=extra.d_time,
+            auxiliary_d_parameters=extra.d_parameters,
+            auxiliary_d_auxiliary=extra.d_auxiliary,
+            auxiliary_d_wave=extra.d_wave,
             strokes=strokes,
-            d_strokes=tangent[:, slides],
+            d_strokes=d_strokes,
             tangent=tangent,
             d_tau=to_reduced,
             reduced_mass=reduced_mass,

@@ -1,0 +1,313 @@
+"""The one force law of the legs: spring, damper and drive, vectorised over samples, with derivatives.
+
+Along each leg, lengthening positive [N]:
+
+    f = f_spring(s; k) − c ṡ + f_drive,
+
+* **spring**: linear, −k s, with k the design's stiffness or the stiffness
+  the leg's ``charge_pressure`` gives; or, with ``supports.model = "gas"``,
+  the leg's polytropic gas spring (:mod:`pneuvib.pneumatics.gas_spring`),
+  charged to give k (or to its own charge pressure). Every spring rests at
+  the reference pose (s = 0).
+* **damper**: −c ṡ on every leg.
+* **drive**, on the actuators: the ideal F0 (w + 1) with the drive wave
+  w = sin(ωt − φ), φ = Δφ on the ``lag`` actuator and 0 on the ``lead``; or,
+  with ``drive.model = "chamber"``, the force of a valve-fed cap chamber
+  whose pressure is an auxiliary state and which tracks that ideal force
+  (:mod:`pneuvib.pneumatics.chamber_drive`).
+
+Every dynamics route takes its leg forces from here: the full chain's time
+simulation, the reduced dynamics and through them the periodic orbit and the
+linear model, and the MuJoCo cross-check's drive. Design parameters are
+p = (F0, Δφ, k, c, ω) (:mod:`pneuvib.machine.design_parameters`), one design
+for all samples (shape (5,)) or one per sample (shape (m, 5)). Derivatives
+are exact, except the chamber's (its valve and flow laws are piecewise), which
+are central differences; at the valve's closed position those average the
+filling and venting gains, which is the first-harmonic (describing-function)
+gain of that asymmetric valve for small signals.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pneuvib.exceptions import PressureRangeError
+from pneuvib.machine.parameters import Machine
+from pneuvib.pneumatics.chamber_drive import ChamberDrive
+from pneuvib.pneumatics.gas_spring import GasSpring, charged_stiffnesses
+
+CHAMBER_STEPS = {"pressure": 1.0, "stroke": 1e-7, "rate": 1e-6, "ideal": 1e-3}  # central-difference steps [Pa, m, m/s, N]
+
+
+@dataclass(frozen=True)
+class ForceSamples:
+    """The legs' forces at m samples and their derivatives (n legs, n_a actuators, a auxiliary states).
+
+    Attributes:
+        forces: Along each leg [N], shape (m, n).
+        d_stroke: ∂f_i/∂s_i, each leg's force by its own stroke [N/m], shape (m, n).
+        d_rate: ∂f_i/∂ṡ_i [N s/m], shape (m, n).
+        d_time: ∂f/∂t [N/s], shape (m, n).
+        d_parameters: ∂f/∂p [SI], shape (m, n, 5).
+        d_wave: ∂f/∂w, by each actuator's drive wave w = sin(ωt − φ) [N], shape (m, n, n_a).
+        d_auxiliary: ∂f/∂(chamber pressures) [m²], shape (m, n, a).
+    """
+
+    forces: np.ndarray
+    d_stroke: np.ndarray
+    d_rate: np.ndarray
+    d_time: np.ndarray
+    d_parameters: np.ndarray
+    d_wave: np.ndarray
+    d_auxiliary: np.ndarray
+
+
+@dataclass(frozen=True)
+class AuxiliarySamples:
+    """The auxiliary states' rates (chamber ṗ [Pa/s]) at m samples and their derivatives.
+
+    Attributes:
+        rates: Shape (m, a).
+        d_stroke: By each leg's stroke, shape (m, a, n).
+        d_rate: By each leg's stroke rate, shape (m, a, n).
+        d_time: Shape (m, a).
+        d_parameters: Shape (m, a, 5).
+        d_wave: By each actuator's drive wave, shape (m, a, n_a).
+        d_auxiliary: Shape (m, a, a).
+    """
+
+    rates: np.ndarray
+    d_stroke: np.ndarray
+    d_rate: np.ndarray
+    d_time: np.ndarray
+    d_parameters: np.ndarray
+    d_wave: np.ndarray
+    d_auxiliary: np.ndarray
+
+
+class LegForceLaw:
+    """The leg forces of one machine, for any design p.
+
+    Args:
+        machine: The machine: its legs, spring and drive models and air data.
+
+    Raises:
+        PressureRangeError: A leg's own charge pressure is out of range.
+    """
+
+    def __init__(self, machine: Machine):
+        legs = machine.legs
+        self.n_legs = len(legs)
+        self.actuators = np.array([i for i, leg in enumerate(legs) if leg.is_actuator], dtype=int)
+        self.lag = np.array([1.0 if legs[i].actuator == "lag" else 0.0 for i in self.actuators])  # φ = Δφ · lag
+        self.fixed_stiffness = charged_stiffnesses(machine)  # NaN where the leg takes the design's k
+        self.free = np.isnan(self.fixed_stiffness)
+        self.gas = None
+        if machine.supports.model == "gas":
+            self.gas = [GasSpring.of_leg(machine, leg, charge_pressure=leg.charge_pressure or machine.pneumatics.atmospheric_pressure)
+                        for leg in legs]
+            self._slopes = [spring.charge_pressure_slope() for spring in self.gas]
+            self._fixed_charge = [leg.charge_pressure for leg in legs]
+        self.chamber = ChamberDrive(machine) if machine.drive.model == "chamber" else None
+
+    @property
+    def auxiliary_size(self) -> int:
+        """Number of auxiliary states (the chambers' pressures)."""
+        return 0 if self.chamber is None else self.chamber.size
+
+    # -- the pieces -------------------------------------------------------------------------
+
+    @staticmethod
+    def _columns(p, m: int):
+        """p as five (m, 1) columns."""
+        p = np.asarray(p, dtype=float)
+        p = np.broadcast_to(p, (m, 5)) if p.ndim == 1 else p
+        return [p[:, i : i + 1] for i in range(5)]
+
+    def phases(self, times, p, m: int) -> np.ndarray:
+        """The actuators' drive phases ωt − φ [rad], shape (m, n_a)."""
+        _, phase_offset, _, _, omega = self._columns(p, m)
+        return omega * np.asarray(times, dtype=float).reshape(m, 1) - phase_offset * self.lag
+
+    def ideal_drive(self, times, p, *, sinusoid: bool = True) -> np.ndarray:
+        """F0 (sin(ωt − φ) + 1) of each actuator [N], shape (m, n_a); F0 alone with ``sinusoid=False``."""
+        m = len(np.atleast_1d(times))
+        force = self._columns(p, m)[0]
+        wave = np.sin(self.phases(times, p, m)) if sinusoid else 0.0
+        return force * (wave + 1.0) * np.ones((1, len(self.actuators)))
+
+    def charge_pressures(self, p, m: int, *, checked: bool = True) -> list:
+        """Each gas spring's cap-side charge p10 [Pa abs] for the designs, as (m, 1) columns.
+
+        ``checked=False`` skips the range check: only for formulas that stay exact beyond the
+        range (at zero stroke a gas spring's force is 0 and its stiffness the affine k(p10)).
+
+        Raises:
+            PressureRangeError: A design's stiffness needs a charge outside the cylinder's range.
+        """
+        stiffness = self._columns(p, m)[2]
+        pressures = []
+        for spring, (slope, offset), fixed in zip(self.gas, self._slopes, self._fixed_charge):
+            if fixed is not None:
+                pressures.append(np.full((m, 1), fixed))
+                continue
+            pressure = (stiffness - offset) / slope
+            low, high = spring.pressure_range
+            bad = (pressure < low) | (pressure > high)
+            if checked and np.any(bad):
+                value = float(stiffness[np.argmax(bad), 0])
+                raise PressureRangeError(spring.leg, "stiffness", value, (slope * low + offset, slope * high + offset), "N/m")
+            pressures.append(pressure)
+        return pressures
+
+    def _springs(self, strokes, p, m: int, derivatives: bool, checked: bool = True):
+        """Spring forces (m, n) and, if asked, (∂f/∂s, ∂f/∂k)."""
+        if self.gas is None:
+            stiffness = np.where(self.free, self._columns(p, m)[2], self.fixed_stiffness)
+            forces = -stiffness * strokes
+            return (forces, -stiffness, -strokes * self.free) if derivatives else (forces,)
+        pressures = self.charge_pressures(p, m, checked=checked)
+        forces = np.hstack([spring.force(strokes[:, i : i + 1], p10) for i, (spring, p10) in enumerate(zip(self.gas, pressures))])
+        if not derivatives:
+            return (forces,)
+        d_stroke, d_stiffness = np.empty_like(forces), np.zeros_like(forces)
+        for i, (spring, p10) in enumerate(zip(self.gas, pressures)):
+            by_stroke, by_charge = spring.force_derivatives(strokes[:, i : i + 1], p10)
+            d_stroke[:, i : i + 1] = by_stroke
+            if self._fixed_charge[i] is None:
+                d_stiffness[:, i : i + 1] = by_charge / self._slopes[i][0]
+        return forces, d_stroke, d_stiffness
+
+    def reference_stiffness(self, p) -> np.ndarray:
+        """Each leg's small-signal spring stiffness at the reference pose [N/m], shape (n,): the
+        design's k, or the leg's own where its charge pressure fixes it (linear and gas springs alike)."""
+        return np.where(self.free, float(np.asarray(p, dtype=float)[2]), self.fixed_stiffness)
+
+    # -- forces -------------------------------------------------------------------------------
+
+    def forces(self, strokes, rates, times, p, auxiliary=None, *, sinusoid: bool = True) -> np.ndarray:
+        """Along each leg [N], shape (m, n), from strokes and stroke rates (m, n) [m, m/s], times (m,) [s],
+        designs p and the chamber pressures (m, a) [Pa abs], if any."""
+        strokes, rates = np.atleast_2d(strokes), np.atleast_2d(rates)
+        m = len(strokes)
+        damping = self._columns(p, m)[3]
+        total = self._springs(strokes, p, m, False)[0] - damping * rates
+        if self.chamber is None:
+            total[:, self.actuators] += self.ideal_drive(times, p, sinusoid=sinusoid)
+        else:
+            total[:, self.actuators] += self.chamber.forces(np.atleast_2d(auxiliary))
+        return total
+
+    def evaluate(self, strokes, rates, times, p, auxiliary=None, *, sinusoid: bool = True, checked: bool = True) -> ForceSamples:
+        """:meth:`forces` with their derivatives (``checked``: see :meth:`charge_pressures`)."""
+        strokes, rates = np.atleast_2d(strokes), np.atleast_2d(rates)
+        m, n, actuators = len(strokes), self.n_legs, self.actuators
+        times = np.asarray(times, dtype=float).reshape(m, 1)
+        force_amplitude, _, _, damping, omega = self._columns(p, m)
+        springs, d_stroke, d_stiffness = self._springs(strokes, p, m, True, checked)
+        forces = springs - damping * rates
+        d_parameters = np.zeros((m, n, 5))
+        d_parameters[:, :, 2] = d_stiffness
+        d_parameters[:, :, 3] = -rates
+        d_time = np.zeros((m, n))
+        d_wave = np.zeros((m, n, len(actuators)))
+        a = self.auxiliary_size
+        d_auxiliary = np.zeros((m, n, a))
+        if self.chamber is None:
+            phases = self.phases(times, p, m)
+            wave = np.sin(phases) if sinusoid else np.zeros_like(phases)
+            slope = np.cos(phases) if sinusoid else np.zeros_like(phases)  # ∂w/∂(ωt − φ)
+            forces[:, actuators] += force_amplitude * (wave + 1.0)
+            d_parameters[:, actuators, 0] = wave + 1.0
+            d_parameters[:, actuators, 1] = -force_amplitude * slope * self.lag
+            d_parameters[:, actuators, 4] = force_amplitude * slope * times
+            d_time[:, actuators] = force_amplitude * slope * omega
+            d_wave[:, actuators, np.arange(len(actuators))] = force_amplitude
+        else:
+            forces[:, actuators] += self.chamber.forces(np.atleast_2d(auxiliary))
+            d_auxiliary[:, actuators, np.arange(a)] = self.chamber.area
+        return ForceSamples(forces, d_stroke, -damping * np.ones((1, n)), d_time, d_parameters, d_wave, d_auxiliary)
+
+    # -- auxiliary states (chamber pressures) ---------------------------------------------------
+
+    def initial_auxiliary(self, p) -> np.ndarray:
+        """The auxiliary states at t = 0: the chambers at the pressures of the ideal drive, shape (a,)."""
+        if self.chamber is None:
+            return np.zeros(0)
+        return self.chamber.initial_pressures(self.ideal_drive(np.zeros(1), p))[0]
+
+    def rest_auxiliary(self, p) -> np.ndarray:
+        """The auxiliary states at rest under the mean drive F0 (valves shut): shape (a,) for one
+        design p (5,), (m, a) for designs p (m, 5)."""
+        p = np.asarray(p, dtype=float)
+        m = 1 if p.ndim == 1 else len(p)
+        if self.chamber is None:
+            rest = np.zeros((m, 0))
+        else:
+            rest = self.chamber.reference_pressure(self.ideal_drive(np.zeros(m), p, sinusoid=False))
+        return rest[0] if p.ndim == 1 else rest
+
+    def auxiliary_rates(self, strokes, rates, times, p, auxiliary, *, sinusoid: bool = True) -> np.ndarray:
+        """The chambers' ṗ [Pa/s], shape (m, a) (shape (m, 0) without chambers)."""
+        strokes = np.atleast_2d(strokes)
+        if self.chamber is None:
+            return np.zeros((len(strokes), 0))
+        act = self.actuators
+        return self.chamber.pressure_rates(self.ideal_drive(times, p, sinusoid=sinusoid), np.atleast_2d(auxiliary), strokes[:, act],
+                                           np.atleast_2d(rates)[:, act])
+
+    def evaluate_auxiliary(self, strokes, rates, times, p, auxiliary, *, sinusoid: bool = True) -> AuxiliarySamples:
+        """:meth:`auxiliary_rates` with their derivatives (central differences, see the module's notes)."""
+        strokes, rates = np.atleast_2d(strokes), np.atleast_2d(rates)
+        m, n, a, n_a = len(strokes), self.n_legs, self.auxiliary_size, len(self.actuators)
+        if self.chamber is None:
+            empty = np.zeros((m, 0))
+            return AuxiliarySamples(empty, np.zeros((m, 0, n)), np.zeros((m, 0, n)), empty, np.zeros((m, 0, 5)), np.zeros((m, 0, n_a)),
+                                    np.zeros((m, 0, 0)))
+        act, chamber = self.actuators, self.chamber
+        times = np.asarray(times, dtype=float).reshape(m, 1)
+        pressures = np.atleast_2d(auxiliary)
+        ideal = self.ideal_drive(times[:, 0], p, sinusoid=sinusoid)
+        s, r = strokes[:, act], rates[:, act]
+
+        def rates_at(ideal_, pressures_, s_, r_):
+            return chamber.pressure_rates(ideal_, pressures_, s_, r_)
+
+        def central(argument: int, step: float) -> np.ndarray:  # (m, a, a) by each chamber's own input
+            result = np.zeros((m, a, a))
+            for j in range(a):
+                shifted = [ideal, pressures, s, r]
+                up, down = [x.copy() for x in shifted], [x.copy() for x in shifted]
+                up[argument][:, j] += step
+                down[argument][:, j] -= step
+                result[:, :, j] = (rates_at(*up) - rates_at(*down)) / (2.0 * step)
+            return result
+
+        by_ideal = central(0, CHAMBER_STEPS["ideal"])
+        d_auxiliary = central(1, CHAMBER_STEPS["pressure"])
+        d_stroke, d_rate = np.zeros((m, a, n)), np.zeros((m, a, n))
+        d_stroke[:, :, act] = central(2, CHAMBER_STEPS["stroke"])
+        d_rate[:, :, act] = central(3, CHAMBER_STEPS["rate"])
+        force_amplitude, _, _, _, omega = self._columns(p, m)
+        phases = self.phases(times, p, m)
+        wave = np.sin(phases) if sinusoid else np.zeros_like(phases)
+        slope = np.cos(phases) if sinusoid else np.zeros_like(phases)
+        d_wave = by_ideal * force_amplitude[:, :, None]  # ideal = F0 (w + 1)
+        d_parameters = np.zeros((m, a, 5))
+        d_parameters[:, :, 0] = np.einsum("mij,mj->mi", by_ideal, wave + 1.0)
+        d_parameters[:, :, 1] = np.einsum("mij,mj->mi", d_wave, -slope * self.lag)
+        d_parameters[:, :, 4] = np.einsum("mij,mj->mi", d_wave, slope * times)
+        d_time = np.einsum("mij,mj->mi", d_wave, slope * omega)
+        return AuxiliarySamples(rates_at(ideal, pressures, s, r), d_stroke, d_rate, d_time, d_parameters, d_wave, d_auxiliary)
+
+    # -- energy ---------------------------------------------------------------------------------
+
+    def spring_energy(self, strokes, p) -> float:
+        """Elastic energy stored in the springs from the reference pose [J], for one sample of strokes (n,)."""
+        strokes = np.asarray(strokes, dtype=float)
+        if self.gas is None:
+            return 0.5 * float(np.sum(self.reference_stiffness(p) * strokes**2))
+        pressures = self.charge_pressures(p, 1)
+        return float(sum(spring.charged(float(p10[0, 0])).energy(s) for spring, p10, s in zip(self.gas, pressures, strokes)))

@@ -1,0 +1,256 @@
+"""The periodic steady state by Fourier collocation over one period, solved by Newton's method.
+
+The platform pose over a period is represented by its values Y at M = 2H + 1
+equally spaced phases θ_j = 2πj/M (a trigonometric interpolant of H
+harmonics, periodic by construction), and so are the chambers' pressures W
+when the drive is valve-fed. With D the spectral derivative d/dθ, the rates
+and accelerations are ω D Y and ω² D² Y, and the collocation residual
+
+    R_j = ω² (D² Y)_j − ÿ(Y_j, ω (D Y)_j, θ_j / ω, W_j; p),
+    S_j = [ω (D W)_j − ẇ(Y_j, ω (D Y)_j, θ_j / ω, W_j; p)] / (ω p_atm),
+
+is a square system in (Y, W), solved by ``casadi.rootfinder`` (Newton's
+method) with the exact Jacobian of the reduced dynamics
+(:mod:`pneuvib.dynamics.reduced_machine_dynamics`, all M samples in one
+batched call), starting from the linear model's orbit. No transient is
+simulated. The ellipse is a named CasADi Function of Y, and its sensitivities
+to p come from CasADi's derivative of the rootfinder (the implicit function
+theorem). S is scaled by ω p_atm so that one tolerance serves both: 1e-9 is
+1e-9 m/s² of acceleration and 1e-9 p_atm of pressure change per radian. A
+valve-fed drive's pressures have sharp features where the valve saturates,
+so its orbits keep more harmonics by default (``CHAMBER_HARMONICS``).
+"""
+
+from __future__ import annotations
+
+import time as clock
+from dataclasses import dataclass
+from typing import Optional
+
+import casadi
+import numpy as np
+
+from pneuvib.dynamics.jacobian_callback import JacobianCallback
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse
+from pneuvib.linear.linear_model import LinearModel
+from pneuvib.machine.design_parameters import NAMES, nominal_vector
+from pneuvib.machine.parameters import Machine
+
+DEFAULT_HARMONICS = 3  # enough for the ideal drive: 6e-12 against the time simulation's converged ellipse
+CHAMBER_HARMONICS = 8  # the chamber drive: 2e-5 against the converged time simulation (3 harmonics: 2e-3)
+DEFAULT_SOLVER_OPTIONS = {
+    "abstol": 1e-9,  # [m/s², Pa/s] largest residual, against accelerations of tens of m/s²
+    "max_iter": 30,
+    "error_on_fail": False,
+}
+# IPOPT's options for the design problems that embed the collocation as a constraint.
+IPOPT_OPTIONS = {
+    "ipopt.print_level": 0,
+    "ipopt.sb": "yes",
+    "print_time": False,
+    "ipopt.hessian_approximation": "limited-memory",
+    "ipopt.tol": 1e-9,
+    "ipopt.constr_viol_tol": 1e-9,
+}
+
+
+def spectral_derivative(samples: int) -> np.ndarray:
+    """d/dθ of the trigonometric interpolant through ``samples`` (odd) equally spaced values."""
+    wavenumbers = np.fft.fftfreq(samples, d=1.0 / samples)
+    identity = np.eye(samples)
+    return np.real(np.fft.ifft(1j * wavenumbers[:, None] * np.fft.fft(identity, axis=0), axis=0))
+
+
+def block_diagonal(blocks: np.ndarray) -> np.ndarray:
+    """The block-diagonal matrix of a stack of m (r, c) blocks, shape (m r, m c)."""
+    m, rows, columns = blocks.shape
+    result = np.zeros((m, rows, m, columns))
+    result[np.arange(m), :, np.arange(m), :] = blocks
+    return result.reshape(m * rows, m * columns)
+
+
+def ellipse_function(samples: int) -> casadi.Function:
+    """CasADi Function 'ellipse': Y (3 M, pose samples interleaved) → (xa, za, φx, φz, a, b, α1)."""
+    y = casadi.MX.sym("Y", 3 * samples)
+    theta = 2.0 * np.pi * np.arange(samples) / samples
+    cos, sin = np.cos(theta), np.sin(theta)
+    outputs = []
+    coefficients = []
+    for axis in (0, 1):
+        values = y[axis::3]
+        real = 2.0 / samples * casadi.dot(casadi.DM(cos), values)  # c = (2/M) Σ y e^{−iθ}
+        imaginary = -2.0 / samples * casadi.dot(casadi.DM(sin), values)
+        coefficients.append((real, imaginary))
+        outputs.append(casadi.sqrt(real**2 + imaginary**2))
+    outputs += [casadi.atan2(imag, real) for real, imag in coefficients]
+    (rx, ix), (rz, iz) = coefficients
+    # r(θ) = C (cos θ, −sin θ) with C = [[rx, ix], [rz, iz]]; axes from the eigenvalues of C Cᵀ
+    p, q, r = rx**2 + ix**2, rx * rz + ix * iz, rz**2 + iz**2
+    root = casadi.sqrt(((p - r) / 2) ** 2 + q**2)
+    outputs += [casadi.sqrt((p + r) / 2 + root), casadi.sqrt(casadi.fmax((p + r) / 2 - root, 0.0)), 0.5 * casadi.atan2(2 * q, p - r)]
+    return casadi.Function("ellipse", [y], [casadi.vertcat(*outputs)], ["Y"], ["ellipse"])
+
+
+@dataclass(frozen=True)
+class PeriodicSteadyState:
+    """A periodic orbit found by collocation (also when Newton did not converge: its last iterate).
+
+    Attributes:
+        ellipse: First-harmonic CM ellipse (world x–z plane).
+        mean: Centre of oscillation (x̄, z̄) [m], shape (2,).
+        samples: Pose samples Y over one period, shape (M, 3).
+        auxiliary: The chambers' pressures W at the samples [Pa abs], shape (M, a).
+        state: The collocation's unknowns (Y then W, flattened), a warm start for a neighbour.
+        parameters: p = (F0, Δφ, k, c, ω).
+        sensitivities: ∂ellipse/∂p in ``ELLIPSE_OUTPUTS`` × ``NAMES`` order, shape (7, 5).
+        strokes: Leg strokes at the samples [m], shape (M, n_legs).
+        status: The rootfinder's return status.
+        success: Newton converged.
+        iterations: Newton iterations.
+        residual: Largest collocation residual [m/s²; the pressures' scaled, see the module].
+        evaluations: Reduced-dynamics evaluations (each with its Jacobian).
+        wall_s: Wall time [s].
+    """
+
+    ellipse: Ellipse
+    mean: np.ndarray
+    samples: np.ndarray
+    auxiliary: np.ndarray
+    state: np.ndarray
+    parameters: np.ndarray
+    sensitivities: np.ndarray
+    strokes: np.ndarray
+    status: str
+    success: bool
+    iterations: int
+    residual: float
+    evaluations: int
+    wall_s: float
+
+    def sensitivity(self, output: str, parameter: str) -> float:
+        """∂output/∂parameter, by names from ``ELLIPSE_OUTPUTS`` and ``NAMES``."""
+        return float(self.sensitivities[ELLIPSE_OUTPUTS.index(output), NAMES.index(parameter)])
+
+
+class PeriodicOrbit:
+    """Collocation of the periodic steady state, as named CasADi Functions.
+
+    Args:
+        machine: The machine (any spring and drive model).
+        harmonics: H, harmonics kept (M = 2H + 1 collocation points); None takes
+            ``DEFAULT_HARMONICS``, or ``CHAMBER_HARMONICS`` for a valve-fed drive.
+        solver_options: Options passed straight to ``casadi.rootfinder(..., "newton", ...)``,
+            on top of :data:`DEFAULT_SOLVER_OPTIONS`.
+    """
+
+    def __init__(self, machine: Machine, *, harmonics: Optional[int] = None, solver_options: Optional[dict] = None):
+        self.machine = machine
+        self.dynamics = ReducedMachineDynamics(machine)
+        if harmonics is None:
+            harmonics = CHAMBER_HARMONICS if self.dynamics.auxiliary_size else DEFAULT_HARMONICS
+        self.samples = 2 * harmonics + 1
+        self.auxiliary_size = self.dynamics.auxiliary_size
+        self.state_size = (3 + self.auxiliary_size) * self.samples
+        self.theta = 2.0 * np.pi * np.arange(self.samples) / self.samples
+        self.derivative = spectral_derivative(self.samples)
+        self.second_derivative = self.derivative @ self.derivative
+        self.n_legs = len(machine.legs)
+        self.pressure_scale = machine.pneumatics.atmospheric_pressure  # [Pa]
+        self.residual = JacobianCallback(
+            "collocation_residual_and_strokes", [self.state_size, 5], self.state_size + self.samples * self.n_legs, self._residual
+        )
+        self.ellipse_of_poses = ellipse_function(self.samples)
+        x, p = casadi.MX.sym("x", self.state_size), casadi.MX.sym("p", 5)
+        self.ellipse = casadi.Function("ellipse", [x], [self.ellipse_of_poses(x[: 3 * self.samples])], ["x"], ["ellipse"])
+        self.solver_options = {**DEFAULT_SOLVER_OPTIONS, **(solver_options or {})}
+        residual = casadi.Function("collocation", [x, p], [self.collocation(x, p)], ["x", "p"], ["residual"])
+        self.solver = casadi.rootfinder("periodic_orbit", "newton", residual, self.solver_options)
+        guess = casadi.MX.sym("guess", self.state_size)
+        solution = self.solver(guess, p)
+        self._sensitivity = casadi.Function("ellipse_sensitivity", [guess, p], [casadi.jacobian(self.ellipse(solution), p)])
+
+    def collocation(self, x, p):
+        """The collocation residual (R, S) at the unknowns x = (Y, W) (CasADi expression)."""
+        return self.residual(x, p)[: self.state_size]
+
+    def strokes(self, x, p):
+        """Leg strokes at the samples, sample-major (CasADi expression) [m]."""
+        return self.residual(x, p)[self.state_size :]
+
+    def _residual(self, x: np.ndarray, p: np.ndarray):
+        """[R; S; strokes] with their Jacobians [∂/∂x, ∂/∂p]."""
+        m, n_legs, a = self.samples, self.n_legs, self.auxiliary_size
+        omega = p[4]
+        poses = x[: 3 * m].reshape(m, 3)
+        pressures = x[3 * m :].reshape(m, a)
+        phase_rates, phase_accelerations = self.derivative @ poses, self.second_derivative @ poses  # d/dθ, d²/dθ²
+        pressure_rates = self.derivative @ pressures
+        r = self.dynamics.evaluate_samples(poses, omega * phase_rates, self.theta / omega, p, pressures if a else None)
+        residual = omega**2 * phase_accelerations - r.acceleration
+        auxiliary_residual = omega * pressure_rates - r.auxiliary_rate
+        # ∂R_j/∂Y_k = ω² D²_jk I − ω D_jk ∂ÿ_j/∂ẏ − δ_jk ∂ÿ_j/∂y;  ∂R_j/∂W_k = −δ_jk ∂ÿ_j/∂w
+        d_y = np.kron(omega**2 * self.second_derivative, np.eye(3))
+        d_y -= omega * np.einsum("jk,jab->jakb", self.derivative, r.d_rate).reshape(3 * m, 3 * m)
+        d_y -= block_diagonal(r.d_pose)
+        d_w = -block_diagonal(r.d_auxiliary)
+        # ∂S_j/∂Y_k = −ω D_jk ∂ẇ_j/∂ẏ − δ_jk ∂ẇ_j/∂y;  ∂S_j/∂W_k = ω D_jk I − δ_jk ∂ẇ_j/∂w
+        scale = 1.0 / (omega * self.pressure_scale)
+        s_y = scale * (-omega * np.einsum("jk,jab->jakb", self.derivative, r.auxiliary_d_rate).reshape(a * m, 3 * m)
+                       - block_diagonal(r.auxiliary_d_pose))
+        s_w = scale * (np.kron(omega * self.derivative, np.eye(a)) - block_diagonal(r.auxiliary_d_auxiliary))
+        d_p = -r.d_parameters
+        d_p[:, :, 4] += (
+            2.0 * omega * phase_accelerations
+            - np.einsum("jab,jb->ja", r.d_rate, phase_rates)
+            + r.d_time * (self.theta / omega**2)[:, None]
+        )
+        s_p = -r.auxiliary_d_parameters
+        s_p[:, :, 4] += pressure_rates - np.einsum("jab,jb->ja", r.auxiliary_d_rate, phase_rates) + r.auxiliary_d_time * (self.theta / omega**2)[:, None]
+        s_p = scale * s_p
+        s_p[:, :, 4] -= auxiliary_residual * scale / omega  # the scale's own ∂/∂ω
+        value = np.r_[residual.ravel(), scale * auxiliary_residual.ravel(), r.strokes.ravel()]
+        d_value_x = np.vstack([np.hstack([d_y, d_w]), np.hstack([s_y, s_w]), np.hstack([block_diagonal(r.d_strokes), np.zeros((m * n_legs, a * m))])])
+        d_value_p = np.vstack([d_p.reshape(3 * m, 5), s_p.reshape(a * m, 5), np.zeros((m * n_legs, 5))])
+        return value, [d_value_x, d_value_p]
+
+    def initial_guess(self, parameters: np.ndarray) -> np.ndarray:
+        """The linear model's orbit at the collocation phases: y0 + Re(Y e^{iθ}) and w0 + Re(W e^{iθ})."""
+        response = LinearModel(self.machine, parameters, dynamics=self.dynamics).response()
+        phases = np.exp(1j * self.theta)
+        orbit = response.equilibrium + np.real(np.outer(phases, response.amplitudes))
+        pressures = response.auxiliary_mean + np.real(np.outer(phases, response.auxiliary_amplitudes))
+        return np.r_[orbit.ravel(), pressures.ravel()]
+
+    def solve(self, parameters: Optional[np.ndarray] = None, guess: Optional[np.ndarray] = None) -> PeriodicSteadyState:
+        """The periodic orbit at p (default: the machine's nominal parameters).
+
+        A failed solve still returns the last iterate, with its status.
+        """
+        p = nominal_vector(self.machine) if parameters is None else np.asarray(parameters, dtype=float)
+        start_evaluations = self.dynamics.evaluations
+        start = clock.perf_counter()
+        x0 = self.initial_guess(p) if guess is None else np.asarray(guess, dtype=float).ravel()
+        x = np.array(self.solver(x0, p)).ravel()
+        stats = self.solver.stats()
+        success = bool(stats.get("success", False))
+        sensitivities = np.array(self._sensitivity(x, p)) if success else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan)
+        value, _ = self.residual.value_and_jacobians(x, p)
+        n, m = self.state_size, self.samples
+        poses = x[: 3 * m].reshape(m, 3)
+        return PeriodicSteadyState(
+            ellipse=Ellipse.from_vector(np.array(self.ellipse(x)).ravel()),
+            mean=poses[:, :2].mean(axis=0),
+            samples=poses,
+            auxiliary=x[3 * m :].reshape(m, self.auxiliary_size),
+            state=x,
+            parameters=p,
+            sensitivities=sensitivities,
+            strokes=value[n:].reshape(m, self.n_legs),
+            status=str(stats.get("return_status", "")),
+            success=success,
+            iterations=int(stats.get("iter_count", stats.get("n_iter", -1))),
+            residual=float(np.max(np.abs(value[:n]))),
+            evaluations=self.dynamics.evaluations - start_evaluations,
+            wall_s=clock.perf_counter() - start,
+        )
