@@ -69,6 +69,34 @@ def test_the_subpackages_import_without_cycles():
     assert cycle is None, f"import cycle {' -> '.join(cycle)}: " + "; ".join(where)
 
 
+def module_graph() -> dict[str, dict[str, int]]:
+    """module → {imported pneuvib module: line}, leaving out a package's edges to and from its own
+    children (an ``__init__`` re-exports them)."""
+    graph: dict[str, dict[str, int]] = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        module = ".".join(path.relative_to(REPOSITORY).with_suffix("").parts).removesuffix(".__init__")
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module and node.module.startswith("pneuvib"):
+                targets = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+            elif isinstance(node, ast.Import):
+                targets = [alias.name for alias in node.names if alias.name.startswith("pneuvib")]
+            else:
+                continue
+            for target in targets:
+                known = (REPOSITORY / (target.replace(".", "/") + ".py")).exists() or (REPOSITORY / target.replace(".", "/")).is_dir()
+                related = module.startswith(target + ".") or target.startswith(module + ".")
+                if known and target != module and not related:
+                    graph.setdefault(module, {})[target] = node.lineno
+    return graph
+
+
+def test_the_modules_import_without_cycles():
+    """Within a subpackage too (machine.parameters and machine.machine_file once imported each other)."""
+    graph = module_graph()
+    cycle = find_cycle(graph)
+    assert cycle is None, "import cycle " + " -> ".join(cycle)
+
+
 def test_the_cycle_finder_finds_a_planted_cycle():
     assert find_cycle({"a": {"b": ""}, "b": {"c": ""}, "c": {"a": ""}}) == ["a", "b", "c", "a"]
     assert find_cycle({"a": {"b": ""}, "b": {"c": ""}}) is None

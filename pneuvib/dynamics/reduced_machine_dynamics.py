@@ -170,7 +170,7 @@ class ReducedMachineDynamics:
         times = np.asarray(times, dtype=float)
         legs = law.evaluate(strokes, stroke_rates, times, p, auxiliary, sinusoid=sinusoid, checked=checked)
         tau = np.zeros((m, self.nv))
-        tau[:, slides] = legs.forces
+        tau[:, slides] = legs.values
         # projected inverse dynamics
         mass = np.empty((m, self.nv, self.nv))
         bias_force = np.empty((m, self.nv))
@@ -214,7 +214,7 @@ class ReducedMachineDynamics:
             d_parameters=to_slides @ legs.d_parameters,
             d_auxiliary=to_slides @ legs.d_auxiliary,
             d_wave=to_slides @ legs.d_wave,
-            auxiliary_rate=extra.rates,
+            auxiliary_rate=extra.values,
             auxiliary_d_pose=extra.d_stroke @ d_strokes + extra.d_rate @ d_stroke_rates,
             auxiliary_d_rate=extra.d_rate @ d_strokes,
             auxiliary_d_time=extra.d_time,

@@ -42,43 +42,23 @@ CHAMBER_STEPS = {"pressure": 1.0, "stroke": 1e-7, "rate": 1e-6, "ideal": 1e-3}  
 
 
 @dataclass(frozen=True)
-class ForceSamples:
-    """The legs' forces at m samples and their derivatives (n legs, n_a actuators, a auxiliary states).
+class LawSamples:
+    """One output of the force law at m samples and its derivatives (n legs, n_a actuators, a
+    auxiliary states): the leg forces [N], shape (m, n), or the chambers' pressure rates [Pa/s],
+    shape (m, a). Each derivative has the output's shape followed by its argument's.
 
     Attributes:
-        forces: Along each leg [N], shape (m, n).
-        d_stroke: ∂f_i/∂s_i, each leg's force by its own stroke [N/m], shape (m, n).
-        d_rate: ∂f_i/∂ṡ_i [N s/m], shape (m, n).
-        d_time: ∂f/∂t [N/s], shape (m, n).
-        d_parameters: ∂f/∂p [SI], shape (m, n, 5).
-        d_wave: ∂f/∂w, by each actuator's drive wave w = sin(ωt − φ) [N], shape (m, n, n_a).
-        d_auxiliary: ∂f/∂(chamber pressures) [m²], shape (m, n, a).
+        values: The output, shape (m, k).
+        d_stroke: By the legs' strokes: (m, n) for the forces (each leg's force depends on its own
+            stroke only), (m, a, n) for the pressure rates.
+        d_rate: By the legs' stroke rates, shaped as ``d_stroke``.
+        d_time: By time, shape (m, k).
+        d_parameters: By p, shape (m, k, 5).
+        d_wave: By each actuator's drive wave w = sin(ωt − φ), shape (m, k, n_a).
+        d_auxiliary: By the chambers' pressures, shape (m, k, a).
     """
 
-    forces: np.ndarray
-    d_stroke: np.ndarray
-    d_rate: np.ndarray
-    d_time: np.ndarray
-    d_parameters: np.ndarray
-    d_wave: np.ndarray
-    d_auxiliary: np.ndarray
-
-
-@dataclass(frozen=True)
-class AuxiliarySamples:
-    """The auxiliary states' rates (chamber ṗ [Pa/s]) at m samples and their derivatives.
-
-    Attributes:
-        rates: Shape (m, a).
-        d_stroke: By each leg's stroke, shape (m, a, n).
-        d_rate: By each leg's stroke rate, shape (m, a, n).
-        d_time: Shape (m, a).
-        d_parameters: Shape (m, a, 5).
-        d_wave: By each actuator's drive wave, shape (m, a, n_a).
-        d_auxiliary: Shape (m, a, a).
-    """
-
-    rates: np.ndarray
+    values: np.ndarray
     d_stroke: np.ndarray
     d_rate: np.ndarray
     d_time: np.ndarray
@@ -200,7 +180,7 @@ class LegForceLaw:
             total[:, self.actuators] += self.chamber.forces(np.atleast_2d(auxiliary))
         return total
 
-    def evaluate(self, strokes, rates, times, p, auxiliary=None, *, sinusoid: bool = True, checked: bool = True) -> ForceSamples:
+    def evaluate(self, strokes, rates, times, p, auxiliary=None, *, sinusoid: bool = True, checked: bool = True) -> LawSamples:
         """:meth:`forces` with their derivatives (``checked``: see :meth:`charge_pressures`)."""
         strokes, rates = np.atleast_2d(strokes), np.atleast_2d(rates)
         m, n, actuators = len(strokes), self.n_legs, self.actuators
@@ -228,7 +208,7 @@ class LegForceLaw:
         else:
             forces[:, actuators] += self.chamber.forces(np.atleast_2d(auxiliary))
             d_auxiliary[:, actuators, np.arange(a)] = self.chamber.area
-        return ForceSamples(forces, d_stroke, -damping * np.ones((1, n)), d_time, d_parameters, d_wave, d_auxiliary)
+        return LawSamples(forces, d_stroke, -damping * np.ones((1, n)), d_time, d_parameters, d_wave, d_auxiliary)
 
     # -- auxiliary states (chamber pressures) ---------------------------------------------------
 
@@ -258,13 +238,13 @@ class LegForceLaw:
         return self.chamber.pressure_rates(self.ideal_drive(times, p, sinusoid=sinusoid), np.atleast_2d(auxiliary), strokes[:, act],
                                            np.atleast_2d(rates)[:, act])
 
-    def evaluate_auxiliary(self, strokes, rates, times, p, auxiliary, *, sinusoid: bool = True) -> AuxiliarySamples:
+    def evaluate_auxiliary(self, strokes, rates, times, p, auxiliary, *, sinusoid: bool = True) -> LawSamples:
         """:meth:`auxiliary_rates` with their derivatives (central differences, see the module's notes)."""
         strokes, rates = np.atleast_2d(strokes), np.atleast_2d(rates)
         m, n, a, n_a = len(strokes), self.n_legs, self.auxiliary_size, len(self.actuators)
         if self.chamber is None:
             empty = np.zeros((m, 0))
-            return AuxiliarySamples(empty, np.zeros((m, 0, n)), np.zeros((m, 0, n)), empty, np.zeros((m, 0, 5)), np.zeros((m, 0, n_a)),
+            return LawSamples(empty, np.zeros((m, 0, n)), np.zeros((m, 0, n)), empty, np.zeros((m, 0, 5)), np.zeros((m, 0, n_a)),
                                     np.zeros((m, 0, 0)))
         act, chamber = self.actuators, self.chamber
         times = np.asarray(times, dtype=float).reshape(m, 1)
@@ -300,7 +280,7 @@ class LegForceLaw:
         d_parameters[:, :, 1] = np.einsum("mij,mj->mi", d_wave, -slope * self.lag)
         d_parameters[:, :, 4] = np.einsum("mij,mj->mi", d_wave, slope * times)
         d_time = np.einsum("mij,mj->mi", d_wave, slope * omega)
-        return AuxiliarySamples(rates_at(ideal, pressures, s, r), d_stroke, d_rate, d_time, d_parameters, d_wave, d_auxiliary)
+        return LawSamples(rates_at(ideal, pressures, s, r), d_stroke, d_rate, d_time, d_parameters, d_wave, d_auxiliary)
 
     # -- energy ---------------------------------------------------------------------------------
 

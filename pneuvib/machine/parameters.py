@@ -7,8 +7,8 @@ platform frame's origin is the platform's centre of mass, at the centre of its
 pivot line (an assumption: the paper does not locate the CM).
 
 Each field declares its unit and the values it allows through
-:func:`parameter`; :mod:`pneuvib.machine.machine_file` reads these
-declarations to validate a machine file, so the rules live in one place.
+:func:`parameter`; :mod:`pneuvib.machine.schema` reads these declarations to
+validate a machine file and every override, so the rules live in one place.
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
-from pneuvib.exceptions import UnknownKeyError
+from pneuvib.exceptions import InvalidParameterError, UnknownKeyError
+from pneuvib.machine import schema
 
 
 @dataclass(frozen=True)
@@ -320,6 +321,20 @@ class Machine:
     stroke_limits: StrokeLimits = StrokeLimits()
     pneumatics: Pneumatics = Pneumatics()
 
+    def __post_init__(self):
+        """Checks that span fields: unique leg names, legs of non-zero length.
+
+        Raises:
+            InvalidParameterError: Naming the leg's key.
+        """
+        names = [leg.name for leg in self.legs]
+        for leg in self.legs:
+            if names.count(leg.name) > 1:
+                raise InvalidParameterError(f"legs.{leg.name}.name", leg.name, "a name used by one leg only")
+            length = math.hypot(leg.platform_x - leg.base_x, self.geometry.pivot_height)
+            if not length > 0.0:
+                raise InvalidParameterError(f"legs.{leg.name}", f"length {length} m", "a leg length > 0 (base and platform pivots must differ)")
+
     def leg(self, name: str) -> Leg:
         """The leg called ``name``.
 
@@ -338,9 +353,7 @@ class Machine:
             overrides: Mapping or iterable of ``"KEY=VALUE"`` strings, e.g.
                 ``["supports.stiffness=7e4", "legs.leg1.bore=0.03"]``.
         """
-        from pneuvib.machine.machine_file import apply_overrides, machine_from_dict
-
-        return machine_from_dict(apply_overrides(self.to_dict(), overrides))
+        return schema.build(Machine, schema.apply_overrides(Machine, self.to_dict(), overrides))
 
     def to_dict(self) -> dict:
         """The description as nested plain data, shaped like the TOML file."""

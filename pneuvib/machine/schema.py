@@ -1,0 +1,175 @@
+"""Validated building of frozen parameter dataclasses from nested plain data, and dotted-key overrides.
+
+Generic over the root dataclass (for pneuvib, :class:`~pneuvib.machine.Machine`):
+each field declares its unit and allowed values through
+:func:`pneuvib.machine.parameters.parameter`; a field typed ``tuple[Item, ...]``
+is an array of tables whose items are addressed by their ``name``
+(``legs.leg1.bore``). This module imports no parameter class, so the classes
+may use it (``Machine.with_overrides``) without an import cycle.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import functools
+import tomllib
+import typing
+from collections.abc import Iterable, Mapping
+from typing import Any, Union
+
+from pneuvib.exceptions import InvalidParameterError, MissingKeyError, OverrideSyntaxError, UnknownKeyError
+
+
+@functools.cache  # type hints of the parameter classes: resolving them dominates loading a machine
+def field_types(cls) -> dict[str, Any]:
+    """Field name → resolved type of a dataclass."""
+    hints = typing.get_type_hints(cls)
+    return {f.name: hints[f.name] for f in dataclasses.fields(cls)}
+
+
+def build(cls, table: Any, prefix: str = ""):
+    """Instantiate dataclass ``cls`` from ``table``, validating every key.
+
+    Raises:
+        MissingKeyError, UnknownKeyError, InvalidParameterError: naming the dotted key.
+    """
+    if not isinstance(table, Mapping):
+        raise InvalidParameterError(prefix.rstrip(".") or "machine", table, "a table")
+    types = field_types(cls)
+    unknown = set(table) - set(types)
+    if unknown:
+        raise UnknownKeyError(prefix + sorted(map(str, unknown))[0], [prefix + name for name in types])
+    values = {}
+    for field in dataclasses.fields(cls):
+        key = prefix + field.name
+        if field.name not in table:
+            if field.default is dataclasses.MISSING:
+                raise MissingKeyError(key)
+            continue
+        values[field.name] = _convert(types[field.name], table[field.name], key, field)
+    return cls(**values)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Split ``"KEY=VALUE"``; VALUE is read as a TOML value, else as a bare string.
+
+    Raises:
+        OverrideSyntaxError: There is no ``=`` or no key.
+    """
+    key, sep, raw = text.partition("=")
+    key, raw = key.strip(), raw.strip()
+    if not sep or not key or not raw:
+        raise OverrideSyntaxError(text)
+    try:
+        value = tomllib.loads(f"value = {raw}")["value"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def apply_overrides(root, data: Mapping[str, Any], overrides: Union[Mapping[str, Any], Iterable[str]]) -> dict:
+    """A deep copy of ``data`` with dotted-key overrides applied, the keys checked against ``root``'s
+    schema: an override may set an optional key that the data leaves out, but not invent one.
+
+    Raises:
+        UnknownKeyError: A key names no parameter (the error lists the valid ones).
+        OverrideSyntaxError: A string override is not ``KEY=VALUE``.
+    """
+    result = copy.deepcopy(dict(data))
+    items = overrides.items() if isinstance(overrides, Mapping) else map(parse_override, overrides)
+    for key, value in items:
+        table, name = _locate(root, result, key)
+        table[name] = value
+    return result
+
+
+def parameter_unit(root, key: str) -> str:
+    """The SI unit of a dotted key, e.g. ``"N/m"`` ("-" if dimensionless).
+
+    Raises:
+        UnknownKeyError: The key names no parameter.
+    """
+    cls, name = _field_of(root, key, None)
+    field = next(f for f in dataclasses.fields(cls) if f.name == name)
+    return field.metadata.get("unit") or "-"
+
+
+def _item_type(field_type):
+    """The item dataclass of a ``tuple[Item, ...]`` field, else None."""
+    if typing.get_origin(field_type) is tuple:
+        return typing.get_args(field_type)[0]
+    return None
+
+
+def _field_of(root, key: str, data):
+    """(dataclass, field name) that ``key`` names; with ``data``, named items must exist in it."""
+    parts = key.split(".")
+    sections = field_types(root)
+    if parts[0] not in sections:
+        raise UnknownKeyError(key, sections)
+    section_type = sections[parts[0]]
+    item = _item_type(section_type)
+    if item is not None:
+        names = [entry.get("name") for entry in (data or {}).get(parts[0], [])] if data is not None else None
+        if len(parts) != 3 or (names is not None and parts[1] not in names):
+            raise UnknownKeyError(key, [f"{parts[0]}.{name}.<field>" for name in (names or ["<name>"])])
+        cls, name = item, parts[2]
+    elif dataclasses.is_dataclass(section_type):
+        if len(parts) != 2:
+            raise UnknownKeyError(key, [f"{parts[0]}.{f}" for f in field_types(section_type)])
+        cls, name = section_type, parts[1]
+    else:
+        raise UnknownKeyError(key, sections)
+    if name not in field_types(cls):
+        raise UnknownKeyError(key, [f"{'.'.join(parts[:-1])}.{f}" for f in field_types(cls)])
+    return cls, name
+
+
+def _locate(root, data: dict, key: str) -> tuple[dict, str]:
+    """The table in ``data`` that holds ``key``'s value, and the value's name there."""
+    _field_of(root, key, data)
+    parts = key.split(".")
+    if _item_type(field_types(root)[parts[0]]) is not None:
+        entries = data.get(parts[0], [])
+        return entries[[entry.get("name") for entry in entries].index(parts[1])], parts[2]
+    return data.setdefault(parts[0], {}), parts[1]
+
+
+def _convert(field_type, value: Any, key: str, field: dataclasses.Field):
+    if dataclasses.is_dataclass(field_type):
+        return build(field_type, value, key + ".")
+    item_type = _item_type(field_type)
+    if item_type is not None:
+        if not isinstance(value, list) or not value:
+            raise InvalidParameterError(key, value, "a non-empty array of tables")
+        items = []
+        for index, item in enumerate(value):
+            name = item.get("name", index) if isinstance(item, Mapping) else index
+            items.append(build(item_type, item, f"{key}.{name}."))
+        return tuple(items)
+    if typing.get_origin(field_type) is Union:  # Optional[X]
+        field_type = next(t for t in typing.get_args(field_type) if t is not type(None))
+    value = _check_type(field_type, value, key)
+    rule = field.metadata.get("rule")
+    if rule is not None and not rule.test(value):
+        unit = field.metadata.get("unit")
+        allowed = rule.description + (f" [{unit}]" if unit and unit != "-" else "")
+        raise InvalidParameterError(key, value, allowed)
+    return value
+
+
+def _check_type(field_type, value: Any, key: str):
+    if field_type is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InvalidParameterError(key, value, "a number")
+        return float(value)
+    if field_type is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise InvalidParameterError(key, value, "an integer")
+        return value
+    if field_type is str:
+        if not isinstance(value, str) or not value:
+            raise InvalidParameterError(key, value, "a non-empty string")
+        return value
+    raise TypeError(f"unsupported parameter type {field_type!r} for {key}")
