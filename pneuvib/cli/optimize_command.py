@@ -116,18 +116,21 @@ def _iteration_figures(progress) -> str:
 
 def _paper_comparison(problem) -> dict:
     """pneuvib's model at nominal and at the paper's Table 2 optimum."""
+    from pneuvib.machine.design_parameters import DesignParameters
+
     machine = problem.machine
     paper = machine.paper_results
+    nominal = DesignParameters.from_machine(machine)
     points = {
-        "nominal": problem.nominal,
-        "paper_table2": np.array([paper.dv1_force_amplitude, paper.dv2_phase_offset, paper.dv3_stiffness_n_per_mm * 1e3,
-                                  machine.supports.damping, machine.drive.angular_frequency]),
+        "nominal": nominal,
+        "paper_table2": nominal.replace(force_amplitude=paper.dv1_force_amplitude, phase_offset=paper.dv2_phase_offset,
+                                        stiffness=paper.dv3_stiffness_n_per_mm * 1e3),
     }
     comparison = {}
-    for name, p in points.items():
-        state = problem.orbit.solve(p)
-        comparison[name] = {"force_amplitude": float(p[0]), "phase_offset": float(p[1]), "stiffness": float(p[2]),
-                            "ellipse": state.ellipse.as_dict()}
+    for name, design in points.items():
+        state = problem.orbit.solve(design.to_vector())
+        comparison[name] = {"force_amplitude": design.force_amplitude, "phase_offset": design.phase_offset,
+                            "stiffness": design.stiffness, "ellipse": state.ellipse.as_dict()}
     return comparison
 
 
