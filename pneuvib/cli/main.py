@@ -9,6 +9,7 @@ import sys
 from typing import Optional, Sequence
 
 from pneuvib.cli import (
+    convey_command,
     kinematics_command,
     modes_command,
     optimize_command,
@@ -29,6 +30,7 @@ COMMANDS = (
     sweep_command,
     view_command,
     urdf_command,
+    convey_command,
 )
 USAGE_ERROR = 2
 

@@ -8,6 +8,9 @@ from pneuvib.machine.machine_file import (
     reference_machine_path,
 )
 from pneuvib.machine.parameters import (
+    Deck,
+    Material,
+    Screen,
     Drive,
     Geometry,
     Kinematics,
@@ -23,6 +26,9 @@ from pneuvib.machine.parameters import (
 )
 
 __all__ = [
+    "Deck",
+    "Material",
+    "Screen",
     "Drive",
     "Geometry",
     "Kinematics",

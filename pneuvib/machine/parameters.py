@@ -287,6 +287,58 @@ class PaperResults:
 
 
 @dataclass(frozen=True)
+class Deck:
+    """The deck that carries the material: a flat surface on the platform, in the x–z plane.
+
+    ASSUMPTIONS (optional in a machine file; the paper has no deck): the deck is
+    the platform's top face, level on it, as long as the platform.
+
+    Attributes:
+        inclination: Slope of the deck relative to the platform's x axis, positive when its +x end
+            is higher (a deck mounted at a slope) [rad].
+        height: The deck surface above the platform frame's origin (its CM) [m]; None takes half
+            the platform's thickness, its top face.
+        length: Length of the deck along itself [m]; None takes the platform's length.
+    """
+
+    inclination: float = parameter("rad", Rule(lambda x: math.isfinite(x) and abs(x) < math.pi / 4, "a finite slope in (-π/4, π/4)"),
+                                   default=0.0)
+    height: Optional[float] = parameter("m", FINITE, default=None)
+    length: Optional[float] = parameter("m", POSITIVE, default=None)
+
+
+@dataclass(frozen=True)
+class Material:
+    """The granular material on the deck, as single particles (a point mass each).
+
+    ASSUMPTIONS (optional in a machine file): a dry sand-like material, μ = 0.5 for stick and slide,
+    e = 0 (no bounce), 2 mm particles.
+
+    Attributes:
+        friction: Coulomb μ, one coefficient for stick and slide [-].
+        restitution: Newton's coefficient e on the normal relative velocity at impact, in [0, 1) [-].
+        particle_size: Particle diameter [m] (for screening).
+    """
+
+    friction: float = parameter("-", POSITIVE, default=0.5)
+    restitution: float = parameter("-", Rule(lambda e: 0.0 <= e < 1.0, "a number in [0, 1)"), default=0.0)
+    particle_size: float = parameter("m", POSITIVE, default=0.002)
+
+
+@dataclass(frozen=True)
+class Screen:
+    """A square-mesh screen deck (optional: without it the deck only conveys).
+
+    Attributes:
+        aperture: Clear opening w of a mesh [m].
+        wire_diameter: Wire diameter c [m].
+    """
+
+    aperture: float = parameter("m", POSITIVE)
+    wire_diameter: float = parameter("m", POSITIVE)
+
+
+@dataclass(frozen=True)
 class Machine:
     """A complete machine description, as read from a machine TOML file.
 
@@ -307,6 +359,9 @@ class Machine:
             :class:`StrokeLimits` for the assumed default). The cylinders'
             stroke is its length, the reference pose at mid-stroke.
         pneumatics: Air and cylinder data (optional; see :class:`Pneumatics`).
+        deck: The deck (optional; see :class:`Deck`).
+        material: The material on it (optional; see :class:`Material`).
+        screen: The screen mesh, or None for a conveying deck (optional).
     """
 
     platform: Platform
@@ -320,6 +375,9 @@ class Machine:
     paper_results: PaperResults
     stroke_limits: StrokeLimits = StrokeLimits()
     pneumatics: Pneumatics = Pneumatics()
+    deck: Deck = Deck()
+    material: Material = Material()
+    screen: Optional[Screen] = None
 
     def __post_init__(self):
         """Checks that span fields: unique leg names, legs of non-zero length.
@@ -334,6 +392,21 @@ class Machine:
             length = math.hypot(leg.platform_x - leg.base_x, self.geometry.pivot_height)
             if not length > 0.0:
                 raise InvalidParameterError(f"legs.{leg.name}", f"length {length} m", "a leg length > 0 (base and platform pivots must differ)")
+        if self.deck.length is not None and self.deck.length > self.platform.length:
+            raise InvalidParameterError("deck.length", self.deck.length, f"a length up to the platform's, {self.platform.length} m [m]")
+        if self.screen is not None and not self.screen.aperture > self.material.particle_size:
+            raise InvalidParameterError("screen.aperture", self.screen.aperture,
+                                        f"an aperture larger than the particle, material.particle_size = {self.material.particle_size} m [m]")
+
+    @property
+    def deck_length(self) -> float:
+        """The deck's length [m] (``deck.length``, or the platform's)."""
+        return self.platform.length if self.deck.length is None else self.deck.length
+
+    @property
+    def deck_height(self) -> float:
+        """The deck surface above the platform frame's origin [m] (``deck.height``, or the top face)."""
+        return self.platform.thickness / 2.0 if self.deck.height is None else self.deck.height
 
     def leg(self, name: str) -> Leg:
         """The leg called ``name``.
@@ -361,4 +434,5 @@ class Machine:
         data["legs"] = [
             {k: v for k, v in leg.items() if v is not None} for leg in data["legs"]
         ]
-        return data
+        data["deck"] = {k: v for k, v in data["deck"].items() if v is not None}
+        return {k: v for k, v in data.items() if v is not None}

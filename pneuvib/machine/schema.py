@@ -95,6 +95,13 @@ def parameter_unit(root, key: str) -> str:
     return field.metadata.get("unit") or "-"
 
 
+def _optional_inner(field_type):
+    """X of Optional[X], else the type itself."""
+    if typing.get_origin(field_type) is Union:
+        return next(t for t in typing.get_args(field_type) if t is not type(None))
+    return field_type
+
+
 def _item_type(field_type):
     """The item dataclass of a ``tuple[Item, ...]`` field, else None."""
     if typing.get_origin(field_type) is tuple:
@@ -108,7 +115,7 @@ def _field_of(root, key: str, data):
     sections = field_types(root)
     if parts[0] not in sections:
         raise UnknownKeyError(key, sections)
-    section_type = sections[parts[0]]
+    section_type = _optional_inner(sections[parts[0]])
     item = _item_type(section_type)
     if item is not None:
         names = [entry.get("name") for entry in (data or {}).get(parts[0], [])] if data is not None else None
@@ -150,6 +157,8 @@ def _convert(field_type, value: Any, key: str, field: dataclasses.Field):
         return tuple(items)
     if typing.get_origin(field_type) is Union:  # Optional[X]
         field_type = next(t for t in typing.get_args(field_type) if t is not type(None))
+        if dataclasses.is_dataclass(field_type):
+            return build(field_type, value, key + ".")
     value = _check_type(field_type, value, key)
     rule = field.metadata.get("rule")
     if rule is not None and not rule.test(value):

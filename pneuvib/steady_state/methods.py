@@ -14,6 +14,7 @@ import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import Ellipse
+from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError, PneuvibError, SteadyStateNotReachedError
 from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, within_validated_range
 from pneuvib.machine.design_parameters import geometry_of, nominal_vector
@@ -35,7 +36,8 @@ class MethodResult:
         method: The method used ("auto" resolves to "linear" or "time").
         note: Why "auto" chose what it did; empty otherwise.
         details: Method-specific figures (periods, closure violation,
-            collocation residual, IPOPT iterations), JSON-ready.
+            collocation residual, Newton iterations), JSON-ready.
+        period: The platform's poses over one steady period (for the deck and the viewer).
     """
 
     ellipse: Ellipse
@@ -43,6 +45,7 @@ class MethodResult:
     method: str
     note: str = ""
     details: dict = field(default_factory=dict)
+    period: Optional[PlatformPeriod] = None
 
 
 class SteadyStateEvaluator:
@@ -108,7 +111,8 @@ class SteadyStateEvaluator:
         response = model.response()
         if self.method == "linear" or within_validated_range(response):
             note = "inside the linear model's validated range" if self.method == "auto" else ""
-            return MethodResult(response.ellipse, response.mean, "linear", note, {"periods": None, "max_constraint_violation": None})
+            period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, model.parameters[4])
+            return MethodResult(response.ellipse, response.mean, "linear", note, {"periods": None, "max_constraint_violation": None}, period)
         note = (
             f"largest stroke amplitude {np.max(response.stroke_amplitudes) * 1e3:.2f} mm is beyond the linear "
             f"model's validated {VALIDATED_STROKE_AMPLITUDE * 1e3:.1f} mm"
@@ -120,13 +124,17 @@ class SteadyStateEvaluator:
         if not state.success:
             raise SteadyStateNotReachedError(state.iterations, state.residual, 1e-9)
         details = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,
-                   "ipopt_iterations": state.iterations}
-        return MethodResult(state.ellipse, state.mean, "periodic", "", details)
+                   "newton_iterations": state.iterations}
+        omega = state.parameters[4]
+        period = PlatformPeriod(np.arange(len(state.samples)) * 2.0 * np.pi / (len(state.samples) * omega), state.samples, float(omega))
+        return MethodResult(state.ellipse, state.mean, "periodic", "", details, period)
 
     def _by_time_simulation(self, machine: Machine, note: str) -> MethodResult:
         result = simulate_machine(machine, self.settings, tolerance=self.tolerance, max_periods=self.max_periods)
         details = {"periods": result.periods, "max_constraint_violation": result.max_constraint_violation}
-        return MethodResult(result.ellipse, result.mean, "time", note, details)
+        last = result.last_period()
+        period = PlatformPeriod(last.time, last.platform_pose, float(machine.drive.angular_frequency))
+        return MethodResult(result.ellipse, result.mean, "time", note, details, period)
 
 
 def steady_ellipse(

@@ -1,0 +1,48 @@
+"""The conveying model's speed: one deck point, and a 21-point deck profile from a known steady state.
+
+Run: python benchmarks/convey.py
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from pneuvib.deck import DeckHarmonics, ParticleModel, deck_profile
+from pneuvib.machine import load_machine
+from pneuvib.steady_state.methods import steady_ellipse
+
+OMEGA = 2 * math.pi * 16
+
+
+def best(function, repeats=20):
+    """Best wall time of ``repeats`` calls [s]."""
+    walls = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        walls.append(time.perf_counter() - start)
+    return min(walls)
+
+
+def main():
+    print("one deck point (an elliptic motion, A_t = 0.6 A_n, e = 0 unless said):")
+    for throw, mu, e in ((0.6, 0.5, 0.0), (1.5, 0.5, 0.0), (2.5, 0.5, 0.0), (3.2, 0.5, 0.0), (1.5, 0.5, 0.3), (2.5, 0.5, 0.3)):
+        normal = throw * 9.81 / OMEGA**2
+        harmonics = DeckHarmonics(0.6 * normal, 0.3, normal, 1.9, OMEGA)
+        model = ParticleModel(mu, e)
+        result = model.convey(harmonics)
+        wall = best(lambda: model.convey(harmonics))
+        kind = "averaged over 500 periods (chaotic)" if result.cycle is None else f"repeats every {result.cycle} period(s)"
+        print(f"  Γ = {throw:.1f}, μ = {mu}, e = {e}: {result.regime:12} {kind:36} {wall * 1e3:7.3f} ms")
+    machine = load_machine()
+    steady = steady_ellipse(machine, "periodic")
+    deck_profile(machine, steady.period)  # warm up
+    wall = best(lambda: deck_profile(machine, steady.period), repeats=10)
+    print(f"21-point deck profile of the reference machine from its periodic steady state: {wall * 1e3:.1f} ms")
+    wall_steady = best(lambda: steady_ellipse(machine, "periodic"), repeats=10)
+    print(f"  the steady state itself (periodic collocation): {wall_steady * 1e3:.1f} ms")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,125 @@
+"""``pneuvib convey``: the deck's motion point by point, and the material it conveys and screens."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time as clock
+from pathlib import Path
+
+from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
+from pneuvib.exceptions import OutputError
+from pneuvib.steady_state.methods import METHODS
+
+
+def add_parser(subparsers) -> None:
+    """Register the command."""
+    parser = subparsers.add_parser(
+        "convey",
+        help="the deck's motion point by point, and the conveying and screening of the material on it",
+        description="Each deck point's steady motion in the deck frame (t along the deck, positive toward its +x "
+        "end; n normal to it, away from it), its throw number and the conveying velocity of a particle on it "
+        "(an event-driven point mass: stick, slide, flight, Coulomb friction, Newton restitution), at N points "
+        "from end to end; where the flow splits or piles up, the residence time and, with a [screen], the "
+        "fraction of particles that pass. The deck's working slope is the platform's static tilt plus its "
+        "mounting angle. SI units and radians; world frame z up, the machine in the x-z plane.",
+    )
+    add_machine_options(parser)
+    parser.add_argument("--method", choices=METHODS, default="periodic",
+                        help="the steady state's route (default periodic: collocation, exact and fast)")
+    parser.add_argument("--points", type=int, default=21, metavar="N", help="deck points from end to end (default 21)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--plot", metavar="FILE.png", help="the deck profile: throw number, conveying velocity and the local paths")
+    parser.set_defaults(run=run)
+
+
+def profile_data(machine, profile, method: str, wall: float) -> dict:
+    """The JSON object of a deck profile (SI, radians)."""
+    deck, material = machine.deck, machine.material
+    points = []
+    for point, result in zip(profile.points, profile.conveying):
+        h = point.harmonics
+        points.append({
+            "position": point.position,
+            "tangential": {"amplitude": h.tangential_amplitude, "phase": h.tangential_phase},
+            "normal": {"amplitude": h.normal_amplitude, "phase": h.normal_phase},
+            "ellipse": {"a": point.ellipse.a, "b": point.ellipse.b, "inclination": point.ellipse.alpha},
+            "throw_number": point.throw_number,
+            "regime": result.regime,
+            "flight_fraction": result.flight_fraction,
+            "conveying_velocity": result.conveying_velocity,
+            "takeoff_phase": result.takeoff_phase,
+            "landing_phase": result.landing_phase,
+            "cycle": result.cycle,
+            "landings_per_period": result.landings_per_period,
+        })
+    screening = None
+    if profile.screening is not None:
+        s = profile.screening
+        screening = {"passage_probability": s.passage_probability, "landings": s.landings, "passing_fraction": s.passing_fraction,
+                     "aperture": machine.screen.aperture, "wire_diameter": machine.screen.wire_diameter}
+    return {
+        "deck": {"inclination": deck.inclination, "height": machine.deck_height, "length": machine.deck_length,
+                 "working_slope": profile.points[0].harmonics.inclination},
+        "material": {"friction": material.friction, "restitution": material.restitution, "particle_size": material.particle_size},
+        "frequency": machine.drive.frequency,
+        "method": method,
+        "points": points,
+        "mean_conveying_velocity": profile.mean_conveying_velocity,
+        "splits": [{"position": split.position, "kind": split.kind} for split in profile.splits],
+        "residence_time": profile.residence_time,
+        "screening": screening,
+        "wall_s": wall,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the command; returns the exit code."""
+    from pneuvib.deck.deck_profile import deck_profile
+    from pneuvib.steady_state.methods import steady_ellipse
+
+    machine = machine_from_options(args)
+    if args.plot and not Path(args.plot).parent.is_dir():
+        raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
+    start = clock.perf_counter()
+    steady = steady_ellipse(machine, args.method)
+    profile = deck_profile(machine, steady.period, args.points)
+    data = profile_data(machine, profile, steady.method, clock.perf_counter() - start)
+    if args.plot:
+        from pneuvib.plotting.deck_plot import plot_deck_profile
+
+        plot_deck_profile(profile, args.plot)
+    if args.json:
+        print(json.dumps(data))
+        return 0
+    print(summary(data, machine_label(args), args.plot))
+    return 0
+
+
+def summary(data: dict, label: str, plot=None) -> str:
+    """A readable table of the deck profile."""
+    lines = [
+        f"pneuvib convey: {label}",
+        "deck frame: t along the deck, positive toward its +x end; n normal, away from it; world z up, x-z plane",
+        f"deck working slope {math.degrees(data['deck']['working_slope']):.3f} deg, length {data['deck']['length'] * 1e3:.0f} mm; "
+        f"material mu = {data['material']['friction']:g}, e = {data['material']['restitution']:g}; {data['method']} steady state",
+        f"{'s [mm]':>8} {'A_t [mm]':>9} {'A_n [mm]':>9} {'throw':>6} {'regime':>13} {'flight':>7} {'v [mm/s]':>9}",
+    ]
+    for p in data["points"]:
+        lines.append(f"{p['position'] * 1e3:8.1f} {p['tangential']['amplitude'] * 1e3:9.4f} {p['normal']['amplitude'] * 1e3:9.4f} "
+                     f"{p['throw_number']:6.2f} {p['regime']:>13} {p['flight_fraction']:7.2f} {p['conveying_velocity'] * 1e3:9.2f}")
+    lines.append(f"mean conveying velocity {data['mean_conveying_velocity'] * 1e3:.2f} mm/s")
+    for split in data["splits"]:
+        lines.append(f"the flow {'splits' if split['kind'] == 'split' else 'piles up'} at s = {split['position'] * 1e3:.1f} mm")
+    if data["residence_time"] is not None:
+        lines.append(f"residence time over the deck {data['residence_time']:.2f} s")
+    else:
+        lines.append("no residence time: the flow does not run one way over the whole deck")
+    if data["screening"] is not None:
+        s = data["screening"]
+        lines.append(f"screening: p = {s['passage_probability']:.3f} per landing, {s['landings']:.1f} landings, "
+                     f"{s['passing_fraction'] * 100:.1f} % pass")
+    if plot:
+        lines.append(f"plot written to {plot}")
+    return "\n".join(lines)

@@ -1,0 +1,37 @@
+"""One period of the platform's steady motion, as every steady-state route can give it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class PlatformPeriod:
+    """Platform poses over one period of the steady state, at uniform times (endpoint excluded).
+
+    Coordinates: (x [m], z [m], γ [rad]), the platform CM in the world x–z plane (z up) and its
+    tilt; times on the same origin as every reported phase (the drive's t = 0).
+
+    Attributes:
+        times: Sample times [s], shape (n,).
+        poses: Poses at those times, shape (n, 3).
+        angular_frequency: ω [rad/s].
+    """
+
+    times: np.ndarray
+    poses: np.ndarray
+    angular_frequency: float
+
+    @classmethod
+    def from_harmonics(cls, mean: np.ndarray, amplitudes: np.ndarray, angular_frequency: float, samples: int = 64) -> "PlatformPeriod":
+        """y = ȳ + Re(Y e^{iωt}) sampled over one period (the linear model's steady state)."""
+        times = 2.0 * np.pi * np.arange(samples) / (samples * angular_frequency)
+        poses = np.asarray(mean, dtype=float) + np.real(np.outer(np.exp(1j * angular_frequency * times), amplitudes))
+        return cls(times, poses, float(angular_frequency))
+
+    @property
+    def mean_pose(self) -> np.ndarray:
+        """The poses' mean over the period, shape (3,)."""
+        return self.poses.mean(axis=0)
