@@ -56,3 +56,25 @@ def test_a_small_magnification_is_not_capped(model):
     playback = Playback.from_poses(model, period, poses, magnification=10)
     assert playback.notes == () and playback.tilt_magnification == playback.translation_magnification == 10
     assert "displacements ×10" in playback.caption(1.0)
+
+
+def test_particles_ride_on_the_deck_with_the_particle_models_own_motion(reference_machine, model):
+    from pneuvib.deck import DeckHarmonics, ParticleModel, deck_motion
+    from pneuvib.steady_state import steady_ellipse
+
+    steady = steady_ellipse(reference_machine, "periodic")
+    period = steady.period
+    playback = Playback.from_poses(model, period.times, period.poses, magnification=20).with_particles(reference_machine, period, 3)
+    assert playback.particles.shape == (len(period.times), 3, 2)
+    positions = np.array([-0.2125, 0.0, 0.2125])  # three particles between the deck's ends
+    point = deck_motion(reference_machine, period, positions)[2]
+    along, gap, result = ParticleModel(0.5).trajectory(point.harmonics, period.times)
+    assert isinstance(point.harmonics, DeckHarmonics) and result.regime == "hop"
+    height, slope = reference_machine.platform.thickness / 2, point.harmonics.inclination
+    poses = playback.poses
+    deck = np.column_stack([poses[:, 0] + 0.2125 * np.cos(poses[:, 2]) - height * np.sin(poses[:, 2]),
+                            poses[:, 1] + 0.2125 * np.sin(poses[:, 2]) + height * np.cos(poses[:, 2])])
+    expected = deck + 20 * (np.outer(along, [math.cos(slope), math.sin(slope)]) + np.outer(gap, [-math.sin(slope), math.cos(slope)]))
+    assert playback.particles[:, 2] == pytest.approx(expected, abs=1e-12)
+    assert np.any(gap > 0) and np.any(gap == 0)  # it flies and lands within the period
+    assert Playback.from_poses(model, period.times, period.poses).with_particles(reference_machine, period, 0).particles is None

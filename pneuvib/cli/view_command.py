@@ -35,6 +35,8 @@ def add_parser(subparsers) -> None:
                         f"at any factor, and the tilt and the CM's displacement are capped, with a warning, where the picture would "
                         f"stop being readable (±{math.degrees(MAX_SHOWN_TILT):g}°, {MAX_SHOWN_DISPLACEMENT:.0%} of the pivot height)")
     parser.add_argument("--slow-motion", type=float, default=20.0, metavar="FACTOR", help="play FACTOR times slower than real time (default 20; 1 is real time)")
+    parser.add_argument("--particles", type=int, default=9, metavar="N",
+                        help="particles riding on the deck, each on the particle model's own trajectory (default 9; 0 for none)")
     parser.add_argument("--save", metavar="FILE.html", help="write a self-contained animated page that opens offline")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser; with --save, exit after saving")
     parser.set_defaults(run=run)
@@ -46,6 +48,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.save and not Path(args.save).parent.is_dir():
         raise OutputError(args.save, f"folder '{Path(args.save).parent}' does not exist")
+    if args.particles < 0:
+        raise InvalidParameterError("--particles", args.particles, "a count >= 0")
     if not args.slow_motion >= 1.0:
         raise InvalidParameterError("--slow-motion", args.slow_motion, "a factor >= 1")
     playback, machine_model = _playback(args, machine_from_options(args))
@@ -93,6 +97,12 @@ def _playback(args, machine):
         optimum = DesignProblem(machine).solve_paper("xa").steady_state.parameters
         machine = with_design(machine, DesignParameters.from_vector(optimum))
         label = "optimum of the paper's problem (max xa)"
+    from pneuvib.ellipse.platform_period import PlatformPeriod
+
     model = MachineModel(machine)
-    return Playback.from_steady_state(model, simulate_machine(machine), magnification=args.magnify, label=label), model
+    steady = simulate_machine(machine)
+    playback = Playback.from_steady_state(model, steady, magnification=args.magnify, label=label)
+    last = steady.last_period()
+    period = PlatformPeriod(last.time, last.platform_pose, machine.drive.angular_frequency)
+    return playback.with_particles(machine, period, args.particles), model
 

@@ -94,6 +94,7 @@ class ConveyingResult:
         cycle: The motion repeats every ``cycle`` periods; None when it does not (averaged).
         periods: Periods over which the figures are taken.
         landings_per_period: Landings (the first of each bounce sequence) per period.
+        window: (start, end) of the time over which the figures are taken [s].
     """
 
     conveying_velocity: float
@@ -104,6 +105,7 @@ class ConveyingResult:
     cycle: Optional[int]
     periods: int
     landings_per_period: float
+    window: tuple = (0.0, 0.0)
 
     @property
     def averaged(self) -> bool:
@@ -268,8 +270,12 @@ class ParticleModel:
             return "stick", 0.0
         return "slide", -math.copysign(1.0, needed)
 
-    def convey(self, harmonics: DeckHarmonics) -> ConveyingResult:
-        """Follow a particle on ``harmonics`` to its periodic regime; its conveying figures there."""
+    def convey(self, harmonics: DeckHarmonics, phases: Optional[list] = None) -> ConveyingResult:
+        """Follow a particle on ``harmonics`` to its periodic regime; its conveying figures there.
+
+        ``phases``, if given, receives each phase as (start [s], end [s], ξ at the start [m],
+        state(t) → ((mode, w, h, h'), ξ − ξ_start)), for :meth:`trajectory`.
+        """
         d = _Deck(harmonics)
         period = harmonics.period
         scale_x = max(harmonics.normal_amplitude, harmonics.tangential_amplitude) or 1.0
@@ -288,11 +294,13 @@ class ParticleModel:
             if mode == "stick":
                 end, kind = min((d.next_rising_root(takeoff, t), "takeoff"), (d.next_rising_root(slip_up, t), "slip"),
                                 (d.next_rising_root(slip_down, t), "slip"))
-                if end == math.inf:
-                    return ConveyingResult(0.0, 0.0, None, None, "rest", 1, 1, 0.0)
-
                 def state(s):
                     return ("stick", 0.0, 0.0, 0.0), 0.0
+
+                if end == math.inf:
+                    if phases is not None:
+                        phases.append((t, math.inf, xi, state))
+                    return ConveyingResult(0.0, 0.0, None, None, "rest", 1, 1, 0.0, (t, t + period))
             elif mode == "slide":
                 t0, w0, sg = t, w, sigma
                 slip_rate = self._slide_rate(d, t0, w0, sg)
@@ -314,6 +322,8 @@ class ParticleModel:
                 def state(s, t0=t0, w0=w0, v0=v0):
                     w_, xi_, h_, v_ = self._flight(d, t0, w0, v0, s)
                     return ("flight", float(w_), float(h_), float(v_)), float(xi_)
+            if phases is not None:
+                phases.append((t, end, xi, state))
             while next_boundary <= end:  # the period boundaries inside this phase
                 boundary_state, dxi = state(next_boundary)
                 flown = flight_time + (next_boundary - t if mode == "flight" else 0.0)
@@ -355,6 +365,24 @@ class ParticleModel:
                     v, bouncing = 0.0, False
                     if mode == "flight":  # the deck falls away faster than gravity: straight off again
                         events.append(("takeoff", t))
+
+    def trajectory(self, harmonics: DeckHarmonics, times) -> tuple[np.ndarray, np.ndarray, ConveyingResult]:
+        """The particle's motion relative to its deck point over one period of its regime: (ξ [m], the
+        conveyed distance from the window's start, h [m], the gap), at ``times`` [s] modulo the period."""
+        phases: list = []
+        result = self.convey(harmonics, phases)
+        period = harmonics.period
+        start = result.window[0]
+        starts = np.array([phase[0] for phase in phases])
+        first = phases[max(int(np.searchsorted(starts, start, side="right")) - 1, 0)]
+        origin = first[2] + first[3](start)[1]
+        xi, gap = [], []
+        for t in start + np.mod(np.asarray(times, dtype=float), period):
+            t0, _, xi0, state = phases[max(int(np.searchsorted(starts, t, side="right")) - 1, 0)]
+            (_, _, h, _), dxi = state(t)
+            xi.append(xi0 + dxi - origin)
+            gap.append(h)
+        return np.array(xi), np.array(gap), result
 
     def _repeats(self, records, events, scale_v, scale_x, period) -> Optional[ConveyingResult]:
         """The regime's figures once the last boundary states repeat with a cycle of k periods."""
@@ -401,6 +429,7 @@ class ParticleModel:
             cycle=cycle,
             periods=periods,
             landings_per_period=landings / periods,
+            window=(first.time, last.time),
         )
 
 

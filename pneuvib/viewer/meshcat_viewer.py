@@ -31,6 +31,8 @@ ROOT = "pneuvib"
 CM_PATH_COLOUR = (0.85, 0.10, 0.10, 1.0)
 ELLIPSE_COLOUR = (0.10, 0.10, 0.10, 1.0)
 DEFAULT_TIME_SCALE = 1.0 / 20.0
+PARTICLE_RADIUS = 0.006  # [m], drawn on the deck's surface (not to scale: a particle is ~2 mm)
+PARTICLE_COLOUR = (0.55, 0.35, 0.15, 1.0)
 CAMERA_OFFSET = np.array([0.25, -1.05, 0.2])  # [m] from the target, world axes: a front view from slightly right and above
 
 
@@ -153,17 +155,26 @@ class MeshcatViewer:
         animation = animation_module.Animation(default_framerate=frame_rate)
         marker = self.visualizer["overlay/cm_marker"]
         marker.set_object(g.Sphere(0.008), g.MeshLambertMaterial(color=_hex((0.85, 0.1, 0.1, 1.0))))
+        particles = playback.particles
+        if particles is not None:
+            for j in range(particles.shape[1]):
+                self.visualizer[f"overlay/particle_{j}"].set_object(g.Sphere(PARTICLE_RADIUS), g.MeshLambertMaterial(color=_hex(PARTICLE_COLOUR)))
         live = self._pinocchio.viewer
+
+        def place(frame, index):
+            self._pinocchio.viewer = frame
+            self.display(playback.configurations[index])
+            frame["overlay/cm_marker"].set_transform(tf.translation_matrix(self.in_front(playback.cm_path[index : index + 1])[0]))
+            if particles is not None:
+                for j, (x, z) in enumerate(particles[index]):
+                    frame[f"overlay/particle_{j}"].set_transform(tf.translation_matrix([x, 0.0, z + PARTICLE_RADIUS]))
+
         try:
-            for index, (q, cm) in enumerate(zip(playback.configurations, self.in_front(playback.cm_path))):
+            for index in range(len(playback.configurations)):
                 with animation.at_frame(self.visualizer, index) as frame:
-                    self._pinocchio.viewer = frame
-                    self.display(q)
-                    frame["overlay/cm_marker"].set_transform(tf.translation_matrix(cm))
+                    place(frame, index)
             with animation.at_frame(self.visualizer, len(playback.configurations)) as frame:  # close the loop
-                self._pinocchio.viewer = frame
-                self.display(playback.configurations[0])
-                frame["overlay/cm_marker"].set_transform(tf.translation_matrix(self.in_front(playback.cm_path[:1])[0]))
+                place(frame, 0)
         finally:
             self._pinocchio.viewer = live
         self.visualizer.set_animation(animation, play=True, repetitions=repetitions)

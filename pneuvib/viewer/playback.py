@@ -14,12 +14,16 @@ motion is in the x–z plane.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
 
+from pneuvib.deck.deck_motion import deck_motion, deck_positions
+from pneuvib.deck.particle_model import ParticleModel
+from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.machine.parameters import Machine
 from pneuvib.kinematics.inverse_kinematics import KinematicsResult
 from pneuvib.model.machine_model import MachineModel
 from pneuvib.steady_state.time_domain import SteadyState
@@ -43,6 +47,9 @@ class Playback:
         translation_magnification: The factor applied to the CM's displacement [-] (M unless capped).
         tilt_magnification: The factor applied to the tilt [-] (M unless capped).
         notes: What was capped and why, one sentence each.
+        poses: The magnified platform poses (x, z, γ), shape (n, 3).
+        particles: Particles on the deck, world (x, z) per frame [m], shape (n, k, 2), or None
+            (see :meth:`with_particles`).
     """
 
     time: np.ndarray
@@ -54,6 +61,8 @@ class Playback:
     translation_magnification: float = 0.0
     tilt_magnification: float = 0.0
     notes: tuple = ()
+    poses: Optional[np.ndarray] = None
+    particles: Optional[np.ndarray] = None
 
     @property
     def period(self) -> float:
@@ -127,7 +136,36 @@ class Playback:
             translation_magnification=translation_factor,
             tilt_magnification=tilt_factor,
             notes=tuple(notes),
+            poses=magnified,
         )
+
+    def with_particles(self, machine: Machine, period: PlatformPeriod, count: int = 9) -> "Playback":
+        """The playback with ``count`` particles riding on the deck, evenly spaced along it, each
+        following the particle model's own trajectory on its deck point (flights and slips, the
+        conveyed distance over the period included), magnified like the CM's displacement.
+
+        Args:
+            machine: The machine (its deck and material).
+            period: The unmagnified steady period this playback shows.
+            count: Particles; 0 leaves the playback as it is.
+        """
+        if count <= 0:
+            return self
+        positions = deck_positions(machine, count + 2)[1:-1]  # not on the very ends
+        points = deck_motion(machine, period, positions)
+        model = ParticleModel(machine.material.friction, machine.material.restitution)
+        beta, height = machine.deck.inclination, machine.deck_height
+        slope = points[0].harmonics.inclination
+        tangent, normal = np.array([math.cos(slope), math.sin(slope)]), np.array([-math.sin(slope), math.cos(slope)])
+        c, s = np.cos(self.poses[:, 2]), np.sin(self.poses[:, 2])
+        paths = np.empty((len(self.time), count, 2))
+        for j, point in enumerate(points):
+            along, gap, _ = model.trajectory(point.harmonics, self.time)
+            px, pz = point.position * math.cos(beta), height + point.position * math.sin(beta)
+            deck = np.column_stack([self.poses[:, 0] + c * px - s * pz, self.poses[:, 1] + s * px + c * pz])
+            offset = self.translation_magnification * (np.outer(along, tangent) + np.outer(gap, normal))
+            paths[:, j] = deck + offset
+        return replace(self, particles=paths)
 
     @classmethod
     def from_steady_state(
