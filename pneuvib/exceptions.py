@@ -291,3 +291,15 @@ class RunInterruptedError(PneuvibError):
     def exit_code(self) -> int:
         """The shell's convention for a process ended by a signal: 128 + the signal's number."""
         return 128 + self.signal_number
+
+
+class InfeasibleError(PneuvibError):
+    """A result the hardware cannot deliver, refused under ``--strict``.
+
+    Attributes:
+        violations: One sentence per violated item of the feasibility report.
+    """
+
+    def __init__(self, violations: list[str]):
+        self.violations = list(violations)
+        super().__init__("the hardware cannot do this (--strict): " + "; ".join(self.violations))

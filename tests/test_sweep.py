@@ -57,6 +57,8 @@ def test_sweep_rows_match_direct_evaluation(tmp_path, capsys, workers):
     assert main(["sweep", *GRID, "--out", str(out), "--workers", str(workers)]) == 0
     table = ResultStore(out).read()
     assert len(table) == 12 and table["design_key"].is_unique and not table["error"].any()
+    assert {"feasible", "strokes_ok", "strokes_margin", "actuator_force_ok", "clearance_margin"} <= set(table.columns)
+    assert (table["actuator_force_ok"] == (table["drive.force_amplitude"] <= 377.0)).all()  # 2 F0 against 6 bar on Ø40
     assert list(table["supports.stiffness"]) == sorted(table["supports.stiffness"])  # sorted by the swept inputs
     row = table.iloc[5]
     machine = load_machine(overrides={"supports.stiffness": row["supports.stiffness"], "drive.force_amplitude": row["drive.force_amplitude"]})

@@ -12,7 +12,9 @@ import numpy as np
 from pneuvib.atomic_file import atomic_path
 from pneuvib.cli.ellipse_option import parse_ellipse_option
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
+from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
 from pneuvib.cli.progress_report import ProgressReport
+from pneuvib.cli.simulate_command import feasibility_summary
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 
@@ -39,6 +41,7 @@ def add_parser(subparsers) -> None:
                         "with %% (30%%) or as a fraction in (0, 1) (0.3): both mean ±30 %%, as bounds=0.3 in the API (default 30%%)")
     parser.add_argument("--verify-grid", type=int, metavar="N", help="paper problem: also evaluate an N x N x N grid over the box")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_strict_option(parser)
     parser.add_argument("--report", metavar="DIR", help="write result.json and ellipse.png (the optimum beside nominal, and the "
                         "target) into DIR, created with its parents if missing")
     parser.set_defaults(run=run)
@@ -92,9 +95,17 @@ def run(args: argparse.Namespace) -> int:
         result = problem.solve_paper(objective, progress=iterations)
     else:
         result = problem.solve_target(target, progress=iterations)
+    from pneuvib.ellipse.platform_period import PlatformPeriod
+    from pneuvib.machine.design_parameters import DesignParameters, with_design
+
+    state = result.steady_state
+    omega = state.parameters[4]
+    optimum_period = PlatformPeriod(np.arange(len(state.samples)) * 2 * np.pi / (len(state.samples) * omega), state.samples, float(omega))
+    feasibility = check_feasibility(with_design(machine, DesignParameters.from_vector(state.parameters)), optimum_period, strict=args.strict)
     comparison = _paper_comparison(problem) if args.problem == "paper" else {}
     grid = _verify_grid(problem, result, objective, args.verify_grid) if args.verify_grid else None
-    data = {**result.as_dict(), **({"comparison": comparison} if comparison else {}), **({"grid": grid} if grid else {})}
+    data = {**result.as_dict(), **({"comparison": comparison} if comparison else {}), **({"grid": grid} if grid else {}),
+            "feasibility": feasibility.as_dict()}
     if args.problem == "paper":
         data["objective_name"] = objective
     if args.report:
@@ -103,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(data))
     else:
         print(_summary(result, comparison, grid, machine_label(args)))
+        print(feasibility_summary(feasibility))
     if args.report:
         print(f"report written to {args.report}: result.json, ellipse.png", file=sys.stderr if args.json else sys.stdout)
     return 0

@@ -8,6 +8,7 @@ import math
 import sys
 from pathlib import Path
 
+from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
 
 from pneuvib.exceptions import InvalidParameterError, OutputError
@@ -41,6 +42,7 @@ def add_parser(subparsers) -> None:
         "auto: linear inside its validated range, else time",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
+    add_strict_option(parser)
     parser.add_argument("--plot", metavar="FILE.png", help="write the CM trajectory with its ellipse")
     parser.set_defaults(run=run)
 
@@ -94,14 +96,20 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if progress is not None:
             progress.finish()
+    from pneuvib.ellipse.platform_period import PlatformPeriod
+
+    last = result.last_period()
+    feasibility = check_feasibility(machine, PlatformPeriod(last.time, last.platform_pose, machine.drive.angular_frequency),
+                                    strict=args.strict)
     if args.plot:
         from pneuvib.plotting.ellipse_plot import plot_steady_state
 
         plot_steady_state(result, args.plot)
     if args.json:
-        print(json.dumps({**result.as_dict(), "method": "time"}))
+        print(json.dumps({**result.as_dict(), "method": "time", "feasibility": feasibility.as_dict()}))
     else:
         print(summary(result, machine_label(args), options["tolerance"], args.plot))
+        print(feasibility_summary(feasibility))
     return 0
 
 
@@ -118,8 +126,9 @@ def _run_other_method(args, machine, options: dict) -> int:
     )
     ellipse, mean, method, note = result.ellipse, result.mean, result.method, result.note
     extra = result.details
+    feasibility = check_feasibility(machine, result.period, strict=args.strict)
     data = {"ellipse": ellipse.as_dict(), "mean": {"x": float(mean[0]), "z": float(mean[1])}, **extra,
-            "wall_s": clock.perf_counter() - start, "method": method}
+            "wall_s": clock.perf_counter() - start, "method": method, "feasibility": feasibility.as_dict()}
     if note:
         data["method_note"] = note
     if args.json:
@@ -134,8 +143,17 @@ def _run_other_method(args, machine, options: dict) -> int:
         f"x amplitude  xa = {e.xa * 1e3:.4f} mm   phase_x = {math.degrees(e.phase_x):8.3f} deg",
         f"z amplitude  za = {e.za * 1e3:.4f} mm   phase_z = {math.degrees(e.phase_z):8.3f} deg",
         f"ellipse      a  = {e.a * 1e3:.4f} mm   b = {e.b * 1e3:.4f} mm   alpha1 = {e.alpha_deg:.3f} deg",
+        feasibility_summary(feasibility),
     ]))
     return 0
+
+
+def feasibility_summary(report) -> str:
+    """The feasibility report, one line per item."""
+    lines = ["feasibility: " + ("every item within its limit" if report.ok else f"{len(report.violations)} item(s) VIOLATED")]
+    for check in report.checks:
+        lines.append(f"  {'ok      ' if check.ok else 'VIOLATED'} {check.name}: {check.message}")
+    return "\n".join(lines)
 
 
 def summary(result: SteadyState, label: str, tolerance: float, plot: str = None) -> str:

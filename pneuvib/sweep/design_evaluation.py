@@ -11,7 +11,9 @@ OUTPUTS = REPORTED_OUTPUTS + ("mean_x", "mean_z")  # a row's outputs: SI, α1 in
 
 def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method: str, options: dict) -> list[dict]:
     """One result row per (design key, overrides): the key, the inputs, the ellipse (SI, alpha in
-    degrees) and the chunk's wall time per design.
+    degrees), the feasibility columns (``feasible``, and per item ``<item>_ok`` and ``<item>_margin``:
+    strokes, actuator force, clearance, leg geometry, and gas pressure with gas springs) and the
+    chunk's wall time per design.
 
     ``options`` are the method's (see ``METHOD_OPTIONS``).
 
@@ -20,6 +22,7 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
     so a sweep always accounts for every point.
     """
     from pneuvib.exceptions import PneuvibError
+    from pneuvib.feasibility.feasibility_report import feasibility_report
     from pneuvib.machine.machine_file import apply_overrides, machine_from_dict
     from pneuvib.simulation.time_simulation import SimulationSettings
     from pneuvib.steady_state.methods import SteadyStateEvaluator
@@ -44,6 +47,8 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
             continue
         row.update({key: float(value) for key, value in result.ellipse.as_dict().items()})
         row.update(mean_x=float(result.mean[0]), mean_z=float(result.mean[1]))
+        # the kinematic and supply items (the resonance and foundation items need models of their own: see simulate)
+        row.update(feasibility_report(machine, result.period, resonance=False, foundation=False).columns())
     wall = (clock.perf_counter() - start) / max(len(rows), 1)
     for row in rows:
         row["wall_s"] = wall

@@ -1,0 +1,290 @@
+"""Whether the hardware can do what a steady state asks: one report with every steady state.
+
+Every item is computed from the platform's poses over the steady period (any
+route: time, periodic or linear), the machine's description and, for the
+resonance margin, its linear model:
+
+* **strokes**: each leg's stroke range over the orbit, static offset included
+  (closed-form vector loop), against ``stroke_limits``;
+* **actuator_force**: each actuator's peak demand, the 2 F0 of F0 (sin + 1),
+  against p_supply × A, and the supply pressure it would need;
+* **clearance**: the smallest gap between the platform's underside and the
+  base plate's top (z = 0) over the orbit;
+* **leg_geometry**: each leg's inclination range, and the leg-rate Jacobian's
+  worst condition number along the orbit against ``SINGULAR_CONDITION``;
+* **resonance**: the drive frequency against the nearest undamped natural
+  frequency (a margin below ``RESONANCE_MARGIN`` is violated), with the modal
+  damping ratios;
+* **foundation_loads**: the force and moment the machine puts into its
+  foundation through the base pivots (x, z, and about y at the world origin;
+  world axes, z up, the force *on* the foundation): mean, first-harmonic
+  amplitude and peak. The closure forces are internal, so the sum of the
+  wrenches through the base's joints, by Pinocchio's RNEA along the orbit, is
+  the whole moving system's Newton–Euler balance. Informative (no limit);
+* **gas_pressure** (with ``supports.model = "gas"``): both chambers' pressure
+  range over the orbit against the cylinders' rating.
+
+Each item is "ok" or "violated", with its margin (positive when within the
+limit, in the item's unit).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from pneuvib.ellipse.harmonics import first_harmonic
+from pneuvib.ellipse.platform_period import PlatformPeriod
+from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, InverseKinematics
+from pneuvib.machine.parameters import Machine
+from pneuvib.pneumatics.actuator_supply import max_force
+from pneuvib.pneumatics.gas_spring import GasSpring
+
+ROUND_OFF = 1e-6  # relative slack within which a value at its limit counts as within it (optimisers stop at bounds to ~1e-8)
+RESONANCE_MARGIN = 0.10  # the drive within 10 % of a natural frequency: small changes of k or mass swing the response
+GRAVITY = 9.81  # [m/s²]
+
+
+@dataclass(frozen=True)
+class Check:
+    """One item of the report.
+
+    Attributes:
+        name: The item, e.g. "strokes".
+        ok: Within its limit.
+        value: The worst value found (SI, ``unit``).
+        limit: The limit it is held against, or None for an informative item.
+        margin: How far inside the limit (positive) or beyond it (negative), in ``unit``.
+        unit: SI unit of value, limit and margin.
+        message: One sentence naming the worst part, its value and the limit.
+        details: Per-part figures, JSON-ready.
+    """
+
+    name: str
+    ok: bool
+    value: float
+    limit: Optional[float]
+    margin: Optional[float]
+    unit: str
+    message: str
+    details: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        """JSON data: status, value, limit, margin, unit, message and the details."""
+        return {"status": "ok" if self.ok else "violated", "value": self.value, "limit": self.limit, "margin": self.margin,
+                "unit": self.unit, "message": self.message, **self.details}
+
+
+@dataclass(frozen=True)
+class FeasibilityReport:
+    """Every item for one steady state.
+
+    Attributes:
+        checks: The items, in a fixed order.
+    """
+
+    checks: tuple[Check, ...]
+
+    @property
+    def ok(self) -> bool:
+        """No item is violated."""
+        return all(check.ok for check in self.checks)
+
+    @property
+    def violations(self) -> tuple[Check, ...]:
+        """The violated items."""
+        return tuple(check for check in self.checks if not check.ok)
+
+    def check(self, name: str) -> Check:
+        """The item called ``name``."""
+        return next(check for check in self.checks if check.name == name)
+
+    def as_dict(self) -> dict:
+        """JSON data: {"ok", "items": {name: item}}."""
+        return {"ok": self.ok, "items": {check.name: check.as_dict() for check in self.checks}}
+
+    def columns(self) -> dict:
+        """Flat columns for a sweep's row: ``feasible``, and per item its status and margin."""
+        row = {"feasible": self.ok}
+        for check in self.checks:
+            row[f"{check.name}_ok"] = check.ok
+            row[f"{check.name}_margin"] = float("nan") if check.margin is None else float(check.margin)
+        return row
+
+
+def feasibility_report(machine: Machine, period: PlatformPeriod, *, modes=None, resonance: bool = True,
+                       foundation: bool = True) -> FeasibilityReport:
+    """The report of ``machine`` in its steady ``period``.
+
+    Args:
+        machine: The machine.
+        period: The platform's poses over the steady period.
+        modes: The linear model's :class:`~pneuvib.linear.Modes`; None computes them.
+        resonance: Include the resonance margin (it needs the linear model).
+        foundation: Include the foundation loads (Pinocchio's RNEA along the orbit).
+    """
+    kinematics = InverseKinematics(machine)
+    poses = period.poses
+    strokes = kinematics.lengths(poses) - kinematics.reference_length  # (n, legs)
+    checks = [_strokes(machine, strokes), _actuator_force(machine), _clearance(machine, poses), _leg_geometry(machine, kinematics, poses)]
+    if resonance:
+        checks.append(_resonance(machine, modes))
+    if foundation:
+        checks.append(foundation_loads(machine, period))
+    if machine.supports.model == "gas":
+        checks.append(_gas_pressure(machine, strokes))
+    return FeasibilityReport(tuple(checks))
+
+
+def _strokes(machine: Machine, strokes: np.ndarray) -> Check:
+    limits = machine.stroke_limits
+    legs = {}
+    worst = (math.inf, None, None, None)
+    for i, leg in enumerate(machine.legs):
+        low, high = float(strokes[:, i].min()), float(strokes[:, i].max())
+        margin = min(limits.longest - high, low - limits.shortest)
+        legs[leg.name] = {"min": low, "max": high, "margin": margin}
+        side, value, limit = ("longest", high, limits.longest) if limits.longest - high < low - limits.shortest else ("shortest", low, limits.shortest)
+        if margin < worst[0]:
+            worst = (margin, leg.name, (side, value), limit)
+    margin, name, (side, value), limit = worst
+    ok = margin >= -ROUND_OFF * abs(limit)
+    verb = "stays within" if ok else "passes"
+    message = (f"{name} stroke reaches {value * 1e3:+.2f} mm: it {verb} its {side} limit {limit * 1e3:+.2f} mm "
+               f"(stroke_limits.{side}) by {abs(margin) * 1e3:.2f} mm")
+    return Check("strokes", ok, value, limit, margin, "m", message, {"legs": legs})
+
+
+def _actuator_force(machine: Machine) -> Check:
+    demand = 2.0 * machine.drive.force_amplitude  # the peak of F0 (sin + 1)
+    actuators, worst = {}, None
+    for leg in machine.legs:
+        if not leg.is_actuator:
+            continue
+        available = max_force(machine, leg)
+        needed = demand / leg.piston_area  # gauge supply pressure [Pa]
+        actuators[leg.name] = {"peak_force": demand, "max_force": available, "supply_pressure_needed": needed}
+        if worst is None or available - demand < worst[1]:
+            worst = (leg.name, available - demand, available, needed)
+    name, margin, available, needed = worst
+    ok = margin >= -ROUND_OFF * available
+    message = (f"{name} must push {demand:.0f} N at its peak (2 F0) against {available:.0f} N from the "
+               f"{machine.pneumatics.supply_pressure / 1e5:g} bar gauge supply (pneumatics.supply_pressure); it needs "
+               f"{needed / 1e5:.2f} bar")
+    return Check("actuator_force", ok, demand, available, margin, "N", message, {"actuators": actuators})
+
+
+def _clearance(machine: Machine, poses: np.ndarray) -> Check:
+    plate = machine.platform
+    lowest = poses[:, 1] - 0.5 * plate.thickness * np.cos(poses[:, 2]) - 0.5 * plate.length * np.abs(np.sin(poses[:, 2]))
+    value = float(lowest.min())  # the base plate's top face is at z = 0
+    ok = value > 0.0
+    message = (f"the platform's underside comes within {value * 1e3:.2f} mm of the base plate's top" if ok else
+               f"the platform's underside goes {-value * 1e3:.2f} mm into the base plate (below its top face, z = 0)")
+    return Check("clearance", ok, value, 0.0, value, "m", message)
+
+
+def _leg_geometry(machine: Machine, kinematics: InverseKinematics, poses: np.ndarray) -> Check:
+    arms = kinematics._loops(poses)  # the vector loops, (n, legs, 2)
+    angles = np.degrees(np.arctan2(arms[..., 1], arms[..., 0]))
+    legs = {leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
+            for i, leg in enumerate(machine.legs)}
+    condition = float(np.max(kinematics.condition(poses)))
+    ok = condition < SINGULAR_CONDITION
+    message = (f"the leg-rate Jacobian's condition number reaches {condition:.3g} along the orbit "
+               f"(singular above {SINGULAR_CONDITION:g})")
+    return Check("leg_geometry", ok, condition, SINGULAR_CONDITION, SINGULAR_CONDITION - condition, "-", message, {"legs": legs})
+
+
+def _resonance(machine: Machine, modes) -> Check:
+    if modes is None:
+        from pneuvib.exceptions import PneuvibError
+        from pneuvib.linear.linear_model import LinearModel
+
+        try:
+            modes = LinearModel(machine).modes()
+        except PneuvibError as error:  # no loaded equilibrium to linearise about: no natural frequency to keep away from
+            return Check("resonance", False, float("nan"), RESONANCE_MARGIN, None, "-",
+                         f"no natural frequencies: the linear model finds no static equilibrium ({error})")
+    drive = machine.drive.frequency
+    distances = np.abs(modes.frequencies - drive) / modes.frequencies
+    nearest = int(np.argmin(distances))
+    margin = float(distances[nearest])
+    ok = margin >= RESONANCE_MARGIN
+    message = (f"the {drive:g} Hz drive is {margin * 100:.1f} % from the nearest natural frequency, "
+               f"{modes.frequencies[nearest]:.2f} Hz (modal damping {modes.damping_ratios[nearest]:.2f}); "
+               f"{modes.regime}; at least {RESONANCE_MARGIN * 100:.0f} % wanted")
+    details = {"natural_frequencies_hz": modes.frequencies.tolist(), "damping_ratios": modes.damping_ratios.tolist(),
+               "drive_frequency_hz": drive, "regime": modes.regime}
+    return Check("resonance", ok, margin, RESONANCE_MARGIN, margin - RESONANCE_MARGIN, "-", message, details)
+
+
+def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
+    """The force and moment on the foundation along the orbit (see the module's notes)."""
+    import pinocchio as pin
+
+    from pneuvib.model.machine_model import MachineModel
+    from pneuvib.model.pose_chart import PoseChart
+    from pneuvib.steady_state.periodic_orbit import spectral_derivative
+
+    model_ = MachineModel(machine)
+    chart = PoseChart(model_)
+    model, data = model_.model, model_.model.createData()
+    n, omega = len(period.times), period.angular_frequency
+    derivative = spectral_derivative(n) if n % 2 else _even_spectral_derivative(n)
+    rates, accelerations = omega * derivative @ period.poses, omega**2 * derivative @ (derivative @ period.poses)
+    samples = chart.samples(period.poses, rates)
+    roots = [j for j in range(1, model.njoints) if model.parents[j] == 0]  # the joints on the base
+    wrenches = np.empty((n, 3))  # (F_x, F_z, M_y) on the foundation
+    for k in range(n):
+        q, v = samples.configuration[k], samples.velocity[k]
+        a = samples.tangent[k] @ accelerations[k] + samples.bias[k]
+        pin.rnea(model, data, q, v, a)
+        pin.updateGlobalPlacements(model, data)  # RNEA leaves the joints' world placements as they were
+        force, moment = np.zeros(3), np.zeros(3)
+        for j in roots:
+            placement = data.oMi[j]
+            linear = placement.rotation @ data.f[j].linear
+            force += linear
+            moment += placement.rotation @ data.f[j].angular + np.cross(placement.translation, linear)
+        wrenches[k] = -force[0], -force[2], -moment[1]  # the base pushes the machine: the machine loads the base
+    items = {}
+    for index, name in enumerate(("force_x", "force_z", "moment_y")):
+        mean, amplitude, phase = first_harmonic(period.times, wrenches[:, index], omega)
+        peak = float(wrenches[np.argmax(np.abs(wrenches[:, index])), index])
+        items[name] = {"mean": mean, "amplitude": amplitude, "phase": phase, "peak": peak}
+    weight = -items["force_z"]["mean"]
+    message = (f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and "
+               f"±{items['force_x']['amplitude']:.1f} N horizontally at {machine.drive.frequency:g} Hz, and "
+               f"±{items['moment_y']['amplitude']:.1f} N m about y")
+    return Check("foundation_loads", True, float(abs(items["force_z"]["peak"])), None, None, "N", message,
+                 {"units": {"force": "N", "moment": "N m"}, **items})
+
+
+def _even_spectral_derivative(samples: int) -> np.ndarray:
+    """d/dθ of the trigonometric interpolant through an even number of samples (Nyquist term dropped)."""
+    wavenumbers = np.fft.fftfreq(samples, d=1.0 / samples)
+    wavenumbers[samples // 2] = 0.0
+    identity = np.eye(samples)
+    return np.real(np.fft.ifft(1j * wavenumbers[:, None] * np.fft.fft(identity, axis=0), axis=0))
+
+
+def _gas_pressure(machine: Machine, strokes: np.ndarray) -> Check:
+    air = machine.pneumatics
+    rating = air.atmospheric_pressure + air.max_pressure
+    legs, worst = {}, None
+    for i, leg in enumerate(machine.legs):
+        spring = GasSpring.of_leg(machine, leg)
+        p1, p2 = spring.pressures(strokes[:, i])
+        high = float(max(p1.max(), p2.max()))
+        legs[leg.name] = {"cap_min": float(p1.min()), "cap_max": float(p1.max()), "rod_min": float(p2.min()), "rod_max": float(p2.max())}
+        if worst is None or rating - high < worst[1]:
+            worst = (leg.name, rating - high, high)
+    name, margin, high = worst
+    ok = margin >= -ROUND_OFF * rating
+    message = (f"{name}'s chambers reach {high / 1e5:.2f} bar absolute against the cylinders' rating "
+               f"{rating / 1e5:.2f} bar (pneumatics.max_pressure, gauge {air.max_pressure / 1e5:g} bar)")
+    return Check("gas_pressure", ok, high, rating, margin, "Pa", message, {"legs": legs})
