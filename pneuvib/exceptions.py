@@ -303,3 +303,68 @@ class InfeasibleError(PneuvibError):
     def __init__(self, violations: list[str]):
         self.violations = list(violations)
         super().__init__("the hardware cannot do this (--strict): " + "; ".join(self.violations))
+
+
+class NumericalFailureError(PneuvibError):
+    """A computation broke down numerically (overflow, a singular matrix, a non-finite result).
+
+    Attributes:
+        what: What was being computed.
+        reason: What broke.
+        hint: What to try.
+    """
+
+    def __init__(self, what: str, reason: str, hint: str):
+        self.what, self.reason, self.hint = what, reason, hint
+        super().__init__(f"{what} failed numerically ({reason}); {hint}")
+
+
+class StaticEquilibriumError(PneuvibError):
+    """Newton's method found no static equilibrium under gravity and the mean drive.
+
+    Attributes:
+        step: The last Newton step's largest entry [m, rad].
+        iterations: Iterations spent.
+    """
+
+    def __init__(self, step: float, iterations: int):
+        self.step, self.iterations = step, iterations
+        super().__init__(
+            f"no static equilibrium: Newton's step is still {step:.3e} after {iterations} iterations; the legs may not "
+            "hold the platform up (too soft, or the platform too heavy for them): try a stiffer supports.stiffness, "
+            "or --method time, which needs no equilibrium"
+        )
+
+
+class PeriodicOrbitError(PneuvibError):
+    """Newton's method did not converge on the periodic orbit.
+
+    Attributes:
+        iterations: Newton iterations.
+        residual: Largest collocation residual of the last iterate.
+        status: The rootfinder's status.
+    """
+
+    def __init__(self, iterations: int, residual: float, status: str):
+        self.iterations, self.residual, self.status = iterations, residual, status
+        super().__init__(
+            f"the periodic orbit was not found: Newton stopped after {iterations} iterations ({status or 'no status'}) "
+            f"with a collocation residual of {residual:.2e}; try --method time, which follows the transient, "
+            "or a design nearer one whose orbit is known"
+        )
+
+
+class OptimisationError(PneuvibError):
+    """IPOPT did not converge on a design problem; its last iterate was reported.
+
+    Attributes:
+        status: IPOPT's return status.
+        iterations: Its iterations.
+    """
+
+    def __init__(self, status: str, iterations: int):
+        self.status, self.iterations = status, iterations
+        super().__init__(
+            f"IPOPT did not converge ({status}, {iterations} iterations); its last iterate is reported above. Try other "
+            "--bounds or --target, or pass ipopt.max_iter through DesignProblem(solver_options=...) in Python"
+        )

@@ -19,7 +19,9 @@ from pneuvib.cli import (
     urdf_command,
     view_command,
 )
-from pneuvib.exceptions import PneuvibError, RunInterruptedError
+import numpy as np
+
+from pneuvib.exceptions import NumericalFailureError, PneuvibError, RunInterruptedError
 
 COMMANDS = (
     simulate_command,
@@ -79,6 +81,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except RunInterruptedError as error:
         print(f"pneuvib: {error}", file=sys.stderr)
         return error.exit_code
+    except (ArithmeticError, np.linalg.LinAlgError) as error:  # a last line: the routes name their own failures
+        print(f"pneuvib: error: {NumericalFailureError(args.run.__module__.rsplit('.', 1)[-1].removesuffix('_command'), f'{type(error).__name__}: {error}', 'the machine values may be out of any physical range: check them, or try another --method')}",
+              file=sys.stderr)
     except PneuvibError as error:
         print(f"pneuvib: error: {error}", file=sys.stderr)
     except OSError as error:

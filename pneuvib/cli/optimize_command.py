@@ -15,7 +15,7 @@ from pneuvib.cli.machine_options import add_machine_options, machine_from_option
 from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.cli.simulate_command import feasibility_summary
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InvalidParameterError, OptimisationError
 from pneuvib.machine.parameters import Machine
 
 UNITS = {"force_amplitude": ("F0", 1.0, "N"), "phase_offset": ("dphi", 1.0, "rad"), "stiffness": ("k", 1e-3, "N/mm")}
@@ -117,6 +117,8 @@ def run(args: argparse.Namespace) -> int:
         print(feasibility_summary(feasibility))
     if args.report:
         print(f"report written to {args.report}: result.json, ellipse.png", file=sys.stderr if args.json else sys.stdout)
+    if not result.success:
+        raise OptimisationError(result.status, result.iterations)
     return 0
 
 

@@ -210,6 +210,10 @@ def _resonance(machine: Machine, modes) -> Check:
             return Check("resonance", False, float("nan"), RESONANCE_MARGIN, None, "-",
                          f"no natural frequencies: the linear model finds no static equilibrium ({error})")
     drive = machine.drive.frequency
+    if not np.all(np.isfinite(modes.frequencies)):
+        return Check("resonance", False, float("nan"), RESONANCE_MARGIN, None, "-",
+                     "the loaded equilibrium is unstable: a mode has negative stiffness (no natural frequency)",
+                     {"natural_frequencies_hz": [float(f) for f in modes.frequencies]})
     distances = np.abs(modes.frequencies - drive) / modes.frequencies
     nearest = int(np.argmin(distances))
     margin = float(distances[nearest])

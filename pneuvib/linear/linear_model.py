@@ -39,7 +39,7 @@ import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedDerivatives, ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import Ellipse
-from pneuvib.exceptions import AssemblyError
+from pneuvib.exceptions import NumericalFailureError, StaticEquilibriumError
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.parameters import Machine
 
@@ -72,7 +72,8 @@ class Modes:
     """Natural vibration of the linearised machine.
 
     Attributes:
-        frequencies: Undamped natural frequencies [Hz], ascending, shape (3,).
+        frequencies: Undamped natural frequencies [Hz], ascending, shape (3,); NaN for a mode of
+            negative stiffness (an unstable equilibrium).
         shapes: Undamped mode shapes, mass-normalised (φᵀ M φ = 1 with the reduced mass M
             over (x [m], z [m], γ [rad])), one column per mode, shape (3, 3).
         damping_ratios: Modal damping estimates ζ_i = φᵢᵀ C φᵢ / (2 ωᵢ) of the undamped
@@ -153,7 +154,8 @@ def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, 
         iterations: Newton iterations allowed.
 
     Raises:
-        AssemblyError: Some design did not converge (its legs cannot hold the platform).
+        StaticEquilibriumError: Some design did not converge (its legs cannot hold the platform).
+        NumericalFailureError: A Newton step was not finite.
     """
     parameters = np.atleast_2d(parameters)
     n = len(parameters)
@@ -165,6 +167,9 @@ def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, 
         m = len(active)
         r = dynamics.evaluate_samples(poses[active], np.zeros((m, 3)), np.zeros(m), parameters[active], sinusoid=False)
         steps = np.linalg.solve(r.d_pose, r.acceleration[:, :, None])[:, :, 0]
+        if not np.all(np.isfinite(steps)):
+            raise NumericalFailureError("the static equilibrium", "a non-finite Newton step",
+                                        "the machine's masses, stiffnesses or forces may be out of any physical range")
         poses[active] -= steps
         largest = np.max(np.abs(steps), axis=1)
         for k in np.flatnonzero(largest < tolerance):
@@ -173,7 +178,7 @@ def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, 
         if not len(active):
             return equilibria
     largest = float(np.max(largest))
-    raise AssemblyError(largest, iterations)
+    raise StaticEquilibriumError(largest, iterations)
 
 
 class LinearModel:
@@ -282,8 +287,9 @@ class LinearModel:
         symmetric_stiffness = 0.5 * (self.stiffness + self.stiffness.T)  # symmetric at a conservative equilibrium, to round-off
         squared, shapes = eigh(symmetric_stiffness, 0.5 * (self.mass + self.mass.T))  # ascending, φᵀ M φ = 1
         shapes = shapes * np.sign(shapes[np.argmax(np.abs(shapes), axis=0), np.arange(3)])  # largest entry positive
-        frequencies = np.sqrt(squared) / (2.0 * math.pi)
-        ratios = np.einsum("ji,jk,ki->i", shapes, self.damping, shapes) / (2.0 * np.sqrt(squared))
+        with np.errstate(invalid="ignore"):  # a negative ω² (an unstable equilibrium) gives a NaN frequency
+            frequencies = np.sqrt(squared) / (2.0 * math.pi)
+            ratios = np.einsum("ji,jk,ki->i", shapes, self.damping, shapes) / (2.0 * np.sqrt(squared))
         drive = self.parameters[4] / (2.0 * math.pi)
         regime = "pre-resonant" if drive < frequencies[0] else "post-resonant" if drive > frequencies[-1] else "between resonances"
         return Modes(frequencies, shapes, ratios, self.damped_modes(), drive, regime)

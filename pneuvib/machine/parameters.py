@@ -380,13 +380,18 @@ class Machine:
     screen: Optional[Screen] = None
 
     def __post_init__(self):
-        """Checks that span fields: unique leg names, legs of non-zero length.
+        """Checks that span fields: pivots on their plates, unique leg names, legs of non-zero length.
 
         Raises:
             InvalidParameterError: Naming the leg's key.
         """
         names = [leg.name for leg in self.legs]
         for leg in self.legs:
+            for key, value, plate, size in ((f"legs.{leg.name}.base_x", leg.base_x, "base", self.base.length),
+                                            (f"legs.{leg.name}.platform_x", leg.platform_x, "platform", self.platform.length),
+                                            (f"legs.{leg.name}.depth_y", leg.depth_y, "platform", self.platform.width)):
+                if not abs(value) <= size / 2.0:
+                    raise InvalidParameterError(key, value, f"a pivot on the {plate} plate, within ±{size / 2.0:g} m [m]")
             if names.count(leg.name) > 1:
                 raise InvalidParameterError(f"legs.{leg.name}.name", leg.name, "a name used by one leg only")
             length = math.hypot(leg.platform_x - leg.base_x, self.geometry.pivot_height)

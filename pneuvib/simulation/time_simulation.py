@@ -8,7 +8,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import AssemblyError, InvalidParameterError, NumericalFailureError
 from pneuvib.model.assembly import assemble, closure_violation, project_velocity
 from pneuvib.simulation.commutator_free_rk4 import CommutatorFreeRK4
 from pneuvib.simulation.trajectory import Trajectory
@@ -109,8 +109,15 @@ class TimeSimulation:
         for i in range(steps):
             q, v, w = self.integrator.step_with_auxiliary(t0 + i * dt, q, v, w, dt)
             violation = self._violation(q)
-            if violation > self.settings.projection_tolerance:
-                q = assemble(self.chain, q, data=self._data)
+            if not (violation <= self.settings.projection_tolerance):
+                if not np.isfinite(violation):
+                    raise NumericalFailureError("the time simulation", f"its state diverged (not finite) by t = {t0 + (i + 1) * dt:.4g} s",
+                                                "use more --steps-per-period, or check the machine's values")
+                try:
+                    q = assemble(self.chain, q, data=self._data)
+                except AssemblyError as error:
+                    raise NumericalFailureError("the time simulation", f"its drift projection failed at t = {t0 + (i + 1) * dt:.4g} s ({error})",
+                                                "the step is too long for this machine's stiffness and masses: use more --steps-per-period") from None
                 v = project_velocity(self.chain, self._data, q, v)
                 violation = self._violation(q)
                 projections += 1

@@ -15,7 +15,7 @@ import numpy as np
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import Ellipse
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import InvalidParameterError, PneuvibError, SteadyStateNotReachedError
+from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, PeriodicOrbitError, PneuvibError
 from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, within_validated_range
 from pneuvib.machine.design_parameters import geometry_of, nominal_vector
 from pneuvib.machine.parameters import Machine
@@ -103,9 +103,12 @@ class SteadyStateEvaluator:
     @staticmethod
     def _guarded(function, *args):
         try:
-            return function(*args)
+            return _finite(function(*args))
         except PneuvibError as error:
             return error
+        except (ArithmeticError, np.linalg.LinAlgError) as error:
+            return NumericalFailureError("the steady state", f"{type(error).__name__}: {error}",
+                                         "the machine values may be out of any physical range: check them, or try another --method")
 
     def _from_linear(self, machine: Machine, model) -> MethodResult:
         response = model.response()
@@ -122,7 +125,7 @@ class SteadyStateEvaluator:
     def _periodic(self, machine: Machine, key: Machine) -> MethodResult:
         state = self._model(key, PeriodicOrbit, harmonics=self.harmonics).solve(nominal_vector(machine))
         if not state.success:
-            raise SteadyStateNotReachedError(state.iterations, state.residual, 1e-9)
+            raise PeriodicOrbitError(state.iterations, state.residual, state.status)
         details = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,
                    "newton_iterations": state.iterations}
         omega = state.parameters[4]
@@ -158,4 +161,17 @@ def steady_ellipse(
     (result,) = SteadyStateEvaluator(method, settings=settings, tolerance=tolerance, max_periods=max_periods).ellipses([machine])
     if isinstance(result, PneuvibError):
         raise result
+    return result
+
+
+def _finite(result: MethodResult) -> MethodResult:
+    """The result, if its ellipse and mean are finite.
+
+    Raises:
+        NumericalFailureError: They are not.
+    """
+    values = np.r_[result.ellipse.to_vector(), result.mean]
+    if not np.all(np.isfinite(values)):
+        raise NumericalFailureError(f"the {result.method} steady state", "a non-finite ellipse or mean",
+                                    "the machine values may be out of any physical range: check them, or try another --method")
     return result

@@ -9,7 +9,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
-from pneuvib.exceptions import InvalidParameterError, SteadyStateNotReachedError
+from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, SteadyStateNotReachedError
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.machine_model import MachineModel
 from pneuvib.progress import Progress, ProgressCallback
@@ -101,6 +101,9 @@ def steady_state_by_simulation(
     while True:
         last = pieces[-1]
         periods = len(pieces)
+        if not np.all(np.isfinite(last.q[-1])):
+            raise NumericalFailureError("the time simulation", f"its state diverged (not finite) by t = {last.time[-1]:.4g} s",
+                                        "use more --steps-per-period, or check the machine's values")
         if periods >= 2:
             change = _relative_change(pieces[-2].cm[1:], last.cm[1:])
             changes.append(change)

@@ -2,7 +2,10 @@
 
 The tree (world z-up, motion in the x–z plane):
 
-* ``base``: the fixed base plate; the base pivots lie on its top face, z = 0.
+* ``world`` → ``world_to_base`` (fixed) → ``base``: the base plate, fixed to
+  the world (Drake takes a link named ``world`` as its world, and leaves an
+  unattached root free; Pinocchio accepts it), its top face at z = 0 where
+  the base pivots lie.
 * ``platform_joint`` (planar) → ``platform_carriage`` → ``platform_alignment``
   (fixed) → ``platform``. URDF's planar joint moves in the plane normal to
   its axis; Pinocchio's parser ignores ``<axis>`` and moves in the joint
@@ -33,6 +36,7 @@ from pneuvib.machine.layout import LegLayout, MachineLayout, RigidBody, plate_si
 from pneuvib.machine.parameters import Machine, StrokeLimits
 from pneuvib.urdf.ball_constraint import DRAKE_NAMESPACE, BallConstraint
 
+WORLD_LINK = "world"
 BASE_LINK = "base"
 PLATFORM_LINK = "platform"
 PLATFORM_JOINT = "platform_joint"
@@ -65,6 +69,7 @@ def machine_urdf(machine: Machine) -> yourdfpy.URDF:
         for role, rgba in COLOURS.items()
     ]
     links = [
+        yourdfpy.Link(name=WORLD_LINK),
         yourdfpy.Link(
             name=BASE_LINK,
             visuals=[
@@ -84,6 +89,7 @@ def machine_urdf(machine: Machine) -> yourdfpy.URDF:
         ),
     ]
     joints = [
+        yourdfpy.Joint(name="world_to_base", type="fixed", parent=WORLD_LINK, child=BASE_LINK, origin=np.eye(4)),
         yourdfpy.Joint(
             name=PLATFORM_JOINT,
             type="planar",
