@@ -25,7 +25,7 @@ class PlatformPeriod:
     angular_frequency: float
 
     @classmethod
-    def from_harmonics(cls, mean: np.ndarray, amplitudes: np.ndarray, angular_frequency: float, samples: int = 64) -> "PlatformPeriod":
+    def from_harmonics(cls, mean: np.ndarray, amplitudes: np.ndarray, angular_frequency: float, samples: int = 16) -> "PlatformPeriod":
         """y = ȳ + Re(Y e^{iωt}) sampled over one period (the linear model's steady state)."""
         times = 2.0 * np.pi * np.arange(samples) / (samples * angular_frequency)
         poses = np.asarray(mean, dtype=float) + np.real(np.outer(np.exp(1j * angular_frequency * times), amplitudes))

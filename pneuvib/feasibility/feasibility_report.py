@@ -30,6 +30,7 @@ limit, in the item's unit).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Optional
@@ -39,6 +40,7 @@ import numpy as np
 from pneuvib.ellipse.harmonics import first_harmonic
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, InverseKinematics
+from pneuvib.machine.design_parameters import geometry_of
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.actuator_supply import max_force
 from pneuvib.pneumatics.gas_spring import GasSpring
@@ -107,11 +109,16 @@ class FeasibilityReport:
         return {"ok": self.ok, "items": {check.name: check.as_dict() for check in self.checks}}
 
     def columns(self) -> dict:
-        """Flat columns for a sweep's row: ``feasible``, and per item its status and margin."""
+        """Flat columns for a sweep's row: ``feasible``, per item its status and margin, and the
+        foundation loads' mean, amplitude and peak of each component."""
         row = {"feasible": self.ok}
         for check in self.checks:
             row[f"{check.name}_ok"] = check.ok
             row[f"{check.name}_margin"] = float("nan") if check.margin is None else float(check.margin)
+            if check.name == "foundation_loads":
+                for component in ("force_x", "force_z", "moment_y"):
+                    for figure in ("mean", "amplitude", "peak"):
+                        row[f"foundation_{component}_{figure}"] = float(check.details[component][figure])
         return row
 
 
@@ -230,13 +237,9 @@ def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
     """The force and moment on the foundation along the orbit (see the module's notes)."""
     import pinocchio as pin
 
-    from pneuvib.model.machine_model import MachineModel
-    from pneuvib.model.pose_chart import PoseChart
     from pneuvib.steady_state.periodic_orbit import spectral_derivative
 
-    model_ = MachineModel(machine)
-    chart = PoseChart(model_)
-    model, data = model_.model, model_.model.createData()
+    model, data, chart = _chain_of(geometry_of(machine))
     n, omega = len(period.times), period.angular_frequency
     derivative = spectral_derivative(n) if n % 2 else _even_spectral_derivative(n)
     rates, accelerations = omega * derivative @ period.poses, omega**2 * derivative @ (derivative @ period.poses)
@@ -248,13 +251,14 @@ def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
         a = samples.tangent[k] @ accelerations[k] + samples.bias[k]
         pin.rnea(model, data, q, v, a)
         pin.updateGlobalPlacements(model, data)  # RNEA leaves the joints' world placements as they were
-        force, moment = np.zeros(3), np.zeros(3)
+        force_x = force_z = moment_y = 0.0
         for j in roots:
             placement = data.oMi[j]
-            linear = placement.rotation @ data.f[j].linear
-            force += linear
-            moment += placement.rotation @ data.f[j].angular + np.cross(placement.translation, linear)
-        wrenches[k] = -force[0], -force[2], -moment[1]  # the base pushes the machine: the machine loads the base
+            rotation, (px, _, pz) = placement.rotation, placement.translation
+            linear, angular = rotation @ data.f[j].linear, rotation @ data.f[j].angular
+            force_x, force_z = force_x + linear[0], force_z + linear[2]
+            moment_y += angular[1] + pz * linear[0] - px * linear[2]  # (p × F)_y about the world origin
+        wrenches[k] = -force_x, -force_z, -moment_y  # the base pushes the machine: the machine loads the base
     items = {}
     for index, name in enumerate(("force_x", "force_z", "moment_y")):
         mean, amplitude, phase = first_harmonic(period.times, wrenches[:, index], omega)
@@ -266,6 +270,16 @@ def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
                f"±{items['moment_y']['amplitude']:.1f} N m about y")
     return Check("foundation_loads", True, float(abs(items["force_z"]["peak"])), None, None, "N", message,
                  {"units": {"force": "N", "moment": "N m"}, **items})
+
+
+@functools.lru_cache(maxsize=8)
+def _chain_of(geometry: Machine):
+    """(Pinocchio model, its data, the pose chart) of a geometry, built once (a sweep's designs share it)."""
+    from pneuvib.model.machine_model import MachineModel
+    from pneuvib.model.pose_chart import PoseChart
+
+    machine_model = MachineModel(geometry)
+    return machine_model.model, machine_model.model.createData(), PoseChart(machine_model)
 
 
 def _even_spectral_derivative(samples: int) -> np.ndarray:

@@ -95,6 +95,12 @@ class SteadyStateEvaluator:
             return [result for m in machines for result in self._group([m], key)]  # find which design fails
         return [self._guarded(self._from_linear, m, model) for m, model in zip(machines, models)]
 
+    def modes(self, machine: Machine):
+        """The linear model's modes of ``machine`` (for the feasibility report's resonance item), on
+        the reduced dynamics this evaluator keeps for its geometry."""
+        dynamics = self._model(geometry_of(machine), ReducedMachineDynamics)
+        return LinearModel(machine, nominal_vector(machine), dynamics=dynamics).modes()
+
     def _model(self, key: Machine, kind, **options):
         if key not in self._models:
             self._models[key] = kind(key, **options)

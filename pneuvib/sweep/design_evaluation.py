@@ -11,8 +11,8 @@ OUTPUTS = REPORTED_OUTPUTS + ("mean_x", "mean_z")  # a row's outputs: SI, α1 in
 
 def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method: str, options: dict) -> list[dict]:
     """One result row per (design key, overrides): the key, the inputs, the ellipse (SI, alpha in
-    degrees), the feasibility columns (``feasible``, and per item ``<item>_ok`` and ``<item>_margin``:
-    strokes, actuator force, clearance, leg geometry, and gas pressure with gas springs) and the
+    degrees), the feasibility columns (``feasible``, per item ``<item>_ok`` and ``<item>_margin``, and
+    the foundation loads' ``foundation_<force_x|force_z|moment_y>_<mean|amplitude|peak>``) and the
     chunk's wall time per design.
 
     ``options`` are the method's (see ``METHOD_OPTIONS``).
@@ -39,7 +39,8 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
     options = dict(options)
     if "steps_per_period" in options:
         options["settings"] = SimulationSettings(steps_per_period=options.pop("steps_per_period"))
-    results = iter(SteadyStateEvaluator(method, **options).ellipses(valid))
+    evaluator = SteadyStateEvaluator(method, **options)
+    results = iter(evaluator.ellipses(valid))
     for row, machine in zip(rows, machines):
         result = machine if isinstance(machine, PneuvibError) else next(results)
         if isinstance(result, PneuvibError):
@@ -47,8 +48,12 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
             continue
         row.update({key: float(value) for key, value in result.ellipse.as_dict().items()})
         row.update(mean_x=float(result.mean[0]), mean_z=float(result.mean[1]))
-        # the kinematic and supply items (the resonance and foundation items need models of their own: see simulate)
-        row.update(feasibility_report(machine, result.period, resonance=False, foundation=False).columns())
+        try:
+            modes = evaluator.modes(machine)
+        except PneuvibError:
+            modes = None  # no equilibrium to linearise about: the resonance item says so
+        report = feasibility_report(machine, result.period, modes=modes) if modes is not None else feasibility_report(machine, result.period)
+        row.update(report.columns())
     wall = (clock.perf_counter() - start) / max(len(rows), 1)
     for row in rows:
         row["wall_s"] = wall
