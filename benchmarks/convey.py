@@ -6,23 +6,13 @@ Run: python benchmarks/convey.py
 from __future__ import annotations
 
 import math
-import time
 
 from pneuvib.deck import DeckHarmonics, ParticleModel, deck_profile
 from pneuvib.machine import load_machine
 from pneuvib.steady_state.methods import steady_ellipse
+from timing import best_of
 
 OMEGA = 2 * math.pi * 16
-
-
-def best(function, repeats=20):
-    """Best wall time of ``repeats`` calls [s]."""
-    walls = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        walls.append(time.perf_counter() - start)
-    return min(walls)
 
 
 def main():
@@ -32,15 +22,15 @@ def main():
         harmonics = DeckHarmonics(0.6 * normal, 0.3, normal, 1.9, OMEGA)
         model = ParticleModel(mu, e)
         result = model.convey(harmonics)
-        wall = best(lambda: model.convey(harmonics))
+        wall = best_of(20, lambda: model.convey(harmonics))
         kind = "averaged over 500 periods (chaotic)" if result.cycle is None else f"repeats every {result.cycle} period(s)"
         print(f"  Γ = {throw:.1f}, μ = {mu}, e = {e}: {result.regime:12} {kind:36} {wall * 1e3:7.3f} ms")
     machine = load_machine()
     steady = steady_ellipse(machine, "periodic")
     deck_profile(machine, steady.period)  # warm up
-    wall = best(lambda: deck_profile(machine, steady.period), repeats=10)
+    wall = best_of(10, lambda: deck_profile(machine, steady.period))
     print(f"21-point deck profile of the reference machine from its periodic steady state: {wall * 1e3:.1f} ms")
-    wall_steady = best(lambda: steady_ellipse(machine, "periodic"), repeats=10)
+    wall_steady = best_of(10, lambda: steady_ellipse(machine, "periodic"))
     print(f"  the steady state itself (periodic collocation): {wall_steady * 1e3:.1f} ms")
 
 

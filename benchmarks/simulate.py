@@ -8,7 +8,6 @@ per period). Run: python benchmarks/simulate.py
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
@@ -17,15 +16,7 @@ from pneuvib.machine import load_machine
 from pneuvib.model import MachineModel
 from pneuvib.simulation import SimulationSettings, TimeSimulation
 from pneuvib.steady_state import simulate_machine
-
-
-def best_of(repeats, function):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
+from timing import best_of
 
 
 def main():
