@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from scipy.integrate import solve_ivp
 
 G = 9.81
@@ -50,7 +49,7 @@ class ReferenceParticle:
     def run(self, periods=60, average=30):
         """Mean relative tangential velocity over the last ``average`` periods, and the flight fraction."""
         period = 2 * math.pi / self.w
-        t, xi, w, v, h = 0.0, 0.0, 0.0, 0.0, 0.0
+        t, xi, w, v = 0.0, 0.0, 0.0, 0.0
         mode = self.mode_on_deck(0.0, 0.0)
         end = periods * period
         start_average = (periods - average) * period

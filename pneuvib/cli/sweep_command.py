@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options

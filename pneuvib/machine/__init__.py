@@ -4,9 +4,9 @@ from pneuvib.machine.machine_file import (
     apply_overrides,
     load_machine,
     machine_from_dict,
-    parse_override,
     reference_machine_path,
 )
+from pneuvib.machine.schema import parse_override
 from pneuvib.machine.parameters import (
     Deck,
     Material,

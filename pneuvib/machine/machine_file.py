@@ -18,7 +18,6 @@ from typing import Any, Optional, Union
 from pneuvib.exceptions import MachineFileError
 from pneuvib.machine import schema
 from pneuvib.machine.parameters import Machine
-from pneuvib.machine.schema import parse_override
 
 REFERENCE_MACHINE_FILE = "reference_machine.toml"
 
