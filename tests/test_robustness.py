@@ -146,7 +146,7 @@ def test_numerical_failures_say_what_failed_and_what_to_try(reference_machine):
     from pneuvib.machine.design_parameters import geometry_of
     from pneuvib.steady_state import PeriodicOrbit
 
-    evaluator._models[geometry_of(reference_machine)] = PeriodicOrbit(geometry_of(reference_machine), solver_options={"max_iter": 1})
+    evaluator._models[geometry_of(reference_machine), PeriodicOrbit] = PeriodicOrbit(geometry_of(reference_machine), solver_options={"max_iter": 1})
     (result,) = evaluator.ellipses([reference_machine])
     assert isinstance(result, PeriodicOrbitError) and "--method time" in str(result)
     from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics

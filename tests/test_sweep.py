@@ -182,3 +182,17 @@ def test_sweep_plot_shows_one_slice_of_a_third_input_with_units(tmp_path):
     plot = tmp_path / "slice.png"
     assert main(["sweep-plot", str(out), *axes, "--at", "drive.phase_offset=1.5", "--out", str(plot)]) == 0
     assert plot.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("method", ["periodic", "time"])
+def test_every_method_gives_its_rows_feasibility_columns(reference_machine, method):
+    """In the worker's own function (no cluster): the periodic orbit and the reduced dynamics of one
+    geometry live side by side in the evaluator's cache."""
+    from pneuvib.sweep import evaluate_designs
+
+    points = [("a", {"supports.stiffness": 9e4}), ("b", {"supports.stiffness": 1.1e5})]
+    rows = evaluate_designs(points, reference_machine.to_dict(), method, {} if method == "periodic" else {"max_periods": 50})
+    assert [row["error"] for row in rows] == ["", ""]
+    for row in rows:
+        assert row["resonance_ok"] and row["foundation_force_z_mean"] == pytest.approx(-145.0, rel=1e-3)
+        assert row["actuator_force_ok"] is False  # 650 N needs 10.35 bar

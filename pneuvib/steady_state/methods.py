@@ -68,7 +68,7 @@ class SteadyStateEvaluator:
             raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
         self.method = method
         self.settings, self.tolerance, self.max_periods, self.harmonics = settings, tolerance, max_periods, harmonics
-        self._models = {}  # geometry → reduced dynamics or periodic orbit
+        self._models = {}  # (geometry, kind) → reduced dynamics or periodic orbit
 
     def ellipses(self, machines: Sequence[Machine]) -> list[Union[MethodResult, PneuvibError]]:
         """One result per machine, in order; a design that fails gives its error instead."""
@@ -102,9 +102,10 @@ class SteadyStateEvaluator:
         return LinearModel(machine, nominal_vector(machine), dynamics=dynamics).modes()
 
     def _model(self, key: Machine, kind, **options):
-        if key not in self._models:
-            self._models[key] = kind(key, **options)
-        return self._models[key]
+        """The geometry's model of ``kind`` (reduced dynamics or periodic orbit), built once."""
+        if (key, kind) not in self._models:
+            self._models[key, kind] = kind(key, **options)
+        return self._models[key, kind]
 
     @staticmethod
     def _guarded(function, *args):
