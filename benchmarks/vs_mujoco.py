@@ -1,15 +1,17 @@
-"""pneuvib against MuJoCo on the same reference machine, in one run.
+"""pneuvib against MuJoCo on the same reference machine, in one run, like for like.
 
 MuJoCo runs the MJCF that pneuvib exports (``<equality connect>`` closures,
-springs and dampers on the slide joints, motors on the actuators) and steps
-from rest to the steady state. pneuvib gives the ellipse by its time
-simulation, by the periodic collocation and by the linear model. Every
-method's error is against a converged reference (collocation with H = 6,
-checked against MuJoCo at a 10 µs step). Wall time per design is measured as
-in a sweep over the design parameters (F0, Δφ, k, c, ω): each engine's model
-is built once beforehand (build times are printed separately), and the
-linear model is timed both for one design alone and for a batch of designs
-solved together. Ratios are to MuJoCo at the step that reaches 0.1 %.
+springs and dampers on the slide joints, motors on the actuators). Both
+engines simulate from rest with the same stopping rule, period by period
+until the CM path repeats within the same tolerance (pneuvib's
+``period_change``), so they cover the same span; MuJoCo runs each period's
+steps in C with ``mujoco.rollout`` on the drive sampled beforehand, so no
+Python runs between its steps. pneuvib also gives the ellipse by the
+periodic collocation and the linear model. Every error is against a
+converged reference (collocation with H = 6, checked against MuJoCo at a
+10 µs step). Each engine's model is built once beforehand (build times
+printed separately); ratios are to MuJoCo at the step that reaches 0.1 %,
+per design and per simulated second.
 Run: python benchmarks/vs_mujoco.py
 """
 
@@ -29,6 +31,7 @@ from pneuvib.simulation import SimulationSettings
 from pneuvib.steady_state import simulate_machine
 
 KEYS = ("xa", "za", "a", "b")
+TOLERANCE = 1e-4  # the time routes' stopping rule: a CM path repeating to 1e-4 of the ellipse's size
 BATCH = 1000
 
 
@@ -60,26 +63,31 @@ def main():
         engines[name], wall = timed(build, 1)
         print(f"build once: {name}: {wall * 1e3:.1f} ms")
     mujoco_50us, orbit, dynamics = engines.values()
+    mujoco_100us = MujocoMachine(machine, timestep=1e-4)
+    period = machine.drive.period
     rows = []
-    ellipse, wall = timed(lambda: MujocoMachine(machine, timestep=1e-4).steady_state(periods=10).ellipse, 1)
-    rows.append(("MuJoCo RK4, 100 us step, 10 periods", error(ellipse), wall))
-    ellipse, wall = timed(lambda: mujoco_50us.steady_state(periods=10).ellipse, 3)
-    rows.append(("MuJoCo RK4, 50 us step, 10 periods", error(ellipse), wall))
-    mujoco_wall = wall
-    for steps, tolerance in ((32, 1e-2), (64, 1e-6)):
+    for name, engine in (("MuJoCo RK4 in C (rollout), 100 us step", mujoco_100us), ("MuJoCo RK4 in C (rollout), 50 us step", mujoco_50us)):
+        engine.steady_state_rollout(tolerance=TOLERANCE)  # warm up the rollout's thread pool
+        (result, periods), wall = timed(lambda: engine.steady_state_rollout(tolerance=TOLERANCE), 3)
+        rows.append((f"{name}, {periods} periods", error(result.ellipse), wall, periods))
+    mujoco_wall, mujoco_periods = rows[-1][2], rows[-1][3]
+    for steps in (32, 64):
         settings = SimulationSettings(steps_per_period=steps)
-        ellipse, wall = timed(lambda: simulate_machine(machine, settings, tolerance=tolerance).ellipse)
-        rows.append((f"pneuvib time simulation, {steps} steps/period, tol {tolerance:g}", error(ellipse), wall))
+        result, wall = timed(lambda: simulate_machine(machine, settings, tolerance=TOLERANCE))
+        rows.append((f"pneuvib time simulation, {steps} steps/period, {result.periods} periods", error(result.ellipse), wall, result.periods))
     ellipse, wall = timed(lambda: orbit.solve().ellipse)
-    rows.append(("pneuvib periodic collocation, H = 3", error(ellipse), wall))
+    rows.append(("pneuvib periodic collocation, H = 3", error(ellipse), wall, None))
     ellipse, wall = timed(lambda: LinearModel(machine, dynamics=dynamics).response().ellipse, 200)
-    rows.append(("pneuvib linear model, one design", error(ellipse), wall))
+    rows.append(("pneuvib linear model, one design", error(ellipse), wall, None))
     designs = design_batch(machine, BATCH)
     responses, wall = timed(lambda: [model.response() for model in LinearModel.for_designs(machine, designs, dynamics=dynamics)], 5)
-    rows.append((f"pneuvib linear model, batch of {BATCH} designs", error(responses[0].ellipse), wall / BATCH))
-    print(f"{'method':58} {'error':>9} {'wall/design':>12} {'vs MuJoCo 50 us':>16}")
-    for name, err, wall in rows:
-        print(f"{name:58} {err:9.1e} {wall * 1e3:9.3f} ms {mujoco_wall / wall:14.1f}x")
+    rows.append((f"pneuvib linear model, batch of {BATCH} designs", error(responses[0].ellipse), wall / BATCH, None))
+    print(f"stopping rule for both time routes: period-to-period change below {TOLERANCE:g}")
+    print(f"{'method':62} {'error':>9} {'wall/design':>12} {'vs MuJoCo 50 us':>16} {'per simulated s':>16} {'ratio':>7}")
+    mujoco_per_second = mujoco_wall / (mujoco_periods * period)
+    for name, err, wall, periods in rows:
+        per_second = f"{wall / (periods * period):13.3f} s {mujoco_per_second / (wall / (periods * period)):6.1f}x" if periods else " " * 24
+        print(f"{name:62} {err:9.1e} {wall * 1e3:9.3f} ms {mujoco_wall / wall:14.1f}x {per_second}")
 
 
 def design_batch(machine, count):

@@ -70,6 +70,50 @@ class MujocoMachine:
         self.cm_address = [self.model.joint(name).qposadr[0] for name in ("platform_x", "platform_z")]
         self.height = machine.geometry.pivot_height
 
+    def steady_state_rollout(self, tolerance: float = 1e-6, max_periods: int = 200) -> tuple[MujocoSteadyState, int]:
+        """From rest, period by period, with pneuvib's own stopping rule (:func:`period_change`), each
+        period's steps run in C by ``mujoco.rollout`` on the drive sampled at mid-step beforehand.
+
+        Returns:
+            The steady state of the last period, and the periods simulated.
+
+        Raises:
+            SteadyStateNotReachedError: Still changing after ``max_periods``.
+        """
+        from mujoco import rollout
+
+        from pneuvib.exceptions import SteadyStateNotReachedError
+        from pneuvib.steady_state.time_domain import period_change
+
+        mujoco, model = self._mujoco, self.model
+        data = mujoco.MjData(model)
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        state = np.empty(mujoco.mj_stateSize(model, spec))
+        mujoco.mj_getState(model, data, state, spec)
+        n, dt, omega = self.steps_per_period, self.timestep, self.machine.drive.angular_frequency
+        steps = (np.arange(n) + 0.5) * dt
+        columns = [1 + address for address in self.cm_address]  # FULLPHYSICS: time, then qpos
+        previous, start = None, clock.perf_counter()
+        for period in range(1, max_periods + 1):
+            times = (period - 1) * n * dt + steps
+            control = np.zeros((1, n, model.nu))
+            control[0][:, self.actuators] = self.law.ideal_drive(times, self.design)
+            states, _ = rollout.rollout(model, data, state[None], control)
+            samples = np.column_stack([np.r_[state[0], states[0, :-1, 0]], np.r_[state[columns[0]], states[0, :-1, columns[0]]],
+                                       np.r_[state[columns[1]], states[0, :-1, columns[1]]]])
+            state = states[0, -1].copy()
+            cm = samples[:, 1:]
+            if previous is not None and period_change(previous, cm) < tolerance:
+                break
+            previous = cm
+        else:
+            raise SteadyStateNotReachedError(max_periods, period_change(previous, cm), tolerance)
+        wall = clock.perf_counter() - start
+        x_mean, xa, phase_x = first_harmonic(samples[:, 0], samples[:, 1], omega)
+        z_mean, za, phase_z = first_harmonic(samples[:, 0], samples[:, 2], omega)
+        result = MujocoSteadyState(Ellipse.from_harmonics(xa, phase_x, za, phase_z), np.array([x_mean, self.height + z_mean]), float("nan"), wall)
+        return result, period
+
     def steady_state(self, periods: int = 12) -> MujocoSteadyState:
         """Step ``periods`` periods from rest; fit the last one."""
         mujoco, model = self._mujoco, self.model

@@ -105,7 +105,7 @@ def steady_state_by_simulation(
             raise NumericalFailureError("the time simulation", f"its state diverged (not finite) by t = {last.time[-1]:.4g} s",
                                         "use more --steps-per-period, or check the machine's values")
         if periods >= 2:
-            change = _relative_change(pieces[-2].cm[1:], last.cm[1:])
+            change = period_change(pieces[-2].cm[1:], last.cm[1:])
             changes.append(change)
             if progress is not None:
                 progress(Progress(periods, None, "periods", {"change": change}))
@@ -166,7 +166,9 @@ def _stalled(changes: list) -> bool:
     return recent > STALL_FACTOR * before
 
 
-def _relative_change(previous: np.ndarray, current: np.ndarray) -> float:
+def period_change(previous: np.ndarray, current: np.ndarray) -> float:
+    """The steady-state rule: the largest distance between two periods' CM samples (n, 2), relative
+    to the ellipse's size (the largest distance of the current period's samples from their mean)."""
     size = float(np.max(np.linalg.norm(current - current.mean(axis=0), axis=1)))
     difference = float(np.max(np.linalg.norm(current - previous, axis=1)))
     return difference / size if size > 0.0 else difference
