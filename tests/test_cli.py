@@ -21,7 +21,7 @@ def test_simulate_json_and_plot(tmp_path, capsys):
     result = json.loads(capsys.readouterr().out)
     assert set(result) >= {"ellipse", "mean", "periods", "max_constraint_violation", "wall_s"}
     assert result["method"] == "time"
-    assert set(result["mean"]) == {"x", "z"}
+    assert set(result["mean"]) == {"x", "z", "tilt"} and abs(result["mean"]["tilt"]) < 1e-4  # level but for the rocking's second order
     assert result["ellipse"]["a"] >= result["ellipse"]["b"] > 0
     assert 0.2 < result["mean"]["z"] < 0.3  # world z-up: the platform rides near its pivot height
     assert plot.stat().st_size > 10_000 and not list(tmp_path.glob(".*"))

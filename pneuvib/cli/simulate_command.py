@@ -127,7 +127,7 @@ def _run_other_method(args, machine, options: dict) -> int:
     ellipse, mean, method, note = result.ellipse, result.mean, result.method, result.note
     extra = result.details
     feasibility = check_feasibility(machine, result.period, strict=args.strict)
-    data = {"ellipse": ellipse.as_dict(), "mean": {"x": float(mean[0]), "z": float(mean[1])}, **extra,
+    data = {"ellipse": ellipse.as_dict(), "mean": {"x": float(mean[0]), "z": float(mean[1]), "tilt": float(result.period.mean_pose[2])}, **extra,
             "wall_s": clock.perf_counter() - start, "method": method, "feasibility": feasibility.as_dict()}
     if note:
         data["method_note"] = note

@@ -55,10 +55,11 @@ class SteadyState:
         return self.trajectory.window(slice(end - self.steps_per_period, end))
 
     def as_dict(self) -> dict:
-        """The result as plain JSON data (SI units, radians, plus ``alpha_deg``)."""
+        """The result as plain JSON data (SI units, radians, plus ``alpha_deg``); ``mean.tilt`` is the
+        platform's mean tilt over the steady period [rad]."""
         return {
             "ellipse": self.ellipse.as_dict(),
-            "mean": {"x": float(self.mean[0]), "z": float(self.mean[1])},
+            "mean": {"x": float(self.mean[0]), "z": float(self.mean[1]), "tilt": float(np.mean(self.last_period().platform_pose[:, 2]))},
             "periods": self.periods,
             "max_constraint_violation": self.max_constraint_violation,
             "wall_s": self.wall_s,
