@@ -27,13 +27,16 @@ class ReducedPlatformModel:
         self.base_x = np.array([leg.base_x for leg in machine.legs])
         self.pivot_x = np.array([leg.platform_x for leg in machine.legs])
         self.rest_length = np.hypot(self.pivot_x - self.base_x, self.height)
-        self.stiffness = machine.supports.stiffness
+        # a leg's own stiffness, F0 and phase, where it has them (legs.<name>.stiffness, .force_amplitude, .phase)
+        self.stiffness = np.array([machine.supports.stiffness if leg.stiffness is None else leg.stiffness for leg in machine.legs])
         self.damping = machine.supports.damping if damping is None else damping
-        self.force_amplitude = machine.drive.force_amplitude if force_amplitude is None else force_amplitude
+        default = machine.drive.force_amplitude if force_amplitude is None else force_amplitude
+        self.force_amplitude = np.array([default if leg.force_amplitude is None else leg.force_amplitude for leg in machine.legs])
         self.omega = 2.0 * math.pi * machine.drive.frequency
-        self.lag = np.array(
-            [machine.drive.phase_offset if leg.actuator == "lag" else 0.0 for leg in machine.legs]
-        )
+        self.lag = np.array([
+            leg.phase if leg.phase is not None else machine.drive.phase_offset if leg.actuator == "lag" else 0.0
+            for leg in machine.legs
+        ])
         self.driven = np.array([leg.actuator is not None for leg in machine.legs])
 
     def leg_state(self, state):

@@ -166,17 +166,17 @@ def _strokes(machine: Machine, strokes: np.ndarray) -> Check:
 
 
 def _actuator_force(machine: Machine) -> Check:
-    demand = 2.0 * machine.drive.force_amplitude  # the peak of F0 (sin + 1)
     actuators, worst = {}, None
     for leg in machine.legs:
         if not leg.is_actuator:
             continue
+        demand = 2.0 * (machine.drive.force_amplitude if leg.force_amplitude is None else leg.force_amplitude)  # the peak of F0 (sin + 1)
         available = max_force(machine, leg)
         needed = demand / leg.piston_area  # gauge supply pressure [Pa]
         actuators[leg.name] = {"peak_force": demand, "max_force": available, "supply_pressure_needed": needed}
         if worst is None or available - demand < worst[1]:
-            worst = (leg.name, available - demand, available, needed)
-    name, margin, available, needed = worst
+            worst = (leg.name, available - demand, available, needed, demand)
+    name, margin, available, needed, demand = worst
     ok = margin >= -ROUND_OFF * available
     message = (f"{name} must push {demand:.0f} N at its peak (2 F0) against {available:.0f} N from the "
                f"{machine.pneumatics.supply_pressure / 1e5:g} bar gauge supply (pneumatics.supply_pressure); it needs "

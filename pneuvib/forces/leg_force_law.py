@@ -81,7 +81,12 @@ class LegForceLaw:
         legs = machine.legs
         self.n_legs = len(legs)
         self.actuators = np.array([i for i, leg in enumerate(legs) if leg.is_actuator], dtype=int)
-        self.lag = np.array([1.0 if legs[i].actuator == "lag" else 0.0 for i in self.actuators])  # φ = Δφ · lag
+        acting = [legs[i] for i in self.actuators]
+        # φ = Δφ · lag + own phase, F0 = design F0 · follows + own amplitude (an actuator's own values fix them)
+        self.lag = np.array([1.0 if leg.actuator == "lag" and leg.phase is None else 0.0 for leg in acting])
+        self.own_phase = np.array([0.0 if leg.phase is None else leg.phase for leg in acting])
+        self.follows = np.array([1.0 if leg.force_amplitude is None else 0.0 for leg in acting])
+        self.own_amplitude = np.array([0.0 if leg.force_amplitude is None else leg.force_amplitude for leg in acting])
         self.fixed_stiffness = charged_stiffnesses(machine)  # NaN where the leg takes the design's k
         self.free = np.isnan(self.fixed_stiffness)
         self.gas = None
@@ -89,7 +94,8 @@ class LegForceLaw:
             self.gas = [GasSpring.of_leg(machine, leg, charge_pressure=leg.charge_pressure or machine.pneumatics.atmospheric_pressure)
                         for leg in legs]
             self._slopes = [spring.charge_pressure_slope() for spring in self.gas]
-            self._fixed_charge = [leg.charge_pressure for leg in legs]
+            self._fixed_charge = [leg.charge_pressure if leg.stiffness is None else spring.charge_pressure_for(leg.stiffness)
+                                  for leg, spring in zip(legs, self.gas)]
         self.chamber = ChamberDrive(machine) if machine.drive.model == "chamber" else None
 
     @property
@@ -106,17 +112,24 @@ class LegForceLaw:
         p = np.broadcast_to(p, (m, 5)) if p.ndim == 1 else p
         return [p[:, i : i + 1] for i in range(5)]
 
+    def lags(self, p) -> np.ndarray:
+        """Each actuator's φ [rad] for one design p (5,): 0 (lead), Δφ (lag) or its own phase."""
+        return float(np.asarray(p, dtype=float)[1]) * self.lag + self.own_phase
+
+    def amplitudes(self, p, m: int) -> np.ndarray:
+        """Each actuator's F0 [N], shape (m, n_a): the design's, or its own."""
+        return self._columns(p, m)[0] * self.follows + self.own_amplitude
+
     def phases(self, times, p, m: int) -> np.ndarray:
         """The actuators' drive phases ωt − φ [rad], shape (m, n_a)."""
         _, phase_offset, _, _, omega = self._columns(p, m)
-        return omega * np.asarray(times, dtype=float).reshape(m, 1) - phase_offset * self.lag
+        return omega * np.asarray(times, dtype=float).reshape(m, 1) - phase_offset * self.lag - self.own_phase
 
     def ideal_drive(self, times, p, *, sinusoid: bool = True) -> np.ndarray:
         """F0 (sin(ωt − φ) + 1) of each actuator [N], shape (m, n_a); F0 alone with ``sinusoid=False``."""
         m = len(np.atleast_1d(times))
-        force = self._columns(p, m)[0]
         wave = np.sin(self.phases(times, p, m)) if sinusoid else 0.0
-        return force * (wave + 1.0) * np.ones((1, len(self.actuators)))
+        return self.amplitudes(p, m) * (wave + 1.0)
 
     def charge_pressures(self, p, m: int, *, checked: bool = True) -> list:
         """Each gas spring's cap-side charge p10 [Pa abs] for the designs, as (m, 1) columns.
@@ -199,12 +212,13 @@ class LegForceLaw:
             phases = self.phases(times, p, m)
             wave = np.sin(phases) if sinusoid else np.zeros_like(phases)
             slope = np.cos(phases) if sinusoid else np.zeros_like(phases)  # ∂w/∂(ωt − φ)
-            forces[:, actuators] += force_amplitude * (wave + 1.0)
-            d_parameters[:, actuators, 0] = wave + 1.0
-            d_parameters[:, actuators, 1] = -force_amplitude * slope * self.lag
-            d_parameters[:, actuators, 4] = force_amplitude * slope * times
-            d_time[:, actuators] = force_amplitude * slope * omega
-            d_wave[:, actuators, np.arange(len(actuators))] = force_amplitude
+            amplitude = self.amplitudes(p, m)
+            forces[:, actuators] += amplitude * (wave + 1.0)
+            d_parameters[:, actuators, 0] = (wave + 1.0) * self.follows
+            d_parameters[:, actuators, 1] = -amplitude * slope * self.lag
+            d_parameters[:, actuators, 4] = amplitude * slope * times
+            d_time[:, actuators] = amplitude * slope * omega
+            d_wave[:, actuators, np.arange(len(actuators))] = amplitude
         else:
             forces[:, actuators] += self.chamber.forces(np.atleast_2d(auxiliary))
             d_auxiliary[:, actuators, np.arange(a)] = self.chamber.area
@@ -274,9 +288,10 @@ class LegForceLaw:
         phases = self.phases(times, p, m)
         wave = np.sin(phases) if sinusoid else np.zeros_like(phases)
         slope = np.cos(phases) if sinusoid else np.zeros_like(phases)
-        d_wave = by_ideal * force_amplitude[:, :, None]  # ideal = F0 (w + 1)
+        amplitude = self.amplitudes(p, m)
+        d_wave = by_ideal * amplitude[:, None, :]  # ideal = F0 (w + 1)
         d_parameters = np.zeros((m, a, 5))
-        d_parameters[:, :, 0] = np.einsum("mij,mj->mi", by_ideal, wave + 1.0)
+        d_parameters[:, :, 0] = np.einsum("mij,mj->mi", by_ideal, (wave + 1.0) * self.follows)
         d_parameters[:, :, 1] = np.einsum("mij,mj->mi", d_wave, -slope * self.lag)
         d_parameters[:, :, 4] = np.einsum("mij,mj->mi", d_wave, slope * times)
         d_time = np.einsum("mij,mj->mi", d_wave, slope * omega)

@@ -239,7 +239,7 @@ class LinearModel:
         law's derivative by that wave: on the platform for the ideal drive, through the chambers'
         reference pressures for the chamber drive.
         """
-        waves = -1j * np.exp(-1j * self.parameters[1] * self.dynamics.law.lag)
+        waves = -1j * np.exp(-1j * self.dynamics.law.lags(self.parameters))
         return at_rest.d_wave @ waves, at_rest.auxiliary_d_wave @ waves
 
     @property

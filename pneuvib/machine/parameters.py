@@ -110,6 +110,11 @@ class Leg:
         charge_pressure: Absolute cap-side pressure at the reference pose
             [Pa]; when given, it sets this leg's stiffness instead of
             ``supports.stiffness`` (see :mod:`pneuvib.pneumatics`).
+        stiffness: This leg's own spring rate [N/m], instead of ``supports.stiffness``
+            (not with ``charge_pressure``, which sets it too).
+        force_amplitude: This actuator's own F0 [N], instead of ``drive.force_amplitude``.
+        phase: This actuator's own lag φ in F0 (sin(ωt − φ) + 1) [rad], instead of 0 for
+            ``lead`` and ``drive.phase_offset`` for ``lag``.
     """
 
     name: str = parameter("")
@@ -119,6 +124,19 @@ class Leg:
     bore: float = parameter("m", POSITIVE)
     actuator: Optional[str] = parameter("", one_of("lead", "lag"), default=None)
     charge_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
+    stiffness: Optional[float] = parameter("N/m", POSITIVE, default=None)
+    force_amplitude: Optional[float] = parameter("N", NON_NEGATIVE, default=None)
+    phase: Optional[float] = parameter("rad", FINITE, default=None)
+
+    def __post_init__(self):
+        if self.stiffness is not None and self.charge_pressure is not None:
+            raise InvalidParameterError(f"legs.{self.name}.stiffness", self.stiffness,
+                                        "no value with legs.<name>.charge_pressure, which sets the leg's stiffness too")
+        if not self.is_actuator:
+            for key in ("force_amplitude", "phase"):
+                if getattr(self, key) is not None:
+                    raise InvalidParameterError(f"legs.{self.name}.{key}", getattr(self, key), "a value on an actuator leg only "
+                                                "(actuator = 'lead' or 'lag')")
 
     @property
     def is_actuator(self) -> bool:

@@ -7,6 +7,8 @@ peaks at 2 F0, so the supply carries force amplitudes F0 ≤ F_max / 2.
 
 from __future__ import annotations
 
+import math
+
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Leg, Machine
 
@@ -19,8 +21,9 @@ def max_force(machine: Machine, leg: Leg) -> float:
 
 
 def max_force_amplitude(machine: Machine) -> float:
-    """The largest F0 [N] every actuator can follow at the stated supply: min F_max / 2."""
-    return min(max_force(machine, leg) for leg in machine.legs if leg.is_actuator) / 2.0
+    """The largest design F0 [N] every actuator that follows it (no ``force_amplitude`` of its own)
+    can deliver at the stated supply: min F_max / 2 (inf when every actuator has its own)."""
+    return min((max_force(machine, leg) for leg in machine.legs if leg.is_actuator and leg.force_amplitude is None), default=2 * math.inf) / 2.0
 
 
 def supply_pressure_for(machine: Machine, force_amplitude: float) -> float:

@@ -27,11 +27,13 @@ from pneuvib.machine.parameters import Leg, Machine
 
 
 def charged_stiffnesses(machine: Machine) -> np.ndarray:
-    """Per leg, the stiffness its ``charge_pressure`` fixes [N/m], NaN where the leg
-    follows ``supports.stiffness`` (the design variable k)."""
-    return np.array(
-        [np.nan if leg.charge_pressure is None else GasSpring.of_leg(machine, leg).stiffness for leg in machine.legs]
-    )
+    """Per leg, the stiffness its own ``stiffness`` or ``charge_pressure`` fixes [N/m], NaN where
+    the leg follows ``supports.stiffness`` (the design variable k)."""
+    return np.array([
+        leg.stiffness if leg.stiffness is not None
+        else np.nan if leg.charge_pressure is None else GasSpring.of_leg(machine, leg).stiffness
+        for leg in machine.legs
+    ])
 
 
 @dataclass(frozen=True)
@@ -92,7 +94,7 @@ class GasSpring:
         )
         pressure = charge_pressure if charge_pressure is not None else leg.charge_pressure
         if pressure is None:
-            pressure = spring.charge_pressure_for(machine.supports.stiffness)
+            pressure = spring.charge_pressure_for(machine.supports.stiffness if leg.stiffness is None else leg.stiffness)
         return spring.charged(pressure)
 
     def charged(self, charge_pressure: float) -> "GasSpring":
