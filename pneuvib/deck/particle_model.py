@@ -46,6 +46,8 @@ TRANSIENT = 2  # periods always let pass before the state may count as repeating
 MATCH = 1e-9  # relative agreement of two period-boundary states that counts as a repeat
 _SAMPLES_PER_PERIOD = 64  # the bracketing grid of the explicit roots
 _EARLY = np.geomspace(1.0 / 8192.0, 1.0 / 64.0, 8)  # its first, geometric steps [periods]
+_GRID = np.arange(1, _SAMPLES_PER_PERIOD + 1) / _SAMPLES_PER_PERIOD  # one period's grid [periods]
+_FIRST_GRID = np.concatenate((_EARLY[1:], _GRID))  # the first period's, after _EARLY[0] [periods]
 
 
 @dataclass(frozen=True)
@@ -241,19 +243,19 @@ class ParticleModel:
         that just began has grown clear of round-off (each starts from zero)."""
         low_time = t0 + _EARLY[0] * period
         low_value = scalar(low_time)
-        grid = np.r_[_EARLY[1:], np.arange(1, _SAMPLES_PER_PERIOD + 1) / _SAMPLES_PER_PERIOD]
-        start = t0
+        grid, start = _FIRST_GRID, t0
         while low_time < t0 + horizon:
             times = start + grid * period
             values = function(times)
-            signs = np.r_[low_value, values]
-            hits = np.flatnonzero((signs[:-1] > 0) & (signs[1:] <= 0))
-            if hits.size:
-                k = hits[0]
+            falls = values <= 0
+            falls[1:] &= values[:-1] > 0
+            falls[0] &= low_value > 0
+            k = int(falls.argmax())
+            if falls[k]:
                 low = low_time if k == 0 else times[k - 1]
                 return brentq(scalar, low, times[k], xtol=1e-15 * period, rtol=1e-15, maxiter=200)
             low_time, low_value, start = times[-1], float(values[-1]), times[-1]
-            grid = np.arange(1, _SAMPLES_PER_PERIOD + 1) / _SAMPLES_PER_PERIOD
+            grid = _GRID
         return math.inf
 
     # -- the event loop ---------------------------------------------------------------------------
