@@ -111,3 +111,27 @@ def test_file_errors(tmp_path):
         load_machine(broken)
     with pytest.raises(MachineFileError):
         load_machine(tmp_path / "absent.toml")
+
+
+def test_a_saved_machine_loads_as_the_machine_it_was_saved_from(tmp_path):
+    """save_machine writes the file with the overrides applied: reading it back gives the same machine,
+    and the header comes first as comments."""
+    from pneuvib.machine import save_machine
+
+    overrides = ["supports.stiffness=7e4", "legs.leg1.bore=0.03", "drive.phase_offset=-0.3"]
+    saved = save_machine(tmp_path / "saved.toml", None, overrides, header=["from a test", "", "second line"])
+    assert saved == load_machine(None, overrides)
+    assert load_machine(tmp_path / "saved.toml") == saved
+    assert (tmp_path / "saved.toml").read_text().startswith("# from a test\n#\n# second line\n\n[platform]\n")
+    assert save_machine(tmp_path / "plain.toml") == load_machine()  # no overrides: the reference machine itself
+
+
+def test_an_invalid_machine_is_not_saved(tmp_path):
+    from pneuvib.exceptions import OutputError
+    from pneuvib.machine import save_machine
+
+    with pytest.raises(InvalidParameterError):
+        save_machine(tmp_path / "bad.toml", None, ["supports.stiffness=-1"])
+    with pytest.raises(OutputError):
+        save_machine(tmp_path / "absent" / "m.toml")
+    assert list(tmp_path.iterdir()) == []

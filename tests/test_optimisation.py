@@ -159,3 +159,46 @@ def test_bad_input_exits_2(argv, fragment):
     completed = run("optimize", *argv)
     assert completed.returncode == 2, completed.stderr
     assert fragment in completed.stderr and "Traceback" not in completed.stderr
+
+
+def test_a_saved_optimum_gives_its_ellipse_in_the_time_simulation(tmp_path, capsys):
+    """optimize --save-machine: the time simulation of the full chain (an independent route from the
+    collocated orbit the optimiser solved) of the saved file gives the reported ellipse within 1 % and
+    0.5°; the other commands accept the file, and its URDF loads with its closures."""
+    import pinocchio as pin
+    from lxml import etree
+
+    from pneuvib.model import MachineModel
+    from pneuvib.urdf import find_ball_constraints
+
+    saved = tmp_path / "optimum.toml"
+    argv = ["optimize", "--problem", "target", "--target", "a=0.6e-3,b=0.3e-3,alpha=free", "--json", "--save-machine", str(saved)]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    reported = json.loads(captured.out)
+    assert reported["verdict"] == "reached" and f"machine written to {saved}" in captured.err
+    header = [line for line in saved.read_text().splitlines() if line.startswith("#")]
+    assert "optimize --problem target" in header[0] and any("reached" in line for line in header)
+    machine = load_machine(saved)
+    assert machine.drive.force_amplitude == reported["design"]["force_amplitude"]
+    assert machine.supports.stiffness == reported["design"]["stiffness"]
+    assert main(["simulate", "--machine", str(saved), "--method", "time", "--json"]) == 0
+    simulated = json.loads(capsys.readouterr().out)["ellipse"]
+    for axis in ("a", "b"):
+        assert simulated[axis] == pytest.approx(reported["ellipse"][axis], rel=0.01)
+        assert simulated[axis] == pytest.approx(getattr(Target(a=0.6e-3, b=0.3e-3, alpha=None), axis), rel=0.01)
+    assert simulated["alpha_deg"] == pytest.approx(reported["ellipse"]["alpha_deg"], abs=0.5)
+    for command in (["modes", "--json"], ["pneumatics", "--json"], ["kinematics", "--json"], ["convey", "--json", "--points", "3"],
+                    ["urdf", "--out", str(tmp_path / "optimum.urdf")]):
+        assert main([command[0], "--machine", str(saved), *command[1:]]) == 0, command
+    capsys.readouterr()
+    urdf = str(tmp_path / "optimum.urdf")
+    assert pin.buildModelFromUrdf(urdf).nq == MachineModel(machine).model.nq
+    assert len(find_ball_constraints(etree.parse(urdf).getroot())) == len(machine.legs)
+
+
+def test_a_failed_save_exits_2_and_writes_nothing(tmp_path):
+    completed = run("optimize", "--problem", "target", "--target", "a=0.6e-3,b=0.3e-3,alpha=free",
+                    "--save-machine", str(tmp_path / "absent" / "m.toml"))
+    assert completed.returncode == 2 and "absent" in completed.stderr and "Traceback" not in completed.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +17,7 @@ from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.cli.simulate_command import feasibility_summary
 from pneuvib.exceptions import InvalidParameterError, OptimisationError
+from pneuvib.machine.machine_file import save_machine
 from pneuvib.machine.parameters import Machine
 
 UNITS = {"force_amplitude": ("F0", 1.0, "N"), "phase_offset": ("dphi", 1.0, "rad"), "stiffness": ("k", 1e-3, "N/mm")}
@@ -44,6 +46,9 @@ def add_parser(subparsers) -> None:
     add_strict_option(parser)
     parser.add_argument("--report", metavar="DIR", help="write result.json and ellipse.png (the optimum beside nominal, and the "
                         "target) into DIR, created with its parents if missing")
+    parser.add_argument("--save-machine", metavar="FILE.toml", help="write the optimum as a machine file (the machine with "
+                        "--set and the design applied, a header saying where it came from and what it meets), which every "
+                        "command's --machine accepts; only when the solve succeeded")
     parser.set_defaults(run=run)
 
 
@@ -119,7 +124,43 @@ def run(args: argparse.Namespace) -> int:
         print(f"report written to {args.report}: result.json, ellipse.png", file=sys.stderr if args.json else sys.stdout)
     if not result.success:
         raise OptimisationError(result.status, result.iterations)
+    if args.save_machine:
+        header = _machine_header(args, result, feasibility)
+        save_machine(args.save_machine, args.machine, [*args.overrides, *_design_overrides(state.parameters)], header)
+        print(f"machine written to {args.save_machine}", file=sys.stderr if args.json else sys.stdout)
     return 0
+
+
+def _design_overrides(parameters) -> list[str]:
+    """The design p as ``KEY=VALUE`` overrides, to 17 significant digits (exact for a float)."""
+    from pneuvib.machine.design_parameters import DesignParameters
+
+    return [f"{key}={value!r}" for key, value in DesignParameters.from_vector(parameters).to_overrides().items()]
+
+
+def _machine_header(args: argparse.Namespace, result, feasibility) -> list[str]:
+    """Where a saved optimum came from, what it is and what it meets."""
+    from pneuvib import __version__
+
+    ellipse = result.ellipse
+    lines = [
+        f"Written by pneuvib {__version__} optimize --problem {args.problem} on {time.strftime('%Y-%m-%d %H:%M:%S %Z')}",
+        f"from {machine_label(args)}.",
+        f"Design: {_design_text(result.design)}.",
+        f"Its CM ellipse (world frame, z up, in the x-z plane): a = {ellipse.a * 1e3:.4f} mm, b = {ellipse.b * 1e3:.4f} mm, "
+        f"alpha1 = {ellipse.alpha_deg:.2f} deg.",
+    ]
+    if result.target is not None:
+        lines.append(_target_verdict(result) + ".")
+    else:
+        lines.append(f"Objective: maximise {args.objective or 'xa'} = {result.objective:.6g} m within the bounds "
+                     + ", ".join(f"{name} [{low:.6g}, {high:.6g}]" for name, (low, high) in result.bounds.items()) + ".")
+    if feasibility.ok:
+        lines.append("Feasibility: every item within its limit (strokes, actuator force, clearance, leg geometry, "
+                     "resonance, foundation loads, gas pressure).")
+    else:
+        lines.extend(f"Feasibility: violated {check.name}: {check.message}" for check in feasibility.violations)
+    return lines
 
 
 def _iteration_figures(progress) -> str:
@@ -168,12 +209,11 @@ def _verify_grid(problem, result, objective: str, points: int) -> dict:
 
 def _summary(result, comparison, grid, label) -> str:
     e = result.ellipse
-    design = ", ".join(f"{UNITS[n][0]} = {v * UNITS[n][1]:.6g} {UNITS[n][2]}" for n, v in result.design.items() if n in UNITS)
     lines = [
         f"pneuvib optimize ({result.problem}): {label}",
         "coordinates: world frame, z up; the ellipse lies in the x-z plane",
         f"IPOPT: {result.status} after {result.iterations} iterations, {result.evaluations} dynamics evaluations, {result.wall_s:.2f} s",
-        f"design: {design}",
+        f"design: {_design_text(result.design)}",
         f"active bounds: {', '.join(f'{n} {b}' for n, b in result.active_bounds.items()) or 'none'}; "
         f"KKT residual {result.kkt_residual:.1e}; collocation residual {result.constraint_violation:.1e} m/s²",
         f"ellipse: xa = {e.xa * 1e3:.4f} mm, za = {e.za * 1e3:.4f} mm, a = {e.a * 1e3:.4f} mm, b = {e.b * 1e3:.4f} mm, "
@@ -190,6 +230,11 @@ def _summary(result, comparison, grid, label) -> str:
         lines.append(f"grid {grid['points']}^3 ({grid['designs']} designs, {grid['wall_s']:.1f} s): best {best} "
                      f"at {grid['best_design']}; the optimum is {'not beaten' if grid['optimum_beats_grid'] else 'BEATEN'}")
     return "\n".join(lines)
+
+
+def _design_text(design: dict) -> str:
+    """F0, Δφ and k in the units the summaries use."""
+    return ", ".join(f"{UNITS[n][0]} = {v * UNITS[n][1]:.6g} {UNITS[n][2]}" for n, v in design.items() if n in UNITS)
 
 
 def _target_verdict(result) -> str:

@@ -3,8 +3,10 @@
 from pneuvib.machine.machine_file import (
     apply_overrides,
     load_machine,
+    machine_data,
     machine_from_dict,
     reference_machine_path,
+    save_machine,
 )
 from pneuvib.machine.schema import parse_override
 from pneuvib.machine.parameters import (
@@ -43,7 +45,9 @@ __all__ = [
     "Supports",
     "apply_overrides",
     "load_machine",
+    "machine_data",
     "machine_from_dict",
     "parse_override",
     "reference_machine_path",
+    "save_machine",
 ]

@@ -4,17 +4,19 @@ A machine file has one table per section of :class:`Machine` and one
 ``[[legs]]`` entry per leg; ``reference_machine.toml`` beside this module is
 the reference machine and the default everywhere. Any value can be overridden
 with a dotted key: ``supports.stiffness=7e4``, ``leg_masses.piston=1e-6`` or,
-for one leg, ``legs.leg1.bore=0.03``.
+for one leg, ``legs.leg1.bore=0.03``. :func:`save_machine` writes a machine,
+with overrides applied, back in the same format.
 """
 
 from __future__ import annotations
 
 import tomllib
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any, Optional, Union
 
+from pneuvib.atomic_file import atomic_path
 from pneuvib.exceptions import MachineFileError
 from pneuvib.machine import schema
 from pneuvib.machine.parameters import Machine
@@ -46,6 +48,20 @@ def load_machine(
         MissingKeyError, UnknownKeyError, InvalidParameterError: The content
             does not describe a valid machine.
     """
+    return machine_from_dict(machine_data(path, overrides))
+
+
+def machine_data(
+    path: Optional[Union[str, Path]] = None,
+    overrides: Union[Mapping[str, Any], Iterable[str]] = (),
+) -> dict:
+    """A machine file's plain data, shaped like the file, with dotted-key overrides applied
+    (not yet validated: see :func:`machine_from_dict`).
+
+    Raises:
+        MachineFileError: The file cannot be read or is not valid TOML.
+        UnknownKeyError, InvalidParameterError: An override names no parameter or has a bad value.
+    """
     path = Path(path) if path is not None else reference_machine_path()
     try:
         with open(path, "rb") as stream:
@@ -54,7 +70,40 @@ def load_machine(
         raise MachineFileError(str(path), error.strerror or str(error)) from None
     except tomllib.TOMLDecodeError as error:
         raise MachineFileError(str(path), f"invalid TOML: {error}") from None
-    return machine_from_dict(apply_overrides(data, overrides))
+    return apply_overrides(data, overrides)
+
+
+def save_machine(
+    destination: Union[str, Path],
+    path: Optional[Union[str, Path]] = None,
+    overrides: Union[Mapping[str, Any], Iterable[str]] = (),
+    header: Sequence[str] = (),
+) -> Machine:
+    """Write the machine file ``path`` (None: the reference machine) with ``overrides`` applied
+    to ``destination``, atomically, in the same format, after checking that it is a valid machine.
+
+    Args:
+        destination: The TOML file to write; its folder must exist.
+        path: The machine file it starts from.
+        overrides: Dotted-key overrides, as for :func:`load_machine`.
+        header: Lines written first as ``#`` comments: where the file came from.
+
+    Returns:
+        The machine the written file describes.
+
+    Raises:
+        MachineFileError, MissingKeyError, UnknownKeyError, InvalidParameterError: As
+            :func:`load_machine`; nothing is written then.
+        OutputError: The file cannot be written.
+    """
+    import tomli_w  # only here: reading needs the standard library alone
+
+    data = machine_data(path, overrides)
+    machine = machine_from_dict(data)
+    comments = "".join(f"# {line}\n" if line else "#\n" for text in header for line in str(text).splitlines() or [""])
+    with atomic_path(destination) as temporary:
+        temporary.write_text(comments + ("\n" if comments else "") + tomli_w.dumps(data), encoding="utf-8")
+    return machine
 
 
 def machine_from_dict(data: Mapping[str, Any]) -> Machine:
