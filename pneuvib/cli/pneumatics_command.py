@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         f"pneuvib pneumatics: {machine_label(args)}",
         f"polytropic index n = {machine.pneumatics.polytropic_index:g}; pressures in bar, "
         "charge absolute (gauge in brackets)",
-        f"{'leg':6} {'charge p1':>16} {'rod side p2':>12} {'k [N/mm]':>9} {'k range [N/mm]':>16} {'V1 [cm³]':>9} {'A1 [cm²]':>9}",
+        f"{'leg':6} {'charge p1':>16} {'rod side p2':>12} {'k [N/mm]':>9} {'k range [N/mm]':>16} {'V1 [cm³]':>9} {'A1 [cm²]':>9} {'F(0) [N]':>9}",
     ]
     for name, leg in report["legs"].items():
         k_range = leg["stiffness_range"]
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
             f"{name:6} {leg['charge_pressure'] / BAR:7.3f} ({(leg['charge_pressure'] - atmosphere) / BAR:5.2f}) "
             f"{leg['rod_side_pressure'] / BAR:12.3f} {leg['stiffness'] / 1e3:9.2f} "
             f"{k_range['min'] / 1e3:7.1f}..{k_range['max'] / 1e3:<7.1f} "
-            f"{leg['chamber_volume'] * 1e6:9.2f} {leg['piston_area'] * 1e4:9.3f}"
+            f"{leg['chamber_volume'] * 1e6:9.2f} {leg['piston_area'] * 1e4:9.3f} {leg['preload']:9.1f}"
         )
     actuator = report["actuator"]
     lines += [

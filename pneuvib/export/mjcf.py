@@ -4,7 +4,7 @@ The same bodies as the URDF (:mod:`pneuvib.machine.layout`): the platform on
 slide x, slide z and a hinge about −y (so its tilt γ has the URDF's sign),
 each leg a hinge about y at its base pivot and a slide along the leg with the
 leg's spring (``stiffness``, its small-signal k from the force law,
-``springref`` 0 at the reference pose) and damper, and one ``<equality connect>`` per leg closing it on the platform.
+``springref`` F(0)/k, 0 unless the leg's ``rod_pressure`` preloads it) and damper, and one ``<equality connect>`` per leg closing it on the platform.
 The actuators are ``<motor>``s on their slides: set ``ctrl`` to the drive
 force [N]. World frame z up; the mechanism moves in the x–z plane.
 
@@ -55,7 +55,9 @@ def machine_mjcf(
                                     machine.supports.model if machine.supports.model != "linear" else machine.drive.model,
                                     "linear springs and the ideal drive: MuJoCo's joint springs are linear and its motors ideal")
     layout = MachineLayout.from_machine(machine)
-    stiffness = LegForceLaw(machine).reference_stiffness(nominal_vector(machine))  # a leg's charge pressure may fix its own
+    law = LegForceLaw(machine)
+    stiffness = law.reference_stiffness(nominal_vector(machine))  # a leg's charge pressure may fix its own
+    spring_rest = law.preload / stiffness  # −k (s − s_ref) = F(0) − k s: a leg's rod_pressure preloads it
     root = ElementTree.Element("mujoco", model="pneuvib_planar")
     ElementTree.SubElement(root, "compiler", angle="radian", inertiafromgeom="auto", autolimits="true")
     ElementTree.SubElement(
@@ -73,7 +75,7 @@ def machine_mjcf(
     equality = ElementTree.Element("equality")
     actuators = ElementTree.Element("actuator")
     supports = machine.supports
-    for leg, leg_stiffness in zip(layout.legs, stiffness):
+    for leg, leg_stiffness, leg_rest in zip(layout.legs, stiffness, spring_rest):
         cylinder_name, piston_name = leg_link_names(leg.name)
         pivot_name, slide_name = leg_joint_names(leg.name)
         cylinder = ElementTree.SubElement(
@@ -86,7 +88,7 @@ def machine_mjcf(
         piston = ElementTree.SubElement(cylinder, "body", name=piston_name)
         ElementTree.SubElement(
             piston, "joint", name=slide_name, type="slide", axis="0 0 1",
-            stiffness=_number(leg_stiffness), damping=_number(supports.damping), springref="0",
+            stiffness=_number(leg_stiffness), damping=_number(supports.damping), springref=_number(leg_rest),
         )
         _inertial(piston, leg.piston)
         rod = leg.reference_length - leg.rod_start

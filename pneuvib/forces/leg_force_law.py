@@ -7,8 +7,10 @@ Along each leg, lengthening positive [N]:
 * **spring**: linear, −k s, with k the design's stiffness or the stiffness
   the leg's ``charge_pressure`` gives; or, with ``supports.model = "gas"``,
   the leg's polytropic gas spring (:mod:`pneuvib.pneumatics.gas_spring`),
-  charged to give k (or to its own charge pressure). Every spring rests at
-  the reference pose (s = 0).
+  charged to give k (or to its own charge pressure). A spring rests at the
+  reference pose (s = 0) unless its leg fixes its rod-side pressure
+  (``rod_pressure``): then it pushes there with the gas spring's preload
+  F(0), and the linear spring is F(0) − k s, its linearisation.
 * **damper**: −c ṡ on every leg.
 * **drive**, on the actuators: the ideal F0 (w + 1) with the drive wave
   w = sin(ωt − φ), φ = Δφ on the ``lag`` actuator and 0 on the ``lead``; or,
@@ -89,6 +91,7 @@ class LegForceLaw:
         self.own_amplitude = np.array([0.0 if leg.force_amplitude is None else leg.force_amplitude for leg in acting])
         self.fixed_stiffness = charged_stiffnesses(machine)  # NaN where the leg takes the design's k
         self.free = np.isnan(self.fixed_stiffness)
+        self.preload = np.array([0.0 if leg.rod_pressure is None else GasSpring.of_leg(machine, leg).preload for leg in legs])
         self.gas = None
         if machine.supports.model == "gas":
             self.gas = [GasSpring.of_leg(machine, leg, charge_pressure=leg.charge_pressure or machine.pneumatics.atmospheric_pressure)
@@ -159,7 +162,7 @@ class LegForceLaw:
         """Spring forces (m, n) and, if asked, (∂f/∂s, ∂f/∂k)."""
         if self.gas is None:
             stiffness = np.where(self.free, self._columns(p, m)[2], self.fixed_stiffness)
-            forces = -stiffness * strokes
+            forces = self.preload - stiffness * strokes
             return (forces, -stiffness, -strokes * self.free) if derivatives else (forces,)
         pressures = self.charge_pressures(p, m, checked=checked)
         forces = np.hstack([spring.force(strokes[:, i : i + 1], p10) for i, (spring, p10) in enumerate(zip(self.gas, pressures))])
@@ -300,9 +303,10 @@ class LegForceLaw:
     # -- energy ---------------------------------------------------------------------------------
 
     def spring_energy(self, strokes, p) -> float:
-        """Elastic energy stored in the springs from the reference pose [J], for one sample of strokes (n,)."""
+        """Elastic energy stored in the springs from the reference pose [J], for one sample of strokes (n,):
+        −∫₀ˢ f_spring ds, so a preloaded spring's is negative where it has lengthened."""
         strokes = np.asarray(strokes, dtype=float)
         if self.gas is None:
-            return 0.5 * float(np.sum(self.reference_stiffness(p) * strokes**2))
+            return float(np.sum(0.5 * self.reference_stiffness(p) * strokes**2 - self.preload * strokes))
         pressures = self.charge_pressures(p, 1)
         return float(sum(spring.charged(float(p10[0, 0])).energy(s) for spring, p10, s in zip(self.gas, pressures, strokes)))

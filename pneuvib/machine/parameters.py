@@ -110,6 +110,10 @@ class Leg:
         charge_pressure: Absolute cap-side pressure at the reference pose
             [Pa]; when given, it sets this leg's stiffness instead of
             ``supports.stiffness`` (see :mod:`pneuvib.pneumatics`).
+        rod_pressure: Absolute rod-side pressure at the reference pose [Pa], with
+            ``charge_pressure``: the spring then pushes with a preload there instead of resting,
+            so supports charged differently hold the platform tilted. Without it the rod side
+            is charged to balance the cap side.
         stiffness: This leg's own spring rate [N/m], instead of ``supports.stiffness``
             (not with ``charge_pressure``, which sets it too).
         force_amplitude: This actuator's own F0 [N], instead of ``drive.force_amplitude``.
@@ -124,6 +128,7 @@ class Leg:
     bore: float = parameter("m", POSITIVE)
     actuator: Optional[str] = parameter("", one_of("lead", "lag"), default=None)
     charge_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
+    rod_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
     stiffness: Optional[float] = parameter("N/m", POSITIVE, default=None)
     force_amplitude: Optional[float] = parameter("N", NON_NEGATIVE, default=None)
     phase: Optional[float] = parameter("rad", FINITE, default=None)
@@ -132,6 +137,9 @@ class Leg:
         if self.stiffness is not None and self.charge_pressure is not None:
             raise InvalidParameterError(f"legs.{self.name}.stiffness", self.stiffness,
                                         "no value with legs.<name>.charge_pressure, which sets the leg's stiffness too")
+        if self.rod_pressure is not None and self.charge_pressure is None:
+            raise InvalidParameterError(f"legs.{self.name}.rod_pressure", self.rod_pressure,
+                                        "a value only with legs.<name>.charge_pressure, the cap side's charge")
         if not self.is_actuator:
             for key in ("force_amplitude", "phase"):
                 if getattr(self, key) is not None:

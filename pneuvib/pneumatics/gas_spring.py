@@ -10,15 +10,19 @@ as the leg lengthens by the stroke s:
 
 with L the cylinder's stroke (``stroke_limits.longest − shortest``) and x0
 the piston's position at the reference pose (mid-stroke). The cap chamber is
-charged to p10; the rod chamber is charged so that F = 0 at the reference
-pose, p20 = (p10 A1 − p_atm A_rod)/A2, so the gas spring rests where the
-linear spring does. Pressures are absolute.
+charged to p10. By default the rod chamber is charged so that F = 0 at the
+reference pose, p20 = (p10 A1 − p_atm A_rod)/A2, so the gas spring rests
+where the linear spring does; a leg's own ``rod_pressure`` fixes p20 instead,
+and the spring then pushes with the preload F(0) = p10 A1 − p20 A2 − p_atm A_rod
+at the reference pose, which is how differently charged supports tilt the
+platform. Pressures are absolute.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -51,6 +55,8 @@ class GasSpring:
         atmospheric_pressure: [Pa].
         max_pressure: Highest absolute chamber pressure allowed [Pa].
         charge_pressure: p10, absolute [Pa].
+        rod_charge: p20, absolute [Pa], when the leg fixes it (``legs.<name>.rod_pressure``);
+            None: p20 follows p10 and balances the spring at the reference pose.
     """
 
     leg: str
@@ -63,6 +69,7 @@ class GasSpring:
     atmospheric_pressure: float
     max_pressure: float
     charge_pressure: float
+    rod_charge: Optional[float] = None
 
     @classmethod
     def of_leg(cls, machine: Machine, leg: Leg, charge_pressure: float = None) -> "GasSpring":
@@ -91,6 +98,7 @@ class GasSpring:
             atmospheric_pressure=air.atmospheric_pressure,
             max_pressure=air.atmospheric_pressure + air.max_pressure,
             charge_pressure=air.atmospheric_pressure,
+            rod_charge=leg.rod_pressure,
         )
         pressure = charge_pressure if charge_pressure is not None else leg.charge_pressure
         if pressure is None:
@@ -107,11 +115,16 @@ class GasSpring:
         low, high = self.pressure_range
         if not (low <= charge_pressure <= high):
             raise PressureRangeError(self.leg, "charge pressure", charge_pressure, (low, high), "Pa (absolute)")
+        if self.rod_charge is not None and not (self.atmospheric_pressure <= self.rod_charge <= self.max_pressure):
+            raise PressureRangeError(self.leg, "rod pressure", self.rod_charge, (self.atmospheric_pressure, self.max_pressure),
+                                     "Pa (absolute)")
         return spring
 
     @property
     def pressure_range(self) -> tuple[float, float]:
         """Cap-side charge pressures [Pa abs] that keep both chambers within [p_atm, p_max]."""
+        if self.rod_charge is not None:
+            return self.atmospheric_pressure, self.max_pressure
         rod = self.cap_area - self.rod_area
         # p20 = (p10 A1 − p_atm A_rod)/A2 grows with p10 and exceeds p10: it reaches p_max first
         high = (self.max_pressure * self.rod_area + self.atmospheric_pressure * rod) / self.cap_area
@@ -119,11 +132,14 @@ class GasSpring:
 
     @property
     def rod_side_pressure(self) -> float:
-        """p20 [Pa abs], which balances the cylinder at the reference pose."""
+        """p20 [Pa abs]: the leg's own, or the one that balances the cylinder at the reference pose."""
         return self.rod_side_pressure_for(self.charge_pressure)
 
     def rod_side_pressure_for(self, charge_pressure):
-        """p20 = (p10 A1 − p_atm A_rod) / A2 [Pa abs] for a cap-side charge p10 (arrays too)."""
+        """p20 [Pa abs] for a cap-side charge p10 (arrays too): the fixed ``rod_charge``, or
+        (p10 A1 − p_atm A_rod) / A2."""
+        if self.rod_charge is not None:
+            return np.zeros_like(np.asarray(charge_pressure, dtype=float)) + self.rod_charge
         return (charge_pressure * self.cap_area - self.atmospheric_pressure * (self.cap_area - self.rod_area)) / self.rod_area
 
     @property
@@ -168,21 +184,30 @@ class GasSpring:
         """(∂F/∂s [N/m], ∂F/∂p10 [N/Pa]) at stroke(s) s, charged as in :meth:`pressures`.
 
         With V1' = A1 and V2' = −A2: ∂F/∂s = −n (p1 A1²/V1 + p2 A2²/V2); and, as p20 follows
-        p10 with slope A1/A2, ∂F/∂p10 = A1 ((V10/V1)^n − (V20/V2)^n).
+        p10 with slope A1/A2, ∂F/∂p10 = A1 ((V10/V1)^n − (V20/V2)^n), or A1 (V10/V1)^n with a
+        fixed p20.
         """
         p1, p2 = self.pressures(stroke, charge_pressure)
         v1, v2 = self.volumes(stroke)
         (v10, v20), n = self.volumes_at_reference, self.polytropic_index
+        follows = 0.0 if self.rod_charge is not None else 1.0
         return (
             -n * (p1 * self.cap_area**2 / v1 + p2 * self.rod_area**2 / v2),
-            self.cap_area * ((v10 / v1) ** n - (v20 / v2) ** n),
+            self.cap_area * ((v10 / v1) ** n - follows * (v20 / v2) ** n),
         )
 
     def charge_pressure_slope(self) -> tuple[float, float]:
         """(slope [N/m per Pa], offset [N/m]) of the small-signal stiffness k = slope p10 + offset."""
         v10, v20 = self.volumes_at_reference
         n, a1, a2 = self.polytropic_index, self.cap_area, self.rod_area
+        if self.rod_charge is not None:
+            return n * a1**2 / v10, n * self.rod_charge * a2**2 / v20
         return n * (a1**2 / v10 + a1 * a2 / v20), -n * self.atmospheric_pressure * (a1 - a2) * a2 / v20
+
+    @property
+    def preload(self) -> float:
+        """F at the reference pose [N], lengthening positive: 0 unless the leg fixes its rod-side pressure."""
+        return float(self.force(0.0))
 
     @property
     def stiffness(self) -> float:

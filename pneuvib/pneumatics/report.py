@@ -35,6 +35,7 @@ def pneumatics_report(machine: Machine, strokes: np.ndarray = None) -> dict:
         legs[name] = {
             "charge_pressure": spring.charge_pressure,
             "rod_side_pressure": spring.rod_side_pressure,
+            "preload": spring.preload,
             "stiffness": spring.stiffness,
             "polytropic_index": spring.polytropic_index,
             "piston_area": spring.cap_area,
