@@ -7,6 +7,7 @@ notebooks, optimisation scripts) can react to them without parsing messages.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Iterable
 
 
@@ -368,3 +369,24 @@ class OptimisationError(PneuvibError):
             f"IPOPT did not converge ({status}, {iterations} iterations); its last iterate is reported above. Try other "
             "--bounds or --target, or pass ipopt.max_iter through DesignProblem(solver_options=...) in Python"
         )
+
+
+class UnreachablePoseError(PneuvibError):
+    """No charge of the supports holds the platform at the asked pose.
+
+    Attributes:
+        pose: The pose asked for, (x, z, tilt) [m, m, rad].
+        limits: The limits that stop it, one sentence each.
+        imbalance: The closest charge's residual platform acceleration (ẍ, z̈, γ̈) [m/s², m/s², rad/s²],
+            or None when the pose itself is out of reach (a stroke limit).
+    """
+
+    def __init__(self, pose, limits: list[str], imbalance=None):
+        self.pose = tuple(float(v) for v in pose)
+        self.limits = list(limits)
+        self.imbalance = None if imbalance is None else tuple(float(v) for v in imbalance)
+        x, z, tilt = self.pose
+        far = "" if imbalance is None else (f"; the last charge tried leaves the platform accelerating by "
+                                            f"({self.imbalance[0]:.3g} m/s², {self.imbalance[1]:.3g} m/s², {self.imbalance[2]:.3g} rad/s²)")
+        super().__init__(f"no charge of the supports holds the platform at x = {x * 1e3:.4g} mm, z = {z * 1e3:.4g} mm, "
+                         f"tilt = {math.degrees(tilt):.4g} deg: " + "; ".join(self.limits) + far)

@@ -31,10 +31,11 @@ def charged(machine, model="gas"):
     return machine.with_overrides(overrides)
 
 
-def hand_leg_force(machine, leg, stroke):
-    """The polytropic gas spring of one leg along it [N], lengthening positive, from the machine's numbers."""
+def hand_leg_force(machine, leg, stroke, charges=CHARGES):
+    """The polytropic gas spring of one leg along it [N], lengthening positive, from the machine's numbers
+    and its (cap, rod) charges at the reference pose [Pa abs] (rod None: balanced there)."""
     air, limits = machine.pneumatics, machine.stroke_limits
-    cap_pressure, rod_pressure = CHARGES[leg.name]
+    cap_pressure, rod_pressure = charges[leg.name]
     rod = air.actuator_rod_diameter if leg.actuator else air.support_rod_diameter
     a1 = math.pi * leg.bore**2 / 4
     a2 = a1 - math.pi * rod**2 / 4
@@ -47,10 +48,12 @@ def hand_leg_force(machine, leg, stroke):
     return cap_pressure * (v10 / v1) ** n * a1 - rod_pressure * (v20 / v2) ** n * a2 - air.atmospheric_pressure * (a1 - a2)
 
 
-def hand_resultant(machine, pose):
+def hand_resultant(machine, pose, spring_force=None):
     """Net force (x, z) [N] and moment about y [N m] on the platform at rest at pose (x, z, γ): the legs
     along their lines (pivots on the platform's CM line, base pivots at z = 0), the actuators' mean force
-    F0 and gravity. World x–z plane, z up; the moment is z × x-positive, as γ."""
+    F0 and gravity. World x–z plane, z up; the moment is z × x-positive, as γ. ``spring_force(leg, stroke)``
+    gives each spring's force along its leg (default: :func:`hand_leg_force`)."""
+    spring_force = spring_force or (lambda leg, stroke: hand_leg_force(machine, leg, stroke))
     x, z, gamma = pose
     height = machine.geometry.pivot_height
     force, moment = np.array([0.0, -machine.platform.mass * GRAVITY]), 0.0
@@ -58,7 +61,7 @@ def hand_resultant(machine, pose):
         arm = leg.platform_x * np.array([math.cos(gamma), math.sin(gamma)])
         line = np.array([x, z]) + arm - np.array([leg.base_x, 0.0])
         length = np.linalg.norm(line)
-        along = hand_leg_force(machine, leg, length - math.hypot(leg.platform_x - leg.base_x, height))
+        along = spring_force(leg, length - math.hypot(leg.platform_x - leg.base_x, height))
         along += machine.drive.force_amplitude if leg.actuator else 0.0
         pushed = along * line / length
         force += pushed

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,43 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--strokes", metavar="LO:HI:N", help="strokes of the force-stroke curve [m] (default: the whole cylinder)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--plot", metavar="FILE.png", help="plot stiffness vs pressure, force vs stroke and the supply limit")
+    parser.add_argument("--pose", metavar="tilt=5deg[,z=…,x=…]", help="instead: the supports' charge pressures that hold the "
+                        "platform at rest at this tilt (deg or rad; positive lifts the +x end) and, if given, this CM height "
+                        "z or x [m, or mm with the suffix]: per leg the charges, the spring's force along the leg, the "
+                        "stiffness and the stroke, and the pose (world x-z plane, z up)")
+    parser.add_argument("--rod-pressure", type=float, metavar="PA", help="with --pose: every support's rod-side charge [Pa "
+                        "absolute] (default: each one's present one); the cap sides are solved for")
+    parser.add_argument("--at-rest", action="store_true", help="with --pose: hold the tilt at rest (the static pose); by "
+                        "default the tilt is the platform's mean tilt in operation, over the periodic steady state, which "
+                        "simulate reports as mean.tilt")
+    parser.add_argument("--save-machine", metavar="FILE.toml", help="with --pose: write the machine with those charges, "
+                        "which every command's --machine accepts")
     parser.set_defaults(run=run)
+
+
+def parse_pose(text: str) -> dict:
+    """``tilt=5deg,z=0.25,x=-3mm`` → {"tilt" [rad], "z" [m], "x" [m]}."""
+    allowed = "tilt=ANGLE with deg or rad (e.g. tilt=0.5deg), then optionally z=… and x=… in m or with mm, comma-separated"
+    pose = {}
+    for item in text.split(","):
+        key, _, value = item.strip().partition("=")
+        units = {"tilt": {"deg": np.pi / 180.0, "rad": 1.0}, "x": {"mm": 1e-3, "m": 1.0, "": 1.0}, "z": {"mm": 1e-3, "m": 1.0, "": 1.0}}
+        if key not in units or key in pose:
+            raise InvalidParameterError("--pose", text, allowed)
+        for suffix, scale in units[key].items():
+            if value.endswith(suffix):
+                try:
+                    pose[key] = float(value[: len(value) - len(suffix)]) * scale
+                except ValueError:
+                    continue
+                break
+        else:
+            raise InvalidParameterError(f"--pose {key}", value, allowed)
+        if not np.isfinite(pose[key]):
+            raise InvalidParameterError(f"--pose {key}", value, "a finite number")
+    if "tilt" not in pose:
+        raise InvalidParameterError("--pose", text, allowed)
+    return pose
 
 
 def parse_strokes(text: str) -> np.ndarray:
@@ -47,7 +84,12 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     if args.plot and not Path(args.plot).parent.is_dir():
         raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
+    for option in ("rod_pressure", "save_machine", "at_rest"):
+        if getattr(args, option) not in (None, False) and args.pose is None:
+            raise InvalidParameterError("--" + option.replace("_", "-"), getattr(args, option), "only with --pose")
     machine = machine_from_options(args)
+    if args.pose is not None:
+        return _run_pose(args, machine, parse_pose(args.pose))
     report = pneumatics_report(machine, parse_strokes(args.strokes) if args.strokes else None)
     if args.plot:
         from pneuvib.plotting.pneumatics_plot import plot_pneumatics
@@ -80,4 +122,43 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         lines.append(f"plot written to {args.plot}")
     print("\n".join(lines))
+    return 0
+
+
+def _run_pose(args: argparse.Namespace, machine, pose: dict) -> int:
+    """``--pose``: the charges for the pose, printed, and the machine saved if asked."""
+    from pneuvib.machine.machine_file import save_machine
+    from pneuvib.statics import charge_for_operating_tilt, charge_for_pose
+
+    if args.save_machine and not Path(args.save_machine).parent.is_dir():
+        raise OutputError(args.save_machine, f"folder '{Path(args.save_machine).parent}' does not exist")
+    solve = charge_for_pose if args.at_rest else charge_for_operating_tilt
+    result = solve(machine, pose["tilt"], pose.get("x"), pose.get("z"), args.rod_pressure)
+    x, z, tilt = result.pose
+    if args.json:
+        print(json.dumps(result.as_dict()))
+    else:
+        lines = [f"pneuvib pneumatics --pose {args.pose}: {machine_label(args)}",
+                 "coordinates: world frame, z up; the platform moves in the x-z plane; tilt positive lifts the +x end",
+                 f"pose held at rest (mean drive F0): x = {x * 1e3:.4f} mm, z = {z * 1e3:.4f} mm, tilt = {np.degrees(tilt):.4f} deg",
+                 *([] if result.mean_pose is None else [
+                     f"mean pose in operation (periodic steady state): x = {result.mean_pose[0] * 1e3:.4f} mm, "
+                     f"z = {result.mean_pose[1] * 1e3:.4f} mm, tilt = {np.degrees(result.mean_pose[2]):.4f} deg"]),
+                 "pressures absolute, charged at the reference pose; force: the spring's along the leg at the pose, lengthening positive",
+                 f"{'leg':6} {'cap [bar]':>10} {'rod [bar]':>10} {'force [N]':>10} {'k [N/mm]':>9} {'stroke [mm]':>12}"]
+        for name, leg in result.legs.items():
+            lines.append(f"{name:6} {leg['cap_pressure'] / BAR:10.4f} {leg['rod_pressure'] / BAR:10.4f} {leg['force']:10.2f} "
+                         f"{leg['stiffness'] / 1e3:9.2f} {leg['stroke'] * 1e3:12.4f}" + ("  (solved)" if name in result.adjusted else ""))
+        print("\n".join(lines))
+    if args.save_machine:
+        from pneuvib import __version__
+
+        header = [f"Written by pneuvib {__version__} pneumatics --pose {args.pose}" +
+                  (f" --rod-pressure {args.rod_pressure:g}" if args.rod_pressure is not None else "") + (" --at-rest" if args.at_rest else ""),
+                  f"from {machine_label(args)}: the supports charged to hold the platform at rest at",
+                  f"x = {x * 1e3:.4f} mm, z = {z * 1e3:.4f} mm, tilt = {np.degrees(tilt):.4f} deg (world x-z plane, z up)"
+                  + ("." if result.mean_pose is None else f", mean tilt in operation {np.degrees(result.mean_pose[2]):.4f} deg."),
+                  "legs.<name>.charge_pressure and rod_pressure are absolute, at the reference pose."]
+        save_machine(args.save_machine, args.machine, [*args.overrides, *(f"{k}={v!r}" for k, v in result.overrides.items())], header)
+        print(f"machine written to {args.save_machine}", file=sys.stderr if args.json else sys.stdout)
     return 0

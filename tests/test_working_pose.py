@@ -1,0 +1,83 @@
+"""The working angle set by the supports' pressures (pneumatics --pose): a static balance written here
+from the pivots holds the reported pose with the reported forces, and a saved machine works at the tilt."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from pneuvib.cli.main import main
+from pneuvib.machine import load_machine
+from test_cli import run
+from test_preloaded_supports import GRAVITY, hand_leg_force, hand_resultant
+
+LIGHT_LEGS = ["--set", "leg_masses.cylinder=1e-9", "--set", "leg_masses.piston=1e-9"]
+
+
+def pose_json(capsys, *argv):
+    assert main(["pneumatics", "--json", *argv]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize("model", ["linear", "gas"])
+def test_the_reported_forces_hold_the_reported_pose(capsys, model):
+    """Net force and moment on the platform below 1e-6 of its weight (and of weight × half-length), with the
+    reported leg forces along the legs at the reported pose, gravity and the actuators' mean force; for gas
+    springs the forces also follow from the reported charges by the polytropic law."""
+    overrides = [*LIGHT_LEGS, "--set", f"supports.model={model}"]
+    result = pose_json(capsys, "--pose", "tilt=0.4deg", "--at-rest", *overrides)
+    machine = load_machine(None, [item for item in overrides if item != "--set"])
+    pose = np.array([result["pose"][key] for key in ("x", "z", "tilt")])
+    assert pose[2] == pytest.approx(math.radians(0.4), abs=1e-15)
+    legs = result["legs"]
+    force, moment = hand_resultant(machine, pose, lambda leg, stroke: legs[leg.name]["force"])
+    weight = machine.platform.mass * GRAVITY
+    assert np.max(np.abs(force)) < 1e-6 * weight
+    assert abs(moment) < 1e-6 * weight * machine.platform.length / 2
+    for leg in machine.legs:  # the strokes are the pose's, from the pivots
+        arm = leg.platform_x * np.array([math.cos(pose[2]), math.sin(pose[2])])
+        length = np.linalg.norm(pose[:2] + arm - [leg.base_x, 0.0])
+        rest = math.hypot(leg.platform_x - leg.base_x, machine.geometry.pivot_height)
+        assert legs[leg.name]["stroke"] == pytest.approx(length - rest, abs=1e-12)
+        if model == "gas":
+            charges = {leg.name: (legs[leg.name]["cap_pressure"], legs[leg.name]["rod_pressure"])}
+            assert legs[leg.name]["force"] == pytest.approx(hand_leg_force(machine, leg, length - rest, charges), rel=1e-9, abs=1e-7)
+    assert all(legs[name]["cap_pressure"] != legs["leg1"]["cap_pressure"] for name in ("leg4", "leg6"))  # the ends differ
+
+
+def test_a_machine_saved_for_a_tilt_works_at_it(tmp_path, capsys):
+    """The reference machine (its legs' masses too): simulate's mean tilt of the saved machine is the tilt
+    asked for, within 1e-3 relative, in the periodic and the time simulation alike; at rest, the linear
+    model's static tilt is."""
+    saved, at_rest = tmp_path / "tilted.toml", tmp_path / "at_rest.toml"
+    result = pose_json(capsys, "--pose", "tilt=0.5deg", "--save-machine", str(saved))
+    assert result["mean_pose"]["tilt"] == pytest.approx(math.radians(0.5), abs=1e-7)
+    pose_json(capsys, "--pose", "tilt=0.5deg", "--at-rest", "--save-machine", str(at_rest))
+    header = saved.read_text().splitlines()[0]
+    assert header.startswith("# Written by pneuvib") and "--pose tilt=0.5deg" in header
+    for machine, method in ((saved, "periodic"), (saved, "time"), (at_rest, "linear")):
+        assert main(["simulate", "--machine", str(machine), "--method", method, "--json"]) == 0
+        tilt = json.loads(capsys.readouterr().out)["mean"]["tilt"]
+        assert tilt == pytest.approx(math.radians(0.5), rel=1e-3), (machine.name, method)
+    for command in (["modes"], ["convey", "--points", "3"], ["urdf", "--out", str(tmp_path / "tilted.urdf")]):
+        assert main([command[0], "--machine", str(saved), *command[1:]]) == 0
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--pose", "tilt=3deg"], "stroke_limits"),  # the pose itself is beyond the strokes
+    (["--pose", "tilt=0.9deg"], "pneumatics.max_pressure"),  # no charge in range holds it
+    (["--pose", "tilt=0.3deg,x=0,z=0.25"], "free one of them"),
+    (["--pose", "tilt=0.3"], "--pose tilt"),  # no unit
+    (["--pose", "tilt=0.3deg", "--rod-pressure", "-1"], "--rod-pressure"),
+    (["--pose", "z=0.25"], "--pose"),
+    (["--rod-pressure", "4e5"], "only with --pose"),
+    (["--pose", "tilt=0.3deg", "--set", "legs.leg1.stiffness=9e4"], "legs.leg1.stiffness"),
+])
+def test_bad_poses_exit_2(argv, fragment):
+    completed = run("pneumatics", *argv)
+    assert completed.returncode == 2, completed.stderr
+    assert fragment in completed.stderr and "Traceback" not in completed.stderr
