@@ -62,7 +62,10 @@ def test_a_machine_saved_for_a_tilt_works_at_it(tmp_path, capsys):
         assert main(["simulate", "--machine", str(machine), "--method", method, "--json"]) == 0
         tilt = json.loads(capsys.readouterr().out)["mean"]["tilt"]
         assert tilt == pytest.approx(math.radians(0.5), rel=1e-3), (machine.name, method)
-    for command in (["modes"], ["convey", "--points", "3"], ["urdf", "--out", str(tmp_path / "tilted.urdf")]):
+    assert main(["convey", "--machine", str(saved), "--points", "3", "--json", "--set", "deck.inclination=0.05"]) == 0
+    deck = json.loads(capsys.readouterr().out)["deck"]  # the deck works at the platform's tilt plus its mounting angle
+    assert deck["working_slope"] == pytest.approx(math.radians(0.5) + 0.05, rel=1e-6)
+    for command in (["modes"], ["urdf", "--out", str(tmp_path / "tilted.urdf")]):
         assert main([command[0], "--machine", str(saved), *command[1:]]) == 0
     capsys.readouterr()
 
