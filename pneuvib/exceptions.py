@@ -377,8 +377,8 @@ class UnreachablePoseError(PneuvibError):
     Attributes:
         pose: The pose asked for, (x, z, tilt) [m, m, rad].
         limits: The limits that stop it, one sentence each.
-        imbalance: The closest charge's residual platform acceleration (ẍ, z̈, γ̈) [m/s², m/s², rad/s²],
-            or None when the pose itself is out of reach (a stroke limit).
+        imbalance: The last charge tried's platform acceleration (ẍ, z̈, γ̈) [m/s², m/s², rad/s²] when
+            no charge balances the pose; None when a limit stops it (a stroke, or a chamber's range).
     """
 
     def __init__(self, pose, limits: list[str], imbalance=None):

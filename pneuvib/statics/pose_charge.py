@@ -148,10 +148,10 @@ def charge_for_pose(machine: Machine, tilt: float, x: Optional[float] = None, z:
               "pneumatics.max_pressure)" for name, cap in zip(names, caps) if not low <= cap <= high]
     acceleration = rest(pose, caps)[0]
     if limits or np.max(np.abs(rows * acceleration)) > BALANCE_TOLERANCE:
-        if not limits:
-            limits = ["the supports' forces cannot balance the platform at this pose" +
-                      (" (x and z are both fixed: free one of them)" if not free else "")]
-        raise UnreachablePoseError(pose, limits, acceleration)
+        if limits:  # the charges balance it, but out of the chambers' range
+            raise UnreachablePoseError(pose, limits)
+        raise UnreachablePoseError(pose, ["the supports' forces cannot balance the platform at this pose" +
+                                          (" (x and z are both fixed: free one of them)" if not free else "")], acceleration)
     result = charged(caps)
     dynamics = ReducedMachineDynamics(result)
     at = dynamics.evaluate(pose, np.zeros(3), 0.0, p, sinusoid=False)
