@@ -75,7 +75,7 @@ def test_a_machine_saved_for_a_tilt_works_at_it(tmp_path, capsys):
     (["--pose", "tilt=0.9deg"], "pneumatics.max_pressure"),  # no charge in range holds it
     (["--pose", "tilt=0.3deg,x=0,z=0.25"], "free one of them"),
     (["--pose", "tilt=0.3"], "--pose tilt"),  # no unit
-    (["--pose", "tilt=0.3deg", "--rod-pressure", "-1"], "--rod-pressure"),
+    (["--pose", "tilt=0.3deg", "--rod-pressure", "-1"], "rod_pressure = -1"),
     (["--pose", "z=0.25"], "--pose"),
     (["--rod-pressure", "4e5"], "only with --pose"),
     (["--pose", "tilt=0.3deg", "--set", "legs.leg1.stiffness=9e4"], "legs.leg1.stiffness"),

@@ -46,10 +46,11 @@ def add_parser(subparsers) -> None:
 def parse_pose(text: str) -> dict:
     """``tilt=5deg,z=0.25,x=-3mm`` → {"tilt" [rad], "z" [m], "x" [m]}."""
     allowed = "tilt=ANGLE with deg or rad (e.g. tilt=0.5deg), then optionally z=… and x=… in m or with mm, comma-separated"
+    lengths = {"mm": 1e-3, "m": 1.0, "": 1.0}
+    units = {"tilt": {"deg": np.pi / 180.0, "rad": 1.0}, "x": lengths, "z": lengths}  # suffix → SI scale, longest first
     pose = {}
     for item in text.split(","):
         key, _, value = item.strip().partition("=")
-        units = {"tilt": {"deg": np.pi / 180.0, "rad": 1.0}, "x": {"mm": 1e-3, "m": 1.0, "": 1.0}, "z": {"mm": 1e-3, "m": 1.0, "": 1.0}}
         if key not in units or key in pose:
             raise InvalidParameterError("--pose", text, allowed)
         for suffix, scale in units[key].items():

@@ -126,9 +126,11 @@ class ReducedMachineDynamics:
     def at_reference_pose(self, parameters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """ÿ and ∂ÿ/∂y at rest at the reference pose under the mean drive force, for designs p (n, 5).
 
-        Every stroke is zero there, where a gas spring pushes with 0 and stiffens with the k it is
-        charged to and a chamber at rest pushes with F0, so both are affine in F0 and k (and free of
-        Δφ, c and ω at rest): three evaluations, made with the model, give them for any design.
+        Every stroke is zero there, where a gas spring charged for the design's k pushes with 0 and
+        stiffens with that k, a leg with its own charge pushes with its fixed preload (0 unless its
+        rod_pressure is set) and a chamber at rest pushes with F0, so both are affine in F0 and k
+        (and free of Δφ, c and ω at rest): three evaluations, made with the model, give them for
+        any design.
         Shapes (n, 3), (n, 3, 3).
         """
         parameters = np.atleast_2d(parameters)

@@ -138,7 +138,8 @@ class LegForceLaw:
         """Each gas spring's cap-side charge p10 [Pa abs] for the designs, as (m, 1) columns.
 
         ``checked=False`` skips the range check: only for formulas that stay exact beyond the
-        range (at zero stroke a gas spring's force is 0 and its stiffness the affine k(p10)).
+        range (at zero stroke a gas spring charged for k pushes with 0 and stiffens with the affine
+        k(p10); a leg with its own charge is checked when the law is built).
 
         Raises:
             PressureRangeError: A design's stiffness needs a charge outside the cylinder's range.

@@ -2,15 +2,15 @@
 
 The supports (the legs without an actuator) are charged on both sides. The
 rule: each support's rod side keeps a given charge p20 (by default the one it
-has now), and its cap side's p10 is the unknown. A leg's spring force at a
-fixed pose is then affine in its own p10, under either spring model (the gas
-spring's polytropic force, or the linear spring F(0) − k s, whose F(0) and k
-are both affine in p10), and the platform's acceleration at rest is affine
-in the leg forces. So holding the pose, ÿ = 0 under gravity and the
-actuators' mean force F0, is three linear equations in the supports' p10.
-With more supports than three the charge is picked by the stated criterion:
-the least change from the machine's present charges (least squares), within
-every chamber's range [p_atm, p_atm + pneumatics.max_pressure].
+has now), and its cap side's p10 is the unknown, with the pose coordinates
+not given. A leg's spring force at a fixed pose is affine in its own p10,
+under either spring model (the gas spring's polytropic force, or the linear
+spring F(0) − k s, whose F(0) and k are both affine in p10), and the
+platform's acceleration at rest is affine in the leg forces. Holding the
+pose, ÿ = 0 under gravity and the actuators' mean force F0, is solved by
+Newton's method with minimum-norm steps from the present charges and static
+pose, which picks a charge near the present one; a charge outside a chamber's
+range [p_atm, p_atm + pneumatics.max_pressure] is refused, not clipped.
 
 Coordinates: the pose (x, z, tilt) of the platform's CM in the world x–z
 plane, z up, tilt about −y as the URDF's (positive lifts the +x end).
@@ -104,10 +104,9 @@ def charge_for_pose(machine: Machine, tilt: float, x: Optional[float] = None, z:
                                         "no value on a support charged for a pose: give its charge_pressure instead, or none")
     springs = [GasSpring.of_leg(machine, machine.legs[i]) for i in supports]
     low, high = springs[0].atmospheric_pressure, springs[0].max_pressure
+    if rod_pressure is not None and not low <= rod_pressure <= high:
+        raise InvalidParameterError("rod_pressure", rod_pressure, f"a pressure in [{low:.6g}, {high:.6g}] Pa absolute")
     rods = [spring.rod_side_pressure if rod_pressure is None else float(rod_pressure) for spring in springs]
-    for value in rods:
-        if not low <= value <= high:
-            raise InvalidParameterError("--rod-pressure", value, f"a pressure in [{low:.6g}, {high:.6g}] Pa absolute")
     p = nominal_vector(machine)
     names = [machine.legs[i].name for i in supports]
 
@@ -134,24 +133,23 @@ def charge_for_pose(machine: Machine, tilt: float, x: Optional[float] = None, z:
         by_pose = at[0].d_pose + sum(t * (a.d_pose - at[0].d_pose) for t, a in zip(share, at[1:]))
         return at[0].acceleration + by_charge @ (caps_ - low), by_charge, by_pose, at[0].strokes
 
-    for _ in range(iterations):
+    for iteration in range(iterations + 1):  # the last evaluation only checks the last step
         acceleration, by_charge, by_pose, strokes = rest(pose, caps)
         _check_strokes(machine, strokes, pose)
-        if np.max(np.abs(rows * acceleration)) < BALANCE_TOLERANCE:
+        if np.max(np.abs(rows * acceleration)) < BALANCE_TOLERANCE or iteration == iterations:
             break
         jacobian = rows[:, None] * np.hstack([by_charge * BAR, by_pose[:, free] * 1e-3])
         step = np.linalg.lstsq(jacobian, rows * acceleration, rcond=None)[0]
         caps = caps - step[: len(supports)] * BAR
         pose[free] -= step[len(supports):] * 1e-3
-    zero = np.zeros((1, len(machine.legs)))
     limits = [f"{name}'s cap charge would be {cap:.6g} Pa, beyond [{low:.6g}, {high:.6g}] Pa (atmospheric to "
               "pneumatics.max_pressure)" for name, cap in zip(names, caps) if not low <= cap <= high]
-    acceleration = rest(pose, caps)[0]
-    if limits or np.max(np.abs(rows * acceleration)) > BALANCE_TOLERANCE:
-        if limits:  # the charges balance it, but out of the chambers' range
-            raise UnreachablePoseError(pose, limits)
+    if limits:  # the charges balance it, but out of the chambers' range
+        raise UnreachablePoseError(pose, limits)
+    if np.max(np.abs(rows * acceleration)) > BALANCE_TOLERANCE:
         raise UnreachablePoseError(pose, ["the supports' forces cannot balance the platform at this pose" +
                                           (" (x and z are both fixed: free one of them)" if not free else "")], acceleration)
+    zero = np.zeros((1, len(machine.legs)))
     result = charged(caps)
     dynamics = ReducedMachineDynamics(result)
     at = dynamics.evaluate(pose, np.zeros(3), 0.0, p, sinusoid=False)
