@@ -31,27 +31,37 @@ def add_parser(subparsers) -> None:
         description="Solve the periodic orbit and the design together as one CasADi NLP with IPOPT. "
         "'paper': maximise the CM's x-amplitude (or the major semi-axis) within a box around "
         "nominal, as the paper's ADAMS study; 'target': match a wanted ellipse within the stroke, "
-        "supply and pressure limits. World frame z up; the ellipse lies in the x-z plane.",
+        "supply and pressure limits; 'convey': convey material at a target velocity, one way and as uniform as "
+        "possible along the whole deck (the event-driven particle model at each deck point, with exact "
+        "derivatives), with every point's throw number in a window, within the target problem's limits. "
+        "World frame z up; the ellipse lies in the x-z plane; deck coordinates from the deck's centre, "
+        "positive toward its +x end.",
     )
     add_machine_options(parser)
-    parser.add_argument("--problem", choices=("paper", "target"), default="paper")
+    parser.add_argument("--problem", choices=("paper", "target", "convey"), default="paper")
     parser.add_argument("--objective", choices=("xa", "a"), help="paper problem only: maximise xa or a (default xa)")
     parser.add_argument("--target", metavar="a=…,b=…,alpha=…", help="target problem only: semi-axes [m] and inclination [deg] or "
                         "alpha=free (default: the paper's section 5, a = 2.5 mm, b = 0.5 mm, alpha = 0); the Python API's "
                         "Target takes radians")
     parser.add_argument("--bounds", metavar="30%|0.3", help="paper problem only: box half-width around nominal, as a percentage "
                         "with %% (30%%) or as a fraction in (0, 1) (0.3): both mean ±30 %%, as bounds=0.3 in the API (default 30%%)")
+    parser.add_argument("--target-velocity", type=float, metavar="V", help="convey problem only: the conveying velocity wanted "
+                        f"at every deck point [m/s], positive toward the deck's +x end (default {DEFAULT_TARGET_VELOCITY} m/s)")
+    parser.add_argument("--throw-window", metavar="LO:HI", help="convey problem only: the range every deck point's throw "
+                        "number keeps (default 1.2:3.0: hopping everywhere, and periodic, below the chaos near 3.3)")
+    parser.add_argument("--points", type=int, metavar="N", help="convey problem only: deck points from end to end (default 21)")
     parser.add_argument("--verify-grid", type=int, metavar="N", help="paper problem: also evaluate an N x N x N grid over the box")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_strict_option(parser)
     parser.add_argument("--report", metavar="DIR", help="write result.json and ellipse.png (the optimum beside nominal, and the "
-                        "target) into DIR, created with its parents if missing")
+                        "target), and for --problem convey deck.png (the deck profile at the optimum), into DIR, created with its parents if missing")
     parser.add_argument("--save-machine", metavar="FILE.toml", help="write the optimum as a machine file (the machine with "
                         "--set and the design applied, a header saying where it came from and what it meets), which every "
                         "command's --machine accepts; only when the solve succeeded")
     parser.set_defaults(run=run)
 
 
+DEFAULT_TARGET_VELOCITY = 0.05  # [m/s]
 BOUNDS_ALLOWED = "a percentage with % in (0%, 100%), e.g. 30%, or a fraction in (0, 1), e.g. 0.3 (both ±30 %)"
 
 
@@ -70,12 +80,40 @@ def parse_bounds(text: str) -> float:
 
 def check_problem_options(args: argparse.Namespace) -> None:
     """Options that belong to the other problem are errors, not silently ignored."""
-    belongs = {"paper": ("--objective", "--bounds"), "target": ("--target",)}
+    belongs = {"paper": ("--objective", "--bounds"), "target": ("--target",), "convey": ("--target-velocity", "--throw-window", "--points")}
     for problem, options in belongs.items():
         for option in options:
-            value = getattr(args, option.lstrip("-"))
+            value = getattr(args, option.lstrip("-").replace("-", "_"))
             if value is not None and args.problem != problem:
                 raise InvalidParameterError(option, value, f"no value with --problem {args.problem}: it sets up --problem {problem}")
+    if args.problem == "convey" and args.verify_grid is not None:
+        raise InvalidParameterError("--verify-grid", args.verify_grid, "no value with --problem convey: it checks the paper and target problems")
+
+
+def parse_throw_window(text: str) -> tuple[float, float]:
+    """'1.2:3.0' → (1.2, 3.0)."""
+    parts = text.split(":")
+    try:
+        low, high = (float(part) for part in parts)
+    except ValueError:
+        raise InvalidParameterError("--throw-window", text, "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0") from None
+    if not 0.0 <= low < high:
+        raise InvalidParameterError("--throw-window", text, "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
+    return low, high
+
+
+def conveying_goal(args: argparse.Namespace):
+    """The convey problem's goal from the options."""
+    from pneuvib.optimisation.conveying_goal import DEFAULT_THROW_WINDOW, ConveyingGoal
+
+    velocity = DEFAULT_TARGET_VELOCITY if args.target_velocity is None else args.target_velocity
+    if not (np.isfinite(velocity) and velocity != 0.0):
+        raise InvalidParameterError("--target-velocity", velocity, "a finite, nonzero velocity [m/s], its sign the direction along the deck")
+    window = DEFAULT_THROW_WINDOW if args.throw_window is None else parse_throw_window(args.throw_window)
+    points = 21 if args.points is None else args.points
+    if points < 2:
+        raise InvalidParameterError("--points", points, "an integer >= 2")
+    return ConveyingGoal(velocity, window, points)
 
 
 def parse_target(text: str, machine: Machine):
@@ -94,12 +132,15 @@ def run(args: argparse.Namespace) -> int:
     bounds = parse_bounds(args.bounds or "30%")
     objective = args.objective or "xa"
     target = parse_target(args.target, machine) if args.problem == "target" else None
+    goal = conveying_goal(args) if args.problem == "convey" else None
     problem = DesignProblem(machine, bounds=bounds)
     iterations = ProgressReport(describe=_iteration_figures, every_step=True)
     if args.problem == "paper":
         result = problem.solve_paper(objective, progress=iterations)
-    else:
+    elif args.problem == "target":
         result = problem.solve_target(target, progress=iterations)
+    else:
+        result = problem.solve_convey(goal, progress=iterations)
     from pneuvib.ellipse.platform_period import PlatformPeriod
     from pneuvib.machine.design_parameters import DesignParameters, with_design
 
@@ -113,6 +154,10 @@ def run(args: argparse.Namespace) -> int:
             "feasibility": feasibility.as_dict()}
     if args.problem == "paper":
         data["objective_name"] = objective
+    if goal is not None:
+        from pneuvib.cli.convey_command import profile_data
+
+        data["profile"] = profile_data(machine, result.profile, "periodic", result.wall_s)
     if args.report:
         _write_report(Path(args.report), data, problem, result, objective)
     if args.json:
@@ -121,7 +166,8 @@ def run(args: argparse.Namespace) -> int:
         print(_summary(result, comparison, grid, machine_label(args)))
         print(feasibility_summary(feasibility))
     if args.report:
-        print(f"report written to {args.report}: result.json, ellipse.png", file=sys.stderr if args.json else sys.stdout)
+        files = "result.json, ellipse.png" + (", deck.png" if goal is not None else "")
+        print(f"report written to {args.report}: {files}", file=sys.stderr if args.json else sys.stdout)
     if not result.success:
         raise OptimisationError(result.status, result.iterations)
     if args.save_machine:
@@ -152,6 +198,8 @@ def _machine_header(args: argparse.Namespace, result, feasibility) -> list[str]:
     ]
     if result.target is not None:
         lines.append(_target_verdict(result) + ".")
+    elif result.goal is not None:
+        lines.extend(_conveying_lines(result)[1:])
     else:
         lines.append(f"Objective: maximise {args.objective or 'xa'} = {result.objective:.6g} m within the bounds "
                      + ", ".join(f"{name} [{low:.6g}, {high:.6g}]" for name, (low, high) in result.bounds.items()) + ".")
@@ -221,6 +269,8 @@ def _summary(result, comparison, grid, label) -> str:
     ]
     if result.target is not None:
         lines.append(_target_verdict(result))
+    if result.goal is not None:
+        lines.extend(_conveying_lines(result))
     for name, entry in comparison.items():
         c = entry["ellipse"]
         lines.append(f"{name:13}: F0 = {entry['force_amplitude']:.1f} N, dphi = {entry['phase_offset']:.4f} rad, "
@@ -253,6 +303,38 @@ def _target_verdict(result) -> str:
             "and presses against no limit, a local minimum of the error; not proven unreachable")
 
 
+def _conveying_lines(result) -> list[str]:
+    """The convey problem's verdict, in words and figures."""
+    c, profile = result.conveying_summary(), result.profile
+    low, high = (v * 1e3 for v in c["velocity_range"])
+    normal = np.array([p.harmonics.normal_amplitude for p in profile.points]) * 1e3
+    normal_phase = np.degrees(np.unwrap([p.harmonics.normal_phase for p in profile.points]))
+    lines = [
+        f"deck: {c['points']} points from end to end (deck coordinate s from its centre, positive toward its +x end)",
+        f"conveying: target {c['target_velocity'] * 1e3:g} mm/s at every point; at the design {low:.2f} to {high:.2f} mm/s "
+        f"(mean {c['mean_conveying_velocity'] * 1e3:.2f} mm/s, largest deviation {c['deviation'] * 100:.0f} %), "
+        f"throw number {c['throw_range'][0]:.2f} to {c['throw_range'][1]:.2f} (window {c['throw_window'][0]:g}:{c['throw_window'][1]:g})",
+        f"the deck's normal motion: {normal.min():.3f} to {normal.max():.3f} mm, its phase over {np.ptp(normal_phase):.1f} deg "
+        "along the deck (the platform's rocking)",
+    ]
+    verdict = c["verdict"]
+    if verdict == "uniform":
+        lines.append("verdict: uniform: every point conveys within ±10 % of the target")
+    elif verdict == "one-way":
+        lines.append(f"verdict: one-way, not uniform: every point conveys the target's way, but not within ±10 % of it "
+                     f"(best of {result.starts} starts, a local search)")
+    else:
+        lines.append(f"verdict: split: at the closest design found (best of {result.starts} starts, a local search) some deck "
+                     "point rests or conveys the other way")
+    if c["limiting"]:
+        lines.append("held by: " + "; ".join(c["limiting"]))
+    changed = c["regime_changed_at"]
+    lines.append("confirmed by the event-driven model on the optimum's periodic orbit; regimes "
+                 + (f"changed from the start at {len(changed)} point(s)" if changed else "unchanged from the start")
+                 + (f"; {c['averaged_points']} point(s) chaotic (averaged, no derivative)" if c["averaged_points"] else ""))
+    return lines
+
+
 def _write_report(folder: Path, data: dict, problem, result, objective: str) -> None:
     from pneuvib.plotting.design_plot import plot_design
 
@@ -260,3 +342,7 @@ def _write_report(folder: Path, data: dict, problem, result, objective: str) -> 
     with atomic_path(folder / "result.json") as temporary:
         temporary.write_text(json.dumps(data, indent=2))
     plot_design(problem.orbit.solve(), result, folder / "ellipse.png", objective=objective, relative_bounds=problem.relative_bounds)
+    if result.profile is not None:
+        from pneuvib.plotting.deck_plot import plot_deck_profile
+
+        plot_deck_profile(result.profile, folder / "deck.png")

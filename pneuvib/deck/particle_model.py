@@ -115,21 +115,52 @@ class ConveyingResult:
         return self.cycle is None
 
 
-class _Deck:
-    """The harmonic deck motion and its derivatives, scalar and vectorised."""
+@dataclass(frozen=True)
+class Phase:
+    """One phase of a particle's motion, as :meth:`ParticleModel.convey` records it.
 
-    def __init__(self, h: DeckHarmonics):
+    Attributes:
+        mode: "stick", "slide" or "flight".
+        sigma: In a slide, the sign of the relative velocity (±1); else 0.
+        start: When it begins [s].
+        velocity: The tangential relative velocity w at the start [m/s].
+        normal_velocity: In a flight, the normal relative velocity h' at the start [m/s]; else 0.
+        entry: The event that began it: "start" (t = 0), "takeoff", "slip", "stop", "landing", or
+            "continue" (a slide followed on into a further period: no event).
+        stuck: After a landing, the Coulomb impulse brought w to 0.
+        rebound: After a landing, the particle bounced (h' = e |h'⁻|, not below the bounce threshold).
+    """
+
+    mode: str
+    sigma: float
+    start: float
+    velocity: float
+    normal_velocity: float
+    entry: str
+    stuck: bool = False
+    rebound: bool = False
+
+
+class DeckKinematics:
+    """The harmonic deck motion and its derivatives, scalar and vectorised.
+
+    ``functions`` provides cos and sin: numpy's for numbers and arrays, or CasADi's, so that
+    the same closed forms build the symbolic cycle of :mod:`conveying_sensitivity`.
+    """
+
+    def __init__(self, h: DeckHarmonics, functions=np):
+        self.cos, self.sin = functions.cos, functions.sin
         self.w = h.angular_frequency
         self.at, self.pt, self.an, self.pn = h.tangential_amplitude, h.tangential_phase, h.normal_amplitude, h.normal_phase
-        self.gt, self.gn = -GRAVITY * math.sin(h.inclination), -GRAVITY * math.cos(h.inclination)
+        self.gt, self.gn = -GRAVITY * self.sin(h.inclination), -GRAVITY * self.cos(h.inclination)
 
     def u(self, t, amplitude, phase, order):
         theta = self.w * t + phase
         if order == 0:
-            return amplitude * np.cos(theta)
+            return amplitude * self.cos(theta)
         if order == 1:
-            return -amplitude * self.w * np.sin(theta)
-        return -amplitude * self.w**2 * np.cos(theta)
+            return -amplitude * self.w * self.sin(theta)
+        return -amplitude * self.w**2 * self.cos(theta)
 
     def ut(self, t, order=0):
         return self.u(t, self.at, self.pt, order)
@@ -190,8 +221,9 @@ class ParticleModel:
 
     # -- the closed-form pieces ----------------------------------------------------------------
 
-    def _slide(self, d: _Deck, t0: float, w0: float, sigma: float, t):
-        """(w, ξ − ξ0) at t in a slide from t0 with w0 in direction σ."""
+    def slide(self, d: DeckKinematics, t0: float, w0: float, sigma: float, t):
+        """(w, ξ − ξ0) at t in a slide from t0 with w0 in direction σ (numbers, arrays, or CasADi
+        expressions on a symbolic deck)."""
         tau = t - t0
         mu = sigma * self.mu
         w = w0 + d.gt * tau - mu * ((d.un(t, 1) - d.un(t0, 1)) - d.gn * tau) - (d.ut(t, 1) - d.ut(t0, 1))
@@ -200,7 +232,7 @@ class ParticleModel:
               - (d.ut(t) - d.ut(t0) - d.ut(t0, 1) * tau))
         return w, xi
 
-    def _slide_rate(self, d: _Deck, t0: float, w0: float, sigma: float):
+    def _slide_rate(self, d: DeckKinematics, t0: float, w0: float, sigma: float):
         """σ w(t) in a slide from t0, as a function of t (floats or arrays): it falls through 0 at slip stop."""
         c = sigma * (w0 + d.un(t0, 1) * sigma * self.mu + d.ut(t0, 1))
         rate = sigma * (d.gt + sigma * self.mu * d.gn)
@@ -214,7 +246,7 @@ class ParticleModel:
         return value
 
     @staticmethod
-    def _gap(d: _Deck, t0: float, v0: float):
+    def _gap(d: DeckKinematics, t0: float, v0: float):
         """The gap h(t) in a flight from the deck at t0 with normal relative velocity v0 (floats or arrays)."""
         u0, du0, gn, an, w, pn = d.un(t0), d.un(t0, 1), d.gn, d.an, d.w, d.pn
 
@@ -226,8 +258,9 @@ class ParticleModel:
         return value
 
     @staticmethod
-    def _flight(d: _Deck, t0: float, w0: float, v0: float, t):
-        """(w, ξ − ξ0, h, h') at t in a flight from the deck at t0 with relative velocities (w0, v0)."""
+    def flight(d: DeckKinematics, t0: float, w0: float, v0: float, t):
+        """(w, ξ − ξ0, h, h') at t in a flight from the deck at t0 with relative velocities (w0, v0)
+        (numbers, arrays, or CasADi expressions on a symbolic deck)."""
         tau = t - t0
         w = w0 + d.gt * tau - (d.ut(t, 1) - d.ut(t0, 1))
         xi = w0 * tau + 0.5 * d.gt * tau**2 - (d.ut(t) - d.ut(t0) - d.ut(t0, 1) * tau)
@@ -260,7 +293,7 @@ class ParticleModel:
 
     # -- the event loop ---------------------------------------------------------------------------
 
-    def _contact_mode(self, d: _Deck, t: float, w: float):
+    def _contact_mode(self, d: DeckKinematics, t: float, w: float):
         """('flight' | 'stick' | 'slide', σ) for a particle on the deck at t with relative velocity w."""
         normal = d.normal_force(t)
         if normal < 0.0:
@@ -272,13 +305,14 @@ class ParticleModel:
             return "stick", 0.0
         return "slide", -math.copysign(1.0, needed)
 
-    def convey(self, harmonics: DeckHarmonics, phases: Optional[list] = None) -> ConveyingResult:
+    def convey(self, harmonics: DeckHarmonics, phases: Optional[list] = None, sequence: Optional[list] = None) -> ConveyingResult:
         """Follow a particle on ``harmonics`` to its periodic regime; its conveying figures there.
 
         ``phases``, if given, receives each phase as (start [s], end [s], ξ at the start [m],
-        state(t) → ((mode, w, h, h'), ξ − ξ_start)), for :meth:`trajectory`.
+        state(t) → ((mode, w, h, h'), ξ − ξ_start)), for :meth:`trajectory`; ``sequence``, if
+        given, receives each phase's :class:`Phase`, for :mod:`conveying_sensitivity`.
         """
-        d = _Deck(harmonics)
+        d = DeckKinematics(harmonics)
         period = harmonics.period
         scale_x = max(harmonics.normal_amplitude, harmonics.tangential_amplitude) or 1.0
         scale_v = scale_x * d.w
@@ -292,7 +326,10 @@ class ParticleModel:
         events: list[tuple[str, float]] = []
         flight_time, landings, bouncing = 0.0, 0, False
         next_boundary = period
+        entry, stuck, rebounded = "start", False, False
         while True:
+            if sequence is not None:
+                sequence.append(Phase(mode, sigma if mode == "slide" else 0.0, t, w, v if mode == "flight" else 0.0, entry, stuck, rebounded))
             if mode == "stick":
                 end, kind = min((d.next_rising_root(takeoff, t), "takeoff"), (d.next_rising_root(slip_up, t), "slip"),
                                 (d.next_rising_root(slip_down, t), "slip"))
@@ -311,7 +348,7 @@ class ParticleModel:
                 end, kind = min((lift, "takeoff"), (stop, "stop"), (t0 + period, "continue"))
 
                 def state(s, t0=t0, w0=w0, sg=sg):
-                    w_, xi_ = self._slide(d, t0, w0, sg, s)
+                    w_, xi_ = self.slide(d, t0, w0, sg, s)
                     return ("slide", float(w_), 0.0, 0.0), float(xi_)
             else:
                 t0, w0, v0 = t, w, v
@@ -322,7 +359,7 @@ class ParticleModel:
                                                 f"a throw that lands within {self.max_periods} periods")
 
                 def state(s, t0=t0, w0=w0, v0=v0):
-                    w_, xi_, h_, v_ = self._flight(d, t0, w0, v0, s)
+                    w_, xi_, h_, v_ = self.flight(d, t0, w0, v0, s)
                     return ("flight", float(w_), float(h_), float(v_)), float(xi_)
             if phases is not None:
                 phases.append((t, end, xi, state))
@@ -342,6 +379,7 @@ class ParticleModel:
             if mode == "flight":
                 flight_time += end - t
             t = end
+            entry, stuck, rebounded = kind, False, False
             if kind == "takeoff":
                 mode, w, v = "flight", w_end, 0.0
                 events.append(("takeoff", t))
@@ -358,9 +396,11 @@ class ParticleModel:
                     events.append(("landing", t))
                 impact = abs(v_end)
                 limit = self.mu * (1.0 + self.e) * impact
-                w = 0.0 if abs(w_end) <= limit else w_end - math.copysign(limit, w_end)
+                stuck = abs(w_end) <= limit
+                w = 0.0 if stuck else w_end - math.copysign(limit, w_end)
                 rebound = self.e * impact
-                if rebound >= threshold:
+                rebounded = rebound >= threshold
+                if rebounded:
                     mode, v, bouncing = "flight", rebound, True
                 else:
                     mode, sigma = self._contact_mode(d, t, w)

@@ -14,6 +14,13 @@ steady state directly (simultaneous approach) with the exact Jacobians of
   F_max/2, so the force F0 (sin + 1) never exceeds F_max and never goes
   below 0, as F0 ≥ 0) and the stiffness range the supports' pressure range
   allows.
+* ``convey``: a conveying velocity along the whole deck, one way and as
+  uniform as possible (:mod:`conveying_goal`), with every deck point's throw
+  number inside a window and the target problem's limits. The velocities come
+  from the event-driven particle model on each point's harmonics, with exact
+  derivatives for the fixed event sequence
+  (:mod:`pneuvib.deck.conveying_sensitivity`), chained through the deck-point
+  harmonics to the orbit's samples.
 """
 
 from __future__ import annotations
@@ -27,11 +34,17 @@ from typing import Callable, Optional, Sequence
 import casadi
 import numpy as np
 
+from pneuvib.deck.conveying_sensitivity import ConveyingSensitivity, ConveyingVelocities
+from pneuvib.deck.deck_motion import deck_harmonics_expression, deck_positions
+from pneuvib.deck.deck_profile import DeckProfile, deck_profile
+from pneuvib.deck.particle_model import ParticleModel
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse
+from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.linear.linear_model import LinearModel
 from pneuvib.machine.design_parameters import NAMES, nominal_vector
 from pneuvib.machine.parameters import Machine
+from pneuvib.optimisation.conveying_goal import ConveyingGoal
 from pneuvib.pneumatics.actuator_supply import max_force_amplitude
 from pneuvib.pneumatics.gas_spring import GasSpring
 from pneuvib.progress import Progress, ProgressCallback
@@ -40,6 +53,7 @@ from pneuvib.steady_state.periodic_orbit import IPOPT_OPTIONS, PeriodicOrbit, Pe
 DESIGN_VARIABLES = ("force_amplitude", "phase_offset", "stiffness")
 SCREEN_PHASES = 12  # phase offsets screened for the target problem: every 30° over (−π, π]
 TARGET_STARTS = 4  # IPOPT starts of the target problem: the screen's best designs
+CONVEY_STARTS = 2  # IPOPT starts of the convey problem: the screen's best designs
 REACHED = 1e-6  # largest residual of a target that counts as met
 STROKE_CONTACT = 1e-6  # [m]: a stroke this close to its limit presses against it
 OBJECTIVES = ("xa", "a")
@@ -121,7 +135,14 @@ class DesignResult:
         limiting: For "target": the limits the closest design presses against.
         proven: For "target": the verdict is certain. A reached target is (a design meets
             it); a missed one is not (a local search over ``starts`` starts).
-        starts: For "target": IPOPT starts (the screen's best designs).
+        starts: For "target" and "convey": IPOPT starts (the screen's best designs).
+        goal: For "convey": the conveying goal.
+        profile: For "convey": the deck profile at the design, by the event-driven model.
+        start_profile: For "convey": the deck profile at the start IPOPT's best result came from
+            (its periodic orbit), to say which points' regimes changed.
+        start_parameters: For "convey": that start's design p = (F0, Δφ, k, c, ω).
+        averaged_points: For "convey": deck points whose motion was chaotic (averaged, no
+            derivative) at IPOPT's last evaluation.
     """
 
     problem: str
@@ -146,6 +167,11 @@ class DesignResult:
     limiting: tuple = ()
     proven: Optional[bool] = None
     starts: int = 1
+    goal: Optional[ConveyingGoal] = None
+    profile: Optional[DeckProfile] = None
+    start_profile: Optional[DeckProfile] = None
+    start_parameters: Optional[np.ndarray] = None
+    averaged_points: int = 0
 
     def as_dict(self) -> dict:
         """JSON-ready data (SI units, radians, plus ``alpha_deg``)."""
@@ -173,7 +199,35 @@ class DesignResult:
             data["limiting"] = list(self.limiting)
             data["proven"] = self.proven
             data["starts"] = self.starts
+        if self.goal is not None:
+            data["conveying"] = self.conveying_summary()
         return data
+
+    def conveying_summary(self) -> dict:
+        """For "convey": the goal, the verdict and the deck's velocities (SI) at the design."""
+        goal, profile = self.goal, self.profile
+        throws = np.array([point.throw_number for point in profile.points])
+        changed = [float(point.position) for point, now, before in zip(profile.points, profile.conveying, self.start_profile.conveying)
+                   if now.regime != before.regime]
+        return {
+            "target_velocity": goal.velocity,
+            "throw_window": list(goal.throw_window),
+            "points": goal.points,
+            "verdict": self.verdict,
+            "one_way": goal.one_way(profile),
+            "deviation": goal.deviation(profile),
+            "squared_error": float(goal.squared_error(profile.velocities, profile.positions)),
+            "mean_conveying_velocity": profile.mean_conveying_velocity,
+            "velocity_range": [float(profile.velocities.min()), float(profile.velocities.max())],
+            "throw_range": [float(throws.min()), float(throws.max())],
+            "throw_violation": goal.throw_violation(throws),
+            "regimes": [c.regime for c in profile.conveying],
+            "regime_changed_at": changed,
+            "start_design": {name: float(self.start_parameters[NAMES.index(name)]) for name in self.design},
+            "start_squared_error": float(goal.squared_error(self.start_profile.velocities, self.start_profile.positions)),
+            "averaged_points": self.averaged_points,
+            "limiting": list(self.limiting),
+        }
 
 
 class DesignProblem:
@@ -207,7 +261,8 @@ class DesignProblem:
         self.nominal = nominal_vector(machine)
         self.relative_bounds = bounds
         self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
-        self.solver_options = {**IPOPT_OPTIONS, "ipopt.tol": 1e-10, **(solver_options or {})}
+        # bounds honoured exactly (IPOPT relaxes them by 1e-8 by default): a design never exceeds its supply limit
+        self.solver_options = {**IPOPT_OPTIONS, "ipopt.tol": 1e-10, "ipopt.bound_relax_factor": 0.0, **(solver_options or {})}
         self.samples = self.orbit.samples
 
     def parameters(self, scaled) -> casadi.MX:
@@ -279,7 +334,7 @@ class DesignProblem:
             return casadi.vertcat(*target.residuals(*(e[ELLIPSE_OUTPUTS.index(name)] for name in ("a", "b", "alpha"))))
 
         results = []
-        for start in self.screen(target, bounds, count=starts):
+        for start in self.screen(lambda response, design: target.squared_error(response.ellipse), bounds, count=starts):
             reference = self.orbit.solve(start)
             results.append(self._solve("target", lambda y, s: casadi.sumsqr(residuals(y)), lambda value: value, bounds, reference,
                                        progress, since, stroke_limits=True))
@@ -295,6 +350,73 @@ class DesignProblem:
             errors=target.errors(result.ellipse), verdict=verdict, limiting=limiting, proven=reachable, starts=len(results),
             evaluations=self.orbit.dynamics.evaluations - since[1], wall_s=clock.perf_counter() - since[0],
         )
+
+    def solve_convey(self, goal: ConveyingGoal, progress: Optional[ProgressCallback] = None, *, starts: int = CONVEY_STARTS) -> DesignResult:
+        """A conveying velocity along the whole deck (:class:`ConveyingGoal`), within every physical
+        limit and the throw window.
+
+        IPOPT starts from each of the ``starts`` best designs of the linear model's screen (the
+        deck profile of each screened design by the event-driven model; a design outside the
+        throw window ranks after every design inside it). The result is confirmed by the
+        event-driven model on the optimum's periodic orbit, and says which points' regimes
+        changed from its start. Its ``limiting`` names the limits the design presses against:
+        bounds, strokes, and the throw window's edges.
+        """
+        if not (isinstance(starts, int) and starts >= 1):
+            raise InvalidParameterError("starts", starts, "an integer >= 1")
+        since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
+        bounds = self.physical_limits()
+        positions = deck_positions(self.machine, goal.points)
+        model = ParticleModel(self.machine.material.friction, self.machine.material.restitution)
+        velocities = ConveyingVelocities(ConveyingSensitivity(model), goal.points)
+        m = self.samples
+
+        def deck(y, p):
+            return deck_harmonics_expression(self.machine, y[: 3 * m], p[4], positions)
+
+        def objective(y, s):
+            harmonics, _ = deck(y, self.parameters(s))
+            return goal.squared_error(velocities(harmonics), positions)
+
+        throw_window = (lambda y, p: deck(y, p)[1], np.full(goal.points, goal.throw_window[0]), np.full(goal.points, goal.throw_window[1]))
+
+        def score(response, design):
+            period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, design[4])
+            profile = deck_profile(self.machine, period, goal.points)
+            throws = np.array([point.throw_number for point in profile.points])
+            return goal.throw_violation(throws) * 1e6 + goal.squared_error(profile.velocities, positions)
+
+        results = []
+        for start in self.screen(score, bounds, count=starts):
+            reference = self.orbit.solve(start)
+            found = self._solve("convey", objective, lambda value: value, bounds, reference, progress, since, stroke_limits=True,
+                                extra_constraints=[throw_window])
+            results.append((found, reference, velocities.averaged))
+        converged = [r for r in results if r[0].success] or results
+        result, reference, averaged = min(converged, key=lambda r: r[0].objective)
+        profile = deck_profile(self.machine, self._period(result.steady_state), goal.points)
+        start_profile = deck_profile(self.machine, self._period(reference), goal.points)
+        verdict = goal.verdict(profile)
+        limiting = self.limiting(result)
+        throws = np.array([point.throw_number for point in profile.points])
+        low, high = goal.throw_window
+        if throws.min() < low + 1e-6:
+            limiting += (f"the throw window's lower edge Γ = {low:g} (--throw-window), at s = {profile.positions[throws.argmin()]:+.3f} m",)
+        if throws.max() > high - 1e-6:
+            limiting += (f"the throw window's upper edge Γ = {high:g} (--throw-window), at s = {profile.positions[throws.argmax()]:+.3f} m",)
+        return replace(
+            result, goal=goal, profile=profile, start_profile=start_profile, start_parameters=reference.parameters, verdict=verdict,
+            limiting=limiting,
+            proven=verdict == "uniform", starts=len(results), averaged_points=averaged,
+            evaluations=self.orbit.dynamics.evaluations - since[1], wall_s=clock.perf_counter() - since[0],
+        )
+
+    @staticmethod
+    def _period(state: PeriodicSteadyState) -> PlatformPeriod:
+        """The orbit's samples as one period of the platform's motion."""
+        omega = float(state.parameters[4])
+        samples = len(state.samples)
+        return PlatformPeriod(2.0 * np.pi * np.arange(samples) / (samples * omega), state.samples, omega)
 
     def limiting(self, result: DesignResult) -> tuple[str, ...]:
         """The physical limits a design presses against: its active bounds (not the phase's,
@@ -336,12 +458,11 @@ class DesignProblem:
 
         return score
 
-    def screen(self, target: Target, bounds: dict, count: int = 1) -> np.ndarray:
-        """The ``count`` designs p of least squared error to ``target`` on a coarse grid over
-        ``bounds``, by the linear model, among the designs whose linear stroke range stays
-        within the stroke limits; shape (count, 5), best first. The grid takes the centres of
-        12 equal cells of the phase offset and of 3 of every other variable, so that IPOPT
-        starts inside the bounds."""
+    def screen(self, score: Callable, bounds: dict, count: int = 1) -> np.ndarray:
+        """The ``count`` designs p of least ``score(response, p)`` on a coarse grid over ``bounds``,
+        by the linear model, among the designs whose linear stroke range stays within the stroke
+        limits; shape (count, 5), best first. The grid takes the centres of 12 equal cells of the
+        phase offset and of 3 of every other variable, so that IPOPT starts inside the bounds."""
         axes = []
         for name in self.variables:
             cells = SCREEN_PHASES if name == "phase_offset" else 3
@@ -351,11 +472,11 @@ class DesignProblem:
         designs[:, self.indices] = np.array(list(itertools.product(*axes)))
         limits = self.machine.stroke_limits
         errors = []
-        for model in LinearModel.for_designs(self.machine, designs, dynamics=self.orbit.dynamics):
+        for design, model in zip(designs, LinearModel.for_designs(self.machine, designs, dynamics=self.orbit.dynamics)):
             response = model.response()
             strokes = np.r_[response.mean_strokes - response.stroke_amplitudes, response.mean_strokes + response.stroke_amplitudes]
             feasible = limits.shortest <= strokes.min() and strokes.max() <= limits.longest
-            errors.append(target.squared_error(response.ellipse) if feasible else math.inf)
+            errors.append(score(response, design) if feasible else math.inf)
         return designs[np.argsort(errors, kind="stable")[:count]]
 
     @staticmethod
@@ -363,8 +484,10 @@ class DesignProblem:
         symbol = casadi.MX.sym("Y", len(y))
         return np.array(casadi.Function("target_residuals", [symbol], [residuals(symbol)])(y)).ravel()
 
-    def _solve(self, problem, objective, objective_value, bounds, reference, progress, since, *, stroke_limits: bool) -> DesignResult:
-        """IPOPT from ``reference``; wall time and evaluations count from ``since`` = (clock, evaluations)."""
+    def _solve(self, problem, objective, objective_value, bounds, reference, progress, since, *, stroke_limits: bool,
+               extra_constraints: Sequence = ()) -> DesignResult:
+        """IPOPT from ``reference``; wall time and evaluations count from ``since`` = (clock, evaluations).
+        ``extra_constraints`` adds (g(y, p), lower, upper) triples to the collocation (and the strokes)."""
         start, evaluations = since
         n = self.orbit.state_size
         y = casadi.MX.sym("x", n)
@@ -378,6 +501,10 @@ class DesignProblem:
             constraints.append(self.orbit.strokes(y, p))
             lower.append(np.full(count, limits.shortest))
             upper.append(np.full(count, limits.longest))
+        for function, low, high in extra_constraints:
+            constraints.append(function(y, p))
+            lower.append(np.asarray(low, dtype=float))
+            upper.append(np.asarray(high, dtype=float))
         nominal = self.nominal[self.indices]
         s_bounds = np.array([bounds[name] for name in self.variables]) / nominal[:, None]
         options = dict(self.solver_options)
