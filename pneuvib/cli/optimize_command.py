@@ -20,7 +20,12 @@ from pneuvib.exceptions import InvalidParameterError, OptimisationError
 from pneuvib.machine.machine_file import save_machine
 from pneuvib.machine.parameters import Machine
 
-UNITS = {"force_amplitude": ("F0", 1.0, "N"), "phase_offset": ("dphi", 1.0, "rad"), "stiffness": ("k", 1e-3, "N/mm")}
+UNITS = {"force_amplitude": ("F0", 1.0, "N"), "phase_offset": ("dphi", 1.0, "rad"), "stiffness": ("k", 1e-3, "N/mm"),
+         "damping": ("c", 1e-3, "N s/mm"), "angular_frequency": ("omega", 1.0, "rad/s")}
+# a machine value's unit in the summaries, by the end of its key
+MACHINE_UNITS = {"bore": ("mm", 1e3), "base_x": ("mm", 1e3), "platform_x": ("mm", 1e3), "pivot_height": ("mm", 1e3),
+                 "supply_pressure": ("bar", 1e-5), "charge_pressure": ("bar abs", 1e-5), "stiffness": ("N/mm", 1e-3),
+                 "force_amplitude": ("N", 1.0), "phase": ("rad", 1.0)}
 
 
 def add_parser(subparsers) -> None:
@@ -39,7 +44,24 @@ def add_parser(subparsers) -> None:
     )
     add_machine_options(parser)
     parser.add_argument("--problem", choices=("paper", "target", "convey"), default="paper")
-    parser.add_argument("--objective", choices=("xa", "a"), help="paper problem only: maximise xa or a (default xa)")
+    parser.add_argument("--objective", choices=("xa", "a", "fit", "bore", "air"), help="paper problem: maximise xa or a (default "
+                        "xa); target problem: fit (least squares, the default), or once the target is reached the least "
+                        "actuator bore (bore) or the least compressed-air consumption (air, normal litres per minute)")
+    parser.add_argument("--vary", metavar="KEY,KEY,...", help="the design variables by machine-file key (default "
+                        "drive.force_amplitude,drive.phase_offset,supports.stiffness); also supports.damping, "
+                        "drive.frequency, and the machine itself: legs.<name>.bore, legs.<name>.base_x, "
+                        "legs.<name>.platform_x, geometry.pivot_height, pneumatics.supply_pressure, legs.<name>.stiffness, "
+                        "legs.<name>.charge_pressure, legs.<name>.force_amplitude, legs.<name>.phase")
+    parser.add_argument("--bound", action="append", default=[], metavar="KEY=LO:HI", help="bounds of a varied key, SI units "
+                        "(repeatable); the defaults: the problem's limits for the drive and supports, and for the machine "
+                        "bores Ø16-Ø125 mm, pivots on their own half of their plates, the pivot height 0.5-1.5 H0, the "
+                        "supply 1 bar to pneumatics.max_pressure")
+    parser.add_argument("--mirror", action="store_true", help="tie each varied pivot to the leg mirrored about x = 0, "
+                        "which takes the opposite value")
+    parser.add_argument("--inclination", metavar="LO:HI", help="with the layout varied: every leg's inclination from the "
+                        "horizontal at the reference pose [deg] (default 30:60; the paper recommends near 45)")
+    parser.add_argument("--max-condition", type=float, metavar="C", help="with the layout varied: the largest condition number "
+                        "of the leg-rate Jacobian along the orbit (default 10; the reference machine has 1.9)")
     parser.add_argument("--target", metavar="a=…,b=…,alpha=…", help="target problem only: semi-axes [m] and inclination [deg] or "
                         "alpha=free (default: the paper's section 5, a = 2.5 mm, b = 0.5 mm, alpha = 0); the Python API's "
                         "Target takes radians")
@@ -50,6 +72,8 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--throw-window", metavar="LO:HI", help="convey problem only: the range every deck point's throw "
                         "number keeps (default 1.2:3.0: hopping everywhere, and periodic, below the chaos near 3.3)")
     parser.add_argument("--points", type=int, metavar="N", help="convey problem only: deck points from end to end (default 21)")
+    parser.add_argument("--starts", type=int, metavar="N", help="target and convey problems: IPOPT starts, the best designs of "
+                        "the linear model's screen (default 4 for target, 2 for convey)")
     parser.add_argument("--verify-grid", type=int, metavar="N", help="paper problem: also evaluate an N x N x N grid over the box")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_strict_option(parser)
@@ -78,9 +102,41 @@ def parse_bounds(text: str) -> float:
     return value
 
 
+def parse_range(text: str, option: str, allowed: str = "LO:HI with LO < HI") -> tuple[float, float]:
+    """'LO:HI' → (LO, HI)."""
+    try:
+        low, high = (float(part) for part in text.split(":"))
+    except ValueError:
+        raise InvalidParameterError(option, text, allowed) from None
+    if not low < high:
+        raise InvalidParameterError(option, text, allowed)
+    return low, high
+
+
+def design_variables(args: argparse.Namespace):
+    """(--vary's keys or the default three, --bound's ranges by key)."""
+    from pneuvib.optimisation.design_problem import DESIGN_VARIABLES
+
+    keys = [key.strip() for key in args.vary.split(",") if key.strip()] if args.vary else list(DESIGN_VARIABLES)
+    if not keys:
+        raise InvalidParameterError("--vary", args.vary, "KEY,KEY,... with at least one key")
+    limits = {}
+    for text in args.bound:
+        key, sep, span = text.partition("=")
+        if not sep:
+            raise InvalidParameterError("--bound", text, "KEY=LO:HI, e.g. legs.leg2.bore=0.032:0.08")
+        limits[key.strip()] = parse_range(span, f"--bound {key.strip()}")
+    return keys, limits
+
+
 def check_problem_options(args: argparse.Namespace) -> None:
     """Options that belong to the other problem are errors, not silently ignored."""
-    belongs = {"paper": ("--objective", "--bounds"), "target": ("--target",), "convey": ("--target-velocity", "--throw-window", "--points")}
+    if args.objective is not None:
+        allowed = {"paper": ("xa", "a"), "target": ("fit", "bore", "air"), "convey": ()}[args.problem]
+        if args.objective not in allowed:
+            raise InvalidParameterError("--objective", args.objective, f"with --problem {args.problem}: "
+                                        + (", ".join(allowed) if allowed else "none (it has its own goal)"))
+    belongs = {"paper": ("--bounds",), "target": ("--target",), "convey": ("--target-velocity", "--throw-window", "--points")}
     for problem, options in belongs.items():
         for option in options:
             value = getattr(args, option.lstrip("-").replace("-", "_"))
@@ -130,24 +186,39 @@ def run(args: argparse.Namespace) -> int:
     check_problem_options(args)
     machine = machine_from_options(args)
     bounds = parse_bounds(args.bounds or "30%")
-    objective = args.objective or "xa"
+    objective = (args.objective or "xa") if args.problem == "paper" else "xa"  # the paper's, and what the report's plot shows
     target = parse_target(args.target, machine) if args.problem == "target" else None
     goal = conveying_goal(args) if args.problem == "convey" else None
-    problem = DesignProblem(machine, bounds=bounds)
+    keys, limits = design_variables(args)
+    inclination = parse_range(args.inclination, "--inclination", "LO:HI [deg] with 0 <= LO < HI <= 90") if args.inclination else None
+    if inclination is not None and not 0.0 <= inclination[0] < inclination[1] <= 90.0:
+        raise InvalidParameterError("--inclination", args.inclination, "LO:HI [deg] with 0 <= LO < HI <= 90")
+    if args.max_condition is not None and not args.max_condition > 1.0:
+        raise InvalidParameterError("--max-condition", args.max_condition, "a condition number > 1")
+    options = {}
+    if inclination is not None:
+        options["inclination_range"] = tuple(np.radians(inclination))
+    if args.max_condition is not None:
+        options["max_condition"] = args.max_condition
+    problem = DesignProblem(machine, variables=keys, bounds=bounds, limits=limits, mirror=args.mirror, **options)
     iterations = ProgressReport(describe=_iteration_figures, every_step=True)
+    if args.starts is not None and args.problem == "paper":
+        raise InvalidParameterError("--starts", args.starts, "no value with --problem paper: it starts from nominal")
+    if args.starts is not None and args.starts < 1:
+        raise InvalidParameterError("--starts", args.starts, "an integer >= 1")
+    starts = {} if args.starts is None else {"starts": args.starts}
     if args.problem == "paper":
         result = problem.solve_paper(objective, progress=iterations)
     elif args.problem == "target":
-        result = problem.solve_target(target, progress=iterations)
+        result = problem.solve_target(target, progress=iterations, objective=args.objective or "fit", **starts)
     else:
-        result = problem.solve_convey(goal, progress=iterations)
+        result = problem.solve_convey(goal, progress=iterations, **starts)
     from pneuvib.ellipse.platform_period import PlatformPeriod
-    from pneuvib.machine.design_parameters import DesignParameters, with_design
 
     state = result.steady_state
     omega = state.parameters[4]
     optimum_period = PlatformPeriod(np.arange(len(state.samples)) * 2 * np.pi / (len(state.samples) * omega), state.samples, float(omega))
-    feasibility = check_feasibility(with_design(machine, DesignParameters.from_vector(state.parameters)), optimum_period, strict=args.strict)
+    feasibility = check_feasibility(machine.with_overrides(result.overrides), optimum_period, strict=args.strict)
     comparison = _paper_comparison(problem) if args.problem == "paper" else {}
     grid = _verify_grid(problem, result, objective, args.verify_grid) if args.verify_grid else None
     data = {**result.as_dict(), **({"comparison": comparison} if comparison else {}), **({"grid": grid} if grid else {}),
@@ -172,16 +243,9 @@ def run(args: argparse.Namespace) -> int:
         raise OptimisationError(result.status, result.iterations)
     if args.save_machine:
         header = _machine_header(args, result, feasibility)
-        save_machine(args.save_machine, args.machine, [*args.overrides, *_design_overrides(state.parameters)], header)
+        save_machine(args.save_machine, args.machine, [*args.overrides, *(f"{k}={v!r}" for k, v in result.overrides.items())], header)
         print(f"machine written to {args.save_machine}", file=sys.stderr if args.json else sys.stdout)
     return 0
-
-
-def _design_overrides(parameters) -> list[str]:
-    """The design p as ``KEY=VALUE`` overrides, to 17 significant digits (exact for a float)."""
-    from pneuvib.machine.design_parameters import DesignParameters
-
-    return [f"{key}={value!r}" for key, value in DesignParameters.from_vector(parameters).to_overrides().items()]
 
 
 def _machine_header(args: argparse.Namespace, result, feasibility) -> list[str]:
@@ -213,7 +277,7 @@ def _machine_header(args: argparse.Namespace, result, feasibility) -> list[str]:
 
 def _iteration_figures(progress) -> str:
     figures = progress.figures
-    design = "  ".join(f"{UNITS[n][0]}={v * UNITS[n][1]:.6g}" for n, v in figures["design"].items() if n in UNITS)
+    design = "  ".join(f"{UNITS[n][0]}={v * UNITS[n][1]:.6g}" if n in UNITS else f"{n}={v:.6g}" for n, v in figures["design"].items())
     return f"objective {figures['objective']:13.6e}  collocation {figures['collocation']:9.2e}  {design}"
 
 
@@ -283,8 +347,16 @@ def _summary(result, comparison, grid, label) -> str:
 
 
 def _design_text(design: dict) -> str:
-    """F0, Δφ and k in the units the summaries use."""
-    return ", ".join(f"{UNITS[n][0]} = {v * UNITS[n][1]:.6g} {UNITS[n][2]}" for n, v in design.items() if n in UNITS)
+    """The design in the units the summaries use (F0, Δφ and k by their symbols, machine values by key)."""
+    parts = []
+    for name, value in design.items():
+        if name in UNITS:
+            symbol, factor, unit = UNITS[name]
+        else:
+            unit, factor = MACHINE_UNITS[name.rsplit(".", 1)[-1]]
+            symbol = name
+        parts.append(f"{symbol} = {value * factor:.6g} {unit}")
+    return ", ".join(parts)
 
 
 def _target_verdict(result) -> str:

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 import time as clock
 from dataclasses import dataclass, field, replace
 from typing import Callable, Optional, Sequence
@@ -42,10 +43,15 @@ from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.linear.linear_model import LinearModel
-from pneuvib.machine.design_parameters import NAMES, nominal_vector
+from pneuvib.machine.design_parameters import NAMES, DesignParameters, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.optimisation.conveying_goal import ConveyingGoal
-from pneuvib.pneumatics.actuator_supply import max_force_amplitude
+from pneuvib.optimisation.design_space import PLAUSIBLE_BORES, DesignSpace, default_machine_bounds, machine_value, variable_name
+from pneuvib.kinematics.inverse_kinematics import InverseKinematics
+from pneuvib.optimisation.leg_constraints import (INCLINATION_RANGE, MAX_CONDITION, ConditionNumbers, LegLayoutConstraints, closed_length,
+                                                  leg_layout_values)
+from pneuvib.optimisation.machine_residual import MachineResidual
+from pneuvib.pneumatics.actuator_supply import max_force, max_force_amplitude
 from pneuvib.pneumatics.gas_spring import GasSpring
 from pneuvib.progress import Progress, ProgressCallback
 from pneuvib.steady_state.periodic_orbit import IPOPT_OPTIONS, PeriodicOrbit, PeriodicSteadyState
@@ -57,6 +63,7 @@ CONVEY_STARTS = 2  # IPOPT starts of the convey problem: the screen's best desig
 REACHED = 1e-6  # largest residual of a target that counts as met
 STROKE_CONTACT = 1e-6  # [m]: a stroke this close to its limit presses against it
 OBJECTIVES = ("xa", "a")
+TARGET_OBJECTIVES = ("fit", "bore", "air")  # least squares; then, once reached, the least bore or air
 
 
 @dataclass(frozen=True)
@@ -143,6 +150,12 @@ class DesignResult:
         start_parameters: For "convey": that start's design p = (F0, Δφ, k, c, ω).
         averaged_points: For "convey": deck points whose motion was chaotic (averaged, no
             derivative) at IPOPT's last evaluation.
+        overrides: Dotted machine key → value that make the design's machine (p's keys, the
+            machine values and their mirrors).
+        objective_name: For "target": the objective the design minimises: "fit" (the squared
+            error), or "bore" or "air" once the target was reached.
+        air_consumption: For "target": the actuators' air consumption at the design [NL/min]
+            (:meth:`DesignProblem.air_consumption`).
     """
 
     problem: str
@@ -172,6 +185,9 @@ class DesignResult:
     start_profile: Optional[DeckProfile] = None
     start_parameters: Optional[np.ndarray] = None
     averaged_points: int = 0
+    overrides: dict = field(default_factory=dict)
+    objective_name: str = ""
+    air_consumption: Optional[float] = None
 
     def as_dict(self) -> dict:
         """JSON-ready data (SI units, radians, plus ``alpha_deg``)."""
@@ -199,9 +215,19 @@ class DesignResult:
             data["limiting"] = list(self.limiting)
             data["proven"] = self.proven
             data["starts"] = self.starts
+            data["objective_name"] = self.objective_name
+            data["air_consumption"] = self.air_consumption
+        if self.machine_values:
+            data["machine_values"] = self.machine_values
+            data["overrides"] = self.overrides
         if self.goal is not None:
             data["conveying"] = self.conveying_summary()
         return data
+
+    @property
+    def machine_values(self) -> dict:
+        """The design's machine values (dotted keys), without p's entries."""
+        return {name: value for name, value in self.design.items() if name not in NAMES}
 
     def conveying_summary(self) -> dict:
         """For "convey": the goal, the verdict and the deck's velocities (SI) at the design."""
@@ -235,10 +261,21 @@ class DesignProblem:
 
     Args:
         machine: The machine (nominal design = its values).
-        variables: Design parameters to vary, from ``design_parameters.NAMES``.
-        bounds: Relative half-width of the box around nominal, e.g. 0.3 for ±30 %.
+        variables: What to vary: p's entries by name (``design_parameters.NAMES``) or by their
+            machine keys (``drive.force_amplitude``, …), and the machine's own values by their
+            dotted keys (:data:`~pneuvib.optimisation.design_space.MACHINE_VARIABLES`).
+        bounds: Relative half-width of the paper problem's box around nominal, e.g. 0.3 for ±30 %.
+        limits: name → (lower, upper) [SI], replacing a variable's default bounds in every problem.
+        mirror: Tie each varied pivot to its mirror leg (the leg mirrored about x = 0 takes −value).
+        inclination_range: Legs' inclination from the horizontal at the reference pose [rad], kept
+            when the layout varies (pivots, pivot height, bores).
+        max_condition: Largest condition number of the leg-rate Jacobian along the orbit, likewise.
         harmonics: Harmonics of the periodic orbit.
         solver_options: Passed straight to IPOPT through ``casadi.nlpsol``.
+
+    Raises:
+        InvalidParameterError: An unknown variable, bounds out of range, or bounds that exclude a
+            machine value's nominal, leave a plate or let a leg reach zero length.
     """
 
     def __init__(
@@ -247,54 +284,105 @@ class DesignProblem:
         *,
         variables: Sequence[str] = DESIGN_VARIABLES,
         bounds: float = 0.3,
+        limits: Optional[dict] = None,
+        mirror: bool = False,
+        inclination_range: tuple[float, float] = INCLINATION_RANGE,
+        max_condition: float = MAX_CONDITION,
         harmonics: Optional[int] = None,
         solver_options: Optional[dict] = None,
     ):
-        unknown = [v for v in variables if v not in NAMES]
-        if unknown:
-            raise InvalidParameterError("variables", unknown[0], "names from " + ", ".join(NAMES))
         if not 0.0 < bounds < 1.0:
             raise InvalidParameterError("bounds", bounds, "a relative half-width in (0, 1), e.g. 0.3 for ±30 %")
+        names = [variable_name(v) for v in variables]
+        if len(set(names)) != len(names):
+            raise InvalidParameterError("variables", ",".join(variables), "each variable once")
         self.machine = machine
-        self.variables = tuple(variables)
+        self.variables = tuple(n for n in names if n in NAMES)
         self.indices = [NAMES.index(v) for v in self.variables]
+        self.space = DesignSpace(machine, [n for n in names if n not in NAMES], mirror=mirror)
+        self.machine_variables = self.space.names
         self.nominal = nominal_vector(machine)
         self.relative_bounds = bounds
+        self.limits = {variable_name(k): tuple(map(float, v)) for k, v in (limits or {}).items()}
+        for name, (low, high) in self.limits.items():
+            if name not in names:
+                raise InvalidParameterError(f"--bound {name}", f"{low:g}:{high:g}", "a variable that varies (--vary): "
+                                            + ", ".join(names))
+            if not low < high:
+                raise InvalidParameterError(f"--bound {name}", f"{low:g}:{high:g}", "LO:HI with LO < HI")
+        self.inclination_range = tuple(inclination_range)
+        self.max_condition = float(max_condition)
         self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
+        self.machine_residual = MachineResidual(self.orbit, self.space) if self.machine_variables else None
+        self.layout_varies = any(re.search(r"\.(bore|base_x|platform_x|pivot_height)$", n) for n in self.machine_variables)
+        self.supply_varies = any(re.search(r"(supply_pressure|\.bore|\.force_amplitude)$", n) for n in self.machine_variables)
+        # CasADi holds its callbacks by reference: they live as long as the problem
+        self.layout_constraints = LegLayoutConstraints(self.space) if self.layout_varies else None
+        self.condition_numbers = ConditionNumbers(self.space, self.orbit.samples) if self.layout_varies else None
         # bounds honoured exactly (IPOPT relaxes them by 1e-8 by default): a design never exceeds its supply limit
-        self.solver_options = {**IPOPT_OPTIONS, "ipopt.tol": 1e-10, "ipopt.bound_relax_factor": 0.0, **(solver_options or {})}
+        # with machine values, whose derivatives are central differences (about 1e-9 relative), 1e-8
+        tolerance = 1e-8 if self.machine_variables else 1e-10
+        self.solver_options = {**IPOPT_OPTIONS, "ipopt.tol": tolerance, "ipopt.bound_relax_factor": 0.0, **(solver_options or {})}
         self.samples = self.orbit.samples
+        self.space.check_bounds(self.physical_limits())
+        self.space.check_bounds(self.box())
+
+    @property
+    def all_variables(self) -> tuple[str, ...]:
+        """Every variable: p's first, then the machine values."""
+        return self.variables + self.machine_variables
 
     def parameters(self, scaled) -> casadi.MX:
-        """p(s): the nominal parameters with the design variables scaled by s."""
+        """p(s): the nominal parameters with the design variables scaled by s (its first entries)."""
         p = casadi.MX(casadi.DM(self.nominal))
         for position, index in enumerate(self.indices):
             p[index] = self.nominal[index] * scaled[position]
         return p
 
+    def machine_values(self, scaled):
+        """g(s): the machine values from the scaled variables (s's last entries)."""
+        offset = len(self.variables)
+        return casadi.vertcat(*(scale * scaled[offset + i] for i, scale in enumerate(self.space.scales)))
+
     def box(self, extra: Optional[dict] = None) -> dict:
-        """Physical bounds per design variable: nominal ± the relative half-width, tightened by ``extra``."""
+        """Physical bounds per design variable: nominal ± the relative half-width (machine values
+        within their plausible limits, ``default_machine_bounds``), tightened by ``extra``; ``limits``
+        replace them."""
         result = {}
         for name, index in zip(self.variables, self.indices):
             low, high = sorted(self.nominal[index] * np.array([1 - self.relative_bounds, 1 + self.relative_bounds]))
             if extra and name in extra:
                 low, high = max(low, extra[name][0]), min(high, extra[name][1])
             result[name] = (float(low), float(high))
-        return result
+        for variable in self.space.variables:
+            low, high = sorted(variable.nominal + variable.scale * np.array([-self.relative_bounds, self.relative_bounds]))
+            plausible = default_machine_bounds(self.machine, variable.name)
+            result[variable.name] = (float(max(low, plausible[0])), float(min(high, plausible[1])))
+        return {**result, **self.limits}
 
     def physical_limits(self) -> dict:
-        """The target problem's bounds: the supply (0 <= F0 <= F_max/2), any phase, and the
-        stiffness range the supports' pressure range allows; c and ω within ±50 % if designed."""
+        """The target problem's bounds: the supply (0 <= F0 <= F_max/2; when the supply or the
+        actuators vary, a constraint instead, and F0 up to what the cylinders' rating can push),
+        any phase, and the stiffness range the supports' pressure range allows; c and ω within
+        ±50 % if designed; machine values within their plausible limits (``default_machine_bounds``);
+        ``limits`` replace them."""
         supports = [GasSpring.of_leg(self.machine, leg).stiffness_range() for leg in self.machine.legs]
+        if self.supply_varies:
+            largest = max(PLAUSIBLE_BORES[1], *(leg.bore for leg in self.machine.legs if leg.is_actuator))
+            force = (0.0, self.machine.pneumatics.max_pressure * math.pi * largest**2 / 8.0)
+        else:
+            force = (0.0, max_force_amplitude(self.machine))
         limits = {
-            "force_amplitude": (0.0, max_force_amplitude(self.machine)),
+            "force_amplitude": force,
             "phase_offset": (-math.pi, math.pi),
             "stiffness": (max(k[0] for k in supports), min(k[1] for k in supports)),
         }
         for name in ("damping", "angular_frequency"):
             value = self.nominal[NAMES.index(name)]
             limits[name] = (0.5 * value, 1.5 * value)
-        return {name: tuple(map(float, limits[name])) for name in self.variables}
+        result = {name: tuple(map(float, limits[name])) for name in self.variables}
+        result.update({name: tuple(map(float, default_machine_bounds(self.machine, name))) for name in self.machine_variables})
+        return {**result, **self.limits}
 
     def solve_paper(self, objective: str = "xa", progress: Optional[ProgressCallback] = None) -> DesignResult:
         """Maximise xa (or a) within the box."""
@@ -315,7 +403,8 @@ class DesignProblem:
             stroke_limits=False,
         )
 
-    def solve_target(self, target: Target, progress: Optional[ProgressCallback] = None, *, starts: int = TARGET_STARTS) -> DesignResult:
+    def solve_target(self, target: Target, progress: Optional[ProgressCallback] = None, *, starts: int = TARGET_STARTS,
+                     objective: str = "fit") -> DesignResult:
         """Least squares between the ellipse and ``target``, within every physical limit.
 
         The problem is multimodal in the phase offset (the ellipse's
@@ -323,9 +412,18 @@ class DesignProblem:
         ``starts`` best designs of a coarse screen of the limits by the linear
         model (see :meth:`screen`) and the closest result is kept. Its verdict
         names the limits that stop it, if any (see :class:`DesignResult`).
+
+        With ``objective`` "bore" or "air", a reached target is then held as an equality while
+        IPOPT minimises the actuators' bores (Σ A / A_nominal over the actuators whose bore varies)
+        or their air consumption (:meth:`air_consumption`); a missed one keeps the closest design.
         """
         if not (isinstance(starts, int) and starts >= 1):
             raise InvalidParameterError("starts", starts, "an integer >= 1")
+        if objective not in TARGET_OBJECTIVES:
+            raise InvalidParameterError("objective", objective, "one of " + ", ".join(TARGET_OBJECTIVES))
+        bores = [f"legs.{leg.name}.bore" for leg in self.machine.legs if leg.is_actuator and f"legs.{leg.name}.bore" in self.machine_variables]
+        if objective == "bore" and not bores:
+            raise InvalidParameterError("objective", objective, "an actuator's bore among the variables (--vary legs.<name>.bore)")
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         bounds = self.physical_limits()
 
@@ -341,15 +439,41 @@ class DesignProblem:
         converged = [r for r in results if r.success] or results
         result = min(converged, key=lambda r: r.objective)
         values = self._residual_values(residuals, result.steady_state.state)
-        names = ["a", "b", "alpha"][: len(values)]
         reachable = bool(np.max(np.abs(values)) < REACHED)
+        applied = "fit"
+        if reachable and objective != "fit":
+            if objective == "bore":
+                def cost(y, s):
+                    return sum((self._value(key, s) / machine_value(self.machine, key)) ** 2 for key in bores)
+            else:
+                nominal_air = self._air_at(result)
+
+                def cost(y, s):
+                    return self.air_consumption(y, s) / nominal_air
+            count = len(values)
+            held = (lambda y, s: residuals(y), np.zeros(count), np.zeros(count))
+            minimised = self._solve("target", cost, lambda value: value, bounds, result.steady_state, progress, since, stroke_limits=True,
+                                    extra_constraints=[held], start_values=[result.design[name] for name in self.machine_variables])
+            check = self._residual_values(residuals, minimised.steady_state.state)
+            if minimised.success and np.max(np.abs(check)) < REACHED:
+                result, values, applied = minimised, check, objective
+        names = ["a", "b", "alpha"][: len(values)]
         limiting = () if reachable else self.limiting(result)
         verdict = "reached" if reachable else "unreachable" if limiting else "not reached"
         return replace(
             result, target=target, reachable=reachable, residuals=dict(zip(names, map(float, values))),
             errors=target.errors(result.ellipse), verdict=verdict, limiting=limiting, proven=reachable, starts=len(results),
-            evaluations=self.orbit.dynamics.evaluations - since[1], wall_s=clock.perf_counter() - since[0],
+            evaluations=self.orbit.dynamics.evaluations - since[1], wall_s=clock.perf_counter() - since[0], objective_name=applied,
+            air_consumption=self._air_at(result),
         )
+
+    def _air_at(self, result: DesignResult) -> float:
+        """:meth:`air_consumption` at a result's design [NL/min]."""
+        y = casadi.MX.sym("y", self.orbit.state_size)
+        s = casadi.MX.sym("s", len(self.all_variables))
+        scales = np.r_[self.nominal[self.indices], self.space.scales]
+        scaled = np.array([result.design[name] for name in self.all_variables]) / scales
+        return float(casadi.Function("air_consumption", [y, s], [self.air_consumption(y, s)])(result.steady_state.state, scaled))
 
     def solve_convey(self, goal: ConveyingGoal, progress: Optional[ProgressCallback] = None, *, starts: int = CONVEY_STARTS) -> DesignResult:
         """A conveying velocity along the whole deck (:class:`ConveyingGoal`), within every physical
@@ -378,7 +502,8 @@ class DesignProblem:
             harmonics, _ = deck(y, self.parameters(s))
             return goal.squared_error(velocities(harmonics), positions)
 
-        throw_window = (lambda y, p: deck(y, p)[1], np.full(goal.points, goal.throw_window[0]), np.full(goal.points, goal.throw_window[1]))
+        throw_window = (lambda y, s: deck(y, self.parameters(s))[1], np.full(goal.points, goal.throw_window[0]),
+                        np.full(goal.points, goal.throw_window[1]))
 
         def score(response, design):
             period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, design[4])
@@ -428,6 +553,27 @@ class DesignProblem:
             value = result.bounds[name][0 if side == "lower" else 1]
             found.append(self._bound_description(name, side, value))
         limits = self.machine.stroke_limits
+        designed = self.machine.with_overrides(result.overrides) if result.overrides else self.machine
+        if self.supply_varies:
+            for leg in designed.legs:
+                if leg.is_actuator:
+                    force = leg.force_amplitude if leg.force_amplitude is not None else designed.drive.force_amplitude
+                    if 2.0 * force > max_force(designed, leg) * (1.0 - 1e-4):
+                        found.append(f"{leg.name}'s supply: 2 F0 = {2 * force:.1f} N = p_supply A at "
+                                     f"{designed.pneumatics.supply_pressure / 1e5:.3g} bar gauge on Ø{leg.bore * 1e3:.1f} mm")
+        if self.layout_varies:
+            inclinations, spare = leg_layout_values(designed)
+            for leg, angle, length in zip(designed.legs, inclinations, spare):
+                for edge in self.inclination_range:
+                    if abs(angle - edge) < 1e-6:
+                        found.append(f"{leg.name}'s inclination at {math.degrees(edge):.1f} deg (the stated range "
+                                     f"{math.degrees(self.inclination_range[0]):g} to {math.degrees(self.inclination_range[1]):g} deg)")
+                if length < 1e-6:
+                    found.append(f"{leg.name} at its cylinder's closed length ({closed_length(designed, leg.bore) * 1e3:.0f} mm, "
+                                 "the stated dead length 0.09 m + 2 × bore plus the stroke)")
+            condition = float(InverseKinematics(designed).condition(result.steady_state.samples).max())
+            if condition > self.max_condition * (1.0 - 1e-6):
+                found.append(f"the leg-rate Jacobian's condition number at its bound {self.max_condition:g}")
         for index, leg in enumerate(self.machine.legs):
             strokes = result.steady_state.strokes[:, index]
             if strokes.max() > limits.longest - STROKE_CONTACT:
@@ -484,34 +630,108 @@ class DesignProblem:
         symbol = casadi.MX.sym("Y", len(y))
         return np.array(casadi.Function("target_residuals", [symbol], [residuals(symbol)])(y)).ravel()
 
+    def collocation(self, y, scaled):
+        """The collocation residual at the NLP's unknowns (CasADi expression)."""
+        p = self.parameters(scaled)
+        if self.machine_residual is None:
+            return self.orbit.collocation(y, p)
+        return self.machine_residual(y, p, self.machine_values(scaled))[: self.orbit.state_size]
+
+    def strokes(self, y, scaled):
+        """Leg strokes at the samples, sample-major, at the NLP's unknowns (CasADi expression) [m]."""
+        p = self.parameters(scaled)
+        if self.machine_residual is None:
+            return self.orbit.strokes(y, p)
+        return self.machine_residual(y, p, self.machine_values(scaled))[self.orbit.state_size :]
+
+    def _value(self, name: str, scaled):
+        """A machine value at the NLP's unknowns: the variable if it varies, else the machine's."""
+        if name in self.machine_variables:
+            return self.machine_values(scaled)[self.machine_variables.index(name)]
+        return machine_value(self.machine, name)
+
+    def supply_margins(self, scaled):
+        """p_supply A − 2 F0 of each actuator [N] (CasADi expression): ≥ 0 where the supply carries its drive."""
+        p = self.parameters(scaled)
+        supply = self._value("pneumatics.supply_pressure", scaled)
+        margins = []
+        for leg in self.machine.legs:
+            if not leg.is_actuator:
+                continue
+            bore = self._value(f"legs.{leg.name}.bore", scaled)
+            key = f"legs.{leg.name}.force_amplitude"
+            force = self._value(key, scaled) if (key in self.machine_variables or leg.force_amplitude is not None) else p[0]
+            margins.append(supply * math.pi * bore**2 / 4.0 - 2.0 * force)
+        return casadi.vertcat(*margins)
+
+    def air_consumption(self, y, scaled):
+        """The actuators' compressed-air consumption [normal litres per minute] (CasADi expression).
+
+        STATED MODEL: each cycle the cap chamber fills its swept volume A × 2 s_a (s_a the stroke's
+        first-harmonic amplitude) at the supply pressure, p_supply + p_atm absolute, vented to the
+        atmosphere; in normal litres Q = f Σ A 2 s_a (p_supply + p_atm) / p_atm × 60 000. The rod
+        side's and the dead volumes' air are left out.
+        """
+        p = self.parameters(scaled)
+        strokes = self.strokes(y, scaled)
+        m, n_legs = self.samples, len(self.machine.legs)
+        cos, sin = np.cos(self.orbit.theta), np.sin(self.orbit.theta)
+        atmosphere = self.machine.pneumatics.atmospheric_pressure
+        supply = self._value("pneumatics.supply_pressure", scaled)
+        total = 0
+        for index, leg in enumerate(self.machine.legs):
+            if not leg.is_actuator:
+                continue
+            samples = strokes[index::n_legs]
+            amplitude = 2.0 / m * casadi.sqrt(casadi.dot(casadi.DM(cos), samples) ** 2 + casadi.dot(casadi.DM(sin), samples) ** 2)
+            area = math.pi * self._value(f"legs.{leg.name}.bore", scaled) ** 2 / 4.0
+            total = total + area * 2.0 * amplitude
+        return p[4] / (2.0 * math.pi) * total * (supply + atmosphere) / atmosphere * 60000.0
+
     def _solve(self, problem, objective, objective_value, bounds, reference, progress, since, *, stroke_limits: bool,
-               extra_constraints: Sequence = ()) -> DesignResult:
-        """IPOPT from ``reference``; wall time and evaluations count from ``since`` = (clock, evaluations).
-        ``extra_constraints`` adds (g(y, p), lower, upper) triples to the collocation (and the strokes)."""
+               extra_constraints: Sequence = (), start_values: Optional[np.ndarray] = None) -> DesignResult:
+        """IPOPT from ``reference`` (and the machine values ``start_values``, default nominal); wall
+        time and evaluations count from ``since`` = (clock, evaluations). ``extra_constraints`` adds
+        (g(y, s), lower, upper) triples to the collocation (and the strokes, the supply and the leg
+        layout's constraints when they apply)."""
         start, evaluations = since
         n = self.orbit.state_size
+        names = self.all_variables
         y = casadi.MX.sym("x", n)
-        s = casadi.MX.sym("s", len(self.variables))
-        p = self.parameters(s)
-        constraints = [self.orbit.collocation(y, p)]
+        s = casadi.MX.sym("s", len(names))
+        constraints = [self.collocation(y, s)]
         lower, upper = [np.zeros(n)], [np.zeros(n)]
         if stroke_limits:
             limits = self.machine.stroke_limits
             count = self.samples * self.orbit.n_legs
-            constraints.append(self.orbit.strokes(y, p))
+            constraints.append(self.strokes(y, s))
             lower.append(np.full(count, limits.shortest))
             upper.append(np.full(count, limits.longest))
+        if self.supply_varies:
+            margins = self.supply_margins(s)
+            constraints.append(margins)
+            lower.append(np.zeros(margins.numel()))
+            upper.append(np.full(margins.numel(), np.inf))
+        if self.layout_varies:
+            legs = len(self.machine.legs)
+            constraints.append(self.layout_constraints(self.machine_values(s)))
+            lower.append(np.r_[np.full(legs, self.inclination_range[0]), np.zeros(legs)])
+            upper.append(np.r_[np.full(legs, self.inclination_range[1]), np.full(legs, np.inf)])
+            constraints.append(self.condition_numbers(y[: 3 * self.samples], self.machine_values(s)))
+            lower.append(np.zeros(self.samples))
+            upper.append(np.full(self.samples, self.max_condition))
         for function, low, high in extra_constraints:
-            constraints.append(function(y, p))
+            constraints.append(function(y, s))
             lower.append(np.asarray(low, dtype=float))
             upper.append(np.asarray(high, dtype=float))
-        nominal = self.nominal[self.indices]
-        s_bounds = np.array([bounds[name] for name in self.variables]) / nominal[:, None]
+        scales = np.r_[self.nominal[self.indices], self.space.scales]
+        s_bounds = np.sort(np.array([bounds[name] for name in names]) / scales[:, None], axis=1)
         options = dict(self.solver_options)
         if progress is not None:
-            options["iteration_callback"] = _ProgressCallback(self, n, len(self.variables), casadi.vertcat(*constraints).numel(), progress)
+            options["iteration_callback"] = _ProgressCallback(self, n, len(names), casadi.vertcat(*constraints).numel(), progress, scales)
         solver = casadi.nlpsol(f"design_{problem}", "ipopt", {"x": casadi.vertcat(y, s), "f": objective(y, s), "g": casadi.vertcat(*constraints)}, options)
-        x0 = np.r_[reference.state, reference.parameters[self.indices] / nominal]
+        values = self.space.nominal if start_values is None else np.asarray(start_values, dtype=float)
+        x0 = np.r_[reference.state, np.r_[reference.parameters[self.indices], values] / scales]
         result = solver(
             x0=x0,
             lbx=np.r_[np.full(n, -np.inf), s_bounds[:, 0]],
@@ -522,18 +742,21 @@ class DesignProblem:
         stats = solver.stats()
         x = np.array(result["x"]).ravel()
         scaled = x[n:]
-        design = {name: float(nominal[i] * scaled[i]) for i, name in enumerate(self.variables)}
+        design = {name: float(scales[i] * scaled[i]) for i, name in enumerate(names)}
         parameters = self.nominal.copy()
-        parameters[self.indices] = nominal * scaled
-        steady = self.orbit.solve(parameters, guess=x[:n])
+        parameters[self.indices] = scales[: len(self.variables)] * scaled[: len(self.variables)]
+        found_values = scales[len(self.variables) :] * scaled[len(self.variables) :]
+        orbit = self.orbit if not self.machine_variables else PeriodicOrbit(self.space.machine_at(found_values), harmonics=(self.samples - 1) // 2)
+        steady = orbit.solve(parameters, guess=x[:n])
         multipliers = np.array(result["lam_x"]).ravel()[n:]
         active = {}
-        for i, name in enumerate(self.variables):
+        for i, name in enumerate(names):
             low, high = s_bounds[i]
+            sides = ("lower", "upper") if scales[i] > 0 else ("upper", "lower")  # s = value / scale
             if abs(scaled[i] - low) < 1e-7 * max(1.0, abs(low)) or multipliers[i] < -1e-8:
-                active[name] = "lower"
+                active[name] = sides[0]
             elif abs(scaled[i] - high) < 1e-7 * max(1.0, abs(high)) or multipliers[i] > 1e-8:
-                active[name] = "upper"
+                active[name] = sides[1]
         iterations = stats.get("iterations", {})
         return DesignResult(
             problem=problem,
@@ -550,6 +773,7 @@ class DesignProblem:
             wall_s=clock.perf_counter() - start,
             steady_state=steady,
             bounds=bounds,
+            overrides={**DesignParameters.from_vector(parameters).to_overrides(), **self.space.overrides(found_values)},
         )
 
 
@@ -557,9 +781,11 @@ class _ProgressCallback(casadi.Callback):
     """Reports each IPOPT iteration, with the figures objective, collocation (its largest
     residual) and design (name → value)."""
 
-    def __init__(self, problem: DesignProblem, n_samples: int, n_design: int, n_constraints: int, report: ProgressCallback):
+    def __init__(self, problem: DesignProblem, n_samples: int, n_design: int, n_constraints: int, report: ProgressCallback,
+                 scales: np.ndarray):
         casadi.Callback.__init__(self)
         self.problem, self.n, self.m, self.n_g, self.report = problem, n_samples, n_design, n_constraints, report
+        self.scales = scales
         self.iteration = 0
         self.construct("design_progress", {})
 
@@ -583,10 +809,7 @@ class _ProgressCallback(casadi.Callback):
     def eval(self, arg):
         values = dict(zip([casadi.nlpsol_out(i) for i in range(casadi.nlpsol_n_out())], arg))
         x = np.array(values["x"]).ravel()
-        design = {
-            name: float(self.problem.nominal[index] * x[self.n + i])
-            for i, (name, index) in enumerate(zip(self.problem.variables, self.problem.indices))
-        }
+        design = {name: float(self.scales[i] * x[self.n + i]) for i, name in enumerate(self.problem.all_variables)}
         violation = float(np.max(np.abs(np.array(values["g"]).ravel()[: self.n])))
         self.report(Progress(self.iteration, None, "IPOPT iteration", {"objective": float(values["f"]), "collocation": violation,
                                                                          "design": design}))

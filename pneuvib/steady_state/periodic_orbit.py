@@ -158,7 +158,7 @@ class PeriodicOrbit:
         self.n_legs = len(machine.legs)
         self.pressure_scale = machine.pneumatics.atmospheric_pressure  # [Pa]
         self.residual = JacobianCallback(
-            "collocation_residual_and_strokes", [self.state_size, 5], self.state_size + self.samples * self.n_legs, self._residual
+            "collocation_residual_and_strokes", [self.state_size, 5], self.state_size + self.samples * self.n_legs, self.residual_and_jacobians
         )
         self.ellipse_of_poses = ellipse_function(self.samples)
         x, p = casadi.MX.sym("x", self.state_size), casadi.MX.sym("p", 5)
@@ -178,7 +178,12 @@ class PeriodicOrbit:
         """Leg strokes at the samples, sample-major (CasADi expression) [m]."""
         return self.residual(x, p)[self.state_size :]
 
-    def _residual(self, x: np.ndarray, p: np.ndarray):
+    def residual_value(self, x: np.ndarray, p: np.ndarray, dynamics: ReducedMachineDynamics) -> np.ndarray:
+        """[R; S; strokes] alone, with another machine's ``dynamics`` (the same legs and chambers):
+        the design problems' differences in the machine's own values."""
+        return self.residual_and_jacobians(x, p, dynamics, jacobians=False)
+
+    def residual_and_jacobians(self, x: np.ndarray, p: np.ndarray, dynamics: Optional[ReducedMachineDynamics] = None, *, jacobians: bool = True):
         """[R; S; strokes] with their Jacobians [∂/∂x, ∂/∂p]."""
         m, n_legs, a = self.samples, self.n_legs, self.auxiliary_size
         omega = p[4]
@@ -186,16 +191,18 @@ class PeriodicOrbit:
         pressures = x[3 * m :].reshape(m, a)
         phase_rates, phase_accelerations = self.derivative @ poses, self.second_derivative @ poses  # d/dθ, d²/dθ²
         pressure_rates = self.derivative @ pressures
-        r = self.dynamics.evaluate_samples(poses, omega * phase_rates, self.theta / omega, p, pressures if a else None)
+        r = (dynamics or self.dynamics).evaluate_samples(poses, omega * phase_rates, self.theta / omega, p, pressures if a else None)
         residual = omega**2 * phase_accelerations - r.acceleration
         auxiliary_residual = omega * pressure_rates - r.auxiliary_rate
+        scale = 1.0 / (omega * self.pressure_scale)
+        if not jacobians:
+            return np.r_[residual.ravel(), scale * auxiliary_residual.ravel(), r.strokes.ravel()]
         # ∂R_j/∂Y_k = ω² D²_jk I − ω D_jk ∂ÿ_j/∂ẏ − δ_jk ∂ÿ_j/∂y;  ∂R_j/∂W_k = −δ_jk ∂ÿ_j/∂w
         d_y = np.kron(omega**2 * self.second_derivative, np.eye(3))
         d_y -= omega * np.einsum("jk,jab->jakb", self.derivative, r.d_rate).reshape(3 * m, 3 * m)
         d_y -= block_diagonal(r.d_pose)
         d_w = -block_diagonal(r.d_auxiliary)
         # ∂S_j/∂Y_k = −ω D_jk ∂ẇ_j/∂ẏ − δ_jk ∂ẇ_j/∂y;  ∂S_j/∂W_k = ω D_jk I − δ_jk ∂ẇ_j/∂w
-        scale = 1.0 / (omega * self.pressure_scale)
         s_y = scale * (-omega * np.einsum("jk,jab->jakb", self.derivative, r.auxiliary_d_rate).reshape(a * m, 3 * m)
                        - block_diagonal(r.auxiliary_d_pose))
         s_w = scale * (np.kron(omega * self.derivative, np.eye(a)) - block_diagonal(r.auxiliary_d_auxiliary))

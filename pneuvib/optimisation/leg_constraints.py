@@ -1,0 +1,99 @@
+"""The leg layout's constraints of the machine-design problems, as CasADi Functions.
+
+* **Inclination** of every leg from the horizontal at the reference pose,
+  within a stated range (the paper recommends legs near 45°): by default
+  ``INCLINATION_RANGE``, 30° to 60°.
+* **Closed length**: no leg shorter than its cylinder can close to. ASSUMPTION:
+  a cylinder's dead length (pivot to pivot fully retracted, less its stroke)
+  is ``DEAD_LENGTH`` + ``DEAD_LENGTH_PER_BORE`` × bore, 0.09 m + 2 × bore, as
+  ISO 15552 cylinders with a rear clevis and a rod clevis (Ø32: 154 mm, Ø40:
+  170 mm); the cylinder's stroke is the legs' stroke range. The spare length
+  L0 + s_min − (dead + s_max − s_min) stays ≥ 0.
+* **Condition number** of the dimensionless leg-rate Jacobian along the orbit
+  (:meth:`InverseKinematics.condition`) below a stated bound, by default
+  ``MAX_CONDITION``, 10 (the reference machine: 1.9), away from singular poses.
+
+Their derivatives in the machine values are central differences
+(:meth:`DesignSpace.derivative`); in the orbit's poses, central differences
+per sample (each sample's number depends on its own pose only).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pneuvib.dynamics.jacobian_callback import JacobianCallback
+from pneuvib.kinematics.inverse_kinematics import InverseKinematics
+from pneuvib.machine.layout import MachineLayout
+from pneuvib.machine.parameters import Machine
+from pneuvib.optimisation.design_space import DesignSpace
+
+INCLINATION_RANGE = (math.radians(30.0), math.radians(60.0))  # [rad] from the horizontal
+DEAD_LENGTH = 0.09  # [m]
+DEAD_LENGTH_PER_BORE = 2.0  # [-]
+MAX_CONDITION = 10.0  # [-]
+POSE_STEP = 1e-7  # [m, rad] central differences in the poses
+
+
+def closed_length(machine: Machine, bore: float) -> float:
+    """A cylinder's length fully retracted, pivot to pivot: dead length + stroke [m]."""
+    limits = machine.stroke_limits
+    return DEAD_LENGTH + DEAD_LENGTH_PER_BORE * bore + (limits.longest - limits.shortest)
+
+
+def leg_layout_values(machine: Machine) -> tuple[np.ndarray, np.ndarray]:
+    """(inclinations [rad] from the horizontal at the reference pose, spare lengths [m] beyond the
+    closed length at the shortest stroke), one per leg in machine order."""
+    layout = MachineLayout.from_machine(machine)
+    origin = layout.platform_origin_in_world
+    inclinations, spare = [], []
+    for leg in layout.legs:
+        dx, dz = leg.vector(origin[0], origin[2], 1.0, 0.0)
+        inclinations.append(math.atan2(abs(dz), abs(dx)))
+        spare.append(leg.reference_length + machine.stroke_limits.shortest - closed_length(machine, leg.leg.bore))
+    return np.array(inclinations), np.array(spare)
+
+
+class LegLayoutConstraints(JacobianCallback):
+    """CasADi Function 'leg_layout': g → [inclinations (n_legs) [rad]; spare lengths (n_legs) [m]]."""
+
+    def __init__(self, space: DesignSpace):
+        self.space = space
+        n = len(space.machine.legs)
+        super().__init__("leg_layout", [len(space.variables)], 2 * n, self._evaluate)
+
+    def _values(self, g):
+        return np.concatenate(leg_layout_values(self.space.machine_at(g)))
+
+    def _evaluate(self, g: np.ndarray):
+        return self._values(g), [self.space.derivative(self._values, g)]
+
+
+class ConditionNumbers(JacobianCallback):
+    """CasADi Function 'leg_rate_condition': (Y (3 M poses, interleaved), g) → the leg-rate
+    Jacobian's condition number at each of the M poses."""
+
+    def __init__(self, space: DesignSpace, samples: int):
+        self.space, self.samples = space, samples
+        self._kinematics: dict = {}
+        super().__init__("leg_rate_condition", [3 * samples, len(space.variables)], samples, self._evaluate)
+
+    def _numbers(self, poses: np.ndarray, g) -> np.ndarray:
+        key = tuple(float(v) for v in g)
+        if key not in self._kinematics:
+            self._kinematics = {key: InverseKinematics(self.space.machine_at(key))}  # the current machine only
+        return self._kinematics[key].condition(poses)
+
+    def _evaluate(self, y: np.ndarray, g: np.ndarray):
+        poses = y.reshape(self.samples, 3)
+        value = self._numbers(poses, g)
+        d_y = np.zeros((self.samples, 3 * self.samples))
+        for k in range(3):
+            up, down = poses.copy(), poses.copy()
+            up[:, k] += POSE_STEP
+            down[:, k] -= POSE_STEP
+            d_y[np.arange(self.samples), 3 * np.arange(self.samples) + k] = (self._numbers(up, g) - self._numbers(down, g)) / (2 * POSE_STEP)
+        d_g = self.space.derivative(lambda values: self._numbers(poses, values), g)
+        return value, [d_y, d_g]
