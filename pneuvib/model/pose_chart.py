@@ -11,7 +11,8 @@ closure Jacobian's null space. The chart gives, at each pose and rate ẏ:
 * their derivatives ∂Q/∂y, ∂v/∂y, ∂b/∂y and ∂b/∂ẏ,
 
 as one CasADi SX Function differentiated symbolically (exact), mapped over
-any number of samples at once. The planar joint's velocity is Pinocchio's
+any number of samples at once, with the legs' geometry an input (one Function
+per topology). The planar joint's velocity is Pinocchio's
 local one, (Rᵀ ṙ, γ̇).
 """
 
@@ -22,6 +23,7 @@ from dataclasses import dataclass
 import casadi
 import numpy as np
 
+from pneuvib.machine.layout import vector_loop
 from pneuvib.model.machine_model import MachineModel
 
 
@@ -53,30 +55,51 @@ class ChartSamples:
 class PoseChart:
     """q(y) and its derivatives for a machine's closed chain.
 
+    The CasADi Function takes the legs' geometry (pivots, pitches, reference lengths and the
+    pivot height) as an input, so machines of one topology (the same joints in the same places
+    of q and v) share it: a chart for new pivots or a new pivot height costs no new Function
+    (``_SHARED``, one per topology).
+
     Args:
         machine_model: The machine's Pinocchio model, whose joint indices the chart fills.
     """
 
+    _SHARED: dict = {}  # topology → (packed Function, its output blocks, {samples: buffer})
+
     def __init__(self, machine_model: MachineModel):
         model = machine_model.model
         self.nq, self.nv = model.nq, model.nv
+        iq, iv = machine_model.platform_q.start, machine_model.platform_v.start
+        joints = tuple((j.pivot_q, j.slide_q, j.pivot_v, j.slide_v) for j in machine_model.legs)
+        geometry = [machine_model.layout.platform_origin_in_world[2]]
+        for leg in machine_model.layout.legs:
+            geometry += [*leg.base_pivot_in_world[[0, 2]], *leg.platform_pivot_in_platform[[0, 2]], leg.pitch, leg.reference_length]
+        self.geometry = np.array(geometry, dtype=float)
+        topology = (self.nq, self.nv, iq, iv, joints)
+        if topology not in self._SHARED:
+            self._SHARED[topology] = (*self._build(iq, iv, joints), {})
+        self._packed, self._blocks, self._buffers = self._SHARED[topology]
+
+    def _build(self, iq: int, iv: int, joints: tuple):
+        """The packed chart Function (pose, rate, geometry) and its output blocks."""
         pose, rate = casadi.SX.sym("pose", 3), casadi.SX.sym("rate", 3)
+        geometry = casadi.SX.sym("geometry", 1 + 6 * len(joints))
         x, z, tilt = pose[0], pose[1], pose[2]
         c, s = casadi.cos(tilt), casadi.sin(tilt)
         q = [casadi.SX(0.0)] * self.nq
         tangent = casadi.SX.zeros(self.nv, 3)
-        height = machine_model.layout.platform_origin_in_world[2]
-        iq, iv = machine_model.platform_q.start, machine_model.platform_v.start
+        height = geometry[0]
         q[iq : iq + 4] = [x, z - height, c, s]
         tangent[iv : iv + 2, 0:2] = casadi.vertcat(casadi.horzcat(c, s), casadi.horzcat(-s, c))  # Rᵀ
         tangent[iv + 2, 2] = 1.0
-        for leg, joints in zip(machine_model.layout.legs, machine_model.legs):
-            dx, dz = leg.vector(x, z, c, s)
-            angle = np.pi / 2.0 - leg.pitch - casadi.atan2(dz, dx)
-            stroke = casadi.sqrt(dx**2 + dz**2) - leg.reference_length
-            q[joints.pivot_q], q[joints.slide_q] = angle, stroke
-            tangent[joints.pivot_v, :] = casadi.jacobian(angle, pose)
-            tangent[joints.slide_v, :] = casadi.jacobian(stroke, pose)
+        for index, (pivot_q, slide_q, pivot_v, slide_v) in enumerate(joints):
+            base_x, base_z, pivot_x, pivot_z, pitch, reference_length = (geometry[1 + 6 * index + k] for k in range(6))
+            dx, dz = vector_loop(base_x, base_z, pivot_x, pivot_z, x, z, c, s)
+            angle = np.pi / 2.0 - pitch - casadi.atan2(dz, dx)
+            stroke = casadi.sqrt(dx**2 + dz**2) - reference_length
+            q[pivot_q], q[slide_q] = angle, stroke
+            tangent[pivot_v, :] = casadi.jacobian(angle, pose)
+            tangent[slide_v, :] = casadi.jacobian(stroke, pose)
         velocity = tangent @ rate
         velocity_derivative = casadi.jacobian(velocity, pose)
         bias = velocity_derivative @ rate
@@ -92,30 +115,33 @@ class PoseChart:
         }
         # one packed, common-subexpression-eliminated output for fast batched calls
         packed = casadi.densify(casadi.cse(casadi.vertcat(*(casadi.vec(o) for o in outputs.values()))))
-        self._packed = casadi.Function("pose_chart_packed", [pose, rate], [packed])
         ends = np.cumsum([o.numel() for o in outputs.values()])
-        self._blocks = [slice(start, end) for start, end in zip(np.r_[0, ends[:-1]], ends)]
-        self._buffers = {}
+        blocks = [slice(start, end) for start, end in zip(np.r_[0, ends[:-1]], ends)]
+        return casadi.Function("pose_chart_packed", [pose, rate, geometry], [packed]), blocks
 
     def _buffer(self, m: int):
-        """Inputs, output and call of the packed chart mapped over m samples (CasADi's FunctionBuffer)."""
+        """Inputs, output and call of the packed chart mapped over m samples (CasADi's FunctionBuffer,
+        shared by the charts of one topology: each call sets every input first)."""
         if m not in self._buffers:
             function = self._packed.map(m)
             buffer, call = function.buffer()
             poses, rates = np.zeros((m, 3)), np.zeros((m, 3))  # column-major 3 x m
+            geometry = np.zeros((m, len(self.geometry)))
             output = np.zeros((m, self._blocks[-1].stop))
             buffer.set_arg(0, memoryview(poses))
             buffer.set_arg(1, memoryview(rates))
+            buffer.set_arg(2, memoryview(geometry))
             buffer.set_res(0, memoryview(output))
-            self._buffers[m] = (function, buffer, call, poses, rates, output)
+            self._buffers[m] = (function, buffer, call, poses, rates, geometry, output)
         return self._buffers[m]
 
     def samples(self, poses: np.ndarray, rates: np.ndarray) -> ChartSamples:
         """The chart at each row of ``poses`` and ``rates``, both shape (m, 3)."""
         m = len(poses)
-        _, _, call, pose_in, rate_in, output = self._buffer(m)
+        _, _, call, pose_in, rate_in, geometry_in, output = self._buffer(m)
         pose_in[:] = poses
         rate_in[:] = rates
+        geometry_in[:] = self.geometry
         call()
         nv = self.nv
         output = output.copy()  # the buffer is CasADi's and the next call overwrites it
