@@ -70,6 +70,26 @@ def test_a_machine_saved_for_a_tilt_works_at_it(tmp_path, capsys):
     capsys.readouterr()
 
 
+def test_a_design_problem_holds_the_working_tilt(tmp_path):
+    """optimize --tilt 0.3 with the supports' cap charges as unknowns (their rod sides charged by
+    pneumatics --pose): the optimum's mean tilt is 0.3°, and the saved machine's full-chain time
+    simulation works at it within 1e-3 relative; the charges stay within atmospheric to the rating."""
+    charged, designed = tmp_path / "charged.toml", tmp_path / "designed.toml"
+    assert run("pneumatics", "--pose", "tilt=0deg", "--save-machine", str(charged)).returncode == 0
+    supports = ",".join(f"legs.{name}.charge_pressure" for name in ("leg1", "leg3", "leg4", "leg6"))
+    completed = run("optimize", "--machine", str(charged), "--problem", "target", "--target", "a=1e-3,b=0.5e-3,alpha=free",
+                    "--vary", f"drive.force_amplitude,drive.phase_offset,{supports}", "--tilt", "0.3", "--starts", "1", "--json",
+                    "--save-machine", str(designed))
+    assert completed.returncode == 0, completed.stderr
+    data = json.loads(completed.stdout)
+    assert data["mean_tilt"] == pytest.approx(math.radians(0.3), abs=1e-9)
+    for key, value in data["machine_values"].items():
+        assert 101325.0 * (1 - 1e-9) <= value <= 101325.0 + 10e5, key
+    simulated = run("simulate", "--machine", str(designed), "--method", "time", "--json")
+    assert simulated.returncode == 0, simulated.stderr
+    assert json.loads(simulated.stdout)["mean"]["tilt"] == pytest.approx(math.radians(0.3), rel=1e-3)
+
+
 @pytest.mark.parametrize("argv, fragment", [
     (["--pose", "tilt=3deg"], "stroke_limits"),  # the pose itself is beyond the strokes
     (["--pose", "tilt=0.9deg"], "pneumatics.max_pressure"),  # no charge in range holds it

@@ -72,6 +72,10 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--throw-window", metavar="LO:HI", help="convey problem only: the range every deck point's throw "
                         "number keeps (default 1.2:3.0: hopping everywhere, and periodic, below the chaos near 3.3)")
     parser.add_argument("--points", type=int, metavar="N", help="convey problem only: deck points from end to end (default 21)")
+    parser.add_argument("--tilt", type=float, metavar="DEG", help="hold the platform's mean tilt in operation [deg], "
+                        "positive lifting the +x end, in any problem: a working angle set by the supports' charges "
+                        "(vary legs.<name>.charge_pressure and legs.<name>.rod_pressure of the supports); the deck then works "
+                        "at this tilt plus deck.inclination")
     parser.add_argument("--starts", type=int, metavar="N", help="target and convey problems: IPOPT starts, the best designs of "
                         "the linear model's screen (default 4 for target, 2 for convey)")
     parser.add_argument("--verify-grid", type=int, metavar="N", help="paper problem: also evaluate an N x N x N grid over the box")
@@ -200,6 +204,10 @@ def run(args: argparse.Namespace) -> int:
         options["inclination_range"] = tuple(np.radians(inclination))
     if args.max_condition is not None:
         options["max_condition"] = args.max_condition
+    if args.tilt is not None:
+        if not abs(args.tilt) < 45.0:
+            raise InvalidParameterError("--tilt", args.tilt, "a working angle within ±45 [deg]")
+        options["tilt"] = float(np.radians(args.tilt))
     problem = DesignProblem(machine, variables=keys, bounds=bounds, limits=limits, mirror=args.mirror, **options)
     iterations = ProgressReport(describe=_iteration_figures, every_step=True)
     if args.starts is not None and args.problem == "paper":

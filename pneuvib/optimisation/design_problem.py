@@ -217,6 +217,7 @@ class DesignResult:
             data["starts"] = self.starts
             data["objective_name"] = self.objective_name
             data["air_consumption"] = self.air_consumption
+        data["mean_tilt"] = float(np.mean(self.steady_state.samples[:, 2]))
         if self.machine_values:
             data["machine_values"] = self.machine_values
             data["overrides"] = self.overrides
@@ -270,6 +271,10 @@ class DesignProblem:
         inclination_range: Legs' inclination from the horizontal at the reference pose [rad], kept
             when the layout varies (pivots, pivot height, bores).
         max_condition: Largest condition number of the leg-rate Jacobian along the orbit, likewise.
+        tilt: The platform's mean tilt in operation [rad], held in every problem (a working angle set
+            by the supports' charges: vary ``legs.<name>.charge_pressure`` of supports whose
+            ``rod_pressure`` is set); None leaves it free. The deck then works at this tilt plus
+            ``deck.inclination``.
         harmonics: Harmonics of the periodic orbit.
         solver_options: Passed straight to IPOPT through ``casadi.nlpsol``.
 
@@ -288,6 +293,7 @@ class DesignProblem:
         mirror: bool = False,
         inclination_range: tuple[float, float] = INCLINATION_RANGE,
         max_condition: float = MAX_CONDITION,
+        tilt: Optional[float] = None,
         harmonics: Optional[int] = None,
         solver_options: Optional[dict] = None,
     ):
@@ -312,6 +318,9 @@ class DesignProblem:
                 raise InvalidParameterError(f"--bound {name}", f"{low:g}:{high:g}", "LO:HI with LO < HI")
         self.inclination_range = tuple(inclination_range)
         self.max_condition = float(max_condition)
+        if tilt is not None and not (math.isfinite(tilt) and abs(tilt) < math.pi / 4):
+            raise InvalidParameterError("tilt", tilt, "a working angle within ±45 deg [rad]")
+        self.tilt = tilt
         self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
         self.machine_residual = MachineResidual(self.orbit, self.space) if self.machine_variables else None
         self.layout_varies = any(re.search(r"\.(bore|base_x|platform_x|pivot_height)$", n) for n in self.machine_variables)
@@ -720,6 +729,10 @@ class DesignProblem:
             constraints.append(self.condition_numbers(y[: 3 * self.samples], self.machine_values(s)))
             lower.append(np.zeros(self.samples))
             upper.append(np.full(self.samples, self.max_condition))
+        if self.tilt is not None:
+            constraints.append(casadi.sum1(y[2 : 3 * self.samples : 3]) / self.samples - self.tilt)
+            lower.append(np.zeros(1))
+            upper.append(np.zeros(1))
         for function, low, high in extra_constraints:
             constraints.append(function(y, s))
             lower.append(np.asarray(low, dtype=float))

@@ -35,14 +35,14 @@ from pneuvib.machine.parameters import Machine
 DRIVE_KEYS = {"drive.force_amplitude": "force_amplitude", "drive.phase_offset": "phase_offset", "supports.stiffness": "stiffness",
               "supports.damping": "damping", "drive.frequency": "angular_frequency"}
 MACHINE_VARIABLES = ("legs.<name>.bore", "legs.<name>.base_x", "legs.<name>.platform_x", "geometry.pivot_height",
-                     "pneumatics.supply_pressure", "legs.<name>.stiffness", "legs.<name>.charge_pressure",
+                     "pneumatics.supply_pressure", "legs.<name>.stiffness", "legs.<name>.charge_pressure", "legs.<name>.rod_pressure",
                      "legs.<name>.force_amplitude", "legs.<name>.phase")
 GEOMETRY_STEP = 1e-6  # relative step of the central differences in the machine values
 MIRROR_TOLERANCE = 1e-9  # [m] pivots this close to another leg's mirror image are its mirror
 PLAUSIBLE_BORES = (0.016, 0.125)  # [m] ISO 6432 / 15552 cylinder bores, Ø16 to Ø125
 CENTRE_CLEARANCE = 0.025  # [m] ASSUMPTION: a pivot's clevis half-width; mirrored pivots stay 50 mm apart
 PIVOT_HEIGHT_RANGE = (0.5, 1.5)  # × the machine's H0
-_LEG_KEY = re.compile(r"^legs\.([^.]+)\.(bore|base_x|platform_x|stiffness|charge_pressure|force_amplitude|phase)$")
+_LEG_KEY = re.compile(r"^legs\.([^.]+)\.(bore|base_x|platform_x|stiffness|charge_pressure|rod_pressure|force_amplitude|phase)$")
 
 
 @dataclass(frozen=True)
@@ -226,7 +226,8 @@ def machine_value(machine: Machine, key: str) -> float:
         return machine.drive.force_amplitude
     if field == "phase":
         return machine.drive.phase_offset if leg.actuator == "lag" else 0.0
-    raise InvalidParameterError("--vary", key, f"a value set in the machine file (legs.{name}.charge_pressure has none to start from)")
+    raise InvalidParameterError("--vary", key, f"a value set in the machine file (legs.{name}.{field} has none to start from; "
+                                "set it with --set)")
 
 
 def mirror_key(machine: Machine, key: str) -> Optional[str]:
@@ -266,7 +267,7 @@ def default_machine_bounds(machine: Machine, key: str) -> tuple[float, float]:
     if field in ("base_x", "platform_x"):  # its own half of its plate, clear of the centre line
         half = (machine.base.length if field == "base_x" else machine.platform.length) / 2.0
         return (-half, max(-CENTRE_CLEARANCE, value)) if value < 0.0 else (min(CENTRE_CLEARANCE, value), half)
-    if field == "charge_pressure":
+    if field in ("charge_pressure", "rod_pressure"):
         atmosphere = machine.pneumatics.atmospheric_pressure
         return atmosphere, atmosphere + machine.pneumatics.max_pressure
     if field == "phase":
