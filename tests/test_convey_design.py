@@ -174,3 +174,13 @@ def test_optimize_convey_on_the_reference_machine(capsys, reference_machine):
 def test_bad_convey_options_exit_2(arguments, key):
     completed = run("optimize", *arguments)
     assert completed.returncode == 2 and key in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
+
+
+def test_optimize_convey_with_a_machine_value(capsys):
+    """The convey problem takes the machine's own values too: a mirrored platform pivot."""
+    assert main(["optimize", "--problem", "convey", "--points", "5", "--target-velocity", "0.005", "--starts", "1", "--mirror",
+                 "--vary", "drive.force_amplitude,drive.phase_offset,supports.stiffness,legs.leg2.platform_x", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["success"] and set(data["machine_values"]) == {"legs.leg2.platform_x"}
+    assert data["overrides"]["legs.leg5.platform_x"] == -data["overrides"]["legs.leg2.platform_x"]
+    assert data["conveying"]["throw_range"][0] >= 1.2 - 1e-6

@@ -147,7 +147,8 @@ class DesignResult:
         profile: For "convey": the deck profile at the design, by the event-driven model.
         start_profile: For "convey": the deck profile at the start IPOPT's best result came from
             (its periodic orbit), to say which points' regimes changed.
-        start_parameters: For "convey": that start's design p = (F0, Δφ, k, c, ω).
+        start_parameters: For "convey": that start's design p = (F0, Δφ, k, c, ω) (its machine values
+            are the machine's own).
         averaged_points: For "convey": deck points whose motion was chaotic (averaged, no
             derivative) at IPOPT's last evaluation.
         overrides: Dotted machine key → value that make the design's machine (p's keys, the
@@ -250,7 +251,7 @@ class DesignResult:
             "throw_violation": goal.throw_violation(throws),
             "regimes": [c.regime for c in profile.conveying],
             "regime_changed_at": changed,
-            "start_design": {name: float(self.start_parameters[NAMES.index(name)]) for name in self.design},
+            "start_design": {name: float(self.start_parameters[NAMES.index(name)]) for name in self.design if name in NAMES},
             "start_squared_error": float(goal.squared_error(self.start_profile.velocities, self.start_profile.positions)),
             "averaged_points": self.averaged_points,
             "limiting": list(self.limiting),
@@ -716,7 +717,7 @@ class DesignProblem:
             constraints.append(self.strokes(y, s))
             lower.append(np.full(count, limits.shortest))
             upper.append(np.full(count, limits.longest))
-        if self.supply_varies:
+        if self.supply_varies and stroke_limits:  # the physical problems (target, convey); the paper's is a box
             margins = self.supply_margins(s)
             constraints.append(margins)
             lower.append(np.zeros(margins.numel()))
