@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from pneuvib.machine.design_parameters import nominal_vector
@@ -59,3 +60,32 @@ def test_gas_springs_and_the_chamber_drive_agree_with_the_full_chain(reference_m
     simulated = simulate_machine(machine, SimulationSettings(steps_per_period=128))
     for key in ("xa", "za", "a", "b"):
         assert getattr(periodic.ellipse, key) == pytest.approx(getattr(simulated.ellipse, key), rel=1e-3), key
+
+
+@pytest.mark.parametrize("overrides", [{}, {"supports.model": "gas"}, {"drive.model": "chamber", "drive.force_amplitude": 300.0}])
+def test_a_batch_solves_the_same_orbits(reference_machine, overrides):
+    """solve_batch (Newton on many designs at once) finds the orbits solve (CasADi's rootfinder) finds,
+    design by design, with the ideal drive, gas springs and the chamber drive; chunks split anywhere."""
+    machine = reference_machine.with_overrides(overrides)
+    orbit = PeriodicOrbit(machine)
+    nominal = orbit.solve().parameters
+    designs = np.tile(nominal, (5, 1))
+    designs[:, 0] *= np.linspace(0.8, 1.2, 5)
+    designs[:, 1] += np.linspace(-0.3, 0.3, 5)
+    batch = orbit.solve_batch(designs, chunk=2)
+    for design, state in zip(designs, batch):
+        alone = orbit.solve(design)
+        assert state.success and alone.success
+        assert np.max(np.abs(state.state - alone.state)) < 1e-9 * np.max(np.abs(alone.state))
+        assert np.allclose(state.ellipse.to_vector(), alone.ellipse.to_vector(), rtol=1e-9, atol=1e-15)
+        assert np.allclose(state.strokes, alone.strokes, rtol=0, atol=1e-12)
+
+
+def test_a_batch_keeps_a_design_that_fails(reference_machine):
+    """Designs whose Newton iterations run out keep their last iterate and say so, as solve does."""
+    orbit = PeriodicOrbit(reference_machine, solver_options={"max_iter": 1})
+    designs = np.tile(nominal_vector(reference_machine), (2, 1))
+    designs[1, 0] *= 1.5
+    for state in orbit.solve_batch(designs):
+        assert not state.success and state.status == "max_iter reached" and state.iterations == 1
+        assert state.samples.shape == (orbit.samples, 3) and np.isfinite(state.residual) and state.residual > 1e-9

@@ -85,7 +85,14 @@ class SteadyStateEvaluator:
         if self.method == "time":
             return [self._guarded(self._by_time_simulation, m, "") for m in machines]
         if self.method == "periodic":
-            return [self._guarded(self._periodic, m, key) for m in machines]
+            try:
+                orbit = self._model(key, PeriodicOrbit, harmonics=self.harmonics)
+                states = orbit.solve_batch(np.array([nominal_vector(m) for m in machines]))
+            except PneuvibError as error:
+                if len(machines) == 1:
+                    return [error]
+                return [result for m in machines for result in self._group([m], key)]  # find which design fails
+            return [self._guarded(self._periodic, state) for state in states]
         try:
             dynamics = self._model(key, ReducedMachineDynamics)
             models = LinearModel.for_designs(key, np.array([nominal_vector(m) for m in machines]), dynamics=dynamics)
@@ -129,8 +136,8 @@ class SteadyStateEvaluator:
         )
         return self._by_time_simulation(machine, note)
 
-    def _periodic(self, machine: Machine, key: Machine) -> MethodResult:
-        state = self._model(key, PeriodicOrbit, harmonics=self.harmonics).solve(nominal_vector(machine))
+    @staticmethod
+    def _periodic(state) -> MethodResult:
         if not state.success:
             raise PeriodicOrbitError(state.iterations, state.residual, state.status)
         details = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,

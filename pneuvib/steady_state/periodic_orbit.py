@@ -15,7 +15,9 @@ method) with the exact Jacobian of the reduced dynamics
 batched call), starting from the linear model's orbit. No transient is
 simulated. The ellipse is a named CasADi Function of Y, and its sensitivities
 to p come from CasADi's derivative of the rootfinder (the implicit function
-theorem). S is scaled by ω p_atm so that one tolerance serves both: 1e-9 is
+theorem). Many designs of one geometry are solved together by
+:meth:`PeriodicOrbit.solve_batch`: Newton's method with the same exact
+Jacobian, their samples batched through the reduced dynamics. S is scaled by ω p_atm so that one tolerance serves both: 1e-9 is
 1e-9 m/s² of acceleration and 1e-9 p_atm of pressure change per radian. A
 valve-fed drive's pressures have sharp features where the valve saturates,
 so its orbits keep more harmonics by default (``CHAMBER_HARMONICS``).
@@ -44,6 +46,7 @@ DEFAULT_SOLVER_OPTIONS = {
     "max_iter": 30,
     "error_on_fail": False,
 }
+BATCH_CHUNK = 64  # designs solved together by solve_batch
 # IPOPT's options for the design problems that embed the collocation as a constraint.
 IPOPT_OPTIONS = {
     "ipopt.print_level": 0,
@@ -63,11 +66,12 @@ def spectral_derivative(samples: int) -> np.ndarray:
 
 
 def block_diagonal(blocks: np.ndarray) -> np.ndarray:
-    """The block-diagonal matrix of a stack of m (r, c) blocks, shape (m r, m c)."""
-    m, rows, columns = blocks.shape
-    result = np.zeros((m, rows, m, columns))
-    result[np.arange(m), :, np.arange(m), :] = blocks
-    return result.reshape(m * rows, m * columns)
+    """The block-diagonal matrix of a stack of m (r, c) blocks, shape (m r, m c); with leading batch
+    axes, one such matrix per batch entry."""
+    *batch, m, rows, columns = blocks.shape
+    result = np.zeros((*batch, m, rows, m, columns))
+    result[..., np.arange(m), :, np.arange(m), :] = np.moveaxis(blocks, -3, 0)
+    return result.reshape(*batch, m * rows, m * columns)
 
 
 def ellipse_function(samples: int) -> casadi.Function:
@@ -185,40 +189,62 @@ class PeriodicOrbit:
 
     def residual_and_jacobians(self, x: np.ndarray, p: np.ndarray, dynamics: Optional[ReducedMachineDynamics] = None, *, jacobians: bool = True):
         """[R; S; strokes] with their Jacobians [∂/∂x, ∂/∂p]."""
+        found = self.batch_residual(np.reshape(x, (1, -1)), np.reshape(p, (1, -1)), dynamics, jacobians=jacobians)
+        return found[0] if not jacobians else (found[0][0], [found[1][0][0], found[1][1][0]])
+
+    def batch_residual(self, x: np.ndarray, p: np.ndarray, dynamics: Optional[ReducedMachineDynamics] = None, *, jacobians: bool = True):
+        """[R; S; strokes] of K designs at once, x (K, state_size) and p (K, 5): shape (K, outputs), and
+        with ``jacobians`` their Jacobians [∂/∂x (K, outputs, state_size), ∂/∂p (K, outputs, 5)]; the
+        reduced dynamics evaluated at all K M samples in one batched call."""
         m, n_legs, a = self.samples, self.n_legs, self.auxiliary_size
-        omega = p[4]
-        poses = x[: 3 * m].reshape(m, 3)
-        pressures = x[3 * m :].reshape(m, a)
-        phase_rates, phase_accelerations = self.derivative @ poses, self.second_derivative @ poses  # d/dθ, d²/dθ²
-        pressure_rates = self.derivative @ pressures
-        r = (dynamics or self.dynamics).evaluate_samples(poses, omega * phase_rates, self.theta / omega, p, pressures if a else None)
-        residual = omega**2 * phase_accelerations - r.acceleration
-        auxiliary_residual = omega * pressure_rates - r.auxiliary_rate
+        k = len(x)
+        omega = p[:, 4]
+        poses = x[:, : 3 * m].reshape(k, m, 3)
+        pressures = x[:, 3 * m :].reshape(k, m, a)
+        phase_rates = np.einsum("jl,Klc->Kjc", self.derivative, poses)  # d/dθ
+        phase_accelerations = np.einsum("jl,Klc->Kjc", self.second_derivative, poses)  # d²/dθ²
+        pressure_rates = np.einsum("jl,Klc->Kjc", self.derivative, pressures)
+        times = self.theta[None, :] / omega[:, None]
+        r = (dynamics or self.dynamics).evaluate_samples(
+            poses.reshape(k * m, 3), (omega[:, None, None] * phase_rates).reshape(k * m, 3), times.ravel(), np.repeat(p, m, axis=0),
+            pressures.reshape(k * m, a) if a else None)
+
+        def per_design(values):  # (K M, ...) → (K, M, ...)
+            return values.reshape(k, m, *values.shape[1:])
+
+        w2 = (omega**2)[:, None, None]
+        residual = w2 * phase_accelerations - per_design(r.acceleration)
+        auxiliary_residual = omega[:, None, None] * pressure_rates - per_design(r.auxiliary_rate)
         scale = 1.0 / (omega * self.pressure_scale)
+        value = np.concatenate([residual.reshape(k, 3 * m), (scale[:, None, None] * auxiliary_residual).reshape(k, a * m),
+                                per_design(r.strokes).reshape(k, m * n_legs)], axis=1)
         if not jacobians:
-            return np.r_[residual.ravel(), scale * auxiliary_residual.ravel(), r.strokes.ravel()]
+            return value
+        d_rate, d_pose = per_design(r.d_rate), per_design(r.d_pose)
+        w1 = omega[:, None, None]
         # ∂R_j/∂Y_k = ω² D²_jk I − ω D_jk ∂ÿ_j/∂ẏ − δ_jk ∂ÿ_j/∂y;  ∂R_j/∂W_k = −δ_jk ∂ÿ_j/∂w
-        d_y = np.kron(omega**2 * self.second_derivative, np.eye(3))
-        d_y -= omega * np.einsum("jk,jab->jakb", self.derivative, r.d_rate).reshape(3 * m, 3 * m)
-        d_y -= block_diagonal(r.d_pose)
-        d_w = -block_diagonal(r.d_auxiliary)
+        d_y = w2 * np.kron(self.second_derivative, np.eye(3))[None]
+        d_y = d_y - w1 * np.einsum("jl,Kjab->Kjalb", self.derivative, d_rate).reshape(k, 3 * m, 3 * m)
+        d_y = d_y - block_diagonal(d_pose)
+        d_w = -block_diagonal(per_design(r.d_auxiliary))
         # ∂S_j/∂Y_k = −ω D_jk ∂ẇ_j/∂ẏ − δ_jk ∂ẇ_j/∂y;  ∂S_j/∂W_k = ω D_jk I − δ_jk ∂ẇ_j/∂w
-        s_y = scale * (-omega * np.einsum("jk,jab->jakb", self.derivative, r.auxiliary_d_rate).reshape(a * m, 3 * m)
-                       - block_diagonal(r.auxiliary_d_pose))
-        s_w = scale * (np.kron(omega * self.derivative, np.eye(a)) - block_diagonal(r.auxiliary_d_auxiliary))
-        d_p = -r.d_parameters
-        d_p[:, :, 4] += (
-            2.0 * omega * phase_accelerations
-            - np.einsum("jab,jb->ja", r.d_rate, phase_rates)
-            + r.d_time * (self.theta / omega**2)[:, None]
-        )
-        s_p = -r.auxiliary_d_parameters
-        s_p[:, :, 4] += pressure_rates - np.einsum("jab,jb->ja", r.auxiliary_d_rate, phase_rates) + r.auxiliary_d_time * (self.theta / omega**2)[:, None]
-        s_p = scale * s_p
-        s_p[:, :, 4] -= auxiliary_residual * scale / omega  # the scale's own ∂/∂ω
-        value = np.r_[residual.ravel(), scale * auxiliary_residual.ravel(), r.strokes.ravel()]
-        d_value_x = np.vstack([np.hstack([d_y, d_w]), np.hstack([s_y, s_w]), np.hstack([block_diagonal(r.d_strokes), np.zeros((m * n_legs, a * m))])])
-        d_value_p = np.vstack([d_p.reshape(3 * m, 5), s_p.reshape(a * m, 5), np.zeros((m * n_legs, 5))])
+        auxiliary_d_rate = per_design(r.auxiliary_d_rate)
+        s_scale = scale[:, None, None]
+        s_y = s_scale * (-w1 * np.einsum("jl,Kjab->Kjalb", self.derivative, auxiliary_d_rate).reshape(k, a * m, 3 * m)
+                         - block_diagonal(per_design(r.auxiliary_d_pose)))
+        s_w = s_scale * (w1 * np.kron(self.derivative, np.eye(a))[None] - block_diagonal(per_design(r.auxiliary_d_auxiliary)))
+        theta_term = (self.theta[None, :] / omega[:, None] ** 2)[:, :, None]
+        d_p = -per_design(r.d_parameters)
+        d_p[..., 4] += (2.0 * w1 * phase_accelerations - np.einsum("Kjab,Kjb->Kja", d_rate, phase_rates)
+                        + per_design(r.d_time) * theta_term)
+        s_p = -per_design(r.auxiliary_d_parameters)
+        s_p[..., 4] += (pressure_rates - np.einsum("Kjab,Kjb->Kja", auxiliary_d_rate, phase_rates)
+                        + per_design(r.auxiliary_d_time) * theta_term)
+        s_p = s_scale[..., None] * s_p
+        s_p[..., 4] -= auxiliary_residual * (scale / omega)[:, None, None]  # the scale's own ∂/∂ω
+        strokes_x = np.concatenate([block_diagonal(per_design(r.d_strokes)), np.zeros((k, m * n_legs, a * m))], axis=2)
+        d_value_x = np.concatenate([np.concatenate([d_y, d_w], axis=2), np.concatenate([s_y, s_w], axis=2), strokes_x], axis=1)
+        d_value_p = np.concatenate([d_p.reshape(k, 3 * m, 5), s_p.reshape(k, a * m, 5), np.zeros((k, m * n_legs, 5))], axis=1)
         return value, [d_value_x, d_value_p]
 
     def initial_guess(self, parameters: np.ndarray) -> np.ndarray:
@@ -229,10 +255,12 @@ class PeriodicOrbit:
         pressures = response.auxiliary_mean + np.real(np.outer(phases, response.auxiliary_amplitudes))
         return np.r_[orbit.ravel(), pressures.ravel()]
 
-    def solve(self, parameters: Optional[np.ndarray] = None, guess: Optional[np.ndarray] = None) -> PeriodicSteadyState:
+    def solve(self, parameters: Optional[np.ndarray] = None, guess: Optional[np.ndarray] = None, *,
+              sensitivities: bool = True) -> PeriodicSteadyState:
         """The periodic orbit at p (default: the machine's nominal parameters).
 
-        A failed solve still returns the last iterate, with its status.
+        A failed solve still returns the last iterate, with its status. ``sensitivities=False``
+        leaves the ellipse's sensitivities out (NaN), for batches that do not need them.
         """
         p = nominal_vector(self.machine) if parameters is None else np.asarray(parameters, dtype=float)
         start_evaluations = self.dynamics.evaluations
@@ -241,7 +269,7 @@ class PeriodicOrbit:
         x = np.array(self.solver(x0, p)).ravel()
         stats = self.solver.stats()
         success = bool(stats.get("success", False))
-        sensitivities = np.array(self._sensitivity(x, p)) if success else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan)
+        derivatives = np.array(self._sensitivity(x, p)) if success and sensitivities else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan)
         value, _ = self.residual.value_and_jacobians(x, p)
         n, m = self.state_size, self.samples
         poses = x[: 3 * m].reshape(m, 3)
@@ -252,7 +280,7 @@ class PeriodicOrbit:
             auxiliary=x[3 * m :].reshape(m, self.auxiliary_size),
             state=x,
             parameters=p,
-            sensitivities=sensitivities,
+            sensitivities=derivatives,
             strokes=value[n:].reshape(m, self.n_legs),
             status=str(stats.get("return_status", "")),
             success=success,
@@ -261,3 +289,63 @@ class PeriodicOrbit:
             evaluations=self.dynamics.evaluations - start_evaluations,
             wall_s=clock.perf_counter() - start,
         )
+
+    def solve_batch(self, designs: np.ndarray, *, sensitivities: bool = False, chunk: int = BATCH_CHUNK) -> list[PeriodicSteadyState]:
+        """The orbits of many designs p of this geometry (rows of ``designs``), in order.
+
+        Newton's method with the exact Jacobian on ``chunk`` designs at once: their M samples go
+        through the reduced dynamics in one batched call per iteration, and each design steps
+        (and stops, at the same ``abstol`` as :meth:`solve`) on its own, from the linear model's
+        orbit (the designs' linear models solved together). A design that does not converge
+        keeps its last iterate and status, as :meth:`solve` does.
+        """
+        designs = np.atleast_2d(np.asarray(designs, dtype=float))
+        results: list[PeriodicSteadyState] = []
+        for begin in range(0, len(designs), chunk):
+            results += self._solve_chunk(designs[begin : begin + chunk], sensitivities)
+        return results
+
+    def _solve_chunk(self, designs: np.ndarray, sensitivities: bool) -> list[PeriodicSteadyState]:
+        start, start_evaluations = clock.perf_counter(), self.dynamics.evaluations
+        n, m = self.state_size, self.samples
+        tolerance, limit = self.solver_options["abstol"], self.solver_options["max_iter"]
+        phases = np.exp(1j * self.theta)
+        x = []
+        for response in (model.response() for model in LinearModel.for_designs(self.machine, designs, dynamics=self.dynamics)):
+            orbit = response.equilibrium + np.real(np.outer(phases, response.amplitudes))
+            pressures = response.auxiliary_mean + np.real(np.outer(phases, response.auxiliary_amplitudes))
+            x.append(np.r_[orbit.ravel(), pressures.ravel()])
+        x = np.array(x)
+        iterations = np.zeros(len(designs), dtype=int)
+        active = np.arange(len(designs))
+        values = np.zeros((len(designs), n + m * self.n_legs))
+        while len(active):
+            value, (d_x, _) = self.batch_residual(x[active], designs[active])
+            values[active] = value
+            residual = value[:, :n]
+            converged = np.max(np.abs(residual), axis=1) <= tolerance
+            stepping = ~converged & (iterations[active] < limit) & np.all(np.isfinite(residual), axis=1)
+            chosen = active[stepping]
+            if len(chosen):
+                x[chosen] -= np.linalg.solve(d_x[stepping][:, :n, :], residual[stepping][..., None])[..., 0]
+                iterations[chosen] += 1
+            active = chosen
+        wall = (clock.perf_counter() - start) / len(designs)
+        evaluations = (self.dynamics.evaluations - start_evaluations) // len(designs)
+        results = []
+        for i, p in enumerate(designs):
+            residual = float(np.max(np.abs(values[i, :n])))
+            success = residual <= tolerance
+            derivatives = (np.array(self._sensitivity(x[i], p)) if success and sensitivities
+                           else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan))
+            poses = x[i, : 3 * m].reshape(m, 3)
+            harmonic = 2.0 / m * (np.exp(-1j * self.theta) @ poses[:, :2])  # c = (2/M) Σ y e^{−iθ}, as the ellipse Function's
+            ellipse = Ellipse.from_harmonics(abs(harmonic[0]), np.angle(harmonic[0]), abs(harmonic[1]), np.angle(harmonic[1]))
+            results.append(PeriodicSteadyState(
+                ellipse=ellipse, mean=poses[:, :2].mean(axis=0), samples=poses,
+                auxiliary=x[i, 3 * m :].reshape(m, self.auxiliary_size), state=x[i].copy(), parameters=p.copy(),
+                sensitivities=derivatives, strokes=values[i, n:].reshape(m, self.n_legs),
+                status="success" if success else "max_iter reached", success=success,
+                iterations=int(iterations[i]), residual=residual, evaluations=evaluations, wall_s=wall,
+            ))
+        return results
