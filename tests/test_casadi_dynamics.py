@@ -161,7 +161,7 @@ def test_the_generic_closure_layer_on_a_robot_with_a_loop():
     joint = model.getJointId("wrist_3_joint")
     point = pin.SE3(np.eye(3), np.array([0.0, 0.05, 0.1]))
     closure = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, joint, point, 0, data.oMi[joint] * point, pin.ReferenceFrame.LOCAL)
-    chain = ClosedChainModel(model, pin.GeometryModel(), pin.GeometryModel(), (), (closure,))
+    chain = ClosedChainModel(model, (), (closure,), urdf_text="")
     rng = np.random.default_rng(4)
     disturbed = q + rng.normal(size=6) * 0.05
     assert np.max(np.abs(closure_violation(chain, data, disturbed))) > 1e-3

@@ -8,9 +8,10 @@ one ``RigidConstraintModel`` (3-D point contact) per closure.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
-from typing import Union
+from typing import Optional, Union
 
 import pinocchio as pin
 from lxml import etree
@@ -25,18 +26,28 @@ class ClosedChainModel:
 
     Attributes:
         model: Pinocchio model of the spanning tree.
-        visual_model: Visual geometry.
-        collision_model: Collision geometry.
         closures: The loop closures as written in the URDF.
         constraint_models: One ``RigidConstraintModel`` (CONTACT_3D, LOCAL)
             per closure, in the same order.
+        urdf_text: The URDF it was built from (its geometry is read from it when first asked for).
+        package_dirs: Where its meshes are looked for, as for Pinocchio.
     """
 
     model: pin.Model
-    visual_model: pin.GeometryModel
-    collision_model: pin.GeometryModel
     closures: tuple[BallConstraint, ...]
     constraint_models: tuple[pin.RigidConstraintModel, ...]
+    urdf_text: str = field(repr=False)
+    package_dirs: Optional[object] = None
+
+    @cached_property
+    def visual_model(self) -> pin.GeometryModel:
+        """Visual geometry (built on first use: the dynamics never need it)."""
+        return pin.buildGeomFromUrdfString(self.model, self.urdf_text, pin.GeometryType.VISUAL, package_dirs=self.package_dirs)
+
+    @cached_property
+    def collision_model(self) -> pin.GeometryModel:
+        """Collision geometry (built on first use)."""
+        return pin.buildGeomFromUrdfString(self.model, self.urdf_text, pin.GeometryType.COLLISION, package_dirs=self.package_dirs)
 
     @classmethod
     def from_urdf(cls, urdf: Union[str, Path], package_dirs=None) -> "ClosedChainModel":
@@ -52,14 +63,10 @@ class ClosedChainModel:
         """
         text = Path(urdf).read_text(encoding="utf-8") if _is_path(urdf) else str(urdf)
         model = pin.buildModelFromXML(text)
-        geometries = [
-            pin.buildGeomFromUrdfString(model, text, kind, package_dirs=package_dirs)
-            for kind in (pin.GeometryType.VISUAL, pin.GeometryType.COLLISION)
-        ]
         root = etree.fromstring(text.encode("utf-8"))
         closures = tuple(find_ball_constraints(root))
         constraints = tuple(_constraint_model(model, closure) for closure in closures)
-        return cls(model, geometries[0], geometries[1], closures, constraints)
+        return cls(model, closures, constraints, text, package_dirs)
 
     @property
     def constraint_dimension(self) -> int:
