@@ -705,6 +705,7 @@ class DesignProblem:
         (g(y, s), lower, upper) triples to the collocation (and the strokes, the supply and the leg
         layout's constraints when they apply)."""
         start, evaluations = since
+        self.space.check_bounds(bounds)  # and the machine values' differences keep within them
         n = self.orbit.state_size
         names = self.all_variables
         y = casadi.MX.sym("x", n)
