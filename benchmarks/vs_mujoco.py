@@ -33,6 +33,7 @@ from pneuvib.steady_state import simulate_machine
 KEYS = ("xa", "za", "a", "b")
 TOLERANCE = 1e-4  # the time routes' stopping rule: a CM path repeating to 1e-4 of the ellipse's size
 BATCH = 1000
+PERIODIC_BATCH = 256
 
 
 def timed(function, repeats=3):
@@ -80,6 +81,8 @@ def main():
     ellipse, wall = timed(lambda: LinearModel(machine, dynamics=dynamics).response().ellipse, 200)
     rows.append(("pneuvib linear model, one design", error(ellipse), wall, None))
     designs = design_batch(machine, BATCH)
+    states, wall = timed(lambda: orbit.solve_batch(designs[:PERIODIC_BATCH]), 3)
+    rows.append((f"pneuvib periodic collocation, batch of {PERIODIC_BATCH} designs", error(states[0].ellipse), wall / PERIODIC_BATCH, None))
     responses, wall = timed(lambda: [model.response() for model in LinearModel.for_designs(machine, designs, dynamics=dynamics)], 5)
     rows.append((f"pneuvib linear model, batch of {BATCH} designs", error(responses[0].ellipse), wall / BATCH, None))
     print(f"stopping rule for both time routes: period-to-period change below {TOLERANCE:g}")
