@@ -196,3 +196,21 @@ def test_every_method_gives_its_rows_feasibility_columns(reference_machine, meth
     for row in rows:
         assert row["resonance_ok"] and row["foundation_force_z_mean"] == pytest.approx(-145.0, rel=1e-3)
         assert row["actuator_force_ok"] is False  # 650 N needs 10.35 bar
+
+
+def test_design_parameter_chunks_are_validated_once_and_agree_with_each_design_built_alone(reference_machine):
+    """A chunk that sets design parameters only is validated at its extremes and made without
+    validating each design: its rows equal those of designs built and validated one by one; a
+    chunk with a bad value falls back to that, so the bad design alone gets its error."""
+    from pneuvib.sweep.design_evaluation import evaluate_designs
+
+    data = reference_machine.to_dict()
+    good = [(f"d{i}", {"supports.stiffness": 6e4 + 1e4 * i, "drive.force_amplitude": 250.0 + 10 * i}) for i in range(4)]
+    chunk = evaluate_designs(good, data, "linear", {})
+    alone = [evaluate_designs([point], data, "linear", {})[0] for point in good]
+    for row, single in zip(chunk, alone):
+        assert row["error"] == "" and row["a"] == pytest.approx(single["a"], rel=1e-12) and row["feasible"] == single["feasible"]
+    bad = good[:2] + [("bad", {"supports.stiffness": -1.0, "drive.force_amplitude": 250.0})]
+    rows = evaluate_designs(bad, data, "linear", {})
+    assert [bool(row["error"]) for row in rows] == [False, False, True] and "supports.stiffness" in rows[2]["error"]
+    assert rows[0]["a"] == pytest.approx(alone[0]["a"], rel=1e-12)

@@ -237,28 +237,21 @@ def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
     """The force and moment on the foundation along the orbit (see the module's notes)."""
     import pinocchio as pin
 
-    from pneuvib.steady_state.periodic_orbit import spectral_derivative
-
     model, data, chart = _chain_of(geometry_of(machine))
     n, omega = len(period.times), period.angular_frequency
-    derivative = spectral_derivative(n) if n % 2 else _even_spectral_derivative(n)
+    derivative = _spectral_derivative(n)
     rates, accelerations = omega * derivative @ period.poses, omega**2 * derivative @ (derivative @ period.poses)
     samples = chart.samples(period.poses, rates)
+    joint_accelerations = np.einsum("kvc,kc->kv", samples.tangent, accelerations) + samples.bias
     roots = [j for j in range(1, model.njoints) if model.parents[j] == 0]  # the joints on the base
     wrenches = np.empty((n, 3))  # (F_x, F_z, M_y) on the foundation
     for k in range(n):
-        q, v = samples.configuration[k], samples.velocity[k]
-        a = samples.tangent[k] @ accelerations[k] + samples.bias[k]
-        pin.rnea(model, data, q, v, a)
+        pin.rnea(model, data, samples.configuration[k], samples.velocity[k], joint_accelerations[k])
         pin.updateGlobalPlacements(model, data)  # RNEA leaves the joints' world placements as they were
-        force_x = force_z = moment_y = 0.0
+        total = pin.Force.Zero()
         for j in roots:
-            placement = data.oMi[j]
-            rotation, (px, _, pz) = placement.rotation, placement.translation
-            linear, angular = rotation @ data.f[j].linear, rotation @ data.f[j].angular
-            force_x, force_z = force_x + linear[0], force_z + linear[2]
-            moment_y += angular[1] + pz * linear[0] - px * linear[2]  # (p × F)_y about the world origin
-        wrenches[k] = -force_x, -force_z, -moment_y  # the base pushes the machine: the machine loads the base
+            total += data.oMi[j].act(data.f[j])  # each base joint's force in world axes, about the world origin
+        wrenches[k] = -total.linear[0], -total.linear[2], -total.angular[1]  # the base pushes the machine: it loads the base
     items = {}
     for index, name in enumerate(("force_x", "force_z", "moment_y")):
         mean, amplitude, phase = first_harmonic(period.times, wrenches[:, index], omega)
@@ -282,8 +275,14 @@ def _chain_of(geometry: Machine):
     return machine_model.model, machine_model.model.createData(), PoseChart(machine_model)
 
 
-def _even_spectral_derivative(samples: int) -> np.ndarray:
-    """d/dθ of the trigonometric interpolant through an even number of samples (Nyquist term dropped)."""
+@functools.lru_cache(maxsize=8)
+def _spectral_derivative(samples: int) -> np.ndarray:
+    """d/dθ of the trigonometric interpolant through ``samples`` equally spaced values (for an even
+    number, the Nyquist term dropped); built once per number of samples."""
+    from pneuvib.steady_state.periodic_orbit import spectral_derivative
+
+    if samples % 2:
+        return spectral_derivative(samples)
     wavenumbers = np.fft.fftfreq(samples, d=1.0 / samples)
     wavenumbers[samples // 2] = 0.0
     identity = np.eye(samples)

@@ -87,6 +87,26 @@ def with_design(machine: Machine, design: DesignParameters) -> Machine:
     return machine.with_overrides(design.to_overrides())
 
 
+def with_design_values(machine: Machine, values: dict) -> Machine:
+    """The machine with some design parameters set by their machine keys (``MACHINE_KEYS`` only,
+    ``drive.frequency`` in Hz), without validating it again: for a sweep whose ranges of these keys
+    were validated once (each value lies between two validated ones, and each key's check is a range).
+
+    Raises:
+        InvalidParameterError: A key that is not a design parameter's.
+    """
+    from pneuvib.exceptions import InvalidParameterError
+
+    drive, supports = {}, {}
+    for key, value in values.items():
+        if key not in MACHINE_KEYS:
+            raise InvalidParameterError("design key", key, "one of " + ", ".join(MACHINE_KEYS))
+        section, name = key.split(".")
+        (drive if section == "drive" else supports)[name] = float(value)
+    return dataclasses.replace(machine, drive=dataclasses.replace(machine.drive, **drive),
+                               supports=dataclasses.replace(machine.supports, **supports))
+
+
 def geometry_of(machine: Machine) -> Machine:
     """The machine with its design parameters set to fixed values: designs with equal geometries
     (and so one model) map to equal machines."""

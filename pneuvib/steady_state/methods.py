@@ -69,10 +69,12 @@ class SteadyStateEvaluator:
         self.method = method
         self.settings, self.tolerance, self.max_periods, self.harmonics = settings, tolerance, max_periods, harmonics
         self._models = {}  # (geometry, kind) → reduced dynamics or periodic orbit
+        self._linear = {}  # machine → its linear model, from the last ellipses() (for modes())
 
     def ellipses(self, machines: Sequence[Machine]) -> list[Union[MethodResult, PneuvibError]]:
         """One result per machine, in order; a design that fails gives its error instead."""
         results: list = [None] * len(machines)
+        self._linear = {}
         groups: dict = {}
         for index, machine in enumerate(machines):
             groups.setdefault(geometry_of(machine), []).append(index)
@@ -100,11 +102,15 @@ class SteadyStateEvaluator:
             if len(machines) == 1:
                 return [error]
             return [result for m in machines for result in self._group([m], key)]  # find which design fails
+        self._linear.update(zip(machines, models))
         return [self._guarded(self._from_linear, m, model) for m, model in zip(machines, models)]
 
     def modes(self, machine: Machine):
         """The linear model's modes of ``machine`` (for the feasibility report's resonance item), on
-        the reduced dynamics this evaluator keeps for its geometry."""
+        the reduced dynamics this evaluator keeps for its geometry (the linear model the last
+        :meth:`ellipses` solved for it, if any)."""
+        if machine in self._linear:  # solved with the design's ellipse
+            return self._linear[machine].modes()
         dynamics = self._model(geometry_of(machine), ReducedMachineDynamics)
         return LinearModel(machine, nominal_vector(machine), dynamics=dynamics).modes()
 

@@ -23,18 +23,12 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
     """
     from pneuvib.exceptions import PneuvibError
     from pneuvib.feasibility.feasibility_report import feasibility_report
-    from pneuvib.machine.machine_file import apply_overrides, machine_from_dict
     from pneuvib.simulation.time_simulation import SimulationSettings
     from pneuvib.steady_state.methods import SteadyStateEvaluator
 
     start = clock.perf_counter()
-    rows, machines = [], []
-    for key, overrides in points:
-        rows.append({"design_key": key, **overrides, "method": method, "error": ""})
-        try:
-            machines.append(machine_from_dict(apply_overrides(machine_data, overrides)))
-        except PneuvibError as error:
-            machines.append(error)
+    rows = [{"design_key": key, **overrides, "method": method, "error": ""} for key, overrides in points]
+    machines = _design_machines([overrides for _, overrides in points], machine_data)
     valid = [m for m in machines if not isinstance(m, PneuvibError)]
     options = dict(options)
     if "steps_per_period" in options:
@@ -58,3 +52,33 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
     for row in rows:
         row["wall_s"] = wall
     return rows
+
+
+def _design_machines(designs: list[dict], machine_data: dict) -> list:
+    """Each design's machine, or the error that stops it.
+
+    When every design sets design parameters only (``MACHINE_KEYS``: the drive and the supports'
+    common values), the machine is validated once with each key at its smallest and at its largest
+    value in the chunk, and the designs are made from it without validating each again (every
+    check on those keys is a range, so the values between pass); otherwise, or if either extreme
+    fails, each design's machine is built and validated on its own.
+    """
+    from pneuvib.exceptions import PneuvibError
+    from pneuvib.machine.design_parameters import MACHINE_KEYS, with_design_values
+    from pneuvib.machine.machine_file import apply_overrides, machine_from_dict
+
+    def built(overrides):
+        try:
+            return machine_from_dict(apply_overrides(machine_data, overrides))
+        except PneuvibError as error:
+            return error
+
+    keys = set().union(*designs) if designs else set()
+    numeric = all(isinstance(value, (int, float)) and not isinstance(value, bool) for design in designs for value in design.values())
+    if not (designs and keys <= set(MACHINE_KEYS) and numeric and all(set(design) == keys for design in designs)):
+        return [built(overrides) for overrides in designs]
+    extremes = [built({key: pick(design[key] for design in designs) for key in keys}) for pick in (min, max)]
+    if any(isinstance(machine, PneuvibError) for machine in extremes):
+        return [built(overrides) for overrides in designs]
+    base = extremes[0]
+    return [with_design_values(base, overrides) for overrides in designs]
