@@ -27,6 +27,7 @@ k [N/m], c [N s/m], ω [rad/s]) (:mod:`pneuvib.machine.design_parameters`).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -96,11 +97,12 @@ class ReducedMachineDynamics:
 
     Args:
         machine: The machine, with any spring and drive model.
+        machine_model: Its Pinocchio model, if already built (see :meth:`with_geometry`).
     """
 
-    def __init__(self, machine: Machine):
+    def __init__(self, machine: Machine, machine_model: Optional[MachineModel] = None):
         self.machine = machine
-        self.machine_model = MachineModel(machine)
+        self.machine_model = MachineModel(machine) if machine_model is None else machine_model
         self.chart = PoseChart(self.machine_model)
         self.law = LegForceLaw(machine)
         mm = self.machine_model
@@ -113,6 +115,11 @@ class ReducedMachineDynamics:
         self.reference_pose = np.array([0.0, machine.geometry.pivot_height, 0.0])
         self.evaluations = 0
         self._reference_basis = self._rest_at_reference_basis()
+
+    def with_geometry(self, machine: Machine) -> "ReducedMachineDynamics":
+        """The dynamics of ``machine``, another geometry of this kinematic tree, its model updated
+        from this one's (:meth:`MachineModel.with_geometry`) rather than built from URDF text."""
+        return ReducedMachineDynamics(machine, self.machine_model.with_geometry(machine))
 
     def evaluate(self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray, auxiliary=None, *, sinusoid: bool = True) -> ReducedDerivatives:
         """Platform accelerations and Jacobians at (pose, rate, t, p[, w]).

@@ -267,12 +267,17 @@ def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
 
 @functools.lru_cache(maxsize=8)
 def _chain_of(geometry: Machine):
-    """(Pinocchio model, its data, the pose chart) of a geometry, built once (a sweep's designs share it)."""
+    """(Pinocchio model, its data, the pose chart) of a geometry, built once (a sweep's designs share
+    it; another geometry of the same tree updates the last model built rather than building anew)."""
     from pneuvib.model.machine_model import MachineModel
     from pneuvib.model.pose_chart import PoseChart
 
-    machine_model = MachineModel(geometry)
+    machine_model = _LAST_MODEL[0].with_geometry(geometry) if _LAST_MODEL else MachineModel(geometry)
+    _LAST_MODEL[:] = [machine_model]
     return machine_model.model, machine_model.model.createData(), PoseChart(machine_model)
+
+
+_LAST_MODEL: list = []  # the last machine model _chain_of made, the template of the next
 
 
 @functools.lru_cache(maxsize=8)

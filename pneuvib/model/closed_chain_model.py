@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Optional, Union
+from typing import Callable, Optional, Union
 
 import pinocchio as pin
 from lxml import etree
@@ -29,25 +29,35 @@ class ClosedChainModel:
         closures: The loop closures as written in the URDF.
         constraint_models: One ``RigidConstraintModel`` (CONTACT_3D, LOCAL)
             per closure, in the same order.
-        urdf_text: The URDF it was built from (its geometry is read from it when first asked for).
+        urdf_text: The URDF it was built from, or a function that writes it (its geometry is read
+            from it when first asked for).
         package_dirs: Where its meshes are looked for, as for Pinocchio.
     """
 
     model: pin.Model
     closures: tuple[BallConstraint, ...]
     constraint_models: tuple[pin.RigidConstraintModel, ...]
-    urdf_text: str = field(repr=False)
+    urdf_text: Union[str, Callable[[], str]] = field(repr=False)
     package_dirs: Optional[object] = None
 
     @cached_property
     def visual_model(self) -> pin.GeometryModel:
         """Visual geometry (built on first use: the dynamics never need it)."""
-        return pin.buildGeomFromUrdfString(self.model, self.urdf_text, pin.GeometryType.VISUAL, package_dirs=self.package_dirs)
+        return pin.buildGeomFromUrdfString(self.model, self._text, pin.GeometryType.VISUAL, package_dirs=self.package_dirs)
 
     @cached_property
     def collision_model(self) -> pin.GeometryModel:
         """Collision geometry (built on first use)."""
-        return pin.buildGeomFromUrdfString(self.model, self.urdf_text, pin.GeometryType.COLLISION, package_dirs=self.package_dirs)
+        return pin.buildGeomFromUrdfString(self.model, self._text, pin.GeometryType.COLLISION, package_dirs=self.package_dirs)
+
+    @property
+    def _text(self) -> str:
+        return self.urdf_text() if callable(self.urdf_text) else self.urdf_text
+
+    def with_closures(self, model: pin.Model, closures: tuple[BallConstraint, ...], urdf_text) -> "ClosedChainModel":
+        """Another model of the same tree (e.g. with its placements and inertias updated), closed by
+        ``closures``."""
+        return ClosedChainModel(model, tuple(closures), tuple(_constraint_model(model, c) for c in closures), urdf_text, self.package_dirs)
 
     @classmethod
     def from_urdf(cls, urdf: Union[str, Path], package_dirs=None) -> "ClosedChainModel":

@@ -18,7 +18,7 @@ from pneuvib.machine.layout import MachineLayout
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.assembly import assemble
 from pneuvib.model.closed_chain_model import ClosedChainModel
-from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, PLATFORM_LINK, leg_joint_names, urdf_string
+from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, PLATFORM_LINK, leg_joint_names, loop_closures, machine_urdf, urdf_string
 
 
 @dataclass(frozen=True)
@@ -56,10 +56,10 @@ class MachineModel:
         platform_frame: Frame id of the platform link (origin at its CM).
     """
 
-    def __init__(self, machine: Machine):
+    def __init__(self, machine: Machine, chain: Optional[ClosedChainModel] = None, layout: Optional[MachineLayout] = None):
         self.machine = machine
-        self.layout = MachineLayout.from_machine(machine)
-        self.chain = ClosedChainModel.from_urdf(urdf_string(machine))
+        self.layout = MachineLayout.from_machine(machine) if layout is None else layout
+        self.chain = ClosedChainModel.from_urdf(urdf_string(machine)) if chain is None else chain
         model = self.chain.model
         self.legs = tuple(self._leg_joints(leg.name) for leg in machine.legs)
         platform = model.joints[model.getJointId(PLATFORM_JOINT)]
@@ -67,6 +67,53 @@ class MachineModel:
         self.platform_v = slice(platform.idx_v, platform.idx_v + platform.nv)
         self.platform_frame = model.getFrameId(PLATFORM_LINK, pin.FrameType.BODY)
         self._data = model.createData()
+
+    def with_geometry(self, machine: Machine) -> "MachineModel":
+        """The model of ``machine``, whose kinematic tree is this one's (the same legs, joints and
+        links), made from a copy of this Pinocchio model with the joint placements, inertias, frames
+        and loop closures of ``machine``'s URDF description, which is built but neither written nor
+        parsed; a machine of another tree is built anew. The placements compose the URDF's fixed
+        joints as Pinocchio's parser does (a fixed joint's child joins its parent's body)."""
+        layout = MachineLayout.from_machine(machine)
+        robot = machine_urdf(machine, layout).robot
+        model = pin.Model(self.model)
+        movable = {j.name: j for j in robot.joints if j.type != "fixed"}
+        if set(movable) != {model.names[i] for i in range(1, model.njoints)}:
+            return MachineModel(machine)
+        into = {j.child: j for j in robot.joints}
+
+        def on_body(link: str) -> tuple[str, pin.SE3]:
+            """(the movable joint whose body carries ``link``, or "universe"; link frame in that joint's frame)."""
+            placement = pin.SE3.Identity()
+            while link in into:
+                joint = into[link]
+                if joint.type != "fixed":
+                    return joint.name, placement
+                placement = pin.SE3(joint.origin) * placement
+                link = joint.parent
+            return "universe", placement
+
+        for name, joint in movable.items():
+            parent, placement = on_body(joint.parent)
+            index = model.getJointId(name)
+            if model.names[model.parents[index]] != parent:
+                return MachineModel(machine)
+            model.jointPlacements[index] = placement * pin.SE3(joint.origin)
+            model.inertias[index] = pin.Inertia.Zero()
+        for link in robot.links:
+            body, placement = on_body(link.name)
+            if link.inertial is not None and body != "universe":
+                origin = pin.SE3(link.inertial.origin)
+                inertia = pin.Inertia(link.inertial.mass, np.zeros(3), np.asarray(link.inertial.inertia))
+                index = model.getJointId(body)
+                model.inertias[index] = model.inertias[index] + (placement * origin).act(inertia)
+        for frame in model.frames:
+            if frame.type == pin.FrameType.BODY:
+                frame.placement = on_body(frame.name)[1]
+            elif frame.type == pin.FrameType.FIXED_JOINT and frame.name in into:
+                frame.placement = on_body(into[frame.name].child)[1]
+        chain = self.chain.with_closures(model, loop_closures(machine, layout), lambda: urdf_string(machine))
+        return MachineModel(machine, chain, layout)
 
     @property
     def model(self) -> pin.Model:

@@ -4,7 +4,8 @@
 :meth:`PeriodicOrbit.residual_and_jacobians` evaluated with the dynamics of the
 machine whose values are g (:class:`~pneuvib.optimisation.design_space.DesignSpace`):
 ∂/∂x and ∂/∂p exact, ∂/∂g by central differences of the rebuilt dynamics at the
-same samples (the model, chart and force law of each machine, cached).
+same samples (each machine's dynamics cached, its Pinocchio model updated from
+the nominal one's rather than built from URDF text).
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ class MachineResidual(JacobianCallback):
         """The reduced dynamics of the machine with values g (cached)."""
         key = tuple(float(v) for v in values)
         if key not in self._dynamics:
-            self._dynamics[key] = ReducedMachineDynamics(self.space.machine_at(key))
+            self._dynamics[key] = self.orbit.dynamics.with_geometry(self.space.machine_at(key))
             if len(self._dynamics) > CACHED_MACHINES:
                 self._dynamics.popitem(last=False)
         self._dynamics.move_to_end(key)

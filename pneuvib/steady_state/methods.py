@@ -117,7 +117,11 @@ class SteadyStateEvaluator:
     def _model(self, key: Machine, kind, **options):
         """The geometry's model of ``kind`` (reduced dynamics or periodic orbit), built once."""
         if (key, kind) not in self._models:
-            self._models[key, kind] = kind(key, **options)
+            built = [model for (_, other), model in self._models.items() if other is kind]
+            if kind is ReducedMachineDynamics and built:  # another geometry: its Pinocchio model updated, not rebuilt
+                self._models[key, kind] = built[-1].with_geometry(key)
+            else:
+                self._models[key, kind] = kind(key, **options)
         return self._models[key, kind]
 
     @staticmethod

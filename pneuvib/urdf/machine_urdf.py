@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Union
+from typing import Optional, Union
 
 import numpy as np
 import yourdfpy
@@ -61,9 +61,10 @@ def leg_joint_names(leg_name: str) -> tuple[str, str]:
     return f"{leg_name}_base_pivot", f"{leg_name}_slide"
 
 
-def machine_urdf(machine: Machine) -> yourdfpy.URDF:
-    """The machine's kinematic tree as a yourdfpy URDF (without the loop closures)."""
-    layout = MachineLayout.from_machine(machine)
+def machine_urdf(machine: Machine, layout: Optional[MachineLayout] = None) -> yourdfpy.URDF:
+    """The machine's kinematic tree as a yourdfpy URDF (without the loop closures); ``layout``, its
+    bodies placed, if already made."""
+    layout = MachineLayout.from_machine(machine) if layout is None else layout
     materials = [
         yourdfpy.Material(name=role, color=yourdfpy.Color(rgba=np.array(rgba)))
         for role, rgba in COLOURS.items()
@@ -114,8 +115,8 @@ def machine_urdf(machine: Machine) -> yourdfpy.URDF:
     return yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
 
 
-def loop_closures(machine: Machine) -> list[BallConstraint]:
-    """One ball constraint per leg: piston tip on the platform pivot."""
+def loop_closures(machine: Machine, layout: Optional[MachineLayout] = None) -> list[BallConstraint]:
+    """One ball constraint per leg: piston tip on the platform pivot (``layout``, if already made)."""
     return [
         BallConstraint(
             body_a=leg_link_names(leg.name)[1],
@@ -123,7 +124,7 @@ def loop_closures(machine: Machine) -> list[BallConstraint]:
             body_b=PLATFORM_LINK,
             point_in_b=leg.platform_pivot_in_platform,
         )
-        for leg in MachineLayout.from_machine(machine).legs
+        for leg in (MachineLayout.from_machine(machine) if layout is None else layout).legs
     ]
 
 
