@@ -18,6 +18,7 @@ local one, (Rᵀ ṙ, γ̇).
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import casadi
@@ -64,7 +65,7 @@ class PoseChart:
         machine_model: The machine's Pinocchio model, whose joint indices the chart fills.
     """
 
-    _SHARED: dict = {}  # topology → (packed Function, its output blocks, {samples: buffer})
+    _SHARED: dict = {}  # topology → (packed Function, its output blocks, {(thread, samples): buffer})
 
     def __init__(self, machine_model: MachineModel):
         model = machine_model.model
@@ -121,8 +122,9 @@ class PoseChart:
 
     def _buffer(self, m: int):
         """Inputs, output and call of the packed chart mapped over m samples (CasADi's FunctionBuffer,
-        shared by the charts of one topology: each call sets every input first)."""
-        if m not in self._buffers:
+        shared by the charts of one topology in one thread: each call sets every input first)."""
+        key = (threading.get_ident(), m)  # a thread of its own keeps buffers of its own
+        if key not in self._buffers:
             function = self._packed.map(m)
             buffer, call = function.buffer()
             poses, rates = np.zeros((m, 3)), np.zeros((m, 3))  # column-major 3 x m
@@ -132,8 +134,8 @@ class PoseChart:
             buffer.set_arg(1, memoryview(rates))
             buffer.set_arg(2, memoryview(geometry))
             buffer.set_res(0, memoryview(output))
-            self._buffers[m] = (function, buffer, call, poses, rates, geometry, output)
-        return self._buffers[m]
+            self._buffers[key] = (function, buffer, call, poses, rates, geometry, output)
+        return self._buffers[key]
 
     def samples(self, poses: np.ndarray, rates: np.ndarray) -> ChartSamples:
         """The chart at each row of ``poses`` and ``rates``, both shape (m, 3)."""
