@@ -20,8 +20,7 @@ import casadi
 import numpy as np
 import pytest
 
-from pneuvib.cli.main import main
-from pneuvib.optimisation.design_problem import DesignProblem, Target
+from pneuvib.optimisation.design_problem import DesignProblem
 from pneuvib.optimisation.design_space import DesignSpace
 from pneuvib.optimisation.leg_constraints import leg_layout_values
 from pneuvib.optimisation.machine_residual import MachineResidual

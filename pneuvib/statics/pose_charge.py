@@ -25,7 +25,6 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.exceptions import InvalidParameterError, UnreachablePoseError
-from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.gas_spring import GasSpring
