@@ -1,4 +1,4 @@
-"""``pneuvib optimize``: gradient-based design of F0, Δφ and k on the periodic steady state."""
+"""``pneuvib optimize``: gradient-based design of the drive, the supports and the machine itself on the periodic steady state."""
 
 from __future__ import annotations
 
@@ -32,7 +32,8 @@ def add_parser(subparsers) -> None:
     """Register the command."""
     parser = subparsers.add_parser(
         "optimize",
-        help="optimise force amplitude, phase and stiffness on the periodic steady state (CasADi + IPOPT)",
+        help="design the drive, the supports and the machine itself on the periodic steady state: the paper's "
+        "problem, a target ellipse, or conveying (CasADi + IPOPT)",
         description="Solve the periodic orbit and the design together as one CasADi NLP with IPOPT. "
         "'paper': maximise the CM's x-amplitude (or the major semi-axis) within a box around "
         "nominal, as the paper's ADAMS study; 'target': match a wanted ellipse within the stroke, "
@@ -51,7 +52,7 @@ def add_parser(subparsers) -> None:
                         "drive.force_amplitude,drive.phase_offset,supports.stiffness); also supports.damping, "
                         "drive.frequency, and the machine itself: legs.<name>.bore, legs.<name>.base_x, "
                         "legs.<name>.platform_x, geometry.pivot_height, pneumatics.supply_pressure, legs.<name>.stiffness, "
-                        "legs.<name>.charge_pressure, legs.<name>.force_amplitude, legs.<name>.phase")
+                        "legs.<name>.charge_pressure, legs.<name>.rod_pressure, legs.<name>.force_amplitude, legs.<name>.phase")
     parser.add_argument("--bound", action="append", default=[], metavar="KEY=LO:HI", help="bounds of a varied key, SI units "
                         "(repeatable); the defaults: the problem's limits for the drive and supports, and for the machine "
                         "bores Ø16-Ø125 mm, pivots on their own half of their plates, the pivot height 0.5-1.5 H0, the "
