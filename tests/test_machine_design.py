@@ -20,7 +20,7 @@ import casadi
 import numpy as np
 import pytest
 
-from pneuvib.optimisation.design_problem import DesignProblem
+from pneuvib.optimisation.design_problem import DesignProblem, Target
 from pneuvib.optimisation.design_space import DesignSpace
 from pneuvib.optimisation.leg_constraints import leg_layout_values
 from pneuvib.optimisation.machine_residual import MachineResidual
@@ -137,3 +137,19 @@ def test_a_saved_machine_design_meets_what_the_optimiser_reported(tmp_path):
 def test_bad_design_variables_exit_2(arguments, key):
     completed = run("optimize", *arguments)
     assert completed.returncode == 2 and key in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
+
+
+def test_a_support_bore_keeps_the_stiffness_within_its_springs_reach(reference_machine):
+    """With the supports' bores varied beside k, the designed k is one that each support's charge
+    pressure reaches at its designed bore (the gas spring charged for it exists)."""
+    from pneuvib.pneumatics.gas_spring import GasSpring
+
+    keys = ["force_amplitude", "phase_offset", "stiffness", "legs.leg1.bore", "legs.leg4.bore"]
+    problem = DesignProblem(reference_machine, variables=keys)
+    result = problem.solve_target(Target(2.5e-3, 0.5e-3, 0.0), starts=1)
+    assert result.success
+    designed = reference_machine.with_overrides(result.overrides)
+    for name in ("leg1", "leg4"):
+        leg = next(leg for leg in designed.legs if leg.name == name)
+        spring = GasSpring.of_leg(designed, leg)  # raises when k is beyond the charges' reach
+        assert spring.stiffness == pytest.approx(result.design["stiffness"], rel=1e-9)

@@ -48,8 +48,8 @@ from pneuvib.machine.parameters import Machine
 from pneuvib.optimisation.conveying_goal import ConveyingGoal
 from pneuvib.optimisation.design_space import PLAUSIBLE_BORES, DesignSpace, default_machine_bounds, machine_value, variable_name
 from pneuvib.kinematics.inverse_kinematics import InverseKinematics
-from pneuvib.optimisation.leg_constraints import (INCLINATION_RANGE, MAX_CONDITION, ConditionNumbers, LegLayoutConstraints, closed_length,
-                                                  leg_layout_values)
+from pneuvib.optimisation.leg_constraints import (INCLINATION_RANGE, MAX_CONDITION, ConditionNumbers, LegLayoutConstraints, SpringRanges,
+                                                  closed_length, leg_layout_values, spring_ranges)
 from pneuvib.optimisation.machine_residual import MachineResidual
 from pneuvib.pneumatics.actuator_supply import max_force, max_force_amplitude
 from pneuvib.pneumatics.gas_spring import GasSpring
@@ -326,7 +326,11 @@ class DesignProblem:
         self.machine_residual = MachineResidual(self.orbit, self.space) if self.machine_variables else None
         self.layout_varies = any(re.search(r"\.(bore|base_x|platform_x|pivot_height)$", n) for n in self.machine_variables)
         self.supply_varies = any(re.search(r"(supply_pressure|\.bore|\.force_amplitude)$", n) for n in self.machine_variables)
+        # legs whose spring follows k and whose bore varies: k must stay within their reach
+        self.following_legs = tuple(leg.name for leg in machine.legs if leg.stiffness is None and leg.charge_pressure is None
+                                    and f"legs.{leg.name}.bore" in self.machine_variables) if "stiffness" in self.variables else ()
         # CasADi holds its callbacks by reference: they live as long as the problem
+        self.spring_ranges = SpringRanges(self.space, self.following_legs) if self.following_legs else None
         self.layout_constraints = LegLayoutConstraints(self.space) if self.layout_varies else None
         self.condition_numbers = ConditionNumbers(self.space, self.orbit.samples) if self.layout_varies else None
         # bounds honoured exactly (IPOPT relaxes them by 1e-8 by default): a design never exceeds its supply limit
@@ -373,10 +377,19 @@ class DesignProblem:
     def physical_limits(self) -> dict:
         """The target problem's bounds: the supply (0 <= F0 <= F_max/2; when the supply or the
         actuators vary, a constraint instead, and F0 up to what the cylinders' rating can push),
-        any phase, and the stiffness range the supports' pressure range allows; c and ω within
+        any phase, and the stiffness range the supports' pressure range allows (for a leg whose
+        bore varies, over all its bores, its reach at its bore a constraint); c and ω within
         ±50 % if designed; machine values within their plausible limits (``default_machine_bounds``);
         ``limits`` replace them."""
-        supports = [GasSpring.of_leg(self.machine, leg).stiffness_range() for leg in self.machine.legs]
+        lowest = self.machine.pneumatics.atmospheric_pressure  # a charge every spring takes: its range is the same
+        supports = []
+        for leg in self.machine.legs:
+            if leg.name in self.following_legs:  # its reach at its bore is a constraint; here, over all its bores
+                small, large = self.limits.get(f"legs.{leg.name}.bore", default_machine_bounds(self.machine, f"legs.{leg.name}.bore"))
+                supports.append((GasSpring.of_leg(self.machine, replace(leg, bore=small), charge_pressure=lowest).stiffness_range()[0],
+                                 GasSpring.of_leg(self.machine, replace(leg, bore=large), charge_pressure=lowest).stiffness_range()[1]))
+            else:
+                supports.append(GasSpring.of_leg(self.machine, leg).stiffness_range())
         if self.supply_varies:
             largest = max(PLAUSIBLE_BORES[1], *(leg.bore for leg in self.machine.legs if leg.is_actuator))
             force = (0.0, self.machine.pneumatics.max_pressure * math.pi * largest**2 / 8.0)
@@ -571,6 +584,12 @@ class DesignProblem:
                     if 2.0 * force > max_force(designed, leg) * (1.0 - 1e-4):
                         found.append(f"{leg.name}'s supply: 2 F0 = {2 * force:.1f} N = p_supply A at "
                                      f"{designed.pneumatics.supply_pressure / 1e5:.3g} bar gauge on Ø{leg.bore * 1e3:.1f} mm")
+        if self.following_legs:
+            stiffness = result.design["stiffness"]
+            for name, (low, high) in zip(self.following_legs, spring_ranges(designed, self.following_legs).reshape(-1, 2)):
+                for edge, word in ((low, "lowest"), (high, "highest")):
+                    if abs(stiffness - edge) < 1e-6 * edge:
+                        found.append(f"{name}'s spring at the {word} stiffness its charge reaches at its bore ({edge / 1e3:.1f} N/mm)")
         if self.layout_varies:
             inclinations, spare = leg_layout_values(designed)
             for leg, angle, length in zip(designed.legs, inclinations, spare):
@@ -723,6 +742,12 @@ class DesignProblem:
             constraints.append(margins)
             lower.append(np.zeros(margins.numel()))
             upper.append(np.full(margins.numel(), np.inf))
+        if self.following_legs and stroke_limits:  # k within reach of the springs whose bores vary
+            ranges = self.spring_ranges(self.machine_values(s))
+            stiffness = self.parameters(s)[2]
+            constraints.append(casadi.vertcat(stiffness - ranges[0::2], ranges[1::2] - stiffness))
+            lower.append(np.zeros(2 * len(self.following_legs)))
+            upper.append(np.full(2 * len(self.following_legs), np.inf))
         if self.layout_varies:
             legs = len(self.machine.legs)
             constraints.append(self.layout_constraints(self.machine_values(s)))

@@ -9,6 +9,9 @@
   ISO 15552 cylinders with a rear clevis and a rod clevis (Ø32: 154 mm, Ø40:
   170 mm); the cylinder's stroke is the legs' stroke range. The spare length
   L0 + s_min − (dead + s_max − s_min) stays ≥ 0.
+* **Spring range**: a leg that follows the common stiffness k must reach it by
+  its charge pressure, so when its bore varies, k stays within the range its
+  gas spring reaches at that bore (atmospheric to ``pneumatics.max_pressure``).
 * **Condition number** of the dimensionless leg-rate Jacobian along the orbit
   (:meth:`InverseKinematics.condition`) below a stated bound, by default
   ``MAX_CONDITION``, 10 (the reference machine: 1.9), away from singular poses.
@@ -29,6 +32,7 @@ from pneuvib.kinematics.inverse_kinematics import InverseKinematics
 from pneuvib.machine.layout import MachineLayout
 from pneuvib.machine.parameters import Machine
 from pneuvib.optimisation.design_space import DesignSpace
+from pneuvib.pneumatics.gas_spring import GasSpring
 
 INCLINATION_RANGE = (math.radians(30.0), math.radians(60.0))  # [rad] from the horizontal
 DEAD_LENGTH = 0.09  # [m]
@@ -97,3 +101,24 @@ class ConditionNumbers(JacobianCallback):
             d_y[np.arange(self.samples), 3 * np.arange(self.samples) + k] = (self._numbers(up, g) - self._numbers(down, g)) / (2 * POSE_STEP)
         d_g = self.space.derivative(lambda values: self._numbers(poses, values), g)
         return value, [d_y, d_g]
+
+
+def spring_ranges(machine: Machine, legs) -> np.ndarray:
+    """(lowest, highest) stiffness [N/m] each of ``legs`` (names) reaches by its charge pressure, flattened."""
+    by_name = {leg.name: leg for leg in machine.legs}
+    lowest = machine.pneumatics.atmospheric_pressure  # a charge every spring takes; its range does not depend on it
+    return np.concatenate([GasSpring.of_leg(machine, by_name[name], charge_pressure=lowest).stiffness_range() for name in legs])
+
+
+class SpringRanges(JacobianCallback):
+    """CasADi Function 'spring_ranges': g → (k_low, k_high) of each leg that follows k, flattened [N/m]."""
+
+    def __init__(self, space: DesignSpace, legs):
+        self.space, self.legs = space, tuple(legs)
+        super().__init__("spring_ranges", [len(space.variables)], 2 * len(self.legs), self._evaluate)
+
+    def _values(self, g):
+        return spring_ranges(self.space.machine_at(g), self.legs)
+
+    def _evaluate(self, g: np.ndarray):
+        return self._values(g), [self.space.derivative(self._values, g)]
