@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.machine_file import load_machine, reference_machine_path
 from pneuvib.machine.parameters import Machine
+from pneuvib.machine.spatial_machine import SpatialMachine
 
 
 def add_machine_options(parser: argparse.ArgumentParser) -> None:
@@ -26,9 +28,18 @@ def add_machine_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def machine_from_options(args: argparse.Namespace) -> Machine:
-    """The machine the options name, with the overrides applied."""
-    return load_machine(args.machine, args.overrides)
+def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> Machine:
+    """The machine the options name, with the overrides applied.
+
+    Raises:
+        InvalidParameterError: A spatial machine (``mobility = "spatial"``) for a command that takes
+            planar machines only (every command but ``urdf``, so far).
+    """
+    machine = load_machine(args.machine, args.overrides)
+    if isinstance(machine, SpatialMachine) and not spatial:
+        raise InvalidParameterError("mobility", machine.mobility, "a planar machine for this command: so far spatial machines "
+                                    "have their description and URDF (pneuvib urdf); their dynamics are to come")
+    return machine
 
 
 def machine_label(args: argparse.Namespace) -> str:

@@ -82,8 +82,26 @@ def vector_loop(base_x, base_z, pivot_x, pivot_z, x, z, cos_tilt, sin_tilt):
     return x + arm_x - base_x, z + arm_z - base_z
 
 
+class LegFrame:
+    """What every placed leg has, planar or spatial: its description ``leg``, and its pivots
+    ``reference_length`` apart along its frame's z."""
+
+    leg: Leg
+    reference_length: float
+
+    @property
+    def name(self) -> str:
+        """The leg's name."""
+        return self.leg.name
+
+    @property
+    def tip_in_piston(self) -> np.ndarray:
+        """The leg's platform-side pivot in the piston frame [m], shape (3,)."""
+        return np.array([0.0, 0.0, self.reference_length])
+
+
 @dataclass(frozen=True)
-class LegLayout:
+class LegLayout(LegFrame):
     """One leg placed in the world.
 
     Attributes:
@@ -110,16 +128,6 @@ class LegLayout:
     rod_radius: float
     cylinder: RigidBody
     piston: RigidBody
-
-    @property
-    def name(self) -> str:
-        """The leg's name."""
-        return self.leg.name
-
-    @property
-    def tip_in_piston(self) -> np.ndarray:
-        """The leg's platform-side pivot in the piston frame [m], shape (3,)."""
-        return np.array([0.0, 0.0, self.reference_length])
 
     def vector(self, x, z, cos_tilt, sin_tilt):
         """:func:`vector_loop` of this leg: (d_x, d_z) from its base pivot to its platform pivot [m]."""
@@ -180,28 +188,31 @@ def _leg_layout(machine: Machine, leg: Leg) -> LegLayout:
     dx = leg.platform_x - leg.base_x
     dz = machine.geometry.pivot_height
     length = math.hypot(dx, dz)
-    radius = leg.bore / 2.0
-    barrel = BARREL_FRACTION * length
-    rod_start = ROD_START_FRACTION * length
-    rod = length - rod_start
-    masses = machine.leg_masses
+    bodies = leg_bodies(length, leg.bore, machine.leg_masses)
     return LegLayout(
         leg=leg,
         base_pivot_in_world=np.array([leg.base_x, leg.depth_y, 0.0]),
         platform_pivot_in_platform=np.array([leg.platform_x, leg.depth_y, 0.0]),
         reference_length=length,
         pitch=math.atan2(dx, dz),
-        barrel_length=barrel,
-        rod_start=rod_start,
-        rod_radius=ROD_RADIUS_FRACTION * leg.bore,
-        cylinder=RigidBody(
-            mass=masses.cylinder,
-            com=np.array([0.0, 0.0, barrel / 2.0]),
-            inertia=tube_inertia(masses.cylinder, radius, barrel),
-        ),
-        piston=RigidBody(
-            mass=masses.piston,
-            com=np.array([0.0, 0.0, rod_start + rod / 2.0]),
-            inertia=rod_inertia(masses.piston, ROD_RADIUS_FRACTION * leg.bore, rod),
-        ),
+        **bodies,
     )
+
+
+def leg_bodies(length: float, bore: float, masses) -> dict:
+    """A leg's barrel and piston along its axis (z from the base pivot) at its reference length:
+    ``barrel_length``, ``rod_start``, ``rod_radius`` [m] and the ``cylinder`` and ``piston``
+    bodies (see the module's assumptions); planar and spatial legs alike."""
+    radius = bore / 2.0
+    barrel = BARREL_FRACTION * length
+    rod_start = ROD_START_FRACTION * length
+    rod = length - rod_start
+    return {
+        "barrel_length": barrel,
+        "rod_start": rod_start,
+        "rod_radius": ROD_RADIUS_FRACTION * bore,
+        "cylinder": RigidBody(mass=masses.cylinder, com=np.array([0.0, 0.0, barrel / 2.0]),
+                              inertia=tube_inertia(masses.cylinder, radius, barrel)),
+        "piston": RigidBody(mass=masses.piston, com=np.array([0.0, 0.0, rod_start + rod / 2.0]),
+                            inertia=rod_inertia(masses.piston, ROD_RADIUS_FRACTION * bore, rod)),
+    }

@@ -17,9 +17,10 @@ from pathlib import Path
 from typing import Any, Optional, Union
 
 from pneuvib.atomic_file import atomic_path
-from pneuvib.exceptions import MachineFileError
+from pneuvib.exceptions import InvalidParameterError, MachineFileError
 from pneuvib.machine import schema
 from pneuvib.machine.parameters import Machine
+from pneuvib.machine.spatial_machine import MOBILITIES, SpatialMachine
 
 REFERENCE_MACHINE_FILE = "reference_machine.toml"
 
@@ -41,7 +42,8 @@ def load_machine(
             strings, e.g. ``["supports.stiffness=7e4"]``.
 
     Returns:
-        The validated, immutable machine description.
+        The validated, immutable machine description (a :class:`SpatialMachine` for a file that
+        says ``mobility = "spatial"``).
 
     Raises:
         MachineFileError: The file cannot be read or is not valid TOML.
@@ -106,14 +108,34 @@ def save_machine(
     return machine
 
 
-def machine_from_dict(data: Mapping[str, Any]) -> Machine:
-    """Build a validated :class:`Machine` from nested plain data shaped like the file."""
-    return schema.build(Machine, data)
+def machine_from_dict(data: Mapping[str, Any]) -> Union[Machine, SpatialMachine]:
+    """Build a validated :class:`Machine` from nested plain data shaped like the file; a
+    :class:`SpatialMachine` when the data say ``mobility = "spatial"``.
+
+    Raises:
+        InvalidParameterError: ``mobility`` is neither "planar" (the default) nor "spatial".
+    """
+    root = machine_class(data)
+    if root is Machine and "mobility" in data:
+        data = {key: value for key, value in data.items() if key != "mobility"}  # "planar", the planar machine's only one
+    return schema.build(root, data)
+
+
+def machine_class(data: Mapping[str, Any]) -> type:
+    """:class:`Machine` or :class:`SpatialMachine`, by the data's ``mobility``.
+
+    Raises:
+        InvalidParameterError: Another ``mobility``.
+    """
+    mobility = data.get("mobility", "planar")
+    if mobility not in MOBILITIES:
+        raise InvalidParameterError("mobility", mobility, "one of " + ", ".join(repr(m) for m in MOBILITIES))
+    return SpatialMachine if mobility == "spatial" else Machine
 
 
 def apply_overrides(data: Mapping[str, Any], overrides: Union[Mapping[str, Any], Iterable[str]]) -> dict:
     """A deep copy of machine data with dotted-key overrides applied (see :func:`schema.apply_overrides`)."""
-    return schema.apply_overrides(Machine, data, overrides)
+    return schema.apply_overrides(machine_class(data), data, overrides)
 
 
 def parameter_unit(key: str) -> str:

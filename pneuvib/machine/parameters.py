@@ -95,8 +95,25 @@ class Geometry:
     pivot_height: float = parameter("m", POSITIVE)
 
 
+class Cylinder:
+    """What every leg is, planar or spatial: a cylinder of a ``bore``, driven when it has an ``actuator``."""
+
+    bore: float
+    actuator: Optional[str]
+
+    @property
+    def is_actuator(self) -> bool:
+        """True for a driven leg."""
+        return self.actuator is not None
+
+    @property
+    def piston_area(self) -> float:
+        """Piston area of the bore [m²]."""
+        return math.pi * self.bore**2 / 4.0
+
+
 @dataclass(frozen=True)
-class Leg:
+class Leg(Cylinder):
     """One piston-cylinder leg: revolute at the base, prismatic, revolute at the platform.
 
     Attributes:
@@ -146,15 +163,6 @@ class Leg:
                     raise InvalidParameterError(f"legs.{self.name}.{key}", getattr(self, key), "a value on an actuator leg only "
                                                 "(actuator = 'lead' or 'lag')")
 
-    @property
-    def is_actuator(self) -> bool:
-        """True for a driven leg."""
-        return self.actuator is not None
-
-    @property
-    def piston_area(self) -> float:
-        """Piston area of the bore [m²]."""
-        return math.pi * self.bore**2 / 4.0
 
 
 @dataclass(frozen=True)
@@ -255,8 +263,8 @@ class Drive:
         force_amplitude: F0 [N].
         phase_offset: Δφ, the lag of the lagging actuator [rad].
         frequency: Drive frequency f, ω = 2π f [Hz].
-        eq47_force_amplitude: F0 of the paper's Eq. (47) [N].
-        eq47_phase: Phase of the paper's Eq. (47) [rad].
+        eq47_force_amplitude: F0 of the paper's Eq. (47) [N] (optional: the paper's comparison only).
+        eq47_phase: Phase of the paper's Eq. (47) [rad] (optional, likewise).
         model: ``"ideal"`` forces, or ``"chamber"``: each actuator's force
             comes from its cap-chamber pressure, fed by a valve that tracks
             the ideal force (:mod:`pneuvib.pneumatics.chamber_drive`).
@@ -265,8 +273,8 @@ class Drive:
     force_amplitude: float = parameter("N", NON_NEGATIVE)
     phase_offset: float = parameter("rad", FINITE)
     frequency: float = parameter("Hz", POSITIVE)
-    eq47_force_amplitude: float = parameter("N", NON_NEGATIVE)
-    eq47_phase: float = parameter("rad", FINITE)
+    eq47_force_amplitude: Optional[float] = parameter("N", NON_NEGATIVE, default=None)
+    eq47_phase: Optional[float] = parameter("rad", FINITE, default=None)
     model: str = parameter("", one_of("ideal", "chamber"), default="ideal")
 
     @property

@@ -13,10 +13,11 @@ from __future__ import annotations
 import copy
 import dataclasses
 import functools
+import math
 import tomllib
 import typing
 from collections.abc import Iterable, Mapping
-from typing import Any, Union
+from typing import Any, Optional, Union
 
 from pneuvib.exceptions import InvalidParameterError, MissingKeyError, OverrideSyntaxError, UnknownKeyError
 
@@ -104,8 +105,16 @@ def _optional_inner(field_type):
 
 def _item_type(field_type):
     """The item dataclass of a ``tuple[Item, ...]`` field, else None."""
-    if typing.get_origin(field_type) is tuple:
+    if typing.get_origin(field_type) is tuple and dataclasses.is_dataclass(typing.get_args(field_type)[0]):
         return typing.get_args(field_type)[0]
+    return None
+
+
+def _vector_size(field_type) -> Optional[int]:
+    """n for a ``tuple[float, ..., float]`` (n floats) field, a vector such as a 3-D point; else None."""
+    arguments = typing.get_args(field_type)
+    if typing.get_origin(field_type) is tuple and arguments and all(a is float for a in arguments):
+        return len(arguments)
     return None
 
 
@@ -169,6 +178,12 @@ def _convert(field_type, value: Any, key: str, field: dataclasses.Field):
 
 
 def _check_type(field_type, value: Any, key: str):
+    size = _vector_size(field_type)
+    if size is not None:
+        if not (isinstance(value, (list, tuple)) and len(value) == size
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
+            raise InvalidParameterError(key, value, f"an array of {size} finite numbers, e.g. [0.1, -0.2, 0.0]")
+        return tuple(float(v) for v in value)
     if field_type is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise InvalidParameterError(key, value, "a number")

@@ -19,6 +19,15 @@ The tree (world z-up, motion in the x–z plane):
   position is the stroke: leg length minus reference length [m].
 * One ``<drake:ball_constraint>`` per leg pins the piston tip to its pivot on
   the platform.
+
+A spatial machine (:class:`~pneuvib.machine.spatial_machine.SpatialMachine`)
+has the same base, a ``floating`` ``platform_joint`` (Pinocchio's free flyer;
+Drake warns and leaves the body free) from the base to the platform at
+(0, 0, H0), and for each leg a universal joint at its base pivot,
+``<leg>_base_x`` and ``<leg>_base_y`` (revolutes about the leg frame's x and y,
+with the ``<leg>_cross`` link between them), then ``<leg>_slide`` along its z;
+the ball constraints close the loops at the platform pivots (18 equations
+for six legs).
 """
 
 from __future__ import annotations
@@ -34,6 +43,8 @@ from lxml import etree
 from pneuvib.atomic_file import atomic_path
 from pneuvib.machine.layout import LegLayout, MachineLayout, RigidBody, plate_size
 from pneuvib.machine.parameters import Machine, StrokeLimits
+from pneuvib.machine.spatial_layout import SpatialLayout, SpatialLegLayout
+from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.urdf.ball_constraint import DRAKE_NAMESPACE, BallConstraint
 
 WORLD_LINK = "world"
@@ -65,23 +76,8 @@ def machine_urdf(machine: Machine, layout: Optional[MachineLayout] = None) -> yo
     """The machine's kinematic tree as a yourdfpy URDF (without the loop closures); ``layout``, its
     bodies placed, if already made."""
     layout = MachineLayout.from_machine(machine) if layout is None else layout
-    materials = [
-        yourdfpy.Material(name=role, color=yourdfpy.Color(rgba=np.array(rgba)))
-        for role, rgba in COLOURS.items()
-    ]
-    links = [
-        yourdfpy.Link(name=WORLD_LINK),
-        yourdfpy.Link(
-            name=BASE_LINK,
-            visuals=[
-                _box_visual(
-                    "base_plate",
-                    plate_size(machine.base),
-                    _transform(xyz=(0.0, 0.0, -machine.base.thickness / 2.0)),
-                    "base",
-                )
-            ],
-        ),
+    materials, links, joints = _base_elements(machine)
+    links += [
         yourdfpy.Link(name="platform_carriage"),
         yourdfpy.Link(
             name=PLATFORM_LINK,
@@ -89,8 +85,7 @@ def machine_urdf(machine: Machine, layout: Optional[MachineLayout] = None) -> yo
             visuals=[_box_visual("platform_plate", plate_size(machine.platform), np.eye(4), "platform")],
         ),
     ]
-    joints = [
-        yourdfpy.Joint(name="world_to_base", type="fixed", parent=WORLD_LINK, child=BASE_LINK, origin=np.eye(4)),
+    joints += [
         yourdfpy.Joint(
             name=PLATFORM_JOINT,
             type="planar",
@@ -115,8 +110,57 @@ def machine_urdf(machine: Machine, layout: Optional[MachineLayout] = None) -> yo
     return yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
 
 
+def spatial_machine_urdf(machine: SpatialMachine) -> yourdfpy.URDF:
+    """A spatial machine's kinematic tree as a yourdfpy URDF (without the loop closures)."""
+    layout = SpatialLayout.from_machine(machine)
+    materials, links, joints = _base_elements(machine)
+    links.append(yourdfpy.Link(name=PLATFORM_LINK, inertial=_inertial(layout.platform),
+                               visuals=[_box_visual("platform_plate", plate_size(machine.platform), np.eye(4), "platform")]))
+    joints.append(yourdfpy.Joint(name=PLATFORM_JOINT, type="floating", parent=BASE_LINK, child=PLATFORM_LINK,
+                                 origin=_transform(xyz=layout.platform_origin_in_world)))
+    for leg in layout.legs:
+        leg_links, leg_joints = _spatial_leg_elements(leg, machine.stroke_limits)
+        links += leg_links
+        joints += leg_joints
+    robot = yourdfpy.Robot(name="pneuvib_spatial", links=links, joints=joints, materials=materials)
+    return yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
+
+
+def _base_elements(machine) -> tuple[list, list, list]:
+    """(materials, [world, base] links, [world_to_base] joint): the base plate fixed to the world,
+    its top face at z = 0, planar and spatial machines alike."""
+    materials = [yourdfpy.Material(name=role, color=yourdfpy.Color(rgba=np.array(rgba))) for role, rgba in COLOURS.items()]
+    base_visual = _box_visual("base_plate", plate_size(machine.base), _transform(xyz=(0.0, 0.0, -machine.base.thickness / 2.0)), "base")
+    links = [yourdfpy.Link(name=WORLD_LINK), yourdfpy.Link(name=BASE_LINK, visuals=[base_visual])]
+    return materials, links, [yourdfpy.Joint(name="world_to_base", type="fixed", parent=WORLD_LINK, child=BASE_LINK, origin=np.eye(4))]
+
+
+def spatial_joint_names(leg_name: str) -> tuple[str, str, str]:
+    """(first universal revolute, second universal revolute, prismatic slide) of a spatial leg."""
+    return f"{leg_name}_base_x", f"{leg_name}_base_y", leg_joint_names(leg_name)[1]
+
+
+def _spatial_leg_elements(leg: SpatialLegLayout, strokes: StrokeLimits) -> tuple[list[yourdfpy.Link], list[yourdfpy.Joint]]:
+    """A spatial leg's links and joints: the universal joint and its cross, then the barrel and
+    piston as a planar leg's."""
+    first, second, _ = spatial_joint_names(leg.name)
+    origin = np.eye(4)
+    origin[:3, :3], origin[:3, 3] = leg.orientation, leg.base_pivot_in_world
+    limit = yourdfpy.Limit(effort=0.0, velocity=100.0, lower=-math.pi, upper=math.pi)
+    cross = f"{leg.name}_cross"
+    joints = [
+        yourdfpy.Joint(name=first, type="revolute", parent=BASE_LINK, child=cross, origin=origin, axis=np.array([1.0, 0.0, 0.0]), limit=limit),
+        yourdfpy.Joint(name=second, type="revolute", parent=cross, child=leg_link_names(leg.name)[0], origin=np.eye(4),
+                       axis=np.array([0.0, 1.0, 0.0]), limit=limit),
+        _slide_joint(leg, strokes),
+    ]
+    return [yourdfpy.Link(name=cross), *_leg_links(leg)], joints
+
+
 def loop_closures(machine: Machine, layout: Optional[MachineLayout] = None) -> list[BallConstraint]:
     """One ball constraint per leg: piston tip on the platform pivot (``layout``, if already made)."""
+    if isinstance(machine, SpatialMachine):
+        layout = SpatialLayout.from_machine(machine)
     return [
         BallConstraint(
             body_a=leg_link_names(leg.name)[1],
@@ -128,9 +172,10 @@ def loop_closures(machine: Machine, layout: Optional[MachineLayout] = None) -> l
     ]
 
 
-def urdf_string(machine: Machine) -> str:
-    """The complete URDF text of the machine, loop closures included."""
-    tree = machine_urdf(machine).write_xml()
+def urdf_string(machine: Union[Machine, SpatialMachine]) -> str:
+    """The complete URDF text of the machine, planar or spatial, loop closures included."""
+    spatial = isinstance(machine, SpatialMachine)
+    tree = (spatial_machine_urdf(machine) if spatial else machine_urdf(machine)).write_xml()
     old_root = tree.getroot()
     root = etree.Element(old_root.tag, attrib=dict(old_root.attrib), nsmap={"drake": DRAKE_NAMESPACE})
     root.extend(list(old_root))
@@ -141,7 +186,8 @@ def urdf_string(machine: Machine) -> str:
     header = (
         "<?xml version='1.0' encoding='utf-8'?>\n"
         "<!-- Generated by pneuvib (pneuvib.urdf.machine_urdf) from the machine description;"
-        " do not edit: run `pneuvib urdf` instead. World z-up; the mechanism moves in the x-z plane. -->\n"
+        " do not edit: run `pneuvib urdf` instead. World z-up; "
+        + ("a spatial mechanism (6 DOF). -->\n" if spatial else "the mechanism moves in the x-z plane. -->\n")
     )
     return header + etree.tostring(root, pretty_print=True, encoding="unicode")
 
@@ -155,59 +201,55 @@ def write_urdf(machine: Machine, path: Union[str, Path]) -> Path:
 
 
 def _leg_elements(leg: LegLayout, strokes: StrokeLimits) -> tuple[list[yourdfpy.Link], list[yourdfpy.Joint]]:
+    cylinder_link = leg_link_names(leg.name)[0]
+    pivot_joint = leg_joint_names(leg.name)[0]
+    pivot = yourdfpy.Joint(
+        name=pivot_joint,
+        type="revolute",
+        parent=BASE_LINK,
+        child=cylinder_link,
+        origin=_transform(xyz=leg.base_pivot_in_world, rpy=(0.0, leg.pitch, 0.0)),
+        axis=np.array([0.0, 1.0, 0.0]),
+        limit=yourdfpy.Limit(effort=0.0, velocity=100.0, lower=-math.pi, upper=math.pi),
+    )
+    return _leg_links(leg), [pivot, _slide_joint(leg, strokes)]
+
+
+def _leg_links(leg) -> list[yourdfpy.Link]:
+    """A leg's barrel and piston links, along its frame's z (planar and spatial legs alike)."""
     role = "actuator" if leg.leg.is_actuator else "support"
     cylinder_link, piston_link = leg_link_names(leg.name)
-    pivot_joint, slide_joint = leg_joint_names(leg.name)
     radius = leg.leg.bore / 2.0
     rod_length = leg.reference_length - leg.rod_start
-    links = [
+    return [
         yourdfpy.Link(
             name=cylinder_link,
             inertial=_inertial(leg.cylinder),
-            visuals=[
-                _cylinder_visual(
-                    f"{leg.name}_barrel", radius, leg.barrel_length, leg.barrel_length / 2.0, role
-                )
-            ],
+            visuals=[_cylinder_visual(f"{leg.name}_barrel", radius, leg.barrel_length, leg.barrel_length / 2.0, role)],
         ),
         yourdfpy.Link(
             name=piston_link,
             inertial=_inertial(leg.piston),
             visuals=[
-                _cylinder_visual(
-                    f"{leg.name}_rod",
-                    leg.rod_radius,
-                    rod_length,
-                    leg.rod_start + rod_length / 2.0,
-                    "rod",
-                ),
+                _cylinder_visual(f"{leg.name}_rod", leg.rod_radius, rod_length, leg.rod_start + rod_length / 2.0, "rod"),
                 _cylinder_visual(f"{leg.name}_piston_head", 0.9 * radius, 0.02, leg.rod_start, role),
             ],
         ),
     ]
-    joints = [
-        yourdfpy.Joint(
-            name=pivot_joint,
-            type="revolute",
-            parent=BASE_LINK,
-            child=cylinder_link,
-            origin=_transform(xyz=leg.base_pivot_in_world, rpy=(0.0, leg.pitch, 0.0)),
-            axis=np.array([0.0, 1.0, 0.0]),
-            limit=yourdfpy.Limit(effort=0.0, velocity=100.0, lower=-math.pi, upper=math.pi),
-        ),
-        yourdfpy.Joint(
-            name=slide_joint,
-            type="prismatic",
-            parent=cylinder_link,
-            child=piston_link,
-            origin=np.eye(4),
-            axis=np.array([0.0, 0.0, 1.0]),
-            limit=yourdfpy.Limit(
-                effort=1.0e4, velocity=10.0, lower=strokes.shortest, upper=strokes.longest
-            ),
-        ),
-    ]
-    return links, joints
+
+
+def _slide_joint(leg, strokes: StrokeLimits) -> yourdfpy.Joint:
+    """The prismatic joint along the leg: its position is the stroke [m]."""
+    cylinder_link, piston_link = leg_link_names(leg.name)
+    return yourdfpy.Joint(
+        name=f"{leg.name}_slide",
+        type="prismatic",
+        parent=cylinder_link,
+        child=piston_link,
+        origin=np.eye(4),
+        axis=np.array([0.0, 0.0, 1.0]),
+        limit=yourdfpy.Limit(effort=1.0e4, velocity=10.0, lower=strokes.shortest, upper=strokes.longest),
+    )
 
 
 def _transform(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) -> np.ndarray:

@@ -1,0 +1,86 @@
+"""A spatial machine's bodies placed at the reference pose: the platform level with its CM at
+(0, 0, H0), each leg from its base pivot to its platform pivot (world frame, z up).
+
+Each leg's frame at the base pivot has its z axis along the leg, toward the platform, and its
+x and y axes along the universal joint's two revolute axes: x = e_z × u normalised (horizontal;
+e_x × u for a vertical leg), y = u × x. The barrel and piston are placed along z as a planar leg's
+(:func:`pneuvib.machine.layout.leg_bodies`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pneuvib.machine.layout import LegFrame, RigidBody, box_inertia, leg_bodies, plate_size
+from pneuvib.machine.spatial_machine import SpatialLeg, SpatialMachine
+
+VERTICAL = 1e-9  # |e_z × u| below this: the leg is vertical, and its first axis is e_x's
+
+
+@dataclass(frozen=True)
+class SpatialLegLayout(LegFrame):
+    """One spatial leg placed in the world.
+
+    Attributes:
+        leg: The leg's description.
+        base_pivot_in_world: Base pivot [m], shape (3,).
+        platform_pivot_in_platform: Platform pivot in the platform frame [m], shape (3,).
+        orientation: The leg frame's axes in the world at the reference pose (columns: the
+            universal joint's first and second axes, and the leg's direction), shape (3, 3).
+        reference_length: Pivot-to-pivot length at the reference pose [m].
+        barrel_length, rod_start, rod_radius: The barrel and rod along the leg [m].
+        cylinder, piston: Mass properties in the leg frame (the piston's at zero stroke).
+    """
+
+    leg: SpatialLeg
+    base_pivot_in_world: np.ndarray
+    platform_pivot_in_platform: np.ndarray
+    orientation: np.ndarray
+    reference_length: float
+    barrel_length: float
+    rod_start: float
+    rod_radius: float
+    cylinder: RigidBody
+    piston: RigidBody
+
+
+
+@dataclass(frozen=True)
+class SpatialLayout:
+    """Every body of a spatial machine placed at the reference pose.
+
+    Attributes:
+        machine: The description.
+        platform_origin_in_world: The platform CM at the reference pose [m], shape (3,).
+        platform: The platform's mass properties in its own frame.
+        legs: Each leg, in machine order.
+    """
+
+    machine: SpatialMachine
+    platform_origin_in_world: np.ndarray
+    platform: RigidBody
+    legs: tuple[SpatialLegLayout, ...]
+
+    @classmethod
+    def from_machine(cls, machine: SpatialMachine) -> "SpatialLayout":
+        platform = machine.platform
+        return cls(machine=machine, platform_origin_in_world=np.array([0.0, 0.0, machine.geometry.pivot_height]),
+                   platform=RigidBody(mass=platform.mass, com=np.zeros(3), inertia=box_inertia(platform.mass, plate_size(platform))),
+                   legs=tuple(_leg_layout(machine, leg) for leg in machine.legs))
+
+
+def _leg_layout(machine: SpatialMachine, leg: SpatialLeg) -> SpatialLegLayout:
+    vector = np.array(machine.leg_vector(leg))
+    length = float(np.linalg.norm(vector))
+    direction = vector / length
+    first = np.cross([0.0, 0.0, 1.0], direction)
+    if np.linalg.norm(first) < VERTICAL:
+        first = np.cross([1.0, 0.0, 0.0], direction)
+    first /= np.linalg.norm(first)
+    second = np.cross(direction, first)
+    return SpatialLegLayout(leg=leg, base_pivot_in_world=np.array(leg.base), platform_pivot_in_platform=np.array(leg.platform),
+                            orientation=np.column_stack([first, second, direction]), reference_length=length,
+                            **leg_bodies(length, leg.bore, machine.leg_masses))
+

@@ -1,0 +1,91 @@
+"""A spatial (6-DOF) machine: a platform on universal–prismatic–spherical legs placed in 3-D.
+
+A spatial machine file says ``mobility = "spatial"`` at its top and gives each
+leg in 3-D: ``base = [x, y, z]``, the base pivot in the world frame [m], and
+``platform = [x, y, z]``, the platform pivot in the platform frame [m] (its
+origin the platform's CM, its axes the world's at the reference pose). At the
+reference pose the platform is level with its CM at (0, 0,
+``geometry.pivot_height``) and every spring is at rest. World frame z up. The
+other sections are the planar file's (platform, base, geometry, leg masses,
+supports, drive, stroke limits, pneumatics); the planar machine's paper
+sections do not apply.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+from pneuvib.exceptions import InvalidParameterError
+from pneuvib.machine.parameters import (
+    POSITIVE, Cylinder, Drive, Geometry, LegMasses, Plate, Platform, Pneumatics, StrokeLimits, Supports, one_of, parameter,
+)
+
+MOBILITIES = ("planar", "spatial")
+
+
+@dataclass(frozen=True)
+class SpatialLeg(Cylinder):
+    """One leg of a spatial machine: universal at the base, prismatic, spherical at the platform.
+
+    Attributes:
+        name: Unique name.
+        base: The base pivot in the world frame [m].
+        platform: The platform pivot in the platform frame [m].
+        bore: Cylinder bore diameter [m].
+        actuator: ``"lead"`` for F0 (sin ωt + 1), ``"lag"`` for F0 (sin(ωt − Δφ) + 1), or None for
+            a support.
+    """
+
+    name: str = parameter("")
+    base: tuple[float, float, float] = parameter("m")
+    platform: tuple[float, float, float] = parameter("m")
+    bore: float = parameter("m", POSITIVE)
+    actuator: Optional[str] = parameter("", one_of("lead", "lag"), default=None)
+
+
+
+@dataclass(frozen=True)
+class SpatialMachine:
+    """A complete spatial machine description, as read from a machine file with
+    ``mobility = "spatial"`` (see the module).
+
+    Attributes:
+        mobility: ``"spatial"``.
+        platform, base: The plates (their length along x, width along y).
+        geometry: ``pivot_height``, the platform CM's height at the reference pose [m].
+        legs: The legs.
+        leg_masses, supports, drive, stroke_limits, pneumatics: As in a planar machine.
+    """
+
+    mobility: str = parameter("", one_of("spatial"))
+    platform: Platform
+    base: Plate
+    geometry: Geometry
+    legs: tuple[SpatialLeg, ...]
+    leg_masses: LegMasses
+    supports: Supports
+    drive: Drive
+    stroke_limits: StrokeLimits = StrokeLimits()
+    pneumatics: Pneumatics = Pneumatics()
+
+    def __post_init__(self):
+        """Pivots on their plates, unique leg names, legs of non-zero length.
+
+        Raises:
+            InvalidParameterError: Naming the leg's key.
+        """
+        names = [leg.name for leg in self.legs]
+        for leg in self.legs:
+            if names.count(leg.name) > 1:
+                raise InvalidParameterError(f"legs.{leg.name}.name", leg.name, "a name used by one leg only")
+            for key, point, plate in ((f"legs.{leg.name}.base", leg.base, self.base), (f"legs.{leg.name}.platform", leg.platform, self.platform)):
+                if not (abs(point[0]) <= plate.length / 2.0 and abs(point[1]) <= plate.width / 2.0):
+                    raise InvalidParameterError(key, list(point), f"a pivot on the plate, |x| <= {plate.length / 2.0:g} m and "
+                                                f"|y| <= {plate.width / 2.0:g} m")
+            if not self.leg_vector(leg) != (0.0, 0.0, 0.0):
+                raise InvalidParameterError(f"legs.{leg.name}", "length 0 m", "a leg length > 0 (base and platform pivots must differ)")
+
+    def leg_vector(self, leg: SpatialLeg) -> tuple[float, float, float]:
+        """From the base pivot to the platform pivot at the reference pose, world frame [m]."""
+        return tuple(p + c - b for p, c, b in zip(leg.platform, (0.0, 0.0, self.geometry.pivot_height), leg.base))

@@ -1,0 +1,86 @@
+"""Spatial machines, their description and URDF (issue #16's first part): checked against the
+machine file's own numbers, in Pinocchio and in Drake.
+
+* The example file (pneuvib/machine/spatial_example.toml) loads; bad vectors, pivots off their plates and
+  an unknown mobility exit 2 naming the key.
+* Its URDF in Pinocchio: a free flyer and 6 × (revolute, revolute, prismatic) joints, nq = 25,
+  nv = 24, six ball closures with 18 equations, closed at the reference configuration; each
+  leg's slide axis points from its base pivot to its platform pivot and its universal joint's
+  axes are perpendicular to it and to each other (the vector written here from the file).
+* In Drake: six ball constraints and 24 degrees of freedom, the platform left floating.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from conftest import REPOSITORY
+from pneuvib.machine import load_machine
+from pneuvib.model.assembly import closure_violation
+from pneuvib.model.closed_chain_model import ClosedChainModel
+from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, spatial_joint_names, urdf_string
+from test_cli import run
+
+EXAMPLE = REPOSITORY / "pneuvib" / "machine" / "spatial_example.toml"
+
+
+@pytest.fixture(scope="module")
+def spatial():
+    return load_machine(EXAMPLE)
+
+
+def test_the_urdf_in_pinocchio_against_the_file(spatial):
+    chain = ClosedChainModel.from_urdf(urdf_string(spatial))
+    model, data = chain.model, chain.model.createData()
+    assert model.joints[model.getJointId(PLATFORM_JOINT)].shortname() == "JointModelFreeFlyer"
+    assert (model.nq, model.nv, len(chain.constraint_models), chain.constraint_dimension) == (7 + 18, 6 + 18, 6, 18)
+    q = pin.neutral(model)
+    assert np.max(np.abs(closure_violation(chain, data, q))) < 1e-12
+    pin.forwardKinematics(model, data, q)
+    height = spatial.geometry.pivot_height
+    for leg in spatial.legs:
+        first, second, slide = (model.getJointId(name) for name in spatial_joint_names(leg.name))
+        vector = np.array(leg.platform) + [0.0, 0.0, height] - np.array(leg.base)  # from the file: base to platform pivot
+        axis = data.oMi[slide].rotation[:, 2]
+        assert np.allclose(axis, vector / np.linalg.norm(vector), atol=1e-12)
+        assert np.allclose(data.oMi[slide].translation, leg.base, atol=1e-12)
+        a1, a2 = data.oMi[first].rotation[:, 0], data.oMi[second].rotation[:, 1]
+        assert abs(a1 @ axis) < 1e-12 and abs(a2 @ axis) < 1e-12 and abs(a1 @ a2) < 1e-12
+
+
+def test_the_urdf_in_drake(spatial, tmp_path):
+    pytest.importorskip("pydrake", reason="drake is in the dev extra: pip install -e '.[dev]'")
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.framework import DiagramBuilder
+
+    path = tmp_path / "spatial.urdf"
+    assert run("urdf", "--machine", str(EXAMPLE), "--out", str(path)).returncode == 0
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=1e-4, discrete_contact_approximation="sap"), builder)
+    Parser(plant).AddModels(str(path))
+    plant.Finalize()
+    assert plant.num_constraints() == 6
+    assert plant.num_velocities() == 24  # the platform floating (6) and three joints per leg
+    assert plant.GetBodyByName("platform").is_floating_base_body()
+
+
+@pytest.mark.parametrize("override, key", [
+    ("legs.leg1.base=[0.1, 0.2]", "legs.leg1.base"),
+    ("legs.leg2.platform=[0.6, 0.0, 0.0]", "legs.leg2.platform"),
+    ("legs.leg3.base=[0.1, 0.9, 0.0]", "legs.leg3.base"),
+])
+def test_bad_spatial_legs_exit_2(override, key):
+    completed = run("urdf", "--machine", str(EXAMPLE), "--set", override, "--out", "/dev/null")
+    assert completed.returncode == 2 and key in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
+
+
+def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
+    other = tmp_path / "other.toml"
+    other.write_text(EXAMPLE.read_text().replace('mobility = "spatial"', 'mobility = "spherical"'))
+    completed = run("urdf", "--machine", str(other))
+    assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
+    completed = run("simulate", "--machine", str(EXAMPLE))
+    assert completed.returncode == 2 and "mobility" in completed.stderr and "pneuvib urdf" in completed.stderr
