@@ -84,3 +84,9 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
     completed = run("simulate", "--machine", str(EXAMPLE))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "pneuvib urdf" in completed.stderr
+
+
+def test_an_actuator_may_have_a_phase_of_its_own():
+    assert load_machine(EXAMPLE, ["legs.leg2.phase=0.3"]).legs[1].phase == 0.3
+    completed = run("urdf", "--machine", str(EXAMPLE), "--set", "legs.leg1.phase=0.3", "--out", "/dev/null")
+    assert completed.returncode == 2 and "legs.leg1.phase" in completed.stderr and "actuator" in completed.stderr
