@@ -8,9 +8,15 @@ machine file's own numbers, in Pinocchio and in Drake.
   leg's slide axis points from its base pivot to its platform pivot and its universal joint's
   axes are perpendicular to it and to each other (the vector written here from the file).
 * In Drake: six ball constraints and 24 degrees of freedom, the platform left floating.
+* The reference machine written as a spatial one (each planar leg at its depth y, universal at the
+  base and spherical at the platform, the platform a free flyer): its full-chain time simulation
+  gives the planar machine's ellipse, an independent model (another tree, other joints and
+  coordinates) of the same motion, and no motion out of the x–z plane.
 """
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 import pinocchio as pin
@@ -18,6 +24,7 @@ import pytest
 
 from conftest import REPOSITORY
 from pneuvib.machine import load_machine
+from pneuvib.machine.machine_file import machine_from_dict
 from pneuvib.model.assembly import closure_violation
 from pneuvib.model.closed_chain_model import ClosedChainModel
 from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, spatial_joint_names, urdf_string
@@ -82,11 +89,44 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     other.write_text(EXAMPLE.read_text().replace('mobility = "spatial"', 'mobility = "spherical"'))
     completed = run("urdf", "--machine", str(other))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
-    completed = run("simulate", "--machine", str(EXAMPLE))
+    completed = run("modes", "--machine", str(EXAMPLE))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "pneuvib urdf" in completed.stderr
+    completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic")
+    assert completed.returncode == 2 and "--method" in completed.stderr and "time or auto" in completed.stderr
 
 
 def test_an_actuator_may_have_a_phase_of_its_own():
     assert load_machine(EXAMPLE, ["legs.leg2.phase=0.3"]).legs[1].phase == 0.3
     completed = run("urdf", "--machine", str(EXAMPLE), "--set", "legs.leg1.phase=0.3", "--out", "/dev/null")
     assert completed.returncode == 2 and "legs.leg1.phase" in completed.stderr and "actuator" in completed.stderr
+
+
+def spatial_twin(planar) -> dict:
+    """The planar machine as a spatial machine file's data: each leg at its depth y."""
+    data = planar.to_dict()
+    legs = [{"name": leg["name"], "base": [leg["base_x"], leg["depth_y"], 0.0], "platform": [leg["platform_x"], leg["depth_y"], 0.0],
+             "bore": leg["bore"], **({"actuator": leg["actuator"]} if "actuator" in leg else {})} for leg in data["legs"]]
+    sections = ("platform", "base", "geometry", "leg_masses", "supports", "drive", "stroke_limits", "pneumatics")
+    return {"mobility": "spatial", **{key: data[key] for key in sections}, "legs": legs}
+
+
+def test_the_planar_machine_as_a_spatial_one_moves_as_the_planar_model(reference_machine, capsys):
+    from pneuvib.cli.main import main
+
+    twin = machine_from_dict(spatial_twin(reference_machine))
+    path = REPOSITORY / "pneuvib" / "machine" / "reference_machine.toml"
+    assert main(["simulate", "--machine", str(path), "--method", "time", "--json"]) == 0
+    planar = json.loads(capsys.readouterr().out)
+    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+
+    spatial = simulate_spatial_machine(twin).as_dict()
+    ellipse = planar["ellipse"]
+    assert spatial["cm"]["amplitude"][0] == pytest.approx(ellipse["xa"], rel=1e-6)
+    assert spatial["cm"]["amplitude"][2] == pytest.approx(ellipse["za"], rel=1e-6)
+    assert spatial["cm"]["phase"][0] == pytest.approx(ellipse["phase_x"], abs=1e-6)
+    assert spatial["cm"]["phase"][2] == pytest.approx(ellipse["phase_z"], abs=1e-6)
+    assert (spatial["ellipse"]["a"], spatial["ellipse"]["b"]) == (pytest.approx(ellipse["a"], rel=1e-6), pytest.approx(ellipse["b"], rel=1e-6))
+    assert spatial["cm"]["amplitude"][1] < 1e-12 and max(spatial["rotation"]["amplitude"][0::2]) < 1e-12  # nothing out of the plane
+    assert abs(spatial["ellipse"]["normal"][1]) == pytest.approx(1.0, abs=1e-12)
+    assert spatial["mean"]["z"] == pytest.approx(planar["mean"]["z"], rel=1e-9)
+    assert spatial["mean"]["rotation"][1] == pytest.approx(-planar["mean"]["tilt"], abs=1e-9)  # the tilt is about −y

@@ -12,6 +12,7 @@ from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
 
 from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.simulation.time_simulation import SimulationSettings
 from pneuvib.steady_state.methods import METHODS, steady_ellipse
 from pneuvib.steady_state.time_domain import SteadyState, simulate_machine
@@ -82,7 +83,9 @@ def time_options(args: argparse.Namespace) -> dict:
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     options = time_options(args)
-    machine = machine_from_options(args)
+    machine = machine_from_options(args, spatial=True)
+    if isinstance(machine, SpatialMachine):
+        return _run_spatial(args, machine, options)
     if args.plot and not Path(args.plot).parent.is_dir():
         raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
     if args.method != "time":
@@ -110,6 +113,33 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(summary(result, machine_label(args), options["tolerance"], args.plot))
         print(feasibility_summary(feasibility))
+    return 0
+
+
+def _run_spatial(args, machine, options: dict) -> int:
+    """A spatial machine: the full chain's time simulation (the one route for spatial machines so far)."""
+    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+
+    if args.method not in ("time", "auto"):
+        raise InvalidParameterError("--method", args.method, "time or auto for a spatial machine (its periodic and linear routes are to come)")
+    if args.plot:
+        raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial machine's plot is to come)")
+    settings = SimulationSettings(steps_per_period=options["steps_per_period"])
+    result = simulate_spatial_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"])
+    data = {**result.as_dict(), "method": "time"}
+    if args.json:
+        print(json.dumps(data))
+        return 0
+    cm, rotation = data["cm"], data["rotation"]
+    print("\n".join([
+        f"pneuvib simulate (spatial, time): {machine_label(args)}",
+        "coordinates: world frame, z up; the CM's x, y, z and the attitude's rotation vector",
+        f"steady after {result.periods} periods, closure violation at most {result.max_constraint_violation:.1e} m, {result.wall_s:.2f} s",
+        "CM amplitude [mm]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", cm["amplitude"])),
+        "rotation amplitude [mrad]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", rotation["amplitude"])),
+        f"CM ellipse: a = {result.a * 1e3:.4f} mm, b = {result.b * 1e3:.4f} mm, major axis "
+        f"({', '.join(f'{v:+.3f}' for v in result.major_axis)}), normal ({', '.join(f'{v:+.3f}' for v in result.normal)})",
+    ]))
     return 0
 
 

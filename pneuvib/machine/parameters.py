@@ -96,10 +96,31 @@ class Geometry:
 
 
 class Cylinder:
-    """What every leg is, planar or spatial: a cylinder of a ``bore``, driven when it has an ``actuator``."""
+    """What every leg is, planar or spatial: a cylinder of a ``bore``, driven when it has an
+    ``actuator``, with its own spring (``stiffness``, or ``charge_pressure`` and ``rod_pressure``)
+    and drive (``force_amplitude``, ``phase``) if it says so."""
 
+    name: str
     bore: float
     actuator: Optional[str]
+    charge_pressure: Optional[float]
+    rod_pressure: Optional[float]
+    stiffness: Optional[float]
+    force_amplitude: Optional[float]
+    phase: Optional[float]
+
+    def __post_init__(self):
+        if self.stiffness is not None and self.charge_pressure is not None:
+            raise InvalidParameterError(f"legs.{self.name}.stiffness", self.stiffness,
+                                        "no value with legs.<name>.charge_pressure, which sets the leg's stiffness too")
+        if self.rod_pressure is not None and self.charge_pressure is None:
+            raise InvalidParameterError(f"legs.{self.name}.rod_pressure", self.rod_pressure,
+                                        "a value only with legs.<name>.charge_pressure, the cap side's charge")
+        if not self.is_actuator:
+            for key in ("force_amplitude", "phase"):
+                if getattr(self, key) is not None:
+                    raise InvalidParameterError(f"legs.{self.name}.{key}", getattr(self, key), "a value on an actuator leg only "
+                                                "(actuator = 'lead' or 'lag')")
 
     @property
     def is_actuator(self) -> bool:
@@ -149,20 +170,6 @@ class Leg(Cylinder):
     stiffness: Optional[float] = parameter("N/m", POSITIVE, default=None)
     force_amplitude: Optional[float] = parameter("N", NON_NEGATIVE, default=None)
     phase: Optional[float] = parameter("rad", FINITE, default=None)
-
-    def __post_init__(self):
-        if self.stiffness is not None and self.charge_pressure is not None:
-            raise InvalidParameterError(f"legs.{self.name}.stiffness", self.stiffness,
-                                        "no value with legs.<name>.charge_pressure, which sets the leg's stiffness too")
-        if self.rod_pressure is not None and self.charge_pressure is None:
-            raise InvalidParameterError(f"legs.{self.name}.rod_pressure", self.rod_pressure,
-                                        "a value only with legs.<name>.charge_pressure, the cap side's charge")
-        if not self.is_actuator:
-            for key in ("force_amplitude", "phase"):
-                if getattr(self, key) is not None:
-                    raise InvalidParameterError(f"legs.{self.name}.{key}", getattr(self, key), "a value on an actuator leg only "
-                                                "(actuator = 'lead' or 'lag')")
-
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from typing import Optional
 
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import (
-    FINITE, POSITIVE, Cylinder, Drive, Geometry, LegMasses, Plate, Platform, Pneumatics, StrokeLimits, Supports, one_of, parameter,
+    FINITE, NON_NEGATIVE, POSITIVE, Cylinder, Drive, Geometry, LegMasses, Plate, Platform, Pneumatics, StrokeLimits, Supports, one_of, parameter,
 )
 
 MOBILITIES = ("planar", "spatial")
@@ -35,7 +35,8 @@ class SpatialLeg(Cylinder):
         bore: Cylinder bore diameter [m].
         actuator: ``"lead"`` for F0 (sin ωt + 1), ``"lag"`` for F0 (sin(ωt − Δφ) + 1), or None for
             a support.
-        phase: An actuator's own lag φ in F0 (sin(ωt − φ) + 1) [rad], instead of its role's.
+        charge_pressure, rod_pressure, stiffness, force_amplitude, phase: A leg's own spring and an
+            actuator's own drive, as a planar leg's (:class:`~pneuvib.machine.parameters.Leg`).
     """
 
     name: str = parameter("")
@@ -43,11 +44,11 @@ class SpatialLeg(Cylinder):
     platform: tuple[float, float, float] = parameter("m")
     bore: float = parameter("m", POSITIVE)
     actuator: Optional[str] = parameter("", one_of("lead", "lag"), default=None)
+    charge_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
+    rod_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
+    stiffness: Optional[float] = parameter("N/m", POSITIVE, default=None)
+    force_amplitude: Optional[float] = parameter("N", NON_NEGATIVE, default=None)
     phase: Optional[float] = parameter("rad", FINITE, default=None)
-
-    def __post_init__(self):
-        if self.phase is not None and not self.is_actuator:
-            raise InvalidParameterError(f"legs.{self.name}.phase", self.phase, "a value on an actuator leg only (actuator = 'lead' or 'lag')")
 
 
 

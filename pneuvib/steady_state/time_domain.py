@@ -90,36 +90,10 @@ def steady_state_by_simulation(
         SteadyStateNotReachedError: Still not periodic after ``max_periods``, or the change
             stopped falling above ``tolerance`` (its ``stalled`` is then True).
     """
-    if not 0.0 < tolerance < 1.0:
-        raise InvalidParameterError("tolerance", tolerance, "a number in (0, 1)")
-    if not (isinstance(max_periods, int) and max_periods >= 2):
-        raise InvalidParameterError("periods", max_periods, "an integer >= 2")
     start = clock.perf_counter()
+    trajectory, periods, change = run_until_periodic(simulation, lambda piece: piece.cm, tolerance=tolerance, max_periods=max_periods,
+                                                     progress=progress)
     n = simulation.settings.steps_per_period
-    pieces: list[Trajectory] = [simulation.run(n)]
-    change = np.inf
-    changes = []
-    while True:
-        last = pieces[-1]
-        periods = len(pieces)
-        if not np.all(np.isfinite(last.q[-1])):
-            raise NumericalFailureError("the time simulation", f"its state diverged (not finite) by t = {last.time[-1]:.4g} s",
-                                        "use more --steps-per-period, or check the machine's values")
-        if periods >= 2:
-            change = period_change(pieces[-2].cm[1:], last.cm[1:])
-            changes.append(change)
-            if progress is not None:
-                progress(Progress(periods, None, "periods", {"change": change}))
-            if change < tolerance:
-                break
-            if _stalled(changes):
-                raise SteadyStateNotReachedError(periods, change, tolerance, stalled=True)
-        if periods >= max_periods:
-            raise SteadyStateNotReachedError(periods, change, tolerance)
-        pieces.append(
-            simulation.run(n, t0=float(last.time[-1]), q0=last.q[-1], v0=last.v[-1], w0=last.auxiliary[-1])
-        )
-    trajectory = Trajectory.concatenate(pieces)
     omega = simulation.dynamics.parameters.angular_frequency
     window = slice(len(trajectory) - 1 - n, len(trajectory) - 1)
     t, cm = trajectory.time[window], trajectory.cm[window]
@@ -135,6 +109,48 @@ def steady_state_by_simulation(
         trajectory=trajectory,
         steps_per_period=n,
     )
+
+
+def run_until_periodic(simulation: TimeSimulation, path, *, tolerance: float = 1e-6, max_periods: int = 200,
+                       progress: Optional[ProgressCallback] = None) -> tuple[Trajectory, int, float]:
+    """Simulate from rest at the reference pose, period by period, until ``path`` (a trajectory's
+    CM samples, (n, d)) repeats: the largest difference from the period before below ``tolerance``
+    times the path's size (its largest distance from its mean). Returns (the whole trajectory,
+    the periods simulated, the last change).
+
+    Raises:
+        SteadyStateNotReachedError: Still not periodic after ``max_periods``, or the change
+            stopped falling above ``tolerance`` (its ``stalled`` is then True).
+    """
+    if not 0.0 < tolerance < 1.0:
+        raise InvalidParameterError("tolerance", tolerance, "a number in (0, 1)")
+    if not (isinstance(max_periods, int) and max_periods >= 2):
+        raise InvalidParameterError("periods", max_periods, "an integer >= 2")
+    n = simulation.settings.steps_per_period
+    pieces: list[Trajectory] = [simulation.run(n)]
+    change = np.inf
+    changes = []
+    while True:
+        last = pieces[-1]
+        periods = len(pieces)
+        if not np.all(np.isfinite(last.q[-1])):
+            raise NumericalFailureError("the time simulation", f"its state diverged (not finite) by t = {last.time[-1]:.4g} s",
+                                        "use more --steps-per-period, or check the machine's values")
+        if periods >= 2:
+            change = period_change(path(pieces[-2])[1:], path(last)[1:])
+            changes.append(change)
+            if progress is not None:
+                progress(Progress(periods, None, "periods", {"change": change}))
+            if change < tolerance:
+                break
+            if _stalled(changes):
+                raise SteadyStateNotReachedError(periods, change, tolerance, stalled=True)
+        if periods >= max_periods:
+            raise SteadyStateNotReachedError(periods, change, tolerance)
+        pieces.append(
+            simulation.run(n, t0=float(last.time[-1]), q0=last.q[-1], v0=last.v[-1], w0=last.auxiliary[-1])
+        )
+    return Trajectory.concatenate(pieces), periods, float(change)
 
 
 def simulate_machine(

@@ -1,0 +1,64 @@
+"""A spatial machine's closed-chain model with names resolved: the platform's free flyer and the legs' slides.
+
+Coordinates the user sees: the platform pose (x, y, z [m], r_x, r_y, r_z [rad]) is the world
+position of the platform's CM (z up) and the rotation vector of its attitude (axis × angle, world
+axes; the platform's axes are the world's at the reference pose).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from pneuvib.machine.spatial_layout import SpatialLayout
+from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.model.closed_chain_model import ClosedChainModel
+from pneuvib.model.machine_model import LegJoints
+from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, spatial_joint_names, urdf_string
+
+
+class SpatialMachineModel:
+    """The closed-chain Pinocchio model of a spatial machine, generated from its URDF.
+
+    Args:
+        machine: The spatial machine.
+
+    Attributes:
+        machine: The description.
+        layout: Bodies placed at the reference pose.
+        chain: Tree model, geometry and loop closures (18 equations for six legs).
+        legs: Each leg's slide (and first universal revolute, as ``pivot``) in q and v.
+        platform_q: Slice of the free flyer in q (x, y, z − H0, quaternion x, y, z, w).
+    """
+
+    def __init__(self, machine: SpatialMachine):
+        self.machine = machine
+        self.layout = SpatialLayout.from_machine(machine)
+        self.chain = ClosedChainModel.from_urdf(urdf_string(machine))
+        model = self.chain.model
+        self.legs = tuple(self._leg_joints(leg.name) for leg in machine.legs)
+        platform = model.joints[model.getJointId(PLATFORM_JOINT)]
+        self.platform_q = slice(platform.idx_q, platform.idx_q + platform.nq)
+
+    @property
+    def model(self) -> pin.Model:
+        return self.chain.model
+
+    def reference_configuration(self) -> np.ndarray:
+        """The reference pose (platform level, CM at (0, 0, H0), every stroke zero), shape (nq,)."""
+        return pin.neutral(self.model)
+
+    def platform_poses(self, qs: np.ndarray) -> np.ndarray:
+        """Platform poses (x, y, z, r_x, r_y, r_z) of each row of ``qs``, shape (n, 6)."""
+        qs = np.atleast_2d(qs)
+        origin = self.layout.platform_origin_in_world
+        poses = np.empty((len(qs), 6))
+        for i, q in enumerate(qs):
+            values = q[self.platform_q]
+            poses[i, :3] = origin + values[:3]
+            poses[i, 3:] = pin.log3(pin.Quaternion(values[6], *values[3:6]).toRotationMatrix())
+        return poses
+
+    def _leg_joints(self, name: str) -> LegJoints:
+        first, _, slide = (self.model.joints[self.model.getJointId(j)] for j in spatial_joint_names(name))
+        return LegJoints(name, slide.idx_q, slide.idx_v, first.idx_q, first.idx_v)

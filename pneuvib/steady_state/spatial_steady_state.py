@@ -1,0 +1,103 @@
+"""A spatial machine's steady state by time simulation: the CM's path in 3-D and the platform's rocking.
+
+The full closed chain (a free-flyer platform on six universal–prismatic–spherical legs, its loops
+closed by constraint dynamics) is integrated from rest at the reference pose, period by period,
+until the CM's 3-D path repeats (:func:`run_until_periodic`). Over the last period, per axis,
+x(t) = x̄ + A cos(ωt + φ) for the CM (world x, y, z; z up) and for the rotation vector of the
+platform's attitude (small: its first harmonics about its mean). The CM's ellipse: with
+r(t) − r̄ = M (cos ωt, sin ωt), M = [Re C, −Im C] (C the complex amplitudes), its semi-axes a ≥ b
+are M's singular values, its major axis the first left singular vector and the normal of its
+plane the third (each signed so that its largest component is positive).
+"""
+
+from __future__ import annotations
+
+import time as clock
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from pneuvib.dynamics.machine_dynamics import MachineDynamics
+from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.model.spatial_machine_model import SpatialMachineModel
+from pneuvib.progress import ProgressCallback
+from pneuvib.simulation.time_simulation import SimulationSettings, TimeSimulation
+from pneuvib.simulation.trajectory import Trajectory
+from pneuvib.steady_state.time_domain import run_until_periodic
+
+
+@dataclass(frozen=True)
+class SpatialSteadyState:
+    """The periodic motion of a spatial machine's platform (world frame, z up; SI units, radians).
+
+    Attributes:
+        cm_amplitude, cm_phase: A and φ of the CM's x, y, z [m], [rad], shape (3,).
+        rotation_amplitude, rotation_phase: A and φ of the attitude's rotation vector [rad], shape (3,).
+        mean: The CM's mean position [m] and the rotation vector's mean [rad], shape (6,).
+        a, b: The CM ellipse's semi-axes, a ≥ b [m].
+        major_axis: Its major axis, a unit vector, shape (3,).
+        normal: The normal of its plane, a unit vector, shape (3,).
+        periods: Drive periods simulated.
+        change: The last period-to-period change of the CM path, relative to its size [-].
+        max_constraint_violation: Largest closure violation over the run [m].
+        wall_s: Wall time [s].
+        trajectory: The whole simulated motion.
+    """
+
+    cm_amplitude: np.ndarray
+    cm_phase: np.ndarray
+    rotation_amplitude: np.ndarray
+    rotation_phase: np.ndarray
+    mean: np.ndarray
+    a: float
+    b: float
+    major_axis: np.ndarray
+    normal: np.ndarray
+    periods: int
+    change: float
+    max_constraint_violation: float
+    wall_s: float
+    trajectory: Trajectory
+
+    def as_dict(self) -> dict:
+        """The JSON of ``simulate --json`` for a spatial machine."""
+        return {
+            "cm": {"amplitude": self.cm_amplitude.tolist(), "phase": self.cm_phase.tolist()},
+            "rotation": {"amplitude": self.rotation_amplitude.tolist(), "phase": self.rotation_phase.tolist()},
+            "ellipse": {"a": self.a, "b": self.b, "major_axis": self.major_axis.tolist(), "normal": self.normal.tolist()},
+            "mean": {"x": float(self.mean[0]), "y": float(self.mean[1]), "z": float(self.mean[2]), "rotation": self.mean[3:].tolist()},
+            "periods": self.periods,
+            "max_constraint_violation": self.max_constraint_violation,
+            "wall_s": self.wall_s,
+        }
+
+
+def simulate_spatial_machine(machine: SpatialMachine, settings: Optional[SimulationSettings] = None, *, tolerance: float = 1e-6,
+                             max_periods: int = 200, progress: Optional[ProgressCallback] = None) -> SpatialSteadyState:
+    """The steady state of a spatial machine at its nominal design, by time simulation.
+
+    Raises:
+        SteadyStateNotReachedError: Not periodic within ``max_periods`` (see :func:`run_until_periodic`).
+    """
+    start = clock.perf_counter()
+    settings = settings or SimulationSettings()
+    dynamics = MachineDynamics(SpatialMachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd)
+    simulation = TimeSimulation(dynamics, settings)
+    trajectory, periods, change = run_until_periodic(simulation, lambda piece: piece.platform_pose[:, :3], tolerance=tolerance,
+                                                     max_periods=max_periods, progress=progress)
+    n = settings.steps_per_period
+    window = slice(len(trajectory) - 1 - n, len(trajectory) - 1)
+    omega = dynamics.parameters.angular_frequency
+    t, poses = trajectory.time[window], trajectory.platform_pose[window]
+    coefficients = 2.0 * np.mean(poses * np.exp(-1j * omega * t)[:, None], axis=0)  # x ≈ x̄ + Re(c e^{iωt})
+    shape = np.column_stack([coefficients[:3].real, -coefficients[:3].imag])
+    axes, semi_axes, _ = np.linalg.svd(shape)
+    major, normal = (axis * np.sign(axis[np.argmax(np.abs(axis))]) for axis in (axes[:, 0], axes[:, 2]))
+    return SpatialSteadyState(
+        cm_amplitude=np.abs(coefficients[:3]), cm_phase=np.angle(coefficients[:3]),
+        rotation_amplitude=np.abs(coefficients[3:]), rotation_phase=np.angle(coefficients[3:]),
+        mean=poses.mean(axis=0), a=float(semi_axes[0]), b=float(semi_axes[1]), major_axis=major, normal=normal,
+        periods=periods, change=change, max_constraint_violation=trajectory.max_constraint_violation,
+        wall_s=clock.perf_counter() - start, trajectory=trajectory,
+    )
