@@ -55,7 +55,7 @@ def add_parser(subparsers) -> None:
                         "legs.<name>.charge_pressure, legs.<name>.rod_pressure, legs.<name>.force_amplitude, legs.<name>.phase")
     parser.add_argument("--bound", action="append", default=[], metavar="KEY=LO:HI", help="bounds of a varied key, SI units "
                         "(repeatable); the defaults: the problem's limits for the drive and supports, and for the machine "
-                        "bores Ø16-Ø125 mm, pivots on their own half of their plates, the pivot height 0.5-1.5 H0, the "
+                        "bores Ø16-Ø125 mm (and 1.25 x the rod at least), pivots on their own half of their plates, the pivot height 0.5-1.5 H0, the "
                         "supply 1 bar to pneumatics.max_pressure")
     parser.add_argument("--mirror", action="store_true", help="tie each varied pivot to the leg mirrored about x = 0, "
                         "which takes the opposite value")

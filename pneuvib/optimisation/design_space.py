@@ -40,6 +40,7 @@ MACHINE_VARIABLES = ("legs.<name>.bore", "legs.<name>.base_x", "legs.<name>.plat
 GEOMETRY_STEP = 1e-6  # relative step of the central differences in the machine values
 MIRROR_TOLERANCE = 1e-9  # [m] pivots this close to another leg's mirror image are its mirror
 PLAUSIBLE_BORES = (0.016, 0.125)  # [m] ISO 6432 / 15552 cylinder bores, Ø16 to Ø125
+ROD_MARGIN = 1.25  # a bore at least this × its rod's diameter
 CENTRE_CLEARANCE = 0.025  # [m] ASSUMPTION: a pivot's clevis half-width; mirrored pivots stay 50 mm apart
 PIVOT_HEIGHT_RANGE = (0.5, 1.5)  # × the machine's H0
 _LEG_KEY = re.compile(r"^legs\.([^.]+)\.(bore|base_x|platform_x|stiffness|charge_pressure|rod_pressure|force_amplitude|phase)$")
@@ -249,7 +250,8 @@ def mirror_key(machine: Machine, key: str) -> Optional[str]:
 
 
 def default_machine_bounds(machine: Machine, key: str) -> tuple[float, float]:
-    """Plausible limits of a machine value, stated: bores Ø16 to Ø125 mm; pivots on their own half
+    """Plausible limits of a machine value, stated: bores Ø16 to Ø125 mm, and at least 1.25 × the
+    rod's diameter (``pneumatics.actuator_rod_diameter`` or ``support_rod_diameter``); pivots on their own half
     of their plates, 25 mm clear of its centre line (``CENTRE_CLEARANCE``, so that mirrored pivots
     keep a clevis width apart); the pivot height 0.5 to 1.5 × H0; the supply 1 bar up to the cylinders' rating
     (``pneumatics.max_pressure``, gauge); charges from atmospheric to the rating; phases over a
@@ -262,8 +264,9 @@ def default_machine_bounds(machine: Machine, key: str) -> tuple[float, float]:
         return 1.0e5, machine.pneumatics.max_pressure
     name, field = _LEG_KEY.match(key).groups()
     leg = next(leg for leg in machine.legs if leg.name == name)
-    if field == "bore":
-        return PLAUSIBLE_BORES
+    if field == "bore":  # and wider than its rod, by a quarter at least
+        rod = machine.pneumatics.actuator_rod_diameter if leg.is_actuator else machine.pneumatics.support_rod_diameter
+        return max(PLAUSIBLE_BORES[0], ROD_MARGIN * rod), PLAUSIBLE_BORES[1]
     if field in ("base_x", "platform_x"):  # its own half of its plate, clear of the centre line
         half = (machine.base.length if field == "base_x" else machine.platform.length) / 2.0
         return (-half, max(-CENTRE_CLEARANCE, value)) if value < 0.0 else (min(CENTRE_CLEARANCE, value), half)
