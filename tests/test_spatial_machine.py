@@ -89,7 +89,7 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     other.write_text(EXAMPLE.read_text().replace('mobility = "spatial"', 'mobility = "spherical"'))
     completed = run("urdf", "--machine", str(other))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
-    completed = run("modes", "--machine", str(EXAMPLE))
+    completed = run("convey", "--machine", str(EXAMPLE))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "pneuvib urdf" in completed.stderr
     completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic")
     assert completed.returncode == 2 and "--method" in completed.stderr and "time or auto" in completed.stderr
@@ -130,3 +130,36 @@ def test_the_planar_machine_as_a_spatial_one_moves_as_the_planar_model(reference
     assert abs(spatial["ellipse"]["normal"][1]) == pytest.approx(1.0, abs=1e-12)
     assert spatial["mean"]["z"] == pytest.approx(planar["mean"]["z"], rel=1e-9)
     assert spatial["mean"]["rotation"][1] == pytest.approx(-planar["mean"]["tilt"], abs=1e-9)  # the tilt is about −y
+
+
+def test_modes_of_the_planar_machine_as_a_spatial_one(reference_machine, capsys):
+    """The spatial linear model of the planar twin: its static pose and its three in-plane modes are
+    the planar linear model's (another chart, other coordinates); of the out-of-plane three, the
+    lateral one is unstable (the legs lie in planes y = const and carry the weight: no lateral
+    stiffness, only the preload's negative geometric one), as a layout symmetric about the centre
+    plane is. Its chart closes every loop, and it finds the configuration the time simulation reached."""
+    from pneuvib.cli.main import main
+    from pneuvib.linear.linear_model import LinearModel
+    from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+
+    twin = machine_from_dict(spatial_twin(reference_machine))
+    spatial, planar = SpatialLinearModel(twin), LinearModel(reference_machine)
+    frequencies, shapes = spatial.modes()
+    in_plane = sorted(f for f, shape in zip(frequencies, shapes.T) if np.max(np.abs(shape[[0, 2, 4]])) > 1e3 * np.max(np.abs(shape[[1, 3, 5]])))
+    assert np.allclose(in_plane, planar.modes().frequencies, rtol=1e-6)
+    assert spatial.equilibrium[2] == pytest.approx(planar.equilibrium[1], rel=1e-9)
+    assert np.isnan(frequencies).sum() == 1 and abs(shapes[1, 0]) == pytest.approx(np.max(np.abs(shapes[:, 0])))  # lateral, unstable
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        pose = spatial.equilibrium + rng.normal(size=6) * [2e-3, 2e-3, 2e-3, 1e-2, 1e-2, 1e-2]
+        q = spatial.configuration(pose)
+        assert np.max(np.abs(closure_violation(spatial.machine_model.chain, spatial.data, q))) < 1e-12
+        assert np.allclose(spatial.machine_model.platform_poses(q)[0], pose, atol=1e-12)
+    trajectory = simulate_spatial_machine(load_machine(EXAMPLE)).trajectory
+    q = trajectory.q[-1]
+    example = SpatialLinearModel(load_machine(EXAMPLE))
+    assert np.allclose(example.configuration(example.machine_model.platform_poses(q)[0]), q, atol=1e-7)
+    assert main(["modes", "--machine", str(EXAMPLE), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(data["modes"]) == 6 and all(f is not None for f in data["frequencies_hz"]) and data["mode_shapes"]["coordinates"][3] == "rx"

@@ -33,12 +33,13 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
 
     Raises:
         InvalidParameterError: A spatial machine (``mobility = "spatial"``) for a command that takes
-            planar machines only (every command but ``urdf`` and ``simulate``, so far).
+            planar machines only (every command but ``urdf``, ``simulate`` and ``modes``, so far).
     """
     machine = load_machine(args.machine, args.overrides)
     if isinstance(machine, SpatialMachine) and not spatial:
         raise InvalidParameterError("mobility", machine.mobility, "a planar machine for this command: so far spatial machines "
-                                    "have their description, URDF (pneuvib urdf) and time simulation (pneuvib simulate); the rest is to come")
+                                    "have their description, URDF (pneuvib urdf), time simulation (pneuvib simulate) and modes (pneuvib modes); "
+                                    "the rest is to come")
     return machine
 
 

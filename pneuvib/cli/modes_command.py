@@ -6,6 +6,7 @@ import argparse
 import json
 
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
+from pneuvib.machine.spatial_machine import SpatialMachine
 
 
 def add_parser(subparsers) -> None:
@@ -29,7 +30,10 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.linear.linear_model import LinearModel
 
-    model = LinearModel(machine_from_options(args))
+    machine = machine_from_options(args, spatial=True)
+    if isinstance(machine, SpatialMachine):
+        return _run_spatial(args, machine)
+    model = LinearModel(machine)
     modes = model.modes()
     coordinates = ("x", "z", "tilt")
     data = {
@@ -52,9 +56,7 @@ def run(args: argparse.Namespace) -> int:
         "drive_frequency_hz": modes.drive_frequency,
         "regime": modes.regime,
         "equilibrium": {"x": model.equilibrium[0], "z": model.equilibrium[1], "tilt": model.equilibrium[2]},
-        "mass_matrix": model.mass.tolist(),
-        "stiffness_matrix": model.stiffness.tolist(),
-        "damping_matrix": model.damping.tolist(),
+        **_matrices(model),
     }
     if args.json:
         print(json.dumps(data))
@@ -83,3 +85,41 @@ def run(args: argparse.Namespace) -> int:
     lines.append(f"drive {modes.drive_frequency:.2f} Hz: {modes.regime} (against the undamped frequencies)")
     print("\n".join(lines))
     return 0
+
+
+def _run_spatial(args: argparse.Namespace, machine) -> int:
+    """A spatial machine's six undamped modes about its static pose."""
+    import math
+
+    from pneuvib.linear.spatial_linear_model import COORDINATES, SpatialLinearModel
+
+    model = SpatialLinearModel(machine)
+    frequencies, shapes = model.modes()
+    listed = [None if math.isnan(f) else float(f) for f in frequencies]  # NaN: an unstable direction (omega^2 < 0)
+    data = {
+        "modes": [{"frequency_hz": f, "unstable": f is None, "shape": dict(zip(COORDINATES, map(float, shapes[:, i])))}
+                  for i, f in enumerate(listed)],
+        "frequencies_hz": listed,
+        "mode_shapes": {"coordinates": list(COORDINATES), "columns": shapes.T.tolist(),
+                        "normalisation": "mass: shape^T M shape = 1 over (x, y, z [m], rx, ry, rz [rad]); largest entry positive"},
+        "drive_frequency_hz": machine.drive.frequency,
+        "equilibrium": dict(zip(COORDINATES, map(float, model.equilibrium))),
+        **_matrices(model),
+    }
+    if args.json:
+        print(json.dumps(data))
+        return 0
+    lines = [f"pneuvib modes (spatial): {machine_label(args)}",
+             "coordinates: the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])",
+             "undamped modes (K phi = omega^2 M phi), shapes mass-normalised:"]
+    for i, f in enumerate(listed):
+        shape = ", ".join(f"{value:+.4f}" for value in shapes[:, i])
+        lines.append(f"  mode {i + 1}: " + ("unstable (omega^2 < 0)" if f is None else f"{f:7.3f} Hz") + f", shape ({shape})")
+    lines.append(f"drive {machine.drive.frequency:.2f} Hz")
+    print("\n".join(lines))
+    return 0
+
+
+def _matrices(model) -> dict:
+    """The reduced mass, stiffness and damping matrices of a linear model, for the JSON."""
+    return {"mass_matrix": model.mass.tolist(), "stiffness_matrix": model.stiffness.tolist(), "damping_matrix": model.damping.tolist()}
