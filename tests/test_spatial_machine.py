@@ -38,6 +38,11 @@ def spatial():
     return load_machine(EXAMPLE)
 
 
+def test_the_committed_spatial_urdf_matches_the_generator(spatial):
+    assert (REPOSITORY / "urdf" / "pneuvib_spatial.urdf").read_text() == urdf_string(spatial), (
+        "urdf/pneuvib_spatial.urdf is out of date: run `pneuvib urdf --machine pneuvib/machine/spatial_example.toml`")
+
+
 def test_the_urdf_in_pinocchio_against_the_file(spatial):
     chain = ClosedChainModel.from_urdf(urdf_string(spatial))
     model, data = chain.model, chain.model.createData()
