@@ -129,7 +129,11 @@ def test_optimize_convey_on_the_reference_machine(capsys, reference_machine):
     assert low - 1e-6 <= conveying["throw_range"][0] and conveying["throw_range"][1] <= high + 1e-6
     assert data["design"]["force_amplitude"] <= data["bounds"]["force_amplitude"][1] * (1 + 1e-9)
     assert conveying["squared_error"] < conveying["start_squared_error"]
-    assert conveying["verdict"] in ("uniform", "one-way", "split")
+    velocities = np.array([p["conveying_velocity"] for p in data["profile"]["points"]])
+    one_way = bool(np.all(velocities > 0))  # the target is positive: toward +x
+    uniform = one_way and np.max(np.abs(velocities - 0.005)) <= 0.1 * 0.005
+    assert conveying["verdict"] == ("uniform" if uniform else "one-way" if one_way else "split")
+    assert conveying["averaged_points"] == sum(p["cycle"] is None for p in data["profile"]["points"])
     material, slope = data["profile"]["material"], data["profile"]["deck"]["working_slope"]
     for point, v in zip(data["profile"]["points"], np.array([p["conveying_velocity"] for p in data["profile"]["points"]])):
         t, n = point["tangential"], point["normal"]

@@ -151,30 +151,19 @@ def check_problem_options(args: argparse.Namespace) -> None:
         raise InvalidParameterError("--verify-grid", args.verify_grid, "no value with --problem convey: it checks the paper and target problems")
 
 
-def parse_throw_window(text: str) -> tuple[float, float]:
-    """'1.2:3.0' → (1.2, 3.0)."""
-    parts = text.split(":")
-    try:
-        low, high = (float(part) for part in parts)
-    except ValueError:
-        raise InvalidParameterError("--throw-window", text, "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0") from None
-    if not 0.0 <= low < high:
-        raise InvalidParameterError("--throw-window", text, "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
-    return low, high
-
-
 def conveying_goal(args: argparse.Namespace):
-    """The convey problem's goal from the options."""
-    from pneuvib.optimisation.conveying_goal import DEFAULT_THROW_WINDOW, ConveyingGoal
+    """The convey problem's goal from the options; a value the goal refuses is named by its option."""
+    from pneuvib.optimisation.conveying_goal import DEFAULT_POINTS, DEFAULT_THROW_WINDOW, ConveyingGoal
 
+    window = DEFAULT_THROW_WINDOW
+    if args.throw_window is not None:
+        window = parse_range(args.throw_window, "--throw-window", "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
     velocity = DEFAULT_TARGET_VELOCITY if args.target_velocity is None else args.target_velocity
-    if not (np.isfinite(velocity) and velocity != 0.0):
-        raise InvalidParameterError("--target-velocity", velocity, "a finite, nonzero velocity [m/s], its sign the direction along the deck")
-    window = DEFAULT_THROW_WINDOW if args.throw_window is None else parse_throw_window(args.throw_window)
-    points = 21 if args.points is None else args.points
-    if points < 2:
-        raise InvalidParameterError("--points", points, "an integer >= 2")
-    return ConveyingGoal(velocity, window, points)
+    try:
+        return ConveyingGoal(velocity, window, DEFAULT_POINTS if args.points is None else args.points)
+    except InvalidParameterError as error:
+        option = {"target_velocity": "--target-velocity", "throw_window": "--throw-window", "points": "--points"}[error.key]
+        raise InvalidParameterError(option, args.throw_window if option == "--throw-window" else error.value, error.allowed) from None
 
 
 def parse_target(text: str, machine: Machine):

@@ -177,8 +177,7 @@ def _free_state(first: Phase, last: Phase) -> tuple[bool, bool]:
 class ConveyingVelocities(JacobianCallback):
     """CasADi Function 'conveying_velocities': N deck points' harmonics h (6 N, in ``HARMONIC_NAMES``
     order per point) → their conveying velocities v (N) [m/s], with the exact Jacobian (block
-    diagonal). An averaged point (a chaotic motion) has no derivative: its row is 0, and
-    ``averaged`` counts such points at the last evaluation.
+    diagonal). An averaged point (a chaotic motion) has no derivative: its row is 0.
 
     Args:
         sensitivity: The particle model's sensitivities.
@@ -188,18 +187,14 @@ class ConveyingVelocities(JacobianCallback):
     def __init__(self, sensitivity: ConveyingSensitivity, points: int):
         self.sensitivity = sensitivity
         self.points = points
-        self.averaged = 0
         super().__init__("conveying_velocities", [len(HARMONIC_NAMES) * points], points, self._velocities)
 
     def _velocities(self, harmonics: np.ndarray):
         size = len(HARMONIC_NAMES)
         velocities, jacobian = np.zeros(self.points), np.zeros((self.points, size * self.points))
-        self.averaged = 0
         for i in range(self.points):
             found = self.sensitivity.gradient(DeckHarmonics(*harmonics[size * i : size * (i + 1)]))
             velocities[i] = found.result.conveying_velocity
-            if found.gradient is None:
-                self.averaged += 1
-            else:
+            if found.gradient is not None:
                 jacobian[i, size * i : size * (i + 1)] = found.gradient
         return velocities, [jacobian]

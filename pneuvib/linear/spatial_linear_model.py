@@ -20,7 +20,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import eigh
 
-from pneuvib.exceptions import NumericalFailureError
+from pneuvib.exceptions import StaticEquilibriumError
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.spatial_machine import SpatialMachine
@@ -30,6 +30,7 @@ from pneuvib.urdf.machine_urdf import spatial_joint_names
 COORDINATES = ("x", "y", "z", "rx", "ry", "rz")
 STEP = 1e-6  # [m, rad] central differences in the pose
 TOLERANCE = 1e-9  # [N, N m] largest generalised force at the static equilibrium, per unit of the weight
+ITERATIONS = 30  # Newton steps allowed
 
 
 class SpatialLinearModel:
@@ -86,14 +87,15 @@ class SpatialLinearModel:
 
     def _static_pose(self) -> np.ndarray:
         pose = self.reference.copy()
-        weight = (self.machine.platform.mass + len(self.machine.legs) * (self.machine.leg_masses.cylinder + self.machine.leg_masses.piston)) * 9.81
-        for _ in range(30):
+        weight = pin.computeTotalMass(self.model) * np.linalg.norm(self.model.gravity.linear)
+        step = np.zeros(6)
+        for _ in range(ITERATIONS):
             force = self.generalised_force(pose)
             if np.max(np.abs(force)) < TOLERANCE * weight:
                 return pose
-            pose = pose + np.linalg.lstsq(self._stiffness(pose), force, rcond=1e-10)[0]
-        raise NumericalFailureError("the spatial static equilibrium", f"a net force of {np.max(np.abs(force)):.3g} after 30 Newton steps",
-                                    "check the machine's springs and layout: the platform may have no static pose")
+            step = np.linalg.lstsq(self._stiffness(pose), force, rcond=1e-10)[0]
+            pose = pose + step
+        raise StaticEquilibriumError(float(np.max(np.abs(step))), ITERATIONS)
 
     def _stiffness(self, pose: np.ndarray) -> np.ndarray:
         columns = []

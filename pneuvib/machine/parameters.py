@@ -95,19 +95,21 @@ class Geometry:
     pivot_height: float = parameter("m", POSITIVE)
 
 
+@dataclass(frozen=True, kw_only=True)
 class Cylinder:
     """What every leg is, planar or spatial: a cylinder of a ``bore``, driven when it has an
     ``actuator``, with its own spring (``stiffness``, or ``charge_pressure`` and ``rod_pressure``)
-    and drive (``force_amplitude``, ``phase``) if it says so."""
+    and drive (``force_amplitude``, ``phase``) if it says so (see :class:`Leg` for their meaning).
+    Its fields are keyword-only, so a leg type adds its pivots after them."""
 
-    name: str
-    bore: float
-    actuator: Optional[str]
-    charge_pressure: Optional[float]
-    rod_pressure: Optional[float]
-    stiffness: Optional[float]
-    force_amplitude: Optional[float]
-    phase: Optional[float]
+    name: str = parameter("")
+    bore: float = parameter("m", POSITIVE)
+    actuator: Optional[str] = parameter("", one_of("lead", "lag"), default=None)
+    charge_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
+    rod_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
+    stiffness: Optional[float] = parameter("N/m", POSITIVE, default=None)
+    force_amplitude: Optional[float] = parameter("N", NON_NEGATIVE, default=None)
+    phase: Optional[float] = parameter("rad", FINITE, default=None)
 
     def __post_init__(self):
         if self.stiffness is not None and self.charge_pressure is not None:
@@ -159,17 +161,9 @@ class Leg(Cylinder):
             ``lead`` and ``drive.phase_offset`` for ``lag``.
     """
 
-    name: str = parameter("")
     base_x: float = parameter("m", FINITE)
     platform_x: float = parameter("m", FINITE)
     depth_y: float = parameter("m", FINITE)
-    bore: float = parameter("m", POSITIVE)
-    actuator: Optional[str] = parameter("", one_of("lead", "lag"), default=None)
-    charge_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
-    rod_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
-    stiffness: Optional[float] = parameter("N/m", POSITIVE, default=None)
-    force_amplitude: Optional[float] = parameter("N", NON_NEGATIVE, default=None)
-    phase: Optional[float] = parameter("rad", FINITE, default=None)
 
 
 @dataclass(frozen=True)

@@ -14,11 +14,10 @@ sections do not apply.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import (
-    FINITE, NON_NEGATIVE, POSITIVE, Cylinder, Drive, Geometry, LegMasses, Plate, Platform, Pneumatics, StrokeLimits, Supports, one_of, parameter,
+    Cylinder, Drive, Geometry, LegMasses, Plate, Platform, Pneumatics, StrokeLimits, Supports, one_of, parameter,
 )
 
 MOBILITIES = ("planar", "spatial")
@@ -39,17 +38,8 @@ class SpatialLeg(Cylinder):
             actuator's own drive, as a planar leg's (:class:`~pneuvib.machine.parameters.Leg`).
     """
 
-    name: str = parameter("")
     base: tuple[float, float, float] = parameter("m")
     platform: tuple[float, float, float] = parameter("m")
-    bore: float = parameter("m", POSITIVE)
-    actuator: Optional[str] = parameter("", one_of("lead", "lag"), default=None)
-    charge_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
-    rod_pressure: Optional[float] = parameter("Pa", POSITIVE, default=None)
-    stiffness: Optional[float] = parameter("N/m", POSITIVE, default=None)
-    force_amplitude: Optional[float] = parameter("N", NON_NEGATIVE, default=None)
-    phase: Optional[float] = parameter("rad", FINITE, default=None)
-
 
 
 @dataclass(frozen=True)

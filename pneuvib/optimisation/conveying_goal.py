@@ -41,7 +41,7 @@ class ConveyingGoal:
             raise InvalidParameterError("target_velocity", self.velocity, "a finite, nonzero velocity [m/s] (its sign is the direction)")
         low, high = self.throw_window
         if not (math.isfinite(low) and math.isfinite(high) and 0.0 <= low < high):
-            raise InvalidParameterError("throw_window", f"{low}:{high}", "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
+            raise InvalidParameterError("throw_window", (low, high), "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
         if not (isinstance(self.points, int) and self.points >= 2):
             raise InvalidParameterError("points", self.points, "an integer >= 2")
 

@@ -149,8 +149,8 @@ class DesignResult:
             (its periodic orbit), to say which points' regimes changed.
         start_parameters: For "convey": that start's design p = (F0, Δφ, k, c, ω) (its machine values
             are the machine's own).
-        averaged_points: For "convey": deck points whose motion was chaotic (averaged, no
-            derivative) at IPOPT's last evaluation.
+        averaged_points: For "convey": deck points whose motion at the design is chaotic (averaged,
+            no derivative: 0 in the gradient), by the confirming event-driven model.
         overrides: Dotted machine key → value that make the design's machine (p's keys, the
             machine values and their mirrors).
         objective_name: For "target": the objective the design minimises: "fit" (the squared
@@ -539,9 +539,9 @@ class DesignProblem:
             reference = self.orbit.solve(start)
             found = self._solve("convey", objective, lambda value: value, bounds, reference, progress, since, stroke_limits=True,
                                 extra_constraints=[throw_window])
-            results.append((found, reference, velocities.averaged))
+            results.append((found, reference))
         converged = [r for r in results if r[0].success] or results
-        result, reference, averaged = min(converged, key=lambda r: r[0].objective)
+        result, reference = min(converged, key=lambda r: r[0].objective)
         profile = deck_profile(self.machine, self._period(result.steady_state), goal.points)
         start_profile = deck_profile(self.machine, self._period(reference), goal.points)
         verdict = goal.verdict(profile)
@@ -555,7 +555,7 @@ class DesignProblem:
         return replace(
             result, goal=goal, profile=profile, start_profile=start_profile, start_parameters=reference.parameters, verdict=verdict,
             limiting=limiting,
-            proven=verdict == "uniform", starts=len(results), averaged_points=averaged,
+            proven=verdict == "uniform", starts=len(results), averaged_points=sum(c.cycle is None for c in profile.conveying),
             evaluations=self.orbit.dynamics.evaluations - since[1], wall_s=clock.perf_counter() - since[0],
         )
 
