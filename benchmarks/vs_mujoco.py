@@ -6,7 +6,8 @@ engines simulate from rest with the same stopping rule, period by period
 until the CM path repeats within the same tolerance (pneuvib's
 ``period_change``), so they cover the same span; MuJoCo runs each period's
 steps in C with ``mujoco.rollout`` on the drive sampled beforehand, so no
-Python runs between its steps. pneuvib also gives the ellipse by the
+Python runs between its steps; pneuvib's reduced time simulation runs
+CVODES in C on the compiled reduced dynamics, one period per call. pneuvib also gives the ellipse by the
 periodic collocation and the linear model. Every error is against a
 converged reference (collocation with H = 6, checked against MuJoCo at a
 10 µs step). Each engine's model is built once beforehand (build times
@@ -28,7 +29,9 @@ from pneuvib.export.mujoco_simulation import MujocoMachine
 from pneuvib.linear import LinearModel
 from pneuvib.machine import load_machine
 from pneuvib.simulation import SimulationSettings
+from pneuvib.simulation.reduced_time_simulation import ReducedTimeSimulation
 from pneuvib.steady_state import simulate_machine
+from pneuvib.steady_state.time_domain import steady_state_by_simulation
 
 KEYS = ("xa", "za", "a", "b")
 TOLERANCE = 1e-4  # the time routes' stopping rule: a CM path repeating to 1e-4 of the ellipse's size
@@ -76,6 +79,13 @@ def main():
         settings = SimulationSettings(steps_per_period=steps)
         result, wall = timed(lambda: simulate_machine(machine, settings, tolerance=TOLERANCE))
         rows.append((f"pneuvib time simulation, {steps} steps/period, {result.periods} periods", error(result.ellipse), wall, result.periods))
+    for samples, integration in ((64, 1e-7), (16, 1e-7), (16, 1e-5)):
+        simulation = ReducedTimeSimulation(machine, SimulationSettings(steps_per_period=samples, integrator="reduced",
+                                                                       integration_tolerance=integration))
+        steady_state_by_simulation(simulation, tolerance=TOLERANCE)  # its integrators are built on the first run
+        result, wall = timed(lambda: steady_state_by_simulation(simulation, tolerance=TOLERANCE), 5)
+        rows.append((f"pneuvib reduced time simulation (CVODES in C), {samples} samples/period, tol {integration:g}, {result.periods} periods",
+                     error(result.ellipse), wall, result.periods))
     ellipse, wall = timed(lambda: orbit.solve().ellipse)
     rows.append(("pneuvib periodic collocation, H = 3", error(ellipse), wall, None))
     ellipse, wall = timed(lambda: LinearModel(machine, dynamics=dynamics).response().ellipse, 200)
@@ -86,11 +96,11 @@ def main():
     responses, wall = timed(lambda: [model.response() for model in LinearModel.for_designs(machine, designs, dynamics=dynamics)], 5)
     rows.append((f"pneuvib linear model, batch of {BATCH} designs", error(responses[0].ellipse), wall / BATCH, None))
     print(f"stopping rule for both time routes: period-to-period change below {TOLERANCE:g}")
-    print(f"{'method':62} {'error':>9} {'wall/design':>12} {'vs MuJoCo 50 us':>16} {'per simulated s':>16} {'ratio':>7}")
+    print(f"{'method':96} {'error':>9} {'wall/design':>12} {'vs MuJoCo 50 us':>16} {'per simulated s':>16} {'ratio':>7}")
     mujoco_per_second = mujoco_wall / (mujoco_periods * period)
     for name, err, wall, periods in rows:
         per_second = f"{wall / (periods * period):13.3f} s {mujoco_per_second / (wall / (periods * period)):6.1f}x" if periods else " " * 24
-        print(f"{name:62} {err:9.1e} {wall * 1e3:9.3f} ms {mujoco_wall / wall:14.1f}x {per_second}")
+        print(f"{name:96} {err:9.1e} {wall * 1e3:9.3f} ms {mujoco_wall / wall:14.1f}x {per_second}")
 
 
 def design_batch(machine, count):

@@ -13,7 +13,7 @@ from pneuvib.cli.machine_options import add_machine_options, machine_from_option
 
 from pneuvib.exceptions import InvalidParameterError, OutputError
 from pneuvib.machine.spatial_machine import SpatialMachine
-from pneuvib.simulation.time_simulation import SimulationSettings
+from pneuvib.simulation.time_simulation import INTEGRATORS, SimulationSettings
 from pneuvib.steady_state.methods import METHODS, steady_ellipse
 from pneuvib.steady_state.time_domain import SteadyState, simulate_machine
 
@@ -35,6 +35,10 @@ def add_parser(subparsers) -> None:
                         help=f"time simulation: integration steps per drive period, at least {MIN_STEPS_PER_PERIOD} (default 64). "
                         "The fourth-order integrator's ellipse error on the reference machine: 0.3 %% at 16, 0.05 %% at 24, "
                         "0.01 %% at 32, 6e-6 at 64")
+    parser.add_argument("--integrator", choices=INTEGRATORS,
+                        help="time simulation: full (default), the closed chain's constraint dynamics with RK4, the reference; or "
+                        "reduced, the platform's three coordinates through the closed-form chart, integrated by CVODES in C "
+                        "(no drift; linear springs and the ideal drive; --steps-per-period is then the output's samples)")
     parser.add_argument(
         "--method",
         choices=METHODS,
@@ -50,7 +54,7 @@ def add_parser(subparsers) -> None:
 
 MIN_STEPS_PER_PERIOD = 16  # below, the ellipse is off by several per cent (7.5 % in xa at 8 steps)
 ACCURATE_STEPS_PER_PERIOD = 32  # from here on the integration error is near 0.01 % or below
-TIME_OPTIONS = {"periods": 200, "tolerance": 1e-6, "steps_per_period": 64}
+TIME_OPTIONS = {"periods": 200, "tolerance": 1e-6, "steps_per_period": 64, "integrator": "full"}
 
 
 def time_options(args: argparse.Namespace) -> dict:
@@ -73,7 +77,7 @@ def time_options(args: argparse.Namespace) -> dict:
     if steps < MIN_STEPS_PER_PERIOD:
         raise InvalidParameterError("--steps-per-period", steps, f"an integer >= {MIN_STEPS_PER_PERIOD}: with 8 steps the "
                                     "fourth-order integrator misses xa by 7.5 % on the reference machine, with 16 by 0.3 %")
-    if steps < ACCURATE_STEPS_PER_PERIOD:
+    if steps < ACCURATE_STEPS_PER_PERIOD and options["integrator"] == "full":
         print(f"pneuvib: warning: --steps-per-period {steps} leaves an integration error of about "
               f"{2e-4 * (ACCURATE_STEPS_PER_PERIOD / steps) ** 4 * 100:.2g} % in the ellipse (fourth order, as measured on the "
               f"reference machine; {ACCURATE_STEPS_PER_PERIOD} or more keep it near 0.01 % or below)", file=sys.stderr)
@@ -90,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
     if args.method != "time":
         return _run_other_method(args, machine, options)
-    settings = SimulationSettings(steps_per_period=options["steps_per_period"])
+    settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
     from pneuvib.cli.progress_report import ProgressReport
 
     progress = None if args.json or not sys.stderr.isatty() else ProgressReport()
@@ -124,7 +128,10 @@ def _run_spatial(args, machine, options: dict) -> int:
         raise InvalidParameterError("--method", args.method, "time or auto for a spatial machine (its periodic and linear routes are to come)")
     if args.plot:
         raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial machine's plot is to come)")
-    settings = SimulationSettings(steps_per_period=options["steps_per_period"])
+    if options["integrator"] != "full":
+        raise InvalidParameterError("--integrator", options["integrator"], "full for a spatial machine (the reduced integrator's chart "
+                                    "is the planar machine's)")
+    settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
     result = simulate_spatial_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"])
     data = {**result.as_dict(), "method": "time"}
     if args.json:
@@ -151,7 +158,7 @@ def _run_other_method(args, machine, options: dict) -> int:
         raise InvalidParameterError("--plot", args.plot, "--method time (the other methods give no trajectory)")
     start = clock.perf_counter()
     result = steady_ellipse(
-        machine, args.method, settings=SimulationSettings(steps_per_period=options["steps_per_period"]),
+        machine, args.method, settings=SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"]),
         tolerance=options["tolerance"], max_periods=options["periods"],
     )
     ellipse, mean, method, note = result.ellipse, result.mean, result.method, result.note

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pneuvib.exceptions import PressureRangeError
+from pneuvib.exceptions import InvalidParameterError, PressureRangeError
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.chamber_drive import ChamberDrive
 from pneuvib.pneumatics.gas_spring import GasSpring, charged_stiffnesses
@@ -196,6 +196,33 @@ class LegForceLaw:
         else:
             total[:, self.actuators] += self.chamber.forces(np.atleast_2d(auxiliary))
         return total
+
+    def symbolic_forces(self, strokes, rates, time, p):
+        """:meth:`forces` as CasADi expressions, for the compiled reduced dynamics: strokes and stroke
+        rates (n,) [m, m/s], time [s] and p (5,) symbols or numbers; the linear springs and the
+        ideal drive (the gas spring's volumes and the chamber's valve are numerical only).
+
+        Raises:
+            InvalidParameterError: Gas springs or the chamber drive.
+        """
+        import casadi
+
+        if self.gas is not None:
+            raise InvalidParameterError("supports.model", "gas", "'linear' for the compiled dynamics (the full chain's time "
+                                        "simulation takes gas springs)")
+        if self.chamber is not None:
+            raise InvalidParameterError("drive.model", "chamber", "'ideal' for the compiled dynamics (the full chain's time "
+                                        "simulation takes the chamber drive)")
+        force_amplitude, phase_offset, stiffness, damping, omega = (p[i] for i in range(5))
+        forces = []
+        for i in range(self.n_legs):
+            spring = stiffness if self.free[i] else float(self.fixed_stiffness[i])
+            forces.append(float(self.preload[i]) - spring * strokes[i] - damping * rates[i])
+        for j, i in enumerate(self.actuators):
+            amplitude = force_amplitude * float(self.follows[j]) + float(self.own_amplitude[j])
+            wave = casadi.sin(omega * time - phase_offset * float(self.lag[j]) - float(self.own_phase[j]))
+            forces[i] = forces[i] + amplitude * (wave + 1.0)
+        return casadi.vertcat(*forces)
 
     def evaluate(self, strokes, rates, times, p, auxiliary=None, *, sinusoid: bool = True, checked: bool = True) -> LawSamples:
         """:meth:`forces` with their derivatives (``checked``: see :meth:`charge_pressures`)."""

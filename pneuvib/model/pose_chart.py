@@ -65,7 +65,7 @@ class PoseChart:
         machine_model: The machine's Pinocchio model, whose joint indices the chart fills.
     """
 
-    _SHARED: dict = {}  # topology → (packed Function, its output blocks, {(thread, samples): buffer})
+    _SHARED: dict = {}  # topology → (packed Function, its output blocks, the (q, v) Function, {(thread, samples): buffer, ("states", samples): the mapped (q, v) Function})
 
     def __init__(self, machine_model: MachineModel):
         model = machine_model.model
@@ -79,7 +79,7 @@ class PoseChart:
         topology = (self.nq, self.nv, iq, iv, joints)
         if topology not in self._SHARED:
             self._SHARED[topology] = (*self._build(iq, iv, joints), {})
-        self._packed, self._blocks, self._buffers = self._SHARED[topology]
+        self._packed, self._blocks, self._state, self._buffers = self._SHARED[topology]
 
     def _build(self, iq: int, iv: int, joints: tuple):
         """The packed chart Function (pose, rate, geometry) and its output blocks."""
@@ -118,7 +118,8 @@ class PoseChart:
         packed = casadi.densify(casadi.cse(casadi.vertcat(*(casadi.vec(o) for o in outputs.values()))))
         ends = np.cumsum([o.numel() for o in outputs.values()])
         blocks = [slice(start, end) for start, end in zip(np.r_[0, ends[:-1]], ends)]
-        return casadi.Function("pose_chart_packed", [pose, rate, geometry], [packed]), blocks
+        state = casadi.Function("pose_chart_state", [pose, rate, geometry], [casadi.densify(casadi.vertcat(outputs["q"], velocity))])
+        return casadi.Function("pose_chart_packed", [pose, rate, geometry], [packed]), blocks, state
 
     def _buffer(self, m: int):
         """Inputs, output and call of the packed chart mapped over m samples (CasADi's FunctionBuffer,
@@ -136,6 +137,21 @@ class PoseChart:
             buffer.set_res(0, memoryview(output))
             self._buffers[key] = (function, buffer, call, poses, rates, geometry, output)
         return self._buffers[key]
+
+    def expressions(self, pose, rate) -> tuple:
+        """(q, Q, v, b) at a pose and rate (3,) given as CasADi symbols, as SX expressions of them
+        (this chart's geometry filled in): for compiled dynamics built on the chart."""
+        packed = self._packed(pose, rate, self.geometry)
+        q, tangent, _, velocity, _, bias = (packed[block.start : block.stop] for block in self._blocks[:6])
+        return q, casadi.reshape(tangent, self.nv, 3), velocity, bias
+
+    def states(self, poses: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) only at each row of ``poses`` and ``rates`` (m, 3): shapes (m, nq), (m, nv)."""
+        key = ("states", len(poses))
+        if key not in self._buffers:
+            self._buffers[key] = self._state.map(len(poses))
+        output = np.asarray(self._buffers[key](poses.T, rates.T, self.geometry)).T
+        return output[:, : self.nq], output[:, self.nq :]
 
     def samples(self, poses: np.ndarray, rates: np.ndarray) -> ChartSamples:
         """The chart at each row of ``poses`` and ``rates``, both shape (m, 3)."""

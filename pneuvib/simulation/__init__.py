@@ -1,7 +1,8 @@
-"""Time simulation of the closed-chain dynamics."""
+"""Time simulation: the closed chain's constraint dynamics (the reference) and the platform's reduced coordinates."""
 
 from pneuvib.simulation.commutator_free_rk4 import CommutatorFreeRK4
-from pneuvib.simulation.time_simulation import SimulationSettings, TimeSimulation
+from pneuvib.simulation.reduced_time_simulation import ReducedTimeSimulation
+from pneuvib.simulation.time_simulation import INTEGRATORS, SimulationSettings, TimeSimulation
 from pneuvib.simulation.trajectory import Trajectory
 
-__all__ = ["CommutatorFreeRK4", "SimulationSettings", "TimeSimulation", "Trajectory"]
+__all__ = ["CommutatorFreeRK4", "INTEGRATORS", "ReducedTimeSimulation", "SimulationSettings", "TimeSimulation", "Trajectory"]

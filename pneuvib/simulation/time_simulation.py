@@ -14,6 +14,9 @@ from pneuvib.simulation.commutator_free_rk4 import CommutatorFreeRK4
 from pneuvib.simulation.trajectory import Trajectory
 
 
+INTEGRATORS = ("full", "reduced")
+
+
 @dataclass(frozen=True)
 class SimulationSettings:
     """How to integrate.
@@ -25,14 +28,28 @@ class SimulationSettings:
             state is projected back onto the closures [m].
         baumgarte_kp: Closure position gain [1/s²].
         baumgarte_kd: Closure velocity gain [1/s].
+        integrator: ``"full"``: the full chain's constraint dynamics with the commutator-free RK4
+            (:class:`TimeSimulation`, the reference, for every machine); ``"reduced"``: the
+            platform's pose through the closed-form chart, integrated in C by CVODES
+            (:class:`~pneuvib.simulation.reduced_time_simulation.ReducedTimeSimulation`; planar
+            machines with linear springs and the ideal drive). ``steps_per_period`` is then
+            the output's samples per period, and the steps are CVODES' own.
+        integration_tolerance: The reduced integrator's relative tolerance [-] (its absolute
+            tolerance is this times 1 mm, 1 mm/s and 1 mrad).
     """
 
     steps_per_period: int = 64
     projection_tolerance: float = 1e-9
     baumgarte_kp: float = 100.0
     baumgarte_kd: float = 20.0
+    integrator: str = "full"
+    integration_tolerance: float = 1e-7
 
     def __post_init__(self):
+        if self.integrator not in INTEGRATORS:
+            raise InvalidParameterError("integrator", self.integrator, "one of " + ", ".join(INTEGRATORS))
+        if not 0.0 < self.integration_tolerance < 1e-2:
+            raise InvalidParameterError("integration_tolerance", self.integration_tolerance, "a number in (0, 0.01)")
         if not (isinstance(self.steps_per_period, int) and self.steps_per_period >= 8):
             raise InvalidParameterError("steps_per_period", self.steps_per_period, "an integer >= 8")
         if not self.projection_tolerance > 0:
@@ -63,6 +80,11 @@ class TimeSimulation:
             dynamics.acceleration,
             dynamics.auxiliary_rates if dynamics.auxiliary_size else None,
         )
+
+    @property
+    def parameters(self):
+        """The design simulated (:class:`~pneuvib.machine.design_parameters.DesignParameters`)."""
+        return self.dynamics.parameters
 
     @property
     def time_step(self) -> float:

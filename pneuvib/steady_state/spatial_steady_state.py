@@ -19,6 +19,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.progress import ProgressCallback
@@ -79,9 +80,13 @@ def simulate_spatial_machine(machine: SpatialMachine, settings: Optional[Simulat
 
     Raises:
         SteadyStateNotReachedError: Not periodic within ``max_periods`` (see :func:`run_until_periodic`).
+        InvalidParameterError: ``settings.integrator`` is not ``"full"``.
     """
     start = clock.perf_counter()
     settings = settings or SimulationSettings()
+    if settings.integrator != "full":
+        raise InvalidParameterError("integrator", settings.integrator, "'full' for a spatial machine (the reduced integrator's "
+                                    "chart is the planar machine's)")
     dynamics = MachineDynamics(SpatialMachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd)
     simulation = TimeSimulation(dynamics, settings)
     trajectory, periods, change = run_until_periodic(simulation, lambda piece: piece.platform_pose[:, :3], tolerance=tolerance,

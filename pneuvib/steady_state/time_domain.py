@@ -94,7 +94,7 @@ def steady_state_by_simulation(
     trajectory, periods, change = run_until_periodic(simulation, lambda piece: piece.cm, tolerance=tolerance, max_periods=max_periods,
                                                      progress=progress)
     n = simulation.settings.steps_per_period
-    omega = simulation.dynamics.parameters.angular_frequency
+    omega = simulation.parameters.angular_frequency
     window = slice(len(trajectory) - 1 - n, len(trajectory) - 1)
     t, cm = trajectory.time[window], trajectory.cm[window]
     x_mean, xa, phase_x = first_harmonic(t, cm[:, 0], omega)
@@ -163,10 +163,16 @@ def simulate_machine(
 ) -> SteadyState:
     """Steady state of a machine at its nominal parameters, by time simulation.
 
-    Builds the closed-chain model from the machine's URDF, then runs
+    Builds the closed-chain model from the machine's URDF and simulates it with the integrator
+    ``settings.integrator`` names (the full chain, or the reduced coordinates), by
     :func:`steady_state_by_simulation`.
     """
     settings = settings or SimulationSettings()
+    if settings.integrator == "reduced":
+        from pneuvib.simulation.reduced_time_simulation import ReducedTimeSimulation
+
+        return steady_state_by_simulation(ReducedTimeSimulation(machine, settings), tolerance=tolerance, max_periods=max_periods,
+                                          progress=progress)
     dynamics = MachineDynamics(
         MachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd
     )

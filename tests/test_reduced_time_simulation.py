@@ -1,0 +1,120 @@
+"""The compiled reduced dynamics and the reduced-coordinate time simulation (#15 item 4): the
+symbolic RNEA against Pinocchio's, the compiled accelerations and Jacobians against the projected
+Pinocchio dynamics, and the CVODES steady state against the hand-written platform model, the full
+chain's time simulation and the periodic collocation."""
+
+from __future__ import annotations
+
+import casadi
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pneuvib.dynamics.casadi_dynamics import machine_dynamics_function
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+from pneuvib.ellipse import Ellipse
+from pneuvib.exceptions import InvalidParameterError
+from pneuvib.machine import load_machine
+from pneuvib.machine.design_parameters import nominal_vector
+from pneuvib.model import MachineModel
+from pneuvib.model.spatial_machine_model import SpatialMachineModel
+from pneuvib.model.symbolic_inverse_dynamics import SymbolicInverseDynamics
+from pneuvib.simulation import SimulationSettings
+from pneuvib.simulation.reduced_time_simulation import ReducedTimeSimulation
+from pneuvib.steady_state import PeriodicOrbit, simulate_machine
+from reduced_platform_model import ReducedPlatformModel
+from test_cli import run
+from test_leg_values import OWN
+from test_spatial_machine import EXAMPLE
+
+KEYS = ("xa", "za", "a", "b")
+REDUCED = SimulationSettings(integrator="reduced")
+
+
+@pytest.mark.parametrize("kind", ["planar", "spatial"])
+def test_symbolic_inverse_dynamics_is_pinocchios_rnea(reference_machine, kind):
+    model = (MachineModel(reference_machine) if kind == "planar" else SpatialMachineModel(load_machine(EXAMPLE))).model
+    q, v, a = casadi.SX.sym("q", model.nq), casadi.SX.sym("v", model.nv), casadi.SX.sym("a", model.nv)
+    function = casadi.Function("rnea", [q, v, a], [SymbolicInverseDynamics(model)(q, v, a)])
+    data, rng = model.createData(), np.random.default_rng(7)
+    for _ in range(10):
+        configuration = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))  # unit quaternion, cos² + sin² = 1
+        velocity, acceleration = rng.standard_normal(model.nv), rng.standard_normal(model.nv)
+        expected = pin.rnea(model, data, configuration, velocity, acceleration)
+        assert np.max(np.abs(np.array(function(configuration, velocity, acceleration)).ravel() - expected)) < 1e-12 * np.max(np.abs(expected))
+
+
+def test_compiled_dynamics_are_the_projected_pinocchio_dynamics(reference_machine):
+    """Accelerations and their Jacobians (CasADi's AD) against ReducedMachineDynamics (Pinocchio's RNEA
+    and its derivatives projected on the chart), with each leg's own values and a preloaded leg."""
+    machine = reference_machine.with_overrides({**OWN, "legs.leg3.charge_pressure": 3e5, "legs.leg3.rod_pressure": 2e5})
+    dynamics = ReducedMachineDynamics(machine)
+    function = machine_dynamics_function(machine, dynamics=dynamics)
+    x, t, p = casadi.SX.sym("x", 6), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
+    derivatives = casadi.Function("d", [x, t, p], [casadi.jacobian(function(x, t, p), x), casadi.jacobian(function(x, t, p), p)])
+    rng, design = np.random.default_rng(3), nominal_vector(machine)
+    for _ in range(5):
+        pose = dynamics.reference_pose + rng.uniform(-1, 1, 3) * [3e-3, 3e-3, 0.01]
+        rate, time = rng.normal(size=3) * [0.1, 0.1, 0.5], rng.uniform(0.0, 0.06)
+        expected = dynamics.evaluate(pose, rate, time, design)
+        state = np.r_[pose, rate]
+        value = np.array(function(state, time, design)).ravel()
+        d_x, d_p = (np.array(d) for d in derivatives(state, time, design))
+        assert np.allclose(value[3:], expected.acceleration, rtol=0, atol=1e-12 * np.max(np.abs(expected.acceleration)))
+        assert np.allclose(d_x[3:, :3], expected.d_pose, rtol=0, atol=1e-9 * np.max(np.abs(expected.d_pose)))
+        assert np.allclose(d_x[3:, 3:], expected.d_rate, rtol=0, atol=1e-9 * np.max(np.abs(expected.d_rate)))
+        assert np.allclose(d_p[3:], expected.d_parameters, rtol=0, atol=1e-9 * np.max(np.abs(expected.d_parameters)))
+
+
+def test_reduced_time_simulation_against_the_hand_model(massless_legs_machine):
+    machine = massless_legs_machine.with_overrides(OWN)
+    expected = Ellipse.from_harmonics(*ReducedPlatformModel(machine).steady_harmonics(periods=12, samples=128))
+    ellipse = simulate_machine(machine, REDUCED).ellipse
+    for key in KEYS:
+        assert getattr(ellipse, key) == pytest.approx(getattr(expected, key), rel=1e-4), key
+
+
+def test_reduced_time_simulation_against_the_full_chain_and_the_collocation(reference_machine):
+    reduced = simulate_machine(reference_machine, REDUCED)
+    full = simulate_machine(reference_machine)  # RK4 at 64 steps a period: 6e-6 off the collocation
+    periodic = PeriodicOrbit(reference_machine, harmonics=6).solve()
+    for key in KEYS:
+        assert getattr(reduced.ellipse, key) == pytest.approx(getattr(periodic.ellipse, key), rel=2e-6), key
+        assert getattr(reduced.ellipse, key) == pytest.approx(getattr(full.ellipse, key), rel=2e-5), key
+    assert np.allclose(reduced.mean, periodic.mean, rtol=0, atol=1e-8)
+    assert reduced.periods == full.periods
+    # the legs follow the chart: every loop closed at every sample, and the velocities keep them closed
+    chain = MachineModel(reference_machine).chain
+    data = chain.model.createData()
+    from pneuvib.model.assembly import closure_jacobian, closure_violation
+
+    trajectory = reduced.trajectory
+    assert reduced.max_constraint_violation < 1e-12
+    for k in range(0, len(trajectory), 37):
+        assert np.max(np.abs(closure_violation(chain, data, trajectory.q[k]))) < 1e-12
+        assert np.max(np.abs(closure_jacobian(chain, data, trajectory.q[k]) @ trajectory.v[k])) < 1e-12
+
+
+def test_a_reduced_simulation_runs_again_from_rest(reference_machine):
+    simulation = ReducedTimeSimulation(reference_machine, SimulationSettings(integrator="reduced", steps_per_period=16))
+    first, again = simulation.run(16), simulation.run(16)
+    assert np.array_equal(first.platform_pose, again.platform_pose) and len(first) == 17
+
+
+@pytest.mark.parametrize("override, key", [("supports.model=gas", "supports.model"),
+                                           ("drive.model=chamber", "drive.model")])
+def test_the_reduced_integrator_refuses_numerical_laws(reference_machine, override, key):
+    with pytest.raises(InvalidParameterError) as error:
+        ReducedTimeSimulation(reference_machine.with_overrides([override]))
+    assert error.value.key == key and "full chain" in str(error.value)
+    with pytest.raises(InvalidParameterError, match="integrator"):
+        SimulationSettings(integrator="rk45")
+
+
+def test_the_cli_integrator_option():
+    completed = run("simulate", "--integrator", "reduced", "--json")
+    assert completed.returncode == 0, completed.stderr
+    for argv, name in ((["--method", "periodic"], "--integrator"), (["--machine", str(EXAMPLE)], "--integrator"),
+                       (["--set", "supports.model=gas"], "supports.model")):
+        completed = run("simulate", "--integrator", "reduced", *argv)
+        assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
