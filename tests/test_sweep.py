@@ -17,7 +17,10 @@ import pytest
 pytest.importorskip("distributed")
 
 from pneuvib.cli.main import main  # noqa: E402
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics  # noqa: E402
 from pneuvib.linear import LinearModel  # noqa: E402
+from pneuvib.linear.linear_model import static_equilibria  # noqa: E402
+from pneuvib.machine.design_parameters import nominal_vector  # noqa: E402
 from pneuvib.machine import load_machine  # noqa: E402
 from pneuvib.sweep import ResultStore  # noqa: E402
 from test_cli import run  # noqa: E402
@@ -62,7 +65,11 @@ def test_sweep_rows_match_direct_evaluation(tmp_path, capsys, workers):
     assert list(table["supports.stiffness"]) == sorted(table["supports.stiffness"])  # sorted by the swept inputs
     row = table.iloc[5]
     machine = load_machine(overrides={"supports.stiffness": row["supports.stiffness"], "drive.force_amplitude": row["drive.force_amplitude"]})
-    assert row["a"] == pytest.approx(LinearModel(machine).response().ellipse.a, rel=1e-12)
+    # the sweep's batched linearisation (compiled, at its equilibrium converged to 1e-11) against LinearModel (Pinocchio's
+    # derivatives) at the equilibrium converged to round-off (its default 1e-8 m Newton tolerance leaves it within 3e-8)
+    dynamics = ReducedMachineDynamics(machine)
+    exact = static_equilibria(dynamics, nominal_vector(machine), tolerance=1e-13)[0]
+    assert row["a"] == pytest.approx(LinearModel(machine, dynamics=dynamics, equilibrium=exact).response().ellipse.a, rel=1e-10)
     assert f"by {workers} worker{'s' if workers > 1 else ''} in" in capsys.readouterr().out
     plot = tmp_path / "map.png"
     assert main(["sweep-plot", str(out), "--x", "supports.stiffness", "--y", "drive.force_amplitude", "--out", str(plot)]) == 0
@@ -101,7 +108,11 @@ def test_a_finer_grid_adds_only_the_missing_designs(tmp_path):
     assert (table.groupby("supports.stiffness").size() == 5).all()
     row = table[np.isclose(table["supports.stiffness"], 8.2e4)].iloc[0]  # a new design, evaluated as itself
     machine = load_machine(overrides={"supports.stiffness": row["supports.stiffness"], "drive.phase_offset": row["drive.phase_offset"]})
-    assert row["a"] == pytest.approx(LinearModel(machine).response().ellipse.a, rel=1e-12)
+    # the sweep's batched linearisation (compiled, at its equilibrium converged to 1e-11) against LinearModel (Pinocchio's
+    # derivatives) at the equilibrium converged to round-off (its default 1e-8 m Newton tolerance leaves it within 3e-8)
+    dynamics = ReducedMachineDynamics(machine)
+    exact = static_equilibria(dynamics, nominal_vector(machine), tolerance=1e-13)[0]
+    assert row["a"] == pytest.approx(LinearModel(machine, dynamics=dynamics, equilibrium=exact).response().ellipse.a, rel=1e-10)
     assert len(ResultStore(out).manifest()["runs"]) == 2
 
 
@@ -191,7 +202,7 @@ def test_every_method_gives_its_rows_feasibility_columns(reference_machine, meth
     from pneuvib.sweep import evaluate_designs
 
     points = [("a", {"supports.stiffness": 9e4}), ("b", {"supports.stiffness": 1.1e5})]
-    rows = evaluate_designs(points, reference_machine.to_dict(), method, {} if method == "periodic" else {"max_periods": 50})
+    rows = evaluate_designs(points, reference_machine.to_dict(), method, {} if method == "periodic" else {"max_periods": 50}).to_pylist()
     assert [row["error"] for row in rows] == ["", ""]
     for row in rows:
         assert row["resonance_ok"] and row["foundation_force_z_mean"] == pytest.approx(-145.0, rel=1e-3)
@@ -206,11 +217,11 @@ def test_design_parameter_chunks_are_validated_once_and_agree_with_each_design_b
 
     data = reference_machine.to_dict()
     good = [(f"d{i}", {"supports.stiffness": 6e4 + 1e4 * i, "drive.force_amplitude": 250.0 + 10 * i}) for i in range(4)]
-    chunk = evaluate_designs(good, data, "linear", {})
-    alone = [evaluate_designs([point], data, "linear", {})[0] for point in good]
+    chunk = evaluate_designs(good, data, "linear", {}).to_pylist()
+    alone = [evaluate_designs([point], data, "linear", {}).to_pylist()[0] for point in good]
     for row, single in zip(chunk, alone):
         assert row["error"] == "" and row["a"] == pytest.approx(single["a"], rel=1e-12) and row["feasible"] == single["feasible"]
     bad = good[:2] + [("bad", {"supports.stiffness": -1.0, "drive.force_amplitude": 250.0})]
-    rows = evaluate_designs(bad, data, "linear", {})
+    rows = evaluate_designs(bad, data, "linear", {}).to_pylist()
     assert [bool(row["error"]) for row in rows] == [False, False, True] and "supports.stiffness" in rows[2]["error"]
     assert rows[0]["a"] == pytest.approx(alone[0]["a"], rel=1e-12)

@@ -41,19 +41,73 @@ def machine_dynamics_function(machine: Machine, *, dynamics: Optional[ReducedMac
         InvalidParameterError: Gas springs (``supports.model = "gas"``) or the valve-fed drive
             (``drive.model = "chamber"``), whose laws are numerical only.
     """
-    dynamics = dynamics or ReducedMachineDynamics(machine)
-    state, time, parameters = casadi.SX.sym("x", 6), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
-    pose, rate, trial = state[:3], state[3:], casadi.SX.sym("acceleration", 3)
-    q, tangent, velocity, bias = dynamics.chart.expressions(pose, rate)
-    strokes = casadi.vertcat(*(q[i] for i in dynamics.slide_q))
-    stroke_rates = casadi.vertcat(*(velocity[i] for i in dynamics.slide_v))
-    forces = dynamics.law.symbolic_forces(strokes, stroke_rates, time, parameters)
-    tau = casadi.SX.zeros(dynamics.nv)
-    for leg, slide in enumerate(dynamics.slide_v):
-        tau[int(slide)] = forces[leg]
-    inverse_dynamics = SymbolicInverseDynamics(dynamics.model)
-    residual = tangent.T @ (inverse_dynamics(q, velocity, tangent @ trial + bias) - tau)  # affine in the trial ÿ
-    reduced_mass = casadi.jacobian(residual, trial)
-    acceleration = -casadi.solve(reduced_mass, casadi.substitute(residual, trial, casadi.SX.zeros(3)))
-    return casadi.Function("machine_dynamics", [state, time, parameters], [casadi.vertcat(rate, acceleration)],
-                           ["x", "t", "p"], ["xdot"])
+    expressions = ReducedExpressions(dynamics or ReducedMachineDynamics(machine))
+    return casadi.Function("machine_dynamics", [expressions.state, expressions.time, expressions.parameters],
+                           [casadi.vertcat(expressions.state[3:], expressions.acceleration)], ["x", "t", "p"], ["xdot"])
+
+
+class ReducedExpressions:
+    """The reduced dynamics' SX expressions, of the symbols ``state`` (6), ``time``, ``parameters``
+    (5), ``waves`` (the actuators' drive waves, n_a; with ``free_waves``, else sin(ωt − φ)) and the
+    trial acceleration ``trial`` (3), on which only the base wrench depends.
+
+    Attributes:
+        acceleration: ÿ (3,).
+        reduced_mass: M_r = Qᵀ M Q (3, 3).
+        strokes: The legs' strokes (n,) [m].
+        base_wrench: The wrench the base puts into the machine (force, moment: world axes, about
+            the world origin) at the pose, rate and the trial acceleration (6,).
+    """
+
+    def __init__(self, dynamics: ReducedMachineDynamics, *, free_waves: bool = False):
+        self.dynamics = dynamics
+        self.state, self.time, self.parameters = casadi.SX.sym("x", 6), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
+        self.waves = casadi.SX.sym("waves", len(dynamics.law.actuators))
+        self.trial = casadi.SX.sym("acceleration", 3)
+        pose, rate = self.state[:3], self.state[3:]
+        q, tangent, velocity, bias = dynamics.chart.expressions(pose, rate)
+        self.strokes = casadi.vertcat(*(q[i] for i in dynamics.slide_q))
+        stroke_rates = casadi.vertcat(*(velocity[i] for i in dynamics.slide_v))
+        forces = dynamics.law.symbolic_forces(self.strokes, stroke_rates, self.time, self.parameters, self.waves if free_waves else None)
+        tau = casadi.SX.zeros(dynamics.nv)
+        for leg, slide in enumerate(dynamics.slide_v):
+            tau[int(slide)] = forces[leg]
+        inverse_dynamics, base_wrench = SymbolicInverseDynamics(dynamics.model).with_base_wrench(q, velocity, tangent @ self.trial + bias)
+        residual = tangent.T @ (inverse_dynamics - tau)  # affine in the trial ÿ
+        self.reduced_mass = casadi.jacobian(residual, self.trial)
+        self.residual = casadi.substitute(residual, self.trial, casadi.SX.zeros(3))
+        self.acceleration = -casadi.solve(self.reduced_mass, self.residual)
+        self.base_wrench = base_wrench
+
+
+def rest_functions(dynamics: ReducedMachineDynamics) -> tuple[casadi.Function, casadi.Function]:
+    """Two SX Functions of (pose [3], p [5]) at rest under the mean drive force (ẏ = 0, every drive
+    wave 0), for the linear model's batched static equilibria and linearisations:
+
+    * 'rest_acceleration' → (ÿ [3], ∂ÿ/∂y [3×3]): Newton's residual and Jacobian;
+    * 'rest_linearisation' → (ÿ, ∂ÿ/∂y, ∂ÿ/∂ẏ, M_r, ∂ÿ/∂waves [3×n_a], strokes [n], ∂strokes/∂y
+      [n×3], the base wrench W [6] at rest and its Jacobians by the pose, the rate and the
+      acceleration [6×3 each]).
+
+    Raises:
+        InvalidParameterError: Gas springs or the chamber drive (see :func:`machine_dynamics_function`).
+    """
+    e = ReducedExpressions(dynamics, free_waves=True)
+    pose = casadi.SX.sym("pose", 3)
+    symbols = [e.state, e.waves, e.trial, e.time]
+    rest = [casadi.vertcat(pose, casadi.SX.zeros(3)), casadi.SX.zeros(e.waves.numel()), casadi.SX.zeros(3), casadi.SX(0.0)]
+
+    def at_rest(*expressions):
+        return casadi.substitute(list(expressions), symbols, rest)
+
+    by_state = casadi.jacobian(e.residual, e.state)
+    wrench_by_state = casadi.jacobian(e.base_wrench, e.state)
+    outputs = at_rest(e.residual, by_state[:, :3], by_state[:, 3:], e.reduced_mass, casadi.jacobian(e.residual, e.waves),
+                      e.strokes, casadi.jacobian(e.strokes, e.state)[:, :3], e.base_wrench, wrench_by_state[:, :3],
+                      wrench_by_state[:, 3:], casadi.jacobian(e.base_wrench, e.trial))
+    outputs = [casadi.densify(output) for output in outputs]  # dense, so that batched calls can write into plain arrays
+    newton = casadi.Function("rest_residual", [pose, e.parameters], outputs[:2], ["pose", "p"], ["residual", "d_pose"])
+    linearisation = casadi.Function("rest_linearisation", [pose, e.parameters], outputs, ["pose", "p"],
+                                    ["residual", "d_pose", "d_rate", "reduced_mass", "d_wave", "strokes", "d_strokes", "wrench",
+                                     "wrench_d_pose", "wrench_d_rate", "wrench_d_acceleration"])
+    return newton, linearisation

@@ -82,19 +82,23 @@ REPORTED_OUTPUTS = tuple("alpha_deg" if name == "alpha" else name for name in EL
 LENGTH_OUTPUTS = ("xa", "za", "a", "b")  # the outputs that are lengths [m]
 
 
-def principal_axes(xa: float, phase_x: float, za: float, phase_z: float) -> tuple[float, float, float]:
-    """(a, b, α1) from the singular values of the harmonic motion.
+def principal_axes(xa, phase_x, za, phase_z):
+    """(a, b, α1) from the singular values of the harmonic motion; floats for floats, arrays
+    (broadcast together) for arrays, one ellipse per element.
 
     r(θ) = C (cos θ, −sin θ) with C = [[x_a cos φ_x, x_a sin φ_x], [z_a cos φ_z,
     z_a sin φ_z]]: the ellipse is the image of the unit circle under C, so its
     semi-axes are C's singular values and the major axis is the first left
     singular vector.
     """
-    matrix = np.array(
-        [[xa * math.cos(phase_x), xa * math.sin(phase_x)], [za * math.cos(phase_z), za * math.sin(phase_z)]]
-    )
+    xa, phase_x, za, phase_z = np.broadcast_arrays(*(np.asarray(value, dtype=float) for value in (xa, phase_x, za, phase_z)))
+    matrix = np.stack([np.stack([xa * np.cos(phase_x), xa * np.sin(phase_x)], axis=-1),
+                       np.stack([za * np.cos(phase_z), za * np.sin(phase_z)], axis=-1)], axis=-2)
     left, singular, _ = np.linalg.svd(matrix)
-    return float(singular[0]), float(singular[1]), _fold_angle(math.atan2(left[1, 0], left[0, 0]))
+    a, b, alpha = singular[..., 0], singular[..., 1], _fold_angle(np.arctan2(left[..., 1, 0], left[..., 0, 0]))
+    if a.ndim == 0:
+        return float(a), float(b), float(alpha)
+    return a, b, alpha
 
 
 def paper_axes(xa: float, phase_x: float, za: float, phase_z: float) -> tuple[float, float, float]:
@@ -119,10 +123,7 @@ def paper_axes(xa: float, phase_x: float, za: float, phase_z: float) -> tuple[fl
     return a, b, _fold_angle(alpha)
 
 
-def _fold_angle(angle: float) -> float:
-    """An axis direction folded into (−π/2, π/2]."""
-    while angle <= -math.pi / 2.0:
-        angle += math.pi
-    while angle > math.pi / 2.0:
-        angle -= math.pi
-    return angle
+def _fold_angle(angle):
+    """Axis directions in (−π, π] folded into (−π/2, π/2] (floats or arrays)."""
+    folded = np.where(angle > math.pi / 2.0, angle - math.pi, np.where(angle <= -math.pi / 2.0, angle + math.pi, angle))
+    return float(folded) if np.ndim(folded) == 0 else folded

@@ -31,7 +31,6 @@ limit, in the item's unit).
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -116,8 +115,8 @@ class FeasibilityReport:
             row[f"{check.name}_ok"] = check.ok
             row[f"{check.name}_margin"] = float("nan") if check.margin is None else float(check.margin)
             if check.name == "foundation_loads":
-                for component in ("force_x", "force_z", "moment_y"):
-                    for figure in ("mean", "amplitude", "peak"):
+                for component in FOUNDATION_COMPONENTS:
+                    for figure in FOUNDATION_FIGURES:
                         row[f"foundation_{component}_{figure}"] = float(check.details[component][figure])
         return row
 
@@ -146,48 +145,122 @@ def feasibility_report(machine: Machine, period: PlatformPeriod, *, modes=None, 
     return FeasibilityReport(tuple(checks))
 
 
+def stroke_margins(machine: Machine, low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each leg's margin to its stroke limits from its stroke range (low, high), shapes (..., legs):
+    (margins (..., legs), the worst leg's margin (...), within the limits (...))."""
+    limits = machine.stroke_limits
+    margins = np.minimum(limits.longest - high, low - limits.shortest)
+    worst = np.argmin(margins, axis=-1)
+    worst_margin = np.take_along_axis(margins, worst[..., None], axis=-1)[..., 0]
+    longest_side = np.take_along_axis(limits.longest - high < low - limits.shortest, worst[..., None], axis=-1)[..., 0]
+    limit = np.where(longest_side, limits.longest, limits.shortest)
+    return margins, worst_margin, worst_margin >= -ROUND_OFF * np.abs(limit)
+
+
+FOUNDATION_COMPONENTS = ("force_x", "force_z", "moment_y")
+FOUNDATION_FIGURES = ("mean", "amplitude", "peak")
+
+
+def feasibility_columns(machine: Machine, poses: np.ndarray, *, force_amplitude: np.ndarray, frequencies: np.ndarray,
+                        drive_frequency: np.ndarray, foundation: dict) -> dict:
+    """:meth:`FeasibilityReport.columns` for many designs of one machine at once, as arrays.
+
+    Args:
+        machine: The machine the designs share (linear springs: no gas-pressure item).
+        poses: Each design's orbit, shape (d, n, 3).
+        force_amplitude: Each design's F0 [N], shape (d,).
+        frequencies: Each design's undamped natural frequencies [Hz], shape (d, modes).
+        drive_frequency: Each design's drive frequency [Hz], shape (d,).
+        foundation: {component: {figure: (d,)}} for ``FOUNDATION_COMPONENTS`` and ``FOUNDATION_FIGURES``
+            (the load on the foundation, as :func:`foundation_loads` gives it).
+    """
+    kinematics = InverseKinematics(machine)
+    strokes = kinematics.lengths(poses.reshape(-1, 3)).reshape(*poses.shape[:2], -1) - kinematics.reference_length
+    _, stroke_margin, stroke_ok = stroke_margins(machine, strokes.min(axis=1), strokes.max(axis=1))
+    _, _, force_margins, force_ok = actuator_margins(machine, force_amplitude)
+    clearance = lowest_clearance(machine, poses)
+    condition = worst_condition(kinematics, poses)
+    _, distance = resonance_margins(frequencies, drive_frequency)
+    items = {
+        "strokes": (stroke_ok, stroke_margin),
+        "actuator_force": (np.all(force_ok, axis=1), force_margins.min(axis=1)),
+        "clearance": (clearance > 0.0, clearance),
+        "leg_geometry": (condition < SINGULAR_CONDITION, SINGULAR_CONDITION - condition),
+        "resonance": (np.nan_to_num(distance, nan=-1.0) >= RESONANCE_MARGIN, distance - RESONANCE_MARGIN),
+        "foundation_loads": (np.ones(len(poses), dtype=bool), np.full(len(poses), np.nan)),
+    }
+    columns = {"feasible": np.logical_and.reduce([ok for ok, _ in items.values()])}
+    for name, (ok, margin) in items.items():
+        columns[f"{name}_ok"], columns[f"{name}_margin"] = ok, margin
+    for component in FOUNDATION_COMPONENTS:
+        for figure in FOUNDATION_FIGURES:
+            columns[f"foundation_{component}_{figure}"] = foundation[component][figure]
+    return columns
+
+
+def harmonic_foundation_loads(wrench_mean: np.ndarray, wrench_amplitudes: np.ndarray) -> dict:
+    """The foundation loads of harmonic steady states, W(t) = W0 + Re(W1 e^{iωt}) of the base's
+    wrench on the machine (force, moment (..., 6): world axes about the world origin; the load on
+    the foundation is −W), as :func:`feasibility_columns` takes them: the mean, the amplitude and
+    the peak, mean ± amplitude on the mean's side, of x, z and about y."""
+    loads = {}
+    for name, index in zip(FOUNDATION_COMPONENTS, (0, 2, 4)):
+        mean, amplitude = -wrench_mean[..., index], np.abs(wrench_amplitudes[..., index])
+        loads[name] = {"mean": mean, "amplitude": amplitude, "peak": mean + np.where(mean < 0.0, -amplitude, amplitude)}
+    return loads
+
+
 def _strokes(machine: Machine, strokes: np.ndarray) -> Check:
     limits = machine.stroke_limits
-    legs = {}
-    worst = (math.inf, None, None, None)
-    for i, leg in enumerate(machine.legs):
-        low, high = float(strokes[:, i].min()), float(strokes[:, i].max())
-        margin = min(limits.longest - high, low - limits.shortest)
-        legs[leg.name] = {"min": low, "max": high, "margin": margin}
-        side, value, limit = ("longest", high, limits.longest) if limits.longest - high < low - limits.shortest else ("shortest", low, limits.shortest)
-        if margin < worst[0]:
-            worst = (margin, leg.name, (side, value), limit)
-    margin, name, (side, value), limit = worst
-    ok = margin >= -ROUND_OFF * abs(limit)
+    low, high = strokes.min(axis=0), strokes.max(axis=0)
+    margins, worst, within = stroke_margins(machine, low, high)
+    i = int(np.argmin(margins))
+    legs = {leg.name: {"min": float(low[k]), "max": float(high[k]), "margin": float(margins[k])} for k, leg in enumerate(machine.legs)}
+    side, value, limit = ("longest", float(high[i]), limits.longest) if limits.longest - high[i] < low[i] - limits.shortest else \
+        ("shortest", float(low[i]), limits.shortest)
+    ok, margin = bool(within), float(worst)
     verb = "stays within" if ok else "passes"
-    message = (f"{name} stroke reaches {value * 1e3:+.2f} mm: it {verb} its {side} limit {limit * 1e3:+.2f} mm "
+    message = (f"{machine.legs[i].name} stroke reaches {value * 1e3:+.2f} mm: it {verb} its {side} limit {limit * 1e3:+.2f} mm "
                f"(stroke_limits.{side}) by {abs(margin) * 1e3:.2f} mm")
     return Check("strokes", ok, value, limit, margin, "m", message, {"legs": legs})
 
 
+def actuator_margins(machine: Machine, force_amplitude: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Each actuator's peak demand 2 F0 (its own F0, or the design's ``force_amplitude`` (...) [N])
+    against p_supply × A: (demands, available (n_a,), margins, both (..., n_a); each design's
+    worst margin is their minimum, within its round-off of the available force)."""
+    acting = [leg for leg in machine.legs if leg.is_actuator]
+    force_amplitude = np.asarray(force_amplitude, dtype=float)[..., None]
+    own = np.array([np.nan if leg.force_amplitude is None else leg.force_amplitude for leg in acting])
+    demands = 2.0 * np.where(np.isnan(own), force_amplitude, own)  # the peak of F0 (sin + 1)
+    available = np.array([max_force(machine, leg) for leg in acting])
+    return demands, available, available - demands, available - demands >= -ROUND_OFF * available
+
+
 def _actuator_force(machine: Machine) -> Check:
-    actuators, worst = {}, None
-    for leg in machine.legs:
-        if not leg.is_actuator:
-            continue
-        demand = 2.0 * (machine.drive.force_amplitude if leg.force_amplitude is None else leg.force_amplitude)  # the peak of F0 (sin + 1)
-        available = max_force(machine, leg)
-        needed = demand / leg.piston_area  # gauge supply pressure [Pa]
-        actuators[leg.name] = {"peak_force": demand, "max_force": available, "supply_pressure_needed": needed}
-        if worst is None or available - demand < worst[1]:
-            worst = (leg.name, available - demand, available, needed, demand)
-    name, margin, available, needed, demand = worst
-    ok = margin >= -ROUND_OFF * available
-    message = (f"{name} must push {demand:.0f} N at its peak (2 F0) against {available:.0f} N from the "
+    acting = [leg for leg in machine.legs if leg.is_actuator]
+    demands, available, margins, within = actuator_margins(machine, machine.drive.force_amplitude)
+    i = int(np.argmin(margins))
+    needed = demands / np.array([leg.piston_area for leg in acting])  # gauge supply pressure [Pa]
+    actuators = {leg.name: {"peak_force": float(demands[k]), "max_force": float(available[k]), "supply_pressure_needed": float(needed[k])}
+                 for k, leg in enumerate(acting)}
+    ok = bool(within[i])
+    message = (f"{acting[i].name} must push {demands[i]:.0f} N at its peak (2 F0) against {available[i]:.0f} N from the "
                f"{machine.pneumatics.supply_pressure / 1e5:g} bar gauge supply (pneumatics.supply_pressure); it needs "
-               f"{needed / 1e5:.2f} bar")
-    return Check("actuator_force", ok, demand, available, margin, "N", message, {"actuators": actuators})
+               f"{needed[i] / 1e5:.2f} bar")
+    return Check("actuator_force", ok, float(demands[i]), float(available[i]), float(margins[i]), "N", message, {"actuators": actuators})
+
+
+def lowest_clearance(machine: Machine, poses: np.ndarray) -> np.ndarray:
+    """The smallest gap between the platform's underside and the base plate's top (z = 0) over
+    each orbit's poses (..., n, 3) [m], shape (...)."""
+    plate = machine.platform
+    lowest = poses[..., 1] - 0.5 * plate.thickness * np.cos(poses[..., 2]) - 0.5 * plate.length * np.abs(np.sin(poses[..., 2]))
+    return lowest.min(axis=-1)
 
 
 def _clearance(machine: Machine, poses: np.ndarray) -> Check:
-    plate = machine.platform
-    lowest = poses[:, 1] - 0.5 * plate.thickness * np.cos(poses[:, 2]) - 0.5 * plate.length * np.abs(np.sin(poses[:, 2]))
-    value = float(lowest.min())  # the base plate's top face is at z = 0
+    value = float(lowest_clearance(machine, poses))  # the base plate's top face is at z = 0
     ok = value > 0.0
     message = (f"the platform's underside comes within {value * 1e3:.2f} mm of the base plate's top" if ok else
                f"the platform's underside goes {-value * 1e3:.2f} mm into the base plate (below its top face, z = 0)")
@@ -199,11 +272,26 @@ def _leg_geometry(machine: Machine, kinematics: InverseKinematics, poses: np.nda
     angles = np.degrees(np.arctan2(arms[..., 1], arms[..., 0]))
     legs = {leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
             for i, leg in enumerate(machine.legs)}
-    condition = float(np.max(kinematics.condition(poses)))
+    condition = float(worst_condition(kinematics, poses))
     ok = condition < SINGULAR_CONDITION
     message = (f"the leg-rate Jacobian's condition number reaches {condition:.3g} along the orbit "
                f"(singular above {SINGULAR_CONDITION:g})")
     return Check("leg_geometry", ok, condition, SINGULAR_CONDITION, SINGULAR_CONDITION - condition, "-", message, {"legs": legs})
+
+
+def worst_condition(kinematics: InverseKinematics, poses: np.ndarray) -> np.ndarray:
+    """The leg-rate Jacobian's largest condition number over each orbit's poses (..., n, 3), shape (...)."""
+    return kinematics.condition(poses.reshape(-1, 3)).reshape(poses.shape[:-1]).max(axis=-1)
+
+
+def resonance_margins(frequencies: np.ndarray, drive: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The drive's relative distance from the nearest undamped natural frequency, from the
+    frequencies (..., modes) and the drive (...) [Hz]: (its index (...), the distance (...), NaN
+    where a mode is unstable)."""
+    distances = np.abs(frequencies - np.asarray(drive)[..., None]) / frequencies
+    nearest = np.argmin(np.where(np.isnan(distances), np.inf, distances), axis=-1)
+    distance = np.take_along_axis(distances, nearest[..., None], axis=-1)[..., 0]
+    return nearest, np.where(np.all(np.isfinite(frequencies), axis=-1), distance, np.nan)
 
 
 def _resonance(machine: Machine, modes) -> Check:
@@ -221,9 +309,8 @@ def _resonance(machine: Machine, modes) -> Check:
         return Check("resonance", False, float("nan"), RESONANCE_MARGIN, None, "-",
                      "the loaded equilibrium is unstable: a mode has negative stiffness (no natural frequency)",
                      {"natural_frequencies_hz": [float(f) for f in modes.frequencies]})
-    distances = np.abs(modes.frequencies - drive) / modes.frequencies
-    nearest = int(np.argmin(distances))
-    margin = float(distances[nearest])
+    nearest, margin = resonance_margins(modes.frequencies, drive)
+    nearest, margin = int(nearest), float(margin)
     ok = margin >= RESONANCE_MARGIN
     message = (f"the {drive:g} Hz drive is {margin * 100:.1f} % from the nearest natural frequency, "
                f"{modes.frequencies[nearest]:.2f} Hz (modal damping {modes.damping_ratios[nearest]:.2f}); "
@@ -253,7 +340,7 @@ def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
             total += data.oMi[j].act(data.f[j])  # each base joint's force in world axes, about the world origin
         wrenches[k] = -total.linear[0], -total.linear[2], -total.angular[1]  # the base pushes the machine: it loads the base
     items = {}
-    for index, name in enumerate(("force_x", "force_z", "moment_y")):
+    for index, name in enumerate(FOUNDATION_COMPONENTS):
         mean, amplitude, phase = first_harmonic(period.times, wrenches[:, index], omega)
         peak = float(wrenches[np.argmax(np.abs(wrenches[:, index])), index])
         items[name] = {"mean": mean, "amplitude": amplitude, "phase": phase, "peak": peak}

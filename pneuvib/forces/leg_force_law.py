@@ -197,10 +197,11 @@ class LegForceLaw:
             total[:, self.actuators] += self.chamber.forces(np.atleast_2d(auxiliary))
         return total
 
-    def symbolic_forces(self, strokes, rates, time, p):
+    def symbolic_forces(self, strokes, rates, time, p, waves=None):
         """:meth:`forces` as CasADi expressions, for the compiled reduced dynamics: strokes and stroke
         rates (n,) [m, m/s], time [s] and p (5,) symbols or numbers; the linear springs and the
-        ideal drive (the gas spring's volumes and the chamber's valve are numerical only).
+        ideal drive (the gas spring's volumes and the chamber's valve are numerical only). ``waves``
+        (n_a,) replace the actuators' drive waves sin(ωt − φ) (0 for the mean force alone).
 
         Raises:
             InvalidParameterError: Gas springs or the chamber drive.
@@ -220,7 +221,7 @@ class LegForceLaw:
             forces.append(float(self.preload[i]) - spring * strokes[i] - damping * rates[i])
         for j, i in enumerate(self.actuators):
             amplitude = force_amplitude * float(self.follows[j]) + float(self.own_amplitude[j])
-            wave = casadi.sin(omega * time - phase_offset * float(self.lag[j]) - float(self.own_phase[j]))
+            wave = casadi.sin(omega * time - phase_offset * float(self.lag[j]) - float(self.own_phase[j])) if waves is None else waves[j]
             forces[i] = forces[i] + amplitude * (wave + 1.0)
         return casadi.vertcat(*forces)
 

@@ -27,6 +27,7 @@ from pneuvib.machine.parameters import Machine
 # which a pose counts as singular: the legs then barely control some direction of the platform,
 # a leg-rate error of 1 % may move it by tens of per cent. The reference machine stays at 1.8–2.2.
 SINGULAR_CONDITION = 1e3
+BLOCK = 4096  # poses per pass of the condition number: its temporaries stay in cache (larger ones are mapped anew each)
 
 
 @dataclass(frozen=True)
@@ -117,7 +118,13 @@ class InverseKinematics:
 
     def lengths(self, pose: np.ndarray) -> np.ndarray:
         """Leg lengths [m] at poses (x, z, γ), shape (n, m) for poses of shape (n, 3)."""
-        return np.linalg.norm(self._loops(np.atleast_2d(pose)), axis=2)
+        pose = np.atleast_2d(pose)
+        c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+        lengths = np.empty((len(pose), len(self.base)))
+        for leg, ((base_x, base_z), (pivot_x, pivot_z)) in enumerate(zip(self.base, self.pivot)):  # leg by leg: see condition()
+            d_x, d_z = vector_loop(base_x, base_z, pivot_x, pivot_z, pose[:, 0], pose[:, 1], c, s)
+            lengths[:, leg] = np.hypot(d_x, d_z)
+        return lengths
 
     def velocity_jacobian(self, pose: np.ndarray) -> np.ndarray:
         """∂L/∂(x, z, γ): leg rates from the pose rate, shape (n, m, 3)."""
@@ -135,10 +142,24 @@ class InverseKinematics:
         number does not depend on the choice of units; it is inf at a
         singular pose.
         """
-        jacobian = self.velocity_jacobian(pose) * np.array([1.0, 1.0, 1.0 / self.characteristic_length])
-        singular_values = np.linalg.svd(jacobian, compute_uv=False)
-        with np.errstate(divide="ignore"):
-            return singular_values[:, 0] / singular_values[:, -1]
+        pose = np.atleast_2d(pose)
+        return np.concatenate([self._condition(pose[i : i + BLOCK]) for i in range(0, len(pose), BLOCK)] or [np.zeros(0)])
+
+    def _condition(self, pose: np.ndarray) -> np.ndarray:
+        c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+        # the rows (u_x, u_z, (u_z a_x − u_x a_z) / ℓ) of the dimensionless Jacobian, leg by leg (arrays over
+        # the poses are faster than (poses, legs) ones here), summed into JᵀJ entry by entry
+        gram = {(i, j): 0.0 for i in range(3) for j in range(i, 3)}
+        for (base_x, base_z), (pivot_x, pivot_z) in zip(self.base, self.pivot):
+            arm_x, arm_z = platform_arm(pivot_x, pivot_z, c, s)
+            d_x, d_z = vector_loop(base_x, base_z, pivot_x, pivot_z, pose[:, 0], pose[:, 1], c, s)
+            length = np.hypot(d_x, d_z)
+            row = (d_x / length, d_z / length, (d_z * arm_x - d_x * arm_z) / (length * self.characteristic_length))
+            for i, j in gram:
+                gram[i, j] = gram[i, j] + row[i] * row[j]
+        largest, smallest = _extreme_eigenvalues(*(gram[key] for key in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(smallest > 0.0, np.sqrt(largest / smallest), np.inf)  # of JᵀJ: the singular values squared
 
     def solve(self, motion: PlatformMotion, *, check_limits: bool = True) -> KinematicsResult:
         """Every leg's motion over ``motion``.
@@ -211,6 +232,22 @@ class InverseKinematics:
         c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
         x, z = pose[:, 0:1], pose[:, 1:2]
         return np.stack(vector_loop(self.base[:, 0], self.base[:, 1], self.pivot[:, 0], self.pivot[:, 1], x, z, c, s), axis=2)
+
+
+def _extreme_eigenvalues(a00, a11, a22, a01, a02, a12) -> tuple[np.ndarray, np.ndarray]:
+    """The largest and the smallest eigenvalue of symmetric 3 × 3 matrices given by their entries
+    (arrays of one shape), in closed
+    form (the trigonometric solution of the characteristic cubic, O. K. Smith 1961), vectorised
+    (a twentieth of LAPACK's cost per matrix in batches); the smallest is exact to round-off of
+    the largest (so a condition number to about 1e-10 relative at 1e3)."""
+    q = (a00 + a11 + a22) / 3.0
+    b00, b11, b22 = a00 - q, a11 - q, a22 - q
+    p = np.sqrt((b00**2 + b11**2 + b22**2 + 2.0 * (a01**2 + a02**2 + a12**2)) / 6.0)
+    determinant = b00 * (b11 * b22 - a12**2) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(p > 0.0, determinant / (2.0 * p**3), 0.0)
+    angle = np.arccos(np.clip(ratio, -1.0, 1.0)) / 3.0  # |ratio| ≤ 1 in exact arithmetic; round-off may pass it
+    return q + 2.0 * p * np.cos(angle), q + 2.0 * p * np.cos(angle + 2.0 * np.pi / 3.0)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

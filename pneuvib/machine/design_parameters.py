@@ -107,6 +107,26 @@ def with_design_values(machine: Machine, values: dict) -> Machine:
                                supports=dataclasses.replace(machine.supports, **supports))
 
 
+def design_vectors(machine: Machine, designs: Sequence[dict]) -> np.ndarray:
+    """p = (F0, Δφ, k, c, ω) of the machine with each design's values set by their machine keys
+    (``MACHINE_KEYS`` only, ``drive.frequency`` in Hz), shape (n, 5): :func:`with_design_values`
+    without a machine per design.
+
+    Raises:
+        InvalidParameterError: A key that is not a design parameter's.
+    """
+    from pneuvib.exceptions import InvalidParameterError
+
+    vectors = np.tile(nominal_vector(machine), (len(designs), 1))
+    for row, values in zip(vectors, designs):
+        for key, value in values.items():
+            if key not in MACHINE_KEYS:
+                raise InvalidParameterError("design key", key, "one of " + ", ".join(MACHINE_KEYS))
+            index = MACHINE_KEYS.index(key)
+            row[index] = 2.0 * math.pi * float(value) if index == 4 else float(value)
+    return vectors
+
+
 def geometry_of(machine: Machine) -> Machine:
     """The machine with its design parameters set to fixed values: designs with equal geometries
     (and so one model) map to equal machines."""

@@ -105,6 +105,13 @@ class SymbolicInverseDynamics:
 
     def __call__(self, q, v, a):
         """τ (nv,) for q (nq,), v (nv,), a (nv,): CasADi SX (or numbers, evaluated symbolically)."""
+        return self.with_base_wrench(q, v, a)[0]
+
+    def with_base_wrench(self, q, v, a) -> tuple:
+        """(τ, the wrench the base puts into the machine through its joints): the sum of the root
+        joints' subtree wrenches, in world axes about the world origin, (force (3) [N], moment (3)
+        [N m]), as Pinocchio's ``data.f`` of the root joints moved to the world. The closures are
+        internal, so it is the whole moving system's Newton–Euler balance."""
         frames, velocities, accelerations, forces = [], [casadi.SX.zeros(6)], [casadi.vertcat(-self.gravity, np.zeros(3))], []
         for joint in self.joints:
             rotation, translation, subspace = self._motion(joint, q)
@@ -132,12 +139,15 @@ class SymbolicInverseDynamics:
             velocities.append(velocity)
             accelerations.append(acceleration)
             forces.append(force)
-        tau = casadi.SX.zeros(self.nv)
+        tau, base = casadi.SX.zeros(self.nv), casadi.SX.zeros(6)
         for index in range(len(self.joints) - 1, -1, -1):
             rotation, translation, subspace, columns, parent = frames[index]
             force = forces[index]
             tau[columns] = subspace.T @ force
+            linear = rotation @ force[:3]
+            in_parent = casadi.vertcat(linear, rotation @ force[3:] + _cross(translation, linear))
             if parent > 0:
-                linear = rotation @ force[:3]
-                forces[parent - 1] = forces[parent - 1] + casadi.vertcat(linear, rotation @ force[3:] + _cross(translation, linear))
-        return tau
+                forces[parent - 1] = forces[parent - 1] + in_parent
+            else:
+                base = base + in_parent
+        return tau, base

@@ -24,6 +24,7 @@ from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
 from pneuvib.steady_state.time_domain import simulate_machine
 
 METHODS = ("time", "periodic", "linear", "auto")
+KEPT_MODELS = 16  # geometries whose models an evaluator keeps
 
 
 @dataclass(frozen=True)
@@ -114,10 +115,17 @@ class SteadyStateEvaluator:
         dynamics = self._model(geometry_of(machine), ReducedMachineDynamics)
         return LinearModel(machine, nominal_vector(machine), dynamics=dynamics).modes()
 
+    def reduced_dynamics(self, geometry: Machine) -> ReducedMachineDynamics:
+        """The reduced dynamics of ``geometry`` (:func:`geometry_of` a machine), built once."""
+        return self._model(geometry, ReducedMachineDynamics)
+
     def _model(self, key: Machine, kind, **options):
-        """The geometry's model of ``kind`` (reduced dynamics or periodic orbit), built once."""
+        """The geometry's model of ``kind`` (reduced dynamics or periodic orbit), built once; the
+        last ``KEPT_MODELS`` geometries are kept (a geometry sweep passes through many)."""
         if (key, kind) not in self._models:
             built = [model for (_, other), model in self._models.items() if other is kind]
+            if len(self._models) >= KEPT_MODELS:
+                del self._models[next(iter(self._models))]  # the oldest; the newest stays the template of the next
             if kind is ReducedMachineDynamics and built:  # another geometry: its Pinocchio model updated, not rebuilt
                 self._models[key, kind] = built[-1].with_geometry(key)
             else:

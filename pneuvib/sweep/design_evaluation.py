@@ -2,38 +2,50 @@
 
 from __future__ import annotations
 
+import json
 import time as clock
+from typing import Optional
+
+import numpy as np
 
 from pneuvib.ellipse.ellipse import REPORTED_OUTPUTS
+from pneuvib.sweep.result_store import rows_table
 
 OUTPUTS = REPORTED_OUTPUTS + ("mean_x", "mean_z")  # a row's outputs: SI, α1 in degrees
 
 
-def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method: str, options: dict) -> list[dict]:
-    """One result row per (design key, overrides): the key, the inputs, the ellipse (SI, alpha in
-    degrees), the feasibility columns (``feasible``, per item ``<item>_ok`` and ``<item>_margin``, and
-    the foundation loads' ``foundation_<force_x|force_z|moment_y>_<mean|amplitude|peak>``) and the
-    chunk's wall time per design.
+def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method: str, options: dict):
+    """One result row per (design key, overrides), as a ``pyarrow.Table`` (``.to_pylist()`` gives
+    the rows as dicts): the key, the inputs, the ellipse (SI, alpha in degrees), the feasibility
+    columns (``feasible``, per item ``<item>_ok`` and ``<item>_margin``, and the foundation loads'
+    ``foundation_<force_x|force_z|moment_y>_<mean|amplitude|peak>``) and the chunk's wall time per
+    design.
 
     ``options`` are the method's (see ``METHOD_OPTIONS``).
 
-    Designs of one geometry share their models (see ``SteadyStateEvaluator``).
-    A design that fails keeps its row, with ``error`` set and the outputs NaN,
-    so a sweep always accounts for every point.
+    Designs of one geometry share their models (see ``SteadyStateEvaluator``), kept by the worker
+    from chunk to chunk; with the linear method, designs that set design parameters only are one
+    :class:`~pneuvib.linear.linear_batch.LinearBatch` (its foundation loads are the linear steady
+    state's, first order like it). A design that fails keeps its row, with ``error`` set and the
+    outputs NaN, so a sweep always accounts for every point.
     """
     from pneuvib.exceptions import PneuvibError
     from pneuvib.feasibility.feasibility_report import feasibility_report
-    from pneuvib.simulation.time_simulation import SimulationSettings
-    from pneuvib.steady_state.methods import SteadyStateEvaluator
 
     start = clock.perf_counter()
+    designs = [overrides for _, overrides in points]
+    evaluator = _evaluator(method, options)
+    base = _validated_base(designs, machine_data)
+    if method == "linear" and base is not None:
+        columns = _linear_batch_columns(points, base, evaluator)
+        if columns is not None:
+            columns["wall_s"] = np.full(len(points), (clock.perf_counter() - start) / len(points))
+            import pyarrow
+
+            return pyarrow.table(columns)
     rows = [{"design_key": key, **overrides, "method": method, "error": ""} for key, overrides in points]
-    machines = _design_machines([overrides for _, overrides in points], machine_data)
+    machines = _design_machines(designs, machine_data, base)
     valid = [m for m in machines if not isinstance(m, PneuvibError)]
-    options = dict(options)
-    if "steps_per_period" in options:
-        options["settings"] = SimulationSettings(steps_per_period=options.pop("steps_per_period"))
-    evaluator = SteadyStateEvaluator(method, **options)
     results = iter(evaluator.ellipses(valid))
     for row, machine in zip(rows, machines):
         result = machine if isinstance(machine, PneuvibError) else next(results)
@@ -51,21 +63,88 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
     wall = (clock.perf_counter() - start) / max(len(rows), 1)
     for row in rows:
         row["wall_s"] = wall
-    return rows
+    return rows_table(rows)
 
 
-def _design_machines(designs: list[dict], machine_data: dict) -> list:
-    """Each design's machine, or the error that stops it.
+def _evaluator(method: str, options: dict):
+    """The worker process's steady-state evaluator for ``method`` and its options, kept from chunk
+    to chunk, so that the chunks of one geometry share its models (and their compiled functions)."""
+    from pneuvib.simulation.time_simulation import SimulationSettings
+    from pneuvib.steady_state.methods import SteadyStateEvaluator
 
-    When every design sets design parameters only (``MACHINE_KEYS``: the drive and the supports'
-    common values), the machine is validated once with each key at its smallest and at its largest
-    value in the chunk, and the designs are made from it without validating each again (every
-    check on those keys is a range, so the values between pass); otherwise, or if either extreme
-    fails, each design's machine is built and validated on its own.
-    """
+    key = (method, json.dumps(options, sort_keys=True))
+    if key not in _EVALUATORS:
+        options = dict(options)
+        if "steps_per_period" in options:
+            options["settings"] = SimulationSettings(steps_per_period=options.pop("steps_per_period"))
+        _EVALUATORS[key] = SteadyStateEvaluator(method, **options)
+    return _EVALUATORS[key]
+
+
+_EVALUATORS: dict = {}
+
+
+def _linear_batch_columns(points: list[tuple[str, dict]], base, evaluator) -> Optional[dict]:
+    """The columns of designs that set design parameters only, on the validated machine ``base``
+    (linear springs, ideal drive), from one :class:`~pneuvib.linear.linear_batch.LinearBatch`: its
+    ellipses, equilibria and modes, and the feasibility columns with its linearised foundation
+    loads; None when the machine does not qualify or a design fails (the design-by-design route
+    then says which)."""
     from pneuvib.exceptions import PneuvibError
-    from pneuvib.machine.design_parameters import MACHINE_KEYS, with_design_values
+    from pneuvib.feasibility.feasibility_report import feasibility_columns, harmonic_foundation_loads
+    from pneuvib.linear.linear_batch import LinearBatch
+    from pneuvib.machine.design_parameters import design_vectors, geometry_of
+
+    if base.supports.model != "linear" or base.drive.model != "ideal":
+        return None
+    parameters = design_vectors(base, [overrides for _, overrides in points])
+    try:
+        batch = LinearBatch(evaluator.reduced_dynamics(geometry_of(base)), parameters)
+    except PneuvibError:
+        return None
+    ellipses = batch.ellipses()
+    outputs = {name: ellipses[name] for name in ("xa", "za", "phase_x", "phase_z", "a", "b")}
+    outputs["alpha_deg"] = np.degrees(ellipses["alpha"])
+    outputs["mean_x"], outputs["mean_z"] = batch.equilibrium[:, 0], batch.equilibrium[:, 1]
+    if not all(np.all(np.isfinite(values)) for values in outputs.values()):
+        return None
+    columns = {**outputs, **feasibility_columns(
+        base, batch.poses(), force_amplitude=parameters[:, 0], frequencies=batch.frequencies,
+        drive_frequency=parameters[:, 4] / (2.0 * np.pi), foundation=harmonic_foundation_loads(batch.wrench_mean, batch.wrench_amplitudes))}
+    inputs = {"design_key": [key for key, _ in points], **{name: [overrides[name] for _, overrides in points] for name in points[0][1]}}
+    return {**inputs, "method": ["linear"] * len(points), "error": [""] * len(points), **columns}
+
+
+def _validated_base(designs: list[dict], machine_data: dict):
+    """When every design sets the same design parameters only (``MACHINE_KEYS``: the drive and the
+    supports' common values), the machine validated once with each key at its smallest and once
+    at its largest value in the chunk (every check on those keys is a range, so the values between
+    pass): the first of the two; None otherwise, or if either extreme fails."""
+    from pneuvib.exceptions import PneuvibError
+    from pneuvib.machine.design_parameters import MACHINE_KEYS
     from pneuvib.machine.machine_file import apply_overrides, machine_from_dict
+
+    keys = set().union(*designs) if designs else set()
+    numeric = all(isinstance(value, (int, float)) and not isinstance(value, bool) for design in designs for value in design.values())
+    if not (designs and keys <= set(MACHINE_KEYS) and numeric and all(set(design) == keys for design in designs)):
+        return None
+    try:
+        extremes = [machine_from_dict(apply_overrides(machine_data, {key: pick(design[key] for design in designs) for key in keys}))
+                    for pick in (min, max)]
+    except PneuvibError:
+        return None
+    return extremes[0]
+
+
+def _design_machines(designs: list[dict], machine_data: dict, base) -> list:
+    """Each design's machine, or the error that stops it: from the validated ``base``
+    (:func:`_validated_base`) without validating each again, or else built and validated one by one."""
+    from pneuvib.exceptions import PneuvibError
+    from pneuvib.machine.design_parameters import with_design_values
+    from pneuvib.machine.machine_file import apply_overrides, machine_from_dict
+
+    if base is not None:
+        return [with_design_values(base, overrides) for overrides in designs]
 
     def built(overrides):
         try:
@@ -73,12 +152,4 @@ def _design_machines(designs: list[dict], machine_data: dict) -> list:
         except PneuvibError as error:
             return error
 
-    keys = set().union(*designs) if designs else set()
-    numeric = all(isinstance(value, (int, float)) and not isinstance(value, bool) for design in designs for value in design.values())
-    if not (designs and keys <= set(MACHINE_KEYS) and numeric and all(set(design) == keys for design in designs)):
-        return [built(overrides) for overrides in designs]
-    extremes = [built({key: pick(design[key] for design in designs) for key in keys}) for pick in (min, max)]
-    if any(isinstance(machine, PneuvibError) for machine in extremes):
-        return [built(overrides) for overrides in designs]
-    base = extremes[0]
-    return [with_design_values(base, overrides) for overrides in designs]
+    return [built(overrides) for overrides in designs]

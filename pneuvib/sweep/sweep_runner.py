@@ -17,6 +17,7 @@ from pneuvib.sweep.result_store import ResultStore
 from pneuvib.sweep.sweep_definition import SweepDefinition
 
 LARGEST_CHUNK = 256  # designs per Dask task; designs of one geometry in a task share their models
+LARGEST_LINEAR_CHUNK = 4096  # the linear method's: one batch of compiled linearisations a task
 # One thread per worker process: the designs' small dense algebra only loses to
 # BLAS threads fighting over the cores the other workers use.
 SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -111,13 +112,22 @@ def run_sweep(
             evaluation_start = clock.perf_counter()
             size = chunk_size(len(todo), used, definition.method)
             chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
-            futures = [client.submit(evaluate_designs, chunk, definition.machine, definition.method, definition.options, pure=False)
-                       for chunk in chunks]
+            # on this machine's cluster each task writes its part beside the dataset and this process only renames it in
+            # (no rows through the scheduler); on another scheduler's workers the rows come back and are written here
+            folder = str(store.path) if scheduler is None else None
+            futures = [client.submit(_evaluate_chunk, _Opaque(chunk), definition.machine, definition.method, definition.options, folder,
+                                     pure=False) for chunk in chunks]
             last_flush = clock.perf_counter()
             for future in as_completed(futures):
-                rows = future.result()
-                failed += sum(bool(row["error"]) for row in rows)
-                buffer.extend(rows)
+                result = future.result()
+                failed += result.failed
+                if result.pending is not None:
+                    store.commit(result.pending)
+                    stored += result.rows
+                    if progress is not None:
+                        progress(Progress(stored, len(designs), "designs stored"))
+                    continue
+                buffer.append(result.table)
                 if clock.perf_counter() - last_flush >= flush_every:
                     stored += _flush(store, buffer, progress, stored, len(designs))
                     buffer, last_flush = [], clock.perf_counter()
@@ -142,12 +152,48 @@ def run_sweep(
     )
 
 
-def _flush(store: ResultStore, rows: list, progress: Optional[ProgressCallback], stored: int, total: int) -> int:
-    """Write ``rows``; report the new count; return how many were written."""
-    store.append(rows)
+class _Opaque:
+    """A task argument that Dask passes as it is: it walks lists, tuples and dicts for futures, which
+    cost 23 µs a design for a chunk's points."""
+
+    __slots__ = ("value",)
+
+    def __init__(self, value):
+        self.value = value
+
+    def __getstate__(self):
+        return self.value
+
+    def __setstate__(self, value):
+        self.value = value
+
+
+@dataclass(frozen=True)
+class _ChunkResult:
+    """A task's rows: written to a pending part (``pending``, its path) or carried (``table``)."""
+
+    rows: int
+    failed: int
+    pending: Optional[str] = None
+    table: object = None
+
+
+def _evaluate_chunk(chunk: _Opaque, machine: dict, method: str, options: dict, folder: Optional[str]) -> _ChunkResult:
+    """Evaluate a chunk (on a worker); with ``folder``, write its rows there as a pending part."""
+    table = evaluate_designs(chunk.value, machine, method, options)
+    failed = sum(1 for error in table.column("error").to_pylist() if error)
+    if folder is None:
+        return _ChunkResult(table.num_rows, failed, table=table)
+    return _ChunkResult(table.num_rows, failed, pending=str(ResultStore(folder).write_pending(table)))
+
+
+def _flush(store: ResultStore, tables: list, progress: Optional[ProgressCallback], stored: int, total: int) -> int:
+    """Write the chunks' tables as one part; report the new count; return how many rows were written."""
+    rows = sum(table.num_rows for table in tables)
+    store.append(tables)
     if progress is not None and rows:
-        progress(Progress(stored + len(rows), total, "designs stored"))
-    return len(rows)
+        progress(Progress(stored + rows, total, "designs stored"))
+    return rows
 
 
 @contextlib.contextmanager
@@ -184,15 +230,19 @@ def _shut_down(client, cluster) -> None:
 
 
 def chunk_size(designs: int, workers: int, method: str) -> int:
-    """Designs per task. The linear and periodic methods build their model once per task
-    (about 60 ms, against 0.3 ms and 8 ms per design), so they go in two tasks per worker, at
-    most ``LARGEST_CHUNK`` designs each; the time simulation shares nothing and goes one by one."""
+    """Designs per task. The linear and periodic methods share a geometry's model within a
+    worker, and the linear method solves a task's designs as one batch (tens of microseconds a
+    design, against a few milliseconds a task), so they go in at least two tasks per worker, at
+    most ``LARGEST_CHUNK`` designs each (``LARGEST_LINEAR_CHUNK`` for the linear method); the time
+    simulation shares nothing and goes one by one."""
     if method == "time":
         return 1
-    return max(1, min(LARGEST_CHUNK, math.ceil(designs / (2 * max(workers, 1)))))
+    largest = LARGEST_LINEAR_CHUNK if method == "linear" else LARGEST_CHUNK
+    return max(1, min(largest, math.ceil(designs / (2 * max(workers, 1)))))
 
 
 def _warm_up() -> None:
     import pneuvib.steady_state.periodic_orbit  # noqa: F401  (pinocchio, casadi)
+    import pneuvib.linear.linear_batch  # noqa: F401
     import pneuvib.linear.linear_model  # noqa: F401
     import pneuvib.steady_state.time_domain  # noqa: F401

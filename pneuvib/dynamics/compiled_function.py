@@ -1,0 +1,73 @@
+"""CasADi Functions compiled to machine code by the system's C compiler, cached on disk.
+
+CasADi evaluates an SX Function in its virtual machine, about 3 ns an
+instruction; compiled C is about 15 times faster. :func:`compiled` writes the
+Function's C (CasADi's code generator), compiles it once with ``cc -O1``
+into the cache folder, named by the hash of that C, and loads it with
+``casadi.external``; a later process, or another worker of a sweep, loads
+the same library without compiling. The numbers are the same as the virtual
+machine's to round-off. Without a C compiler (or if it fails) the Function
+is returned as it is, with a warning, once: results are unchanged, only
+slower.
+
+The cache folder is ``$PNEUVIB_CACHE``, else ``$XDG_CACHE_HOME/pneuvib``,
+else ``~/.cache/pneuvib``; the C compiler is ``$CC``, else ``cc``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import warnings
+from pathlib import Path
+
+import casadi
+
+COMPILER_FLAGS = ("-O1", "-shared", "-fPIC")  # -O2 compiles slower and ran no faster on these Functions
+_WARNED: list = []
+
+
+def cache_folder() -> Path:
+    """Where compiled Functions are kept (see the module's notes)."""
+    if os.environ.get("PNEUVIB_CACHE"):
+        return Path(os.environ["PNEUVIB_CACHE"])
+    base = Path(os.environ["XDG_CACHE_HOME"]) if os.environ.get("XDG_CACHE_HOME") else Path.home() / ".cache"
+    return base / "pneuvib"
+
+
+def compiled(function: casadi.Function) -> casadi.Function:
+    """``function`` compiled and loaded (the same inputs, outputs and name), or ``function`` itself
+    when it cannot be compiled here."""
+    generator = casadi.CodeGenerator(f"{function.name()}_code", {"with_header": False})
+    generator.add(function)
+    code = generator.dump()
+    digest = hashlib.sha256(code.encode()).hexdigest()[:20]
+    library = cache_folder() / f"{function.name()}-{digest}.so"
+    if not library.is_file():
+        try:
+            _compile(code, library)
+        except (OSError, subprocess.SubprocessError) as error:
+            if not _WARNED:
+                _WARNED.append(True)
+                warnings.warn(f"pneuvib: CasADi Functions run uncompiled (slower, same results): {error}", RuntimeWarning, stacklevel=2)
+            return function
+    return casadi.external(function.name(), str(library))
+
+
+def _compile(code: str, library: Path) -> None:
+    """Compile C ``code`` into ``library``, atomically (a concurrent process may do the same)."""
+    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        raise OSError("no C compiler (set CC, or install gcc)")
+    library.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=library.parent) as folder:
+        source, output = Path(folder) / "function.c", Path(folder) / library.name
+        source.write_text(code, encoding="utf-8")
+        completed = subprocess.run([compiler, *COMPILER_FLAGS, "-o", str(output), str(source), "-lm"], capture_output=True, text=True,
+                                   timeout=600)
+        if completed.returncode != 0:
+            raise subprocess.SubprocessError(f"{compiler} failed: {completed.stderr.strip()[:500]}")
+        os.replace(output, library)
