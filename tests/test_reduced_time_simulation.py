@@ -114,7 +114,6 @@ def test_the_reduced_integrator_refuses_numerical_laws(reference_machine, overri
 def test_the_cli_integrator_option():
     completed = run("simulate", "--integrator", "reduced", "--json")
     assert completed.returncode == 0, completed.stderr
-    for argv, name in ((["--method", "periodic"], "--integrator"), (["--machine", str(EXAMPLE)], "--integrator"),
-                       (["--set", "supports.model=gas"], "supports.model")):
+    for argv, name in ((["--method", "periodic"], "--integrator"), (["--set", "supports.model=gas"], "supports.model")):
         completed = run("simulate", "--integrator", "reduced", *argv)
         assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, completed.stderr

@@ -97,7 +97,7 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     completed = run("convey", "--machine", str(EXAMPLE))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "pneuvib urdf" in completed.stderr
     completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic")
-    assert completed.returncode == 2 and "--method" in completed.stderr and "time or auto" in completed.stderr
+    assert completed.returncode == 2 and "--method" in completed.stderr and "time, linear or auto" in completed.stderr
 
 
 def test_an_actuator_may_have_a_phase_of_its_own():
@@ -155,11 +155,11 @@ def test_modes_of_the_planar_machine_as_a_spatial_one(reference_machine, capsys)
     assert np.allclose(in_plane, planar.modes().frequencies, rtol=1e-6)
     assert spatial.equilibrium[2] == pytest.approx(planar.equilibrium[1], rel=1e-9)
     assert np.isnan(frequencies).sum() == 1 and abs(shapes[1, 0]) == pytest.approx(np.max(np.abs(shapes[:, 0])))  # lateral, unstable
-    rng = np.random.default_rng(5)
+    rng, data = np.random.default_rng(5), spatial.model.createData()
     for _ in range(3):
         pose = spatial.equilibrium + rng.normal(size=6) * [2e-3, 2e-3, 2e-3, 1e-2, 1e-2, 1e-2]
         q = spatial.configuration(pose)
-        assert np.max(np.abs(closure_violation(spatial.machine_model.chain, spatial.data, q))) < 1e-12
+        assert np.max(np.abs(closure_violation(spatial.machine_model.chain, data, q))) < 1e-12
         assert np.allclose(spatial.machine_model.platform_poses(q)[0], pose, atol=1e-12)
     trajectory = simulate_spatial_machine(load_machine(EXAMPLE)).trajectory
     q = trajectory.q[-1]

@@ -121,27 +121,28 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run_spatial(args, machine, options: dict) -> int:
-    """A spatial machine: the full chain's time simulation (the one route for spatial machines so far)."""
-    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+    """A spatial machine: its time simulation (the full chain, or the reduced coordinates) or its linear model."""
+    from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, simulate_spatial_machine
 
-    if args.method not in ("time", "auto"):
-        raise InvalidParameterError("--method", args.method, "time or auto for a spatial machine (its periodic and linear routes are to come)")
+    if args.method not in ("time", "auto", "linear"):
+        raise InvalidParameterError("--method", args.method, "time, linear or auto for a spatial machine (its periodic route is to come)")
     if args.plot:
         raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial machine's plot is to come)")
-    if options["integrator"] != "full":
-        raise InvalidParameterError("--integrator", options["integrator"], "full for a spatial machine (the reduced integrator's chart "
-                                    "is the planar machine's)")
-    settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
-    result = simulate_spatial_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"])
-    data = {**result.as_dict(), "method": "time"}
+    if args.method == "linear":
+        result = linear_spatial_steady_state(machine)
+    else:
+        settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
+        result = simulate_spatial_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"])
+    data = {**result.as_dict(), "method": "linear" if args.method == "linear" else "time"}
     if args.json:
         print(json.dumps(data))
         return 0
     cm, rotation = data["cm"], data["rotation"]
     print("\n".join([
-        f"pneuvib simulate (spatial, time): {machine_label(args)}",
+        f"pneuvib simulate (spatial, {data['method']}): {machine_label(args)}",
         "coordinates: world frame, z up; the CM's x, y, z and the attitude's rotation vector",
-        f"steady after {result.periods} periods, closure violation at most {result.max_constraint_violation:.1e} m, {result.wall_s:.2f} s",
+        (f"the linear model about the static pose, {result.wall_s:.2f} s" if result.periods is None else
+         f"steady after {result.periods} periods, closure violation at most {result.max_constraint_violation:.1e} m, {result.wall_s:.2f} s"),
         "CM amplitude [mm]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", cm["amplitude"])),
         "rotation amplitude [mrad]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", rotation["amplitude"])),
         f"CM ellipse: a = {result.a * 1e3:.4f} mm, b = {result.b * 1e3:.4f} mm, major axis "

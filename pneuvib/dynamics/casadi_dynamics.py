@@ -41,30 +41,43 @@ def machine_dynamics_function(machine: Machine, *, dynamics: Optional[ReducedMac
         InvalidParameterError: Gas springs (``supports.model = "gas"``) or the valve-fed drive
             (``drive.model = "chamber"``), whose laws are numerical only.
     """
-    expressions = ReducedExpressions(dynamics or ReducedMachineDynamics(machine))
+    return reduced_dynamics_function(dynamics or ReducedMachineDynamics(machine))
+
+
+def reduced_dynamics_function(dynamics) -> casadi.Function:
+    """'machine_dynamics' (x [2n], t, p [5]) → ẋ [2n] of any machine's reduced dynamics (``dynamics``
+    as for :class:`ReducedExpressions`)."""
+    expressions = ReducedExpressions(dynamics)
+    n = dynamics.coordinates
     return casadi.Function("machine_dynamics", [expressions.state, expressions.time, expressions.parameters],
-                           [casadi.vertcat(expressions.state[3:], expressions.acceleration)], ["x", "t", "p"], ["xdot"])
+                           [casadi.vertcat(expressions.state[n:], expressions.acceleration)], ["x", "t", "p"], ["xdot"])
 
 
 class ReducedExpressions:
-    """The reduced dynamics' SX expressions, of the symbols ``state`` (6), ``time``, ``parameters``
-    (5), ``waves`` (the actuators' drive waves, n_a; with ``free_waves``, else sin(ωt − φ)) and the
-    trial acceleration ``trial`` (3), on which only the base wrench depends.
+    """The reduced dynamics' SX expressions in n coordinates, of the symbols ``state`` (2n),
+    ``time``, ``parameters`` (5), ``waves`` (the actuators' drive waves, n_a; with ``free_waves``,
+    else sin(ωt − φ)) and the trial acceleration ``trial`` (n), on which only the base wrench depends.
+
+    ``dynamics`` gives the machine's chart (``chart.expressions(pose, rate)`` → q, Q, v, b), its
+    ``coordinates`` n (3 planar, 6 spatial), ``slide_q``, ``slide_v``, ``law``, ``model`` and ``nv``:
+    :class:`ReducedMachineDynamics`, or :class:`~pneuvib.dynamics.spatial_reduced_dynamics.SpatialReducedDynamics`.
 
     Attributes:
-        acceleration: ÿ (3,).
-        reduced_mass: M_r = Qᵀ M Q (3, 3).
-        strokes: The legs' strokes (n,) [m].
+        acceleration: ÿ (n,).
+        residual: r = Qᵀ (RNEA(q, v, b) − τ), so that M_r ÿ + r = 0 (n,).
+        reduced_mass: M_r = Qᵀ M Q (n, n).
+        strokes: The legs' strokes (legs,) [m].
         base_wrench: The wrench the base puts into the machine (force, moment: world axes, about
             the world origin) at the pose, rate and the trial acceleration (6,).
     """
 
-    def __init__(self, dynamics: ReducedMachineDynamics, *, free_waves: bool = False):
+    def __init__(self, dynamics, *, free_waves: bool = False):
         self.dynamics = dynamics
-        self.state, self.time, self.parameters = casadi.SX.sym("x", 6), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
+        n = dynamics.coordinates
+        self.state, self.time, self.parameters = casadi.SX.sym("x", 2 * n), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
         self.waves = casadi.SX.sym("waves", len(dynamics.law.actuators))
-        self.trial = casadi.SX.sym("acceleration", 3)
-        pose, rate = self.state[:3], self.state[3:]
+        self.trial = casadi.SX.sym("acceleration", n)
+        pose, rate = self.state[:n], self.state[n:]
         q, tangent, velocity, bias = dynamics.chart.expressions(pose, rate)
         self.strokes = casadi.vertcat(*(q[i] for i in dynamics.slide_q))
         stroke_rates = casadi.vertcat(*(velocity[i] for i in dynamics.slide_v))
@@ -75,36 +88,38 @@ class ReducedExpressions:
         inverse_dynamics, base_wrench = SymbolicInverseDynamics(dynamics.model).with_base_wrench(q, velocity, tangent @ self.trial + bias)
         residual = tangent.T @ (inverse_dynamics - tau)  # affine in the trial ÿ
         self.reduced_mass = casadi.jacobian(residual, self.trial)
-        self.residual = casadi.substitute(residual, self.trial, casadi.SX.zeros(3))
+        self.residual = casadi.substitute(residual, self.trial, casadi.SX.zeros(n))
         self.acceleration = -casadi.solve(self.reduced_mass, self.residual)
         self.base_wrench = base_wrench
 
 
-def rest_functions(dynamics: ReducedMachineDynamics) -> tuple[casadi.Function, casadi.Function]:
-    """Two SX Functions of (pose [3], p [5]) at rest under the mean drive force (ẏ = 0, every drive
-    wave 0), for the linear model's batched static equilibria and linearisations:
+def rest_functions(dynamics) -> tuple[casadi.Function, casadi.Function]:
+    """Two SX Functions of (pose [n], p [5]) at rest under the mean drive force (ẏ = 0, every drive
+    wave 0), for the linear models' static equilibria and linearisations (``dynamics`` as for
+    :class:`ReducedExpressions`):
 
-    * 'rest_acceleration' → (ÿ [3], ∂ÿ/∂y [3×3]): Newton's residual and Jacobian;
-    * 'rest_linearisation' → (ÿ, ∂ÿ/∂y, ∂ÿ/∂ẏ, M_r, ∂ÿ/∂waves [3×n_a], strokes [n], ∂strokes/∂y
-      [n×3], the base wrench W [6] at rest and its Jacobians by the pose, the rate and the
-      acceleration [6×3 each]).
+    * 'rest_residual' → (r [n], ∂r/∂y [n×n]): Newton's residual and Jacobian;
+    * 'rest_linearisation' → (r, ∂r/∂y, ∂r/∂ẏ, M_r, ∂r/∂waves [n×n_a], strokes [legs],
+      ∂strokes/∂y [legs×n], the base wrench W [6] at rest and its Jacobians by the pose, the
+      rate and the acceleration [6×n each]). At r = 0, K = ∂r/∂y and C = ∂r/∂ẏ.
 
     Raises:
         InvalidParameterError: Gas springs or the chamber drive (see :func:`machine_dynamics_function`).
     """
     e = ReducedExpressions(dynamics, free_waves=True)
-    pose = casadi.SX.sym("pose", 3)
+    n = dynamics.coordinates
+    pose = casadi.SX.sym("pose", n)
     symbols = [e.state, e.waves, e.trial, e.time]
-    rest = [casadi.vertcat(pose, casadi.SX.zeros(3)), casadi.SX.zeros(e.waves.numel()), casadi.SX.zeros(3), casadi.SX(0.0)]
+    rest = [casadi.vertcat(pose, casadi.SX.zeros(n)), casadi.SX.zeros(e.waves.numel()), casadi.SX.zeros(n), casadi.SX(0.0)]
 
     def at_rest(*expressions):
         return casadi.substitute(list(expressions), symbols, rest)
 
     by_state = casadi.jacobian(e.residual, e.state)
     wrench_by_state = casadi.jacobian(e.base_wrench, e.state)
-    outputs = at_rest(e.residual, by_state[:, :3], by_state[:, 3:], e.reduced_mass, casadi.jacobian(e.residual, e.waves),
-                      e.strokes, casadi.jacobian(e.strokes, e.state)[:, :3], e.base_wrench, wrench_by_state[:, :3],
-                      wrench_by_state[:, 3:], casadi.jacobian(e.base_wrench, e.trial))
+    outputs = at_rest(e.residual, by_state[:, :n], by_state[:, n:], e.reduced_mass, casadi.jacobian(e.residual, e.waves),
+                      e.strokes, casadi.jacobian(e.strokes, e.state)[:, :n], e.base_wrench, wrench_by_state[:, :n],
+                      wrench_by_state[:, n:], casadi.jacobian(e.base_wrench, e.trial))
     outputs = [casadi.densify(output) for output in outputs]  # dense, so that batched calls can write into plain arrays
     newton = casadi.Function("rest_residual", [pose, e.parameters], outputs[:2], ["pose", "p"], ["residual", "d_pose"])
     linearisation = casadi.Function("rest_linearisation", [pose, e.parameters], outputs, ["pose", "p"],

@@ -113,6 +113,7 @@ class ReducedMachineDynamics:
         self.slide_v = np.array([leg.slide_v for leg in mm.legs])
         self.auxiliary_size = self.law.auxiliary_size
         self.reference_pose = np.array([0.0, machine.geometry.pivot_height, 0.0])
+        self.coordinates = 3  # the platform's (x, z, γ)
         self.evaluations = 0
         self._reference_basis = self._rest_at_reference_basis()
 

@@ -153,6 +153,10 @@ class PoseChart:
         output = np.asarray(self._buffers[key](poses.T, rates.T, self.geometry)).T
         return output[:, : self.nq], output[:, self.nq :]
 
+    def tangent(self, pose: np.ndarray) -> np.ndarray:
+        """Q = ∂q/∂y at one pose (3,), shape (nv, 3)."""
+        return self.samples(np.reshape(pose, (1, 3)), np.zeros((1, 3))).tangent[0]
+
     def samples(self, poses: np.ndarray, rates: np.ndarray) -> ChartSamples:
         """The chart at each row of ``poses`` and ``rates``, both shape (m, 3)."""
         m = len(poses)

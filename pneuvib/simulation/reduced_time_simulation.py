@@ -1,15 +1,14 @@
-"""Time simulation in the platform's three coordinates, through the closed-form chart, in C.
+"""Time simulation in the platform's own coordinates, through the closed-form chart, in C.
 
-The state is the platform pose y = (x, z, γ) (CM in the world x–z plane, z
-up; tilt) and its rate. The legs follow from y by the chart, which closes
-every loop exactly, so there is nothing to drift and nothing to project; the
-accelerations are the compiled reduced dynamics
-(:mod:`pneuvib.dynamics.casadi_dynamics`). CVODES (SUNDIALS, through CasADi)
-integrates them with its variable-order Adams method and error control, one
-drive period per call, with no Python between its steps. The full chain's
-:class:`~pneuvib.simulation.time_simulation.TimeSimulation` stays the
-reference, and the route for machines this one does not cover (spatial
-machines, gas springs, the chamber drive).
+The state is the platform pose and its rate: y = (x, z, γ) for a planar machine (CM in the world
+x–z plane, z up; tilt), y = (x, y, z, r_x, r_y, r_z) for a spatial one (CM; the attitude's
+rotation vector). The legs follow from y by the chart, which closes every loop exactly, so there
+is nothing to drift and nothing to project; the accelerations are the compiled reduced dynamics
+(:mod:`pneuvib.dynamics.casadi_dynamics`, :mod:`pneuvib.dynamics.spatial_reduced_dynamics`).
+CVODES (SUNDIALS, through CasADi) integrates them with its variable-order Adams method and error
+control, one drive period per call, with no Python between its steps. The full chain's
+:class:`~pneuvib.simulation.time_simulation.TimeSimulation` stays the reference, and the route
+for machines this one does not cover (gas springs, the chamber drive).
 """
 
 from __future__ import annotations
@@ -19,12 +18,15 @@ from typing import Optional
 import casadi
 import numpy as np
 
-from pneuvib.dynamics.casadi_dynamics import machine_dynamics_function
+from pneuvib.dynamics.casadi_dynamics import reduced_dynamics_function
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
 from pneuvib.exceptions import NumericalFailureError
 from pneuvib.machine.design_parameters import DesignParameters
 from pneuvib.machine.parameters import Machine
+from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.assembly import closure_violation
+from pneuvib.model.spatial_pose_chart import ROTATION_RANGE
 from pneuvib.simulation.time_simulation import SimulationSettings
 from pneuvib.simulation.trajectory import Trajectory
 
@@ -32,14 +34,14 @@ STATE_SCALE = 1e-3  # [m, m/s, rad, rad/s]: the absolute tolerance is the relati
 
 
 class ReducedTimeSimulation:
-    """Integrates a planar machine's reduced dynamics with CVODES (see the module's notes).
+    """Integrates a machine's reduced dynamics with CVODES (see the module's notes).
 
     The interface is :class:`~pneuvib.simulation.time_simulation.TimeSimulation`'s, so the
     steady-state loop (:func:`~pneuvib.steady_state.time_domain.steady_state_by_simulation`)
     runs either.
 
     Args:
-        machine: The machine (linear springs, ideal drive).
+        machine: The machine, planar or spatial (linear springs, ideal drive).
         settings: ``steps_per_period`` samples per period are output; ``integration_tolerance``
             sets CVODES' error control.
         dynamics: The machine's reduced dynamics, if already built.
@@ -48,14 +50,15 @@ class ReducedTimeSimulation:
         InvalidParameterError: Gas springs or the chamber drive (see :func:`machine_dynamics_function`).
     """
 
-    def __init__(self, machine: Machine, settings: Optional[SimulationSettings] = None, *,
-                 dynamics: Optional[ReducedMachineDynamics] = None):
+    def __init__(self, machine: Machine, settings: Optional[SimulationSettings] = None, *, dynamics=None):
         self.settings = settings or SimulationSettings(integrator="reduced")
-        self.reduced = dynamics or ReducedMachineDynamics(machine)
+        if dynamics is None:
+            dynamics = SpatialReducedDynamics(machine) if isinstance(machine, SpatialMachine) else ReducedMachineDynamics(machine)
+        self.reduced = dynamics
         self.machine_model = self.reduced.machine_model
         self.parameters = DesignParameters.from_machine(machine)
         self._design = self.parameters.to_vector()
-        self._rhs = machine_dynamics_function(machine, dynamics=self.reduced)
+        self._rhs = reduced_dynamics_function(self.reduced)
         self._integrators: dict = {}
         self._data = self.machine_model.chain.model.createData()
         self._last = None  # (q, v, reduced state) at the end of the last run
@@ -68,7 +71,8 @@ class ReducedTimeSimulation:
     def _integrator(self, steps: int) -> casadi.Function:
         """CVODES over ``steps`` output samples from a start time given as a parameter."""
         if steps not in self._integrators:
-            state, time, parameters, start = casadi.SX.sym("x", 6), casadi.SX.sym("t"), casadi.SX.sym("p", 5), casadi.SX.sym("t0")
+            n = self.reduced.coordinates
+            state, time, parameters, start = casadi.SX.sym("x", 2 * n), casadi.SX.sym("t"), casadi.SX.sym("p", 5), casadi.SX.sym("t0")
             ode = self._rhs(state, start + time, parameters)
             tolerance = self.settings.integration_tolerance
             options = {"reltol": tolerance, "abstol": tolerance * STATE_SCALE, "linear_multistep_method": "adams",
@@ -93,14 +97,14 @@ class ReducedTimeSimulation:
         Raises:
             NumericalFailureError: CVODES failed (the state diverged or its step fell below its floor).
         """
-        model = self.machine_model
+        model, n = self.machine_model, self.reduced.coordinates
         if q0 is None:
-            start = np.r_[self.reduced.reference_pose, np.zeros(3)]
+            start = np.r_[self.reduced.reference_pose, np.zeros(n)]
         elif self._last is not None and np.array_equal(q0, self._last[0]) and np.array_equal(v0, self._last[1]):
             start = self._last[2]  # the last run's end, continued exactly
         else:
             pose = model.platform_poses(np.asarray(q0)[None, :])[0]
-            rate = np.linalg.lstsq(self.reduced.chart.samples(pose[None, :], np.zeros((1, 3))).tangent[0], np.asarray(v0), rcond=None)[0]
+            rate = np.linalg.lstsq(self.reduced.chart.tangent(pose), np.asarray(v0), rcond=None)[0]
             start = np.r_[pose, rate]
         try:
             states = self._integrator(steps)(x0=start, p=np.r_[self._design, t0])["xf"].full().T
@@ -111,8 +115,11 @@ class ReducedTimeSimulation:
         if not np.all(np.isfinite(states)):
             raise NumericalFailureError("the reduced time simulation", f"its state diverged (not finite) after t = {t0:.4g} s",
                                         "check the machine's values")
-        q, v = self.reduced.chart.states(states[:, :3], states[:, 3:])
+        if n == 6 and np.max(np.linalg.norm(states[:, 3:6], axis=1)) > ROTATION_RANGE:
+            raise NumericalFailureError("the reduced time simulation", f"the platform turned beyond {ROTATION_RANGE:g} rad by t = "
+                                        f"{t0 + steps * self.time_step:.4g} s, outside the chart's exact range", "use the full chain's integrator")
+        q, v = self.reduced.chart.states(states[:, :n], states[:, n:])
         self._last = (q[-1], v[-1], states[-1])
         violation = float(np.max(np.abs(closure_violation(model.chain, self._data, q[-1]))))  # the chart's round-off
-        return Trajectory(time=t0 + self.time_step * np.arange(steps + 1), q=q, v=v, platform_pose=states[:, :3],
+        return Trajectory(time=t0 + self.time_step * np.arange(steps + 1), q=q, v=v, platform_pose=states[:, :n],
                           max_constraint_violation=violation, projections=0, auxiliary=np.zeros((steps + 1, 0)))

@@ -19,7 +19,6 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
-from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.progress import ProgressCallback
@@ -39,11 +38,11 @@ class SpatialSteadyState:
         a, b: The CM ellipse's semi-axes, a ≥ b [m].
         major_axis: Its major axis, a unit vector, shape (3,).
         normal: The normal of its plane, a unit vector, shape (3,).
-        periods: Drive periods simulated.
-        change: The last period-to-period change of the CM path, relative to its size [-].
-        max_constraint_violation: Largest closure violation over the run [m].
+        periods: Drive periods simulated (None for the linear model).
+        change: The last period-to-period change of the CM path, relative to its size [-] (None for the linear model).
+        max_constraint_violation: Largest closure violation over the run [m] (None for the linear model).
         wall_s: Wall time [s].
-        trajectory: The whole simulated motion.
+        trajectory: The whole simulated motion (None for the linear model).
     """
 
     cm_amplitude: np.ndarray
@@ -55,11 +54,23 @@ class SpatialSteadyState:
     b: float
     major_axis: np.ndarray
     normal: np.ndarray
-    periods: int
-    change: float
-    max_constraint_violation: float
+    periods: Optional[int]
+    change: Optional[float]
+    max_constraint_violation: Optional[float]
     wall_s: float
-    trajectory: Trajectory
+    trajectory: Optional[Trajectory]
+
+    @classmethod
+    def from_harmonics(cls, mean: np.ndarray, coefficients: np.ndarray, **rest) -> "SpatialSteadyState":
+        """From the pose's mean (6,) and first harmonics c (6,), complex, y ≈ ȳ + Re(c e^{iωt}): the
+        CM ellipse is the image of the unit circle under [Re c, −Im c] of its x, y, z (its singular
+        values and left singular vectors); ``rest`` are the other attributes."""
+        shape = np.column_stack([coefficients[:3].real, -coefficients[:3].imag])
+        axes, semi_axes, _ = np.linalg.svd(shape)
+        major, normal = (axis * np.sign(axis[np.argmax(np.abs(axis))]) for axis in (axes[:, 0], axes[:, 2]))
+        return cls(cm_amplitude=np.abs(coefficients[:3]), cm_phase=np.angle(coefficients[:3]),
+                   rotation_amplitude=np.abs(coefficients[3:]), rotation_phase=np.angle(coefficients[3:]),
+                   mean=np.asarray(mean, dtype=float), a=float(semi_axes[0]), b=float(semi_axes[1]), major_axis=major, normal=normal, **rest)
 
     def as_dict(self) -> dict:
         """The JSON of ``simulate --json`` for a spatial machine."""
@@ -76,33 +87,40 @@ class SpatialSteadyState:
 
 def simulate_spatial_machine(machine: SpatialMachine, settings: Optional[SimulationSettings] = None, *, tolerance: float = 1e-6,
                              max_periods: int = 200, progress: Optional[ProgressCallback] = None) -> SpatialSteadyState:
-    """The steady state of a spatial machine at its nominal design, by time simulation.
+    """The steady state of a spatial machine at its nominal design, by time simulation: the full
+    chain's, or with ``settings.integrator = "reduced"`` the platform's six coordinates through the
+    closed-form chart (:class:`~pneuvib.simulation.reduced_time_simulation.ReducedTimeSimulation`).
 
     Raises:
         SteadyStateNotReachedError: Not periodic within ``max_periods`` (see :func:`run_until_periodic`).
-        InvalidParameterError: ``settings.integrator`` is not ``"full"``.
     """
     start = clock.perf_counter()
     settings = settings or SimulationSettings()
-    if settings.integrator != "full":
-        raise InvalidParameterError("integrator", settings.integrator, "'full' for a spatial machine (the reduced integrator's "
-                                    "chart is the planar machine's)")
-    dynamics = MachineDynamics(SpatialMachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd)
-    simulation = TimeSimulation(dynamics, settings)
+    if settings.integrator == "reduced":
+        from pneuvib.simulation.reduced_time_simulation import ReducedTimeSimulation
+
+        simulation = ReducedTimeSimulation(machine, settings)
+    else:
+        dynamics = MachineDynamics(SpatialMachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd)
+        simulation = TimeSimulation(dynamics, settings)
     trajectory, periods, change = run_until_periodic(simulation, lambda piece: piece.platform_pose[:, :3], tolerance=tolerance,
                                                      max_periods=max_periods, progress=progress)
     n = settings.steps_per_period
     window = slice(len(trajectory) - 1 - n, len(trajectory) - 1)
-    omega = dynamics.parameters.angular_frequency
+    omega = simulation.parameters.angular_frequency
     t, poses = trajectory.time[window], trajectory.platform_pose[window]
     coefficients = 2.0 * np.mean(poses * np.exp(-1j * omega * t)[:, None], axis=0)  # x ≈ x̄ + Re(c e^{iωt})
-    shape = np.column_stack([coefficients[:3].real, -coefficients[:3].imag])
-    axes, semi_axes, _ = np.linalg.svd(shape)
-    major, normal = (axis * np.sign(axis[np.argmax(np.abs(axis))]) for axis in (axes[:, 0], axes[:, 2]))
-    return SpatialSteadyState(
-        cm_amplitude=np.abs(coefficients[:3]), cm_phase=np.angle(coefficients[:3]),
-        rotation_amplitude=np.abs(coefficients[3:]), rotation_phase=np.angle(coefficients[3:]),
-        mean=poses.mean(axis=0), a=float(semi_axes[0]), b=float(semi_axes[1]), major_axis=major, normal=normal,
-        periods=periods, change=change, max_constraint_violation=trajectory.max_constraint_violation,
-        wall_s=clock.perf_counter() - start, trajectory=trajectory,
-    )
+    return SpatialSteadyState.from_harmonics(poses.mean(axis=0), coefficients, periods=periods, change=change,
+                                             max_constraint_violation=trajectory.max_constraint_violation,
+                                             wall_s=clock.perf_counter() - start, trajectory=trajectory)
+
+
+def linear_spatial_steady_state(machine: SpatialMachine) -> SpatialSteadyState:
+    """The steady state of a spatial machine's linear model (:class:`SpatialLinearModel`): the
+    static pose and y = y0 + Re(Y e^{iωt}); no periods, no trajectory."""
+    from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+
+    start = clock.perf_counter()
+    model = SpatialLinearModel(machine)
+    return SpatialSteadyState.from_harmonics(model.equilibrium, model.amplitudes(), periods=None, change=None, max_constraint_violation=None,
+                                             wall_s=clock.perf_counter() - start, trajectory=None)

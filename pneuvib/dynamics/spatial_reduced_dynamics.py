@@ -1,0 +1,59 @@
+"""A spatial machine's dynamics in the platform's six coordinates, as compiled CasADi Functions.
+
+y = (x, y, z [m], r_x, r_y, r_z [rad]): the CM's world position (z up) and the rotation vector of
+the platform's attitude. The legs follow from y in closed form (:mod:`pneuvib.model.spatial_pose_chart`,
+every loop closed), and the accelerations are the projected inverse dynamics
+Qᵀ (RNEA(q, v, Q ÿ + b) − τ) = 0 written in SX over the model's own tree, as for a planar
+machine (:mod:`pneuvib.dynamics.casadi_dynamics`): exact Jacobians by CasADi's AD, evaluated in C.
+Linear springs and the ideal drive (the compiled force law's reach).
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Optional
+
+import casadi
+import numpy as np
+
+from pneuvib.dynamics.casadi_dynamics import reduced_dynamics_function, rest_functions
+from pneuvib.forces.leg_force_law import LegForceLaw
+from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.model.spatial_machine_model import SpatialMachineModel
+from pneuvib.model.spatial_pose_chart import SpatialPoseChart
+
+
+class SpatialReducedDynamics:
+    """The reduced dynamics of a spatial machine (see the module's notes).
+
+    Args:
+        machine: The spatial machine (linear springs, ideal drive).
+        machine_model: Its Pinocchio model, if already built.
+
+    Attributes:
+        coordinates: 6.
+        reference_pose: (0, 0, H0, 0, 0, 0).
+    """
+
+    coordinates = 6
+
+    def __init__(self, machine: SpatialMachine, machine_model: Optional[SpatialMachineModel] = None):
+        self.machine = machine
+        self.machine_model = SpatialMachineModel(machine) if machine_model is None else machine_model
+        self.model = self.machine_model.model
+        self.nv = self.model.nv
+        self.chart = SpatialPoseChart(self.machine_model)
+        self.law = LegForceLaw(machine)
+        self.slide_q = np.array([leg.slide_q for leg in self.machine_model.legs])
+        self.slide_v = np.array([leg.slide_v for leg in self.machine_model.legs])
+        self.reference_pose = np.r_[self.machine_model.layout.platform_origin_in_world, np.zeros(3)]
+
+    @functools.cached_property
+    def function(self) -> casadi.Function:
+        """'machine_dynamics' (x [12], t, p [5]) → ẋ [12] (:func:`reduced_dynamics_function`)."""
+        return reduced_dynamics_function(self)
+
+    @functools.cached_property
+    def rest(self) -> tuple[casadi.Function, casadi.Function]:
+        """'rest_residual' and 'rest_linearisation' of (pose [6], p [5]) (:func:`rest_functions`)."""
+        return rest_functions(self)

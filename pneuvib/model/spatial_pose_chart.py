@@ -1,0 +1,111 @@
+"""A spatial machine's closed chain as a closed-form function of the platform's six coordinates.
+
+y = (x, y, z [m], r_x, r_y, r_z [rad]): the platform CM's world position (z up) and the rotation
+vector of its attitude (world axes; the platform's axes are the world's at the reference pose).
+For a leg from base pivot B to platform pivot r + R(y) P, its vector in its leg frame (the
+universal joint's axes and the leg's direction at the reference pose, ``orientation``) gives the
+universal angles θ_x = atan2(−u_y, u_z), θ_y = asin(u_x) and the stroke |d| − L0, so q(y)
+satisfies every closure exactly; the free flyer carries r − r_ref and the attitude's quaternion.
+As the planar chart (:mod:`pneuvib.model.pose_chart`), one CasADi SX Function gives q, the tangent
+map Q = ∂q/∂y in Pinocchio's tangent space (the free flyer's local velocity: Rᵀ ṙ and the body
+angular velocity, vee(Rᵀ ∂R/∂y_k) per coordinate), v = Q ẏ and b = Q̇ ẏ, differentiated
+symbolically. R(y) and the quaternion are power series in |r|² (Rodrigues' coefficients), smooth
+through r = 0 and exact to round-off for |r| ≤ ``ROTATION_RANGE``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi
+import numpy as np
+
+from pneuvib.model.spatial_machine_model import SpatialMachineModel
+from pneuvib.urdf.machine_urdf import spatial_joint_names
+
+TERMS = 12  # terms of the series in |r|²: the last one's weight at |r| = 1 rad is 1/25! ≈ 6e-26
+ROTATION_RANGE = 1.0  # [rad] the series' range of exactness (a vibrating platform turns by milliradians)
+
+
+def _series(squared, coefficients):
+    total = casadi.SX(0.0)
+    for coefficient in reversed(coefficients):
+        total = total * squared + coefficient
+    return total
+
+
+def rotation_matrix(rotation_vector):
+    """R = I + a [r]× + b [r]×², a = sin θ/θ, b = (1 − cos θ)/θ², θ = |r|, as SX series in θ²."""
+    squared = casadi.dot(rotation_vector, rotation_vector)
+    a = _series(squared, [(-1) ** k / math.factorial(2 * k + 1) for k in range(TERMS)])
+    b = _series(squared, [(-1) ** k / math.factorial(2 * k + 2) for k in range(TERMS)])
+    skew = casadi.skew(rotation_vector)
+    return casadi.SX.eye(3) + a * skew + b * (skew @ skew)
+
+
+def quaternion(rotation_vector):
+    """(x, y, z, w) of the rotation: (sin(θ/2)/θ r, cos(θ/2)), as SX series in θ²."""
+    squared = casadi.dot(rotation_vector, rotation_vector)
+    half_sine = _series(squared, [(-1) ** k / (math.factorial(2 * k + 1) * 2 ** (2 * k + 1)) for k in range(TERMS)])
+    cosine = _series(squared, [(-1) ** k / (math.factorial(2 * k) * 2 ** (2 * k)) for k in range(TERMS)])
+    return casadi.vertcat(half_sine * rotation_vector, cosine)
+
+
+class SpatialPoseChart:
+    """q(y) and its derivatives for a spatial machine's closed chain (see the module's notes).
+
+    Args:
+        machine_model: The machine's Pinocchio model, whose joint indices the chart fills.
+    """
+
+    def __init__(self, machine_model: SpatialMachineModel):
+        model = machine_model.model
+        self.nq, self.nv = model.nq, model.nv
+        self.layout = machine_model.layout
+        pose, rate = casadi.SX.sym("pose", 6), casadi.SX.sym("rate", 6)
+        q, tangent = self._configuration(machine_model, pose)
+        velocity = tangent @ rate
+        bias = casadi.jacobian(velocity, pose) @ rate
+        self._function = casadi.Function("spatial_pose_chart", [pose, rate], [q, tangent, velocity, bias], ["pose", "rate"],
+                                         ["q", "Q", "v", "b"])
+        self._mapped: dict = {}
+
+    def _configuration(self, machine_model: SpatialMachineModel, pose) -> tuple:
+        model, layout = machine_model.model, self.layout
+        position, rotation_vector = pose[:3], pose[3:]
+        rotation = rotation_matrix(rotation_vector)
+        q = [casadi.SX(0.0)] * self.nq
+        tangent = casadi.SX.zeros(self.nv, 6)
+        platform = model.joints[model.getJointId("platform_joint")]
+        iq, iv = platform.idx_q, platform.idx_v
+        q[iq : iq + 7] = casadi.vertsplit(casadi.vertcat(position - layout.platform_origin_in_world, quaternion(rotation_vector)))
+        tangent[iv : iv + 3, 0:3] = rotation.T  # the free flyer's linear velocity is the body's, in its own axes
+        for k in range(3):
+            turned = rotation.T @ casadi.jacobian(casadi.vec(rotation), rotation_vector[k]).reshape((3, 3))  # [ω_body]× per ṙ_k
+            tangent[iv + 3 : iv + 6, 3 + k] = casadi.vertcat(turned[2, 1], turned[0, 2], turned[1, 0])
+        for leg in layout.legs:
+            first, second, slide = (model.joints[model.getJointId(name)] for name in spatial_joint_names(leg.name))
+            local = leg.orientation.T @ (position + rotation @ leg.platform_pivot_in_platform - leg.base_pivot_in_world)
+            length = casadi.norm_2(local)
+            unit = local / length
+            angles = (casadi.atan2(-unit[1], unit[2]), casadi.asin(unit[0]), length - leg.reference_length)
+            for joint, value in zip((first, second, slide), angles):
+                q[joint.idx_q] = value
+                tangent[joint.idx_v, :] = casadi.jacobian(value, pose)
+        return casadi.vertcat(*q), tangent
+
+    def expressions(self, pose, rate) -> tuple:
+        """(q, Q, v, b) at a pose and rate (6,) given as CasADi symbols, as SX expressions of them."""
+        return tuple(self._function(pose, rate))
+
+    def states(self, poses: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) at each row of ``poses`` and ``rates`` (m, 6): shapes (m, nq), (m, nv)."""
+        m = len(poses)
+        if m not in self._mapped:
+            self._mapped[m] = self._function.map(m)
+        q, _, v, _ = self._mapped[m](np.asarray(poses, dtype=float).T, np.asarray(rates, dtype=float).T)
+        return np.asarray(q).T, np.asarray(v).T
+
+    def tangent(self, pose: np.ndarray) -> np.ndarray:
+        """Q = ∂q/∂y at one pose (6,), shape (nv, 6)."""
+        return np.asarray(self._function(pose, np.zeros(6))[1])

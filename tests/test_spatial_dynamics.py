@@ -1,0 +1,100 @@
+"""A spatial machine's reduced dynamics in six coordinates (#16): the closed-form chart against
+Pinocchio's own kinematics, the compiled dynamics' modes and steady state against an independent
+6-DOF rigid-platform model on massless spring-damper legs, the reduced time simulation against the
+full chain's, and the routes the CLI gives."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import casadi
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+from pneuvib.machine import load_machine
+from pneuvib.model.assembly import closure_jacobian, closure_violation
+from pneuvib.model.spatial_machine_model import SpatialMachineModel
+from pneuvib.model.spatial_pose_chart import SpatialPoseChart, quaternion, rotation_matrix
+from pneuvib.simulation import SimulationSettings
+from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, simulate_spatial_machine
+from spatial_platform_model import SpatialPlatformModel
+from test_cli import run
+from test_spatial_machine import EXAMPLE
+
+MASSLESS_LEGS = ["leg_masses.cylinder=1e-6", "leg_masses.piston=1e-6"]
+REDUCED = SimulationSettings(integrator="reduced")
+
+
+@pytest.fixture(scope="module")
+def massless():
+    return load_machine(EXAMPLE, MASSLESS_LEGS)
+
+
+def test_the_spatial_chart_is_pinoccios_kinematics():
+    """Rodrigues' series against pin.exp3, and at random poses: every loop closed, the pose read
+    back by Pinocchio, Q against central differences of q(y) in Pinocchio's tangent space (pin.difference),
+    and v = Q ẏ keeping the loops closed."""
+    r = casadi.SX.sym("r", 3)
+    series = casadi.Function("series", [r], [rotation_matrix(r), quaternion(r)])
+    machine_model = SpatialMachineModel(load_machine(EXAMPLE))
+    chart, data, rng = SpatialPoseChart(machine_model), machine_model.model.createData(), np.random.default_rng(11)
+    reference = np.r_[machine_model.layout.platform_origin_in_world, np.zeros(3)]
+    for vector in [np.zeros(3), *rng.uniform(-0.9, 0.9, (5, 3))]:
+        matrix, coefficients = (np.array(value) for value in series(vector))
+        assert np.max(np.abs(matrix - pin.exp3(vector))) < 1e-15
+        assert np.max(np.abs(coefficients.ravel() - pin.Quaternion(pin.exp3(vector)).coeffs())) < 1e-15
+    for _ in range(5):
+        pose, rate = reference + rng.uniform(-1, 1, 6) * [5e-3, 5e-3, 5e-3, 0.05, 0.05, 0.05], rng.normal(size=6)
+        q, v = (value[0] for value in chart.states(pose[None], rate[None]))
+        assert np.max(np.abs(closure_violation(machine_model.chain, data, q))) < 1e-14
+        assert np.max(np.abs(closure_jacobian(machine_model.chain, data, q) @ v)) < 1e-12
+        assert np.allclose(machine_model.platform_poses(q)[0], pose, rtol=0, atol=1e-14)
+        numeric = np.column_stack([pin.difference(machine_model.model, chart.states((pose - step)[None], rate[None])[0][0],
+                                                  chart.states((pose + step)[None], rate[None])[0][0]) / 2e-6 for step in 1e-6 * np.eye(6)])
+        assert np.allclose(chart.tangent(pose), numeric, rtol=0, atol=1e-8)
+
+
+def test_modes_against_the_independent_six_dof_model(massless):
+    """The issue's check: natural frequencies within 0.5 % (measured 1e-7)."""
+    ours, _ = SpatialLinearModel(massless).modes()
+    assert np.allclose(ours, SpatialPlatformModel(massless).natural_frequencies(), rtol=1e-5)
+
+
+def test_steady_state_against_the_independent_six_dof_model(massless):
+    """The issue's check: the CM's amplitudes and phases within 0.5 % (measured 3e-7 for the reduced
+    time simulation; the linear model's own nonlinearity error, 3e-5, for the linear steady state)."""
+    expected = SpatialPlatformModel(massless).steady_harmonics(periods=40)
+    reduced = simulate_spatial_machine(massless, REDUCED, tolerance=1e-8)
+    linear = linear_spatial_steady_state(massless)
+    for result, tolerance in ((reduced, 1e-5), (linear, 3e-4)):
+        assert np.allclose(result.cm_amplitude, np.abs(expected), rtol=tolerance)
+        assert np.allclose(result.cm_phase, np.angle(expected), rtol=0, atol=tolerance)
+    assert reduced.a >= reduced.b > 0.1 * reduced.a and np.linalg.norm(reduced.normal) == pytest.approx(1.0)
+
+
+def test_the_reduced_time_simulation_is_the_full_chains():
+    """With the legs' real masses (the full chain's RK4 at 64 steps a period, 1e-6 tolerance)."""
+    machine = load_machine(EXAMPLE)
+    full = simulate_spatial_machine(machine)
+    reduced = simulate_spatial_machine(machine, REDUCED)
+    assert np.allclose(reduced.cm_amplitude, full.cm_amplitude, rtol=3e-5)
+    assert np.allclose(reduced.rotation_amplitude, full.rotation_amplitude, rtol=3e-5)
+    assert np.allclose(reduced.cm_phase, full.cm_phase, rtol=0, atol=3e-5)
+    assert reduced.max_constraint_violation < 1e-12 and full.max_constraint_violation < 1e-8
+
+
+def test_the_spatial_routes_of_the_cli():
+    outputs = {}
+    for argv in (["--method", "linear"], ["--integrator", "reduced"]):
+        completed = run("simulate", "--machine", str(EXAMPLE), "--json", *argv)
+        assert completed.returncode == 0, completed.stderr
+        outputs[argv[1]] = json.loads(completed.stdout)
+    linear, reduced = outputs["linear"], outputs["reduced"]
+    assert linear["method"] == "linear" and linear["periods"] is None and set(linear) >= {"cm", "rotation", "ellipse", "mean", "wall_s"}
+    assert np.allclose(linear["cm"]["amplitude"], reduced["cm"]["amplitude"], rtol=1e-3)
+    assert all(math.isclose(a, b, abs_tol=1e-3) for a, b in zip(linear["cm"]["phase"], reduced["cm"]["phase"]))
+    completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic")
+    assert completed.returncode == 2 and "--method" in completed.stderr and "Traceback" not in completed.stderr
