@@ -98,3 +98,41 @@ def test_the_spatial_routes_of_the_cli():
     assert all(math.isclose(a, b, abs_tol=1e-3) for a, b in zip(linear["cm"]["phase"], reduced["cm"]["phase"]))
     completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic")
     assert completed.returncode == 2 and "--method" in completed.stderr and "Traceback" not in completed.stderr
+
+
+def test_the_shipped_hexapod_is_its_search_result_and_meets_what_it_says():
+    """reference_hexapod.toml is what reference_hexapod_data() gives (a generated file kept up to
+    date), and by the full linear model it meets the aims its header says it meets, misses the two it
+    says it misses, keeps 10 % from the drive's frequency, and moves in 3-D."""
+    import tomllib
+
+    from pneuvib.machine.machine_file import machine_from_dict, shipped_machine_path
+    from pneuvib.optimisation.spatial_layout_search import check_layout, reference_hexapod_data
+
+    shipped = tomllib.loads(shipped_machine_path("hexapod").read_text(encoding="utf-8"))
+    assert shipped == reference_hexapod_data(), "regenerate pneuvib/machine/reference_hexapod.toml from reference_hexapod_data()"
+    machine = machine_from_dict(shipped)
+    candidate = check_layout(machine)
+    assert set(candidate.misses) == {"frequency", "tilt"}
+    assert candidate.condition <= 15 and candidate.offset <= 2e-3 and candidate.stroke <= 12.5e-3 and candidate.lateral > 1.0
+    assert np.min(np.abs(candidate.frequencies / 16.0 - 1.0)) >= 0.10
+    assert load_machine("hexapod").legs == machine.legs  # --machine hexapod
+
+
+def test_singular_layouts_and_bad_search_input_exit_2(reference_machine, tmp_path):
+    import tomli_w
+
+    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.optimisation.spatial_layout_search import search_layouts
+    from test_spatial_machine import spatial_twin
+
+    twin = tmp_path / "twin.toml"
+    twin.write_text(tomli_w.dumps(spatial_twin(reference_machine)), encoding="utf-8")
+    for command in ("simulate", "modes"):
+        completed = run(command, "--machine", str(twin))
+        assert completed.returncode == 2 and "legs" in completed.stderr and "(y +1.000)" in completed.stderr, completed.stderr
+    example = load_machine(EXAMPLE)
+    for options, name in (({"samples": 0}, "samples"), ({"inclination": (60.0, 30.0)}, "inclination"), ({"margin": 1.0}, "margin")):
+        with pytest.raises(InvalidParameterError) as error:
+            search_layouts(example, **options)
+        assert error.value.key == name

@@ -15,7 +15,8 @@ def add_machine_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--machine",
         metavar="FILE",
-        help="machine TOML file (default: the reference machine shipped with pneuvib)",
+        help="machine TOML file, or a shipped machine by name: reference (the default, the paper's planar machine) or "
+        "hexapod (a spatial reference machine)",
     )
     parser.add_argument(
         "--set",
@@ -41,6 +42,24 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
                                     "have their description, URDF (pneuvib urdf), time simulation (pneuvib simulate) and modes (pneuvib modes); "
                                     "the rest is to come")
     return machine
+
+
+def check_spatial_layout(machine: SpatialMachine) -> None:
+    """Refuse a spatial layout whose legs' springs leave a direction of the platform free (a
+    singular stiffness: the dynamics have nothing to hold it), naming that direction.
+
+    Raises:
+        InvalidParameterError: Such a layout.
+    """
+    from pneuvib.machine.spatial_layout import soft_direction
+
+    direction = soft_direction(machine)
+    if direction is not None:
+        named = ", ".join(f"{name} {value:+.3f}" for name, value in zip(("x", "y", "z", "rx", "ry", "rz"), direction) if abs(value) > 1e-3)
+        raise InvalidParameterError("legs", f"a layout that leaves the direction ({named}) free",
+                                    "pivots whose legs' springs hold every direction of the platform (x, y, z and the rotations "
+                                    "rx, ry, rz); this one has no stiffness at the reference pose (pneuvib.optimisation."
+                                    "spatial_layout_search finds layouts that hold)")
 
 
 def machine_label(args: argparse.Namespace) -> str:

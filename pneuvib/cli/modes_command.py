@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
+from pneuvib.cli.machine_options import add_machine_options, check_spatial_layout, machine_from_options, machine_label
 from pneuvib.machine.spatial_machine import SpatialMachine
 
 
@@ -93,6 +93,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
 
     from pneuvib.linear.spatial_linear_model import COORDINATES, SpatialLinearModel
 
+    check_spatial_layout(machine)
     model = SpatialLinearModel(machine)
     frequencies, shapes = model.modes()
     listed = [None if math.isnan(f) else float(f) for f in frequencies]  # NaN: an unstable direction (omega^2 < 0)

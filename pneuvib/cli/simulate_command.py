@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
-from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
+from pneuvib.cli.machine_options import add_machine_options, check_spatial_layout, machine_from_options, machine_label
 
 from pneuvib.exceptions import InvalidParameterError, OutputError
 from pneuvib.machine.spatial_machine import SpatialMachine
@@ -124,6 +124,7 @@ def _run_spatial(args, machine, options: dict) -> int:
     """A spatial machine: its time simulation (the full chain, or the reduced coordinates) or its linear model."""
     from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, simulate_spatial_machine
 
+    check_spatial_layout(machine)
     if args.method not in ("time", "auto", "linear"):
         raise InvalidParameterError("--method", args.method, "time, linear or auto for a spatial machine (its periodic route is to come)")
     if args.plot:

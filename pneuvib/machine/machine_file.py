@@ -23,11 +23,17 @@ from pneuvib.machine.parameters import Machine
 from pneuvib.machine.spatial_machine import MOBILITIES, SpatialMachine
 
 REFERENCE_MACHINE_FILE = "reference_machine.toml"
+SHIPPED_MACHINES = {"reference": REFERENCE_MACHINE_FILE, "hexapod": "reference_hexapod.toml"}  # names --machine takes for them
 
 
 def reference_machine_path() -> Path:
     """Path of the reference machine file shipped with pneuvib."""
-    return Path(str(resources.files("pneuvib.machine").joinpath(REFERENCE_MACHINE_FILE)))
+    return shipped_machine_path("reference")
+
+
+def shipped_machine_path(name: str) -> Path:
+    """Path of a machine file shipped with pneuvib, by its name in ``SHIPPED_MACHINES``."""
+    return Path(str(resources.files("pneuvib.machine").joinpath(SHIPPED_MACHINES[name])))
 
 
 def load_machine(
@@ -37,7 +43,8 @@ def load_machine(
     """Load and validate a machine file.
 
     Args:
-        path: Machine TOML file; None loads the reference machine.
+        path: Machine TOML file, or the name of a shipped one (``SHIPPED_MACHINES``: ``"reference"``,
+            ``"hexapod"``); None loads the reference machine.
         overrides: Dotted-key overrides, as a mapping or as ``"KEY=VALUE"``
             strings, e.g. ``["supports.stiffness=7e4"]``.
 
@@ -64,7 +71,11 @@ def machine_data(
         MachineFileError: The file cannot be read or is not valid TOML.
         UnknownKeyError, InvalidParameterError: An override names no parameter or has a bad value.
     """
-    path = Path(path) if path is not None else reference_machine_path()
+    if path is None:
+        path = reference_machine_path()
+    elif isinstance(path, str) and path in SHIPPED_MACHINES and not Path(path).exists():
+        path = shipped_machine_path(path)  # a shipped machine by its name (a file of that name comes first)
+    path = Path(path)
     try:
         with open(path, "rb") as stream:
             data = tomllib.load(stream)

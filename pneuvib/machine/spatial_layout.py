@@ -84,3 +84,27 @@ def _leg_layout(machine: SpatialMachine, leg: SpatialLeg) -> SpatialLegLayout:
                             orientation=np.column_stack([first, second, direction]), reference_length=length,
                             **leg_bodies(length, leg.bore, machine.leg_masses))
 
+
+def leg_rate_jacobians(base: np.ndarray, pivot: np.ndarray, pivot_height: float) -> np.ndarray:
+    """∂L/∂(x, y, z, rotation) of every leg at the reference pose, the rows (u_iᵀ, (P_i × u_i)ᵀ) with
+    u_i the unit vector from the base pivot to the platform pivot: from base pivots (world) and
+    platform pivots (platform frame), shapes (..., legs, 3), to (..., legs, 6)."""
+    vector = np.asarray(pivot, dtype=float) + [0.0, 0.0, pivot_height] - np.asarray(base, dtype=float)
+    unit = vector / np.linalg.norm(vector, axis=-1, keepdims=True)
+    return np.concatenate([unit, np.cross(pivot, unit)], axis=-1)
+
+
+def soft_direction(machine: SpatialMachine, tolerance: float = 1e-9):
+    """The direction of the platform's six coordinates (x, y, z, r_x, r_y, r_z) that the legs'
+    springs do not hold at the reference pose (an eigenvector of Σ k_i J_iᵀ J_i with an eigenvalue
+    below ``tolerance`` times the largest, largest entry positive), or None: a layout that holds
+    every direction."""
+    base = np.array([leg.base for leg in machine.legs], dtype=float)
+    pivot = np.array([leg.platform for leg in machine.legs], dtype=float)
+    jacobian = leg_rate_jacobians(base, pivot, machine.geometry.pivot_height)
+    stiffness = np.array([machine.supports.stiffness if leg.stiffness is None else leg.stiffness for leg in machine.legs])
+    values, vectors = np.linalg.eigh(jacobian.T @ (stiffness[:, None] * jacobian))
+    if values[0] > tolerance * values[-1]:
+        return None
+    direction = vectors[:, 0]
+    return direction * np.sign(direction[np.argmax(np.abs(direction))])
