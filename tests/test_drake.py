@@ -1,7 +1,8 @@
-"""The committed URDF in Drake, as it is: loaded by pydrake's Parser into a discrete MultibodyPlant
+"""The committed URDFs in Drake, as they are: loaded by pydrake's Parser into a discrete MultibodyPlant
 with the SAP solver (the only Drake solver that honours ball constraints), with the legs' springs,
-dampers and drive added, it reproduces pneuvib's steady ellipse (0.1 %). SAP is first order in its
-step, so the ellipse is extrapolated from two steps."""
+dampers and drive added, they reproduce pneuvib's steady motion (0.1 %), the planar machine's
+ellipse and the spatial example's CM harmonics. SAP is first order in its step, so the results are
+extrapolated from two steps."""
 
 from __future__ import annotations
 
@@ -39,11 +40,15 @@ class Drive(LeafSystem):
         output.SetFromVector([drive.force_amplitude * (math.sin(drive.angular_frequency * t - lag) + 1.0) for lag in self.lags])
 
 
-def drake_harmonics(machine, step, periods=12):
-    """(x_a, z_a, φ_x, φ_z, mean z) of the platform CM over the last of ``periods`` periods in Drake."""
+def simulate_in_drake(machine, urdf, step, periods):
+    """Drake's motion of ``machine`` from its URDF file as it is, with the legs' springs, dampers and
+    drive added: (the plant, the sample times, the logged states). A floating platform (a spatial
+    machine's, which Drake leaves free) starts at its reference pose, the CM at (0, 0, H0)."""
+    from pydrake.math import RigidTransform
+
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=step, discrete_contact_approximation="sap"), builder)
-    Parser(plant).AddModels(str(URDF))
+    Parser(plant).AddModels(str(urdf))
     lags = []
     for leg in machine.legs:
         joint = plant.GetJointByName(f"{leg.name}_slide")
@@ -52,6 +57,9 @@ def drake_harmonics(machine, step, periods=12):
         if leg.is_actuator:
             plant.AddJointActuator(f"{leg.name}_drive", joint)
             lags.append(machine.drive.phase_offset if leg.actuator == "lag" else 0.0)
+    platform = plant.GetBodyByName("platform")
+    if not plant.HasJointNamed("platform_joint"):
+        plant.SetDefaultFloatingBaseBodyPose(platform, RigidTransform([0.0, 0.0, machine.geometry.pivot_height]))
     plant.Finalize()
     assert plant.num_constraints() == len(machine.legs)  # the six drake:ball_constraint closures
     drive = builder.AddSystem(Drive(machine, lags))
@@ -60,13 +68,23 @@ def drake_harmonics(machine, step, periods=12):
     simulator = Simulator(builder.Build())
     simulator.AdvanceTo(periods * machine.drive.period)
     log = logger.FindLog(simulator.get_context())
-    start = plant.GetJointByName("platform_joint").position_start()  # the planar joint: (x, z − H0, tilt)
+    return plant, log.sample_times(), log.data()
+
+
+def last_period_harmonics(machine, step, times, samples):
+    """Mean and first harmonic c (x ≈ x̄ + Re(c e^{iωt})) of each row of ``samples`` over the last period."""
     n = round(machine.drive.period / step)
-    window = slice(log.sample_times().size - n - 1, log.sample_times().size - 1)
-    t, x, z = log.sample_times()[window], log.data()[start][window], log.data()[start + 1][window] + machine.geometry.pivot_height
-    omega = machine.drive.angular_frequency
-    cx, cz = (2 * np.mean(s * np.exp(-1j * omega * t)) for s in (x, z))
-    return np.array([abs(cx), abs(cz), np.angle(cx), np.angle(cz), z.mean()])
+    window = slice(times.size - n - 1, times.size - 1)
+    phases = np.exp(-1j * machine.drive.angular_frequency * times[window])
+    return samples[:, window].mean(axis=1), 2 * np.mean(samples[:, window] * phases, axis=1)
+
+
+def drake_harmonics(machine, step, periods=12):
+    """(x_a, z_a, φ_x, φ_z, mean z) of the platform CM over the last of ``periods`` periods in Drake."""
+    plant, times, states = simulate_in_drake(machine, URDF, step, periods)
+    start = plant.GetJointByName("platform_joint").position_start()  # the planar joint: (x, z − H0, tilt)
+    mean, (cx, cz) = last_period_harmonics(machine, step, times, states[start : start + 2])
+    return np.array([abs(cx), abs(cz), np.angle(cx), np.angle(cz), mean[1] + machine.geometry.pivot_height])
 
 
 def test_drake_runs_the_committed_urdf_as_pneuvib_does(reference_machine, capsys):
@@ -80,3 +98,25 @@ def test_drake_runs_the_committed_urdf_as_pneuvib_does(reference_machine, capsys
     for found, expected in ((extrapolated[2], e["phase_x"]), (extrapolated[3], e["phase_z"])):
         assert math.remainder(found - expected, 2 * math.pi) == pytest.approx(0.0, abs=1e-3)
     assert extrapolated[4] == pytest.approx(ours["mean"]["z"], abs=1e-6)  # standing: welded to the world as it is
+
+
+def test_drake_runs_the_spatial_urdf_as_pneuvib_does():
+    """The committed spatial URDF (the example machine) as it is: Drake leaves the platform free, the
+    six ball constraints close the legs; its steady CM harmonics, extrapolated in the step, against
+    pneuvib's (the reduced time simulation, checked against the full chain and a hand-written 6-DOF
+    model in tests/test_spatial_dynamics.py): the issue's 0.1 % (measured 4e-5)."""
+    from pneuvib.machine import load_machine
+    from pneuvib.simulation import SimulationSettings
+    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+    from test_spatial_machine import EXAMPLE
+
+    machine = load_machine(EXAMPLE)
+    period, harmonics = machine.drive.period, []
+    for step in (period / 320, period / 640):
+        plant, times, states = simulate_in_drake(machine, REPOSITORY / "urdf" / "pneuvib_spatial.urdf", step, periods=30)
+        start = plant.GetBodyByName("platform").floating_positions_start()  # quaternion (w, x, y, z), then the position
+        harmonics.append(last_period_harmonics(machine, step, times, states[start + 4 : start + 7])[1])
+    extrapolated = 2 * harmonics[1] - harmonics[0]  # first order in the step
+    ours = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-8)
+    assert np.allclose(np.abs(extrapolated), ours.cm_amplitude, rtol=1e-3)
+    assert np.allclose(np.angle(extrapolated), ours.cm_phase, rtol=0, atol=1e-3)
