@@ -79,13 +79,16 @@ def test_the_urdf_in_drake(spatial, tmp_path):
     assert plant.GetBodyByName("platform").is_floating_base_body()
 
 
-@pytest.mark.parametrize("override, key", [
-    ("legs.leg1.base=[0.1, 0.2]", "legs.leg1.base"),
-    ("legs.leg2.platform=[0.6, 0.0, 0.0]", "legs.leg2.platform"),
-    ("legs.leg3.base=[0.1, 0.9, 0.0]", "legs.leg3.base"),
+@pytest.mark.parametrize("machine, override, key", [
+    (EXAMPLE, "legs.leg1.base=[0.1, 0.2]", "legs.leg1.base"),
+    (EXAMPLE, "legs.leg2.platform=[0.6, 0.0, 0.0]", "legs.leg2.platform"),
+    (EXAMPLE, "legs.leg3.base=[0.1, 0.9, 0.0]", "legs.leg3.base"),
+    (EXAMPLE, "legs.leg1.platform=[-0.132, -0.119, -0.25]", "legs.leg1"),  # on its base pivot: a leg of length 0
+    (EXAMPLE, "legs.leg1.base_x=0.1", "legs.leg1.base_x"),  # a planar key in a spatial file
+    ("reference", "legs.leg1.base=[0.0, 0.0, 0.0]", "legs.leg1.base"),  # and the other way round
 ])
-def test_bad_spatial_legs_exit_2(override, key):
-    completed = run("urdf", "--machine", str(EXAMPLE), "--set", override, "--out", "/dev/null")
+def test_bad_spatial_legs_exit_2(machine, override, key):
+    completed = run("urdf", "--machine", str(machine), "--set", override, "--out", "/dev/null")
     assert completed.returncode == 2 and key in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
 
 
