@@ -136,3 +136,36 @@ def test_singular_layouts_and_bad_search_input_exit_2(reference_machine, tmp_pat
         with pytest.raises(InvalidParameterError) as error:
             search_layouts(example, **options)
         assert error.value.key == name
+
+
+def test_the_spatial_feasibility_report():
+    """On the hexapod's steady state: the strokes are the chart's slide coordinates over the last
+    period, the clearance the lowest underside corner by hand (Rodrigues' formula written in the
+    test model), the resonance margin the modes' own, and the 2 F0 = 1300 N the 6 bar supply cannot
+    give on Ø40; at F0 = 300 N every item is within its limit. The CLI reports it and --strict refuses."""
+    from pneuvib.feasibility.feasibility_report import spatial_feasibility_report
+    from spatial_platform_model import _rotation
+
+    machine = load_machine("hexapod")
+    steady = simulate_spatial_machine(machine, REDUCED)
+    poses = steady.period_poses()
+    report = spatial_feasibility_report(machine, poses)
+    assert [check.name for check in report.checks] == ["strokes", "actuator_force", "clearance", "leg_geometry", "resonance"]
+    assert [check.name for check in report.violations] == ["actuator_force"]
+    machine_model = SpatialMachineModel(machine)
+    q = steady.trajectory.q[-65:-1]
+    slides = np.array([leg.slide_q for leg in machine_model.legs])
+    for i, leg in enumerate(machine.legs):
+        figures = report.check("strokes").details["legs"][leg.name]
+        assert figures["min"] == pytest.approx(q[:, slides[i]].min(), abs=1e-12) and figures["max"] == pytest.approx(q[:, slides[i]].max(), abs=1e-12)
+    plate = machine.platform
+    corners = [(sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2) for sx in (-1, 1) for sy in (-1, 1)]
+    lowest = min(pose[2] + (_rotation(pose[3:]) @ corner)[2] for pose in poses for corner in corners)
+    assert report.check("clearance").value == pytest.approx(lowest, abs=1e-12)
+    frequencies, _ = SpatialLinearModel(machine).modes()
+    assert report.check("resonance").value == pytest.approx(np.min(np.abs(frequencies - 16.0) / frequencies), rel=1e-9)
+    assert spatial_feasibility_report(load_machine("hexapod", {"drive.force_amplitude": 300.0}), poses).ok
+    completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--json")
+    assert completed.returncode == 0 and set(json.loads(completed.stdout)["feasibility"]["items"]) == {check.name for check in report.checks}
+    completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--strict")
+    assert completed.returncode == 2 and "actuator_force" in completed.stderr and "Traceback" not in completed.stderr

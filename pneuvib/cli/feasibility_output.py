@@ -15,14 +15,20 @@ def add_strict_option(parser: argparse.ArgumentParser) -> None:
 
 
 def check_feasibility(machine, period, *, strict: bool, modes=None):
-    """The report of a steady state; each violation warned on stderr, naming the item, the value and the limit.
+    """The report of a steady state (``period``: a planar machine's :class:`PlatformPeriod`, or a
+    spatial machine's poses over a period, shape (n, 6)); each violation warned on stderr, naming
+    the item, the value and the limit.
 
     Raises:
         InfeasibleError: With ``strict``, when an item is violated.
     """
-    from pneuvib.feasibility.feasibility_report import feasibility_report
+    from pneuvib.feasibility.feasibility_report import feasibility_report, spatial_feasibility_report
+    from pneuvib.machine.spatial_machine import SpatialMachine
 
-    report = feasibility_report(machine, period, modes=modes)
+    if isinstance(machine, SpatialMachine):
+        report = spatial_feasibility_report(machine, period, modes=modes)
+    else:
+        report = feasibility_report(machine, period, modes=modes)
     for check in report.violations:
         print(f"pneuvib: warning: {check.name}: {check.message}", file=sys.stderr)
     if strict and report.violations:

@@ -39,8 +39,8 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
     machine = load_machine(args.machine, args.overrides)
     if isinstance(machine, SpatialMachine) and not spatial:
         raise InvalidParameterError("mobility", machine.mobility, "a planar machine for this command: so far spatial machines "
-                                    "have their description, URDF (pneuvib urdf), time simulation (pneuvib simulate) and modes (pneuvib modes); "
-                                    "the rest is to come")
+                                    "have their description, URDF (pneuvib urdf), steady state with its feasibility report (pneuvib simulate: "
+                                    "the time simulations and the linear model) and modes (pneuvib modes); the rest is to come")
     return machine
 
 

@@ -134,7 +134,8 @@ def _run_spatial(args, machine, options: dict) -> int:
     else:
         settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
         result = simulate_spatial_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"])
-    data = {**result.as_dict(), "method": "linear" if args.method == "linear" else "time"}
+    feasibility = check_feasibility(machine, result.period_poses(), strict=args.strict)
+    data = {**result.as_dict(), "method": "linear" if args.method == "linear" else "time", "feasibility": feasibility.as_dict()}
     if args.json:
         print(json.dumps(data))
         return 0
@@ -148,6 +149,7 @@ def _run_spatial(args, machine, options: dict) -> int:
         "rotation amplitude [mrad]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", rotation["amplitude"])),
         f"CM ellipse: a = {result.a * 1e3:.4f} mm, b = {result.b * 1e3:.4f} mm, major axis "
         f"({', '.join(f'{v:+.3f}' for v in result.major_axis)}), normal ({', '.join(f'{v:+.3f}' for v in result.normal)})",
+        feasibility_summary(feasibility),
     ]))
     return 0
 

@@ -198,6 +198,50 @@ def feasibility_columns(machine: Machine, poses: np.ndarray, *, force_amplitude:
     return columns
 
 
+def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None) -> FeasibilityReport:
+    """The report of a spatial machine over its steady poses (n, 6) (x, y, z [m] of the CM, world
+    frame z up, and the attitude's rotation vector [rad]): the strokes (each leg's |r + R P − B| − L0),
+    the actuators' force, the clearance of the platform's underside corners above the base plate's
+    top (z = 0), the leg geometry (each leg's inclination from the horizontal, and the leg-rate
+    Jacobian's condition number, rotation columns times half the platform's length, against
+    ``SINGULAR_CONDITION``) and the resonance margin from the six undamped modes (``modes``: the
+    linear model's :class:`~pneuvib.linear.linear_model.Modes`; None computes them). No foundation
+    loads yet."""
+    import pinocchio as pin
+
+    from pneuvib.machine.spatial_layout import SpatialLayout
+
+    layout = SpatialLayout.from_machine(machine)
+    base = np.array([leg.base_pivot_in_world for leg in layout.legs])
+    pivot = np.array([leg.platform_pivot_in_platform for leg in layout.legs])
+    rotations = np.array([pin.exp3(np.asarray(pose[3:], dtype=float)) for pose in poses])
+    arms = np.einsum("nij,lj->nli", rotations, pivot)  # R P, (n, legs, 3)
+    loops = poses[:, None, :3] + arms - base
+    lengths = np.linalg.norm(loops, axis=2)
+    strokes = lengths - np.array([leg.reference_length for leg in layout.legs])
+    plate = machine.platform
+    corners = np.array([[sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2] for sx in (-1, 1) for sy in (-1, 1)])
+    lowest = float(np.min(poses[:, None, 2] + np.einsum("nij,cj->nci", rotations, corners)[..., 2]))
+    unit = loops / lengths[..., None]
+    scale = 2.0 / plate.length
+    jacobians = np.concatenate([unit, np.cross(arms, unit) * scale], axis=2)
+    singular = np.linalg.svd(jacobians, compute_uv=False)
+    with np.errstate(divide="ignore"):
+        condition = float(np.max(singular[:, 0] / singular[:, -1]))
+    angles = np.degrees(np.arcsin(unit[..., 2]))
+    legs = {leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
+            for i, leg in enumerate(machine.legs)}
+    geometry = Check("leg_geometry", condition < SINGULAR_CONDITION, condition, SINGULAR_CONDITION, SINGULAR_CONDITION - condition, "-",
+                     f"the leg-rate Jacobian's condition number reaches {condition:.3g} along the orbit (singular above "
+                     f"{SINGULAR_CONDITION:g})", {"legs": legs})
+    if modes is None:
+        from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+
+        modes = SpatialLinearModel(machine).undamped_modes()
+    return FeasibilityReport((_strokes(machine, strokes), _actuator_force(machine), _clearance_check(lowest), geometry,
+                              _resonance(machine, modes)))
+
+
 def harmonic_foundation_loads(wrench_mean: np.ndarray, wrench_amplitudes: np.ndarray) -> dict:
     """The foundation loads of harmonic steady states, W(t) = W0 + Re(W1 e^{iωt}) of the base's
     wrench on the machine (force, moment (..., 6): world axes about the world origin; the load on
@@ -260,7 +304,10 @@ def lowest_clearance(machine: Machine, poses: np.ndarray) -> np.ndarray:
 
 
 def _clearance(machine: Machine, poses: np.ndarray) -> Check:
-    value = float(lowest_clearance(machine, poses))  # the base plate's top face is at z = 0
+    return _clearance_check(float(lowest_clearance(machine, poses)))  # the base plate's top face is at z = 0
+
+
+def _clearance_check(value: float) -> Check:
     ok = value > 0.0
     message = (f"the platform's underside comes within {value * 1e3:.2f} mm of the base plate's top" if ok else
                f"the platform's underside goes {-value * 1e3:.2f} mm into the base plate (below its top face, z = 0)")

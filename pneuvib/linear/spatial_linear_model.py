@@ -85,6 +85,19 @@ class SpatialLinearModel:
         omega = self.design[4]
         return np.linalg.solve(self.stiffness - omega**2 * self.mass + 1j * omega * self.damping, self.drive_force)
 
+    def undamped_modes(self):
+        """The undamped modes as :class:`~pneuvib.linear.linear_model.Modes` (six frequencies and
+        shapes, the modal damping estimates φᵀ C φ / (2ω), the regime; no damped modes), for the
+        feasibility report's resonance item."""
+        from pneuvib.linear.linear_model import Modes
+
+        frequencies, shapes = self.modes()
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratios = np.einsum("ji,jk,ki->i", shapes, self.damping, shapes) / (4.0 * math.pi * frequencies)
+        drive = self.design[4] / (2.0 * math.pi)
+        regime = "pre-resonant" if drive < np.nanmin(frequencies) else "post-resonant" if drive > np.nanmax(frequencies) else "between resonances"
+        return Modes(frequencies, shapes, ratios, (), drive, regime)
+
     def modes(self) -> tuple[np.ndarray, np.ndarray]:
         """(natural frequencies [Hz] ascending, mode shapes as columns, φᵀ M φ = 1, largest entry
         positive) of the undamped system; a negative ω² (an unstable direction) gives NaN, a zero

@@ -43,6 +43,7 @@ class SpatialSteadyState:
         max_constraint_violation: Largest closure violation over the run [m] (None for the linear model).
         wall_s: Wall time [s].
         trajectory: The whole simulated motion (None for the linear model).
+        steps_per_period: Samples per period in ``trajectory``.
     """
 
     cm_amplitude: np.ndarray
@@ -59,6 +60,7 @@ class SpatialSteadyState:
     max_constraint_violation: Optional[float]
     wall_s: float
     trajectory: Optional[Trajectory]
+    steps_per_period: int = 0
 
     @classmethod
     def from_harmonics(cls, mean: np.ndarray, coefficients: np.ndarray, **rest) -> "SpatialSteadyState":
@@ -71,6 +73,15 @@ class SpatialSteadyState:
         return cls(cm_amplitude=np.abs(coefficients[:3]), cm_phase=np.angle(coefficients[:3]),
                    rotation_amplitude=np.abs(coefficients[3:]), rotation_phase=np.angle(coefficients[3:]),
                    mean=np.asarray(mean, dtype=float), a=float(semi_axes[0]), b=float(semi_axes[1]), major_axis=major, normal=normal, **rest)
+
+    def period_poses(self, samples: int = 16) -> np.ndarray:
+        """The platform's poses over one steady period, shape (n, 6): the simulated last period (the
+        time routes), or ȳ + Re(c e^{iωt}) at ``samples`` times (the linear model)."""
+        if self.trajectory is not None:
+            return self.trajectory.platform_pose[-self.steps_per_period - 1 : -1]
+        coefficients = np.r_[self.cm_amplitude * np.exp(1j * self.cm_phase), self.rotation_amplitude * np.exp(1j * self.rotation_phase)]
+        phases = np.exp(2j * np.pi * np.arange(samples) / samples)
+        return self.mean + np.real(phases[:, None] * coefficients)
 
     def as_dict(self) -> dict:
         """The JSON of ``simulate --json`` for a spatial machine."""
@@ -112,7 +123,7 @@ def simulate_spatial_machine(machine: SpatialMachine, settings: Optional[Simulat
     coefficients = 2.0 * np.mean(poses * np.exp(-1j * omega * t)[:, None], axis=0)  # x ≈ x̄ + Re(c e^{iωt})
     return SpatialSteadyState.from_harmonics(poses.mean(axis=0), coefficients, periods=periods, change=change,
                                              max_constraint_violation=trajectory.max_constraint_violation,
-                                             wall_s=clock.perf_counter() - start, trajectory=trajectory)
+                                             wall_s=clock.perf_counter() - start, trajectory=trajectory, steps_per_period=n)
 
 
 def linear_spatial_steady_state(machine: SpatialMachine) -> SpatialSteadyState:
