@@ -5,6 +5,7 @@ condition number in closed form, the ellipse's axes) against LAPACK."""
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -13,7 +14,7 @@ import pytest
 from pneuvib.dynamics.casadi_dynamics import rest_functions
 from pneuvib.dynamics.compiled_function import compiled
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-from pneuvib.ellipse.ellipse import principal_axes
+from pneuvib.ellipse.ellipse import paper_axes, principal_axes
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.feasibility.feasibility_report import feasibility_columns, feasibility_report, harmonic_foundation_loads
 from pneuvib.kinematics.inverse_kinematics import InverseKinematics
@@ -109,19 +110,22 @@ def test_the_condition_number_in_closed_form_is_lapacks(reference_machine):
     assert np.allclose(kinematics.condition(poses), singular[:, 0] / singular[:, -1], rtol=1e-10)
 
 
-def test_vectorised_ellipse_axes_are_the_scalar_ones():
+def test_vectorised_ellipse_axes_are_the_papers():
+    """principal_axes on arrays (batched SVD) against the paper's Eqs. (3)–(5), element by element."""
     rng = np.random.default_rng(2)
-    values = rng.uniform([0, -np.pi, 0, -np.pi], [3e-3, np.pi, 3e-3, np.pi], (50, 4))
+    values = rng.uniform([1e-4, -np.pi, 1e-4, -np.pi], [3e-3, np.pi, 3e-3, np.pi], (50, 4))
     a, b, alpha = principal_axes(*values.T)
     for k, row in enumerate(values):
-        assert (a[k], b[k], alpha[k]) == pytest.approx(principal_axes(*map(float, row)), abs=1e-15)
+        paper_a, paper_b, paper_alpha = paper_axes(*map(float, row))
+        assert a[k] == pytest.approx(paper_a, rel=1e-9) and b[k] == pytest.approx(paper_b, rel=1e-9, abs=1e-15)
+        assert math.remainder(alpha[k] - paper_alpha, math.pi) == pytest.approx(0.0, abs=1e-7)
 
 
 def test_the_batch_columns_are_the_reports(reference_machine):
     """feasibility_columns on many orbits against FeasibilityReport.columns of each, a violated
     stroke and a violated actuator force among them (the foundation loads given, as they are)."""
     machine = reference_machine
-    batch = LinearBatch(ReducedMachineDynamics(machine), designs(machine, 6) * [1, 1, 1, 1, 1])
+    batch = LinearBatch(ReducedMachineDynamics(machine), designs(machine, 6))
     poses = batch.poses()
     poses[2] += [0.0, 0.02, 0.0]  # a stroke past its limit
     parameters = batch.parameters.copy()

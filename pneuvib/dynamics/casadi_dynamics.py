@@ -21,16 +21,15 @@ chain's time simulation and :class:`ReducedMachineDynamics` take them).
 
 from __future__ import annotations
 
-from typing import Optional
+import functools
 
 import casadi
 
-from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.symbolic_inverse_dynamics import SymbolicInverseDynamics
 
 
-def machine_dynamics_function(machine: Machine, *, dynamics: Optional[ReducedMachineDynamics] = None) -> casadi.Function:
+def machine_dynamics_function(machine: Machine, *, dynamics=None) -> casadi.Function:
     """CasADi Function 'machine_dynamics': (x [6], t [1], p [5]) → ẋ [6], SX.
 
     Args:
@@ -41,7 +40,28 @@ def machine_dynamics_function(machine: Machine, *, dynamics: Optional[ReducedMac
         InvalidParameterError: Gas springs (``supports.model = "gas"``) or the valve-fed drive
             (``drive.model = "chamber"``), whose laws are numerical only.
     """
-    return reduced_dynamics_function(dynamics or ReducedMachineDynamics(machine))
+    if dynamics is None:
+        from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+
+        dynamics = ReducedMachineDynamics(machine)
+    return dynamics.function
+
+
+class CompiledFunctions:
+    """The compiled SX Functions of a machine's reduced dynamics, built once per dynamics object
+    (mixed into :class:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics` and
+    :class:`~pneuvib.dynamics.spatial_reduced_dynamics.SpatialReducedDynamics`, which give what
+    :class:`ReducedExpressions` takes)."""
+
+    @functools.cached_property
+    def function(self) -> casadi.Function:
+        """'machine_dynamics' (x [2n], t, p [5]) → ẋ [2n] (:func:`reduced_dynamics_function`)."""
+        return reduced_dynamics_function(self)
+
+    @functools.cached_property
+    def rest(self) -> tuple[casadi.Function, casadi.Function]:
+        """'rest_residual' and 'rest_linearisation' of (pose [n], p [5]) (:func:`rest_functions`)."""
+        return rest_functions(self)
 
 
 def reduced_dynamics_function(dynamics) -> casadi.Function:

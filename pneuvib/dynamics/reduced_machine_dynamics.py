@@ -32,6 +32,7 @@ from typing import Optional
 import numpy as np
 import pinocchio as pin
 
+from pneuvib.dynamics.casadi_dynamics import CompiledFunctions
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.parameters import Machine
@@ -92,7 +93,7 @@ class ReducedDerivatives:
         return ReducedDerivatives(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
 
 
-class ReducedMachineDynamics:
+class ReducedMachineDynamics(CompiledFunctions):
     """Platform accelerations (and chamber-pressure rates) from pose, rates, time, auxiliary states and design.
 
     Args:

@@ -10,20 +10,18 @@ Linear springs and the ideal drive (the compiled force law's reach).
 
 from __future__ import annotations
 
-import functools
 from typing import Optional
 
-import casadi
 import numpy as np
 
-from pneuvib.dynamics.casadi_dynamics import reduced_dynamics_function, rest_functions
+from pneuvib.dynamics.casadi_dynamics import CompiledFunctions
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.model.spatial_pose_chart import SpatialPoseChart
 
 
-class SpatialReducedDynamics:
+class SpatialReducedDynamics(CompiledFunctions):
     """The reduced dynamics of a spatial machine (see the module's notes).
 
     Args:
@@ -33,6 +31,7 @@ class SpatialReducedDynamics:
     Attributes:
         coordinates: 6.
         reference_pose: (0, 0, H0, 0, 0, 0).
+        function, rest: The compiled Functions (:class:`~pneuvib.dynamics.casadi_dynamics.CompiledFunctions`).
     """
 
     coordinates = 6
@@ -47,13 +46,3 @@ class SpatialReducedDynamics:
         self.slide_q = np.array([leg.slide_q for leg in self.machine_model.legs])
         self.slide_v = np.array([leg.slide_v for leg in self.machine_model.legs])
         self.reference_pose = np.r_[self.machine_model.layout.platform_origin_in_world, np.zeros(3)]
-
-    @functools.cached_property
-    def function(self) -> casadi.Function:
-        """'machine_dynamics' (x [12], t, p [5]) → ẋ [12] (:func:`reduced_dynamics_function`)."""
-        return reduced_dynamics_function(self)
-
-    @functools.cached_property
-    def rest(self) -> tuple[casadi.Function, casadi.Function]:
-        """'rest_residual' and 'rest_linearisation' of (pose [6], p [5]) (:func:`rest_functions`)."""
-        return rest_functions(self)

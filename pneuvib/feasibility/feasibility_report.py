@@ -209,7 +209,7 @@ def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None) -> Fea
     loads yet."""
     import pinocchio as pin
 
-    from pneuvib.machine.spatial_layout import SpatialLayout
+    from pneuvib.machine.spatial_layout import SpatialLayout, condition_numbers, leg_rate_rows
 
     layout = SpatialLayout.from_machine(machine)
     base = np.array([leg.base_pivot_in_world for leg in layout.legs])
@@ -222,13 +222,8 @@ def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None) -> Fea
     plate = machine.platform
     corners = np.array([[sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2] for sx in (-1, 1) for sy in (-1, 1)])
     lowest = float(np.min(poses[:, None, 2] + np.einsum("nij,cj->nci", rotations, corners)[..., 2]))
-    unit = loops / lengths[..., None]
-    scale = 2.0 / plate.length
-    jacobians = np.concatenate([unit, np.cross(arms, unit) * scale], axis=2)
-    singular = np.linalg.svd(jacobians, compute_uv=False)
-    with np.errstate(divide="ignore"):
-        condition = float(np.max(singular[:, 0] / singular[:, -1]))
-    angles = np.degrees(np.arcsin(unit[..., 2]))
+    condition = float(np.max(condition_numbers(leg_rate_rows(loops, arms), plate.length / 2.0)))
+    angles = np.degrees(np.arcsin(loops[..., 2] / lengths))
     legs = {leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
             for i, leg in enumerate(machine.legs)}
     geometry = Check("leg_geometry", condition < SINGULAR_CONDITION, condition, SINGULAR_CONDITION, SINGULAR_CONDITION - condition, "-",

@@ -128,12 +128,18 @@ class InverseKinematics:
 
     def velocity_jacobian(self, pose: np.ndarray) -> np.ndarray:
         """∂L/∂(x, z, γ): leg rates from the pose rate, shape (n, m, 3)."""
-        pose = np.atleast_2d(pose)
-        arm = self._arms(pose)
-        d = self._loops(pose)
-        unit = d / np.linalg.norm(d, axis=2, keepdims=True)
-        moment = unit[..., 0] * -arm[..., 1] + unit[..., 1] * arm[..., 0]
-        return np.stack([unit[..., 0], unit[..., 1], moment], axis=2)
+        return np.stack([np.stack(row, axis=1) for row in self._rows(np.atleast_2d(pose))], axis=1)
+
+    def _rows(self, pose: np.ndarray):
+        """Each leg's row (u_x, u_z, u_z a_x − u_x a_z) of ∂L/∂(x, z, γ) at the poses (n, 3), as three
+        arrays over the poses (leg by leg: arrays over the poses are faster than (poses, legs) ones),
+        with u the leg's unit vector and a = R(γ) p its platform arm."""
+        c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+        for (base_x, base_z), (pivot_x, pivot_z) in zip(self.base, self.pivot):
+            arm_x, arm_z = platform_arm(pivot_x, pivot_z, c, s)
+            d_x, d_z = vector_loop(base_x, base_z, pivot_x, pivot_z, pose[:, 0], pose[:, 1], c, s)
+            length = np.hypot(d_x, d_z)
+            yield d_x / length, d_z / length, (d_z * arm_x - d_x * arm_z) / length
 
     def condition(self, pose: np.ndarray) -> np.ndarray:
         """Condition number of the dimensionless leg-rate Jacobian at poses, shape (n,).
@@ -146,17 +152,12 @@ class InverseKinematics:
         return np.concatenate([self._condition(pose[i : i + BLOCK]) for i in range(0, len(pose), BLOCK)] or [np.zeros(0)])
 
     def _condition(self, pose: np.ndarray) -> np.ndarray:
-        c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
-        # the rows (u_x, u_z, (u_z a_x − u_x a_z) / ℓ) of the dimensionless Jacobian, leg by leg (arrays over
-        # the poses are faster than (poses, legs) ones here), summed into JᵀJ entry by entry
+        """:meth:`condition` of a block of poses: JᵀJ summed leg by leg, entry by entry."""
+        scale = (1.0, 1.0, 1.0 / self.characteristic_length)
         gram = {(i, j): 0.0 for i in range(3) for j in range(i, 3)}
-        for (base_x, base_z), (pivot_x, pivot_z) in zip(self.base, self.pivot):
-            arm_x, arm_z = platform_arm(pivot_x, pivot_z, c, s)
-            d_x, d_z = vector_loop(base_x, base_z, pivot_x, pivot_z, pose[:, 0], pose[:, 1], c, s)
-            length = np.hypot(d_x, d_z)
-            row = (d_x / length, d_z / length, (d_z * arm_x - d_x * arm_z) / (length * self.characteristic_length))
+        for row in self._rows(pose):
             for i, j in gram:
-                gram[i, j] = gram[i, j] + row[i] * row[j]
+                gram[i, j] = gram[i, j] + row[i] * row[j] * (scale[i] * scale[j])
         largest, smallest = _extreme_eigenvalues(*(gram[key] for key in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))))
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(smallest > 0.0, np.sqrt(largest / smallest), np.inf)  # of JᵀJ: the singular values squared

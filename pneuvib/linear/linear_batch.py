@@ -28,7 +28,6 @@ import weakref
 
 import numpy as np
 
-from pneuvib.dynamics.casadi_dynamics import rest_functions
 from pneuvib.dynamics.compiled_function import compiled
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import principal_axes
@@ -39,7 +38,7 @@ COMPILE_AFTER = 2048  # designs of one machine, after which its functions are co
 
 
 class _RestFunctions:
-    """A machine's compiled rest Functions (:func:`rest_functions`), mapped over batches and called
+    """A machine's compiled rest Functions (``dynamics.rest``), mapped over batches and called
     into numpy buffers; compiled to machine code (:func:`compiled`) once the machine has been
     asked for ``COMPILE_AFTER`` designs."""
 
@@ -52,7 +51,7 @@ class _RestFunctions:
         return cls._OF[dynamics]
 
     def __init__(self, dynamics: ReducedMachineDynamics):
-        self.functions = rest_functions(dynamics)
+        self.functions = dynamics.rest
         self.designs, self.compiled = 0, False
         self._buffers: dict = {}
 

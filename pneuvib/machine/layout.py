@@ -82,12 +82,30 @@ def vector_loop(base_x, base_z, pivot_x, pivot_z, x, z, cos_tilt, sin_tilt):
     return x + arm_x - base_x, z + arm_z - base_z
 
 
+@dataclass(frozen=True, kw_only=True)
 class LegFrame:
-    """What every placed leg has, planar or spatial: its description ``leg``, and its pivots
-    ``reference_length`` apart along its frame's z."""
+    """What every placed leg has, planar or spatial (each subclass adds its description ``leg``
+    and how its frame is turned).
 
-    leg: Leg
+    Attributes:
+        base_pivot_in_world: Base pivot [m], shape (3,).
+        platform_pivot_in_platform: Platform pivot in the platform frame [m], shape (3,).
+        reference_length: Pivot-to-pivot length at the reference pose, along the leg frame's z [m].
+        barrel_length: Visual length of the barrel from the base pivot [m].
+        rod_start: Where the rod starts, from the base pivot at zero stroke [m].
+        rod_radius: Visual rod radius [m].
+        cylinder: Barrel mass properties, in the leg frame.
+        piston: Piston and rod mass properties, in the leg frame at zero stroke.
+    """
+
+    base_pivot_in_world: np.ndarray
+    platform_pivot_in_platform: np.ndarray
     reference_length: float
+    barrel_length: float
+    rod_start: float
+    rod_radius: float
+    cylinder: RigidBody
+    piston: RigidBody
 
     @property
     def name(self) -> str:
@@ -100,34 +118,18 @@ class LegFrame:
         return np.array([0.0, 0.0, self.reference_length])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class LegLayout(LegFrame):
-    """One leg placed in the world.
+    """One leg placed in the world (the rest of its attributes: :class:`LegFrame`).
 
     Attributes:
         leg: The leg's description.
-        base_pivot_in_world: Base pivot [m], shape (3,).
-        platform_pivot_in_platform: Platform pivot in the platform frame [m], shape (3,).
-        reference_length: Pivot-to-pivot length at the reference pose [m].
         pitch: Rotation about +y that turns the world z axis onto the leg
             direction at the reference pose [rad].
-        barrel_length: Visual length of the barrel from the base pivot [m].
-        rod_start: Where the rod starts, from the base pivot at zero stroke [m].
-        rod_radius: Visual rod radius [m].
-        cylinder: Barrel mass properties, in the leg frame.
-        piston: Piston and rod mass properties, in the leg frame at zero stroke.
     """
 
     leg: Leg
-    base_pivot_in_world: np.ndarray
-    platform_pivot_in_platform: np.ndarray
-    reference_length: float
     pitch: float
-    barrel_length: float
-    rod_start: float
-    rod_radius: float
-    cylinder: RigidBody
-    piston: RigidBody
 
     def vector(self, x, z, cos_tilt, sin_tilt):
         """:func:`vector_loop` of this leg: (d_x, d_z) from its base pivot to its platform pivot [m]."""

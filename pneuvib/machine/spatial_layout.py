@@ -19,32 +19,18 @@ from pneuvib.machine.spatial_machine import SpatialLeg, SpatialMachine
 VERTICAL = 1e-9  # |e_z × u| below this: the leg is vertical, and its first axis is e_x's
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SpatialLegLayout(LegFrame):
-    """One spatial leg placed in the world.
+    """One spatial leg placed in the world (the rest of its attributes: :class:`LegFrame`).
 
     Attributes:
         leg: The leg's description.
-        base_pivot_in_world: Base pivot [m], shape (3,).
-        platform_pivot_in_platform: Platform pivot in the platform frame [m], shape (3,).
         orientation: The leg frame's axes in the world at the reference pose (columns: the
             universal joint's first and second axes, and the leg's direction), shape (3, 3).
-        reference_length: Pivot-to-pivot length at the reference pose [m].
-        barrel_length, rod_start, rod_radius: The barrel and rod along the leg [m].
-        cylinder, piston: Mass properties in the leg frame (the piston's at zero stroke).
     """
 
     leg: SpatialLeg
-    base_pivot_in_world: np.ndarray
-    platform_pivot_in_platform: np.ndarray
     orientation: np.ndarray
-    reference_length: float
-    barrel_length: float
-    rod_start: float
-    rod_radius: float
-    cylinder: RigidBody
-    piston: RigidBody
-
 
 
 @dataclass(frozen=True)
@@ -86,12 +72,26 @@ def _leg_layout(machine: SpatialMachine, leg: SpatialLeg) -> SpatialLegLayout:
 
 
 def leg_rate_jacobians(base: np.ndarray, pivot: np.ndarray, pivot_height: float) -> np.ndarray:
-    """∂L/∂(x, y, z, rotation) of every leg at the reference pose, the rows (u_iᵀ, (P_i × u_i)ᵀ) with
-    u_i the unit vector from the base pivot to the platform pivot: from base pivots (world) and
-    platform pivots (platform frame), shapes (..., legs, 3), to (..., legs, 6)."""
-    vector = np.asarray(pivot, dtype=float) + [0.0, 0.0, pivot_height] - np.asarray(base, dtype=float)
-    unit = vector / np.linalg.norm(vector, axis=-1, keepdims=True)
-    return np.concatenate([unit, np.cross(pivot, unit)], axis=-1)
+    """∂L/∂(x, y, z, rotation) of every leg at the reference pose (:func:`leg_rate_rows`), from base
+    pivots (world) and platform pivots (platform frame), shapes (..., legs, 3), to (..., legs, 6)."""
+    pivot = np.asarray(pivot, dtype=float)
+    return leg_rate_rows(pivot + [0.0, 0.0, pivot_height] - np.asarray(base, dtype=float), pivot)
+
+
+def leg_rate_rows(loops: np.ndarray, arms: np.ndarray) -> np.ndarray:
+    """The rows (u_iᵀ, (a_i × u_i)ᵀ) of ∂L/∂(x, y, z, rotation) from each leg's vector base pivot →
+    platform pivot (u_i its unit vector) and platform arm a_i = R P_i (world axes), shapes
+    (..., legs, 3), to (..., legs, 6)."""
+    unit = loops / np.linalg.norm(loops, axis=-1, keepdims=True)
+    return np.concatenate([unit, np.cross(arms, unit)], axis=-1)
+
+
+def condition_numbers(jacobians: np.ndarray, length: float) -> np.ndarray:
+    """The condition numbers of leg-rate Jacobians (..., legs, 6), their rotation columns times
+    ``length`` [m] so that the number does not depend on units; inf where singular."""
+    singular = np.linalg.svd(jacobians * np.r_[np.ones(3), np.full(3, 1.0 / length)], compute_uv=False)
+    with np.errstate(divide="ignore"):
+        return singular[..., 0] / singular[..., -1]
 
 
 def soft_direction(machine: SpatialMachine, tolerance: float = 1e-9):

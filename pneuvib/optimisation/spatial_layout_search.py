@@ -31,7 +31,7 @@ import numpy as np
 
 from pneuvib.exceptions import InvalidParameterError, PneuvibError
 from pneuvib.machine.layout import box_inertia, plate_size
-from pneuvib.machine.spatial_layout import leg_rate_jacobians
+from pneuvib.machine.spatial_layout import condition_numbers, leg_rate_jacobians
 from pneuvib.machine.spatial_machine import SpatialMachine
 
 GRAVITY = 9.81  # [m/s²]
@@ -217,10 +217,7 @@ def _jacobians(machine: SpatialMachine, base: np.ndarray, pivot: np.ndarray) -> 
 
 
 def _conditions(machine, base, pivot, characteristic_length) -> np.ndarray:
-    jacobian = _jacobians(machine, base, pivot) * np.r_[np.ones(3), np.full(3, 1.0 / characteristic_length)]
-    singular = np.linalg.svd(jacobian, compute_uv=False)
-    with np.errstate(divide="ignore"):
-        return singular[:, 0] / singular[:, -1]
+    return condition_numbers(_jacobians(machine, base, pivot), characteristic_length)
 
 
 def _lateral(amplitudes: np.ndarray, aims: LayoutAims) -> np.ndarray:

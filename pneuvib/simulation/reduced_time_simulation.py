@@ -18,7 +18,6 @@ from typing import Optional
 import casadi
 import numpy as np
 
-from pneuvib.dynamics.casadi_dynamics import reduced_dynamics_function
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
 from pneuvib.exceptions import NumericalFailureError
@@ -58,7 +57,7 @@ class ReducedTimeSimulation:
         self.machine_model = self.reduced.machine_model
         self.parameters = DesignParameters.from_machine(machine)
         self._design = self.parameters.to_vector()
-        self._rhs = reduced_dynamics_function(self.reduced)
+        self._rhs = self.reduced.function
         self._integrators: dict = {}
         self._data = self.machine_model.chain.model.createData()
         self._last = None  # (q, v, reduced state) at the end of the last run

@@ -161,12 +161,6 @@ class _Opaque:
     def __init__(self, value):
         self.value = value
 
-    def __getstate__(self):
-        return self.value
-
-    def __setstate__(self, value):
-        self.value = value
-
 
 @dataclass(frozen=True)
 class _ChunkResult:

@@ -102,12 +102,7 @@ def machine_urdf(machine: Machine, layout: Optional[MachineLayout] = None) -> yo
             origin=_transform(rpy=(-math.pi / 2.0, 0.0, 0.0)),
         ),
     ]
-    for leg in layout.legs:
-        leg_links, leg_joints = _leg_elements(leg, machine.stroke_limits)
-        links += leg_links
-        joints += leg_joints
-    robot = yourdfpy.Robot(name="pneuvib_planar", links=links, joints=joints, materials=materials)
-    return yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
+    return _urdf("pneuvib_planar", materials, links, joints, [_leg_elements(leg, machine.stroke_limits) for leg in layout.legs])
 
 
 def spatial_machine_urdf(machine: SpatialMachine) -> yourdfpy.URDF:
@@ -118,11 +113,15 @@ def spatial_machine_urdf(machine: SpatialMachine) -> yourdfpy.URDF:
                                visuals=[_box_visual("platform_plate", plate_size(machine.platform), np.eye(4), "platform")]))
     joints.append(yourdfpy.Joint(name=PLATFORM_JOINT, type="floating", parent=BASE_LINK, child=PLATFORM_LINK,
                                  origin=_transform(xyz=layout.platform_origin_in_world)))
-    for leg in layout.legs:
-        leg_links, leg_joints = _spatial_leg_elements(leg, machine.stroke_limits)
+    return _urdf("pneuvib_spatial", materials, links, joints, [_spatial_leg_elements(leg, machine.stroke_limits) for leg in layout.legs])
+
+
+def _urdf(name: str, materials: list, links: list, joints: list, legs: list) -> yourdfpy.URDF:
+    """The URDF of the base and platform's ``links`` and ``joints`` and each leg's (links, joints)."""
+    for leg_links, leg_joints in legs:
         links += leg_links
         joints += leg_joints
-    robot = yourdfpy.Robot(name="pneuvib_spatial", links=links, joints=joints, materials=materials)
+    robot = yourdfpy.Robot(name=name, links=links, joints=joints, materials=materials)
     return yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
 
 
