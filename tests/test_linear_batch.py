@@ -11,7 +11,7 @@ import warnings
 import numpy as np
 import pytest
 
-from pneuvib.dynamics.casadi_dynamics import rest_functions
+from pneuvib.dynamics.reduced_expressions import rest_functions
 from pneuvib.dynamics.compiled_function import compiled
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import paper_axes, principal_axes

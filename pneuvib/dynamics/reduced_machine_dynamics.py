@@ -32,7 +32,7 @@ from typing import Optional
 import numpy as np
 import pinocchio as pin
 
-from pneuvib.dynamics.casadi_dynamics import CompiledFunctions
+from pneuvib.dynamics.reduced_expressions import CompiledFunctions
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.parameters import Machine

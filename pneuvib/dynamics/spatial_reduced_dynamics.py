@@ -4,7 +4,7 @@ y = (x, y, z [m], r_x, r_y, r_z [rad]): the CM's world position (z up) and the r
 the platform's attitude. The legs follow from y in closed form (:mod:`pneuvib.model.spatial_pose_chart`,
 every loop closed), and the accelerations are the projected inverse dynamics
 Qᵀ (RNEA(q, v, Q ÿ + b) − τ) = 0 written in SX over the model's own tree, as for a planar
-machine (:mod:`pneuvib.dynamics.casadi_dynamics`): exact Jacobians by CasADi's AD, evaluated in C.
+machine (:mod:`pneuvib.dynamics.reduced_expressions`): exact Jacobians by CasADi's AD, evaluated in C.
 Linear springs and the ideal drive (the compiled force law's reach).
 """
 
@@ -14,7 +14,7 @@ from typing import Optional
 
 import numpy as np
 
-from pneuvib.dynamics.casadi_dynamics import CompiledFunctions
+from pneuvib.dynamics.reduced_expressions import CompiledFunctions
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
@@ -31,7 +31,7 @@ class SpatialReducedDynamics(CompiledFunctions):
     Attributes:
         coordinates: 6.
         reference_pose: (0, 0, H0, 0, 0, 0).
-        function, rest: The compiled Functions (:class:`~pneuvib.dynamics.casadi_dynamics.CompiledFunctions`).
+        function, rest: The compiled Functions (:class:`~pneuvib.dynamics.reduced_expressions.CompiledFunctions`).
     """
 
     coordinates = 6

@@ -4,7 +4,7 @@ The same linearisation as :class:`~pneuvib.linear.linear_model.LinearModel`
 (see its module for the equations), for n designs p = (F0, Δφ, k, c, ω) that
 share the machine's geometry, with no Python object per design: the static
 equilibria by batched Newton, each iteration one call of the compiled rest
-residual r(y; p) = Qᵀ (RNEA(q, 0, b) − τ) (:func:`~pneuvib.dynamics.casadi_dynamics.rest_functions`)
+residual r(y; p) = Qᵀ (RNEA(q, 0, b) − τ) (:func:`~pneuvib.dynamics.reduced_expressions.rest_functions`)
 mapped over the designs in C, the first step from the affine rest dynamics at
 the reference pose (:meth:`ReducedMachineDynamics.at_reference_pose`); then
 one call of the compiled linearisation at the equilibria, whose exact

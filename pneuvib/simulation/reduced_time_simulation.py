@@ -4,7 +4,7 @@ The state is the platform pose and its rate: y = (x, z, γ) for a planar machine
 x–z plane, z up; tilt), y = (x, y, z, r_x, r_y, r_z) for a spatial one (CM; the attitude's
 rotation vector). The legs follow from y by the chart, which closes every loop exactly, so there
 is nothing to drift and nothing to project; the accelerations are the compiled reduced dynamics
-(:mod:`pneuvib.dynamics.casadi_dynamics`, :mod:`pneuvib.dynamics.spatial_reduced_dynamics`).
+(:mod:`pneuvib.dynamics.reduced_expressions`, :mod:`pneuvib.dynamics.spatial_reduced_dynamics`).
 CVODES (SUNDIALS, through CasADi) integrates them with its variable-order Adams method and error
 control, one drive period per call, with no Python between its steps. The full chain's
 :class:`~pneuvib.simulation.time_simulation.TimeSimulation` stays the reference, and the route
@@ -46,7 +46,7 @@ class ReducedTimeSimulation:
         dynamics: The machine's reduced dynamics, if already built.
 
     Raises:
-        InvalidParameterError: Gas springs or the chamber drive (see :func:`machine_dynamics_function`).
+        InvalidParameterError: Gas springs or the chamber drive (see :meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`).
     """
 
     def __init__(self, machine: Machine, settings: Optional[SimulationSettings] = None, *, dynamics=None):

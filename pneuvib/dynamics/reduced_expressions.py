@@ -1,0 +1,123 @@
+"""The reduced dynamics as CasADi SX expressions, compiled and exact, for planar and spatial machines.
+
+In n coordinates y (the platform's (x, z, γ), or (x, y, z, rotation vector)), from the machine's
+closed-form chart q(y), v = Q ẏ, b = Q̇ ẏ (:mod:`pneuvib.model.pose_chart`,
+:mod:`pneuvib.model.spatial_pose_chart`), Pinocchio's inverse dynamics as SX
+(:mod:`pneuvib.model.symbolic_inverse_dynamics`) and the one leg-force law
+(:meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`):
+
+    r(ÿ) = Qᵀ (RNEA(q, v, Q ÿ + b) − τ),   M_r = ∂r/∂ÿ,   ÿ = −M_r⁻¹ r(0).
+
+Their Jacobians come from CasADi's algorithmic differentiation, they embed in CasADi problems as
+SX, and CasADi's integrators and maps run them in C. They cover the linear springs and the ideal
+drive; gas springs and the valve-fed chamber drive are refused (their laws are numerical).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import casadi
+
+from pneuvib.model.symbolic_inverse_dynamics import SymbolicInverseDynamics
+
+
+class CompiledFunctions:
+    """The compiled SX Functions of a machine's reduced dynamics, built once per dynamics object
+    (mixed into :class:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics` and
+    :class:`~pneuvib.dynamics.spatial_reduced_dynamics.SpatialReducedDynamics`, which give what
+    :class:`ReducedExpressions` takes)."""
+
+    @functools.cached_property
+    def function(self) -> casadi.Function:
+        """'machine_dynamics' (x [2n], t, p [5]) → ẋ [2n] (:func:`reduced_dynamics_function`)."""
+        return reduced_dynamics_function(self)
+
+    @functools.cached_property
+    def rest(self) -> tuple[casadi.Function, casadi.Function]:
+        """'rest_residual' and 'rest_linearisation' of (pose [n], p [5]) (:func:`rest_functions`)."""
+        return rest_functions(self)
+
+
+def reduced_dynamics_function(dynamics) -> casadi.Function:
+    """'machine_dynamics' (x [2n], t, p [5]) → ẋ [2n] of any machine's reduced dynamics (``dynamics``
+    as for :class:`ReducedExpressions`)."""
+    expressions = ReducedExpressions(dynamics)
+    n = dynamics.coordinates
+    return casadi.Function("machine_dynamics", [expressions.state, expressions.time, expressions.parameters],
+                           [casadi.vertcat(expressions.state[n:], expressions.acceleration)], ["x", "t", "p"], ["xdot"])
+
+
+class ReducedExpressions:
+    """The reduced dynamics' SX expressions in n coordinates, of the symbols ``state`` (2n),
+    ``time``, ``parameters`` (5), ``waves`` (the actuators' drive waves, n_a; with ``free_waves``,
+    else sin(ωt − φ)) and the trial acceleration ``trial`` (n), on which only the base wrench depends.
+
+    ``dynamics`` gives the machine's chart (``chart.expressions(pose, rate)`` → q, Q, v, b), its
+    ``coordinates`` n (3 planar, 6 spatial), ``slide_q``, ``slide_v``, ``law``, ``model`` and ``nv``:
+    :class:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics`, or :class:`~pneuvib.dynamics.spatial_reduced_dynamics.SpatialReducedDynamics`.
+
+    Attributes:
+        acceleration: ÿ (n,).
+        residual: r = Qᵀ (RNEA(q, v, b) − τ), so that M_r ÿ + r = 0 (n,).
+        reduced_mass: M_r = Qᵀ M Q (n, n).
+        strokes: The legs' strokes (legs,) [m].
+        base_wrench: The wrench the base puts into the machine (force, moment: world axes, about
+            the world origin) at the pose, rate and the trial acceleration (6,).
+    """
+
+    def __init__(self, dynamics, *, free_waves: bool = False):
+        self.dynamics = dynamics
+        n = dynamics.coordinates
+        self.state, self.time, self.parameters = casadi.SX.sym("x", 2 * n), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
+        self.waves = casadi.SX.sym("waves", len(dynamics.law.actuators))
+        self.trial = casadi.SX.sym("acceleration", n)
+        pose, rate = self.state[:n], self.state[n:]
+        q, tangent, velocity, bias = dynamics.chart.expressions(pose, rate)
+        self.strokes = casadi.vertcat(*(q[i] for i in dynamics.slide_q))
+        stroke_rates = casadi.vertcat(*(velocity[i] for i in dynamics.slide_v))
+        forces = dynamics.law.symbolic_forces(self.strokes, stroke_rates, self.time, self.parameters, self.waves if free_waves else None)
+        tau = casadi.SX.zeros(dynamics.nv)
+        for leg, slide in enumerate(dynamics.slide_v):
+            tau[int(slide)] = forces[leg]
+        inverse_dynamics, base_wrench = SymbolicInverseDynamics(dynamics.model).with_base_wrench(q, velocity, tangent @ self.trial + bias)
+        residual = tangent.T @ (inverse_dynamics - tau)  # affine in the trial ÿ
+        self.reduced_mass = casadi.jacobian(residual, self.trial)
+        self.residual = casadi.substitute(residual, self.trial, casadi.SX.zeros(n))
+        self.acceleration = -casadi.solve(self.reduced_mass, self.residual)
+        self.base_wrench = base_wrench
+
+
+def rest_functions(dynamics) -> tuple[casadi.Function, casadi.Function]:
+    """Two SX Functions of (pose [n], p [5]) at rest under the mean drive force (ẏ = 0, every drive
+    wave 0), for the linear models' static equilibria and linearisations (``dynamics`` as for
+    :class:`ReducedExpressions`):
+
+    * 'rest_residual' → (r [n], ∂r/∂y [n×n]): Newton's residual and Jacobian;
+    * 'rest_linearisation' → (r, ∂r/∂y, ∂r/∂ẏ, M_r, ∂r/∂waves [n×n_a], strokes [legs],
+      ∂strokes/∂y [legs×n], the base wrench W [6] at rest and its Jacobians by the pose, the
+      rate and the acceleration [6×n each]). At r = 0, K = ∂r/∂y and C = ∂r/∂ẏ.
+
+    Raises:
+        InvalidParameterError: Gas springs or the chamber drive (see :meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`).
+    """
+    e = ReducedExpressions(dynamics, free_waves=True)
+    n = dynamics.coordinates
+    pose = casadi.SX.sym("pose", n)
+    symbols = [e.state, e.waves, e.trial, e.time]
+    rest = [casadi.vertcat(pose, casadi.SX.zeros(n)), casadi.SX.zeros(e.waves.numel()), casadi.SX.zeros(n), casadi.SX(0.0)]
+
+    def at_rest(*expressions):
+        return casadi.substitute(list(expressions), symbols, rest)
+
+    by_state = casadi.jacobian(e.residual, e.state)
+    wrench_by_state = casadi.jacobian(e.base_wrench, e.state)
+    outputs = at_rest(e.residual, by_state[:, :n], by_state[:, n:], e.reduced_mass, casadi.jacobian(e.residual, e.waves),
+                      e.strokes, casadi.jacobian(e.strokes, e.state)[:, :n], e.base_wrench, wrench_by_state[:, :n],
+                      wrench_by_state[:, n:], casadi.jacobian(e.base_wrench, e.trial))
+    outputs = [casadi.densify(output) for output in outputs]  # dense, so that batched calls can write into plain arrays
+    newton = casadi.Function("rest_residual", [pose, e.parameters], outputs[:2], ["pose", "p"], ["residual", "d_pose"])
+    linearisation = casadi.Function("rest_linearisation", [pose, e.parameters], outputs, ["pose", "p"],
+                                    ["residual", "d_pose", "d_rate", "reduced_mass", "d_wave", "strokes", "d_strokes", "wrench",
+                                     "wrench_d_pose", "wrench_d_rate", "wrench_d_acceleration"])
+    return newton, linearisation
