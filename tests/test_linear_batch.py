@@ -57,6 +57,34 @@ def test_the_batch_is_the_linear_model(reference_machine, own):
         assert np.allclose(batch.mean_strokes[k], response.mean_strokes, rtol=0, atol=1e-13)
 
 
+def test_machines_of_one_structure_share_the_parametric_functions(reference_machine):
+    """Machines of other pivots, H0, masses, bores and legs' own values, in one batch on the
+    reference machine's parametric Functions (fed each machine's values), against LinearModel on
+    each machine's own model built from its URDF text (Pinocchio's derivatives); the reference
+    machine's own values give the batch of its own Functions; machines of another structure are
+    refused (None)."""
+    machines = [reference_machine.with_overrides(overrides) for _, overrides in GEOMETRY_POINTS]
+    dynamics = ReducedMachineDynamics(machines[0])
+    parameters = np.array([nominal_vector(machine) for machine in machines])
+    batch = LinearBatch(dynamics, parameters, machines=np.array([dynamics.machine_values(machine) for machine in machines]))
+    for k, machine in enumerate(machines):
+        own = ReducedMachineDynamics(machine)
+        exact = static_equilibria(own, parameters[k], tolerance=1e-13)[0]
+        model = LinearModel(machine, parameters[k], dynamics=own, equilibrium=exact)
+        response, modes = model.response(), model.modes()
+        assert np.allclose(batch.equilibrium[k], response.equilibrium, rtol=0, atol=1e-12)
+        assert np.allclose(batch.amplitudes[k], response.amplitudes, rtol=1e-9, atol=1e-9 * np.max(np.abs(response.amplitudes)))
+        assert np.allclose(batch.frequencies[k], modes.frequencies, rtol=1e-9)
+        assert np.allclose(batch.mean_strokes[k], response.mean_strokes, rtol=0, atol=1e-13)
+    assert len({round(float(value), 9) for value in batch.frequencies[:, 0]}) == len(machines)  # they differ
+    nominal = designs(machines[0], 4)
+    fixed = LinearBatch(dynamics, nominal)
+    shared = LinearBatch(dynamics, nominal, machines=np.tile(dynamics.machine_values(), (4, 1)))
+    assert np.allclose(shared.amplitudes, fixed.amplitudes, rtol=1e-12, atol=1e-15)
+    assert dynamics.machine_values(reference_machine) is None  # leg4 takes the design's k there: another law's structure
+    assert dynamics.machine_values(machines[0].with_overrides({"supports.model": "gas"})) is None
+
+
 def test_the_batchs_foundation_loads_by_hand(reference_machine, massless_legs_machine):
     """The mean vertical load is the weight of every moving part; with massless legs the first
     harmonics are the platform's inertia forces m ω² Y; and they are the nonlinear RNEA's along the
@@ -146,18 +174,43 @@ def test_the_batch_columns_are_the_reports(reference_machine):
                 assert columns[name][k] == pytest.approx(value, rel=1e-6, abs=1e-12), (k, name)
 
 
-def test_the_sweeps_batched_rows_are_the_design_by_design_rows(reference_machine):
-    """The linear method's chunk as one batch against the same designs evaluated one by one (a
-    geometry key set to its own value sends them that way): the outputs and feasibility to the
-    Newton tolerance's 3e-8, the foundation loads to the linear model's order."""
+GEOMETRY_POINTS = [(f"g{i}", {"legs.leg2.base_x": -0.14 + 0.01 * i, "legs.leg5.base_x": 0.13 - 0.008 * i, "geometry.pivot_height": 0.23 + 0.01 * i,
+                                "platform.mass": 11.0 + 0.5 * i, "legs.leg3.bore": 0.032 + 0.002 * i, "legs.leg1.platform_x": -0.3 + 0.01 * i,
+                                "legs.leg4.stiffness": 9e4 + 1e4 * i, "legs.leg5.phase": 1.0 + 0.2 * i, "drive.force_amplitude": 300.0 + 60.0 * i})
+                   for i in range(6)]
+
+
+@pytest.mark.parametrize("varied", ["design parameters", "geometry"])
+def test_the_sweeps_batched_rows_are_the_design_by_design_rows(reference_machine, monkeypatch, varied):
+    """The linear method's chunk as one batch against the same designs evaluated one by one (the
+    batch route switched off): the outputs and feasibility to the Newton tolerance's 3e-8, the
+    foundation loads to the linear model's order. Designs that set design parameters share the
+    machine's compiled Functions; designs that set its geometry (pivots, H0), masses, bores and
+    legs' own values are machines of one structure, which share the parametric Functions (fed each
+    machine's values), while one by one each has its own model, updated from the last."""
+    from pneuvib.sweep import design_evaluation
+
     data = reference_machine.to_dict()
-    height = reference_machine.geometry.pivot_height
-    points = [(f"d{i}", {"supports.stiffness": 7e4 + 5e3 * i, "drive.force_amplitude": 300.0 + 60.0 * i}) for i in range(6)]
-    batched = evaluate_designs(points, data, "linear", {}).to_pylist()
-    alone = evaluate_designs([(key, {**values, "geometry.pivot_height": height}) for key, values in points], data, "linear", {}).to_pylist()
+    if varied == "geometry":
+        points = GEOMETRY_POINTS
+    else:
+        points = [(f"d{i}", {"supports.stiffness": 7e4 + 5e3 * i, "drive.force_amplitude": 300.0 + 60.0 * i}) for i in range(6)]
+    batch_columns, batches = design_evaluation._linear_batch_columns, []
+
+    def spy(*arguments, **options):
+        batches.append(batch_columns(*arguments, **options))
+        return batches[-1]
+
+    with monkeypatch.context() as patch:
+        patch.setattr(design_evaluation, "_linear_batch_columns", spy)
+        batched = evaluate_designs(points, data, "linear", {}).to_pylist()
+    assert len(batches) == 1 and batches[0] is not None  # one batch, not the design-by-design route
+    with monkeypatch.context() as patch:
+        patch.setattr(design_evaluation, "_linear_batch_columns", lambda *arguments, **options: None)
+        alone = evaluate_designs(points, data, "linear", {}).to_pylist()
     assert not any(row["actuator_force_ok"] for row in batched[2:]) and batched[0]["actuator_force_ok"]
     for ours, theirs in zip(batched, alone):
-        assert set(theirs) - set(ours) == {"geometry.pivot_height"} and ours["error"] == theirs["error"] == ""
+        assert set(theirs) == set(ours) and ours["error"] == theirs["error"] == ""
         for name, value in ours.items():
             if name in ("design_key", "method", "error", "wall_s"):
                 continue

@@ -31,11 +31,23 @@ KEYS = ("xa", "za", "a", "b")
 REDUCED = SimulationSettings(integrator="reduced")
 
 
-@pytest.mark.parametrize("kind", ["planar", "spatial"])
+@pytest.mark.parametrize("kind", ["planar", "spatial", "parametric"])
 def test_symbolic_inverse_dynamics_is_pinocchios_rnea(reference_machine, kind):
-    model = (MachineModel(reference_machine) if kind == "planar" else SpatialMachineModel(load_machine(EXAMPLE))).model
+    """The SX RNEA against Pinocchio's; the parametric one on the model of another geometry (pivots,
+    H0, platform mass, a bore), its numbers fed as the input."""
+    planar = MachineModel(reference_machine)
+    model = (planar if kind != "spatial" else SpatialMachineModel(load_machine(EXAMPLE))).model
     q, v, a = casadi.SX.sym("q", model.nq), casadi.SX.sym("v", model.nv), casadi.SX.sym("a", model.nv)
-    function = casadi.Function("rnea", [q, v, a], [SymbolicInverseDynamics(model)(q, v, a)])
+    inverse_dynamics = SymbolicInverseDynamics(model, parametric=kind == "parametric")
+    if kind == "parametric":
+        other = planar.tree_model(reference_machine.with_overrides({"legs.leg2.base_x": -0.1, "legs.leg6.platform_x": 0.31, "platform.mass": 14.0,
+                                                                    "geometry.pivot_height": 0.27, "legs.leg1.bore": 0.05}))
+        values = inverse_dynamics.values(other)
+        assert values is not None and not np.allclose(values, inverse_dynamics.values(model))
+        function = casadi.Function("rnea", [q, v, a], [casadi.substitute(inverse_dynamics(q, v, a), inverse_dynamics.parameters, values)])
+        model = other
+    else:
+        function = casadi.Function("rnea", [q, v, a], [inverse_dynamics(q, v, a)])
     data, rng = model.createData(), np.random.default_rng(7)
     for _ in range(10):
         configuration = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))  # unit quaternion, cos² + sin² = 1

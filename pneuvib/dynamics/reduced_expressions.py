@@ -33,10 +33,21 @@ class CompiledFunctions:
         """'machine_dynamics' (x [2n], t, p [5]) → ẋ [2n] (:func:`reduced_dynamics_function`)."""
         return reduced_dynamics_function(self)
 
+    _PARAMETRIC: dict = {}  # structure → its parametric rest Functions, shared by the machines of that structure
+
     @functools.cached_property
     def rest(self) -> tuple[casadi.Function, casadi.Function]:
         """'rest_residual' and 'rest_linearisation' of (pose [n], p [5]) (:func:`rest_functions`)."""
         return rest_functions(self)
+
+    @property
+    def parametric_rest(self) -> tuple[casadi.Function, casadi.Function]:
+        """The rest Functions of (pose [n], p [5], machine [the machine's values]) that every machine
+        of this one's ``structure`` shares (:func:`rest_functions` with ``parametric``), built once
+        per structure."""
+        if self.structure not in CompiledFunctions._PARAMETRIC:
+            CompiledFunctions._PARAMETRIC[self.structure] = rest_functions(self, parametric=True)
+        return CompiledFunctions._PARAMETRIC[self.structure]
 
 
 def reduced_dynamics_function(dynamics) -> casadi.Function:
@@ -51,7 +62,11 @@ def reduced_dynamics_function(dynamics) -> casadi.Function:
 class ReducedExpressions:
     """The reduced dynamics' SX expressions in n coordinates, of the symbols ``state`` (2n),
     ``time``, ``parameters`` (5), ``waves`` (the actuators' drive waves, n_a; with ``free_waves``,
-    else sin(ωt − φ)) and the trial acceleration ``trial`` (n), on which only the base wrench depends.
+    else sin(ωt − φ)) and the trial acceleration ``trial`` (n), on which only the base wrench depends;
+    with ``parametric``, also of ``machine_values``: the machine's own numbers (the chart's geometry,
+    the tree's placements and inertias, the force law's constants), so that one expression serves
+    every machine of a structure (``dynamics.structure``, :meth:`ReducedMachineDynamics.machine_values`;
+    planar charts only, whose geometry is an input).
 
     ``dynamics`` gives the machine's chart (``chart.expressions(pose, rate)`` → q, Q, v, b), its
     ``coordinates`` n (3 planar, 6 spatial), ``slide_q``, ``slide_v``, ``law``, ``model`` and ``nv``:
@@ -62,25 +77,34 @@ class ReducedExpressions:
         residual: r = Qᵀ (RNEA(q, v, b) − τ), so that M_r ÿ + r = 0 (n,).
         reduced_mass: M_r = Qᵀ M Q (n, n).
         strokes: The legs' strokes (legs,) [m].
+        lags: Each actuator's drive phase φ [rad] (n_a,).
         base_wrench: The wrench the base puts into the machine (force, moment: world axes, about
             the world origin) at the pose, rate and the trial acceleration (6,).
     """
 
-    def __init__(self, dynamics, *, free_waves: bool = False):
+    def __init__(self, dynamics, *, free_waves: bool = False, parametric: bool = False):
         self.dynamics = dynamics
         n = dynamics.coordinates
         self.state, self.time, self.parameters = casadi.SX.sym("x", 2 * n), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
         self.waves = casadi.SX.sym("waves", len(dynamics.law.actuators))
         self.trial = casadi.SX.sym("acceleration", n)
         pose, rate = self.state[:n], self.state[n:]
-        q, tangent, velocity, bias = dynamics.chart.expressions(pose, rate)
+        inverse_dynamics = SymbolicInverseDynamics(dynamics.model, parametric=parametric)
+        chart, constants = None, None
+        if parametric:  # the machine's numbers as one input: the chart's geometry, the tree's entries, the law's constants
+            sizes = (len(dynamics.chart.geometry), inverse_dynamics.parameters.numel(), len(dynamics.law.constants()))
+            chart, constants = casadi.SX.sym("geometry", sizes[0]), casadi.SX.sym("law", sizes[2])
+            self.machine_values = casadi.vertcat(chart, inverse_dynamics.parameters, constants)
+        q, tangent, velocity, bias = dynamics.chart.expressions(pose, rate, chart) if parametric else dynamics.chart.expressions(pose, rate)
         self.strokes = casadi.vertcat(*(q[i] for i in dynamics.slide_q))
         stroke_rates = casadi.vertcat(*(velocity[i] for i in dynamics.slide_v))
-        forces = dynamics.law.symbolic_forces(self.strokes, stroke_rates, self.time, self.parameters, self.waves if free_waves else None)
+        forces = dynamics.law.symbolic_forces(self.strokes, stroke_rates, self.time, self.parameters, self.waves if free_waves else None,
+                                              constants)
+        self.lags = casadi.vertcat(*dynamics.law.symbolic_lags(self.parameters, constants))
         tau = casadi.SX.zeros(dynamics.nv)
         for leg, slide in enumerate(dynamics.slide_v):
             tau[int(slide)] = forces[leg]
-        inverse_dynamics, base_wrench = SymbolicInverseDynamics(dynamics.model).with_base_wrench(q, velocity, tangent @ self.trial + bias)
+        inverse_dynamics, base_wrench = inverse_dynamics.with_base_wrench(q, velocity, tangent @ self.trial + bias)
         residual = tangent.T @ (inverse_dynamics - tau)  # affine in the trial ÿ
         self.reduced_mass = casadi.jacobian(residual, self.trial)
         self.residual = casadi.substitute(residual, self.trial, casadi.SX.zeros(n))
@@ -88,20 +112,23 @@ class ReducedExpressions:
         self.base_wrench = base_wrench
 
 
-def rest_functions(dynamics) -> tuple[casadi.Function, casadi.Function]:
+def rest_functions(dynamics, *, parametric: bool = False) -> tuple[casadi.Function, casadi.Function]:
     """Two SX Functions of (pose [n], p [5]) at rest under the mean drive force (ẏ = 0, every drive
     wave 0), for the linear models' static equilibria and linearisations (``dynamics`` as for
-    :class:`ReducedExpressions`):
+    :class:`ReducedExpressions`); with ``parametric``, of (pose, p, machine [the machine's values])
+    for every machine of the dynamics' structure:
 
     * 'rest_residual' → (r [n], ∂r/∂y [n×n]): Newton's residual and Jacobian;
     * 'rest_linearisation' → (r, ∂r/∂y, ∂r/∂ẏ, M_r, ∂r/∂waves [n×n_a], strokes [legs],
       ∂strokes/∂y [legs×n], the base wrench W [6] at rest and its Jacobians by the pose, the
-      rate and the acceleration [6×n each]). At r = 0, K = ∂r/∂y and C = ∂r/∂ẏ.
+      rate and the acceleration [6×n each], the real and imaginary parts of the drive's complex
+      first-harmonic force F = −(∂r/∂waves) e, e_j = −i e^{−iφ_j} [n each]). At r = 0, K = ∂r/∂y
+      and C = ∂r/∂ẏ.
 
     Raises:
         InvalidParameterError: Gas springs or the chamber drive (see :meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`).
     """
-    e = ReducedExpressions(dynamics, free_waves=True)
+    e = ReducedExpressions(dynamics, free_waves=True, parametric=parametric)
     n = dynamics.coordinates
     pose = casadi.SX.sym("pose", n)
     symbols = [e.state, e.waves, e.trial, e.time]
@@ -112,12 +139,17 @@ def rest_functions(dynamics) -> tuple[casadi.Function, casadi.Function]:
 
     by_state = casadi.jacobian(e.residual, e.state)
     wrench_by_state = casadi.jacobian(e.base_wrench, e.state)
-    outputs = at_rest(e.residual, by_state[:, :n], by_state[:, n:], e.reduced_mass, casadi.jacobian(e.residual, e.waves),
+    by_wave = casadi.jacobian(e.residual, e.waves)
+    outputs = at_rest(e.residual, by_state[:, :n], by_state[:, n:], e.reduced_mass, by_wave,
                       e.strokes, casadi.jacobian(e.strokes, e.state)[:, :n], e.base_wrench, wrench_by_state[:, :n],
-                      wrench_by_state[:, n:], casadi.jacobian(e.base_wrench, e.trial))
+                      wrench_by_state[:, n:], casadi.jacobian(e.base_wrench, e.trial),
+                      by_wave @ casadi.sin(e.lags), by_wave @ casadi.cos(e.lags))  # −(∂r/∂w) e = (∂r/∂w)(sin φ + i cos φ)
     outputs = [casadi.densify(output) for output in outputs]  # dense, so that batched calls can write into plain arrays
-    newton = casadi.Function("rest_residual", [pose, e.parameters], outputs[:2], ["pose", "p"], ["residual", "d_pose"])
-    linearisation = casadi.Function("rest_linearisation", [pose, e.parameters], outputs, ["pose", "p"],
+    inputs, names = [pose, e.parameters], ["pose", "p"]
+    if parametric:
+        inputs, names = [*inputs, e.machine_values], [*names, "machine"]
+    newton = casadi.Function("rest_residual", inputs, outputs[:2], names, ["residual", "d_pose"])
+    linearisation = casadi.Function("rest_linearisation", inputs, outputs, names,
                                     ["residual", "d_pose", "d_rate", "reduced_mass", "d_wave", "strokes", "d_strokes", "wrench",
-                                     "wrench_d_pose", "wrench_d_rate", "wrench_d_acceleration"])
+                                     "wrench_d_pose", "wrench_d_rate", "wrench_d_acceleration", "drive_real", "drive_imaginary"])
     return newton, linearisation

@@ -26,6 +26,7 @@ k [N/m], c [N s/m], ω [rad/s]) (:mod:`pneuvib.machine.design_parameters`).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, fields
 from typing import Optional
 
@@ -35,9 +36,11 @@ import pinocchio as pin
 from pneuvib.dynamics.reduced_expressions import CompiledFunctions
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
+from pneuvib.machine.layout import MachineLayout
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.machine_model import MachineModel
 from pneuvib.model.pose_chart import PoseChart
+from pneuvib.model.symbolic_inverse_dynamics import SymbolicInverseDynamics
 
 
 @dataclass(frozen=True)
@@ -117,6 +120,43 @@ class ReducedMachineDynamics(CompiledFunctions):
         self.coordinates = 3  # the platform's (x, z, γ)
         self.evaluations = 0
         self._reference_basis = self._rest_at_reference_basis()
+
+    @functools.cached_property
+    def structure(self) -> tuple:
+        """What this machine's compiled rest Functions fix, hashable: the chart's topology, the
+        Pinocchio tree and the zeros of its placements and inertias, the force law's structure and
+        gravity. Machines of equal structure share :attr:`parametric_rest`, fed :meth:`machine_values`."""
+        return (self.chart.topology, self._tree.structure, self.law.structure, tuple(self._tree.gravity))
+
+    @functools.cached_property
+    def _tree(self) -> SymbolicInverseDynamics:
+        return SymbolicInverseDynamics(self.model)
+
+    def machine_values(self, machine: Optional[Machine] = None) -> Optional[np.ndarray]:
+        """The ``machine`` input of :attr:`parametric_rest` for this machine (None) or another one:
+        the chart's geometry (:meth:`PoseChart.geometry_of`), the tree's placement and inertia entries
+        (:meth:`SymbolicInverseDynamics.values`) and the force law's constants; None when ``machine``
+        is not of this one's structure (another tree, a zero of the tree where this one has none,
+        another force law's structure, or a law the compiled functions do not take)."""
+        if machine is None:
+            return np.concatenate([self.chart.geometry, self._tree.values(self.model), self.law.constants()])
+        if machine.supports.model != "linear" or machine.drive.model != "ideal":
+            return None
+        law = LegForceLaw(machine)
+        if law.structure != self.law.structure:
+            return None
+        layout = MachineLayout.from_machine(machine)
+        model = self.machine_model.tree_model(machine, layout, frames=False)
+        tree = None if model is None else self._tree.values(model)
+        if tree is None:
+            return None
+        return np.concatenate([PoseChart.geometry_of(layout), tree, law.constants()])
+
+    @staticmethod
+    def reference_poses(values: np.ndarray) -> np.ndarray:
+        """The reference pose (0, H0, 0) of each row of :meth:`machine_values`, shape (n, 3)."""
+        values = np.atleast_2d(values)
+        return np.column_stack([np.zeros(len(values)), values[:, 0], np.zeros(len(values))])
 
     def with_geometry(self, machine: Machine) -> "ReducedMachineDynamics":
         """The dynamics of ``machine``, another geometry of this kinematic tree, its model updated

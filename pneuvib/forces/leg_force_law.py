@@ -197,11 +197,26 @@ class LegForceLaw:
             total[:, self.actuators] += self.chamber.forces(np.atleast_2d(auxiliary))
         return total
 
-    def symbolic_forces(self, strokes, rates, time, p, waves=None):
+    @property
+    def structure(self) -> tuple:
+        """What the compiled forces fix of this law, hashable: the legs, the actuators, which legs
+        take the design's k, which actuators follow the design's F0 and which lag by its Δφ. Laws
+        of one structure share a compiled expression, with :meth:`constants` as its input."""
+        return (self.n_legs, tuple(self.actuators), tuple(self.free), tuple(self.follows), tuple(self.lag))
+
+    def constants(self) -> np.ndarray:
+        """The law's own numbers, as :meth:`symbolic_forces` takes them: each leg's preload [N],
+        the fixed stiffness of each leg not taking the design's k [N/m], each actuator's own F0 [N]
+        and its own phase [rad]."""
+        return np.concatenate([self.preload, self.fixed_stiffness[~self.free], self.own_amplitude, self.own_phase])
+
+    def symbolic_forces(self, strokes, rates, time, p, waves=None, constants=None):
         """:meth:`forces` as CasADi expressions, for the compiled reduced dynamics: strokes and stroke
         rates (n,) [m, m/s], time [s] and p (5,) symbols or numbers; the linear springs and the
         ideal drive (the gas spring's volumes and the chamber's valve are numerical only). ``waves``
         (n_a,) replace the actuators' drive waves sin(ωt − φ) (0 for the mean force alone).
+        ``constants`` (a symbol shaped as :meth:`constants`) replace this law's own numbers, so that
+        one expression serves every law of its :attr:`structure`.
 
         Raises:
             InvalidParameterError: Gas springs or the chamber drive.
@@ -215,15 +230,27 @@ class LegForceLaw:
             raise InvalidParameterError("drive.model", "chamber", "'ideal' for the compiled dynamics (the full chain's time "
                                         "simulation takes the chamber drive)")
         force_amplitude, phase_offset, stiffness, damping, omega = (p[i] for i in range(5))
-        forces = []
+        preload, fixed, own_amplitude, own_phase = self._constant_parts(self.constants().tolist() if constants is None else constants)
+        forces, fixed = [], iter(fixed)
         for i in range(self.n_legs):
-            spring = stiffness if self.free[i] else float(self.fixed_stiffness[i])
-            forces.append(float(self.preload[i]) - spring * strokes[i] - damping * rates[i])
+            spring = stiffness if self.free[i] else next(fixed)
+            forces.append(preload[i] - spring * strokes[i] - damping * rates[i])
         for j, i in enumerate(self.actuators):
-            amplitude = force_amplitude * float(self.follows[j]) + float(self.own_amplitude[j])
-            wave = casadi.sin(omega * time - phase_offset * float(self.lag[j]) - float(self.own_phase[j])) if waves is None else waves[j]
+            amplitude = force_amplitude * float(self.follows[j]) + own_amplitude[j]
+            wave = casadi.sin(omega * time - phase_offset * float(self.lag[j]) - own_phase[j]) if waves is None else waves[j]
             forces[i] = forces[i] + amplitude * (wave + 1.0)
         return casadi.vertcat(*forces)
+
+    def symbolic_lags(self, p, constants=None) -> list:
+        """:meth:`lags` as CasADi expressions of p (and ``constants``, as for :meth:`symbolic_forces`)."""
+        own_phase = self._constant_parts(self.constants().tolist() if constants is None else constants)[3]
+        return [p[1] * float(self.lag[j]) + own_phase[j] for j in range(len(self.actuators))]
+
+    def _constant_parts(self, constants) -> tuple:
+        """:meth:`constants` (numbers or a symbol) split into (preload, fixed stiffness, own F0, own phase)."""
+        n, fixed, a = self.n_legs, int(np.sum(~self.free)), len(self.actuators)
+        ends = np.cumsum([n, fixed, a, a])
+        return tuple([constants[i] for i in range(start, end)] for start, end in zip(np.r_[0, ends[:-1]], ends))
 
     def evaluate(self, strokes, rates, times, p, auxiliary=None, *, sinusoid: bool = True, checked: bool = True) -> LawSamples:
         """:meth:`forces` with their derivatives (``checked``: see :meth:`charge_pressures`)."""

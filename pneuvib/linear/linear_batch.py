@@ -31,27 +31,32 @@ import numpy as np
 from pneuvib.dynamics.compiled_function import compiled
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import principal_axes
-from pneuvib.exceptions import NumericalFailureError, StaticEquilibriumError
+from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, StaticEquilibriumError
 
 SWITCH_STEP = 1e-6  # [m, rad]: below this Newton step, the next evaluation is the full linearisation (quadratic convergence)
 COMPILE_AFTER = 2048  # designs of one machine, after which its functions are compiled to machine code (about 0.5 s once, cached)
 
 
 class _RestFunctions:
-    """A machine's compiled rest Functions (``dynamics.rest``), mapped over batches and called
-    into numpy buffers; compiled to machine code (:func:`compiled`) once the machine has been
-    asked for ``COMPILE_AFTER`` designs."""
+    """A machine's compiled rest Functions (``dynamics.rest``), or those its structure's machines
+    share (``dynamics.parametric_rest``), mapped over batches and called into numpy buffers;
+    compiled to machine code (:func:`compiled`) once they have been asked for ``COMPILE_AFTER`` designs."""
 
     _OF: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # dynamics → its functions
+    _SHARED: dict = {}  # structure → its parametric functions
 
     @classmethod
-    def of(cls, dynamics: ReducedMachineDynamics) -> "_RestFunctions":
+    def of(cls, dynamics: ReducedMachineDynamics, *, parametric: bool = False) -> "_RestFunctions":
+        if parametric:
+            if dynamics.structure not in cls._SHARED:
+                cls._SHARED[dynamics.structure] = cls(dynamics.parametric_rest)
+            return cls._SHARED[dynamics.structure]
         if dynamics not in cls._OF:
-            cls._OF[dynamics] = cls(dynamics)
+            cls._OF[dynamics] = cls(dynamics.rest)
         return cls._OF[dynamics]
 
-    def __init__(self, dynamics: ReducedMachineDynamics):
-        self.functions = dynamics.rest
+    def __init__(self, functions: tuple):
+        self.functions = functions
         self.designs, self.compiled = 0, False
         self._buffers: dict = {}
 
@@ -62,17 +67,18 @@ class _RestFunctions:
             self.functions = tuple(compiled(function) for function in self.functions)
             self.compiled, self._buffers = True, {}
 
-    def __call__(self, which: int, poses: np.ndarray, parameters: np.ndarray) -> list:
+    def __call__(self, which: int, *arguments: np.ndarray) -> list:
         """Function ``which`` (0: the residual and its pose Jacobian, 1: the linearisation) at each
-        row of poses (m, 3) and parameters (m, 5): its outputs as (m, rows, columns) arrays
-        (views of the buffer, valid until the next call)."""
-        m = len(poses)
+        row of its arguments: poses (m, 3), parameters (m, 5) and, for the parametric functions,
+        the machines' values (m, g); its outputs as (m, rows, columns) arrays (views of the buffer,
+        valid until the next call)."""
+        m = len(arguments[0])
         key = (threading.get_ident(), which, m)  # a buffer per thread: CasADi's buffer is the call's memory
         if key not in self._buffers:
             function = self.functions[which]
             mapped = function.map(m)
             buffer, call = mapped.buffer()
-            inputs = np.zeros((m, 3)), np.zeros((m, 5))  # C order (m, k) is CasADi's column-major k × m
+            inputs = [np.zeros((m, function.numel_in(index))) for index in range(function.n_in())]  # C order (m, k) is CasADi's k × m
             for index, array in enumerate(inputs):
                 buffer.set_arg(index, memoryview(array))
             outputs = []
@@ -81,18 +87,24 @@ class _RestFunctions:
                 outputs.append(np.zeros((m, columns, rows)))  # column-major rows × (columns · m)
                 buffer.set_res(index, memoryview(outputs[-1]))
             self._buffers[key] = (inputs, outputs, call, buffer)
-        (pose_in, design_in), outputs, call, _ = self._buffers[key]
-        pose_in[:], design_in[:] = poses, parameters
+        inputs, outputs, call, _ = self._buffers[key]
+        for array, argument in zip(inputs, arguments):
+            array[:] = argument
         call()
         return [output.transpose(0, 2, 1) for output in outputs]
 
 
 class LinearBatch:
-    """Linear models of n designs of one machine (see the module's notes).
+    """Linear models of n designs of one machine, or of n machines of one structure (see the module's notes).
 
     Args:
         dynamics: The machine's reduced dynamics (linear springs, ideal drive).
         parameters: One design p = (F0, Δφ, k, c, ω) per row, shape (n, 5).
+        machines: Each design's machine values (:meth:`ReducedMachineDynamics.machine_values` of
+            machines of ``dynamics``' structure: another geometry, masses, bores or the legs' own
+            values), shape (n, g); None: every design is ``dynamics``' machine. Given, the designs
+            share one compiled Function (``dynamics.parametric_rest``) and Newton starts from each
+            machine's reference pose.
         tolerance: Largest Newton step at convergence [m, rad]: the linearisation is made at a pose
             that close to the equilibrium (Newton's steps fall quadratically, so 1e-11 costs a
             cheap residual evaluation more than 1e-8, and leaves the linear model exact to round-off).
@@ -119,15 +131,25 @@ class LinearBatch:
         NumericalFailureError: A Newton step was not finite.
     """
 
-    def __init__(self, dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, tolerance: float = 1e-11, iterations: int = 30):
+    def __init__(self, dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, machines: np.ndarray = None, tolerance: float = 1e-11,
+                 iterations: int = 30):
         self.dynamics = dynamics
         self.parameters = parameters = np.atleast_2d(np.asarray(parameters, dtype=float))
         n = len(parameters)
-        functions = _RestFunctions.of(dynamics)
+        functions = _RestFunctions.of(dynamics, parametric=machines is not None)
         functions.count(n)
-        acceleration, jacobian = dynamics.at_reference_pose(parameters)
-        poses = dynamics.reference_pose - np.linalg.solve(jacobian, acceleration[:, :, None])[:, :, 0]
-        outputs = [None] * 11
+        if machines is None:
+            acceleration, jacobian = dynamics.at_reference_pose(parameters)
+            poses = dynamics.reference_pose - np.linalg.solve(jacobian, acceleration[:, :, None])[:, :, 0]
+            arguments = (parameters,)
+        else:
+            machines = np.asarray(machines, dtype=float)
+            size = dynamics.parametric_rest[0].numel_in(2)
+            if machines.shape != (n, size):
+                raise InvalidParameterError("machines", f"an array of shape {machines.shape}",
+                                            f"shape ({n}, {size}): a row of machine_values() per design")
+            poses, arguments = dynamics.reference_poses(machines), (parameters, machines)
+        outputs = [None] * 13
         active, last_step = np.arange(n), np.full(n, np.inf)
         self.evaluations = 0
         for _ in range(iterations):
@@ -136,7 +158,7 @@ class LinearBatch:
             for which, members in ((0, active[~full]), (1, active[full])):
                 if not len(members):
                     continue
-                values = functions(which, poses[members], parameters[members])
+                values = functions(which, poses[members], *(argument[members] for argument in arguments))
                 residual, d_pose = values[0][:, :, 0], values[1]
                 steps[np.isin(active, members)] = np.linalg.solve(d_pose, residual[:, :, None])[:, :, 0]
                 if which == 1:
@@ -160,12 +182,11 @@ class LinearBatch:
         self.equilibrium = poses
         self._response(*outputs)
 
-    def _response(self, residual, d_pose, d_rate, mass, d_wave, strokes, d_strokes, wrench, wrench_pose, wrench_rate, wrench_acceleration):
-        p, law = self.parameters, self.dynamics.law
-        omega = p[:, 4]
+    def _response(self, residual, d_pose, d_rate, mass, d_wave, strokes, d_strokes, wrench, wrench_pose, wrench_rate, wrench_acceleration,
+                  drive_real, drive_imaginary):
+        omega = self.parameters[:, 4]
         self.mass, self.stiffness, self.damping = mass, d_pose, d_rate
-        lags = p[:, 1:2] * law.lag + law.own_phase  # each actuator's φ, (n, n_a)
-        self.drive_force = -np.einsum("nij,nj->ni", d_wave, -1j * np.exp(-1j * lags))
+        self.drive_force = drive_real[:, :, 0] + 1j * drive_imaginary[:, :, 0]
         dynamic = self.stiffness - omega[:, None, None] ** 2 * mass + 1j * omega[:, None, None] * self.damping
         self.amplitudes = np.linalg.solve(dynamic, self.drive_force[:, :, None])[:, :, 0]
         self.mean_strokes = strokes[:, :, 0]

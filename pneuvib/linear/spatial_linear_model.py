@@ -54,11 +54,10 @@ class SpatialLinearModel:
         self.weight = float(sum(inertia.mass for inertia in self.model.inertias) * np.linalg.norm(self.model.gravity.linear))
         self.equilibrium = self._static_pose()
         values = [np.asarray(value) for value in self.dynamics.rest[1](self.equilibrium, self.design)]
-        _, self.stiffness, self.damping, mass, d_wave, strokes, self.d_strokes = values[:7]
+        _, self.stiffness, self.damping, mass, _, strokes, self.d_strokes = values[:7]
         self.mass = 0.5 * (mass + mass.T)
         self.strokes = strokes[:, 0]
-        lags = self.dynamics.law.lags(self.design)
-        self.drive_force = -d_wave @ (-1j * np.exp(-1j * lags))
+        self.drive_force = values[11][:, 0] + 1j * values[12][:, 0]
         self.wall_s = clock.perf_counter() - start
 
     def configuration(self, pose: np.ndarray) -> np.ndarray:

@@ -29,6 +29,11 @@ def field_types(cls) -> dict[str, Any]:
     return {f.name: hints[f.name] for f in dataclasses.fields(cls)}
 
 
+@functools.cache
+def _fields(cls) -> tuple:
+    return dataclasses.fields(cls)
+
+
 def build(cls, table: Any, prefix: str = ""):
     """Instantiate dataclass ``cls`` from ``table``, validating every key.
 
@@ -42,7 +47,7 @@ def build(cls, table: Any, prefix: str = ""):
     if unknown:
         raise UnknownKeyError(prefix + sorted(map(str, unknown))[0], [prefix + name for name in types])
     values = {}
-    for field in dataclasses.fields(cls):
+    for field in _fields(cls):
         key = prefix + field.name
         if field.name not in table:
             if field.default is dataclasses.MISSING:
@@ -77,12 +82,24 @@ def apply_overrides(root, data: Mapping[str, Any], overrides: Union[Mapping[str,
         UnknownKeyError: A key names no parameter (the error lists the valid ones).
         OverrideSyntaxError: A string override is not ``KEY=VALUE``.
     """
-    result = copy.deepcopy(dict(data))
+    result = _copy(dict(data))
     items = overrides.items() if isinstance(overrides, Mapping) else map(parse_override, overrides)
     for key, value in items:
         table, name = _locate(root, result, key)
         table[name] = value
     return result
+
+
+def _copy(data):
+    """A deep copy of plain data (tables, arrays and immutable values), faster than ``copy.deepcopy``;
+    any other object is deep-copied."""
+    if isinstance(data, dict):
+        return {key: _copy(value) for key, value in data.items()}
+    if isinstance(data, list):
+        return [_copy(value) for value in data]
+    if isinstance(data, (str, int, float, bool, type(None))):
+        return data
+    return copy.deepcopy(data)
 
 
 def parameter_unit(root, key: str) -> str:
@@ -96,6 +113,7 @@ def parameter_unit(root, key: str) -> str:
     return field.metadata.get("unit") or "-"
 
 
+@functools.cache
 def _optional_inner(field_type):
     """X of Optional[X], else the type itself."""
     if typing.get_origin(field_type) is Union:
@@ -103,6 +121,7 @@ def _optional_inner(field_type):
     return field_type
 
 
+@functools.cache
 def _item_type(field_type):
     """The item dataclass of a ``tuple[Item, ...]`` field, else None."""
     if typing.get_origin(field_type) is tuple and dataclasses.is_dataclass(typing.get_args(field_type)[0]):
@@ -110,6 +129,7 @@ def _item_type(field_type):
     return None
 
 
+@functools.cache
 def _vector_size(field_type) -> Optional[int]:
     """n for a ``tuple[float, ..., float]`` (n floats) field, a vector such as a 3-D point; else None."""
     arguments = typing.get_args(field_type)
@@ -165,7 +185,7 @@ def _convert(field_type, value: Any, key: str, field: dataclasses.Field):
             items.append(build(item_type, item, f"{key}.{name}."))
         return tuple(items)
     if typing.get_origin(field_type) is Union:  # Optional[X]
-        field_type = next(t for t in typing.get_args(field_type) if t is not type(None))
+        field_type = _optional_inner(field_type)
         if dataclasses.is_dataclass(field_type):
             return build(field_type, value, key + ".")
     value = _check_type(field_type, value, key)

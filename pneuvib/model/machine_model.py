@@ -70,16 +70,26 @@ class MachineModel:
 
     def with_geometry(self, machine: Machine) -> "MachineModel":
         """The model of ``machine``, whose kinematic tree is this one's (the same legs, joints and
-        links), made from a copy of this Pinocchio model with the joint placements, inertias, frames
-        and loop closures of ``machine``'s URDF description, which is built but neither written nor
-        parsed; a machine of another tree is built anew. The placements compose the URDF's fixed
-        joints as Pinocchio's parser does (a fixed joint's child joins its parent's body)."""
+        links), made from a copy of this Pinocchio model (:meth:`tree_model`) with the loop closures
+        of ``machine``'s URDF description; a machine of another tree is built anew."""
         layout = MachineLayout.from_machine(machine)
+        model = self.tree_model(machine, layout)
+        if model is None:
+            return MachineModel(machine)
+        chain = self.chain.with_closures(model, loop_closures(machine, layout), lambda: urdf_string(machine))
+        return MachineModel(machine, chain, layout)
+
+    def tree_model(self, machine: Machine, layout: Optional[MachineLayout] = None, *, frames: bool = True) -> Optional[pin.Model]:
+        """A copy of this Pinocchio model with the joint placements, inertias and (unless not
+        ``frames``) frames of ``machine``'s URDF description, which is built but neither written nor
+        parsed; None when ``machine``'s kinematic tree is not this one's. The placements compose the
+        URDF's fixed joints as Pinocchio's parser does (a fixed joint's child joins its parent's body)."""
+        layout = MachineLayout.from_machine(machine) if layout is None else layout
         robot = machine_urdf(machine, layout).robot
         model = pin.Model(self.model)
         movable = {j.name: j for j in robot.joints if j.type != "fixed"}
         if set(movable) != {model.names[i] for i in range(1, model.njoints)}:
-            return MachineModel(machine)
+            return None
         into = {j.child: j for j in robot.joints}
 
         def on_body(link: str) -> tuple[str, pin.SE3]:
@@ -97,7 +107,7 @@ class MachineModel:
             parent, placement = on_body(joint.parent)
             index = model.getJointId(name)
             if model.names[model.parents[index]] != parent:
-                return MachineModel(machine)
+                return None
             model.jointPlacements[index] = placement * pin.SE3(joint.origin)
             model.inertias[index] = pin.Inertia.Zero()
         for link in robot.links:
@@ -107,13 +117,12 @@ class MachineModel:
                 inertia = pin.Inertia(link.inertial.mass, np.zeros(3), np.asarray(link.inertial.inertia))
                 index = model.getJointId(body)
                 model.inertias[index] = model.inertias[index] + (placement * origin).act(inertia)
-        for frame in model.frames:
+        for frame in model.frames if frames else ():
             if frame.type == pin.FrameType.BODY:
                 frame.placement = on_body(frame.name)[1]
             elif frame.type == pin.FrameType.FIXED_JOINT and frame.name in into:
                 frame.placement = on_body(into[frame.name].child)[1]
-        chain = self.chain.with_closures(model, loop_closures(machine, layout), lambda: urdf_string(machine))
-        return MachineModel(machine, chain, layout)
+        return model
 
     @property
     def model(self) -> pin.Model:

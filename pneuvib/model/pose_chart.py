@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import casadi
 import numpy as np
 
-from pneuvib.machine.layout import vector_loop
+from pneuvib.machine.layout import MachineLayout, vector_loop
 from pneuvib.model.machine_model import MachineModel
 
 
@@ -72,14 +72,21 @@ class PoseChart:
         self.nq, self.nv = model.nq, model.nv
         iq, iv = machine_model.platform_q.start, machine_model.platform_v.start
         joints = tuple((j.pivot_q, j.slide_q, j.pivot_v, j.slide_v) for j in machine_model.legs)
-        geometry = [machine_model.layout.platform_origin_in_world[2]]
-        for leg in machine_model.layout.legs:
-            geometry += [*leg.base_pivot_in_world[[0, 2]], *leg.platform_pivot_in_platform[[0, 2]], leg.pitch, leg.reference_length]
-        self.geometry = np.array(geometry, dtype=float)
-        topology = (self.nq, self.nv, iq, iv, joints)
+        self.geometry = self.geometry_of(machine_model.layout)
+        self.topology = topology = (self.nq, self.nv, iq, iv, joints)
         if topology not in self._SHARED:
             self._SHARED[topology] = (*self._build(iq, iv, joints), {})
         self._packed, self._blocks, self._state, self._buffers = self._SHARED[topology]
+
+    @staticmethod
+    def geometry_of(layout: MachineLayout) -> np.ndarray:
+        """The chart's geometry input for a layout: the platform origin's height [m], then per leg
+        its base pivot's (x, z) in the world and its platform pivot's (x, z) in the platform [m],
+        its pitch [rad] and its reference length [m]."""
+        geometry = [layout.platform_origin_in_world[2]]
+        for leg in layout.legs:
+            geometry += [*leg.base_pivot_in_world[[0, 2]], *leg.platform_pivot_in_platform[[0, 2]], leg.pitch, leg.reference_length]
+        return np.array(geometry, dtype=float)
 
     def _build(self, iq: int, iv: int, joints: tuple):
         """The packed chart Function (pose, rate, geometry) and its output blocks."""
@@ -138,10 +145,11 @@ class PoseChart:
             self._buffers[key] = (function, buffer, call, poses, rates, geometry, output)
         return self._buffers[key]
 
-    def expressions(self, pose, rate) -> tuple:
+    def expressions(self, pose, rate, geometry=None) -> tuple:
         """(q, Q, v, b) at a pose and rate (3,) given as CasADi symbols, as SX expressions of them
-        (this chart's geometry filled in): for compiled dynamics built on the chart."""
-        packed = self._packed(pose, rate, self.geometry)
+        and of ``geometry`` (a symbol shaped as :meth:`geometry_of`; None fills in this chart's):
+        for compiled dynamics built on the chart."""
+        packed = self._packed(pose, rate, self.geometry if geometry is None else geometry)
         q, tangent, _, velocity, _, bias = (packed[block.start : block.stop] for block in self._blocks[:6])
         return q, casadi.reshape(tangent, self.nv, 3), velocity, bias
 

@@ -7,7 +7,12 @@ types, joint placements, inertias and gravity, in Pinocchio's conventions
 joint frame, a planar joint's and a free flyer's velocity in that frame, and
 the base accelerating at −g). The model's numbers become SX constants, so
 the zero entries of the placements fold away and the expression stays small
-(about 360 instructions for the planar machine's 13 joints).
+(about 360 instructions for the planar machine's 13 joints). With
+``parametric=True`` the nonzero entries of the placements and inertias are
+instead the entries of one SX symbol, ``parameters``: one expression then
+serves every model of the same tree whose zeros fall where this one's do
+(:meth:`SymbolicInverseDynamics.values` gives such a model's vector), which
+is how a geometry sweep shares one compiled Function.
 
 The joint types are the ones the machines' URDFs give: revolute about a frame
 axis (``RX``, ``RY``, ``RZ``), prismatic along one (``PX``, ``PY``, ``PZ``),
@@ -54,31 +59,70 @@ def _quaternion_rotation(x, y, z, w):
     )
 
 
+def _numbers(model: pin.Model) -> list[np.ndarray]:
+    """Each joint's placement and inertia entries, flat, in the order (rotation, translation, mass,
+    lever, rotational inertia), round-off zeros made exact: one array per joint (without the universe)."""
+    numbers = []
+    for j in range(1, model.njoints):
+        placement, inertia = model.jointPlacements[j], model.inertias[j]
+        numbers.append(_constant(np.concatenate([placement.rotation.ravel(), placement.translation, [inertia.mass], inertia.lever,
+                                                 inertia.inertia.ravel()])))
+    return numbers
+
+
 class SymbolicInverseDynamics:
     """τ = RNEA(q, v, a) of a Pinocchio model, as CasADi SX.
 
     Args:
         model: The Pinocchio model (its numbers are copied: a later change to it is not seen).
+        parametric: Take the nonzero placement and inertia entries from the symbol ``parameters``
+            instead of as constants (see the module's notes).
+
+    Attributes:
+        parameters: The symbol of those entries (parametric), else None.
+        structure: The tree (joint types, parents) and the nonzero pattern, hashable: models of
+            one structure share a parametric expression.
 
     Raises:
         InvalidParameterError: A joint type this module does not write (``SUPPORTED_JOINTS``).
     """
 
-    def __init__(self, model: pin.Model):
+    def __init__(self, model: pin.Model, *, parametric: bool = False):
         self.nq, self.nv = model.nq, model.nv
         self.gravity = _constant(model.gravity.linear)
-        self.joints = []
+        numbers = _numbers(model)
+        self._masks = [entries != 0.0 for entries in numbers]
+        kinds = []
         for j in range(1, model.njoints):
-            joint = model.joints[j]
-            kind = joint.shortname()
+            kind = model.joints[j].shortname()
             if kind not in SUPPORTED_JOINTS:
                 raise InvalidParameterError(f"joint '{model.names[j]}'", kind, "one of " + ", ".join(SUPPORTED_JOINTS))
-            placement, inertia = model.jointPlacements[j], model.inertias[j]
+            kinds.append(kind)
+        self.structure = (tuple(kinds), tuple(model.parents), tuple(mask.tobytes() for mask in self._masks))
+        self.parameters = casadi.SX.sym("tree", int(sum(mask.sum() for mask in self._masks))) if parametric else None
+        self.joints, offset = [], 0
+        for j, (kind, entries, mask) in enumerate(zip(kinds, numbers, self._masks), start=1):
+            if parametric:
+                symbolic, count = casadi.SX.zeros(len(entries)), int(mask.sum())
+                symbolic[np.flatnonzero(mask).tolist()] = self.parameters[offset : offset + count]
+                entries, offset = symbolic, offset + count
+            joint = model.joints[j]
             self.joints.append({
                 "kind": kind, "parent": model.parents[j], "q": joint.idx_q, "v": joint.idx_v, "nv": joint.nv,
-                "rotation": _constant(placement.rotation), "translation": _constant(placement.translation),
-                "mass": float(inertia.mass), "lever": _constant(inertia.lever), "inertia": _constant(inertia.inertia),
+                "rotation": casadi.reshape(entries[0:9], 3, 3).T if parametric else entries[0:9].reshape(3, 3),
+                "translation": entries[9:12], "mass": entries[12] if parametric else float(entries[12]), "lever": entries[13:16],
+                "inertia": casadi.reshape(entries[16:25], 3, 3).T if parametric else entries[16:25].reshape(3, 3),
             })
+
+    def values(self, model: pin.Model) -> "np.ndarray | None":
+        """The ``parameters`` vector of another model of this tree, or None when its tree differs
+        or it has a nonzero entry where this model has a zero (its expression would drop it)."""
+        if model.njoints - 1 != len(self._masks) or tuple(model.parents) != self.structure[1]:
+            return None
+        numbers = _numbers(model)
+        if any(np.any(entries[~mask]) for entries, mask in zip(numbers, self._masks)):
+            return None
+        return np.concatenate([entries[mask] for entries, mask in zip(numbers, self._masks)])
 
     @staticmethod
     def _motion(joint: dict, q):

@@ -24,9 +24,11 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
     ``options`` are the method's (see ``METHOD_OPTIONS``).
 
     Designs of one geometry share their models (see ``SteadyStateEvaluator``), kept by the worker
-    from chunk to chunk; with the linear method, designs that set design parameters only are one
+    from chunk to chunk; with the linear method, a chunk is one
     :class:`~pneuvib.linear.linear_batch.LinearBatch` (its foundation loads are the linear steady
-    state's, first order like it). A design that fails keeps its row, with ``error`` set and the
+    state's, first order like it) when its designs set design parameters only, or when they set
+    geometry, masses or the legs' own values on machines of one structure (one compiled Function
+    fed each machine's values). A design that fails keeps its row, with ``error`` set and the
     outputs NaN, so a sweep always accounts for every point.
     """
     from pneuvib.exceptions import PneuvibError
@@ -36,15 +38,18 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
     designs = [overrides for _, overrides in points]
     evaluator = _evaluator(method, options)
     base = _validated_base(designs, machine_data)
-    if method == "linear" and base is not None:
-        columns = _linear_batch_columns(points, base, evaluator)
+    machines = None
+    if method == "linear":
+        if base is None:
+            machines = _design_machines(designs, machine_data, base)
+        columns = _linear_batch_columns(points, evaluator, base=base, machines=machines)
         if columns is not None:
             columns["wall_s"] = np.full(len(points), (clock.perf_counter() - start) / len(points))
             import pyarrow
 
             return pyarrow.table(columns)
     rows = [{"design_key": key, **overrides, "method": method, "error": ""} for key, overrides in points]
-    machines = _design_machines(designs, machine_data, base)
+    machines = _design_machines(designs, machine_data, base) if machines is None else machines
     valid = [m for m in machines if not isinstance(m, PneuvibError)]
     results = iter(evaluator.ellipses(valid))
     for row, machine in zip(rows, machines):
@@ -84,22 +89,34 @@ def _evaluator(method: str, options: dict):
 _EVALUATORS: dict = {}
 
 
-def _linear_batch_columns(points: list[tuple[str, dict]], base, evaluator) -> Optional[dict]:
-    """The columns of designs that set design parameters only, on the validated machine ``base``
-    (linear springs, ideal drive), from one :class:`~pneuvib.linear.linear_batch.LinearBatch`: its
-    ellipses, equilibria and modes, and the feasibility columns with its linearised foundation
-    loads; None when the machine does not qualify or a design fails (the design-by-design route
-    then says which)."""
+def _linear_batch_columns(points: list[tuple[str, dict]], evaluator, *, base=None, machines: Optional[list] = None) -> Optional[dict]:
+    """The columns of a chunk from one :class:`~pneuvib.linear.linear_batch.LinearBatch` (linear
+    springs, ideal drive): its ellipses, equilibria and modes, and the feasibility columns with its
+    linearised foundation loads. Either the designs set design parameters only, on the validated
+    machine ``base``, or each design is its own validated machine in ``machines`` (a geometry
+    sweep), all of one structure, which then share one compiled Function fed each machine's values
+    (:meth:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics.machine_values`).
+    None when the chunk does not qualify or a design fails (the design-by-design route then says which)."""
     from pneuvib.exceptions import PneuvibError
     from pneuvib.feasibility.feasibility_report import feasibility_columns, harmonic_foundation_loads
     from pneuvib.linear.linear_batch import LinearBatch
-    from pneuvib.machine.design_parameters import design_vectors, geometry_of
+    from pneuvib.machine.design_parameters import design_vectors, geometry_of, nominal_vector
 
-    if base.supports.model != "linear" or base.drive.model != "ideal":
+    first = base if base is not None else machines[0] if machines else None
+    if isinstance(first, PneuvibError) or first is None or first.supports.model != "linear" or first.drive.model != "ideal":
         return None
-    parameters = design_vectors(base, [overrides for _, overrides in points])
     try:
-        batch = LinearBatch(evaluator.reduced_dynamics(geometry_of(base)), parameters)
+        dynamics = evaluator.reduced_dynamics(geometry_of(first))
+        if base is not None:
+            parameters, values = design_vectors(base, [overrides for _, overrides in points]), None
+        else:
+            if any(isinstance(machine, PneuvibError) for machine in machines) or any(set(o) != set(points[0][1]) for _, o in points):
+                return None
+            values = [dynamics.machine_values(machine) for machine in machines]
+            if any(value is None for value in values):
+                return None
+            parameters, values = np.array([nominal_vector(machine) for machine in machines]), np.array(values)
+        batch = LinearBatch(dynamics, parameters, machines=values)
     except PneuvibError:
         return None
     ellipses = batch.ellipses()
@@ -108,11 +125,22 @@ def _linear_batch_columns(points: list[tuple[str, dict]], base, evaluator) -> Op
     outputs["mean_x"], outputs["mean_z"] = batch.equilibrium[:, 0], batch.equilibrium[:, 1]
     if not all(np.all(np.isfinite(values)) for values in outputs.values()):
         return None
-    columns = {**outputs, **feasibility_columns(
-        base, batch.poses(), force_amplitude=parameters[:, 0], frequencies=batch.frequencies,
-        drive_frequency=parameters[:, 4] / (2.0 * np.pi), foundation=harmonic_foundation_loads(batch.wrench_mean, batch.wrench_amplitudes))}
+    foundation = harmonic_foundation_loads(batch.wrench_mean, batch.wrench_amplitudes)
+    poses, drive_frequency = batch.poses(), parameters[:, 4] / (2.0 * np.pi)
+
+    def feasibility(machine, rows):
+        return feasibility_columns(machine, poses[rows], force_amplitude=parameters[rows, 0], frequencies=batch.frequencies[rows],
+                                   drive_frequency=drive_frequency[rows],
+                                   foundation={component: {figure: value[rows] for figure, value in figures.items()}
+                                               for component, figures in foundation.items()})
+
+    if base is not None:
+        checks = feasibility(base, slice(None))
+    else:  # each machine its own items
+        each = [feasibility(machine, slice(i, i + 1)) for i, machine in enumerate(machines)]
+        checks = {name: np.concatenate([columns[name] for columns in each]) for name in each[0]}
     inputs = {"design_key": [key for key, _ in points], **{name: [overrides[name] for _, overrides in points] for name in points[0][1]}}
-    return {**inputs, "method": ["linear"] * len(points), "error": [""] * len(points), **columns}
+    return {**inputs, "method": ["linear"] * len(points), "error": [""] * len(points), **outputs, **checks}
 
 
 def _validated_base(designs: list[dict], machine_data: dict):
