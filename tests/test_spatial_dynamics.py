@@ -19,7 +19,12 @@ from pneuvib.model.assembly import closure_jacobian, closure_violation
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.model.spatial_pose_chart import SpatialPoseChart, quaternion, rotation_matrix
 from pneuvib.simulation import SimulationSettings
-from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, simulate_spatial_machine
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+from pneuvib.linear import LinearModel
+from pneuvib.machine.design_parameters import nominal_vector
+from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
+from pneuvib.steady_state.reduced_periodic_orbit import ReducedPeriodicOrbit
+from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state, simulate_spatial_machine
 from spatial_platform_model import SpatialPlatformModel
 from test_cli import run
 from test_spatial_machine import EXAMPLE
@@ -65,14 +70,36 @@ def test_modes_against_the_independent_six_dof_model(massless):
 
 def test_steady_state_against_the_independent_six_dof_model(massless):
     """The issue's check: the CM's amplitudes and phases within 0.5 % (measured 3e-7 for the reduced
-    time simulation; the linear model's own nonlinearity error, 3e-5, for the linear steady state)."""
+    time simulation and the periodic orbit; the linear model's own nonlinearity error, 3e-5, for the
+    linear steady state)."""
     expected = SpatialPlatformModel(massless).steady_harmonics(periods=40)
     reduced = simulate_spatial_machine(massless, REDUCED, tolerance=1e-8)
+    periodic = periodic_spatial_steady_state(massless)
     linear = linear_spatial_steady_state(massless)
-    for result, tolerance in ((reduced, 1e-5), (linear, 3e-4)):
+    for result, tolerance in ((reduced, 1e-5), (periodic, 1e-5), (linear, 3e-4)):
         assert np.allclose(result.cm_amplitude, np.abs(expected), rtol=tolerance)
         assert np.allclose(result.cm_phase, np.angle(expected), rtol=0, atol=tolerance)
     assert reduced.a >= reduced.b > 0.1 * reduced.a and np.linalg.norm(reduced.normal) == pytest.approx(1.0)
+
+
+def test_the_compiled_collocation_is_the_planar_periodic_orbit(reference_machine):
+    """ReducedPeriodicOrbit (inverse dynamics in SX, CasADi's AD, Newton by the chain rule) on the
+    planar machine against PeriodicOrbit (Pinocchio's RNEA derivatives projected on the chart):
+    the same orbit to Newton's tolerance; and on the hexapod the periodic orbit's closures exact and
+    its harmonics the reduced time simulation's."""
+    dynamics = ReducedMachineDynamics(reference_machine)
+    design = nominal_vector(reference_machine)
+    expected = PeriodicOrbit(reference_machine).solve(design, sensitivities=False)
+    collocation = ReducedPeriodicOrbit(dynamics)
+    response = LinearModel(reference_machine, design, dynamics=dynamics).response()
+    orbit = collocation.solve(design, collocation.guess_from_harmonics(response.equilibrium, response.amplitudes))
+    assert orbit.converged and orbit.iterations <= 4
+    assert np.allclose(orbit.poses, expected.samples, rtol=0, atol=1e-11)
+    hexapod = load_machine("hexapod")
+    periodic, reduced = periodic_spatial_steady_state(hexapod), simulate_spatial_machine(hexapod, REDUCED, tolerance=1e-9)
+    assert periodic.max_constraint_violation < 1e-13 and len(periodic.period_poses()) == 7
+    assert np.allclose(periodic.cm_amplitude, reduced.cm_amplitude, rtol=1e-6)
+    assert np.allclose(periodic.rotation_amplitude, reduced.rotation_amplitude, rtol=1e-6)
 
 
 def test_the_reduced_time_simulation_is_the_full_chains():
@@ -96,8 +123,10 @@ def test_the_spatial_routes_of_the_cli():
     assert linear["method"] == "linear" and linear["periods"] is None and set(linear) >= {"cm", "rotation", "ellipse", "mean", "wall_s"}
     assert np.allclose(linear["cm"]["amplitude"], reduced["cm"]["amplitude"], rtol=1e-3)
     assert all(math.isclose(a, b, abs_tol=1e-3) for a, b in zip(linear["cm"]["phase"], reduced["cm"]["phase"]))
-    completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic")
-    assert completed.returncode == 2 and "--method" in completed.stderr and "Traceback" not in completed.stderr
+    completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic", "--json")
+    assert completed.returncode == 0, completed.stderr
+    periodic = json.loads(completed.stdout)
+    assert periodic["method"] == "periodic" and np.allclose(periodic["cm"]["amplitude"], reduced["cm"]["amplitude"], rtol=1e-4)
 
 
 def test_the_shipped_hexapod_is_its_search_result_and_meets_what_it_says():
@@ -150,7 +179,7 @@ def test_the_spatial_feasibility_report():
     steady = simulate_spatial_machine(machine, REDUCED)
     poses = steady.period_poses()
     report = spatial_feasibility_report(machine, poses)
-    assert [check.name for check in report.checks] == ["strokes", "actuator_force", "clearance", "leg_geometry", "resonance"]
+    assert [check.name for check in report.checks] == ["strokes", "actuator_force", "clearance", "leg_geometry", "resonance", "foundation_loads"]
     assert [check.name for check in report.violations] == ["actuator_force"]
     machine_model = SpatialMachineModel(machine)
     q = steady.trajectory.q[-65:-1]
@@ -169,3 +198,24 @@ def test_the_spatial_feasibility_report():
     assert completed.returncode == 0 and set(json.loads(completed.stdout)["feasibility"]["items"]) == {check.name for check in report.checks}
     completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--strict")
     assert completed.returncode == 2 and "actuator_force" in completed.stderr and "Traceback" not in completed.stderr
+
+
+def test_the_spatial_foundation_loads_by_hand(massless):
+    """With massless legs the foundation carries the platform's inertia and weight: −m (r̈ − g), whose
+    first harmonics are m ω² times the CM's amplitudes; about the world origin its mean moment is
+    r̄ × m g (the momentum's rate averages to nothing over a period); with the legs' masses the mean
+    vertical load is the whole machine's weight."""
+    from pneuvib.feasibility.feasibility_report import spatial_foundation_loads
+
+    steady = periodic_spatial_steady_state(massless)
+    loads = spatial_foundation_loads(massless, steady.period_poses()).details
+    mass, omega, gravity = massless.platform.mass + 12e-6, massless.drive.angular_frequency, 9.81
+    for axis, name in enumerate(("force_x", "force_y", "force_z")):
+        assert loads[name]["amplitude"] == pytest.approx(mass * omega**2 * steady.cm_amplitude[axis], rel=3e-6)  # the legs' 1e-6 kg: 4e-7
+    assert loads["force_z"]["mean"] == pytest.approx(-mass * gravity, rel=1e-12)
+    legs = 12e-6 * gravity * 0.45  # [N m] at most, the legs' weight off the origin (measured 1.6e-6)
+    assert loads["moment_x"]["mean"] == pytest.approx(-mass * gravity * steady.mean[1], abs=legs)
+    assert loads["moment_y"]["mean"] == pytest.approx(mass * gravity * steady.mean[0], abs=legs)
+    machine = load_machine("hexapod")
+    weight = (machine.platform.mass + len(machine.legs) * (machine.leg_masses.cylinder + machine.leg_masses.piston)) * gravity
+    assert spatial_foundation_loads(machine, linear_spatial_steady_state(machine).period_poses()).details["force_z"]["mean"] == pytest.approx(-weight, rel=1e-12)

@@ -99,8 +99,8 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
     completed = run("convey", "--machine", str(EXAMPLE))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "pneuvib urdf" in completed.stderr
-    completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic")
-    assert completed.returncode == 2 and "--method" in completed.stderr and "time, linear or auto" in completed.stderr
+    completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic", "--set", "supports.model=gas")
+    assert completed.returncode == 2 and "supports.model" in completed.stderr and "Traceback" not in completed.stderr
 
 
 def test_an_actuator_may_have_a_phase_of_its_own():

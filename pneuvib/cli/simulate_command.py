@@ -121,21 +121,22 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run_spatial(args, machine, options: dict) -> int:
-    """A spatial machine: its time simulation (the full chain, or the reduced coordinates) or its linear model."""
-    from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, simulate_spatial_machine
+    """A spatial machine: its time simulation (the full chain, or the reduced coordinates), its
+    periodic orbit (collocation on the compiled reduced dynamics) or its linear model."""
+    from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state, simulate_spatial_machine
 
     check_spatial_layout(machine)
-    if args.method not in ("time", "auto", "linear"):
-        raise InvalidParameterError("--method", args.method, "time, linear or auto for a spatial machine (its periodic route is to come)")
     if args.plot:
         raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial machine's plot is to come)")
     if args.method == "linear":
         result = linear_spatial_steady_state(machine)
+    elif args.method == "periodic":
+        result = periodic_spatial_steady_state(machine)
     else:
         settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
         result = simulate_spatial_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"])
     feasibility = check_feasibility(machine, result.period_poses(), strict=args.strict)
-    data = {**result.as_dict(), "method": "linear" if args.method == "linear" else "time", "feasibility": feasibility.as_dict()}
+    data = {**result.as_dict(), "method": args.method if args.method in ("linear", "periodic") else "time", "feasibility": feasibility.as_dict()}
     if args.json:
         print(json.dumps(data))
         return 0
@@ -143,7 +144,9 @@ def _run_spatial(args, machine, options: dict) -> int:
     print("\n".join([
         f"pneuvib simulate (spatial, {data['method']}): {machine_label(args)}",
         "coordinates: world frame, z up; the CM's x, y, z and the attitude's rotation vector",
-        (f"the linear model about the static pose, {result.wall_s:.2f} s" if result.periods is None else
+        (f"the linear model about the static pose, {result.wall_s:.2f} s" if data["method"] == "linear" else
+         f"the periodic orbit by collocation ({result.steps_per_period} phases), closure violation at most "
+         f"{result.max_constraint_violation:.1e} m, {result.wall_s:.2f} s" if data["method"] == "periodic" else
          f"steady after {result.periods} periods, closure violation at most {result.max_constraint_violation:.1e} m, {result.wall_s:.2f} s"),
         "CM amplitude [mm]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", cm["amplitude"])),
         "rotation amplitude [mrad]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", rotation["amplitude"])),

@@ -33,6 +33,29 @@ class CompiledFunctions:
         """'machine_dynamics' (x [2n], t, p [5]) → ẋ [2n] (:func:`reduced_dynamics_function`)."""
         return reduced_dynamics_function(self)
 
+    @functools.cached_property
+    def inverse_dynamics(self) -> casadi.Function:
+        """'reduced_inverse_dynamics' (x [2n], acceleration [n], t, p [5]) → the generalised force
+        Qᵀ (RNEA(q, v, Q ÿ + b) − τ) [N, N m] that the motion x, ÿ lacks, zero on a solution
+        (:attr:`ReducedExpressions.inverse_residual`): no mass matrix to invert, so far smaller than
+        :attr:`function` for collocation."""
+        e = ReducedExpressions(self)
+        return casadi.Function("reduced_inverse_dynamics", [e.state, e.trial, e.time, e.parameters], [e.inverse_residual],
+                               ["x", "acceleration", "t", "p"], ["residual"])
+
+    @functools.cached_property
+    def inverse_dynamics_jacobians(self) -> casadi.Function:
+        """'reduced_inverse_dynamics_jacobians' (x [2n], acceleration [n], t, p [5]) → (the residual of
+        :attr:`inverse_dynamics` [n], its Jacobians by x [n×2n] and by the acceleration [n×n], the
+        latter the reduced mass M_r), dense."""
+        state, acceleration, time, parameters = (casadi.SX.sym(name, *size) for name, size in
+                                                 (("x", (2 * self.coordinates, 1)), ("acceleration", (self.coordinates, 1)),
+                                                  ("t", (1, 1)), ("p", (5, 1))))
+        residual = self.inverse_dynamics(state, acceleration, time, parameters)
+        outputs = [casadi.densify(output) for output in (residual, casadi.jacobian(residual, state), casadi.jacobian(residual, acceleration))]
+        return casadi.Function("reduced_inverse_dynamics_jacobians", [state, acceleration, time, parameters], outputs,
+                               ["x", "acceleration", "t", "p"], ["residual", "d_x", "d_acceleration"])
+
     _PARAMETRIC: dict = {}  # structure → its parametric rest Functions, shared by the machines of that structure
 
     @functools.cached_property
@@ -75,6 +98,8 @@ class ReducedExpressions:
     Attributes:
         acceleration: ÿ (n,).
         residual: r = Qᵀ (RNEA(q, v, b) − τ), so that M_r ÿ + r = 0 (n,).
+        inverse_residual: Qᵀ (RNEA(q, v, Q ÿ + b) − τ) at the trial ÿ = ``trial``, zero on the
+            motion: the reduced inverse dynamics (n,).
         reduced_mass: M_r = Qᵀ M Q (n, n).
         strokes: The legs' strokes (legs,) [m].
         lags: Each actuator's drive phase φ [rad] (n_a,).
@@ -106,6 +131,7 @@ class ReducedExpressions:
             tau[int(slide)] = forces[leg]
         inverse_dynamics, base_wrench = inverse_dynamics.with_base_wrench(q, velocity, tangent @ self.trial + bias)
         residual = tangent.T @ (inverse_dynamics - tau)  # affine in the trial ÿ
+        self.inverse_residual = residual
         self.reduced_mass = casadi.jacobian(residual, self.trial)
         self.residual = casadi.substitute(residual, self.trial, casadi.SX.zeros(n))
         self.acceleration = -casadi.solve(self.reduced_mass, self.residual)

@@ -198,15 +198,15 @@ def feasibility_columns(machine: Machine, poses: np.ndarray, *, force_amplitude:
     return columns
 
 
-def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None) -> FeasibilityReport:
-    """The report of a spatial machine over its steady poses (n, 6) (x, y, z [m] of the CM, world
-    frame z up, and the attitude's rotation vector [rad]): the strokes (each leg's |r + R P − B| − L0),
-    the actuators' force, the clearance of the platform's underside corners above the base plate's
-    top (z = 0), the leg geometry (each leg's inclination from the horizontal, and the leg-rate
-    Jacobian's condition number, rotation columns times half the platform's length, against
-    ``SINGULAR_CONDITION``) and the resonance margin from the six undamped modes (``modes``: the
-    linear model's :class:`~pneuvib.linear.linear_model.Modes`; None computes them). No foundation
-    loads yet."""
+def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None, foundation: bool = True) -> FeasibilityReport:
+    """The report of a spatial machine over its steady poses (n, 6) at uniform times over one period
+    (x, y, z [m] of the CM, world frame z up, and the attitude's rotation vector [rad]): the strokes
+    (each leg's |r + R P − B| − L0), the actuators' force, the clearance of the platform's underside
+    corners above the base plate's top (z = 0), the leg geometry (each leg's inclination from the
+    horizontal, and the leg-rate Jacobian's condition number, rotation columns times half the
+    platform's length, against ``SINGULAR_CONDITION``), the resonance margin from the six undamped
+    modes (``modes``: the linear model's :class:`~pneuvib.linear.linear_model.Modes`; None computes
+    them) and, with ``foundation``, the loads on the foundation (:func:`spatial_foundation_loads`)."""
     import pinocchio as pin
 
     from pneuvib.machine.spatial_layout import SpatialLayout, condition_numbers, leg_rate_rows
@@ -233,8 +233,38 @@ def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None) -> Fea
         from pneuvib.linear.spatial_linear_model import SpatialLinearModel
 
         modes = SpatialLinearModel(machine).undamped_modes()
-    return FeasibilityReport((_strokes(machine, strokes), _actuator_force(machine), _clearance_check(lowest), geometry,
-                              _resonance(machine, modes)))
+    checks = (_strokes(machine, strokes), _actuator_force(machine), _clearance_check(lowest), geometry, _resonance(machine, modes))
+    return FeasibilityReport(checks + ((spatial_foundation_loads(machine, poses),) if foundation else ()))
+
+
+SPATIAL_FOUNDATION_COMPONENTS = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
+
+
+def spatial_foundation_loads(machine, poses: np.ndarray) -> Check:
+    """The force and moment on a spatial machine's foundation along its steady poses (n, 6), at
+    uniform times over one drive period: the rates and accelerations by the spectral derivative of
+    the poses, the legs from the closed-form chart, and Pinocchio's RNEA on the tree, whose base
+    joints' forces, summed in world axes about the world origin (z up, on the base plate's top),
+    are what the base pushes the machine with. Each component's mean, first-harmonic amplitude and
+    phase, and the peak sample; informational, as for planar machines."""
+    from pneuvib.model.spatial_machine_model import SpatialMachineModel
+    from pneuvib.model.spatial_pose_chart import SpatialPoseChart
+
+    machine_model = SpatialMachineModel(machine)
+    chart, model = SpatialPoseChart(machine_model), machine_model.model
+    n, omega = len(poses), machine.drive.angular_frequency
+    derivative = _spectral_derivative(n)
+    rates, accelerations = omega * derivative @ poses, omega**2 * derivative @ (derivative @ poses)
+    q, tangent, v, bias = chart.samples(poses, rates)
+    loads = _foundation_wrenches(model, model.createData(), q, v, np.einsum("kvc,kc->kv", tangent, accelerations) + bias)
+    items = _load_figures(2.0 * np.pi * np.arange(n) / (n * omega), loads, omega, SPATIAL_FOUNDATION_COMPONENTS)
+    weight = -items["force_z"]["mean"]
+    horizontal = max(items["force_x"]["amplitude"], items["force_y"]["amplitude"])
+    moment = max(items[name]["amplitude"] for name in SPATIAL_FOUNDATION_COMPONENTS[3:])
+    message = (f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and up to "
+               f"±{horizontal:.1f} N horizontally at {machine.drive.frequency:g} Hz, and up to ±{moment:.1f} N m about a world axis")
+    return Check("foundation_loads", True, float(abs(items["force_z"]["peak"])), None, None, "N", message,
+                 {"units": {"force": "N", "moment": "N m"}, **items})
 
 
 def harmonic_foundation_loads(wrench_mean: np.ndarray, wrench_amplitudes: np.ndarray) -> dict:
@@ -364,34 +394,47 @@ def _resonance(machine: Machine, modes) -> Check:
 
 def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
     """The force and moment on the foundation along the orbit (see the module's notes)."""
-    import pinocchio as pin
-
     model, data, chart = _chain_of(geometry_of(machine))
     n, omega = len(period.times), period.angular_frequency
     derivative = _spectral_derivative(n)
     rates, accelerations = omega * derivative @ period.poses, omega**2 * derivative @ (derivative @ period.poses)
     samples = chart.samples(period.poses, rates)
     joint_accelerations = np.einsum("kvc,kc->kv", samples.tangent, accelerations) + samples.bias
-    roots = [j for j in range(1, model.njoints) if model.parents[j] == 0]  # the joints on the base
-    wrenches = np.empty((n, 3))  # (F_x, F_z, M_y) on the foundation
-    for k in range(n):
-        pin.rnea(model, data, samples.configuration[k], samples.velocity[k], joint_accelerations[k])
-        pin.updateGlobalPlacements(model, data)  # RNEA leaves the joints' world placements as they were
-        total = pin.Force.Zero()
-        for j in roots:
-            total += data.oMi[j].act(data.f[j])  # each base joint's force in world axes, about the world origin
-        wrenches[k] = -total.linear[0], -total.linear[2], -total.angular[1]  # the base pushes the machine: it loads the base
-    items = {}
-    for index, name in enumerate(FOUNDATION_COMPONENTS):
-        mean, amplitude, phase = first_harmonic(period.times, wrenches[:, index], omega)
-        peak = float(wrenches[np.argmax(np.abs(wrenches[:, index])), index])
-        items[name] = {"mean": mean, "amplitude": amplitude, "phase": phase, "peak": peak}
+    loads = _foundation_wrenches(model, data, samples.configuration, samples.velocity, joint_accelerations)[:, [0, 2, 4]]  # F_x, F_z, M_y
+    items = _load_figures(period.times, loads, omega, FOUNDATION_COMPONENTS)
     weight = -items["force_z"]["mean"]
     message = (f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and "
                f"±{items['force_x']['amplitude']:.1f} N horizontally at {machine.drive.frequency:g} Hz, and "
                f"±{items['moment_y']['amplitude']:.1f} N m about y")
     return Check("foundation_loads", True, float(abs(items["force_z"]["peak"])), None, None, "N", message,
                  {"units": {"force": "N", "moment": "N m"}, **items})
+
+
+def _foundation_wrenches(model, data, configurations: np.ndarray, velocities: np.ndarray, accelerations: np.ndarray) -> np.ndarray:
+    """The wrench on the foundation at each sample, (force, moment) in world axes about the world
+    origin [N, N m], shape (n, 6): minus the sum of the base joints' forces from Pinocchio's RNEA
+    (the base pushes the machine; the closures are internal)."""
+    import pinocchio as pin
+
+    roots = [j for j in range(1, model.njoints) if model.parents[j] == 0]  # the joints on the base
+    wrenches = np.empty((len(configurations), 6))
+    for k, (q, v, a) in enumerate(zip(configurations, velocities, accelerations)):
+        pin.rnea(model, data, q, v, a)
+        pin.updateGlobalPlacements(model, data)  # RNEA leaves the joints' world placements as they were
+        total = pin.Force.Zero()
+        for j in roots:
+            total += data.oMi[j].act(data.f[j])  # each base joint's force in world axes, about the world origin
+        wrenches[k] = -total.vector
+    return wrenches
+
+
+def _load_figures(times: np.ndarray, loads: np.ndarray, omega: float, names: tuple) -> dict:
+    """{name: {mean, amplitude, phase, peak}} of each column of ``loads`` (n, len(names)) over one period."""
+    items = {}
+    for index, name in enumerate(names):
+        mean, amplitude, phase = first_harmonic(times, loads[:, index], omega)
+        items[name] = {"mean": mean, "amplitude": amplitude, "phase": phase, "peak": float(loads[np.argmax(np.abs(loads[:, index])), index])}
+    return items
 
 
 @functools.lru_cache(maxsize=8)

@@ -65,7 +65,7 @@ class SpatialPoseChart:
         pose, rate = casadi.SX.sym("pose", 6), casadi.SX.sym("rate", 6)
         q, tangent = self._configuration(machine_model, pose)
         velocity = tangent @ rate
-        bias = casadi.jacobian(velocity, pose) @ rate
+        bias = casadi.jtimes(velocity, pose, rate)  # (∂v/∂y) ẏ by forward differentiation: a tenth of the full Jacobian's size
         self._function = casadi.Function("spatial_pose_chart", [pose, rate], [q, tangent, velocity, bias], ["pose", "rate"],
                                          ["q", "Q", "v", "b"])
         self._mapped: dict = {}
@@ -100,11 +100,16 @@ class SpatialPoseChart:
 
     def states(self, poses: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, v) at each row of ``poses`` and ``rates`` (m, 6): shapes (m, nq), (m, nv)."""
+        q, _, v, _ = self.samples(poses, rates)
+        return q, v
+
+    def samples(self, poses: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(q, Q, v, b) at each row of ``poses`` and ``rates`` (m, 6): shapes (m, nq), (m, nv, 6), (m, nv), (m, nv)."""
         m = len(poses)
         if m not in self._mapped:
             self._mapped[m] = self._function.map(m)
-        q, _, v, _ = self._mapped[m](np.asarray(poses, dtype=float).T, np.asarray(rates, dtype=float).T)
-        return np.asarray(q).T, np.asarray(v).T
+        q, tangent, v, bias = (np.asarray(value) for value in self._mapped[m](np.asarray(poses, dtype=float).T, np.asarray(rates, dtype=float).T))
+        return q.T, tangent.reshape(self.nv, m, 6).transpose(1, 0, 2), v.T, bias.T  # Q: nv × 6m, the samples side by side
 
     def tangent(self, pose: np.ndarray) -> np.ndarray:
         """Q = ∂q/∂y at one pose (6,), shape (nv, 6)."""

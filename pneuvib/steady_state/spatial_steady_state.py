@@ -135,3 +135,37 @@ def linear_spatial_steady_state(machine: SpatialMachine) -> SpatialSteadyState:
     model = SpatialLinearModel(machine)
     return SpatialSteadyState.from_harmonics(model.equilibrium, model.amplitudes(), periods=None, change=None, max_constraint_violation=None,
                                              wall_s=clock.perf_counter() - start, trajectory=None)
+
+
+def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optional[int] = None) -> SpatialSteadyState:
+    """The periodic orbit of a spatial machine at its nominal design, by Fourier collocation on its
+    compiled reduced dynamics in six coordinates (:class:`~pneuvib.steady_state.reduced_periodic_orbit.ReducedPeriodicOrbit`),
+    from its linear model's orbit: no transient; ``trajectory`` holds the orbit at the collocation
+    phases over one period (the first sample repeated at its end), its legs from the chart.
+
+    Raises:
+        PeriodicOrbitError: Newton's method did not converge (its last residual is given).
+        InvalidParameterError: Gas springs or the chamber drive.
+    """
+    from pneuvib.exceptions import PeriodicOrbitError
+    from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+    from pneuvib.model.assembly import closure_violation
+    from pneuvib.steady_state.periodic_orbit import DEFAULT_HARMONICS
+    from pneuvib.steady_state.reduced_periodic_orbit import ReducedPeriodicOrbit
+
+    start = clock.perf_counter()
+    linear = SpatialLinearModel(machine)
+    collocation = ReducedPeriodicOrbit(linear.dynamics, harmonics=DEFAULT_HARMONICS if harmonics is None else harmonics)
+    orbit = collocation.solve(linear.design, collocation.guess_from_harmonics(linear.equilibrium, linear.amplitudes()))
+    if not orbit.converged:
+        raise PeriodicOrbitError(orbit.iterations, orbit.residual, orbit.status)
+    chart, model = linear.dynamics.chart, linear.dynamics.machine_model
+    poses, rates = np.vstack([orbit.poses, orbit.poses[:1]]), np.vstack([orbit.rates, orbit.rates[:1]])
+    q, v = chart.states(poses, rates)
+    data = model.chain.model.createData()
+    violation = float(max(np.max(np.abs(closure_violation(model.chain, data, configuration))) for configuration in q))
+    omega = float(linear.design[4])
+    trajectory = Trajectory(time=np.r_[orbit.theta, 2.0 * np.pi] / omega, q=q, v=v, platform_pose=poses, max_constraint_violation=violation,
+                            projections=0, auxiliary=np.zeros((len(poses), 0)))
+    return SpatialSteadyState.from_harmonics(orbit.mean, orbit.first_harmonics, periods=None, change=None, max_constraint_violation=violation,
+                                             wall_s=clock.perf_counter() - start, trajectory=trajectory, steps_per_period=collocation.samples)
