@@ -87,5 +87,22 @@ def test_view_command_saves_without_display_and_leaves_no_server(tmp_path, sourc
     assert not meshcat_servers()
 
 
+def test_the_spatial_machine_in_chromium(tmp_path):
+    """pneuvib view on the hexapod: its saved page shows the platform, both kinds of leg and a
+    moving 3-D motion; the magnification is capped with a warning; --from kinematics is refused."""
+    out = tmp_path / "hexapod.html"
+    environment = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    completed = subprocess.run([sys.executable, "-m", "pneuvib.cli.main", "view", "--machine", "hexapod", "--save", str(out), "--no-browser",
+                                "--particles", "0"], capture_output=True, text=True, timeout=300, env=environment)
+    assert completed.returncode == 0, completed.stderr
+    assert "the tilt is shown" in completed.stderr and "spatial" in completed.stdout
+    with HeadlessChromium() as browser:
+        check_frames(browser, browser.open(out.as_uri()))
+    completed = subprocess.run([sys.executable, "-m", "pneuvib.cli.main", "view", "--machine", "hexapod", "--from", "kinematics", "--no-browser"],
+                               capture_output=True, text=True, timeout=300, env=environment)
+    assert completed.returncode == 2 and "--from" in completed.stderr and "Traceback" not in completed.stderr
+    assert not meshcat_servers()
+
+
 def test_no_meshcat_server_outlives_the_tests():
     assert not meshcat_servers()

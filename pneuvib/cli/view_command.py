@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidParameterError("--particles", args.particles, "a count >= 0")
     if not args.slow_motion >= 1.0:
         raise InvalidParameterError("--slow-motion", args.slow_motion, "a factor >= 1")
-    playback, machine_model = _playback(args, machine_from_options(args))
+    playback, machine_model = _playback(args, machine_from_options(args, spatial=True))
     for note in playback.notes:
         print(f"pneuvib: warning: {note}", file=sys.stderr)
     with terminate_as_interrupt(), MeshcatViewer(machine_model) as viewer:  # a kill still stops the server
@@ -76,8 +76,12 @@ def run(args: argparse.Namespace) -> int:
 
 def _playback(args, machine):
     """(what to play, the model it plays on) for ``--from``."""
+    from pneuvib.machine.spatial_machine import SpatialMachine
     from pneuvib.model.machine_model import MachineModel
     from pneuvib.viewer.playback import Playback
+
+    if isinstance(machine, SpatialMachine):
+        return _spatial_playback(args, machine)
 
     if args.source == "kinematics":
         from pneuvib.kinematics.inverse_kinematics import InverseKinematics
@@ -106,3 +110,23 @@ def _playback(args, machine):
     period = PlatformPeriod(last.time, last.platform_pose, machine.drive.angular_frequency)
     return playback.with_particles(machine, period, args.particles), model
 
+
+
+def _spatial_playback(args, machine):
+    """A spatial machine's steady state (the reduced time simulation where the compiled dynamics
+    reach, else the full chain's), magnified in 3-D; its deck's particles are not drawn yet."""
+    from pneuvib.cli.machine_options import check_spatial_layout
+    from pneuvib.model.spatial_machine_model import SpatialMachineModel
+    from pneuvib.simulation.time_simulation import SimulationSettings
+    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+    from pneuvib.viewer.playback import Playback
+
+    if args.source != "simulate":
+        raise InvalidParameterError("--from", args.source, "simulate for a spatial machine (its kinematics and optimum views are to come)")
+    check_spatial_layout(machine)
+    compiled = machine.supports.model == "linear" and machine.drive.model == "ideal"
+    steady = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiled else "full"))
+    if args.particles:
+        print("pneuvib: warning: --particles: the deck's particles are drawn on planar machines only so far", file=sys.stderr)
+    model = SpatialMachineModel(machine)
+    return Playback.from_spatial_steady_state(model, steady, magnification=args.magnify, label="steady state (spatial)"), model

@@ -55,11 +55,13 @@ def _hex(rgba) -> int:
 class MeshcatViewer:
     """The machine in meshcat: its configurations, motion, CM path and ellipse.
 
-    World frame z up; the machine moves in the x–z plane. Lines and markers are
-    drawn just in front of the platform (towards −y), where a front view shows them.
+    World frame z up; a planar machine moves in the x–z plane, and its lines and
+    markers are drawn just in front of the platform (towards −y), where a front
+    view shows them; a spatial machine's are drawn in 3-D where they are.
 
     Args:
-        machine_model: The machine to show.
+        machine_model: The machine to show (:class:`~pneuvib.model.machine_model.MachineModel`,
+            or a spatial machine's :class:`~pneuvib.model.spatial_machine_model.SpatialMachineModel`).
     """
 
     def __init__(self, machine_model: MachineModel):
@@ -92,8 +94,11 @@ class MeshcatViewer:
         return self.server.web_url
 
     def in_front(self, points_xz: np.ndarray) -> np.ndarray:
-        """(x, z) points [m] → world points in front of the platform, shape (n, 3)."""
+        """(x, z) points [m] → world points in front of the platform, shape (n, 3); (x, y, z) points,
+        a spatial machine's, stay where they are."""
         points_xz = np.asarray(points_xz, dtype=float)
+        if points_xz.shape[1] == 3:
+            return points_xz
         return np.column_stack([points_xz[:, 0], np.full(len(points_xz), self.front_y), points_xz[:, 1]])
 
     def show(self, playback: Playback, *, time_scale: float = DEFAULT_TIME_SCALE, repetitions: int = 1000) -> None:

@@ -7,8 +7,9 @@ loop closures, so every frame is a real assembly of the machine (the viewer
 draws each leg stretched between its pivots, :mod:`leg_drawing`). Two caps
 keep the picture readable, each with a note: the tilt is magnified at most so
 far that it swings ±``MAX_SHOWN_TILT``, and the CM at most so far that it
-moves ``MAX_SHOWN_DISPLACEMENT`` of the pivot height. World frame z up; the
-motion is in the x–z plane.
+moves ``MAX_SHOWN_DISPLACEMENT`` of the pivot height. World frame z up; a
+planar machine's motion is in the x–z plane, a spatial machine's in 3-D
+(:meth:`Playback.from_spatial_steady_state`).
 """
 
 from __future__ import annotations
@@ -40,14 +41,15 @@ class Playback:
     Attributes:
         time: Sample times [s], shape (n,).
         configurations: Magnified, assembled configurations, shape (n, nq).
-        cm_path: Magnified CM positions (x, z) [m], shape (n, 2).
-        ellipse: Magnified ellipse outline (x, z) [m], shape (k, 2), or None.
+        cm_path: Magnified CM positions (x, z) [m], shape (n, 2); a spatial machine's (x, y, z), shape (n, 3).
+        ellipse: Magnified ellipse outline (x, z) [m], shape (k, 2) (a spatial machine's (x, y, z), shape (k, 3)), or None.
         magnification: Displacement factor M asked for [-].
         label: What is shown, e.g. "steady state, nominal drive".
         translation_magnification: The factor applied to the CM's displacement [-] (M unless capped).
         tilt_magnification: The factor applied to the tilt [-] (M unless capped).
         notes: What was capped and why, one sentence each.
-        poses: The magnified platform poses (x, z, γ), shape (n, 3).
+        poses: The magnified platform poses (x, z, γ), shape (n, 3); a spatial machine's (x, y, z,
+            rotation vector), shape (n, 6).
         particles: Particles on the deck, world (x, z) per frame [m], shape (n, k, 2), or None
             (see :meth:`with_particles`).
     """
@@ -106,19 +108,8 @@ class Playback:
         poses = np.asarray(poses, dtype=float)
         centre = poses.mean(axis=0) if centre is None else np.asarray(centre, dtype=float)
         swing = poses - centre
-        notes = []
-        tilt_factor, translation_factor = magnification, magnification
-        largest_tilt = float(np.max(np.abs(swing[:, 2])))
-        if magnification * largest_tilt > MAX_SHOWN_TILT:
-            tilt_factor = max(1.0, MAX_SHOWN_TILT / largest_tilt)
-            notes.append(f"the tilt is shown ×{tilt_factor:.3g}, not ×{magnification:g}, so that it swings "
-                         f"±{math.degrees(MAX_SHOWN_TILT):g}° instead of ±{math.degrees(magnification * largest_tilt):.3g}°")
-        largest_shift = float(np.max(np.linalg.norm(swing[:, :2], axis=1)))
-        room = MAX_SHOWN_DISPLACEMENT * float(machine_model.layout.platform_origin_in_world[2])
-        if magnification * largest_shift > room:
-            translation_factor = max(1.0, room / largest_shift)
-            notes.append(f"the CM's displacement is shown ×{translation_factor:.3g}, not ×{magnification:g}, so that it moves "
-                         f"{room * 1e3:.0f} mm ({MAX_SHOWN_DISPLACEMENT:.0%} of the pivot height) at most")
+        translation_factor, tilt_factor, notes = cls._capped(machine_model, magnification, np.linalg.norm(swing[:, :2], axis=1),
+                                                             np.abs(swing[:, 2]))
         magnified = centre + swing * np.array([translation_factor, translation_factor, tilt_factor])
         configurations = []
         guess = None
@@ -135,7 +126,7 @@ class Playback:
             label=label,
             translation_magnification=translation_factor,
             tilt_magnification=tilt_factor,
-            notes=tuple(notes),
+            notes=notes,
             poses=magnified,
         )
 
@@ -178,6 +169,57 @@ class Playback:
             machine_model, period.time, period.platform_pose,
             centre=centre, ellipse=steady_state.ellipse.points(), magnification=magnification, label=label,
         )
+
+    @classmethod
+    def from_spatial_steady_state(cls, machine_model, steady_state, *, magnification: float = DEFAULT_MAGNIFICATION,
+                                  label: str = "steady state") -> "Playback":
+        """A spatial machine's steady period (:class:`~pneuvib.steady_state.spatial_steady_state.SpatialSteadyState`)
+        magnified about its mean pose: the CM's displacement and the attitude's rotation vector
+        (capped as for planar machines, the rotation by its norm), the legs from the closed-form
+        chart (every loop closed), the CM path and its first-harmonic ellipse in 3-D (world x, y, z).
+
+        Args:
+            machine_model: The machine's :class:`~pneuvib.model.spatial_machine_model.SpatialMachineModel`.
+            steady_state: Its steady state (a time route's last period, or 64 samples of the harmonics).
+            magnification: M >= 1.
+            label: Description for the caption.
+        """
+        from pneuvib.model.spatial_pose_chart import SpatialPoseChart
+
+        if not magnification >= 1.0:
+            raise InvalidParameterError("magnify", magnification, "a number >= 1")
+        poses = steady_state.period_poses(64)
+        time = np.arange(len(poses)) * 2.0 * math.pi / (len(poses) * machine_model.machine.drive.angular_frequency)
+        centre = steady_state.mean
+        swing = poses - centre
+        translation_factor, tilt_factor, notes = cls._capped(machine_model, magnification, np.linalg.norm(swing[:, :3], axis=1),
+                                                             np.linalg.norm(swing[:, 3:], axis=1))
+        magnified = centre + swing * np.repeat([translation_factor, tilt_factor], 3)
+        configurations, _ = SpatialPoseChart(machine_model).states(magnified, np.zeros_like(magnified))
+        theta = np.linspace(0.0, 2.0 * math.pi, 97)
+        outline = centre[:3] + translation_factor * steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase)
+        return cls(time=time, configurations=configurations, cm_path=magnified[:, :3], ellipse=outline, magnification=magnification,
+                   label=label, translation_magnification=translation_factor, tilt_magnification=tilt_factor, notes=notes, poses=magnified)
+
+    @staticmethod
+    def _capped(machine_model, magnification: float, shifts: np.ndarray, tilts: np.ndarray) -> tuple[float, float, tuple]:
+        """(translation factor, tilt factor, notes): ``magnification`` capped so that the tilt swings
+        ±``MAX_SHOWN_TILT`` and the CM moves ``MAX_SHOWN_DISPLACEMENT`` of the pivot height at most,
+        for the swings' sizes (the CM's shifts [m] and the tilts [rad] from the centre)."""
+        notes = []
+        tilt_factor, translation_factor = magnification, magnification
+        largest_tilt = float(np.max(tilts))
+        if magnification * largest_tilt > MAX_SHOWN_TILT:
+            tilt_factor = max(1.0, MAX_SHOWN_TILT / largest_tilt)
+            notes.append(f"the tilt is shown ×{tilt_factor:.3g}, not ×{magnification:g}, so that it swings "
+                         f"±{math.degrees(MAX_SHOWN_TILT):g}° instead of ±{math.degrees(magnification * largest_tilt):.3g}°")
+        largest_shift = float(np.max(shifts))
+        room = MAX_SHOWN_DISPLACEMENT * float(machine_model.layout.platform_origin_in_world[2])
+        if magnification * largest_shift > room:
+            translation_factor = max(1.0, room / largest_shift)
+            notes.append(f"the CM's displacement is shown ×{translation_factor:.3g}, not ×{magnification:g}, so that it moves "
+                         f"{room * 1e3:.0f} mm ({MAX_SHOWN_DISPLACEMENT:.0%} of the pivot height) at most")
+        return translation_factor, tilt_factor, tuple(notes)
 
     @classmethod
     def from_kinematics(
