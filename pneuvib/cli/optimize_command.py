@@ -45,8 +45,8 @@ def add_parser(subparsers) -> None:
     )
     add_machine_options(parser)
     parser.add_argument("--problem", choices=("paper", "target", "convey"), default="paper")
-    parser.add_argument("--objective", choices=("xa", "a", "fit", "bore", "air"), help="paper problem: maximise xa or a (default "
-                        "xa); target problem: fit (least squares, the default), or once the target is reached the least "
+    parser.add_argument("--objective", choices=("xa", "a", "fit", "bore", "air", "ya", "za"), help="paper problem: maximise xa or a (default "
+                        "xa; on a spatial machine also ya or za, the CM's amplitude along y or z, within the stroke limits too); target problem: fit (least squares, the default), or once the target is reached the least "
                         "actuator bore (bore) or the least compressed-air consumption (air, normal litres per minute)")
     parser.add_argument("--vary", metavar="KEY,KEY,...", help="the design variables by machine-file key (default "
                         "drive.force_amplitude,drive.phase_offset,supports.stiffness); also supports.damping, "
@@ -134,10 +134,10 @@ def design_variables(args: argparse.Namespace):
     return keys, limits
 
 
-def check_problem_options(args: argparse.Namespace) -> None:
+def check_problem_options(args: argparse.Namespace, *, spatial: bool = False) -> None:
     """Options that belong to the other problem are errors, not silently ignored."""
     if args.objective is not None:
-        allowed = {"paper": ("xa", "a"), "target": ("fit", "bore", "air"), "convey": ()}[args.problem]
+        allowed = {"paper": ("xa", "ya", "za", "a") if spatial else ("xa", "a"), "target": ("fit", "bore", "air"), "convey": ()}[args.problem]
         if args.objective not in allowed:
             raise InvalidParameterError("--objective", args.objective, f"with --problem {args.problem}: "
                                         + (", ".join(allowed) if allowed else "none (it has its own goal)"))
@@ -177,8 +177,12 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.optimisation.design_problem import DesignProblem
 
-    check_problem_options(args)
-    machine = machine_from_options(args)
+    from pneuvib.machine.spatial_machine import SpatialMachine
+
+    machine = machine_from_options(args, spatial=True)
+    check_problem_options(args, spatial=isinstance(machine, SpatialMachine))
+    if isinstance(machine, SpatialMachine):
+        return _run_spatial(args, machine)
     bounds = parse_bounds(args.bounds or "30%")
     objective = (args.objective or "xa") if args.problem == "paper" else "xa"  # the paper's, and what the report's plot shows
     target = parse_target(args.target, machine) if args.problem == "target" else None
@@ -416,3 +420,47 @@ def _write_report(folder: Path, data: dict, problem, result, objective: str) -> 
         from pneuvib.plotting.deck_plot import plot_deck_profile
 
         plot_deck_profile(result.profile, folder / "deck.png")
+
+
+SPATIAL_UNSUPPORTED = ("vary", "bound", "mirror", "inclination", "max_condition", "tilt", "starts", "verify_grid", "report", "save_machine")
+
+
+def _run_spatial(args: argparse.Namespace, machine) -> int:
+    """The paper problem on a spatial machine (:class:`~pneuvib.optimisation.spatial_design_problem.SpatialDesignProblem`):
+    F0, Δφ and k within the box and the stroke limits, on the periodic orbit in six coordinates."""
+    from pneuvib.cli.machine_options import check_spatial_layout
+    from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
+
+    if args.problem != "paper":
+        raise InvalidParameterError("--problem", args.problem, "paper for a spatial machine (its target and convey problems are to come)")
+    for name in SPATIAL_UNSUPPORTED:
+        value = getattr(args, name)
+        if value not in (None, False, []):
+            option = "--" + name.replace("_", "-")
+            raise InvalidParameterError(option, value, "no value for a spatial machine: its design problem varies F0, the phase offset "
+                                        "and k so far")
+    check_spatial_layout(machine)
+    result = SpatialDesignProblem(machine, bounds=parse_bounds(args.bounds or "30%")).solve(args.objective or "xa")
+    feasibility = None
+    if result.steady_state is not None:
+        from pneuvib.machine.design_parameters import DesignParameters, with_design
+
+        feasibility = check_feasibility(with_design(machine, DesignParameters.from_vector(result.parameters)),
+                                        result.steady_state.period_poses(), strict=args.strict)
+    data = {**result.as_dict(), "feasibility": None if feasibility is None else feasibility.as_dict()}
+    if args.json:
+        print(json.dumps(data))
+    else:
+        design = ", ".join(f"{name} {value:.6g}" for name, value in result.as_dict()["design"].items() if name in result.variables)
+        lines = [f"pneuvib optimize (spatial, paper): {machine_label(args)}",
+                 "coordinates: world frame, z up; the CM's first-harmonic amplitudes per axis",
+                 f"maximise {result.objective_name}: {result.nominal_objective * 1e3:.4f} mm at nominal -> {result.objective * 1e3:.4f} mm "
+                 f"({result.status}, {result.iterations} iterations, {result.wall_s:.2f} s)",
+                 f"design: {design}",
+                 f"active bounds: {', '.join(result.active) or 'none'}; a stroke at its limit: {'yes' if result.strokes_active else 'no'}"]
+        print("\n".join(lines))
+        if feasibility is not None:
+            print(feasibility_summary(feasibility))
+    if not result.success:
+        raise OptimisationError(result.status, result.iterations)
+    return 0

@@ -470,9 +470,4 @@ class Machine:
 
     def to_dict(self) -> dict:
         """The description as nested plain data, shaped like the TOML file."""
-        data = dataclasses.asdict(self)
-        data["legs"] = [
-            {k: v for k, v in leg.items() if v is not None} for leg in data["legs"]
-        ]
-        data["deck"] = {k: v for k, v in data["deck"].items() if v is not None}
-        return {k: v for k, v in data.items() if v is not None}
+        return schema.plain_data(self)

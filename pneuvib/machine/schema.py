@@ -57,6 +57,19 @@ def build(cls, table: Any, prefix: str = ""):
     return cls(**values)
 
 
+def plain_data(instance) -> dict:
+    """A parameter dataclass as nested plain data shaped like its TOML file: tables as dicts, arrays
+    (of tables or numbers) as lists, unset optional values (None) left out."""
+    def plain(value):
+        if isinstance(value, dict):
+            return {key: plain(item) for key, item in value.items() if item is not None}
+        if isinstance(value, (list, tuple)):
+            return [plain(item) for item in value]
+        return value
+
+    return plain(dataclasses.asdict(instance))
+
+
 def parse_override(text: str) -> tuple[str, Any]:
     """Split ``"KEY=VALUE"``; VALUE is read as a TOML value, else as a bare string.
 

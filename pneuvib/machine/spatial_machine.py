@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.machine import schema
 from pneuvib.machine.parameters import (
     Cylinder, Drive, Geometry, LegMasses, Plate, Platform, Pneumatics, StrokeLimits, Supports, one_of, parameter,
 )
@@ -82,6 +83,14 @@ class SpatialMachine:
                                                 f"|y| <= {plate.width / 2.0:g} m")
             if not self.leg_vector(leg) != (0.0, 0.0, 0.0):
                 raise InvalidParameterError(f"legs.{leg.name}", "length 0 m", "a leg length > 0 (base and platform pivots must differ)")
+
+    def with_overrides(self, overrides) -> "SpatialMachine":
+        """A copy with dotted-key overrides applied, validated again (as :meth:`Machine.with_overrides`)."""
+        return schema.build(SpatialMachine, schema.apply_overrides(SpatialMachine, self.to_dict(), overrides))
+
+    def to_dict(self) -> dict:
+        """The description as nested plain data, shaped like the TOML file."""
+        return schema.plain_data(self)
 
     def leg_vector(self, leg: SpatialLeg) -> tuple[float, float, float]:
         """From the base pivot to the platform pivot at the reference pose, world frame [m]."""

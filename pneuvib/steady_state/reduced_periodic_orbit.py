@@ -87,6 +87,19 @@ class ReducedPeriodicOrbit:
         """y = ȳ + Re(Y e^{iθ}) at the collocation phases, shape (M, n): a linear model's orbit."""
         return np.asarray(mean, dtype=float) + np.real(np.outer(np.exp(1j * self.theta), amplitudes))
 
+    def symbolic_residual(self, poses, parameters):
+        """G per kilogram (M n, sample-major) as a CasADi expression of the poses (M n, sample-major)
+        and p (5), symbols (MX or SX): for design problems that hold the orbit as a constraint."""
+        import casadi
+
+        n, m = self.coordinates, self.samples
+        by_sample = casadi.reshape(poses, n, m)  # column j: the pose at θ_j
+        omega = parameters[4]
+        rates, accelerations = omega * by_sample @ self.derivative.T, omega**2 * by_sample @ self.second_derivative.T
+        forces = self.dynamics.inverse_dynamics.map(m)(casadi.vertcat(by_sample, rates), accelerations, casadi.DM(self.theta).T / omega,
+                                                       casadi.repmat(parameters, 1, m))
+        return casadi.vec(forces) / self.moving_mass
+
     def residual_and_jacobian(self, poses: np.ndarray, parameters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """G (M n, sample-major) per kilogram and ∂G/∂Y (M n, M n) at the poses (M, n) for design p (5,)."""
         n, m = self.coordinates, self.samples
