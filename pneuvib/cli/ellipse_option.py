@@ -12,13 +12,14 @@ def parse_ellipse_option(text: str, option: str, machine: Machine, *, free_alpha
     """``a=<m>,b=<m>,alpha=<deg>`` → {"a" [m], "b" [m], "alpha" [rad] or None}.
 
     Missing items default to the machine's ``[kinematics]`` path (a = x_a,
-    b = z_a, alpha = 0). With ``free_alpha``, ``alpha=free`` leaves the
+    b = z_a, alpha = 0); a machine without one (a spatial machine) needs a and b. With ``free_alpha``, ``alpha=free`` leaves the
     inclination open (None).
 
     Raises:
         InvalidParameterError: An item is not one of a, b, alpha, or not a number.
     """
-    values = {"a": machine.kinematics.semi_axis_x, "b": machine.kinematics.semi_axis_z, "alpha": 0.0}
+    path = getattr(machine, "kinematics", None)  # a spatial machine has none: a and b are then asked for
+    values = {"a": None if path is None else path.semi_axis_x, "b": None if path is None else path.semi_axis_z, "alpha": 0.0}
     allowed = "items a=<m>, b=<m>, alpha=<deg>" + ("|free" if free_alpha else "")
     for item in filter(None, (text or "").split(",")):
         key, sep, raw = item.partition("=")
@@ -34,4 +35,6 @@ def parse_ellipse_option(text: str, option: str, machine: Machine, *, free_alpha
             prefix = "ellipse" if option == "--ellipse" else "target"
             raise InvalidParameterError(f"{prefix}.{key}", raw, "a number") from None
         values[key] = math.radians(number) if key == "alpha" else number
+    if values["a"] is None or values["b"] is None:
+        raise InvalidParameterError(option, text, "a=<m>,b=<m>[,alpha=<deg>]: this machine has no [kinematics] path to default to")
     return values

@@ -31,8 +31,8 @@ BLOCK = 4096  # poses per pass of the condition number: its temporaries stay in 
 
 
 @dataclass(frozen=True)
-class LegMotion:
-    """One leg's motion over the samples of a platform motion.
+class LegTravel:
+    """What every leg's motion has, planar or spatial, over the samples of a platform motion.
 
     Attributes:
         name: Leg name.
@@ -40,10 +40,6 @@ class LegMotion:
         stroke: Length minus reference length [m], shape (n,).
         velocity: Stroke rate [m/s], shape (n,).
         acceleration: Stroke acceleration [m/s²], shape (n,).
-        angle: Inclination from +x in the x–z plane [rad], shape (n,).
-        angular_velocity: [rad/s], shape (n,).
-        angular_acceleration: [rad/s²], shape (n,).
-        platform_pivot: World (x, z) of the platform pivot [m], shape (n, 2).
     """
 
     name: str
@@ -51,6 +47,24 @@ class LegMotion:
     stroke: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
+
+    @staticmethod
+    def _ranges(values) -> dict:
+        """{key: {"min", "max"}} of (key, samples) pairs."""
+        return {key: {"min": float(np.min(samples)), "max": float(np.max(samples))} for key, samples in values}
+
+
+@dataclass(frozen=True)
+class LegMotion(LegTravel):
+    """One leg's motion over the samples of a platform motion (:class:`LegTravel`'s attributes and):
+
+    Attributes:
+        angle: Inclination from +x in the x–z plane [rad], shape (n,).
+        angular_velocity: [rad/s], shape (n,).
+        angular_acceleration: [rad/s²], shape (n,).
+        platform_pivot: World (x, z) of the platform pivot [m], shape (n, 2).
+    """
+
     angle: np.ndarray
     angular_velocity: np.ndarray
     angular_acceleration: np.ndarray
@@ -58,33 +72,27 @@ class LegMotion:
 
     def extremes(self) -> dict:
         """{"stroke", "angle", "velocity", "acceleration"} → {"min", "max"} (SI, rad)."""
-        return {
-            key: {"min": float(np.min(values)), "max": float(np.max(values))}
-            for key, values in (
-                ("stroke", self.stroke),
-                ("angle", self.angle),
-                ("velocity", self.velocity),
-                ("acceleration", self.acceleration),
-            )
-        }
+        return self._ranges((("stroke", self.stroke), ("angle", self.angle), ("velocity", self.velocity), ("acceleration", self.acceleration)))
 
 
 @dataclass(frozen=True)
 class KinematicsResult:
-    """Inverse kinematics of every leg over a platform motion.
+    """Inverse kinematics of every leg over a platform motion, planar or spatial.
 
     Attributes:
-        motion: The prescribed platform motion.
-        legs: One :class:`LegMotion` per leg, in machine order.
+        motion: The prescribed platform motion (a :class:`PlatformMotion`, or a spatial machine's
+            :class:`~pneuvib.kinematics.spatial_platform_motion.SpatialPlatformMotion`).
+        legs: One :class:`LegMotion` (a spatial machine's :class:`~pneuvib.kinematics.spatial_inverse_kinematics.SpatialLegMotion`)
+            per leg, in machine order.
         condition: Condition number of the leg-rate Jacobian at each sample
             (see :meth:`InverseKinematics.condition`), shape (n,).
     """
 
     motion: PlatformMotion
-    legs: tuple[LegMotion, ...]
+    legs: tuple
     condition: np.ndarray
 
-    def leg(self, name: str) -> LegMotion:
+    def leg(self, name: str) -> LegTravel:
         """The motion of the leg called ``name``."""
         for leg in self.legs:
             if leg.name == name:
@@ -92,7 +100,7 @@ class KinematicsResult:
         raise UnknownKeyError(f"legs.{name}", [f"legs.{leg.name}" for leg in self.legs])
 
     def as_dict(self) -> dict:
-        """JSON data: per leg, the extremes of stroke, angle, velocity and acceleration."""
+        """JSON data: per leg, the extremes of its motion (:meth:`LegMotion.extremes`), the samples and the largest condition number."""
         return {
             "legs": {leg.name: leg.extremes() for leg in self.legs},
             "samples": len(self.motion),
@@ -204,24 +212,8 @@ class InverseKinematics:
         )
         result = KinematicsResult(motion=motion, legs=legs, condition=condition)
         if check_limits:
-            self._check(result)
+            check_leg_limits(self.machine, result)
         return result
-
-    def _check(self, result: KinematicsResult) -> None:
-        limits = self.machine.stroke_limits
-        time = result.motion.time
-        singular = np.flatnonzero(~(result.condition < SINGULAR_CONDITION))
-        first = (len(time), None)
-        for leg in result.legs:
-            for limit, outside in ((limits.shortest, leg.stroke < limits.shortest), (limits.longest, leg.stroke > limits.longest)):
-                hits = np.flatnonzero(outside)
-                if hits.size and hits[0] < first[0]:
-                    first = (hits[0], (leg, limit))
-        if singular.size and singular[0] < first[0]:
-            raise SingularPoseError(float(time[singular[0]]), float(result.condition[singular[0]]))
-        if first[1] is not None:
-            index, (leg, limit) = first
-            raise StrokeLimitError(leg.name, float(time[index]), float(leg.stroke[index]), limit)
 
     def _arms(self, pose: np.ndarray) -> np.ndarray:
         """R(γ) p of every leg at every pose, shape (n, m, 2)."""
@@ -233,6 +225,31 @@ class InverseKinematics:
         c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
         x, z = pose[:, 0:1], pose[:, 1:2]
         return np.stack(vector_loop(self.base[:, 0], self.base[:, 1], self.pivot[:, 0], self.pivot[:, 1], x, z, c, s), axis=2)
+
+
+def check_leg_limits(machine, result) -> None:
+    """Refuse a motion (planar or spatial: ``result.motion.time``, ``result.legs`` with their
+    ``stroke`` and ``name``, ``result.condition``) that leaves the stroke limits or passes a
+    singular pose, whichever comes first.
+
+    Raises:
+        StrokeLimitError: A leg leaves ``stroke_limits`` (first leg and time).
+        SingularPoseError: The motion passes a singular pose.
+    """
+    limits = machine.stroke_limits
+    time = result.motion.time
+    singular = np.flatnonzero(~(result.condition < SINGULAR_CONDITION))
+    first = (len(time), None)
+    for leg in result.legs:
+        for limit, outside in ((limits.shortest, leg.stroke < limits.shortest), (limits.longest, leg.stroke > limits.longest)):
+            hits = np.flatnonzero(outside)
+            if hits.size and hits[0] < first[0]:
+                first = (hits[0], (leg, limit))
+    if singular.size and singular[0] < first[0]:
+        raise SingularPoseError(float(time[singular[0]]), float(result.condition[singular[0]]))
+    if first[1] is not None:
+        index, (leg, limit) = first
+        raise StrokeLimitError(leg.name, float(time[index]), float(leg.stroke[index]), limit)
 
 
 def _extreme_eigenvalues(a00, a11, a22, a01, a02, a12) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,168 @@
+"""Inverse kinematics of a spatial machine's universal–prismatic–spherical legs, and its workspace.
+
+For a prescribed platform motion y(t) = (x, y, z, rotation vector) with ẏ and ÿ
+(:class:`~pneuvib.kinematics.spatial_platform_motion.SpatialPlatformMotion`), the closed-form chart
+(:mod:`pneuvib.model.spatial_pose_chart`) gives every joint of every leg: q(y), v = Q ẏ and
+a = Q ÿ + Q̇ ẏ, so each leg's stroke (its length minus the reference length), its rate and its
+acceleration, and its universal joint's two angles (about the leg frame's x, then y) and their
+rates, are exact. The leg-rate Jacobian, the leg rates per CM velocity and angular velocity (world
+axes: a small turn about the current attitude), has the rows (u_iᵀ, (R P_i × u_i)ᵀ), u_i the leg's
+unit vector, and its condition number, rotation columns times half the platform's length, marks
+singular poses. World frame z up, SI units, radians.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pneuvib.exceptions import InvalidParameterError
+from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, KinematicsResult, LegTravel, check_leg_limits
+from pneuvib.kinematics.spatial_platform_motion import SpatialPlatformMotion
+from pneuvib.machine.spatial_layout import condition_numbers, leg_rate_rows
+from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.model.spatial_machine_model import SpatialMachineModel
+from pneuvib.model.spatial_pose_chart import SpatialPoseChart
+from pneuvib.urdf.machine_urdf import spatial_joint_names
+
+COORDINATE_NAMES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+@dataclass(frozen=True)
+class SpatialLegMotion(LegTravel):
+    """One leg's motion over the samples of a platform motion (:class:`~pneuvib.kinematics.inverse_kinematics.LegTravel`'s
+    attributes and):
+
+    Attributes:
+        angles: The universal joint's angles about the leg frame's x, then y [rad], shape (n, 2).
+        angular_velocity: Their rates [rad/s], shape (n, 2).
+    """
+
+    angles: np.ndarray
+    angular_velocity: np.ndarray
+
+    def extremes(self) -> dict:
+        """{"stroke", "velocity", "acceleration", "angle_x", "angle_y"} → {"min", "max"} (SI, rad)."""
+        return self._ranges((("stroke", self.stroke), ("velocity", self.velocity), ("acceleration", self.acceleration),
+                             ("angle_x", self.angles[:, 0]), ("angle_y", self.angles[:, 1])))
+
+
+@dataclass(frozen=True)
+class SpatialWorkspaceMap:
+    """The mechanism over a grid of two of the platform's coordinates, the others held.
+
+    Attributes:
+        axes: The two coordinates varied (``COORDINATE_NAMES``).
+        first, second: Their grid values [m or rad], shapes (n1,), (n2,).
+        pose: The held pose (the varied entries as at the grid's centre), shape (6,).
+        condition: The leg-rate Jacobian's condition number, shape (n2, n1).
+        reachable: Every stroke within the stroke limits, shape (n2, n1).
+        singular: Condition number above ``SINGULAR_CONDITION``, shape (n2, n1).
+    """
+
+    axes: tuple
+    first: np.ndarray
+    second: np.ndarray
+    pose: np.ndarray
+    condition: np.ndarray
+    reachable: np.ndarray
+    singular: np.ndarray
+
+
+class SpatialInverseKinematics:
+    """Leg motions of a spatial machine from platform motions (see the module's notes).
+
+    Args:
+        machine: The spatial machine.
+    """
+
+    def __init__(self, machine: SpatialMachine):
+        self.machine = machine
+        self.machine_model = SpatialMachineModel(machine)
+        self.chart = SpatialPoseChart(self.machine_model)
+        model = self.machine_model.model
+        self.names = [leg.name for leg in machine.legs]
+        joints = [[model.joints[model.getJointId(name)] for name in spatial_joint_names(leg)] for leg in self.names]
+        self.angle_q = np.array([[first.idx_q, second.idx_q] for first, second, _ in joints])
+        self.angle_v = np.array([[first.idx_v, second.idx_v] for first, second, _ in joints])
+        self.slide_q = np.array([slide.idx_q for _, _, slide in joints])
+        self.slide_v = np.array([slide.idx_v for _, _, slide in joints])
+        layout = self.machine_model.layout
+        self.base = np.array([leg.base_pivot_in_world for leg in layout.legs])
+        self.pivot = np.array([leg.platform_pivot_in_platform for leg in layout.legs])
+        self.reference_length = np.array([leg.reference_length for leg in layout.legs])
+        self.characteristic_length = machine.platform.length / 2.0  # [m], scales the rotation columns
+
+    def condition(self, poses: np.ndarray) -> np.ndarray:
+        """The leg-rate Jacobian's condition number at poses (n, 6), shape (n,); inf where singular."""
+        loops, arms = self._loops(np.atleast_2d(poses))
+        return condition_numbers(leg_rate_rows(loops, arms), self.characteristic_length)
+
+    def strokes(self, poses: np.ndarray) -> np.ndarray:
+        """Each leg's stroke |r + R P − B| − L0 at poses (n, 6) [m], shape (n, legs)."""
+        loops, _ = self._loops(np.atleast_2d(poses))
+        return np.linalg.norm(loops, axis=2) - self.reference_length
+
+    def _loops(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(base pivot → platform pivot, platform arm R P), world axes, shapes (n, legs, 3)."""
+        import pinocchio as pin
+
+        rotations = np.array([pin.exp3(np.asarray(vector, dtype=float)) for vector in poses[:, 3:]])
+        arms = np.einsum("nij,lj->nli", rotations, self.pivot)
+        return poses[:, None, :3] + arms - self.base, arms
+
+    def solve(self, motion: SpatialPlatformMotion, *, check_limits: bool = True) -> KinematicsResult:
+        """Every leg's motion over ``motion``.
+
+        Raises:
+            StrokeLimitError: A leg leaves ``stroke_limits`` (first leg and time).
+            SingularPoseError: The motion passes a singular pose.
+        """
+        q, tangent, velocity, bias = self.chart.samples(motion.pose, motion.rate)
+        acceleration = np.einsum("kvc,kc->kv", tangent, motion.acceleration) + bias
+        strokes = q[:, self.slide_q]
+        legs = tuple(
+            SpatialLegMotion(name=name, length=strokes[:, i] + self.reference_length[i], stroke=strokes[:, i],
+                             velocity=velocity[:, self.slide_v[i]], acceleration=acceleration[:, self.slide_v[i]],
+                             angles=q[:, self.angle_q[i]], angular_velocity=velocity[:, self.angle_v[i]])
+            for i, name in enumerate(self.names)
+        )
+        result = KinematicsResult(motion=motion, legs=legs, condition=self.condition(motion.pose))
+        if check_limits:
+            check_leg_limits(self.machine, result)
+        return result
+
+    def workspace_map(self, axes: tuple = ("x", "y"), ranges: tuple = ((-0.02, 0.02), (-0.02, 0.02)), *, pose=None,
+                      points: int = 41) -> SpatialWorkspaceMap:
+        """The condition number and reachability over a points × points grid of two coordinates.
+
+        Args:
+            axes: Two of ``COORDINATE_NAMES``.
+            ranges: Each axis' (lowest, highest) offset from ``pose`` [m or rad].
+            pose: The held pose (6,) [m, rad]; None is the reference pose (the CM at (0, 0, H0), level).
+            points: Grid points per axis, >= 2.
+
+        Raises:
+            InvalidParameterError: An unknown or repeated axis, an empty range, or too few points.
+        """
+        if len(axes) != 2 or len(set(axes)) != 2 or any(axis not in COORDINATE_NAMES for axis in axes):
+            raise InvalidParameterError("axes", list(axes), "two different of " + ", ".join(COORDINATE_NAMES))
+        for axis, (low, high) in zip(axes, ranges):
+            if not low < high:
+                raise InvalidParameterError(f"ranges[{axis}]", (low, high), "(lowest, highest) with lowest < highest")
+        if not (isinstance(points, int) and points >= 2):
+            raise InvalidParameterError("points", points, "an integer >= 2")
+        held = np.r_[self.machine_model.layout.platform_origin_in_world, np.zeros(3)] if pose is None else np.asarray(pose, dtype=float)
+        first, second = (np.linspace(low, high, points) for low, high in ranges)
+        grid = np.tile(held, (points, points, 1))
+        i, j = (COORDINATE_NAMES.index(axis) for axis in axes)
+        grid[..., i] += first[None, :]
+        grid[..., j] += second[:, None]
+        poses = grid.reshape(-1, 6)
+        strokes = self.strokes(poses)
+        limits = self.machine.stroke_limits
+        reachable = np.all((strokes >= limits.shortest) & (strokes <= limits.longest), axis=1).reshape(points, points)
+        condition = self.condition(poses).reshape(points, points)
+        return SpatialWorkspaceMap(axes=tuple(axes), first=held[i] + first, second=held[j] + second, pose=held, condition=condition,
+                                   reachable=reachable, singular=~(condition < SINGULAR_CONDITION))

@@ -1,0 +1,121 @@
+"""A spatial machine's inverse kinematics and workspace (#16): the chart's strokes, rates,
+accelerations and universal angles against vector loops written here (Rodrigues' formula and
+central differences in time), the condition number against an SVD of the Jacobian by finite
+differences (in the CM's position and a small turn about the world axes), the workspace map against the same loops, the path against the planar one, and the CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from pneuvib.exceptions import InvalidParameterError, StrokeLimitError
+from pneuvib.kinematics.platform_motion import PlatformMotion
+from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
+from pneuvib.kinematics.spatial_platform_motion import SpatialPlatformMotion
+from pneuvib.machine import load_machine
+from pneuvib.machine.spatial_layout import SpatialLayout
+from spatial_platform_model import _rotation
+from test_cli import run
+
+
+@pytest.fixture(scope="module")
+def hexapod():
+    return load_machine("hexapod")
+
+
+def loops(machine, pose):
+    """Each leg's base pivot → platform pivot at one pose, by hand, shape (legs, 3)."""
+    rotation = _rotation(np.asarray(pose[3:]))
+    return np.array([np.asarray(pose[:3]) + rotation @ np.asarray(leg.platform) - np.asarray(leg.base) for leg in machine.legs])
+
+
+def path(frequency, centre, t):
+    """A 3-D CM path and attitude written here: y(t)."""
+    omega = 2 * math.pi * frequency
+    return np.r_[np.asarray(centre) + [2e-3 * math.cos(omega * t), 1e-3 * math.sin(omega * t), 1.5e-3 * math.cos(omega * t + 0.4)],
+                 [0.01 * math.cos(omega * t + 1.0), 0.004 * math.cos(omega * t), 0.02 * math.cos(omega * t - 0.5)]]
+
+
+def test_the_legs_against_vector_loops(hexapod):
+    frequency, centre = 16.0, (0.0, 0.0, hexapod.geometry.pivot_height)
+    times = np.arange(64) / (64 * frequency)
+    step = 1e-6
+    poses = np.array([path(frequency, centre, t) for t in times])
+    rates = np.array([(path(frequency, centre, t + step) - path(frequency, centre, t - step)) / (2 * step) for t in times])
+    accelerations = np.array([(path(frequency, centre, t + step) - 2 * path(frequency, centre, t) + path(frequency, centre, t - step)) / step**2
+                              for t in times])
+    motion = SpatialPlatformMotion(time=times, pose=poses, rate=rates, acceleration=accelerations)
+    kinematics = SpatialInverseKinematics(hexapod)
+    result = kinematics.solve(motion)
+    layout = SpatialLayout.from_machine(hexapod)
+    reference = np.array([leg.reference_length for leg in layout.legs])
+
+    def strokes(t):
+        return np.linalg.norm(loops(hexapod, path(frequency, centre, t)), axis=1) - reference
+
+    h = 1e-5
+    for k, t in enumerate(times[::8]):
+        index = 8 * k
+        by_hand = strokes(t)
+        rate = (strokes(t + h) - strokes(t - h)) / (2 * h)
+        acceleration = (strokes(t + h) - 2 * by_hand + strokes(t - h)) / h**2
+        for i, leg in enumerate(result.legs):
+            assert leg.stroke[index] == pytest.approx(by_hand[i], abs=1e-13)
+            assert leg.velocity[index] == pytest.approx(rate[i], rel=1e-5, abs=1e-7)
+            assert leg.acceleration[index] == pytest.approx(acceleration[i], rel=1e-3, abs=1e-3)
+            unit = layout.legs[i].orientation.T @ loops(hexapod, poses[index])[i]
+            unit /= np.linalg.norm(unit)
+            assert leg.angles[index] == pytest.approx([math.atan2(-unit[1], unit[2]), math.asin(unit[0])], abs=1e-12)
+        def lengths(shift, turn):  # the CM moved by shift, the attitude turned by turn about the world axes
+            rotation = _rotation(turn) @ _rotation(poses[index][3:])
+            return np.linalg.norm([poses[index][:3] + shift + rotation @ np.asarray(leg.platform) - np.asarray(leg.base) for leg in hexapod.legs], axis=1)
+
+        jacobian = np.column_stack([(lengths(e[:3], e[3:]) - lengths(-e[:3], -e[3:])) / 2e-7 for e in 1e-7 * np.eye(6)])
+        scaled = jacobian * np.r_[np.ones(3), np.full(3, 2.0 / hexapod.platform.length)]
+        assert result.condition[index] == pytest.approx(np.linalg.cond(scaled), rel=1e-5)
+
+
+def test_the_path_is_the_planar_one_in_the_x_z_plane(hexapod, reference_machine):
+    spatial = SpatialPlatformMotion.ellipse(2.5e-3, 0.5e-3, alpha=0.4, frequency=16.0, centre=(0.0, 0.0, 0.25), samples=32)
+    planar = PlatformMotion.ellipse(a=2.5e-3, b=0.5e-3, alpha=0.4, frequency=16.0, centre=(0.0, 0.25), samples=32)
+    assert np.allclose(spatial.pose[:, [0, 2]], planar.pose[:, :2], rtol=0, atol=1e-15)
+    assert np.allclose(spatial.rate[:, [0, 2]], planar.rate[:, :2], rtol=1e-12, atol=1e-15)
+    assert np.all(spatial.pose[:, 1] == 0.0)
+    tilted = SpatialPlatformMotion.ellipse(2e-3, 1e-3, frequency=10.0, centre=(0, 0, 0), normal=(1.0, 2.0, 3.0))
+    assert np.allclose(tilted.pose[:, :3] @ np.array([1.0, 2.0, 3.0]), 0.0, atol=1e-18)  # in the plane
+    with pytest.raises(InvalidParameterError, match="normal"):
+        SpatialPlatformMotion.ellipse(1e-3, 1e-3, frequency=10.0, centre=(0, 0, 0), normal=(0, 0, 0))
+
+
+def test_the_workspace_map(hexapod):
+    kinematics = SpatialInverseKinematics(hexapod)
+    workspace = kinematics.workspace_map(("x", "rz"), ((-0.03, 0.03), (-0.1, 0.1)), points=9)
+    limits = hexapod.stroke_limits
+    reference = np.array([leg.reference_length for leg in SpatialLayout.from_machine(hexapod).legs])
+    for j, rz in enumerate(workspace.second):
+        for i, x in enumerate(workspace.first):
+            pose = workspace.pose.copy()
+            pose[0], pose[5] = x, rz
+            strokes = np.linalg.norm(loops(hexapod, pose), axis=1) - reference
+            assert workspace.reachable[j, i] == bool(np.all((strokes >= limits.shortest) & (strokes <= limits.longest)))
+    assert workspace.reachable[4, 4] and not workspace.reachable.all()
+    assert workspace.condition[4, 4] == pytest.approx(kinematics.condition(workspace.pose)[0], rel=1e-12) and not workspace.singular.any()
+    with pytest.raises(InvalidParameterError, match="axes"):
+        kinematics.workspace_map(("x", "x"))
+
+
+def test_the_cli(hexapod):
+    completed = run("kinematics", "--machine", "hexapod", "--ellipse", "a=2.5e-3,b=0.5e-3", "--rotation-amplitude", "0.5,0,1", "--json")
+    assert completed.returncode == 0, completed.stderr
+    data = json.loads(completed.stdout)
+    assert set(data["legs"]) == {leg.name for leg in hexapod.legs} and set(data["legs"]["leg1"]) == {"stroke", "velocity", "acceleration", "angle_x", "angle_y"}
+    for argv, name in ((["--machine", "hexapod"], "--ellipse"), (["--normal", "0,1,0"], "--normal"),
+                       (["--machine", "hexapod", "--ellipse", "a=1e-3,b=1e-3", "--tilt", "1"], "--tilt"),
+                       (["--machine", "hexapod", "--ellipse", "a=0.03,b=0.01"], "stroke")):
+        completed = run("kinematics", *argv)
+        assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, argv
+    with pytest.raises(StrokeLimitError):
+        SpatialInverseKinematics(hexapod).solve(SpatialPlatformMotion.ellipse(0.03, 0.01, frequency=16.0, centre=(0, 0, hexapod.geometry.pivot_height)))
