@@ -8,8 +8,10 @@ import math
 import time as clock
 from pathlib import Path
 
+import numpy as np
+
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
-from pneuvib.exceptions import OutputError
+from pneuvib.exceptions import InvalidParameterError, OutputError
 from pneuvib.steady_state.methods import METHODS
 
 
@@ -28,7 +30,9 @@ def add_parser(subparsers) -> None:
     add_machine_options(parser)
     parser.add_argument("--method", choices=METHODS, default="periodic",
                         help="the steady state's route (default periodic: collocation, exact and fast)")
-    parser.add_argument("--points", type=int, default=21, metavar="N", help="deck points from end to end (default 21)")
+    parser.add_argument("--points", type=int, metavar="N", help="deck points from end to end (default 21; 9 on a spatial machine)")
+    parser.add_argument("--across", type=int, metavar="M", help="spatial machines: deck points from side to side (default 3), "
+                        "each conveying in the deck's plane (t1 along the deck toward +x, t2 across it toward +y)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--plot", metavar="FILE.png", help="the deck profile: throw number, conveying velocity and the local paths")
     parser.set_defaults(run=run)
@@ -79,12 +83,18 @@ def run(args: argparse.Namespace) -> int:
     from pneuvib.deck.deck_profile import deck_profile
     from pneuvib.steady_state.methods import steady_ellipse
 
-    machine = machine_from_options(args)
+    from pneuvib.machine.spatial_machine import SpatialMachine
+
+    machine = machine_from_options(args, spatial=True)
     if args.plot and not Path(args.plot).parent.is_dir():
         raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
+    if isinstance(machine, SpatialMachine):
+        return _run_spatial(args, machine)
+    if args.across is not None:
+        raise InvalidParameterError("--across", args.across, "no value for a planar machine: its deck conveys along itself only")
     start = clock.perf_counter()
     steady = steady_ellipse(machine, args.method)
-    profile = deck_profile(machine, steady.period, args.points)
+    profile = deck_profile(machine, steady.period, 21 if args.points is None else args.points)
     data = profile_data(machine, profile, steady.method, clock.perf_counter() - start)
     if args.plot:
         from pneuvib.plotting.deck_plot import plot_deck_profile
@@ -123,3 +133,56 @@ def summary(data: dict, label: str, plot=None) -> str:
     if plot:
         lines.append(f"plot written to {plot}")
     return "\n".join(lines)
+
+
+def _run_spatial(args: argparse.Namespace, machine) -> int:
+    """A spatial machine's deck: a grid of points along and across it, each conveying in the deck's plane."""
+    from pneuvib.cli.machine_options import check_spatial_layout
+    from pneuvib.deck.surface_motion import surface_positions, surface_profile
+    from pneuvib.simulation.time_simulation import SimulationSettings
+    from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state, simulate_spatial_machine
+
+    if args.plot:
+        raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial deck's plot is to come; --json gives every point)")
+    check_spatial_layout(machine)
+    positions = surface_positions(machine, 9 if args.points is None else args.points, 3 if args.across is None else args.across)
+    start = clock.perf_counter()
+    compiled = machine.supports.model == "linear" and machine.drive.model == "ideal"
+    if args.method == "linear":
+        steady, method = linear_spatial_steady_state(machine), "linear"
+    elif args.method == "periodic" and compiled:
+        steady, method = periodic_spatial_steady_state(machine), "periodic"
+    else:  # time, auto, or periodic beyond the compiled dynamics' reach
+        steady, method = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiled else "full")), "time"
+    points = surface_profile(machine, steady.period_poses(), positions)
+    velocities = np.array([point.conveying.velocity for point in points])
+    data = {
+        "deck": {"inclination": machine.deck.inclination, "height": machine.deck_height, "length": machine.deck_length,
+                 "width": machine.platform.width},
+        "material": {"friction": machine.material.friction, "restitution": machine.material.restitution,
+                     "particle_size": machine.material.particle_size},
+        "frequency": machine.drive.frequency, "method": method,
+        "points": [{"position": point.position.tolist(), "amplitude": np.abs(point.harmonics.coefficients).tolist(),
+                    "phase": np.angle(point.harmonics.coefficients).tolist(), "throw_number": point.throw_number,
+                    "regime": point.conveying.regime, "flight_fraction": point.conveying.flight_fraction, "cycle": point.conveying.cycle,
+                    "conveying_velocity": point.conveying.velocity.tolist()} for point in points],
+        "mean_conveying_velocity": velocities.mean(axis=0).tolist(),
+        "wall_s": clock.perf_counter() - start,
+    }
+    if args.json:
+        print(json.dumps(data))
+        return 0
+    lines = [f"pneuvib convey (spatial): {machine_label(args)}",
+             "deck frame: t1 along the deck toward its +x end, t2 across it toward +y, n normal, away from it; world z up",
+             f"deck slope {math.degrees(machine.deck.inclination):.3f} deg on the platform, {machine.deck_length * 1e3:.0f} x "
+             f"{machine.platform.width * 1e3:.0f} mm; material mu = {machine.material.friction:g}, e = {machine.material.restitution:g}; "
+             f"{method} steady state; {data['wall_s']:.1f} s",
+             f"{'s [mm]':>8} {'w [mm]':>8} {'A_t1':>7} {'A_t2':>7} {'A_n':>7} {'throw':>6} {'regime':>13} {'flight':>7} {'v_t1 [mm/s]':>11} {'v_t2 [mm/s]':>11}"]
+    for point in points:
+        amplitude = np.abs(point.harmonics.coefficients) * 1e3
+        lines.append(f"{point.position[0] * 1e3:8.1f} {point.position[1] * 1e3:8.1f} {amplitude[0]:7.3f} {amplitude[1]:7.3f} {amplitude[2]:7.3f} "
+                     f"{point.throw_number:6.2f} {point.conveying.regime:>13} {point.conveying.flight_fraction:7.2f} "
+                     f"{point.conveying.velocity[0] * 1e3:11.2f} {point.conveying.velocity[1] * 1e3:11.2f}")
+    lines.append(f"mean conveying velocity: ({data['mean_conveying_velocity'][0] * 1e3:.2f}, {data['mean_conveying_velocity'][1] * 1e3:.2f}) mm/s")
+    print("\n".join(lines))
+    return 0

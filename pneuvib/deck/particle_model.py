@@ -198,6 +198,21 @@ class DeckKinematics:
         return t
 
 
+def checked_material(friction: float, restitution: float, max_periods: int) -> tuple[float, float, int]:
+    """(μ, e, periods) of a particle model, checked.
+
+    Raises:
+        InvalidParameterError: μ, e or the periods out of range, naming the machine-file key.
+    """
+    if not (friction > 0 and math.isfinite(friction)):
+        raise InvalidParameterError("material.friction", friction, "a finite number > 0")
+    if not 0.0 <= restitution < 1.0:
+        raise InvalidParameterError("material.restitution", restitution, "a number in [0, 1)")
+    if not (isinstance(max_periods, int) and max_periods > TRANSIENT + 2 * LONGEST_CYCLE):
+        raise InvalidParameterError("max_periods", max_periods, f"an integer > {TRANSIENT + 2 * LONGEST_CYCLE}")
+    return friction, restitution, max_periods
+
+
 class ParticleModel:
     """The event-driven point-mass model of a particle on a deck point.
 
@@ -211,13 +226,7 @@ class ParticleModel:
     """
 
     def __init__(self, friction: float, restitution: float = 0.0, *, max_periods: int = 1000):
-        if not (friction > 0 and math.isfinite(friction)):
-            raise InvalidParameterError("material.friction", friction, "a finite number > 0")
-        if not 0.0 <= restitution < 1.0:
-            raise InvalidParameterError("material.restitution", restitution, "a number in [0, 1)")
-        if not (isinstance(max_periods, int) and max_periods > TRANSIENT + 2 * LONGEST_CYCLE):
-            raise InvalidParameterError("max_periods", max_periods, f"an integer > {TRANSIENT + 2 * LONGEST_CYCLE}")
-        self.mu, self.e, self.max_periods = friction, restitution, max_periods
+        self.mu, self.e, self.max_periods = checked_material(friction, restitution, max_periods)
 
     # -- the closed-form pieces ----------------------------------------------------------------
 

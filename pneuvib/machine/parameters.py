@@ -373,8 +373,22 @@ class Screen:
     wire_diameter: float = parameter("m", POSITIVE)
 
 
+class DeckCarrier:
+    """The deck's resolved size, for a machine (planar or spatial) with ``platform`` and ``deck``."""
+
+    @property
+    def deck_length(self) -> float:
+        """The deck's length [m] (``deck.length``, or the platform's)."""
+        return self.platform.length if self.deck.length is None else self.deck.length
+
+    @property
+    def deck_height(self) -> float:
+        """The deck surface above the platform frame's origin [m] (``deck.height``, or the top face)."""
+        return self.platform.thickness / 2.0 if self.deck.height is None else self.deck.height
+
+
 @dataclass(frozen=True)
-class Machine:
+class Machine(DeckCarrier):
     """A complete machine description, as read from a machine TOML file.
 
     Build one with :func:`pneuvib.machine.load_machine`; derive variants with
@@ -438,15 +452,6 @@ class Machine:
             raise InvalidParameterError("screen.aperture", self.screen.aperture,
                                         f"an aperture larger than the particle, material.particle_size = {self.material.particle_size} m [m]")
 
-    @property
-    def deck_length(self) -> float:
-        """The deck's length [m] (``deck.length``, or the platform's)."""
-        return self.platform.length if self.deck.length is None else self.deck.length
-
-    @property
-    def deck_height(self) -> float:
-        """The deck surface above the platform frame's origin [m] (``deck.height``, or the top face)."""
-        return self.platform.thickness / 2.0 if self.deck.height is None else self.deck.height
 
     def leg(self, name: str) -> Leg:
         """The leg called ``name``.

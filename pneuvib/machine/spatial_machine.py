@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine import schema
 from pneuvib.machine.parameters import (
-    Cylinder, Drive, Geometry, LegMasses, Plate, Platform, Pneumatics, StrokeLimits, Supports, one_of, parameter,
+    Cylinder, Deck, DeckCarrier, Drive, Geometry, LegMasses, Material, Plate, Platform, Pneumatics, StrokeLimits, Supports, one_of, parameter,
 )
 
 MOBILITIES = ("planar", "spatial")
@@ -44,7 +44,7 @@ class SpatialLeg(Cylinder):
 
 
 @dataclass(frozen=True)
-class SpatialMachine:
+class SpatialMachine(DeckCarrier):
     """A complete spatial machine description, as read from a machine file with
     ``mobility = "spatial"`` (see the module).
 
@@ -54,6 +54,9 @@ class SpatialMachine:
         geometry: ``pivot_height``, the platform CM's height at the reference pose [m].
         legs: The legs.
         leg_masses, supports, drive, stroke_limits, pneumatics: As in a planar machine.
+        deck, material: As in a planar machine (optional): the deck on the platform's top, sloped
+            by ``deck.inclination`` about the platform's y axis (its +x end up), as long as
+            ``deck.length`` along x and as wide as the platform.
     """
 
     mobility: str = parameter("", one_of("spatial"))
@@ -66,6 +69,8 @@ class SpatialMachine:
     drive: Drive
     stroke_limits: StrokeLimits = StrokeLimits()
     pneumatics: Pneumatics = Pneumatics()
+    deck: Deck = Deck()
+    material: Material = Material()
 
     def __post_init__(self):
         """Pivots on their plates, unique leg names, legs of non-zero length.
@@ -83,6 +88,8 @@ class SpatialMachine:
                                                 f"|y| <= {plate.width / 2.0:g} m")
             if not self.leg_vector(leg) != (0.0, 0.0, 0.0):
                 raise InvalidParameterError(f"legs.{leg.name}", "length 0 m", "a leg length > 0 (base and platform pivots must differ)")
+        if self.deck.length is not None and self.deck.length > self.platform.length:
+            raise InvalidParameterError("deck.length", self.deck.length, f"a length up to the platform's, {self.platform.length} m [m]")
 
     def with_overrides(self, overrides) -> "SpatialMachine":
         """A copy with dotted-key overrides applied, validated again (as :meth:`Machine.with_overrides`)."""

@@ -1,0 +1,96 @@
+"""How each point of a spatial machine's deck moves, in its deck frame, and the material's 2-D conveying.
+
+The deck is the platform's top face (``deck.height`` above the CM), sloped by ``deck.inclination``
+β about the platform's y axis (its +x end up). A deck point at deck coordinates (s, w) (s along the
+deck from its centre, toward +x; w across it, toward +y) sits in the platform frame at
+P = (s cos β, w, h + s sin β). Its world position over the steady period is r + R P (exact, from
+the route's pose samples: the CM and the attitude's rotation vector, world frame z up); its
+displacement is projected on the deck frame at the mean attitude R̄: t₁ = R̄ (cos β, 0, sin β)
+along the deck, t₂ = R̄ (0, 1, 0) across it and n = R̄ (−sin β, 0, cos β) normal to it, away from
+it; gravity is projected on the same frame. The first harmonics C per axis share the time origin of
+the steady state's phases. The deck frame's own rotation (the attitude's swing, milliradians) is
+the one part of the motion the particle model leaves out, as for planar machines.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pneuvib.deck.particle_model import GRAVITY
+from pneuvib.deck.surface_particle_model import SurfaceConveying, SurfaceHarmonics, SurfaceParticleModel
+from pneuvib.exceptions import InvalidParameterError
+
+
+@dataclass(frozen=True)
+class SurfacePoint:
+    """One deck point of a spatial machine: its place, motion and the material's regime there.
+
+    Attributes:
+        position: (s, w), along and across the deck from its centre [m], shape (2,).
+        harmonics: Its motion and gravity in the deck frame.
+        conveying: The particle model's regime there (velocity along t₁ and t₂).
+    """
+
+    position: np.ndarray
+    harmonics: SurfaceHarmonics
+    conveying: SurfaceConveying
+
+    @property
+    def throw_number(self) -> float:
+        """Γ = |C_n| ω² / |g_n|."""
+        return self.harmonics.throw_number
+
+
+def deck_frame(machine, mean_rotation: np.ndarray) -> np.ndarray:
+    """The deck frame's axes (t₁, t₂, n) as the columns of a matrix, world frame, at the mean attitude."""
+    import pinocchio as pin
+
+    beta = machine.deck.inclination
+    mounted = np.array([[math.cos(beta), 0.0, -math.sin(beta)], [0.0, 1.0, 0.0], [math.sin(beta), 0.0, math.cos(beta)]])
+    return pin.exp3(np.asarray(mean_rotation, dtype=float)) @ mounted
+
+
+def surface_harmonics(machine, poses: np.ndarray, angular_frequency: float, positions: np.ndarray) -> list[SurfaceHarmonics]:
+    """The deck points' motion in the deck frame from the steady poses (n, 6) at uniform times over
+    one period, at ``positions`` (k, 2) = (s, w) [m]."""
+    import pinocchio as pin
+
+    poses, positions = np.asarray(poses, dtype=float), np.atleast_2d(np.asarray(positions, dtype=float))
+    frame = deck_frame(machine, poses[:, 3:].mean(axis=0))
+    beta, height = machine.deck.inclination, machine.deck_height
+    rotations = np.array([pin.exp3(vector) for vector in poses[:, 3:]])
+    phases = 2.0 * np.pi * np.arange(len(poses)) / len(poses)
+    weights = 2.0 * np.exp(-1j * phases) / len(poses)  # c = (2/n) Σ y e^{−iθ}
+    gravity = frame.T @ np.array([0.0, 0.0, -GRAVITY])
+    result = []
+    for s, w in positions:
+        point = np.array([s * math.cos(beta), w, height + s * math.sin(beta)])
+        world = poses[:, :3] + rotations @ point  # (n, 3)
+        result.append(SurfaceHarmonics(weights @ (world @ frame), angular_frequency, gravity))
+    return result
+
+
+def surface_positions(machine, along: int, across: int) -> np.ndarray:
+    """A grid of deck points, ``along`` from end to end and ``across`` from side to side, as (s, w)
+    rows [m], shape (along · across, 2), w varying fastest; the sides a particle's size in from the edge.
+
+    Raises:
+        InvalidParameterError: Fewer than 2 points along, or fewer than 1 across.
+    """
+    if not (isinstance(along, int) and along >= 2):
+        raise InvalidParameterError("--points", along, "an integer >= 2")
+    if not (isinstance(across, int) and across >= 1):
+        raise InvalidParameterError("--across", across, "an integer >= 1")
+    half_length, half_width = machine.deck_length / 2.0, machine.platform.width / 2.0 - machine.material.particle_size
+    widths = np.zeros(1) if across == 1 else np.linspace(-half_width, half_width, across)
+    return np.array([(s, w) for s in np.linspace(-half_length, half_length, along) for w in widths])
+
+
+def surface_profile(machine, poses: np.ndarray, positions: np.ndarray) -> list[SurfacePoint]:
+    """The material's regime at each deck point of a spatial machine's steady poses (n, 6)."""
+    model = SurfaceParticleModel(machine.material.friction, machine.material.restitution)
+    harmonics = surface_harmonics(machine, poses, machine.drive.angular_frequency, positions)
+    return [SurfacePoint(np.asarray(position, dtype=float), h, model.convey(h)) for position, h in zip(np.atleast_2d(positions), harmonics)]

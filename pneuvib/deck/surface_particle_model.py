@@ -1,0 +1,275 @@
+"""A particle on a vibrating deck surface: the point-mass model of conveying in two directions.
+
+The planar model (:mod:`pneuvib.deck.particle_model`) conveys along one deck direction; on a
+spatial machine's deck the material moves in the deck's plane. Deck frame (a deck point's frame,
+its own rotation left out): t = (t₁, t₂) in the deck's plane, t₁ along the deck toward its +x end
+and t₂ across it, n normal to it, away from the deck. Gravity in that frame is (g_t, g_n), g_n < 0.
+The deck point moves harmonically, u = Re(C e^{iωt}) per axis. Per unit mass, relative to the deck,
+with the relative tangential velocity w (2-D) and the gap h:
+
+* **contact**: the normal force is N = ü_n − g_n (≥ 0, else the particle takes off);
+  **stick** holds while |ü_t − g_t| ≤ μ N; in **slide**, w' = g_t − ü_t − μ N w/|w| (Coulomb
+  friction opposes the slip's direction, which may turn), and a slide that stops (|w| → 0) sticks
+  if the friction suffices, or slips on along −(ü_t − g_t);
+* **flight**: h'' = g_n − ü_n and w' = g_t − ü_t, in closed form;
+* **impact** at landing: h' → −e h' (Newton), and |w| falls by at most μ (1 + e) |h'| (a Coulomb
+  impulse against w); a rebound slower than ``BOUNCE_THRESHOLD`` × |C_n| ω stays on the deck.
+
+Stick and flight are explicit in time, their events (take-off, slip start, landing) roots of
+explicit functions bracketed on a grid and refined by Brent's method; a slide, whose direction
+turns, is integrated (scipy's DOP853, tight tolerances) with take-off and stop as events. The
+particle starts at rest on the deck at t = 0 and is followed until its state repeats at the
+period boundaries (1 to ``LONGEST_CYCLE`` periods), or its figures are averaged over the second
+half of ``max_periods`` periods. With no motion or gravity across the deck this is the planar model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from pneuvib.deck.particle_model import BOUNCE_THRESHOLD, LONGEST_CYCLE, MATCH, TRANSIENT, checked_material
+
+GRID = 64  # bracketing samples per period for the explicit roots
+STOP = 1e-8  # a slide stops at |w| below this × |C| ω (much smaller, and the solver chatters on the friction's switch at w = 0)
+
+
+@dataclass(frozen=True)
+class SurfaceHarmonics:
+    """A deck point's periodic motion in its deck frame, SI units.
+
+    Attributes:
+        coefficients: C per axis (t₁, t₂, n), u = Re(C e^{iωt}) [m], complex, shape (3,).
+        angular_frequency: ω [rad/s].
+        gravity: Gravity in the deck frame (g_t₁, g_t₂, g_n) [m/s²], shape (3,); g_n < 0.
+    """
+
+    coefficients: np.ndarray
+    angular_frequency: float
+    gravity: np.ndarray
+
+    @property
+    def throw_number(self) -> float:
+        """Γ = |C_n| ω² / |g_n|: above 1 the material leaves the deck once a period."""
+        return float(abs(self.coefficients[2]) * self.angular_frequency**2 / -self.gravity[2])
+
+    def displacement(self, t, order: int = 0) -> np.ndarray:
+        """The ``order``-th time derivative of u at times t, shape (..., 3)."""
+        factor = (1j * self.angular_frequency) ** order
+        return np.real(factor * self.coefficients * np.exp(1j * self.angular_frequency * np.asarray(t, dtype=float))[..., None])
+
+
+@dataclass(frozen=True)
+class SurfaceConveying:
+    """What a particle does on one deck point in its periodic (or averaged) regime.
+
+    Attributes:
+        velocity: Mean velocity in the deck's plane (t₁, t₂) [m/s], shape (2,).
+        flight_fraction: Share of the time in flight [-].
+        regime: "rest", "slide", "hop" (one flight a period, period 1) or "multi-period".
+        cycle: The motion repeats every ``cycle`` periods; None when averaged (no repeat found).
+        periods: Periods over which the figures are taken.
+    """
+
+    velocity: np.ndarray
+    flight_fraction: float
+    regime: str
+    cycle: Optional[int]
+    periods: int
+
+    @property
+    def speed(self) -> float:
+        """|velocity| [m/s]."""
+        return float(np.linalg.norm(self.velocity))
+
+
+def _grid(t0: float, end: float, period: float) -> np.ndarray:
+    """Times in (t0, end] for bracketing roots: geometric just after t0, then ``GRID`` a period, and end."""
+    grid = np.unique(np.r_[t0 + np.geomspace(period / 8192.0, period / GRID, 8), np.arange(t0 + period / GRID, end, period / GRID), end])
+    return grid[(grid > t0) & (grid <= end)]
+
+
+class SurfaceParticleModel:
+    """The point-mass model on a deck surface (see the module's notes).
+
+    Args:
+        friction: Coulomb μ > 0.
+        restitution: Newton's e in [0, 1).
+        max_periods: Periods followed at most.
+
+    Raises:
+        InvalidParameterError: μ, e or the periods out of range, naming the machine-file key.
+    """
+
+    def __init__(self, friction: float, restitution: float = 0.0, *, max_periods: int = 200):
+        self.mu, self.e, self.max_periods = checked_material(friction, restitution, max_periods)
+
+    def convey(self, harmonics: SurfaceHarmonics) -> SurfaceConveying:
+        """The particle's regime on the deck point, from rest at t = 0."""
+        h = harmonics
+        period = 2.0 * math.pi / h.angular_frequency
+        scale = max(float(np.max(np.abs(h.coefficients))) * h.angular_frequency, 1e-12)  # [m/s]
+        mode, t, position, w, gap, v = "stick", 0.0, np.zeros(2), np.zeros(2), 0.0, 0.0
+        if self._normal_force(h, 0.0) < 0.0:
+            mode = "flight"
+        elif np.linalg.norm(self._friction_needed(h, 0.0)) > self.mu * self._normal_force(h, 0.0):
+            mode = "slide"
+        boundaries, flight_time, flying = [], [], 0.0
+        for index in range(1, self.max_periods + 1):
+            end = index * period
+            while t < end:
+                if mode == "stick":
+                    t, mode = self._stick(h, t, end, period)
+                    v = 0.0
+                elif mode == "slide":
+                    t, position, w, mode = self._slide(h, t, end, position, w, scale)
+                    v = 0.0
+                else:
+                    start = t
+                    t, position, w, gap, v, landed = self._flight(h, t, end, position, w, gap, v, period)
+                    flying += t - start
+                    if landed:
+                        w, gap = self._impulse(w, v), 0.0
+                        rebound = -self.e * v
+                        if rebound > BOUNCE_THRESHOLD * abs(h.coefficients[2]) * h.angular_frequency:
+                            v = rebound
+                        else:
+                            v, mode = 0.0, self._contact_mode(h, t, w, scale)
+            boundaries.append((mode, position.copy(), w.copy(), gap, v))
+            flight_time.append(flying)
+            result = self._repeats(boundaries, flight_time, index, period, scale, scale / h.angular_frequency)
+            if result is not None:
+                return result
+        half = self.max_periods // 2
+        velocity = (boundaries[-1][1] - boundaries[half - 1][1]) / ((self.max_periods - half) * period)
+        fraction = (flight_time[-1] - flight_time[half - 1]) / ((self.max_periods - half) * period)
+        return SurfaceConveying(velocity, float(fraction), "multi-period", None, self.max_periods - half)
+
+    # -- the pieces -------------------------------------------------------------------------------
+
+    @staticmethod
+    def _normal_force(h: SurfaceHarmonics, t) -> np.ndarray:
+        return h.displacement(t, 2)[..., 2] - h.gravity[2]
+
+    @staticmethod
+    def _friction_needed(h: SurfaceHarmonics, t) -> np.ndarray:
+        return h.displacement(t, 2)[..., :2] - h.gravity[:2]
+
+    def _contact_mode(self, h: SurfaceHarmonics, t: float, w: np.ndarray, scale: float) -> str:
+        """On the deck at t with relative velocity w: stick, slide or (no normal force) flight."""
+        if self._normal_force(h, t) < 0.0:
+            return "flight"
+        if np.linalg.norm(w) > STOP * scale:
+            return "slide"
+        return "stick" if np.linalg.norm(self._friction_needed(h, t)) <= self.mu * self._normal_force(h, t) else "slide"
+
+    @staticmethod
+    def _first_root(function, t0: float, end: float, period: float) -> Optional[float]:
+        """The first t in (t0, end] where ``function`` (vectorised over times) turns positive, or None:
+        bracketed on a grid (geometric just after t0) and refined by Brent's method."""
+        grid = _grid(t0, end, period)
+        values = function(grid)
+        positive = np.flatnonzero(values > 0.0)
+        if not positive.size:
+            return None
+        k = positive[0]
+        if k == 0:
+            return float(grid[0])
+        return brentq(lambda s: float(function(np.array([s]))[0]), grid[k - 1], grid[k], xtol=1e-15, rtol=1e-13)
+
+    def _stick(self, h: SurfaceHarmonics, t0: float, end: float, period: float) -> tuple[float, str]:
+        """Stuck from t0: the next take-off or slip start, or the period's end."""
+        def takeoff(t):
+            return -self._normal_force(h, t)
+
+        def slip(t):
+            return np.linalg.norm(self._friction_needed(h, t), axis=-1) - self.mu * self._normal_force(h, t)
+
+        candidates = [(self._first_root(takeoff, t0, end, period), "flight"), (self._first_root(slip, t0, end, period), "slide")]
+        found = [(t, mode) for t, mode in candidates if t is not None]
+        if not found:
+            return end, "stick"
+        return min(found)
+
+    def _slide(self, h: SurfaceHarmonics, t0: float, end: float, position: np.ndarray, w: np.ndarray, scale: float):
+        """Slipping from t0 (w may be 0: it then starts along −(ü_t − g_t)): integrated to take-off,
+        stop or the period's end. Returns (t, position, w, mode)."""
+        def rate(t, state):
+            slip = state[2:]
+            force = self._friction_needed(h, t)
+            speed = np.linalg.norm(slip)
+            direction = slip / speed if speed > STOP * scale else -force / max(np.linalg.norm(force), 1e-300)
+            return np.r_[slip, -force - self.mu * max(self._normal_force(h, t), 0.0) * direction]
+
+        def takeoff(t, state):
+            return self._normal_force(h, t)
+
+        def stop(t, state):
+            return np.linalg.norm(state[2:]) - 2.0 * STOP * scale
+
+        takeoff.terminal, takeoff.direction = True, -1
+        stop.terminal, stop.direction = True, -1
+        solution = solve_ivp(rate, (t0, end), np.r_[position, w], method="DOP853", rtol=1e-11, atol=1e-14 * max(scale, 1.0),
+                             events=(takeoff, stop))
+        t, state = solution.t[-1], solution.y[:, -1]
+        if solution.status == 1 and solution.t_events[0].size:
+            return t, state[:2], state[2:], "flight"
+        if solution.status == 1 and solution.t_events[1].size:
+            return t, state[:2], np.zeros(2), self._contact_mode(h, t, np.zeros(2), scale)
+        return t, state[:2], state[2:], "slide"
+
+    def _flight(self, h: SurfaceHarmonics, t0: float, end: float, position: np.ndarray, w: np.ndarray, gap0: float, v: float, period: float):
+        """In flight from t0 at gap gap0 and gap rate v (closed form): to landing or the period's end.
+        Returns (t, position, w, gap, gap rate, landed)."""
+        u0, u1 = h.displacement(t0), h.displacement(t0, 1)
+
+        def state(t):
+            tau = np.asarray(t, dtype=float) - t0
+            u, du = h.displacement(t), h.displacement(t, 1)
+            g = h.gravity
+            slip = w + g[:2] * tau[..., None] - (du[..., :2] - u1[:2])
+            moved = position + w * tau[..., None] + 0.5 * g[:2] * tau[..., None] ** 2 - (u[..., :2] - u0[:2] - u1[:2] * tau[..., None])
+            gap = gap0 + v * tau + 0.5 * g[2] * tau**2 - (u[..., 2] - u0[2] - u1[2] * tau)
+            gap_rate = v + g[2] * tau - (du[..., 2] - u1[2])
+            return moved, slip, gap, gap_rate
+
+        grid = _grid(t0, end, period)
+        gaps = state(grid)[2]
+        lifted = np.flatnonzero(gaps > 1e-12 * abs(h.coefficients[2]))  # the gap's round-off near a take-off is not a landing
+        landing = float(grid[0]) if not lifted.size else None
+        if lifted.size:
+            down = np.flatnonzero(gaps[lifted[0]:] <= 0.0)
+            if down.size:
+                k = lifted[0] + down[0]
+                landing = brentq(lambda t: float(state(np.array([t]))[2][0]), grid[k - 1], grid[k], xtol=1e-15, rtol=1e-13)
+        t = end if landing is None else landing
+        moved, slip, gap, gap_rate = state(np.array([t]))
+        return t, moved[0], slip[0], 0.0 if landing is not None else float(gap[0]), float(gap_rate[0]), landing is not None
+
+    def _impulse(self, w: np.ndarray, v: float) -> np.ndarray:
+        """w after a landing's Coulomb impulse at gap rate v < 0, |Δw| ≤ μ (1 + e) |v|, against w."""
+        speed = np.linalg.norm(w)
+        reduction = self.mu * (1.0 + self.e) * abs(v)
+        return np.zeros(2) if speed <= reduction else w * (1.0 - reduction / speed)
+
+    def _repeats(self, boundaries: list, flight_time: list, index: int, period: float, scale: float, size: float) -> Optional[SurfaceConveying]:
+        """The figures once the state at a period boundary repeats 1..LONGEST_CYCLE periods back, to
+        ``MATCH`` (× 1e3: the slides are integrated) of the motion's speed ``scale`` [m/s] and size [m]."""
+        if index <= TRANSIENT + LONGEST_CYCLE:
+            return None
+        mode, _, w, gap, v = boundaries[-1]
+        for cycle in range(1, LONGEST_CYCLE + 1):
+            other_mode, _, other_w, other_gap, other_v = boundaries[-1 - cycle]
+            if (mode == other_mode and np.linalg.norm(w - other_w) <= MATCH * scale * 1e3 and abs(v - other_v) <= MATCH * scale * 1e3
+                    and abs(gap - other_gap) <= MATCH * size * 1e3):
+                velocity = (boundaries[-1][1] - boundaries[-1 - cycle][1]) / (cycle * period)
+                fraction = (flight_time[-1] - flight_time[-1 - cycle]) / (cycle * period)
+                moving = np.linalg.norm(velocity) > 1e-12 * scale
+                regime = ("hop" if cycle == 1 else "multi-period") if fraction > 0 else ("slide" if moving else "rest")
+                return SurfaceConveying(velocity, float(fraction), regime, cycle, cycle)
+        return None

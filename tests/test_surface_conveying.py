@@ -1,0 +1,90 @@
+"""Conveying on a spatial machine's deck surface (#16): the 2-D particle model against the planar
+closed-form model where nothing moves across the deck, its isotropy on a level deck, the deck
+points' motion against the planar deck's, and the CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from pneuvib.deck.deck_motion import deck_motion
+from pneuvib.deck.particle_model import GRAVITY, DeckHarmonics, ParticleModel
+from pneuvib.deck.surface_motion import surface_harmonics
+from pneuvib.deck.surface_particle_model import SurfaceHarmonics, SurfaceParticleModel
+from pneuvib.ellipse.platform_period import PlatformPeriod
+from pneuvib.exceptions import InvalidParameterError
+from pneuvib.linear import LinearModel
+from test_cli import run
+
+OMEGA = 2.0 * math.pi * 16.0
+CASES = [  # A_t, φ_t, A_n, φ_n, α, e: a hop, a slide on a slope, a 4-period bouncing regime, rest
+    (1e-3, 0.0, 1.2e-3, 1.2, 0.0, 0.0),
+    (1.5e-3, 0.3, 0.5e-3, -0.8, 0.05, 0.0),
+    (1e-3, 0.0, 2.0e-3, 1.0, 0.0, 0.3),
+    (0.2e-3, 0.0, 0.1e-3, 0.5, 0.0, 0.0),
+]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_the_planar_closed_form_model_where_nothing_moves_across(case):
+    """Slides integrated numerically, flights and sticks in closed form: the planar model's regime,
+    cycle, flight fraction and velocity (measured: 1e-12 for hops, 2e-6 for slides)."""
+    at, pt, an, pn, slope, e = case
+    planar = ParticleModel(0.5, e).convey(DeckHarmonics(at, pt, an, pn, OMEGA, slope))
+    surface = SurfaceParticleModel(0.5, e).convey(SurfaceHarmonics(np.array([at * np.exp(1j * pt), 0.0, an * np.exp(1j * pn)]), OMEGA,
+                                                                   np.array([-GRAVITY * math.sin(slope), 0.0, -GRAVITY * math.cos(slope)])))
+    assert surface.regime == planar.regime and surface.cycle == planar.cycle
+    assert surface.flight_fraction == pytest.approx(planar.flight_fraction, abs=1e-9)
+    assert surface.velocity[0] == pytest.approx(planar.conveying_velocity, rel=2e-5, abs=1e-9) and surface.velocity[1] == 0.0
+
+
+def test_coulomb_friction_is_isotropic_on_a_level_deck():
+    """The deck's tangential motion turned by θ in its plane turns the conveying velocity by θ."""
+    coefficients = np.array([1e-3 * np.exp(0.2j), 0.4e-3 * np.exp(1.1j), 1.1e-3 * np.exp(1.3j)])
+    gravity = np.array([0.0, 0.0, -GRAVITY])
+    model = SurfaceParticleModel(0.4, 0.2)
+    first = model.convey(SurfaceHarmonics(coefficients, OMEGA, gravity))
+    turn = 0.7
+    rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+    turned = model.convey(SurfaceHarmonics(np.r_[rotation @ coefficients[:2], coefficients[2]], OMEGA, gravity))
+    assert first.regime == turned.regime == "hop" and first.speed > 1e-3
+    assert np.allclose(turned.velocity, rotation @ first.velocity, rtol=1e-7, atol=1e-10)
+    with pytest.raises(InvalidParameterError, match="material.friction"):
+        SurfaceParticleModel(0.0)
+
+
+def test_the_deck_points_move_as_the_planar_decks(reference_machine):
+    """The planar machine's steady poses written as six coordinates (x, 0, z, 0, −γ, 0): on the deck's
+    centre line the spatial deck's motion is the planar deck's, nothing across it, and gravity's
+    components are the planar slope's."""
+    machine = reference_machine.with_overrides({"deck.inclination": 0.1})
+    response = LinearModel(machine).response()
+    period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, machine.drive.angular_frequency, samples=32)
+    poses = np.column_stack([period.poses[:, 0], np.zeros(32), period.poses[:, 1], np.zeros(32), -period.poses[:, 2], np.zeros(32)])
+    positions = np.array([-0.4, -0.1, 0.3])
+    planar = deck_motion(machine, period, positions)
+    spatial = surface_harmonics(machine, poses, machine.drive.angular_frequency, np.column_stack([positions, np.zeros(3)]))
+    for ours, theirs in zip(spatial, planar):
+        h = theirs.harmonics
+        assert abs(ours.coefficients[0]) == pytest.approx(h.tangential_amplitude, rel=1e-12)
+        assert abs(ours.coefficients[2]) == pytest.approx(h.normal_amplitude, rel=1e-12)
+        assert np.angle(ours.coefficients[[0, 2]]) == pytest.approx([h.tangential_phase, h.normal_phase], abs=1e-10)
+        assert abs(ours.coefficients[1]) < 1e-15
+        assert ours.gravity == pytest.approx([-GRAVITY * math.sin(h.inclination), 0.0, -GRAVITY * math.cos(h.inclination)], abs=1e-12)
+        assert ours.throw_number == pytest.approx(h.throw_number, rel=1e-12)
+
+
+def test_the_cli():
+    completed = run("convey", "--machine", "hexapod", "--points", "2", "--across", "1", "--json")
+    assert completed.returncode == 0, completed.stderr
+    data = json.loads(completed.stdout)
+    assert data["method"] == "periodic" and len(data["points"]) == 2
+    assert set(data["points"][0]) >= {"position", "amplitude", "throw_number", "regime", "conveying_velocity"}
+    assert len(data["points"][0]["conveying_velocity"]) == 2 and len(data["mean_conveying_velocity"]) == 2
+    for argv, name in ((["--machine", "hexapod", "--plot", "x.png"], "--plot"), (["--across", "2"], "--across"),
+                       (["--machine", "hexapod", "--across", "0"], "--across")):
+        completed = run("convey", *argv)
+        assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, argv
