@@ -34,7 +34,7 @@ import numpy as np
 
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse
+from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse, principal_axes
 from pneuvib.linear.linear_model import LinearModel
 from pneuvib.machine.design_parameters import NAMES, nominal_vector
 from pneuvib.machine.parameters import Machine
@@ -305,17 +305,29 @@ class PeriodicOrbit:
             results += self._solve_chunk(designs[begin : begin + chunk], sensitivities)
         return results
 
-    def _solve_chunk(self, designs: np.ndarray, sensitivities: bool) -> list[PeriodicSteadyState]:
-        start, start_evaluations = clock.perf_counter(), self.dynamics.evaluations
-        n, m = self.state_size, self.samples
-        tolerance, limit = self.solver_options["abstol"], self.solver_options["max_iter"]
+    def _linear_guesses(self, designs: np.ndarray) -> np.ndarray:
+        """Each design's linear orbit at the collocation phases, y0 + Re(Y e^{iθ}) and w0 + Re(W e^{iθ})
+        (the unknowns x, one row per design): from one compiled :class:`~pneuvib.linear.linear_batch.LinearBatch`
+        where the compiled dynamics reach (linear springs, the ideal drive), else from the designs'
+        linear models solved together."""
         phases = np.exp(1j * self.theta)
+        if self.auxiliary_size == 0 and self.dynamics.law.gas is None:
+            from pneuvib.linear.linear_batch import LinearBatch
+
+            batch = LinearBatch(self.dynamics, designs)
+            return (batch.equilibrium[:, None, :] + np.real(phases[None, :, None] * batch.amplitudes[:, None, :])).reshape(len(designs), -1)
         x = []
         for response in (model.response() for model in LinearModel.for_designs(self.machine, designs, dynamics=self.dynamics)):
             orbit = response.equilibrium + np.real(np.outer(phases, response.amplitudes))
             pressures = response.auxiliary_mean + np.real(np.outer(phases, response.auxiliary_amplitudes))
             x.append(np.r_[orbit.ravel(), pressures.ravel()])
-        x = np.array(x)
+        return np.array(x)
+
+    def _solve_chunk(self, designs: np.ndarray, sensitivities: bool) -> list[PeriodicSteadyState]:
+        start, start_evaluations = clock.perf_counter(), self.dynamics.evaluations
+        n, m = self.state_size, self.samples
+        tolerance, limit = self.solver_options["abstol"], self.solver_options["max_iter"]
+        x = self._linear_guesses(designs)
         iterations = np.zeros(len(designs), dtype=int)
         active = np.arange(len(designs))
         values = np.zeros((len(designs), n + m * self.n_legs))
@@ -332,17 +344,20 @@ class PeriodicOrbit:
             active = chosen
         wall = (clock.perf_counter() - start) / len(designs)
         evaluations = (self.dynamics.evaluations - start_evaluations) // len(designs)
+        poses = x[:, : 3 * m].reshape(-1, m, 3)
+        harmonics = 2.0 / m * np.einsum("j,kjc->kc", np.exp(-1j * self.theta), poses[:, :, :2])  # c = (2/M) Σ y e^{−iθ}, as the ellipse Function's
+        amplitudes, angles = np.abs(harmonics), np.angle(harmonics)
+        axes = principal_axes(amplitudes[:, 0], angles[:, 0], amplitudes[:, 1], angles[:, 1])
         results = []
         for i, p in enumerate(designs):
             residual = float(np.max(np.abs(values[i, :n])))
             success = residual <= tolerance
             derivatives = (np.array(self._sensitivity(x[i], p)) if success and sensitivities
                            else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan))
-            poses = x[i, : 3 * m].reshape(m, 3)
-            harmonic = 2.0 / m * (np.exp(-1j * self.theta) @ poses[:, :2])  # c = (2/M) Σ y e^{−iθ}, as the ellipse Function's
-            ellipse = Ellipse.from_harmonics(abs(harmonic[0]), np.angle(harmonic[0]), abs(harmonic[1]), np.angle(harmonic[1]))
+            ellipse = Ellipse(xa=float(amplitudes[i, 0]), za=float(amplitudes[i, 1]), phase_x=float(angles[i, 0]), phase_z=float(angles[i, 1]),
+                              a=float(axes[0][i]), b=float(axes[1][i]), alpha=float(axes[2][i]))
             results.append(PeriodicSteadyState(
-                ellipse=ellipse, mean=poses[:, :2].mean(axis=0), samples=poses,
+                ellipse=ellipse, mean=poses[i, :, :2].mean(axis=0), samples=poses[i],
                 auxiliary=x[i, 3 * m :].reshape(m, self.auxiliary_size), state=x[i].copy(), parameters=p.copy(),
                 sensitivities=derivatives, strokes=values[i, n:].reshape(m, self.n_legs),
                 status="success" if success else "max_iter reached", success=success,
