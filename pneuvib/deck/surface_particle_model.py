@@ -114,11 +114,8 @@ class SurfaceParticleModel:
         h = harmonics
         period = 2.0 * math.pi / h.angular_frequency
         scale = max(float(np.max(np.abs(h.coefficients))) * h.angular_frequency, 1e-12)  # [m/s]
-        mode, t, position, w, gap, v = "stick", 0.0, np.zeros(2), np.zeros(2), 0.0, 0.0
-        if self._normal_force(h, 0.0) < 0.0:
-            mode = "flight"
-        elif np.linalg.norm(self._friction_needed(h, 0.0)) > self.mu * self._normal_force(h, 0.0):
-            mode = "slide"
+        t, position, w, gap, v = 0.0, np.zeros(2), np.zeros(2), 0.0, 0.0
+        mode = self._contact_mode(h, t, w, scale)
         boundaries, flight_time, flying = [], [], 0.0
         for index in range(1, self.max_periods + 1):
             end = index * period
