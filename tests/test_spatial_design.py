@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 import pytest
 
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
 from pneuvib.machine import load_machine
 from pneuvib.machine.design_parameters import NAMES, DesignParameters, with_design
 from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
@@ -41,13 +41,14 @@ def test_the_major_semi_axis_at_its_optimum(problem):
 
 def test_the_x_amplitude_within_the_strokes(problem):
     """Maximising xa: a leg's stroke reaches its limit at the optimum (the constraint binds), the orbit
-    solved on its own there has that xa and keeps every stroke within the limits."""
+    solved on its own there has that xa and keeps every stroke within the limits (the strokes from
+    the legs' vector loops, not the chart the constraint uses)."""
     machine = problem.machine
     result = problem.solve("xa")
     assert result.success and result.strokes_active and result.objective > result.nominal_objective
     steady = result.steady_state
     assert steady.cm_amplitude[0] == pytest.approx(result.objective, rel=1e-8)
-    strokes = np.asarray(problem.strokes(steady.period_poses().ravel())).ravel()
+    strokes = SpatialInverseKinematics(machine).strokes(steady.period_poses())
     limits = machine.stroke_limits
     assert limits.shortest - 1e-9 <= strokes.min() and strokes.max() <= limits.longest + 1e-9
     assert max(strokes.max() - limits.longest, limits.shortest - strokes.min()) > -1e-6

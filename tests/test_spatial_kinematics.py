@@ -107,11 +107,17 @@ def test_the_workspace_map(hexapod):
         kinematics.workspace_map(("x", "x"))
 
 
-def test_the_cli(hexapod):
-    completed = run("kinematics", "--machine", "hexapod", "--ellipse", "a=2.5e-3,b=0.5e-3", "--rotation-amplitude", "0.5,0,1", "--json")
+def test_the_cli(hexapod, tmp_path):
+    path = ["kinematics", "--machine", "hexapod", "--ellipse", "a=2.5e-3,b=0.5e-3", "--rotation-amplitude", "0.5,0,1"]
+    completed = run(*path, "--json")
     assert completed.returncode == 0, completed.stderr
     data = json.loads(completed.stdout)
     assert set(data["legs"]) == {leg.name for leg in hexapod.legs} and set(data["legs"]["leg1"]) == {"stroke", "velocity", "acceleration", "angle_x", "angle_y"}
+    completed = run(*path, "--csv", str(tmp_path / "legs.csv"))
+    assert completed.returncode == 0, completed.stderr
+    table = np.genfromtxt(tmp_path / "legs.csv", delimiter=",", names=True)
+    assert table["leg3_stroke_m"].max() == pytest.approx(data["legs"]["leg3"]["stroke"]["max"], rel=1e-12)
+    assert table["leg5_angle_y_rad"].min() == pytest.approx(data["legs"]["leg5"]["angle_y"]["min"], rel=1e-12)
     for argv, name in ((["--machine", "hexapod"], "--ellipse"), (["--normal", "0,1,0"], "--normal"),
                        (["--machine", "hexapod", "--ellipse", "a=1e-3,b=1e-3", "--tilt", "1"], "--tilt"),
                        (["--machine", "hexapod", "--ellipse", "a=0.03,b=0.01"], "stroke")):

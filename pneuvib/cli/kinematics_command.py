@@ -103,9 +103,13 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def write_csv(time: np.ndarray, legs, path: str) -> None:
-    """One row per sample: time [s], then stroke [m], angle [rad], velocity [m/s], acceleration [m/s²] per leg."""
-    fields = (("stroke", "m"), ("angle", "rad"), ("velocity", "m_s"), ("acceleration", "m_s2"))
+PLANAR_FIELDS = (("stroke", "m"), ("angle", "rad"), ("velocity", "m_s"), ("acceleration", "m_s2"))
+SPATIAL_FIELDS = (("stroke", "m"), ("velocity", "m_s"), ("acceleration", "m_s2"), ("angle_x", "rad"), ("angle_y", "rad"))
+
+
+def write_csv(time: np.ndarray, legs, path: str, fields: tuple = PLANAR_FIELDS) -> None:
+    """One row per sample: time [s], then each leg's ``fields`` (name, unit): by default stroke [m],
+    angle [rad], velocity [m/s], acceleration [m/s²] (a spatial machine's: ``SPATIAL_FIELDS``)."""
     header = ["time_s"] + [f"{leg.name}_{field}_{unit}" for leg in legs for field, unit in fields]
     columns = [time] + [getattr(leg, field) for leg in legs for field, _ in fields]
     with atomic_path(path) as temporary, open(temporary, "w", newline="") as stream:
@@ -170,13 +174,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     selected = [leg.name for leg in result.legs] if not args.legs else [name.strip() for name in args.legs.split(",")]
     legs = [result.leg(name) for name in selected]
     if args.csv:
-        fields = (("stroke", "m"), ("velocity", "m_s"), ("acceleration", "m_s2"))
-        header = ["time_s"] + [f"{leg.name}_{name}_{unit}" for leg in legs for name, unit in (*fields, ("angle_x", "rad"), ("angle_y", "rad"))]
-        columns = [motion.time] + [column for leg in legs for column in (*(getattr(leg, name) for name, _ in fields), *leg.angles.T)]
-        with atomic_path(args.csv) as temporary, open(temporary, "w", newline="") as stream:
-            writer = csv.writer(stream)
-            writer.writerow(header)
-            writer.writerows(np.column_stack(columns).tolist())
+        write_csv(motion.time, legs, args.csv, SPATIAL_FIELDS)
     if args.json:
         data = result.as_dict()
         data["legs"] = {leg.name: data["legs"][leg.name] for leg in legs}

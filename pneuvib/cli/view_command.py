@@ -116,6 +116,7 @@ def _spatial_playback(args, machine):
     """A spatial machine's steady state (the reduced time simulation where the compiled dynamics
     reach, else the full chain's), magnified in 3-D; its deck's particles are not drawn yet."""
     from pneuvib.cli.machine_options import check_spatial_layout
+    from pneuvib.forces.leg_force_law import compiles
     from pneuvib.model.spatial_machine_model import SpatialMachineModel
     from pneuvib.simulation.time_simulation import SimulationSettings
     from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
@@ -124,8 +125,7 @@ def _spatial_playback(args, machine):
     if args.source != "simulate":
         raise InvalidParameterError("--from", args.source, "simulate for a spatial machine (its kinematics and optimum views are to come)")
     check_spatial_layout(machine)
-    compiled = machine.supports.model == "linear" and machine.drive.model == "ideal"
-    steady = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiled else "full"))
+    steady = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiles(machine) else "full"))
     if args.particles:
         print("pneuvib: warning: --particles: the deck's particles are drawn on planar machines only so far", file=sys.stderr)
     model = SpatialMachineModel(machine)

@@ -22,6 +22,7 @@ import numpy as np
 from pneuvib.deck.particle_model import GRAVITY
 from pneuvib.deck.surface_particle_model import SurfaceConveying, SurfaceHarmonics, SurfaceParticleModel
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.machine.spatial_layout import attitudes
 
 
 @dataclass(frozen=True)
@@ -46,22 +47,18 @@ class SurfacePoint:
 
 def deck_frame(machine, mean_rotation: np.ndarray) -> np.ndarray:
     """The deck frame's axes (t₁, t₂, n) as the columns of a matrix, world frame, at the mean attitude."""
-    import pinocchio as pin
-
     beta = machine.deck.inclination
     mounted = np.array([[math.cos(beta), 0.0, -math.sin(beta)], [0.0, 1.0, 0.0], [math.sin(beta), 0.0, math.cos(beta)]])
-    return pin.exp3(np.asarray(mean_rotation, dtype=float)) @ mounted
+    return attitudes(np.r_[np.zeros(3), mean_rotation])[0] @ mounted
 
 
 def surface_harmonics(machine, poses: np.ndarray, angular_frequency: float, positions: np.ndarray) -> list[SurfaceHarmonics]:
     """The deck points' motion in the deck frame from the steady poses (n, 6) at uniform times over
     one period, at ``positions`` (k, 2) = (s, w) [m]."""
-    import pinocchio as pin
-
     poses, positions = np.asarray(poses, dtype=float), np.atleast_2d(np.asarray(positions, dtype=float))
     frame = deck_frame(machine, poses[:, 3:].mean(axis=0))
     beta, height = machine.deck.inclination, machine.deck_height
-    rotations = np.array([pin.exp3(vector) for vector in poses[:, 3:]])
+    rotations = attitudes(poses)
     phases = 2.0 * np.pi * np.arange(len(poses)) / len(poses)
     weights = 2.0 * np.exp(-1j * phases) / len(poses)  # c = (2/n) Σ y e^{−iθ}
     gravity = frame.T @ np.array([0.0, 0.0, -GRAVITY])

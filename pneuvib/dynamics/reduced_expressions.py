@@ -29,6 +29,11 @@ class CompiledFunctions:
     :class:`ReducedExpressions` takes)."""
 
     @functools.cached_property
+    def expressions(self) -> "ReducedExpressions":
+        """The machine's SX expressions (:class:`ReducedExpressions`), built once for every Function below."""
+        return ReducedExpressions(self)
+
+    @functools.cached_property
     def function(self) -> casadi.Function:
         """'machine_dynamics' (x [2n], t, p [5]) → ẋ [2n] (:func:`reduced_dynamics_function`)."""
         return reduced_dynamics_function(self)
@@ -39,8 +44,8 @@ class CompiledFunctions:
         Qᵀ (RNEA(q, v, Q ÿ + b) − τ) [N, N m] that the motion x, ÿ lacks, zero on a solution
         (:attr:`ReducedExpressions.inverse_residual`): no mass matrix to invert, so far smaller than
         :attr:`function` for collocation."""
-        e = ReducedExpressions(self)
-        return casadi.Function("reduced_inverse_dynamics", [e.state, e.trial, e.time, e.parameters], [e.inverse_residual],
+        e = self.expressions
+        return casadi.Function("reduced_inverse_dynamics", [e.state, e.trial, e.time, e.parameters], e.driven(e.inverse_residual),
                                ["x", "acceleration", "t", "p"], ["residual"])
 
     @functools.cached_property
@@ -76,16 +81,17 @@ class CompiledFunctions:
 def reduced_dynamics_function(dynamics) -> casadi.Function:
     """'machine_dynamics' (x [2n], t, p [5]) → ẋ [2n] of any machine's reduced dynamics (``dynamics``
     as for :class:`ReducedExpressions`)."""
-    expressions = ReducedExpressions(dynamics)
+    e = dynamics.expressions
     n = dynamics.coordinates
-    return casadi.Function("machine_dynamics", [expressions.state, expressions.time, expressions.parameters],
-                           [casadi.vertcat(expressions.state[n:], expressions.acceleration)], ["x", "t", "p"], ["xdot"])
+    return casadi.Function("machine_dynamics", [e.state, e.time, e.parameters], [casadi.vertcat(e.state[n:], *e.driven(e.acceleration))],
+                           ["x", "t", "p"], ["xdot"])
 
 
 class ReducedExpressions:
     """The reduced dynamics' SX expressions in n coordinates, of the symbols ``state`` (2n),
-    ``time``, ``parameters`` (5), ``waves`` (the actuators' drive waves, n_a; with ``free_waves``,
-    else sin(ωt − φ)) and the trial acceleration ``trial`` (n), on which only the base wrench depends;
+    ``time``, ``parameters`` (5), ``waves`` (the actuators' drive waves, n_a: :meth:`driven` sets
+    them to sin(ωt − φ)) and the trial acceleration ``trial`` (n), on which only the base wrench
+    and the inverse residual depend;
     with ``parametric``, also of ``machine_values``: the machine's own numbers (the chart's geometry,
     the tree's placements and inertias, the force law's constants), so that one expression serves
     every machine of a structure (``dynamics.structure``, :meth:`ReducedMachineDynamics.machine_values`;
@@ -107,7 +113,7 @@ class ReducedExpressions:
             the world origin) at the pose, rate and the trial acceleration (6,).
     """
 
-    def __init__(self, dynamics, *, free_waves: bool = False, parametric: bool = False):
+    def __init__(self, dynamics, *, parametric: bool = False):
         self.dynamics = dynamics
         n = dynamics.coordinates
         self.state, self.time, self.parameters = casadi.SX.sym("x", 2 * n), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
@@ -123,8 +129,7 @@ class ReducedExpressions:
         q, tangent, velocity, bias = dynamics.chart.expressions(pose, rate, chart) if parametric else dynamics.chart.expressions(pose, rate)
         self.strokes = casadi.vertcat(*(q[i] for i in dynamics.slide_q))
         stroke_rates = casadi.vertcat(*(velocity[i] for i in dynamics.slide_v))
-        forces = dynamics.law.symbolic_forces(self.strokes, stroke_rates, self.time, self.parameters, self.waves if free_waves else None,
-                                              constants)
+        forces = dynamics.law.symbolic_forces(self.strokes, stroke_rates, self.parameters, self.waves, constants)
         self.lags = casadi.vertcat(*dynamics.law.symbolic_lags(self.parameters, constants))
         tau = casadi.SX.zeros(dynamics.nv)
         for leg, slide in enumerate(dynamics.slide_v):
@@ -136,6 +141,11 @@ class ReducedExpressions:
         self.residual = casadi.substitute(residual, self.trial, casadi.SX.zeros(n))
         self.acceleration = -casadi.solve(self.reduced_mass, self.residual)
         self.base_wrench = base_wrench
+
+    def driven(self, *expressions) -> list:
+        """``expressions`` under the drive: each actuator's wave set to sin(ωt − φ) (ω = p[4], φ = ``lags``)."""
+        waves = casadi.sin(self.parameters[4] * self.time - self.lags)
+        return casadi.substitute(list(expressions), [self.waves], [waves])
 
 
 def rest_functions(dynamics, *, parametric: bool = False) -> tuple[casadi.Function, casadi.Function]:
@@ -154,7 +164,7 @@ def rest_functions(dynamics, *, parametric: bool = False) -> tuple[casadi.Functi
     Raises:
         InvalidParameterError: Gas springs or the chamber drive (see :meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`).
     """
-    e = ReducedExpressions(dynamics, free_waves=True, parametric=parametric)
+    e = ReducedExpressions(dynamics, parametric=True) if parametric else dynamics.expressions
     n = dynamics.coordinates
     pose = casadi.SX.sym("pose", n)
     symbols = [e.state, e.waves, e.trial, e.time]

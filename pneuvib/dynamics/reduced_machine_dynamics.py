@@ -34,7 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from pneuvib.dynamics.reduced_expressions import CompiledFunctions
-from pneuvib.forces.leg_force_law import LegForceLaw
+from pneuvib.forces.leg_force_law import LegForceLaw, compiles
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.layout import MachineLayout
 from pneuvib.machine.parameters import Machine
@@ -140,7 +140,7 @@ class ReducedMachineDynamics(CompiledFunctions):
         another force law's structure, or a law the compiled functions do not take)."""
         if machine is None:
             return np.concatenate([self.chart.geometry, self._tree.values(self.model), self.law.constants()])
-        if machine.supports.model != "linear" or machine.drive.model != "ideal":
+        if not compiles(machine):
             return None
         law = LegForceLaw(machine)
         if law.structure != self.law.structure:

@@ -207,16 +207,10 @@ def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None, founda
     platform's length, against ``SINGULAR_CONDITION``), the resonance margin from the six undamped
     modes (``modes``: the linear model's :class:`~pneuvib.linear.linear_model.Modes`; None computes
     them) and, with ``foundation``, the loads on the foundation (:func:`spatial_foundation_loads`)."""
-    import pinocchio as pin
-
     from pneuvib.machine.spatial_layout import SpatialLayout, condition_numbers, leg_rate_rows
 
     layout = SpatialLayout.from_machine(machine)
-    base = np.array([leg.base_pivot_in_world for leg in layout.legs])
-    pivot = np.array([leg.platform_pivot_in_platform for leg in layout.legs])
-    rotations = np.array([pin.exp3(np.asarray(pose[3:], dtype=float)) for pose in poses])
-    arms = np.einsum("nij,lj->nli", rotations, pivot)  # R P, (n, legs, 3)
-    loops = poses[:, None, :3] + arms - base
+    loops, arms, rotations = layout.loops(poses)
     lengths = np.linalg.norm(loops, axis=2)
     strokes = lengths - np.array([leg.reference_length for leg in layout.legs])
     plate = machine.platform

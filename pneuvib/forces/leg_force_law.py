@@ -43,6 +43,12 @@ from pneuvib.pneumatics.gas_spring import GasSpring, charged_stiffnesses
 CHAMBER_STEPS = {"pressure": 1.0, "stroke": 1e-7, "rate": 1e-6, "ideal": 1e-3}  # central-difference steps [Pa, m, m/s, N]
 
 
+def compiles(machine) -> bool:
+    """Whether the machine's legs are within the compiled force law's reach
+    (:meth:`LegForceLaw.symbolic_forces`): linear springs and the ideal drive."""
+    return machine.supports.model == "linear" and machine.drive.model == "ideal"
+
+
 @dataclass(frozen=True)
 class LawSamples:
     """One output of the force law at m samples and its derivatives (n legs, n_a actuators, a
@@ -210,13 +216,13 @@ class LegForceLaw:
         and its own phase [rad]."""
         return np.concatenate([self.preload, self.fixed_stiffness[~self.free], self.own_amplitude, self.own_phase])
 
-    def symbolic_forces(self, strokes, rates, time, p, waves=None, constants=None):
+    def symbolic_forces(self, strokes, rates, p, waves, constants=None):
         """:meth:`forces` as CasADi expressions, for the compiled reduced dynamics: strokes and stroke
-        rates (n,) [m, m/s], time [s] and p (5,) symbols or numbers; the linear springs and the
-        ideal drive (the gas spring's volumes and the chamber's valve are numerical only). ``waves``
-        (n_a,) replace the actuators' drive waves sin(ωt − φ) (0 for the mean force alone).
-        ``constants`` (a symbol shaped as :meth:`constants`) replace this law's own numbers, so that
-        one expression serves every law of its :attr:`structure`.
+        rates (n,) [m, m/s] and p (5,) symbols or numbers, and the actuators' drive waves (n_a,),
+        sin(ωt − φ) with φ from :meth:`symbolic_lags` (0 for the mean force alone); the linear
+        springs and the ideal drive (the gas spring's volumes and the chamber's valve are numerical
+        only). ``constants`` (a symbol shaped as :meth:`constants`) replace this law's own numbers,
+        so that one expression serves every law of its :attr:`structure`.
 
         Raises:
             InvalidParameterError: Gas springs or the chamber drive.
@@ -229,16 +235,15 @@ class LegForceLaw:
         if self.chamber is not None:
             raise InvalidParameterError("drive.model", "chamber", "'ideal' for the compiled dynamics (the full chain's time "
                                         "simulation takes the chamber drive)")
-        force_amplitude, phase_offset, stiffness, damping, omega = (p[i] for i in range(5))
-        preload, fixed, own_amplitude, own_phase = self._constant_parts(self.constants().tolist() if constants is None else constants)
+        force_amplitude, _, stiffness, damping, _ = (p[i] for i in range(5))
+        preload, fixed, own_amplitude, _ = self._constant_parts(self.constants().tolist() if constants is None else constants)
         forces, fixed = [], iter(fixed)
         for i in range(self.n_legs):
             spring = stiffness if self.free[i] else next(fixed)
             forces.append(preload[i] - spring * strokes[i] - damping * rates[i])
         for j, i in enumerate(self.actuators):
             amplitude = force_amplitude * float(self.follows[j]) + own_amplitude[j]
-            wave = casadi.sin(omega * time - phase_offset * float(self.lag[j]) - own_phase[j]) if waves is None else waves[j]
-            forces[i] = forces[i] + amplitude * (wave + 1.0)
+            forces[i] = forces[i] + amplitude * (waves[j] + 1.0)
         return casadi.vertcat(*forces)
 
     def symbolic_lags(self, p, constants=None) -> list:

@@ -42,10 +42,19 @@ class SpatialLegMotion(LegTravel):
     angles: np.ndarray
     angular_velocity: np.ndarray
 
+    @property
+    def angle_x(self) -> np.ndarray:
+        """The universal joint's first angle, about the leg frame's x [rad], shape (n,)."""
+        return self.angles[:, 0]
+
+    @property
+    def angle_y(self) -> np.ndarray:
+        """Its second angle, about the leg frame's y [rad], shape (n,)."""
+        return self.angles[:, 1]
+
     def extremes(self) -> dict:
         """{"stroke", "velocity", "acceleration", "angle_x", "angle_y"} → {"min", "max"} (SI, rad)."""
-        return self._ranges((("stroke", self.stroke), ("velocity", self.velocity), ("acceleration", self.acceleration),
-                             ("angle_x", self.angles[:, 0]), ("angle_y", self.angles[:, 1])))
+        return self._ranges((name, getattr(self, name)) for name in ("stroke", "velocity", "acceleration", "angle_x", "angle_y"))
 
 
 @dataclass(frozen=True)
@@ -88,29 +97,17 @@ class SpatialInverseKinematics:
         self.angle_v = np.array([[first.idx_v, second.idx_v] for first, second, _ in joints])
         self.slide_q = np.array([slide.idx_q for _, _, slide in joints])
         self.slide_v = np.array([slide.idx_v for _, _, slide in joints])
-        layout = self.machine_model.layout
-        self.base = np.array([leg.base_pivot_in_world for leg in layout.legs])
-        self.pivot = np.array([leg.platform_pivot_in_platform for leg in layout.legs])
-        self.reference_length = np.array([leg.reference_length for leg in layout.legs])
+        self.reference_length = np.array([leg.reference_length for leg in self.machine_model.layout.legs])
         self.characteristic_length = machine.platform.length / 2.0  # [m], scales the rotation columns
 
     def condition(self, poses: np.ndarray) -> np.ndarray:
         """The leg-rate Jacobian's condition number at poses (n, 6), shape (n,); inf where singular."""
-        loops, arms = self._loops(np.atleast_2d(poses))
+        loops, arms, _ = self.machine_model.layout.loops(poses)
         return condition_numbers(leg_rate_rows(loops, arms), self.characteristic_length)
 
     def strokes(self, poses: np.ndarray) -> np.ndarray:
         """Each leg's stroke |r + R P − B| − L0 at poses (n, 6) [m], shape (n, legs)."""
-        loops, _ = self._loops(np.atleast_2d(poses))
-        return np.linalg.norm(loops, axis=2) - self.reference_length
-
-    def _loops(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(base pivot → platform pivot, platform arm R P), world axes, shapes (n, legs, 3)."""
-        import pinocchio as pin
-
-        rotations = np.array([pin.exp3(np.asarray(vector, dtype=float)) for vector in poses[:, 3:]])
-        arms = np.einsum("nij,lj->nli", rotations, self.pivot)
-        return poses[:, None, :3] + arms - self.base, arms
+        return np.linalg.norm(self.machine_model.layout.loops(poses)[0], axis=2) - self.reference_length
 
     def solve(self, motion: SpatialPlatformMotion, *, check_limits: bool = True) -> KinematicsResult:
         """Every leg's motion over ``motion``.

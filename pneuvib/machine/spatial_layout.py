@@ -49,6 +49,16 @@ class SpatialLayout:
     platform: RigidBody
     legs: tuple[SpatialLegLayout, ...]
 
+    def loops(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """At platform poses (n, 6) (the CM [m], world frame z up, and the attitude's rotation vector
+        [rad]): each leg's vector base pivot → platform pivot r + R P − B and its platform arm R P
+        (world axes), shapes (n, legs, 3), and the attitudes R, shape (n, 3, 3)."""
+        poses = np.atleast_2d(np.asarray(poses, dtype=float))
+        rotations = attitudes(poses)
+        pivots = np.array([leg.platform_pivot_in_platform for leg in self.legs])
+        arms = np.einsum("nij,lj->nli", rotations, pivots)
+        return poses[:, None, :3] + arms - np.array([leg.base_pivot_in_world for leg in self.legs]), arms, rotations
+
     @classmethod
     def from_machine(cls, machine: SpatialMachine) -> "SpatialLayout":
         platform = machine.platform
@@ -69,6 +79,13 @@ def _leg_layout(machine: SpatialMachine, leg: SpatialLeg) -> SpatialLegLayout:
     return SpatialLegLayout(leg=leg, base_pivot_in_world=np.array(leg.base), platform_pivot_in_platform=np.array(leg.platform),
                             orientation=np.column_stack([first, second, direction]), reference_length=length,
                             **leg_bodies(length, leg.bore, machine.leg_masses))
+
+
+def attitudes(poses: np.ndarray) -> np.ndarray:
+    """The rotation R = exp([r]×) of each pose's rotation vector r, poses (n, 6), shape (n, 3, 3)."""
+    import pinocchio as pin
+
+    return np.array([pin.exp3(np.asarray(vector, dtype=float)) for vector in np.atleast_2d(poses)[:, 3:]]).reshape(-1, 3, 3)
 
 
 def leg_rate_jacobians(base: np.ndarray, pivot: np.ndarray, pivot_height: float) -> np.ndarray:

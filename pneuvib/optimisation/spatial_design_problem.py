@@ -124,7 +124,7 @@ class SpatialDesignProblem:
                                         ["residual"])
         self.strokes = casadi.Function("spatial_strokes", [poses], [self._strokes(poses)], ["Y"], ["strokes"])
         self.amplitudes = casadi.Function("cm_amplitudes", [poses], [self._objectives(poses)], ["Y"], ["xa_ya_za_a"])
-        self._unknowns, self._scaled, self._design = casadi.vertcat(poses, scaled), scaled, design
+        self._poses, self._unknowns, self._design = poses, casadi.vertcat(poses, scaled), design
 
     def _strokes(self, poses):
         """Every leg's stroke at every phase [m], phase-major (MX)."""
@@ -163,7 +163,7 @@ class SpatialDesignProblem:
 
             raise PeriodicOrbitError(orbit.iterations, orbit.residual, orbit.status)
         nominal_value = float(self.amplitudes(orbit.poses.ravel())[which])
-        poses = self._unknowns[: -len(self.indices)]
+        poses = self._poses
         limits = self.machine.stroke_limits
         count = self.collocation.samples * len(self.machine.legs)
         problem = {"x": self._unknowns, "f": -self.amplitudes(poses)[which] / nominal_value,

@@ -35,6 +35,7 @@ import numpy as np
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse, principal_axes
+from pneuvib.forces.leg_force_law import compiles
 from pneuvib.linear.linear_model import LinearModel
 from pneuvib.machine.design_parameters import NAMES, nominal_vector
 from pneuvib.machine.parameters import Machine
@@ -311,7 +312,7 @@ class PeriodicOrbit:
         where the compiled dynamics reach (linear springs, the ideal drive), else from the designs'
         linear models solved together."""
         phases = np.exp(1j * self.theta)
-        if self.auxiliary_size == 0 and self.dynamics.law.gas is None:
+        if compiles(self.machine):
             from pneuvib.linear.linear_batch import LinearBatch
 
             batch = LinearBatch(self.dynamics, designs)

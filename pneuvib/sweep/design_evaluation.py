@@ -99,11 +99,12 @@ def _linear_batch_columns(points: list[tuple[str, dict]], evaluator, *, base=Non
     None when the chunk does not qualify or a design fails (the design-by-design route then says which)."""
     from pneuvib.exceptions import PneuvibError
     from pneuvib.feasibility.feasibility_report import feasibility_columns, harmonic_foundation_loads
+    from pneuvib.forces.leg_force_law import compiles
     from pneuvib.linear.linear_batch import LinearBatch
     from pneuvib.machine.design_parameters import design_vectors, geometry_of, nominal_vector
 
     first = base if base is not None else machines[0] if machines else None
-    if isinstance(first, PneuvibError) or first is None or first.supports.model != "linear" or first.drive.model != "ideal":
+    if isinstance(first, PneuvibError) or first is None or not compiles(first):
         return None
     try:
         dynamics = evaluator.reduced_dynamics(geometry_of(first))
