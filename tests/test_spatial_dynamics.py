@@ -130,16 +130,22 @@ def test_the_spatial_routes_of_the_cli():
 
 
 def test_the_shipped_hexapod_is_its_search_result_and_meets_what_it_says():
-    """reference_hexapod.toml is what reference_hexapod_data() gives (a generated file kept up to
-    date), and by the full linear model it meets the aims its header says it meets, misses the two it
-    says it misses, keeps 10 % from the drive's frequency, and moves in 3-D."""
+    """reference_hexapod.toml is, but for its pivots, what hexapod_structure() gives (a generated
+    file kept up to date), and by the full linear model its pivots meet the aims its header says they
+    meet, miss the two it says they miss, keep 10 % from the drive's frequency, and move in 3-D. (The
+    pivots themselves came from the seeded layout search, whose Powell refinement differs between
+    processors in round-off: they are checked by their figures, not against a rerun.)"""
     import tomllib
 
     from pneuvib.machine.machine_file import machine_from_dict, shipped_machine_path
-    from pneuvib.optimisation.spatial_layout_search import check_layout, reference_hexapod_data
+    from pneuvib.optimisation.spatial_layout_search import check_layout, hexapod_structure
 
     shipped = tomllib.loads(shipped_machine_path("hexapod").read_text(encoding="utf-8"))
-    assert shipped == reference_hexapod_data(), "regenerate pneuvib/machine/reference_hexapod.toml from reference_hexapod_data()"
+    structure = hexapod_structure()
+    without_pivots = [{k: v for k, v in leg.items() if k not in ("base", "platform")} for leg in shipped["legs"]]
+    assert without_pivots == [{k: v for k, v in leg.items() if k not in ("base", "platform")} for leg in structure["legs"]]
+    assert {k: v for k, v in shipped.items() if k != "legs"} == {k: v for k, v in structure.items() if k != "legs"}, \
+        "regenerate pneuvib/machine/reference_hexapod.toml from reference_hexapod_data()"
     machine = machine_from_dict(shipped)
     candidate = check_layout(machine)
     assert set(candidate.misses) == {"frequency", "tilt"}

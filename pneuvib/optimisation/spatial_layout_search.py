@@ -290,10 +290,27 @@ HEXAPOD_SEARCH = {"samples": 20000, "verify": 12, "refine": 8, "seed": 1}
 
 
 def reference_hexapod_data() -> dict:
-    """The spatial reference machine's file data: the planar reference machine's platform, base,
-    pivot height, bores, leg masses, springs, dampers and drive on six spatial legs (four supports,
-    two actuators, lead and lag), its pivots from :func:`search_layouts` with ``HEXAPOD_SEARCH``."""
-    from pneuvib.machine.machine_file import machine_data, machine_from_dict
+    """The spatial reference machine's file data: :func:`hexapod_structure` with its pivots from
+    :func:`search_layouts` with ``HEXAPOD_SEARCH``.
+
+    The search's Powell refinement follows round-off on a nonsmooth shortfall, so the pivots it
+    returns differ from one processor to another (an AMD EPYC gives another layout than the one
+    shipped); the shipped file keeps the layout it was written with, whose figures its header states.
+    """
+    from pneuvib.machine.machine_file import machine_from_dict
+
+    data = hexapod_structure()
+    best = search_layouts(machine_from_dict(data), **HEXAPOD_SEARCH)[0]
+    for entry, leg in zip(data["legs"], best.machine.legs):
+        entry["base"], entry["platform"] = list(leg.base), list(leg.platform)
+    return data
+
+
+def hexapod_structure() -> dict:
+    """The spatial reference machine's file data but its pivots (placeholders): the planar reference
+    machine's platform, base, pivot height, bores, leg masses, springs, dampers and drive on six
+    spatial legs (four supports, two actuators, lead and lag)."""
+    from pneuvib.machine.machine_file import machine_data
 
     planar = machine_data()
     data = {"mobility": "spatial", **{key: planar[key] for key in ("platform", "base", "geometry", "leg_masses", "supports")},
@@ -301,7 +318,4 @@ def reference_hexapod_data() -> dict:
     data["legs"] = [{"name": leg["name"], "base": [0.0, 0.0, 0.0], "platform": [0.05 * (i + 1), 0.0, 0.0], "bore": leg["bore"],
                      **({"actuator": leg["actuator"]} if "actuator" in leg else {})}
                     for i, leg in enumerate(sorted(planar["legs"], key=lambda leg: leg["name"]))]
-    best = search_layouts(machine_from_dict(data), **HEXAPOD_SEARCH)[0]
-    for entry, leg in zip(data["legs"], best.machine.legs):
-        entry["base"], entry["platform"] = list(leg.base), list(leg.platform)
     return data
