@@ -10,24 +10,31 @@ The data flow, one subpackage per stage (imports only point down it):
     sweep → plotting, viewer, export and cli. ``ellipse`` holds the value
     types every stage may import.
 
-Coordinates everywhere: world frame z up; the mechanism moves in the vertical
-x–z plane (the paper's Oy is our z). Units are SI.
+Coordinates everywhere: world frame z up, SI units. A planar machine's
+platform moves in the vertical x–z plane (the paper's Oy is our z); a spatial
+machine's in all six directions.
 
-``import pneuvib`` stays light (no Pinocchio, CasADi or meshcat): the
-simulation entry points load on first use.
+``import pneuvib`` imports nothing heavy (not even numpy): each name below
+loads on first use, so that the command line can catch an interrupt from its
+first moment.
 """
-
-from pneuvib.exceptions import PneuvibError
-from pneuvib.machine import Machine, load_machine
 
 __version__ = "0.2.0"
 
-__all__ = ["Machine", "PneuvibError", "SteadyState", "load_machine", "simulate_machine", "__version__"]
+_LAZY = {
+    "Machine": "pneuvib.machine",
+    "load_machine": "pneuvib.machine",
+    "PneuvibError": "pneuvib.exceptions",
+    "SteadyState": "pneuvib.steady_state.time_domain",
+    "simulate_machine": "pneuvib.steady_state.time_domain",
+}
+
+__all__ = [*_LAZY, "__version__"]
 
 
 def __getattr__(name: str):
-    if name in ("SteadyState", "simulate_machine"):
-        from pneuvib.steady_state import time_domain
+    if name in _LAZY:
+        import importlib
 
-        return getattr(time_domain, name)
+        return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'pneuvib' has no attribute {name!r}")

@@ -12,10 +12,42 @@ from typing import Any, Iterable
 
 
 class PneuvibError(Exception):
-    """Base class of all pneuvib errors."""
+    """Base class of all pneuvib errors.
+
+    Each error belongs to one of the kinds that callers tell apart, and the command
+    line exits with that kind's code: :class:`InputError` (bad input, 2),
+    :class:`HardwareLimitError` (the hardware cannot deliver what was asked, 2),
+    :class:`ComputationError` (a computation that failed: no convergence, an
+    unreachable pose, 1) and :class:`OutputError` (a result cannot be written, 2).
+    An interrupt is :class:`pneuvib.interruption.Interrupted` (a KeyboardInterrupt).
+
+    Attributes:
+        exit_code: The command line's exit code for this kind of error.
+    """
+
+    exit_code = 1
 
 
-class MachineFileError(PneuvibError):
+class InputError(PneuvibError):
+    """Bad input: a machine file, a key or a value that is not allowed (exit code 2)."""
+
+    exit_code = 2
+
+
+class HardwareLimitError(PneuvibError):
+    """What was asked lies beyond what the hardware can deliver: a stroke, a pressure, a
+    singular pose, a violated feasibility item under ``--strict`` (exit code 2)."""
+
+    exit_code = 2
+
+
+class ComputationError(PneuvibError):
+    """A computation that failed: no convergence, no equilibrium, an unreachable pose (exit code 1)."""
+
+    exit_code = 1
+
+
+class MachineFileError(InputError):
     """A machine file cannot be read or parsed.
 
     Attributes:
@@ -29,7 +61,7 @@ class MachineFileError(PneuvibError):
         super().__init__(f"cannot read machine file '{path}': {reason}")
 
 
-class InvalidParameterError(PneuvibError):
+class InvalidParameterError(InputError):
     """A machine parameter has a value outside what is allowed.
 
     Attributes:
@@ -45,7 +77,7 @@ class InvalidParameterError(PneuvibError):
         super().__init__(f"{key} = {value!r} is not allowed: expected {allowed}")
 
 
-class MissingKeyError(PneuvibError):
+class MissingKeyError(InputError):
     """A required machine parameter is missing.
 
     Attributes:
@@ -57,7 +89,7 @@ class MissingKeyError(PneuvibError):
         super().__init__(f"missing required key '{key}'")
 
 
-class UnknownKeyError(PneuvibError):
+class UnknownKeyError(InputError):
     """A key does not name any machine parameter.
 
     Attributes:
@@ -73,7 +105,7 @@ class UnknownKeyError(PneuvibError):
         )
 
 
-class OverrideSyntaxError(PneuvibError):
+class OverrideSyntaxError(InputError):
     """An override is not of the form ``KEY=VALUE``.
 
     Attributes:
@@ -88,7 +120,7 @@ class OverrideSyntaxError(PneuvibError):
         )
 
 
-class ClosureError(PneuvibError):
+class ClosureError(InputError):
     """A loop closure in a URDF cannot be turned into a constraint.
 
     Attributes:
@@ -102,7 +134,7 @@ class ClosureError(PneuvibError):
         super().__init__(f"loop closure '{closure}': {reason}")
 
 
-class AssemblyError(PneuvibError):
+class AssemblyError(ComputationError):
     """The loop closures cannot be satisfied from the given configuration.
 
     Attributes:
@@ -119,38 +151,54 @@ class AssemblyError(PneuvibError):
         )
 
 
-class SteadyStateNotReachedError(PneuvibError):
+class SteadyStateNotReachedError(ComputationError):
     """The time simulation did not become periodic within the allowed periods.
 
     Attributes:
         periods: Periods simulated.
         change: Last period-to-period change of the CM path, relative to its size.
         tolerance: The tolerance that was asked for.
-        stalled: The change had stopped falling: the simulation's accuracy floor, which
-            more periods do not pass.
+        stalled: The change had stopped falling.
+        cause: Why, as far as the linear model tells (:data:`STEADY_STATE_CAUSES`): "unstable" (a
+            mode grows), "undamped" (a mode that does not decay), "slow_transient" (the slowest mode
+            decays over more periods than were allowed), "step" (the integration step is too long for
+            the machine's fastest mode), "floor" (the change stalled at the simulation's accuracy
+            floor) or "periods" (more periods would do).
+        detail: The figures behind ``cause``, one sentence.
     """
 
-    def __init__(self, periods: int, change: float, tolerance: float, stalled: bool = False):
+    def __init__(self, periods: int, change: float, tolerance: float, stalled: bool = False, cause: str = "", detail: str = ""):
         self.periods = periods
         self.change = change
         self.tolerance = tolerance
         self.stalled = stalled
-        if stalled:
-            advice = (
-                "the change has stopped falling: that is the time simulation's accuracy floor here (its closure-drift "
-                "projection); ask for a --tolerance above it, use more --steps-per-period, or use --method periodic, "
-                "which solves the periodic orbit directly"
-            )
-        else:
-            advice = "allow more periods (--periods)"
+        self.cause = cause or ("floor" if stalled else "periods")
+        self.detail = detail
+        advice = {
+            "unstable": "the machine is unstable: its motion grows away from the equilibrium, so it has no steady state "
+                        "(see pneuvib modes); stiffen the supports or change the layout",
+            "undamped": "the machine is undamped or nearly so: its transient does not die out, so no simulation from rest "
+                        "becomes periodic; use --method periodic, which solves the periodic orbit directly",
+            "slow_transient": "the transient dies out too slowly for the periods allowed: use --method periodic, which solves "
+                              "the periodic orbit directly, or allow more --periods",
+            "step": "the integration step is too long for the machine's fastest mode: use more --steps-per-period, or "
+                    "--method periodic",
+            "floor": "the change has stopped falling: that is the time simulation's accuracy floor here (its closure-drift "
+                     "projection); ask for a --tolerance above it, use more --steps-per-period, or use --method periodic, "
+                     "which solves the periodic orbit directly",
+            "periods": "allow more periods (--periods), or use --method periodic",
+        }[self.cause]
         super().__init__(
             f"no steady state after {periods} periods: the CM path still changes by "
-            f"{change:.2e} (relative) per period, tolerance {tolerance:.1e}; {advice}"
+            f"{change:.2e} (relative) per period, tolerance {tolerance:.1e}; " + (f"{detail}; " if detail else "") + advice
         )
 
 
+STEADY_STATE_CAUSES = ("unstable", "undamped", "slow_transient", "step", "floor", "periods")
+
+
 class OutputError(PneuvibError):
-    """A result file cannot be written.
+    """A result file cannot be written, or an input file read (exit code 2).
 
     Attributes:
         path: The file asked for.
@@ -162,8 +210,43 @@ class OutputError(PneuvibError):
         self.reason = reason
         super().__init__(f"cannot write '{path}': {reason}")
 
+    exit_code = 2
 
-class BackendNotInstalledError(PneuvibError):
+
+class InputFileError(InputError):
+    """An input file or folder (other than a machine file) cannot be read.
+
+    Attributes:
+        path: The path given.
+        reason: What went wrong.
+    """
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot read '{path}': {reason}")
+
+
+class UnstableEquilibriumError(HardwareLimitError):
+    """The machine's static equilibrium is unstable: it has no steady state about it to report.
+
+    Attributes:
+        growth_rates: Re λ of each growing mode of the linearised machine [1/s], descending.
+        what: What was refused, e.g. "the linear steady state".
+    """
+
+    def __init__(self, growth_rates, what: str = "steady state"):
+        self.growth_rates = tuple(float(r) for r in growth_rates)
+        self.what = what
+        rates = ", ".join(f"exp({rate:+.3g} t)" for rate in self.growth_rates)
+        super().__init__(
+            f"the machine's static equilibrium is unstable ({len(self.growth_rates)} growing mode(s): {rates}), so it has "
+            f"no {what} about it: the supports may be too soft for the load they carry (the platform's weight and the mean drive force) "
+            "(see pneuvib modes); stiffen supports.stiffness or change the layout"
+        )
+
+
+class BackendNotInstalledError(InputError):
     """An optional backend is not installed.
 
     Attributes:
@@ -177,7 +260,7 @@ class BackendNotInstalledError(PneuvibError):
         super().__init__(f"this needs the optional package '{package}': {hint}")
 
 
-class StrokeLimitError(PneuvibError):
+class StrokeLimitError(HardwareLimitError):
     """A prescribed motion drives a leg past its stroke limits.
 
     Attributes:
@@ -201,7 +284,7 @@ class StrokeLimitError(PneuvibError):
         )
 
 
-class SingularPoseError(PneuvibError):
+class SingularPoseError(HardwareLimitError):
     """A prescribed motion reaches a singular pose of the mechanism.
 
     Attributes:
@@ -218,7 +301,7 @@ class SingularPoseError(PneuvibError):
         )
 
 
-class PressureRangeError(PneuvibError):
+class PressureRangeError(HardwareLimitError):
     """A pressure, or the stiffness it would take, is outside what the cylinder allows.
 
     Attributes:
@@ -239,7 +322,7 @@ class PressureRangeError(PneuvibError):
         )
 
 
-class SweepSpecificationError(PneuvibError):
+class SweepSpecificationError(InputError):
     """A sweep's grid or sampling is malformed.
 
     Attributes:
@@ -253,7 +336,7 @@ class SweepSpecificationError(PneuvibError):
         super().__init__(f"sweep grid '{item}': {reason}")
 
 
-class SweepMismatchError(PneuvibError):
+class SweepMismatchError(InputError):
     """A sweep cannot add to an existing dataset: its definition differs from the one stored.
 
     Attributes:
@@ -294,7 +377,7 @@ class RunInterruptedError(PneuvibError):
         return 128 + self.signal_number
 
 
-class InfeasibleError(PneuvibError):
+class InfeasibleError(HardwareLimitError):
     """A result the hardware cannot deliver, refused under ``--strict``.
 
     Attributes:
@@ -306,7 +389,7 @@ class InfeasibleError(PneuvibError):
         super().__init__("the hardware cannot do this (--strict): " + "; ".join(self.violations))
 
 
-class NumericalFailureError(PneuvibError):
+class NumericalFailureError(ComputationError):
     """A computation broke down numerically (overflow, a singular matrix, a non-finite result).
 
     Attributes:
@@ -320,7 +403,7 @@ class NumericalFailureError(PneuvibError):
         super().__init__(f"{what} failed numerically ({reason}); {hint}")
 
 
-class StaticEquilibriumError(PneuvibError):
+class StaticEquilibriumError(ComputationError):
     """Newton's method found no static equilibrium under gravity and the mean drive.
 
     Attributes:
@@ -337,7 +420,7 @@ class StaticEquilibriumError(PneuvibError):
         )
 
 
-class PeriodicOrbitError(PneuvibError):
+class PeriodicOrbitError(ComputationError):
     """Newton's method did not converge on the periodic orbit.
 
     Attributes:
@@ -355,7 +438,7 @@ class PeriodicOrbitError(PneuvibError):
         )
 
 
-class OptimisationError(PneuvibError):
+class OptimisationError(ComputationError):
     """IPOPT did not converge on a design problem; its last iterate was reported.
 
     Attributes:
@@ -371,7 +454,7 @@ class OptimisationError(PneuvibError):
         )
 
 
-class UnreachablePoseError(PneuvibError):
+class UnreachablePoseError(ComputationError):
     """No charge of the supports holds the platform at the asked pose.
 
     Attributes:

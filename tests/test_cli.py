@@ -3,16 +3,11 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
+from command_line import run, run_process  # noqa: F401 - run is imported from here by the other tests
 from pneuvib.cli.main import main
-
-
-def run(*argv):
-    return subprocess.run([sys.executable, "-m", "pneuvib.cli.main", *argv], capture_output=True, text=True, timeout=300)
 
 
 def test_simulate_json_and_plot(tmp_path, capsys):
@@ -41,7 +36,6 @@ def test_simulate_summary(capsys):
         (["simulate", "--set", "supports.stifness=1"], "supports.stiffness"),
         (["simulate", "--set", "leg_masses.piston"], "KEY=VALUE"),
         (["simulate", "--machine", "/nonexistent/machine.toml"], "/nonexistent/machine.toml"),
-        (["simulate", "--periods", "2"], "no steady state"),
         (["simulate", "--periods", "x"], "invalid int value"),
         (["simulate", "--plot", "/nonexistent/dir/cm.png"], "does not exist"),
         (["simulate", "--steps-per-period", "4"], "--steps-per-period"),
@@ -59,6 +53,17 @@ def test_bad_input_exits_2_without_traceback(argv, fragment):
     assert "Traceback" not in completed.stderr
 
 
+def test_a_failed_computation_exits_1_and_bad_input_2_in_a_new_process():
+    """The one subprocess check of the exit codes (the rest run in-process through main): no
+    traceback, one line; a computation that fails (no steady state in 2 periods) exits 1, bad input 2."""
+    failed = run_process("simulate", "--periods", "2")
+    assert failed.returncode == 1 and "no steady state" in failed.stderr, failed.stderr
+    bad = run_process("simulate", "--set", "supports.stiffness=-1")
+    assert bad.returncode == 2 and "supports.stiffness" in bad.stderr
+    for completed in (failed, bad):
+        assert "Traceback" not in completed.stderr and len(completed.stderr.strip().splitlines()) == 1, completed.stderr
+
+
 def test_urdf_command_writes_the_file(tmp_path):
     out = tmp_path / "machine.urdf"
     assert main(["urdf", "--set", "legs.leg1.bore=0.03", "--out", str(out)]) == 0
@@ -74,7 +79,7 @@ def test_few_steps_per_period_warn_with_the_error_they_leave():
 
 def test_a_tolerance_below_the_floor_stops_early_and_points_to_the_periodic_method():
     completed = run("simulate", "--tolerance", "1e-10")
-    assert completed.returncode == 2 and "Traceback" not in completed.stderr
+    assert completed.returncode == 1 and "Traceback" not in completed.stderr
     assert "floor" in completed.stderr and "--method periodic" in completed.stderr
     periods = int(completed.stderr.split("after ")[1].split(" periods")[0])
     assert periods < 60  # not the 200 it ran before
@@ -87,6 +92,6 @@ def test_values_that_look_like_options_are_accepted():
 
 
 def test_urdf_default_path_outside_the_repository(tmp_path):
-    completed = subprocess.run([sys.executable, "-m", "pneuvib.cli.main", "urdf"], capture_output=True, text=True, cwd=tmp_path)
+    completed = run_process("urdf", cwd=tmp_path)
     assert completed.returncode == 0, completed.stderr
     assert "drake:ball_constraint" in (tmp_path / "urdf" / "pneuvib_planar.urdf").read_text()

@@ -27,10 +27,18 @@ def test_ci_runs_the_readme_test_command():
     assert test_command.strip() in CI
 
 
-def test_the_python_api_example_runs(tmp_path, monkeypatch):
-    """The README's API section, as a user would paste it (its sweep writes into a scratch folder)."""
+def test_the_python_api_example_runs_as_a_script(tmp_path):
+    """The README's API section saved as a script and run as one, as a user would: its sweep's Dask
+    worker processes import the script again, which only its __main__ guard makes safe."""
+    import subprocess
+    import sys
+
     section = README.split("## Python API", 1)[1].split("\n## ", 1)[0]
     (code,) = re.findall(r"```python\n(.*?)\n```", section, flags=re.S)
-    monkeypatch.chdir(tmp_path)
-    exec(compile(code, "README.md", "exec"), {})
+    assert 'if __name__ == "__main__":' in code
+    script = tmp_path / "example.py"
+    script.write_text(code, encoding="utf-8")
+    completed = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert completed.returncode == 0, completed.stderr[-3000:]
     assert (tmp_path / "results.parquet" / "_sweep.json").is_file()
+    assert "supports.stiffness" in completed.stdout

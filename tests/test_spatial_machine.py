@@ -98,7 +98,7 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     completed = run("urdf", "--machine", str(other))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
     completed = run("sweep", "--machine", str(EXAMPLE), "--grid", "supports.stiffness=7e4:1.3e5:2", "--out", str(tmp_path / "s"))
-    assert completed.returncode == 2 and "mobility" in completed.stderr and "pneuvib urdf" in completed.stderr
+    assert completed.returncode == 2 and "mobility" in completed.stderr and "spatial machines run" in completed.stderr
     completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic", "--set", "supports.model=gas")
     assert completed.returncode == 2 and "supports.model" in completed.stderr and "Traceback" not in completed.stderr
 

@@ -94,6 +94,15 @@ def test_a_design_problem_holds_the_working_tilt(tmp_path):
     (["--pose", "tilt=3deg"], "stroke_limits"),  # the pose itself is beyond the strokes
     (["--pose", "tilt=0.9deg"], "pneumatics.max_pressure"),  # no charge in range holds it
     (["--pose", "tilt=0.3deg,x=0,z=0.25"], "free one of them"),
+])
+def test_unreachable_poses_exit_1(argv, fragment):
+    """No charge holds the pose: a computation that failed for this design, not bad input."""
+    completed = run("pneumatics", *argv)
+    assert completed.returncode == 1, completed.stderr
+    assert fragment in completed.stderr and "no charge of the supports holds" in completed.stderr
+
+
+@pytest.mark.parametrize("argv, fragment", [
     (["--pose", "tilt=0.3"], "--pose tilt"),  # no unit
     (["--pose", "tilt=0.3deg", "--rod-pressure", "-1"], "rod_pressure = -1"),
     (["--pose", "z=0.25"], "--pose"),

@@ -6,12 +6,16 @@ import argparse
 import json
 import math
 import time as clock
-from pathlib import Path
 
 import numpy as np
 
-from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
-from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.cli.machine_options import (
+    add_machine_options,
+    machine_from_options,
+    machine_label,
+)
+from pneuvib.cli.output_paths import FIGURE_FILE
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.steady_state.methods import METHODS
 
 
@@ -34,7 +38,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--across", type=int, metavar="M", help="spatial machines: deck points from side to side (default 3), "
                         "each conveying in the deck's plane (t1 along the deck toward +x, t2 across it toward +y)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--plot", metavar="FILE.png", help="the deck profile: throw number, conveying velocity and the local paths")
+    parser.add_argument("--plot", metavar="FILE.png", type=FIGURE_FILE, help="the deck profile: throw number, conveying velocity and the local paths")
     parser.set_defaults(run=run)
 
 
@@ -81,13 +85,10 @@ def profile_data(machine, profile, method: str, wall: float) -> dict:
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.deck.deck_profile import deck_profile
+    from pneuvib.machine.spatial_machine import SpatialMachine
     from pneuvib.steady_state.methods import steady_ellipse
 
-    from pneuvib.machine.spatial_machine import SpatialMachine
-
     machine = machine_from_options(args, spatial=True)
-    if args.plot and not Path(args.plot).parent.is_dir():
-        raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
     if isinstance(machine, SpatialMachine):
         return _run_spatial(args, machine)
     if args.across is not None:
@@ -141,7 +142,11 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     from pneuvib.deck.surface_motion import surface_positions, surface_profile
     from pneuvib.forces.leg_force_law import compiles
     from pneuvib.simulation.time_simulation import SimulationSettings
-    from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state, simulate_spatial_machine
+    from pneuvib.steady_state.spatial_steady_state import (
+        linear_spatial_steady_state,
+        periodic_spatial_steady_state,
+        simulate_spatial_machine,
+    )
 
     if args.plot:
         raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial deck's plot is to come; --json gives every point)")

@@ -6,17 +6,22 @@ import argparse
 import csv
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 
 from pneuvib.atomic_file import atomic_path
 from pneuvib.cli.ellipse_option import parse_ellipse_option
-from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
-from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.cli.machine_options import (
+    add_machine_options,
+    machine_from_options,
+    machine_label,
+)
+from pneuvib.cli.output_paths import FIGURE_FILE, output_path
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.kinematics.inverse_kinematics import InverseKinematics, KinematicsResult
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.parameters import Machine
+
 
 def add_parser(subparsers) -> None:
     """Register the command."""
@@ -48,8 +53,8 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--legs", metavar="NAME,…", help="report only these legs")
     output = parser.add_mutually_exclusive_group()
     output.add_argument("--json", action="store_true", help="print one JSON object of per-leg extremes")
-    output.add_argument("--csv", metavar="FILE", help="write the sampled motion of every leg as CSV")
-    parser.add_argument("--plot", metavar="FILE.png", help="plot strokes, angles, velocities and accelerations")
+    output.add_argument("--csv", metavar="FILE", type=output_path(), help="write the sampled motion of every leg as CSV")
+    parser.add_argument("--plot", metavar="FILE.png", type=FIGURE_FILE, help="plot strokes, angles, velocities and accelerations")
     parser.set_defaults(run=run)
 
 
@@ -72,9 +77,6 @@ def run(args: argparse.Namespace) -> int:
     from pneuvib.machine.spatial_machine import SpatialMachine
 
     machine = machine_from_options(args, spatial=True)
-    for path in filter(None, (args.csv, args.plot)):
-        if not Path(path).parent.is_dir():
-            raise OutputError(path, f"folder '{Path(path).parent}' does not exist")
     if isinstance(machine, SpatialMachine):
         return _run_spatial(args, machine)
     for option in ("normal", "rotation", "rotation_amplitude", "rotation_phase"):

@@ -34,14 +34,16 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
 
     Raises:
         InvalidParameterError: A spatial machine (``mobility = "spatial"``) for a command that takes
-            planar machines only (every command but ``urdf``, ``simulate`` and ``modes``, so far).
+            planar machines only (``pneumatics`` and ``sweep``; see ``SPATIAL_COMMANDS``).
     """
     machine = load_machine(args.machine, args.overrides)
     if isinstance(machine, SpatialMachine) and not spatial:
-        raise InvalidParameterError("mobility", machine.mobility, "a planar machine for this command: so far spatial machines "
-                                    "have their description, URDF (pneuvib urdf), steady state with its feasibility report (pneuvib simulate: "
-                                    "the time simulations and the linear model) and modes (pneuvib modes); the rest is to come")
+        raise InvalidParameterError("mobility", machine.mobility, "a planar machine for this command: spatial machines run "
+                                    f"{SPATIAL_COMMANDS} so far")
     return machine
+
+
+SPATIAL_COMMANDS = "simulate, modes, kinematics, optimize --problem paper, convey, view and urdf"
 
 
 def check_spatial_layout(machine: SpatialMachine) -> None:

@@ -3,50 +3,42 @@
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import signal
 import sys
+import warnings
 from typing import Optional, Sequence
 
-from pneuvib.cli import (
-    convey_command,
-    kinematics_command,
-    modes_command,
-    optimize_command,
-    pneumatics_command,
-    simulate_command,
-    sweep_command,
-    urdf_command,
-    view_command,
-)
-import numpy as np
+from pneuvib.interruption import Interrupted, latched_signals, raise_if_interrupted
 
-from pneuvib.exceptions import NumericalFailureError, PneuvibError, RunInterruptedError
-
-COMMANDS = (
-    simulate_command,
-    kinematics_command,
-    modes_command,
-    optimize_command,
-    pneumatics_command,
-    sweep_command,
-    view_command,
-    urdf_command,
-    convey_command,
-)
+COMMAND_MODULES = ("simulate", "kinematics", "modes", "optimize", "pneumatics", "sweep", "view", "urdf", "convey")
 USAGE_ERROR = 2
+EXIT_CODES = (
+    "exit codes: 0 done; 1 a computation that failed (no convergence, no equilibrium, an unreachable pose); "
+    "2 bad input, an output that cannot be written, or a result the hardware cannot deliver (a --strict refusal, an "
+    "unstable machine); 130 interrupted by Ctrl-C, 143 by SIGTERM (no result file is written)"
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand."""
+    import importlib
+
+    from pneuvib import __version__
+
     parser = argparse.ArgumentParser(
         prog="pneuvib",
         description="Design toolkit for pneumatically actuated vibratory machines with a parallel "
-        "mechanism. World frame z up; the mechanism moves in the x-z plane.",
+        "mechanism, planar (the platform in the x-z plane) or spatial. World frame z up; SI units.",
+        epilog=EXIT_CODES,
     )
+    parser.add_argument("--version", action="version", version=f"pneuvib {__version__}")
     subparsers = parser.add_subparsers(title="commands", metavar="COMMAND", required=True)
-    for command in COMMANDS:
-        command.add_parser(subparsers)
+    for name in COMMAND_MODULES:
+        importlib.import_module(f"pneuvib.cli.{name}_command").add_parser(subparsers)
+    for subparser in subparsers.choices.values():
+        subparser.epilog = subparser.epilog or EXIT_CODES
     return parser
 
 
@@ -73,25 +65,65 @@ def join_negative_values(parser: argparse.ArgumentParser, argv: Sequence[str]) -
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Entry point; returns the exit code (2 for bad input, with no traceback)."""
-    parser = build_parser()
-    args = parser.parse_args(join_negative_values(parser, sys.argv[1:] if argv is None else argv))
+    """Entry point; returns the exit code (see ``EXIT_CODES``), with one line and no traceback on error.
+
+    SIGINT and SIGTERM are latched for the whole run, module imports included, so
+    that an interrupt which a solver caught still ends the run (:mod:`pneuvib.interruption`).
+    """
+    command = "pneuvib"
     try:
-        return args.run(args)
-    except RunInterruptedError as error:
+        with latched_signals(), warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            parser = build_parser()
+            args = parser.parse_args(join_negative_values(parser, sys.argv[1:] if argv is None else argv))
+            command = args.run.__module__.rsplit(".", 1)[-1].removesuffix("_command")
+            code = args.run(args)
+            raise_if_interrupted()  # a signal that a library caught on the way: the run did not finish as it was asked
+            return code
+    except Interrupted as interrupt:
+        print(f"pneuvib: {interrupt}; no result written", file=sys.stderr)
+        return interrupt.exit_code
+    except KeyboardInterrupt:  # raised before the latch was set, or by code that ignores it
+        print("pneuvib: interrupted (SIGINT); no result written", file=sys.stderr)
+        return 128 + signal.SIGINT
+    except Exception as error:  # noqa: BLE001 - every failure ends as one line, never a traceback
+        return _report(error, command)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A library warning as one line on stderr, without the source line."""
+    print(f"pneuvib: warning: {message}", file=sys.stderr)
+
+
+def _report(error: Exception, command: str) -> int:
+    """Print one line for ``error`` and return its exit code."""
+    import numpy as np
+
+    from pneuvib.exceptions import (
+        NumericalFailureError,
+        PneuvibError,
+        RunInterruptedError,
+    )
+
+    if isinstance(error, RunInterruptedError):
         print(f"pneuvib: {error}", file=sys.stderr)
         return error.exit_code
-    except (ArithmeticError, np.linalg.LinAlgError) as error:  # a last line: the routes name their own failures
-        print(f"pneuvib: error: {NumericalFailureError(args.run.__module__.rsplit('.', 1)[-1].removesuffix('_command'), f'{type(error).__name__}: {error}', 'the machine values may be out of any physical range: check them, or try another --method')}",
-              file=sys.stderr)
-    except PneuvibError as error:
+    if isinstance(error, (ArithmeticError, np.linalg.LinAlgError)):  # a last line: the routes name their own failures
+        error = NumericalFailureError(command, f"{type(error).__name__}: {error}",
+                                      "the machine values may be out of any physical range: check them, or try another --method")
+    if isinstance(error, PneuvibError):
         print(f"pneuvib: error: {error}", file=sys.stderr)
-    except OSError as error:
+        return error.exit_code
+    if isinstance(error, OSError):
         print(f"pneuvib: error: {error.strerror or error}: {error.filename or ''}".rstrip(": "), file=sys.stderr)
-    except KeyboardInterrupt as interrupt:
-        print("pneuvib: interrupted", file=sys.stderr)
-        return 128 + getattr(interrupt, "signal_number", signal.SIGINT)
-    return USAGE_ERROR
+        return USAGE_ERROR
+    if os.environ.get("PNEUVIB_TRACEBACK"):
+        import traceback
+
+        traceback.print_exception(error)
+    print(f"pneuvib: internal error in {command}: {type(error).__name__}: {error} (please report it with the command line; "
+          "PNEUVIB_TRACEBACK=1 prints the traceback)", file=sys.stderr)
+    return 1
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 
 from pneuvib.cli.machine_options import add_machine_options, check_spatial_layout, machine_from_options, machine_label
 from pneuvib.machine.spatial_machine import SpatialMachine
@@ -38,20 +39,24 @@ def run(args: argparse.Namespace) -> int:
     coordinates = ("x", "z", "tilt")
     data = {
         "modes": [
-            {"frequency_hz": float(f), "damping_ratio": float(zeta), "shape": dict(zip(coordinates, map(float, modes.shapes[:, i])))}
+            {"frequency_hz": _finite(f), "damping_ratio": _finite(zeta), "unstable": not math.isfinite(f),
+             "shape": dict(zip(coordinates, map(float, modes.shapes[:, i])))}
             for i, (f, zeta) in enumerate(zip(modes.frequencies, modes.damping_ratios))
         ],
+        "stable": modes.stable,
+        "growing_modes": [{"growth_rate_per_s": mode.growth_rate, "oscillating": mode.oscillating,
+                           "damped_frequency_hz": mode.damped_frequency} for mode in modes.growing],
         "shape_normalisation": SHAPE_NORMALISATION,
         "damping_ratio_definition": "modal estimate shape^T C shape / (2 omega) of the undamped shapes; see damped_modes",
         "damped_modes": [
             {"eigenvalue": {"real": mode.eigenvalue.real, "imag": mode.eigenvalue.imag}, "oscillating": mode.oscillating,
              "natural_frequency_hz": mode.natural_frequency, "damped_frequency_hz": mode.damped_frequency,
-             "damping_ratio": mode.damping_ratio, "decay_time_s": mode.decay_time}
+             "damping_ratio": mode.damping_ratio, "decay_time_s": _finite(mode.decay_time), "growing": mode.growing}
             for mode in modes.damped
         ],
         "overdamped": modes.overdamped,
-        "frequencies_hz": modes.frequencies.tolist(),
-        "damping_ratios": modes.damping_ratios.tolist(),
+        "frequencies_hz": [_finite(f) for f in modes.frequencies],
+        "damping_ratios": [_finite(zeta) for zeta in modes.damping_ratios],
         "mode_shapes": {"coordinates": list(coordinates), "columns": modes.shapes.T.tolist(), "normalisation": SHAPE_NORMALISATION},
         "drive_frequency_hz": modes.drive_frequency,
         "regime": modes.regime,
@@ -71,26 +76,31 @@ def run(args: argparse.Namespace) -> int:
     ]
     for i, (f, zeta) in enumerate(zip(modes.frequencies, modes.damping_ratios)):
         shape = modes.shapes[:, i]
-        lines.append(f"  mode {i + 1}: {f:7.3f} Hz, modal damping {zeta:.3f}, shape (x, z, tilt) = "
-                     f"({shape[0]:+.4f}, {shape[1]:+.4f}, {shape[2]:+.4f})")
+        head = f"{f:7.3f} Hz, modal damping {zeta:.3f}" if math.isfinite(f) else "unstable (negative stiffness, omega^2 < 0)"
+        lines.append(f"  mode {i + 1}: {head}, shape (x, z, tilt) = ({shape[0]:+.4f}, {shape[1]:+.4f}, {shape[2]:+.4f})")
     lines.append("damped modes (state-space eigenvalues):")
     for mode in modes.damped:
-        if mode.oscillating:
+        if mode.growing:
+            kind = f"oscillating at {mode.damped_frequency:.3f} Hz and " if mode.oscillating else ""
+            lines.append(f"  UNSTABLE: {kind}grows as exp({mode.growth_rate:+.1f} t), by e every {1e3 / mode.growth_rate:.2f} ms")
+        elif mode.oscillating:
             lines.append(f"  oscillating: {mode.natural_frequency:7.3f} Hz natural, {mode.damped_frequency:7.3f} Hz damped, "
                          f"damping ratio {mode.damping_ratio:.3f}")
         else:
-            lines.append(f"  overdamped: decays as exp({mode.eigenvalue.real:.1f} t), time constant {mode.decay_time * 1e3:.2f} ms")
-    if modes.overdamped:
+            lines.append(f"  overdamped: decays as exp({mode.growth_rate:.4g} t), time constant {mode.decay_time * 1e3:.4g} ms")
+    if not modes.stable:
+        lines.append(f"the equilibrium is UNSTABLE: {len(modes.growing)} mode(s) grow, so the machine has no steady state about it "
+                     "(simulate refuses it); stiffen the supports or change the layout")
+    elif modes.overdamped:
         lines.append("every damped mode is overdamped: the free machine does not oscillate")
-    lines.append(f"drive {modes.drive_frequency:.2f} Hz: {modes.regime} (against the undamped frequencies)")
+    lines.append(f"drive {modes.drive_frequency:.2f} Hz: " + ("no resonance regime about an unstable equilibrium" if modes.regime == "unstable"
+                                                              else f"{modes.regime} (against the undamped frequencies)"))
     print("\n".join(lines))
     return 0
 
 
 def _run_spatial(args: argparse.Namespace, machine) -> int:
     """A spatial machine's six undamped modes about its static pose."""
-    import math
-
     from pneuvib.linear.spatial_linear_model import COORDINATES, SpatialLinearModel
 
     check_spatial_layout(machine)
@@ -119,6 +129,11 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     lines.append(f"drive {machine.drive.frequency:.2f} Hz")
     print("\n".join(lines))
     return 0
+
+
+def _finite(value: float):
+    """A float for the JSON, None where it is not finite (JSON has no NaN or infinity)."""
+    return float(value) if math.isfinite(value) else None
 
 
 def _matrices(model) -> dict:

@@ -12,8 +12,13 @@ import numpy as np
 
 from pneuvib.atomic_file import atomic_path
 from pneuvib.cli.ellipse_option import parse_ellipse_option
-from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
 from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
+from pneuvib.cli.machine_options import (
+    add_machine_options,
+    machine_from_options,
+    machine_label,
+)
+from pneuvib.cli.output_paths import output_path
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.cli.simulate_command import feasibility_summary
 from pneuvib.exceptions import InvalidParameterError, OptimisationError
@@ -82,9 +87,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--verify-grid", type=int, metavar="N", help="paper problem: also evaluate an N x N x N grid over the box")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_strict_option(parser)
-    parser.add_argument("--report", metavar="DIR", help="write result.json and ellipse.png (the optimum beside nominal, and the "
+    parser.add_argument("--report", metavar="DIR", type=output_path(folder=True), help="write result.json and ellipse.png (the optimum beside nominal, and the "
                         "target), and for --problem convey deck.png (the deck profile at the optimum), into DIR, created with its parents if missing")
-    parser.add_argument("--save-machine", metavar="FILE.toml", help="write the optimum as a machine file (the machine with "
+    parser.add_argument("--save-machine", metavar="FILE.toml", type=output_path(suffixes=(".toml",)), help="write the optimum as a machine file (the machine with "
                         "--set and the design applied, a header saying where it came from and what it meets), which every "
                         "command's --machine accepts; only when the solve succeeded")
     parser.set_defaults(run=run)
@@ -153,7 +158,11 @@ def check_problem_options(args: argparse.Namespace, *, spatial: bool = False) ->
 
 def conveying_goal(args: argparse.Namespace):
     """The convey problem's goal from the options; a value the goal refuses is named by its option."""
-    from pneuvib.optimisation.conveying_goal import DEFAULT_POINTS, DEFAULT_THROW_WINDOW, ConveyingGoal
+    from pneuvib.optimisation.conveying_goal import (
+        DEFAULT_POINTS,
+        DEFAULT_THROW_WINDOW,
+        ConveyingGoal,
+    )
 
     window = DEFAULT_THROW_WINDOW
     if args.throw_window is not None:
@@ -175,9 +184,8 @@ def parse_target(text: str, machine: Machine):
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.optimisation.design_problem import DesignProblem
-
     from pneuvib.machine.spatial_machine import SpatialMachine
+    from pneuvib.optimisation.design_problem import DesignProblem
 
     machine = machine_from_options(args, spatial=True)
     check_problem_options(args, spatial=isinstance(machine, SpatialMachine))
@@ -451,7 +459,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     if args.json:
         print(json.dumps(data))
     else:
-        design = ", ".join(f"{name} {value:.6g}" for name, value in result.as_dict()["design"].items() if name in result.variables)
+        design = _design_text({name: value for name, value in result.as_dict()["design"].items() if name in result.variables})
         lines = [f"pneuvib optimize (spatial, paper): {machine_label(args)}",
                  "coordinates: world frame, z up; the CM's first-harmonic amplitudes per axis",
                  f"maximise {result.objective_name}: {result.nominal_objective * 1e3:.4f} mm at nominal -> {result.objective * 1e3:.4f} mm "

@@ -5,12 +5,16 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 import numpy as np
 
-from pneuvib.cli.machine_options import add_machine_options, machine_from_options, machine_label
-from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.cli.machine_options import (
+    add_machine_options,
+    machine_from_options,
+    machine_label,
+)
+from pneuvib.cli.output_paths import FIGURE_FILE, output_path
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.pneumatics.report import pneumatics_report
 
 BAR = 1e5
@@ -28,7 +32,7 @@ def add_parser(subparsers) -> None:
     add_machine_options(parser)
     parser.add_argument("--strokes", metavar="LO:HI:N", help="strokes of the force-stroke curve [m] (default: the whole cylinder)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--plot", metavar="FILE.png", help="plot stiffness vs pressure, force vs stroke and the supply limit")
+    parser.add_argument("--plot", metavar="FILE.png", type=FIGURE_FILE, help="plot stiffness vs pressure, force vs stroke and the supply limit")
     parser.add_argument("--pose", metavar="tilt=5deg[,z=…,x=…]", help="instead: the supports' charge pressures that hold the "
                         "platform at rest at this tilt (deg or rad; positive lifts the +x end) and, if given, this CM height "
                         "z or x [m, or mm with the suffix]: per leg the charges, the spring's force along the leg, the "
@@ -38,7 +42,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--at-rest", action="store_true", help="with --pose: hold the tilt at rest (the static pose); by "
                         "default the tilt is the platform's mean tilt in operation, over the periodic steady state, which "
                         "simulate reports as mean.tilt")
-    parser.add_argument("--save-machine", metavar="FILE.toml", help="with --pose: write the machine with those charges, "
+    parser.add_argument("--save-machine", metavar="FILE.toml", type=output_path(suffixes=(".toml",)), help="with --pose: write the machine with those charges, "
                         "which every command's --machine accepts")
     parser.set_defaults(run=run)
 
@@ -83,8 +87,6 @@ def parse_strokes(text: str) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    if args.plot and not Path(args.plot).parent.is_dir():
-        raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
     for option in ("rod_pressure", "save_machine", "at_rest"):
         if getattr(args, option) not in (None, False) and args.pose is None:
             raise InvalidParameterError("--" + option.replace("_", "-"), getattr(args, option), "only with --pose")
@@ -131,8 +133,6 @@ def _run_pose(args: argparse.Namespace, machine, pose: dict) -> int:
     from pneuvib.machine.machine_file import save_machine
     from pneuvib.statics import charge_for_operating_tilt, charge_for_pose
 
-    if args.save_machine and not Path(args.save_machine).parent.is_dir():
-        raise OutputError(args.save_machine, f"folder '{Path(args.save_machine).parent}' does not exist")
     solve = charge_for_pose if args.at_rest else charge_for_operating_tilt
     result = solve(machine, pose["tilt"], pose.get("x"), pose.get("z"), args.rod_pressure)
     x, z, tilt = result.pose

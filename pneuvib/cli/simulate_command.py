@@ -6,12 +6,16 @@ import argparse
 import json
 import math
 import sys
-from pathlib import Path
 
 from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
-from pneuvib.cli.machine_options import add_machine_options, check_spatial_layout, machine_from_options, machine_label
-
-from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.cli.machine_options import (
+    add_machine_options,
+    check_spatial_layout,
+    machine_from_options,
+    machine_label,
+)
+from pneuvib.cli.output_paths import FIGURE_FILE
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.simulation.time_simulation import INTEGRATORS, SimulationSettings
 from pneuvib.steady_state.methods import METHODS, steady_ellipse
@@ -48,7 +52,7 @@ def add_parser(subparsers) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
     add_strict_option(parser)
-    parser.add_argument("--plot", metavar="FILE.png", help="write the CM trajectory with its ellipse")
+    parser.add_argument("--plot", metavar="FILE.png", type=FIGURE_FILE, help="write the CM trajectory with its ellipse")
     parser.set_defaults(run=run)
 
 
@@ -90,8 +94,6 @@ def run(args: argparse.Namespace) -> int:
     machine = machine_from_options(args, spatial=True)
     if isinstance(machine, SpatialMachine):
         return _run_spatial(args, machine, options)
-    if args.plot and not Path(args.plot).parent.is_dir():
-        raise OutputError(args.plot, f"folder '{Path(args.plot).parent}' does not exist")
     if args.method != "time":
         return _run_other_method(args, machine, options)
     settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
@@ -123,7 +125,11 @@ def run(args: argparse.Namespace) -> int:
 def _run_spatial(args, machine, options: dict) -> int:
     """A spatial machine: its time simulation (the full chain, or the reduced coordinates), its
     periodic orbit (collocation on the compiled reduced dynamics) or its linear model."""
-    from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state, simulate_spatial_machine
+    from pneuvib.steady_state.spatial_steady_state import (
+        linear_spatial_steady_state,
+        periodic_spatial_steady_state,
+        simulate_spatial_machine,
+    )
 
     check_spatial_layout(machine)
     if args.plot:
@@ -148,6 +154,8 @@ def _run_spatial(args, machine, options: dict) -> int:
          f"the periodic orbit by collocation ({result.steps_per_period} phases), closure violation at most "
          f"{result.max_constraint_violation:.1e} m, {result.wall_s:.2f} s" if data["method"] == "periodic" else
          f"steady after {result.periods} periods, closure violation at most {result.max_constraint_violation:.1e} m, {result.wall_s:.2f} s"),
+        "centre of oscillation [mm]: " + ", ".join(f"{axis} {data['mean'][axis] * 1e3:.4f}" for axis in "xyz")
+        + "; mean attitude (rotation vector) [mrad]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", data["mean"]["rotation"])),
         "CM amplitude [mm]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", cm["amplitude"])),
         "rotation amplitude [mrad]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", rotation["amplitude"])),
         f"CM ellipse: a = {result.a * 1e3:.4f} mm, b = {result.b * 1e3:.4f} mm, major axis "
@@ -175,18 +183,31 @@ def _run_other_method(args, machine, options: dict) -> int:
             "wall_s": clock.perf_counter() - start, "method": method, "feasibility": feasibility.as_dict()}
     if note:
         data["method_note"] = note
+    reach = extra.get("linear_range")
+    if reach is not None and not reach["within_strokes"]:
+        low, high = (v * 1e3 for v in reach["stroke_range"])
+        print(f"pneuvib: warning: the linear result is far outside the linear model's range: its strokes reach {low:.4g} to "
+              f"{high:.4g} mm, beyond the cylinders' {machine.stroke_limits.shortest * 1e3:g} to {machine.stroke_limits.longest * 1e3:g} mm "
+              "(stroke_limits): no motion this machine can make; --method periodic or time gives the nonlinear machine", file=sys.stderr)
     if args.json:
         print(json.dumps(data))
         return 0
     e = ellipse
+    range_line = [] if reach is None else [
+        f"linear range: largest stroke amplitude {reach['largest_stroke_amplitude'] * 1e3:.4g} mm ("
+        + ("inside" if reach["within_validated_range"] else "OUTSIDE")
+        + f" the validated {reach['validated_stroke_amplitude'] * 1e3:g} mm); "
+        + ("within the cylinders' strokes" if reach["within_strokes"] else "BEYOND the cylinders' strokes: not this machine's motion")]
     print("\n".join([
         f"pneuvib simulate --method {args.method}: {machine_label(args)}",
         "coordinates: world frame, z up; the platform moves in the x-z plane (the paper's Oy is z)",
         f"method used: {method}" + (f" ({note})" if note else "") + f"; {data['wall_s']:.3f} s wall",
-        f"centre of oscillation  x = {mean[0] * 1e3:9.4f} mm   z = {mean[1] * 1e3:9.4f} mm",
+        f"centre of oscillation  x = {mean[0] * 1e3:9.4f} mm   z = {mean[1] * 1e3:9.4f} mm   "
+        f"mean tilt = {math.degrees(data['mean']['tilt']):.4f} deg",
         f"x amplitude  xa = {e.xa * 1e3:.4f} mm   phase_x = {math.degrees(e.phase_x):8.3f} deg",
         f"z amplitude  za = {e.za * 1e3:.4f} mm   phase_z = {math.degrees(e.phase_z):8.3f} deg",
         f"ellipse      a  = {e.a * 1e3:.4f} mm   b = {e.b * 1e3:.4f} mm   alpha1 = {e.alpha_deg:.3f} deg",
+        *range_line,
         feasibility_summary(feasibility),
     ]))
     return 0
@@ -209,7 +230,8 @@ def summary(result: SteadyState, label: str, tolerance: float, plot: str = None)
         "coordinates: world frame, z up; the platform moves in the x-z plane (the paper's Oy is z)",
         f"steady after {result.periods} periods (change {result.change:.1e} < {tolerance:.0e}), "
         f"{result.wall_s:.2f} s wall",
-        f"centre of oscillation  x = {result.mean[0] * mm:9.4f} mm   z = {result.mean[1] * mm:9.4f} mm",
+        f"centre of oscillation  x = {result.mean[0] * mm:9.4f} mm   z = {result.mean[1] * mm:9.4f} mm   "
+        f"mean tilt = {math.degrees(result.as_dict()['mean']['tilt']):.4f} deg",
         f"x amplitude  xa = {e.xa * mm:.4f} mm   phase_x = {math.degrees(e.phase_x):8.3f} deg",
         f"z amplitude  za = {e.za * mm:.4f} mm   phase_z = {math.degrees(e.phase_z):8.3f} deg",
         f"ellipse      a  = {e.a * mm:.4f} mm   b = {e.b * mm:.4f} mm   alpha1 = {e.alpha_deg:.3f} deg",

@@ -6,7 +6,8 @@ import argparse
 from pathlib import Path
 
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options
-from pneuvib.exceptions import InvalidParameterError, OutputError
+from pneuvib.cli.output_paths import FIGURE_FILE, output_path
+from pneuvib.exceptions import InputFileError, InvalidParameterError
 from pneuvib.sweep.design_evaluation import OUTPUTS
 from pneuvib.sweep.sweep_definition import METHODS
 
@@ -31,10 +32,11 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--latin-hypercube", type=int, metavar="N", help="N Latin-hypercube samples over the grid ranges instead")
     parser.add_argument("--seed", type=int, default=0, help="seed of the Latin hypercube")
     parser.add_argument("--method", choices=METHODS, default="linear", help="how each design is evaluated (default linear)")
-    parser.add_argument("--out", default="results.parquet", metavar="DIR",
+    parser.add_argument("--out", default="results.parquet", metavar="DIR", type=output_path(folder=True),
                         help="Parquet dataset folder, created with its parents if missing (default results.parquet)")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="address of an existing dask scheduler")
-    parser.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+    parser.add_argument("--workers", type=int, help="LocalCluster worker processes (default 2); not with --scheduler, whose "
+                        "cluster has its own workers")
     parser.set_defaults(run=run_sweep_command)
 
     plot = subparsers.add_parser(
@@ -49,27 +51,28 @@ def add_parser(subparsers) -> None:
     plot.add_argument("--value", default="a", choices=OUTPUTS + ("wall_s",), help="output to colour (default a)")
     plot.add_argument("--at", action="append", default=[], metavar="KEY=VALUE",
                       help="hold another swept input of a grid at one of its values (the nearest stored one); repeatable")
-    plot.add_argument("--out", default="sweep.png", metavar="FILE.png", help="image file (default sweep.png)")
+    plot.add_argument("--out", default="sweep.png", metavar="FILE.png", type=FIGURE_FILE, help="image file (default sweep.png)")
     plot.set_defaults(run=run_plot_command)
 
 
 def run_sweep_command(args: argparse.Namespace) -> int:
     """Run ``pneuvib sweep``."""
-    from pneuvib.cli.interrupts import terminate_as_interrupt
     from pneuvib.cli.progress_report import ProgressReport
     from pneuvib.sweep.design_points import GridAxis
     from pneuvib.sweep.result_store import ResultStore
     from pneuvib.sweep.sweep_definition import SweepDefinition
     from pneuvib.sweep.sweep_runner import run_sweep
 
+    if args.scheduler is not None and args.workers is not None:
+        raise InvalidParameterError("--workers", args.workers, "no value with --scheduler: the scheduler's cluster has its own workers")
     machine = machine_from_options(args)
     axes = [GridAxis.parse(text, machine) for text in args.grid]
     definition = SweepDefinition(machine.to_dict(), tuple(axes), args.method, latin_hypercube=args.latin_hypercube, seed=args.seed)
     store = ResultStore(args.out)
     progress = ProgressReport()
     try:
-        with terminate_as_interrupt():
-            summary = run_sweep(definition, store, scheduler=args.scheduler, workers=args.workers, progress=progress)
+        summary = run_sweep(definition, store, scheduler=args.scheduler, workers=2 if args.workers is None else args.workers,
+                            progress=progress)
     finally:
         progress.finish()
     workers = f"{summary.workers} worker{'s' if summary.workers != 1 else ''}"
@@ -86,7 +89,7 @@ def run_plot_command(args: argparse.Namespace) -> int:
     from pneuvib.sweep.result_store import ResultStore
 
     if not Path(args.results).is_dir():
-        raise OutputError(args.results, "is not a sweep's Parquet dataset folder")
+        raise InputFileError(args.results, "no such folder: expected a sweep's Parquet dataset folder (pneuvib sweep --out)")
     store = ResultStore(args.results)
     table = store.read()
     manifest = store.manifest() or {}

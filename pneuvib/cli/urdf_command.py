@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options
+from pneuvib.cli.output_paths import output_path
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.urdf.machine_urdf import write_urdf
 
@@ -19,7 +20,7 @@ def add_parser(subparsers) -> None:
         "spatial one (mobility = \"spatial\") stands on universal-prismatic-spherical legs, its platform on a floating joint.",
     )
     add_machine_options(parser)
-    parser.add_argument("--out", metavar="FILE", help="output file, its folder created if missing (default "
+    parser.add_argument("--out", metavar="FILE", type=output_path(create_parents=True), help="output file, its folder created if missing (default "
                         "urdf/pneuvib_planar.urdf, or urdf/pneuvib_spatial.urdf for a spatial machine)")
     parser.set_defaults(run=run)
 

@@ -7,12 +7,15 @@ import math
 import sys
 import time
 import webbrowser
-from pathlib import Path
 
-from pneuvib.cli.interrupts import terminate_as_interrupt
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options
-from pneuvib.exceptions import InvalidParameterError, OutputError
-from pneuvib.viewer.playback import DEFAULT_MAGNIFICATION, MAX_SHOWN_DISPLACEMENT, MAX_SHOWN_TILT
+from pneuvib.cli.output_paths import output_path
+from pneuvib.exceptions import InvalidParameterError
+from pneuvib.viewer.playback import (
+    DEFAULT_MAGNIFICATION,
+    MAX_SHOWN_DISPLACEMENT,
+    MAX_SHOWN_TILT,
+)
 
 SOURCES = ("simulate", "kinematics", "optimum")
 
@@ -30,32 +33,39 @@ def add_parser(subparsers) -> None:
     )
     add_machine_options(parser)
     parser.add_argument("--from", dest="source", choices=SOURCES, default="simulate", help="what to play (default simulate)")
-    parser.add_argument("--magnify", type=float, default=DEFAULT_MAGNIFICATION,
+    parser.add_argument("--magnify", type=float,
                         help=f"displacement magnification (default {DEFAULT_MAGNIFICATION:g}); the legs stay drawn between their pivots "
                         f"at any factor, and the tilt and the CM's displacement are capped, with a warning, where the picture would "
-                        f"stop being readable (±{math.degrees(MAX_SHOWN_TILT):g}°, {MAX_SHOWN_DISPLACEMENT:.0%} of the pivot height)")
+                        f"stop being readable (±{math.degrees(MAX_SHOWN_TILT):g}°, {MAX_SHOWN_DISPLACEMENT * 100:.0f} %% of the pivot height)")
     parser.add_argument("--slow-motion", type=float, default=20.0, metavar="FACTOR", help="play FACTOR times slower than real time (default 20; 1 is real time)")
-    parser.add_argument("--particles", type=int, default=9, metavar="N",
-                        help="particles riding on the deck, each on the particle model's own trajectory (default 9; 0 for none)")
-    parser.add_argument("--save", metavar="FILE.html", help="write a self-contained animated page that opens offline")
+    parser.add_argument("--particles", type=int, metavar="N",
+                        help=f"particles riding on the deck, each on the particle model's own trajectory (default {DEFAULT_PARTICLES} on "
+                        "a planar machine; 0 for none; a spatial machine's are not drawn yet)")
+    parser.add_argument("--save", metavar="FILE.html", type=output_path(suffixes=(".html",)), help="write a self-contained animated page that opens offline")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser; with --save, exit after saving")
     parser.set_defaults(run=run)
+
+
+DEFAULT_PARTICLES = 9
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.viewer.meshcat_viewer import MeshcatViewer
 
-    if args.save and not Path(args.save).parent.is_dir():
-        raise OutputError(args.save, f"folder '{Path(args.save).parent}' does not exist")
-    if args.particles < 0:
+    if args.particles is not None and args.particles < 0:
         raise InvalidParameterError("--particles", args.particles, "a count >= 0")
     if not args.slow_motion >= 1.0:
         raise InvalidParameterError("--slow-motion", args.slow_motion, "a factor >= 1")
+    if args.magnify is not None and not args.magnify > 0.0:
+        raise InvalidParameterError("--magnify", args.magnify, "a factor > 0")
+    asked = args.magnify is not None
+    args.magnify = DEFAULT_MAGNIFICATION if args.magnify is None else args.magnify
     playback, machine_model = _playback(args, machine_from_options(args, spatial=True))
-    for note in playback.notes:
-        print(f"pneuvib: warning: {note}", file=sys.stderr)
-    with terminate_as_interrupt(), MeshcatViewer(machine_model) as viewer:  # a kill still stops the server
+    for note in playback.notes:  # a cap of the factor asked for is a warning; of the default, it is in the caption
+        if asked:
+            print(f"pneuvib: warning: {note}", file=sys.stderr)
+    with MeshcatViewer(machine_model) as viewer:  # SIGTERM, latched as an interrupt by the command line, still stops the server
         viewer.show(playback, time_scale=1.0 / args.slow_motion)
         if args.save:
             viewer.save(args.save)
@@ -94,9 +104,8 @@ def _playback(args, machine):
 
     label = "steady state"
     if args.source == "optimum":
-        from pneuvib.optimisation.design_problem import DesignProblem
-
         from pneuvib.machine.design_parameters import DesignParameters, with_design
+        from pneuvib.optimisation.design_problem import DesignProblem
 
         optimum = DesignProblem(machine).solve_paper("xa").steady_state.parameters
         machine = with_design(machine, DesignParameters.from_vector(optimum))
@@ -108,7 +117,7 @@ def _playback(args, machine):
     playback = Playback.from_steady_state(model, steady, magnification=args.magnify, label=label)
     last = steady.last_period()
     period = PlatformPeriod(last.time, last.platform_pose, machine.drive.angular_frequency)
-    return playback.with_particles(machine, period, args.particles), model
+    return playback.with_particles(machine, period, DEFAULT_PARTICLES if args.particles is None else args.particles), model
 
 
 
@@ -126,7 +135,7 @@ def _spatial_playback(args, machine):
         raise InvalidParameterError("--from", args.source, "simulate for a spatial machine (its kinematics and optimum views are to come)")
     check_spatial_layout(machine)
     steady = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiles(machine) else "full"))
-    if args.particles:
+    if args.particles:  # asked for: the default draws none here
         print("pneuvib: warning: --particles: the deck's particles are drawn on planar machines only so far", file=sys.stderr)
     model = SpatialMachineModel(machine)
     return Playback.from_spatial_steady_state(model, steady, magnification=args.magnify, label="steady state (spatial)"), model

@@ -22,6 +22,7 @@ from typing import Optional
 
 import numpy as np
 
+from pneuvib.interruption import raise_if_interrupted
 from pneuvib.deck.deck_motion import DeckPoint, deck_motion, deck_positions
 from pneuvib.deck.particle_model import ConveyingResult, ParticleModel
 from pneuvib.ellipse.platform_period import PlatformPeriod
@@ -93,7 +94,11 @@ def deck_profile(machine: Machine, period: PlatformPeriod, points: int = DEFAULT
     """The deck profile of ``machine`` in its steady ``period``."""
     motion = deck_motion(machine, period, deck_positions(machine, points))
     model = ParticleModel(machine.material.friction, machine.material.restitution)
-    conveying = tuple(model.convey(point.harmonics) for point in motion)
+    conveying = []
+    for point in motion:
+        raise_if_interrupted()  # a signal that a library caught ends the profile at the next point
+        conveying.append(model.convey(point.harmonics))
+    conveying = tuple(conveying)
     s = np.array([p.position for p in motion])
     v = np.array([c.conveying_velocity for c in conveying])
     mean = float(np.trapezoid(v, s) / (s[-1] - s[0]))

@@ -39,7 +39,7 @@ import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedDerivatives, ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import Ellipse
-from pneuvib.exceptions import NumericalFailureError, StaticEquilibriumError
+from pneuvib.exceptions import NumericalFailureError, StaticEquilibriumError, UnstableEquilibriumError
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.parameters import Machine
 
@@ -54,7 +54,8 @@ class DampedMode:
         natural_frequency: |λ| / 2π [Hz].
         damped_frequency: |Im λ| / 2π [Hz] (0 when overdamped).
         damping_ratio: −Re λ / |λ| [-] (1 for a real λ, which does not oscillate).
-        decay_time: 1 / (−Re λ), the time the motion takes to fall by e [s].
+        decay_time: 1 / (−Re λ), the time the motion takes to fall by e [s]; inf for a mode that
+            does not decay (see ``growing``).
         shape: The pose part of the eigenvector over (x, z, γ), complex, largest entry 1, shape (3,).
     """
 
@@ -66,6 +67,19 @@ class DampedMode:
     decay_time: float
     shape: np.ndarray
 
+    @property
+    def growing(self) -> bool:
+        """Re λ > 0: the motion grows as e^{Re λ t}, about an unstable equilibrium."""
+        return self.eigenvalue.real > GROWTH_TOLERANCE * max(1.0, abs(self.eigenvalue))
+
+    @property
+    def growth_rate(self) -> float:
+        """Re λ [1/s]: positive for a growing mode, negative for a decaying one."""
+        return float(self.eigenvalue.real)
+
+
+GROWTH_TOLERANCE = 1e-9  # Re λ above this fraction of |λ| (and of 1/s) counts as growing, not round-off
+
 
 @dataclass(frozen=True)
 class Modes:
@@ -73,14 +87,15 @@ class Modes:
 
     Attributes:
         frequencies: Undamped natural frequencies [Hz], ascending, shape (3,); NaN for a mode of
-            negative stiffness (an unstable equilibrium).
+            negative stiffness (ω² < 0: an unstable equilibrium, see ``unstable``).
         shapes: Undamped mode shapes, mass-normalised (φᵀ M φ = 1 with the reduced mass M
             over (x [m], z [m], γ [rad])), one column per mode, shape (3, 3).
         damping_ratios: Modal damping estimates ζ_i = φᵢᵀ C φᵢ / (2 ωᵢ) of the undamped
             shapes [-]; exact for proportional damping only (see ``damped``).
         damped: The damped system's modes from its state-space eigenvalues, by natural frequency.
         drive_frequency: [Hz].
-        regime: "pre-resonant", "post-resonant" or "between resonances" (by the undamped frequencies).
+        regime: "pre-resonant", "post-resonant" or "between resonances" (by the undamped frequencies),
+            or "unstable" when a mode has negative stiffness.
     """
 
     frequencies: np.ndarray
@@ -94,6 +109,32 @@ class Modes:
     def overdamped(self) -> bool:
         """No damped mode oscillates: every state-space eigenvalue is real."""
         return not any(mode.oscillating for mode in self.damped)
+
+    @property
+    def growing(self) -> tuple:
+        """The damped modes that grow (Re λ > 0), fastest first: empty about a stable equilibrium."""
+        return growing_modes(self.damped)
+
+    @property
+    def stable(self) -> bool:
+        """No damped mode grows: the equilibrium is stable."""
+        return not self.growing
+
+
+def growing_modes(damped: tuple) -> tuple:
+    """The :class:`DampedMode` s among ``damped`` that grow, fastest first."""
+    return tuple(sorted((mode for mode in damped if mode.growing), key=lambda mode: -mode.growth_rate))
+
+
+def check_stable(damped: tuple, what: str = "steady state") -> None:
+    """Refuse an unstable equilibrium, given its damped modes.
+
+    Raises:
+        UnstableEquilibriumError: A damped mode grows, with the growth rates of all that do.
+    """
+    growing = growing_modes(damped)
+    if growing:
+        raise UnstableEquilibriumError([mode.growth_rate for mode in growing], what)
 
 
 @dataclass(frozen=True)
@@ -256,7 +297,9 @@ class LinearModel:
         return np.vstack([top, middle, bottom])
 
     def response(self) -> LinearResponse:
-        """The first-harmonic steady state and its ellipse (see the module's equations)."""
+        """The first-harmonic steady state and its ellipse (see the module's equations): about an
+        unstable equilibrium (:meth:`modes`' ``stable``) the forced response is no steady state, and
+        the steady-state routes (:mod:`pneuvib.steady_state.methods`) refuse it."""
         start = clock.perf_counter()
         omega = self.parameters[4]
         if self.dynamics.auxiliary_size == 0:
@@ -291,7 +334,10 @@ class LinearModel:
             frequencies = np.sqrt(squared) / (2.0 * math.pi)
             ratios = np.einsum("ji,jk,ki->i", shapes, self.damping, shapes) / (2.0 * np.sqrt(squared))
         drive = self.parameters[4] / (2.0 * math.pi)
-        regime = "pre-resonant" if drive < frequencies[0] else "post-resonant" if drive > frequencies[-1] else "between resonances"
+        if not np.all(np.isfinite(frequencies)):
+            regime = "unstable"  # a mode of negative stiffness: no resonance to be before or after
+        else:
+            regime = "pre-resonant" if drive < frequencies[0] else "post-resonant" if drive > frequencies[-1] else "between resonances"
         return Modes(frequencies, shapes, ratios, self.damped_modes(), drive, regime)
 
     def damped_modes(self) -> tuple:
@@ -331,3 +377,27 @@ VALIDATED_STROKE_AMPLITUDE = 4.5e-3  # [m]
 def within_validated_range(response: LinearResponse) -> bool:
     """The response's largest stroke amplitude is inside the validated range."""
     return bool(np.max(response.stroke_amplitudes) <= VALIDATED_STROKE_AMPLITUDE)
+
+
+def linear_range(response: LinearResponse, machine: Machine) -> dict:
+    """Where a linear response sits against the linear model's validated range and the cylinders.
+
+    A response whose strokes pass the cylinders' range (``stroke_limits``) describes no motion
+    the machine can make: the linear model extrapolates without bound (a 90 m amplitude at a
+    huge force), so such a result is flagged, never passed off as the machine's.
+
+    Returns:
+        JSON-ready: ``largest_stroke_amplitude`` [m], ``validated_stroke_amplitude`` [m],
+        ``within_validated_range``, ``stroke_range`` [m] (shortest, longest reached) and
+        ``within_strokes`` (the range inside ``stroke_limits``).
+    """
+    limits = machine.stroke_limits
+    shortest = float(np.min(response.mean_strokes - response.stroke_amplitudes))
+    longest = float(np.max(response.mean_strokes + response.stroke_amplitudes))
+    return {
+        "largest_stroke_amplitude": float(np.max(response.stroke_amplitudes)),
+        "validated_stroke_amplitude": VALIDATED_STROKE_AMPLITUDE,
+        "within_validated_range": within_validated_range(response),
+        "stroke_range": [shortest, longest],
+        "within_strokes": bool(limits.shortest <= shortest and longest <= limits.longest),
+    }

@@ -16,6 +16,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Optional, Union
 
+from pneuvib.machine.plausibility import warn_implausible
 from pneuvib.atomic_file import atomic_path
 from pneuvib.exceptions import InvalidParameterError, MachineFileError
 from pneuvib.machine import schema
@@ -52,12 +53,18 @@ def load_machine(
         The validated, immutable machine description (a :class:`SpatialMachine` for a file that
         says ``mobility = "spatial"``).
 
+    Warns:
+        ImplausibleValueWarning: A value that is allowed but implausible (a likely unit mistake:
+            :mod:`pneuvib.machine.plausibility` lists the thresholds).
+
     Raises:
         MachineFileError: The file cannot be read or is not valid TOML.
         MissingKeyError, UnknownKeyError, InvalidParameterError: The content
             does not describe a valid machine.
     """
-    return machine_from_dict(machine_data(path, overrides))
+    machine = machine_from_dict(machine_data(path, overrides))
+    warn_implausible(machine)
+    return machine
 
 
 def machine_data(

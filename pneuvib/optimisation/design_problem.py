@@ -42,19 +42,38 @@ from pneuvib.deck.particle_model import ParticleModel
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.interruption import interruptible
+from pneuvib.kinematics.inverse_kinematics import InverseKinematics
 from pneuvib.linear.linear_model import LinearModel
 from pneuvib.machine.design_parameters import NAMES, DesignParameters, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.optimisation.conveying_goal import ConveyingGoal
-from pneuvib.optimisation.design_space import PLAUSIBLE_BORES, DesignSpace, default_machine_bounds, machine_value, variable_name
-from pneuvib.kinematics.inverse_kinematics import InverseKinematics
-from pneuvib.optimisation.leg_constraints import (INCLINATION_RANGE, MAX_CONDITION, ConditionNumbers, LegLayoutConstraints, SpringRanges,
-                                                  closed_length, leg_layout_values, spring_ranges)
+from pneuvib.optimisation.design_space import (
+    PLAUSIBLE_BORES,
+    DesignSpace,
+    default_machine_bounds,
+    machine_value,
+    variable_name,
+)
+from pneuvib.optimisation.leg_constraints import (
+    INCLINATION_RANGE,
+    MAX_CONDITION,
+    ConditionNumbers,
+    LegLayoutConstraints,
+    SpringRanges,
+    closed_length,
+    leg_layout_values,
+    spring_ranges,
+)
 from pneuvib.optimisation.machine_residual import MachineResidual
 from pneuvib.pneumatics.actuator_supply import max_force, max_force_amplitude
 from pneuvib.pneumatics.gas_spring import GasSpring
 from pneuvib.progress import Progress, ProgressCallback
-from pneuvib.steady_state.periodic_orbit import IPOPT_OPTIONS, PeriodicOrbit, PeriodicSteadyState
+from pneuvib.steady_state.periodic_orbit import (
+    IPOPT_OPTIONS,
+    PeriodicOrbit,
+    PeriodicSteadyState,
+)
 
 DESIGN_VARIABLES = ("force_amplitude", "phase_offset", "stiffness")
 SCREEN_PHASES = 12  # phase offsets screened for the target problem: every 30° over (−π, π]
@@ -772,13 +791,9 @@ class DesignProblem:
         solver = casadi.nlpsol(f"design_{problem}", "ipopt", {"x": casadi.vertcat(y, s), "f": objective(y, s), "g": casadi.vertcat(*constraints)}, options)
         values = self.space.nominal if start_values is None else np.asarray(start_values, dtype=float)
         x0 = np.r_[reference.state, np.r_[reference.parameters[self.indices], values] / scales]
-        result = solver(
-            x0=x0,
-            lbx=np.r_[np.full(n, -np.inf), s_bounds[:, 0]],
-            ubx=np.r_[np.full(n, np.inf), s_bounds[:, 1]],
-            lbg=np.concatenate(lower),
-            ubg=np.concatenate(upper),
-        )
+        with interruptible():  # an interrupt that IPOPT's callback caught is raised here, never reported as a result
+            result = solver(x0=x0, lbx=np.r_[np.full(n, -np.inf), s_bounds[:, 0]], ubx=np.r_[np.full(n, np.inf), s_bounds[:, 1]],
+                            lbg=np.concatenate(lower), ubg=np.concatenate(upper))
         stats = solver.stats()
         x = np.array(result["x"]).ravel()
         scaled = x[n:]

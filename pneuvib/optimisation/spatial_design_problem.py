@@ -25,10 +25,14 @@ import casadi
 import numpy as np
 
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.interruption import interruptible
 from pneuvib.machine.design_parameters import NAMES, DesignParameters, with_design
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.steady_state.periodic_orbit import IPOPT_OPTIONS
-from pneuvib.steady_state.spatial_steady_state import SpatialSteadyState, periodic_spatial_steady_state
+from pneuvib.steady_state.spatial_steady_state import (
+    SpatialSteadyState,
+    periodic_spatial_steady_state,
+)
 
 SPATIAL_OBJECTIVES = ("xa", "ya", "za", "a")
 DEFAULT_VARIABLES = ("force_amplitude", "phase_offset", "stiffness")
@@ -175,7 +179,8 @@ class SpatialDesignProblem:
         residuals = self.collocation.samples * self.collocation.coordinates
         lower_g = np.r_[np.zeros(residuals), np.full(count, limits.shortest)]
         upper_g = np.r_[np.zeros(residuals), np.full(count, limits.longest)]
-        solution = solver(x0=np.r_[orbit.poses.ravel(), np.ones(len(self.indices))], lbx=lower_x, ubx=upper_x, lbg=lower_g, ubg=upper_g)
+        with interruptible():  # an interrupt that IPOPT's callback caught is raised here
+            solution = solver(x0=np.r_[orbit.poses.ravel(), np.ones(len(self.indices))], lbx=lower_x, ubx=upper_x, lbg=lower_g, ubg=upper_g)
         stats = solver.stats()
         unknowns = np.asarray(solution["x"]).ravel()
         scaled = unknowns[size:]

@@ -15,7 +15,8 @@ def design_figure(nominal, result, *, objective: str = "xa", relative_bounds: fl
 
     Args:
         nominal: The periodic steady state at the nominal design.
-        result: A :class:`~pneuvib.optimisation.DesignResult`; its target, if any, is drawn too.
+        result: A :class:`~pneuvib.optimisation.DesignResult`; its target, if any, is drawn too, and
+            a convey problem's goal and deck velocities are named.
         objective: The paper problem's maximised output ("xa" or "a"), which labels its curves.
         relative_bounds: The paper problem's box half-width, for its title.
     """
@@ -24,7 +25,7 @@ def design_figure(nominal, result, *, objective: str = "xa", relative_bounds: fl
     for label, state in (("nominal", nominal), ("optimum", result.steady_state)):
         e = state.ellipse
         outline = e.points() * 1e3
-        if result.target is not None:
+        if result.target is not None or result.goal is not None:
             measure = f"a = {e.a * 1e3:.3f} mm, b = {e.b * 1e3:.3f} mm, α1 = {e.alpha_deg:.1f}°"
         else:
             measure = f"{objective} = {getattr(e, objective) * 1e3:.3f} mm"
@@ -39,6 +40,12 @@ def design_figure(nominal, result, *, objective: str = "xa", relative_bounds: fl
         axes.plot(points[:, 0], points[:, 1], "k--", lw=1.2,
                   label=f"target: a = {target.a * 1e3:.3f} mm, b = {target.b * 1e3:.3f} mm{free}")
         axes.set_title(f"Target problem: {result.verdict}")
+    elif result.goal is not None:
+        c = result.conveying_summary()
+        low, high = (v * 1e3 for v in c["velocity_range"])
+        axes.set_title(f"Convey problem: {c['verdict']}; target {c['target_velocity'] * 1e3:g} mm/s at every deck point\n"
+                       f"optimum: {low:.2f} to {high:.2f} mm/s along the deck (mean {c['mean_conveying_velocity'] * 1e3:.2f} mm/s), "
+                       f"throw number {c['throw_range'][0]:.2f} to {c['throw_range'][1]:.2f}", fontsize="medium")
     else:
         axes.set_title(f"Paper problem: maximise {objective} within ±{relative_bounds * 100:g} % of nominal")
     axes.set_aspect("equal", adjustable="datalim")

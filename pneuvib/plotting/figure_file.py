@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Union
 
-from pneuvib.atomic_file import atomic_path
+from pneuvib.atomic_file import FIGURE_SUFFIXES, atomic_path, check_output_path
 
 
 def new_figure(**kwargs):
@@ -20,7 +20,12 @@ def new_figure(**kwargs):
 
 
 def save_figure(figure, path: Union[str, Path], dpi: int = 120) -> Path:
-    """Write ``figure`` atomically; the format follows the suffix (.png, .svg, .pdf)."""
+    """Write ``figure`` atomically; the format follows the suffix (one of ``FIGURE_SUFFIXES``).
+
+    Raises:
+        OutputError: The suffix is not a figure format, or the file cannot be written.
+    """
+    check_output_path(path, suffixes=FIGURE_SUFFIXES)
     with atomic_path(path) as temporary:
         figure.savefig(temporary, dpi=dpi)
     return Path(path)

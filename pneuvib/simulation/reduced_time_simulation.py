@@ -21,6 +21,7 @@ import numpy as np
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
 from pneuvib.exceptions import NumericalFailureError
+from pneuvib.interruption import interruptible
 from pneuvib.machine.design_parameters import DesignParameters
 from pneuvib.machine.parameters import Machine
 from pneuvib.machine.spatial_machine import SpatialMachine
@@ -106,7 +107,8 @@ class ReducedTimeSimulation:
             rate = np.linalg.lstsq(self.reduced.chart.tangent(pose), np.asarray(v0), rcond=None)[0]
             start = np.r_[pose, rate]
         try:
-            states = self._integrator(steps)(x0=start, p=np.r_[self._design, t0])["xf"].full().T
+            with interruptible():
+                states = self._integrator(steps)(x0=start, p=np.r_[self._design, t0])["xf"].full().T
         except RuntimeError as error:
             raise NumericalFailureError("the reduced time simulation", f"CVODES failed after t = {t0:.4g} s ({str(error).splitlines()[0]})",
                                         "check the machine's values, or use the full chain's integrator") from None

@@ -16,7 +16,7 @@ from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import Ellipse
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, PeriodicOrbitError, PneuvibError
-from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, within_validated_range
+from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, check_stable, linear_range, within_validated_range
 from pneuvib.machine.design_parameters import geometry_of, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.simulation.time_simulation import SimulationSettings
@@ -95,7 +95,12 @@ class SteadyStateEvaluator:
                 if len(machines) == 1:
                     return [error]
                 return [result for m in machines for result in self._group([m], key)]  # find which design fails
-            return [self._guarded(self._periodic, state) for state in states]
+            try:  # about an unstable equilibrium a periodic orbit is no steady state: the motion leaves it
+                rests = LinearModel.for_designs(key, np.array([nominal_vector(m) for m in machines]),
+                                                dynamics=self._model(key, ReducedMachineDynamics))
+            except PneuvibError:
+                rests = [None] * len(machines)  # no static equilibrium to judge by: the orbit stands on its own
+            return [self._guarded(self._periodic, state, rest) for state, rest in zip(states, rests)]
         try:
             dynamics = self._model(key, ReducedMachineDynamics)
             models = LinearModel.for_designs(key, np.array([nominal_vector(m) for m in machines]), dynamics=dynamics)
@@ -143,11 +148,13 @@ class SteadyStateEvaluator:
                                          "the machine values may be out of any physical range: check them, or try another --method")
 
     def _from_linear(self, machine: Machine, model) -> MethodResult:
+        check_stable(model.damped_modes(), "linear steady state")
         response = model.response()
         if self.method == "linear" or within_validated_range(response):
             note = "inside the linear model's validated range" if self.method == "auto" else ""
             period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, model.parameters[4])
-            return MethodResult(response.ellipse, response.mean, "linear", note, {"periods": None, "max_constraint_violation": None}, period)
+            details = {"periods": None, "max_constraint_violation": None, "linear_range": linear_range(response, machine)}
+            return MethodResult(response.ellipse, response.mean, "linear", note, details, period)
         note = (
             f"largest stroke amplitude {np.max(response.stroke_amplitudes) * 1e3:.2f} mm is beyond the linear "
             f"model's validated {VALIDATED_STROKE_AMPLITUDE * 1e3:.1f} mm"
@@ -155,7 +162,9 @@ class SteadyStateEvaluator:
         return self._by_time_simulation(machine, note)
 
     @staticmethod
-    def _periodic(state) -> MethodResult:
+    def _periodic(state, rest: Optional[LinearModel] = None) -> MethodResult:
+        if rest is not None:
+            check_stable(rest.damped_modes(), "periodic steady state")
         if not state.success:
             raise PeriodicOrbitError(state.iterations, state.residual, state.status)
         details = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,

@@ -36,6 +36,7 @@ from pneuvib.dynamics.jacobian_callback import JacobianCallback
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse, principal_axes
 from pneuvib.forces.leg_force_law import compiles
+from pneuvib.interruption import interruptible
 from pneuvib.linear.linear_model import LinearModel
 from pneuvib.machine.design_parameters import NAMES, nominal_vector
 from pneuvib.machine.parameters import Machine
@@ -267,7 +268,8 @@ class PeriodicOrbit:
         start_evaluations = self.dynamics.evaluations
         start = clock.perf_counter()
         x0 = self.initial_guess(p) if guess is None else np.asarray(guess, dtype=float).ravel()
-        x = np.array(self.solver(x0, p)).ravel()
+        with interruptible():
+            x = np.array(self.solver(x0, p)).ravel()
         stats = self.solver.stats()
         success = bool(stats.get("success", False))
         derivatives = np.array(self._sensitivity(x, p)) if success and sensitivities else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan)
@@ -333,7 +335,8 @@ class PeriodicOrbit:
         active = np.arange(len(designs))
         values = np.zeros((len(designs), n + m * self.n_legs))
         while len(active):
-            value, (d_x, _) = self.batch_residual(x[active], designs[active])
+            with interruptible():
+                value, (d_x, _) = self.batch_residual(x[active], designs[active])
             values[active] = value
             residual = value[:, :n]
             converged = np.max(np.abs(residual), axis=1) <= tolerance

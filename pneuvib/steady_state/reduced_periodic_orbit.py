@@ -25,7 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pneuvib.steady_state.periodic_orbit import DEFAULT_HARMONICS, block_diagonal, spectral_derivative
+from pneuvib.interruption import interruptible
+from pneuvib.steady_state.periodic_orbit import (
+    DEFAULT_HARMONICS,
+    block_diagonal,
+    spectral_derivative,
+)
 
 TOLERANCE = 1e-9  # [m/s²] largest residual per kilogram, as the planar collocation's
 ITERATIONS = 30
@@ -120,7 +125,8 @@ class ReducedPeriodicOrbit:
         poses = np.array(guess, dtype=float)
         status, iterations = "not converged", 0
         for iterations in range(self.iterations + 1):
-            residual, jacobian = self.residual_and_jacobian(poses, parameters)
+            with interruptible():
+                residual, jacobian = self.residual_and_jacobian(poses, parameters)
             largest = float(np.max(np.abs(residual)))
             if not np.isfinite(largest):
                 status = "not finite"

@@ -8,8 +8,9 @@ from typing import Optional
 
 import numpy as np
 
+from pneuvib.interruption import raise_if_interrupted
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
-from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, SteadyStateNotReachedError
+from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, PneuvibError, SteadyStateNotReachedError
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.machine_model import MachineModel
 from pneuvib.progress import Progress, ProgressCallback
@@ -131,6 +132,7 @@ def run_until_periodic(simulation: TimeSimulation, path, *, tolerance: float = 1
     change = np.inf
     changes = []
     while True:
+        raise_if_interrupted()  # a signal that an import or a library caught still ends the run here
         last = pieces[-1]
         periods = len(pieces)
         if not np.all(np.isfinite(last.q[-1])):
@@ -168,6 +170,14 @@ def simulate_machine(
     :func:`steady_state_by_simulation`.
     """
     settings = settings or SimulationSettings()
+    try:
+        return _simulate(machine, settings, tolerance=tolerance, max_periods=max_periods, progress=progress)
+    except SteadyStateNotReachedError as error:
+        raise diagnosed(error, machine, settings) from None
+
+
+def _simulate(machine: Machine, settings: SimulationSettings, *, tolerance: float, max_periods: int,
+              progress: Optional[ProgressCallback]) -> SteadyState:
     if settings.integrator == "reduced":
         from pneuvib.simulation.reduced_time_simulation import ReducedTimeSimulation
 
@@ -195,3 +205,47 @@ def period_change(previous: np.ndarray, current: np.ndarray) -> float:
     size = float(np.max(np.linalg.norm(current - current.mean(axis=0), axis=1)))
     difference = float(np.max(np.linalg.norm(current - previous, axis=1)))
     return difference / size if size > 0.0 else difference
+
+
+RK4_STABLE_STEP = 2.5  # |λ| dt below RK4's stability limit on the real axis (2.79), with a margin
+FLOOR_CHANGE = 1e-4  # a stalled change below this is the integration's accuracy floor, not a transient
+
+
+def diagnosed(error: SteadyStateNotReachedError, machine: Machine, settings: SimulationSettings) -> SteadyStateNotReachedError:
+    """``error`` with its cause told from the linear model's damped modes about the static equilibrium.
+
+    A growing mode makes the machine unstable; a mode of (nearly) no damping never lets the
+    transient die out; the slowest mode's decay rate σ gives the periods a transient needs,
+    ln(1/tolerance) / (σ T); the fastest eigenvalue against the step h tells whether RK4 is
+    stable (|λ| h < 2.5). A stall below ``FLOOR_CHANGE`` is the accuracy floor. Without an
+    equilibrium to linearise about, the error is returned as it was.
+    """
+    from pneuvib.linear.linear_model import LinearModel
+
+    try:
+        modes = LinearModel(machine).damped_modes()
+    except PneuvibError:
+        return error
+    period = 2.0 * np.pi / machine.drive.angular_frequency
+    step = period / settings.steps_per_period
+    rates = np.array([mode.growth_rate for mode in modes])
+    fastest = max(abs(mode.eigenvalue) for mode in modes)
+    slowest = float(-np.max(rates))  # the slowest decay rate σ [1/s] (negative: a mode grows)
+    needed = np.log(1.0 / error.tolerance) / (slowest * period) if slowest > 0 else np.inf
+    if any(mode.growing for mode in modes):
+        growing = sorted(rates[rates > 0], reverse=True)
+        cause, detail = "unstable", "the linear model about the static equilibrium has growing modes, " + ", ".join(
+            f"exp({rate:+.3g} t)" for rate in growing)
+    elif settings.integrator == "full" and fastest * step > RK4_STABLE_STEP:
+        cause, detail = "step", (f"the step {step * 1e3:.3g} ms times the fastest mode's rate {fastest:.3g} 1/s is {fastest * step:.2g}, "
+                                 f"above RK4's stable {RK4_STABLE_STEP}")
+    elif error.stalled and error.change < FLOOR_CHANGE and needed <= error.periods:
+        cause, detail = "floor", ""
+    elif slowest * period < 1e-6:
+        cause, detail = "undamped", f"the slowest mode hardly decays (Re λ = {-slowest:.2g} 1/s)"
+    elif needed > error.periods:
+        cause, detail = "slow_transient", (f"the slowest mode decays as exp({-slowest:.3g} t): about {needed:.3g} periods "
+                                           f"to settle to the tolerance, {error.periods} were simulated")
+    else:
+        cause, detail = ("floor" if error.stalled else "periods"), ""
+    return SteadyStateNotReachedError(error.periods, error.change, error.tolerance, error.stalled, cause, detail)

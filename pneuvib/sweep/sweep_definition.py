@@ -48,6 +48,10 @@ class SweepDefinition:
         latin_hypercube: Number of Latin-hypercube samples over the axes'
             ranges, or None for the full grid.
         seed: Seed of the Latin hypercube.
+
+    Raises:
+        InvalidParameterError: An unknown method or option.
+        SweepSpecificationError: A key swept twice, or a Latin hypercube of no samples.
     """
 
     machine: dict
@@ -67,6 +71,7 @@ class SweepDefinition:
                                         f"an option of the {self.method} method: {', '.join(allowed) or 'it has none'}")
         object.__setattr__(self, "options", {**allowed, **self.options})
         object.__setattr__(self, "axes", tuple(self.axes))
+        self.designs()  # the whole definition checked (repeated keys, the sample count) before anything is written
 
     @property
     def keys(self) -> tuple[str, ...]:

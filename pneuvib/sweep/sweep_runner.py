@@ -79,7 +79,7 @@ def run_sweep(
         RunInterruptedError: Interrupted; what was finished is stored.
     """
     if scheduler is None and not (isinstance(workers, int) and workers >= 1):
-        raise InvalidParameterError("--workers", workers, "an integer >= 1")
+        raise InvalidParameterError("workers", workers, "an integer >= 1")
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
