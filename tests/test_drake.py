@@ -94,17 +94,18 @@ def test_drake_runs_the_committed_urdf_as_pneuvib_does(reference_machine, capsys
     assert main(["simulate", "--json"]) == 0
     ours = json.loads(capsys.readouterr().out)
     e = ours["ellipse"]
-    assert extrapolated[0] == pytest.approx(e["xa"], rel=1e-3) and extrapolated[1] == pytest.approx(e["za"], rel=1e-3)
+    # measured (python benchmarks/accuracy.py drake): xa 2.5e-5, za 1.8e-5 relative, phases 3.2e-6 rad, mean z 4e-10 m
+    assert extrapolated[0] == pytest.approx(e["xa"], rel=2.5e-4) and extrapolated[1] == pytest.approx(e["za"], rel=2.5e-4)
     for found, expected in ((extrapolated[2], e["phase_x"]), (extrapolated[3], e["phase_z"])):
-        assert math.remainder(found - expected, 2 * math.pi) == pytest.approx(0.0, abs=1e-3)
-    assert extrapolated[4] == pytest.approx(ours["mean"]["z"], abs=1e-6)  # standing: welded to the world as it is
+        assert math.remainder(found - expected, 2 * math.pi) == pytest.approx(0.0, abs=3e-5)
+    assert extrapolated[4] == pytest.approx(ours["mean"]["z"], abs=5e-9)  # standing: welded to the world as it is
 
 
 def test_drake_runs_the_spatial_urdf_as_pneuvib_does():
     """The committed spatial URDF (the example machine) as it is: Drake leaves the platform free, the
     six ball constraints close the legs; its steady CM harmonics, extrapolated in the step, against
     pneuvib's (the reduced time simulation, checked against the full chain and a hand-written 6-DOF
-    model in tests/test_spatial_dynamics.py): the issue's 0.1 % (measured 4e-5)."""
+    model in tests/test_spatial_dynamics.py)."""
     from pneuvib.machine import load_machine
     from pneuvib.simulation import SimulationSettings
     from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
@@ -118,5 +119,6 @@ def test_drake_runs_the_spatial_urdf_as_pneuvib_does():
         harmonics.append(last_period_harmonics(machine, step, times, states[start + 4 : start + 7])[1])
     extrapolated = 2 * harmonics[1] - harmonics[0]  # first order in the step
     ours = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-8)
-    assert np.allclose(np.abs(extrapolated), ours.cm_amplitude, rtol=1e-3)
-    assert np.allclose(np.angle(extrapolated), ours.cm_phase, rtol=0, atol=1e-3)
+    # measured (python benchmarks/accuracy.py drake): 3.8e-5 relative in the amplitudes, 2.2e-5 rad in the phases
+    assert np.allclose(np.abs(extrapolated), ours.cm_amplitude, rtol=4e-4)
+    assert np.allclose(np.angle(extrapolated), ours.cm_phase, rtol=0, atol=2e-4)

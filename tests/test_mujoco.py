@@ -23,10 +23,12 @@ def test_steady_ellipse_matches_mujoco(reference_machine, design):
     machine = reference_machine.with_overrides(design)
     ours = simulate_machine(machine)
     theirs = MujocoMachine(machine, timestep=5e-5).steady_state(periods=10)
+    # measured (python benchmarks/accuracy.py mujoco): at most 2.9e-4 relative (MuJoCo's soft closures at
+    # 50 us), alpha 4.4e-4 rad, mean 2.9e-7 m
     for key in ("xa", "za", "a", "b"):
-        assert getattr(ours.ellipse, key) == pytest.approx(getattr(theirs.ellipse, key), rel=1e-2), key
-    assert ours.ellipse.alpha == pytest.approx(theirs.ellipse.alpha, abs=1e-2)
-    assert ours.mean == pytest.approx(theirs.mean, abs=1e-5)
+        assert getattr(ours.ellipse, key) == pytest.approx(getattr(theirs.ellipse, key), rel=3e-3), key
+    assert ours.ellipse.alpha == pytest.approx(theirs.ellipse.alpha, abs=4e-3)
+    assert ours.mean == pytest.approx(theirs.mean, abs=3e-6)
     assert theirs.max_constraint_violation < 1e-4  # MuJoCo's closures are soft
 
 

@@ -22,10 +22,11 @@ def test_agrees_with_time_simulation(reference_machine, design):
     periodic = PeriodicOrbit(machine).solve()
     assert periodic.success and periodic.residual < 1e-8
     simulated = simulate_machine(machine, SimulationSettings(steps_per_period=128), tolerance=1e-8)
+    # measured (python benchmarks/accuracy.py periodic): 3.3e-7 relative, alpha 2.0e-7 rad, mean 3.0e-10 m
     for key in ("xa", "za", "a", "b"):
-        assert getattr(periodic.ellipse, key) == pytest.approx(getattr(simulated.ellipse, key), rel=1e-3), key
-    assert periodic.ellipse.alpha == pytest.approx(simulated.ellipse.alpha, abs=1e-3)
-    assert periodic.mean == pytest.approx(simulated.mean, abs=1e-6)
+        assert getattr(periodic.ellipse, key) == pytest.approx(getattr(simulated.ellipse, key), rel=3e-6), key
+    assert periodic.ellipse.alpha == pytest.approx(simulated.ellipse.alpha, abs=2e-6)
+    assert periodic.mean == pytest.approx(simulated.mean, abs=3e-9)
 
 
 def test_sensitivities_match_finite_differences(orbit, reference_machine):
@@ -58,8 +59,9 @@ def test_gas_springs_and_the_chamber_drive_agree_with_the_full_chain(reference_m
     periodic = PeriodicOrbit(machine).solve()
     assert periodic.success and periodic.auxiliary.shape == (periodic.samples.shape[0], 2 if model == "chamber" else 0)
     simulated = simulate_machine(machine, SimulationSettings(steps_per_period=128))
+    measured = {"gas": 1.0e-5, "chamber": 1.1e-4}[model]  # python benchmarks/accuracy.py periodic
     for key in ("xa", "za", "a", "b"):
-        assert getattr(periodic.ellipse, key) == pytest.approx(getattr(simulated.ellipse, key), rel=1e-3), key
+        assert getattr(periodic.ellipse, key) == pytest.approx(getattr(simulated.ellipse, key), rel=10 * measured), key
 
 
 @pytest.mark.parametrize("overrides", [{}, {"supports.model": "gas"}, {"drive.model": "chamber", "drive.force_amplitude": 300.0}])

@@ -37,7 +37,8 @@ def test_simulate_matches_reduced_model(capsys, design):
     expected = Ellipse.from_harmonics(xa, phase_x, za, phase_z)
     ellipse = result["ellipse"]
     for key in ("xa", "za", "a", "b"):
-        assert ellipse[key] == pytest.approx(getattr(expected, key), rel=5e-3), key
+        # measured: at most 8.0e-6 over the five designs (python benchmarks/accuracy.py reduced)
+        assert ellipse[key] == pytest.approx(getattr(expected, key), rel=1e-4), key
     assert result["max_constraint_violation"] < 1e-6
     assert set(result) >= {"ellipse", "mean", "periods", "max_constraint_violation", "wall_s"}
     assert set(ellipse) == {"xa", "za", "phase_x", "phase_z", "a", "b", "alpha_deg"}
