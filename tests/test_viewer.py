@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from command_line import run
+
 from headless_chromium import CHROMIUM, HeadlessChromium, colour_pixels
 from pneuvib.model import MachineModel
 from pneuvib.steady_state import simulate_machine
@@ -89,17 +91,17 @@ def test_view_command_saves_without_display_and_leaves_no_server(tmp_path, sourc
 
 def test_the_spatial_machine_in_chromium(tmp_path):
     """pneuvib view on the hexapod: its saved page shows the platform, both kinds of leg and a
-    moving 3-D motion; the magnification is capped with a warning; --from kinematics is refused."""
+    moving 3-D motion; a magnification asked for is capped with a warning (the default's cap is in
+    the caption only); --from kinematics is refused."""
     out = tmp_path / "hexapod.html"
     environment = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     completed = subprocess.run([sys.executable, "-m", "pneuvib.cli.main", "view", "--machine", "hexapod", "--save", str(out), "--no-browser",
-                                "--particles", "0"], capture_output=True, text=True, timeout=300, env=environment)
+                                "--particles", "0", "--magnify", "200"], capture_output=True, text=True, timeout=300, env=environment)
     assert completed.returncode == 0, completed.stderr
     assert "the tilt is shown" in completed.stderr and "spatial" in completed.stdout
     with HeadlessChromium() as browser:
         check_frames(browser, browser.open(out.as_uri()))
-    completed = subprocess.run([sys.executable, "-m", "pneuvib.cli.main", "view", "--machine", "hexapod", "--from", "kinematics", "--no-browser"],
-                               capture_output=True, text=True, timeout=300, env=environment)
+    completed = run("view", "--machine", "hexapod", "--from", "kinematics", "--no-browser")
     assert completed.returncode == 2 and "--from" in completed.stderr and "Traceback" not in completed.stderr
     assert not meshcat_servers()
 

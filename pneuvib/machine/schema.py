@@ -230,3 +230,75 @@ def _check_type(field_type, value: Any, key: str):
             raise InvalidParameterError(key, value, "a non-empty string")
         return value
     raise TypeError(f"unsupported parameter type {field_type!r} for {key}")
+
+
+@dataclasses.dataclass(frozen=True)
+class KeyDescription:
+    """One machine-file key, as the schema declares it (the machine-file reference is generated from these).
+
+    Attributes:
+        key: Dotted key, items of an array of tables as ``<name>`` (``legs.<name>.bore``).
+        unit: SI unit ("-" dimensionless, "" text).
+        default: The default, or None for a required key (``"none"`` where it defaults to unset).
+        required: Whether the file must give it (within its table, where the table is present).
+        allowed: What the rule allows ("any" where there is no rule).
+        meaning: The field's line in its class's ``Attributes:`` docstring.
+    """
+
+    key: str
+    unit: str
+    default: Any
+    required: bool
+    allowed: str
+    meaning: str
+
+
+def describe(root) -> list[KeyDescription]:
+    """Every key of the root dataclass ``root``, in declaration order."""
+    return list(_describe(root, ""))
+
+
+def _describe(cls, prefix: str):
+    meanings = _attribute_docs(cls)
+    for field in _fields(cls):
+        field_type = _optional_inner(field_types(cls)[field.name])
+        key = prefix + field.name
+        item = _item_type(field_type)
+        if item is not None:
+            yield from _describe(item, f"{key}.<name>.")
+        elif dataclasses.is_dataclass(field_type):
+            yield from _describe(field_type, key + ".")
+        else:
+            rule = field.metadata.get("rule")
+            has_default = field.default is not dataclasses.MISSING
+            default = ("none" if field.default is None else field.default) if has_default else None
+            yield KeyDescription(key, field.metadata.get("unit", ""), default, not has_default,
+                                 rule.description if rule is not None else "any", meanings.get(field.name, ""))
+
+
+@functools.cache
+def _attribute_docs(cls) -> dict[str, str]:
+    """Field name → its description in the ``Attributes:`` sections of ``cls``'s docstring and its bases'
+    (a subclass's own words win), continuation lines joined."""
+    found: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        lines = (klass.__doc__ or "").splitlines()
+        try:
+            start = next(i for i, line in enumerate(lines) if line.strip() == "Attributes:")
+        except StopIteration:
+            continue
+        indent, name = None, None
+        for line in lines[start + 1 :]:
+            if not line.strip():
+                break
+            depth = len(line) - len(line.lstrip())
+            indent = depth if indent is None else indent
+            if depth < indent:
+                break
+            text = line.strip()
+            if depth == indent and ":" in text:
+                name, _, rest = text.partition(":")
+                found[name.strip()] = rest.strip()
+            elif name is not None:
+                found[name] = f"{found[name]} {text}"
+    return found

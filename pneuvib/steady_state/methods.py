@@ -59,7 +59,9 @@ class SteadyStateEvaluator:
 
     Args:
         method: One of ``METHODS``.
-        settings, tolerance, max_periods: For the time simulation.
+        settings: The time simulation's settings.
+        tolerance: The time simulation's relative period-to-period change that counts as steady.
+        max_periods: The time simulation's most periods.
         harmonics: Harmonics of the periodic collocation; None takes its default.
     """
 
@@ -194,7 +196,9 @@ def steady_ellipse(
     Args:
         machine: The machine.
         method: One of ``METHODS``.
-        settings, tolerance, max_periods: For the time simulation.
+        settings: The time simulation's settings.
+        tolerance: The time simulation's relative period-to-period change that counts as steady.
+        max_periods: The time simulation's most periods.
 
     Raises:
         SteadyStateNotReachedError: The time simulation or the periodic solve did not converge.
