@@ -52,11 +52,15 @@ def periodic():
         machine = reference.with_overrides(design)
         orbit = PeriodicOrbit(machine).solve()
         simulated = simulate_machine(machine, SimulationSettings(steps_per_period=128), tolerance=1e-8)
-        print(f"periodic  {name:10s} ellipse {relative(orbit.ellipse, simulated.ellipse):.2e}, alpha "
-              f"{abs(orbit.ellipse.alpha - simulated.ellipse.alpha):.1e} rad, mean {np.max(np.abs(orbit.mean - simulated.mean)):.1e} m")
+        print(
+            f"periodic  {name:10s} ellipse {relative(orbit.ellipse, simulated.ellipse):.2e}, alpha "
+            f"{abs(orbit.ellipse.alpha - simulated.ellipse.alpha):.1e} rad, mean {np.max(np.abs(orbit.mean - simulated.mean)):.1e} m"
+        )
     for name, design in {"gas": {"supports.model": "gas"}, "chamber": {"drive.model": "chamber", "drive.force_amplitude": 300.0}}.items():
         machine = reference.with_overrides(design)
-        error = relative(PeriodicOrbit(machine).solve().ellipse, simulate_machine(machine, SimulationSettings(steps_per_period=128)).ellipse)
+        error = relative(
+            PeriodicOrbit(machine).solve().ellipse, simulate_machine(machine, SimulationSettings(steps_per_period=128)).ellipse
+        )
         print(f"periodic  {name:10s} ellipse {error:.2e}")
 
 
@@ -68,8 +72,10 @@ def mujoco():
     for name, design in {"nominal": [], "design": ["supports.stiffness=7e4", "drive.phase_offset=2.042"], "preloaded": PRELOADED}.items():
         machine = reference.with_overrides(design)
         ours, theirs = simulate_machine(machine), MujocoMachine(machine, timestep=5e-5).steady_state(periods=10)
-        print(f"mujoco    {name:10s} ellipse {relative(ours.ellipse, theirs.ellipse):.2e}, alpha "
-              f"{abs(ours.ellipse.alpha - theirs.ellipse.alpha):.1e} rad, mean {np.max(np.abs(ours.mean - theirs.mean)):.1e} m")
+        print(
+            f"mujoco    {name:10s} ellipse {relative(ours.ellipse, theirs.ellipse):.2e}, alpha "
+            f"{abs(ours.ellipse.alpha - theirs.ellipse.alpha):.1e} rad, mean {np.max(np.abs(ours.mean - theirs.mean)):.1e} m"
+        )
 
 
 def drake():
@@ -84,18 +90,24 @@ def drake():
     ours = simulate_machine(machine).as_dict()
     e = ours["ellipse"]
     phases = max(abs(math.remainder(found[2] - e["phase_x"], 2 * math.pi)), abs(math.remainder(found[3] - e["phase_z"], 2 * math.pi)))
-    print(f"drake     planar     xa {abs(found[0] / e['xa'] - 1):.2e}, za {abs(found[1] / e['za'] - 1):.2e}, phases {phases:.1e} rad, "
-          f"mean z {abs(found[4] - ours['mean']['z']):.1e} m")
+    print(
+        f"drake     planar     xa {abs(found[0] / e['xa'] - 1):.2e}, za {abs(found[1] / e['za'] - 1):.2e}, phases {phases:.1e} rad, "
+        f"mean z {abs(found[4] - ours['mean']['z']):.1e} m"
+    )
     spatial = load_machine(EXAMPLE)
     period, harmonics = spatial.drive.period, []
     for step in (period / 320, period / 640):
-        plant, times, states = test_drake.simulate_in_drake(spatial, test_drake.REPOSITORY / "urdf" / "pneuvib_spatial.urdf", step, periods=30)
+        plant, times, states = test_drake.simulate_in_drake(
+            spatial, test_drake.REPOSITORY / "urdf" / "pneuvib_spatial.urdf", step, periods=30
+        )
         start = plant.GetBodyByName("platform").floating_positions_start()
         harmonics.append(test_drake.last_period_harmonics(spatial, step, times, states[start + 4 : start + 7])[1])
     found = 2 * harmonics[1] - harmonics[0]
     ours = simulate_spatial_machine(spatial, SimulationSettings(integrator="reduced"), tolerance=1e-8)
-    print(f"drake     spatial    CM amplitudes {np.max(np.abs(np.abs(found) / ours.cm_amplitude - 1)):.2e}, "
-          f"phases {np.max(np.abs(np.angle(found) - ours.cm_phase)):.1e} rad")
+    print(
+        f"drake     spatial    CM amplitudes {np.max(np.abs(np.abs(found) / ours.cm_amplitude - 1)):.2e}, "
+        f"phases {np.max(np.abs(np.angle(found) - ours.cm_phase)):.1e} rad"
+    )
 
 
 ROUTES = {"reduced": reduced, "periodic": periodic, "mujoco": mujoco, "drake": drake}

@@ -44,8 +44,10 @@ def main():
                 evaluations = orbit.dynamics.evaluations - evaluations
             residual = np.max(np.abs(orbit.residual.value_and_jacobians(solution, p)[0][: orbit.state_size]))
             walls[name] = best
-            print(f"{label:28} {name:6}: {stats['iter_count']} iterations, {evaluations} evaluations, {best * 1e3:6.2f} ms, "
-                  f"residual {residual:.1e}")
+            print(
+                f"{label:28} {name:6}: {stats['iter_count']} iterations, {evaluations} evaluations, {best * 1e3:6.2f} ms, "
+                f"residual {residual:.1e}"
+            )
         print(f"{label:28} IPOPT / Newton wall time: {walls['ipopt'] / walls['newton']:.2f}x")
 
 

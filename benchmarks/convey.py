@@ -31,8 +31,10 @@ def main():
         sensitivity.gradient(harmonics)  # its Function built once per event sequence
         with_gradient = best_of(20, lambda: sensitivity.gradient(harmonics))
         kind = "averaged over 500 periods (chaotic)" if result.cycle is None else f"repeats every {result.cycle} period(s)"
-        print(f"  Γ = {throw:.1f}, μ = {mu}, e = {e}: {result.regime:12} {kind:36} {wall * 1e3:7.3f} ms, "
-              f"with its gradient {with_gradient * 1e3:7.3f} ms ({with_gradient / wall:.2f}×)")
+        print(
+            f"  Γ = {throw:.1f}, μ = {mu}, e = {e}: {result.regime:12} {kind:36} {wall * 1e3:7.3f} ms, "
+            f"with its gradient {with_gradient * 1e3:7.3f} ms ({with_gradient / wall:.2f}×)"
+        )
     machine = load_machine()
     steady = steady_ellipse(machine, "periodic")
     deck_profile(machine, steady.period)  # warm up
@@ -41,8 +43,10 @@ def main():
     wall_steady = best_of(10, lambda: steady_ellipse(machine, "periodic"))
     print(f"  the steady state itself (periodic collocation): {wall_steady * 1e3:.1f} ms")
     result = DesignProblem(machine).solve_convey(ConveyingGoal(0.005))
-    print(f"optimize --problem convey (5 mm/s, 21 points, {result.starts} starts): {result.wall_s:.2f} s, "
-          f"{result.iterations} IPOPT iterations in the best start, verdict {result.verdict}")
+    print(
+        f"optimize --problem convey (5 mm/s, 21 points, {result.starts} starts): {result.wall_s:.2f} s, "
+        f"{result.iterations} IPOPT iterations in the best start, verdict {result.verdict}"
+    )
 
 
 if __name__ == "__main__":

@@ -34,11 +34,17 @@ def refresh_times(machine: str, method: str, viewer: bool, moves: int) -> list[f
 
 def main():
     print(f"{'machine':10s} {'route':9s} {'viewer':6s} {'median refresh':>15s} {'slowest':>9s}")
-    for machine, method, viewer, moves in (("reference", "linear", False, 9), ("reference", "linear", True, 9),
-                                           ("reference", "periodic", False, 9), ("reference", "periodic", True, 9),
-                                           ("hexapod", "linear", False, 3)):
+    for machine, method, viewer, moves in (
+        ("reference", "linear", False, 9),
+        ("reference", "linear", True, 9),
+        ("reference", "periodic", False, 9),
+        ("reference", "periodic", True, 9),
+        ("hexapod", "linear", False, 3),
+    ):
         times = refresh_times(machine, method, viewer, moves)
-        print(f"{machine:10s} {method:9s} {'yes' if viewer else 'no':6s} {statistics.median(times) * 1e3:12.0f} ms {max(times) * 1e3:6.0f} ms")
+        print(
+            f"{machine:10s} {method:9s} {'yes' if viewer else 'no':6s} {statistics.median(times) * 1e3:12.0f} ms {max(times) * 1e3:6.0f} ms"
+        )
 
 
 if __name__ == "__main__":

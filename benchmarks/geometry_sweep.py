@@ -36,7 +36,10 @@ REPEATS = 3
 
 
 def sweep(machine, pivots: int):
-    axes = [GridAxis.parse(f"legs.leg2.base_x=-0.14:-0.09:{pivots}", machine), GridAxis.parse("geometry.pivot_height=0.23:0.27:20", machine)]
+    axes = [
+        GridAxis.parse(f"legs.leg2.base_x=-0.14:-0.09:{pivots}", machine),
+        GridAxis.parse("geometry.pivot_height=0.23:0.27:20", machine),
+    ]
     with tempfile.TemporaryDirectory() as folder:
         store = ResultStore(Path(folder) / "r")
         summary = run_sweep(SweepDefinition(machine.to_dict(), axes, "linear"), store, workers=1)
@@ -51,15 +54,19 @@ def main():
         runs = [sweep(machine, size // 20) for _ in range(REPEATS)]
         summary, tables[size] = min(runs, key=lambda run: run[0].evaluation_s)  # this shared 2-core machine's timings are noisy
         walls[size] = summary.evaluation_s
-        print(f"sweep, 1 worker: {summary.total} geometries in {summary.evaluation_s:.2f} s, best of {REPEATS} "
-              f"(all: {', '.join(f'{run[0].evaluation_s:.2f}' for run in runs)}; {summary.evaluation_s / summary.total * 1e3:.2f} ms per design)")
+        print(
+            f"sweep, 1 worker: {summary.total} geometries in {summary.evaluation_s:.2f} s, best of {REPEATS} "
+            f"(all: {', '.join(f'{run[0].evaluation_s:.2f}' for run in runs)}; {summary.evaluation_s / summary.total * 1e3:.2f} ms per design)"
+        )
     small, large = SWEEP_SIZES
     margin = (walls[large] - walls[small]) / (large - small)
     print(f"sweep at the margin, 1 worker: {margin * 1e3:.2f} ms per design (goal <= 2 ms)")
 
     rows = tables[small].sample(DESIGNS, random_state=0)
-    designs = [machine.with_overrides({"legs.leg2.base_x": row["legs.leg2.base_x"], "geometry.pivot_height": row["geometry.pivot_height"]})
-               for _, row in rows.iterrows()]
+    designs = [
+        machine.with_overrides({"legs.leg2.base_x": row["legs.leg2.base_x"], "geometry.pivot_height": row["geometry.pivot_height"]})
+        for _, row in rows.iterrows()
+    ]
     SteadyStateEvaluator("linear").ellipses(designs[:2])  # warm up
     best_update, best_build = np.inf, np.inf
     for _ in range(REPEATS):
@@ -73,8 +80,10 @@ def main():
     print(f"{DESIGNS} of those geometries, linear ellipse per design:")
     print(f"  model updated from the last (SteadyStateEvaluator): {best_update * 1e3:.2f} ms per design")
     print(f"  model built from URDF text:                         {best_build * 1e3:.2f} ms per design")
-    print(f"  the sweep at the margin is {best_update / margin:.1f}x faster than updating and {best_build / margin:.1f}x faster than "
-          f"building; largest relative difference in a against the built models: {difference:.1e}")
+    print(
+        f"  the sweep at the margin is {best_update / margin:.1f}x faster than updating and {best_build / margin:.1f}x faster than "
+        f"building; largest relative difference in a against the built models: {difference:.1e}"
+    )
 
 
 if __name__ == "__main__":

@@ -46,10 +46,14 @@ def main():
     strokes, errors = np.array(samples).T
     coefficient = np.exp(np.mean(np.log(errors / strokes**2)))  # error ≈ c A²
     for level in (1e-3, 1e-2):
-        print(f"error passes {level:.1%} at a stroke amplitude of about {np.sqrt(level / coefficient) * 1e3:.1f} mm "
-              f"(the cylinders allow {machine.stroke_limits.longest * 1e3:.1f} mm)")
-    print(f"simulate --method auto trusts the linear model up to {VALIDATED_STROKE_AMPLITUDE * 1e3:.1f} mm "
-          f"(error {coefficient * VALIDATED_STROKE_AMPLITUDE**2:.1e})")
+        print(
+            f"error passes {level:.1%} at a stroke amplitude of about {np.sqrt(level / coefficient) * 1e3:.1f} mm "
+            f"(the cylinders allow {machine.stroke_limits.longest * 1e3:.1f} mm)"
+        )
+    print(
+        f"simulate --method auto trusts the linear model up to {VALIDATED_STROKE_AMPLITUDE * 1e3:.1f} mm "
+        f"(error {coefficient * VALIDATED_STROKE_AMPLITUDE**2:.1e})"
+    )
 
 
 if __name__ == "__main__":

@@ -35,18 +35,24 @@ def main():
     machine = load_machine()
     problem = DesignProblem(machine)
     paper = problem.solve_paper("xa")
-    print(f"paper problem, IPOPT: xa = {paper.objective * 1e3:.6f} mm at {paper.design} (active: {paper.active_bounds}); "
-          f"{paper.iterations} iterations, {paper.evaluations} dynamics evaluations, {paper.wall_s:.2f} s")
+    print(
+        f"paper problem, IPOPT: xa = {paper.objective * 1e3:.6f} mm at {paper.design} (active: {paper.active_bounds}); "
+        f"{paper.iterations} iterations, {paper.evaluations} dynamics evaluations, {paper.wall_s:.2f} s"
+    )
     compare_with_grid(problem, paper, problem.box(), "xa", maximise=True)
     nine = grid_search(problem.orbit, problem.box(), 9)
-    print(f"  (the 9^3 DOE grid of the tests: {nine.evaluations} evaluations, {nine.wall_s:.1f} s, "
-          f"{nine.evaluations / paper.evaluations:.0f}x the evaluations of IPOPT)")
+    print(
+        f"  (the 9^3 DOE grid of the tests: {nine.evaluations} evaluations, {nine.wall_s:.1f} s, "
+        f"{nine.evaluations / paper.evaluations:.0f}x the evaluations of IPOPT)"
+    )
 
     target = Target(a=2.5e-3, b=0.5e-3, alpha=0.0)
     closest = problem.solve_target(target)
-    print(f"target problem (a = 2.5 mm, b = 0.5 mm, alpha = 0), IPOPT from a linear-model screen: squared error "
-          f"{closest.objective:.6f} at {closest.design} (active: {closest.active_bounds}); {closest.iterations} iterations, "
-          f"{closest.evaluations} dynamics evaluations, {closest.wall_s:.2f} s")
+    print(
+        f"target problem (a = 2.5 mm, b = 0.5 mm, alpha = 0), IPOPT from a linear-model screen: squared error "
+        f"{closest.objective:.6f} at {closest.design} (active: {closest.active_bounds}); {closest.iterations} iterations, "
+        f"{closest.evaluations} dynamics evaluations, {closest.wall_s:.2f} s"
+    )
     compare_with_grid(problem, closest, problem.physical_limits(), problem.target_score(target), maximise=False)
 
     for label, design in (("reference machine", {}), ("light damping, c = 150 N s/m", {"supports.damping": 150.0})):
@@ -61,12 +67,18 @@ def compare_with_grid(problem, result, bounds, objective, *, maximise):
         evaluations, wall = evaluations + grid.evaluations, wall + grid.wall_s
         best = grid.best_objective if maximise else -grid.best_objective
         if (best >= result.objective * (1 - 1e-3)) if maximise else (best <= result.objective * (1 + 1e-3)):
-            print(f"  grid: {points}^3 = {grid.designs} periodic solves reach {best:.6g} (within 0.1 %): "
-                  f"{grid.evaluations} dynamics evaluations, {grid.wall_s:.2f} s")
-            print(f"  ratio grid/IPOPT: {grid.evaluations / result.evaluations:.1f}x evaluations, {grid.wall_s / result.wall_s:.1f}x wall time")
+            print(
+                f"  grid: {points}^3 = {grid.designs} periodic solves reach {best:.6g} (within 0.1 %): "
+                f"{grid.evaluations} dynamics evaluations, {grid.wall_s:.2f} s"
+            )
+            print(
+                f"  ratio grid/IPOPT: {grid.evaluations / result.evaluations:.1f}x evaluations, {grid.wall_s / result.wall_s:.1f}x wall time"
+            )
             return
-    print(f"  grid: no n^3 grid up to {LARGEST_GRID}^3 reaches it within 0.1 % (best {best:.6g}); "
-          f"the grids tried took {evaluations:.0f} evaluations, {wall:.1f} s: ratio > {evaluations / result.evaluations:.0f}x")
+    print(
+        f"  grid: no n^3 grid up to {LARGEST_GRID}^3 reaches it within 0.1 % (best {best:.6g}); "
+        f"the grids tried took {evaluations:.0f} evaluations, {wall:.1f} s: ratio > {evaluations / result.evaluations:.0f}x"
+    )
 
 
 def compare_periodic_with_time_simulation(machine, label):
@@ -94,10 +106,14 @@ def compare_periodic_with_time_simulation(machine, label):
                 best = (wall, steps, tolerance, simulated.periods, error(simulated.ellipse))
     wall, steps, tolerance, periods, err = best
     print(f"{label}:")
-    print(f"  periodic collocation (H = 3): error {error(periodic.ellipse):.1e}, {periodic.iterations} Newton iterations, "
-          f"{periodic.evaluations} evaluations, {periodic_wall * 1e3:.1f} ms")
-    print(f"  time simulation, fastest route to 0.1 %: {steps} steps/period, tolerance {tolerance:g}, {periods} periods, "
-          f"error {err:.1e}, {wall * 1e3:.1f} ms")
+    print(
+        f"  periodic collocation (H = 3): error {error(periodic.ellipse):.1e}, {periodic.iterations} Newton iterations, "
+        f"{periodic.evaluations} evaluations, {periodic_wall * 1e3:.1f} ms"
+    )
+    print(
+        f"  time simulation, fastest route to 0.1 %: {steps} steps/period, tolerance {tolerance:g}, {periods} periods, "
+        f"error {err:.1e}, {wall * 1e3:.1f} ms"
+    )
     print(f"  ratio time simulation / periodic: {wall / periodic_wall:.2f}x")
 
 

@@ -34,10 +34,14 @@ def main():
     difference = max(abs(b.ellipse.a - a.ellipse.a) / a.ellipse.a for a, b in zip(alone, batch))
     iterations = np.mean([s.iterations for s in batch])
     print(f"{DESIGNS} designs (F0 and k over ±30 %), one geometry, H = {(orbit.samples - 1) // 2}:")
-    print(f"  PeriodicOrbit.solve_batch:           {batch_wall * 1e3:.3f} ms per design, {iterations:.2f} Newton iterations on average, "
-          f"{sum(not s.success for s in batch)} failures")
-    print(f"  PeriodicOrbit.solve, one by one:     {alone_wall * 1e3:.3f} ms per design, "
-          f"{np.mean([s.iterations for s in alone]):.2f} iterations")
+    print(
+        f"  PeriodicOrbit.solve_batch:           {batch_wall * 1e3:.3f} ms per design, {iterations:.2f} Newton iterations on average, "
+        f"{sum(not s.success for s in batch)} failures"
+    )
+    print(
+        f"  PeriodicOrbit.solve, one by one:     {alone_wall * 1e3:.3f} ms per design, "
+        f"{np.mean([s.iterations for s in alone]):.2f} iterations"
+    )
     print(f"  ratio {alone_wall / batch_wall:.2f}x; largest relative difference in a between the two: {difference:.1e}")
 
 

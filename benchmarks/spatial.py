@@ -42,32 +42,45 @@ def main():
         error = np.max(np.abs(route().cm_amplitude / reference.cm_amplitude - 1.0))
         print(f"  {name:52} {walls[name] * 1e3:9.1f} ms   CM amplitudes off by {error:.1e}")
     full = walls["full chain time simulation (RK4, 64 steps a period)"]
-    print("  against the full chain: " + ", ".join(f"{name.split(' (')[0]} {full / wall:.2f}x" for name, wall in walls.items() if "full" not in name))
+    print(
+        "  against the full chain: "
+        + ", ".join(f"{name.split(' (')[0]} {full / wall:.2f}x" for name, wall in walls.items() if "full" not in name)
+    )
 
     def build():
         dynamics = SpatialReducedDynamics(machine)
         return dynamics.function, dynamics.rest, dynamics.inverse_dynamics_jacobians
 
-    print(f"  building every SX Function of the compiled dynamics alone (the time simulation's, the rest Functions and the "
-          f"collocation's Jacobians: each route builds its own): {best_of(REPEATS, build) * 1e3:.0f} ms")
+    print(
+        f"  building every SX Function of the compiled dynamics alone (the time simulation's, the rest Functions and the "
+        f"collocation's Jacobians: each route builds its own): {best_of(REPEATS, build) * 1e3:.0f} ms"
+    )
     linear = SpatialLinearModel(machine)
     collocation = ReducedPeriodicOrbit(linear.dynamics)
     guess = collocation.guess_from_harmonics(linear.equilibrium, linear.amplitudes())
     solve = best_of(REPEATS, lambda: collocation.solve(linear.design, guess))
-    print(f"  the periodic orbit's Newton solve alone, from the linear orbit: {solve * 1e3:.1f} ms "
-          f"({collocation.solve(linear.design, guess).iterations} iterations)")
+    print(
+        f"  the periodic orbit's Newton solve alone, from the linear orbit: {solve * 1e3:.1f} ms "
+        f"({collocation.solve(linear.design, guess).iterations} iterations)"
+    )
     problem = SpatialDesignProblem(machine)
     for objective in ("xa", "a"):
         result = problem.solve(objective)
-        print(f"design problem, maximise {objective} (F0, dphi, k within +-30 %, the strokes): {result.nominal_objective * 1e3:.3f} -> "
-              f"{result.objective * 1e3:.3f} mm, {result.status}, {result.iterations} iterations, {result.wall_s:.2f} s")
+        print(
+            f"design problem, maximise {objective} (F0, dphi, k within +-30 %, the strokes): {result.nominal_objective * 1e3:.3f} -> "
+            f"{result.objective * 1e3:.3f} mm, {result.status}, {result.iterations} iterations, {result.wall_s:.2f} s"
+        )
     positions = surface_positions(machine, 5, 3)
-    harmonics = surface_harmonics(machine, periodic_spatial_steady_state(machine).period_poses(), machine.drive.angular_frequency, positions)
+    harmonics = surface_harmonics(
+        machine, periodic_spatial_steady_state(machine).period_poses(), machine.drive.angular_frequency, positions
+    )
     model = SurfaceParticleModel(machine.material.friction, machine.material.restitution)
     times = [best_of(1, lambda h=h: model.convey(h)) for h in harmonics]
     regimes = [model.convey(h).regime for h in harmonics]
-    print(f"deck: {len(positions)} points, {np.sum(times):.2f} s in all, per point {np.min(times) * 1e3:.0f} to {np.max(times) * 1e3:.0f} ms "
-          f"(regimes: {', '.join(sorted(set(regimes)))})")
+    print(
+        f"deck: {len(positions)} points, {np.sum(times):.2f} s in all, per point {np.min(times) * 1e3:.0f} to {np.max(times) * 1e3:.0f} ms "
+        f"(regimes: {', '.join(sorted(set(regimes)))})"
+    )
 
 
 if __name__ == "__main__":

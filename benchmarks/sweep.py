@@ -24,7 +24,10 @@ REPEATS = 3
 
 
 def sweep(machine, stiffness: int, phases: int, method: str, workers: int):
-    axes = [GridAxis.parse(f"supports.stiffness=7e4:1.3e5:{stiffness}", machine), GridAxis.parse(f"drive.phase_offset=1.1:2.04:{phases}", machine)]
+    axes = [
+        GridAxis.parse(f"supports.stiffness=7e4:1.3e5:{stiffness}", machine),
+        GridAxis.parse(f"drive.phase_offset=1.1:2.04:{phases}", machine),
+    ]
     with tempfile.TemporaryDirectory() as folder:
         summary = run_sweep(SweepDefinition(machine.to_dict(), axes, method), ResultStore(Path(folder) / "r"), workers=workers)
     return summary
@@ -38,9 +41,11 @@ def main():
             runs = [sweep(machine, size // 20, 20, "linear", workers) for _ in range(REPEATS)]
             summary = min(runs, key=lambda run: run.evaluation_s)  # this shared 2-core machine's timings are noisy
             walls[size, workers] = summary.evaluation_s
-            print(f"linear    {workers} worker(s): {summary.total} designs in {summary.evaluation_s:.2f} s, best of {REPEATS} "
-                  f"(all: {', '.join(f'{run.evaluation_s:.2f}' for run in runs)}; {summary.evaluation_s / summary.total * 1e6:.0f} us per "
-                  f"design; {summary.wall_s:.2f} s with the cluster's start)")
+            print(
+                f"linear    {workers} worker(s): {summary.total} designs in {summary.evaluation_s:.2f} s, best of {REPEATS} "
+                f"(all: {', '.join(f'{run.evaluation_s:.2f}' for run in runs)}; {summary.evaluation_s / summary.total * 1e6:.0f} us per "
+                f"design; {summary.wall_s:.2f} s with the cluster's start)"
+            )
     small, large = LINEAR_SIZES
     margin = (walls[large, 1] - walls[small, 1]) / (large - small)
     print(f"linear    at the margin, 1 worker: {margin * 1e6:.1f} us per design (goal <= 50 us)")
@@ -48,8 +53,10 @@ def main():
     for workers in (1, 2):
         summary = sweep(machine, *PERIODIC_GRID, "periodic", workers)
         walls["periodic", workers] = summary.evaluation_s
-        print(f"periodic  {workers} worker(s): {summary.total} designs in {summary.evaluation_s:.2f} s "
-              f"({summary.evaluation_s / summary.total * 1e3:.1f} ms per design)")
+        print(
+            f"periodic  {workers} worker(s): {summary.total} designs in {summary.evaluation_s:.2f} s "
+            f"({summary.evaluation_s / summary.total * 1e3:.1f} ms per design)"
+        )
     print(f"periodic  speed-up with 2 workers: {walls['periodic', 1] / walls['periodic', 2]:.2f}x")
     try:
         from pneuvib.export.mujoco_simulation import MujocoMachine
@@ -60,8 +67,10 @@ def main():
     start = time.perf_counter()
     _, periods = engine.steady_state_rollout(tolerance=1e-4)
     mujoco = time.perf_counter() - start
-    print(f"MuJoCo    steady state at a 0.25 ms step (rollout in C, {periods} periods to a 1e-4 change): {mujoco * 1e3:.1f} ms per design; "
-          f"the linear sweep at the margin is {mujoco / margin:.0f}x faster")
+    print(
+        f"MuJoCo    steady state at a 0.25 ms step (rollout in C, {periods} periods to a 1e-4 change): {mujoco * 1e3:.1f} ms per design; "
+        f"the linear sweep at the margin is {mujoco / margin:.0f}x faster"
+    )
 
 
 if __name__ == "__main__":

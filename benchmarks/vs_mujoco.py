@@ -78,14 +78,23 @@ def main():
     for steps in (32, 64):
         settings = SimulationSettings(steps_per_period=steps)
         result, wall = timed(lambda: simulate_machine(machine, settings, tolerance=TOLERANCE))
-        rows.append((f"pneuvib time simulation, {steps} steps/period, {result.periods} periods", error(result.ellipse), wall, result.periods))
+        rows.append(
+            (f"pneuvib time simulation, {steps} steps/period, {result.periods} periods", error(result.ellipse), wall, result.periods)
+        )
     for samples, integration in ((64, 1e-7), (16, 1e-7), (16, 1e-5)):
-        simulation = ReducedTimeSimulation(machine, SimulationSettings(steps_per_period=samples, integrator="reduced",
-                                                                       integration_tolerance=integration))
+        simulation = ReducedTimeSimulation(
+            machine, SimulationSettings(steps_per_period=samples, integrator="reduced", integration_tolerance=integration)
+        )
         steady_state_by_simulation(simulation, tolerance=TOLERANCE)  # its integrators are built on the first run
         result, wall = timed(lambda: steady_state_by_simulation(simulation, tolerance=TOLERANCE), 5)
-        rows.append((f"pneuvib reduced time simulation (CVODES in C), {samples} samples/period, tol {integration:g}, {result.periods} periods",
-                     error(result.ellipse), wall, result.periods))
+        rows.append(
+            (
+                f"pneuvib reduced time simulation (CVODES in C), {samples} samples/period, tol {integration:g}, {result.periods} periods",
+                error(result.ellipse),
+                wall,
+                result.periods,
+            )
+        )
     ellipse, wall = timed(lambda: orbit.solve().ellipse)
     rows.append(("pneuvib periodic collocation, H = 3", error(ellipse), wall, None))
     ellipse, wall = timed(lambda: LinearModel(machine, dynamics=dynamics).response().ellipse, 200)

@@ -56,7 +56,7 @@ def plausibility(_=None) -> str:
     from pneuvib.machine import plausibility as module
 
     doc = module.__doc__
-    return doc[doc.index("| unit"):].strip().replace("\\\\|", "\\|")
+    return doc[doc.index("| unit") :].strip().replace("\\\\|", "\\|")
 
 
 def exit_codes(_=None) -> str:
@@ -77,7 +77,11 @@ def cli(_=None) -> str:
             if isinstance(action, argparse._HelpAction):
                 continue
             option = ", ".join(f"`{s}`" for s in action.option_strings) or f"`{action.dest}`"
-            value = "" if action.nargs == 0 else _cell(action.metavar or (", ".join(map(str, action.choices)) if action.choices else action.dest.upper()))
+            value = (
+                ""
+                if action.nargs == 0
+                else _cell(action.metavar or (", ".join(map(str, action.choices)) if action.choices else action.dest.upper()))
+            )
             meaning = _cell((action.help or "").replace("%%", "%"))
             lines.append(f"| {option} | {value} | {meaning} |")
         sections.append("\n".join(lines))

@@ -15,8 +15,9 @@ from pneuvib.interruption import raise_if_interrupted
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".eps", ".ps")
 
 
-def check_output_path(path: Union[str, Path], *, suffixes: Optional[Sequence[str]] = None, folder: bool = False,
-                      create_parents: bool = False) -> Path:
+def check_output_path(
+    path: Union[str, Path], *, suffixes: Optional[Sequence[str]] = None, folder: bool = False, create_parents: bool = False
+) -> Path:
     """Check, before any work, that a result can be written at ``path``.
 
     Args:

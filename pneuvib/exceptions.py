@@ -100,9 +100,7 @@ class UnknownKeyError(InputError):
     def __init__(self, key: str, valid_keys: Iterable[str]):
         self.key = key
         self.valid_keys = sorted(valid_keys)
-        super().__init__(
-            f"unknown key '{key}'; valid keys here are: {', '.join(self.valid_keys)}"
-        )
+        super().__init__(f"unknown key '{key}'; valid keys here are: {', '.join(self.valid_keys)}")
 
 
 class OverrideSyntaxError(InputError):
@@ -114,10 +112,7 @@ class OverrideSyntaxError(InputError):
 
     def __init__(self, override: str):
         self.override = override
-        super().__init__(
-            f"override '{override}' is not of the form KEY=VALUE "
-            "(e.g. supports.stiffness=7e4)"
-        )
+        super().__init__(f"override '{override}' is not of the form KEY=VALUE (e.g. supports.stiffness=7e4)")
 
 
 class ClosureError(InputError):
@@ -145,10 +140,7 @@ class AssemblyError(ComputationError):
     def __init__(self, residual: float, iterations: int):
         self.residual = residual
         self.iterations = iterations
-        super().__init__(
-            f"the mechanism does not assemble: closure violation {residual:.3e} m "
-            f"after {iterations} Newton iterations"
-        )
+        super().__init__(f"the mechanism does not assemble: closure violation {residual:.3e} m after {iterations} Newton iterations")
 
 
 class SteadyStateNotReachedError(ComputationError):
@@ -176,16 +168,15 @@ class SteadyStateNotReachedError(ComputationError):
         self.detail = detail
         advice = {
             "unstable": "the machine is unstable: its motion grows away from the equilibrium, so it has no steady state "
-                        "(see pneuvib modes); stiffen the supports or change the layout",
+            "(see pneuvib modes); stiffen the supports or change the layout",
             "undamped": "the machine is undamped or nearly so: its transient does not die out, so no simulation from rest "
-                        "becomes periodic; use --method periodic, which solves the periodic orbit directly",
+            "becomes periodic; use --method periodic, which solves the periodic orbit directly",
             "slow_transient": "the transient dies out too slowly for the periods allowed: use --method periodic, which solves "
-                              "the periodic orbit directly, or allow more --periods",
-            "step": "the integration step is too long for the machine's fastest mode: use more --steps-per-period, or "
-                    "--method periodic",
+            "the periodic orbit directly, or allow more --periods",
+            "step": "the integration step is too long for the machine's fastest mode: use more --steps-per-period, or --method periodic",
             "floor": "the change has stopped falling: that is the time simulation's accuracy floor here (its closure-drift "
-                     "projection); ask for a --tolerance above it, use more --steps-per-period, or use --method periodic, "
-                     "which solves the periodic orbit directly",
+            "projection); ask for a --tolerance above it, use more --steps-per-period, or use --method periodic, "
+            "which solves the periodic orbit directly",
             "periods": "allow more periods (--periods), or use --method periodic",
         }[self.cause]
         super().__init__(
@@ -296,8 +287,7 @@ class SingularPoseError(HardwareLimitError):
         self.time = time
         self.condition = condition
         super().__init__(
-            f"the platform reaches a singular pose at t = {time:.6g} s: the leg-rate Jacobian's "
-            f"condition number is {condition:.3g}"
+            f"the platform reaches a singular pose at t = {time:.6g} s: the leg-rate Jacobian's condition number is {condition:.3g}"
         )
 
 
@@ -363,8 +353,9 @@ class RunInterruptedError(PneuvibError):
         resume_hint: How to go on.
     """
 
-    def __init__(self, done: int, total: int, signal_number: int, what: str = "designs",
-                 resume_hint: str = "run the same command to resume"):
+    def __init__(
+        self, done: int, total: int, signal_number: int, what: str = "designs", resume_hint: str = "run the same command to resume"
+    ):
         self.done = done
         self.total = total
         self.signal_number = signal_number
@@ -469,7 +460,15 @@ class UnreachablePoseError(ComputationError):
         self.limits = list(limits)
         self.imbalance = None if imbalance is None else tuple(float(v) for v in imbalance)
         x, z, tilt = self.pose
-        far = "" if imbalance is None else (f"; the last charge tried leaves the platform accelerating by "
-                                            f"({self.imbalance[0]:.3g} m/s², {self.imbalance[1]:.3g} m/s², {self.imbalance[2]:.3g} rad/s²)")
-        super().__init__(f"no charge of the supports holds the platform at x = {x * 1e3:.4g} mm, z = {z * 1e3:.4g} mm, "
-                         f"tilt = {math.degrees(tilt):.4g} deg: " + "; ".join(self.limits) + far)
+        far = (
+            ""
+            if imbalance is None
+            else (
+                f"; the last charge tried leaves the platform accelerating by "
+                f"({self.imbalance[0]:.3g} m/s², {self.imbalance[1]:.3g} m/s², {self.imbalance[2]:.3g} rad/s²)"
+            )
+        )
+        super().__init__(
+            f"no charge of the supports holds the platform at x = {x * 1e3:.4g} mm, z = {z * 1e3:.4g} mm, "
+            f"tilt = {math.degrees(tilt):.4g} deg: " + "; ".join(self.limits) + far
+        )

@@ -34,5 +34,6 @@ def run(*argv) -> Completed:
 
 def run_process(*argv, timeout: float = 300, **options) -> subprocess.CompletedProcess:
     """``pneuvib ARGV`` in a new Python process (for what only a process shows: tracebacks, signals, the working folder)."""
-    return subprocess.run([sys.executable, "-m", "pneuvib.cli.main", *map(str, argv)], capture_output=True, text=True,
-                          timeout=timeout, **options)
+    return subprocess.run(
+        [sys.executable, "-m", "pneuvib.cli.main", *map(str, argv)], capture_output=True, text=True, timeout=timeout, **options
+    )

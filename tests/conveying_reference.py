@@ -65,12 +65,15 @@ class ReferenceParticle:
             if mode == "stick" and xi_start is None and t >= start_average:
                 xi_start = xi
             if mode == "stick":
+
                 def takeoff(s, y):
                     return self.normal(s)
+
                 takeoff.terminal, takeoff.direction = True, -1
 
                 def slip(s, y):
                     return self.mu * self.normal(s) - abs(self.needed(s))
+
                 slip.terminal, slip.direction = True, -1
                 sol = solve_ivp(lambda s, y: [0.0], (t, end), [xi], events=[takeoff, slip], max_step=period / 64, **opts)
                 mark(sol)
@@ -94,10 +97,12 @@ class ReferenceParticle:
 
                 def stop(s, y, sigma=sigma):
                     return sigma * y[1] if s > t + 1e-12 else 1.0
+
                 stop.terminal, stop.direction = True, -1
 
                 def takeoff(s, y):
                     return self.normal(s)
+
                 takeoff.terminal, takeoff.direction = True, -1
                 sol = solve_ivp(rhs, (t, end), [xi, w], events=[stop, takeoff], first_step=period * 1e-6, max_step=period / 64, **opts)
                 mark(sol)
@@ -112,11 +117,13 @@ class ReferenceParticle:
                     if mode == "slide":
                         self._sigma = -math.copysign(1.0, self.needed(t))
             else:  # flight: relative gap h, its rate v, tangential w
+
                 def rhs(s, y):
                     return [y[1], self.gt - self.acc_t(s), y[3], self.gn - self.acc_n(s)]
 
                 def land(s, y):
                     return y[2] if s > t + 1e-9 * period else 1.0
+
                 land.terminal, land.direction = True, -1
                 sol = solve_ivp(rhs, (t, end), [xi, w, 0.0, v], events=[land], first_step=period * 1e-6, max_step=period / 64, **opts)
                 mark(sol)

@@ -33,10 +33,9 @@ class ReducedPlatformModel:
         default = machine.drive.force_amplitude if force_amplitude is None else force_amplitude
         self.force_amplitude = np.array([default if leg.force_amplitude is None else leg.force_amplitude for leg in machine.legs])
         self.omega = 2.0 * math.pi * machine.drive.frequency
-        self.lag = np.array([
-            leg.phase if leg.phase is not None else machine.drive.phase_offset if leg.actuator == "lag" else 0.0
-            for leg in machine.legs
-        ])
+        self.lag = np.array(
+            [leg.phase if leg.phase is not None else machine.drive.phase_offset if leg.actuator == "lag" else 0.0 for leg in machine.legs]
+        )
         self.driven = np.array([leg.actuator is not None for leg in machine.legs])
 
     def leg_state(self, state):
@@ -97,9 +96,7 @@ class ReducedPlatformModel:
         period = 2.0 * math.pi / self.omega
         start = np.array([0.0, self.height, 0.0, 0.0, 0.0, 0.0])
         t_eval = (periods - 1) * period + period * np.arange(samples) / samples
-        solution = solve_ivp(
-            self.rhs, (0.0, periods * period), start, method="DOP853", t_eval=t_eval, rtol=1e-11, atol=1e-13
-        )
+        solution = solve_ivp(self.rhs, (0.0, periods * period), start, method="DOP853", t_eval=t_eval, rtol=1e-11, atol=1e-13)
         t, x, z = solution.t, solution.y[0], solution.y[1]
         harmonics = []
         for signal in (x, z):

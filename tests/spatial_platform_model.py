@@ -21,9 +21,13 @@ GRAVITY = 9.81  # [m/s²]
 
 def _quaternion_matrix(q):
     w, x, y, z = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def _rotation(vector):
@@ -71,8 +75,14 @@ class SpatialPlatformModel:
         inertia = rotation @ self.inertia @ rotation.T
         w, x, y, z = quaternion
         # q̇ = ½ (0, ω) ⊗ q for the world-frame ω: (−ω·v, w ω + ω × v) with v = (x, y, z)
-        quaternion_rate = 0.5 * np.array([-x * omega[0] - y * omega[1] - z * omega[2], w * omega[0] + omega[1] * z - omega[2] * y,
-                                          w * omega[1] + omega[2] * x - omega[0] * z, w * omega[2] + omega[0] * y - omega[1] * x])
+        quaternion_rate = 0.5 * np.array(
+            [
+                -x * omega[0] - y * omega[1] - z * omega[2],
+                w * omega[0] + omega[1] * z - omega[2] * y,
+                w * omega[1] + omega[2] * x - omega[0] * z,
+                w * omega[2] + omega[0] * y - omega[1] * x,
+            ]
+        )
         return np.r_[velocity, quaternion_rate, force / self.mass, np.linalg.solve(inertia, moment - np.cross(omega, inertia @ omega))]
 
     def steady_harmonics(self, periods: int = 40, samples: int = 64) -> np.ndarray:
@@ -101,7 +111,9 @@ class SpatialPlatformModel:
             shift[k] = step
 
             def at(delta):
-                force, moment = self.wrench(pose[:3] + delta[:3], _rotation(delta[3:]) @ rotation, np.zeros(3), np.zeros(3), 0.0, sinusoid=False)
+                force, moment = self.wrench(
+                    pose[:3] + delta[:3], _rotation(delta[3:]) @ rotation, np.zeros(3), np.zeros(3), 0.0, sinusoid=False
+                )
                 return np.r_[force, moment]
 
             columns.append(-(at(shift) - at(-shift)) / (2 * step))

@@ -119,16 +119,25 @@ def test_reduced_dynamics_jacobians_against_finite_differences(reference_machine
             e[i] = h
             args = {"pose": pose, "rate": rate, "time": np.array([t]), "parameters": p}
             up, down = dict(args, **{name: base + e}), dict(args, **{name: base - e})
-            columns.append((outputs(up["pose"], up["rate"], up["time"][0], up["parameters"], w)
-                            - outputs(down["pose"], down["rate"], down["time"][0], down["parameters"], w)) / (2 * h))
+            columns.append(
+                (
+                    outputs(up["pose"], up["rate"], up["time"][0], up["parameters"], w)
+                    - outputs(down["pose"], down["rate"], down["time"][0], down["parameters"], w)
+                )
+                / (2 * h)
+            )
         numeric = np.array(columns).T
         tolerance = 1e-5 if model == "chamber" else 1e-6  # the chamber's own derivatives are central differences
         assert relative_error(analytic[name][:3], numeric[:3]) < tolerance, name
         if model == "chamber":
             assert relative_error(analytic[name][3:], numeric[3:]) < 1e-4, name
     if model == "chamber":
-        numeric = np.array([(outputs(pose, rate, t, p, w + h * e) - outputs(pose, rate, t, p, w - h * e)) / (2 * h)
-                            for h, e in zip([10.0, 10.0], np.eye(2))]).T
+        numeric = np.array(
+            [
+                (outputs(pose, rate, t, p, w + h * e) - outputs(pose, rate, t, p, w - h * e)) / (2 * h)
+                for h, e in zip([10.0, 10.0], np.eye(2))
+            ]
+        ).T
         assert relative_error(np.vstack([r.d_auxiliary, r.auxiliary_d_auxiliary]), numeric) < 1e-5
 
 
@@ -160,7 +169,9 @@ def test_the_generic_closure_layer_on_a_robot_with_a_loop():
     pin.forwardKinematics(model, data, q)
     joint = model.getJointId("wrist_3_joint")
     point = pin.SE3(np.eye(3), np.array([0.0, 0.05, 0.1]))
-    closure = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, joint, point, 0, data.oMi[joint] * point, pin.ReferenceFrame.LOCAL)
+    closure = pin.RigidConstraintModel(
+        pin.ContactType.CONTACT_3D, model, joint, point, 0, data.oMi[joint] * point, pin.ReferenceFrame.LOCAL
+    )
     chain = ClosedChainModel(model, (), (closure,), urdf_text="")
     rng = np.random.default_rng(4)
     disturbed = q + rng.normal(size=6) * 0.05
@@ -170,7 +181,9 @@ def test_the_generic_closure_layer_on_a_robot_with_a_loop():
     v = project_velocity(chain, data, closed, rng.normal(size=6))
     assert np.max(np.abs(closure_jacobian(chain, data, closed) @ v)) < 1e-10
     h = 1e-7  # and J is the derivative of the violation
-    moved = closure_violation(chain, data, pin.integrate(model, closed, h * v)) - closure_violation(chain, data, pin.integrate(model, closed, -h * v))
+    moved = closure_violation(chain, data, pin.integrate(model, closed, h * v)) - closure_violation(
+        chain, data, pin.integrate(model, closed, -h * v)
+    )
     assert np.max(np.abs(moved / (2 * h))) < 1e-6
 
 
@@ -205,9 +218,12 @@ def along_the_motion(chain, q, v, tau, h=1e-6):
     return a, (forward - backward) / (2 * h)
 
 
-@pytest.mark.xfail(reason="pin 4.1's computeConstraintDynamicsDerivatives runs with one closure but its derivative "
-                   "along the motion disagrees with finite differences of constraintDynamics; this canary fails "
-                   "(XPASS, strict) when upstream is right", strict=True)
+@pytest.mark.xfail(
+    reason="pin 4.1's computeConstraintDynamicsDerivatives runs with one closure but its derivative "
+    "along the motion disagrees with finite differences of constraintDynamics; this canary fails "
+    "(XPASS, strict) when upstream is right",
+    strict=True,
+)
 def test_upstream_derivatives_with_one_closure():
     chain, q, v, tau = four_bar_state()
     data = upstream_derivatives(chain, q, v, tau)
@@ -216,8 +232,11 @@ def test_upstream_derivatives_with_one_closure():
     assert data.ddq_dq @ v + data.ddq_dv @ a == pytest.approx(numeric, rel=1e-6, abs=1e-6)
 
 
-@pytest.mark.xfail(reason="pin 4.1: computeConstraintDynamicsDerivatives fails with more than one closure; this "
-                   "canary fails (XPASS, strict) when upstream works", strict=True)
+@pytest.mark.xfail(
+    reason="pin 4.1: computeConstraintDynamicsDerivatives fails with more than one closure; this "
+    "canary fails (XPASS, strict) when upstream works",
+    strict=True,
+)
 def test_upstream_derivatives_with_six_closures(reference_machine):
     machine_model = MachineModel(reference_machine)
     chain, model = machine_model.chain, machine_model.model

@@ -38,18 +38,21 @@ def test_every_subcommand_has_help_that_names_the_exit_codes():
     assert version.returncode == 0 and version.stdout.startswith("pneuvib ")
 
 
-@pytest.mark.parametrize("argv, fragment", [
-    (["simulate", "--plot", "out"], "is not one of .png"),
-    (["kinematics", "--plot", "out2"], "is not one of .png"),
-    (["convey", "--plot", "deck.txt"], "is not one of .png"),
-    (["pneumatics", "--plot", "p"], "is not one of .png"),
-    (["sweep-plot", "somewhere", "--x", "a", "--y", "b", "--out", "noext"], "is not one of .png"),
-    (["simulate", "--plot", "/nonexistent/dir/cm.png"], "does not exist"),
-    (["optimize", "--vary", "legs.leg2.bore", "--save-machine", "/sys/x.toml"], "cannot be written"),
-    (["optimize", "--save-machine", "machine.txt"], "is not one of .toml"),
-    (["view", "--save", "page.png"], "is not one of .html"),
-    (["urdf", "--out", "/sys/a/b.urdf"], "cannot be written"),
-])
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["simulate", "--plot", "out"], "is not one of .png"),
+        (["kinematics", "--plot", "out2"], "is not one of .png"),
+        (["convey", "--plot", "deck.txt"], "is not one of .png"),
+        (["pneumatics", "--plot", "p"], "is not one of .png"),
+        (["sweep-plot", "somewhere", "--x", "a", "--y", "b", "--out", "noext"], "is not one of .png"),
+        (["simulate", "--plot", "/nonexistent/dir/cm.png"], "does not exist"),
+        (["optimize", "--vary", "legs.leg2.bore", "--save-machine", "/sys/x.toml"], "cannot be written"),
+        (["optimize", "--save-machine", "machine.txt"], "is not one of .toml"),
+        (["view", "--save", "page.png"], "is not one of .html"),
+        (["urdf", "--out", "/sys/a/b.urdf"], "cannot be written"),
+    ],
+)
 def test_an_output_that_cannot_be_written_is_refused_before_any_work(tmp_path, monkeypatch, argv, fragment):
     monkeypatch.chdir(tmp_path)
     completed = run(*argv)
@@ -122,12 +125,15 @@ def test_a_linear_result_beyond_the_cylinders_is_flagged():
     assert reach["largest_stroke_amplitude"] == pytest.approx(nominal["largest_stroke_amplitude"] * 3e4 / 650.0, rel=0.5)
 
 
-@pytest.mark.parametrize("override, cause, advice", [
-    ("supports.damping=0", "undamped", "--method periodic"),
-    ("geometry.pivot_height=250", "too slowly", "--method periodic"),
-    ("drive.frequency=1e6", "too slowly", "--method periodic"),
-    ("supports.stiffness=1", "unstable", "growing modes"),
-])
+@pytest.mark.parametrize(
+    "override, cause, advice",
+    [
+        ("supports.damping=0", "undamped", "--method periodic"),
+        ("geometry.pivot_height=250", "too slowly", "--method periodic"),
+        ("drive.frequency=1e6", "too slowly", "--method periodic"),
+        ("supports.stiffness=1", "unstable", "growing modes"),
+    ],
+)
 def test_a_time_simulation_that_does_not_settle_names_its_cause(override, cause, advice):
     """All four said "the change has stopped falling: that is the accuracy floor"."""
     with warnings.catch_warnings():
@@ -149,13 +155,16 @@ def test_the_undamped_machine_has_its_steady_state_by_collocation():
     assert json.loads(completed.stdout)["ellipse"]["a"] > 0
 
 
-@pytest.mark.parametrize("override, key, unit", [
-    ("drive.phase_offset=90", "drive.phase_offset", "rad"),
-    ("legs.leg1.bore=32", "legs.leg1.bore", "m"),
-    ("geometry.pivot_height=250", "geometry.pivot_height", "m"),
-    ("drive.frequency=2000", "drive.frequency", "Hz"),
-    ("pneumatics.supply_pressure=6", "pneumatics.supply_pressure", "Pa"),
-])
+@pytest.mark.parametrize(
+    "override, key, unit",
+    [
+        ("drive.phase_offset=90", "drive.phase_offset", "rad"),
+        ("legs.leg1.bore=32", "legs.leg1.bore", "m"),
+        ("geometry.pivot_height=250", "geometry.pivot_height", "m"),
+        ("drive.frequency=2000", "drive.frequency", "Hz"),
+        ("pneumatics.supply_pressure=6", "pneumatics.supply_pressure", "Pa"),
+    ],
+)
 def test_a_likely_unit_mistake_is_warned_naming_key_value_and_unit(override, key, unit):
     completed = run("urdf", "--set", override, "--out", "/dev/null")
     warning = [line for line in completed.stderr.splitlines() if line.startswith("pneuvib: warning:")]
@@ -174,8 +183,10 @@ def test_the_shipped_machines_raise_no_plausibility_warning():
 
 def test_rejected_sweeps_write_nothing(tmp_path):
     """A refused definition left a _sweep.json that then refused the corrected command."""
-    for argv in (["--grid", "supports.stiffness=7e4:1e5:3", "--grid", "supports.stiffness=8e4:9e4:2"],
-                 ["--grid", "supports.stiffness=7e4:1e5:3", "--latin-hypercube", "0"]):
+    for argv in (
+        ["--grid", "supports.stiffness=7e4:1e5:3", "--grid", "supports.stiffness=8e4:9e4:2"],
+        ["--grid", "supports.stiffness=7e4:1e5:3", "--latin-hypercube", "0"],
+    ):
         out = tmp_path / "results.parquet"
         completed = run("sweep", *argv, "--out", str(out))
         assert completed.returncode == 2 and not out.exists(), completed.stderr

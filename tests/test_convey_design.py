@@ -47,8 +47,9 @@ def central_differences(model: ParticleModel, harmonics: DeckHarmonics) -> np.nd
         up, down = values.copy(), values.copy()
         up[i] += step
         down[i] -= step
-        gradient.append((model.convey(DeckHarmonics(*up)).conveying_velocity - model.convey(DeckHarmonics(*down)).conveying_velocity)
-                        / (2 * step))
+        gradient.append(
+            (model.convey(DeckHarmonics(*up)).conveying_velocity - model.convey(DeckHarmonics(*down)).conveying_velocity) / (2 * step)
+        )
     return np.array(gradient)
 
 
@@ -137,8 +138,16 @@ def test_optimize_convey_on_the_reference_machine(capsys, reference_machine):
     material, slope = data["profile"]["material"], data["profile"]["deck"]["working_slope"]
     for point, v in zip(data["profile"]["points"], np.array([p["conveying_velocity"] for p in data["profile"]["points"]])):
         t, n = point["tangential"], point["normal"]
-        reference, _ = ReferenceParticle(t["amplitude"], t["phase"], n["amplitude"], n["phase"], 2 * math.pi * data["profile"]["frequency"],
-                                         slope, material["friction"], material["restitution"]).run(periods=40, average=20)
+        reference, _ = ReferenceParticle(
+            t["amplitude"],
+            t["phase"],
+            n["amplitude"],
+            n["phase"],
+            2 * math.pi * data["profile"]["frequency"],
+            slope,
+            material["friction"],
+            material["restitution"],
+        ).run(periods=40, average=20)
         assert abs(v - reference) <= (0.02 * abs(reference) if abs(reference) >= 0.05 else 1e-3), (point["position"], v, reference)
     # the neighbourhood: the objective by the event-driven model on the periodic orbit
     machine = reference_machine
@@ -166,15 +175,18 @@ def test_optimize_convey_on_the_reference_machine(capsys, reference_machine):
     assert objective(probe) >= best - 1e-6
 
 
-@pytest.mark.parametrize("arguments, key", [
-    (["--problem", "convey", "--throw-window", "3:1"], "--throw-window"),
-    (["--problem", "convey", "--throw-window", "high"], "--throw-window"),
-    (["--problem", "convey", "--target-velocity", "0"], "--target-velocity"),
-    (["--problem", "convey", "--points", "1"], "--points"),
-    (["--problem", "paper", "--target-velocity", "0.1"], "--target-velocity"),
-    (["--problem", "target", "--throw-window", "1:2"], "--throw-window"),
-    (["--problem", "convey", "--verify-grid", "3"], "--verify-grid"),
-])
+@pytest.mark.parametrize(
+    "arguments, key",
+    [
+        (["--problem", "convey", "--throw-window", "3:1"], "--throw-window"),
+        (["--problem", "convey", "--throw-window", "high"], "--throw-window"),
+        (["--problem", "convey", "--target-velocity", "0"], "--target-velocity"),
+        (["--problem", "convey", "--points", "1"], "--points"),
+        (["--problem", "paper", "--target-velocity", "0.1"], "--target-velocity"),
+        (["--problem", "target", "--throw-window", "1:2"], "--throw-window"),
+        (["--problem", "convey", "--verify-grid", "3"], "--verify-grid"),
+    ],
+)
 def test_bad_convey_options_exit_2(arguments, key):
     completed = run("optimize", *arguments)
     assert completed.returncode == 2 and key in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
@@ -182,8 +194,26 @@ def test_bad_convey_options_exit_2(arguments, key):
 
 def test_optimize_convey_with_a_machine_value(capsys):
     """The convey problem takes the machine's own values too: a mirrored platform pivot."""
-    assert main(["optimize", "--problem", "convey", "--points", "5", "--target-velocity", "0.005", "--starts", "1", "--mirror",
-                 "--vary", "drive.force_amplitude,drive.phase_offset,supports.stiffness,legs.leg2.platform_x", "--json"]) == 0
+    assert (
+        main(
+            [
+                "optimize",
+                "--problem",
+                "convey",
+                "--points",
+                "5",
+                "--target-velocity",
+                "0.005",
+                "--starts",
+                "1",
+                "--mirror",
+                "--vary",
+                "drive.force_amplitude,drive.phase_offset,supports.stiffness,legs.leg2.platform_x",
+                "--json",
+            ]
+        )
+        == 0
+    )
     data = json.loads(capsys.readouterr().out)
     assert data["success"] and set(data["machine_values"]) == {"legs.leg2.platform_x"}
     assert data["overrides"]["legs.leg5.platform_x"] == -data["overrides"]["legs.leg2.platform_x"]

@@ -63,8 +63,13 @@ def test_straight_line_drive_against_the_closed_forms(throw):
     assert result.regime == "hop" and result.cycle == 1
 
 
-CASES = [(throw, mu, e, slope) for throw in (0.5, 1.5, 2.5, 3.2) for mu in (0.2, 0.5, 1.0) for e in (0.0, 0.3)
-         for slope in (0.0, math.radians(5))]
+CASES = [
+    (throw, mu, e, slope)
+    for throw in (0.5, 1.5, 2.5, 3.2)
+    for mu in (0.2, 0.5, 1.0)
+    for e in (0.0, 0.3)
+    for slope in (0.0, math.radians(5))
+]
 
 
 @pytest.mark.parametrize("throw, mu, e, slope", CASES[::3] + [CASES[-1]])
@@ -116,9 +121,22 @@ def test_convey_json_and_the_reference_machines_deck(capsys, tmp_path):
     plot = tmp_path / "deck.png"
     assert main(["convey", "--json", "--plot", str(plot)]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert set(data) >= {"deck", "material", "frequency", "points", "mean_conveying_velocity", "splits", "residence_time",
-                         "screening", "wall_s"}
-    assert set(data["deck"]) >= {"inclination", "height", "length"} and set(data["material"]) == {"friction", "restitution", "particle_size"}
+    assert set(data) >= {
+        "deck",
+        "material",
+        "frequency",
+        "points",
+        "mean_conveying_velocity",
+        "splits",
+        "residence_time",
+        "screening",
+        "wall_s",
+    }
+    assert set(data["deck"]) >= {"inclination", "height", "length"} and set(data["material"]) == {
+        "friction",
+        "restitution",
+        "particle_size",
+    }
     points = data["points"]
     assert len(points) == 21
     for point in points:
@@ -135,8 +153,19 @@ def test_convey_json_and_the_reference_machines_deck(capsys, tmp_path):
 def test_a_one_way_deck_gives_a_residence_time_and_screening(capsys):
     """Actuators nearly in phase (little rocking) and the deck's +x end lower: everything flows toward +x,
     with a residence time ∫ ds/|v| and Gaudin's screening."""
-    overrides = ["--set", "drive.phase_offset=0.3", "--set", "deck.inclination=-0.15", "--set", "screen.aperture=0.004",
-                 "--set", "screen.wire_diameter=0.001", "--points", "11", "--json"]
+    overrides = [
+        "--set",
+        "drive.phase_offset=0.3",
+        "--set",
+        "deck.inclination=-0.15",
+        "--set",
+        "screen.aperture=0.004",
+        "--set",
+        "screen.wire_diameter=0.001",
+        "--points",
+        "11",
+        "--json",
+    ]
     assert main(["convey", *overrides]) == 0
     data = json.loads(capsys.readouterr().out)
     v = np.array([p["conveying_velocity"] for p in data["points"]])
@@ -171,11 +200,22 @@ def test_an_aperture_not_larger_than_the_particle_exits_2():
     assert completed.returncode == 2 and "screen.aperture" in completed.stderr and "material.particle_size" in completed.stderr
 
 
-@pytest.mark.parametrize("overrides", [
-    ["--set", "drive.force_amplitude=420"],
-    ["--set", "drive.force_amplitude=300", "--set", "deck.inclination=0.05", "--set", "material.friction=0.3",
-     "--set", "material.restitution=0.3"],
-])
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["--set", "drive.force_amplitude=420"],
+        [
+            "--set",
+            "drive.force_amplitude=300",
+            "--set",
+            "deck.inclination=0.05",
+            "--set",
+            "material.friction=0.3",
+            "--set",
+            "material.restitution=0.3",
+        ],
+    ],
+)
 def test_every_reported_point_against_the_independent_model(capsys, overrides):
     """From the deck motion convey --json reports (Γ up to 3.2): every point's conveying velocity
     within 2 %, or 1 mm/s below 50 mm/s, by the independent model (chaotic points aside)."""
@@ -187,8 +227,16 @@ def test_every_reported_point_against_the_independent_model(capsys, overrides):
         if point["cycle"] is None or not point["throw_number"] <= 3.2:
             continue
         t, n = point["tangential"], point["normal"]
-        reference, _ = ReferenceParticle(t["amplitude"], t["phase"], n["amplitude"], n["phase"], 2 * math.pi * data["frequency"], slope,
-                                         material["friction"], material["restitution"]).run(periods=40, average=20)
+        reference, _ = ReferenceParticle(
+            t["amplitude"],
+            t["phase"],
+            n["amplitude"],
+            n["phase"],
+            2 * math.pi * data["frequency"],
+            slope,
+            material["friction"],
+            material["restitution"],
+        ).run(periods=40, average=20)
         v = point["conveying_velocity"]
         assert abs(v - reference) <= (0.02 * abs(reference) if abs(reference) >= 0.05 else 1e-3), (point["position"], v, reference)
         checked += 1

@@ -20,7 +20,9 @@ if not (SITE / "index.html").is_file():
 
 PAGES = sorted(SITE.rglob("*.html"))
 # a resource or link to another host: an attribute, a CSS url() or an import in a script
-REFERENCE = re.compile(r"""(?:\b(?:src|href|action|data)\s*=\s*["']|url\(\s*["']?|import\(\s*["'])(https?:)?//(?!127\.0\.0\.1|localhost)([^/"')\s]+)""")
+REFERENCE = re.compile(
+    r"""(?:\b(?:src|href|action|data)\s*=\s*["']|url\(\s*["']?|import\(\s*["'])(https?:)?//(?!127\.0\.0\.1|localhost)([^/"')\s]+)"""
+)
 
 
 def test_no_page_references_an_outside_host():
@@ -64,5 +66,5 @@ def test_the_command_line_page_lists_every_option():
     for name, subparser in subparsers.choices.items():
         assert f"pneuvib {name}" in page
         for action in subparser._actions:
-            for option in ([] if action.dest == "help" else action.option_strings):
+            for option in [] if action.dest == "help" else action.option_strings:
                 assert f"<code>{option}</code>" in page, (name, option)

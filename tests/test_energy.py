@@ -40,8 +40,10 @@ def test_energy_is_conserved_without_drive_and_damping(reference_machine):
         dynamics, trajectory, energy = simulate(machine, steps, 16)
         assert trajectory.max_constraint_violation < 1e-6
         drifts.append(np.max(np.abs(energy - energy[0])))
-    kinetic = max(pin.computeKineticEnergy(dynamics.machine_model.model, dynamics.machine_model.model.createData(), q, v)
-                  for q, v in zip(trajectory.q, trajectory.v))
+    kinetic = max(
+        pin.computeKineticEnergy(dynamics.machine_model.model, dynamics.machine_model.model.createData(), q, v)
+        for q, v in zip(trajectory.q, trajectory.v)
+    )
     assert kinetic > 0.05  # [J]: the test moves something
     assert drifts[1] < drifts[0] / 16
     assert drifts[1] < 2e-5 * kinetic

@@ -15,11 +15,14 @@ from pneuvib.steady_state import steady_ellipse
 from test_cli import run
 
 
-@pytest.mark.parametrize("override, item, fragment", [
-    ("drive.force_amplitude=4000", "strokes", "stroke_limits.longest"),
-    ("drive.force_amplitude=4000", "actuator_force", "pneumatics.supply_pressure"),
-    ("geometry.pivot_height=0.01", "clearance", "base plate"),
-])
+@pytest.mark.parametrize(
+    "override, item, fragment",
+    [
+        ("drive.force_amplitude=4000", "strokes", "stroke_limits.longest"),
+        ("drive.force_amplitude=4000", "actuator_force", "pneumatics.supply_pressure"),
+        ("geometry.pivot_height=0.01", "clearance", "base plate"),
+    ],
+)
 def test_an_unbuildable_result_warns_and_strict_refuses_it(override, item, fragment):
     warned = run("simulate", "--set", override, "--json")
     assert warned.returncode == 0, warned.stderr
@@ -37,8 +40,12 @@ def test_a_buildable_design_passes(reference_machine):
     assert report.ok, [check.message for check in report.violations]
     assert {c.name for c in report.checks} == {"strokes", "actuator_force", "clearance", "leg_geometry", "resonance", "foundation_loads"}
     strokes = report.check("strokes")
-    assert strokes.margin == pytest.approx(min(0.0125 - max(l["max"] for l in strokes.details["legs"].values()),
-                                               min(l["min"] for l in strokes.details["legs"].values()) + 0.0125))
+    assert strokes.margin == pytest.approx(
+        min(
+            0.0125 - max(l["max"] for l in strokes.details["legs"].values()),
+            min(l["min"] for l in strokes.details["legs"].values()) + 0.0125,
+        )
+    )
 
 
 def test_foundation_loads_balance_by_hand(reference_machine, massless_legs_machine):

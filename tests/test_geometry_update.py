@@ -20,9 +20,13 @@ from pneuvib.model.machine_model import MachineModel
 
 def random_geometry(machine, rng) -> dict:
     legs = {leg.name: leg for leg in machine.legs}
-    overrides = {"geometry.pivot_height": machine.geometry.pivot_height * rng.uniform(0.8, 1.2),
-                 "leg_masses.cylinder": rng.uniform(0.2, 0.6), "leg_masses.piston": rng.uniform(0.05, 0.2),
-                 "platform.mass": rng.uniform(10, 16), "platform.thickness": rng.uniform(0.01, 0.02)}
+    overrides = {
+        "geometry.pivot_height": machine.geometry.pivot_height * rng.uniform(0.8, 1.2),
+        "leg_masses.cylinder": rng.uniform(0.2, 0.6),
+        "leg_masses.piston": rng.uniform(0.05, 0.2),
+        "platform.mass": rng.uniform(10, 16),
+        "platform.thickness": rng.uniform(0.01, 0.02),
+    }
     for name, leg in legs.items():
         overrides[f"legs.{name}.base_x"] = leg.base_x * rng.uniform(0.7, 1.1)
         overrides[f"legs.{name}.platform_x"] = leg.platform_x * rng.uniform(0.7, 1.05)

@@ -45,7 +45,7 @@ def find_cycle(graph):
         path.append(node)
         for successor in graph.get(node, {}):
             if state.get(successor) == "open":
-                return path[path.index(successor):] + [successor]
+                return path[path.index(successor) :] + [successor]
             if successor not in state:
                 found = visit(successor)
                 if found:
@@ -104,10 +104,13 @@ def test_the_cycle_finder_finds_a_planted_cycle():
 
 def test_the_machine_layer_is_light():
     """A Dask worker that only loads machine files imports no Pinocchio, CasADi or meshcat."""
-    code = ("import pneuvib.machine, pneuvib.machine.design_parameters, sys; "
-            "heavy = {'pinocchio', 'casadi', 'meshcat'} & set(sys.modules); assert not heavy, heavy")
+    code = (
+        "import pneuvib.machine, pneuvib.machine.design_parameters, sys; "
+        "heavy = {'pinocchio', 'casadi', 'meshcat'} & set(sys.modules); assert not heavy, heavy"
+    )
     completed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert completed.returncode == 0, completed.stderr
-    completed = subprocess.run([sys.executable, "-c", "import pneuvib, sys; assert 'pinocchio' not in sys.modules"],
-                               capture_output=True, text=True)
+    completed = subprocess.run(
+        [sys.executable, "-c", "import pneuvib, sys; assert 'pinocchio' not in sys.modules"], capture_output=True, text=True
+    )
     assert completed.returncode == 0, completed.stderr

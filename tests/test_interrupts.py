@@ -32,8 +32,12 @@ def interrupt_this_process_in(seconds: float) -> threading.Timer:
 def long_ipopt_solve():
     """An IPOPT solve of several seconds (a tolerance it cannot reach)."""
     x = casadi.SX.sym("x", 200)
-    solver = casadi.nlpsol("long", "ipopt", {"x": x, "f": casadi.sumsqr(casadi.sin(x) * x - 0.3)},
-                           {"ipopt.print_level": 0, "print_time": 0, "ipopt.max_iter": 10**6, "ipopt.tol": 1e-300})
+    solver = casadi.nlpsol(
+        "long",
+        "ipopt",
+        {"x": x, "f": casadi.sumsqr(casadi.sin(x) * x - 0.3)},
+        {"ipopt.print_level": 0, "print_time": 0, "ipopt.max_iter": 10**6, "ipopt.tol": 1e-300},
+    )
     return lambda: [solver(x0=np.ones(200)) for _ in range(200)]
 
 
@@ -80,15 +84,25 @@ def test_a_latched_interrupt_renames_no_result_into_place(tmp_path):
     assert target.read_text() == "ok"
 
 
-OPTIMIZE = ["optimize", "--problem", "target", "--vary", "drive.force_amplitude,drive.phase_offset,supports.stiffness,legs.leg2.bore,"
-            "legs.leg5.bore,legs.leg2.base_x,legs.leg2.platform_x,geometry.pivot_height", "--mirror", "--objective", "bore"]
+OPTIMIZE = [
+    "optimize",
+    "--problem",
+    "target",
+    "--vary",
+    "drive.force_amplitude,drive.phase_offset,supports.stiffness,legs.leg2.bore,"
+    "legs.leg5.bore,legs.leg2.base_x,legs.leg2.platform_x,geometry.pivot_height",
+    "--mirror",
+    "--objective",
+    "bore",
+]
 
 
 def interrupted_run(argv, *, wait_for=None, after: float = 0.0, number=signal.SIGINT, cwd=None):
     """Start ``pneuvib ARGV``, send ``number`` once ``wait_for`` shows on stderr (then ``after`` more
     seconds), and return (exit code, stdout, stderr)."""
-    process = subprocess.Popen([sys.executable, "-m", "pneuvib.cli.main", *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, cwd=cwd)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pneuvib.cli.main", *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd
+    )
     if wait_for is not None:
         seen = ""
         deadline = time.monotonic() + 120
@@ -110,27 +124,34 @@ def assert_one_interrupt_line(code, stderr, expected):
     assert len(lines) == 1 and "interrupted" in lines[0] and "no result written" in lines[0], stderr
 
 
-@pytest.mark.parametrize("moment, wait_for, after, number, code", [
-    ("while importing", None, 0.15, signal.SIGINT, 130),
-    ("in IPOPT", "IPOPT iteration 2", 0.0, signal.SIGINT, 130),
-    ("in IPOPT, SIGTERM", "IPOPT iteration 2", 0.0, signal.SIGTERM, 143),
-])
+@pytest.mark.parametrize(
+    "moment, wait_for, after, number, code",
+    [
+        ("while importing", None, 0.15, signal.SIGINT, 130),
+        ("in IPOPT", "IPOPT iteration 2", 0.0, signal.SIGINT, 130),
+        ("in IPOPT, SIGTERM", "IPOPT iteration 2", 0.0, signal.SIGTERM, 143),
+    ],
+)
 def test_an_interrupted_optimize_writes_no_machine_and_exits_130(tmp_path, moment, wait_for, after, number, code):
     """The new user's command: interrupted, it reported "unreachable", wrote m.toml and exited 0."""
     saved = tmp_path / "m.toml"
-    status, _, stderr = interrupted_run([*OPTIMIZE, "--save-machine", str(saved), "--report", str(tmp_path / "report")],
-                                     wait_for=wait_for, after=after, number=number)
+    status, _, stderr = interrupted_run(
+        [*OPTIMIZE, "--save-machine", str(saved), "--report", str(tmp_path / "report")], wait_for=wait_for, after=after, number=number
+    )
     assert_one_interrupt_line(status, stderr, code)
     assert not saved.exists() and not (tmp_path / "report" / "result.json").exists()
     assert "unreachable" not in stderr and "target a =" not in stderr
 
 
-@pytest.mark.parametrize("argv, after", [
-    (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 0.1),  # while importing
-    (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 5.0),  # in the time simulation
-    (["convey", "--method", "time", "--points", "4001"], 0.5),
-    (["convey", "--method", "time", "--points", "4001"], 4.0),  # in the particle model (about 10 s of it)
-])
+@pytest.mark.parametrize(
+    "argv, after",
+    [
+        (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 0.1),  # while importing
+        (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 5.0),  # in the time simulation
+        (["convey", "--method", "time", "--points", "4001"], 0.5),
+        (["convey", "--method", "time", "--points", "4001"], 4.0),  # in the particle model (about 10 s of it)
+    ],
+)
 def test_an_interrupted_simulate_or_convey_writes_no_plot(tmp_path, argv, after):
     """The work stops where it is (even where a library caught the interrupt: trimesh's imports catch
     everything): no summary is printed and no plot written."""

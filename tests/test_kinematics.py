@@ -40,8 +40,16 @@ def test_json_strokes_match_an_independent_computation(capsys, reference_machine
 
 def general_motion(machine, time=None):
     return PlatformMotion.ellipse(
-        a=2e-3, b=0.8e-3, alpha=0.4, frequency=16.0, centre=(1e-3, machine.geometry.pivot_height + 2e-3),
-        tilt=0.01, tilt_amplitude=3e-3, tilt_phase=0.7, samples=64, time=time,
+        a=2e-3,
+        b=0.8e-3,
+        alpha=0.4,
+        frequency=16.0,
+        centre=(1e-3, machine.geometry.pivot_height + 2e-3),
+        tilt=0.01,
+        tilt_amplitude=3e-3,
+        tilt_phase=0.7,
+        samples=64,
+        time=time,
     )
 
 
@@ -52,6 +60,7 @@ def test_derivatives_match_finite_differences(reference_machine):
     h = 1e-5
     shifted = {s: kinematics.solve(general_motion(reference_machine, motion.time + s * h)) for s in (-2, -1, 1, 2)}
     for i, leg in enumerate(result.legs):
+
         def fd(field, order):
             f = {s: getattr(shifted[s].legs[i], field) for s in shifted}
             centre = getattr(leg, field)

@@ -34,8 +34,9 @@ def test_own_leg_values_against_the_hand_model(massless_legs_machine):
 
 
 def test_own_values_equal_to_the_defaults_change_nothing(reference_machine):
-    same = reference_machine.with_overrides({"legs.leg2.force_amplitude": 650.0, "legs.leg5.phase": reference_machine.drive.phase_offset,
-                                             "legs.leg1.stiffness": 1e5})
+    same = reference_machine.with_overrides(
+        {"legs.leg2.force_amplitude": 650.0, "legs.leg5.phase": reference_machine.drive.phase_offset, "legs.leg1.stiffness": 1e5}
+    )
     p = nominal_vector(reference_machine)
     assert PeriodicOrbit(same).solve(p).ellipse.a == pytest.approx(PeriodicOrbit(reference_machine).solve(p).ellipse.a, rel=1e-12)
 
@@ -47,13 +48,16 @@ def test_the_design_f0_no_longer_moves_an_actuator_with_its_own(reference_machin
     assert orbit.solve().sensitivity("a", "phase_offset") != 0.0  # leg5 still lags by Δφ
 
 
-@pytest.mark.parametrize("overrides, key", [
-    ({"legs.leg1.force_amplitude": 100.0}, "legs.leg1.force_amplitude"),  # a support
-    ({"legs.leg3.phase": 1.0}, "legs.leg3.phase"),
-    ({"legs.leg1.stiffness": 9e4, "legs.leg1.charge_pressure": 5e5}, "legs.leg1.stiffness"),
-    ({"legs.leg2.force_amplitude": -1.0}, "legs.leg2.force_amplitude"),
-    ({"legs.leg4.stiffness": 0.0}, "legs.leg4.stiffness"),
-])
+@pytest.mark.parametrize(
+    "overrides, key",
+    [
+        ({"legs.leg1.force_amplitude": 100.0}, "legs.leg1.force_amplitude"),  # a support
+        ({"legs.leg3.phase": 1.0}, "legs.leg3.phase"),
+        ({"legs.leg1.stiffness": 9e4, "legs.leg1.charge_pressure": 5e5}, "legs.leg1.stiffness"),
+        ({"legs.leg2.force_amplitude": -1.0}, "legs.leg2.force_amplitude"),
+        ({"legs.leg4.stiffness": 0.0}, "legs.leg4.stiffness"),
+    ],
+)
 def test_bad_leg_values_name_their_key(reference_machine, overrides, key):
     with pytest.raises(InvalidParameterError) as caught:
         reference_machine.with_overrides(overrides)

@@ -36,7 +36,11 @@ def test_the_batch_is_the_linear_model(reference_machine, own):
     """Every design of a batch against LinearModel at its equilibrium converged to round-off (both
     are then exact linearisations, by different derivatives: CasADi's AD of the SX dynamics, and
     Pinocchio's RNEA derivatives projected on the chart)."""
-    machine = reference_machine.with_overrides({**OWN, "legs.leg3.charge_pressure": 3e5, "legs.leg3.rod_pressure": 2e5}) if own else reference_machine
+    machine = (
+        reference_machine.with_overrides({**OWN, "legs.leg3.charge_pressure": 3e5, "legs.leg3.rod_pressure": 2e5})
+        if own
+        else reference_machine
+    )
     dynamics = ReducedMachineDynamics(machine)
     parameters = designs(machine, 12)
     batch = LinearBatch(dynamics, parameters)
@@ -158,14 +162,23 @@ def test_the_batch_columns_are_the_reports(reference_machine):
     poses[2] += [0.0, 0.02, 0.0]  # a stroke past its limit
     parameters = batch.parameters.copy()
     loads = harmonic_foundation_loads(batch.wrench_mean, batch.wrench_amplitudes)
-    columns = feasibility_columns(machine, poses, force_amplitude=parameters[:, 0], frequencies=batch.frequencies,
-                                  drive_frequency=parameters[:, 4] / (2 * np.pi), foundation=loads)
+    columns = feasibility_columns(
+        machine,
+        poses,
+        force_amplitude=parameters[:, 0],
+        frequencies=batch.frequencies,
+        drive_frequency=parameters[:, 4] / (2 * np.pi),
+        foundation=loads,
+    )
     assert not columns["strokes_ok"][2] and not columns["feasible"][2]
     for k in range(len(batch)):
         design = machine.with_overrides({"drive.force_amplitude": parameters[k, 0], "drive.frequency": parameters[k, 4] / (2 * np.pi)})
         period = PlatformPeriod(2 * np.pi * np.arange(16) / (16 * parameters[k, 4]), poses[k], parameters[k, 4])
-        model = LinearModel(design.with_overrides({"drive.phase_offset": parameters[k, 1], "supports.stiffness": parameters[k, 2],
-                                                   "supports.damping": parameters[k, 3]}))
+        model = LinearModel(
+            design.with_overrides(
+                {"drive.phase_offset": parameters[k, 1], "supports.stiffness": parameters[k, 2], "supports.damping": parameters[k, 3]}
+            )
+        )
         report = feasibility_report(design, period, modes=model.modes(), foundation=False).columns()
         for name, value in report.items():
             if isinstance(value, bool) or isinstance(value, np.bool_):
@@ -174,10 +187,23 @@ def test_the_batch_columns_are_the_reports(reference_machine):
                 assert columns[name][k] == pytest.approx(value, rel=1e-6, abs=1e-12), (k, name)
 
 
-GEOMETRY_POINTS = [(f"g{i}", {"legs.leg2.base_x": -0.14 + 0.01 * i, "legs.leg5.base_x": 0.13 - 0.008 * i, "geometry.pivot_height": 0.23 + 0.01 * i,
-                                "platform.mass": 11.0 + 0.5 * i, "legs.leg3.bore": 0.032 + 0.002 * i, "legs.leg1.platform_x": -0.3 + 0.01 * i,
-                                "legs.leg4.stiffness": 9e4 + 1e4 * i, "legs.leg5.phase": 1.0 + 0.2 * i, "drive.force_amplitude": 300.0 + 60.0 * i})
-                   for i in range(6)]
+GEOMETRY_POINTS = [
+    (
+        f"g{i}",
+        {
+            "legs.leg2.base_x": -0.14 + 0.01 * i,
+            "legs.leg5.base_x": 0.13 - 0.008 * i,
+            "geometry.pivot_height": 0.23 + 0.01 * i,
+            "platform.mass": 11.0 + 0.5 * i,
+            "legs.leg3.bore": 0.032 + 0.002 * i,
+            "legs.leg1.platform_x": -0.3 + 0.01 * i,
+            "legs.leg4.stiffness": 9e4 + 1e4 * i,
+            "legs.leg5.phase": 1.0 + 0.2 * i,
+            "drive.force_amplitude": 300.0 + 60.0 * i,
+        },
+    )
+    for i in range(6)
+]
 
 
 @pytest.mark.parametrize("varied", ["design parameters", "geometry"])

@@ -96,10 +96,25 @@ def test_a_saved_machine_design_meets_what_the_optimiser_reported(tmp_path):
     for every actuator, at its limit (the least bore)."""
     saved = tmp_path / "designed.toml"
     variables = "drive.force_amplitude,drive.phase_offset,supports.stiffness,legs.leg2.bore,legs.leg5.bore"
-    fitted = run("optimize", "--problem", "target", "--target", "a=1.5e-3,b=0.5e-3,alpha=free", "--vary", variables, "--starts", "1",
-                 "--json")
-    completed = run("optimize", "--problem", "target", "--target", "a=1.5e-3,b=0.5e-3,alpha=free", "--vary", variables, "--starts", "1",
-                    "--objective", "bore", "--json", "--save-machine", str(saved))
+    fitted = run(
+        "optimize", "--problem", "target", "--target", "a=1.5e-3,b=0.5e-3,alpha=free", "--vary", variables, "--starts", "1", "--json"
+    )
+    completed = run(
+        "optimize",
+        "--problem",
+        "target",
+        "--target",
+        "a=1.5e-3,b=0.5e-3,alpha=free",
+        "--vary",
+        variables,
+        "--starts",
+        "1",
+        "--objective",
+        "bore",
+        "--json",
+        "--save-machine",
+        str(saved),
+    )
     assert fitted.returncode == 0 and completed.returncode == 0, completed.stderr
     fit, data = json.loads(fitted.stdout), json.loads(completed.stdout)
     assert data["verdict"] == "reached" and data["objective_name"] == "bore", data["errors"]
@@ -122,18 +137,32 @@ def test_a_saved_machine_design_meets_what_the_optimiser_reported(tmp_path):
     assert 2 * force == pytest.approx(6e5 * math.pi * min(values.values()) ** 2 / 4, rel=1e-6)
 
 
-@pytest.mark.parametrize("arguments, key", [
-    (["--vary", "legs.leg2.length"], "--vary"),
-    (["--vary", "legs.leg9.bore"], "--vary"),
-    (["--vary", "drive.force_amplitude,legs.leg2.bore", "--bound", "legs.leg2.bore=0.05:0.08"], "legs.leg2.bore"),
-    (["--vary", "drive.force_amplitude,legs.leg2.base_x", "--bound", "legs.leg2.base_x=-0.6:0"], "legs.leg2.base_x"),
-    (["--vary", "geometry.pivot_height,legs.leg2.base_x,legs.leg2.platform_x", "--bound", "geometry.pivot_height=0.001:0.3",
-      "--bound", "legs.leg2.base_x=-0.3:0", "--bound", "legs.leg2.platform_x=-0.42:-0.1"], "legs.leg2"),
-    (["--vary", "drive.force_amplitude", "--bound", "legs.leg2.bore=0.03:0.05"], "legs.leg2.bore"),
-    (["--vary", "drive.force_amplitude", "--bound", "drive.force_amplitude=300"], "--bound"),
-    (["--problem", "paper", "--objective", "bore"], "--objective"),
-    (["--problem", "target", "--objective", "bore"], "objective"),
-])
+@pytest.mark.parametrize(
+    "arguments, key",
+    [
+        (["--vary", "legs.leg2.length"], "--vary"),
+        (["--vary", "legs.leg9.bore"], "--vary"),
+        (["--vary", "drive.force_amplitude,legs.leg2.bore", "--bound", "legs.leg2.bore=0.05:0.08"], "legs.leg2.bore"),
+        (["--vary", "drive.force_amplitude,legs.leg2.base_x", "--bound", "legs.leg2.base_x=-0.6:0"], "legs.leg2.base_x"),
+        (
+            [
+                "--vary",
+                "geometry.pivot_height,legs.leg2.base_x,legs.leg2.platform_x",
+                "--bound",
+                "geometry.pivot_height=0.001:0.3",
+                "--bound",
+                "legs.leg2.base_x=-0.3:0",
+                "--bound",
+                "legs.leg2.platform_x=-0.42:-0.1",
+            ],
+            "legs.leg2",
+        ),
+        (["--vary", "drive.force_amplitude", "--bound", "legs.leg2.bore=0.03:0.05"], "legs.leg2.bore"),
+        (["--vary", "drive.force_amplitude", "--bound", "drive.force_amplitude=300"], "--bound"),
+        (["--problem", "paper", "--objective", "bore"], "--objective"),
+        (["--problem", "target", "--objective", "bore"], "objective"),
+    ],
+)
 def test_bad_design_variables_exit_2(arguments, key):
     completed = run("optimize", *arguments)
     assert completed.returncode == 2 and key in completed.stderr and "Traceback" not in completed.stderr, completed.stderr

@@ -19,7 +19,10 @@ from pneuvib.machine import load_machine, reference_machine_path
 SHARED_REFERENCE = REPOSITORY.parent / "shared" / "reference_machine.toml"
 
 
-@pytest.mark.skipif(not SHARED_REFERENCE.exists(), reason="no ../shared/reference_machine.toml beside this checkout: the project's shared folder is laid beside it in CI, so only there is the shipped copy compared with it")
+@pytest.mark.skipif(
+    not SHARED_REFERENCE.exists(),
+    reason="no ../shared/reference_machine.toml beside this checkout: the project's shared folder is laid beside it in CI, so only there is the shipped copy compared with it",
+)
 def test_shipped_reference_machine_is_the_shared_one():
     assert reference_machine_path().read_bytes() == SHARED_REFERENCE.read_bytes(), (
         "pneuvib/machine/reference_machine.toml is out of sync with ../shared/reference_machine.toml: copy it again"

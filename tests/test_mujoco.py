@@ -13,12 +13,16 @@ from pneuvib.export.mujoco_simulation import MujocoMachine  # noqa: E402
 from pneuvib.steady_state import simulate_machine  # noqa: E402
 
 
-PRELOADED = [f"legs.{leg}.{key}={value}" for leg, rod in (("leg1", 6.4e5), ("leg3", 6.4e5), ("leg4", 8.6e5), ("leg6", 8.6e5))
-             for key, value in (("charge_pressure", 6.8e5), ("rod_pressure", rod))]  # the supports' preloads tilt the platform
+PRELOADED = [
+    f"legs.{leg}.{key}={value}"
+    for leg, rod in (("leg1", 6.4e5), ("leg3", 6.4e5), ("leg4", 8.6e5), ("leg6", 8.6e5))
+    for key, value in (("charge_pressure", 6.8e5), ("rod_pressure", rod))
+]  # the supports' preloads tilt the platform
 
 
-@pytest.mark.parametrize("design", [[], ["supports.stiffness=7e4", "drive.phase_offset=2.042"], PRELOADED],
-                         ids=["nominal", "design", "preloaded"])
+@pytest.mark.parametrize(
+    "design", [[], ["supports.stiffness=7e4", "drive.phase_offset=2.042"], PRELOADED], ids=["nominal", "design", "preloaded"]
+)
 def test_steady_ellipse_matches_mujoco(reference_machine, design):
     machine = reference_machine.with_overrides(design)
     ours = simulate_machine(machine)

@@ -30,12 +30,15 @@ def test_paper_problem_optimum_against_grid_and_reduced_model(capsys):
     assert set(design) == {"force_amplitude", "phase_offset", "stiffness"}
     for name, bound in result["active_bounds"].items():
         assert design[name] == pytest.approx(result["bounds"][name][0 if bound == "lower" else 1])
-    machine = load_machine(overrides=[
-        "leg_masses.cylinder=1e-6", "leg_masses.piston=1e-6",
-        f"drive.force_amplitude={design['force_amplitude']!r}",
-        f"drive.phase_offset={design['phase_offset']!r}",
-        f"supports.stiffness={design['stiffness']!r}",
-    ])
+    machine = load_machine(
+        overrides=[
+            "leg_masses.cylinder=1e-6",
+            "leg_masses.piston=1e-6",
+            f"drive.force_amplitude={design['force_amplitude']!r}",
+            f"drive.phase_offset={design['phase_offset']!r}",
+            f"supports.stiffness={design['stiffness']!r}",
+        ]
+    )
     expected = Ellipse.from_harmonics(*ReducedPlatformModel(machine).steady_harmonics())
     for key in ("xa", "za", "a", "b"):
         assert result["ellipse"][key] == pytest.approx(getattr(expected, key), rel=5e-3), key
@@ -79,7 +82,9 @@ def test_reachable_target_is_met_and_the_time_simulation_agrees(problem, referen
     assert result.design["force_amplitude"] <= problem.physical_limits()["force_amplitude"][1]
     limits = reference_machine.stroke_limits
     assert limits.shortest <= result.steady_state.strokes.min() and result.steady_state.strokes.max() <= limits.longest
-    machine = reference_machine.with_overrides({f"drive.{k}" if k != "stiffness" else "supports.stiffness": v for k, v in result.design.items()})
+    machine = reference_machine.with_overrides(
+        {f"drive.{k}" if k != "stiffness" else "supports.stiffness": v for k, v in result.design.items()}
+    )
     simulated = simulate_machine(machine).ellipse
     assert simulated.a == pytest.approx(0.6e-3, rel=1e-3) and simulated.b == pytest.approx(0.3e-3, rel=1e-3)
 
@@ -188,8 +193,13 @@ def test_a_saved_optimum_gives_its_ellipse_in_the_time_simulation(tmp_path, caps
         assert simulated[axis] == pytest.approx(reported["ellipse"][axis], rel=0.01)
         assert simulated[axis] == pytest.approx(getattr(Target(a=0.6e-3, b=0.3e-3, alpha=None), axis), rel=0.01)
     assert simulated["alpha_deg"] == pytest.approx(reported["ellipse"]["alpha_deg"], abs=0.5)
-    for command in (["modes", "--json"], ["pneumatics", "--json"], ["kinematics", "--json"], ["convey", "--json", "--points", "3"],
-                    ["urdf", "--out", str(tmp_path / "optimum.urdf")]):
+    for command in (
+        ["modes", "--json"],
+        ["pneumatics", "--json"],
+        ["kinematics", "--json"],
+        ["convey", "--json", "--points", "3"],
+        ["urdf", "--out", str(tmp_path / "optimum.urdf")],
+    ):
         assert main([command[0], "--machine", str(saved), *command[1:]]) == 0, command
     capsys.readouterr()
     urdf = str(tmp_path / "optimum.urdf")
@@ -198,7 +208,8 @@ def test_a_saved_optimum_gives_its_ellipse_in_the_time_simulation(tmp_path, caps
 
 
 def test_a_failed_save_exits_2_and_writes_nothing(tmp_path):
-    completed = run("optimize", "--problem", "target", "--target", "a=0.6e-3,b=0.3e-3,alpha=free",
-                    "--save-machine", str(tmp_path / "absent" / "m.toml"))
+    completed = run(
+        "optimize", "--problem", "target", "--target", "a=0.6e-3,b=0.3e-3,alpha=free", "--save-machine", str(tmp_path / "absent" / "m.toml")
+    )
     assert completed.returncode == 2 and "absent" in completed.stderr and "Traceback" not in completed.stderr
     assert list(tmp_path.iterdir()) == []

@@ -72,8 +72,12 @@ def test_particles_ride_on_the_deck_with_the_particle_models_own_motion(referenc
     assert isinstance(point.harmonics, DeckHarmonics) and result.regime == "hop"
     height, slope = reference_machine.platform.thickness / 2, point.harmonics.inclination
     poses = playback.poses
-    deck = np.column_stack([poses[:, 0] + 0.2125 * np.cos(poses[:, 2]) - height * np.sin(poses[:, 2]),
-                            poses[:, 1] + 0.2125 * np.sin(poses[:, 2]) + height * np.cos(poses[:, 2])])
+    deck = np.column_stack(
+        [
+            poses[:, 0] + 0.2125 * np.cos(poses[:, 2]) - height * np.sin(poses[:, 2]),
+            poses[:, 1] + 0.2125 * np.sin(poses[:, 2]) + height * np.cos(poses[:, 2]),
+        ]
+    )
     expected = deck + 20 * (np.outer(along, [math.cos(slope), math.sin(slope)]) + np.outer(gap, [-math.sin(slope), math.cos(slope)]))
     assert playback.particles[:, 2] == pytest.approx(expected, abs=1e-12)
     assert np.any(gap > 0) and np.any(gap == 0)  # it flies and lands within the period

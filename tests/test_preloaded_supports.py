@@ -18,8 +18,14 @@ from pneuvib.machine.design_parameters import nominal_vector
 
 GRAVITY = 9.81
 # the −x pair pushes up at the reference pose and the +x pair pulls down: the platform tilts
-CHARGES = {"leg1": (6.8e5, 6.4e5), "leg3": (6.8e5, 6.4e5), "leg4": (6.8e5, 8.6e5), "leg6": (6.8e5, 8.6e5),
-           "leg2": (4.1e5, None), "leg5": (4.1e5, None)}
+CHARGES = {
+    "leg1": (6.8e5, 6.4e5),
+    "leg3": (6.8e5, 6.4e5),
+    "leg4": (6.8e5, 8.6e5),
+    "leg6": (6.8e5, 8.6e5),
+    "leg2": (4.1e5, None),
+    "leg5": (4.1e5, None),
+}
 
 
 def charged(machine, model="gas"):
@@ -86,12 +92,26 @@ def test_every_route_finds_the_tilt(reference_machine, capsys):
     which a nonlinear spring shifts a little from it."""
     machine = charged(reference_machine)
     static = static_equilibria(ReducedMachineDynamics(machine), nominal_vector(machine))[0].pose[2]
-    overrides = [f"legs.{name}.{key}={value}" for name, (cap, rod) in CHARGES.items()
-                 for key, value in (("charge_pressure", cap), ("rod_pressure", rod)) if value is not None]
+    overrides = [
+        f"legs.{name}.{key}={value}"
+        for name, (cap, rod) in CHARGES.items()
+        for key, value in (("charge_pressure", cap), ("rod_pressure", rod))
+        if value is not None
+    ]
     tilts = {}
     for method in ("linear", "periodic", "time"):
-        argv = ["simulate", "--method", method, "--json", "--set", "supports.model=gas", "--set", "leg_masses.cylinder=1e-9",
-                "--set", "leg_masses.piston=1e-9"]
+        argv = [
+            "simulate",
+            "--method",
+            method,
+            "--json",
+            "--set",
+            "supports.model=gas",
+            "--set",
+            "leg_masses.cylinder=1e-9",
+            "--set",
+            "leg_masses.piston=1e-9",
+        ]
         assert main(argv + [item for override in overrides for item in ("--set", override)]) == 0
         tilts[method] = json.loads(capsys.readouterr().out)["mean"]["tilt"]
     assert tilts["linear"] == pytest.approx(static, rel=1e-6)
@@ -111,8 +131,9 @@ def test_the_linear_spring_is_the_gas_springs_linearisation(reference_machine):
         values = law.evaluate(zero, zero, np.zeros(1), p, sinusoid=False)
         springs = values.values[0] - np.where(np.isin(np.arange(6), law.actuators), p[0], 0.0)
         assert springs == pytest.approx(expected, rel=1e-12, abs=1e-9)
-    assert linear.evaluate(zero, zero, np.zeros(1), p).d_stroke == pytest.approx(gas.evaluate(zero, zero, np.zeros(1), p).d_stroke,
-                                                                                 rel=1e-12)
+    assert linear.evaluate(zero, zero, np.zeros(1), p).d_stroke == pytest.approx(
+        gas.evaluate(zero, zero, np.zeros(1), p).d_stroke, rel=1e-12
+    )
     strokes, h = np.random.default_rng(3).uniform(-2e-3, 2e-3, 6), 1e-7
     for law in (gas, linear):
         forces = law.forces(strokes[None], np.zeros((1, 6)), np.zeros(1), p, sinusoid=False)[0]
@@ -124,11 +145,14 @@ def test_the_linear_spring_is_the_gas_springs_linearisation(reference_machine):
             assert -slope == pytest.approx(springs[i], rel=1e-6, abs=1e-6)
 
 
-@pytest.mark.parametrize("overrides, error, fragment", [
-    (["legs.leg1.rod_pressure=6e5"], InvalidParameterError, "legs.leg1.rod_pressure"),
-    (["legs.leg1.charge_pressure=6e5", "legs.leg1.rod_pressure=-1"], InvalidParameterError, "legs.leg1.rod_pressure"),
-    (["legs.leg1.charge_pressure=6e5", "legs.leg1.rod_pressure=2e6"], PressureRangeError, "rod pressure"),
-])
+@pytest.mark.parametrize(
+    "overrides, error, fragment",
+    [
+        (["legs.leg1.rod_pressure=6e5"], InvalidParameterError, "legs.leg1.rod_pressure"),
+        (["legs.leg1.charge_pressure=6e5", "legs.leg1.rod_pressure=-1"], InvalidParameterError, "legs.leg1.rod_pressure"),
+        (["legs.leg1.charge_pressure=6e5", "legs.leg1.rod_pressure=2e6"], PressureRangeError, "rod pressure"),
+    ],
+)
 def test_bad_rod_pressures_name_their_key(reference_machine, overrides, error, fragment):
     with pytest.raises(error) as caught:
         LegForceLaw(reference_machine.with_overrides(overrides))

@@ -40,8 +40,17 @@ def test_symbolic_inverse_dynamics_is_pinocchios_rnea(reference_machine, kind):
     q, v, a = casadi.SX.sym("q", model.nq), casadi.SX.sym("v", model.nv), casadi.SX.sym("a", model.nv)
     inverse_dynamics = SymbolicInverseDynamics(model, parametric=kind == "parametric")
     if kind == "parametric":
-        other = planar.tree_model(reference_machine.with_overrides({"legs.leg2.base_x": -0.1, "legs.leg6.platform_x": 0.31, "platform.mass": 14.0,
-                                                                    "geometry.pivot_height": 0.27, "legs.leg1.bore": 0.05}))
+        other = planar.tree_model(
+            reference_machine.with_overrides(
+                {
+                    "legs.leg2.base_x": -0.1,
+                    "legs.leg6.platform_x": 0.31,
+                    "platform.mass": 14.0,
+                    "geometry.pivot_height": 0.27,
+                    "legs.leg1.bore": 0.05,
+                }
+            )
+        )
         values = inverse_dynamics.values(other)
         assert values is not None and not np.allclose(values, inverse_dynamics.values(model))
         function = casadi.Function("rnea", [q, v, a], [casadi.substitute(inverse_dynamics(q, v, a), inverse_dynamics.parameters, values)])
@@ -53,7 +62,9 @@ def test_symbolic_inverse_dynamics_is_pinocchios_rnea(reference_machine, kind):
         configuration = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))  # unit quaternion, cos² + sin² = 1
         velocity, acceleration = rng.standard_normal(model.nv), rng.standard_normal(model.nv)
         expected = pin.rnea(model, data, configuration, velocity, acceleration)
-        assert np.max(np.abs(np.array(function(configuration, velocity, acceleration)).ravel() - expected)) < 1e-12 * np.max(np.abs(expected))
+        assert np.max(np.abs(np.array(function(configuration, velocity, acceleration)).ravel() - expected)) < 1e-12 * np.max(
+            np.abs(expected)
+        )
 
 
 def test_compiled_dynamics_are_the_projected_pinocchio_dynamics(reference_machine):
@@ -113,8 +124,7 @@ def test_a_reduced_simulation_runs_again_from_rest(reference_machine):
     assert np.array_equal(first.platform_pose, again.platform_pose) and len(first) == 17
 
 
-@pytest.mark.parametrize("override, key", [("supports.model=gas", "supports.model"),
-                                           ("drive.model=chamber", "drive.model")])
+@pytest.mark.parametrize("override, key", [("supports.model=gas", "supports.model"), ("drive.model=chamber", "drive.model")])
 def test_the_reduced_integrator_refuses_numerical_laws(reference_machine, override, key):
     with pytest.raises(InvalidParameterError) as error:
         ReducedTimeSimulation(reference_machine.with_overrides([override]))

@@ -25,8 +25,12 @@ REFERENCE = tomllib.loads(reference_machine_path().read_text(encoding="utf-8"))
 SECTIONS = [name for name, value in REFERENCE.items() if isinstance(value, dict)]
 NUMBERS = st.sampled_from([0.0, -1.0, -1e-9, math.nan, math.inf, -math.inf, 1e300, 1e-300, 7.0])
 VALUES = st.one_of(NUMBERS, st.sampled_from(["abc", "", True, [1, 2]]))
-SETTINGS = settings(max_examples=int(__import__("os").environ.get("PNEUVIB_EXAMPLES", "40")), deadline=timedelta(seconds=30), suppress_health_check=[HealthCheck.function_scoped_fixture],
-                    derandomize=not __import__("os").environ.get("PNEUVIB_RANDOM"))
+SETTINGS = settings(
+    max_examples=int(__import__("os").environ.get("PNEUVIB_EXAMPLES", "40")),
+    deadline=timedelta(seconds=30),
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+    derandomize=not __import__("os").environ.get("PNEUVIB_RANDOM"),
+)
 
 
 def toml_value(value) -> str:
@@ -116,11 +120,38 @@ def test_machine_files_give_a_result_or_one_line_error(tmp_path_factory, capsys,
         assert code == 2 and len(errors) == 1, err
 
 
-ARGUMENTS = st.lists(st.sampled_from([
-    "--set", "supports.stiffness=nan", "supports.stiffness=-1", "drive.frequency=0", "drive.frequency=1e9", "--points", "0", "-3",
-    "--method", "bogus", "linear", "--json", "--periods", "x", "--tolerance", "2", "--steps-per-period", "1e3", "legs.leg9.bore=1",
-    "deck.length=2", "material.friction=inf", "=", "--strict", "--machine", "/nonexistent.toml",
-]), max_size=6)
+ARGUMENTS = st.lists(
+    st.sampled_from(
+        [
+            "--set",
+            "supports.stiffness=nan",
+            "supports.stiffness=-1",
+            "drive.frequency=0",
+            "drive.frequency=1e9",
+            "--points",
+            "0",
+            "-3",
+            "--method",
+            "bogus",
+            "linear",
+            "--json",
+            "--periods",
+            "x",
+            "--tolerance",
+            "2",
+            "--steps-per-period",
+            "1e3",
+            "legs.leg9.bore=1",
+            "deck.length=2",
+            "material.friction=inf",
+            "=",
+            "--strict",
+            "--machine",
+            "/nonexistent.toml",
+        ]
+    ),
+    max_size=6,
+)
 
 
 @SETTINGS
@@ -146,7 +177,9 @@ def test_numerical_failures_say_what_failed_and_what_to_try(reference_machine):
     from pneuvib.machine.design_parameters import geometry_of
     from pneuvib.steady_state import PeriodicOrbit
 
-    evaluator._models[geometry_of(reference_machine), PeriodicOrbit] = PeriodicOrbit(geometry_of(reference_machine), solver_options={"max_iter": 1})
+    evaluator._models[geometry_of(reference_machine), PeriodicOrbit] = PeriodicOrbit(
+        geometry_of(reference_machine), solver_options={"max_iter": 1}
+    )
     (result,) = evaluator.ellipses([reference_machine])
     assert isinstance(result, PeriodicOrbitError) and "--method time" in str(result)
     from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
@@ -159,5 +192,7 @@ def test_numerical_failures_say_what_failed_and_what_to_try(reference_machine):
     with pytest.raises(NumericalFailureError, match="physical range"):
         LinearModel(heavy)
     with pytest.raises(NumericalFailureError, match="steps-per-period"):  # far too stiff for 16 steps a period
-        simulate_machine(reference_machine.with_overrides({"supports.stiffness": 1e13}), SimulationSettings(steps_per_period=16), max_periods=5)
+        simulate_machine(
+            reference_machine.with_overrides({"supports.stiffness": 1e13}), SimulationSettings(steps_per_period=16), max_periods=5
+        )
     assert "last iterate" in str(OptimisationError("Maximum_Iterations_Exceeded", 3))

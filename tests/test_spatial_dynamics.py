@@ -57,8 +57,17 @@ def test_the_spatial_chart_is_pinoccios_kinematics():
         assert np.max(np.abs(closure_violation(machine_model.chain, data, q))) < 1e-14
         assert np.max(np.abs(closure_jacobian(machine_model.chain, data, q) @ v)) < 1e-12
         assert np.allclose(machine_model.platform_poses(q)[0], pose, rtol=0, atol=1e-14)
-        numeric = np.column_stack([pin.difference(machine_model.model, chart.states((pose - step)[None], rate[None])[0][0],
-                                                  chart.states((pose + step)[None], rate[None])[0][0]) / 2e-6 for step in 1e-6 * np.eye(6)])
+        numeric = np.column_stack(
+            [
+                pin.difference(
+                    machine_model.model,
+                    chart.states((pose - step)[None], rate[None])[0][0],
+                    chart.states((pose + step)[None], rate[None])[0][0],
+                )
+                / 2e-6
+                for step in 1e-6 * np.eye(6)
+            ]
+        )
         assert np.allclose(chart.tangent(pose), numeric, rtol=0, atol=1e-8)
 
 
@@ -144,8 +153,9 @@ def test_the_shipped_hexapod_is_its_search_result_and_meets_what_it_says():
     structure = hexapod_structure()
     without_pivots = [{k: v for k, v in leg.items() if k not in ("base", "platform")} for leg in shipped["legs"]]
     assert without_pivots == [{k: v for k, v in leg.items() if k not in ("base", "platform")} for leg in structure["legs"]]
-    assert {k: v for k, v in shipped.items() if k != "legs"} == {k: v for k, v in structure.items() if k != "legs"}, \
+    assert {k: v for k, v in shipped.items() if k != "legs"} == {k: v for k, v in structure.items() if k != "legs"}, (
         "regenerate pneuvib/machine/reference_hexapod.toml from reference_hexapod_data()"
+    )
     machine = machine_from_dict(shipped)
     candidate = check_layout(machine)
     assert set(candidate.misses) == {"frequency", "tilt"}
@@ -185,14 +195,23 @@ def test_the_spatial_feasibility_report():
     steady = simulate_spatial_machine(machine, REDUCED)
     poses = steady.period_poses()
     report = spatial_feasibility_report(machine, poses)
-    assert [check.name for check in report.checks] == ["strokes", "actuator_force", "clearance", "leg_geometry", "resonance", "foundation_loads"]
+    assert [check.name for check in report.checks] == [
+        "strokes",
+        "actuator_force",
+        "clearance",
+        "leg_geometry",
+        "resonance",
+        "foundation_loads",
+    ]
     assert [check.name for check in report.violations] == ["actuator_force"]
     machine_model = SpatialMachineModel(machine)
     q = steady.trajectory.q[-65:-1]
     slides = np.array([leg.slide_q for leg in machine_model.legs])
     for i, leg in enumerate(machine.legs):
         figures = report.check("strokes").details["legs"][leg.name]
-        assert figures["min"] == pytest.approx(q[:, slides[i]].min(), abs=1e-12) and figures["max"] == pytest.approx(q[:, slides[i]].max(), abs=1e-12)
+        assert figures["min"] == pytest.approx(q[:, slides[i]].min(), abs=1e-12) and figures["max"] == pytest.approx(
+            q[:, slides[i]].max(), abs=1e-12
+        )
     plate = machine.platform
     corners = [(sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2) for sx in (-1, 1) for sy in (-1, 1)]
     lowest = min(pose[2] + (_rotation(pose[3:]) @ corner)[2] for pose in poses for corner in corners)
@@ -201,7 +220,9 @@ def test_the_spatial_feasibility_report():
     assert report.check("resonance").value == pytest.approx(np.min(np.abs(frequencies - 16.0) / frequencies), rel=1e-9)
     assert spatial_feasibility_report(load_machine("hexapod", {"drive.force_amplitude": 300.0}), poses).ok
     completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--json")
-    assert completed.returncode == 0 and set(json.loads(completed.stdout)["feasibility"]["items"]) == {check.name for check in report.checks}
+    assert completed.returncode == 0 and set(json.loads(completed.stdout)["feasibility"]["items"]) == {
+        check.name for check in report.checks
+    }
     completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--strict")
     assert completed.returncode == 2 and "actuator_force" in completed.stderr and "Traceback" not in completed.stderr
 
@@ -224,4 +245,6 @@ def test_the_spatial_foundation_loads_by_hand(massless):
     assert loads["moment_y"]["mean"] == pytest.approx(mass * gravity * steady.mean[0], abs=legs)
     machine = load_machine("hexapod")
     weight = (machine.platform.mass + len(machine.legs) * (machine.leg_masses.cylinder + machine.leg_masses.piston)) * gravity
-    assert spatial_foundation_loads(machine, linear_spatial_steady_state(machine).period_poses()).details["force_z"]["mean"] == pytest.approx(-weight, rel=1e-12)
+    assert spatial_foundation_loads(machine, linear_spatial_steady_state(machine).period_poses()).details["force_z"][
+        "mean"
+    ] == pytest.approx(-weight, rel=1e-12)

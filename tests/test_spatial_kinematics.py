@@ -35,8 +35,10 @@ def loops(machine, pose):
 def path(frequency, centre, t):
     """A 3-D CM path and attitude written here: y(t)."""
     omega = 2 * math.pi * frequency
-    return np.r_[np.asarray(centre) + [2e-3 * math.cos(omega * t), 1e-3 * math.sin(omega * t), 1.5e-3 * math.cos(omega * t + 0.4)],
-                 [0.01 * math.cos(omega * t + 1.0), 0.004 * math.cos(omega * t), 0.02 * math.cos(omega * t - 0.5)]]
+    return np.r_[
+        np.asarray(centre) + [2e-3 * math.cos(omega * t), 1e-3 * math.sin(omega * t), 1.5e-3 * math.cos(omega * t + 0.4)],
+        [0.01 * math.cos(omega * t + 1.0), 0.004 * math.cos(omega * t), 0.02 * math.cos(omega * t - 0.5)],
+    ]
 
 
 def test_the_legs_against_vector_loops(hexapod):
@@ -45,8 +47,9 @@ def test_the_legs_against_vector_loops(hexapod):
     step = 1e-6
     poses = np.array([path(frequency, centre, t) for t in times])
     rates = np.array([(path(frequency, centre, t + step) - path(frequency, centre, t - step)) / (2 * step) for t in times])
-    accelerations = np.array([(path(frequency, centre, t + step) - 2 * path(frequency, centre, t) + path(frequency, centre, t - step)) / step**2
-                              for t in times])
+    accelerations = np.array(
+        [(path(frequency, centre, t + step) - 2 * path(frequency, centre, t) + path(frequency, centre, t - step)) / step**2 for t in times]
+    )
     motion = SpatialPlatformMotion(time=times, pose=poses, rate=rates, acceleration=accelerations)
     kinematics = SpatialInverseKinematics(hexapod)
     result = kinematics.solve(motion)
@@ -69,9 +72,12 @@ def test_the_legs_against_vector_loops(hexapod):
             unit = layout.legs[i].orientation.T @ loops(hexapod, poses[index])[i]
             unit /= np.linalg.norm(unit)
             assert leg.angles[index] == pytest.approx([math.atan2(-unit[1], unit[2]), math.asin(unit[0])], abs=1e-12)
+
         def lengths(shift, turn):  # the CM moved by shift, the attitude turned by turn about the world axes
             rotation = _rotation(turn) @ _rotation(poses[index][3:])
-            return np.linalg.norm([poses[index][:3] + shift + rotation @ np.asarray(leg.platform) - np.asarray(leg.base) for leg in hexapod.legs], axis=1)
+            return np.linalg.norm(
+                [poses[index][:3] + shift + rotation @ np.asarray(leg.platform) - np.asarray(leg.base) for leg in hexapod.legs], axis=1
+            )
 
         jacobian = np.column_stack([(lengths(e[:3], e[3:]) - lengths(-e[:3], -e[3:])) / 2e-7 for e in 1e-7 * np.eye(6)])
         scaled = jacobian * np.r_[np.ones(3), np.full(3, 2.0 / hexapod.platform.length)]
@@ -112,16 +118,27 @@ def test_the_cli(hexapod, tmp_path):
     completed = run(*path, "--json")
     assert completed.returncode == 0, completed.stderr
     data = json.loads(completed.stdout)
-    assert set(data["legs"]) == {leg.name for leg in hexapod.legs} and set(data["legs"]["leg1"]) == {"stroke", "velocity", "acceleration", "angle_x", "angle_y"}
+    assert set(data["legs"]) == {leg.name for leg in hexapod.legs} and set(data["legs"]["leg1"]) == {
+        "stroke",
+        "velocity",
+        "acceleration",
+        "angle_x",
+        "angle_y",
+    }
     completed = run(*path, "--csv", str(tmp_path / "legs.csv"))
     assert completed.returncode == 0, completed.stderr
     table = np.genfromtxt(tmp_path / "legs.csv", delimiter=",", names=True)
     assert table["leg3_stroke_m"].max() == pytest.approx(data["legs"]["leg3"]["stroke"]["max"], rel=1e-12)
     assert table["leg5_angle_y_rad"].min() == pytest.approx(data["legs"]["leg5"]["angle_y"]["min"], rel=1e-12)
-    for argv, name in ((["--machine", "hexapod"], "--ellipse"), (["--normal", "0,1,0"], "--normal"),
-                       (["--machine", "hexapod", "--ellipse", "a=1e-3,b=1e-3", "--tilt", "1"], "--tilt"),
-                       (["--machine", "hexapod", "--ellipse", "a=0.03,b=0.01"], "stroke")):
+    for argv, name in (
+        (["--machine", "hexapod"], "--ellipse"),
+        (["--normal", "0,1,0"], "--normal"),
+        (["--machine", "hexapod", "--ellipse", "a=1e-3,b=1e-3", "--tilt", "1"], "--tilt"),
+        (["--machine", "hexapod", "--ellipse", "a=0.03,b=0.01"], "stroke"),
+    ):
         completed = run("kinematics", *argv)
         assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, argv
     with pytest.raises(StrokeLimitError):
-        SpatialInverseKinematics(hexapod).solve(SpatialPlatformMotion.ellipse(0.03, 0.01, frequency=16.0, centre=(0, 0, hexapod.geometry.pivot_height)))
+        SpatialInverseKinematics(hexapod).solve(
+            SpatialPlatformMotion.ellipse(0.03, 0.01, frequency=16.0, centre=(0, 0, hexapod.geometry.pivot_height))
+        )

@@ -40,7 +40,8 @@ def spatial():
 
 def test_the_committed_spatial_urdf_matches_the_generator(spatial):
     assert (REPOSITORY / "urdf" / "pneuvib_spatial.urdf").read_text() == urdf_string(spatial), (
-        "urdf/pneuvib_spatial.urdf is out of date: run `pneuvib urdf --machine pneuvib/machine/spatial_example.toml`")
+        "urdf/pneuvib_spatial.urdf is out of date: run `pneuvib urdf --machine pneuvib/machine/spatial_example.toml`"
+    )
 
 
 def test_the_urdf_in_pinocchio_against_the_file(spatial):
@@ -79,14 +80,17 @@ def test_the_urdf_in_drake(spatial, tmp_path):
     assert plant.GetBodyByName("platform").is_floating_base_body()
 
 
-@pytest.mark.parametrize("machine, override, key", [
-    (EXAMPLE, "legs.leg1.base=[0.1, 0.2]", "legs.leg1.base"),
-    (EXAMPLE, "legs.leg2.platform=[0.6, 0.0, 0.0]", "legs.leg2.platform"),
-    (EXAMPLE, "legs.leg3.base=[0.1, 0.9, 0.0]", "legs.leg3.base"),
-    (EXAMPLE, "legs.leg1.platform=[-0.132, -0.119, -0.25]", "legs.leg1"),  # on its base pivot: a leg of length 0
-    (EXAMPLE, "legs.leg1.base_x=0.1", "legs.leg1.base_x"),  # a planar key in a spatial file
-    ("reference", "legs.leg1.base=[0.0, 0.0, 0.0]", "legs.leg1.base"),  # and the other way round
-])
+@pytest.mark.parametrize(
+    "machine, override, key",
+    [
+        (EXAMPLE, "legs.leg1.base=[0.1, 0.2]", "legs.leg1.base"),
+        (EXAMPLE, "legs.leg2.platform=[0.6, 0.0, 0.0]", "legs.leg2.platform"),
+        (EXAMPLE, "legs.leg3.base=[0.1, 0.9, 0.0]", "legs.leg3.base"),
+        (EXAMPLE, "legs.leg1.platform=[-0.132, -0.119, -0.25]", "legs.leg1"),  # on its base pivot: a leg of length 0
+        (EXAMPLE, "legs.leg1.base_x=0.1", "legs.leg1.base_x"),  # a planar key in a spatial file
+        ("reference", "legs.leg1.base=[0.0, 0.0, 0.0]", "legs.leg1.base"),  # and the other way round
+    ],
+)
 def test_bad_spatial_legs_exit_2(machine, override, key):
     completed = run("urdf", "--machine", str(machine), "--set", override, "--out", "/dev/null")
     assert completed.returncode == 2 and key in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
@@ -112,8 +116,16 @@ def test_an_actuator_may_have_a_phase_of_its_own():
 def spatial_twin(planar) -> dict:
     """The planar machine as a spatial machine file's data: each leg at its depth y."""
     data = planar.to_dict()
-    legs = [{"name": leg["name"], "base": [leg["base_x"], leg["depth_y"], 0.0], "platform": [leg["platform_x"], leg["depth_y"], 0.0],
-             "bore": leg["bore"], **({"actuator": leg["actuator"]} if "actuator" in leg else {})} for leg in data["legs"]]
+    legs = [
+        {
+            "name": leg["name"],
+            "base": [leg["base_x"], leg["depth_y"], 0.0],
+            "platform": [leg["platform_x"], leg["depth_y"], 0.0],
+            "bore": leg["bore"],
+            **({"actuator": leg["actuator"]} if "actuator" in leg else {}),
+        }
+        for leg in data["legs"]
+    ]
     sections = ("platform", "base", "geometry", "leg_masses", "supports", "drive", "stroke_limits", "pneumatics")
     return {"mobility": "spatial", **{key: data[key] for key in sections}, "legs": legs}
 
@@ -133,7 +145,10 @@ def test_the_planar_machine_as_a_spatial_one_moves_as_the_planar_model(reference
     assert spatial["cm"]["amplitude"][2] == pytest.approx(ellipse["za"], rel=1e-6)
     assert spatial["cm"]["phase"][0] == pytest.approx(ellipse["phase_x"], abs=1e-6)
     assert spatial["cm"]["phase"][2] == pytest.approx(ellipse["phase_z"], abs=1e-6)
-    assert (spatial["ellipse"]["a"], spatial["ellipse"]["b"]) == (pytest.approx(ellipse["a"], rel=1e-6), pytest.approx(ellipse["b"], rel=1e-6))
+    assert (spatial["ellipse"]["a"], spatial["ellipse"]["b"]) == (
+        pytest.approx(ellipse["a"], rel=1e-6),
+        pytest.approx(ellipse["b"], rel=1e-6),
+    )
     assert spatial["cm"]["amplitude"][1] < 1e-12 and max(spatial["rotation"]["amplitude"][0::2]) < 1e-12  # nothing out of the plane
     assert abs(spatial["ellipse"]["normal"][1]) == pytest.approx(1.0, abs=1e-12)
     assert spatial["mean"]["z"] == pytest.approx(planar["mean"]["z"], rel=1e-9)
@@ -154,7 +169,9 @@ def test_modes_of_the_planar_machine_as_a_spatial_one(reference_machine, capsys)
     twin = machine_from_dict(spatial_twin(reference_machine))
     spatial, planar = SpatialLinearModel(twin), LinearModel(reference_machine)
     frequencies, shapes = spatial.modes()
-    in_plane = sorted(f for f, shape in zip(frequencies, shapes.T) if np.max(np.abs(shape[[0, 2, 4]])) > 1e3 * np.max(np.abs(shape[[1, 3, 5]])))
+    in_plane = sorted(
+        f for f, shape in zip(frequencies, shapes.T) if np.max(np.abs(shape[[0, 2, 4]])) > 1e3 * np.max(np.abs(shape[[1, 3, 5]]))
+    )
     assert np.allclose(in_plane, planar.modes().frequencies, rtol=1e-6)
     assert spatial.equilibrium[2] == pytest.approx(planar.equilibrium[1], rel=1e-9)
     assert np.isnan(frequencies).sum() == 1 and abs(shapes[1, 0]) == pytest.approx(np.max(np.abs(shapes[:, 0])))  # lateral, unstable

@@ -34,8 +34,13 @@ def test_the_planar_closed_form_model_where_nothing_moves_across(case):
     cycle, flight fraction and velocity (measured: 1e-12 for hops, 2e-6 for slides)."""
     at, pt, an, pn, slope, e = case
     planar = ParticleModel(0.5, e).convey(DeckHarmonics(at, pt, an, pn, OMEGA, slope))
-    surface = SurfaceParticleModel(0.5, e).convey(SurfaceHarmonics(np.array([at * np.exp(1j * pt), 0.0, an * np.exp(1j * pn)]), OMEGA,
-                                                                   np.array([-GRAVITY * math.sin(slope), 0.0, -GRAVITY * math.cos(slope)])))
+    surface = SurfaceParticleModel(0.5, e).convey(
+        SurfaceHarmonics(
+            np.array([at * np.exp(1j * pt), 0.0, an * np.exp(1j * pn)]),
+            OMEGA,
+            np.array([-GRAVITY * math.sin(slope), 0.0, -GRAVITY * math.cos(slope)]),
+        )
+    )
     assert surface.regime == planar.regime and surface.cycle == planar.cycle
     assert surface.flight_fraction == pytest.approx(planar.flight_fraction, abs=1e-9)
     assert surface.velocity[0] == pytest.approx(planar.conveying_velocity, rel=2e-5, abs=1e-9) and surface.velocity[1] == 0.0
@@ -84,7 +89,10 @@ def test_the_cli():
     assert data["method"] == "periodic" and len(data["points"]) == 2
     assert set(data["points"][0]) >= {"position", "amplitude", "throw_number", "regime", "conveying_velocity"}
     assert len(data["points"][0]["conveying_velocity"]) == 2 and len(data["mean_conveying_velocity"]) == 2
-    for argv, name in ((["--machine", "hexapod", "--plot", "x.png"], "--plot"), (["--across", "2"], "--across"),
-                       (["--machine", "hexapod", "--across", "0"], "--across")):
+    for argv, name in (
+        (["--machine", "hexapod", "--plot", "x.png"], "--plot"),
+        (["--across", "2"], "--across"),
+        (["--machine", "hexapod", "--across", "0"], "--across"),
+    ):
         completed = run("convey", *argv)
         assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, argv

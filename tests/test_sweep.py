@@ -64,7 +64,9 @@ def test_sweep_rows_match_direct_evaluation(tmp_path, capsys, workers):
     assert (table["actuator_force_ok"] == (table["drive.force_amplitude"] <= 377.0)).all()  # 2 F0 against 6 bar on Ø40
     assert list(table["supports.stiffness"]) == sorted(table["supports.stiffness"])  # sorted by the swept inputs
     row = table.iloc[5]
-    machine = load_machine(overrides={"supports.stiffness": row["supports.stiffness"], "drive.force_amplitude": row["drive.force_amplitude"]})
+    machine = load_machine(
+        overrides={"supports.stiffness": row["supports.stiffness"], "drive.force_amplitude": row["drive.force_amplitude"]}
+    )
     # the sweep's batched linearisation (compiled, at its equilibrium converged to 1e-11) against LinearModel (Pinocchio's
     # derivatives) at the equilibrium converged to round-off (its default 1e-8 m Newton tolerance leaves it within 3e-8)
     dynamics = ReducedMachineDynamics(machine)
@@ -164,9 +166,13 @@ def test_an_interrupted_sweep_says_one_line_and_keeps_its_rows(tmp_path, name, g
 
 @pytest.mark.parametrize(
     "grid, fragment",
-    [("supports.stiffness=2e5:1e5:3", "above"), ("supports.stiffness=1e5:2e5:0", "positive"),
-     ("supports.stifness=1e5:2e5:3", "unknown key"), ("supports.stiffness=1e5:2e5", "KEY=lo:hi:n"),
-     ("supports.stiffness=-1:2e5:3", "supports.stiffness")],
+    [
+        ("supports.stiffness=2e5:1e5:3", "above"),
+        ("supports.stiffness=1e5:2e5:0", "positive"),
+        ("supports.stifness=1e5:2e5:3", "unknown key"),
+        ("supports.stiffness=1e5:2e5", "KEY=lo:hi:n"),
+        ("supports.stiffness=-1:2e5:3", "supports.stiffness"),
+    ],
 )
 def test_bad_grids_exit_2(tmp_path, grid, fragment):
     completed = run("sweep", "--grid", grid, "--out", str(tmp_path / "r.parquet"))
@@ -183,9 +189,14 @@ def test_sweep_plot_shows_one_slice_of_a_third_input_with_units(tmp_path):
 
     table = ResultStore(out).read()
     cut = table[table["drive.phase_offset"] == 1.55]
-    figure = sweep_figure(cut, "supports.stiffness", "drive.force_amplitude", "a",
-                          units={"supports.stiffness": "N/m", "drive.force_amplitude": "N", "drive.phase_offset": "rad"},
-                          fixed={"drive.phase_offset": 1.55})
+    figure = sweep_figure(
+        cut,
+        "supports.stiffness",
+        "drive.force_amplitude",
+        "a",
+        units={"supports.stiffness": "N/m", "drive.force_amplitude": "N", "drive.phase_offset": "rad"},
+        fixed={"drive.phase_offset": 1.55},
+    )
     axis = figure.axes[0]
     assert axis.get_xlabel() == "supports.stiffness [N/m]" and axis.get_ylabel() == "drive.force_amplitude [N]"
     assert "at drive.phase_offset = 1.55 rad" in axis.get_title() and "over 12 designs" in axis.get_title()

@@ -82,7 +82,10 @@ def test_view_command_saves_without_display_and_leaves_no_server(tmp_path, sourc
     environment = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     completed = subprocess.run(
         [sys.executable, "-m", "pneuvib.cli.main", "view", "--save", str(out), "--no-browser", "--from", source],
-        capture_output=True, text=True, timeout=300, env=environment,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=environment,
     )
     assert completed.returncode == 0, completed.stderr
     assert out.stat().st_size > 100_000 and "<html" in out.read_text()[:2000].lower()
@@ -95,8 +98,27 @@ def test_the_spatial_machine_in_chromium(tmp_path):
     the caption only); --from kinematics is refused."""
     out = tmp_path / "hexapod.html"
     environment = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
-    completed = subprocess.run([sys.executable, "-m", "pneuvib.cli.main", "view", "--machine", "hexapod", "--save", str(out), "--no-browser",
-                                "--particles", "0", "--magnify", "200"], capture_output=True, text=True, timeout=300, env=environment)
+    completed = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pneuvib.cli.main",
+            "view",
+            "--machine",
+            "hexapod",
+            "--save",
+            str(out),
+            "--no-browser",
+            "--particles",
+            "0",
+            "--magnify",
+            "200",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=environment,
+    )
     assert completed.returncode == 0, completed.stderr
     assert "the tilt is shown" in completed.stderr and "spatial" in completed.stdout
     with HeadlessChromium() as browser:

@@ -77,9 +77,24 @@ def test_a_design_problem_holds_the_working_tilt(tmp_path):
     charged, designed = tmp_path / "charged.toml", tmp_path / "designed.toml"
     assert run("pneumatics", "--pose", "tilt=0deg", "--save-machine", str(charged)).returncode == 0
     supports = ",".join(f"legs.{name}.charge_pressure" for name in ("leg1", "leg3", "leg4", "leg6"))
-    completed = run("optimize", "--machine", str(charged), "--problem", "target", "--target", "a=1e-3,b=0.5e-3,alpha=free",
-                    "--vary", f"drive.force_amplitude,drive.phase_offset,{supports}", "--tilt", "0.3", "--starts", "1", "--json",
-                    "--save-machine", str(designed))
+    completed = run(
+        "optimize",
+        "--machine",
+        str(charged),
+        "--problem",
+        "target",
+        "--target",
+        "a=1e-3,b=0.5e-3,alpha=free",
+        "--vary",
+        f"drive.force_amplitude,drive.phase_offset,{supports}",
+        "--tilt",
+        "0.3",
+        "--starts",
+        "1",
+        "--json",
+        "--save-machine",
+        str(designed),
+    )
     assert completed.returncode == 0, completed.stderr
     data = json.loads(completed.stdout)
     assert data["mean_tilt"] == pytest.approx(math.radians(0.3), abs=1e-9)
@@ -90,11 +105,14 @@ def test_a_design_problem_holds_the_working_tilt(tmp_path):
     assert json.loads(simulated.stdout)["mean"]["tilt"] == pytest.approx(math.radians(0.3), rel=1e-3)
 
 
-@pytest.mark.parametrize("argv, fragment", [
-    (["--pose", "tilt=3deg"], "stroke_limits"),  # the pose itself is beyond the strokes
-    (["--pose", "tilt=0.9deg"], "pneumatics.max_pressure"),  # no charge in range holds it
-    (["--pose", "tilt=0.3deg,x=0,z=0.25"], "free one of them"),
-])
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["--pose", "tilt=3deg"], "stroke_limits"),  # the pose itself is beyond the strokes
+        (["--pose", "tilt=0.9deg"], "pneumatics.max_pressure"),  # no charge in range holds it
+        (["--pose", "tilt=0.3deg,x=0,z=0.25"], "free one of them"),
+    ],
+)
 def test_unreachable_poses_exit_1(argv, fragment):
     """No charge holds the pose: a computation that failed for this design, not bad input."""
     completed = run("pneumatics", *argv)
@@ -102,13 +120,16 @@ def test_unreachable_poses_exit_1(argv, fragment):
     assert fragment in completed.stderr and "no charge of the supports holds" in completed.stderr
 
 
-@pytest.mark.parametrize("argv, fragment", [
-    (["--pose", "tilt=0.3"], "--pose tilt"),  # no unit
-    (["--pose", "tilt=0.3deg", "--rod-pressure", "-1"], "rod_pressure = -1"),
-    (["--pose", "z=0.25"], "--pose"),
-    (["--rod-pressure", "4e5"], "only with --pose"),
-    (["--pose", "tilt=0.3deg", "--set", "legs.leg1.stiffness=9e4"], "legs.leg1.stiffness"),
-])
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["--pose", "tilt=0.3"], "--pose tilt"),  # no unit
+        (["--pose", "tilt=0.3deg", "--rod-pressure", "-1"], "rod_pressure = -1"),
+        (["--pose", "z=0.25"], "--pose"),
+        (["--rod-pressure", "4e5"], "only with --pose"),
+        (["--pose", "tilt=0.3deg", "--set", "legs.leg1.stiffness=9e4"], "legs.leg1.stiffness"),
+    ],
+)
 def test_bad_poses_exit_2(argv, fragment):
     completed = run("pneumatics", *argv)
     assert completed.returncode == 2, completed.stderr

@@ -32,13 +32,21 @@ def add_parser(subparsers) -> None:
         "mounting angle. SI units and radians; world frame z up, the machine in the x-z plane.",
     )
     add_machine_options(parser)
-    parser.add_argument("--method", choices=METHODS, default="periodic",
-                        help="the steady state's route (default periodic: collocation, exact and fast)")
+    parser.add_argument(
+        "--method", choices=METHODS, default="periodic", help="the steady state's route (default periodic: collocation, exact and fast)"
+    )
     parser.add_argument("--points", type=int, metavar="N", help="deck points from end to end (default 21; 9 on a spatial machine)")
-    parser.add_argument("--across", type=int, metavar="M", help="spatial machines: deck points from side to side (default 3), "
-                        "each conveying in the deck's plane (t1 along the deck toward +x, t2 across it toward +y)")
+    parser.add_argument(
+        "--across",
+        type=int,
+        metavar="M",
+        help="spatial machines: deck points from side to side (default 3), "
+        "each conveying in the deck's plane (t1 along the deck toward +x, t2 across it toward +y)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--plot", metavar="FILE.png", type=FIGURE_FILE, help="the deck profile: throw number, conveying velocity and the local paths")
+    parser.add_argument(
+        "--plot", metavar="FILE.png", type=FIGURE_FILE, help="the deck profile: throw number, conveying velocity and the local paths"
+    )
     parser.set_defaults(run=run)
 
 
@@ -48,28 +56,39 @@ def profile_data(machine, profile, method: str, wall: float) -> dict:
     points = []
     for point, result in zip(profile.points, profile.conveying):
         h = point.harmonics
-        points.append({
-            "position": point.position,
-            "tangential": {"amplitude": h.tangential_amplitude, "phase": h.tangential_phase},
-            "normal": {"amplitude": h.normal_amplitude, "phase": h.normal_phase},
-            "ellipse": {"a": point.ellipse.a, "b": point.ellipse.b, "inclination": point.ellipse.alpha},
-            "throw_number": point.throw_number,
-            "regime": result.regime,
-            "flight_fraction": result.flight_fraction,
-            "conveying_velocity": result.conveying_velocity,
-            "takeoff_phase": result.takeoff_phase,
-            "landing_phase": result.landing_phase,
-            "cycle": result.cycle,
-            "landings_per_period": result.landings_per_period,
-        })
+        points.append(
+            {
+                "position": point.position,
+                "tangential": {"amplitude": h.tangential_amplitude, "phase": h.tangential_phase},
+                "normal": {"amplitude": h.normal_amplitude, "phase": h.normal_phase},
+                "ellipse": {"a": point.ellipse.a, "b": point.ellipse.b, "inclination": point.ellipse.alpha},
+                "throw_number": point.throw_number,
+                "regime": result.regime,
+                "flight_fraction": result.flight_fraction,
+                "conveying_velocity": result.conveying_velocity,
+                "takeoff_phase": result.takeoff_phase,
+                "landing_phase": result.landing_phase,
+                "cycle": result.cycle,
+                "landings_per_period": result.landings_per_period,
+            }
+        )
     screening = None
     if profile.screening is not None:
         s = profile.screening
-        screening = {"passage_probability": s.passage_probability, "landings": s.landings, "passing_fraction": s.passing_fraction,
-                     "aperture": machine.screen.aperture, "wire_diameter": machine.screen.wire_diameter}
+        screening = {
+            "passage_probability": s.passage_probability,
+            "landings": s.landings,
+            "passing_fraction": s.passing_fraction,
+            "aperture": machine.screen.aperture,
+            "wire_diameter": machine.screen.wire_diameter,
+        }
     return {
-        "deck": {"inclination": deck.inclination, "height": machine.deck_height, "length": machine.deck_length,
-                 "working_slope": profile.points[0].harmonics.inclination},
+        "deck": {
+            "inclination": deck.inclination,
+            "height": machine.deck_height,
+            "length": machine.deck_length,
+            "working_slope": profile.points[0].harmonics.inclination,
+        },
         "material": {"friction": material.friction, "restitution": material.restitution, "particle_size": material.particle_size},
         "frequency": machine.drive.frequency,
         "method": method,
@@ -118,8 +137,10 @@ def summary(data: dict, label: str, plot=None) -> str:
         f"{'s [mm]':>8} {'A_t [mm]':>9} {'A_n [mm]':>9} {'throw':>6} {'regime':>13} {'flight':>7} {'v [mm/s]':>9}",
     ]
     for p in data["points"]:
-        lines.append(f"{p['position'] * 1e3:8.1f} {p['tangential']['amplitude'] * 1e3:9.4f} {p['normal']['amplitude'] * 1e3:9.4f} "
-                     f"{p['throw_number']:6.2f} {p['regime']:>13} {p['flight_fraction']:7.2f} {p['conveying_velocity'] * 1e3:9.2f}")
+        lines.append(
+            f"{p['position'] * 1e3:8.1f} {p['tangential']['amplitude'] * 1e3:9.4f} {p['normal']['amplitude'] * 1e3:9.4f} "
+            f"{p['throw_number']:6.2f} {p['regime']:>13} {p['flight_fraction']:7.2f} {p['conveying_velocity'] * 1e3:9.2f}"
+        )
     lines.append(f"mean conveying velocity {data['mean_conveying_velocity'] * 1e3:.2f} mm/s")
     for split in data["splits"]:
         lines.append(f"the flow {'splits' if split['kind'] == 'split' else 'piles up'} at s = {split['position'] * 1e3:.1f} mm")
@@ -129,8 +150,10 @@ def summary(data: dict, label: str, plot=None) -> str:
         lines.append("no residence time: the flow does not run one way over the whole deck")
     if data["screening"] is not None:
         s = data["screening"]
-        lines.append(f"screening: p = {s['passage_probability']:.3f} per landing, {s['landings']:.1f} landings, "
-                     f"{s['passing_fraction'] * 100:.1f} % pass")
+        lines.append(
+            f"screening: p = {s['passage_probability']:.3f} per landing, {s['landings']:.1f} landings, "
+            f"{s['passing_fraction'] * 100:.1f} % pass"
+        )
     if plot:
         lines.append(f"plot written to {plot}")
     return "\n".join(lines)
@@ -158,36 +181,62 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     elif args.method == "periodic" and compiles(machine):
         steady, method = periodic_spatial_steady_state(machine), "periodic"
     else:  # time, auto, or periodic beyond the compiled dynamics' reach
-        steady, method = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiles(machine) else "full")), "time"
+        steady, method = (
+            simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiles(machine) else "full")),
+            "time",
+        )
     points = surface_profile(machine, steady.period_poses(), positions)
     velocities = np.array([point.conveying.velocity for point in points])
     data = {
-        "deck": {"inclination": machine.deck.inclination, "height": machine.deck_height, "length": machine.deck_length,
-                 "width": machine.platform.width},
-        "material": {"friction": machine.material.friction, "restitution": machine.material.restitution,
-                     "particle_size": machine.material.particle_size},
-        "frequency": machine.drive.frequency, "method": method,
-        "points": [{"position": point.position.tolist(), "amplitude": np.abs(point.harmonics.coefficients).tolist(),
-                    "phase": np.angle(point.harmonics.coefficients).tolist(), "throw_number": point.throw_number,
-                    "regime": point.conveying.regime, "flight_fraction": point.conveying.flight_fraction, "cycle": point.conveying.cycle,
-                    "conveying_velocity": point.conveying.velocity.tolist()} for point in points],
+        "deck": {
+            "inclination": machine.deck.inclination,
+            "height": machine.deck_height,
+            "length": machine.deck_length,
+            "width": machine.platform.width,
+        },
+        "material": {
+            "friction": machine.material.friction,
+            "restitution": machine.material.restitution,
+            "particle_size": machine.material.particle_size,
+        },
+        "frequency": machine.drive.frequency,
+        "method": method,
+        "points": [
+            {
+                "position": point.position.tolist(),
+                "amplitude": np.abs(point.harmonics.coefficients).tolist(),
+                "phase": np.angle(point.harmonics.coefficients).tolist(),
+                "throw_number": point.throw_number,
+                "regime": point.conveying.regime,
+                "flight_fraction": point.conveying.flight_fraction,
+                "cycle": point.conveying.cycle,
+                "conveying_velocity": point.conveying.velocity.tolist(),
+            }
+            for point in points
+        ],
         "mean_conveying_velocity": velocities.mean(axis=0).tolist(),
         "wall_s": clock.perf_counter() - start,
     }
     if args.json:
         print(json.dumps(data))
         return 0
-    lines = [f"pneuvib convey (spatial): {machine_label(args)}",
-             "deck frame: t1 along the deck toward its +x end, t2 across it toward +y, n normal, away from it; world z up",
-             f"deck slope {math.degrees(machine.deck.inclination):.3f} deg on the platform, {machine.deck_length * 1e3:.0f} x "
-             f"{machine.platform.width * 1e3:.0f} mm; material mu = {machine.material.friction:g}, e = {machine.material.restitution:g}; "
-             f"{method} steady state; {data['wall_s']:.1f} s",
-             f"{'s [mm]':>8} {'w [mm]':>8} {'A_t1':>7} {'A_t2':>7} {'A_n':>7} {'throw':>6} {'regime':>13} {'flight':>7} {'v_t1 [mm/s]':>11} {'v_t2 [mm/s]':>11}"]
+    lines = [
+        f"pneuvib convey (spatial): {machine_label(args)}",
+        "deck frame: t1 along the deck toward its +x end, t2 across it toward +y, n normal, away from it; world z up",
+        f"deck slope {math.degrees(machine.deck.inclination):.3f} deg on the platform, {machine.deck_length * 1e3:.0f} x "
+        f"{machine.platform.width * 1e3:.0f} mm; material mu = {machine.material.friction:g}, e = {machine.material.restitution:g}; "
+        f"{method} steady state; {data['wall_s']:.1f} s",
+        f"{'s [mm]':>8} {'w [mm]':>8} {'A_t1':>7} {'A_t2':>7} {'A_n':>7} {'throw':>6} {'regime':>13} {'flight':>7} {'v_t1 [mm/s]':>11} {'v_t2 [mm/s]':>11}",
+    ]
     for point in points:
         amplitude = np.abs(point.harmonics.coefficients) * 1e3
-        lines.append(f"{point.position[0] * 1e3:8.1f} {point.position[1] * 1e3:8.1f} {amplitude[0]:7.3f} {amplitude[1]:7.3f} {amplitude[2]:7.3f} "
-                     f"{point.throw_number:6.2f} {point.conveying.regime:>13} {point.conveying.flight_fraction:7.2f} "
-                     f"{point.conveying.velocity[0] * 1e3:11.2f} {point.conveying.velocity[1] * 1e3:11.2f}")
-    lines.append(f"mean conveying velocity: ({data['mean_conveying_velocity'][0] * 1e3:.2f}, {data['mean_conveying_velocity'][1] * 1e3:.2f}) mm/s")
+        lines.append(
+            f"{point.position[0] * 1e3:8.1f} {point.position[1] * 1e3:8.1f} {amplitude[0]:7.3f} {amplitude[1]:7.3f} {amplitude[2]:7.3f} "
+            f"{point.throw_number:6.2f} {point.conveying.regime:>13} {point.conveying.flight_fraction:7.2f} "
+            f"{point.conveying.velocity[0] * 1e3:11.2f} {point.conveying.velocity[1] * 1e3:11.2f}"
+        )
+    lines.append(
+        f"mean conveying velocity: ({data['mean_conveying_velocity'][0] * 1e3:.2f}, {data['mean_conveying_velocity'][1] * 1e3:.2f}) mm/s"
+    )
     print("\n".join(lines))
     return 0

@@ -10,8 +10,9 @@ from pneuvib.exceptions import InfeasibleError
 
 def add_strict_option(parser: argparse.ArgumentParser) -> None:
     """Add ``--strict``."""
-    parser.add_argument("--strict", action="store_true",
-                        help="a result the hardware cannot deliver (a violated feasibility item) is an error, exit 2")
+    parser.add_argument(
+        "--strict", action="store_true", help="a result the hardware cannot deliver (a violated feasibility item) is an error, exit 2"
+    )
 
 
 def check_feasibility(machine, period, *, strict: bool, modes=None):

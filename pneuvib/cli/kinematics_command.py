@@ -35,19 +35,30 @@ def add_parser(subparsers) -> None:
     )
     add_machine_options(parser)
     parser.add_argument(
-        "--ellipse", metavar="a=…,b=…,alpha=…",
+        "--ellipse",
+        metavar="a=…,b=…,alpha=…",
         help="semi-axes a, b [m] and inclination alpha [deg] of the CM ellipse "
         "(default: a = kinematics.semi_axis_x, b = kinematics.semi_axis_z, alpha = 0)",
     )
     parser.add_argument("--tilt", type=float, default=0.0, metavar="DEG", help="platform tilt held during the motion [deg]")
-    parser.add_argument("--tilt-amplitude", type=float, default=0.0, metavar="DEG", help="tilt oscillation amplitude, in phase with x [deg]")
-    parser.add_argument("--normal", metavar="X,Y,Z", help="spatial machines: the normal of the ellipse's plane (default 0,1,0: "
-                        "the x-z plane); alpha turns the major axis from the world x axis projected on the plane")
+    parser.add_argument(
+        "--tilt-amplitude", type=float, default=0.0, metavar="DEG", help="tilt oscillation amplitude, in phase with x [deg]"
+    )
+    parser.add_argument(
+        "--normal",
+        metavar="X,Y,Z",
+        help="spatial machines: the normal of the ellipse's plane (default 0,1,0: "
+        "the x-z plane); alpha turns the major axis from the world x axis projected on the plane",
+    )
     parser.add_argument("--rotation", metavar="DEG,DEG,DEG", help="spatial machines: the attitude's mean rotation vector, world axes [deg]")
-    parser.add_argument("--rotation-amplitude", metavar="DEG,DEG,DEG", help="spatial machines: its oscillation's amplitude per "
-                        "world axis [deg]")
-    parser.add_argument("--rotation-phase", metavar="DEG,DEG,DEG", help="spatial machines: its phase per axis, r(t) = mean + "
-                        "amplitude cos(wt + phase) [deg] (default 0,0,0)")
+    parser.add_argument(
+        "--rotation-amplitude", metavar="DEG,DEG,DEG", help="spatial machines: its oscillation's amplitude per world axis [deg]"
+    )
+    parser.add_argument(
+        "--rotation-phase",
+        metavar="DEG,DEG,DEG",
+        help="spatial machines: its phase per axis, r(t) = mean + amplitude cos(wt + phase) [deg] (default 0,0,0)",
+    )
     parser.add_argument("--frequency", type=float, metavar="HZ", help="frequency of the path (default drive.frequency)")
     parser.add_argument("--samples", type=int, default=256, help="samples over the period (default 256)")
     parser.add_argument("--legs", metavar="NAME,…", help="report only these legs")
@@ -81,8 +92,11 @@ def run(args: argparse.Namespace) -> int:
         return _run_spatial(args, machine)
     for option in ("normal", "rotation", "rotation_amplitude", "rotation_phase"):
         if getattr(args, option) is not None:
-            raise InvalidParameterError("--" + option.replace("_", "-"), getattr(args, option), "no value for a planar machine: it sets "
-                                        "a spatial machine's path (a planar one takes --tilt and --tilt-amplitude)")
+            raise InvalidParameterError(
+                "--" + option.replace("_", "-"),
+                getattr(args, option),
+                "no value for a planar machine: it sets a spatial machine's path (a planar one takes --tilt and --tilt-amplitude)",
+            )
     result = InverseKinematics(machine).solve(motion_from_options(args, machine))
     names = [leg.name for leg in result.legs]
     selected = names if not args.legs else [name.strip() for name in args.legs.split(",")]
@@ -125,8 +139,7 @@ def summary(legs, label: str, result: KinematicsResult) -> str:
     lines = [
         f"pneuvib kinematics: {label}",
         "coordinates: world frame, z up; the platform moves in the x-z plane; angles from +x",
-        f"{len(result.motion)} samples over one period; largest Jacobian condition number "
-        f"{np.max(result.condition):.3g}",
+        f"{len(result.motion)} samples over one period; largest Jacobian condition number {np.max(result.condition):.3g}",
         f"{'leg':6} {'stroke [mm]':>22} {'angle [deg]':>20} {'velocity [m/s]':>20} {'accel. [m/s²]':>20}",
     ]
     for leg in legs:
@@ -161,17 +174,26 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
 
     for option, value in (("--tilt", args.tilt), ("--tilt-amplitude", args.tilt_amplitude)):
         if value:
-            raise InvalidParameterError(option, value, "0 for a spatial machine: its attitude is set by --rotation, "
-                                        "--rotation-amplitude and --rotation-phase")
+            raise InvalidParameterError(
+                option, value, "0 for a spatial machine: its attitude is set by --rotation, --rotation-amplitude and --rotation-phase"
+            )
     if args.plot:
-        raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial machine's kinematics plot is to come; --csv and "
-                                    "--json take it)")
+        raise InvalidParameterError(
+            "--plot", args.plot, "a planar machine (a spatial machine's kinematics plot is to come; --csv and --json take it)"
+        )
     ellipse = parse_ellipse_option(args.ellipse, "--ellipse", machine)
     motion = SpatialPlatformMotion.ellipse(
-        ellipse["a"], ellipse["b"], alpha=ellipse["alpha"], frequency=args.frequency if args.frequency is not None else machine.drive.frequency,
-        centre=(0.0, 0.0, machine.geometry.pivot_height), normal=_vector_option(args.normal, "--normal", (0.0, 1.0, 0.0), degrees=False),
-        rotation=_vector_option(args.rotation, "--rotation"), rotation_amplitude=_vector_option(args.rotation_amplitude, "--rotation-amplitude"),
-        rotation_phase=_vector_option(args.rotation_phase, "--rotation-phase"), samples=args.samples)
+        ellipse["a"],
+        ellipse["b"],
+        alpha=ellipse["alpha"],
+        frequency=args.frequency if args.frequency is not None else machine.drive.frequency,
+        centre=(0.0, 0.0, machine.geometry.pivot_height),
+        normal=_vector_option(args.normal, "--normal", (0.0, 1.0, 0.0), degrees=False),
+        rotation=_vector_option(args.rotation, "--rotation"),
+        rotation_amplitude=_vector_option(args.rotation_amplitude, "--rotation-amplitude"),
+        rotation_phase=_vector_option(args.rotation_phase, "--rotation-phase"),
+        samples=args.samples,
+    )
     result = SpatialInverseKinematics(machine).solve(motion)
     selected = [leg.name for leg in result.legs] if not args.legs else [name.strip() for name in args.legs.split(",")]
     legs = [result.leg(name) for name in selected]
@@ -182,17 +204,21 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
         data["legs"] = {leg.name: data["legs"][leg.name] for leg in legs}
         print(json.dumps(data))
         return 0
-    lines = [f"pneuvib kinematics (spatial): {machine_label(args)}",
-             "coordinates: world frame, z up; the CM's ellipse in its plane, the attitude's rotation vector; angles of each "
-             "leg's universal joint about its leg frame's x, then y",
-             f"{len(motion)} samples over one period; largest Jacobian condition number {np.max(result.condition):.3g}",
-             f"{'leg':6} {'stroke [mm]':>22} {'velocity [m/s]':>20} {'accel. [m/s²]':>20} {'angle x [deg]':>20} {'angle y [deg]':>20}"]
+    lines = [
+        f"pneuvib kinematics (spatial): {machine_label(args)}",
+        "coordinates: world frame, z up; the CM's ellipse in its plane, the attitude's rotation vector; angles of each "
+        "leg's universal joint about its leg frame's x, then y",
+        f"{len(motion)} samples over one period; largest Jacobian condition number {np.max(result.condition):.3g}",
+        f"{'leg':6} {'stroke [mm]':>22} {'velocity [m/s]':>20} {'accel. [m/s²]':>20} {'angle x [deg]':>20} {'angle y [deg]':>20}",
+    ]
     for leg in legs:
         r = leg.extremes()
-        lines.append(f"{leg.name:6} {r['stroke']['min'] * 1e3:10.4f} {r['stroke']['max'] * 1e3:10.4f}  {r['velocity']['min']:9.4f} "
-                     f"{r['velocity']['max']:9.4f}  {r['acceleration']['min']:9.3f} {r['acceleration']['max']:9.3f}  "
-                     f"{math.degrees(r['angle_x']['min']):9.4f} {math.degrees(r['angle_x']['max']):9.4f}  "
-                     f"{math.degrees(r['angle_y']['min']):9.4f} {math.degrees(r['angle_y']['max']):9.4f}")
+        lines.append(
+            f"{leg.name:6} {r['stroke']['min'] * 1e3:10.4f} {r['stroke']['max'] * 1e3:10.4f}  {r['velocity']['min']:9.4f} "
+            f"{r['velocity']['max']:9.4f}  {r['acceleration']['min']:9.3f} {r['acceleration']['max']:9.3f}  "
+            f"{math.degrees(r['angle_x']['min']):9.4f} {math.degrees(r['angle_x']['max']):9.4f}  "
+            f"{math.degrees(r['angle_y']['min']):9.4f} {math.degrees(r['angle_y']['max']):9.4f}"
+        )
     if args.csv:
         lines.append(f"samples written to {args.csv}")
     print("\n".join(lines))

@@ -24,8 +24,7 @@ def add_machine_options(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         dest="overrides",
-        help="override a machine value by dotted key, e.g. supports.stiffness=7e4 or "
-        "legs.leg1.bore=0.03; repeatable",
+        help="override a machine value by dotted key, e.g. supports.stiffness=7e4 or legs.leg1.bore=0.03; repeatable",
     )
 
 
@@ -38,8 +37,9 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
     """
     machine = load_machine(args.machine, args.overrides)
     if isinstance(machine, SpatialMachine) and not spatial:
-        raise InvalidParameterError("mobility", machine.mobility, "a planar machine for this command: spatial machines run "
-                                    f"{SPATIAL_COMMANDS} so far")
+        raise InvalidParameterError(
+            "mobility", machine.mobility, f"a planar machine for this command: spatial machines run {SPATIAL_COMMANDS} so far"
+        )
     return machine
 
 
@@ -58,10 +58,13 @@ def check_spatial_layout(machine: SpatialMachine) -> None:
     direction = soft_direction(machine)
     if direction is not None:
         named = ", ".join(f"{name} {value:+.3f}" for name, value in zip(("x", "y", "z", "rx", "ry", "rz"), direction) if abs(value) > 1e-3)
-        raise InvalidParameterError("legs", f"a layout that leaves the direction ({named}) free",
-                                    "pivots whose legs' springs hold every direction of the platform (x, y, z and the rotations "
-                                    "rx, ry, rz); this one has no stiffness at the reference pose (pneuvib.optimisation."
-                                    "spatial_layout_search finds layouts that hold)")
+        raise InvalidParameterError(
+            "legs",
+            f"a layout that leaves the direction ({named}) free",
+            "pivots whose legs' springs hold every direction of the platform (x, y, z and the rotations "
+            "rx, ry, rz); this one has no stiffness at the reference pose (pneuvib.optimisation."
+            "spatial_layout_search finds layouts that hold)",
+        )
 
 
 def machine_label(args: argparse.Namespace) -> str:

@@ -109,8 +109,11 @@ def _report(error: Exception, command: str) -> int:
         print(f"pneuvib: {error}", file=sys.stderr)
         return error.exit_code
     if isinstance(error, (ArithmeticError, np.linalg.LinAlgError)):  # a last line: the routes name their own failures
-        error = NumericalFailureError(command, f"{type(error).__name__}: {error}",
-                                      "the machine values may be out of any physical range: check them, or try another --method")
+        error = NumericalFailureError(
+            command,
+            f"{type(error).__name__}: {error}",
+            "the machine values may be out of any physical range: check them, or try another --method",
+        )
     if isinstance(error, PneuvibError):
         print(f"pneuvib: error: {error}", file=sys.stderr)
         return error.exit_code
@@ -121,8 +124,11 @@ def _report(error: Exception, command: str) -> int:
         import traceback
 
         traceback.print_exception(error)
-    print(f"pneuvib: internal error in {command}: {type(error).__name__}: {error} (please report it with the command line; "
-          "PNEUVIB_TRACEBACK=1 prints the traceback)", file=sys.stderr)
+    print(
+        f"pneuvib: internal error in {command}: {type(error).__name__}: {error} (please report it with the command line; "
+        "PNEUVIB_TRACEBACK=1 prints the traceback)",
+        file=sys.stderr,
+    )
     return 1
 
 

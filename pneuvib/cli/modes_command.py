@@ -39,19 +39,31 @@ def run(args: argparse.Namespace) -> int:
     coordinates = ("x", "z", "tilt")
     data = {
         "modes": [
-            {"frequency_hz": _finite(f), "damping_ratio": _finite(zeta), "unstable": not math.isfinite(f),
-             "shape": dict(zip(coordinates, map(float, modes.shapes[:, i])))}
+            {
+                "frequency_hz": _finite(f),
+                "damping_ratio": _finite(zeta),
+                "unstable": not math.isfinite(f),
+                "shape": dict(zip(coordinates, map(float, modes.shapes[:, i]))),
+            }
             for i, (f, zeta) in enumerate(zip(modes.frequencies, modes.damping_ratios))
         ],
         "stable": modes.stable,
-        "growing_modes": [{"growth_rate_per_s": mode.growth_rate, "oscillating": mode.oscillating,
-                           "damped_frequency_hz": mode.damped_frequency} for mode in modes.growing],
+        "growing_modes": [
+            {"growth_rate_per_s": mode.growth_rate, "oscillating": mode.oscillating, "damped_frequency_hz": mode.damped_frequency}
+            for mode in modes.growing
+        ],
         "shape_normalisation": SHAPE_NORMALISATION,
         "damping_ratio_definition": "modal estimate shape^T C shape / (2 omega) of the undamped shapes; see damped_modes",
         "damped_modes": [
-            {"eigenvalue": {"real": mode.eigenvalue.real, "imag": mode.eigenvalue.imag}, "oscillating": mode.oscillating,
-             "natural_frequency_hz": mode.natural_frequency, "damped_frequency_hz": mode.damped_frequency,
-             "damping_ratio": mode.damping_ratio, "decay_time_s": _finite(mode.decay_time), "growing": mode.growing}
+            {
+                "eigenvalue": {"real": mode.eigenvalue.real, "imag": mode.eigenvalue.imag},
+                "oscillating": mode.oscillating,
+                "natural_frequency_hz": mode.natural_frequency,
+                "damped_frequency_hz": mode.damped_frequency,
+                "damping_ratio": mode.damping_ratio,
+                "decay_time_s": _finite(mode.decay_time),
+                "growing": mode.growing,
+            }
             for mode in modes.damped
         ],
         "overdamped": modes.overdamped,
@@ -84,17 +96,27 @@ def run(args: argparse.Namespace) -> int:
             kind = f"oscillating at {mode.damped_frequency:.3f} Hz and " if mode.oscillating else ""
             lines.append(f"  UNSTABLE: {kind}grows as exp({mode.growth_rate:+.1f} t), by e every {1e3 / mode.growth_rate:.2f} ms")
         elif mode.oscillating:
-            lines.append(f"  oscillating: {mode.natural_frequency:7.3f} Hz natural, {mode.damped_frequency:7.3f} Hz damped, "
-                         f"damping ratio {mode.damping_ratio:.3f}")
+            lines.append(
+                f"  oscillating: {mode.natural_frequency:7.3f} Hz natural, {mode.damped_frequency:7.3f} Hz damped, "
+                f"damping ratio {mode.damping_ratio:.3f}"
+            )
         else:
             lines.append(f"  overdamped: decays as exp({mode.growth_rate:.4g} t), time constant {mode.decay_time * 1e3:.4g} ms")
     if not modes.stable:
-        lines.append(f"the equilibrium is UNSTABLE: {len(modes.growing)} mode(s) grow, so the machine has no steady state about it "
-                     "(simulate refuses it); stiffen the supports or change the layout")
+        lines.append(
+            f"the equilibrium is UNSTABLE: {len(modes.growing)} mode(s) grow, so the machine has no steady state about it "
+            "(simulate refuses it); stiffen the supports or change the layout"
+        )
     elif modes.overdamped:
         lines.append("every damped mode is overdamped: the free machine does not oscillate")
-    lines.append(f"drive {modes.drive_frequency:.2f} Hz: " + ("no resonance regime about an unstable equilibrium" if modes.regime == "unstable"
-                                                              else f"{modes.regime} (against the undamped frequencies)"))
+    lines.append(
+        f"drive {modes.drive_frequency:.2f} Hz: "
+        + (
+            "no resonance regime about an unstable equilibrium"
+            if modes.regime == "unstable"
+            else f"{modes.regime} (against the undamped frequencies)"
+        )
+    )
     print("\n".join(lines))
     return 0
 
@@ -108,11 +130,16 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     frequencies, shapes = model.modes()
     listed = [None if math.isnan(f) else float(f) for f in frequencies]  # NaN: an unstable direction (omega^2 < 0)
     data = {
-        "modes": [{"frequency_hz": f, "unstable": f is None, "shape": dict(zip(COORDINATES, map(float, shapes[:, i])))}
-                  for i, f in enumerate(listed)],
+        "modes": [
+            {"frequency_hz": f, "unstable": f is None, "shape": dict(zip(COORDINATES, map(float, shapes[:, i])))}
+            for i, f in enumerate(listed)
+        ],
         "frequencies_hz": listed,
-        "mode_shapes": {"coordinates": list(COORDINATES), "columns": shapes.T.tolist(),
-                        "normalisation": "mass: shape^T M shape = 1 over (x, y, z [m], rx, ry, rz [rad]); largest entry positive"},
+        "mode_shapes": {
+            "coordinates": list(COORDINATES),
+            "columns": shapes.T.tolist(),
+            "normalisation": "mass: shape^T M shape = 1 over (x, y, z [m], rx, ry, rz [rad]); largest entry positive",
+        },
         "drive_frequency_hz": machine.drive.frequency,
         "equilibrium": dict(zip(COORDINATES, map(float, model.equilibrium))),
         **_matrices(model),
@@ -120,9 +147,11 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     if args.json:
         print(json.dumps(data))
         return 0
-    lines = [f"pneuvib modes (spatial): {machine_label(args)}",
-             "coordinates: the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])",
-             "undamped modes (K phi = omega^2 M phi), shapes mass-normalised:"]
+    lines = [
+        f"pneuvib modes (spatial): {machine_label(args)}",
+        "coordinates: the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])",
+        "undamped modes (K phi = omega^2 M phi), shapes mass-normalised:",
+    ]
     for i, f in enumerate(listed):
         shape = ", ".join(f"{value:+.4f}" for value in shapes[:, i])
         lines.append(f"  mode {i + 1}: " + ("unstable (omega^2 < 0)" if f is None else f"{f:7.3f} Hz") + f", shape ({shape})")

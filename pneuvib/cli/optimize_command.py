@@ -25,12 +25,25 @@ from pneuvib.exceptions import InvalidParameterError, OptimisationError
 from pneuvib.machine.machine_file import save_machine
 from pneuvib.machine.parameters import Machine
 
-UNITS = {"force_amplitude": ("F0", 1.0, "N"), "phase_offset": ("dphi", 1.0, "rad"), "stiffness": ("k", 1e-3, "N/mm"),
-         "damping": ("c", 1e-3, "N s/mm"), "angular_frequency": ("omega", 1.0, "rad/s")}
+UNITS = {
+    "force_amplitude": ("F0", 1.0, "N"),
+    "phase_offset": ("dphi", 1.0, "rad"),
+    "stiffness": ("k", 1e-3, "N/mm"),
+    "damping": ("c", 1e-3, "N s/mm"),
+    "angular_frequency": ("omega", 1.0, "rad/s"),
+}
 # a machine value's unit in the summaries, by the end of its key
-MACHINE_UNITS = {"bore": ("mm", 1e3), "base_x": ("mm", 1e3), "platform_x": ("mm", 1e3), "pivot_height": ("mm", 1e3),
-                 "supply_pressure": ("bar", 1e-5), "charge_pressure": ("bar abs", 1e-5), "stiffness": ("N/mm", 1e-3),
-                 "force_amplitude": ("N", 1.0), "phase": ("rad", 1.0)}
+MACHINE_UNITS = {
+    "bore": ("mm", 1e3),
+    "base_x": ("mm", 1e3),
+    "platform_x": ("mm", 1e3),
+    "pivot_height": ("mm", 1e3),
+    "supply_pressure": ("bar", 1e-5),
+    "charge_pressure": ("bar abs", 1e-5),
+    "stiffness": ("N/mm", 1e-3),
+    "force_amplitude": ("N", 1.0),
+    "phase": ("rad", 1.0),
+}
 
 
 def add_parser(subparsers) -> None:
@@ -50,48 +63,108 @@ def add_parser(subparsers) -> None:
     )
     add_machine_options(parser)
     parser.add_argument("--problem", choices=("paper", "target", "convey"), default="paper")
-    parser.add_argument("--objective", choices=("xa", "a", "fit", "bore", "air", "ya", "za"), help="paper problem: maximise xa or a (default "
-                        "xa; on a spatial machine also ya or za, the CM's amplitude along y or z, within the stroke limits too); target problem: fit (least squares, the default), or once the target is reached the least "
-                        "actuator bore (bore) or the least compressed-air consumption (air, normal litres per minute)")
-    parser.add_argument("--vary", metavar="KEY,KEY,...", help="the design variables by machine-file key (default "
-                        "drive.force_amplitude,drive.phase_offset,supports.stiffness); also supports.damping, "
-                        "drive.frequency, and the machine itself: legs.<name>.bore, legs.<name>.base_x, "
-                        "legs.<name>.platform_x, geometry.pivot_height, pneumatics.supply_pressure, legs.<name>.stiffness, "
-                        "legs.<name>.charge_pressure, legs.<name>.rod_pressure, legs.<name>.force_amplitude, legs.<name>.phase")
-    parser.add_argument("--bound", action="append", default=[], metavar="KEY=LO:HI", help="bounds of a varied key, SI units "
-                        "(repeatable); the defaults: the problem's limits for the drive and supports, and for the machine "
-                        "bores Ø16-Ø125 mm (and 1.25 x the rod at least), pivots on their own half of their plates, the pivot height 0.5-1.5 H0, the "
-                        "supply 1 bar to pneumatics.max_pressure")
-    parser.add_argument("--mirror", action="store_true", help="tie each varied pivot to the leg mirrored about x = 0, "
-                        "which takes the opposite value")
-    parser.add_argument("--inclination", metavar="LO:HI", help="with the layout varied: every leg's inclination from the "
-                        "horizontal at the reference pose [deg] (default 30:60; the paper recommends near 45)")
-    parser.add_argument("--max-condition", type=float, metavar="C", help="with the layout varied: the largest condition number "
-                        "of the leg-rate Jacobian along the orbit (default 10; the reference machine has 1.9)")
-    parser.add_argument("--target", metavar="a=…,b=…,alpha=…", help="target problem only: semi-axes [m] and inclination [deg] or "
-                        "alpha=free (default: the paper's section 5, a = 2.5 mm, b = 0.5 mm, alpha = 0); the Python API's "
-                        "Target takes radians")
-    parser.add_argument("--bounds", metavar="30%|0.3", help="paper problem only: box half-width around nominal, as a percentage "
-                        "with %% (30%%) or as a fraction in (0, 1) (0.3): both mean ±30 %%, as bounds=0.3 in the API (default 30%%)")
-    parser.add_argument("--target-velocity", type=float, metavar="V", help="convey problem only: the conveying velocity wanted "
-                        f"at every deck point [m/s], positive toward the deck's +x end (default {DEFAULT_TARGET_VELOCITY} m/s)")
-    parser.add_argument("--throw-window", metavar="LO:HI", help="convey problem only: the range every deck point's throw "
-                        "number keeps (default 1.2:3.0: hopping everywhere, and periodic, below the chaos near 3.3)")
+    parser.add_argument(
+        "--objective",
+        choices=("xa", "a", "fit", "bore", "air", "ya", "za"),
+        help="paper problem: maximise xa or a (default "
+        "xa; on a spatial machine also ya or za, the CM's amplitude along y or z, within the stroke limits too); target problem: fit (least squares, the default), or once the target is reached the least "
+        "actuator bore (bore) or the least compressed-air consumption (air, normal litres per minute)",
+    )
+    parser.add_argument(
+        "--vary",
+        metavar="KEY,KEY,...",
+        help="the design variables by machine-file key (default "
+        "drive.force_amplitude,drive.phase_offset,supports.stiffness); also supports.damping, "
+        "drive.frequency, and the machine itself: legs.<name>.bore, legs.<name>.base_x, "
+        "legs.<name>.platform_x, geometry.pivot_height, pneumatics.supply_pressure, legs.<name>.stiffness, "
+        "legs.<name>.charge_pressure, legs.<name>.rod_pressure, legs.<name>.force_amplitude, legs.<name>.phase",
+    )
+    parser.add_argument(
+        "--bound",
+        action="append",
+        default=[],
+        metavar="KEY=LO:HI",
+        help="bounds of a varied key, SI units "
+        "(repeatable); the defaults: the problem's limits for the drive and supports, and for the machine "
+        "bores Ø16-Ø125 mm (and 1.25 x the rod at least), pivots on their own half of their plates, the pivot height 0.5-1.5 H0, the "
+        "supply 1 bar to pneumatics.max_pressure",
+    )
+    parser.add_argument(
+        "--mirror", action="store_true", help="tie each varied pivot to the leg mirrored about x = 0, which takes the opposite value"
+    )
+    parser.add_argument(
+        "--inclination",
+        metavar="LO:HI",
+        help="with the layout varied: every leg's inclination from the "
+        "horizontal at the reference pose [deg] (default 30:60; the paper recommends near 45)",
+    )
+    parser.add_argument(
+        "--max-condition",
+        type=float,
+        metavar="C",
+        help="with the layout varied: the largest condition number "
+        "of the leg-rate Jacobian along the orbit (default 10; the reference machine has 1.9)",
+    )
+    parser.add_argument(
+        "--target",
+        metavar="a=…,b=…,alpha=…",
+        help="target problem only: semi-axes [m] and inclination [deg] or "
+        "alpha=free (default: the paper's section 5, a = 2.5 mm, b = 0.5 mm, alpha = 0); the Python API's "
+        "Target takes radians",
+    )
+    parser.add_argument(
+        "--bounds",
+        metavar="30%|0.3",
+        help="paper problem only: box half-width around nominal, as a percentage "
+        "with %% (30%%) or as a fraction in (0, 1) (0.3): both mean ±30 %%, as bounds=0.3 in the API (default 30%%)",
+    )
+    parser.add_argument(
+        "--target-velocity",
+        type=float,
+        metavar="V",
+        help="convey problem only: the conveying velocity wanted "
+        f"at every deck point [m/s], positive toward the deck's +x end (default {DEFAULT_TARGET_VELOCITY} m/s)",
+    )
+    parser.add_argument(
+        "--throw-window",
+        metavar="LO:HI",
+        help="convey problem only: the range every deck point's throw "
+        "number keeps (default 1.2:3.0: hopping everywhere, and periodic, below the chaos near 3.3)",
+    )
     parser.add_argument("--points", type=int, metavar="N", help="convey problem only: deck points from end to end (default 21)")
-    parser.add_argument("--tilt", type=float, metavar="DEG", help="hold the platform's mean tilt in operation [deg], "
-                        "positive lifting the +x end, in any problem: a working angle set by the supports' charges "
-                        "(vary legs.<name>.charge_pressure and legs.<name>.rod_pressure of the supports); the deck then works "
-                        "at this tilt plus deck.inclination")
-    parser.add_argument("--starts", type=int, metavar="N", help="target and convey problems: IPOPT starts, the best designs of "
-                        "the linear model's screen (default 4 for target, 2 for convey)")
+    parser.add_argument(
+        "--tilt",
+        type=float,
+        metavar="DEG",
+        help="hold the platform's mean tilt in operation [deg], "
+        "positive lifting the +x end, in any problem: a working angle set by the supports' charges "
+        "(vary legs.<name>.charge_pressure and legs.<name>.rod_pressure of the supports); the deck then works "
+        "at this tilt plus deck.inclination",
+    )
+    parser.add_argument(
+        "--starts",
+        type=int,
+        metavar="N",
+        help="target and convey problems: IPOPT starts, the best designs of the linear model's screen (default 4 for target, 2 for convey)",
+    )
     parser.add_argument("--verify-grid", type=int, metavar="N", help="paper problem: also evaluate an N x N x N grid over the box")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_strict_option(parser)
-    parser.add_argument("--report", metavar="DIR", type=output_path(folder=True), help="write result.json and ellipse.png (the optimum beside nominal, and the "
-                        "target), and for --problem convey deck.png (the deck profile at the optimum), into DIR, created with its parents if missing")
-    parser.add_argument("--save-machine", metavar="FILE.toml", type=output_path(suffixes=(".toml",)), help="write the optimum as a machine file (the machine with "
-                        "--set and the design applied, a header saying where it came from and what it meets), which every "
-                        "command's --machine accepts; only when the solve succeeded")
+    parser.add_argument(
+        "--report",
+        metavar="DIR",
+        type=output_path(folder=True),
+        help="write result.json and ellipse.png (the optimum beside nominal, and the "
+        "target), and for --problem convey deck.png (the deck profile at the optimum), into DIR, created with its parents if missing",
+    )
+    parser.add_argument(
+        "--save-machine",
+        metavar="FILE.toml",
+        type=output_path(suffixes=(".toml",)),
+        help="write the optimum as a machine file (the machine with "
+        "--set and the design applied, a header saying where it came from and what it meets), which every "
+        "command's --machine accepts; only when the solve succeeded",
+    )
     parser.set_defaults(run=run)
 
 
@@ -142,10 +215,15 @@ def design_variables(args: argparse.Namespace):
 def check_problem_options(args: argparse.Namespace, *, spatial: bool = False) -> None:
     """Options that belong to the other problem are errors, not silently ignored."""
     if args.objective is not None:
-        allowed = {"paper": ("xa", "ya", "za", "a") if spatial else ("xa", "a"), "target": ("fit", "bore", "air"), "convey": ()}[args.problem]
+        allowed = {"paper": ("xa", "ya", "za", "a") if spatial else ("xa", "a"), "target": ("fit", "bore", "air"), "convey": ()}[
+            args.problem
+        ]
         if args.objective not in allowed:
-            raise InvalidParameterError("--objective", args.objective, f"with --problem {args.problem}: "
-                                        + (", ".join(allowed) if allowed else "none (it has its own goal)"))
+            raise InvalidParameterError(
+                "--objective",
+                args.objective,
+                f"with --problem {args.problem}: " + (", ".join(allowed) if allowed else "none (it has its own goal)"),
+            )
     belongs = {"paper": ("--bounds",), "target": ("--target",), "convey": ("--target-velocity", "--throw-window", "--points")}
     for problem, options in belongs.items():
         for option in options:
@@ -153,7 +231,9 @@ def check_problem_options(args: argparse.Namespace, *, spatial: bool = False) ->
             if value is not None and args.problem != problem:
                 raise InvalidParameterError(option, value, f"no value with --problem {args.problem}: it sets up --problem {problem}")
     if args.problem == "convey" and args.verify_grid is not None:
-        raise InvalidParameterError("--verify-grid", args.verify_grid, "no value with --problem convey: it checks the paper and target problems")
+        raise InvalidParameterError(
+            "--verify-grid", args.verify_grid, "no value with --problem convey: it checks the paper and target problems"
+        )
 
 
 def conveying_goal(args: argparse.Namespace):
@@ -231,8 +311,12 @@ def run(args: argparse.Namespace) -> int:
     feasibility = check_feasibility(machine.with_overrides(result.overrides), optimum_period, strict=args.strict)
     comparison = _paper_comparison(problem) if args.problem == "paper" else {}
     grid = _verify_grid(problem, result, objective, args.verify_grid) if args.verify_grid else None
-    data = {**result.as_dict(), **({"comparison": comparison} if comparison else {}), **({"grid": grid} if grid else {}),
-            "feasibility": feasibility.as_dict()}
+    data = {
+        **result.as_dict(),
+        **({"comparison": comparison} if comparison else {}),
+        **({"grid": grid} if grid else {}),
+        "feasibility": feasibility.as_dict(),
+    }
     if args.problem == "paper":
         data["objective_name"] = objective
     if goal is not None:
@@ -275,11 +359,16 @@ def _machine_header(args: argparse.Namespace, result, feasibility) -> list[str]:
     elif result.goal is not None:
         lines.extend(_conveying_lines(result)[1:])
     else:
-        lines.append(f"Objective: maximise {args.objective or 'xa'} = {result.objective:.6g} m within the bounds "
-                     + ", ".join(f"{name} [{low:.6g}, {high:.6g}]" for name, (low, high) in result.bounds.items()) + ".")
+        lines.append(
+            f"Objective: maximise {args.objective or 'xa'} = {result.objective:.6g} m within the bounds "
+            + ", ".join(f"{name} [{low:.6g}, {high:.6g}]" for name, (low, high) in result.bounds.items())
+            + "."
+        )
     if feasibility.ok:
-        lines.append("Feasibility: every item within its limit (strokes, actuator force, clearance, leg geometry, "
-                     "resonance, foundation loads, gas pressure).")
+        lines.append(
+            "Feasibility: every item within its limit (strokes, actuator force, clearance, leg geometry, "
+            "resonance, foundation loads, gas pressure)."
+        )
     else:
         lines.extend(f"Feasibility: violated {check.name}: {check.message}" for check in feasibility.violations)
     return lines
@@ -300,14 +389,19 @@ def _paper_comparison(problem) -> dict:
     nominal = DesignParameters.from_machine(machine)
     points = {
         "nominal": nominal,
-        "paper_table2": nominal.replace(force_amplitude=paper.dv1_force_amplitude, phase_offset=paper.dv2_phase_offset,
-                                        stiffness=paper.dv3_stiffness_n_per_mm * 1e3),
+        "paper_table2": nominal.replace(
+            force_amplitude=paper.dv1_force_amplitude, phase_offset=paper.dv2_phase_offset, stiffness=paper.dv3_stiffness_n_per_mm * 1e3
+        ),
     }
     comparison = {}
     for name, design in points.items():
         state = problem.orbit.solve(design.to_vector())
-        comparison[name] = {"force_amplitude": design.force_amplitude, "phase_offset": design.phase_offset,
-                            "stiffness": design.stiffness, "ellipse": state.ellipse.as_dict()}
+        comparison[name] = {
+            "force_amplitude": design.force_amplitude,
+            "phase_offset": design.phase_offset,
+            "stiffness": design.stiffness,
+            "ellipse": state.ellipse.as_dict(),
+        }
     return comparison
 
 
@@ -324,9 +418,16 @@ def _verify_grid(problem, result, objective: str, points: int) -> dict:
         best = -grid.best_objective
         beaten = result.objective > best * (1 + 1e-4) + 1e-12
     progress.finish()
-    return {"points": points, "best_design": grid.best_design, "best_objective": best,
-            "designs": grid.designs, "evaluations": grid.evaluations, "failures": grid.failures, "wall_s": grid.wall_s,
-            "optimum_beats_grid": not beaten}
+    return {
+        "points": points,
+        "best_design": grid.best_design,
+        "best_objective": best,
+        "designs": grid.designs,
+        "evaluations": grid.evaluations,
+        "failures": grid.failures,
+        "wall_s": grid.wall_s,
+        "optimum_beats_grid": not beaten,
+    }
 
 
 def _summary(result, comparison, grid, label) -> str:
@@ -347,12 +448,16 @@ def _summary(result, comparison, grid, label) -> str:
         lines.extend(_conveying_lines(result))
     for name, entry in comparison.items():
         c = entry["ellipse"]
-        lines.append(f"{name:13}: F0 = {entry['force_amplitude']:.1f} N, dphi = {entry['phase_offset']:.4f} rad, "
-                     f"k = {entry['stiffness'] / 1e3:.1f} N/mm -> xa = {c['xa'] * 1e3:.4f} mm, a = {c['a'] * 1e3:.4f} mm")
+        lines.append(
+            f"{name:13}: F0 = {entry['force_amplitude']:.1f} N, dphi = {entry['phase_offset']:.4f} rad, "
+            f"k = {entry['stiffness'] / 1e3:.1f} N/mm -> xa = {c['xa'] * 1e3:.4f} mm, a = {c['a'] * 1e3:.4f} mm"
+        )
     if grid:
         best = f"squared error {grid['best_objective']:.6g}" if result.target is not None else f"{grid['best_objective'] * 1e3:.6f} mm"
-        lines.append(f"grid {grid['points']}^3 ({grid['designs']} designs, {grid['wall_s']:.1f} s): best {best} "
-                     f"at {grid['best_design']}; the optimum is {'not beaten' if grid['optimum_beats_grid'] else 'BEATEN'}")
+        lines.append(
+            f"grid {grid['points']}^3 ({grid['designs']} designs, {grid['wall_s']:.1f} s): best {best} "
+            f"at {grid['best_design']}; the optimum is {'not beaten' if grid['optimum_beats_grid'] else 'BEATEN'}"
+        )
     return "\n".join(lines)
 
 
@@ -379,10 +484,14 @@ def _target_verdict(result) -> str:
     if result.verdict == "reached":
         return head + f"reached (errors: {', '.join(misses)})"
     if result.verdict == "unreachable":
-        return (head + f"unreachable within the limits; the closest design (best of {result.starts} starts) misses by "
-                f"{', '.join(misses)}, held by: {'; '.join(result.limiting)}")
-    return (head + f"not reached: the closest design found (best of {result.starts} starts) misses by {', '.join(misses)} "
-            "and presses against no limit, a local minimum of the error; not proven unreachable")
+        return (
+            head + f"unreachable within the limits; the closest design (best of {result.starts} starts) misses by "
+            f"{', '.join(misses)}, held by: {'; '.join(result.limiting)}"
+        )
+    return (
+        head + f"not reached: the closest design found (best of {result.starts} starts) misses by {', '.join(misses)} "
+        "and presses against no limit, a local minimum of the error; not proven unreachable"
+    )
 
 
 def _conveying_lines(result) -> list[str]:
@@ -403,17 +512,23 @@ def _conveying_lines(result) -> list[str]:
     if verdict == "uniform":
         lines.append("verdict: uniform: every point conveys within ±10 % of the target")
     elif verdict == "one-way":
-        lines.append(f"verdict: one-way, not uniform: every point conveys the target's way, but not within ±10 % of it "
-                     f"(best of {result.starts} starts, a local search)")
+        lines.append(
+            f"verdict: one-way, not uniform: every point conveys the target's way, but not within ±10 % of it "
+            f"(best of {result.starts} starts, a local search)"
+        )
     else:
-        lines.append(f"verdict: split: at the closest design found (best of {result.starts} starts, a local search) some deck "
-                     "point rests or conveys the other way")
+        lines.append(
+            f"verdict: split: at the closest design found (best of {result.starts} starts, a local search) some deck "
+            "point rests or conveys the other way"
+        )
     if c["limiting"]:
         lines.append("held by: " + "; ".join(c["limiting"]))
     changed = c["regime_changed_at"]
-    lines.append("confirmed by the event-driven model on the optimum's periodic orbit; regimes "
-                 + (f"changed from the start at {len(changed)} point(s)" if changed else "unchanged from the start")
-                 + (f"; {c['averaged_points']} point(s) chaotic (averaged, no derivative)" if c["averaged_points"] else ""))
+    lines.append(
+        "confirmed by the event-driven model on the optimum's periodic orbit; regimes "
+        + (f"changed from the start at {len(changed)} point(s)" if changed else "unchanged from the start")
+        + (f"; {c['averaged_points']} point(s) chaotic (averaged, no derivative)" if c["averaged_points"] else "")
+    )
     return lines
 
 
@@ -445,27 +560,31 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
         value = getattr(args, name)
         if value not in (None, False, []):
             option = "--" + name.replace("_", "-")
-            raise InvalidParameterError(option, value, "no value for a spatial machine: its design problem varies F0, the phase offset "
-                                        "and k so far")
+            raise InvalidParameterError(
+                option, value, "no value for a spatial machine: its design problem varies F0, the phase offset and k so far"
+            )
     check_spatial_layout(machine)
     result = SpatialDesignProblem(machine, bounds=parse_bounds(args.bounds or "30%")).solve(args.objective or "xa")
     feasibility = None
     if result.steady_state is not None:
         from pneuvib.machine.design_parameters import DesignParameters, with_design
 
-        feasibility = check_feasibility(with_design(machine, DesignParameters.from_vector(result.parameters)),
-                                        result.steady_state.period_poses(), strict=args.strict)
+        feasibility = check_feasibility(
+            with_design(machine, DesignParameters.from_vector(result.parameters)), result.steady_state.period_poses(), strict=args.strict
+        )
     data = {**result.as_dict(), "feasibility": None if feasibility is None else feasibility.as_dict()}
     if args.json:
         print(json.dumps(data))
     else:
         design = _design_text({name: value for name, value in result.as_dict()["design"].items() if name in result.variables})
-        lines = [f"pneuvib optimize (spatial, paper): {machine_label(args)}",
-                 "coordinates: world frame, z up; the CM's first-harmonic amplitudes per axis",
-                 f"maximise {result.objective_name}: {result.nominal_objective * 1e3:.4f} mm at nominal -> {result.objective * 1e3:.4f} mm "
-                 f"({result.status}, {result.iterations} iterations, {result.wall_s:.2f} s)",
-                 f"design: {design}",
-                 f"active bounds: {', '.join(result.active) or 'none'}; a stroke at its limit: {'yes' if result.strokes_active else 'no'}"]
+        lines = [
+            f"pneuvib optimize (spatial, paper): {machine_label(args)}",
+            "coordinates: world frame, z up; the CM's first-harmonic amplitudes per axis",
+            f"maximise {result.objective_name}: {result.nominal_objective * 1e3:.4f} mm at nominal -> {result.objective * 1e3:.4f} mm "
+            f"({result.status}, {result.iterations} iterations, {result.wall_s:.2f} s)",
+            f"design: {design}",
+            f"active bounds: {', '.join(result.active) or 'none'}; a stroke at its limit: {'yes' if result.strokes_active else 'no'}",
+        ]
         print("\n".join(lines))
         if feasibility is not None:
             print(feasibility_summary(feasibility))

@@ -32,18 +32,36 @@ def add_parser(subparsers) -> None:
     add_machine_options(parser)
     parser.add_argument("--strokes", metavar="LO:HI:N", help="strokes of the force-stroke curve [m] (default: the whole cylinder)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--plot", metavar="FILE.png", type=FIGURE_FILE, help="plot stiffness vs pressure, force vs stroke and the supply limit")
-    parser.add_argument("--pose", metavar="tilt=5deg[,z=…,x=…]", help="instead: the supports' charge pressures that hold the "
-                        "platform at rest at this tilt (deg or rad; positive lifts the +x end) and, if given, this CM height "
-                        "z or x [m, or mm with the suffix]: per leg the charges, the spring's force along the leg, the "
-                        "stiffness and the stroke, and the pose (world x-z plane, z up)")
-    parser.add_argument("--rod-pressure", type=float, metavar="PA", help="with --pose: every support's rod-side charge [Pa "
-                        "absolute] (default: each one's present one); the cap sides are solved for")
-    parser.add_argument("--at-rest", action="store_true", help="with --pose: hold the tilt at rest (the static pose); by "
-                        "default the tilt is the platform's mean tilt in operation, over the periodic steady state, which "
-                        "simulate reports as mean.tilt")
-    parser.add_argument("--save-machine", metavar="FILE.toml", type=output_path(suffixes=(".toml",)), help="with --pose: write the machine with those charges, "
-                        "which every command's --machine accepts")
+    parser.add_argument(
+        "--plot", metavar="FILE.png", type=FIGURE_FILE, help="plot stiffness vs pressure, force vs stroke and the supply limit"
+    )
+    parser.add_argument(
+        "--pose",
+        metavar="tilt=5deg[,z=…,x=…]",
+        help="instead: the supports' charge pressures that hold the "
+        "platform at rest at this tilt (deg or rad; positive lifts the +x end) and, if given, this CM height "
+        "z or x [m, or mm with the suffix]: per leg the charges, the spring's force along the leg, the "
+        "stiffness and the stroke, and the pose (world x-z plane, z up)",
+    )
+    parser.add_argument(
+        "--rod-pressure",
+        type=float,
+        metavar="PA",
+        help="with --pose: every support's rod-side charge [Pa absolute] (default: each one's present one); the cap sides are solved for",
+    )
+    parser.add_argument(
+        "--at-rest",
+        action="store_true",
+        help="with --pose: hold the tilt at rest (the static pose); by "
+        "default the tilt is the platform's mean tilt in operation, over the periodic steady state, which "
+        "simulate reports as mean.tilt",
+    )
+    parser.add_argument(
+        "--save-machine",
+        metavar="FILE.toml",
+        type=output_path(suffixes=(".toml",)),
+        help="with --pose: write the machine with those charges, which every command's --machine accepts",
+    )
     parser.set_defaults(run=run)
 
 
@@ -104,8 +122,7 @@ def run(args: argparse.Namespace) -> int:
     atmosphere = report["atmospheric_pressure"]
     lines = [
         f"pneuvib pneumatics: {machine_label(args)}",
-        f"polytropic index n = {machine.pneumatics.polytropic_index:g}; pressures in bar, "
-        "charge absolute (gauge in brackets)",
+        f"polytropic index n = {machine.pneumatics.polytropic_index:g}; pressures in bar, charge absolute (gauge in brackets)",
         f"{'leg':6} {'charge p1':>16} {'rod side p2':>12} {'k [N/mm]':>9} {'k range [N/mm]':>16} {'V1 [cm³]':>9} {'A1 [cm²]':>9} {'F(0) [N]':>9}",
     ]
     for name, leg in report["legs"].items():
@@ -139,27 +156,39 @@ def _run_pose(args: argparse.Namespace, machine, pose: dict) -> int:
     if args.json:
         print(json.dumps(result.as_dict()))
     else:
-        lines = [f"pneuvib pneumatics --pose {args.pose}: {machine_label(args)}",
-                 "coordinates: world frame, z up; the platform moves in the x-z plane; tilt positive lifts the +x end",
-                 f"pose held at rest (mean drive F0): x = {x * 1e3:.4f} mm, z = {z * 1e3:.4f} mm, tilt = {np.degrees(tilt):.4f} deg",
-                 *([] if result.mean_pose is None else [
-                     f"mean pose in operation (periodic steady state): x = {result.mean_pose[0] * 1e3:.4f} mm, "
-                     f"z = {result.mean_pose[1] * 1e3:.4f} mm, tilt = {np.degrees(result.mean_pose[2]):.4f} deg"]),
-                 "pressures absolute, charged at the reference pose; force: the spring's along the leg at the pose, lengthening positive",
-                 f"{'leg':6} {'cap [bar]':>10} {'rod [bar]':>10} {'force [N]':>10} {'k [N/mm]':>9} {'stroke [mm]':>12}"]
+        lines = [
+            f"pneuvib pneumatics --pose {args.pose}: {machine_label(args)}",
+            "coordinates: world frame, z up; the platform moves in the x-z plane; tilt positive lifts the +x end",
+            f"pose held at rest (mean drive F0): x = {x * 1e3:.4f} mm, z = {z * 1e3:.4f} mm, tilt = {np.degrees(tilt):.4f} deg",
+            *(
+                []
+                if result.mean_pose is None
+                else [
+                    f"mean pose in operation (periodic steady state): x = {result.mean_pose[0] * 1e3:.4f} mm, "
+                    f"z = {result.mean_pose[1] * 1e3:.4f} mm, tilt = {np.degrees(result.mean_pose[2]):.4f} deg"
+                ]
+            ),
+            "pressures absolute, charged at the reference pose; force: the spring's along the leg at the pose, lengthening positive",
+            f"{'leg':6} {'cap [bar]':>10} {'rod [bar]':>10} {'force [N]':>10} {'k [N/mm]':>9} {'stroke [mm]':>12}",
+        ]
         for name, leg in result.legs.items():
-            lines.append(f"{name:6} {leg['cap_pressure'] / BAR:10.4f} {leg['rod_pressure'] / BAR:10.4f} {leg['force']:10.2f} "
-                         f"{leg['stiffness'] / 1e3:9.2f} {leg['stroke'] * 1e3:12.4f}" + ("  (solved)" if name in result.adjusted else ""))
+            lines.append(
+                f"{name:6} {leg['cap_pressure'] / BAR:10.4f} {leg['rod_pressure'] / BAR:10.4f} {leg['force']:10.2f} "
+                f"{leg['stiffness'] / 1e3:9.2f} {leg['stroke'] * 1e3:12.4f}" + ("  (solved)" if name in result.adjusted else "")
+            )
         print("\n".join(lines))
     if args.save_machine:
         from pneuvib import __version__
 
-        header = [f"Written by pneuvib {__version__} pneumatics --pose {args.pose}" +
-                  (f" --rod-pressure {args.rod_pressure:g}" if args.rod_pressure is not None else "") + (" --at-rest" if args.at_rest else ""),
-                  f"from {machine_label(args)}: the supports charged to hold the platform at rest at",
-                  f"x = {x * 1e3:.4f} mm, z = {z * 1e3:.4f} mm, tilt = {np.degrees(tilt):.4f} deg (world x-z plane, z up)"
-                  + ("." if result.mean_pose is None else f", mean tilt in operation {np.degrees(result.mean_pose[2]):.4f} deg."),
-                  "legs.<name>.charge_pressure and rod_pressure are absolute, at the reference pose."]
+        header = [
+            f"Written by pneuvib {__version__} pneumatics --pose {args.pose}"
+            + (f" --rod-pressure {args.rod_pressure:g}" if args.rod_pressure is not None else "")
+            + (" --at-rest" if args.at_rest else ""),
+            f"from {machine_label(args)}: the supports charged to hold the platform at rest at",
+            f"x = {x * 1e3:.4f} mm, z = {z * 1e3:.4f} mm, tilt = {np.degrees(tilt):.4f} deg (world x-z plane, z up)"
+            + ("." if result.mean_pose is None else f", mean tilt in operation {np.degrees(result.mean_pose[2]):.4f} deg."),
+            "legs.<name>.charge_pressure and rod_pressure are absolute, at the reference pose.",
+        ]
         save_machine(args.save_machine, args.machine, [*args.overrides, *(f"{k}={v!r}" for k, v in result.overrides.items())], header)
         print(f"machine written to {args.save_machine}", file=sys.stderr if args.json else sys.stdout)
     return 0

@@ -28,8 +28,13 @@ class ProgressReport:
         every_step: One line per step, wherever it prints.
     """
 
-    def __init__(self, stream: Optional[TextIO] = None, interval: float = 10.0,
-                 describe: Optional[Callable[[Progress], str]] = None, every_step: bool = False):
+    def __init__(
+        self,
+        stream: Optional[TextIO] = None,
+        interval: float = 10.0,
+        describe: Optional[Callable[[Progress], str]] = None,
+        every_step: bool = False,
+    ):
         self.stream = stream if stream is not None else sys.stderr
         self.interval = interval
         self.describe = describe or _figures

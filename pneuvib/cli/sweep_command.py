@@ -27,20 +27,32 @@ def add_parser(subparsers) -> None:
         "(alpha in degrees); world frame z up, x-z plane.",
     )
     add_machine_options(parser)
-    parser.add_argument("--grid", action="append", required=True, metavar="KEY=lo:hi:n",
-                        help="a swept machine value, e.g. supports.stiffness=7e4:1.3e5:9; repeatable")
+    parser.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="KEY=lo:hi:n",
+        help="a swept machine value, e.g. supports.stiffness=7e4:1.3e5:9; repeatable",
+    )
     parser.add_argument("--latin-hypercube", type=int, metavar="N", help="N Latin-hypercube samples over the grid ranges instead")
     parser.add_argument("--seed", type=int, default=0, help="seed of the Latin hypercube")
     parser.add_argument("--method", choices=METHODS, default="linear", help="how each design is evaluated (default linear)")
-    parser.add_argument("--out", default="results.parquet", metavar="DIR", type=output_path(folder=True),
-                        help="Parquet dataset folder, created with its parents if missing (default results.parquet)")
+    parser.add_argument(
+        "--out",
+        default="results.parquet",
+        metavar="DIR",
+        type=output_path(folder=True),
+        help="Parquet dataset folder, created with its parents if missing (default results.parquet)",
+    )
     parser.add_argument("--scheduler", metavar="ADDRESS", help="address of an existing dask scheduler")
-    parser.add_argument("--workers", type=int, help="LocalCluster worker processes (default 2); not with --scheduler, whose "
-                        "cluster has its own workers")
+    parser.add_argument(
+        "--workers", type=int, help="LocalCluster worker processes (default 2); not with --scheduler, whose cluster has its own workers"
+    )
     parser.set_defaults(run=run_sweep_command)
 
     plot = subparsers.add_parser(
-        "sweep-plot", help="heat map of a sweep output over two swept inputs",
+        "sweep-plot",
+        help="heat map of a sweep output over two swept inputs",
         description="Heat map (a grid) or scatter (a Latin hypercube) of one output over two swept inputs. Any "
         "other swept input of a grid must be held at one of its values with --at KEY=VALUE; a hypercube's others "
         "are named in the title as not shown. Axes in SI units; world frame z up, x-z plane.",
@@ -49,8 +61,13 @@ def add_parser(subparsers) -> None:
     plot.add_argument("--x", required=True, metavar="KEY", help="swept key on the horizontal axis")
     plot.add_argument("--y", required=True, metavar="KEY", help="swept key on the vertical axis")
     plot.add_argument("--value", default="a", choices=OUTPUTS + ("wall_s",), help="output to colour (default a)")
-    plot.add_argument("--at", action="append", default=[], metavar="KEY=VALUE",
-                      help="hold another swept input of a grid at one of its values (the nearest stored one); repeatable")
+    plot.add_argument(
+        "--at",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="hold another swept input of a grid at one of its values (the nearest stored one); repeatable",
+    )
     plot.add_argument("--out", default="sweep.png", metavar="FILE.png", type=FIGURE_FILE, help="image file (default sweep.png)")
     plot.set_defaults(run=run_plot_command)
 
@@ -71,14 +88,17 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     store = ResultStore(args.out)
     progress = ProgressReport()
     try:
-        summary = run_sweep(definition, store, scheduler=args.scheduler, workers=2 if args.workers is None else args.workers,
-                            progress=progress)
+        summary = run_sweep(
+            definition, store, scheduler=args.scheduler, workers=2 if args.workers is None else args.workers, progress=progress
+        )
     finally:
         progress.finish()
     workers = f"{summary.workers} worker{'s' if summary.workers != 1 else ''}"
-    print(f"sweep: {summary.total} designs, {summary.skipped} already in {args.out}, {summary.evaluated} evaluated "
-          f"({summary.failed} failed) by {workers} in {summary.wall_s:.1f} s ({args.method}); "
-          f"the dataset holds {summary.stored} designs")
+    print(
+        f"sweep: {summary.total} designs, {summary.skipped} already in {args.out}, {summary.evaluated} evaluated "
+        f"({summary.failed} failed) by {workers} in {summary.wall_s:.1f} s ({args.method}); "
+        f"the dataset holds {summary.stored} designs"
+    )
     return 0
 
 
@@ -102,8 +122,9 @@ def run_plot_command(args: argparse.Namespace) -> int:
         key, sep, raw = text.partition("=")
         key = key.strip()
         if not sep or key not in inputs or key in (args.x, args.y):
-            raise InvalidParameterError("--at", text, "KEY=VALUE with KEY another swept key: " + ", ".join(
-                k for k in inputs if k not in (args.x, args.y)))
+            raise InvalidParameterError(
+                "--at", text, "KEY=VALUE with KEY another swept key: " + ", ".join(k for k in inputs if k not in (args.x, args.y))
+            )
         try:
             wanted = float(raw)
         except ValueError:
@@ -114,8 +135,11 @@ def run_plot_command(args: argparse.Namespace) -> int:
     hypercube = any(run.get("kind") == "latin_hypercube" for run in manifest.get("runs", []))
     if others and not hypercube:
         choices = "; ".join(f"{k}: {', '.join(f'{v:.6g}' for v in sorted(table[k].unique()))}" for k in others)
-        raise InvalidParameterError("--at", " ".join(args.at) or "(none)", f"a value for each other swept input ({choices}); "
-                                    "the map shows one slice, it does not average")
+        raise InvalidParameterError(
+            "--at",
+            " ".join(args.at) or "(none)",
+            f"a value for each other swept input ({choices}); the map shows one slice, it does not average",
+        )
     for key, value in fixed.items():
         table = table[table[key] == value]
     units = {key: parameter_unit(key) for key in inputs}

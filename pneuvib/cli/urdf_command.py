@@ -17,11 +17,16 @@ def add_parser(subparsers) -> None:
         "urdf",
         help="write the machine's URDF (with drake:ball_constraint loop closures)",
         description="Generate the URDF of a machine. World frame z up; a planar machine moves in the x-z plane; a "
-        "spatial one (mobility = \"spatial\") stands on universal-prismatic-spherical legs, its platform on a floating joint.",
+        'spatial one (mobility = "spatial") stands on universal-prismatic-spherical legs, its platform on a floating joint.',
     )
     add_machine_options(parser)
-    parser.add_argument("--out", metavar="FILE", type=output_path(create_parents=True), help="output file, its folder created if missing (default "
-                        "urdf/pneuvib_planar.urdf, or urdf/pneuvib_spatial.urdf for a spatial machine)")
+    parser.add_argument(
+        "--out",
+        metavar="FILE",
+        type=output_path(create_parents=True),
+        help="output file, its folder created if missing (default "
+        "urdf/pneuvib_planar.urdf, or urdf/pneuvib_spatial.urdf for a spatial machine)",
+    )
     parser.set_defaults(run=run)
 
 

@@ -33,15 +33,30 @@ def add_parser(subparsers) -> None:
     )
     add_machine_options(parser)
     parser.add_argument("--from", dest="source", choices=SOURCES, default="simulate", help="what to play (default simulate)")
-    parser.add_argument("--magnify", type=float,
-                        help=f"displacement magnification (default {DEFAULT_MAGNIFICATION:g}); the legs stay drawn between their pivots "
-                        f"at any factor, and the tilt and the CM's displacement are capped, with a warning, where the picture would "
-                        f"stop being readable (±{math.degrees(MAX_SHOWN_TILT):g}°, {MAX_SHOWN_DISPLACEMENT * 100:.0f} %% of the pivot height)")
-    parser.add_argument("--slow-motion", type=float, default=20.0, metavar="FACTOR", help="play FACTOR times slower than real time (default 20; 1 is real time)")
-    parser.add_argument("--particles", type=int, metavar="N",
-                        help=f"particles riding on the deck, each on the particle model's own trajectory (default {DEFAULT_PARTICLES} on "
-                        "a planar machine; 0 for none; a spatial machine's are not drawn yet)")
-    parser.add_argument("--save", metavar="FILE.html", type=output_path(suffixes=(".html",)), help="write a self-contained animated page that opens offline")
+    parser.add_argument(
+        "--magnify",
+        type=float,
+        help=f"displacement magnification (default {DEFAULT_MAGNIFICATION:g}); the legs stay drawn between their pivots "
+        f"at any factor, and the tilt and the CM's displacement are capped, with a warning, where the picture would "
+        f"stop being readable (±{math.degrees(MAX_SHOWN_TILT):g}°, {MAX_SHOWN_DISPLACEMENT * 100:.0f} %% of the pivot height)",
+    )
+    parser.add_argument(
+        "--slow-motion",
+        type=float,
+        default=20.0,
+        metavar="FACTOR",
+        help="play FACTOR times slower than real time (default 20; 1 is real time)",
+    )
+    parser.add_argument(
+        "--particles",
+        type=int,
+        metavar="N",
+        help=f"particles riding on the deck, each on the particle model's own trajectory (default {DEFAULT_PARTICLES} on "
+        "a planar machine; 0 for none; a spatial machine's are not drawn yet)",
+    )
+    parser.add_argument(
+        "--save", metavar="FILE.html", type=output_path(suffixes=(".html",)), help="write a self-contained animated page that opens offline"
+    )
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser; with --save, exit after saving")
     parser.set_defaults(run=run)
 
@@ -118,7 +133,6 @@ def _playback(args, machine):
     last = steady.last_period()
     period = PlatformPeriod(last.time, last.platform_pose, machine.drive.angular_frequency)
     return playback.with_particles(machine, period, DEFAULT_PARTICLES if args.particles is None else args.particles), model
-
 
 
 def _spatial_playback(args, machine):

@@ -89,8 +89,12 @@ class ConveyingSensitivity:
             running = cycle[-1]
             w, _ = self.model.slide(DeckKinematics(harmonics), running.start, running.velocity, running.sigma, start)
             phases, times, state, free = [running], [], (float(w), 0.0), (True, False)
-        key = (tuple((p.mode, p.sigma, p.entry, p.stuck, p.rebound, math.copysign(1.0, p.velocity)) for p in phases),
-               bool(times), free, result.cycle)
+        key = (
+            tuple((p.mode, p.sigma, p.entry, p.stuck, p.rebound, math.copysign(1.0, p.velocity)) for p in phases),
+            bool(times),
+            free,
+            result.cycle,
+        )
         if key not in self._functions:
             self._functions[key] = self._build(phases, result.cycle, bool(times), free)
         z = np.r_[times, [value for value, unknown in zip(state, free) if unknown]]
@@ -136,9 +140,11 @@ class ConveyingSensitivity:
         g = casadi.vertcat(*conditions)
         velocity = displacement / span
         return casadi.Function(
-            "conveying_cycle", [z, h],
+            "conveying_cycle",
+            [z, h],
             [g, velocity, casadi.jacobian(g, z), casadi.jacobian(g, h), casadi.jacobian(velocity, z), casadi.jacobian(velocity, h)],
-            ["z", "h"], ["G", "V", "G_z", "G_h", "V_z", "V_h"],
+            ["z", "h"],
+            ["G", "V", "G_z", "G_h", "V_z", "V_h"],
         )
 
     def _end_condition(self, d: DeckKinematics, phase: Phase, following: Phase, t, w_end, gap):

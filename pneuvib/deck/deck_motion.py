@@ -63,8 +63,9 @@ def deck_positions(machine: Machine, points: int) -> np.ndarray:
 
 
 NUMERIC = SimpleNamespace(cos=np.cos, sin=np.sin, mean=np.mean, dot=np.dot)
-SYMBOLIC = SimpleNamespace(cos=casadi.cos, sin=casadi.sin, mean=lambda v: casadi.sum1(v) / v.numel(),
-                           dot=lambda weights, v: casadi.dot(casadi.DM(weights), v))
+SYMBOLIC = SimpleNamespace(
+    cos=casadi.cos, sin=casadi.sin, mean=lambda v: casadi.sum1(v) / v.numel(), dot=lambda weights, v: casadi.dot(casadi.DM(weights), v)
+)
 
 
 def deck_coefficients(x, z, tilt, phases: np.ndarray, positions, inclination: float, height: float, functions=NUMERIC):
@@ -101,8 +102,15 @@ def deck_coefficients(x, z, tilt, phases: np.ndarray, positions, inclination: fl
 def deck_motion(machine: Machine, period: PlatformPeriod, positions: np.ndarray) -> list[DeckPoint]:
     """The steady motion of the deck points at ``positions`` [m] over ``period``."""
     omega, poses = period.angular_frequency, period.poses
-    coefficients, slope = deck_coefficients(poses[:, 0], poses[:, 1], poses[:, 2], omega * period.times, np.asarray(positions, dtype=float),
-                                            machine.deck.inclination, machine.deck_height)
+    coefficients, slope = deck_coefficients(
+        poses[:, 0],
+        poses[:, 1],
+        poses[:, 2],
+        omega * period.times,
+        np.asarray(positions, dtype=float),
+        machine.deck.inclination,
+        machine.deck_height,
+    )
     result = []
     for position, (ct, st, cn, sn) in zip(np.asarray(positions, dtype=float), coefficients):
         at, pt, an, pn = math.hypot(ct, st), math.atan2(st, ct), math.hypot(cn, sn), math.atan2(sn, cn)
@@ -126,8 +134,16 @@ def deck_harmonics_expression(machine: Machine, poses, angular_frequency, positi
     """
     samples = poses.numel() // 3
     phases = 2.0 * np.pi * np.arange(samples) / samples
-    coefficients, slope = deck_coefficients(poses[0::3], poses[1::3], poses[2::3], phases, np.asarray(positions, dtype=float),
-                                            machine.deck.inclination, machine.deck_height, SYMBOLIC)
+    coefficients, slope = deck_coefficients(
+        poses[0::3],
+        poses[1::3],
+        poses[2::3],
+        phases,
+        np.asarray(positions, dtype=float),
+        machine.deck.inclination,
+        machine.deck_height,
+        SYMBOLIC,
+    )
     harmonics, throws = [], []
     for ct, st, cn, sn in coefficients:
         normal_amplitude = casadi.sqrt(cn**2 + sn**2)

@@ -178,7 +178,7 @@ class DeckKinematics:
 
     def harmonic(self, ct: float, cn: float, constant: float):
         """(P, Q, C) of ct ü_t + cn ü_n + constant = P cos ωt + Q sin ωt + C."""
-        p = -self.w**2 * (ct * self.at * math.cos(self.pt) + cn * self.an * math.cos(self.pn))
+        p = -(self.w**2) * (ct * self.at * math.cos(self.pt) + cn * self.an * math.cos(self.pn))
         q = self.w**2 * (ct * self.at * math.sin(self.pt) + cn * self.an * math.sin(self.pn))
         return p, q, constant
 
@@ -236,9 +236,12 @@ class ParticleModel:
         tau = t - t0
         mu = sigma * self.mu
         w = w0 + d.gt * tau - mu * ((d.un(t, 1) - d.un(t0, 1)) - d.gn * tau) - (d.ut(t, 1) - d.ut(t0, 1))
-        xi = (w0 * tau + 0.5 * d.gt * tau**2
-              - mu * ((d.un(t) - d.un(t0) - d.un(t0, 1) * tau) - 0.5 * d.gn * tau**2)
-              - (d.ut(t) - d.ut(t0) - d.ut(t0, 1) * tau))
+        xi = (
+            w0 * tau
+            + 0.5 * d.gt * tau**2
+            - mu * ((d.un(t) - d.un(t0) - d.un(t0, 1) * tau) - 0.5 * d.gn * tau**2)
+            - (d.ut(t) - d.ut(t0) - d.ut(t0, 1) * tau)
+        )
         return w, xi
 
     def _slide_rate(self, d: DeckKinematics, t0: float, w0: float, sigma: float):
@@ -338,10 +341,16 @@ class ParticleModel:
         entry, stuck, rebounded = "start", False, False
         while True:
             if sequence is not None:
-                sequence.append(Phase(mode, sigma if mode == "slide" else 0.0, t, w, v if mode == "flight" else 0.0, entry, stuck, rebounded))
+                sequence.append(
+                    Phase(mode, sigma if mode == "slide" else 0.0, t, w, v if mode == "flight" else 0.0, entry, stuck, rebounded)
+                )
             if mode == "stick":
-                end, kind = min((d.next_rising_root(takeoff, t), "takeoff"), (d.next_rising_root(slip_up, t), "slip"),
-                                (d.next_rising_root(slip_down, t), "slip"))
+                end, kind = min(
+                    (d.next_rising_root(takeoff, t), "takeoff"),
+                    (d.next_rising_root(slip_up, t), "slip"),
+                    (d.next_rising_root(slip_down, t), "slip"),
+                )
+
                 def state(s):
                     return ("stick", 0.0, 0.0, 0.0), 0.0
 
@@ -364,12 +373,14 @@ class ParticleModel:
                 gap = self._gap(d, t0, v0)
                 end, kind = self._first_root(gap, gap, t0, period, self.max_periods * period), "landing"
                 if end == math.inf:
-                    raise InvalidParameterError("deck motion", f"throw number {harmonics.throw_number:.3g}",
-                                                f"a throw that lands within {self.max_periods} periods")
+                    raise InvalidParameterError(
+                        "deck motion", f"throw number {harmonics.throw_number:.3g}", f"a throw that lands within {self.max_periods} periods"
+                    )
 
                 def state(s, t0=t0, w0=w0, v0=v0):
                     w_, xi_, h_, v_ = self.flight(d, t0, w0, v0, s)
                     return ("flight", float(w_), float(h_), float(v_)), float(xi_)
+
             if phases is not None:
                 phases.append((t, end, xi, state))
             while next_boundary <= end:  # the period boundaries inside this phase
@@ -499,5 +510,6 @@ class _Boundary:
 
 def _same(a: tuple, b: tuple, scale_v: float, scale_x: float) -> bool:
     """Two boundary states agree to ``MATCH``."""
-    return (a[0] == b[0] and abs(a[1] - b[1]) <= MATCH * scale_v and abs(a[2] - b[2]) <= MATCH * scale_x
-            and abs(a[3] - b[3]) <= MATCH * scale_v)
+    return (
+        a[0] == b[0] and abs(a[1] - b[1]) <= MATCH * scale_v and abs(a[2] - b[2]) <= MATCH * scale_x and abs(a[3] - b[3]) <= MATCH * scale_v
+    )

@@ -181,6 +181,7 @@ class SurfaceParticleModel:
 
     def _stick(self, h: SurfaceHarmonics, t0: float, end: float, period: float) -> tuple[float, str]:
         """Stuck from t0: the next take-off or slip start, or the period's end."""
+
         def takeoff(t):
             return -self._normal_force(h, t)
 
@@ -196,6 +197,7 @@ class SurfaceParticleModel:
     def _slide(self, h: SurfaceHarmonics, t0: float, end: float, position: np.ndarray, w: np.ndarray, scale: float):
         """Slipping from t0 (w may be 0: it then starts along −(ü_t − g_t)): integrated to take-off,
         stop or the period's end. Returns (t, position, w, mode)."""
+
         def rate(t, state):
             slip = state[2:]
             force = self._friction_needed(h, t)
@@ -211,8 +213,9 @@ class SurfaceParticleModel:
 
         takeoff.terminal, takeoff.direction = True, -1
         stop.terminal, stop.direction = True, -1
-        solution = solve_ivp(rate, (t0, end), np.r_[position, w], method="DOP853", rtol=1e-11, atol=1e-14 * max(scale, 1.0),
-                             events=(takeoff, stop))
+        solution = solve_ivp(
+            rate, (t0, end), np.r_[position, w], method="DOP853", rtol=1e-11, atol=1e-14 * max(scale, 1.0), events=(takeoff, stop)
+        )
         t, state = solution.t[-1], solution.y[:, -1]
         if solution.status == 1 and solution.t_events[0].size:
             return t, state[:2], state[2:], "flight"
@@ -220,7 +223,9 @@ class SurfaceParticleModel:
             return t, state[:2], np.zeros(2), self._contact_mode(h, t, np.zeros(2), scale)
         return t, state[:2], state[2:], "slide"
 
-    def _flight(self, h: SurfaceHarmonics, t0: float, end: float, position: np.ndarray, w: np.ndarray, gap0: float, v: float, period: float):
+    def _flight(
+        self, h: SurfaceHarmonics, t0: float, end: float, position: np.ndarray, w: np.ndarray, gap0: float, v: float, period: float
+    ):
         """In flight from t0 at gap gap0 and gap rate v (closed form): to landing or the period's end.
         Returns (t, position, w, gap, gap rate, landed)."""
         u0, u1 = h.displacement(t0), h.displacement(t0, 1)
@@ -240,7 +245,7 @@ class SurfaceParticleModel:
         lifted = np.flatnonzero(gaps > 1e-12 * abs(h.coefficients[2]))  # the gap's round-off near a take-off is not a landing
         landing = float(grid[0]) if not lifted.size else None
         if lifted.size:
-            down = np.flatnonzero(gaps[lifted[0]:] <= 0.0)
+            down = np.flatnonzero(gaps[lifted[0] :] <= 0.0)
             if down.size:
                 k = lifted[0] + down[0]
                 landing = brentq(lambda t: float(state(np.array([t]))[2][0]), grid[k - 1], grid[k], xtol=1e-15, rtol=1e-13)
@@ -254,7 +259,9 @@ class SurfaceParticleModel:
         reduction = self.mu * (1.0 + self.e) * abs(v)
         return np.zeros(2) if speed <= reduction else w * (1.0 - reduction / speed)
 
-    def _repeats(self, boundaries: list, flight_time: list, index: int, period: float, scale: float, size: float) -> Optional[SurfaceConveying]:
+    def _repeats(
+        self, boundaries: list, flight_time: list, index: int, period: float, scale: float, size: float
+    ) -> Optional[SurfaceConveying]:
         """The figures once the state at a period boundary repeats 1..LONGEST_CYCLE periods back, to
         ``MATCH`` (× 1e3: the slides are integrated) of the motion's speed ``scale`` [m/s] and size [m]."""
         if index <= TRANSIENT + LONGEST_CYCLE:
@@ -262,8 +269,12 @@ class SurfaceParticleModel:
         mode, _, w, gap, v = boundaries[-1]
         for cycle in range(1, LONGEST_CYCLE + 1):
             other_mode, _, other_w, other_gap, other_v = boundaries[-1 - cycle]
-            if (mode == other_mode and np.linalg.norm(w - other_w) <= MATCH * scale * 1e3 and abs(v - other_v) <= MATCH * scale * 1e3
-                    and abs(gap - other_gap) <= MATCH * size * 1e3):
+            if (
+                mode == other_mode
+                and np.linalg.norm(w - other_w) <= MATCH * scale * 1e3
+                and abs(v - other_v) <= MATCH * scale * 1e3
+                and abs(gap - other_gap) <= MATCH * size * 1e3
+            ):
                 velocity = (boundaries[-1][1] - boundaries[-1 - cycle][1]) / (cycle * period)
                 fraction = (flight_time[-1] - flight_time[-1 - cycle]) / (cycle * period)
                 moving = np.linalg.norm(velocity) > 1e-12 * scale

@@ -57,6 +57,4 @@ class ClosedChainDynamics:
             v: Velocity, shape (nv,).
             tau: Joint torques and forces (everything but gravity), shape (nv,).
         """
-        return pin.constraintDynamics(
-            self.model, self.data, q, v, tau, self.constraint_models, self.constraint_datas, self.settings
-        ).copy()
+        return pin.constraintDynamics(self.model, self.data, q, v, tau, self.constraint_models, self.constraint_datas, self.settings).copy()

@@ -66,8 +66,9 @@ def _compile(code: str, library: Path) -> None:
     with tempfile.TemporaryDirectory(dir=library.parent) as folder:
         source, output = Path(folder) / "function.c", Path(folder) / library.name
         source.write_text(code, encoding="utf-8")
-        completed = subprocess.run([compiler, *COMPILER_FLAGS, "-o", str(output), str(source), "-lm"], capture_output=True, text=True,
-                                   timeout=600)
+        completed = subprocess.run(
+            [compiler, *COMPILER_FLAGS, "-o", str(output), str(source), "-lm"], capture_output=True, text=True, timeout=600
+        )
         if completed.returncode != 0:
             raise subprocess.SubprocessError(f"{compiler} failed: {completed.stderr.strip()[:500]}")
         os.replace(output, library)

@@ -45,21 +45,34 @@ class CompiledFunctions:
         (:attr:`ReducedExpressions.inverse_residual`): no mass matrix to invert, so far smaller than
         :attr:`function` for collocation."""
         e = self.expressions
-        return casadi.Function("reduced_inverse_dynamics", [e.state, e.trial, e.time, e.parameters], e.driven(e.inverse_residual),
-                               ["x", "acceleration", "t", "p"], ["residual"])
+        return casadi.Function(
+            "reduced_inverse_dynamics",
+            [e.state, e.trial, e.time, e.parameters],
+            e.driven(e.inverse_residual),
+            ["x", "acceleration", "t", "p"],
+            ["residual"],
+        )
 
     @functools.cached_property
     def inverse_dynamics_jacobians(self) -> casadi.Function:
         """'reduced_inverse_dynamics_jacobians' (x [2n], acceleration [n], t, p [5]) → (the residual of
         :attr:`inverse_dynamics` [n], its Jacobians by x [n×2n] and by the acceleration [n×n], the
         latter the reduced mass M_r), dense."""
-        state, acceleration, time, parameters = (casadi.SX.sym(name, *size) for name, size in
-                                                 (("x", (2 * self.coordinates, 1)), ("acceleration", (self.coordinates, 1)),
-                                                  ("t", (1, 1)), ("p", (5, 1))))
+        state, acceleration, time, parameters = (
+            casadi.SX.sym(name, *size)
+            for name, size in (("x", (2 * self.coordinates, 1)), ("acceleration", (self.coordinates, 1)), ("t", (1, 1)), ("p", (5, 1)))
+        )
         residual = self.inverse_dynamics(state, acceleration, time, parameters)
-        outputs = [casadi.densify(output) for output in (residual, casadi.jacobian(residual, state), casadi.jacobian(residual, acceleration))]
-        return casadi.Function("reduced_inverse_dynamics_jacobians", [state, acceleration, time, parameters], outputs,
-                               ["x", "acceleration", "t", "p"], ["residual", "d_x", "d_acceleration"])
+        outputs = [
+            casadi.densify(output) for output in (residual, casadi.jacobian(residual, state), casadi.jacobian(residual, acceleration))
+        ]
+        return casadi.Function(
+            "reduced_inverse_dynamics_jacobians",
+            [state, acceleration, time, parameters],
+            outputs,
+            ["x", "acceleration", "t", "p"],
+            ["residual", "d_x", "d_acceleration"],
+        )
 
     _PARAMETRIC: dict = {}  # structure → its parametric rest Functions, shared by the machines of that structure
 
@@ -83,8 +96,13 @@ def reduced_dynamics_function(dynamics) -> casadi.Function:
     as for :class:`ReducedExpressions`)."""
     e = dynamics.expressions
     n = dynamics.coordinates
-    return casadi.Function("machine_dynamics", [e.state, e.time, e.parameters], [casadi.vertcat(e.state[n:], *e.driven(e.acceleration))],
-                           ["x", "t", "p"], ["xdot"])
+    return casadi.Function(
+        "machine_dynamics",
+        [e.state, e.time, e.parameters],
+        [casadi.vertcat(e.state[n:], *e.driven(e.acceleration))],
+        ["x", "t", "p"],
+        ["xdot"],
+    )
 
 
 class ReducedExpressions:
@@ -176,16 +194,45 @@ def rest_functions(dynamics, *, parametric: bool = False) -> tuple[casadi.Functi
     by_state = casadi.jacobian(e.residual, e.state)
     wrench_by_state = casadi.jacobian(e.base_wrench, e.state)
     by_wave = casadi.jacobian(e.residual, e.waves)
-    outputs = at_rest(e.residual, by_state[:, :n], by_state[:, n:], e.reduced_mass, by_wave,
-                      e.strokes, casadi.jacobian(e.strokes, e.state)[:, :n], e.base_wrench, wrench_by_state[:, :n],
-                      wrench_by_state[:, n:], casadi.jacobian(e.base_wrench, e.trial),
-                      by_wave @ casadi.sin(e.lags), by_wave @ casadi.cos(e.lags))  # −(∂r/∂w) e = (∂r/∂w)(sin φ + i cos φ)
+    outputs = at_rest(
+        e.residual,
+        by_state[:, :n],
+        by_state[:, n:],
+        e.reduced_mass,
+        by_wave,
+        e.strokes,
+        casadi.jacobian(e.strokes, e.state)[:, :n],
+        e.base_wrench,
+        wrench_by_state[:, :n],
+        wrench_by_state[:, n:],
+        casadi.jacobian(e.base_wrench, e.trial),
+        by_wave @ casadi.sin(e.lags),
+        by_wave @ casadi.cos(e.lags),
+    )  # −(∂r/∂w) e = (∂r/∂w)(sin φ + i cos φ)
     outputs = [casadi.densify(output) for output in outputs]  # dense, so that batched calls can write into plain arrays
     inputs, names = [pose, e.parameters], ["pose", "p"]
     if parametric:
         inputs, names = [*inputs, e.machine_values], [*names, "machine"]
     newton = casadi.Function("rest_residual", inputs, outputs[:2], names, ["residual", "d_pose"])
-    linearisation = casadi.Function("rest_linearisation", inputs, outputs, names,
-                                    ["residual", "d_pose", "d_rate", "reduced_mass", "d_wave", "strokes", "d_strokes", "wrench",
-                                     "wrench_d_pose", "wrench_d_rate", "wrench_d_acceleration", "drive_real", "drive_imaginary"])
+    linearisation = casadi.Function(
+        "rest_linearisation",
+        inputs,
+        outputs,
+        names,
+        [
+            "residual",
+            "d_pose",
+            "d_rate",
+            "reduced_mass",
+            "d_wave",
+            "strokes",
+            "d_strokes",
+            "wrench",
+            "wrench_d_pose",
+            "wrench_d_rate",
+            "wrench_d_acceleration",
+            "drive_real",
+            "drive_imaginary",
+        ],
+    )
     return newton, linearisation

@@ -163,14 +163,17 @@ class ReducedMachineDynamics(CompiledFunctions):
         from this one's (:meth:`MachineModel.with_geometry`) rather than built from URDF text."""
         return ReducedMachineDynamics(machine, self.machine_model.with_geometry(machine))
 
-    def evaluate(self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray, auxiliary=None, *, sinusoid: bool = True) -> ReducedDerivatives:
+    def evaluate(
+        self, pose: np.ndarray, rate: np.ndarray, t: float, p: np.ndarray, auxiliary=None, *, sinusoid: bool = True
+    ) -> ReducedDerivatives:
         """Platform accelerations and Jacobians at (pose, rate, t, p[, w]).
 
         With ``sinusoid=False`` the actuators push with their mean force F0 only.
         """
         auxiliary = None if auxiliary is None else np.reshape(auxiliary, (1, -1))
-        return self.evaluate_samples(np.reshape(pose, (1, 3)), np.reshape(rate, (1, 3)), np.array([t]), p, auxiliary,
-                                     sinusoid=sinusoid).sample(0)
+        return self.evaluate_samples(
+            np.reshape(pose, (1, 3)), np.reshape(rate, (1, 3)), np.array([t]), p, auxiliary, sinusoid=sinusoid
+        ).sample(0)
 
     def at_reference_pose(self, parameters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """ÿ and ∂ÿ/∂y at rest at the reference pose under the mean drive force, for designs p (n, 5).
@@ -194,12 +197,18 @@ class ReducedMachineDynamics(CompiledFunctions):
         (where a gas spring's charge need not be reachable: see :meth:`at_reference_pose`)."""
         basis = np.tile(nominal_vector(self.machine), (3, 1))
         basis[:, 0], basis[:, 2] = [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]  # p = 0, then F0 = 1 N, then k = 1 N/m
-        r = self.evaluate_samples(np.tile(self.reference_pose, (3, 1)), np.zeros((3, 3)), np.zeros(3), basis, sinusoid=False,
-                                  checked=False)
+        r = self.evaluate_samples(np.tile(self.reference_pose, (3, 1)), np.zeros((3, 3)), np.zeros(3), basis, sinusoid=False, checked=False)
         return [(value[0], value[1] - value[0], value[2] - value[0]) for value in (r.acceleration, r.d_pose)]
 
     def evaluate_samples(
-        self, poses: np.ndarray, rates: np.ndarray, times: np.ndarray, p: np.ndarray, auxiliary=None, *, sinusoid: bool = True,
+        self,
+        poses: np.ndarray,
+        rates: np.ndarray,
+        times: np.ndarray,
+        p: np.ndarray,
+        auxiliary=None,
+        *,
+        sinusoid: bool = True,
         checked: bool = True,
     ) -> ReducedDerivatives:
         """:meth:`evaluate` at m samples at once: poses and rates (m, 3), times (m,), auxiliary states (m, a).

@@ -4,4 +4,13 @@ from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, LENGTH_OUTPUTS, REPORTED_OU
 from pneuvib.ellipse.harmonics import first_harmonic
 from pneuvib.ellipse.platform_period import PlatformPeriod
 
-__all__ = ["ELLIPSE_OUTPUTS", "LENGTH_OUTPUTS", "PlatformPeriod", "Ellipse", "REPORTED_OUTPUTS", "first_harmonic", "paper_axes", "principal_axes"]
+__all__ = [
+    "ELLIPSE_OUTPUTS",
+    "LENGTH_OUTPUTS",
+    "PlatformPeriod",
+    "Ellipse",
+    "REPORTED_OUTPUTS",
+    "first_harmonic",
+    "paper_axes",
+    "principal_axes",
+]

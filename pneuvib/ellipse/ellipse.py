@@ -72,9 +72,7 @@ class Ellipse:
     def points(self, n: int = 200) -> np.ndarray:
         """n points of the ellipse about the centre (x, z) [m], shape (n, 2)."""
         theta = np.linspace(0.0, 2.0 * np.pi, n)
-        return np.column_stack(
-            [self.xa * np.cos(theta + self.phase_x), self.za * np.cos(theta + self.phase_z)]
-        )
+        return np.column_stack([self.xa * np.cos(theta + self.phase_x), self.za * np.cos(theta + self.phase_z)])
 
 
 ELLIPSE_OUTPUTS = tuple(f.name for f in fields(Ellipse))  # ("xa", "za", "phase_x", "phase_z", "a", "b", "alpha")
@@ -92,8 +90,10 @@ def principal_axes(xa, phase_x, za, phase_z):
     singular vector.
     """
     xa, phase_x, za, phase_z = np.broadcast_arrays(*(np.asarray(value, dtype=float) for value in (xa, phase_x, za, phase_z)))
-    matrix = np.stack([np.stack([xa * np.cos(phase_x), xa * np.sin(phase_x)], axis=-1),
-                       np.stack([za * np.cos(phase_z), za * np.sin(phase_z)], axis=-1)], axis=-2)
+    matrix = np.stack(
+        [np.stack([xa * np.cos(phase_x), xa * np.sin(phase_x)], axis=-1), np.stack([za * np.cos(phase_z), za * np.sin(phase_z)], axis=-1)],
+        axis=-2,
+    )
     left, singular, _ = np.linalg.svd(matrix)
     a, b, alpha = singular[..., 0], singular[..., 1], _fold_angle(np.arctan2(left[..., 1, 0], left[..., 0, 0]))
     if a.ndim == 0:

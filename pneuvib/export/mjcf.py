@@ -51,18 +51,18 @@ def machine_mjcf(
         integrator: MuJoCo integrator name.
     """
     if machine.supports.model != "linear" or machine.drive.model != "ideal":
-        raise InvalidParameterError("supports.model" if machine.supports.model != "linear" else "drive.model",
-                                    machine.supports.model if machine.supports.model != "linear" else machine.drive.model,
-                                    "linear springs and the ideal drive: MuJoCo's joint springs are linear and its motors ideal")
+        raise InvalidParameterError(
+            "supports.model" if machine.supports.model != "linear" else "drive.model",
+            machine.supports.model if machine.supports.model != "linear" else machine.drive.model,
+            "linear springs and the ideal drive: MuJoCo's joint springs are linear and its motors ideal",
+        )
     layout = MachineLayout.from_machine(machine)
     law = LegForceLaw(machine)
     stiffness = law.reference_stiffness(nominal_vector(machine))  # a leg's charge pressure may fix its own
     spring_rest = law.preload / stiffness  # −k (s − s_ref) = F(0) − k s: a leg's rod_pressure preloads it
     root = ElementTree.Element("mujoco", model="pneuvib_planar")
     ElementTree.SubElement(root, "compiler", angle="radian", inertiafromgeom="auto", autolimits="true")
-    ElementTree.SubElement(
-        root, "option", timestep=_number(timestep), gravity=f"0 0 {-GRAVITY!r}", integrator=integrator
-    )
+    ElementTree.SubElement(root, "option", timestep=_number(timestep), gravity=f"0 0 {-GRAVITY!r}", integrator=integrator)
     # One root body (welded to the world, no joint) holds the rest: Pinocchio's
     # MJCF parser reads a single tree below the world.
     world = ElementTree.SubElement(ElementTree.SubElement(root, "worldbody"), "body", name="base")
@@ -83,19 +83,35 @@ def machine_mjcf(
         )
         ElementTree.SubElement(cylinder, "joint", name=pivot_name, type="hinge", axis="0 1 0")
         _inertial(cylinder, leg.cylinder)
-        _geom(cylinder, f"{leg.name}_barrel", "cylinder", (leg.leg.bore / 2.0, leg.barrel_length / 2.0),
-              pos=(0.0, 0.0, leg.barrel_length / 2.0))
+        _geom(
+            cylinder,
+            f"{leg.name}_barrel",
+            "cylinder",
+            (leg.leg.bore / 2.0, leg.barrel_length / 2.0),
+            pos=(0.0, 0.0, leg.barrel_length / 2.0),
+        )
         piston = ElementTree.SubElement(cylinder, "body", name=piston_name)
         ElementTree.SubElement(
-            piston, "joint", name=slide_name, type="slide", axis="0 0 1",
-            stiffness=_number(leg_stiffness), damping=_number(supports.damping), springref=_number(leg_rest),
+            piston,
+            "joint",
+            name=slide_name,
+            type="slide",
+            axis="0 0 1",
+            stiffness=_number(leg_stiffness),
+            damping=_number(supports.damping),
+            springref=_number(leg_rest),
         )
         _inertial(piston, leg.piston)
         rod = leg.reference_length - leg.rod_start
         _geom(piston, f"{leg.name}_rod", "cylinder", (leg.rod_radius, rod / 2.0), pos=(0.0, 0.0, leg.rod_start + rod / 2.0))
         ElementTree.SubElement(
-            equality, "connect", name=f"{leg.name}_closure", body1=piston_name, body2=PLATFORM_LINK,
-            anchor=_vector(leg.tip_in_piston), solref=f"{closure_time_constant!r} 1",
+            equality,
+            "connect",
+            name=f"{leg.name}_closure",
+            body1=piston_name,
+            body2=PLATFORM_LINK,
+            anchor=_vector(leg.tip_in_piston),
+            solref=f"{closure_time_constant!r} 1",
         )
         if leg.leg.is_actuator:
             ElementTree.SubElement(actuators, "motor", name=actuator_name(leg.name), joint=slide_name, gear="1")
@@ -108,15 +124,16 @@ def machine_mjcf(
 def _inertial(body: ElementTree.Element, rigid_body: RigidBody) -> None:
     inertia = rigid_body.inertia
     ElementTree.SubElement(
-        body, "inertial", pos=_vector(rigid_body.com), mass=_number(rigid_body.mass),
+        body,
+        "inertial",
+        pos=_vector(rigid_body.com),
+        mass=_number(rigid_body.mass),
         fullinertia=_vector([inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]),
     )
 
 
 def _geom(body: ElementTree.Element, name: str, kind: str, size, pos=(0.0, 0.0, 0.0)) -> None:
-    ElementTree.SubElement(
-        body, "geom", name=name, type=kind, size=_vector(size), pos=_vector(pos), contype="0", conaffinity="0"
-    )
+    ElementTree.SubElement(body, "geom", name=name, type=kind, size=_vector(size), pos=_vector(pos), contype="0", conaffinity="0")
 
 
 def _vector(values) -> str:

@@ -59,9 +59,7 @@ class MujocoMachine:
         self.machine = machine
         self.steps_per_period = max(8, round(machine.drive.period / timestep))
         self.timestep = machine.drive.period / self.steps_per_period
-        xml = machine_mjcf(
-            machine, timestep=self.timestep, closure_time_constant=closure_time_constant or 2.0 * self.timestep
-        )
+        xml = machine_mjcf(machine, timestep=self.timestep, closure_time_constant=closure_time_constant or 2.0 * self.timestep)
         self.model = mujoco.MjModel.from_xml_string(xml)
         self._mujoco = mujoco
         self.law = LegForceLaw(machine)
@@ -99,8 +97,13 @@ class MujocoMachine:
             control = np.zeros((1, n, model.nu))
             control[0][:, self.actuators] = self.law.ideal_drive(times, self.design)
             states, _ = rollout.rollout(model, data, state[None], control)
-            samples = np.column_stack([np.r_[state[0], states[0, :-1, 0]], np.r_[state[columns[0]], states[0, :-1, columns[0]]],
-                                       np.r_[state[columns[1]], states[0, :-1, columns[1]]]])
+            samples = np.column_stack(
+                [
+                    np.r_[state[0], states[0, :-1, 0]],
+                    np.r_[state[columns[0]], states[0, :-1, columns[0]]],
+                    np.r_[state[columns[1]], states[0, :-1, columns[1]]],
+                ]
+            )
             state = states[0, -1].copy()
             cm = samples[:, 1:]
             if previous is not None and period_change(previous, cm) < tolerance:
@@ -111,7 +114,9 @@ class MujocoMachine:
         wall = clock.perf_counter() - start
         x_mean, xa, phase_x = first_harmonic(samples[:, 0], samples[:, 1], omega)
         z_mean, za, phase_z = first_harmonic(samples[:, 0], samples[:, 2], omega)
-        result = MujocoSteadyState(Ellipse.from_harmonics(xa, phase_x, za, phase_z), np.array([x_mean, self.height + z_mean]), float("nan"), wall)
+        result = MujocoSteadyState(
+            Ellipse.from_harmonics(xa, phase_x, za, phase_z), np.array([x_mean, self.height + z_mean]), float("nan"), wall
+        )
         return result, period
 
     def steady_state(self, periods: int = 12) -> MujocoSteadyState:

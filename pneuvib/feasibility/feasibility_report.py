@@ -75,8 +75,15 @@ class Check:
 
     def as_dict(self) -> dict:
         """JSON data: status, value, limit, margin, unit, message and the details."""
-        return {"status": "ok" if self.ok else "violated", "value": self.value, "limit": self.limit, "margin": self.margin,
-                "unit": self.unit, "message": self.message, **self.details}
+        return {
+            "status": "ok" if self.ok else "violated",
+            "value": self.value,
+            "limit": self.limit,
+            "margin": self.margin,
+            "unit": self.unit,
+            "message": self.message,
+            **self.details,
+        }
 
 
 @dataclass(frozen=True)
@@ -121,8 +128,9 @@ class FeasibilityReport:
         return row
 
 
-def feasibility_report(machine: Machine, period: PlatformPeriod, *, modes=None, resonance: bool = True,
-                       foundation: bool = True) -> FeasibilityReport:
+def feasibility_report(
+    machine: Machine, period: PlatformPeriod, *, modes=None, resonance: bool = True, foundation: bool = True
+) -> FeasibilityReport:
     """The report of ``machine`` in its steady ``period``.
 
     Args:
@@ -161,8 +169,15 @@ FOUNDATION_COMPONENTS = ("force_x", "force_z", "moment_y")
 FOUNDATION_FIGURES = ("mean", "amplitude", "peak")
 
 
-def feasibility_columns(machine: Machine, poses: np.ndarray, *, force_amplitude: np.ndarray, frequencies: np.ndarray,
-                        drive_frequency: np.ndarray, foundation: dict) -> dict:
+def feasibility_columns(
+    machine: Machine,
+    poses: np.ndarray,
+    *,
+    force_amplitude: np.ndarray,
+    frequencies: np.ndarray,
+    drive_frequency: np.ndarray,
+    foundation: dict,
+) -> dict:
     """:meth:`FeasibilityReport.columns` for many designs of one machine at once, as arrays.
 
     Args:
@@ -218,11 +233,20 @@ def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None, founda
     lowest = float(np.min(poses[:, None, 2] + np.einsum("nij,cj->nci", rotations, corners)[..., 2]))
     condition = float(np.max(condition_numbers(leg_rate_rows(loops, arms), plate.length / 2.0)))
     angles = np.degrees(np.arcsin(loops[..., 2] / lengths))
-    legs = {leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
-            for i, leg in enumerate(machine.legs)}
-    geometry = Check("leg_geometry", condition < SINGULAR_CONDITION, condition, SINGULAR_CONDITION, SINGULAR_CONDITION - condition, "-",
-                     f"the leg-rate Jacobian's condition number reaches {condition:.3g} along the orbit (singular above "
-                     f"{SINGULAR_CONDITION:g})", {"legs": legs})
+    legs = {
+        leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
+        for i, leg in enumerate(machine.legs)
+    }
+    geometry = Check(
+        "leg_geometry",
+        condition < SINGULAR_CONDITION,
+        condition,
+        SINGULAR_CONDITION,
+        SINGULAR_CONDITION - condition,
+        "-",
+        f"the leg-rate Jacobian's condition number reaches {condition:.3g} along the orbit (singular above {SINGULAR_CONDITION:g})",
+        {"legs": legs},
+    )
     if modes is None:
         from pneuvib.linear.spatial_linear_model import SpatialLinearModel
 
@@ -255,10 +279,20 @@ def spatial_foundation_loads(machine, poses: np.ndarray) -> Check:
     weight = -items["force_z"]["mean"]
     horizontal = max(items["force_x"]["amplitude"], items["force_y"]["amplitude"])
     moment = max(items[name]["amplitude"] for name in SPATIAL_FOUNDATION_COMPONENTS[3:])
-    message = (f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and up to "
-               f"±{horizontal:.1f} N horizontally at {machine.drive.frequency:g} Hz, and up to ±{moment:.1f} N m about a world axis")
-    return Check("foundation_loads", True, float(abs(items["force_z"]["peak"])), None, None, "N", message,
-                 {"units": {"force": "N", "moment": "N m"}, **items})
+    message = (
+        f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and up to "
+        f"±{horizontal:.1f} N horizontally at {machine.drive.frequency:g} Hz, and up to ±{moment:.1f} N m about a world axis"
+    )
+    return Check(
+        "foundation_loads",
+        True,
+        float(abs(items["force_z"]["peak"])),
+        None,
+        None,
+        "N",
+        message,
+        {"units": {"force": "N", "moment": "N m"}, **items},
+    )
 
 
 def harmonic_foundation_loads(wrench_mean: np.ndarray, wrench_amplitudes: np.ndarray) -> dict:
@@ -279,12 +313,17 @@ def _strokes(machine: Machine, strokes: np.ndarray) -> Check:
     margins, worst, within = stroke_margins(machine, low, high)
     i = int(np.argmin(margins))
     legs = {leg.name: {"min": float(low[k]), "max": float(high[k]), "margin": float(margins[k])} for k, leg in enumerate(machine.legs)}
-    side, value, limit = ("longest", float(high[i]), limits.longest) if limits.longest - high[i] < low[i] - limits.shortest else \
-        ("shortest", float(low[i]), limits.shortest)
+    side, value, limit = (
+        ("longest", float(high[i]), limits.longest)
+        if limits.longest - high[i] < low[i] - limits.shortest
+        else ("shortest", float(low[i]), limits.shortest)
+    )
     ok, margin = bool(within), float(worst)
     verb = "stays within" if ok else "passes"
-    message = (f"{machine.legs[i].name} stroke reaches {value * 1e3:+.2f} mm: it {verb} its {side} limit {limit * 1e3:+.2f} mm "
-               f"(stroke_limits.{side}) by {abs(margin) * 1e3:.2f} mm")
+    message = (
+        f"{machine.legs[i].name} stroke reaches {value * 1e3:+.2f} mm: it {verb} its {side} limit {limit * 1e3:+.2f} mm "
+        f"(stroke_limits.{side}) by {abs(margin) * 1e3:.2f} mm"
+    )
     return Check("strokes", ok, value, limit, margin, "m", message, {"legs": legs})
 
 
@@ -305,12 +344,16 @@ def _actuator_force(machine: Machine) -> Check:
     demands, available, margins, within = actuator_margins(machine, machine.drive.force_amplitude)
     i = int(np.argmin(margins))
     needed = demands / np.array([leg.piston_area for leg in acting])  # gauge supply pressure [Pa]
-    actuators = {leg.name: {"peak_force": float(demands[k]), "max_force": float(available[k]), "supply_pressure_needed": float(needed[k])}
-                 for k, leg in enumerate(acting)}
+    actuators = {
+        leg.name: {"peak_force": float(demands[k]), "max_force": float(available[k]), "supply_pressure_needed": float(needed[k])}
+        for k, leg in enumerate(acting)
+    }
     ok = bool(within[i])
-    message = (f"{acting[i].name} must push {demands[i]:.0f} N at its peak (2 F0) against {available[i]:.0f} N from the "
-               f"{machine.pneumatics.supply_pressure / 1e5:g} bar gauge supply (pneumatics.supply_pressure); it needs "
-               f"{needed[i] / 1e5:.2f} bar")
+    message = (
+        f"{acting[i].name} must push {demands[i]:.0f} N at its peak (2 F0) against {available[i]:.0f} N from the "
+        f"{machine.pneumatics.supply_pressure / 1e5:g} bar gauge supply (pneumatics.supply_pressure); it needs "
+        f"{needed[i] / 1e5:.2f} bar"
+    )
     return Check("actuator_force", ok, float(demands[i]), float(available[i]), float(margins[i]), "N", message, {"actuators": actuators})
 
 
@@ -328,20 +371,24 @@ def _clearance(machine: Machine, poses: np.ndarray) -> Check:
 
 def _clearance_check(value: float) -> Check:
     ok = value > 0.0
-    message = (f"the platform's underside comes within {value * 1e3:.2f} mm of the base plate's top" if ok else
-               f"the platform's underside goes {-value * 1e3:.2f} mm into the base plate (below its top face, z = 0)")
+    message = (
+        f"the platform's underside comes within {value * 1e3:.2f} mm of the base plate's top"
+        if ok
+        else f"the platform's underside goes {-value * 1e3:.2f} mm into the base plate (below its top face, z = 0)"
+    )
     return Check("clearance", ok, value, 0.0, value, "m", message)
 
 
 def _leg_geometry(machine: Machine, kinematics: InverseKinematics, poses: np.ndarray) -> Check:
     arms = kinematics._loops(poses)  # the vector loops, (n, legs, 2)
     angles = np.degrees(np.arctan2(arms[..., 1], arms[..., 0]))
-    legs = {leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
-            for i, leg in enumerate(machine.legs)}
+    legs = {
+        leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
+        for i, leg in enumerate(machine.legs)
+    }
     condition = float(worst_condition(kinematics, poses))
     ok = condition < SINGULAR_CONDITION
-    message = (f"the leg-rate Jacobian's condition number reaches {condition:.3g} along the orbit "
-               f"(singular above {SINGULAR_CONDITION:g})")
+    message = f"the leg-rate Jacobian's condition number reaches {condition:.3g} along the orbit (singular above {SINGULAR_CONDITION:g})"
     return Check("leg_geometry", ok, condition, SINGULAR_CONDITION, SINGULAR_CONDITION - condition, "-", message, {"legs": legs})
 
 
@@ -368,21 +415,41 @@ def _resonance(machine: Machine, modes) -> Check:
         try:
             modes = LinearModel(machine).modes()
         except PneuvibError as error:  # no loaded equilibrium to linearise about: no natural frequency to keep away from
-            return Check("resonance", False, float("nan"), RESONANCE_MARGIN, None, "-",
-                         f"no natural frequencies: the linear model finds no static equilibrium ({error})")
+            return Check(
+                "resonance",
+                False,
+                float("nan"),
+                RESONANCE_MARGIN,
+                None,
+                "-",
+                f"no natural frequencies: the linear model finds no static equilibrium ({error})",
+            )
     drive = machine.drive.frequency
     if not np.all(np.isfinite(modes.frequencies)):
-        return Check("resonance", False, float("nan"), RESONANCE_MARGIN, None, "-",
-                     "the loaded equilibrium is unstable: a mode has negative stiffness (no natural frequency)",
-                     {"natural_frequencies_hz": [float(f) for f in modes.frequencies]})
+        return Check(
+            "resonance",
+            False,
+            float("nan"),
+            RESONANCE_MARGIN,
+            None,
+            "-",
+            "the loaded equilibrium is unstable: a mode has negative stiffness (no natural frequency)",
+            {"natural_frequencies_hz": [float(f) for f in modes.frequencies]},
+        )
     nearest, margin = resonance_margins(modes.frequencies, drive)
     nearest, margin = int(nearest), float(margin)
     ok = margin >= RESONANCE_MARGIN
-    message = (f"the {drive:g} Hz drive is {margin * 100:.1f} % from the nearest natural frequency, "
-               f"{modes.frequencies[nearest]:.2f} Hz (modal damping {modes.damping_ratios[nearest]:.2f}); "
-               f"{modes.regime}; at least {RESONANCE_MARGIN * 100:.0f} % wanted")
-    details = {"natural_frequencies_hz": modes.frequencies.tolist(), "damping_ratios": modes.damping_ratios.tolist(),
-               "drive_frequency_hz": drive, "regime": modes.regime}
+    message = (
+        f"the {drive:g} Hz drive is {margin * 100:.1f} % from the nearest natural frequency, "
+        f"{modes.frequencies[nearest]:.2f} Hz (modal damping {modes.damping_ratios[nearest]:.2f}); "
+        f"{modes.regime}; at least {RESONANCE_MARGIN * 100:.0f} % wanted"
+    )
+    details = {
+        "natural_frequencies_hz": modes.frequencies.tolist(),
+        "damping_ratios": modes.damping_ratios.tolist(),
+        "drive_frequency_hz": drive,
+        "regime": modes.regime,
+    }
     return Check("resonance", ok, margin, RESONANCE_MARGIN, margin - RESONANCE_MARGIN, "-", message, details)
 
 
@@ -397,11 +464,21 @@ def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
     loads = _foundation_wrenches(model, data, samples.configuration, samples.velocity, joint_accelerations)[:, [0, 2, 4]]  # F_x, F_z, M_y
     items = _load_figures(period.times, loads, omega, FOUNDATION_COMPONENTS)
     weight = -items["force_z"]["mean"]
-    message = (f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and "
-               f"±{items['force_x']['amplitude']:.1f} N horizontally at {machine.drive.frequency:g} Hz, and "
-               f"±{items['moment_y']['amplitude']:.1f} N m about y")
-    return Check("foundation_loads", True, float(abs(items["force_z"]["peak"])), None, None, "N", message,
-                 {"units": {"force": "N", "moment": "N m"}, **items})
+    message = (
+        f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and "
+        f"±{items['force_x']['amplitude']:.1f} N horizontally at {machine.drive.frequency:g} Hz, and "
+        f"±{items['moment_y']['amplitude']:.1f} N m about y"
+    )
+    return Check(
+        "foundation_loads",
+        True,
+        float(abs(items["force_z"]["peak"])),
+        None,
+        None,
+        "N",
+        message,
+        {"units": {"force": "N", "moment": "N m"}, **items},
+    )
 
 
 def _foundation_wrenches(model, data, configurations: np.ndarray, velocities: np.ndarray, accelerations: np.ndarray) -> np.ndarray:
@@ -427,7 +504,12 @@ def _load_figures(times: np.ndarray, loads: np.ndarray, omega: float, names: tup
     items = {}
     for index, name in enumerate(names):
         mean, amplitude, phase = first_harmonic(times, loads[:, index], omega)
-        items[name] = {"mean": mean, "amplitude": amplitude, "phase": phase, "peak": float(loads[np.argmax(np.abs(loads[:, index])), index])}
+        items[name] = {
+            "mean": mean,
+            "amplitude": amplitude,
+            "phase": phase,
+            "peak": float(loads[np.argmax(np.abs(loads[:, index])), index]),
+        }
     return items
 
 
@@ -473,6 +555,8 @@ def _gas_pressure(machine: Machine, strokes: np.ndarray) -> Check:
             worst = (leg.name, rating - high, high)
     name, margin, high = worst
     ok = margin >= -ROUND_OFF * rating
-    message = (f"{name}'s chambers reach {high / 1e5:.2f} bar absolute against the cylinders' rating "
-               f"{rating / 1e5:.2f} bar (pneumatics.max_pressure, gauge {air.max_pressure / 1e5:g} bar)")
+    message = (
+        f"{name}'s chambers reach {high / 1e5:.2f} bar absolute against the cylinders' rating "
+        f"{rating / 1e5:.2f} bar (pneumatics.max_pressure, gauge {air.max_pressure / 1e5:g} bar)"
+    )
     return Check("gas_pressure", ok, high, rating, margin, "Pa", message, {"legs": legs})

@@ -100,11 +100,15 @@ class LegForceLaw:
         self.preload = np.array([0.0 if leg.rod_pressure is None else GasSpring.of_leg(machine, leg).preload for leg in legs])
         self.gas = None
         if machine.supports.model == "gas":
-            self.gas = [GasSpring.of_leg(machine, leg, charge_pressure=leg.charge_pressure or machine.pneumatics.atmospheric_pressure)
-                        for leg in legs]
+            self.gas = [
+                GasSpring.of_leg(machine, leg, charge_pressure=leg.charge_pressure or machine.pneumatics.atmospheric_pressure)
+                for leg in legs
+            ]
             self._slopes = [spring.charge_pressure_slope() for spring in self.gas]
-            self._fixed_charge = [leg.charge_pressure if leg.stiffness is None else spring.charge_pressure_for(leg.stiffness)
-                                  for leg, spring in zip(legs, self.gas)]
+            self._fixed_charge = [
+                leg.charge_pressure if leg.stiffness is None else spring.charge_pressure_for(leg.stiffness)
+                for leg, spring in zip(legs, self.gas)
+            ]
         self.chamber = ChamberDrive(machine) if machine.drive.model == "chamber" else None
 
     @property
@@ -230,11 +234,13 @@ class LegForceLaw:
         import casadi
 
         if self.gas is not None:
-            raise InvalidParameterError("supports.model", "gas", "'linear' for the compiled dynamics (the full chain's time "
-                                        "simulation takes gas springs)")
+            raise InvalidParameterError(
+                "supports.model", "gas", "'linear' for the compiled dynamics (the full chain's time simulation takes gas springs)"
+            )
         if self.chamber is not None:
-            raise InvalidParameterError("drive.model", "chamber", "'ideal' for the compiled dynamics (the full chain's time "
-                                        "simulation takes the chamber drive)")
+            raise InvalidParameterError(
+                "drive.model", "chamber", "'ideal' for the compiled dynamics (the full chain's time simulation takes the chamber drive)"
+            )
         force_amplitude, _, stiffness, damping, _ = (p[i] for i in range(5))
         preload, fixed, own_amplitude, _ = self._constant_parts(self.constants().tolist() if constants is None else constants)
         forces, fixed = [], iter(fixed)
@@ -313,8 +319,9 @@ class LegForceLaw:
         if self.chamber is None:
             return np.zeros((len(strokes), 0))
         act = self.actuators
-        return self.chamber.pressure_rates(self.ideal_drive(times, p, sinusoid=sinusoid), np.atleast_2d(auxiliary), strokes[:, act],
-                                           np.atleast_2d(rates)[:, act])
+        return self.chamber.pressure_rates(
+            self.ideal_drive(times, p, sinusoid=sinusoid), np.atleast_2d(auxiliary), strokes[:, act], np.atleast_2d(rates)[:, act]
+        )
 
     def evaluate_auxiliary(self, strokes, rates, times, p, auxiliary, *, sinusoid: bool = True) -> LawSamples:
         """:meth:`auxiliary_rates` with their derivatives (central differences, see the module's notes)."""
@@ -322,8 +329,9 @@ class LegForceLaw:
         m, n, a, n_a = len(strokes), self.n_legs, self.auxiliary_size, len(self.actuators)
         if self.chamber is None:
             empty = np.zeros((m, 0))
-            return LawSamples(empty, np.zeros((m, 0, n)), np.zeros((m, 0, n)), empty, np.zeros((m, 0, 5)), np.zeros((m, 0, n_a)),
-                                    np.zeros((m, 0, 0)))
+            return LawSamples(
+                empty, np.zeros((m, 0, n)), np.zeros((m, 0, n)), empty, np.zeros((m, 0, 5)), np.zeros((m, 0, n_a)), np.zeros((m, 0, 0))
+            )
         act, chamber = self.actuators, self.chamber
         times = np.asarray(times, dtype=float).reshape(m, 1)
         pressures = np.atleast_2d(auxiliary)

@@ -44,9 +44,7 @@ def forward_kinematics(machine_model: MachineModel, lengths: Mapping[str, float]
             if partner is not None:
                 fixed[name] = lengths[partner]
     if len({lines[name] for name in fixed}) < 3:
-        raise InvalidParameterError(
-            "lengths", sorted(lengths), "lengths of legs on at least 3 distinct lines in the x-z plane"
-        )
+        raise InvalidParameterError("lengths", sorted(lengths), "lengths of legs on at least 3 distinct lines in the x-z plane")
     model = machine_model.model
     q = machine_model.reference_configuration()
     slides = {leg.name: leg for leg in machine_model.legs}

@@ -72,7 +72,9 @@ class LegMotion(LegTravel):
 
     def extremes(self) -> dict:
         """{"stroke", "angle", "velocity", "acceleration"} → {"min", "max"} (SI, rad)."""
-        return self._ranges((("stroke", self.stroke), ("angle", self.angle), ("velocity", self.velocity), ("acceleration", self.acceleration)))
+        return self._ranges(
+            (("stroke", self.stroke), ("angle", self.angle), ("velocity", self.velocity), ("acceleration", self.acceleration))
+        )
 
 
 @dataclass(frozen=True)
@@ -182,15 +184,11 @@ class InverseKinematics:
         turned = np.stack([-arm[..., 1], arm[..., 0]], axis=2)  # E R p
         d = self._loops(pose)
         pivot_rate = rate[:, None, :2] + rate[:, None, 2:3] * turned
-        pivot_acceleration = (
-            acceleration[:, None, :2] + acceleration[:, None, 2:3] * turned - rate[:, None, 2:3] ** 2 * arm
-        )
+        pivot_acceleration = acceleration[:, None, :2] + acceleration[:, None, 2:3] * turned - rate[:, None, 2:3] ** 2 * arm
         length = np.linalg.norm(d, axis=2)
         unit = d / length[..., None]
         length_rate = np.sum(unit * pivot_rate, axis=2)
-        length_acceleration = np.sum(unit * pivot_acceleration, axis=2) + (
-            np.sum(pivot_rate**2, axis=2) - length_rate**2
-        ) / length
+        length_acceleration = np.sum(unit * pivot_acceleration, axis=2) + (np.sum(pivot_rate**2, axis=2) - length_rate**2) / length
         angle = np.arctan2(d[..., 1], d[..., 0])
         angular_velocity = _cross(d, pivot_rate) / length**2
         angular_acceleration = _cross(d, pivot_acceleration) / length**2 - 2.0 * length_rate * angular_velocity / length

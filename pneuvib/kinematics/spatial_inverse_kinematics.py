@@ -120,9 +120,15 @@ class SpatialInverseKinematics:
         acceleration = np.einsum("kvc,kc->kv", tangent, motion.acceleration) + bias
         strokes = q[:, self.slide_q]
         legs = tuple(
-            SpatialLegMotion(name=name, length=strokes[:, i] + self.reference_length[i], stroke=strokes[:, i],
-                             velocity=velocity[:, self.slide_v[i]], acceleration=acceleration[:, self.slide_v[i]],
-                             angles=q[:, self.angle_q[i]], angular_velocity=velocity[:, self.angle_v[i]])
+            SpatialLegMotion(
+                name=name,
+                length=strokes[:, i] + self.reference_length[i],
+                stroke=strokes[:, i],
+                velocity=velocity[:, self.slide_v[i]],
+                acceleration=acceleration[:, self.slide_v[i]],
+                angles=q[:, self.angle_q[i]],
+                angular_velocity=velocity[:, self.angle_v[i]],
+            )
             for i, name in enumerate(self.names)
         )
         result = KinematicsResult(motion=motion, legs=legs, condition=self.condition(motion.pose))
@@ -130,8 +136,9 @@ class SpatialInverseKinematics:
             check_leg_limits(self.machine, result)
         return result
 
-    def workspace_map(self, axes: tuple = ("x", "y"), ranges: tuple = ((-0.02, 0.02), (-0.02, 0.02)), *, pose=None,
-                      points: int = 41) -> SpatialWorkspaceMap:
+    def workspace_map(
+        self, axes: tuple = ("x", "y"), ranges: tuple = ((-0.02, 0.02), (-0.02, 0.02)), *, pose=None, points: int = 41
+    ) -> SpatialWorkspaceMap:
         """The condition number and reachability over a points × points grid of two coordinates.
 
         Args:
@@ -161,5 +168,12 @@ class SpatialInverseKinematics:
         limits = self.machine.stroke_limits
         reachable = np.all((strokes >= limits.shortest) & (strokes <= limits.longest), axis=1).reshape(points, points)
         condition = self.condition(poses).reshape(points, points)
-        return SpatialWorkspaceMap(axes=tuple(axes), first=held[i] + first, second=held[j] + second, pose=held, condition=condition,
-                                   reachable=reachable, singular=~(condition < SINGULAR_CONDITION))
+        return SpatialWorkspaceMap(
+            axes=tuple(axes),
+            first=held[i] + first,
+            second=held[j] + second,
+            pose=held,
+            condition=condition,
+            reachable=reachable,
+            singular=~(condition < SINGULAR_CONDITION),
+        )

@@ -36,10 +36,20 @@ class SpatialPlatformMotion:
         return len(self.time)
 
     @classmethod
-    def ellipse(cls, a: float, b: float, *, frequency: float, centre: Sequence[float], alpha: float = 0.0,
-                normal: Sequence[float] = (0.0, 1.0, 0.0), rotation: Sequence[float] = (0.0, 0.0, 0.0),
-                rotation_amplitude: Sequence[float] = (0.0, 0.0, 0.0), rotation_phase: Sequence[float] = (0.0, 0.0, 0.0),
-                samples: int = 256) -> "SpatialPlatformMotion":
+    def ellipse(
+        cls,
+        a: float,
+        b: float,
+        *,
+        frequency: float,
+        centre: Sequence[float],
+        alpha: float = 0.0,
+        normal: Sequence[float] = (0.0, 1.0, 0.0),
+        rotation: Sequence[float] = (0.0, 0.0, 0.0),
+        rotation_amplitude: Sequence[float] = (0.0, 0.0, 0.0),
+        rotation_phase: Sequence[float] = (0.0, 0.0, 0.0),
+        samples: int = 256,
+    ) -> "SpatialPlatformMotion":
         """One period of r(t) = centre + a cos(ωt) u + b sin(ωt) v and a rotation vector
         ρ(t) = rotation + rotation_amplitude cos(ωt + rotation_phase) per axis.
 
@@ -82,10 +92,14 @@ class SpatialPlatformMotion:
         cos, sin = np.cos(phase), np.sin(phase)
         position = np.asarray(centre, dtype=float) + a * cos * major + b * sin * minor
         velocity = omega * (-a * sin * major + b * cos * minor)
-        acceleration = -omega**2 * (position - np.asarray(centre, dtype=float))
+        acceleration = -(omega**2) * (position - np.asarray(centre, dtype=float))
         amplitude, shift = np.asarray(rotation_amplitude, dtype=float), np.asarray(rotation_phase, dtype=float)
         turning = np.asarray(rotation, dtype=float) + amplitude * np.cos(phase + shift)
         turning_rate = -omega * amplitude * np.sin(phase + shift)
-        turning_acceleration = -omega**2 * amplitude * np.cos(phase + shift)
-        return cls(time=time, pose=np.hstack([position, turning]), rate=np.hstack([velocity, turning_rate]),
-                   acceleration=np.hstack([acceleration, turning_acceleration]))
+        turning_acceleration = -(omega**2) * amplitude * np.cos(phase + shift)
+        return cls(
+            time=time,
+            pose=np.hstack([position, turning]),
+            rate=np.hstack([velocity, turning_rate]),
+            acceleration=np.hstack([acceleration, turning_acceleration]),
+        )

@@ -11,7 +11,6 @@ from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, InverseKin
 from pneuvib.machine.parameters import Machine
 
 
-
 @dataclass(frozen=True)
 class WorkspaceMap:
     """The mechanism over a grid of CM positions at one tilt (world x–z plane, z up).

@@ -131,8 +131,15 @@ class LinearBatch:
         NumericalFailureError: A Newton step was not finite.
     """
 
-    def __init__(self, dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, machines: np.ndarray = None, tolerance: float = 1e-11,
-                 iterations: int = 30):
+    def __init__(
+        self,
+        dynamics: ReducedMachineDynamics,
+        parameters: np.ndarray,
+        *,
+        machines: np.ndarray = None,
+        tolerance: float = 1e-11,
+        iterations: int = 30,
+    ):
         self.dynamics = dynamics
         self.parameters = parameters = np.atleast_2d(np.asarray(parameters, dtype=float))
         n = len(parameters)
@@ -146,8 +153,9 @@ class LinearBatch:
             machines = np.asarray(machines, dtype=float)
             size = dynamics.parametric_rest[0].numel_in(2)
             if machines.shape != (n, size):
-                raise InvalidParameterError("machines", f"an array of shape {machines.shape}",
-                                            f"shape ({n}, {size}): a row of machine_values() per design")
+                raise InvalidParameterError(
+                    "machines", f"an array of shape {machines.shape}", f"shape ({n}, {size}): a row of machine_values() per design"
+                )
             poses, arguments = dynamics.reference_poses(machines), (parameters, machines)
         outputs = [None] * 13
         active, last_step = np.arange(n), np.full(n, np.inf)
@@ -167,8 +175,11 @@ class LinearBatch:
                             outputs[index] = np.empty((n, *value.shape[1:]))
                         outputs[index][members] = value
             if not np.all(np.isfinite(steps)):
-                raise NumericalFailureError("the static equilibrium", "a non-finite Newton step",
-                                            "the machine's masses, stiffnesses or forces may be out of any physical range")
+                raise NumericalFailureError(
+                    "the static equilibrium",
+                    "a non-finite Newton step",
+                    "the machine's masses, stiffnesses or forces may be out of any physical range",
+                )
             largest = np.max(np.abs(steps), axis=1)
             converged = full & (largest < tolerance)  # the linearisation at this pose is within the tolerance of the equilibrium's
             poses[active] -= steps
@@ -182,8 +193,22 @@ class LinearBatch:
         self.equilibrium = poses
         self._response(*outputs)
 
-    def _response(self, residual, d_pose, d_rate, mass, d_wave, strokes, d_strokes, wrench, wrench_pose, wrench_rate, wrench_acceleration,
-                  drive_real, drive_imaginary):
+    def _response(
+        self,
+        residual,
+        d_pose,
+        d_rate,
+        mass,
+        d_wave,
+        strokes,
+        d_strokes,
+        wrench,
+        wrench_pose,
+        wrench_rate,
+        wrench_acceleration,
+        drive_real,
+        drive_imaginary,
+    ):
         omega = self.parameters[:, 4]
         self.mass, self.stiffness, self.damping = mass, d_pose, d_rate
         self.drive_force = drive_real[:, :, 0] + 1j * drive_imaginary[:, :, 0]
@@ -202,8 +227,11 @@ class LinearBatch:
         self.wrench_mean = wrench[:, :, 0]
         velocity = 1j * omega[:, None] * self.amplitudes
         acceleration = -(omega[:, None] ** 2) * self.amplitudes
-        self.wrench_amplitudes = (np.einsum("nij,nj->ni", wrench_pose, self.amplitudes) + np.einsum("nij,nj->ni", wrench_rate, velocity)
-                                  + np.einsum("nij,nj->ni", wrench_acceleration, acceleration))
+        self.wrench_amplitudes = (
+            np.einsum("nij,nj->ni", wrench_pose, self.amplitudes)
+            + np.einsum("nij,nj->ni", wrench_rate, velocity)
+            + np.einsum("nij,nj->ni", wrench_acceleration, acceleration)
+        )
 
     def __len__(self) -> int:
         return len(self.parameters)

@@ -178,7 +178,9 @@ class StaticEquilibrium:
     at_rest: ReducedDerivatives
 
 
-def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, tolerance: float = 1e-8, iterations: int = 30) -> list[StaticEquilibrium]:
+def static_equilibria(
+    dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, tolerance: float = 1e-8, iterations: int = 30
+) -> list[StaticEquilibrium]:
     """The static equilibria of many designs at once, by Newton's method from the reference pose
     (whose first step comes from :meth:`ReducedMachineDynamics.at_reference_pose`).
 
@@ -209,8 +211,11 @@ def static_equilibria(dynamics: ReducedMachineDynamics, parameters: np.ndarray, 
         r = dynamics.evaluate_samples(poses[active], np.zeros((m, 3)), np.zeros(m), parameters[active], sinusoid=False)
         steps = np.linalg.solve(r.d_pose, r.acceleration[:, :, None])[:, :, 0]
         if not np.all(np.isfinite(steps)):
-            raise NumericalFailureError("the static equilibrium", "a non-finite Newton step",
-                                        "the machine's masses, stiffnesses or forces may be out of any physical range")
+            raise NumericalFailureError(
+                "the static equilibrium",
+                "a non-finite Newton step",
+                "the machine's masses, stiffnesses or forces may be out of any physical range",
+            )
         poses[active] -= steps
         largest = np.max(np.abs(steps), axis=1)
         for k in np.flatnonzero(largest < tolerance):
@@ -310,7 +315,9 @@ class LinearModel:
             forcing = np.r_[np.zeros(3), self.forcing, self.auxiliary_forcing]
             solution = np.linalg.solve(1j * omega * np.eye(len(state)) - state, forcing)
             amplitudes, auxiliary = solution[:3], solution[6:]
-        ellipse = Ellipse.from_harmonics(abs(amplitudes[0]), float(np.angle(amplitudes[0])), abs(amplitudes[1]), float(np.angle(amplitudes[1])))
+        ellipse = Ellipse.from_harmonics(
+            abs(amplitudes[0]), float(np.angle(amplitudes[0])), abs(amplitudes[1]), float(np.angle(amplitudes[1]))
+        )
         return LinearResponse(
             ellipse=ellipse,
             mean=self.equilibrium[:2].copy(),
@@ -350,15 +357,17 @@ class LinearModel:
                 continue  # the conjugate of a pair kept once
             oscillating = abs(value.imag) > 1e-9 * abs(value)
             shape = vector[:3] / vector[:3][np.argmax(np.abs(vector[:3]))]
-            modes.append(DampedMode(
-                eigenvalue=complex(value) if oscillating else complex(value.real, 0.0),
-                oscillating=bool(oscillating),
-                natural_frequency=float(abs(value) / (2.0 * math.pi)),
-                damped_frequency=float(abs(value.imag) / (2.0 * math.pi)) if oscillating else 0.0,
-                damping_ratio=float(-value.real / abs(value)),
-                decay_time=float(-1.0 / value.real) if value.real < 0 else math.inf,
-                shape=shape if oscillating else shape.real,
-            ))
+            modes.append(
+                DampedMode(
+                    eigenvalue=complex(value) if oscillating else complex(value.real, 0.0),
+                    oscillating=bool(oscillating),
+                    natural_frequency=float(abs(value) / (2.0 * math.pi)),
+                    damped_frequency=float(abs(value.imag) / (2.0 * math.pi)) if oscillating else 0.0,
+                    damping_ratio=float(-value.real / abs(value)),
+                    decay_time=float(-1.0 / value.real) if value.real < 0 else math.inf,
+                    shape=shape if oscillating else shape.real,
+                )
+            )
         return tuple(sorted(modes, key=lambda mode: mode.natural_frequency))
 
 

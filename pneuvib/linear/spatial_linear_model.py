@@ -94,7 +94,13 @@ class SpatialLinearModel:
         with np.errstate(invalid="ignore", divide="ignore"):
             ratios = np.einsum("ji,jk,ki->i", shapes, self.damping, shapes) / (4.0 * math.pi * frequencies)
         drive = self.design[4] / (2.0 * math.pi)
-        regime = "pre-resonant" if drive < np.nanmin(frequencies) else "post-resonant" if drive > np.nanmax(frequencies) else "between resonances"
+        regime = (
+            "pre-resonant"
+            if drive < np.nanmin(frequencies)
+            else "post-resonant"
+            if drive > np.nanmax(frequencies)
+            else "between resonances"
+        )
         return Modes(frequencies, shapes, ratios, (), drive, regime)
 
     def modes(self) -> tuple[np.ndarray, np.ndarray]:

@@ -103,8 +103,9 @@ def with_design_values(machine: Machine, values: dict) -> Machine:
             raise InvalidParameterError("design key", key, "one of " + ", ".join(MACHINE_KEYS))
         section, name = key.split(".")
         (drive if section == "drive" else supports)[name] = float(value)
-    return dataclasses.replace(machine, drive=dataclasses.replace(machine.drive, **drive),
-                               supports=dataclasses.replace(machine.supports, **supports))
+    return dataclasses.replace(
+        machine, drive=dataclasses.replace(machine.drive, **drive), supports=dataclasses.replace(machine.supports, **supports)
+    )
 
 
 def design_vectors(machine: Machine, designs: Sequence[dict]) -> np.ndarray:

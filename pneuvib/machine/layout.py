@@ -213,8 +213,12 @@ def leg_bodies(length: float, bore: float, masses) -> dict:
         "barrel_length": barrel,
         "rod_start": rod_start,
         "rod_radius": ROD_RADIUS_FRACTION * bore,
-        "cylinder": RigidBody(mass=masses.cylinder, com=np.array([0.0, 0.0, barrel / 2.0]),
-                              inertia=tube_inertia(masses.cylinder, radius, barrel)),
-        "piston": RigidBody(mass=masses.piston, com=np.array([0.0, 0.0, rod_start + rod / 2.0]),
-                            inertia=rod_inertia(masses.piston, ROD_RADIUS_FRACTION * bore, rod)),
+        "cylinder": RigidBody(
+            mass=masses.cylinder, com=np.array([0.0, 0.0, barrel / 2.0]), inertia=tube_inertia(masses.cylinder, radius, barrel)
+        ),
+        "piston": RigidBody(
+            mass=masses.piston,
+            com=np.array([0.0, 0.0, rod_start + rod / 2.0]),
+            inertia=rod_inertia(masses.piston, ROD_RADIUS_FRACTION * bore, rod),
+        ),
     }

@@ -113,16 +113,21 @@ class Cylinder:
 
     def __post_init__(self):
         if self.stiffness is not None and self.charge_pressure is not None:
-            raise InvalidParameterError(f"legs.{self.name}.stiffness", self.stiffness,
-                                        "no value with legs.<name>.charge_pressure, which sets the leg's stiffness too")
+            raise InvalidParameterError(
+                f"legs.{self.name}.stiffness",
+                self.stiffness,
+                "no value with legs.<name>.charge_pressure, which sets the leg's stiffness too",
+            )
         if self.rod_pressure is not None and self.charge_pressure is None:
-            raise InvalidParameterError(f"legs.{self.name}.rod_pressure", self.rod_pressure,
-                                        "a value only with legs.<name>.charge_pressure, the cap side's charge")
+            raise InvalidParameterError(
+                f"legs.{self.name}.rod_pressure", self.rod_pressure, "a value only with legs.<name>.charge_pressure, the cap side's charge"
+            )
         if not self.is_actuator:
             for key in ("force_amplitude", "phase"):
                 if getattr(self, key) is not None:
-                    raise InvalidParameterError(f"legs.{self.name}.{key}", getattr(self, key), "a value on an actuator leg only "
-                                                "(actuator = 'lead' or 'lag')")
+                    raise InvalidParameterError(
+                        f"legs.{self.name}.{key}", getattr(self, key), "a value on an actuator leg only (actuator = 'lead' or 'lag')"
+                    )
 
     @property
     def is_actuator(self) -> bool:
@@ -336,8 +341,9 @@ class Deck:
         length: Length of the deck along itself [m]; None takes the platform's length.
     """
 
-    inclination: float = parameter("rad", Rule(lambda x: math.isfinite(x) and abs(x) < math.pi / 4, "a finite slope in (-π/4, π/4)"),
-                                   default=0.0)
+    inclination: float = parameter(
+        "rad", Rule(lambda x: math.isfinite(x) and abs(x) < math.pi / 4, "a finite slope in (-π/4, π/4)"), default=0.0
+    )
     height: Optional[float] = parameter("m", FINITE, default=None)
     length: Optional[float] = parameter("m", POSITIVE, default=None)
 
@@ -436,22 +442,28 @@ class Machine(DeckCarrier):
         """
         names = [leg.name for leg in self.legs]
         for leg in self.legs:
-            for key, value, plate, size in ((f"legs.{leg.name}.base_x", leg.base_x, "base", self.base.length),
-                                            (f"legs.{leg.name}.platform_x", leg.platform_x, "platform", self.platform.length),
-                                            (f"legs.{leg.name}.depth_y", leg.depth_y, "platform", self.platform.width)):
+            for key, value, plate, size in (
+                (f"legs.{leg.name}.base_x", leg.base_x, "base", self.base.length),
+                (f"legs.{leg.name}.platform_x", leg.platform_x, "platform", self.platform.length),
+                (f"legs.{leg.name}.depth_y", leg.depth_y, "platform", self.platform.width),
+            ):
                 if not abs(value) <= size / 2.0:
                     raise InvalidParameterError(key, value, f"a pivot on the {plate} plate, within ±{size / 2.0:g} m [m]")
             if names.count(leg.name) > 1:
                 raise InvalidParameterError(f"legs.{leg.name}.name", leg.name, "a name used by one leg only")
             length = math.hypot(leg.platform_x - leg.base_x, self.geometry.pivot_height)
             if not length > 0.0:
-                raise InvalidParameterError(f"legs.{leg.name}", f"length {length} m", "a leg length > 0 (base and platform pivots must differ)")
+                raise InvalidParameterError(
+                    f"legs.{leg.name}", f"length {length} m", "a leg length > 0 (base and platform pivots must differ)"
+                )
         if self.deck.length is not None and self.deck.length > self.platform.length:
             raise InvalidParameterError("deck.length", self.deck.length, f"a length up to the platform's, {self.platform.length} m [m]")
         if self.screen is not None and not self.screen.aperture > self.material.particle_size:
-            raise InvalidParameterError("screen.aperture", self.screen.aperture,
-                                        f"an aperture larger than the particle, material.particle_size = {self.material.particle_size} m [m]")
-
+            raise InvalidParameterError(
+                "screen.aperture",
+                self.screen.aperture,
+                f"an aperture larger than the particle, material.particle_size = {self.material.particle_size} m [m]",
+            )
 
     def leg(self, name: str) -> Leg:
         """The leg called ``name``.

@@ -60,6 +60,7 @@ def build(cls, table: Any, prefix: str = ""):
 def plain_data(instance) -> dict:
     """A parameter dataclass as nested plain data shaped like its TOML file: tables as dicts, arrays
     (of tables or numbers) as lists, unset optional values (None) left out."""
+
     def plain(value):
         if isinstance(value, dict):
             return {key: plain(item) for key, item in value.items() if item is not None}
@@ -213,8 +214,11 @@ def _convert(field_type, value: Any, key: str, field: dataclasses.Field):
 def _check_type(field_type, value: Any, key: str):
     size = _vector_size(field_type)
     if size is not None:
-        if not (isinstance(value, (list, tuple)) and len(value) == size
-                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
+        if not (
+            isinstance(value, (list, tuple))
+            and len(value) == size
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
+        ):
             raise InvalidParameterError(key, value, f"an array of {size} finite numbers, e.g. [0.1, -0.2, 0.0]")
         return tuple(float(v) for v in value)
     if field_type is float:
@@ -272,8 +276,14 @@ def _describe(cls, prefix: str):
             rule = field.metadata.get("rule")
             has_default = field.default is not dataclasses.MISSING
             default = ("none" if field.default is None else field.default) if has_default else None
-            yield KeyDescription(key, field.metadata.get("unit", ""), default, not has_default,
-                                 rule.description if rule is not None else "any", meanings.get(field.name, ""))
+            yield KeyDescription(
+                key,
+                field.metadata.get("unit", ""),
+                default,
+                not has_default,
+                rule.description if rule is not None else "any",
+                meanings.get(field.name, ""),
+            )
 
 
 @functools.cache

@@ -62,9 +62,12 @@ class SpatialLayout:
     @classmethod
     def from_machine(cls, machine: SpatialMachine) -> "SpatialLayout":
         platform = machine.platform
-        return cls(machine=machine, platform_origin_in_world=np.array([0.0, 0.0, machine.geometry.pivot_height]),
-                   platform=RigidBody(mass=platform.mass, com=np.zeros(3), inertia=box_inertia(platform.mass, plate_size(platform))),
-                   legs=tuple(_leg_layout(machine, leg) for leg in machine.legs))
+        return cls(
+            machine=machine,
+            platform_origin_in_world=np.array([0.0, 0.0, machine.geometry.pivot_height]),
+            platform=RigidBody(mass=platform.mass, com=np.zeros(3), inertia=box_inertia(platform.mass, plate_size(platform))),
+            legs=tuple(_leg_layout(machine, leg) for leg in machine.legs),
+        )
 
 
 def _leg_layout(machine: SpatialMachine, leg: SpatialLeg) -> SpatialLegLayout:
@@ -76,9 +79,14 @@ def _leg_layout(machine: SpatialMachine, leg: SpatialLeg) -> SpatialLegLayout:
         first = np.cross([1.0, 0.0, 0.0], direction)
     first /= np.linalg.norm(first)
     second = np.cross(direction, first)
-    return SpatialLegLayout(leg=leg, base_pivot_in_world=np.array(leg.base), platform_pivot_in_platform=np.array(leg.platform),
-                            orientation=np.column_stack([first, second, direction]), reference_length=length,
-                            **leg_bodies(length, leg.bore, machine.leg_masses))
+    return SpatialLegLayout(
+        leg=leg,
+        base_pivot_in_world=np.array(leg.base),
+        platform_pivot_in_platform=np.array(leg.platform),
+        orientation=np.column_stack([first, second, direction]),
+        reference_length=length,
+        **leg_bodies(length, leg.bore, machine.leg_masses),
+    )
 
 
 def attitudes(poses: np.ndarray) -> np.ndarray:

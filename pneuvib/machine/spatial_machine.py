@@ -18,7 +18,20 @@ from dataclasses import dataclass
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine import schema
 from pneuvib.machine.parameters import (
-    Cylinder, Deck, DeckCarrier, Drive, Geometry, LegMasses, Material, Plate, Platform, Pneumatics, StrokeLimits, Supports, one_of, parameter,
+    Cylinder,
+    Deck,
+    DeckCarrier,
+    Drive,
+    Geometry,
+    LegMasses,
+    Material,
+    Plate,
+    Platform,
+    Pneumatics,
+    StrokeLimits,
+    Supports,
+    one_of,
+    parameter,
 )
 
 MOBILITIES = ("planar", "spatial")
@@ -82,10 +95,14 @@ class SpatialMachine(DeckCarrier):
         for leg in self.legs:
             if names.count(leg.name) > 1:
                 raise InvalidParameterError(f"legs.{leg.name}.name", leg.name, "a name used by one leg only")
-            for key, point, plate in ((f"legs.{leg.name}.base", leg.base, self.base), (f"legs.{leg.name}.platform", leg.platform, self.platform)):
+            for key, point, plate in (
+                (f"legs.{leg.name}.base", leg.base, self.base),
+                (f"legs.{leg.name}.platform", leg.platform, self.platform),
+            ):
                 if not (abs(point[0]) <= plate.length / 2.0 and abs(point[1]) <= plate.width / 2.0):
-                    raise InvalidParameterError(key, list(point), f"a pivot on the plate, |x| <= {plate.length / 2.0:g} m and "
-                                                f"|y| <= {plate.width / 2.0:g} m")
+                    raise InvalidParameterError(
+                        key, list(point), f"a pivot on the plate, |x| <= {plate.length / 2.0:g} m and |y| <= {plate.width / 2.0:g} m"
+                    )
             if not self.leg_vector(leg) != (0.0, 0.0, 0.0):
                 raise InvalidParameterError(f"legs.{leg.name}", "length 0 m", "a leg length > 0 (base and platform pivots must differ)")
         if self.deck.length is not None and self.deck.length > self.platform.length:

@@ -117,9 +117,7 @@ def _point_acceleration(data: pin.Data, joint: int, point: np.ndarray) -> np.nda
     """Classical acceleration of a point fixed to a joint, world axes."""
     velocity, acceleration = data.v[joint], data.a[joint]
     omega = velocity.angular
-    local = acceleration.linear + np.cross(acceleration.angular, point) + np.cross(
-        omega, velocity.linear + np.cross(omega, point)
-    )
+    local = acceleration.linear + np.cross(acceleration.angular, point) + np.cross(omega, velocity.linear + np.cross(omega, point))
     return data.oMi[joint].rotation @ local
 
 

@@ -66,8 +66,9 @@ class SpatialPoseChart:
         q, tangent = self._configuration(machine_model, pose)
         velocity = tangent @ rate
         bias = casadi.jtimes(velocity, pose, rate)  # (∂v/∂y) ẏ by forward differentiation: a tenth of the full Jacobian's size
-        self._function = casadi.Function("spatial_pose_chart", [pose, rate], [q, tangent, velocity, bias], ["pose", "rate"],
-                                         ["q", "Q", "v", "b"])
+        self._function = casadi.Function(
+            "spatial_pose_chart", [pose, rate], [q, tangent, velocity, bias], ["pose", "rate"], ["q", "Q", "v", "b"]
+        )
         self._mapped: dict = {}
 
     def _configuration(self, machine_model: SpatialMachineModel, pose) -> tuple:
@@ -108,7 +109,9 @@ class SpatialPoseChart:
         m = len(poses)
         if m not in self._mapped:
             self._mapped[m] = self._function.map(m)
-        q, tangent, v, bias = (np.asarray(value) for value in self._mapped[m](np.asarray(poses, dtype=float).T, np.asarray(rates, dtype=float).T))
+        q, tangent, v, bias = (
+            np.asarray(value) for value in self._mapped[m](np.asarray(poses, dtype=float).T, np.asarray(rates, dtype=float).T)
+        )
         return q.T, tangent.reshape(self.nv, m, 6).transpose(1, 0, 2), v.T, bias.T  # Q: nv × 6m, the samples side by side
 
     def tangent(self, pose: np.ndarray) -> np.ndarray:

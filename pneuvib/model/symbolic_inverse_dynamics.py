@@ -65,8 +65,11 @@ def _numbers(model: pin.Model) -> list[np.ndarray]:
     numbers = []
     for j in range(1, model.njoints):
         placement, inertia = model.jointPlacements[j], model.inertias[j]
-        numbers.append(_constant(np.concatenate([placement.rotation.ravel(), placement.translation, [inertia.mass], inertia.lever,
-                                                 inertia.inertia.ravel()])))
+        numbers.append(
+            _constant(
+                np.concatenate([placement.rotation.ravel(), placement.translation, [inertia.mass], inertia.lever, inertia.inertia.ravel()])
+            )
+        )
     return numbers
 
 
@@ -107,12 +110,20 @@ class SymbolicInverseDynamics:
                 symbolic[np.flatnonzero(mask).tolist()] = self.parameters[offset : offset + count]
                 entries, offset = symbolic, offset + count
             joint = model.joints[j]
-            self.joints.append({
-                "kind": kind, "parent": model.parents[j], "q": joint.idx_q, "v": joint.idx_v, "nv": joint.nv,
-                "rotation": casadi.reshape(entries[0:9], 3, 3).T if parametric else entries[0:9].reshape(3, 3),
-                "translation": entries[9:12], "mass": entries[12] if parametric else float(entries[12]), "lever": entries[13:16],
-                "inertia": casadi.reshape(entries[16:25], 3, 3).T if parametric else entries[16:25].reshape(3, 3),
-            })
+            self.joints.append(
+                {
+                    "kind": kind,
+                    "parent": model.parents[j],
+                    "q": joint.idx_q,
+                    "v": joint.idx_v,
+                    "nv": joint.nv,
+                    "rotation": casadi.reshape(entries[0:9], 3, 3).T if parametric else entries[0:9].reshape(3, 3),
+                    "translation": entries[9:12],
+                    "mass": entries[12] if parametric else float(entries[12]),
+                    "lever": entries[13:16],
+                    "inertia": casadi.reshape(entries[16:25], 3, 3).T if parametric else entries[16:25].reshape(3, 3),
+                }
+            )
 
     def values(self, model: pin.Model) -> "np.ndarray | None":
         """The ``parameters`` vector of another model of this tree, or None when its tree differs
@@ -167,9 +178,14 @@ class SymbolicInverseDynamics:
                 return casadi.vertcat(rotation.T @ (motion[:3] - _cross(translation, motion[3:])), rotation.T @ motion[3:])
 
             velocity = to_child(velocities[parent]) + joint_velocity
-            acceleration = (to_child(accelerations[parent]) + joint_acceleration
-                            + casadi.vertcat(_cross(velocity[3:], joint_velocity[:3]) + _cross(velocity[:3], joint_velocity[3:]),
-                                             _cross(velocity[3:], joint_velocity[3:])))
+            acceleration = (
+                to_child(accelerations[parent])
+                + joint_acceleration
+                + casadi.vertcat(
+                    _cross(velocity[3:], joint_velocity[:3]) + _cross(velocity[:3], joint_velocity[3:]),
+                    _cross(velocity[3:], joint_velocity[3:]),
+                )
+            )
             mass, lever, inertia = joint["mass"], joint["lever"], joint["inertia"]
 
             def times_inertia(motion):
@@ -177,8 +193,9 @@ class SymbolicInverseDynamics:
                 return casadi.vertcat(linear, inertia @ motion[3:] + _cross(lever, linear))
 
             momentum = times_inertia(velocity)
-            force = times_inertia(acceleration) + casadi.vertcat(_cross(velocity[3:], momentum[:3]),
-                                                                 _cross(velocity[3:], momentum[3:]) + _cross(velocity[:3], momentum[:3]))
+            force = times_inertia(acceleration) + casadi.vertcat(
+                _cross(velocity[3:], momentum[:3]), _cross(velocity[3:], momentum[3:]) + _cross(velocity[:3], momentum[:3])
+            )
             frames.append((rotation, translation, subspace, columns, parent))
             velocities.append(velocity)
             accelerations.append(acceleration)

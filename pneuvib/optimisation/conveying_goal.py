@@ -75,7 +75,7 @@ class ConveyingGoal:
         return bool(np.all(np.sign(self.velocity) * profile.velocities > 0.0))
 
     def verdict(self, profile: DeckProfile) -> str:
-        """"uniform" (every point within ±``UNIFORM_TOLERANCE`` of the target), "one-way" (every point
+        """ "uniform" (every point within ±``UNIFORM_TOLERANCE`` of the target), "one-way" (every point
         conveys the target's way, not uniformly) or "split" (some point rests or conveys the other way)."""
         if not self.one_way(profile):
             return "split"

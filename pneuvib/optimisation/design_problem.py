@@ -254,8 +254,11 @@ class DesignResult:
         """For "convey": the goal, the verdict and the deck's velocities (SI) at the design."""
         goal, profile = self.goal, self.profile
         throws = np.array([point.throw_number for point in profile.points])
-        changed = [float(point.position) for point, now, before in zip(profile.points, profile.conveying, self.start_profile.conveying)
-                   if now.regime != before.regime]
+        changed = [
+            float(point.position)
+            for point, now, before in zip(profile.points, profile.conveying, self.start_profile.conveying)
+            if now.regime != before.regime
+        ]
         return {
             "target_velocity": goal.velocity,
             "throw_window": list(goal.throw_window),
@@ -332,8 +335,7 @@ class DesignProblem:
         self.limits = {variable_name(k): tuple(map(float, v)) for k, v in (limits or {}).items()}
         for name, (low, high) in self.limits.items():
             if name not in names:
-                raise InvalidParameterError(f"--bound {name}", f"{low:g}:{high:g}", "a variable that varies (--vary): "
-                                            + ", ".join(names))
+                raise InvalidParameterError(f"--bound {name}", f"{low:g}:{high:g}", "a variable that varies (--vary): " + ", ".join(names))
             if not low < high:
                 raise InvalidParameterError(f"--bound {name}", f"{low:g}:{high:g}", "LO:HI with LO < HI")
         self.inclination_range = tuple(inclination_range)
@@ -346,8 +348,15 @@ class DesignProblem:
         self.layout_varies = any(re.search(r"\.(bore|base_x|platform_x|pivot_height)$", n) for n in self.machine_variables)
         self.supply_varies = any(re.search(r"(supply_pressure|\.bore|\.force_amplitude)$", n) for n in self.machine_variables)
         # legs whose spring follows k and whose bore varies: k must stay within their reach
-        self.following_legs = tuple(leg.name for leg in machine.legs if leg.stiffness is None and leg.charge_pressure is None
-                                    and f"legs.{leg.name}.bore" in self.machine_variables) if "stiffness" in self.variables else ()
+        self.following_legs = (
+            tuple(
+                leg.name
+                for leg in machine.legs
+                if leg.stiffness is None and leg.charge_pressure is None and f"legs.{leg.name}.bore" in self.machine_variables
+            )
+            if "stiffness" in self.variables
+            else ()
+        )
         # CasADi holds its callbacks by reference: they live as long as the problem
         self.spring_ranges = SpringRanges(self.space, self.following_legs) if self.following_legs else None
         self.layout_constraints = LegLayoutConstraints(self.space) if self.layout_varies else None
@@ -405,8 +414,12 @@ class DesignProblem:
         for leg in self.machine.legs:
             if leg.name in self.following_legs:  # its reach at its bore is a constraint; here, over all its bores
                 small, large = self.limits.get(f"legs.{leg.name}.bore", default_machine_bounds(self.machine, f"legs.{leg.name}.bore"))
-                supports.append((GasSpring.of_leg(self.machine, replace(leg, bore=small), charge_pressure=lowest).stiffness_range()[0],
-                                 GasSpring.of_leg(self.machine, replace(leg, bore=large), charge_pressure=lowest).stiffness_range()[1]))
+                supports.append(
+                    (
+                        GasSpring.of_leg(self.machine, replace(leg, bore=small), charge_pressure=lowest).stiffness_range()[0],
+                        GasSpring.of_leg(self.machine, replace(leg, bore=large), charge_pressure=lowest).stiffness_range()[1],
+                    )
+                )
             else:
                 supports.append(GasSpring.of_leg(self.machine, leg).stiffness_range())
         if self.supply_varies:
@@ -445,8 +458,9 @@ class DesignProblem:
             stroke_limits=False,
         )
 
-    def solve_target(self, target: Target, progress: Optional[ProgressCallback] = None, *, starts: int = TARGET_STARTS,
-                     objective: str = "fit") -> DesignResult:
+    def solve_target(
+        self, target: Target, progress: Optional[ProgressCallback] = None, *, starts: int = TARGET_STARTS, objective: str = "fit"
+    ) -> DesignResult:
         """Least squares between the ellipse and ``target``, within every physical limit.
 
         The problem is multimodal in the phase offset (the ellipse's
@@ -463,7 +477,9 @@ class DesignProblem:
             raise InvalidParameterError("starts", starts, "an integer >= 1")
         if objective not in TARGET_OBJECTIVES:
             raise InvalidParameterError("objective", objective, "one of " + ", ".join(TARGET_OBJECTIVES))
-        bores = [f"legs.{leg.name}.bore" for leg in self.machine.legs if leg.is_actuator and f"legs.{leg.name}.bore" in self.machine_variables]
+        bores = [
+            f"legs.{leg.name}.bore" for leg in self.machine.legs if leg.is_actuator and f"legs.{leg.name}.bore" in self.machine_variables
+        ]
         if objective == "bore" and not bores:
             raise InvalidParameterError("objective", objective, "an actuator's bore among the variables (--vary legs.<name>.bore)")
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
@@ -476,8 +492,18 @@ class DesignProblem:
         results = []
         for start in self.screen(lambda response, design: target.squared_error(response.ellipse), bounds, count=starts):
             reference = self.orbit.solve(start)
-            results.append(self._solve("target", lambda y, s: casadi.sumsqr(residuals(y)), lambda value: value, bounds, reference,
-                                       progress, since, stroke_limits=True))
+            results.append(
+                self._solve(
+                    "target",
+                    lambda y, s: casadi.sumsqr(residuals(y)),
+                    lambda value: value,
+                    bounds,
+                    reference,
+                    progress,
+                    since,
+                    stroke_limits=True,
+                )
+            )
         converged = [r for r in results if r.success] or results
         result = min(converged, key=lambda r: r.objective)
         values = self._residual_values(residuals, result.steady_state.state)
@@ -485,6 +511,7 @@ class DesignProblem:
         applied = "fit"
         if reachable and objective != "fit":
             if objective == "bore":
+
                 def cost(y, s):
                     return sum((self._value(key, s) / machine_value(self.machine, key)) ** 2 for key in bores)
             else:
@@ -492,10 +519,21 @@ class DesignProblem:
 
                 def cost(y, s):
                     return self.air_consumption(y, s) / nominal_air
+
             count = len(values)
             held = (lambda y, s: residuals(y), np.zeros(count), np.zeros(count))
-            minimised = self._solve("target", cost, lambda value: value, bounds, result.steady_state, progress, since, stroke_limits=True,
-                                    extra_constraints=[held], start_values=[result.design[name] for name in self.machine_variables])
+            minimised = self._solve(
+                "target",
+                cost,
+                lambda value: value,
+                bounds,
+                result.steady_state,
+                progress,
+                since,
+                stroke_limits=True,
+                extra_constraints=[held],
+                start_values=[result.design[name] for name in self.machine_variables],
+            )
             check = self._residual_values(residuals, minimised.steady_state.state)
             if minimised.success and np.max(np.abs(check)) < REACHED:
                 result, values, applied = minimised, check, objective
@@ -503,9 +541,18 @@ class DesignProblem:
         limiting = () if reachable else self.limiting(result)
         verdict = "reached" if reachable else "unreachable" if limiting else "not reached"
         return replace(
-            result, target=target, reachable=reachable, residuals=dict(zip(names, map(float, values))),
-            errors=target.errors(result.ellipse), verdict=verdict, limiting=limiting, proven=reachable, starts=len(results),
-            evaluations=self.orbit.dynamics.evaluations - since[1], wall_s=clock.perf_counter() - since[0], objective_name=applied,
+            result,
+            target=target,
+            reachable=reachable,
+            residuals=dict(zip(names, map(float, values))),
+            errors=target.errors(result.ellipse),
+            verdict=verdict,
+            limiting=limiting,
+            proven=reachable,
+            starts=len(results),
+            evaluations=self.orbit.dynamics.evaluations - since[1],
+            wall_s=clock.perf_counter() - since[0],
+            objective_name=applied,
             air_consumption=self._air_at(result),
         )
 
@@ -517,7 +564,9 @@ class DesignProblem:
         scaled = np.array([result.design[name] for name in self.all_variables]) / scales
         return float(casadi.Function("air_consumption", [y, s], [self.air_consumption(y, s)])(result.steady_state.state, scaled))
 
-    def solve_convey(self, goal: ConveyingGoal, progress: Optional[ProgressCallback] = None, *, starts: int = CONVEY_STARTS) -> DesignResult:
+    def solve_convey(
+        self, goal: ConveyingGoal, progress: Optional[ProgressCallback] = None, *, starts: int = CONVEY_STARTS
+    ) -> DesignResult:
         """A conveying velocity along the whole deck (:class:`ConveyingGoal`), within every physical
         limit and the throw window.
 
@@ -544,8 +593,11 @@ class DesignProblem:
             harmonics, _ = deck(y, self.parameters(s))
             return goal.squared_error(velocities(harmonics), positions)
 
-        throw_window = (lambda y, s: deck(y, self.parameters(s))[1], np.full(goal.points, goal.throw_window[0]),
-                        np.full(goal.points, goal.throw_window[1]))
+        throw_window = (
+            lambda y, s: deck(y, self.parameters(s))[1],
+            np.full(goal.points, goal.throw_window[0]),
+            np.full(goal.points, goal.throw_window[1]),
+        )
 
         def score(response, design):
             period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, design[4])
@@ -556,8 +608,17 @@ class DesignProblem:
         results = []
         for start in self.screen(score, bounds, count=starts):
             reference = self.orbit.solve(start)
-            found = self._solve("convey", objective, lambda value: value, bounds, reference, progress, since, stroke_limits=True,
-                                extra_constraints=[throw_window])
+            found = self._solve(
+                "convey",
+                objective,
+                lambda value: value,
+                bounds,
+                reference,
+                progress,
+                since,
+                stroke_limits=True,
+                extra_constraints=[throw_window],
+            )
             results.append((found, reference))
         converged = [r for r in results if r[0].success] or results
         result, reference = min(converged, key=lambda r: r[0].objective)
@@ -570,12 +631,22 @@ class DesignProblem:
         if throws.min() < low + 1e-6:
             limiting += (f"the throw window's lower edge Γ = {low:g} (--throw-window), at s = {profile.positions[throws.argmin()]:+.3f} m",)
         if throws.max() > high - 1e-6:
-            limiting += (f"the throw window's upper edge Γ = {high:g} (--throw-window), at s = {profile.positions[throws.argmax()]:+.3f} m",)
+            limiting += (
+                f"the throw window's upper edge Γ = {high:g} (--throw-window), at s = {profile.positions[throws.argmax()]:+.3f} m",
+            )
         return replace(
-            result, goal=goal, profile=profile, start_profile=start_profile, start_parameters=reference.parameters, verdict=verdict,
+            result,
+            goal=goal,
+            profile=profile,
+            start_profile=start_profile,
+            start_parameters=reference.parameters,
+            verdict=verdict,
             limiting=limiting,
-            proven=verdict == "uniform", starts=len(results), averaged_points=sum(c.cycle is None for c in profile.conveying),
-            evaluations=self.orbit.dynamics.evaluations - since[1], wall_s=clock.perf_counter() - since[0],
+            proven=verdict == "uniform",
+            starts=len(results),
+            averaged_points=sum(c.cycle is None for c in profile.conveying),
+            evaluations=self.orbit.dynamics.evaluations - since[1],
+            wall_s=clock.perf_counter() - since[0],
         )
 
     @staticmethod
@@ -601,8 +672,10 @@ class DesignProblem:
                 if leg.is_actuator:
                     force = leg.force_amplitude if leg.force_amplitude is not None else designed.drive.force_amplitude
                     if 2.0 * force > max_force(designed, leg) * (1.0 - 1e-4):
-                        found.append(f"{leg.name}'s supply: 2 F0 = {2 * force:.1f} N = p_supply A at "
-                                     f"{designed.pneumatics.supply_pressure / 1e5:.3g} bar gauge on Ø{leg.bore * 1e3:.1f} mm")
+                        found.append(
+                            f"{leg.name}'s supply: 2 F0 = {2 * force:.1f} N = p_supply A at "
+                            f"{designed.pneumatics.supply_pressure / 1e5:.3g} bar gauge on Ø{leg.bore * 1e3:.1f} mm"
+                        )
         if self.following_legs:
             stiffness = result.design["stiffness"]
             for name, (low, high) in zip(self.following_legs, spring_ranges(designed, self.following_legs).reshape(-1, 2)):
@@ -614,11 +687,15 @@ class DesignProblem:
             for leg, angle, length in zip(designed.legs, inclinations, spare):
                 for edge in self.inclination_range:
                     if abs(angle - edge) < 1e-6:
-                        found.append(f"{leg.name}'s inclination at {math.degrees(edge):.1f} deg (the stated range "
-                                     f"{math.degrees(self.inclination_range[0]):g} to {math.degrees(self.inclination_range[1]):g} deg)")
+                        found.append(
+                            f"{leg.name}'s inclination at {math.degrees(edge):.1f} deg (the stated range "
+                            f"{math.degrees(self.inclination_range[0]):g} to {math.degrees(self.inclination_range[1]):g} deg)"
+                        )
                 if length < 1e-6:
-                    found.append(f"{leg.name} at its cylinder's closed length ({closed_length(designed, leg.bore) * 1e3:.0f} mm, "
-                                 "the stated dead length 0.09 m + 2 × bore plus the stroke)")
+                    found.append(
+                        f"{leg.name} at its cylinder's closed length ({closed_length(designed, leg.bore) * 1e3:.0f} mm, "
+                        "the stated dead length 0.09 m + 2 × bore plus the stroke)"
+                    )
             condition = float(InverseKinematics(designed).condition(result.steady_state.samples).max())
             if condition > self.max_condition * (1.0 - 1e-6):
                 found.append(f"the leg-rate Jacobian's condition number at its bound {self.max_condition:g}")
@@ -634,8 +711,10 @@ class DesignProblem:
         relation = "≥" if side == "lower" else "≤"
         if name == "force_amplitude" and side == "upper":
             bores = sorted({leg.bore for leg in self.machine.legs if leg.is_actuator})
-            return (f"force_amplitude ≤ {value:.1f} N (the {self.machine.pneumatics.supply_pressure / 1e5:g} bar gauge supply "
-                    f"on Ø{'/'.join(f'{b * 1e3:g}' for b in bores)} mm actuators: 2 F0 ≤ p_supply A)")
+            return (
+                f"force_amplitude ≤ {value:.1f} N (the {self.machine.pneumatics.supply_pressure / 1e5:g} bar gauge supply "
+                f"on Ø{'/'.join(f'{b * 1e3:g}' for b in bores)} mm actuators: 2 F0 ≤ p_supply A)"
+            )
         if name == "stiffness":
             return f"stiffness {relation} {value / 1e3:.1f} N/mm (the supports' charge-pressure range, pneumatics.max_pressure)"
         return f"{name} {relation} {value:.6g}"
@@ -736,8 +815,20 @@ class DesignProblem:
             total = total + area * 2.0 * amplitude
         return p[4] / (2.0 * math.pi) * total * (supply + atmosphere) / atmosphere * 60000.0
 
-    def _solve(self, problem, objective, objective_value, bounds, reference, progress, since, *, stroke_limits: bool,
-               extra_constraints: Sequence = (), start_values: Optional[np.ndarray] = None) -> DesignResult:
+    def _solve(
+        self,
+        problem,
+        objective,
+        objective_value,
+        bounds,
+        reference,
+        progress,
+        since,
+        *,
+        stroke_limits: bool,
+        extra_constraints: Sequence = (),
+        start_values: Optional[np.ndarray] = None,
+    ) -> DesignResult:
         """IPOPT from ``reference`` (and the machine values ``start_values``, default nominal); wall
         time and evaluations count from ``since`` = (clock, evaluations). ``extra_constraints`` adds
         (g(y, s), lower, upper) triples to the collocation (and the strokes, the supply and the leg
@@ -788,12 +879,19 @@ class DesignProblem:
         options = dict(self.solver_options)
         if progress is not None:
             options["iteration_callback"] = _ProgressCallback(self, n, len(names), casadi.vertcat(*constraints).numel(), progress, scales)
-        solver = casadi.nlpsol(f"design_{problem}", "ipopt", {"x": casadi.vertcat(y, s), "f": objective(y, s), "g": casadi.vertcat(*constraints)}, options)
+        solver = casadi.nlpsol(
+            f"design_{problem}", "ipopt", {"x": casadi.vertcat(y, s), "f": objective(y, s), "g": casadi.vertcat(*constraints)}, options
+        )
         values = self.space.nominal if start_values is None else np.asarray(start_values, dtype=float)
         x0 = np.r_[reference.state, np.r_[reference.parameters[self.indices], values] / scales]
         with interruptible():  # an interrupt that IPOPT's callback caught is raised here, never reported as a result
-            result = solver(x0=x0, lbx=np.r_[np.full(n, -np.inf), s_bounds[:, 0]], ubx=np.r_[np.full(n, np.inf), s_bounds[:, 1]],
-                            lbg=np.concatenate(lower), ubg=np.concatenate(upper))
+            result = solver(
+                x0=x0,
+                lbx=np.r_[np.full(n, -np.inf), s_bounds[:, 0]],
+                ubx=np.r_[np.full(n, np.inf), s_bounds[:, 1]],
+                lbg=np.concatenate(lower),
+                ubg=np.concatenate(upper),
+            )
         stats = solver.stats()
         x = np.array(result["x"]).ravel()
         scaled = x[n:]
@@ -801,7 +899,11 @@ class DesignProblem:
         parameters = self.nominal.copy()
         parameters[self.indices] = scales[: len(self.variables)] * scaled[: len(self.variables)]
         found_values = scales[len(self.variables) :] * scaled[len(self.variables) :]
-        orbit = self.orbit if not self.machine_variables else PeriodicOrbit(self.space.machine_at(found_values), harmonics=(self.samples - 1) // 2)
+        orbit = (
+            self.orbit
+            if not self.machine_variables
+            else PeriodicOrbit(self.space.machine_at(found_values), harmonics=(self.samples - 1) // 2)
+        )
         steady = orbit.solve(parameters, guess=x[:n])
         multipliers = np.array(result["lam_x"]).ravel()[n:]
         active = {}
@@ -836,8 +938,9 @@ class _ProgressCallback(casadi.Callback):
     """Reports each IPOPT iteration, with the figures objective, collocation (its largest
     residual) and design (name → value)."""
 
-    def __init__(self, problem: DesignProblem, n_samples: int, n_design: int, n_constraints: int, report: ProgressCallback,
-                 scales: np.ndarray):
+    def __init__(
+        self, problem: DesignProblem, n_samples: int, n_design: int, n_constraints: int, report: ProgressCallback, scales: np.ndarray
+    ):
         casadi.Callback.__init__(self)
         self.problem, self.n, self.m, self.n_g, self.report = problem, n_samples, n_design, n_constraints, report
         self.scales = scales
@@ -866,7 +969,8 @@ class _ProgressCallback(casadi.Callback):
         x = np.array(values["x"]).ravel()
         design = {name: float(self.scales[i] * x[self.n + i]) for i, name in enumerate(self.problem.all_variables)}
         violation = float(np.max(np.abs(np.array(values["g"]).ravel()[: self.n])))
-        self.report(Progress(self.iteration, None, "IPOPT iteration", {"objective": float(values["f"]), "collocation": violation,
-                                                                         "design": design}))
+        self.report(
+            Progress(self.iteration, None, "IPOPT iteration", {"objective": float(values["f"]), "collocation": violation, "design": design})
+        )
         self.iteration += 1
         return [0]

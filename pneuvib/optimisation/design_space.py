@@ -32,11 +32,25 @@ from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 
 # p's entries by their machine-file keys (ω enters p as 2π × drive.frequency).
-DRIVE_KEYS = {"drive.force_amplitude": "force_amplitude", "drive.phase_offset": "phase_offset", "supports.stiffness": "stiffness",
-              "supports.damping": "damping", "drive.frequency": "angular_frequency"}
-MACHINE_VARIABLES = ("legs.<name>.bore", "legs.<name>.base_x", "legs.<name>.platform_x", "geometry.pivot_height",
-                     "pneumatics.supply_pressure", "legs.<name>.stiffness", "legs.<name>.charge_pressure", "legs.<name>.rod_pressure",
-                     "legs.<name>.force_amplitude", "legs.<name>.phase")
+DRIVE_KEYS = {
+    "drive.force_amplitude": "force_amplitude",
+    "drive.phase_offset": "phase_offset",
+    "supports.stiffness": "stiffness",
+    "supports.damping": "damping",
+    "drive.frequency": "angular_frequency",
+}
+MACHINE_VARIABLES = (
+    "legs.<name>.bore",
+    "legs.<name>.base_x",
+    "legs.<name>.platform_x",
+    "geometry.pivot_height",
+    "pneumatics.supply_pressure",
+    "legs.<name>.stiffness",
+    "legs.<name>.charge_pressure",
+    "legs.<name>.rod_pressure",
+    "legs.<name>.force_amplitude",
+    "legs.<name>.phase",
+)
 GEOMETRY_STEP = 1e-6  # relative step of the central differences in the machine values
 MIRROR_TOLERANCE = 1e-9  # [m] pivots this close to another leg's mirror image are its mirror
 PLAUSIBLE_BORES = (0.016, 0.125)  # [m] ISO 6432 / 15552 cylinder bores, Ø16 to Ø125
@@ -86,13 +100,15 @@ class DesignSpace:
 
     def __init__(self, machine: Machine, names: Sequence[str], *, mirror: bool = False):
         self.machine = machine
-        self.variables = tuple(DesignVariable(name, machine_value(machine, name), mirror_key(machine, name) if mirror else None)
-                               for name in names)
+        self.variables = tuple(
+            DesignVariable(name, machine_value(machine, name), mirror_key(machine, name) if mirror else None) for name in names
+        )
         mirrored = [v.mirror for v in self.variables if v.mirror is not None]
         for variable in self.variables:
             if variable.name in mirrored:
-                raise InvalidParameterError("--vary", variable.name, "not both legs of a mirrored pair with --mirror (the "
-                                            "mirror follows the other)")
+                raise InvalidParameterError(
+                    "--vary", variable.name, "not both legs of a mirrored pair with --mirror (the mirror follows the other)"
+                )
         self._machines: dict = {}
         self.bounds: dict = {}
 
@@ -160,15 +176,21 @@ class DesignSpace:
         for variable in self.variables:
             low, high = bounds[variable.name]
             if not low <= variable.nominal <= high:
-                raise InvalidParameterError(f"--bound {variable.name}", f"{low:g}:{high:g}", f"bounds that contain the machine's "
-                                            f"value {variable.nominal:g}, the design the optimiser starts from")
+                raise InvalidParameterError(
+                    f"--bound {variable.name}",
+                    f"{low:g}:{high:g}",
+                    f"bounds that contain the machine's value {variable.nominal:g}, the design the optimiser starts from",
+                )
             match = _LEG_KEY.match(variable.name)
             if match and match.group(2) in plates:
                 half = plates[match.group(2)]
                 if low < -half or high > half:
                     plate = "base" if match.group(2) == "base_x" else "platform"
-                    raise InvalidParameterError(f"--bound {variable.name}", f"{low:g}:{high:g}",
-                                                f"pivots on the {plate} plate, within ±{half:g} m ({plate}.length / 2)")
+                    raise InvalidParameterError(
+                        f"--bound {variable.name}",
+                        f"{low:g}:{high:g}",
+                        f"pivots on the {plate} plate, within ±{half:g} m ({plate}.length / 2)",
+                    )
         height = self._range(bounds, "geometry.pivot_height", machine.geometry.pivot_height)
         shortest = machine.stroke_limits.shortest
         for leg in machine.legs:
@@ -179,9 +201,11 @@ class DesignSpace:
             across = 0.0 if dx[0] <= 0.0 <= dx[1] else min(abs(dx[0]), abs(dx[1]))
             length = math.hypot(across, max(height[0], 0.0))
             if length + shortest <= 0.0:
-                raise InvalidParameterError(f"--bound (legs.{leg.name})", f"a reference length down to {length:g} m",
-                                            f"bounds that keep the leg longer than zero at its shortest stroke "
-                                            f"({shortest:g} m, stroke_limits.shortest)")
+                raise InvalidParameterError(
+                    f"--bound (legs.{leg.name})",
+                    f"a reference length down to {length:g} m",
+                    f"bounds that keep the leg longer than zero at its shortest stroke ({shortest:g} m, stroke_limits.shortest)",
+                )
         self.bounds = {v.name: tuple(bounds[v.name]) for v in self.variables}
 
     def _range(self, bounds: dict, key: str, value: float) -> tuple[float, float]:
@@ -227,8 +251,9 @@ def machine_value(machine: Machine, key: str) -> float:
         return machine.drive.force_amplitude
     if field == "phase":
         return machine.drive.phase_offset if leg.actuator == "lag" else 0.0
-    raise InvalidParameterError("--vary", key, f"a value set in the machine file (legs.{name}.{field} has none to start from; "
-                                "set it with --set)")
+    raise InvalidParameterError(
+        "--vary", key, f"a value set in the machine file (legs.{name}.{field} has none to start from; set it with --set)"
+    )
 
 
 def mirror_key(machine: Machine, key: str) -> Optional[str]:
@@ -243,8 +268,12 @@ def mirror_key(machine: Machine, key: str) -> Optional[str]:
     legs = {leg.name: leg for leg in machine.legs}
     leg = legs[match.group(1)]
     for other in machine.legs:
-        if (other.name != leg.name and abs(other.base_x + leg.base_x) < MIRROR_TOLERANCE
-                and abs(other.platform_x + leg.platform_x) < MIRROR_TOLERANCE and abs(other.depth_y - leg.depth_y) < MIRROR_TOLERANCE):
+        if (
+            other.name != leg.name
+            and abs(other.base_x + leg.base_x) < MIRROR_TOLERANCE
+            and abs(other.platform_x + leg.platform_x) < MIRROR_TOLERANCE
+            and abs(other.depth_y - leg.depth_y) < MIRROR_TOLERANCE
+        ):
             return f"legs.{other.name}.{match.group(2)}"
     raise InvalidParameterError("--mirror", key, "a leg with a mirror image about x = 0 (same depth_y, opposite base_x and platform_x)")
 

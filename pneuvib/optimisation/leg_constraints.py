@@ -98,7 +98,9 @@ class ConditionNumbers(JacobianCallback):
             up, down = poses.copy(), poses.copy()
             up[:, k] += POSE_STEP
             down[:, k] -= POSE_STEP
-            d_y[np.arange(self.samples), 3 * np.arange(self.samples) + k] = (self._numbers(up, g) - self._numbers(down, g)) / (2 * POSE_STEP)
+            d_y[np.arange(self.samples), 3 * np.arange(self.samples) + k] = (self._numbers(up, g) - self._numbers(down, g)) / (
+                2 * POSE_STEP
+            )
         d_g = self.space.derivative(lambda values: self._numbers(poses, values), g)
         return value, [d_y, d_g]
 

@@ -76,12 +76,20 @@ class SpatialDesignResult:
     def as_dict(self) -> dict:
         """The JSON of ``optimize --json`` on a spatial machine (SI units, radians)."""
         return {
-            "problem": "paper", "objective_name": self.objective_name, "objective": self.objective, "nominal_objective": self.nominal_objective,
+            "problem": "paper",
+            "objective_name": self.objective_name,
+            "objective": self.objective,
+            "nominal_objective": self.nominal_objective,
             "design": dict(zip(NAMES, map(float, self.parameters))),
-            "variables": list(self.variables), "bounds": {name: [float(lo), float(hi)] for name, lo, hi in zip(self.variables, self.lower, self.upper)},
-            "active_bounds": list(self.active), "strokes_active": self.strokes_active,
+            "variables": list(self.variables),
+            "bounds": {name: [float(lo), float(hi)] for name, lo, hi in zip(self.variables, self.lower, self.upper)},
+            "active_bounds": list(self.active),
+            "strokes_active": self.strokes_active,
             "steady_state": None if self.steady_state is None else self.steady_state.as_dict(),
-            "status": self.status, "success": self.success, "iterations": self.iterations, "wall_s": self.wall_s,
+            "status": self.status,
+            "success": self.success,
+            "iterations": self.iterations,
+            "wall_s": self.wall_s,
         }
 
 
@@ -99,8 +107,14 @@ class SpatialDesignProblem:
             dynamics do not take.
     """
 
-    def __init__(self, machine: SpatialMachine, *, variables: Sequence[str] = DEFAULT_VARIABLES, bounds: float = 0.3,
-                 solver_options: Optional[dict] = None):
+    def __init__(
+        self,
+        machine: SpatialMachine,
+        *,
+        variables: Sequence[str] = DEFAULT_VARIABLES,
+        bounds: float = 0.3,
+        solver_options: Optional[dict] = None,
+    ):
         from pneuvib.linear.spatial_linear_model import SpatialLinearModel
         from pneuvib.steady_state.reduced_periodic_orbit import ReducedPeriodicOrbit
 
@@ -124,8 +138,9 @@ class SpatialDesignProblem:
         for k, index in enumerate(self.indices):
             design[index] = self.nominal[index] * scaled[k]
         p = casadi.MX.sym("p", 5)
-        self.residual = casadi.Function("spatial_collocation", [poses, p], [self.collocation.symbolic_residual(poses, p)], ["Y", "p"],
-                                        ["residual"])
+        self.residual = casadi.Function(
+            "spatial_collocation", [poses, p], [self.collocation.symbolic_residual(poses, p)], ["Y", "p"], ["residual"]
+        )
         self.strokes = casadi.Function("spatial_strokes", [poses], [self._strokes(poses)], ["Y"], ["strokes"])
         self.amplitudes = casadi.Function("cm_amplitudes", [poses], [self._objectives(poses)], ["Y"], ["xa_ya_za_a"])
         self._poses, self._unknowns, self._design = poses, casadi.vertcat(poses, scaled), design
@@ -170,8 +185,11 @@ class SpatialDesignProblem:
         poses = self._poses
         limits = self.machine.stroke_limits
         count = self.collocation.samples * len(self.machine.legs)
-        problem = {"x": self._unknowns, "f": -self.amplitudes(poses)[which] / nominal_value,
-                   "g": casadi.vertcat(self.residual(poses, self._design), self.strokes(poses))}
+        problem = {
+            "x": self._unknowns,
+            "f": -self.amplitudes(poses)[which] / nominal_value,
+            "g": casadi.vertcat(self.residual(poses, self._design), self.strokes(poses)),
+        }
         solver = casadi.nlpsol("spatial_design", "ipopt", problem, self.solver_options)
         size = orbit.poses.size
         lower_x = np.r_[np.full(size, -np.inf), np.full(len(self.indices), 1.0 - self.bounds)]
@@ -188,15 +206,31 @@ class SpatialDesignProblem:
         parameters[self.indices] = self.nominal[self.indices] * scaled
         nominal_values = self.nominal[self.indices]
         lower, upper = np.sort([nominal_values * (1 - self.bounds), nominal_values * (1 + self.bounds)], axis=0)
-        active = tuple([f"{name}={side}" for name, value in zip(self.variables, scaled)
-                        for side, bound in (("lower", 1 - self.bounds), ("upper", 1 + self.bounds)) if abs(value - bound) < 1e-6])
+        active = tuple(
+            [
+                f"{name}={side}"
+                for name, value in zip(self.variables, scaled)
+                for side, bound in (("lower", 1 - self.bounds), ("upper", 1 + self.bounds))
+                if abs(value - bound) < 1e-6
+            ]
+        )
         strokes = np.asarray(self.strokes(unknowns[:size])).ravel()
         strokes_active = bool(np.any(strokes > limits.longest - 1e-7) or np.any(strokes < limits.shortest + 1e-7))
         success = bool(stats["success"])
         steady = periodic_spatial_steady_state(with_design(self.machine, DesignParameters.from_vector(parameters))) if success else None
         return SpatialDesignResult(
-            objective_name=objective, objective=float(self.amplitudes(unknowns[:size])[which]), nominal_objective=nominal_value,
-            parameters=parameters, variables=self.variables, lower=lower, upper=upper, active=active, strokes_active=strokes_active,
-            steady_state=steady, status=str(stats["return_status"]), success=success, iterations=int(stats.get("iter_count", 0)),
+            objective_name=objective,
+            objective=float(self.amplitudes(unknowns[:size])[which]),
+            nominal_objective=nominal_value,
+            parameters=parameters,
+            variables=self.variables,
+            lower=lower,
+            upper=upper,
+            active=active,
+            strokes_active=strokes_active,
+            steady_state=steady,
+            status=str(stats["return_status"]),
+            success=success,
+            iterations=int(stats.get("iter_count", 0)),
             wall_s=clock.perf_counter() - start,
         )

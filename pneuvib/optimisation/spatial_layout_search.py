@@ -92,9 +92,18 @@ class LayoutCandidate:
         return float(sum(self.misses.values()))
 
 
-def search_layouts(machine: SpatialMachine, *, samples: int = 4000, verify: int = 8, refine: int = 3, seed: int = 0,
-                   aims: LayoutAims = LayoutAims(), inclination: tuple[float, float] = (20.0, 60.0), margin: float = 0.025,
-                   evaluations: int = 20000) -> list[LayoutCandidate]:
+def search_layouts(
+    machine: SpatialMachine,
+    *,
+    samples: int = 4000,
+    verify: int = 8,
+    refine: int = 3,
+    seed: int = 0,
+    aims: LayoutAims = LayoutAims(),
+    inclination: tuple[float, float] = (20.0, 60.0),
+    margin: float = 0.025,
+    evaluations: int = 20000,
+) -> list[LayoutCandidate]:
     """Layouts for ``machine``'s legs (its other values kept), best first (see the module's notes).
 
     Args:
@@ -127,8 +136,10 @@ def search_layouts(machine: SpatialMachine, *, samples: int = 4000, verify: int 
     base, pivot = _draw(machine, samples, rng, inclination, margin)
     screened = _screen(machine, base, pivot, aims)
     order = sorted(range(samples), key=lambda i: (screened[i]["shortfall"], screened[i]["condition"]))[: min(verify, samples)]
-    layouts = [_refined(machine, base[i], pivot[i], aims, inclination, margin, evaluations) if rank < refine else (base[i], pivot[i])
-               for rank, i in enumerate(order)]
+    layouts = [
+        _refined(machine, base[i], pivot[i], aims, inclination, margin, evaluations) if rank < refine else (base[i], pivot[i])
+        for rank, i in enumerate(order)
+    ]
     candidates = []
     for layout_base, layout_pivot in layouts:
         layout = _with_pivots(machine, layout_base, layout_pivot)
@@ -155,13 +166,20 @@ def check_layout(machine: SpatialMachine, aims: LayoutAims = LayoutAims()) -> La
     base = np.array([leg.base for leg in machine.legs], dtype=float)
     pivot = np.array([leg.platform for leg in machine.legs], dtype=float)
     condition = float(_conditions(machine, base[None], pivot[None], aims.characteristic_length)[0])
-    figures = {"condition": condition, "frequencies": frequencies, "offset": float(np.linalg.norm(offset[:3])),
-               "tilt": float(np.linalg.norm(offset[3:])), "stroke": float(np.max(strokes)), "lateral": _lateral(amplitudes[None], aims)[0]}
+    figures = {
+        "condition": condition,
+        "frequencies": frequencies,
+        "offset": float(np.linalg.norm(offset[:3])),
+        "tilt": float(np.linalg.norm(offset[3:])),
+        "stroke": float(np.max(strokes)),
+        "lateral": _lateral(amplitudes[None], aims)[0],
+    }
     return LayoutCandidate(machine=machine, misses=_misses(machine, figures, aims), checked=True, **figures)
 
 
-def _refined(machine: SpatialMachine, base: np.ndarray, pivot: np.ndarray, aims: LayoutAims, inclination, margin: float,
-             evaluations: int = 20000) -> tuple[np.ndarray, np.ndarray]:
+def _refined(
+    machine: SpatialMachine, base: np.ndarray, pivot: np.ndarray, aims: LayoutAims, inclination, margin: float, evaluations: int = 20000
+) -> tuple[np.ndarray, np.ndarray]:
     """One layout refined on the screen (see :func:`search_layouts`): the legs' inclinations outside
     their range count as misses too, relative to the range's width."""
     from scipy.optimize import minimize
@@ -182,11 +200,20 @@ def _refined(machine: SpatialMachine, base: np.ndarray, pivot: np.ndarray, aims:
         value = _screen(machine, layout_base, layout_pivot, aims)[0]["shortfall"] + outside
         return value if np.isfinite(value) else 1e6
 
-    half = [(machine.base.length / 2 - margin), (machine.base.width / 2 - margin),
-            (machine.platform.length / 2 - margin), (machine.platform.width / 2 - margin)]
+    half = [
+        (machine.base.length / 2 - margin),
+        (machine.base.width / 2 - margin),
+        (machine.platform.length / 2 - margin),
+        (machine.platform.width / 2 - margin),
+    ]
     start = np.concatenate([base[:, :2], pivot[:, :2]], axis=1).ravel()
-    result = minimize(shortfall, start, method="Powell", bounds=[(-h, h) for h in half] * len(base),
-                      options={"maxfev": evaluations, "xtol": 1e-5, "ftol": 1e-9})
+    result = minimize(
+        shortfall,
+        start,
+        method="Powell",
+        bounds=[(-h, h) for h in half] * len(base),
+        options={"maxfev": evaluations, "xtol": 1e-5, "ftol": 1e-9},
+    )
     layout_base, layout_pivot = unpack(result.x if result.fun <= shortfall(start) else start)
     return layout_base[0], layout_pivot[0]
 
@@ -238,8 +265,12 @@ def _screen(machine: SpatialMachine, base: np.ndarray, pivot: np.ndarray, aims: 
     mass[3:, 3:] = box_inertia(machine.platform.mass, plate_size(machine.platform))
     drive = machine.drive
     acting = np.array([leg.is_actuator for leg in machine.legs])
-    amplitude = np.array([(drive.force_amplitude if leg.force_amplitude is None else leg.force_amplitude) if leg.is_actuator else 0.0
-                          for leg in machine.legs])
+    amplitude = np.array(
+        [
+            (drive.force_amplitude if leg.force_amplitude is None else leg.force_amplitude) if leg.is_actuator else 0.0
+            for leg in machine.legs
+        ]
+    )
     lag = np.array([(leg.phase if leg.phase is not None else drive.phase_offset if leg.actuator == "lag" else 0.0) for leg in machine.legs])
     weight = np.r_[0.0, 0.0, -machine.platform.mass * GRAVITY, 0.0, 0.0, 0.0]
     static_load = weight + np.einsum("nli,l->ni", jacobian, amplitude * acting)
@@ -255,8 +286,14 @@ def _screen(machine: SpatialMachine, base: np.ndarray, pivot: np.ndarray, aims: 
     lateral = _lateral(amplitudes, aims)
     screened = []
     for i in range(n):
-        figures = {"condition": float(conditions[i]), "frequencies": frequencies[i], "offset": float(np.linalg.norm(offsets[i, :3])),
-                   "tilt": float(np.linalg.norm(offsets[i, 3:])), "stroke": float(np.max(strokes[i])), "lateral": float(lateral[i])}
+        figures = {
+            "condition": float(conditions[i]),
+            "frequencies": frequencies[i],
+            "offset": float(np.linalg.norm(offsets[i, :3])),
+            "tilt": float(np.linalg.norm(offsets[i, 3:])),
+            "stroke": float(np.max(strokes[i])),
+            "lateral": float(lateral[i]),
+        }
         misses = _misses(machine, figures, aims)
         finite = all(np.all(np.isfinite(value)) for value in figures.values())
         screened.append({**figures, "shortfall": sum(misses.values()) if finite else math.inf})
@@ -279,8 +316,10 @@ def _misses(machine: SpatialMachine, figures: dict, aims: LayoutAims) -> dict:
 
 
 def _with_pivots(machine: SpatialMachine, base: np.ndarray, pivot: np.ndarray) -> SpatialMachine:
-    legs = tuple(replace(leg, base=tuple(float(v) for v in b), platform=tuple(float(v) for v in p))
-                 for leg, b, p in zip(machine.legs, np.round(base, 4), np.round(pivot, 4)))
+    legs = tuple(
+        replace(leg, base=tuple(float(v) for v in b), platform=tuple(float(v) for v in p))
+        for leg, b, p in zip(machine.legs, np.round(base, 4), np.round(pivot, 4))
+    )
     return replace(machine, legs=legs)
 
 
@@ -313,9 +352,19 @@ def hexapod_structure() -> dict:
     from pneuvib.machine.machine_file import machine_data
 
     planar = machine_data()
-    data = {"mobility": "spatial", **{key: planar[key] for key in ("platform", "base", "geometry", "leg_masses", "supports")},
-            "drive": {key: planar["drive"][key] for key in ("force_amplitude", "phase_offset", "frequency")}}
-    data["legs"] = [{"name": leg["name"], "base": [0.0, 0.0, 0.0], "platform": [0.05 * (i + 1), 0.0, 0.0], "bore": leg["bore"],
-                     **({"actuator": leg["actuator"]} if "actuator" in leg else {})}
-                    for i, leg in enumerate(sorted(planar["legs"], key=lambda leg: leg["name"]))]
+    data = {
+        "mobility": "spatial",
+        **{key: planar[key] for key in ("platform", "base", "geometry", "leg_masses", "supports")},
+        "drive": {key: planar["drive"][key] for key in ("force_amplitude", "phase_offset", "frequency")},
+    }
+    data["legs"] = [
+        {
+            "name": leg["name"],
+            "base": [0.0, 0.0, 0.0],
+            "platform": [0.05 * (i + 1), 0.0, 0.0],
+            "bore": leg["bore"],
+            **({"actuator": leg["actuator"]} if "actuator" in leg else {}),
+        }
+        for i, leg in enumerate(sorted(planar["legs"], key=lambda leg: leg["name"]))
+    ]
     return data

@@ -49,8 +49,10 @@ def deck_figure(profile):
     bottom.set_ylabel("conveying velocity [mm/s]\n(+: toward +x)")
     bottom.set_xlabel("deck coordinate s [mm] from the deck's centre, positive toward +x")
     bottom.grid(True, lw=0.3)
-    figure.suptitle(f"Deck profile: mean conveying velocity {profile.mean_conveying_velocity * 1e3:.1f} mm/s"
-                    + ("" if profile.residence_time is None else f", residence {profile.residence_time:.1f} s"))
+    figure.suptitle(
+        f"Deck profile: mean conveying velocity {profile.mean_conveying_velocity * 1e3:.1f} mm/s"
+        + ("" if profile.residence_time is None else f", residence {profile.residence_time:.1f} s")
+    )
     return figure
 
 

@@ -37,15 +37,19 @@ def design_figure(nominal, result, *, objective: str = "xa", relative_bounds: fl
         rotation = np.array([[np.cos(tilt), -np.sin(tilt)], [np.sin(tilt), np.cos(tilt)]])
         points = np.column_stack([target.a * np.cos(theta), target.b * np.sin(theta)]) @ rotation.T * 1e3
         free = " (α1 free, drawn at 0°)" if target.alpha is None else f", α1 = {np.degrees(target.alpha):.1f}°"
-        axes.plot(points[:, 0], points[:, 1], "k--", lw=1.2,
-                  label=f"target: a = {target.a * 1e3:.3f} mm, b = {target.b * 1e3:.3f} mm{free}")
+        axes.plot(
+            points[:, 0], points[:, 1], "k--", lw=1.2, label=f"target: a = {target.a * 1e3:.3f} mm, b = {target.b * 1e3:.3f} mm{free}"
+        )
         axes.set_title(f"Target problem: {result.verdict}")
     elif result.goal is not None:
         c = result.conveying_summary()
         low, high = (v * 1e3 for v in c["velocity_range"])
-        axes.set_title(f"Convey problem: {c['verdict']}; target {c['target_velocity'] * 1e3:g} mm/s at every deck point\n"
-                       f"optimum: {low:.2f} to {high:.2f} mm/s along the deck (mean {c['mean_conveying_velocity'] * 1e3:.2f} mm/s), "
-                       f"throw number {c['throw_range'][0]:.2f} to {c['throw_range'][1]:.2f}", fontsize="medium")
+        axes.set_title(
+            f"Convey problem: {c['verdict']}; target {c['target_velocity'] * 1e3:g} mm/s at every deck point\n"
+            f"optimum: {low:.2f} to {high:.2f} mm/s along the deck (mean {c['mean_conveying_velocity'] * 1e3:.2f} mm/s), "
+            f"throw number {c['throw_range'][0]:.2f} to {c['throw_range'][1]:.2f}",
+            fontsize="medium",
+        )
     else:
         axes.set_title(f"Paper problem: maximise {objective} within ±{relative_bounds * 100:g} % of nominal")
     axes.set_aspect("equal", adjustable="datalim")

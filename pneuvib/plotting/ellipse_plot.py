@@ -33,8 +33,7 @@ def steady_state_figure(steady_state: SteadyState):
     axes.set_xlabel("x − x̄ [mm]  (world x)")
     axes.set_ylabel("z − z̄ [mm]  (world z, up)")
     axes.set_title(
-        f"Platform CM: a = {ellipse.a * millimetres:.3f} mm, b = {ellipse.b * millimetres:.3f} mm, "
-        f"α1 = {ellipse.alpha_deg:.1f}°"
+        f"Platform CM: a = {ellipse.a * millimetres:.3f} mm, b = {ellipse.b * millimetres:.3f} mm, α1 = {ellipse.alpha_deg:.1f}°"
     )
     axes.grid(True, lw=0.3)
     axes.legend(loc="best", fontsize="small")

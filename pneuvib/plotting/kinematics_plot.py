@@ -18,7 +18,10 @@ def same_motion_groups(result: KinematicsResult) -> list[list]:
     for leg in result.legs:
         for group in groups:
             first = group[0]
-            if all(np.allclose(getattr(first, f), getattr(leg, f), rtol=0.0, atol=1e-12) for f in ("stroke", "angle", "velocity", "acceleration")):
+            if all(
+                np.allclose(getattr(first, f), getattr(leg, f), rtol=0.0, atol=1e-12)
+                for f in ("stroke", "angle", "velocity", "acceleration")
+            ):
                 group.append(leg)
                 break
         else:

@@ -15,8 +15,9 @@ def _label(key: str, units: Mapping[str, str]) -> str:
     return key if unit == "-" else f"{key} [{unit}]"
 
 
-def sweep_figure(table, x: str, y: str, value: str, *, units: Mapping[str, str], fixed: Mapping[str, float] = (),
-                 unshown: Sequence[str] = ()):
+def sweep_figure(
+    table, x: str, y: str, value: str, *, units: Mapping[str, str], fixed: Mapping[str, float] = (), unshown: Sequence[str] = ()
+):
     """A pcolormesh of ``value`` on the (x, y) grid; a scatter for scattered (Latin hypercube) samples.
 
     Args:

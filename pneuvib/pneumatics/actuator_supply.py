@@ -23,7 +23,10 @@ def max_force(machine: Machine, leg: Leg) -> float:
 def max_force_amplitude(machine: Machine) -> float:
     """The largest design F0 [N] every actuator that follows it (no ``force_amplitude`` of its own)
     can deliver at the stated supply: min F_max / 2 (inf when every actuator has its own)."""
-    return min((max_force(machine, leg) for leg in machine.legs if leg.is_actuator and leg.force_amplitude is None), default=2 * math.inf) / 2.0
+    return (
+        min((max_force(machine, leg) for leg in machine.legs if leg.is_actuator and leg.force_amplitude is None), default=2 * math.inf)
+        / 2.0
+    )
 
 
 def supply_pressure_for(machine: Machine, force_amplitude: float) -> float:

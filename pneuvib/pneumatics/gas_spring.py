@@ -33,11 +33,16 @@ from pneuvib.machine.parameters import Leg, Machine
 def charged_stiffnesses(machine: Machine) -> np.ndarray:
     """Per leg, the stiffness its own ``stiffness`` or ``charge_pressure`` fixes [N/m], NaN where
     the leg follows ``supports.stiffness`` (the design variable k)."""
-    return np.array([
-        leg.stiffness if leg.stiffness is not None
-        else np.nan if leg.charge_pressure is None else GasSpring.of_leg(machine, leg).stiffness
-        for leg in machine.legs
-    ])
+    return np.array(
+        [
+            leg.stiffness
+            if leg.stiffness is not None
+            else np.nan
+            if leg.charge_pressure is None
+            else GasSpring.of_leg(machine, leg).stiffness
+            for leg in machine.legs
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -116,8 +121,9 @@ class GasSpring:
         if not (low <= charge_pressure <= high):
             raise PressureRangeError(self.leg, "charge pressure", charge_pressure, (low, high), "Pa (absolute)")
         if self.rod_charge is not None and not (self.atmospheric_pressure <= self.rod_charge <= self.max_pressure):
-            raise PressureRangeError(self.leg, "rod pressure", self.rod_charge, (self.atmospheric_pressure, self.max_pressure),
-                                     "Pa (absolute)")
+            raise PressureRangeError(
+                self.leg, "rod pressure", self.rod_charge, (self.atmospheric_pressure, self.max_pressure), "Pa (absolute)"
+            )
         return spring
 
     @property
@@ -213,9 +219,7 @@ class GasSpring:
     def stiffness(self) -> float:
         """Small-signal stiffness at the reference pose [N/m]."""
         v10, v20 = self.volumes_at_reference
-        return self.polytropic_index * (
-            self.charge_pressure * self.cap_area**2 / v10 + self.rod_side_pressure * self.rod_area**2 / v20
-        )
+        return self.polytropic_index * (self.charge_pressure * self.cap_area**2 / v10 + self.rod_side_pressure * self.rod_area**2 / v20)
 
     def stiffness_range(self) -> tuple[float, float]:
         """(lowest, highest) small-signal stiffness over the allowed charge pressures [N/m]."""
@@ -242,9 +246,7 @@ class GasSpring:
         """Potential energy stored from the reference pose [J]: −∫₀ˢ F ds."""
         n = self.polytropic_index
         work = 0.0
-        for pressure, start, end in zip(
-            (self.charge_pressure, self.rod_side_pressure), self.volumes_at_reference, self.volumes(stroke)
-        ):
+        for pressure, start, end in zip((self.charge_pressure, self.rod_side_pressure), self.volumes_at_reference, self.volumes(stroke)):
             # ∫ p dV along p V^n = p0 V0^n
             if n == 1.0:
                 work = work + pressure * start * np.log(end / start)

@@ -75,16 +75,22 @@ class ReducedTimeSimulation:
             state, time, parameters, start = casadi.SX.sym("x", 2 * n), casadi.SX.sym("t"), casadi.SX.sym("p", 5), casadi.SX.sym("t0")
             ode = self._rhs(state, start + time, parameters)
             tolerance = self.settings.integration_tolerance
-            options = {"reltol": tolerance, "abstol": tolerance * STATE_SCALE, "linear_multistep_method": "adams",
-                       "nonlinear_solver_iteration": "functional", "max_num_steps": 100_000}
+            options = {
+                "reltol": tolerance,
+                "abstol": tolerance * STATE_SCALE,
+                "linear_multistep_method": "adams",
+                "nonlinear_solver_iteration": "functional",
+                "max_num_steps": 100_000,
+            }
             grid = self.time_step * np.arange(1, steps + 1)
-            self._integrators[steps] = casadi.integrator("reduced_period", "cvodes",
-                                                         {"x": state, "t": time, "p": casadi.vertcat(parameters, start), "ode": ode},
-                                                         0.0, grid, options)
+            self._integrators[steps] = casadi.integrator(
+                "reduced_period", "cvodes", {"x": state, "t": time, "p": casadi.vertcat(parameters, start), "ode": ode}, 0.0, grid, options
+            )
         return self._integrators[steps]
 
-    def run(self, steps: int, t0: float = 0.0, q0: Optional[np.ndarray] = None, v0: Optional[np.ndarray] = None,
-            w0: Optional[np.ndarray] = None) -> Trajectory:
+    def run(
+        self, steps: int, t0: float = 0.0, q0: Optional[np.ndarray] = None, v0: Optional[np.ndarray] = None, w0: Optional[np.ndarray] = None
+    ) -> Trajectory:
         """Integrate over ``steps`` output samples from (t0, q0, v0); the result holds steps + 1 samples.
 
         Args:
@@ -110,17 +116,32 @@ class ReducedTimeSimulation:
             with interruptible():
                 states = self._integrator(steps)(x0=start, p=np.r_[self._design, t0])["xf"].full().T
         except RuntimeError as error:
-            raise NumericalFailureError("the reduced time simulation", f"CVODES failed after t = {t0:.4g} s ({str(error).splitlines()[0]})",
-                                        "check the machine's values, or use the full chain's integrator") from None
+            raise NumericalFailureError(
+                "the reduced time simulation",
+                f"CVODES failed after t = {t0:.4g} s ({str(error).splitlines()[0]})",
+                "check the machine's values, or use the full chain's integrator",
+            ) from None
         states = np.vstack([start, states])
         if not np.all(np.isfinite(states)):
-            raise NumericalFailureError("the reduced time simulation", f"its state diverged (not finite) after t = {t0:.4g} s",
-                                        "check the machine's values")
+            raise NumericalFailureError(
+                "the reduced time simulation", f"its state diverged (not finite) after t = {t0:.4g} s", "check the machine's values"
+            )
         if n == 6 and np.max(np.linalg.norm(states[:, 3:6], axis=1)) > ROTATION_RANGE:
-            raise NumericalFailureError("the reduced time simulation", f"the platform turned beyond {ROTATION_RANGE:g} rad by t = "
-                                        f"{t0 + steps * self.time_step:.4g} s, outside the chart's exact range", "use the full chain's integrator")
+            raise NumericalFailureError(
+                "the reduced time simulation",
+                f"the platform turned beyond {ROTATION_RANGE:g} rad by t = "
+                f"{t0 + steps * self.time_step:.4g} s, outside the chart's exact range",
+                "use the full chain's integrator",
+            )
         q, v = self.reduced.chart.states(states[:, :n], states[:, n:])
         self._last = (q[-1], v[-1], states[-1])
         violation = float(np.max(np.abs(closure_violation(model.chain, self._data, q[-1]))))  # the chart's round-off
-        return Trajectory(time=t0 + self.time_step * np.arange(steps + 1), q=q, v=v, platform_pose=states[:, :n],
-                          max_constraint_violation=violation, projections=0, auxiliary=np.zeros((steps + 1, 0)))
+        return Trajectory(
+            time=t0 + self.time_step * np.arange(steps + 1),
+            q=q,
+            v=v,
+            platform_pose=states[:, :n],
+            max_constraint_violation=violation,
+            projections=0,
+            auxiliary=np.zeros((steps + 1, 0)),
+        )

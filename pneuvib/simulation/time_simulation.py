@@ -133,13 +133,19 @@ class TimeSimulation:
             violation = self._violation(q)
             if not (violation <= self.settings.projection_tolerance):
                 if not np.isfinite(violation):
-                    raise NumericalFailureError("the time simulation", f"its state diverged (not finite) by t = {t0 + (i + 1) * dt:.4g} s",
-                                                "use more --steps-per-period, or check the machine's values")
+                    raise NumericalFailureError(
+                        "the time simulation",
+                        f"its state diverged (not finite) by t = {t0 + (i + 1) * dt:.4g} s",
+                        "use more --steps-per-period, or check the machine's values",
+                    )
                 try:
                     q = assemble(self.chain, q, data=self._data)
                 except AssemblyError as error:
-                    raise NumericalFailureError("the time simulation", f"its drift projection failed at t = {t0 + (i + 1) * dt:.4g} s ({error})",
-                                                "the step is too long for this machine's stiffness and masses: use more --steps-per-period") from None
+                    raise NumericalFailureError(
+                        "the time simulation",
+                        f"its drift projection failed at t = {t0 + (i + 1) * dt:.4g} s ({error})",
+                        "the step is too long for this machine's stiffness and masses: use more --steps-per-period",
+                    ) from None
                 v = project_velocity(self.chain, self._data, q, v)
                 violation = self._violation(q)
                 projections += 1

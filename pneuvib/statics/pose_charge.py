@@ -59,15 +59,21 @@ class PoseCharge:
     def as_dict(self) -> dict:
         """``{"pose": {"x", "z", "tilt"}, "legs": {...}, "adjusted", "residual"[, "mean_pose"]}``, SI units, radians."""
         x, z, tilt = self.pose
-        data = {"pose": {"x": x, "z": z, "tilt": tilt}, "legs": self.legs, "adjusted": list(self.adjusted),
-                "residual": list(self.residual)}
+        data = {"pose": {"x": x, "z": z, "tilt": tilt}, "legs": self.legs, "adjusted": list(self.adjusted), "residual": list(self.residual)}
         if self.mean_pose is not None:
             data["mean_pose"] = dict(zip(("x", "z", "tilt"), self.mean_pose))
         return data
 
 
-def charge_for_pose(machine: Machine, tilt: float, x: Optional[float] = None, z: Optional[float] = None,
-                    rod_pressure: Optional[float] = None, *, iterations: int = 30) -> PoseCharge:
+def charge_for_pose(
+    machine: Machine,
+    tilt: float,
+    x: Optional[float] = None,
+    z: Optional[float] = None,
+    rod_pressure: Optional[float] = None,
+    *,
+    iterations: int = 30,
+) -> PoseCharge:
     """The supports' charges that hold the platform at rest at the tilt (and the x or z given).
 
     The unknowns are the supports' cap charges and the pose coordinates not given; the three
@@ -99,8 +105,11 @@ def charge_for_pose(machine: Machine, tilt: float, x: Optional[float] = None, z:
     for i in supports:
         if machine.legs[i].stiffness is not None:
             leg = machine.legs[i]
-            raise InvalidParameterError(f"legs.{leg.name}.stiffness", leg.stiffness,
-                                        "no value on a support charged for a pose: give its charge_pressure instead, or none")
+            raise InvalidParameterError(
+                f"legs.{leg.name}.stiffness",
+                leg.stiffness,
+                "no value on a support charged for a pose: give its charge_pressure instead, or none",
+            )
     springs = [GasSpring.of_leg(machine, machine.legs[i]) for i in supports]
     low, high = springs[0].atmospheric_pressure, springs[0].max_pressure
     if rod_pressure is not None and not low <= rod_pressure <= high:
@@ -110,14 +119,18 @@ def charge_for_pose(machine: Machine, tilt: float, x: Optional[float] = None, z:
     names = [machine.legs[i].name for i in supports]
 
     def charged(caps) -> Machine:
-        return machine.with_overrides({f"legs.{name}.{key}": float(value) for name, cap, rod in zip(names, caps, rods)
-                                       for key, value in (("charge_pressure", cap), ("rod_pressure", rod))})
+        return machine.with_overrides(
+            {
+                f"legs.{name}.{key}": float(value)
+                for name, cap, rod in zip(names, caps, rods)
+                for key, value in (("charge_pressure", cap), ("rod_pressure", rod))
+            }
+        )
 
     # ÿ and ∂ÿ/∂pose at a pose are affine in each support's cap charge (its force and force–stroke
     # slope are): the machine with every support at the lowest charge and, per support, the one
     # with that support at the highest, give them exactly for any charge, in range or not
-    corners = [ReducedMachineDynamics(charged([high if j == i else low for j in range(len(supports))]))
-               for i in range(-1, len(supports))]
+    corners = [ReducedMachineDynamics(charged([high if j == i else low for j in range(len(supports))])) for i in range(-1, len(supports))]
     present = static_equilibria(ReducedMachineDynamics(machine), p)[0].pose
     free = [axis for axis, given in ((0, x), (1, z)) if given is None]
     pose = np.array([present[0] if x is None else x, present[1] if z is None else z, tilt], dtype=float)
@@ -140,14 +153,23 @@ def charge_for_pose(machine: Machine, tilt: float, x: Optional[float] = None, z:
         jacobian = rows[:, None] * np.hstack([by_charge * BAR, by_pose[:, free] * 1e-3])
         step = np.linalg.lstsq(jacobian, rows * acceleration, rcond=None)[0]
         caps = caps - step[: len(supports)] * BAR
-        pose[free] -= step[len(supports):] * 1e-3
-    limits = [f"{name}'s cap charge would be {cap:.6g} Pa, beyond [{low:.6g}, {high:.6g}] Pa (atmospheric to "
-              "pneumatics.max_pressure)" for name, cap in zip(names, caps) if not low <= cap <= high]
+        pose[free] -= step[len(supports) :] * 1e-3
+    limits = [
+        f"{name}'s cap charge would be {cap:.6g} Pa, beyond [{low:.6g}, {high:.6g}] Pa (atmospheric to pneumatics.max_pressure)"
+        for name, cap in zip(names, caps)
+        if not low <= cap <= high
+    ]
     if limits:  # the charges balance it, but out of the chambers' range
         raise UnreachablePoseError(pose, limits)
     if np.max(np.abs(rows * acceleration)) > BALANCE_TOLERANCE:
-        raise UnreachablePoseError(pose, ["the supports' forces cannot balance the platform at this pose" +
-                                          (" (x and z are both fixed: free one of them)" if not free else "")], acceleration)
+        raise UnreachablePoseError(
+            pose,
+            [
+                "the supports' forces cannot balance the platform at this pose"
+                + (" (x and z are both fixed: free one of them)" if not free else "")
+            ],
+            acceleration,
+        )
     zero = np.zeros((1, len(machine.legs)))
     result = charged(caps)
     dynamics = ReducedMachineDynamics(result)
@@ -159,24 +181,43 @@ def charge_for_pose(machine: Machine, tilt: float, x: Optional[float] = None, z:
     legs = {}
     for i, leg in enumerate(result.legs):
         spring = GasSpring.of_leg(result, leg)
-        legs[leg.name] = {"cap_pressure": float(spring.charge_pressure), "rod_pressure": float(spring.rod_side_pressure),
-                          "force": float(springs_at_pose[i]), "stiffness": float(stiffness[i]), "stroke": float(at.strokes[i])}
-    overrides = {f"legs.{name}.{key}": legs[name][field] for name in names
-                 for key, field in (("charge_pressure", "cap_pressure"), ("rod_pressure", "rod_pressure"))}
+        legs[leg.name] = {
+            "cap_pressure": float(spring.charge_pressure),
+            "rod_pressure": float(spring.rod_side_pressure),
+            "force": float(springs_at_pose[i]),
+            "stiffness": float(stiffness[i]),
+            "stroke": float(at.strokes[i]),
+        }
+    overrides = {
+        f"legs.{name}.{key}": legs[name][field]
+        for name in names
+        for key, field in (("charge_pressure", "cap_pressure"), ("rod_pressure", "rod_pressure"))
+    }
     return PoseCharge(tuple(float(v) for v in pose), legs, tuple(names), overrides, tuple(float(v) for v in at.acceleration))
 
 
 def _check_strokes(machine: Machine, strokes, pose) -> None:
     """Raises UnreachablePoseError when a leg's stroke at the pose is beyond its limits."""
     limits = machine.stroke_limits
-    beyond = [f"{leg.name}'s stroke {s * 1e3:.4g} mm is beyond [{limits.shortest * 1e3:.4g}, {limits.longest * 1e3:.4g}] mm "
-              "(stroke_limits)" for leg, s in zip(machine.legs, strokes) if not limits.shortest < s < limits.longest]
+    beyond = [
+        f"{leg.name}'s stroke {s * 1e3:.4g} mm is beyond [{limits.shortest * 1e3:.4g}, {limits.longest * 1e3:.4g}] mm (stroke_limits)"
+        for leg, s in zip(machine.legs, strokes)
+        if not limits.shortest < s < limits.longest
+    ]
     if beyond:
         raise UnreachablePoseError(pose, beyond)
 
 
-def charge_for_operating_tilt(machine: Machine, tilt: float, x: Optional[float] = None, z: Optional[float] = None,
-                              rod_pressure: Optional[float] = None, *, tolerance: float = 1e-7, iterations: int = 10) -> PoseCharge:
+def charge_for_operating_tilt(
+    machine: Machine,
+    tilt: float,
+    x: Optional[float] = None,
+    z: Optional[float] = None,
+    rod_pressure: Optional[float] = None,
+    *,
+    tolerance: float = 1e-7,
+    iterations: int = 10,
+) -> PoseCharge:
     """:func:`charge_for_pose` for a mean tilt in operation: the platform's mean tilt over the
     periodic steady state (what ``simulate`` reports as ``mean.tilt``) is ``tilt``.
 
@@ -197,5 +238,6 @@ def charge_for_operating_tilt(machine: Machine, tilt: float, x: Optional[float] 
         if abs(mean[2] - tilt) <= tolerance:
             return dataclasses.replace(charge, mean_pose=tuple(float(v) for v in mean))
         aim -= float(mean[2]) - tilt
-    raise UnreachablePoseError(charge.pose, [f"the mean tilt in operation settles no nearer than {abs(mean[2] - tilt):.3g} rad "
-                                             f"after {iterations} corrections"])
+    raise UnreachablePoseError(
+        charge.pose, [f"the mean tilt in operation settles no nearer than {abs(mean[2] - tilt):.3g} rad after {iterations} corrections"]
+    )

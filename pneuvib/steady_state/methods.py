@@ -65,8 +65,15 @@ class SteadyStateEvaluator:
         harmonics: Harmonics of the periodic collocation; None takes its default.
     """
 
-    def __init__(self, method: str, *, settings: Optional[SimulationSettings] = None, tolerance: float = 1e-6, max_periods: int = 200,
-                 harmonics: Optional[int] = None):
+    def __init__(
+        self,
+        method: str,
+        *,
+        settings: Optional[SimulationSettings] = None,
+        tolerance: float = 1e-6,
+        max_periods: int = 200,
+        harmonics: Optional[int] = None,
+    ):
         if method not in METHODS:
             raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
         self.method = method
@@ -98,8 +105,9 @@ class SteadyStateEvaluator:
                     return [error]
                 return [result for m in machines for result in self._group([m], key)]  # find which design fails
             try:  # about an unstable equilibrium a periodic orbit is no steady state: the motion leaves it
-                rests = LinearModel.for_designs(key, np.array([nominal_vector(m) for m in machines]),
-                                                dynamics=self._model(key, ReducedMachineDynamics))
+                rests = LinearModel.for_designs(
+                    key, np.array([nominal_vector(m) for m in machines]), dynamics=self._model(key, ReducedMachineDynamics)
+                )
             except PneuvibError:
                 rests = [None] * len(machines)  # no static equilibrium to judge by: the orbit stands on its own
             return [self._guarded(self._periodic, state, rest) for state, rest in zip(states, rests)]
@@ -146,8 +154,11 @@ class SteadyStateEvaluator:
         except PneuvibError as error:
             return error
         except (ArithmeticError, np.linalg.LinAlgError) as error:
-            return NumericalFailureError("the steady state", f"{type(error).__name__}: {error}",
-                                         "the machine values may be out of any physical range: check them, or try another --method")
+            return NumericalFailureError(
+                "the steady state",
+                f"{type(error).__name__}: {error}",
+                "the machine values may be out of any physical range: check them, or try another --method",
+            )
 
     def _from_linear(self, machine: Machine, model) -> MethodResult:
         check_stable(model.damped_modes(), "linear steady state")
@@ -169,8 +180,12 @@ class SteadyStateEvaluator:
             check_stable(rest.damped_modes(), "periodic steady state")
         if not state.success:
             raise PeriodicOrbitError(state.iterations, state.residual, state.status)
-        details = {"periods": None, "max_constraint_violation": None, "collocation_residual": state.residual,
-                   "newton_iterations": state.iterations}
+        details = {
+            "periods": None,
+            "max_constraint_violation": None,
+            "collocation_residual": state.residual,
+            "newton_iterations": state.iterations,
+        }
         omega = state.parameters[4]
         period = PlatformPeriod(np.arange(len(state.samples)) * 2.0 * np.pi / (len(state.samples) * omega), state.samples, float(omega))
         return MethodResult(state.ellipse, state.mean, "periodic", "", details, period)
@@ -217,6 +232,9 @@ def _finite(result: MethodResult) -> MethodResult:
     """
     values = np.r_[result.ellipse.to_vector(), result.mean]
     if not np.all(np.isfinite(values)):
-        raise NumericalFailureError(f"the {result.method} steady state", "a non-finite ellipse or mean",
-                                    "the machine values may be out of any physical range: check them, or try another --method")
+        raise NumericalFailureError(
+            f"the {result.method} steady state",
+            "a non-finite ellipse or mean",
+            "the machine values may be out of any physical range: check them, or try another --method",
+        )
     return result

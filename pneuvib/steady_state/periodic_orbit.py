@@ -164,7 +164,10 @@ class PeriodicOrbit:
         self.n_legs = len(machine.legs)
         self.pressure_scale = machine.pneumatics.atmospheric_pressure  # [Pa]
         self.residual = JacobianCallback(
-            "collocation_residual_and_strokes", [self.state_size, 5], self.state_size + self.samples * self.n_legs, self.residual_and_jacobians
+            "collocation_residual_and_strokes",
+            [self.state_size, 5],
+            self.state_size + self.samples * self.n_legs,
+            self.residual_and_jacobians,
         )
         self.ellipse_of_poses = ellipse_function(self.samples)
         x, p = casadi.MX.sym("x", self.state_size), casadi.MX.sym("p", 5)
@@ -189,7 +192,9 @@ class PeriodicOrbit:
         the design problems' differences in the machine's own values."""
         return self.residual_and_jacobians(x, p, dynamics, jacobians=False)
 
-    def residual_and_jacobians(self, x: np.ndarray, p: np.ndarray, dynamics: Optional[ReducedMachineDynamics] = None, *, jacobians: bool = True):
+    def residual_and_jacobians(
+        self, x: np.ndarray, p: np.ndarray, dynamics: Optional[ReducedMachineDynamics] = None, *, jacobians: bool = True
+    ):
         """[R; S; strokes] with their Jacobians [∂/∂x, ∂/∂p]."""
         found = self.batch_residual(np.reshape(x, (1, -1)), np.reshape(p, (1, -1)), dynamics, jacobians=jacobians)
         return found[0] if not jacobians else (found[0][0], [found[1][0][0], found[1][1][0]])
@@ -208,8 +213,12 @@ class PeriodicOrbit:
         pressure_rates = np.einsum("jl,Klc->Kjc", self.derivative, pressures)
         times = self.theta[None, :] / omega[:, None]
         r = (dynamics or self.dynamics).evaluate_samples(
-            poses.reshape(k * m, 3), (omega[:, None, None] * phase_rates).reshape(k * m, 3), times.ravel(), np.repeat(p, m, axis=0),
-            pressures.reshape(k * m, a) if a else None)
+            poses.reshape(k * m, 3),
+            (omega[:, None, None] * phase_rates).reshape(k * m, 3),
+            times.ravel(),
+            np.repeat(p, m, axis=0),
+            pressures.reshape(k * m, a) if a else None,
+        )
 
         def per_design(values):  # (K M, ...) → (K, M, ...)
             return values.reshape(k, m, *values.shape[1:])
@@ -218,8 +227,14 @@ class PeriodicOrbit:
         residual = w2 * phase_accelerations - per_design(r.acceleration)
         auxiliary_residual = omega[:, None, None] * pressure_rates - per_design(r.auxiliary_rate)
         scale = 1.0 / (omega * self.pressure_scale)
-        value = np.concatenate([residual.reshape(k, 3 * m), (scale[:, None, None] * auxiliary_residual).reshape(k, a * m),
-                                per_design(r.strokes).reshape(k, m * n_legs)], axis=1)
+        value = np.concatenate(
+            [
+                residual.reshape(k, 3 * m),
+                (scale[:, None, None] * auxiliary_residual).reshape(k, a * m),
+                per_design(r.strokes).reshape(k, m * n_legs),
+            ],
+            axis=1,
+        )
         if not jacobians:
             return value
         d_rate, d_pose = per_design(r.d_rate), per_design(r.d_pose)
@@ -232,16 +247,18 @@ class PeriodicOrbit:
         # ∂S_j/∂Y_k = −ω D_jk ∂ẇ_j/∂ẏ − δ_jk ∂ẇ_j/∂y;  ∂S_j/∂W_k = ω D_jk I − δ_jk ∂ẇ_j/∂w
         auxiliary_d_rate = per_design(r.auxiliary_d_rate)
         s_scale = scale[:, None, None]
-        s_y = s_scale * (-w1 * np.einsum("jl,Kjab->Kjalb", self.derivative, auxiliary_d_rate).reshape(k, a * m, 3 * m)
-                         - block_diagonal(per_design(r.auxiliary_d_pose)))
+        s_y = s_scale * (
+            -w1 * np.einsum("jl,Kjab->Kjalb", self.derivative, auxiliary_d_rate).reshape(k, a * m, 3 * m)
+            - block_diagonal(per_design(r.auxiliary_d_pose))
+        )
         s_w = s_scale * (w1 * np.kron(self.derivative, np.eye(a))[None] - block_diagonal(per_design(r.auxiliary_d_auxiliary)))
         theta_term = (self.theta[None, :] / omega[:, None] ** 2)[:, :, None]
         d_p = -per_design(r.d_parameters)
-        d_p[..., 4] += (2.0 * w1 * phase_accelerations - np.einsum("Kjab,Kjb->Kja", d_rate, phase_rates)
-                        + per_design(r.d_time) * theta_term)
+        d_p[..., 4] += 2.0 * w1 * phase_accelerations - np.einsum("Kjab,Kjb->Kja", d_rate, phase_rates) + per_design(r.d_time) * theta_term
         s_p = -per_design(r.auxiliary_d_parameters)
-        s_p[..., 4] += (pressure_rates - np.einsum("Kjab,Kjb->Kja", auxiliary_d_rate, phase_rates)
-                        + per_design(r.auxiliary_d_time) * theta_term)
+        s_p[..., 4] += (
+            pressure_rates - np.einsum("Kjab,Kjb->Kja", auxiliary_d_rate, phase_rates) + per_design(r.auxiliary_d_time) * theta_term
+        )
         s_p = s_scale[..., None] * s_p
         s_p[..., 4] -= auxiliary_residual * (scale / omega)[:, None, None]  # the scale's own ∂/∂ω
         strokes_x = np.concatenate([block_diagonal(per_design(r.d_strokes)), np.zeros((k, m * n_legs, a * m))], axis=2)
@@ -257,8 +274,9 @@ class PeriodicOrbit:
         pressures = response.auxiliary_mean + np.real(np.outer(phases, response.auxiliary_amplitudes))
         return np.r_[orbit.ravel(), pressures.ravel()]
 
-    def solve(self, parameters: Optional[np.ndarray] = None, guess: Optional[np.ndarray] = None, *,
-              sensitivities: bool = True) -> PeriodicSteadyState:
+    def solve(
+        self, parameters: Optional[np.ndarray] = None, guess: Optional[np.ndarray] = None, *, sensitivities: bool = True
+    ) -> PeriodicSteadyState:
         """The periodic orbit at p (default: the machine's nominal parameters).
 
         A failed solve still returns the last iterate, with its status. ``sensitivities=False``
@@ -349,22 +367,41 @@ class PeriodicOrbit:
         wall = (clock.perf_counter() - start) / len(designs)
         evaluations = (self.dynamics.evaluations - start_evaluations) // len(designs)
         poses = x[:, : 3 * m].reshape(-1, m, 3)
-        harmonics = 2.0 / m * np.einsum("j,kjc->kc", np.exp(-1j * self.theta), poses[:, :, :2])  # c = (2/M) Σ y e^{−iθ}, as the ellipse Function's
+        harmonics = (
+            2.0 / m * np.einsum("j,kjc->kc", np.exp(-1j * self.theta), poses[:, :, :2])
+        )  # c = (2/M) Σ y e^{−iθ}, as the ellipse Function's
         amplitudes, angles = np.abs(harmonics), np.angle(harmonics)
         axes = principal_axes(amplitudes[:, 0], angles[:, 0], amplitudes[:, 1], angles[:, 1])
         results = []
         for i, p in enumerate(designs):
             residual = float(np.max(np.abs(values[i, :n])))
             success = residual <= tolerance
-            derivatives = (np.array(self._sensitivity(x[i], p)) if success and sensitivities
-                           else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan))
-            ellipse = Ellipse(xa=float(amplitudes[i, 0]), za=float(amplitudes[i, 1]), phase_x=float(angles[i, 0]), phase_z=float(angles[i, 1]),
-                              a=float(axes[0][i]), b=float(axes[1][i]), alpha=float(axes[2][i]))
-            results.append(PeriodicSteadyState(
-                ellipse=ellipse, mean=poses[i, :, :2].mean(axis=0), samples=poses[i],
-                auxiliary=x[i, 3 * m :].reshape(m, self.auxiliary_size), state=x[i].copy(), parameters=p.copy(),
-                sensitivities=derivatives, strokes=values[i, n:].reshape(m, self.n_legs),
-                status="success" if success else "max_iter reached", success=success,
-                iterations=int(iterations[i]), residual=residual, evaluations=evaluations, wall_s=wall,
-            ))
+            derivatives = np.array(self._sensitivity(x[i], p)) if success and sensitivities else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan)
+            ellipse = Ellipse(
+                xa=float(amplitudes[i, 0]),
+                za=float(amplitudes[i, 1]),
+                phase_x=float(angles[i, 0]),
+                phase_z=float(angles[i, 1]),
+                a=float(axes[0][i]),
+                b=float(axes[1][i]),
+                alpha=float(axes[2][i]),
+            )
+            results.append(
+                PeriodicSteadyState(
+                    ellipse=ellipse,
+                    mean=poses[i, :, :2].mean(axis=0),
+                    samples=poses[i],
+                    auxiliary=x[i, 3 * m :].reshape(m, self.auxiliary_size),
+                    state=x[i].copy(),
+                    parameters=p.copy(),
+                    sensitivities=derivatives,
+                    strokes=values[i, n:].reshape(m, self.n_legs),
+                    status="success" if success else "max_iter reached",
+                    success=success,
+                    iterations=int(iterations[i]),
+                    residual=residual,
+                    evaluations=evaluations,
+                    wall_s=wall,
+                )
+            )
         return results

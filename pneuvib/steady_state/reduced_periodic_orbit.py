@@ -101,8 +101,9 @@ class ReducedPeriodicOrbit:
         by_sample = casadi.reshape(poses, n, m)  # column j: the pose at θ_j
         omega = parameters[4]
         rates, accelerations = omega * by_sample @ self.derivative.T, omega**2 * by_sample @ self.second_derivative.T
-        forces = self.dynamics.inverse_dynamics.map(m)(casadi.vertcat(by_sample, rates), accelerations, casadi.DM(self.theta).T / omega,
-                                                       casadi.repmat(parameters, 1, m))
+        forces = self.dynamics.inverse_dynamics.map(m)(
+            casadi.vertcat(by_sample, rates), accelerations, casadi.DM(self.theta).T / omega, casadi.repmat(parameters, 1, m)
+        )
         return casadi.vec(forces) / self.moving_mass
 
     def residual_and_jacobian(self, poses: np.ndarray, parameters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -110,13 +111,19 @@ class ReducedPeriodicOrbit:
         n, m = self.coordinates, self.samples
         omega = float(parameters[4])
         rates, accelerations = omega * self.derivative @ poses, omega**2 * self.second_derivative @ poses
-        residual, d_state, d_acceleration = (np.asarray(value) for value in self._jacobians(
-            np.vstack([poses.T, rates.T]), accelerations.T, self.theta[None, :] / omega, np.tile(np.reshape(parameters, (5, 1)), (1, m))))
+        residual, d_state, d_acceleration = (
+            np.asarray(value)
+            for value in self._jacobians(
+                np.vstack([poses.T, rates.T]), accelerations.T, self.theta[None, :] / omega, np.tile(np.reshape(parameters, (5, 1)), (1, m))
+            )
+        )
         by_state = d_state.reshape(n, m, 2 * n).transpose(1, 0, 2)  # (M, n, 2n)
         mass = d_acceleration.reshape(n, m, n).transpose(1, 0, 2)
-        jacobian = (block_diagonal(by_state[:, :, :n])
-                    + omega * np.einsum("jk,jab->jakb", self.derivative, by_state[:, :, n:]).reshape(m * n, m * n)
-                    + omega**2 * np.einsum("jk,jab->jakb", self.second_derivative, mass).reshape(m * n, m * n))
+        jacobian = (
+            block_diagonal(by_state[:, :, :n])
+            + omega * np.einsum("jk,jab->jakb", self.derivative, by_state[:, :, n:]).reshape(m * n, m * n)
+            + omega**2 * np.einsum("jk,jab->jakb", self.second_derivative, mass).reshape(m * n, m * n)
+        )
         return residual.T.ravel() / self.moving_mass, jacobian / self.moving_mass
 
     def solve(self, parameters: np.ndarray, guess: np.ndarray) -> ReducedOrbit:
@@ -139,7 +146,13 @@ class ReducedPeriodicOrbit:
             poses = poses - np.linalg.solve(jacobian, residual).reshape(poses.shape)
         omega = float(parameters[4])
         return ReducedOrbit(
-            theta=self.theta, poses=poses, rates=omega * self.derivative @ poses,
-            first_harmonics=2.0 * np.mean(poses * np.exp(-1j * self.theta)[:, None], axis=0), mean=poses.mean(axis=0),
-            residual=largest, converged=status == "converged", status=status, iterations=iterations,
+            theta=self.theta,
+            poses=poses,
+            rates=omega * self.derivative @ poses,
+            first_harmonics=2.0 * np.mean(poses * np.exp(-1j * self.theta)[:, None], axis=0),
+            mean=poses.mean(axis=0),
+            residual=largest,
+            converged=status == "converged",
+            status=status,
+            iterations=iterations,
         )

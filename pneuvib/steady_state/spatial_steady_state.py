@@ -70,9 +70,18 @@ class SpatialSteadyState:
         shape = np.column_stack([coefficients[:3].real, -coefficients[:3].imag])
         axes, semi_axes, _ = np.linalg.svd(shape)
         major, normal = (axis * np.sign(axis[np.argmax(np.abs(axis))]) for axis in (axes[:, 0], axes[:, 2]))
-        return cls(cm_amplitude=np.abs(coefficients[:3]), cm_phase=np.angle(coefficients[:3]),
-                   rotation_amplitude=np.abs(coefficients[3:]), rotation_phase=np.angle(coefficients[3:]),
-                   mean=np.asarray(mean, dtype=float), a=float(semi_axes[0]), b=float(semi_axes[1]), major_axis=major, normal=normal, **rest)
+        return cls(
+            cm_amplitude=np.abs(coefficients[:3]),
+            cm_phase=np.angle(coefficients[:3]),
+            rotation_amplitude=np.abs(coefficients[3:]),
+            rotation_phase=np.angle(coefficients[3:]),
+            mean=np.asarray(mean, dtype=float),
+            a=float(semi_axes[0]),
+            b=float(semi_axes[1]),
+            major_axis=major,
+            normal=normal,
+            **rest,
+        )
 
     def period_poses(self, samples: int = 16) -> np.ndarray:
         """The platform's poses over one steady period, shape (n, 6): the simulated last period (the
@@ -96,8 +105,14 @@ class SpatialSteadyState:
         }
 
 
-def simulate_spatial_machine(machine: SpatialMachine, settings: Optional[SimulationSettings] = None, *, tolerance: float = 1e-6,
-                             max_periods: int = 200, progress: Optional[ProgressCallback] = None) -> SpatialSteadyState:
+def simulate_spatial_machine(
+    machine: SpatialMachine,
+    settings: Optional[SimulationSettings] = None,
+    *,
+    tolerance: float = 1e-6,
+    max_periods: int = 200,
+    progress: Optional[ProgressCallback] = None,
+) -> SpatialSteadyState:
     """The steady state of a spatial machine at its nominal design, by time simulation: the full
     chain's, or with ``settings.integrator = "reduced"`` the platform's six coordinates through the
     closed-form chart (:class:`~pneuvib.simulation.reduced_time_simulation.ReducedTimeSimulation`).
@@ -114,27 +129,44 @@ def simulate_spatial_machine(machine: SpatialMachine, settings: Optional[Simulat
     else:
         dynamics = MachineDynamics(SpatialMachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd)
         simulation = TimeSimulation(dynamics, settings)
-    trajectory, periods, change = run_until_periodic(simulation, lambda piece: piece.platform_pose[:, :3], tolerance=tolerance,
-                                                     max_periods=max_periods, progress=progress)
+    trajectory, periods, change = run_until_periodic(
+        simulation, lambda piece: piece.platform_pose[:, :3], tolerance=tolerance, max_periods=max_periods, progress=progress
+    )
     n = settings.steps_per_period
     window = slice(len(trajectory) - 1 - n, len(trajectory) - 1)
     omega = simulation.parameters.angular_frequency
     t, poses = trajectory.time[window], trajectory.platform_pose[window]
     coefficients = 2.0 * np.mean(poses * np.exp(-1j * omega * t)[:, None], axis=0)  # x ≈ x̄ + Re(c e^{iωt})
-    return SpatialSteadyState.from_harmonics(poses.mean(axis=0), coefficients, periods=periods, change=change,
-                                             max_constraint_violation=trajectory.max_constraint_violation,
-                                             wall_s=clock.perf_counter() - start, trajectory=trajectory, steps_per_period=n)
+    return SpatialSteadyState.from_harmonics(
+        poses.mean(axis=0),
+        coefficients,
+        periods=periods,
+        change=change,
+        max_constraint_violation=trajectory.max_constraint_violation,
+        wall_s=clock.perf_counter() - start,
+        trajectory=trajectory,
+        steps_per_period=n,
+    )
 
 
-def linear_spatial_steady_state(machine: SpatialMachine) -> SpatialSteadyState:
+def linear_spatial_steady_state(machine: SpatialMachine, *, dynamics=None) -> SpatialSteadyState:
     """The steady state of a spatial machine's linear model (:class:`SpatialLinearModel`): the
-    static pose and y = y0 + Re(Y e^{iωt}); no periods, no trajectory."""
+    static pose and y = y0 + Re(Y e^{iωt}); no periods, no trajectory. ``dynamics``, the
+    :class:`~pneuvib.dynamics.spatial_reduced_dynamics.SpatialReducedDynamics` of the machine's
+    geometry, is reused across designs that share it (F0, Δφ, k, c and ω are its inputs)."""
     from pneuvib.linear.spatial_linear_model import SpatialLinearModel
 
     start = clock.perf_counter()
-    model = SpatialLinearModel(machine)
-    return SpatialSteadyState.from_harmonics(model.equilibrium, model.amplitudes(), periods=None, change=None, max_constraint_violation=None,
-                                             wall_s=clock.perf_counter() - start, trajectory=None)
+    model = SpatialLinearModel(machine, dynamics=dynamics)
+    return SpatialSteadyState.from_harmonics(
+        model.equilibrium,
+        model.amplitudes(),
+        periods=None,
+        change=None,
+        max_constraint_violation=None,
+        wall_s=clock.perf_counter() - start,
+        trajectory=None,
+    )
 
 
 def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optional[int] = None) -> SpatialSteadyState:
@@ -165,7 +197,22 @@ def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optiona
     data = model.chain.model.createData()
     violation = float(max(np.max(np.abs(closure_violation(model.chain, data, configuration))) for configuration in q))
     omega = float(linear.design[4])
-    trajectory = Trajectory(time=np.r_[orbit.theta, 2.0 * np.pi] / omega, q=q, v=v, platform_pose=poses, max_constraint_violation=violation,
-                            projections=0, auxiliary=np.zeros((len(poses), 0)))
-    return SpatialSteadyState.from_harmonics(orbit.mean, orbit.first_harmonics, periods=None, change=None, max_constraint_violation=violation,
-                                             wall_s=clock.perf_counter() - start, trajectory=trajectory, steps_per_period=collocation.samples)
+    trajectory = Trajectory(
+        time=np.r_[orbit.theta, 2.0 * np.pi] / omega,
+        q=q,
+        v=v,
+        platform_pose=poses,
+        max_constraint_violation=violation,
+        projections=0,
+        auxiliary=np.zeros((len(poses), 0)),
+    )
+    return SpatialSteadyState.from_harmonics(
+        orbit.mean,
+        orbit.first_harmonics,
+        periods=None,
+        change=None,
+        max_constraint_violation=violation,
+        wall_s=clock.perf_counter() - start,
+        trajectory=trajectory,
+        steps_per_period=collocation.samples,
+    )

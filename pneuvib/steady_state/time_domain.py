@@ -92,8 +92,9 @@ def steady_state_by_simulation(
             stopped falling above ``tolerance`` (its ``stalled`` is then True).
     """
     start = clock.perf_counter()
-    trajectory, periods, change = run_until_periodic(simulation, lambda piece: piece.cm, tolerance=tolerance, max_periods=max_periods,
-                                                     progress=progress)
+    trajectory, periods, change = run_until_periodic(
+        simulation, lambda piece: piece.cm, tolerance=tolerance, max_periods=max_periods, progress=progress
+    )
     n = simulation.settings.steps_per_period
     omega = simulation.parameters.angular_frequency
     window = slice(len(trajectory) - 1 - n, len(trajectory) - 1)
@@ -112,8 +113,9 @@ def steady_state_by_simulation(
     )
 
 
-def run_until_periodic(simulation: TimeSimulation, path, *, tolerance: float = 1e-6, max_periods: int = 200,
-                       progress: Optional[ProgressCallback] = None) -> tuple[Trajectory, int, float]:
+def run_until_periodic(
+    simulation: TimeSimulation, path, *, tolerance: float = 1e-6, max_periods: int = 200, progress: Optional[ProgressCallback] = None
+) -> tuple[Trajectory, int, float]:
     """Simulate from rest at the reference pose, period by period, until ``path`` (a trajectory's
     CM samples, (n, d)) repeats: the largest difference from the period before below ``tolerance``
     times the path's size (its largest distance from its mean). Returns (the whole trajectory,
@@ -136,8 +138,11 @@ def run_until_periodic(simulation: TimeSimulation, path, *, tolerance: float = 1
         last = pieces[-1]
         periods = len(pieces)
         if not np.all(np.isfinite(last.q[-1])):
-            raise NumericalFailureError("the time simulation", f"its state diverged (not finite) by t = {last.time[-1]:.4g} s",
-                                        "use more --steps-per-period, or check the machine's values")
+            raise NumericalFailureError(
+                "the time simulation",
+                f"its state diverged (not finite) by t = {last.time[-1]:.4g} s",
+                "use more --steps-per-period, or check the machine's values",
+            )
         if periods >= 2:
             change = period_change(path(pieces[-2])[1:], path(last)[1:])
             changes.append(change)
@@ -149,9 +154,7 @@ def run_until_periodic(simulation: TimeSimulation, path, *, tolerance: float = 1
                 raise SteadyStateNotReachedError(periods, change, tolerance, stalled=True)
         if periods >= max_periods:
             raise SteadyStateNotReachedError(periods, change, tolerance)
-        pieces.append(
-            simulation.run(n, t0=float(last.time[-1]), q0=last.q[-1], v0=last.v[-1], w0=last.auxiliary[-1])
-        )
+        pieces.append(simulation.run(n, t0=float(last.time[-1]), q0=last.q[-1], v0=last.v[-1], w0=last.auxiliary[-1]))
     return Trajectory.concatenate(pieces), periods, float(change)
 
 
@@ -176,19 +179,17 @@ def simulate_machine(
         raise diagnosed(error, machine, settings) from None
 
 
-def _simulate(machine: Machine, settings: SimulationSettings, *, tolerance: float, max_periods: int,
-              progress: Optional[ProgressCallback]) -> SteadyState:
+def _simulate(
+    machine: Machine, settings: SimulationSettings, *, tolerance: float, max_periods: int, progress: Optional[ProgressCallback]
+) -> SteadyState:
     if settings.integrator == "reduced":
         from pneuvib.simulation.reduced_time_simulation import ReducedTimeSimulation
 
-        return steady_state_by_simulation(ReducedTimeSimulation(machine, settings), tolerance=tolerance, max_periods=max_periods,
-                                          progress=progress)
-    dynamics = MachineDynamics(
-        MachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd
-    )
-    return steady_state_by_simulation(
-        TimeSimulation(dynamics, settings), tolerance=tolerance, max_periods=max_periods, progress=progress
-    )
+        return steady_state_by_simulation(
+            ReducedTimeSimulation(machine, settings), tolerance=tolerance, max_periods=max_periods, progress=progress
+        )
+    dynamics = MachineDynamics(MachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd)
+    return steady_state_by_simulation(TimeSimulation(dynamics, settings), tolerance=tolerance, max_periods=max_periods, progress=progress)
 
 
 def _stalled(changes: list) -> bool:
@@ -234,18 +235,30 @@ def diagnosed(error: SteadyStateNotReachedError, machine: Machine, settings: Sim
     needed = np.log(1.0 / error.tolerance) / (slowest * period) if slowest > 0 else np.inf
     if any(mode.growing for mode in modes):
         growing = sorted(rates[rates > 0], reverse=True)
-        cause, detail = "unstable", "the linear model about the static equilibrium has growing modes, " + ", ".join(
-            f"exp({rate:+.3g} t)" for rate in growing)
+        cause, detail = (
+            "unstable",
+            "the linear model about the static equilibrium has growing modes, " + ", ".join(f"exp({rate:+.3g} t)" for rate in growing),
+        )
     elif settings.integrator == "full" and fastest * step > RK4_STABLE_STEP:
-        cause, detail = "step", (f"the step {step * 1e3:.3g} ms times the fastest mode's rate {fastest:.3g} 1/s is {fastest * step:.2g}, "
-                                 f"above RK4's stable {RK4_STABLE_STEP}")
+        cause, detail = (
+            "step",
+            (
+                f"the step {step * 1e3:.3g} ms times the fastest mode's rate {fastest:.3g} 1/s is {fastest * step:.2g}, "
+                f"above RK4's stable {RK4_STABLE_STEP}"
+            ),
+        )
     elif error.stalled and error.change < FLOOR_CHANGE and needed <= error.periods:
         cause, detail = "floor", ""
     elif slowest * period < 1e-6:
         cause, detail = "undamped", f"the slowest mode hardly decays (Re λ = {-slowest:.2g} 1/s)"
     elif needed > error.periods:
-        cause, detail = "slow_transient", (f"the slowest mode decays as exp({-slowest:.3g} t): about {needed:.3g} periods "
-                                           f"to settle to the tolerance, {error.periods} were simulated")
+        cause, detail = (
+            "slow_transient",
+            (
+                f"the slowest mode decays as exp({-slowest:.3g} t): about {needed:.3g} periods "
+                f"to settle to the tolerance, {error.periods} were simulated"
+            ),
+        )
     else:
         cause, detail = ("floor" if error.stalled else "periods"), ""
     return SteadyStateNotReachedError(error.periods, error.change, error.tolerance, error.stalled, cause, detail)

@@ -63,7 +63,9 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
             modes = evaluator.modes(machine)
         except PneuvibError:
             modes = None  # no equilibrium to linearise about: the resonance item says so
-        report = feasibility_report(machine, result.period, modes=modes) if modes is not None else feasibility_report(machine, result.period)
+        report = (
+            feasibility_report(machine, result.period, modes=modes) if modes is not None else feasibility_report(machine, result.period)
+        )
         row.update(report.columns())
     wall = (clock.perf_counter() - start) / max(len(rows), 1)
     for row in rows:
@@ -130,10 +132,14 @@ def _linear_batch_columns(points: list[tuple[str, dict]], evaluator, *, base=Non
     poses, drive_frequency = batch.poses(), parameters[:, 4] / (2.0 * np.pi)
 
     def feasibility(machine, rows):
-        return feasibility_columns(machine, poses[rows], force_amplitude=parameters[rows, 0], frequencies=batch.frequencies[rows],
-                                   drive_frequency=drive_frequency[rows],
-                                   foundation={component: {figure: value[rows] for figure, value in figures.items()}
-                                               for component, figures in foundation.items()})
+        return feasibility_columns(
+            machine,
+            poses[rows],
+            force_amplitude=parameters[rows, 0],
+            frequencies=batch.frequencies[rows],
+            drive_frequency=drive_frequency[rows],
+            foundation={component: {figure: value[rows] for figure, value in figures.items()} for component, figures in foundation.items()},
+        )
 
     if base is not None:
         checks = feasibility(base, slice(None))
@@ -158,8 +164,10 @@ def _validated_base(designs: list[dict], machine_data: dict):
     if not (designs and keys <= set(MACHINE_KEYS) and numeric and all(set(design) == keys for design in designs)):
         return None
     try:
-        extremes = [machine_from_dict(apply_overrides(machine_data, {key: pick(design[key] for design in designs) for key in keys}))
-                    for pick in (min, max)]
+        extremes = [
+            machine_from_dict(apply_overrides(machine_data, {key: pick(design[key] for design in designs) for key in keys}))
+            for pick in (min, max)
+        ]
     except PneuvibError:
         return None
     return extremes[0]

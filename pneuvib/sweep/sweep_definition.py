@@ -67,8 +67,11 @@ class SweepDefinition:
         allowed = METHOD_OPTIONS[self.method]
         unknown = sorted(set(self.options) - set(allowed))
         if unknown:
-            raise InvalidParameterError(f"options.{unknown[0]}", self.options[unknown[0]],
-                                        f"an option of the {self.method} method: {', '.join(allowed) or 'it has none'}")
+            raise InvalidParameterError(
+                f"options.{unknown[0]}",
+                self.options[unknown[0]],
+                f"an option of the {self.method} method: {', '.join(allowed) or 'it has none'}",
+            )
         object.__setattr__(self, "options", {**allowed, **self.options})
         object.__setattr__(self, "axes", tuple(self.axes))
         self.designs()  # the whole definition checked (repeated keys, the sample count) before anything is written

@@ -102,8 +102,15 @@ def run_sweep(
         if todo:
             if scheduler is None:
                 with _workers_ignore_interrupts():
-                    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                                           host="127.0.0.1", env=SINGLE_THREADED, silence_logs=logging.CRITICAL)
+                    cluster = LocalCluster(
+                        n_workers=workers,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=None,
+                        host="127.0.0.1",
+                        env=SINGLE_THREADED,
+                        silence_logs=logging.CRITICAL,
+                    )
                 client = Client(cluster)
             else:
                 client = Client(scheduler)
@@ -115,8 +122,12 @@ def run_sweep(
             # on this machine's cluster each task writes its part beside the dataset and this process only renames it in
             # (no rows through the scheduler); on another scheduler's workers the rows come back and are written here
             folder = str(store.path) if scheduler is None else None
-            futures = [client.submit(_evaluate_chunk, _Opaque(chunk), definition.machine, definition.method, definition.options, folder,
-                                     pure=False) for chunk in chunks]
+            futures = [
+                client.submit(
+                    _evaluate_chunk, _Opaque(chunk), definition.machine, definition.method, definition.options, folder, pure=False
+                )
+                for chunk in chunks
+            ]
             last_flush = clock.perf_counter()
             for future in as_completed(futures):
                 result = future.result()

@@ -109,10 +109,22 @@ def spatial_machine_urdf(machine: SpatialMachine) -> yourdfpy.URDF:
     """A spatial machine's kinematic tree as a yourdfpy URDF (without the loop closures)."""
     layout = SpatialLayout.from_machine(machine)
     materials, links, joints = _base_elements(machine)
-    links.append(yourdfpy.Link(name=PLATFORM_LINK, inertial=_inertial(layout.platform),
-                               visuals=[_box_visual("platform_plate", plate_size(machine.platform), np.eye(4), "platform")]))
-    joints.append(yourdfpy.Joint(name=PLATFORM_JOINT, type="floating", parent=BASE_LINK, child=PLATFORM_LINK,
-                                 origin=_transform(xyz=layout.platform_origin_in_world)))
+    links.append(
+        yourdfpy.Link(
+            name=PLATFORM_LINK,
+            inertial=_inertial(layout.platform),
+            visuals=[_box_visual("platform_plate", plate_size(machine.platform), np.eye(4), "platform")],
+        )
+    )
+    joints.append(
+        yourdfpy.Joint(
+            name=PLATFORM_JOINT,
+            type="floating",
+            parent=BASE_LINK,
+            child=PLATFORM_LINK,
+            origin=_transform(xyz=layout.platform_origin_in_world),
+        )
+    )
     return _urdf("pneuvib_spatial", materials, links, joints, [_spatial_leg_elements(leg, machine.stroke_limits) for leg in layout.legs])
 
 
@@ -148,9 +160,18 @@ def _spatial_leg_elements(leg: SpatialLegLayout, strokes: StrokeLimits) -> tuple
     limit = yourdfpy.Limit(effort=0.0, velocity=100.0, lower=-math.pi, upper=math.pi)
     cross = f"{leg.name}_cross"
     joints = [
-        yourdfpy.Joint(name=first, type="revolute", parent=BASE_LINK, child=cross, origin=origin, axis=np.array([1.0, 0.0, 0.0]), limit=limit),
-        yourdfpy.Joint(name=second, type="revolute", parent=cross, child=leg_link_names(leg.name)[0], origin=np.eye(4),
-                       axis=np.array([0.0, 1.0, 0.0]), limit=limit),
+        yourdfpy.Joint(
+            name=first, type="revolute", parent=BASE_LINK, child=cross, origin=origin, axis=np.array([1.0, 0.0, 0.0]), limit=limit
+        ),
+        yourdfpy.Joint(
+            name=second,
+            type="revolute",
+            parent=cross,
+            child=leg_link_names(leg.name)[0],
+            origin=np.eye(4),
+            axis=np.array([0.0, 1.0, 0.0]),
+            limit=limit,
+        ),
         _slide_joint(leg, strokes),
     ]
     return [yourdfpy.Link(name=cross), *_leg_links(leg)], joints
@@ -253,9 +274,7 @@ def _slide_joint(leg, strokes: StrokeLimits) -> yourdfpy.Joint:
 
 def _transform(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
     roll, pitch, yaw = rpy
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
-    )
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw))
     x, y, z = xyz
     return np.array(
         [

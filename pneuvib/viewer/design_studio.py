@@ -121,8 +121,11 @@ class DesignStudy:
         report = feasibility_report(machine, result.period, modes=self._evaluator.modes(machine))
         e = result.ellipse
         ellipse = {"a": e.a, "b": e.b, "alpha_deg": e.alpha_deg, "xa": e.xa, "za": e.za, "period": result.period}
-        deck = (profile.positions, np.array([p.throw_number for p in profile.points]),
-                np.array([c.conveying_velocity for c in profile.conveying]))
+        deck = (
+            profile.positions,
+            np.array([p.throw_number for p in profile.points]),
+            np.array([c.conveying_velocity for c in profile.conveying]),
+        )
         return ellipse, deck, {check.name: check.ok for check in report.checks}
 
     def _spatial(self, machine):
@@ -130,12 +133,22 @@ class DesignStudy:
         from pneuvib.feasibility.feasibility_report import spatial_feasibility_report
         from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state
 
-        steady = (linear_spatial_steady_state if self.method == "linear" else periodic_spatial_steady_state)(machine)
+        if self.method == "linear":
+            if self._evaluator is None:  # the geometry's compiled dynamics, built once: the controls change none of it
+                from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
+
+                self._evaluator = SpatialReducedDynamics(self.machine)
+            steady = linear_spatial_steady_state(machine, dynamics=self._evaluator)
+        else:
+            steady = periodic_spatial_steady_state(machine)
         points = surface_profile(machine, steady.period_poses(), surface_positions(machine, self.points, 1))
         report = spatial_feasibility_report(machine, steady.period_poses())
         ellipse = {"a": steady.a, "b": steady.b, "steady_state": steady}
-        deck = (np.array([p.position[0] for p in points]), np.array([p.throw_number for p in points]),
-                np.array([p.conveying.velocity[0] for p in points]))
+        deck = (
+            np.array([p.position[0] for p in points]),
+            np.array([p.throw_number for p in points]),
+            np.array([p.conveying.velocity[0] for p in points]),
+        )
         return ellipse, deck, {check.name: check.ok for check in report.checks}
 
 
@@ -183,8 +196,17 @@ class DesignStudio:
                 low, high, step = 0.0, 2.0 * math.pi, 0.01
             else:
                 low, high, step = 0.5 * value, 1.5 * value, value / 200.0
-            slider = widgets.FloatSlider(value=value, min=low, max=high, step=step, description=label, continuous_update=False,
-                                         readout_format=".4g", style={"description_width": "90px"}, layout={"width": "480px"})
+            slider = widgets.FloatSlider(
+                value=value,
+                min=low,
+                max=high,
+                step=step,
+                description=label,
+                continuous_update=False,
+                readout_format=".4g",
+                style={"description_width": "90px"},
+                layout={"width": "480px"},
+            )
             slider.observe(lambda change: self.refresh(), names="value")
             self.controls[name] = slider
         self.sliders.children = list(self.controls.values())
@@ -214,11 +236,17 @@ class DesignStudio:
             return
         e = result.ellipse
         alpha = f", α1 = {e['alpha_deg']:.1f}°" if "alpha_deg" in e else ""
-        self.status.value = (f"CM ellipse a = {e['a'] * 1e3:.3f} mm, b = {e['b'] * 1e3:.3f} mm{alpha}; mean conveying "
-                             f"{np.mean(result.velocities) * 1e3:.1f} mm/s; {result.wall_s * 1e3:.0f} ms ({self.method})")
-        self.marks.children = [widgets.HTML(f"<span style='padding: 2px 8px; margin-right: 4px; border-radius: 4px; "
-                                            f"background: {'#c8e6c9' if ok else '#ffcdd2'}'>{'✓' if ok else '✗'} {name}</span>")
-                               for name, ok in result.feasibility.items()]
+        self.status.value = (
+            f"CM ellipse a = {e['a'] * 1e3:.3f} mm, b = {e['b'] * 1e3:.3f} mm{alpha}; mean conveying "
+            f"{np.mean(result.velocities) * 1e3:.1f} mm/s; {result.wall_s * 1e3:.0f} ms ({self.method})"
+        )
+        self.marks.children = [
+            widgets.HTML(
+                f"<span style='padding: 2px 8px; margin-right: 4px; border-radius: 4px; "
+                f"background: {'#c8e6c9' if ok else '#ffcdd2'}'>{'✓' if ok else '✗'} {name}</span>"
+            )
+            for name, ok in result.feasibility.items()
+        ]
         self.figure_output.clear_output(wait=True)
         with self.figure_output:
             display(study_figure(result))
@@ -241,8 +269,9 @@ class DesignStudio:
             from pneuvib.model.machine_model import MachineModel
 
             model, period = MachineModel(machine), self.result.ellipse["period"]
-            playback = Playback.from_poses(model, period.times, period.poses, centre=period.mean_pose, label="design studio",
-                                           ellipse=_ellipse_outline(period))
+            playback = Playback.from_poses(
+                model, period.times, period.poses, centre=period.mean_pose, label="design studio", ellipse=_ellipse_outline(period)
+            )
         if self.viewer is None:
             self.viewer = MeshcatViewer(model)
             with self.view_output:

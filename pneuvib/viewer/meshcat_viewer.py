@@ -79,8 +79,10 @@ class MeshcatViewer:
             chain = machine_model.chain
             visuals = chain.visual_model.copy()  # its leg visuals stretch with the legs (see display)
             self._pinocchio = MeshcatVisualizer(chain.model, chain.collision_model, visuals)
-            self._leg_visuals = [(leg, joints.slide_q, [visuals.getGeometryId(name) for name in _leg_visual_names(leg.name)])
-                                 for leg, joints in zip(machine_model.layout.legs, machine_model.legs)]
+            self._leg_visuals = [
+                (leg, joints.slide_q, [visuals.getGeometryId(name) for name in _leg_visual_names(leg.name)])
+                for leg, joints in zip(machine_model.layout.legs, machine_model.legs)
+            ]
             self._pinocchio.initViewer(viewer=self.visualizer)
             self._pinocchio.loadViewerModel(rootNodeName=ROOT)
             self._set_scene()
@@ -129,8 +131,11 @@ class MeshcatViewer:
         objects = self._pinocchio.visual_model.geometryObjects
         for leg, slide, (barrel, rod, head) in self._leg_visuals:
             drawing = LegDrawing.at_stroke(leg, float(q[slide]))
-            for index, centre, scale in ((barrel, drawing.barrel_centre, drawing.scale), (rod, drawing.rod_centre, drawing.scale),
-                                         (head, drawing.head_position, 1.0)):
+            for index, centre, scale in (
+                (barrel, drawing.barrel_centre, drawing.scale),
+                (rod, drawing.rod_centre, drawing.scale),
+                (head, drawing.head_position, 1.0),
+            ):
                 placement = objects[index].placement
                 objects[index].placement = pin.SE3(placement.rotation, np.array([0.0, 0.0, centre]))
                 objects[index].meshScale = np.array([1.0, 1.0, scale])
@@ -163,7 +168,9 @@ class MeshcatViewer:
         particles = playback.particles
         if particles is not None:
             for j in range(particles.shape[1]):
-                self.visualizer[f"overlay/particle_{j}"].set_object(g.Sphere(PARTICLE_RADIUS), g.MeshLambertMaterial(color=_hex(PARTICLE_COLOUR)))
+                self.visualizer[f"overlay/particle_{j}"].set_object(
+                    g.Sphere(PARTICLE_RADIUS), g.MeshLambertMaterial(color=_hex(PARTICLE_COLOUR))
+                )
         live = self._pinocchio.viewer
 
         def place(frame, index):

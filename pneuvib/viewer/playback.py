@@ -108,8 +108,9 @@ class Playback:
         poses = np.asarray(poses, dtype=float)
         centre = poses.mean(axis=0) if centre is None else np.asarray(centre, dtype=float)
         swing = poses - centre
-        translation_factor, tilt_factor, notes = cls._capped(machine_model, magnification, np.linalg.norm(swing[:, :2], axis=1),
-                                                             np.abs(swing[:, 2]))
+        translation_factor, tilt_factor, notes = cls._capped(
+            machine_model, magnification, np.linalg.norm(swing[:, :2], axis=1), np.abs(swing[:, 2])
+        )
         magnified = centre + swing * np.array([translation_factor, translation_factor, tilt_factor])
         configurations = []
         guess = None
@@ -160,19 +161,30 @@ class Playback:
 
     @classmethod
     def from_steady_state(
-        cls, machine_model: MachineModel, steady_state: SteadyState, *, magnification: float = DEFAULT_MAGNIFICATION, label: str = "steady state"
+        cls,
+        machine_model: MachineModel,
+        steady_state: SteadyState,
+        *,
+        magnification: float = DEFAULT_MAGNIFICATION,
+        label: str = "steady state",
     ) -> "Playback":
         """The last, steady period of a simulation with its fitted ellipse."""
         period = steady_state.last_period()
         centre = np.r_[steady_state.mean, np.mean(period.platform_pose[:, 2])]
         return cls.from_poses(
-            machine_model, period.time, period.platform_pose,
-            centre=centre, ellipse=steady_state.ellipse.points(), magnification=magnification, label=label,
+            machine_model,
+            period.time,
+            period.platform_pose,
+            centre=centre,
+            ellipse=steady_state.ellipse.points(),
+            magnification=magnification,
+            label=label,
         )
 
     @classmethod
-    def from_spatial_steady_state(cls, machine_model, steady_state, *, magnification: float = DEFAULT_MAGNIFICATION,
-                                  label: str = "steady state") -> "Playback":
+    def from_spatial_steady_state(
+        cls, machine_model, steady_state, *, magnification: float = DEFAULT_MAGNIFICATION, label: str = "steady state"
+    ) -> "Playback":
         """A spatial machine's steady period (:class:`~pneuvib.steady_state.spatial_steady_state.SpatialSteadyState`)
         magnified about its mean pose: the CM's displacement and the attitude's rotation vector
         (capped as for planar machines, the rotation by its norm), the legs from the closed-form
@@ -192,14 +204,25 @@ class Playback:
         time = np.arange(len(poses)) * 2.0 * math.pi / (len(poses) * machine_model.machine.drive.angular_frequency)
         centre = steady_state.mean
         swing = poses - centre
-        translation_factor, tilt_factor, notes = cls._capped(machine_model, magnification, np.linalg.norm(swing[:, :3], axis=1),
-                                                             np.linalg.norm(swing[:, 3:], axis=1))
+        translation_factor, tilt_factor, notes = cls._capped(
+            machine_model, magnification, np.linalg.norm(swing[:, :3], axis=1), np.linalg.norm(swing[:, 3:], axis=1)
+        )
         magnified = centre + swing * np.repeat([translation_factor, tilt_factor], 3)
         configurations, _ = SpatialPoseChart(machine_model).states(magnified, np.zeros_like(magnified))
         theta = np.linspace(0.0, 2.0 * math.pi, 97)
         outline = centre[:3] + translation_factor * steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase)
-        return cls(time=time, configurations=configurations, cm_path=magnified[:, :3], ellipse=outline, magnification=magnification,
-                   label=label, translation_magnification=translation_factor, tilt_magnification=tilt_factor, notes=notes, poses=magnified)
+        return cls(
+            time=time,
+            configurations=configurations,
+            cm_path=magnified[:, :3],
+            ellipse=outline,
+            magnification=magnification,
+            label=label,
+            translation_magnification=translation_factor,
+            tilt_magnification=tilt_factor,
+            notes=notes,
+            poses=magnified,
+        )
 
     @staticmethod
     def _capped(machine_model, magnification: float, shifts: np.ndarray, tilts: np.ndarray) -> tuple[float, float, tuple]:
@@ -211,24 +234,39 @@ class Playback:
         largest_tilt = float(np.max(tilts))
         if magnification * largest_tilt > MAX_SHOWN_TILT:
             tilt_factor = max(1.0, MAX_SHOWN_TILT / largest_tilt)
-            notes.append(f"the tilt is shown ×{tilt_factor:.3g}, not ×{magnification:g}, so that it swings "
-                         f"±{math.degrees(MAX_SHOWN_TILT):g}° instead of ±{math.degrees(magnification * largest_tilt):.3g}°")
+            notes.append(
+                f"the tilt is shown ×{tilt_factor:.3g}, not ×{magnification:g}, so that it swings "
+                f"±{math.degrees(MAX_SHOWN_TILT):g}° instead of ±{math.degrees(magnification * largest_tilt):.3g}°"
+            )
         largest_shift = float(np.max(shifts))
         room = MAX_SHOWN_DISPLACEMENT * float(machine_model.layout.platform_origin_in_world[2])
         if magnification * largest_shift > room:
             translation_factor = max(1.0, room / largest_shift)
-            notes.append(f"the CM's displacement is shown ×{translation_factor:.3g}, not ×{magnification:g}, so that it moves "
-                         f"{room * 1e3:.0f} mm ({MAX_SHOWN_DISPLACEMENT:.0%} of the pivot height) at most")
+            notes.append(
+                f"the CM's displacement is shown ×{translation_factor:.3g}, not ×{magnification:g}, so that it moves "
+                f"{room * 1e3:.0f} mm ({MAX_SHOWN_DISPLACEMENT:.0%} of the pivot height) at most"
+            )
         return translation_factor, tilt_factor, tuple(notes)
 
     @classmethod
     def from_kinematics(
-        cls, machine_model: MachineModel, result: KinematicsResult, *, magnification: float = DEFAULT_MAGNIFICATION, label: str = "prescribed path"
+        cls,
+        machine_model: MachineModel,
+        result: KinematicsResult,
+        *,
+        magnification: float = DEFAULT_MAGNIFICATION,
+        label: str = "prescribed path",
     ) -> "Playback":
         """A prescribed platform motion; the path itself is the outline."""
         poses = result.motion.pose
         centre = poses.mean(axis=0)
         outline = np.vstack([poses[:, :2], poses[:1, :2]]) - centre[:2]
         return cls.from_poses(
-            machine_model, result.motion.time, poses, centre=centre, ellipse=outline, magnification=magnification, label=label,
+            machine_model,
+            result.motion.time,
+            poses,
+            centre=centre,
+            ellipse=outline,
+            magnification=magnification,
+            label=label,
         )
