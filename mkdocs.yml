@@ -32,7 +32,8 @@ plugins:
   - mkdocs-jupyter:
       include: ["*.ipynb"]
       execute: true
-      allow_errors: false
+      allow_errors: false  # a cell that fails fails the build (tests/test_notebooks.py relies on it)
+      cache: false  # every build executes against the package as it is
       include_source: false
       include_requirejs: false
       ignore_h1_titles: true

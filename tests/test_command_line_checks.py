@@ -9,7 +9,6 @@ mass, stiffness and damping matrices that ``pneuvib modes --json`` reports.
 from __future__ import annotations
 
 import json
-import math
 import re
 import warnings
 
@@ -121,8 +120,10 @@ def test_a_linear_result_beyond_the_cylinders_is_flagged():
     assert reach["stroke_range"][1] > 0.1 and "far outside the linear model's range" in completed.stderr
     nominal = json.loads(run("simulate", "--method", "linear", "--json").stdout)["linear_range"]
     assert nominal["within_strokes"] and nominal["within_validated_range"]
-    # the linear model's strokes scale with the drive's first harmonic: the amplitude at 30 kN is 30 000/650 times nominal's
-    assert reach["largest_stroke_amplitude"] == pytest.approx(nominal["largest_stroke_amplitude"] * 3e4 / 650.0, rel=0.5)
+    # the linear model's strokes scale with F0 but for the equilibrium's shift under the mean force F0:
+    # doubling F0 doubles them to 0.15 % (measured), which is how far a linear result stays linear
+    doubled = json.loads(run("simulate", "--method", "linear", "--set", "drive.force_amplitude=1300", "--json").stdout)["linear_range"]
+    assert doubled["largest_stroke_amplitude"] == pytest.approx(2 * nominal["largest_stroke_amplitude"], rel=1.5e-2)
 
 
 @pytest.mark.parametrize(
@@ -258,4 +259,4 @@ def test_a_failed_solve_is_exit_1_and_a_strict_refusal_exit_2():
     assert InfeasibleError(["strokes: too far"]).exit_code == 2 and issubclass(InfeasibleError, HardwareLimitError)
     strict = run("simulate", "--strict")  # the reference machine's 2 F0 needs more than the 6 bar supply
     assert strict.returncode == 2 and "--strict" in strict.stderr
-    assert not issubclass(InputError, ComputationError) and math.isfinite(InputError.exit_code)
+    assert InputError.exit_code == 2 and not issubclass(InputError, ComputationError)

@@ -147,9 +147,9 @@ def test_an_interrupted_optimize_writes_no_machine_and_exits_130(tmp_path, momen
     "argv, after",
     [
         (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 0.1),  # while importing
-        (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 5.0),  # in the time simulation
+        (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 3.0),  # in the time simulation
         (["convey", "--method", "time", "--points", "4001"], 0.5),
-        (["convey", "--method", "time", "--points", "4001"], 4.0),  # in the particle model (about 10 s of it)
+        (["convey", "--method", "time", "--points", "4001"], 3.0),  # in the particle model (about 10 s of it)
     ],
 )
 def test_an_interrupted_simulate_or_convey_writes_no_plot(tmp_path, argv, after):
