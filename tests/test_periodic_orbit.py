@@ -59,7 +59,7 @@ def test_gas_springs_and_the_chamber_drive_agree_with_the_full_chain(reference_m
     periodic = PeriodicOrbit(machine).solve()
     assert periodic.success and periodic.auxiliary.shape == (periodic.samples.shape[0], 2 if model == "chamber" else 0)
     simulated = simulate_machine(machine, SimulationSettings(steps_per_period=128))
-    measured = {"gas": 1.0e-5, "chamber": 1.1e-4}[model]  # python benchmarks/accuracy.py periodic
+    measured = {"gas": 4.0e-7, "chamber": 1.1e-4}[model]  # python benchmarks/accuracy.py periodic
     for key in ("xa", "za", "a", "b"):
         assert getattr(periodic.ellipse, key) == pytest.approx(getattr(simulated.ellipse, key), rel=10 * measured), key
 

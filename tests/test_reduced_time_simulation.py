@@ -124,11 +124,10 @@ def test_a_reduced_simulation_runs_again_from_rest(reference_machine):
     assert np.array_equal(first.platform_pose, again.platform_pose) and len(first) == 17
 
 
-@pytest.mark.parametrize("override, key", [("supports.model=gas", "supports.model"), ("drive.model=chamber", "drive.model")])
-def test_the_reduced_integrator_refuses_numerical_laws(reference_machine, override, key):
+def test_the_reduced_integrator_refuses_the_chamber_drive(reference_machine):
     with pytest.raises(InvalidParameterError) as error:
-        ReducedTimeSimulation(reference_machine.with_overrides([override]))
-    assert error.value.key == key and "full chain" in str(error.value)
+        ReducedTimeSimulation(reference_machine.with_overrides(["drive.model=chamber"]))
+    assert error.value.key == "drive.model" and "full chain" in str(error.value)
     with pytest.raises(InvalidParameterError, match="integrator"):
         SimulationSettings(integrator="rk45")
 
@@ -136,6 +135,74 @@ def test_the_reduced_integrator_refuses_numerical_laws(reference_machine, overri
 def test_the_cli_integrator_option():
     completed = run("simulate", "--integrator", "reduced", "--json")
     assert completed.returncode == 0, completed.stderr
-    for argv, name in ((["--method", "periodic"], "--integrator"), (["--set", "supports.model=gas"], "supports.model")):
+    for argv, name in ((["--method", "periodic"], "--integrator"), (["--set", "drive.model=chamber"], "drive.model")):
         completed = run("simulate", "--integrator", "reduced", *argv)
         assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
+
+
+PRELOADED_GAS = ["supports.model=gas"] + [
+    f"legs.{leg}.{key}={value}"
+    for leg, rod in (("leg1", 6.4e5), ("leg3", 6.4e5), ("leg4", 8.6e5), ("leg6", 8.6e5))
+    for key, value in (("charge_pressure", 6.8e5), ("rod_pressure", rod))
+]
+
+
+@pytest.mark.parametrize("overrides", [["supports.model=gas"], PRELOADED_GAS], ids=["gas", "gas-preloaded"])
+def test_gas_springs_on_the_compiled_route_against_the_full_chain(reference_machine, overrides):
+    """The gas springs' polytropic law in SX: the reduced time simulation against the full chain's
+    (the numeric law on Pinocchio's constraint dynamics, 128 steps a period), each leg charged for
+    k or preloaded by its own cap and rod charges; measured 3.8e-7 (ellipse) and 2.3e-10 m (mean).
+    The compiled linear batch against LinearModel, whose derivatives come from the numeric law and
+    Pinocchio: measured 7e-14."""
+    from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+    from pneuvib.linear.linear_batch import LinearBatch
+    from pneuvib.linear.linear_model import LinearModel
+    from pneuvib.machine.design_parameters import nominal_vector
+    from pneuvib.steady_state import simulate_machine
+
+    machine = reference_machine.with_overrides(overrides)
+    full = simulate_machine(machine, SimulationSettings(steps_per_period=128), tolerance=1e-8)
+    reduced = simulate_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-8)
+    for key in ("xa", "za", "a", "b"):
+        assert getattr(reduced.ellipse, key) == pytest.approx(getattr(full.ellipse, key), rel=4e-6), key
+    assert reduced.mean == pytest.approx(full.mean, abs=3e-9)
+    dynamics = ReducedMachineDynamics(machine)
+    batch = LinearBatch(dynamics, nominal_vector(machine)[None, :])
+    linear = LinearModel(machine, dynamics=dynamics).response()
+    assert np.max(np.abs(batch.amplitudes[0] - linear.amplitudes)) <= 1e-12 * np.max(np.abs(linear.amplitudes))
+    assert np.max(np.abs(batch.equilibrium[0] - linear.equilibrium)) <= 1e-12
+
+
+def test_the_compiled_gas_law_checks_what_its_expressions_cannot(reference_machine):
+    """A k beyond the springs' chargeable range is refused before the compiled batch solves it;
+    a piston driven out of its cylinder ends the reduced time simulation, as it ends the full chain's."""
+    from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+    from pneuvib.exceptions import PressureRangeError, StrokeLimitError
+    from pneuvib.linear.linear_batch import LinearBatch
+    from pneuvib.machine.design_parameters import nominal_vector
+    from pneuvib.steady_state import simulate_machine
+
+    machine = reference_machine.with_overrides(["supports.model=gas"])
+    design = nominal_vector(machine)
+    design[2] = 1e8  # [N/m]: beyond any charge of these cylinders
+    with pytest.raises(PressureRangeError):
+        LinearBatch(ReducedMachineDynamics(machine), design[None, :])
+    overdriven = machine.with_overrides(["drive.force_amplitude=8000"])  # the strokes pass ±12.5 mm
+    for integrator in ("full", "reduced"):
+        with pytest.raises(StrokeLimitError):
+            simulate_machine(overdriven, SimulationSettings(integrator=integrator))
+
+
+def test_a_spatial_machine_on_gas_springs_by_every_compiled_route():
+    """The hexapod on gas springs: the reduced time simulation against the full chain's (measured
+    6.5e-7 in the CM amplitudes) and the collocation, with its default harmonics for gas springs,
+    against the reduced time simulation (measured 2.3e-7)."""
+    from pneuvib.machine import load_machine
+    from pneuvib.steady_state.spatial_steady_state import periodic_spatial_steady_state, simulate_spatial_machine
+
+    machine = load_machine("hexapod", ["supports.model=gas"])
+    reduced = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-9)
+    full = simulate_spatial_machine(machine, SimulationSettings(steps_per_period=128), tolerance=1e-6)
+    assert np.allclose(reduced.cm_amplitude, full.cm_amplitude, rtol=6e-6, atol=0)
+    periodic = periodic_spatial_steady_state(machine)
+    assert np.allclose(periodic.cm_amplitude, reduced.cm_amplitude, rtol=2.5e-6, atol=0)

@@ -103,8 +103,8 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
     completed = run("sweep", "--machine", str(EXAMPLE), "--grid", "supports.stiffness=7e4:1.3e5:2", "--out", str(tmp_path / "s"))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "spatial machines run" in completed.stderr
-    completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic", "--set", "supports.model=gas")
-    assert completed.returncode == 2 and "supports.model" in completed.stderr and "Traceback" not in completed.stderr
+    completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic", "--set", "drive.model=chamber")
+    assert completed.returncode == 2 and "drive.model" in completed.stderr and "Traceback" not in completed.stderr
 
 
 def test_an_actuator_may_have_a_phase_of_its_own():

@@ -52,7 +52,7 @@ def add_parser(subparsers) -> None:
         choices=INTEGRATORS,
         help="time simulation: full (default), the closed chain's constraint dynamics with RK4, the reference; or "
         "reduced, the platform's three coordinates through the closed-form chart, integrated by CVODES in C "
-        "(no drift; linear springs and the ideal drive; --steps-per-period is then the output's samples)",
+        "(no drift; linear or gas springs and the ideal drive; --steps-per-period is then the output's samples)",
     )
     parser.add_argument(
         "--method",

@@ -15,9 +15,9 @@ written symbolically: the closed-form chart q(y), v = Q ẏ, b = Q̇ ẏ
 So its Jacobians come from CasADi's algorithmic differentiation, it embeds
 in users' CasADi problems as SX (no callback), and CasADi's integrators run
 it in C without Python between their steps (:mod:`pneuvib.simulation.reduced_time_simulation`).
-It covers the linear springs and the ideal drive; gas springs and the
-valve-fed chamber drive are refused (their laws are numerical: the full
-chain's time simulation and :class:`ReducedMachineDynamics` take them).
+It covers linear and gas springs and the ideal drive; the valve-fed chamber
+drive is refused (its valves' law is numerical: the full chain's time
+simulation and :class:`ReducedMachineDynamics` take it).
 """
 
 from __future__ import annotations

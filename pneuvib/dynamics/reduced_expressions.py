@@ -180,7 +180,7 @@ def rest_functions(dynamics, *, parametric: bool = False) -> tuple[casadi.Functi
       and C = ∂r/∂ẏ.
 
     Raises:
-        InvalidParameterError: Gas springs or the chamber drive (see :meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`).
+        InvalidParameterError: The chamber drive (see :meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`).
     """
     e = ReducedExpressions(dynamics, parametric=True) if parametric else dynamics.expressions
     n = dynamics.coordinates

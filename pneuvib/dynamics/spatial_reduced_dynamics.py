@@ -25,7 +25,7 @@ class SpatialReducedDynamics(CompiledFunctions):
     """The reduced dynamics of a spatial machine (see the module's notes).
 
     Args:
-        machine: The spatial machine (linear springs, ideal drive).
+        machine: The spatial machine (linear or gas springs, the ideal drive).
         machine_model: Its Pinocchio model, if already built.
 
     Attributes:

@@ -45,8 +45,21 @@ CHAMBER_STEPS = {"pressure": 1.0, "stroke": 1e-7, "rate": 1e-6, "ideal": 1e-3}  
 
 def compiles(machine) -> bool:
     """Whether the machine's legs are within the compiled force law's reach
-    (:meth:`LegForceLaw.symbolic_forces`): linear springs and the ideal drive."""
-    return machine.supports.model == "linear" and machine.drive.model == "ideal"
+    (:meth:`LegForceLaw.symbolic_forces`): linear or gas springs and the ideal drive."""
+    return machine.drive.model == "ideal"
+
+
+GAS_CONSTANTS = (
+    "cap_area",
+    "rod_area",
+    "reference_position",
+    "cylinder_stroke",
+    "dead_volume",
+    "charge_slope",
+    "charge_offset",
+    "fixed_charge",
+    "fixed_rod_charge",
+)  # each gas spring's numbers in LegForceLaw.constants()
 
 
 @dataclass(frozen=True)
@@ -210,41 +223,70 @@ class LegForceLaw:
     @property
     def structure(self) -> tuple:
         """What the compiled forces fix of this law, hashable: the legs, the actuators, which legs
-        take the design's k, which actuators follow the design's F0 and which lag by its Δφ. Laws
-        of one structure share a compiled expression, with :meth:`constants` as its input."""
-        return (self.n_legs, tuple(self.actuators), tuple(self.free), tuple(self.follows), tuple(self.lag))
+        take the design's k, which actuators follow the design's F0 and which lag by its Δφ, and
+        with gas springs which legs' cap charges follow k and which rod sides follow their cap.
+        Laws of one structure share a compiled expression, with :meth:`constants` as its input."""
+        gas = None
+        if self.gas is not None:
+            gas = (tuple(fixed is None for fixed in self._fixed_charge), tuple(spring.rod_charge is None for spring in self.gas))
+        return (self.n_legs, tuple(self.actuators), tuple(self.free), tuple(self.follows), tuple(self.lag), gas)
 
     def constants(self) -> np.ndarray:
         """The law's own numbers, as :meth:`symbolic_forces` takes them: each leg's preload [N],
         the fixed stiffness of each leg not taking the design's k [N/m], each actuator's own F0 [N]
-        and its own phase [rad]."""
-        return np.concatenate([self.preload, self.fixed_stiffness[~self.free], self.own_amplitude, self.own_phase])
+        and its own phase [rad]; with gas springs then, leg by leg, ``GAS_CONSTANTS``
+        (A1 [m²], A2 [m²], x0 [m], L [m], the dead volume [m³], the charge's slope [N/m per Pa]
+        and offset [N/m] in k = slope p10 + offset, a fixed cap charge p10 [Pa abs] and a fixed
+        rod charge p20 [Pa abs], 0 where they follow), and the polytropic index n and the
+        atmospheric pressure [Pa]."""
+        parts = [self.preload, self.fixed_stiffness[~self.free], self.own_amplitude, self.own_phase]
+        if self.gas is not None:
+            for spring, (slope, offset), fixed in zip(self.gas, self._slopes, self._fixed_charge):
+                parts.append(
+                    [
+                        spring.cap_area,
+                        spring.rod_area,
+                        spring.reference_position,
+                        spring.cylinder_stroke,
+                        spring.dead_volume,
+                        slope,
+                        offset,
+                        0.0 if fixed is None else fixed,
+                        0.0 if spring.rod_charge is None else spring.rod_charge,
+                    ]
+                )
+            parts.append([self.gas[0].polytropic_index, self.gas[0].atmospheric_pressure])
+        return np.concatenate([np.asarray(part, dtype=float) for part in parts])
 
     def symbolic_forces(self, strokes, rates, p, waves, constants=None):
         """:meth:`forces` as CasADi expressions, for the compiled reduced dynamics: strokes and stroke
         rates (n,) [m, m/s] and p (5,) symbols or numbers, and the actuators' drive waves (n_a,),
-        sin(ωt − φ) with φ from :meth:`symbolic_lags` (0 for the mean force alone); the linear
-        springs and the ideal drive (the gas spring's volumes and the chamber's valve are numerical
-        only). ``constants`` (a symbol shaped as :meth:`constants`) replace this law's own numbers,
-        so that one expression serves every law of its :attr:`structure`.
+        sin(ωt − φ) with φ from :meth:`symbolic_lags` (0 for the mean force alone); linear or gas
+        springs (:class:`~pneuvib.pneumatics.gas_spring.GasSpring`'s polytropic chambers) and the
+        ideal drive (the chamber drive's valves are numerical only). ``constants`` (a symbol shaped
+        as :meth:`constants`) replace this law's own numbers, so that one expression serves every
+        law of its :attr:`structure`. The expressions check no range: a gas spring's charge
+        for k and its piston's travel are checked where the numbers are (:meth:`charge_pressures`,
+        the strokes along a solution).
 
         Raises:
-            InvalidParameterError: Gas springs or the chamber drive.
+            InvalidParameterError: The chamber drive.
         """
         import casadi
 
-        if self.gas is not None:
-            raise InvalidParameterError(
-                "supports.model", "gas", "'linear' for the compiled dynamics (the full chain's time simulation takes gas springs)"
-            )
         if self.chamber is not None:
             raise InvalidParameterError(
                 "drive.model", "chamber", "'ideal' for the compiled dynamics (the full chain's time simulation takes the chamber drive)"
             )
         force_amplitude, _, stiffness, damping, _ = (p[i] for i in range(5))
-        preload, fixed, own_amplitude, _ = self._constant_parts(self.constants().tolist() if constants is None else constants)
+        values = self.constants().tolist() if constants is None else constants
+        preload, fixed, own_amplitude, _ = self._constant_parts(values)
         forces, fixed = [], iter(fixed)
+        gas = self._gas_forces(strokes, stiffness, values) if self.gas is not None else None
         for i in range(self.n_legs):
+            if gas is not None:
+                forces.append(gas[i] - damping * rates[i])
+                continue
             spring = stiffness if self.free[i] else next(fixed)
             forces.append(preload[i] - spring * strokes[i] - damping * rates[i])
         for j, i in enumerate(self.actuators):
@@ -256,6 +298,28 @@ class LegForceLaw:
         """:meth:`lags` as CasADi expressions of p (and ``constants``, as for :meth:`symbolic_forces`)."""
         own_phase = self._constant_parts(self.constants().tolist() if constants is None else constants)[3]
         return [p[1] * float(self.lag[j]) + own_phase[j] for j in range(len(self.actuators))]
+
+    def _gas_forces(self, strokes, stiffness, constants) -> list:
+        """Each gas spring's force [N] as expressions of its stroke and the design's k (see
+        :meth:`GasSpring.force`): p1 = p10 (V10/V1)^n, p2 = p20 (V20/V2)^n with V1 = A1 (x0 + s) + V0,
+        V2 = A2 (L − x0 − s) + V0; p10 from k where it follows it, p20 balancing the cylinder at the
+        reference pose where it follows p10; F = p1 A1 − p2 A2 − p_atm (A1 − A2)."""
+        start = len(constants) - len(self.gas) * len(GAS_CONSTANTS) - 2
+        n, atmospheric = constants[len(constants) - 2], constants[len(constants) - 1]
+        follows_k, rod_follows = self.structure[-1]
+        forces = []
+        for i in range(self.n_legs):
+            a1, a2, x0, length, dead, slope, offset, p10, p20 = (
+                constants[start + len(GAS_CONSTANTS) * i + j] for j in range(len(GAS_CONSTANTS))
+            )
+            if follows_k[i]:
+                p10 = (stiffness - offset) / slope
+            if rod_follows[i]:
+                p20 = (p10 * a1 - atmospheric * (a1 - a2)) / a2
+            v10, v20 = a1 * x0 + dead, a2 * (length - x0) + dead
+            v1, v2 = a1 * (x0 + strokes[i]) + dead, a2 * (length - x0 - strokes[i]) + dead
+            forces.append(p10 * (v10 / v1) ** n * a1 - p20 * (v20 / v2) ** n * a2 - atmospheric * (a1 - a2))
+        return forces
 
     def _constant_parts(self, constants) -> tuple:
         """:meth:`constants` (numbers or a symbol) split into (preload, fixed stiffness, own F0, own phase)."""

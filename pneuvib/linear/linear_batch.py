@@ -17,7 +17,7 @@ solves). The modes are the batched symmetric eigenproblems of L⁻¹ K L⁻ᵀ
 (M = L Lᵀ). The base wrench W(y, ẏ, ÿ) through the base joints
 linearises to W0 + Re(W1 e^{iωt}), W1 = (W_y + iω W_ẏ − ω² W_ÿ) Y: the
 foundation loads of the linear steady state, first order like it.
-Covers linear springs and the ideal drive (the compiled force law's reach).
+Covers linear and gas springs and the ideal drive (the compiled force law's reach).
 """
 
 from __future__ import annotations
@@ -98,7 +98,7 @@ class LinearBatch:
     """Linear models of n designs of one machine, or of n machines of one structure (see the module's notes).
 
     Args:
-        dynamics: The machine's reduced dynamics (linear springs, ideal drive).
+        dynamics: The machine's reduced dynamics (linear or gas springs, the ideal drive).
         parameters: One design p = (F0, Δφ, k, c, ω) per row, shape (n, 5).
         machines: Each design's machine values (:meth:`ReducedMachineDynamics.machine_values` of
             machines of ``dynamics``' structure: another geometry, masses, bores or the legs' own
@@ -126,7 +126,8 @@ class LinearBatch:
             first, which needs none, then the linearisation).
 
     Raises:
-        InvalidParameterError: Gas springs or the chamber drive.
+        InvalidParameterError: The chamber drive.
+        PressureRangeError: A design's k needs a gas spring's charge out of its range.
         StaticEquilibriumError: Some design did not converge.
         NumericalFailureError: A Newton step was not finite.
     """
@@ -143,6 +144,8 @@ class LinearBatch:
         self.dynamics = dynamics
         self.parameters = parameters = np.atleast_2d(np.asarray(parameters, dtype=float))
         n = len(parameters)
+        if dynamics.law.gas is not None and machines is None:
+            dynamics.law.charge_pressures(parameters, n)  # the compiled gas law checks no range: each design's k must be chargeable
         functions = _RestFunctions.of(dynamics, parametric=machines is not None)
         functions.count(n)
         if machines is None:

@@ -33,7 +33,7 @@ class SpatialLinearModel:
     """The linearised dynamics of a spatial machine about its static pose (nominal design).
 
     Args:
-        machine: The spatial machine (linear springs, ideal drive).
+        machine: The spatial machine (linear or gas springs, the ideal drive).
         dynamics: Its reduced dynamics, if already built.
 
     Attributes:

@@ -97,7 +97,7 @@ class SpatialDesignProblem:
     """The paper problem on a spatial machine (see the module's notes).
 
     Args:
-        machine: The spatial machine (linear springs, ideal drive).
+        machine: The spatial machine (linear or gas springs, the ideal drive).
         variables: Names of p to vary (``NAMES``); default F0, Δφ and k.
         bounds: The box's relative half-width around nominal, in (0, 1).
         solver_options: Passed straight to ``casadi.nlpsol(..., "ipopt", ...)`` on top of the defaults.

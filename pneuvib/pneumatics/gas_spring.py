@@ -163,7 +163,7 @@ class GasSpring:
         position = self.reference_position + stroke
         outside = (position < 0.0) | (position > self.cylinder_stroke)
         if np.any(outside):
-            bad = float(np.atleast_1d(stroke)[np.argmax(np.atleast_1d(outside))])
+            bad = float(np.ravel(stroke)[np.argmax(np.ravel(outside))])  # strokes of any shape: (m,), (m, 1)
             limit = -self.reference_position if bad < 0 else self.cylinder_stroke - self.reference_position
             raise StrokeLimitError(self.leg, None, bad, limit)
         return (

@@ -41,13 +41,14 @@ class ReducedTimeSimulation:
     runs either.
 
     Args:
-        machine: The machine, planar or spatial (linear springs, ideal drive).
+        machine: The machine, planar or spatial (linear or gas springs, the ideal drive).
         settings: ``steps_per_period`` samples per period are output; ``integration_tolerance``
             sets CVODES' error control.
         dynamics: The machine's reduced dynamics, if already built.
 
     Raises:
-        InvalidParameterError: Gas springs or the chamber drive (see :meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`).
+        InvalidParameterError: The chamber drive (see :meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`).
+        PressureRangeError: A gas spring's charge for the design's k is out of its range.
     """
 
     def __init__(self, machine: Machine, settings: Optional[SimulationSettings] = None, *, dynamics=None):
@@ -134,6 +135,10 @@ class ReducedTimeSimulation:
                 "use the full chain's integrator",
             )
         q, v = self.reduced.chart.states(states[:, :n], states[:, n:])
+        if self.reduced.law.gas is not None:  # the compiled gas law checks no travel: a piston may not leave its cylinder
+            strokes = q[:, np.asarray(self.reduced.slide_q, dtype=int)]
+            for spring, column in zip(self.reduced.law.gas, strokes.T):
+                spring.volumes(column)  # raises StrokeLimitError beyond the cylinder
         self._last = (q[-1], v[-1], states[-1])
         violation = float(np.max(np.abs(closure_violation(model.chain, self._data, q[-1]))))  # the chart's round-off
         return Trajectory(

@@ -32,7 +32,7 @@ class SimulationSettings:
             (:class:`TimeSimulation`, the reference, for every machine); ``"reduced"``: the
             platform's pose through the closed-form chart, integrated in C by CVODES
             (:class:`~pneuvib.simulation.reduced_time_simulation.ReducedTimeSimulation`; planar
-            machines with linear springs and the ideal drive). ``steps_per_period`` is then
+            machines with linear or gas springs and the ideal drive). ``steps_per_period`` is then
             the output's samples per period, and the steps are CVODES' own.
         integration_tolerance: The reduced integrator's relative tolerance [-] (its absolute
             tolerance is this times 1 mm, 1 mm/s and 1 mrad).

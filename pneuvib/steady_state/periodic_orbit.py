@@ -43,6 +43,17 @@ from pneuvib.machine.parameters import Machine
 
 DEFAULT_HARMONICS = 3  # enough for the ideal drive: 6e-12 against the time simulation's converged ellipse
 CHAMBER_HARMONICS = 8  # the chamber drive: 2e-5 against the converged time simulation (3 harmonics: 2e-3)
+GAS_HARMONICS = 8  # gas springs: the hexapod's CM amplitudes 2.3e-7 off the reduced time simulation (3 harmonics: 2.3e-3)
+
+
+def default_harmonics(law) -> int:
+    """The harmonics a collocation keeps by default for a force law (a :class:`~pneuvib.forces.leg_force_law.LegForceLaw`):
+    the chamber drive's and the gas springs' nonlinear laws need more than the ideal drive on linear springs."""
+    if law.auxiliary_size:
+        return CHAMBER_HARMONICS
+    return GAS_HARMONICS if law.gas is not None else DEFAULT_HARMONICS
+
+
 DEFAULT_SOLVER_OPTIONS = {
     "abstol": 1e-9,  # [m/s², Pa/s] largest residual, against accelerations of tens of m/s²
     "max_iter": 30,
@@ -145,7 +156,8 @@ class PeriodicOrbit:
     Args:
         machine: The machine (any spring and drive model).
         harmonics: H, harmonics kept (M = 2H + 1 collocation points); None takes
-            ``DEFAULT_HARMONICS``, or ``CHAMBER_HARMONICS`` for a valve-fed drive.
+            ``DEFAULT_HARMONICS``, or ``CHAMBER_HARMONICS`` for a valve-fed drive and ``GAS_HARMONICS`` for
+            gas springs (:func:`default_harmonics`).
         solver_options: Options passed straight to ``casadi.rootfinder(..., "newton", ...)``,
             on top of :data:`DEFAULT_SOLVER_OPTIONS`.
     """
@@ -154,7 +166,7 @@ class PeriodicOrbit:
         self.machine = machine
         self.dynamics = ReducedMachineDynamics(machine)
         if harmonics is None:
-            harmonics = CHAMBER_HARMONICS if self.dynamics.auxiliary_size else DEFAULT_HARMONICS
+            harmonics = default_harmonics(self.dynamics.law)
         self.samples = 2 * harmonics + 1
         self.auxiliary_size = self.dynamics.auxiliary_size
         self.state_size = (3 + self.auxiliary_size) * self.samples
@@ -329,7 +341,7 @@ class PeriodicOrbit:
     def _linear_guesses(self, designs: np.ndarray) -> np.ndarray:
         """Each design's linear orbit at the collocation phases, y0 + Re(Y e^{iθ}) and w0 + Re(W e^{iθ})
         (the unknowns x, one row per design): from one compiled :class:`~pneuvib.linear.linear_batch.LinearBatch`
-        where the compiled dynamics reach (linear springs, the ideal drive), else from the designs'
+        where the compiled dynamics reach (linear or gas springs, the ideal drive), else from the designs'
         linear models solved together."""
         phases = np.exp(1j * self.theta)
         if compiles(self.machine):

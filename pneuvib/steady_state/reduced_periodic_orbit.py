@@ -16,7 +16,7 @@ its exact Jacobian, assembled by the chain rule from each sample's (one mapped c
     ∂G_j/∂Y_k = δ_jk ∂G/∂y + ω D_jk ∂G/∂ẏ + ω² (D²)_jk M_r,
 
 starting from a guess, the linear model's orbit. It covers what the compiled dynamics cover:
-linear springs and the ideal drive.
+linear or gas springs and the ideal drive.
 """
 
 from __future__ import annotations
@@ -74,7 +74,7 @@ class ReducedPeriodicOrbit:
         iterations: Newton iterations allowed.
 
     Raises:
-        InvalidParameterError: Gas springs or the chamber drive (the compiled dynamics' reach).
+        InvalidParameterError: The chamber drive (the compiled dynamics' reach).
     """
 
     def __init__(self, dynamics, *, harmonics: int = DEFAULT_HARMONICS, tolerance: float = TOLERANCE, iterations: int = ITERATIONS):

@@ -177,17 +177,19 @@ def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optiona
 
     Raises:
         PeriodicOrbitError: Newton's method did not converge (its last residual is given).
-        InvalidParameterError: Gas springs or the chamber drive.
+        InvalidParameterError: The chamber drive.
     """
     from pneuvib.exceptions import PeriodicOrbitError
     from pneuvib.linear.spatial_linear_model import SpatialLinearModel
     from pneuvib.model.assembly import closure_violation
-    from pneuvib.steady_state.periodic_orbit import DEFAULT_HARMONICS
+    from pneuvib.steady_state.periodic_orbit import default_harmonics
     from pneuvib.steady_state.reduced_periodic_orbit import ReducedPeriodicOrbit
 
     start = clock.perf_counter()
     linear = SpatialLinearModel(machine)
-    collocation = ReducedPeriodicOrbit(linear.dynamics, harmonics=DEFAULT_HARMONICS if harmonics is None else harmonics)
+    collocation = ReducedPeriodicOrbit(
+        linear.dynamics, harmonics=default_harmonics(linear.dynamics.law) if harmonics is None else harmonics
+    )
     orbit = collocation.solve(linear.design, collocation.guess_from_harmonics(linear.equilibrium, linear.amplitudes()))
     if not orbit.converged:
         raise PeriodicOrbitError(orbit.iterations, orbit.residual, orbit.status)

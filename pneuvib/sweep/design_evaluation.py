@@ -106,8 +106,8 @@ def _linear_batch_columns(points: list[tuple[str, dict]], evaluator, *, base=Non
     from pneuvib.machine.design_parameters import design_vectors, geometry_of, nominal_vector
 
     first = base if base is not None else machines[0] if machines else None
-    if isinstance(first, PneuvibError) or first is None or not compiles(first):
-        return None
+    if isinstance(first, PneuvibError) or first is None or not compiles(first) or first.supports.model != "linear":
+        return None  # the batch's feasibility columns have no gas-pressure item: gas springs go design by design
     try:
         dynamics = evaluator.reduced_dynamics(geometry_of(first))
         if base is not None:
