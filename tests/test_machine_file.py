@@ -138,3 +138,34 @@ def test_an_invalid_machine_is_not_saved(tmp_path):
     with pytest.raises(OutputError):
         save_machine(tmp_path / "absent" / "m.toml")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_machine_without_the_papers_sections_runs_every_command(tmp_path):
+    """[kinematics] and [paper_results] are the paper's: a user's own machine file leaves them
+    out. Its steady state equals the reference machine's (they change nothing of the dynamics);
+    kinematics then asks for --ellipse, the paper problem compares with nominal only."""
+    import json
+
+    from command_line import run
+
+    kept, skipping = [], False
+    for line in reference_machine_path().read_text(encoding="utf-8").splitlines():
+        if line.startswith("["):
+            skipping = line.strip() in ("[kinematics]", "[paper_results]")
+        if not skipping:
+            kept.append(line)
+    own = tmp_path / "own.toml"
+    own.write_text("\n".join(kept) + "\n", encoding="utf-8")
+    machine = load_machine(own)
+    assert machine.kinematics is None and machine.paper_results is None
+    ours = json.loads(run("simulate", "--machine", own, "--method", "periodic", "--json").stdout)
+    reference = json.loads(run("simulate", "--method", "periodic", "--json").stdout)
+    assert ours["ellipse"] == reference["ellipse"]
+    missing = run("kinematics", "--machine", own)
+    assert missing.returncode == 2 and "--ellipse" in missing.stderr and "[kinematics]" in missing.stderr
+    assert run("kinematics", "--machine", own, "--ellipse", "a=2e-3,b=5e-4").returncode == 0
+    refused = run("view", "--machine", own, "--from", "kinematics", "--no-browser")
+    assert refused.returncode == 2 and "[kinematics]" in refused.stderr
+    optimum = run("optimize", "--machine", own, "--json")
+    assert optimum.returncode == 0, optimum.stderr
+    assert set(json.loads(optimum.stdout)["comparison"]) == {"nominal"}

@@ -36,5 +36,7 @@ def parse_ellipse_option(text: str, option: str, machine: Machine, *, free_alpha
             raise InvalidParameterError(f"{prefix}.{key}", raw, "a number") from None
         values[key] = math.radians(number) if key == "alpha" else number
     if values["a"] is None or values["b"] is None:
-        raise InvalidParameterError(option, text, "a=<m>,b=<m>[,alpha=<deg>]: this machine has no [kinematics] path to default to")
+        raise InvalidParameterError(
+            option, text or "(not given)", "a=<m>,b=<m>[,alpha=<deg>]: this machine has no [kinematics] path to default to"
+        )
     return values

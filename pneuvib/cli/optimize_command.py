@@ -381,18 +381,17 @@ def _iteration_figures(progress) -> str:
 
 
 def _paper_comparison(problem) -> dict:
-    """pneuvib's model at nominal and at the paper's Table 2 optimum."""
+    """pneuvib's model at nominal and, for a machine that carries them, at the paper's Table 2 optimum."""
     from pneuvib.machine.design_parameters import DesignParameters
 
     machine = problem.machine
     paper = machine.paper_results
     nominal = DesignParameters.from_machine(machine)
-    points = {
-        "nominal": nominal,
-        "paper_table2": nominal.replace(
+    points = {"nominal": nominal}
+    if paper is not None:
+        points["paper_table2"] = nominal.replace(
             force_amplitude=paper.dv1_force_amplitude, phase_offset=paper.dv2_phase_offset, stiffness=paper.dv3_stiffness_n_per_mm * 1e3
-        ),
-    }
+        )
     comparison = {}
     for name, design in points.items():
         state = problem.orbit.solve(design.to_vector())

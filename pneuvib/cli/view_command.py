@@ -109,6 +109,8 @@ def _playback(args, machine):
         return _spatial_playback(args, machine)
 
     if args.source == "kinematics":
+        if machine.kinematics is None:
+            raise InvalidParameterError("--from", "kinematics", "simulate or optimum for this machine: it has no [kinematics] path to play")
         from pneuvib.kinematics.inverse_kinematics import InverseKinematics
         from pneuvib.kinematics.platform_motion import PlatformMotion
 

@@ -13,7 +13,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InvalidParameterError, MissingKeyError
 from pneuvib.machine.parameters import Machine
 
 
@@ -94,8 +94,13 @@ class PlatformMotion:
 
         x = x_a cos ωt, z = H0 + z_a sin ωt at the drive frequency; keyword
         arguments go to :meth:`ellipse` (e.g. ``samples``, ``tilt``).
+
+        Raises:
+            MissingKeyError: The machine has no ``[kinematics]`` path.
         """
         kinematics = machine.kinematics
+        if kinematics is None:
+            raise MissingKeyError("kinematics.semi_axis_x")
         kwargs.setdefault("frequency", machine.drive.frequency)
         kwargs.setdefault("centre", (0.0, machine.geometry.pivot_height))
         return cls.ellipse(a=kinematics.semi_axis_x, b=kinematics.semi_axis_z, alpha=0.0, **kwargs)

@@ -408,8 +408,10 @@ class Machine(DeckCarrier):
         leg_masses: Masses moving with each leg.
         supports: Spring and damper of every leg.
         drive: Actuator forces.
-        kinematics: Prescribed CM path of the inverse kinematics.
-        paper_results: The paper's optimisation result.
+        kinematics: The paper's section-5 CM path, the inverse kinematics' default (optional: None
+            for a machine that is not the paper's; ``pneuvib kinematics`` then takes ``--ellipse``).
+        paper_results: The paper's optimisation result (optional: None for a machine that is not
+            the paper's; the paper problem then compares with nominal only).
         stroke_limits: Stroke range of every leg (optional in the file; see
             :class:`StrokeLimits` for the assumed default). The cylinders'
             stroke is its length, the reference pose at mid-stroke.
@@ -426,8 +428,8 @@ class Machine(DeckCarrier):
     leg_masses: LegMasses
     supports: Supports
     drive: Drive
-    kinematics: Kinematics
-    paper_results: PaperResults
+    kinematics: Optional[Kinematics] = None
+    paper_results: Optional[PaperResults] = None
     stroke_limits: StrokeLimits = StrokeLimits()
     pneumatics: Pneumatics = Pneumatics()
     deck: Deck = Deck()
