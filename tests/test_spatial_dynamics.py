@@ -73,7 +73,7 @@ def test_the_spatial_chart_is_pinoccios_kinematics():
 
 def test_modes_against_the_independent_six_dof_model(massless):
     """The issue's check: natural frequencies within 0.5 % (measured 1e-7)."""
-    ours, _ = SpatialLinearModel(massless).modes()
+    ours = SpatialLinearModel(massless).modes().frequencies
     assert np.allclose(ours, SpatialPlatformModel(massless).natural_frequencies(), rtol=1e-5)
 
 
@@ -216,7 +216,7 @@ def test_the_spatial_feasibility_report():
     corners = [(sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2) for sx in (-1, 1) for sy in (-1, 1)]
     lowest = min(pose[2] + (_rotation(pose[3:]) @ corner)[2] for pose in poses for corner in corners)
     assert report.check("clearance").value == pytest.approx(lowest, abs=1e-12)
-    frequencies, _ = SpatialLinearModel(machine).modes()
+    frequencies = SpatialLinearModel(machine).modes().frequencies
     assert report.check("resonance").value == pytest.approx(np.min(np.abs(frequencies - 16.0) / frequencies), rel=1e-9)
     assert spatial_feasibility_report(load_machine("hexapod", {"drive.force_amplitude": 300.0}), poses).ok
     completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--json")
@@ -248,3 +248,23 @@ def test_the_spatial_foundation_loads_by_hand(massless):
     assert spatial_foundation_loads(machine, linear_spatial_steady_state(machine).period_poses()).details["force_z"][
         "mean"
     ] == pytest.approx(-weight, rel=1e-12)
+
+
+def test_the_spatial_modes_are_the_planar_modes_type_with_damped_modes():
+    """One Modes for both mobilities: the hexapod's damped modes are the eigenvalues of the state
+    matrix built here from the reported M, K, C (measured to round-off; asserted 1e-6, the JSON's
+    rounding of the matrices), and its modes JSON carries every planar key."""
+    import json
+
+    from command_line import run
+
+    completed = run("modes", "--machine", "hexapod", "--json")
+    assert completed.returncode == 0, completed.stderr
+    spatial = json.loads(completed.stdout)
+    planar = json.loads(run("modes", "--json").stdout)
+    assert set(planar) <= set(spatial) and spatial["stable"] is True and len(spatial["modes"]) == 6
+    mass, stiffness, damping = (np.array(spatial[key]) for key in ("mass_matrix", "stiffness_matrix", "damping_matrix"))
+    inverse = np.linalg.inv(mass)
+    eigenvalues = np.linalg.eigvals(np.block([[np.zeros((6, 6)), np.eye(6)], [-inverse @ stiffness, -inverse @ damping]]))
+    reported = sorted(mode["eigenvalue"]["real"] for mode in spatial["damped_modes"])
+    assert np.allclose(reported, sorted(eigenvalues.real[eigenvalues.imag >= 0]), rtol=1e-6)

@@ -168,7 +168,8 @@ def test_modes_of_the_planar_machine_as_a_spatial_one(reference_machine, capsys)
 
     twin = machine_from_dict(spatial_twin(reference_machine))
     spatial, planar = SpatialLinearModel(twin), LinearModel(reference_machine)
-    frequencies, shapes = spatial.modes()
+    modes = spatial.modes()
+    frequencies, shapes = modes.frequencies, modes.shapes
     in_plane = sorted(
         f for f, shape in zip(frequencies, shapes.T) if np.max(np.abs(shape[[0, 2, 4]])) > 1e3 * np.max(np.abs(shape[[1, 3, 5]]))
     )

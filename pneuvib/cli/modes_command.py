@@ -6,6 +6,8 @@ import argparse
 import json
 import math
 
+import numpy as np
+
 from pneuvib.cli.machine_options import add_machine_options, check_spatial_layout, machine_from_options, machine_label
 from pneuvib.machine.spatial_machine import SpatialMachine
 
@@ -24,25 +26,32 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run)
 
 
-SHAPE_NORMALISATION = "mass: shape^T M shape = 1, M the reduced mass over (x [m], z [m], tilt [rad]); largest entry positive"
+SHAPE_NORMALISATION = "mass: shape^T M shape = 1, M the reduced mass over the platform's coordinates; largest entry positive"
+PLANAR_COORDINATES = ("x", "z", "tilt")
+UNITS = {"x": "m", "y": "m", "z": "m", "tilt": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.linear.linear_model import LinearModel
-
     machine = machine_from_options(args, spatial=True)
     if isinstance(machine, SpatialMachine):
-        return _run_spatial(args, machine)
-    model = LinearModel(machine)
+        from pneuvib.linear.spatial_linear_model import COORDINATES, SpatialLinearModel
+
+        check_spatial_layout(machine)
+        model, coordinates, label = SpatialLinearModel(machine), COORDINATES, "pneuvib modes (spatial)"
+        frame = "the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])"
+    else:
+        from pneuvib.linear.linear_model import LinearModel
+
+        model, coordinates, label = LinearModel(machine), PLANAR_COORDINATES, "pneuvib modes"
+        frame = "platform (x [m], z [m], tilt [rad]) in the world x-z plane, z up"
     modes = model.modes()
-    coordinates = ("x", "z", "tilt")
     data = {
         "modes": [
             {
                 "frequency_hz": _finite(f),
                 "damping_ratio": _finite(zeta),
-                "unstable": not math.isfinite(f),
+                "unstable": bool(np.isnan(f)),
                 "shape": dict(zip(coordinates, map(float, modes.shapes[:, i]))),
             }
             for i, (f, zeta) in enumerate(zip(modes.frequencies, modes.damping_ratios))
@@ -72,24 +81,27 @@ def run(args: argparse.Namespace) -> int:
         "mode_shapes": {"coordinates": list(coordinates), "columns": modes.shapes.T.tolist(), "normalisation": SHAPE_NORMALISATION},
         "drive_frequency_hz": modes.drive_frequency,
         "regime": modes.regime,
-        "equilibrium": {"x": model.equilibrium[0], "z": model.equilibrium[1], "tilt": model.equilibrium[2]},
+        "equilibrium": dict(zip(coordinates, map(float, model.equilibrium))),
         **_matrices(model),
     }
     if args.json:
         print(json.dumps(data))
         return 0
+    equilibrium = ", ".join(
+        f"{name} = {value * (1e3 if UNITS[name] == 'm' else 1):.4f} {'mm' if UNITS[name] == 'm' else 'rad'}"
+        for name, value in data["equilibrium"].items()
+    )
     lines = [
-        f"pneuvib modes: {machine_label(args)}",
-        "coordinates: platform (x [m], z [m], tilt [rad]) in the world x-z plane, z up",
-        f"loaded equilibrium: x = {model.equilibrium[0] * 1e3:.4f} mm, z = {model.equilibrium[1] * 1e3:.4f} mm, "
-        f"tilt = {model.equilibrium[2]:.2e} rad",
+        f"{label}: {machine_label(args)}",
+        f"coordinates: {frame}",
+        f"loaded equilibrium: {equilibrium}",
         "undamped modes (K phi = omega^2 M phi), shapes mass-normalised (phi^T M phi = 1), with the modal damping "
         "estimate phi^T C phi / (2 omega):",
     ]
     for i, (f, zeta) in enumerate(zip(modes.frequencies, modes.damping_ratios)):
-        shape = modes.shapes[:, i]
+        shape = ", ".join(f"{value:+.4f}" for value in modes.shapes[:, i])
         head = f"{f:7.3f} Hz, modal damping {zeta:.3f}" if math.isfinite(f) else "unstable (negative stiffness, omega^2 < 0)"
-        lines.append(f"  mode {i + 1}: {head}, shape (x, z, tilt) = ({shape[0]:+.4f}, {shape[1]:+.4f}, {shape[2]:+.4f})")
+        lines.append(f"  mode {i + 1}: {head}, shape ({', '.join(coordinates)}) = ({shape})")
     lines.append("damped modes (state-space eigenvalues):")
     for mode in modes.damped:
         if mode.growing:
@@ -117,45 +129,6 @@ def run(args: argparse.Namespace) -> int:
             else f"{modes.regime} (against the undamped frequencies)"
         )
     )
-    print("\n".join(lines))
-    return 0
-
-
-def _run_spatial(args: argparse.Namespace, machine) -> int:
-    """A spatial machine's six undamped modes about its static pose."""
-    from pneuvib.linear.spatial_linear_model import COORDINATES, SpatialLinearModel
-
-    check_spatial_layout(machine)
-    model = SpatialLinearModel(machine)
-    frequencies, shapes = model.modes()
-    listed = [None if math.isnan(f) else float(f) for f in frequencies]  # NaN: an unstable direction (omega^2 < 0)
-    data = {
-        "modes": [
-            {"frequency_hz": f, "unstable": f is None, "shape": dict(zip(COORDINATES, map(float, shapes[:, i])))}
-            for i, f in enumerate(listed)
-        ],
-        "frequencies_hz": listed,
-        "mode_shapes": {
-            "coordinates": list(COORDINATES),
-            "columns": shapes.T.tolist(),
-            "normalisation": "mass: shape^T M shape = 1 over (x, y, z [m], rx, ry, rz [rad]); largest entry positive",
-        },
-        "drive_frequency_hz": machine.drive.frequency,
-        "equilibrium": dict(zip(COORDINATES, map(float, model.equilibrium))),
-        **_matrices(model),
-    }
-    if args.json:
-        print(json.dumps(data))
-        return 0
-    lines = [
-        f"pneuvib modes (spatial): {machine_label(args)}",
-        "coordinates: the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])",
-        "undamped modes (K phi = omega^2 M phi), shapes mass-normalised:",
-    ]
-    for i, f in enumerate(listed):
-        shape = ", ".join(f"{value:+.4f}" for value in shapes[:, i])
-        lines.append(f"  mode {i + 1}: " + ("unstable (omega^2 < 0)" if f is None else f"{f:7.3f} Hz") + f", shape ({shape})")
-    lines.append(f"drive {machine.drive.frequency:.2f} Hz")
     print("\n".join(lines))
     return 0
 

@@ -250,7 +250,7 @@ def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None, founda
     if modes is None:
         from pneuvib.linear.spatial_linear_model import SpatialLinearModel
 
-        modes = SpatialLinearModel(machine).undamped_modes()
+        modes = SpatialLinearModel(machine).modes()
     checks = (_strokes(machine, strokes), _actuator_force(machine), _clearance_check(lowest), geometry, _resonance(machine, modes))
     return FeasibilityReport(checks + ((spatial_foundation_loads(machine, poses),) if foundation else ()))
 

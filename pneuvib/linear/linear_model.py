@@ -56,7 +56,8 @@ class DampedMode:
         damping_ratio: −Re λ / |λ| [-] (1 for a real λ, which does not oscillate).
         decay_time: 1 / (−Re λ), the time the motion takes to fall by e [s]; inf for a mode that
             does not decay (see ``growing``).
-        shape: The pose part of the eigenvector over (x, z, γ), complex, largest entry 1, shape (3,).
+        shape: The pose part of the eigenvector over the platform's coordinates, complex, largest
+            entry 1, shape (n,).
     """
 
     eigenvalue: complex
@@ -86,10 +87,12 @@ class Modes:
     """Natural vibration of the linearised machine.
 
     Attributes:
-        frequencies: Undamped natural frequencies [Hz], ascending, shape (3,); NaN for a mode of
-            negative stiffness (ω² < 0: an unstable equilibrium, see ``unstable``).
-        shapes: Undamped mode shapes, mass-normalised (φᵀ M φ = 1 with the reduced mass M
-            over (x [m], z [m], γ [rad])), one column per mode, shape (3, 3).
+        frequencies: Undamped natural frequencies [Hz], ascending, shape (n,) (n = 3 planar, 6
+            spatial); NaN for a mode of negative stiffness (ω² < 0: an unstable equilibrium, see
+            ``growing``), 0 for a direction the layout leaves free.
+        shapes: Undamped mode shapes, mass-normalised (φᵀ M φ = 1 with the reduced mass M over the
+            platform's coordinates: (x, z, γ) planar, (x, y, z, rotation vector) spatial), one column
+            per mode, shape (n, n).
         damping_ratios: Modal damping estimates ζ_i = φᵢᵀ C φᵢ / (2 ωᵢ) of the undamped
             shapes [-]; exact for proportional damping only (see ``damped``).
         damped: The damped system's modes from its state-space eigenvalues, by natural frequency.
@@ -332,43 +335,60 @@ class LinearModel:
 
     def modes(self) -> Modes:
         """Undamped modes (symmetric generalised eigenproblem) and damped modes (state space)."""
-        from scipy.linalg import eigh
-
-        symmetric_stiffness = 0.5 * (self.stiffness + self.stiffness.T)  # symmetric at a conservative equilibrium, to round-off
-        squared, shapes = eigh(symmetric_stiffness, 0.5 * (self.mass + self.mass.T))  # ascending, φᵀ M φ = 1
-        shapes = shapes * np.sign(shapes[np.argmax(np.abs(shapes), axis=0), np.arange(3)])  # largest entry positive
-        with np.errstate(invalid="ignore"):  # a negative ω² (an unstable equilibrium) gives a NaN frequency
-            frequencies = np.sqrt(squared) / (2.0 * math.pi)
-            ratios = np.einsum("ji,jk,ki->i", shapes, self.damping, shapes) / (2.0 * np.sqrt(squared))
-        drive = self.parameters[4] / (2.0 * math.pi)
-        if not np.all(np.isfinite(frequencies)):
-            regime = "unstable"  # a mode of negative stiffness: no resonance to be before or after
-        else:
-            regime = "pre-resonant" if drive < frequencies[0] else "post-resonant" if drive > frequencies[-1] else "between resonances"
-        return Modes(frequencies, shapes, ratios, self.damped_modes(), drive, regime)
+        return modal_analysis(self.mass, self.stiffness, self.damping, self.state_matrix(), self.parameters[4])
 
     def damped_modes(self) -> tuple:
         """The eigenvalues of the :meth:`state_matrix` (chamber pressures included) as
         :class:`DampedMode` s, by natural frequency."""
-        eigenvalues, vectors = np.linalg.eig(self.state_matrix())
-        modes = []
-        for value, vector in zip(eigenvalues, vectors.T):
-            if value.imag < -1e-9 * abs(value):
-                continue  # the conjugate of a pair kept once
-            oscillating = abs(value.imag) > 1e-9 * abs(value)
-            shape = vector[:3] / vector[:3][np.argmax(np.abs(vector[:3]))]
-            modes.append(
-                DampedMode(
-                    eigenvalue=complex(value) if oscillating else complex(value.real, 0.0),
-                    oscillating=bool(oscillating),
-                    natural_frequency=float(abs(value) / (2.0 * math.pi)),
-                    damped_frequency=float(abs(value.imag) / (2.0 * math.pi)) if oscillating else 0.0,
-                    damping_ratio=float(-value.real / abs(value)),
-                    decay_time=float(-1.0 / value.real) if value.real < 0 else math.inf,
-                    shape=shape if oscillating else shape.real,
-                )
+        return damped_modes(self.state_matrix(), len(self.mass))
+
+
+def modal_analysis(mass: np.ndarray, stiffness: np.ndarray, damping: np.ndarray, state: np.ndarray, omega: float) -> Modes:
+    """The :class:`Modes` of a linear machine in n coordinates (3 planar, 6 spatial).
+
+    Args:
+        mass, stiffness, damping: M, K, C, shape (n, n).
+        state: The state matrix A over (δy, δẏ[, δw]) (see :meth:`LinearModel.state_matrix`).
+        omega: The drive's ω [rad/s].
+    """
+    from scipy.linalg import eigh
+
+    n = len(mass)
+    symmetric_stiffness = 0.5 * (stiffness + stiffness.T)  # symmetric at a conservative equilibrium, to round-off
+    squared, shapes = eigh(symmetric_stiffness, 0.5 * (mass + mass.T))  # ascending, φᵀ M φ = 1
+    shapes = shapes * np.sign(shapes[np.argmax(np.abs(shapes), axis=0), np.arange(n)])  # largest entry positive
+    with np.errstate(invalid="ignore", divide="ignore"):  # a negative ω² (an unstable equilibrium) gives a NaN frequency
+        frequencies = np.sqrt(squared) / (2.0 * math.pi)
+        ratios = np.einsum("ji,jk,ki->i", shapes, damping, shapes) / (2.0 * np.sqrt(squared))
+    drive = omega / (2.0 * math.pi)
+    if not np.all(np.isfinite(frequencies)):
+        regime = "unstable"  # a mode of negative stiffness: no resonance to be before or after
+    else:
+        regime = "pre-resonant" if drive < frequencies[0] else "post-resonant" if drive > frequencies[-1] else "between resonances"
+    return Modes(frequencies, shapes, ratios, damped_modes(state, n), drive, regime)
+
+
+def damped_modes(state: np.ndarray, n: int) -> tuple:
+    """The eigenvalues of a state matrix over (δy [n], δẏ [n], …) as :class:`DampedMode` s, by natural frequency."""
+    eigenvalues, vectors = np.linalg.eig(state)
+    modes = []
+    for value, vector in zip(eigenvalues, vectors.T):
+        if value.imag < -1e-9 * abs(value):
+            continue  # the conjugate of a pair kept once
+        oscillating = abs(value.imag) > 1e-9 * abs(value)
+        shape = vector[:n] / vector[:n][np.argmax(np.abs(vector[:n]))]
+        modes.append(
+            DampedMode(
+                eigenvalue=complex(value) if oscillating else complex(value.real, 0.0),
+                oscillating=bool(oscillating),
+                natural_frequency=float(abs(value) / (2.0 * math.pi)),
+                damped_frequency=float(abs(value.imag) / (2.0 * math.pi)) if oscillating else 0.0,
+                damping_ratio=float(-value.real / abs(value)) if abs(value) > 0 else 0.0,
+                decay_time=float(-1.0 / value.real) if value.real < 0 else math.inf,
+                shape=shape if oscillating else shape.real,
             )
-        return tuple(sorted(modes, key=lambda mode: mode.natural_frequency))
+        )
+    return tuple(sorted(modes, key=lambda mode: mode.natural_frequency))
 
 
 def frequency_response(mass: np.ndarray, damping: np.ndarray, stiffness: np.ndarray, force: np.ndarray, omega: float) -> np.ndarray:

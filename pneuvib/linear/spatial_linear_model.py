@@ -13,11 +13,9 @@ steady state is y = y0 + Re(Y e^{iωt}) with (K − ω² M + iω C) Y = F.
 
 from __future__ import annotations
 
-import math
 import time as clock
 
 import numpy as np
-from scipy.linalg import eigh
 
 from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
 from pneuvib.exceptions import StaticEquilibriumError
@@ -84,30 +82,16 @@ class SpatialLinearModel:
         omega = self.design[4]
         return np.linalg.solve(self.stiffness - omega**2 * self.mass + 1j * omega * self.damping, self.drive_force)
 
-    def undamped_modes(self):
-        """The undamped modes as :class:`~pneuvib.linear.linear_model.Modes` (six frequencies and
-        shapes, the modal damping estimates φᵀ C φ / (2ω), the regime; no damped modes), for the
-        feasibility report's resonance item."""
-        from pneuvib.linear.linear_model import Modes
+    def state_matrix(self) -> np.ndarray:
+        """The linearised state equation's matrix A over (δy, δẏ), shape (12, 12): δÿ = −M⁻¹ (K δy + C δẏ)."""
+        inverse = np.linalg.inv(self.mass)
+        return np.block([[np.zeros((6, 6)), np.eye(6)], [-inverse @ self.stiffness, -inverse @ self.damping]])
 
-        frequencies, shapes = self.modes()
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ratios = np.einsum("ji,jk,ki->i", shapes, self.damping, shapes) / (4.0 * math.pi * frequencies)
-        drive = self.design[4] / (2.0 * math.pi)
-        regime = (
-            "pre-resonant"
-            if drive < np.nanmin(frequencies)
-            else "post-resonant"
-            if drive > np.nanmax(frequencies)
-            else "between resonances"
-        )
-        return Modes(frequencies, shapes, ratios, (), drive, regime)
+    def modes(self):
+        """The :class:`~pneuvib.linear.linear_model.Modes` over (x, y, z, rx, ry, rz): the undamped
+        modes (φᵀ M φ = 1, largest entry positive; a negative ω² gives NaN, a direction the layout
+        leaves free 0), the modal damping estimates φᵀ C φ / (2ω), the damped modes from the state
+        matrix's eigenvalues, and the regime."""
+        from pneuvib.linear.linear_model import modal_analysis
 
-    def modes(self) -> tuple[np.ndarray, np.ndarray]:
-        """(natural frequencies [Hz] ascending, mode shapes as columns, φᵀ M φ = 1, largest entry
-        positive) of the undamped system; a negative ω² (an unstable direction) gives NaN, a zero
-        one (a direction the layout leaves free) 0."""
-        squared, shapes = eigh(0.5 * (self.stiffness + self.stiffness.T), self.mass)
-        shapes = shapes * np.sign(shapes[np.argmax(np.abs(shapes), axis=0), np.arange(6)])
-        with np.errstate(invalid="ignore"):
-            return np.sqrt(squared) / (2.0 * math.pi), shapes
+        return modal_analysis(self.mass, self.stiffness, self.damping, self.state_matrix(), self.design[4])

@@ -159,7 +159,7 @@ def check_layout(machine: SpatialMachine, aims: LayoutAims = LayoutAims()) -> La
     from pneuvib.linear.spatial_linear_model import SpatialLinearModel
 
     model = SpatialLinearModel(machine)
-    frequencies, _ = model.modes()
+    frequencies = model.modes().frequencies
     amplitudes = model.amplitudes()
     offset = model.equilibrium - model.reference
     strokes = np.abs(model.strokes) + np.abs(model.d_strokes @ amplitudes)

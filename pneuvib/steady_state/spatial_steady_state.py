@@ -153,11 +153,18 @@ def linear_spatial_steady_state(machine: SpatialMachine, *, dynamics=None) -> Sp
     """The steady state of a spatial machine's linear model (:class:`SpatialLinearModel`): the
     static pose and y = y0 + Re(Y e^{iωt}); no periods, no trajectory. ``dynamics``, the
     :class:`~pneuvib.dynamics.spatial_reduced_dynamics.SpatialReducedDynamics` of the machine's
-    geometry, is reused across designs that share it (F0, Δφ, k, c and ω are its inputs)."""
+    geometry, is reused across designs that share it (F0, Δφ, k, c and ω are its inputs).
+
+    Raises:
+        UnstableEquilibriumError: The static pose is unstable: no steady state about it.
+    """
     from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+
+    from pneuvib.linear.linear_model import check_stable
 
     start = clock.perf_counter()
     model = SpatialLinearModel(machine, dynamics=dynamics)
+    check_stable(model.modes().damped, "linear steady state")
     return SpatialSteadyState.from_harmonics(
         model.equilibrium,
         model.amplitudes(),
@@ -178,6 +185,7 @@ def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optiona
     Raises:
         PeriodicOrbitError: Newton's method did not converge (its last residual is given).
         InvalidParameterError: The chamber drive.
+        UnstableEquilibriumError: The static pose is unstable: no steady state about it.
     """
     from pneuvib.exceptions import PeriodicOrbitError
     from pneuvib.linear.spatial_linear_model import SpatialLinearModel
@@ -185,8 +193,11 @@ def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optiona
     from pneuvib.steady_state.periodic_orbit import default_harmonics
     from pneuvib.steady_state.reduced_periodic_orbit import ReducedPeriodicOrbit
 
+    from pneuvib.linear.linear_model import check_stable
+
     start = clock.perf_counter()
     linear = SpatialLinearModel(machine)
+    check_stable(linear.modes().damped, "periodic steady state")
     collocation = ReducedPeriodicOrbit(
         linear.dynamics, harmonics=default_harmonics(linear.dynamics.law) if harmonics is None else harmonics
     )
