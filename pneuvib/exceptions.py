@@ -441,7 +441,7 @@ class OptimisationError(ComputationError):
         self.status, self.iterations = status, iterations
         super().__init__(
             f"IPOPT did not converge ({status}, {iterations} iterations); its last iterate is reported above. Try other "
-            "--bounds or --target, or pass ipopt.max_iter through DesignProblem(solver_options=...) in Python"
+            "bounds or another target, or pass ipopt.max_iter through DesignProblem(solver_options=...) in Python"
         )
 
 

@@ -182,3 +182,28 @@ def test_a_support_bore_keeps_the_stiffness_within_its_springs_reach(reference_m
         leg = next(leg for leg in designed.legs if leg.name == name)
         spring = GasSpring.of_leg(designed, leg)  # raises when k is beyond the charges' reach
         assert spring.stiffness == pytest.approx(result.design["stiffness"], rel=1e-9)
+
+
+def test_the_library_names_its_arguments_and_the_command_line_its_options(reference_machine):
+    """A bad design variable, bound or mirror is named by the API's argument in Python
+    (variables, limits.KEY, mirror) and by its option on the command line (--vary, --bound, --mirror)."""
+    from command_line import run
+
+    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.optimisation.design_problem import DesignProblem
+
+    cases = [
+        ({"variables": ["legs.leg9.bore"]}, "variables", ["--vary", "legs.leg9.bore"], "--vary"),
+        (
+            {"variables": ["drive.force_amplitude"], "limits": {"legs.leg2.bore": (0.03, 0.05)}},
+            "limits.legs.leg2.bore",
+            ["--vary", "drive.force_amplitude", "--bound", "legs.leg2.bore=0.03:0.05"],
+            "--bound legs.leg2.bore",
+        ),
+    ]
+    for options, key, argv, option in cases:
+        with pytest.raises(InvalidParameterError) as error:
+            DesignProblem(reference_machine, **options)
+        assert error.value.key == key and "--" not in str(error.value)
+        completed = run("optimize", *argv)
+        assert completed.returncode == 2 and completed.stderr.startswith(f"pneuvib: error: {option} = "), completed.stderr

@@ -90,6 +90,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return _report(error, command)
 
 
+# The library names its arguments; the command line names the option that sets each one.
+OPTIONS = {"variables": "--vary", "mirror": "--mirror", "points": "--points", "across": "--across", "workers": "--workers"}
+
+
+def option_of(key: str) -> str:
+    """The option that sets a library argument named in an error (``limits.KEY`` is ``--bound KEY``); other keys as they are."""
+    if key.startswith("limits."):
+        return f"--bound {key.removeprefix('limits.')}"
+    return OPTIONS.get(key, key)
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """A library warning as one line on stderr, without the source line."""
     print(f"pneuvib: warning: {message}", file=sys.stderr)
@@ -100,6 +111,7 @@ def _report(error: Exception, command: str) -> int:
     import numpy as np
 
     from pneuvib.exceptions import (
+        InvalidParameterError,
         NumericalFailureError,
         PneuvibError,
         RunInterruptedError,
@@ -114,6 +126,8 @@ def _report(error: Exception, command: str) -> int:
             f"{type(error).__name__}: {error}",
             "the machine values may be out of any physical range: check them, or try another --method",
         )
+    if isinstance(error, InvalidParameterError):
+        error = InvalidParameterError(option_of(error.key), error.value, error.allowed)
     if isinstance(error, PneuvibError):
         print(f"pneuvib: error: {error}", file=sys.stderr)
         return error.exit_code

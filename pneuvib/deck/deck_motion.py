@@ -57,7 +57,7 @@ def deck_positions(machine: Machine, points: int) -> np.ndarray:
         InvalidParameterError: Fewer than 2 points.
     """
     if not (isinstance(points, int) and points >= 2):
-        raise InvalidParameterError("--points", points, "an integer >= 2")
+        raise InvalidParameterError("points", points, "an integer >= 2")
     half = machine.deck_length / 2.0
     return np.linspace(-half, half, points)
 

@@ -78,9 +78,9 @@ def surface_positions(machine, along: int, across: int) -> np.ndarray:
         InvalidParameterError: Fewer than 2 points along, or fewer than 1 across.
     """
     if not (isinstance(along, int) and along >= 2):
-        raise InvalidParameterError("--points", along, "an integer >= 2")
+        raise InvalidParameterError("points", along, "an integer >= 2")
     if not (isinstance(across, int) and across >= 1):
-        raise InvalidParameterError("--across", across, "an integer >= 1")
+        raise InvalidParameterError("across", across, "an integer >= 1")
     half_length, half_width = machine.deck_length / 2.0, machine.platform.width / 2.0 - machine.material.particle_size
     widths = np.zeros(1) if across == 1 else np.linspace(-half_width, half_width, across)
     return np.array([(s, w) for s in np.linspace(-half_length, half_length, along) for w in widths])

@@ -335,9 +335,9 @@ class DesignProblem:
         self.limits = {variable_name(k): tuple(map(float, v)) for k, v in (limits or {}).items()}
         for name, (low, high) in self.limits.items():
             if name not in names:
-                raise InvalidParameterError(f"--bound {name}", f"{low:g}:{high:g}", "a variable that varies (--vary): " + ", ".join(names))
+                raise InvalidParameterError(f"limits.{name}", f"{low:g}:{high:g}", "a variable that varies: " + ", ".join(names))
             if not low < high:
-                raise InvalidParameterError(f"--bound {name}", f"{low:g}:{high:g}", "LO:HI with LO < HI")
+                raise InvalidParameterError(f"limits.{name}", f"{low:g}:{high:g}", "LO:HI with LO < HI")
         self.inclination_range = tuple(inclination_range)
         self.max_condition = float(max_condition)
         if tilt is not None and not (math.isfinite(tilt) and abs(tilt) < math.pi / 4):

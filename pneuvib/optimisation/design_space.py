@@ -107,7 +107,7 @@ class DesignSpace:
         for variable in self.variables:
             if variable.name in mirrored:
                 raise InvalidParameterError(
-                    "--vary", variable.name, "not both legs of a mirrored pair with --mirror (the mirror follows the other)"
+                    "variables", variable.name, "not both legs of a mirrored pair when mirrored (the mirror follows the other)"
                 )
         self._machines: dict = {}
         self.bounds: dict = {}
@@ -177,7 +177,7 @@ class DesignSpace:
             low, high = bounds[variable.name]
             if not low <= variable.nominal <= high:
                 raise InvalidParameterError(
-                    f"--bound {variable.name}",
+                    f"limits.{variable.name}",
                     f"{low:g}:{high:g}",
                     f"bounds that contain the machine's value {variable.nominal:g}, the design the optimiser starts from",
                 )
@@ -187,7 +187,7 @@ class DesignSpace:
                 if low < -half or high > half:
                     plate = "base" if match.group(2) == "base_x" else "platform"
                     raise InvalidParameterError(
-                        f"--bound {variable.name}",
+                        f"limits.{variable.name}",
                         f"{low:g}:{high:g}",
                         f"pivots on the {plate} plate, within ±{half:g} m ({plate}.length / 2)",
                     )
@@ -202,7 +202,7 @@ class DesignSpace:
             length = math.hypot(across, max(height[0], 0.0))
             if length + shortest <= 0.0:
                 raise InvalidParameterError(
-                    f"--bound (legs.{leg.name})",
+                    f"limits.legs.{leg.name}",
                     f"a reference length down to {length:g} m",
                     f"bounds that keep the leg longer than zero at its shortest stroke ({shortest:g} m, stroke_limits.shortest)",
                 )
@@ -232,27 +232,27 @@ def machine_value(machine: Machine, key: str) -> float:
         return machine.pneumatics.supply_pressure
     match = _LEG_KEY.match(key)
     if not match:
-        raise InvalidParameterError("--vary", key, allowed)
+        raise InvalidParameterError("variables", key, allowed)
     name, field = match.groups()
     legs = {leg.name: leg for leg in machine.legs}
     if name not in legs:
-        raise InvalidParameterError("--vary", key, "a leg of the machine: " + ", ".join(legs))
+        raise InvalidParameterError("variables", key, "a leg of the machine: " + ", ".join(legs))
     leg = legs[name]
     value = getattr(leg, field)
     if value is not None:
         return float(value)
     if field in ("force_amplitude", "phase") and not leg.is_actuator:
-        raise InvalidParameterError("--vary", key, f"an actuator's drive; {name} is a support")
+        raise InvalidParameterError("variables", key, f"an actuator's drive; {name} is a support")
     if field == "stiffness":
         if leg.charge_pressure is not None:
-            raise InvalidParameterError("--vary", key, f"{name}.charge_pressure instead: its charge sets its stiffness")
+            raise InvalidParameterError("variables", key, f"{name}.charge_pressure instead: its charge sets its stiffness")
         return machine.supports.stiffness
     if field == "force_amplitude":
         return machine.drive.force_amplitude
     if field == "phase":
         return machine.drive.phase_offset if leg.actuator == "lag" else 0.0
     raise InvalidParameterError(
-        "--vary", key, f"a value set in the machine file (legs.{name}.{field} has none to start from; set it with --set)"
+        "variables", key, f"a value set in the machine file (legs.{name}.{field} has none to start from; set it there)"
     )
 
 
@@ -275,7 +275,7 @@ def mirror_key(machine: Machine, key: str) -> Optional[str]:
             and abs(other.depth_y - leg.depth_y) < MIRROR_TOLERANCE
         ):
             return f"legs.{other.name}.{match.group(2)}"
-    raise InvalidParameterError("--mirror", key, "a leg with a mirror image about x = 0 (same depth_y, opposite base_x and platform_x)")
+    raise InvalidParameterError("mirror", key, "a leg with a mirror image about x = 0 (same depth_y, opposite base_x and platform_x)")
 
 
 def default_machine_bounds(machine: Machine, key: str) -> tuple[float, float]:
