@@ -19,6 +19,7 @@ import functools
 
 import casadi
 
+from pneuvib.machine.design_parameters import OMEGA
 from pneuvib.model.symbolic_inverse_dynamics import SymbolicInverseDynamics
 
 
@@ -162,7 +163,7 @@ class ReducedExpressions:
 
     def driven(self, *expressions) -> list:
         """``expressions`` under the drive: each actuator's wave set to sin(ωt − φ) (ω = p[4], φ = ``lags``)."""
-        waves = casadi.sin(self.parameters[4] * self.time - self.lags)
+        waves = casadi.sin(self.parameters[OMEGA] * self.time - self.lags)
         return casadi.substitute(list(expressions), [self.waves], [waves])
 
 

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pneuvib.machine.design_parameters import PHASE_OFFSET
 from pneuvib.exceptions import InvalidParameterError, PressureRangeError
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.chamber_drive import ChamberDrive
@@ -297,7 +298,7 @@ class LegForceLaw:
     def symbolic_lags(self, p, constants=None) -> list:
         """:meth:`lags` as CasADi expressions of p (and ``constants``, as for :meth:`symbolic_forces`)."""
         own_phase = self._constant_parts(self.constants().tolist() if constants is None else constants)[3]
-        return [p[1] * float(self.lag[j]) + own_phase[j] for j in range(len(self.actuators))]
+        return [p[PHASE_OFFSET] * float(self.lag[j]) + own_phase[j] for j in range(len(self.actuators))]
 
     def _gas_forces(self, strokes, stiffness, constants) -> list:
         """Each gas spring's force [N] as expressions of its stroke and the design's k (see

@@ -40,7 +40,7 @@ import numpy as np
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedDerivatives, ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import Ellipse
 from pneuvib.exceptions import NumericalFailureError, StaticEquilibriumError, UnstableEquilibriumError
-from pneuvib.machine.design_parameters import nominal_vector
+from pneuvib.machine.design_parameters import OMEGA, nominal_vector
 from pneuvib.machine.parameters import Machine
 
 
@@ -309,7 +309,7 @@ class LinearModel:
         unstable equilibrium (:meth:`modes`' ``stable``) the forced response is no steady state, and
         the steady-state routes (:mod:`pneuvib.steady_state.methods`) refuse it."""
         start = clock.perf_counter()
-        omega = self.parameters[4]
+        omega = self.parameters[OMEGA]
         if self.dynamics.auxiliary_size == 0:
             amplitudes = frequency_response(self.mass, self.damping, self.stiffness, self.drive_force, omega)
             auxiliary = np.zeros(0, dtype=complex)
@@ -335,7 +335,7 @@ class LinearModel:
 
     def modes(self) -> Modes:
         """Undamped modes (symmetric generalised eigenproblem) and damped modes (state space)."""
-        return modal_analysis(self.mass, self.stiffness, self.damping, self.state_matrix(), self.parameters[4])
+        return modal_analysis(self.mass, self.stiffness, self.damping, self.state_matrix(), self.parameters[OMEGA])
 
     def damped_modes(self) -> tuple:
         """The eigenvalues of the :meth:`state_matrix` (chamber pressures included) as

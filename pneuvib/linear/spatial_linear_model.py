@@ -19,7 +19,7 @@ import numpy as np
 
 from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
 from pneuvib.exceptions import StaticEquilibriumError
-from pneuvib.machine.design_parameters import nominal_vector
+from pneuvib.machine.design_parameters import OMEGA, nominal_vector
 from pneuvib.machine.spatial_machine import SpatialMachine
 
 COORDINATES = ("x", "y", "z", "rx", "ry", "rz")
@@ -51,11 +51,12 @@ class SpatialLinearModel:
         self.reference = self.dynamics.reference_pose
         self.weight = float(sum(inertia.mass for inertia in self.model.inertias) * np.linalg.norm(self.model.gravity.linear))
         self.equilibrium = self._static_pose()
-        values = [np.asarray(value) for value in self.dynamics.rest[1](self.equilibrium, self.design)]
-        _, self.stiffness, self.damping, mass, _, strokes, self.d_strokes = values[:7]
-        self.mass = 0.5 * (mass + mass.T)
-        self.strokes = strokes[:, 0]
-        self.drive_force = values[11][:, 0] + 1j * values[12][:, 0]
+        rest = self.dynamics.rest[1]
+        values = {rest.name_out(i): np.asarray(value) for i, value in enumerate(rest(self.equilibrium, self.design))}
+        self.stiffness, self.damping, self.d_strokes = values["d_pose"], values["d_rate"], values["d_strokes"]
+        self.mass = 0.5 * (values["reduced_mass"] + values["reduced_mass"].T)
+        self.strokes = values["strokes"][:, 0]
+        self.drive_force = values["drive_real"][:, 0] + 1j * values["drive_imaginary"][:, 0]
         self.wall_s = clock.perf_counter() - start
 
     def configuration(self, pose: np.ndarray) -> np.ndarray:
@@ -79,7 +80,7 @@ class SpatialLinearModel:
 
     def amplitudes(self) -> np.ndarray:
         """Y, the complex first-harmonic amplitudes of the six coordinates, shape (6,)."""
-        omega = self.design[4]
+        omega = self.design[OMEGA]
         return np.linalg.solve(self.stiffness - omega**2 * self.mass + 1j * omega * self.damping, self.drive_force)
 
     def state_matrix(self) -> np.ndarray:
@@ -94,4 +95,4 @@ class SpatialLinearModel:
         matrix's eigenvalues, and the regime."""
         from pneuvib.linear.linear_model import modal_analysis
 
-        return modal_analysis(self.mass, self.stiffness, self.damping, self.state_matrix(), self.design[4])
+        return modal_analysis(self.mass, self.stiffness, self.damping, self.state_matrix(), self.design[OMEGA])

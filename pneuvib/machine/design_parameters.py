@@ -18,6 +18,8 @@ import numpy as np
 from pneuvib.machine.parameters import Machine
 
 NAMES = ("force_amplitude", "phase_offset", "stiffness", "damping", "angular_frequency")
+# each entry's index in a design vector p, to read it by name: p[OMEGA] is ω
+FORCE_AMPLITUDE, PHASE_OFFSET, STIFFNESS, DAMPING, OMEGA = range(len(NAMES))
 UNITS = ("N", "rad", "N/m", "N s/m", "rad/s")
 # Where each parameter lives in a machine file (ω is set through drive.frequency = ω / 2π).
 MACHINE_KEYS = ("drive.force_amplitude", "drive.phase_offset", "supports.stiffness", "supports.damping", "drive.frequency")

@@ -45,7 +45,7 @@ from pneuvib.exceptions import InvalidParameterError
 from pneuvib.interruption import interruptible
 from pneuvib.kinematics.inverse_kinematics import InverseKinematics
 from pneuvib.linear.linear_model import LinearModel
-from pneuvib.machine.design_parameters import NAMES, DesignParameters, nominal_vector
+from pneuvib.machine.design_parameters import NAMES, OMEGA, DesignParameters, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.optimisation.conveying_goal import ConveyingGoal
 from pneuvib.optimisation.design_space import (
@@ -587,7 +587,7 @@ class DesignProblem:
         m = self.samples
 
         def deck(y, p):
-            return deck_harmonics_expression(self.machine, y[: 3 * m], p[4], positions)
+            return deck_harmonics_expression(self.machine, y[: 3 * m], p[OMEGA], positions)
 
         def objective(y, s):
             harmonics, _ = deck(y, self.parameters(s))
@@ -600,7 +600,7 @@ class DesignProblem:
         )
 
         def score(response, design):
-            period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, design[4])
+            period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, design[OMEGA])
             profile = deck_profile(self.machine, period, goal.points)
             throws = np.array([point.throw_number for point in profile.points])
             return goal.throw_violation(throws) * 1e6 + goal.squared_error(profile.velocities, positions)
@@ -652,7 +652,7 @@ class DesignProblem:
     @staticmethod
     def _period(state: PeriodicSteadyState) -> PlatformPeriod:
         """The orbit's samples as one period of the platform's motion."""
-        omega = float(state.parameters[4])
+        omega = float(state.parameters[OMEGA])
         samples = len(state.samples)
         return PlatformPeriod(2.0 * np.pi * np.arange(samples) / (samples * omega), state.samples, omega)
 
@@ -813,7 +813,7 @@ class DesignProblem:
             amplitude = 2.0 / m * casadi.sqrt(casadi.dot(casadi.DM(cos), samples) ** 2 + casadi.dot(casadi.DM(sin), samples) ** 2)
             area = math.pi * self._value(f"legs.{leg.name}.bore", scaled) ** 2 / 4.0
             total = total + area * 2.0 * amplitude
-        return p[4] / (2.0 * math.pi) * total * (supply + atmosphere) / atmosphere * 60000.0
+        return p[OMEGA] / (2.0 * math.pi) * total * (supply + atmosphere) / atmosphere * 60000.0
 
     def _solve(
         self,

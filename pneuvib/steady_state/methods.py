@@ -17,7 +17,7 @@ from pneuvib.ellipse.ellipse import Ellipse
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, PeriodicOrbitError, PneuvibError
 from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, check_stable, linear_range, within_validated_range
-from pneuvib.machine.design_parameters import geometry_of, nominal_vector
+from pneuvib.machine.design_parameters import OMEGA, geometry_of, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.simulation.time_simulation import SimulationSettings
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
@@ -165,7 +165,7 @@ class SteadyStateEvaluator:
         response = model.response()
         if self.method == "linear" or within_validated_range(response):
             note = "inside the linear model's validated range" if self.method == "auto" else ""
-            period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, model.parameters[4])
+            period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, model.parameters[OMEGA])
             details = {"periods": None, "max_constraint_violation": None, "linear_range": linear_range(response, machine)}
             return MethodResult(response.ellipse, response.mean, "linear", note, details, period)
         note = (
@@ -186,7 +186,7 @@ class SteadyStateEvaluator:
             "collocation_residual": state.residual,
             "newton_iterations": state.iterations,
         }
-        omega = state.parameters[4]
+        omega = state.parameters[OMEGA]
         period = PlatformPeriod(np.arange(len(state.samples)) * 2.0 * np.pi / (len(state.samples) * omega), state.samples, float(omega))
         return MethodResult(state.ellipse, state.mean, "periodic", "", details, period)
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pneuvib.machine.design_parameters import OMEGA
 from pneuvib.interruption import interruptible
 from pneuvib.steady_state.periodic_orbit import (
     DEFAULT_HARMONICS,
@@ -99,7 +100,7 @@ class ReducedPeriodicOrbit:
 
         n, m = self.coordinates, self.samples
         by_sample = casadi.reshape(poses, n, m)  # column j: the pose at θ_j
-        omega = parameters[4]
+        omega = parameters[OMEGA]
         rates, accelerations = omega * by_sample @ self.derivative.T, omega**2 * by_sample @ self.second_derivative.T
         forces = self.dynamics.inverse_dynamics.map(m)(
             casadi.vertcat(by_sample, rates), accelerations, casadi.DM(self.theta).T / omega, casadi.repmat(parameters, 1, m)
@@ -109,7 +110,7 @@ class ReducedPeriodicOrbit:
     def residual_and_jacobian(self, poses: np.ndarray, parameters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """G (M n, sample-major) per kilogram and ∂G/∂Y (M n, M n) at the poses (M, n) for design p (5,)."""
         n, m = self.coordinates, self.samples
-        omega = float(parameters[4])
+        omega = float(parameters[OMEGA])
         rates, accelerations = omega * self.derivative @ poses, omega**2 * self.second_derivative @ poses
         residual, d_state, d_acceleration = (
             np.asarray(value)
@@ -144,7 +145,7 @@ class ReducedPeriodicOrbit:
             if iterations == self.iterations:
                 break
             poses = poses - np.linalg.solve(jacobian, residual).reshape(poses.shape)
-        omega = float(parameters[4])
+        omega = float(parameters[OMEGA])
         return ReducedOrbit(
             theta=self.theta,
             poses=poses,

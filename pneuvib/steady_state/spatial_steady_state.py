@@ -18,6 +18,7 @@ from typing import Optional
 
 import numpy as np
 
+from pneuvib.machine.design_parameters import OMEGA
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
@@ -209,7 +210,7 @@ def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optiona
     q, v = chart.states(poses, rates)
     data = model.chain.model.createData()
     violation = float(max(np.max(np.abs(closure_violation(model.chain, data, configuration))) for configuration in q))
-    omega = float(linear.design[4])
+    omega = float(linear.design[OMEGA])
     trajectory = Trajectory(
         time=np.r_[orbit.theta, 2.0 * np.pi] / omega,
         q=q,
