@@ -170,14 +170,14 @@ class SteadyStateNotReachedError(ComputationError):
             "unstable": "the machine is unstable: its motion grows away from the equilibrium, so it has no steady state "
             "(see pneuvib modes); stiffen the supports or change the layout",
             "undamped": "the machine is undamped or nearly so: its transient does not die out, so no simulation from rest "
-            "becomes periodic; use --method periodic, which solves the periodic orbit directly",
-            "slow_transient": "the transient dies out too slowly for the periods allowed: use --method periodic, which solves "
-            "the periodic orbit directly, or allow more --periods",
-            "step": "the integration step is too long for the machine's fastest mode: use more --steps-per-period, or --method periodic",
+            "becomes periodic; use the 'periodic' method (collocation), which solves the periodic orbit directly",
+            "slow_transient": "the transient dies out too slowly for the periods allowed: use the 'periodic' method (collocation), which solves "
+            "the periodic orbit directly, or allow more periods",
+            "step": "the integration step is too long for the machine's fastest mode: use more steps per period, or the 'periodic' method (collocation)",
             "floor": "the change has stopped falling: that is the time simulation's accuracy floor here (its closure-drift "
-            "projection); ask for a --tolerance above it, use more --steps-per-period, or use --method periodic, "
+            "projection); ask for a tolerance above it, use more steps per period, or use the 'periodic' method (collocation), "
             "which solves the periodic orbit directly",
-            "periods": "allow more periods (--periods), or use --method periodic",
+            "periods": "allow more periods, or use the 'periodic' method (collocation)",
         }[self.cause]
         super().__init__(
             f"no steady state after {periods} periods: the CM path still changes by "
@@ -339,7 +339,7 @@ class SweepMismatchError(InputError):
         self.differences = list(differences)
         super().__init__(
             f"the dataset '{path}' holds another sweep ({'; '.join(self.differences)}); it is left as it is: "
-            "write to another --out folder, or run the dataset's own definition"
+            "write to another folder, or run the dataset's own definition"
         )
 
 
@@ -377,7 +377,7 @@ class InfeasibleError(HardwareLimitError):
 
     def __init__(self, violations: list[str]):
         self.violations = list(violations)
-        super().__init__("the hardware cannot do this (--strict): " + "; ".join(self.violations))
+        super().__init__("the hardware cannot do this (strict): " + "; ".join(self.violations))
 
 
 class NumericalFailureError(ComputationError):
@@ -407,7 +407,7 @@ class StaticEquilibriumError(ComputationError):
         super().__init__(
             f"no static equilibrium: Newton's step is still {step:.3e} after {iterations} iterations; the legs may not "
             "hold the platform up (too soft, or the platform too heavy for them): try a stiffer supports.stiffness, "
-            "or --method time, which needs no equilibrium"
+            "or the 'time' method, which needs no equilibrium"
         )
 
 
@@ -424,7 +424,7 @@ class PeriodicOrbitError(ComputationError):
         self.iterations, self.residual, self.status = iterations, residual, status
         super().__init__(
             f"the periodic orbit was not found: Newton stopped after {iterations} iterations ({status or 'no status'}) "
-            f"with a collocation residual of {residual:.2e}; try --method time, which follows the transient, "
+            f"with a collocation residual of {residual:.2e}; try the 'time' method, which follows the transient, "
             "or a design nearer one whose orbit is known"
         )
 

@@ -181,7 +181,7 @@ def test_numerical_failures_say_what_failed_and_what_to_try(reference_machine):
         geometry_of(reference_machine), solver_options={"max_iter": 1}
     )
     (result,) = evaluator.ellipses([reference_machine])
-    assert isinstance(result, PeriodicOrbitError) and "--method time" in str(result)
+    assert isinstance(result, PeriodicOrbitError) and "the 'time' method" in str(result)  # the library's words; the CLI says --method time
     from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
     from pneuvib.linear.linear_model import static_equilibria
     from pneuvib.machine.design_parameters import nominal_vector

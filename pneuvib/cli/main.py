@@ -101,6 +101,25 @@ def option_of(key: str) -> str:
     return OPTIONS.get(key, key)
 
 
+# What the library's advice names in words, as the command line's options say it.
+ADVICE = {
+    "the 'periodic' method (collocation)": "--method periodic",
+    "the 'time' method": "--method time",
+    "another method": "another --method",
+    "more steps per period": "more --steps-per-period",
+    "allow more periods": "allow more --periods",
+    "a tolerance above it": "a --tolerance above it",
+    "(strict)": "(--strict)",
+}
+
+
+def in_options(message: str) -> str:
+    """A library message with its advice in the command line's options (``ADVICE``)."""
+    for words, option in ADVICE.items():
+        message = message.replace(words, option)
+    return message
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """A library warning as one line on stderr, without the source line."""
     print(f"pneuvib: warning: {message}", file=sys.stderr)
@@ -129,7 +148,7 @@ def _report(error: Exception, command: str) -> int:
     if isinstance(error, InvalidParameterError):
         error = InvalidParameterError(option_of(error.key), error.value, error.allowed)
     if isinstance(error, PneuvibError):
-        print(f"pneuvib: error: {error}", file=sys.stderr)
+        print(f"pneuvib: error: {in_options(str(error))}", file=sys.stderr)
         return error.exit_code
     if isinstance(error, OSError):
         print(f"pneuvib: error: {error.strerror or error}: {error.filename or ''}".rstrip(": "), file=sys.stderr)

@@ -481,7 +481,7 @@ class DesignProblem:
             f"legs.{leg.name}.bore" for leg in self.machine.legs if leg.is_actuator and f"legs.{leg.name}.bore" in self.machine_variables
         ]
         if objective == "bore" and not bores:
-            raise InvalidParameterError("objective", objective, "an actuator's bore among the variables (--vary legs.<name>.bore)")
+            raise InvalidParameterError("objective", objective, "an actuator's bore among the variables (legs.<name>.bore)")
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         bounds = self.physical_limits()
 
@@ -629,10 +629,12 @@ class DesignProblem:
         throws = np.array([point.throw_number for point in profile.points])
         low, high = goal.throw_window
         if throws.min() < low + 1e-6:
-            limiting += (f"the throw window's lower edge Γ = {low:g} (--throw-window), at s = {profile.positions[throws.argmin()]:+.3f} m",)
+            limiting += (
+                f"the throw window's lower edge Γ = {low:g} (the throw window), at s = {profile.positions[throws.argmin()]:+.3f} m",
+            )
         if throws.max() > high - 1e-6:
             limiting += (
-                f"the throw window's upper edge Γ = {high:g} (--throw-window), at s = {profile.positions[throws.argmax()]:+.3f} m",
+                f"the throw window's upper edge Γ = {high:g} (the throw window), at s = {profile.positions[throws.argmax()]:+.3f} m",
             )
         return replace(
             result,

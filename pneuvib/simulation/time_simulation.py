@@ -136,7 +136,7 @@ class TimeSimulation:
                     raise NumericalFailureError(
                         "the time simulation",
                         f"its state diverged (not finite) by t = {t0 + (i + 1) * dt:.4g} s",
-                        "use more --steps-per-period, or check the machine's values",
+                        "use more steps per period, or check the machine's values",
                     )
                 try:
                     q = assemble(self.chain, q, data=self._data)
@@ -144,7 +144,7 @@ class TimeSimulation:
                     raise NumericalFailureError(
                         "the time simulation",
                         f"its drift projection failed at t = {t0 + (i + 1) * dt:.4g} s ({error})",
-                        "the step is too long for this machine's stiffness and masses: use more --steps-per-period",
+                        "the step is too long for this machine's stiffness and masses: use more steps per period",
                     ) from None
                 v = project_velocity(self.chain, self._data, q, v)
                 violation = self._violation(q)

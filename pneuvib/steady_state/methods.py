@@ -157,7 +157,7 @@ class SteadyStateEvaluator:
             return NumericalFailureError(
                 "the steady state",
                 f"{type(error).__name__}: {error}",
-                "the machine values may be out of any physical range: check them, or try another --method",
+                "the machine values may be out of any physical range: check them, or try another method",
             )
 
     def _from_linear(self, machine: Machine, model) -> MethodResult:
@@ -235,6 +235,6 @@ def _finite(result: MethodResult) -> MethodResult:
         raise NumericalFailureError(
             f"the {result.method} steady state",
             "a non-finite ellipse or mean",
-            "the machine values may be out of any physical range: check them, or try another --method",
+            "the machine values may be out of any physical range: check them, or try another method",
         )
     return result

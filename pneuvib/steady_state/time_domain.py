@@ -141,7 +141,7 @@ def run_until_periodic(
             raise NumericalFailureError(
                 "the time simulation",
                 f"its state diverged (not finite) by t = {last.time[-1]:.4g} s",
-                "use more --steps-per-period, or check the machine's values",
+                "use more steps per period, or check the machine's values",
             )
         if periods >= 2:
             change = period_change(path(pieces[-2])[1:], path(last)[1:])
