@@ -191,7 +191,7 @@ def test_numerical_failures_say_what_failed_and_what_to_try(reference_machine):
     heavy = reference_machine.with_overrides({"platform.mass": 1e300})
     with pytest.raises(NumericalFailureError, match="physical range"):
         LinearModel(heavy)
-    with pytest.raises(NumericalFailureError, match="steps-per-period"):  # far too stiff for 16 steps a period
+    with pytest.raises(NumericalFailureError, match="steps per period"):  # far too stiff for 16 steps a period
         simulate_machine(
             reference_machine.with_overrides({"supports.stiffness": 1e13}), SimulationSettings(steps_per_period=16), max_periods=5
         )
