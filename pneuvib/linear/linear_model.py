@@ -347,7 +347,9 @@ def modal_analysis(mass: np.ndarray, stiffness: np.ndarray, damping: np.ndarray,
     """The :class:`Modes` of a linear machine in n coordinates (3 planar, 6 spatial).
 
     Args:
-        mass, stiffness, damping: M, K, C, shape (n, n).
+        mass: M, shape (n, n).
+        stiffness: K, shape (n, n).
+        damping: C, shape (n, n).
         state: The state matrix A over (δy, δẏ[, δw]) (see :meth:`LinearModel.state_matrix`).
         omega: The drive's ω [rad/s].
     """

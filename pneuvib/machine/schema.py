@@ -297,7 +297,7 @@ def _attribute_docs(cls) -> dict[str, str]:
             start = next(i for i, line in enumerate(lines) if line.strip() == "Attributes:")
         except StopIteration:
             continue
-        indent, name = None, None
+        indent, names = None, []
         for line in lines[start + 1 :]:
             if not line.strip():
                 break
@@ -307,8 +307,11 @@ def _attribute_docs(cls) -> dict[str, str]:
                 break
             text = line.strip()
             if depth == indent and ":" in text:
-                name, _, rest = text.partition(":")
-                found[name.strip()] = rest.strip()
-            elif name is not None:
-                found[name] = f"{found[name]} {text}"
+                names, _, rest = text.partition(":")
+                names = [each.strip() for each in names.split(",")]  # "a, b: text" describes both
+                for each in names:
+                    found[each] = rest.strip()
+            elif names:
+                for each in names:
+                    found[each] = f"{found[each]} {text}"
     return found
