@@ -236,3 +236,20 @@ def test_design_parameter_chunks_are_validated_once_and_agree_with_each_design_b
     rows = evaluate_designs(bad, data, "linear", {}).to_pylist()
     assert [bool(row["error"]) for row in rows] == [False, False, True] and "supports.stiffness" in rows[2]["error"]
     assert rows[0]["a"] == pytest.approx(alone[0]["a"], rel=1e-12)
+
+
+def test_an_unstable_design_in_a_linear_sweep_is_refused_by_name(reference_machine):
+    """A chunk with a design whose equilibrium is unstable (1 N/m supports) leaves the compiled
+    batch for the design-by-design route, which gives that design an error naming the instability
+    and no ellipse; the stable designs' rows are the batch's."""
+    from pneuvib.linear.linear_batch import LinearBatch
+    from pneuvib.sweep import evaluate_designs
+
+    dynamics = ReducedMachineDynamics(reference_machine)
+    designs = np.array([nominal_vector(reference_machine)] * 2)
+    designs[1, 2] = 1.0  # [N/m]
+    assert LinearBatch(dynamics, designs).stable.tolist() == [True, False]
+    points = [("a", {"supports.stiffness": 9e4}), ("b", {"supports.stiffness": 1.0})]
+    rows = evaluate_designs(points, reference_machine.to_dict(), "linear", {}).to_pylist()
+    assert rows[0]["error"] == "" and rows[0]["a"] > 0
+    assert "unstable" in rows[1]["error"] and not np.isfinite(rows[1]["a"])  # an error row: its outputs NaN

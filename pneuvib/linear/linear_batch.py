@@ -119,6 +119,7 @@ class LinearBatch:
         mean_strokes: Each leg's stroke at the equilibrium [m], shape (n, legs).
         stroke_amplitudes: |∂s/∂y Y| [m], shape (n, legs).
         frequencies: Undamped natural frequencies [Hz], ascending, NaN where unstable, shape (n, 3).
+        stable: Whether each design's equilibrium is stable (no damped mode grows), shape (n,).
         damping_ratios: Modal damping estimates φᵀ C φ / (2 ω_n), shape (n, 3).
         wrench_mean, wrench_amplitudes: W0 and W1 of the base's wrench on the machine (force,
             moment; world axes about the world origin), shapes (n, 6), complex (n, 6).
@@ -227,6 +228,9 @@ class LinearBatch:
         with np.errstate(invalid="ignore", divide="ignore"):
             self.frequencies = np.sqrt(squared) / (2.0 * math.pi)
             self.damping_ratios = np.einsum("nji,njk,nki->ni", shapes, self.damping, shapes) / (2.0 * np.sqrt(squared))
+        # a mode of negative stiffness grows; with K symmetric (a conservative equilibrium) and C positive semi-definite
+        # no other can (Thomson-Tait), so this is Modes.stable's verdict at no cost beyond the undamped modes
+        self.stable = np.all(squared > 0.0, axis=1)
         self.wrench_mean = wrench[:, :, 0]
         velocity = 1j * omega[:, None] * self.amplitudes
         acceleration = -(omega[:, None] ** 2) * self.amplitudes

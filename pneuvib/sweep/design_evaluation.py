@@ -122,6 +122,8 @@ def _linear_batch_columns(points: list[tuple[str, dict]], evaluator, *, base=Non
         batch = LinearBatch(dynamics, parameters, machines=values)
     except PneuvibError:
         return None
+    if not np.all(batch.stable):
+        return None  # an unstable design has no steady state: the design-by-design route refuses it, by name
     ellipses = batch.ellipses()
     outputs = {name: ellipses[name] for name in ("xa", "za", "phase_x", "phase_z", "a", "b")}
     outputs["alpha_deg"] = np.degrees(ellipses["alpha"])
