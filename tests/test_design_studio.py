@@ -77,3 +77,12 @@ def test_an_unstable_setting_says_so_instead_of_drawing():
     study = DesignStudy("reference")
     result = study.evaluate({"stiffness": 0.001})  # 1 N/m supports
     assert "unstable" in result.error and result.ellipse == {}
+
+
+def test_a_machine_file_is_a_choice_of_its_own():
+    from pneuvib.machine import reference_machine_path
+
+    path = str(reference_machine_path())
+    studio = DesignStudio(path, viewer=False)
+    assert studio.machine_choice.value == path and studio.machine_choice.options[:2] == ("reference", "hexapod")
+    assert not studio.result.error

@@ -172,7 +172,10 @@ class DesignStudio:
         self._widgets = widgets
         self.method, self.show_viewer = method, viewer
         self.viewer = None
-        self.machine_choice = widgets.Dropdown(options=["reference", "hexapod"], value=machine, description="machine")
+        shipped = ["reference", "hexapod"]
+        self.machine_choice = widgets.Dropdown(
+            options=shipped + ([] if machine in shipped else [str(machine)]), value=str(machine), description="machine"
+        )
         self.machine_choice.observe(lambda change: self._load(change["new"]), names="value")
         self.figure_output, self.status, self.marks = widgets.Output(), widgets.HTML(), widgets.HBox()
         self.view_output = widgets.Output()
@@ -210,9 +213,8 @@ class DesignStudio:
             slider.observe(lambda change: self.refresh(), names="value")
             self.controls[name] = slider
         self.sliders.children = list(self.controls.values())
-        if self.viewer is not None:
-            self.viewer.close()
-            self.viewer = None
+        self.close()  # another machine: another model in meshcat
+        self.view_output.clear_output()
         self.refresh()
 
     def values(self) -> dict:
