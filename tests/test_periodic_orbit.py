@@ -91,3 +91,17 @@ def test_a_batch_keeps_a_design_that_fails(reference_machine):
     for state in orbit.solve_batch(designs):
         assert not state.success and state.status == "max_iter reached" and state.iterations == 1
         assert state.samples.shape == (orbit.samples, 3) and np.isfinite(state.residual) and state.residual > 1e-9
+
+
+def test_the_orbit_says_whether_its_equilibrium_is_stable(reference_machine):
+    """The linear model behind the start judges the equilibrium, alone and in a batch (compiled),
+    as the damped modes do: 1 N/m supports grow, the reference machine's do not; a given guess is not judged."""
+    from pneuvib.linear.linear_model import LinearModel
+
+    orbit = PeriodicOrbit(reference_machine)
+    designs = np.array([nominal_vector(reference_machine)] * 2)
+    designs[1, 2] = 1.0  # [N/m]
+    assert [state.stable for state in orbit.solve_batch(designs)] == [True, False]
+    assert orbit.solve(designs[1]).stable is False and orbit.solve(designs[0]).stable is True
+    assert orbit.solve(designs[0], guess=orbit.initial_guess(designs[0])).stable is None
+    assert LinearModel(reference_machine.with_overrides({"supports.stiffness": 1.0})).modes().stable is False

@@ -104,13 +104,7 @@ class SteadyStateEvaluator:
                 if len(machines) == 1:
                     return [error]
                 return [result for m in machines for result in self._group([m], key)]  # find which design fails
-            try:  # about an unstable equilibrium a periodic orbit is no steady state: the motion leaves it
-                rests = LinearModel.for_designs(
-                    key, np.array([nominal_vector(m) for m in machines]), dynamics=self._model(key, ReducedMachineDynamics)
-                )
-            except PneuvibError:
-                rests = [None] * len(machines)  # no static equilibrium to judge by: the orbit stands on its own
-            return [self._guarded(self._periodic, state, rest) for state, rest in zip(states, rests)]
+            return [self._guarded(self._periodic, state, machine, key) for state, machine in zip(states, machines)]
         try:
             dynamics = self._model(key, ReducedMachineDynamics)
             models = LinearModel.for_designs(key, np.array([nominal_vector(m) for m in machines]), dynamics=dynamics)
@@ -174,10 +168,10 @@ class SteadyStateEvaluator:
         )
         return self._by_time_simulation(machine, note)
 
-    @staticmethod
-    def _periodic(state, rest: Optional[LinearModel] = None) -> MethodResult:
-        if rest is not None:
-            check_stable(rest.damped_modes(), "periodic steady state")
+    def _periodic(self, state, machine: Machine, key: Machine) -> MethodResult:
+        if state.stable is False:  # about an unstable equilibrium a periodic orbit is no steady state: say why, with the rates
+            dynamics = self._model(key, ReducedMachineDynamics)
+            check_stable(LinearModel(machine, nominal_vector(machine), dynamics=dynamics).damped_modes(), "periodic steady state")
         if not state.success:
             raise PeriodicOrbitError(state.iterations, state.residual, state.status)
         details = {

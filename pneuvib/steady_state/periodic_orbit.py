@@ -37,7 +37,7 @@ from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse, principal_axes
 from pneuvib.forces.leg_force_law import compiles
 from pneuvib.interruption import interruptible
-from pneuvib.linear.linear_model import LinearModel
+from pneuvib.linear.linear_model import LinearModel, growing_modes
 from pneuvib.machine.design_parameters import NAMES, nominal_vector
 from pneuvib.machine.parameters import Machine
 
@@ -128,6 +128,8 @@ class PeriodicSteadyState:
         residual: Largest collocation residual [m/s²; the pressures' scaled, see the module].
         evaluations: Reduced-dynamics evaluations (each with its Jacobian).
         wall_s: Wall time [s].
+        stable: Whether the static equilibrium the orbit is about is stable, from the linear model
+            that gave the start (no damped mode grows); None for an orbit solved from a given guess.
     """
 
     ellipse: Ellipse
@@ -144,6 +146,7 @@ class PeriodicSteadyState:
     residual: float
     evaluations: int
     wall_s: float
+    stable: Optional[bool] = None
 
     def sensitivity(self, output: str, parameter: str) -> float:
         """∂output/∂parameter, by names from ``ELLIPSE_OUTPUTS`` and ``NAMES``."""
@@ -280,7 +283,11 @@ class PeriodicOrbit:
 
     def initial_guess(self, parameters: np.ndarray) -> np.ndarray:
         """The linear model's orbit at the collocation phases: y0 + Re(Y e^{iθ}) and w0 + Re(W e^{iθ})."""
-        response = LinearModel(self.machine, parameters, dynamics=self.dynamics).response()
+        return self._linear_orbit(LinearModel(self.machine, parameters, dynamics=self.dynamics))
+
+    def _linear_orbit(self, model: LinearModel) -> np.ndarray:
+        """:meth:`initial_guess` from the design's linear model."""
+        response = model.response()
         phases = np.exp(1j * self.theta)
         orbit = response.equilibrium + np.real(np.outer(phases, response.amplitudes))
         pressures = response.auxiliary_mean + np.real(np.outer(phases, response.auxiliary_amplitudes))
@@ -297,7 +304,12 @@ class PeriodicOrbit:
         p = nominal_vector(self.machine) if parameters is None else np.asarray(parameters, dtype=float)
         start_evaluations = self.dynamics.evaluations
         start = clock.perf_counter()
-        x0 = self.initial_guess(p) if guess is None else np.asarray(guess, dtype=float).ravel()
+        stable = None
+        if guess is None:
+            model = LinearModel(self.machine, p, dynamics=self.dynamics)
+            x0, stable = self._linear_orbit(model), not growing_modes(model.damped_modes())
+        else:
+            x0 = np.asarray(guess, dtype=float).ravel()
         with interruptible():
             x = np.array(self.solver(x0, p)).ravel()
         stats = self.solver.stats()
@@ -321,6 +333,7 @@ class PeriodicOrbit:
             residual=float(np.max(np.abs(value[:n]))),
             evaluations=self.dynamics.evaluations - start_evaluations,
             wall_s=clock.perf_counter() - start,
+            stable=stable,
         )
 
     def solve_batch(self, designs: np.ndarray, *, sensitivities: bool = False, chunk: int = BATCH_CHUNK) -> list[PeriodicSteadyState]:
@@ -338,29 +351,26 @@ class PeriodicOrbit:
             results += self._solve_chunk(designs[begin : begin + chunk], sensitivities)
         return results
 
-    def _linear_guesses(self, designs: np.ndarray) -> np.ndarray:
+    def _linear_guesses(self, designs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Each design's linear orbit at the collocation phases, y0 + Re(Y e^{iθ}) and w0 + Re(W e^{iθ})
-        (the unknowns x, one row per design): from one compiled :class:`~pneuvib.linear.linear_batch.LinearBatch`
-        where the compiled dynamics reach (linear or gas springs, the ideal drive), else from the designs'
-        linear models solved together."""
-        phases = np.exp(1j * self.theta)
+        (the unknowns x, one row per design), and whether its equilibrium is stable: from one compiled
+        :class:`~pneuvib.linear.linear_batch.LinearBatch` where the compiled dynamics reach (linear or
+        gas springs, the ideal drive), else from the designs' linear models solved together."""
         if compiles(self.machine):
             from pneuvib.linear.linear_batch import LinearBatch
 
             batch = LinearBatch(self.dynamics, designs)
-            return (batch.equilibrium[:, None, :] + np.real(phases[None, :, None] * batch.amplitudes[:, None, :])).reshape(len(designs), -1)
-        x = []
-        for response in (model.response() for model in LinearModel.for_designs(self.machine, designs, dynamics=self.dynamics)):
-            orbit = response.equilibrium + np.real(np.outer(phases, response.amplitudes))
-            pressures = response.auxiliary_mean + np.real(np.outer(phases, response.auxiliary_amplitudes))
-            x.append(np.r_[orbit.ravel(), pressures.ravel()])
-        return np.array(x)
+            phases = np.exp(1j * self.theta)
+            x = (batch.equilibrium[:, None, :] + np.real(phases[None, :, None] * batch.amplitudes[:, None, :])).reshape(len(designs), -1)
+            return x, batch.stable
+        models = LinearModel.for_designs(self.machine, designs, dynamics=self.dynamics)
+        return np.array([self._linear_orbit(model) for model in models]), np.array([not growing_modes(m.damped_modes()) for m in models])
 
     def _solve_chunk(self, designs: np.ndarray, sensitivities: bool) -> list[PeriodicSteadyState]:
         start, start_evaluations = clock.perf_counter(), self.dynamics.evaluations
         n, m = self.state_size, self.samples
         tolerance, limit = self.solver_options["abstol"], self.solver_options["max_iter"]
-        x = self._linear_guesses(designs)
+        x, stable = self._linear_guesses(designs)
         iterations = np.zeros(len(designs), dtype=int)
         active = np.arange(len(designs))
         values = np.zeros((len(designs), n + m * self.n_legs))
@@ -414,6 +424,7 @@ class PeriodicOrbit:
                     residual=residual,
                     evaluations=evaluations,
                     wall_s=wall,
+                    stable=bool(stable[i]),
                 )
             )
         return results

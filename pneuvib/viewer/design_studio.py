@@ -79,7 +79,8 @@ class DesignStudy:
         if not (isinstance(points, int) and points >= 2):
             raise InvalidParameterError("points", points, "an integer >= 2")
         self.method, self.points = method, points
-        self._evaluator = None
+        self._evaluator = None  # a planar machine's steady-state evaluator, its models kept across moves
+        self._spatial_dynamics = None  # a spatial machine's compiled reduced dynamics, built once
         if not self.spatial:
             from pneuvib.steady_state.methods import SteadyStateEvaluator
 
@@ -134,11 +135,11 @@ class DesignStudy:
         from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state
 
         if self.method == "linear":
-            if self._evaluator is None:  # the geometry's compiled dynamics, built once: the controls change none of it
+            if self._spatial_dynamics is None:  # the controls change none of the geometry
                 from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
 
-                self._evaluator = SpatialReducedDynamics(self.machine)
-            steady = linear_spatial_steady_state(machine, dynamics=self._evaluator)
+                self._spatial_dynamics = SpatialReducedDynamics(self.machine)
+            steady = linear_spatial_steady_state(machine, dynamics=self._spatial_dynamics)
         else:
             steady = periodic_spatial_steady_state(machine)
         points = surface_profile(machine, steady.period_poses(), surface_positions(machine, self.points, 1))
