@@ -13,13 +13,13 @@ from __future__ import annotations
 import numpy as np
 
 from pneuvib.deck.surface_motion import surface_harmonics, surface_positions
-from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.deck.surface_particle_model import SurfaceParticleModel
-from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine import load_machine
 from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
 from pneuvib.simulation import SimulationSettings
-from pneuvib.steady_state.reduced_periodic_orbit import ReducedPeriodicOrbit
+from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
 from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state, simulate_spatial_machine
 from timing import best_of
 
@@ -48,20 +48,20 @@ def main():
     )
 
     def build():
-        dynamics = SpatialReducedDynamics(machine)
+        dynamics = ReducedMachineDynamics(machine)
         return dynamics.function, dynamics.rest, dynamics.inverse_dynamics_jacobians
 
     print(
         f"  building every SX Function of the compiled dynamics alone (the time simulation's, the rest Functions and the "
         f"collocation's Jacobians: each route builds its own): {best_of(REPEATS, build) * 1e3:.0f} ms"
     )
-    linear = SpatialLinearModel(machine)
-    collocation = ReducedPeriodicOrbit(linear.dynamics)
-    guess = collocation.guess_from_harmonics(linear.equilibrium, linear.amplitudes())
-    solve = best_of(REPEATS, lambda: collocation.solve(linear.design, guess))
+    collocation = PeriodicOrbit(machine)
+    design = nominal_vector(machine)
+    guess = collocation.initial_guess(design)
+    solve = best_of(REPEATS, lambda: collocation.solve(design, guess, sensitivities=False))
     print(
         f"  the periodic orbit's Newton solve alone, from the linear orbit: {solve * 1e3:.1f} ms "
-        f"({collocation.solve(linear.design, guess).iterations} iterations)"
+        f"({collocation.solve(design, guess, sensitivities=False).iterations} iterations)"
     )
     problem = SpatialDesignProblem(machine)
     for objective in ("xa", "a"):

@@ -74,7 +74,7 @@ def test_reduced_dynamics_agree_with_the_full_chain(reference_machine, seed, mod
     machine_model = reduced.machine_model
     pose, rate, t, pressures = random_state(machine, rng)
     auxiliary = pressures if model == "chamber" else None
-    ours = reduced.evaluate(pose, rate, t, nominal_vector(machine), auxiliary)
+    rates = np.asarray(reduced.function(np.r_[pose, rate, pressures if auxiliary is not None else []], t, nominal_vector(machine))).ravel()
     q = machine_model.configuration_at_pose(*pose)
     v, _ = joint_motion(machine_model, q, rate, np.zeros(3))
     full = MachineDynamics(machine_model)
@@ -84,61 +84,38 @@ def test_reduced_dynamics_agree_with_the_full_chain(reference_machine, seed, mod
     pin.updateFramePlacements(model_, data)
     linear = pin.getFrameClassicalAcceleration(model_, data, machine_model.platform_frame, pin.LOCAL_WORLD_ALIGNED).linear
     expected = np.array([linear[0], linear[2], a[machine_model.platform_v.start + 2]])
-    assert ours.acceleration == pytest.approx(expected, abs=1e-8 * np.max(np.abs(expected)))
-    assert ours.configuration == pytest.approx(q, abs=1e-12)
+    assert rates[3:6] == pytest.approx(expected, abs=1e-8 * np.max(np.abs(expected)))
+    assert reduced.chart.states(pose[None], rate[None])[0][0] == pytest.approx(q, abs=1e-12)
     if auxiliary is not None:
-        assert ours.auxiliary_rate == pytest.approx(full.auxiliary_rates(t, q, v, auxiliary), rel=1e-9)
+        assert rates[6:] == pytest.approx(full.auxiliary_rates(t, q, v, auxiliary), rel=1e-9)
 
 
 @pytest.mark.parametrize("model", MODELS)
 def test_reduced_dynamics_jacobians_against_finite_differences(reference_machine, model):
-    """Every Jacobian the periodic orbit and the linear model use, seeded random state."""
+    """CasADi's Jacobians of the compiled dynamics (by the state, the time and p), which the
+    collocation and the linear model use, against central differences, seeded random state: every
+    spring and drive model (the chamber's valve is smooth away from its shut and saturated points)."""
     machine = reference_machine.with_overrides(MODELS[model])
     reduced = ReducedMachineDynamics(machine)
     pose, rate, t, pressures = random_state(machine, np.random.default_rng(7))
-    w = pressures if model == "chamber" else np.zeros(0)
+    x = np.r_[pose, rate, pressures if model == "chamber" else []]
     p = nominal_vector(machine)
+    xs, ts, ps = casadi.SX.sym("x", len(x)), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
+    out = reduced.function(xs, ts, ps)
+    jacobians = casadi.Function("j", [xs, ts, ps], [casadi.jacobian(out, xs), casadi.jacobian(out, ts), casadi.jacobian(out, ps)])
+    analytic = [np.array(j) for j in jacobians(x, t, p)]
 
-    def outputs(pose_, rate_, t_, p_, w_):
-        r = reduced.evaluate(pose_, rate_, t_, p_, w_ if len(w_) else None)
-        return np.r_[r.acceleration, r.auxiliary_rate]
+    def value(x_, t_, p_):
+        return np.array(reduced.function(x_, t_, p_)).ravel()
 
-    r = reduced.evaluate(pose, rate, t, p, w if len(w) else None)
-    analytic = {
-        "pose": np.vstack([r.d_pose, r.auxiliary_d_pose]),
-        "rate": np.vstack([r.d_rate, r.auxiliary_d_rate]),
-        "time": np.r_[r.d_time, r.auxiliary_d_time][:, None],
-        "parameters": np.vstack([r.d_parameters, r.auxiliary_d_parameters]),
-    }
-    steps = {"pose": np.array([1e-6, 1e-6, 1e-6]), "rate": np.full(3, 1e-5), "time": np.array([1e-7]), "parameters": 1e-6 * np.abs(p)}
-    for name, step in steps.items():
-        base = {"pose": pose, "rate": rate, "time": np.array([t]), "parameters": p}[name]
-        columns = []
-        for i, h in enumerate(step):
-            e = np.zeros(len(base))
-            e[i] = h
-            args = {"pose": pose, "rate": rate, "time": np.array([t]), "parameters": p}
-            up, down = dict(args, **{name: base + e}), dict(args, **{name: base - e})
-            columns.append(
-                (
-                    outputs(up["pose"], up["rate"], up["time"][0], up["parameters"], w)
-                    - outputs(down["pose"], down["rate"], down["time"][0], down["parameters"], w)
-                )
-                / (2 * h)
-            )
-        numeric = np.array(columns).T
-        tolerance = 1e-5 if model == "chamber" else 1e-6  # the chamber's own derivatives are central differences
-        assert relative_error(analytic[name][:3], numeric[:3]) < tolerance, name
+    steps = np.r_[np.full(3, 1e-6), np.full(3, 1e-5), np.full(len(x) - 6, 10.0)]
+    numeric_x = np.array([(value(x + h * e, t, p) - value(x - h * e, t, p)) / (2 * h) for h, e in zip(steps, np.eye(len(x)))]).T
+    numeric_t = ((value(x, t + 1e-7, p) - value(x, t - 1e-7, p)) / 2e-7)[:, None]
+    numeric_p = np.array([(value(x, t, p + 1e-6 * pi * e) - value(x, t, p - 1e-6 * pi * e)) / (2e-6 * pi) for pi, e in zip(p, np.eye(5))]).T
+    for exact, numeric in zip(analytic, (numeric_x, numeric_t, numeric_p)):
+        assert relative_error(exact[3:6], numeric[3:6]) < 1e-6
         if model == "chamber":
-            assert relative_error(analytic[name][3:], numeric[3:]) < 1e-4, name
-    if model == "chamber":
-        numeric = np.array(
-            [
-                (outputs(pose, rate, t, p, w + h * e) - outputs(pose, rate, t, p, w - h * e)) / (2 * h)
-                for h, e in zip([10.0, 10.0], np.eye(2))
-            ]
-        ).T
-        assert relative_error(np.vstack([r.d_auxiliary, r.auxiliary_d_auxiliary]), numeric) < 1e-5
+            assert relative_error(exact[6:], numeric[6:]) < 1e-5
 
 
 def test_reference_pose_rest_is_affine_in_force_and_stiffness(reference_machine):
@@ -146,10 +123,10 @@ def test_reference_pose_rest_is_affine_in_force_and_stiffness(reference_machine)
     machine = reference_machine.with_overrides({"legs.leg1.charge_pressure": 5e5})  # one leg fixed by its charge
     reduced = ReducedMachineDynamics(machine)
     designs = nominal_vector(machine) * (1.0 + np.random.default_rng(3).uniform(-0.5, 0.5, (4, 5)))
-    acceleration, jacobian = reduced.at_reference_pose(designs)
-    for p, a, j in zip(designs, acceleration, jacobian):
-        direct = reduced.evaluate(reduced.reference_pose, np.zeros(3), 0.0, p, sinusoid=False)
-        assert relative_error(a, direct.acceleration) < 1e-10 and relative_error(j, direct.d_pose) < 1e-10  # roundoff
+    residual, jacobian = reduced.at_reference_pose(designs)
+    for p, r, j in zip(designs, residual, jacobian):
+        direct = [np.asarray(value) for value in reduced.rest[0](reduced.reference_pose, p)]
+        assert relative_error(r, direct[0].ravel()) < 1e-10 and relative_error(j, direct[1]) < 1e-10  # roundoff
 
 
 def example_robot_urdf(relative: str) -> str:

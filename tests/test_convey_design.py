@@ -87,7 +87,7 @@ def test_at_rest_the_derivative_is_zero():
 
 
 def test_chained_through_the_periodic_orbit_against_the_whole_solve(reference_machine):
-    """∂vᵢ/∂(F0, Δφ, k) by CasADi through the orbit's rootfinder (implicit function theorem), the
+    """∂vᵢ/∂(F0, Δφ, k) by CasADi through a rootfinder on the orbit's collocation (implicit function theorem), the
     deck-point harmonics and the conveying Jacobian, against central differences of the periodic
     solve, the deck profile and the event-driven model, to 1e-4 of the largest velocity."""
     machine = reference_machine
@@ -95,8 +95,9 @@ def test_chained_through_the_periodic_orbit_against_the_whole_solve(reference_ma
     design = np.array([370.0, 0.32, 49.0e3, *orbit.solve().parameters[3:]])
     positions = deck_positions(machine, 5)
     velocities = ConveyingVelocities(ConveyingSensitivity(ParticleModel(machine.material.friction, machine.material.restitution)), 5)
-    p = casadi.MX.sym("p", 5)
-    y = orbit.solver(casadi.DM(orbit.initial_guess(design)), p)
+    p, x = casadi.MX.sym("p", 5), casadi.MX.sym("x", orbit.state_size)
+    solver = casadi.rootfinder("orbit", "newton", casadi.Function("collocation", [x, p], [orbit.collocation(x, p)]), {"abstol": 1e-11})
+    y = solver(casadi.DM(orbit.initial_guess(design)), p)
     harmonics, _ = deck_harmonics_expression(machine, y[: 3 * orbit.samples], p[4], positions)
     jacobian = np.array(casadi.Function("dv_dp", [p], [casadi.jacobian(velocities(harmonics), p)])(design))
 

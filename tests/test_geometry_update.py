@@ -60,9 +60,8 @@ def test_an_updated_model_is_the_model_of_the_new_geometry(reference_machine, se
     p = nominal_vector(machine)
     reduced_a, reduced_b = ReducedMachineDynamics(reference_machine).with_geometry(machine), ReducedMachineDynamics(machine)
     pose, rate = reduced_b.reference_pose + [1e-3, -2e-3, 3e-3], np.array([0.01, -0.02, 0.1])
-    ra, rb = reduced_a.evaluate(pose, rate, 0.01, p), reduced_b.evaluate(pose, rate, 0.01, p)
-    for name in ("acceleration", "d_pose", "d_rate", "d_parameters"):
-        assert np.allclose(getattr(ra, name), getattr(rb, name), rtol=1e-12, atol=1e-10), name
+    ra, rb = (np.asarray(reduced.function(np.r_[pose, rate], 0.01, p)).ravel() for reduced in (reduced_a, reduced_b))
+    assert np.allclose(ra, rb, rtol=1e-12, atol=1e-10)
 
 
 def test_another_tree_is_built_anew(reference_machine):

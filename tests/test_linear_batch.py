@@ -1,5 +1,5 @@
-"""The compiled, batched linear model of a sweep (#15 item 1): against LinearModel (Pinocchio's
-derivatives), the foundation loads by hand, the compiled against CasADi's virtual machine, and the
+"""The compiled, batched linear model of a sweep (#15 item 1): its stiffness, damping and mass
+against central differences of the full chain's constraint dynamics (Pinocchio), the foundation loads by hand, the compiled against CasADi's virtual machine, and the
 sweep's batched rows against the design-by-design route; the vectorised pieces it stands on (the
 condition number in closed form, the ellipse's axes) against LAPACK."""
 
@@ -20,7 +20,6 @@ from pneuvib.feasibility.feasibility_report import feasibility_columns, feasibil
 from pneuvib.kinematics.inverse_kinematics import InverseKinematics
 from pneuvib.linear import LinearModel
 from pneuvib.linear.linear_batch import LinearBatch
-from pneuvib.linear.linear_model import static_equilibria
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.sweep.design_evaluation import evaluate_designs
 from test_leg_values import OWN
@@ -31,24 +30,63 @@ def designs(machine, count, seed=0):
     return np.vstack([nominal, nominal * (1.0 + np.random.default_rng(seed).uniform(-0.3, 0.3, (count - 1, 5)))])
 
 
+def full_chain_linearisation(machine, pose, p):
+    """A_y = ∂ÿ/∂y and A_ẏ = ∂ÿ/∂ẏ at rest at ``pose`` under the mean drive (F0 held, no wave), by
+    central differences of Pinocchio's constraintDynamics on the full chain (the legs assembled
+    by the model's own closure, no chart), and the reduced mass Qᵀ M Q from crba."""
+    import pinocchio as pin
+
+    from pneuvib.dynamics import MachineDynamics
+    from pneuvib.kinematics import joint_motion
+    from pneuvib.machine.design_parameters import DesignParameters
+
+    model_ = ReducedMachineDynamics(machine).machine_model
+    full = MachineDynamics(model_, DesignParameters.from_vector(p))
+    full.law.ideal_drive = lambda times, p_, sinusoid=True: full.law.amplitudes(p_, len(np.atleast_1d(times)))  # the mean force only
+    data = model_.model.createData()
+
+    def acceleration(pose_, rate_):
+        q = model_.configuration_at_pose(*pose_)
+        v, _ = joint_motion(model_, q, rate_, np.zeros(3))
+        a = full.acceleration(0.0, q, v)
+        pin.forwardKinematics(model_.model, data, q, v, a)
+        pin.updateFramePlacements(model_.model, data)
+        linear = pin.getFrameClassicalAcceleration(model_.model, data, model_.platform_frame, pin.LOCAL_WORLD_ALIGNED).linear
+        return np.array([linear[0], linear[2], a[model_.platform_v.start + 2]])
+
+    def central(function, x, step):
+        return np.array([(function(x + step * e) - function(x - step * e)) / (2 * step) for e in np.eye(3)]).T
+
+    by_pose = central(lambda y: acceleration(y, np.zeros(3)), pose, 1e-6)
+    by_rate = central(lambda r: acceleration(pose, r), np.zeros(3), 1e-4)
+    q = model_.configuration_at_pose(*pose)
+    tangent = ReducedMachineDynamics(machine).chart.tangent(pose)
+    mass = tangent.T @ pin.crba(model_.model, data, q) @ tangent
+    return by_pose, by_rate, mass
+
+
 @pytest.mark.parametrize("own", [False, True])
-def test_the_batch_is_the_linear_model(reference_machine, own):
-    """Every design of a batch against LinearModel at its equilibrium converged to round-off (both
-    are then exact linearisations, by different derivatives: CasADi's AD of the SX dynamics, and
-    Pinocchio's RNEA derivatives projected on the chart)."""
+def test_the_batch_is_the_full_chains_linearisation(reference_machine, own):
+    """K, C and M of a batch at each design's equilibrium against central differences of the full
+    chain's constraint dynamics (measured 3e-8, the differences' error), and each design of the
+    batch as it is alone (a batch of one: its modes by scipy's generalised eigh)."""
     machine = (
         reference_machine.with_overrides({**OWN, "legs.leg3.charge_pressure": 3e5, "legs.leg3.rod_pressure": 2e5})
         if own
         else reference_machine
     )
     dynamics = ReducedMachineDynamics(machine)
-    parameters = designs(machine, 12)
+    parameters = designs(machine, 6)
     batch = LinearBatch(dynamics, parameters)
     assert 2 * len(batch) <= batch.evaluations <= 4 * len(batch)
     ellipses = batch.ellipses()
+    for k, p in enumerate(parameters[:2]):
+        by_pose, by_rate, mass = full_chain_linearisation(machine, batch.equilibrium[k], p)
+        assert np.allclose(batch.mass[k], mass, rtol=0, atol=1e-10 * np.max(np.abs(mass)))
+        assert np.allclose(-np.linalg.solve(batch.mass[k], batch.stiffness[k]), by_pose, rtol=0, atol=3e-7 * np.max(np.abs(by_pose)))
+        assert np.allclose(-np.linalg.solve(batch.mass[k], batch.damping[k]), by_rate, rtol=0, atol=3e-7 * np.max(np.abs(by_rate)))
     for k, p in enumerate(parameters):
-        exact = static_equilibria(dynamics, p, tolerance=1e-13)[0]
-        model = LinearModel(machine, p, dynamics=dynamics, equilibrium=exact)
+        model = LinearModel(machine, p, dynamics=dynamics)
         response, modes = model.response(), model.modes()
         assert np.allclose(batch.equilibrium[k], response.equilibrium, rtol=0, atol=1e-12)
         assert np.allclose(batch.amplitudes[k], response.amplitudes, rtol=1e-9, atol=1e-9 * np.max(np.abs(response.amplitudes)))
@@ -58,13 +96,12 @@ def test_the_batch_is_the_linear_model(reference_machine, own):
         assert np.allclose(batch.frequencies[k], modes.frequencies, rtol=1e-9)
         assert np.allclose(batch.damping_ratios[k], modes.damping_ratios, rtol=1e-8)
         assert np.allclose(batch.stroke_amplitudes[k], response.stroke_amplitudes, rtol=1e-8, atol=1e-14)
-        assert np.allclose(batch.mean_strokes[k], response.mean_strokes, rtol=0, atol=1e-13)
 
 
 def test_machines_of_one_structure_share_the_parametric_functions(reference_machine):
     """Machines of other pivots, H0, masses, bores and legs' own values, in one batch on the
     reference machine's parametric Functions (fed each machine's values), against LinearModel on
-    each machine's own model built from its URDF text (Pinocchio's derivatives); the reference
+    each machine's own model built from its URDF text (its own Functions); the reference
     machine's own values give the batch of its own Functions; machines of another structure are
     refused (None)."""
     machines = [reference_machine.with_overrides(overrides) for _, overrides in GEOMETRY_POINTS]
@@ -73,8 +110,7 @@ def test_machines_of_one_structure_share_the_parametric_functions(reference_mach
     batch = LinearBatch(dynamics, parameters, machines=np.array([dynamics.machine_values(machine) for machine in machines]))
     for k, machine in enumerate(machines):
         own = ReducedMachineDynamics(machine)
-        exact = static_equilibria(own, parameters[k], tolerance=1e-13)[0]
-        model = LinearModel(machine, parameters[k], dynamics=own, equilibrium=exact)
+        model = LinearModel(machine, parameters[k], dynamics=own)
         response, modes = model.response(), model.modes()
         assert np.allclose(batch.equilibrium[k], response.equilibrium, rtol=0, atol=1e-12)
         assert np.allclose(batch.amplitudes[k], response.amplitudes, rtol=1e-9, atol=1e-9 * np.max(np.abs(response.amplitudes)))

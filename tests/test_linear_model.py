@@ -165,7 +165,7 @@ def test_designs_solved_together_match_designs_solved_alone(reference_machine):
 
 def test_a_model_keeps_its_values_when_another_design_is_evaluated(reference_machine):
     first = LinearModel(reference_machine)
-    tangent, stiffness = first.tangent.copy(), first.stiffness.copy()
+    d_strokes, stiffness = first.d_strokes.copy(), first.stiffness.copy()
     stiffer = nominal_vector(reference_machine) * [1.3, 1.0, 1.3, 1.0, 1.0]
     LinearModel(reference_machine, stiffer, dynamics=first.dynamics)
-    assert np.array_equal(first.tangent, tangent) and np.array_equal(first.stiffness, stiffness)
+    assert np.array_equal(first.d_strokes, d_strokes) and np.array_equal(first.stiffness, stiffness)

@@ -13,7 +13,7 @@ from pneuvib.cli.main import main
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.exceptions import InvalidParameterError, PressureRangeError
 from pneuvib.forces.leg_force_law import LegForceLaw
-from pneuvib.linear.linear_model import static_equilibria
+from pneuvib.linear.linear_batch import LinearBatch
 from pneuvib.machine.design_parameters import nominal_vector
 
 GRAVITY = 9.81
@@ -77,7 +77,7 @@ def hand_resultant(machine, pose, spring_force=None):
 
 def test_preloaded_supports_hold_the_platform_at_its_static_pose(reference_machine):
     machine = charged(reference_machine)
-    pose = static_equilibria(ReducedMachineDynamics(machine), nominal_vector(machine), tolerance=1e-12)[0].pose
+    pose = LinearBatch(ReducedMachineDynamics(machine), nominal_vector(machine), tolerance=1e-12).equilibrium[0]
     assert abs(pose[2]) > math.radians(0.1)  # the preloads tilt it, by about 0.15°
     force, moment = hand_resultant(machine, pose)
     weight = machine.platform.mass * GRAVITY
@@ -91,7 +91,7 @@ def test_every_route_finds_the_tilt(reference_machine, capsys):
     """simulate's mean tilt: the static tilt (linear) and the means of the periodic and time orbits,
     which a nonlinear spring shifts a little from it."""
     machine = charged(reference_machine)
-    static = static_equilibria(ReducedMachineDynamics(machine), nominal_vector(machine))[0].pose[2]
+    static = LinearBatch(ReducedMachineDynamics(machine), nominal_vector(machine)).equilibrium[0][2]
     overrides = [
         f"legs.{name}.{key}={value}"
         for name, (cap, rod) in CHARGES.items()

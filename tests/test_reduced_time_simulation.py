@@ -67,26 +67,30 @@ def test_symbolic_inverse_dynamics_is_pinocchios_rnea(reference_machine, kind):
         )
 
 
-def test_compiled_dynamics_are_the_projected_pinocchio_dynamics(reference_machine):
-    """Accelerations and their Jacobians (CasADi's AD) against ReducedMachineDynamics (Pinocchio's RNEA
-    and its derivatives projected on the chart), with each leg's own values and a preloaded leg."""
+def test_compiled_dynamics_are_the_full_chains_dynamics(reference_machine):
+    """Accelerations of the compiled dynamics against Pinocchio's constraintDynamics on the full
+    chain (the closure forces solved, not eliminated), with each leg's own values and a preloaded leg."""
+    from pneuvib.dynamics import MachineDynamics
+    from pneuvib.kinematics import joint_motion
+
     machine = reference_machine.with_overrides({**OWN, "legs.leg3.charge_pressure": 3e5, "legs.leg3.rod_pressure": 2e5})
     dynamics = ReducedMachineDynamics(machine)
     function = machine_dynamics_function(machine, dynamics=dynamics)
-    x, t, p = casadi.SX.sym("x", 6), casadi.SX.sym("t"), casadi.SX.sym("p", 5)
-    derivatives = casadi.Function("d", [x, t, p], [casadi.jacobian(function(x, t, p), x), casadi.jacobian(function(x, t, p), p)])
+    model, full = dynamics.machine_model, MachineDynamics(dynamics.machine_model)
+    data = model.model.createData()
     rng, design = np.random.default_rng(3), nominal_vector(machine)
     for _ in range(5):
         pose = dynamics.reference_pose + rng.uniform(-1, 1, 3) * [3e-3, 3e-3, 0.01]
         rate, time = rng.normal(size=3) * [0.1, 0.1, 0.5], rng.uniform(0.0, 0.06)
-        expected = dynamics.evaluate(pose, rate, time, design)
-        state = np.r_[pose, rate]
-        value = np.array(function(state, time, design)).ravel()
-        d_x, d_p = (np.array(d) for d in derivatives(state, time, design))
-        assert np.allclose(value[3:], expected.acceleration, rtol=0, atol=1e-12 * np.max(np.abs(expected.acceleration)))
-        assert np.allclose(d_x[3:, :3], expected.d_pose, rtol=0, atol=1e-9 * np.max(np.abs(expected.d_pose)))
-        assert np.allclose(d_x[3:, 3:], expected.d_rate, rtol=0, atol=1e-9 * np.max(np.abs(expected.d_rate)))
-        assert np.allclose(d_p[3:], expected.d_parameters, rtol=0, atol=1e-9 * np.max(np.abs(expected.d_parameters)))
+        q = model.configuration_at_pose(*pose)
+        v, _ = joint_motion(model, q, rate, np.zeros(3))
+        a = full.acceleration(time, q, v)
+        pin.forwardKinematics(model.model, data, q, v, a)
+        pin.updateFramePlacements(model.model, data)
+        linear = pin.getFrameClassicalAcceleration(model.model, data, model.platform_frame, pin.LOCAL_WORLD_ALIGNED).linear
+        expected = np.array([linear[0], linear[2], a[model.platform_v.start + 2]])
+        value = np.array(function(np.r_[pose, rate], time, design)).ravel()
+        assert np.allclose(value[3:], expected, rtol=0, atol=1e-8 * np.max(np.abs(expected)))
 
 
 def test_reduced_time_simulation_against_the_hand_model(massless_legs_machine):
@@ -124,10 +128,18 @@ def test_a_reduced_simulation_runs_again_from_rest(reference_machine):
     assert np.array_equal(first.platform_pose, again.platform_pose) and len(first) == 17
 
 
-def test_the_reduced_integrator_refuses_the_chamber_drive(reference_machine):
-    with pytest.raises(InvalidParameterError) as error:
-        ReducedTimeSimulation(reference_machine.with_overrides(["drive.model=chamber"]))
-    assert error.value.key == "drive.model" and "full chain" in str(error.value)
+def test_the_chamber_drive_on_the_compiled_route_against_the_full_chain(reference_machine):
+    """The valve-fed chamber drive in SX (its pressures states beside the pose): the reduced time
+    simulation (CVODES, BDF) against the full chain's (the same law on Pinocchio's constraint
+    dynamics, RK4 at 256 steps a period, converged in its step: the valves' time constants are
+    near 0.4 ms): measured 4.9e-7."""
+    machine = reference_machine.with_overrides({"drive.model": "chamber", "drive.force_amplitude": 300.0})
+    full = simulate_machine(machine, SimulationSettings(steps_per_period=256), tolerance=1e-6)
+    settings = SimulationSettings(integrator="reduced", steps_per_period=256, integration_tolerance=1e-10)
+    reduced = simulate_machine(machine, settings, tolerance=1e-7)
+    for key in ("xa", "za", "a", "b"):
+        assert getattr(reduced.ellipse, key) == pytest.approx(getattr(full.ellipse, key), rel=5e-6), key
+    assert reduced.trajectory.auxiliary.shape[1] == 2
     with pytest.raises(InvalidParameterError, match="integrator"):
         SimulationSettings(integrator="rk45")
 
@@ -135,9 +147,8 @@ def test_the_reduced_integrator_refuses_the_chamber_drive(reference_machine):
 def test_the_cli_integrator_option():
     completed = run("simulate", "--integrator", "reduced", "--json")
     assert completed.returncode == 0, completed.stderr
-    for argv, name in ((["--method", "periodic"], "--integrator"), (["--set", "drive.model=chamber"], "drive.model")):
-        completed = run("simulate", "--integrator", "reduced", *argv)
-        assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
+    completed = run("simulate", "--integrator", "reduced", "--method", "periodic")
+    assert completed.returncode == 2 and "--integrator" in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
 
 
 PRELOADED_GAS = ["supports.model=gas"] + [
@@ -151,13 +162,7 @@ PRELOADED_GAS = ["supports.model=gas"] + [
 def test_gas_springs_on_the_compiled_route_against_the_full_chain(reference_machine, overrides):
     """The gas springs' polytropic law in SX: the reduced time simulation against the full chain's
     (the numeric law on Pinocchio's constraint dynamics, 128 steps a period), each leg charged for
-    k or preloaded by its own cap and rod charges; measured 3.8e-7 (ellipse) and 2.3e-10 m (mean).
-    The compiled linear batch against LinearModel, whose derivatives come from the numeric law and
-    Pinocchio: measured 7e-14."""
-    from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-    from pneuvib.linear.linear_batch import LinearBatch
-    from pneuvib.linear.linear_model import LinearModel
-    from pneuvib.machine.design_parameters import nominal_vector
+    k or preloaded by its own cap and rod charges; measured 3.8e-7 (ellipse) and 2.3e-10 m (mean)."""
     from pneuvib.steady_state import simulate_machine
 
     machine = reference_machine.with_overrides(overrides)
@@ -166,11 +171,6 @@ def test_gas_springs_on_the_compiled_route_against_the_full_chain(reference_mach
     for key in ("xa", "za", "a", "b"):
         assert getattr(reduced.ellipse, key) == pytest.approx(getattr(full.ellipse, key), rel=4e-6), key
     assert reduced.mean == pytest.approx(full.mean, abs=3e-9)
-    dynamics = ReducedMachineDynamics(machine)
-    batch = LinearBatch(dynamics, nominal_vector(machine)[None, :])
-    linear = LinearModel(machine, dynamics=dynamics).response()
-    assert np.max(np.abs(batch.amplitudes[0] - linear.amplitudes)) <= 1e-12 * np.max(np.abs(linear.amplitudes))
-    assert np.max(np.abs(batch.equilibrium[0] - linear.equilibrium)) <= 1e-12
 
 
 def test_the_compiled_gas_law_checks_what_its_expressions_cannot(reference_machine):

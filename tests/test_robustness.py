@@ -183,11 +183,11 @@ def test_numerical_failures_say_what_failed_and_what_to_try(reference_machine):
     (result,) = evaluator.ellipses([reference_machine])
     assert isinstance(result, PeriodicOrbitError) and "the 'time' method" in str(result)  # the library's words; the CLI says --method time
     from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-    from pneuvib.linear.linear_model import static_equilibria
+    from pneuvib.linear.linear_batch import LinearBatch
     from pneuvib.machine.design_parameters import nominal_vector
 
     with pytest.raises(StaticEquilibriumError, match="supports.stiffness"):  # Newton given one iteration only
-        static_equilibria(ReducedMachineDynamics(reference_machine), nominal_vector(reference_machine), iterations=1)
+        LinearBatch(ReducedMachineDynamics(reference_machine), nominal_vector(reference_machine), iterations=1)
     heavy = reference_machine.with_overrides({"platform.mass": 1e300})
     with pytest.raises(NumericalFailureError, match="physical range"):
         LinearModel(heavy)

@@ -13,17 +13,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pneuvib.linear.spatial_linear_model import SpatialLinearModel
 from pneuvib.machine import load_machine
 from pneuvib.model.assembly import closure_jacobian, closure_violation
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.model.spatial_pose_chart import SpatialPoseChart, quaternion, rotation_matrix
 from pneuvib.simulation import SimulationSettings
-from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.linear import LinearModel
-from pneuvib.machine.design_parameters import nominal_vector
-from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
-from pneuvib.steady_state.reduced_periodic_orbit import ReducedPeriodicOrbit
 from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state, simulate_spatial_machine
 from spatial_platform_model import SpatialPlatformModel
 from test_cli import run
@@ -73,7 +68,7 @@ def test_the_spatial_chart_is_pinoccios_kinematics():
 
 def test_modes_against_the_independent_six_dof_model(massless):
     """The issue's check: natural frequencies within 0.5 % (measured 1e-7)."""
-    ours = SpatialLinearModel(massless).modes().frequencies
+    ours = LinearModel(massless).modes().frequencies
     assert np.allclose(ours, SpatialPlatformModel(massless).natural_frequencies(), rtol=1e-5)
 
 
@@ -91,19 +86,10 @@ def test_steady_state_against_the_independent_six_dof_model(massless):
     assert reduced.a >= reduced.b > 0.1 * reduced.a and np.linalg.norm(reduced.normal) == pytest.approx(1.0)
 
 
-def test_the_compiled_collocation_is_the_planar_periodic_orbit(reference_machine):
-    """ReducedPeriodicOrbit (inverse dynamics in SX, CasADi's AD, Newton by the chain rule) on the
-    planar machine against PeriodicOrbit (Pinocchio's RNEA derivatives projected on the chart):
-    the same orbit to Newton's tolerance; and on the hexapod the periodic orbit's closures exact and
-    its harmonics the reduced time simulation's."""
-    dynamics = ReducedMachineDynamics(reference_machine)
-    design = nominal_vector(reference_machine)
-    expected = PeriodicOrbit(reference_machine).solve(design, sensitivities=False)
-    collocation = ReducedPeriodicOrbit(dynamics)
-    response = LinearModel(reference_machine, design, dynamics=dynamics).response()
-    orbit = collocation.solve(design, collocation.guess_from_harmonics(response.equilibrium, response.amplitudes))
-    assert orbit.converged and orbit.iterations <= 4
-    assert np.allclose(orbit.poses, expected.samples, rtol=0, atol=1e-11)
+def test_the_hexapods_periodic_orbit_is_its_reduced_time_simulation():
+    """The one collocation on the hexapod (six coordinates, gas springs): its closures exact and its
+    harmonics the reduced time simulation's (CVODES, an independent integration of the same
+    compiled dynamics, to 1e-9)."""
     hexapod = load_machine("hexapod")
     periodic, reduced = periodic_spatial_steady_state(hexapod), simulate_spatial_machine(hexapod, REDUCED, tolerance=1e-9)
     assert periodic.max_constraint_violation < 1e-13 and len(periodic.period_poses()) == 7
@@ -216,7 +202,7 @@ def test_the_spatial_feasibility_report():
     corners = [(sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2) for sx in (-1, 1) for sy in (-1, 1)]
     lowest = min(pose[2] + (_rotation(pose[3:]) @ corner)[2] for pose in poses for corner in corners)
     assert report.check("clearance").value == pytest.approx(lowest, abs=1e-12)
-    frequencies = SpatialLinearModel(machine).modes().frequencies
+    frequencies = LinearModel(machine).modes().frequencies
     assert report.check("resonance").value == pytest.approx(np.min(np.abs(frequencies - 16.0) / frequencies), rel=1e-9)
     assert spatial_feasibility_report(load_machine("hexapod", {"drive.force_amplitude": 300.0}), poses).ok
     completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--json")

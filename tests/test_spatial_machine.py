@@ -103,8 +103,6 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
     completed = run("sweep", "--machine", str(EXAMPLE), "--grid", "supports.stiffness=7e4:1.3e5:2", "--out", str(tmp_path / "s"))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "spatial machines run" in completed.stderr
-    completed = run("simulate", "--machine", str(EXAMPLE), "--method", "periodic", "--set", "drive.model=chamber")
-    assert completed.returncode == 2 and "drive.model" in completed.stderr and "Traceback" not in completed.stderr
 
 
 def test_an_actuator_may_have_a_phase_of_its_own():
@@ -163,11 +161,10 @@ def test_modes_of_the_planar_machine_as_a_spatial_one(reference_machine, capsys)
     plane is. Its chart closes every loop, and it finds the configuration the time simulation reached."""
     from pneuvib.cli.main import main
     from pneuvib.linear.linear_model import LinearModel
-    from pneuvib.linear.spatial_linear_model import SpatialLinearModel
     from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
 
     twin = machine_from_dict(spatial_twin(reference_machine))
-    spatial, planar = SpatialLinearModel(twin), LinearModel(reference_machine)
+    spatial, planar = LinearModel(twin), LinearModel(reference_machine)
     modes = spatial.modes()
     frequencies, shapes = modes.frequencies, modes.shapes
     in_plane = sorted(
@@ -176,16 +173,17 @@ def test_modes_of_the_planar_machine_as_a_spatial_one(reference_machine, capsys)
     assert np.allclose(in_plane, planar.modes().frequencies, rtol=1e-6)
     assert spatial.equilibrium[2] == pytest.approx(planar.equilibrium[1], rel=1e-9)
     assert np.isnan(frequencies).sum() == 1 and abs(shapes[1, 0]) == pytest.approx(np.max(np.abs(shapes[:, 0])))  # lateral, unstable
-    rng, data = np.random.default_rng(5), spatial.model.createData()
+    chart, machine_model = spatial.dynamics.chart, spatial.dynamics.machine_model
+    rng, data = np.random.default_rng(5), machine_model.model.createData()
     for _ in range(3):
         pose = spatial.equilibrium + rng.normal(size=6) * [2e-3, 2e-3, 2e-3, 1e-2, 1e-2, 1e-2]
-        q = spatial.configuration(pose)
-        assert np.max(np.abs(closure_violation(spatial.machine_model.chain, data, q))) < 1e-12
-        assert np.allclose(spatial.machine_model.platform_poses(q)[0], pose, atol=1e-12)
+        q = chart.states(pose[None], np.zeros((1, 6)))[0][0]
+        assert np.max(np.abs(closure_violation(machine_model.chain, data, q))) < 1e-12
+        assert np.allclose(machine_model.platform_poses(q)[0], pose, atol=1e-12)
     trajectory = simulate_spatial_machine(load_machine(EXAMPLE)).trajectory
     q = trajectory.q[-1]
-    example = SpatialLinearModel(load_machine(EXAMPLE))
-    assert np.allclose(example.configuration(example.machine_model.platform_poses(q)[0]), q, atol=1e-7)
+    example = LinearModel(load_machine(EXAMPLE)).dynamics
+    assert np.allclose(example.chart.states(example.machine_model.platform_poses(q), np.zeros((1, 6)))[0][0], q, atol=1e-7)
     assert main(["modes", "--machine", str(EXAMPLE), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert len(data["modes"]) == 6 and all(f is not None for f in data["frequencies_hz"]) and data["mode_shapes"]["coordinates"][3] == "rx"

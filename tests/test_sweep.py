@@ -19,7 +19,6 @@ pytest.importorskip("distributed")
 from pneuvib.cli.main import main  # noqa: E402
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics  # noqa: E402
 from pneuvib.linear import LinearModel  # noqa: E402
-from pneuvib.linear.linear_model import static_equilibria  # noqa: E402
 from pneuvib.machine.design_parameters import nominal_vector  # noqa: E402
 from pneuvib.machine import load_machine  # noqa: E402
 from pneuvib.sweep import ResultStore  # noqa: E402
@@ -67,11 +66,9 @@ def test_sweep_rows_match_direct_evaluation(tmp_path, capsys, workers):
     machine = load_machine(
         overrides={"supports.stiffness": row["supports.stiffness"], "drive.force_amplitude": row["drive.force_amplitude"]}
     )
-    # the sweep's batched linearisation (compiled, at its equilibrium converged to 1e-11) against LinearModel (Pinocchio's
-    # derivatives) at the equilibrium converged to round-off (its default 1e-8 m Newton tolerance leaves it within 3e-8)
+    # the sweep's batched row against the design's own linear model (checked against the full chain in test_linear_batch)
     dynamics = ReducedMachineDynamics(machine)
-    exact = static_equilibria(dynamics, nominal_vector(machine), tolerance=1e-13)[0]
-    assert row["a"] == pytest.approx(LinearModel(machine, dynamics=dynamics, equilibrium=exact).response().ellipse.a, rel=1e-10)
+    assert row["a"] == pytest.approx(LinearModel(machine, dynamics=dynamics).response().ellipse.a, rel=1e-10)
     assert f"by {workers} worker{'s' if workers > 1 else ''} in" in capsys.readouterr().out
     plot = tmp_path / "map.png"
     assert main(["sweep-plot", str(out), "--x", "supports.stiffness", "--y", "drive.force_amplitude", "--out", str(plot)]) == 0
@@ -110,11 +107,9 @@ def test_a_finer_grid_adds_only_the_missing_designs(tmp_path):
     assert (table.groupby("supports.stiffness").size() == 5).all()
     row = table[np.isclose(table["supports.stiffness"], 8.2e4)].iloc[0]  # a new design, evaluated as itself
     machine = load_machine(overrides={"supports.stiffness": row["supports.stiffness"], "drive.phase_offset": row["drive.phase_offset"]})
-    # the sweep's batched linearisation (compiled, at its equilibrium converged to 1e-11) against LinearModel (Pinocchio's
-    # derivatives) at the equilibrium converged to round-off (its default 1e-8 m Newton tolerance leaves it within 3e-8)
+    # the sweep's batched row against the design's own linear model (checked against the full chain in test_linear_batch)
     dynamics = ReducedMachineDynamics(machine)
-    exact = static_equilibria(dynamics, nominal_vector(machine), tolerance=1e-13)[0]
-    assert row["a"] == pytest.approx(LinearModel(machine, dynamics=dynamics, equilibrium=exact).response().ellipse.a, rel=1e-10)
+    assert row["a"] == pytest.approx(LinearModel(machine, dynamics=dynamics).response().ellipse.a, rel=1e-10)
     assert len(ResultStore(out).manifest()["runs"]) == 2
 
 

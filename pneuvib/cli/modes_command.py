@@ -35,10 +35,10 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     machine = machine_from_options(args, spatial=True)
     if isinstance(machine, SpatialMachine):
-        from pneuvib.linear.spatial_linear_model import COORDINATES, SpatialLinearModel
+        from pneuvib.linear.linear_model import LinearModel
 
         check_spatial_layout(machine)
-        model, coordinates, label = SpatialLinearModel(machine), COORDINATES, "pneuvib modes (spatial)"
+        model, coordinates, label = LinearModel(machine), ("x", "y", "z", "rx", "ry", "rz"), "pneuvib modes (spatial)"
         frame = "the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])"
     else:
         from pneuvib.linear.linear_model import LinearModel

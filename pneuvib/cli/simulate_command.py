@@ -58,7 +58,7 @@ def add_parser(subparsers) -> None:
         "--method",
         choices=METHODS,
         default="time",
-        help="time simulation (default), periodic collocation (CasADi rootfinder, Newton), the linearised model, or "
+        help="time simulation (default), periodic collocation (Newton, exact Jacobian), the linearised model, or "
         "auto: linear inside its validated range, else time",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")

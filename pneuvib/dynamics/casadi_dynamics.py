@@ -1,6 +1,6 @@
 """The machine's reduced dynamics as a named CasADi Function of SX expressions, compiled and exact.
 
-``machine_dynamics(x, t, p) → ẋ`` with x = (x, z, γ, ẋ, ż, γ̇) of the platform
+``machine_dynamics(x, t, p) → ẋ`` with x = (x, z, γ, ẋ, ż, γ̇) of a planar platform
 (world x–z plane, z up) and p = (F0 [N], Δφ [rad], k [N/m], c [N s/m],
 ω [rad/s]). It is built from the same pieces as
 :class:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics`,
@@ -15,9 +15,8 @@ written symbolically: the closed-form chart q(y), v = Q ẏ, b = Q̇ ẏ
 So its Jacobians come from CasADi's algorithmic differentiation, it embeds
 in users' CasADi problems as SX (no callback), and CasADi's integrators run
 it in C without Python between their steps (:mod:`pneuvib.simulation.reduced_time_simulation`).
-It covers linear and gas springs and the ideal drive; the valve-fed chamber
-drive is refused (its valves' law is numerical: the full chain's time
-simulation and :class:`ReducedMachineDynamics` take it).
+It covers every spring and drive model; with the valve-fed chamber drive the
+state carries the chambers' pressures after (y, ẏ).
 """
 
 from __future__ import annotations
@@ -31,14 +30,10 @@ from pneuvib.machine.parameters import Machine
 
 
 def machine_dynamics_function(machine: Machine, *, dynamics: Optional[ReducedMachineDynamics] = None) -> casadi.Function:
-    """CasADi Function 'machine_dynamics': (x [6], t [1], p [5]) → ẋ [6], SX.
+    """CasADi Function 'machine_dynamics': (x [2n + a], t [1], p [5]) → ẋ [2n + a], SX.
 
     Args:
         machine: The machine.
         dynamics: Its reduced dynamics, if already built (their model and chart are reused).
-
-    Raises:
-        InvalidParameterError: Gas springs (``supports.model = "gas"``) or the valve-fed drive
-            (``drive.model = "chamber"``), whose laws are numerical only.
     """
     return (dynamics or ReducedMachineDynamics(machine)).function

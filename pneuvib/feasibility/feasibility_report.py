@@ -248,9 +248,9 @@ def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None, founda
         {"legs": legs},
     )
     if modes is None:
-        from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+        from pneuvib.linear.linear_model import LinearModel
 
-        modes = SpatialLinearModel(machine).modes()
+        modes = LinearModel(machine).modes()
     checks = (_strokes(machine, strokes), _actuator_force(machine), _clearance_check(lowest), geometry, _resonance(machine, modes))
     return FeasibilityReport(checks + ((spatial_foundation_loads(machine, poses),) if foundation else ()))
 

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pneuvib.machine.design_parameters import PHASE_OFFSET
-from pneuvib.exceptions import InvalidParameterError, PressureRangeError
+from pneuvib.exceptions import PressureRangeError
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.chamber_drive import ChamberDrive
 from pneuvib.pneumatics.gas_spring import GasSpring, charged_stiffnesses
@@ -46,8 +46,8 @@ CHAMBER_STEPS = {"pressure": 1.0, "stroke": 1e-7, "rate": 1e-6, "ideal": 1e-3}  
 
 def compiles(machine) -> bool:
     """Whether the machine's legs are within the compiled force law's reach
-    (:meth:`LegForceLaw.symbolic_forces`): linear or gas springs and the ideal drive."""
-    return machine.drive.model == "ideal"
+    (:meth:`LegForceLaw.symbolic_forces`): every spring and drive model is."""
+    return True
 
 
 GAS_CONSTANTS = (
@@ -230,7 +230,7 @@ class LegForceLaw:
         gas = None
         if self.gas is not None:
             gas = (tuple(fixed is None for fixed in self._fixed_charge), tuple(spring.rod_charge is None for spring in self.gas))
-        return (self.n_legs, tuple(self.actuators), tuple(self.free), tuple(self.follows), tuple(self.lag), gas)
+        return (self.n_legs, tuple(self.actuators), tuple(self.free), tuple(self.follows), tuple(self.lag), gas, self.chamber is not None)
 
     def constants(self) -> np.ndarray:
         """The law's own numbers, as :meth:`symbolic_forces` takes them: each leg's preload [N],
@@ -239,7 +239,8 @@ class LegForceLaw:
         (A1 [m²], A2 [m²], x0 [m], L [m], the dead volume [m³], the charge's slope [N/m per Pa]
         and offset [N/m] in k = slope p10 + offset, a fixed cap charge p10 [Pa abs] and a fixed
         rod charge p20 [Pa abs], 0 where they follow), and the polytropic index n and the
-        atmospheric pressure [Pa]."""
+        atmospheric pressure [Pa]; with the chamber drive last, its own numbers
+        (:meth:`~pneuvib.pneumatics.chamber_drive.ChamberDrive.constants`)."""
         parts = [self.preload, self.fixed_stiffness[~self.free], self.own_amplitude, self.own_phase]
         if self.gas is not None:
             for spring, (slope, offset), fixed in zip(self.gas, self._slopes, self._fixed_charge):
@@ -257,31 +258,25 @@ class LegForceLaw:
                     ]
                 )
             parts.append([self.gas[0].polytropic_index, self.gas[0].atmospheric_pressure])
+        if self.chamber is not None:
+            parts.append(self.chamber.constants())
         return np.concatenate([np.asarray(part, dtype=float) for part in parts])
 
-    def symbolic_forces(self, strokes, rates, p, waves, constants=None):
+    def symbolic_forces(self, strokes, rates, p, waves, constants=None, pressures=None):
         """:meth:`forces` as CasADi expressions, for the compiled reduced dynamics: strokes and stroke
-        rates (n,) [m, m/s] and p (5,) symbols or numbers, and the actuators' drive waves (n_a,),
-        sin(ωt − φ) with φ from :meth:`symbolic_lags` (0 for the mean force alone); linear or gas
-        springs (:class:`~pneuvib.pneumatics.gas_spring.GasSpring`'s polytropic chambers) and the
-        ideal drive (the chamber drive's valves are numerical only). ``constants`` (a symbol shaped
-        as :meth:`constants`) replace this law's own numbers, so that one expression serves every
-        law of its :attr:`structure`. The expressions check no range: a gas spring's charge
-        for k and its piston's travel are checked where the numbers are (:meth:`charge_pressures`,
-        the strokes along a solution).
-
-        Raises:
-            InvalidParameterError: The chamber drive.
-        """
+        rates (n,) [m, m/s] and p (5,) symbols or numbers, the actuators' drive waves (n_a,),
+        sin(ωt − φ) with φ from :meth:`symbolic_lags` (0 for the mean force alone), and with the
+        chamber drive the chambers' pressures (n_a,) [Pa abs]; every spring and drive model (gas
+        springs as :class:`~pneuvib.pneumatics.gas_spring.GasSpring`'s polytropic chambers).
+        ``constants`` (a symbol shaped as :meth:`constants`) replace this law's own numbers, so that
+        one expression serves every law of its :attr:`structure`. The expressions check no range: a
+        gas spring's charge for k and its piston's travel are checked where the numbers are
+        (:meth:`charge_pressures`, the strokes along a solution)."""
         import casadi
 
-        if self.chamber is not None:
-            raise InvalidParameterError(
-                "drive.model", "chamber", "'ideal' for the compiled dynamics (the full chain's time simulation takes the chamber drive)"
-            )
-        force_amplitude, _, stiffness, damping, _ = (p[i] for i in range(5))
+        _, _, stiffness, damping, _ = (p[i] for i in range(5))
         values = self.constants().tolist() if constants is None else constants
-        preload, fixed, own_amplitude, _ = self._constant_parts(values)
+        preload, fixed, _, _ = self._constant_parts(values)
         forces, fixed = [], iter(fixed)
         gas = self._gas_forces(strokes, stiffness, values) if self.gas is not None else None
         for i in range(self.n_legs):
@@ -290,10 +285,53 @@ class LegForceLaw:
                 continue
             spring = stiffness if self.free[i] else next(fixed)
             forces.append(preload[i] - spring * strokes[i] - damping * rates[i])
+        if self.chamber is None:
+            drive = self.symbolic_ideal_drive(p, waves, values)
+        else:
+            area, shared = self._chamber_parts(values)
+            drive = [(pressures[j] - shared[0]) * area[j] for j in range(len(self.actuators))]
         for j, i in enumerate(self.actuators):
-            amplitude = force_amplitude * float(self.follows[j]) + own_amplitude[j]
-            forces[i] = forces[i] + amplitude * (waves[j] + 1.0)
+            forces[i] = forces[i] + drive[j]
         return casadi.vertcat(*forces)
+
+    def symbolic_ideal_drive(self, p, waves, constants=None) -> list:
+        """F0 (w + 1) of each actuator [N] as expressions of p and its drive wave w (:meth:`ideal_drive`)."""
+        own_amplitude = self._constant_parts(self.constants().tolist() if constants is None else constants)[2]
+        return [(p[0] * float(self.follows[j]) + own_amplitude[j]) * (waves[j] + 1.0) for j in range(len(self.actuators))]
+
+    def symbolic_auxiliary_rates(self, strokes, rates, p, waves, pressures, constants=None):
+        """:meth:`auxiliary_rates` as CasADi expressions (arguments as for :meth:`symbolic_forces`):
+        the chambers' ṗ [Pa/s] (n_a,), empty without the chamber drive."""
+        import casadi
+
+        if self.chamber is None:
+            return casadi.SX(0, 1)
+        values = self.constants().tolist() if constants is None else constants
+        ideal = casadi.vertcat(*self.symbolic_ideal_drive(p, waves, values))
+        act = [int(i) for i in self.actuators]
+        own = None if constants is None else values[len(values) - len(self.chamber.constants()) :]
+        return self.chamber.pressure_rates(
+            ideal, pressures, casadi.vertcat(*(strokes[i] for i in act)), casadi.vertcat(*(rates[i] for i in act)), own
+        )
+
+    def symbolic_rest_auxiliary(self, p, constants=None):
+        """:meth:`rest_auxiliary` as CasADi expressions: each chamber at the pressure of the mean force (valves shut)."""
+        import casadi
+
+        if self.chamber is None:
+            return casadi.SX(0, 1)
+        values = self.constants().tolist() if constants is None else constants
+        area, shared = self._chamber_parts(values)
+        mean = self.symbolic_ideal_drive(p, [0.0] * len(self.actuators), values)
+        return casadi.vertcat(*(shared[0] + force / a for force, a in zip(mean, area)))
+
+    def _chamber_parts(self, constants) -> tuple:
+        """The chamber drive's areas and shared numbers within :meth:`constants` (numbers or a symbol)."""
+        size = len(self.chamber.constants())
+        start = len(constants) - size
+        return [constants[start + j] for j in range(self.chamber.size)], [
+            constants[start + self.chamber.size + i] for i in range(size - self.chamber.size)
+        ]
 
     def symbolic_lags(self, p, constants=None) -> list:
         """:meth:`lags` as CasADi expressions of p (and ``constants``, as for :meth:`symbolic_forces`)."""
@@ -305,9 +343,9 @@ class LegForceLaw:
         :meth:`GasSpring.force`): p1 = p10 (V10/V1)^n, p2 = p20 (V20/V2)^n with V1 = A1 (x0 + s) + V0,
         V2 = A2 (L − x0 − s) + V0; p10 from k where it follows it, p20 balancing the cylinder at the
         reference pose where it follows p10; F = p1 A1 − p2 A2 − p_atm (A1 − A2)."""
-        start = len(constants) - len(self.gas) * len(GAS_CONSTANTS) - 2
-        n, atmospheric = constants[len(constants) - 2], constants[len(constants) - 1]
-        follows_k, rod_follows = self.structure[-1]
+        start = len(constants) - len(self.gas) * len(GAS_CONSTANTS) - 2 - (0 if self.chamber is None else len(self.chamber.constants()))
+        n, atmospheric = constants[start + len(self.gas) * len(GAS_CONSTANTS)], constants[start + len(self.gas) * len(GAS_CONSTANTS) + 1]
+        follows_k, rod_follows = self.structure[5]
         forces = []
         for i in range(self.n_legs):
             a1, a2, x0, length, dead, slope, offset, p10, p20 = (

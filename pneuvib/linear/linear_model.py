@@ -1,32 +1,28 @@
 """The machine linearised about its loaded static equilibrium: modes and the first-harmonic response.
 
-The platform's pose y = (x, z, γ) (world x–z plane, z up) is the machine's
-independent coordinate set; the legs follow through the closure Jacobian's
-null space. About the static equilibrium y0 under gravity and the mean
-actuator force F0, the exact derivatives of the reduced dynamics (whatever
-the spring and drive models: :mod:`pneuvib.forces`) give
+The platform's pose y, in the chart's n coordinates ((x, z, γ) planar, in the world x–z plane,
+z up; (x, y, z, r) spatial), is the machine's independent coordinate set; the legs follow in
+closed form. About the static equilibrium y0 under gravity and the mean actuator force F0, the
+exact derivatives of the compiled reduced dynamics (whatever the spring and drive models:
+:mod:`pneuvib.forces`) give, with the reduced mass M,
 
-    δÿ = A_y δy + A_ẏ δẏ + A_w δw + Re(f e^{iωt}),
+    M δÿ + K δy + C δẏ + R_w δw = Re(F e^{iωt}),
     δẇ = B_y δy + B_ẏ δẏ + B_w δw + Re(g e^{iωt}),
 
-with w the chambers' pressures when the drive is valve-fed (none otherwise).
-Gas springs enter through their stiffness at the equilibrium's strokes. The
-chamber drive enters through its pressures: at the equilibrium the valves
-are shut (each chamber holds the pressure of the mean force), the drive's
-first harmonic g moves each chamber's reference pressure, and the valve's
-different filling and venting gains are averaged (a central difference at the
-shut valve, which is the first harmonic of that asymmetric gain for small
-signals). With the reduced mass M = Qᵀ M_q Q (Q = ∂q/∂y): K = −M A_y,
-C = −M A_ẏ, where K includes the geometric stiffness of the preloaded,
-inclined legs. Without chambers the steady state is y = y0 + Re(Y e^{iωt})
-with (K − ω²M + iωC) Y = M f; with them, (iω I − A) X = (0, f, g) over the
-state X = (δy, δẏ, δw). The undamped modes solve the symmetric generalised
-problem K φ = ω² M φ (mass-normalised φ, φᵀ M φ = 1), with the modal damping
-estimate φᵀ C φ / (2ω) (exact for proportional damping only). The damped
-modes are the eigenvalues λ of the state matrix A: a complex pair is an
-oscillating mode with natural frequency |λ|, damped frequency |Im λ| and
-damping ratio −Re λ / |λ|; a real λ is an overdamped motion that decays as
-e^{λt}.
+with w the chambers' pressures when the drive is valve-fed (none otherwise)
+(:class:`~pneuvib.linear.linear_batch.LinearBatch`, which this model is one design of). Gas
+springs enter through their stiffness at the equilibrium's strokes. The chamber drive enters
+through its pressures: at the equilibrium the valves are shut (each chamber holds the pressure
+of the mean force), the drive's first harmonic g moves each chamber's reference pressure, and
+the valve's different filling and venting gains are averaged (the first harmonic of that
+asymmetric gain for small signals: :mod:`pneuvib.pneumatics.chamber_drive`). K includes the
+geometric stiffness of the preloaded, inclined legs. Without chambers the steady state is
+y = y0 + Re(Y e^{iωt}) with (K − ω²M + iωC) Y = F; with them, (iω I − A) X = (0, M⁻¹F, g) over
+the state X = (δy, δẏ, δw). The undamped modes solve the symmetric generalised problem
+K φ = ω² M φ (mass-normalised φ, φᵀ M φ = 1), with the modal damping estimate φᵀ C φ / (2ω)
+(exact for proportional damping only). The damped modes are the eigenvalues λ of the state
+matrix A: a complex pair is an oscillating mode with natural frequency |λ|, damped frequency
+|Im λ| and damping ratio −Re λ / |λ|; a real λ is an overdamped motion that decays as e^{λt}.
 """
 
 from __future__ import annotations
@@ -37,9 +33,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pneuvib.dynamics.reduced_machine_dynamics import ReducedDerivatives, ReducedMachineDynamics
+from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import Ellipse
-from pneuvib.exceptions import NumericalFailureError, StaticEquilibriumError, UnstableEquilibriumError
+from pneuvib.exceptions import UnstableEquilibriumError
+from pneuvib.linear.linear_batch import GROWTH_TOLERANCE, LinearBatch
 from pneuvib.machine.design_parameters import OMEGA, nominal_vector
 from pneuvib.machine.parameters import Machine
 
@@ -77,9 +74,6 @@ class DampedMode:
     def growth_rate(self) -> float:
         """Re λ [1/s]: positive for a growing mode, negative for a decaying one."""
         return float(self.eigenvalue.real)
-
-
-GROWTH_TOLERANCE = 1e-9  # Re λ above this fraction of |λ| (and of 1/s) counts as growing, not round-off
 
 
 @dataclass(frozen=True)
@@ -145,10 +139,10 @@ class LinearResponse:
     """The linear model's steady state.
 
     Attributes:
-        ellipse: First-harmonic CM ellipse.
-        mean: Static equilibrium (x0, z0) of the CM [m], shape (2,).
-        equilibrium: Equilibrium pose (x0, z0, γ0), shape (3,).
-        amplitudes: Complex amplitudes Y of (x, z, γ), shape (3,).
+        ellipse: First-harmonic CM ellipse (world x–z plane).
+        mean: Static equilibrium of the CM [m]: (x0, z0) planar, (x0, y0, z0) spatial.
+        equilibrium: Equilibrium pose y0 in the platform's coordinates, shape (n,).
+        amplitudes: Complex amplitudes Y of those coordinates, shape (n,).
         stroke_amplitudes: Each leg's first-harmonic stroke amplitude [m].
         mean_strokes: Each leg's stroke at the equilibrium [m].
         auxiliary_mean: The chambers' pressures at the equilibrium [Pa abs], shape (a,).
@@ -167,77 +161,23 @@ class LinearResponse:
     wall_s: float
 
 
-@dataclass(frozen=True)
-class StaticEquilibrium:
-    """A design's loaded static equilibrium.
+class LinearModel:
+    """Linearisation of a machine about its loaded equilibrium (F0, Δφ, k, c, ω given by p): one
+    design of a :class:`~pneuvib.linear.linear_batch.LinearBatch`.
+
+    Args:
+        machine: The machine, planar or spatial, with any spring and drive model.
+        parameters: p = (F0, Δφ, k, c, ω); None takes the machine's.
+        dynamics: The machine's reduced dynamics, to reuse across designs.
+        batch: A batch this design belongs to, and ``index``, its row there (see :meth:`for_designs`).
 
     Attributes:
-        pose: (x0, z0, γ0) [m, m, rad] in the world x–z plane, z up.
-        at_rest: The reduced dynamics and their Jacobians at rest under the mean drive force,
-            evaluated within the Newton tolerance of ``pose``.
-    """
-
-    pose: np.ndarray
-    at_rest: ReducedDerivatives
-
-
-def static_equilibria(
-    dynamics: ReducedMachineDynamics, parameters: np.ndarray, *, tolerance: float = 1e-8, iterations: int = 30
-) -> list[StaticEquilibrium]:
-    """The static equilibria of many designs at once, by Newton's method from the reference pose
-    (whose first step comes from :meth:`ReducedMachineDynamics.at_reference_pose`).
-
-    Newton converges quadratically: once its step is below ``tolerance``, the
-    pose after the step is exact to about tolerance² / sag, and the Jacobians
-    at the pose before it are within a relative tolerance / leg length of
-    their value at the equilibrium (1e-8 m: about 3e-8, far below the linear
-    model's own error). That saves the evaluation a final step would need.
-
-    Args:
-        dynamics: The machine's reduced dynamics.
-        parameters: One design p = (F0, Δφ, k, c, ω) per row, shape (n, 5).
-        tolerance: Largest Newton step at convergence [m, rad].
-        iterations: Newton iterations allowed.
-
-    Raises:
-        StaticEquilibriumError: Some design did not converge (its legs cannot hold the platform).
-        NumericalFailureError: A Newton step was not finite.
-    """
-    parameters = np.atleast_2d(parameters)
-    n = len(parameters)
-    acceleration, jacobian = dynamics.at_reference_pose(parameters)  # the first step needs no new evaluation
-    poses = dynamics.reference_pose - np.linalg.solve(jacobian, acceleration[:, :, None])[:, :, 0]
-    equilibria: list = [None] * n
-    active = np.arange(n)  # designs still iterating; each design's iterates do not depend on the others
-    for _ in range(iterations):
-        m = len(active)
-        r = dynamics.evaluate_samples(poses[active], np.zeros((m, 3)), np.zeros(m), parameters[active], sinusoid=False)
-        steps = np.linalg.solve(r.d_pose, r.acceleration[:, :, None])[:, :, 0]
-        if not np.all(np.isfinite(steps)):
-            raise NumericalFailureError(
-                "the static equilibrium",
-                "a non-finite Newton step",
-                "the machine's masses, stiffnesses or forces may be out of any physical range",
-            )
-        poses[active] -= steps
-        largest = np.max(np.abs(steps), axis=1)
-        for k in np.flatnonzero(largest < tolerance):
-            equilibria[active[k]] = StaticEquilibrium(poses[active[k]].copy(), r.sample(k))
-        active = active[largest >= tolerance]
-        if not len(active):
-            return equilibria
-    largest = float(np.max(largest))
-    raise StaticEquilibriumError(largest, iterations)
-
-
-class LinearModel:
-    """Linearisation of a machine about its loaded equilibrium (F0, Δφ, k, c, ω given by p).
-
-    Args:
-        machine: The machine (linear springs, ideal drive).
-        parameters: p = (F0, Δφ, k, c, ω); None takes the machine's.
-        dynamics: The machine's reduced dynamics, to reuse across designs that share its geometry.
-        equilibrium: The design's static equilibrium, if already solved (see :meth:`for_designs`).
+        equilibrium: The static pose y0, shape (n,).
+        mass, stiffness, damping: M, K, C over the platform's coordinates, shape (n, n).
+        drive_force: F, the drive's complex first-harmonic generalised force, shape (n,).
+        mean_strokes, d_strokes: The legs' strokes at y0 [m] and ∂strokes/∂y, shapes (legs,), (legs, n).
+        auxiliary_mean: The chambers' pressures at rest [Pa abs], shape (a,).
+        wall_s: Wall time to build it [s] (its share of the batch's).
     """
 
     def __init__(
@@ -246,90 +186,59 @@ class LinearModel:
         parameters: np.ndarray = None,
         *,
         dynamics: ReducedMachineDynamics = None,
-        equilibrium: StaticEquilibrium = None,
+        batch: LinearBatch = None,
+        index: int = 0,
     ):
         start = clock.perf_counter()
         self.machine = machine
-        self.dynamics = dynamics or ReducedMachineDynamics(machine)
+        self.dynamics = dynamics or (batch.dynamics if batch is not None else ReducedMachineDynamics(machine))
         self.parameters = nominal_vector(machine) if parameters is None else np.asarray(parameters, dtype=float)
-        equilibrium = equilibrium or static_equilibria(self.dynamics, self.parameters)[0]
-        at_rest = equilibrium.at_rest
-        self.equilibrium = equilibrium.pose
-        self.a_pose, self.a_rate = at_rest.d_pose, at_rest.d_rate
-        self.tangent, self.d_strokes, self.mean_strokes = at_rest.tangent, at_rest.d_strokes, at_rest.strokes
-        self.mass = at_rest.reduced_mass
-        self.stiffness = -self.mass @ self.a_pose
-        self.damping = -self.mass @ self.a_rate
-        self.a_auxiliary = at_rest.d_auxiliary
-        self.auxiliary_pose, self.auxiliary_rate = at_rest.auxiliary_d_pose, at_rest.auxiliary_d_rate
-        self.auxiliary_auxiliary = at_rest.auxiliary_d_auxiliary
-        self.auxiliary_mean = self.dynamics.law.rest_auxiliary(self.parameters)
-        self.forcing, self.auxiliary_forcing = self._drive_forcing(at_rest)
+        batch = batch or LinearBatch(self.dynamics, self.parameters[None, :])
+        self.equilibrium = batch.equilibrium[index].copy()
+        self.mass, self.stiffness, self.damping = batch.mass[index], batch.stiffness[index], batch.damping[index]
+        self.drive_force = batch.drive_force[index]
+        self.mean_strokes, self.d_strokes = batch.mean_strokes[index], batch.d_strokes[index]
+        self.auxiliary_mean, self._auxiliary_amplitudes = batch.auxiliary_mean[index], batch.auxiliary_amplitudes[index]
+        self._amplitudes, self._state = batch.amplitudes[index], batch.state_matrices()[index]
         self.wall_s = clock.perf_counter() - start
 
     @classmethod
     def for_designs(cls, machine: Machine, parameters: np.ndarray, *, dynamics: ReducedMachineDynamics = None) -> list["LinearModel"]:
-        """Linear models of many designs p (rows of ``parameters``, shape (n, 5)) that share the
-        machine's geometry, their equilibria solved together in one batched Newton iteration."""
+        """Linear models of many designs p (rows of ``parameters``, shape (N, 5)) of the machine,
+        solved together in one :class:`~pneuvib.linear.linear_batch.LinearBatch`."""
         start = clock.perf_counter()
         dynamics = dynamics or ReducedMachineDynamics(machine)
         parameters = np.atleast_2d(np.asarray(parameters, dtype=float))
-        equilibria = static_equilibria(dynamics, parameters)
+        batch = LinearBatch(dynamics, parameters)
         shared = (clock.perf_counter() - start) / len(parameters)
-        models = [cls(machine, p, dynamics=dynamics, equilibrium=e) for p, e in zip(parameters, equilibria)]
+        models = [cls(machine, p, batch=batch, index=k) for k, p in enumerate(parameters)]
         for model in models:
             model.wall_s += shared
         return models
 
-    def _drive_forcing(self, at_rest: ReducedDerivatives) -> tuple[np.ndarray, np.ndarray]:
-        """The drive's first harmonic on (ÿ, ẇ): f and g, complex, shapes (3,) and (a,).
-
-        Each actuator's drive wave sin(ωt − φ) = Re(−i e^{−iφ} e^{iωt}) enters through the force
-        law's derivative by that wave: on the platform for the ideal drive, through the chambers'
-        reference pressures for the chamber drive.
-        """
-        waves = -1j * np.exp(-1j * self.dynamics.law.lags(self.parameters))
-        return at_rest.d_wave @ waves, at_rest.auxiliary_d_wave @ waves
-
-    @property
-    def drive_force(self) -> np.ndarray:
-        """Complex first-harmonic generalised force of the drive on (x, z, γ) [N, N, N m]: M f."""
-        return self.mass @ self.forcing
-
     def state_matrix(self) -> np.ndarray:
-        """The linearised state equation's matrix A over (δy, δẏ, δw), shape (6 + a, 6 + a)."""
-        a = self.dynamics.auxiliary_size
-        top = np.hstack([np.zeros((3, 3)), np.eye(3), np.zeros((3, a))])
-        middle = np.hstack([self.a_pose, self.a_rate, self.a_auxiliary])
-        bottom = np.hstack([self.auxiliary_pose, self.auxiliary_rate, self.auxiliary_auxiliary])
-        return np.vstack([top, middle, bottom])
+        """The linearised state equation's matrix A over (δy, δẏ[, δw]), shape (2n + a, 2n + a)."""
+        return self._state
 
     def response(self) -> LinearResponse:
         """The first-harmonic steady state and its ellipse (see the module's equations): about an
         unstable equilibrium (:meth:`modes`' ``stable``) the forced response is no steady state, and
         the steady-state routes (:mod:`pneuvib.steady_state.methods`) refuse it."""
         start = clock.perf_counter()
-        omega = self.parameters[OMEGA]
-        if self.dynamics.auxiliary_size == 0:
-            amplitudes = frequency_response(self.mass, self.damping, self.stiffness, self.drive_force, omega)
-            auxiliary = np.zeros(0, dtype=complex)
-        else:
-            state = self.state_matrix()
-            forcing = np.r_[np.zeros(3), self.forcing, self.auxiliary_forcing]
-            solution = np.linalg.solve(1j * omega * np.eye(len(state)) - state, forcing)
-            amplitudes, auxiliary = solution[:3], solution[6:]
+        amplitudes = self._amplitudes
+        x_axis, _, z_axis = self.dynamics.chart.cm_axes
         ellipse = Ellipse.from_harmonics(
-            abs(amplitudes[0]), float(np.angle(amplitudes[0])), abs(amplitudes[1]), float(np.angle(amplitudes[1]))
+            abs(amplitudes[x_axis]), float(np.angle(amplitudes[x_axis])), abs(amplitudes[z_axis]), float(np.angle(amplitudes[z_axis]))
         )
         return LinearResponse(
             ellipse=ellipse,
-            mean=self.equilibrium[:2].copy(),
+            mean=self.equilibrium[[axis for axis in self.dynamics.chart.cm_axes if axis is not None]],
             equilibrium=self.equilibrium.copy(),
-            amplitudes=amplitudes,
+            amplitudes=amplitudes.copy(),
             stroke_amplitudes=np.abs(self.d_strokes @ amplitudes),
-            mean_strokes=self.mean_strokes,
+            mean_strokes=self.mean_strokes.copy(),
             auxiliary_mean=np.array(self.auxiliary_mean, copy=True),
-            auxiliary_amplitudes=auxiliary,
+            auxiliary_amplitudes=np.array(self._auxiliary_amplitudes, copy=True),
             wall_s=self.wall_s + clock.perf_counter() - start,
         )
 

@@ -65,6 +65,9 @@ class PoseChart:
         machine_model: The machine's Pinocchio model, whose joint indices the chart fills.
     """
 
+    coordinates = ("x", "z", "tilt")  # the platform's: the CM's world x and z [m] and its tilt about y [rad]
+    cm_axes = (0, None, 1)  # where the CM's world x, y and z are among them (None: held)
+
     _SHARED: dict = {}  # topology → (packed Function, its output blocks, the (q, v) Function, {(thread, samples): buffer, ("states", samples): the mapped (q, v) Function})
 
     def __init__(self, machine_model: MachineModel):
@@ -73,6 +76,7 @@ class PoseChart:
         iq, iv = machine_model.platform_q.start, machine_model.platform_v.start
         joints = tuple((j.pivot_q, j.slide_q, j.pivot_v, j.slide_v) for j in machine_model.legs)
         self.geometry = self.geometry_of(machine_model.layout)
+        self.reference_pose = np.array([0.0, machine_model.layout.platform_origin_in_world[2], 0.0])  # (0, H0, 0)
         self.topology = topology = (self.nq, self.nv, iq, iv, joints)
         if topology not in self._SHARED:
             self._SHARED[topology] = (*self._build(iq, iv, joints), {})
@@ -144,6 +148,11 @@ class PoseChart:
             buffer.set_res(0, memoryview(output))
             self._buffers[key] = (function, buffer, call, poses, rates, geometry, output)
         return self._buffers[key]
+
+    @staticmethod
+    def beyond_range(poses: np.ndarray) -> str:
+        """What in the poses leaves the chart's exact range: nothing (it is exact everywhere)."""
+        return ""
 
     def expressions(self, pose, rate, geometry=None) -> tuple:
         """(q, Q, v, b) at a pose and rate (3,) given as CasADi symbols, as SX expressions of them

@@ -58,10 +58,14 @@ class SpatialPoseChart:
         machine_model: The machine's Pinocchio model, whose joint indices the chart fills.
     """
 
+    coordinates = ("x", "y", "z", "rx", "ry", "rz")  # the CM's world position [m] and the attitude's rotation vector [rad]
+    cm_axes = (0, 1, 2)  # where the CM's world x, y and z are among them
+
     def __init__(self, machine_model: SpatialMachineModel):
         model = machine_model.model
         self.nq, self.nv = model.nq, model.nv
         self.layout = machine_model.layout
+        self.reference_pose = np.r_[self.layout.platform_origin_in_world, np.zeros(3)]
         pose, rate = casadi.SX.sym("pose", 6), casadi.SX.sym("rate", 6)
         q, tangent = self._configuration(machine_model, pose)
         velocity = tangent @ rate
@@ -94,6 +98,12 @@ class SpatialPoseChart:
                 q[joint.idx_q] = value
                 tangent[joint.idx_v, :] = casadi.jacobian(value, pose)
         return casadi.vertcat(*q), tangent
+
+    @staticmethod
+    def beyond_range(poses: np.ndarray) -> str:
+        """What in the poses (m, 6) leaves the chart's exact range (the rotation vector's series), or ""."""
+        largest = float(np.max(np.linalg.norm(np.atleast_2d(poses)[:, 3:6], axis=1)))
+        return f"a rotation of {largest:.3g} rad, beyond {ROTATION_RANGE:g} rad" if largest > ROTATION_RANGE else ""
 
     def expressions(self, pose, rate) -> tuple:
         """(q, Q, v, b) at a pose and rate (6,) given as CasADi symbols, as SX expressions of them."""

@@ -1,29 +1,54 @@
 """The periodic orbit's collocation residual as a function of the machine's own values too.
 
-:class:`MachineResidual` is the CasADi Function (x, p, g) → [R; S; strokes] of
-:meth:`PeriodicOrbit.residual_and_jacobians` evaluated with the dynamics of the
-machine whose values are g (:class:`~pneuvib.optimisation.design_space.DesignSpace`):
-∂/∂x and ∂/∂p exact, ∂/∂g by central differences of the rebuilt dynamics at the
-same samples (each machine's dynamics cached, its Pinocchio model updated from
-the nominal one's rather than built from URDF text).
+:class:`MachineResidual` gives [G; S; strokes] at (x, p, g): the collocation
+(:meth:`~pneuvib.steady_state.periodic_orbit.PeriodicOrbit.collocation`) on the parametric
+Functions of the machine's structure, fed the machine values of the machine whose design values
+are g (:class:`~pneuvib.optimisation.design_space.DesignSpace`). Its derivatives by x, p and the
+machine values (the chart's geometry, the tree's placements and inertias, the force law's
+constants) are CasADi's exact AD; only the map from g to those values (pivots to the chart's
+geometry, bores to areas and leg masses: no dynamics) is differentiated by central differences
+(:class:`MachineValues`).
 """
 
 from __future__ import annotations
 
-from collections import OrderedDict
-
+import casadi
 import numpy as np
 
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
-from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.optimisation.design_space import DesignSpace
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
 
-CACHED_MACHINES = 48  # dynamics kept: a Jacobian needs 2 per machine value around the current one
+
+class MachineValues(JacobianCallback):
+    """CasADi Function 'machine_values': g → the machine values of the machine at g
+    (:meth:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics.machine_values`).
+
+    Raises:
+        InvalidParameterError: A value of g gives a machine of another structure (a leg's own value
+            that the parametric Functions fix).
+    """
+
+    def __init__(self, orbit: PeriodicOrbit, space: DesignSpace):
+        self.dynamics, self.space = orbit.dynamics, space
+        size = len(self.dynamics.machine_values())
+        super().__init__("machine_values", [len(space.variables)], size, self._evaluate)
+
+    def values(self, g) -> np.ndarray:
+        found = self.dynamics.machine_values(self.space.machine_at(g))
+        if found is None:
+            raise InvalidParameterError(
+                "variables", self.space.names, "machine values that keep the machine's structure (its legs' kinds and own values)"
+            )
+        return found
+
+    def _evaluate(self, g: np.ndarray):
+        return self.values(g), [self.space.derivative(self.values, g)]
 
 
-class MachineResidual(JacobianCallback):
-    """CasADi Function 'collocation_with_machine_values': (x, p, g) → [R; S; strokes].
+class MachineResidual:
+    """[G; S; strokes] at (x, p, g) as CasADi expressions (see the module's notes).
 
     Args:
         orbit: The periodic orbit of the nominal machine (its samples and sizes).
@@ -32,21 +57,8 @@ class MachineResidual(JacobianCallback):
 
     def __init__(self, orbit: PeriodicOrbit, space: DesignSpace):
         self.orbit, self.space = orbit, space
-        self._dynamics: OrderedDict = OrderedDict()
-        size = orbit.state_size + orbit.samples * orbit.n_legs
-        super().__init__("collocation_with_machine_values", [orbit.state_size, 5, len(space.variables)], size, self._evaluate)
+        self.values = MachineValues(orbit, space)  # CasADi holds callbacks by reference: it lives as long as this
 
-    def dynamics_at(self, values) -> ReducedMachineDynamics:
-        """The reduced dynamics of the machine with values g (cached)."""
-        key = tuple(float(v) for v in values)
-        if key not in self._dynamics:
-            self._dynamics[key] = self.orbit.dynamics.with_geometry(self.space.machine_at(key))
-            if len(self._dynamics) > CACHED_MACHINES:
-                self._dynamics.popitem(last=False)
-        self._dynamics.move_to_end(key)
-        return self._dynamics[key]
-
-    def _evaluate(self, x: np.ndarray, p: np.ndarray, g: np.ndarray):
-        value, (d_x, d_p) = self.orbit.residual_and_jacobians(x, p, self.dynamics_at(g))
-        d_g = self.space.derivative(lambda values: self.orbit.residual_value(x, p, self.dynamics_at(values)), g)
-        return value, [d_x, d_p, d_g]
+    def __call__(self, x, p, g):
+        machine = self.values(g)
+        return casadi.vertcat(self.orbit.collocation(x, p, machine), self.orbit.strokes(x, p, machine))

@@ -1,7 +1,7 @@
 """Designing a spatial machine's drive and supports on its periodic steady state (CasADi + IPOPT).
 
 The unknowns are the periodic orbit's poses Y at the collocation phases (the six coordinates y =
-(x, y, z, rotation vector), world frame z up; :mod:`pneuvib.steady_state.reduced_periodic_orbit`)
+(x, y, z, rotation vector), world frame z up; :mod:`pneuvib.steady_state.periodic_orbit`)
 and the design values varied, each scaled by its nominal value: the drive's F0, the actuators'
 phase offset Δφ and the supports' k by default (any of p = (F0, Δφ, k, c, ω)). The collocation's
 residual (the generalised force per kilogram that the orbit lacks) is an equality constraint, so
@@ -115,8 +115,8 @@ class SpatialDesignProblem:
         bounds: float = 0.3,
         solver_options: Optional[dict] = None,
     ):
-        from pneuvib.linear.spatial_linear_model import SpatialLinearModel
-        from pneuvib.steady_state.reduced_periodic_orbit import ReducedPeriodicOrbit
+        from pneuvib.linear.linear_model import LinearModel
+        from pneuvib.steady_state.periodic_orbit import DEFAULT_HARMONICS, PeriodicOrbit
 
         unknown = [name for name in variables if name not in NAMES]
         if unknown or not variables:
@@ -124,9 +124,9 @@ class SpatialDesignProblem:
         if not 0.0 < bounds < 1.0:
             raise InvalidParameterError("bounds", bounds, "a relative half-width in (0, 1), e.g. 0.3 for ±30 %")
         self.machine, self.variables, self.bounds = machine, tuple(variables), float(bounds)
-        self.linear = SpatialLinearModel(machine)
-        self.collocation = ReducedPeriodicOrbit(self.linear.dynamics)
-        self.nominal = self.linear.design
+        self.linear = LinearModel(machine)
+        self.collocation = PeriodicOrbit(machine, harmonics=DEFAULT_HARMONICS, dynamics=self.linear.dynamics)
+        self.nominal = self.linear.parameters
         self.indices = [NAMES.index(name) for name in self.variables]
         for name, index in zip(self.variables, self.indices):
             if self.nominal[index] == 0.0:
@@ -139,7 +139,7 @@ class SpatialDesignProblem:
             design[index] = self.nominal[index] * scaled[k]
         p = casadi.MX.sym("p", 5)
         self.residual = casadi.Function(
-            "spatial_collocation", [poses, p], [self.collocation.symbolic_residual(poses, p)], ["Y", "p"], ["residual"]
+            "spatial_collocation", [poses, p], [self.collocation.collocation(poses, p)], ["Y", "p"], ["residual"]
         )
         self.strokes = casadi.Function("spatial_strokes", [poses], [self._strokes(poses)], ["Y"], ["strokes"])
         self.amplitudes = casadi.Function("cm_amplitudes", [poses], [self._objectives(poses)], ["Y"], ["xa_ya_za_a"])
@@ -147,11 +147,7 @@ class SpatialDesignProblem:
 
     def _strokes(self, poses):
         """Every leg's stroke at every phase [m], phase-major (MX)."""
-        dynamics, m, n = self.linear.dynamics, self.collocation.samples, self.collocation.coordinates
-        chart = dynamics.chart
-        by_sample = casadi.reshape(poses, n, m)
-        q = casadi.horzcat(*(chart.expressions(by_sample[:, j], casadi.MX.zeros(n))[0] for j in range(m)))
-        return casadi.vec(casadi.vertcat(*(q[int(i), :] for i in dynamics.slide_q)))
+        return self.collocation.strokes(poses)
 
     def _objectives(self, poses):
         """(|c_x|, |c_y|, |c_z|, a) of the CM's first harmonics c = (2/M) Σ y_j e^{−iθ_j} (MX)."""
@@ -175,13 +171,12 @@ class SpatialDesignProblem:
             raise InvalidParameterError("objective", objective, "one of " + ", ".join(SPATIAL_OBJECTIVES))
         start = clock.perf_counter()
         which = SPATIAL_OBJECTIVES.index(objective)
-        guess = self.collocation.guess_from_harmonics(self.linear.equilibrium, self.linear.amplitudes())
-        orbit = self.collocation.solve(self.nominal, guess)
-        if not orbit.converged:
+        orbit = self.collocation.solve(self.nominal, sensitivities=False)
+        if not orbit.success:
             from pneuvib.exceptions import PeriodicOrbitError
 
             raise PeriodicOrbitError(orbit.iterations, orbit.residual, orbit.status)
-        nominal_value = float(self.amplitudes(orbit.poses.ravel())[which])
+        nominal_value = float(self.amplitudes(orbit.samples.ravel())[which])
         poses = self._poses
         limits = self.machine.stroke_limits
         count = self.collocation.samples * len(self.machine.legs)
@@ -191,14 +186,16 @@ class SpatialDesignProblem:
             "g": casadi.vertcat(self.residual(poses, self._design), self.strokes(poses)),
         }
         solver = casadi.nlpsol("spatial_design", "ipopt", problem, self.solver_options)
-        size = orbit.poses.size
+        size = orbit.samples.size
         lower_x = np.r_[np.full(size, -np.inf), np.full(len(self.indices), 1.0 - self.bounds)]
         upper_x = np.r_[np.full(size, np.inf), np.full(len(self.indices), 1.0 + self.bounds)]
         residuals = self.collocation.samples * self.collocation.coordinates
         lower_g = np.r_[np.zeros(residuals), np.full(count, limits.shortest)]
         upper_g = np.r_[np.zeros(residuals), np.full(count, limits.longest)]
         with interruptible():  # an interrupt that IPOPT's callback caught is raised here
-            solution = solver(x0=np.r_[orbit.poses.ravel(), np.ones(len(self.indices))], lbx=lower_x, ubx=upper_x, lbg=lower_g, ubg=upper_g)
+            solution = solver(
+                x0=np.r_[orbit.samples.ravel(), np.ones(len(self.indices))], lbx=lower_x, ubx=upper_x, lbg=lower_g, ubg=upper_g
+            )
         stats = solver.stats()
         unknowns = np.asarray(solution["x"]).ravel()
         scaled = unknowns[size:]

@@ -16,7 +16,7 @@ offset, tilt, strokes (static + amplitude) and how three-dimensional the motion 
 the larger of the CM's y amplitude and the roll and yaw amplitudes times the characteristic
 length, over the largest of the x and z amplitudes).
 
-**Checking** (the ``verify`` best screened layouts): :class:`~pneuvib.linear.spatial_linear_model.SpatialLinearModel`
+**Checking** (the ``verify`` best screened layouts): :class:`~pneuvib.linear.linear_model.LinearModel`
 with the legs' masses, the springs' geometric stiffness under load and the exact static pose.
 Layouts are ranked by how far they miss the aims (0 when they meet them all), then by the
 condition number.
@@ -156,13 +156,13 @@ def check_layout(machine: SpatialMachine, aims: LayoutAims = LayoutAims()) -> La
     Raises:
         StaticEquilibriumError: The legs cannot hold the platform.
     """
-    from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+    from pneuvib.linear.linear_model import LinearModel
 
-    model = SpatialLinearModel(machine)
+    model = LinearModel(machine)
     frequencies = model.modes().frequencies
-    amplitudes = model.amplitudes()
-    offset = model.equilibrium - model.reference
-    strokes = np.abs(model.strokes) + np.abs(model.d_strokes @ amplitudes)
+    amplitudes = model.response().amplitudes
+    offset = model.equilibrium - model.dynamics.reference_pose
+    strokes = np.abs(model.mean_strokes) + np.abs(model.d_strokes @ amplitudes)
     base = np.array([leg.base for leg in machine.legs], dtype=float)
     pivot = np.array([leg.platform for leg in machine.legs], dtype=float)
     condition = float(_conditions(machine, base[None], pivot[None], aims.characteristic_length)[0])

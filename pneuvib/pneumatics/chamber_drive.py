@@ -4,14 +4,22 @@ Each actuator's cap chamber is fed by a proportional valve that tracks the
 pressure giving the ideal force, p_ref = p_atm + F0 (sin(ωt − φ) + 1)/A1:
 its opening u = clip((p_ref − p)/Δp_band, −1, 1) connects the chamber to the
 supply (u > 0) or to the exhaust (u < 0). The rod chamber is vented, so the
-force is F = (p − p_atm) A1. The chamber pressure follows Richer & Hurmuzlu
-(2000):
+force is F = (p − p_atm) A1. The net inflow is written
+
+    ṁ = u (ṁ_in + ṁ_out)/2 + |u| (ṁ_in − ṁ_out)/2,
+
+which is u ṁ_in when filling and u ṁ_out when venting, and whose derivative by u at the
+shut valve (u = 0) is the mean of the two gains: the first harmonic (describing function)
+of that asymmetric valve for small signals, which the linear model takes. The chamber
+pressure follows Richer & Hurmuzlu (2000):
 
     ṗ = (R T / V)(α_in ṁ_in − α_out ṁ_out) − α (p / V) V̇,   V = A1 (x0 + s) + V_dead,
 
 with α_in = α_out = α = the polytropic index and ṁ from ISO 6358
 (:mod:`pneuvib.pneumatics.valve_flow`). The valve and supply data are in
-``[pneumatics]``; ``drive.model = "chamber"`` turns this model on.
+``[pneumatics]``; ``drive.model = "chamber"`` turns this model on. Every
+method takes numbers (numpy arrays) or CasADi symbols (:func:`~pneuvib.pneumatics.valve_flow.operations`):
+the full chain's time simulation and the compiled dynamics run the same law.
 """
 
 from __future__ import annotations
@@ -19,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from pneuvib.machine.parameters import Machine
-from pneuvib.pneumatics.valve_flow import GAS_CONSTANT_AIR, mass_flow
+from pneuvib.pneumatics.valve_flow import GAS_CONSTANT_AIR, mass_flow, operations
 
 
 class ChamberDrive:
@@ -65,17 +73,37 @@ class ChamberDrive:
         """Actuator forces [N], lengthening."""
         return (pressures - self.atmosphere) * self.area
 
-    def pressure_rates(self, ideal_forces: np.ndarray, pressures: np.ndarray, strokes: np.ndarray, stroke_rates: np.ndarray) -> np.ndarray:
+    SHARED = ("atmosphere", "supply", "reference_position", "dead_volume", "index", "temperature", "conductance", "critical_ratio", "band")
+
+    def constants(self) -> np.ndarray:
+        """The drive's numbers, as :meth:`pressure_rates` takes them: each actuator's piston area
+        [m²], then ``SHARED`` (p_atm and the supply [Pa abs], x0 [m], the dead volume [m³], the
+        polytropic index, the gas temperature [K], the valve's sonic conductance [m³/(s Pa)], its
+        critical ratio and its pressure band [Pa])."""
+        return np.r_[self.area, [getattr(self, name) for name in self.SHARED]]
+
+    def pressure_rates(self, ideal_forces, pressures, strokes, stroke_rates, constants=None):
         """ṗ [Pa/s] of each chamber, from the ideal forces it tracks [N], its pressure [Pa abs] and
-        its actuator's stroke [m] and stroke rate [m/s]."""
-        opening = np.clip((self.reference_pressure(ideal_forces) - pressures) / self.band, -1.0, 1.0)
-        inflow = np.maximum(opening, 0.0) * np.maximum(
-            mass_flow(self.conductance, self.critical_ratio, self.supply, pressures, self.temperature), 0.0
-        )
-        outflow = np.maximum(-opening, 0.0) * np.maximum(
-            mass_flow(self.conductance, self.critical_ratio, pressures, self.atmosphere, self.temperature), 0.0
-        )
-        volume = self.area * (self.reference_position + strokes) + self.dead_volume
-        volume_rate = self.area * stroke_rates
-        gas = GAS_CONSTANT_AIR * self.temperature
-        return self.index * (gas * (inflow - outflow) - pressures * volume_rate) / volume
+        its actuator's stroke [m] and stroke rate [m/s]: numbers with the actuators on the last
+        axis, or CasADi symbols (n_a,); ``constants`` (shaped as :meth:`constants`, numbers or a
+        symbol) replace the drive's own."""
+        ops = operations(ideal_forces, pressures, strokes, stroke_rates, constants)
+        if constants is None:
+            area, shared = self.area, [getattr(self, name) for name in self.SHARED]
+        else:
+            area = constants[: self.size] if ops.where is np.where else casadi_vector(constants[: self.size])
+            shared = [constants[self.size + i] for i in range(len(self.SHARED))]
+        atmosphere, supply, reference_position, dead_volume, index, temperature, conductance, critical_ratio, band = shared
+        opening = ops.minimum(ops.maximum((atmosphere + ideal_forces / area - pressures) / band, -1.0), 1.0)
+        inflow = ops.maximum(mass_flow(conductance, critical_ratio, supply, pressures, temperature), 0.0)
+        outflow = ops.maximum(mass_flow(conductance, critical_ratio, pressures, atmosphere, temperature), 0.0)
+        net = 0.5 * opening * (inflow + outflow) + 0.5 * ops.abs(opening) * (inflow - outflow)
+        volume = area * (reference_position + strokes) + dead_volume
+        return index * (GAS_CONSTANT_AIR * temperature * net - pressures * area * stroke_rates) / volume
+
+
+def casadi_vector(values):
+    """A column of CasADi entries."""
+    import casadi
+
+    return casadi.vertcat(*values) if isinstance(values, (list, tuple)) else values

@@ -1,14 +1,15 @@
 """Time simulation in the platform's own coordinates, through the closed-form chart, in C.
 
-The state is the platform pose and its rate: y = (x, z, γ) for a planar machine (CM in the world
-x–z plane, z up; tilt), y = (x, y, z, r_x, r_y, r_z) for a spatial one (CM; the attitude's
-rotation vector). The legs follow from y by the chart, which closes every loop exactly, so there
-is nothing to drift and nothing to project; the accelerations are the compiled reduced dynamics
-(:mod:`pneuvib.dynamics.reduced_expressions`, :mod:`pneuvib.dynamics.spatial_reduced_dynamics`).
-CVODES (SUNDIALS, through CasADi) integrates them with its variable-order Adams method and error
-control, one drive period per call, with no Python between its steps. The full chain's
-:class:`~pneuvib.simulation.time_simulation.TimeSimulation` stays the reference, and the route
-for machines this one does not cover (gas springs, the chamber drive).
+The state is the platform pose and its rate, with the chambers' pressures for the valve-fed
+drive: y = (x, z, γ) for a planar machine (CM in the world x–z plane, z up; tilt),
+y = (x, y, z, r_x, r_y, r_z) for a spatial one (CM; the attitude's rotation vector). The legs
+follow from y by the chart, which closes every loop exactly, so there is nothing to drift and
+nothing to project; the accelerations are the compiled reduced dynamics
+(:mod:`pneuvib.dynamics.reduced_machine_dynamics`). CVODES (SUNDIALS, through CasADi) integrates
+them with error control, one drive period per call, with no Python between its steps: its
+variable-order Adams method, or BDF with Newton iterations for the chambers' stiff valves. The
+full chain's :class:`~pneuvib.simulation.time_simulation.TimeSimulation` stays the reference
+engine that this route is checked against.
 """
 
 from __future__ import annotations
@@ -19,14 +20,11 @@ import casadi
 import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
 from pneuvib.exceptions import NumericalFailureError
 from pneuvib.interruption import interruptible
 from pneuvib.machine.design_parameters import DesignParameters
 from pneuvib.machine.parameters import Machine
-from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.assembly import closure_violation
-from pneuvib.model.spatial_pose_chart import ROTATION_RANGE
 from pneuvib.simulation.time_simulation import SimulationSettings
 from pneuvib.simulation.trajectory import Trajectory
 
@@ -41,21 +39,18 @@ class ReducedTimeSimulation:
     runs either.
 
     Args:
-        machine: The machine, planar or spatial (linear or gas springs, the ideal drive).
+        machine: The machine, planar or spatial, with any spring and drive model.
         settings: ``steps_per_period`` samples per period are output; ``integration_tolerance``
             sets CVODES' error control.
         dynamics: The machine's reduced dynamics, if already built.
 
     Raises:
-        InvalidParameterError: The chamber drive (see :meth:`~pneuvib.forces.leg_force_law.LegForceLaw.symbolic_forces`).
         PressureRangeError: A gas spring's charge for the design's k is out of its range.
     """
 
     def __init__(self, machine: Machine, settings: Optional[SimulationSettings] = None, *, dynamics=None):
         self.settings = settings or SimulationSettings(integrator="reduced")
-        if dynamics is None:
-            dynamics = SpatialReducedDynamics(machine) if isinstance(machine, SpatialMachine) else ReducedMachineDynamics(machine)
-        self.reduced = dynamics
+        self.reduced = ReducedMachineDynamics(machine) if dynamics is None else dynamics
         self.machine_model = self.reduced.machine_model
         self.parameters = DesignParameters.from_machine(machine)
         self._design = self.parameters.to_vector()
@@ -72,15 +67,16 @@ class ReducedTimeSimulation:
     def _integrator(self, steps: int) -> casadi.Function:
         """CVODES over ``steps`` output samples from a start time given as a parameter."""
         if steps not in self._integrators:
-            n = self.reduced.coordinates
-            state, time, parameters, start = casadi.SX.sym("x", 2 * n), casadi.SX.sym("t"), casadi.SX.sym("p", 5), casadi.SX.sym("t0")
+            n, a = self.reduced.coordinates, self.reduced.auxiliary_size
+            state, time = casadi.SX.sym("x", 2 * n + a), casadi.SX.sym("t")
+            parameters, start = casadi.SX.sym("p", 5), casadi.SX.sym("t0")
             ode = self._rhs(state, start + time, parameters)
             tolerance = self.settings.integration_tolerance
             options = {
                 "reltol": tolerance,
-                "abstol": tolerance * STATE_SCALE,
-                "linear_multistep_method": "adams",
-                "nonlinear_solver_iteration": "functional",
+                "abstol": tolerance * STATE_SCALE,  # the chambers' pressures, near 1e5 Pa, are held by the relative tolerance
+                "linear_multistep_method": "bdf" if a else "adams",
+                "nonlinear_solver_iteration": "newton" if a else "functional",
                 "max_num_steps": 100_000,
             }
             grid = self.time_step * np.arange(1, steps + 1)
@@ -99,20 +95,22 @@ class ReducedTimeSimulation:
             t0: Start time [s].
             q0, v0: Start configuration and velocity of the full chain, as a trajectory's last
                 sample holds them; None starts at rest at the reference pose.
-            w0: Unused (no auxiliary states); accepted for the common interface.
+            w0: The chambers' start pressures [Pa abs]; None takes the ideal drive's at t0.
 
         Raises:
             NumericalFailureError: CVODES failed (the state diverged or its step fell below its floor).
         """
         model, n = self.machine_model, self.reduced.coordinates
+        if w0 is None:
+            w0 = self.reduced.law.initial_auxiliary(self._design)
         if q0 is None:
-            start = np.r_[self.reduced.reference_pose, np.zeros(n)]
+            start = np.r_[self.reduced.reference_pose, np.zeros(n), w0]
         elif self._last is not None and np.array_equal(q0, self._last[0]) and np.array_equal(v0, self._last[1]):
             start = self._last[2]  # the last run's end, continued exactly
         else:
             pose = model.platform_poses(np.asarray(q0)[None, :])[0]
             rate = np.linalg.lstsq(self.reduced.chart.tangent(pose), np.asarray(v0), rcond=None)[0]
-            start = np.r_[pose, rate]
+            start = np.r_[pose, rate, w0]
         try:
             with interruptible():
                 states = self._integrator(steps)(x0=start, p=np.r_[self._design, t0])["xf"].full().T
@@ -127,14 +125,14 @@ class ReducedTimeSimulation:
             raise NumericalFailureError(
                 "the reduced time simulation", f"its state diverged (not finite) after t = {t0:.4g} s", "check the machine's values"
             )
-        if n == 6 and np.max(np.linalg.norm(states[:, 3:6], axis=1)) > ROTATION_RANGE:
+        beyond = self.reduced.chart.beyond_range(states[:, :n])
+        if beyond:
             raise NumericalFailureError(
                 "the reduced time simulation",
-                f"the platform turned beyond {ROTATION_RANGE:g} rad by t = "
-                f"{t0 + steps * self.time_step:.4g} s, outside the chart's exact range",
+                f"the platform left the chart's exact range ({beyond}) by t = {t0 + steps * self.time_step:.4g} s",
                 "use the full chain's integrator",
             )
-        q, v = self.reduced.chart.states(states[:, :n], states[:, n:])
+        q, v = self.reduced.chart.states(states[:, :n], states[:, n : 2 * n])
         if self.reduced.law.gas is not None:  # the compiled gas law checks no travel: a piston may not leave its cylinder
             strokes = q[:, np.asarray(self.reduced.slide_q, dtype=int)]
             for spring, column in zip(self.reduced.law.gas, strokes.T):
@@ -148,5 +146,5 @@ class ReducedTimeSimulation:
             platform_pose=states[:, :n],
             max_constraint_violation=violation,
             projections=0,
-            auxiliary=np.zeros((steps + 1, 0)),
+            auxiliary=states[:, 2 * n :],
         )

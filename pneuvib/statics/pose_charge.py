@@ -99,7 +99,7 @@ def charge_for_pose(
             unsolved stop the pose (each named, with the imbalance left).
     """
     from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-    from pneuvib.linear.linear_model import static_equilibria
+    from pneuvib.linear.linear_batch import LinearBatch
 
     supports = [i for i, leg in enumerate(machine.legs) if not leg.is_actuator]
     for i in supports:
@@ -131,7 +131,7 @@ def charge_for_pose(
     # slope are): the machine with every support at the lowest charge and, per support, the one
     # with that support at the highest, give them exactly for any charge, in range or not
     corners = [ReducedMachineDynamics(charged([high if j == i else low for j in range(len(supports))])) for i in range(-1, len(supports))]
-    present = static_equilibria(ReducedMachineDynamics(machine), p)[0].pose
+    present = LinearBatch(ReducedMachineDynamics(machine), p[None, :]).equilibrium[0]
     free = [axis for axis, given in ((0, x), (1, z)) if given is None]
     pose = np.array([present[0] if x is None else x, present[1] if z is None else z, tilt], dtype=float)
     caps = np.array([spring.charge_pressure for spring in springs])
@@ -139,11 +139,11 @@ def charge_for_pose(
 
     def rest(pose_, caps_):
         """(ÿ, ∂ÿ/∂p10 [per Pa], ∂ÿ/∂pose, strokes) at rest at pose_ with the supports charged to caps_."""
-        at = [dynamics.evaluate(pose_, np.zeros(3), 0.0, p, sinusoid=False) for dynamics in corners]
+        at = [_at_rest(dynamics, pose_, p) for dynamics in corners]
         share = (caps_ - low) / (high - low)
-        by_charge = np.column_stack([(a.acceleration - at[0].acceleration) / (high - low) for a in at[1:]])
-        by_pose = at[0].d_pose + sum(t * (a.d_pose - at[0].d_pose) for t, a in zip(share, at[1:]))
-        return at[0].acceleration + by_charge @ (caps_ - low), by_charge, by_pose, at[0].strokes
+        by_charge = np.column_stack([(a[0] - at[0][0]) / (high - low) for a in at[1:]])
+        by_pose = at[0][1] + sum(t * (a[1] - at[0][1]) for t, a in zip(share, at[1:]))
+        return at[0][0] + by_charge @ (caps_ - low), by_charge, by_pose, at[0][2]
 
     for iteration in range(iterations + 1):  # the last evaluation only checks the last step
         acceleration, by_charge, by_pose, strokes = rest(pose, caps)
@@ -173,9 +173,9 @@ def charge_for_pose(
     zero = np.zeros((1, len(machine.legs)))
     result = charged(caps)
     dynamics = ReducedMachineDynamics(result)
-    at = dynamics.evaluate(pose, np.zeros(3), 0.0, p, sinusoid=False)
+    acceleration_at_pose, _, strokes_at_pose = _at_rest(dynamics, pose, p)
     law = dynamics.law
-    springs_at_pose = law.forces(at.strokes[None], zero, np.zeros(1), p, sinusoid=False)[0]
+    springs_at_pose = law.forces(strokes_at_pose[None], zero, np.zeros(1), p, sinusoid=False)[0]
     springs_at_pose[law.actuators] -= law.amplitudes(p, 1)[0]  # the mean drive F0 is not the spring's
     stiffness = law.reference_stiffness(p)
     legs = {}
@@ -186,14 +186,14 @@ def charge_for_pose(
             "rod_pressure": float(spring.rod_side_pressure),
             "force": float(springs_at_pose[i]),
             "stiffness": float(stiffness[i]),
-            "stroke": float(at.strokes[i]),
+            "stroke": float(strokes_at_pose[i]),
         }
     overrides = {
         f"legs.{name}.{key}": legs[name][field]
         for name in names
         for key, field in (("charge_pressure", "cap_pressure"), ("rod_pressure", "rod_pressure"))
     }
-    return PoseCharge(tuple(float(v) for v in pose), legs, tuple(names), overrides, tuple(float(v) for v in at.acceleration))
+    return PoseCharge(tuple(float(v) for v in pose), legs, tuple(names), overrides, tuple(float(v) for v in acceleration_at_pose))
 
 
 def _check_strokes(machine: Machine, strokes, pose) -> None:
@@ -241,3 +241,12 @@ def charge_for_operating_tilt(
     raise UnreachablePoseError(
         charge.pose, [f"the mean tilt in operation settles no nearer than {abs(mean[2] - tilt):.3g} rad after {iterations} corrections"]
     )
+
+
+def _at_rest(dynamics, pose: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ÿ, ∂ÿ/∂pose, strokes) at rest at ``pose`` under the mean drive, from the compiled rest
+    linearisation: ÿ = −M_r⁻¹ r, and ∂ÿ/∂pose = −M_r⁻¹ ∂r/∂pose (exact where r = 0, Newton's
+    Jacobian elsewhere)."""
+    values = dict(zip(dynamics.rest[1].name_out(), (np.asarray(v) for v in dynamics.rest[1](pose, p))))
+    mass = values["reduced_mass"]
+    return -np.linalg.solve(mass, values["residual"][:, 0]), -np.linalg.solve(mass, values["d_pose"]), values["strokes"][:, 0]

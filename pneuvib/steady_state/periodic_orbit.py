@@ -1,30 +1,35 @@
-"""The periodic steady state by Fourier collocation over one period, solved by Newton's method.
+"""The periodic steady state of any machine by Fourier collocation over one period, solved by Newton's method.
 
-The platform pose over a period is represented by its values Y at M = 2H + 1
-equally spaced phases θ_j = 2πj/M (a trigonometric interpolant of H
-harmonics, periodic by construction), and so are the chambers' pressures W
-when the drive is valve-fed. With D the spectral derivative d/dθ, the rates
-and accelerations are ω D Y and ω² D² Y, and the collocation residual
+The platform pose over a period is represented by its values Y at M = 2H + 1 equally spaced phases
+θ_j = 2πj/M (a trigonometric interpolant of H harmonics, periodic by construction), in the chart's
+n coordinates (3 planar, 6 spatial: :mod:`pneuvib.model.mobility`), and so are the chambers'
+pressures W when the drive is valve-fed. With D the spectral derivative d/dθ, the rates and
+accelerations are ω D Y and ω² D² Y, and the collocation residual is the generalised force that
+the collocated motion lacks, per kilogram of the moving mass m (the compiled reduced inverse
+dynamics, :attr:`~pneuvib.dynamics.reduced_expressions.CompiledFunctions.inverse_dynamics`: no
+mass matrix inverted), with the chambers' air balance beside it:
 
-    R_j = ω² (D² Y)_j − ÿ(Y_j, ω (D Y)_j, θ_j / ω, W_j; p),
-    S_j = [ω (D W)_j − ẇ(Y_j, ω (D Y)_j, θ_j / ω, W_j; p)] / (ω p_atm),
+    G_j = Qᵀ (RNEA(q, v, Q ÿ_j + b) − τ)(Y_j, ω (D Y)_j, W_j, ω² (D² Y)_j, θ_j / ω; p) / m,
+    S_j = [ω (D W)_j − ẇ(Y_j, ω (D Y)_j, W_j, θ_j / ω; p)] / (ω p_atm).
 
-is a square system in (Y, W), solved by ``casadi.rootfinder`` (Newton's
-method) with the exact Jacobian of the reduced dynamics
-(:mod:`pneuvib.dynamics.reduced_machine_dynamics`, all M samples in one
-batched call), starting from the linear model's orbit. No transient is
-simulated. The ellipse is a named CasADi Function of Y, and its sensitivities
-to p come from CasADi's derivative of the rootfinder (the implicit function
-theorem). Many designs of one geometry are solved together by
-:meth:`PeriodicOrbit.solve_batch`: Newton's method with the same exact
-Jacobian, their samples batched through the reduced dynamics. S is scaled by ω p_atm so that one tolerance serves both: 1e-9 is
-1e-9 m/s² of acceleration and 1e-9 p_atm of pressure change per radian. A
-valve-fed drive's pressures have sharp features where the valve saturates,
-so its orbits keep more harmonics by default (``CHAMBER_HARMONICS``).
+Newton's method solves (G, S) = 0 with the exact Jacobian, assembled by the chain rule from each
+sample's (CasADi's AD, all samples of all designs in one mapped call):
+
+    ∂G_j/∂Y_k = δ_jk ∂G/∂y + ω D_jk ∂G/∂ẏ + ω² (D²)_jk M_r / m,   ∂G_j/∂W_k = δ_jk ∂G/∂w,
+
+from the linear model's orbit (:class:`~pneuvib.linear.linear_batch.LinearBatch`). No transient is
+simulated. Many designs of one machine are solved together (:meth:`PeriodicOrbit.solve_batch`), each
+stepping and stopping on its own; one design is a batch of one. The ellipse's sensitivities to p
+follow from the implicit function theorem, dx/dp = −(∂(G, S)/∂x)⁻¹ ∂(G, S)/∂p. S is scaled by
+ω p_atm so that one tolerance serves both: 1e-9 is 1e-9 m/s² of acceleration per kilogram and
+1e-9 p_atm of pressure change per radian. A valve-fed drive's pressures have sharp features where
+the valve saturates, so its orbits keep more harmonics by default (``CHAMBER_HARMONICS``), and so
+do gas springs (``GAS_HARMONICS``).
 """
 
 from __future__ import annotations
 
+import functools
 import time as clock
 from dataclasses import dataclass
 from typing import Optional
@@ -32,14 +37,10 @@ from typing import Optional
 import casadi
 import numpy as np
 
-from pneuvib.dynamics.jacobian_callback import JacobianCallback
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse, principal_axes
-from pneuvib.forces.leg_force_law import compiles
 from pneuvib.interruption import interruptible
-from pneuvib.linear.linear_model import LinearModel, growing_modes
-from pneuvib.machine.design_parameters import NAMES, nominal_vector
-from pneuvib.machine.parameters import Machine
+from pneuvib.machine.design_parameters import NAMES, OMEGA, nominal_vector
 
 DEFAULT_HARMONICS = 3  # enough for the ideal drive: 6e-12 against the time simulation's converged ellipse
 CHAMBER_HARMONICS = 8  # the chamber drive: 2e-5 against the converged time simulation (3 harmonics: 2e-3)
@@ -55,11 +56,11 @@ def default_harmonics(law) -> int:
 
 
 DEFAULT_SOLVER_OPTIONS = {
-    "abstol": 1e-9,  # [m/s², Pa/s] largest residual, against accelerations of tens of m/s²
-    "max_iter": 30,
-    "error_on_fail": False,
+    "abstol": 1e-9,  # [m/s², per kilogram; p_atm per radian] largest residual at convergence
+    "max_iter": 30,  # Newton iterations allowed
 }
 BATCH_CHUNK = 64  # designs solved together by solve_batch
+COMPILE_AFTER = 4096  # samples a machine's collocations evaluate before its Jacobians are compiled to C (seconds once, then cached)
 # IPOPT's options for the design problems that embed the collocation as a constraint.
 IPOPT_OPTIONS = {
     "ipopt.print_level": 0,
@@ -87,15 +88,16 @@ def block_diagonal(blocks: np.ndarray) -> np.ndarray:
     return result.reshape(*batch, m * rows, m * columns)
 
 
-def ellipse_function(samples: int) -> casadi.Function:
-    """CasADi Function 'ellipse': Y (3 M, pose samples interleaved) → (xa, za, φx, φz, a, b, α1)."""
-    y = casadi.MX.sym("Y", 3 * samples)
+def ellipse_function(samples: int, coordinates: int = 3, axes: tuple = (0, 1)) -> casadi.Function:
+    """CasADi Function 'ellipse': Y (n M, pose samples interleaved) → (xa, za, φx, φz, a, b, α1),
+    the CM's first harmonics along world x and z (the coordinates ``axes`` of the n)."""
+    y = casadi.MX.sym("Y", coordinates * samples)
     theta = 2.0 * np.pi * np.arange(samples) / samples
     cos, sin = np.cos(theta), np.sin(theta)
     outputs = []
     coefficients = []
-    for axis in (0, 1):
-        values = y[axis::3]
+    for axis in axes:
+        values = y[axis::coordinates]
         real = 2.0 / samples * casadi.dot(casadi.DM(cos), values)  # c = (2/M) Σ y e^{−iθ}
         imaginary = -2.0 / samples * casadi.dot(casadi.DM(sin), values)
         coefficients.append((real, imaginary))
@@ -115,18 +117,19 @@ class PeriodicSteadyState:
 
     Attributes:
         ellipse: First-harmonic CM ellipse (world x–z plane).
-        mean: Centre of oscillation (x̄, z̄) [m], shape (2,).
-        samples: Pose samples Y over one period, shape (M, 3).
+        mean: Centre of oscillation of the CM [m]: (x̄, z̄) planar, (x̄, ȳ, z̄) spatial.
+        samples: Pose samples Y over one period, shape (M, n).
+        first_harmonics: c with y ≈ ȳ + Re(c e^{iωt}) per coordinate, complex, shape (n,).
         auxiliary: The chambers' pressures W at the samples [Pa abs], shape (M, a).
         state: The collocation's unknowns (Y then W, flattened), a warm start for a neighbour.
         parameters: p = (F0, Δφ, k, c, ω).
         sensitivities: ∂ellipse/∂p in ``ELLIPSE_OUTPUTS`` × ``NAMES`` order, shape (7, 5).
         strokes: Leg strokes at the samples [m], shape (M, n_legs).
-        status: The rootfinder's return status.
+        status: "success", "max_iter reached" or "not finite".
         success: Newton converged.
         iterations: Newton iterations.
-        residual: Largest collocation residual [m/s²; the pressures' scaled, see the module].
-        evaluations: Reduced-dynamics evaluations (each with its Jacobian).
+        residual: Largest collocation residual [m/s² per kilogram; the pressures' scaled, see the module].
+        evaluations: Reduced-dynamics evaluations (each with its Jacobian), per design.
         wall_s: Wall time [s].
         stable: Whether the static equilibrium the orbit is about is stable, from the linear model
             that gave the start (no damped mode grows); None for an orbit solved from a given guess.
@@ -135,6 +138,7 @@ class PeriodicSteadyState:
     ellipse: Ellipse
     mean: np.ndarray
     samples: np.ndarray
+    first_harmonics: np.ndarray
     auxiliary: np.ndarray
     state: np.ndarray
     parameters: np.ndarray
@@ -154,193 +158,199 @@ class PeriodicSteadyState:
 
 
 class PeriodicOrbit:
-    """Collocation of the periodic steady state, as named CasADi Functions.
+    """Collocation of a machine's periodic steady state (see the module's notes).
 
     Args:
-        machine: The machine (any spring and drive model).
+        machine: The machine, planar or spatial, with any spring and drive model.
         harmonics: H, harmonics kept (M = 2H + 1 collocation points); None takes
             ``DEFAULT_HARMONICS``, or ``CHAMBER_HARMONICS`` for a valve-fed drive and ``GAS_HARMONICS`` for
             gas springs (:func:`default_harmonics`).
-        solver_options: Options passed straight to ``casadi.rootfinder(..., "newton", ...)``,
-            on top of :data:`DEFAULT_SOLVER_OPTIONS`.
+        solver_options: Newton's ``abstol`` (largest residual at convergence) and ``max_iter``
+            (iterations allowed), on top of :data:`DEFAULT_SOLVER_OPTIONS`.
+        dynamics: The machine's reduced dynamics, if already built.
     """
 
-    def __init__(self, machine: Machine, *, harmonics: Optional[int] = None, solver_options: Optional[dict] = None):
+    def __init__(self, machine, *, harmonics: Optional[int] = None, solver_options: Optional[dict] = None, dynamics=None):
         self.machine = machine
-        self.dynamics = ReducedMachineDynamics(machine)
+        self.dynamics = ReducedMachineDynamics(machine) if dynamics is None else dynamics
         if harmonics is None:
             harmonics = default_harmonics(self.dynamics.law)
-        self.samples = 2 * harmonics + 1
-        self.auxiliary_size = self.dynamics.auxiliary_size
-        self.state_size = (3 + self.auxiliary_size) * self.samples
-        self.theta = 2.0 * np.pi * np.arange(self.samples) / self.samples
-        self.derivative = spectral_derivative(self.samples)
+        self.coordinates = n = self.dynamics.coordinates
+        self.samples = m = 2 * harmonics + 1
+        self.auxiliary_size = a = self.dynamics.auxiliary_size
+        self.state_size = (n + a) * m
+        self.theta = 2.0 * np.pi * np.arange(m) / m
+        self.derivative = spectral_derivative(m)
         self.second_derivative = self.derivative @ self.derivative
         self.n_legs = len(machine.legs)
         self.pressure_scale = machine.pneumatics.atmospheric_pressure  # [Pa]
-        self.residual = JacobianCallback(
-            "collocation_residual_and_strokes",
-            [self.state_size, 5],
-            self.state_size + self.samples * self.n_legs,
-            self.residual_and_jacobians,
-        )
-        self.ellipse_of_poses = ellipse_function(self.samples)
-        x, p = casadi.MX.sym("x", self.state_size), casadi.MX.sym("p", 5)
-        self.ellipse = casadi.Function("ellipse", [x], [self.ellipse_of_poses(x[: 3 * self.samples])], ["x"], ["ellipse"])
+        self.moving_mass = self.dynamics.moving_mass
+        cm_axes = self.dynamics.chart.cm_axes
+        self.cm_axes = [axis for axis in cm_axes if axis is not None]  # the CM's world position among the coordinates
+        self.ellipse_of_poses = ellipse_function(m, n, (cm_axes[0], cm_axes[2]))
+        x = casadi.MX.sym("x", self.state_size)
+        self.ellipse = casadi.Function("ellipse", [x], [self.ellipse_of_poses(x[: n * m])], ["x"], ["ellipse"])
         self.solver_options = {**DEFAULT_SOLVER_OPTIONS, **(solver_options or {})}
-        residual = casadi.Function("collocation", [x, p], [self.collocation(x, p)], ["x", "p"], ["residual"])
-        self.solver = casadi.rootfinder("periodic_orbit", "newton", residual, self.solver_options)
-        guess = casadi.MX.sym("guess", self.state_size)
-        solution = self.solver(guess, p)
-        self._sensitivity = casadi.Function("ellipse_sensitivity", [guess, p], [casadi.jacobian(self.ellipse(solution), p)])
+        unknown = set(self.solver_options) - set(DEFAULT_SOLVER_OPTIONS)
+        if unknown:
+            from pneuvib.exceptions import InvalidParameterError
 
-    def collocation(self, x, p):
-        """The collocation residual (R, S) at the unknowns x = (Y, W) (CasADi expression)."""
-        return self.residual(x, p)[: self.state_size]
+            raise InvalidParameterError("solver_options", sorted(unknown), f"among {sorted(DEFAULT_SOLVER_OPTIONS)}")
+        self._mapped: dict = {}
 
-    def strokes(self, x, p):
-        """Leg strokes at the samples, sample-major (CasADi expression) [m]."""
-        return self.residual(x, p)[self.state_size :]
+    # -- the residual ------------------------------------------------------------------------------
 
-    def residual_value(self, x: np.ndarray, p: np.ndarray, dynamics: ReducedMachineDynamics) -> np.ndarray:
-        """[R; S; strokes] alone, with another machine's ``dynamics`` (the same legs and chambers):
-        the design problems' differences in the machine's own values."""
-        return self.residual_and_jacobians(x, p, dynamics, jacobians=False)
+    def collocation(self, x, p, machine=None):
+        """The collocation residual (G, S) at the unknowns x = (Y, W) and design p, as a CasADi
+        expression of symbols (MX or SX): for design problems that hold the orbit as a constraint;
+        with ``machine`` (the machine's values, :meth:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics.machine_values`,
+        numbers or a symbol) through the parametric Functions of the machine's structure, so that
+        its derivatives by those values are exact too."""
+        n, m, a = self.coordinates, self.samples, self.auxiliary_size
+        poses = casadi.reshape(x[: n * m], n, m)  # column j: the pose at θ_j
+        pressures = casadi.reshape(x[n * m :], a, m)
+        omega = p[OMEGA]
+        rates, accelerations = omega * poses @ self.derivative.T, omega**2 * poses @ self.second_derivative.T
+        arguments = [casadi.vertcat(poses, rates, pressures), accelerations, casadi.DM(self.theta).T / omega, casadi.repmat(p, 1, m)]
+        if machine is None:
+            forces, auxiliary_rates = self.dynamics.inverse_dynamics.map(m)(*arguments)
+        else:
+            forces, auxiliary_rates = self.dynamics.parametric_inverse_dynamics.map(m)(*arguments, casadi.repmat(machine, 1, m))
+        residual = casadi.vec(forces) / self.moving_mass
+        if not a:
+            return residual
+        balance = (omega * pressures @ self.derivative.T - auxiliary_rates) / (omega * self.pressure_scale)
+        return casadi.vertcat(residual, casadi.vec(balance))
 
-    def residual_and_jacobians(
-        self, x: np.ndarray, p: np.ndarray, dynamics: Optional[ReducedMachineDynamics] = None, *, jacobians: bool = True
-    ):
-        """[R; S; strokes] with their Jacobians [∂/∂x, ∂/∂p]."""
-        found = self.batch_residual(np.reshape(x, (1, -1)), np.reshape(p, (1, -1)), dynamics, jacobians=jacobians)
-        return found[0] if not jacobians else (found[0][0], [found[1][0][0], found[1][1][0]])
+    def strokes(self, x, p=None, machine=None):
+        """Leg strokes at the samples, sample-major, as a CasADi expression of the unknowns [m]
+        (``machine`` as for :meth:`collocation`)."""
+        n, m = self.coordinates, self.samples
+        poses = casadi.reshape(x[: n * m], n, m)
+        if machine is None:
+            return casadi.vec(self.dynamics.stroke_function.map(m)(poses))
+        states = casadi.vertcat(poses, casadi.MX.zeros(n + self.auxiliary_size, m))
+        return casadi.vec(self.dynamics.parametric_stroke_function.map(m)(states, casadi.repmat(machine, 1, m)))
 
-    def batch_residual(self, x: np.ndarray, p: np.ndarray, dynamics: Optional[ReducedMachineDynamics] = None, *, jacobians: bool = True):
-        """[R; S; strokes] of K designs at once, x (K, state_size) and p (K, 5): shape (K, outputs), and
-        with ``jacobians`` their Jacobians [∂/∂x (K, outputs, state_size), ∂/∂p (K, outputs, 5)]; the
-        reduced dynamics evaluated at all K M samples in one batched call."""
-        m, n_legs, a = self.samples, self.n_legs, self.auxiliary_size
+    def _jacobians(self, count: int) -> casadi.Function:
+        """'reduced_inverse_dynamics_jacobians' mapped over ``count`` samples: compiled to machine code
+        (:func:`~pneuvib.dynamics.compiled_function.compiled`, once, cached on disk) once the
+        machine's collocations have evaluated ``COMPILE_AFTER`` samples."""
+        dynamics = self.dynamics
+        if not dynamics.compiled_jacobians and dynamics.evaluations >= COMPILE_AFTER:
+            dynamics.compile_jacobians()
+            self._mapped = {}
+        if count not in self._mapped:
+            self._mapped[count] = dynamics.inverse_dynamics_jacobians.map(count)
+        return self._mapped[count]
+
+    def batch_residual(self, x: np.ndarray, p: np.ndarray, *, jacobians: bool = True):
+        """(G, S) of K designs at once, x (K, state_size) and p (K, 5): shape (K, state_size), and
+        with ``jacobians`` its Jacobian by x, shape (K, state_size, state_size); the reduced
+        dynamics evaluated at all K M samples in one mapped call."""
+        n, m, a = self.coordinates, self.samples, self.auxiliary_size
         k = len(x)
-        omega = p[:, 4]
-        poses = x[:, : 3 * m].reshape(k, m, 3)
-        pressures = x[:, 3 * m :].reshape(k, m, a)
-        phase_rates = np.einsum("jl,Klc->Kjc", self.derivative, poses)  # d/dθ
-        phase_accelerations = np.einsum("jl,Klc->Kjc", self.second_derivative, poses)  # d²/dθ²
-        pressure_rates = np.einsum("jl,Klc->Kjc", self.derivative, pressures)
+        omega = p[:, OMEGA]
+        poses = x[:, : n * m].reshape(k, m, n)
+        pressures = x[:, n * m :].reshape(k, m, a)
+        rates = omega[:, None, None] * np.einsum("jl,Klc->Kjc", self.derivative, poses)
+        accelerations = (omega**2)[:, None, None] * np.einsum("jl,Klc->Kjc", self.second_derivative, poses)
         times = self.theta[None, :] / omega[:, None]
-        r = (dynamics or self.dynamics).evaluate_samples(
-            poses.reshape(k * m, 3),
-            (omega[:, None, None] * phase_rates).reshape(k * m, 3),
-            times.ravel(),
-            np.repeat(p, m, axis=0),
-            pressures.reshape(k * m, a) if a else None,
+        states = np.concatenate([poses, rates, pressures], axis=2).reshape(k * m, 2 * n + a)
+        self.dynamics.evaluations += k * m
+        residual, d_state, mass, auxiliary_rate, auxiliary_d_state = (
+            np.asarray(value)
+            for value in self._jacobians(k * m)(
+                states.T, accelerations.reshape(k * m, n).T, times.reshape(1, -1), np.repeat(p, m, axis=0).T
+            )
         )
-
-        def per_design(values):  # (K M, ...) → (K, M, ...)
-            return values.reshape(k, m, *values.shape[1:])
-
-        w2 = (omega**2)[:, None, None]
-        residual = w2 * phase_accelerations - per_design(r.acceleration)
-        auxiliary_residual = omega[:, None, None] * pressure_rates - per_design(r.auxiliary_rate)
-        scale = 1.0 / (omega * self.pressure_scale)
-        value = np.concatenate(
-            [
-                residual.reshape(k, 3 * m),
-                (scale[:, None, None] * auxiliary_residual).reshape(k, a * m),
-                per_design(r.strokes).reshape(k, m * n_legs),
-            ],
-            axis=1,
-        )
+        scale = 1.0 / (omega * self.pressure_scale)  # (K,)
+        forces = residual.T.reshape(k, m, n) / self.moving_mass
+        pressure_rates = omega[:, None, None] * np.einsum("jl,Klc->Kjc", self.derivative, pressures)
+        balance = scale[:, None, None] * (pressure_rates - auxiliary_rate.T.reshape(k, m, a))
+        value = np.concatenate([forces.reshape(k, n * m), balance.reshape(k, a * m)], axis=1)
         if not jacobians:
             return value
-        d_rate, d_pose = per_design(r.d_rate), per_design(r.d_pose)
-        w1 = omega[:, None, None]
-        # ∂R_j/∂Y_k = ω² D²_jk I − ω D_jk ∂ÿ_j/∂ẏ − δ_jk ∂ÿ_j/∂y;  ∂R_j/∂W_k = −δ_jk ∂ÿ_j/∂w
-        d_y = w2 * np.kron(self.second_derivative, np.eye(3))[None]
-        d_y = d_y - w1 * np.einsum("jl,Kjab->Kjalb", self.derivative, d_rate).reshape(k, 3 * m, 3 * m)
-        d_y = d_y - block_diagonal(d_pose)
-        d_w = -block_diagonal(per_design(r.d_auxiliary))
-        # ∂S_j/∂Y_k = −ω D_jk ∂ẇ_j/∂ẏ − δ_jk ∂ẇ_j/∂y;  ∂S_j/∂W_k = ω D_jk I − δ_jk ∂ẇ_j/∂w
-        auxiliary_d_rate = per_design(r.auxiliary_d_rate)
+        size = 2 * n + a
+        by_state = d_state.reshape(n, k, m, size).transpose(1, 2, 0, 3) / self.moving_mass  # (K, M, n, 2n + a)
+        by_acceleration = mass.reshape(n, k, m, n).transpose(1, 2, 0, 3) / self.moving_mass
+        w1, w2 = omega[:, None, None, None, None], (omega**2)[:, None, None, None, None]
+        g_y = (
+            block_diagonal(by_state[..., :n])
+            + (w1 * np.einsum("jl,Kjab->Kjalb", self.derivative, by_state[..., n : 2 * n])).reshape(k, n * m, n * m)
+            + (w2 * np.einsum("jl,Kjab->Kjalb", self.second_derivative, by_acceleration)).reshape(k, n * m, n * m)
+        )
+        if not a:
+            return value, g_y
+        g_w = block_diagonal(by_state[..., 2 * n :])
+        h = auxiliary_d_state.reshape(a, k, m, size).transpose(1, 2, 0, 3)  # ∂ẇ/∂(y, ẏ, w), (K, M, a, 2n + a)
         s_scale = scale[:, None, None]
-        s_y = s_scale * (
-            -w1 * np.einsum("jl,Kjab->Kjalb", self.derivative, auxiliary_d_rate).reshape(k, a * m, 3 * m)
-            - block_diagonal(per_design(r.auxiliary_d_pose))
+        s_y = -s_scale * (
+            block_diagonal(h[..., :n]) + (w1 * np.einsum("jl,Kjab->Kjalb", self.derivative, h[..., n : 2 * n])).reshape(k, a * m, n * m)
         )
-        s_w = s_scale * (w1 * np.kron(self.derivative, np.eye(a))[None] - block_diagonal(per_design(r.auxiliary_d_auxiliary)))
-        theta_term = (self.theta[None, :] / omega[:, None] ** 2)[:, :, None]
-        d_p = -per_design(r.d_parameters)
-        d_p[..., 4] += 2.0 * w1 * phase_accelerations - np.einsum("Kjab,Kjb->Kja", d_rate, phase_rates) + per_design(r.d_time) * theta_term
-        s_p = -per_design(r.auxiliary_d_parameters)
-        s_p[..., 4] += (
-            pressure_rates - np.einsum("Kjab,Kjb->Kja", auxiliary_d_rate, phase_rates) + per_design(r.auxiliary_d_time) * theta_term
-        )
-        s_p = s_scale[..., None] * s_p
-        s_p[..., 4] -= auxiliary_residual * (scale / omega)[:, None, None]  # the scale's own ∂/∂ω
-        strokes_x = np.concatenate([block_diagonal(per_design(r.d_strokes)), np.zeros((k, m * n_legs, a * m))], axis=2)
-        d_value_x = np.concatenate([np.concatenate([d_y, d_w], axis=2), np.concatenate([s_y, s_w], axis=2), strokes_x], axis=1)
-        d_value_p = np.concatenate([d_p.reshape(k, 3 * m, 5), s_p.reshape(k, a * m, 5), np.zeros((k, m * n_legs, 5))], axis=1)
-        return value, [d_value_x, d_value_p]
+        s_w = s_scale * (omega[:, None, None] * np.kron(self.derivative, np.eye(a))[None] - block_diagonal(h[..., 2 * n :]))
+        return value, np.concatenate([np.concatenate([g_y, g_w], axis=2), np.concatenate([s_y, s_w], axis=2)], axis=1)
+
+    def residual_and_jacobian(self, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(G, S) and its Jacobian by x at one design: shapes (state_size,), (state_size, state_size)."""
+        value, jacobian = self.batch_residual(np.reshape(x, (1, -1)), np.reshape(p, (1, -1)))
+        return value[0], jacobian[0]
+
+    @functools.cached_property
+    def _parameter_jacobian(self) -> casadi.Function:
+        """'collocation_d_p' (x, p) → ∂(G, S)/∂p, for the sensitivities."""
+        x, p = casadi.MX.sym("x", self.state_size), casadi.MX.sym("p", 5)
+        return casadi.Function("collocation_d_p", [x, p], [casadi.jacobian(self.collocation(x, p), p)])
+
+    @functools.cached_property
+    def _ellipse_jacobian(self) -> casadi.Function:
+        x = casadi.MX.sym("x", self.state_size)
+        return casadi.Function("ellipse_d_x", [x], [casadi.jacobian(self.ellipse(x), x)])
+
+    def sensitivities(self, x: np.ndarray, p: np.ndarray, jacobian: Optional[np.ndarray] = None) -> np.ndarray:
+        """∂ellipse/∂p at a converged orbit x, by the implicit function theorem, shape (7, 5)
+        (``ELLIPSE_OUTPUTS`` × ``NAMES``); ``jacobian``: ∂(G, S)/∂x there, if already known."""
+        if jacobian is None:
+            _, jacobian = self.residual_and_jacobian(x, p)
+        d_state = -np.linalg.solve(jacobian, np.asarray(self._parameter_jacobian(x, p)))
+        return np.asarray(self._ellipse_jacobian(x)) @ d_state
+
+    # -- solving --------------------------------------------------------------------------------
 
     def initial_guess(self, parameters: np.ndarray) -> np.ndarray:
         """The linear model's orbit at the collocation phases: y0 + Re(Y e^{iθ}) and w0 + Re(W e^{iθ})."""
-        return self._linear_orbit(LinearModel(self.machine, parameters, dynamics=self.dynamics))
+        return self._linear_guesses(np.atleast_2d(np.asarray(parameters, dtype=float)))[0][0]
 
-    def _linear_orbit(self, model: LinearModel) -> np.ndarray:
-        """:meth:`initial_guess` from the design's linear model."""
-        response = model.response()
+    def _linear_guesses(self, designs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Each design's linear orbit at the collocation phases (the unknowns x, one row per design)
+        and whether its equilibrium is stable, from one :class:`~pneuvib.linear.linear_batch.LinearBatch`."""
+        from pneuvib.linear.linear_batch import LinearBatch
+
+        batch = LinearBatch(self.dynamics, designs)
         phases = np.exp(1j * self.theta)
-        orbit = response.equilibrium + np.real(np.outer(phases, response.amplitudes))
-        pressures = response.auxiliary_mean + np.real(np.outer(phases, response.auxiliary_amplitudes))
-        return np.r_[orbit.ravel(), pressures.ravel()]
+        k = len(designs)
+        poses = batch.equilibrium[:, None, :] + np.real(phases[None, :, None] * batch.amplitudes[:, None, :])
+        pressures = batch.auxiliary_mean[:, None, :] + np.real(phases[None, :, None] * batch.auxiliary_amplitudes[:, None, :])
+        return np.concatenate([poses.reshape(k, -1), pressures.reshape(k, -1)], axis=1), batch.stable
 
     def solve(
         self, parameters: Optional[np.ndarray] = None, guess: Optional[np.ndarray] = None, *, sensitivities: bool = True
     ) -> PeriodicSteadyState:
-        """The periodic orbit at p (default: the machine's nominal parameters).
+        """The periodic orbit at p (default: the machine's nominal parameters), from the linear
+        model's orbit or from ``guess`` (the unknowns x of a neighbour's :attr:`PeriodicSteadyState.state`).
 
         A failed solve still returns the last iterate, with its status. ``sensitivities=False``
-        leaves the ellipse's sensitivities out (NaN), for batches that do not need them.
+        leaves the ellipse's sensitivities out (NaN).
         """
         p = nominal_vector(self.machine) if parameters is None else np.asarray(parameters, dtype=float)
-        start_evaluations = self.dynamics.evaluations
-        start = clock.perf_counter()
-        stable = None
-        if guess is None:
-            model = LinearModel(self.machine, p, dynamics=self.dynamics)
-            x0, stable = self._linear_orbit(model), not growing_modes(model.damped_modes())
-        else:
-            x0 = np.asarray(guess, dtype=float).ravel()
-        with interruptible():
-            x = np.array(self.solver(x0, p)).ravel()
-        stats = self.solver.stats()
-        success = bool(stats.get("success", False))
-        derivatives = np.array(self._sensitivity(x, p)) if success and sensitivities else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan)
-        value, _ = self.residual.value_and_jacobians(x, p)
-        n, m = self.state_size, self.samples
-        poses = x[: 3 * m].reshape(m, 3)
-        return PeriodicSteadyState(
-            ellipse=Ellipse.from_vector(np.array(self.ellipse(x)).ravel()),
-            mean=poses[:, :2].mean(axis=0),
-            samples=poses,
-            auxiliary=x[3 * m :].reshape(m, self.auxiliary_size),
-            state=x,
-            parameters=p,
-            sensitivities=derivatives,
-            strokes=value[n:].reshape(m, self.n_legs),
-            status=str(stats.get("return_status", "")),
-            success=success,
-            iterations=int(stats.get("iter_count", stats.get("n_iter", -1))),
-            residual=float(np.max(np.abs(value[:n]))),
-            evaluations=self.dynamics.evaluations - start_evaluations,
-            wall_s=clock.perf_counter() - start,
-            stable=stable,
-        )
+        guess = None if guess is None else np.asarray(guess, dtype=float).reshape(1, -1)
+        return self._solve_chunk(p[None, :], sensitivities, guess)[0]
 
     def solve_batch(self, designs: np.ndarray, *, sensitivities: bool = False, chunk: int = BATCH_CHUNK) -> list[PeriodicSteadyState]:
-        """The orbits of many designs p of this geometry (rows of ``designs``), in order.
+        """The orbits of many designs p of this machine (rows of ``designs``), in order.
 
         Newton's method with the exact Jacobian on ``chunk`` designs at once: their M samples go
-        through the reduced dynamics in one batched call per iteration, and each design steps
+        through the reduced dynamics in one mapped call per iteration, and each design steps
         (and stops, at the same ``abstol`` as :meth:`solve`) on its own, from the linear model's
         orbit (the designs' linear models solved together). A design that does not converge
         keeps its last iterate and status, as :meth:`solve` does.
@@ -351,54 +361,46 @@ class PeriodicOrbit:
             results += self._solve_chunk(designs[begin : begin + chunk], sensitivities)
         return results
 
-    def _linear_guesses(self, designs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Each design's linear orbit at the collocation phases, y0 + Re(Y e^{iθ}) and w0 + Re(W e^{iθ})
-        (the unknowns x, one row per design), and whether its equilibrium is stable: from one compiled
-        :class:`~pneuvib.linear.linear_batch.LinearBatch` where the compiled dynamics reach (linear or
-        gas springs, the ideal drive), else from the designs' linear models solved together."""
-        if compiles(self.machine):
-            from pneuvib.linear.linear_batch import LinearBatch
-
-            batch = LinearBatch(self.dynamics, designs)
-            phases = np.exp(1j * self.theta)
-            x = (batch.equilibrium[:, None, :] + np.real(phases[None, :, None] * batch.amplitudes[:, None, :])).reshape(len(designs), -1)
-            return x, batch.stable
-        models = LinearModel.for_designs(self.machine, designs, dynamics=self.dynamics)
-        return np.array([self._linear_orbit(model) for model in models]), np.array([not growing_modes(m.damped_modes()) for m in models])
-
-    def _solve_chunk(self, designs: np.ndarray, sensitivities: bool) -> list[PeriodicSteadyState]:
+    def _solve_chunk(self, designs: np.ndarray, sensitivities: bool, guess: Optional[np.ndarray] = None) -> list[PeriodicSteadyState]:
         start, start_evaluations = clock.perf_counter(), self.dynamics.evaluations
-        n, m = self.state_size, self.samples
+        n, m, a = self.coordinates, self.samples, self.auxiliary_size
         tolerance, limit = self.solver_options["abstol"], self.solver_options["max_iter"]
-        x, stable = self._linear_guesses(designs)
+        if guess is None:
+            x, stable = self._linear_guesses(designs)
+        else:
+            x, stable = guess.copy(), [None] * len(designs)
         iterations = np.zeros(len(designs), dtype=int)
+        values = np.zeros((len(designs), self.state_size))
+        jacobians = np.zeros((len(designs), self.state_size, self.state_size))
         active = np.arange(len(designs))
-        values = np.zeros((len(designs), n + m * self.n_legs))
         while len(active):
             with interruptible():
-                value, (d_x, _) = self.batch_residual(x[active], designs[active])
-            values[active] = value
-            residual = value[:, :n]
-            converged = np.max(np.abs(residual), axis=1) <= tolerance
-            stepping = ~converged & (iterations[active] < limit) & np.all(np.isfinite(residual), axis=1)
+                value, d_x = self.batch_residual(x[active], designs[active])
+            values[active], jacobians[active] = value, d_x
+            converged = np.max(np.abs(value), axis=1) <= tolerance
+            stepping = ~converged & (iterations[active] < limit) & np.all(np.isfinite(value), axis=1)
             chosen = active[stepping]
             if len(chosen):
-                x[chosen] -= np.linalg.solve(d_x[stepping][:, :n, :], residual[stepping][..., None])[..., 0]
+                x[chosen] -= np.linalg.solve(d_x[stepping], value[stepping][..., None])[..., 0]
                 iterations[chosen] += 1
             active = chosen
         wall = (clock.perf_counter() - start) / len(designs)
-        evaluations = (self.dynamics.evaluations - start_evaluations) // len(designs)
-        poses = x[:, : 3 * m].reshape(-1, m, 3)
-        harmonics = (
-            2.0 / m * np.einsum("j,kjc->kc", np.exp(-1j * self.theta), poses[:, :, :2])
-        )  # c = (2/M) Σ y e^{−iθ}, as the ellipse Function's
-        amplitudes, angles = np.abs(harmonics), np.angle(harmonics)
+        evaluations = (self.dynamics.evaluations - start_evaluations) // (len(designs) * m)
+        poses = x[:, : n * m].reshape(-1, m, n)
+        harmonics = 2.0 / m * np.einsum("j,kjc->kc", np.exp(-1j * self.theta), poses)  # c = (2/M) Σ y e^{−iθ}
+        x_axis, z_axis = self.dynamics.chart.cm_axes[0], self.dynamics.chart.cm_axes[2]
+        amplitudes, angles = np.abs(harmonics[:, [x_axis, z_axis]]), np.angle(harmonics[:, [x_axis, z_axis]])
         axes = principal_axes(amplitudes[:, 0], angles[:, 0], amplitudes[:, 1], angles[:, 1])
+        q = self.dynamics.chart.states(poses.reshape(-1, n), np.zeros((len(designs) * m, n)))[0]
+        strokes = q[:, np.asarray(self.dynamics.slide_q, dtype=int)].reshape(len(designs), m, self.n_legs)
         results = []
         for i, p in enumerate(designs):
-            residual = float(np.max(np.abs(values[i, :n])))
-            success = residual <= tolerance
-            derivatives = np.array(self._sensitivity(x[i], p)) if success and sensitivities else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan)
+            residual = float(np.max(np.abs(values[i])))
+            finite = bool(np.all(np.isfinite(values[i])))
+            success = finite and residual <= tolerance
+            derivatives = (
+                self.sensitivities(x[i], p, jacobians[i]) if success and sensitivities else np.full((len(ELLIPSE_OUTPUTS), 5), np.nan)
+            )
             ellipse = Ellipse(
                 xa=float(amplitudes[i, 0]),
                 za=float(amplitudes[i, 1]),
@@ -411,20 +413,21 @@ class PeriodicOrbit:
             results.append(
                 PeriodicSteadyState(
                     ellipse=ellipse,
-                    mean=poses[i, :, :2].mean(axis=0),
+                    mean=poses[i][:, self.cm_axes].mean(axis=0),
                     samples=poses[i],
-                    auxiliary=x[i, 3 * m :].reshape(m, self.auxiliary_size),
+                    first_harmonics=harmonics[i],
+                    auxiliary=x[i, n * m :].reshape(m, a),
                     state=x[i].copy(),
                     parameters=p.copy(),
                     sensitivities=derivatives,
-                    strokes=values[i, n:].reshape(m, self.n_legs),
-                    status="success" if success else "max_iter reached",
+                    strokes=strokes[i],
+                    status="success" if success else ("not finite" if not finite else "max_iter reached"),
                     success=success,
                     iterations=int(iterations[i]),
                     residual=residual,
                     evaluations=evaluations,
                     wall_s=wall,
-                    stable=bool(stable[i]),
+                    stable=None if stable[i] is None else bool(stable[i]),
                 )
             )
         return results

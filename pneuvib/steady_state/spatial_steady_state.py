@@ -151,24 +151,21 @@ def simulate_spatial_machine(
 
 
 def linear_spatial_steady_state(machine: SpatialMachine, *, dynamics=None) -> SpatialSteadyState:
-    """The steady state of a spatial machine's linear model (:class:`SpatialLinearModel`): the
-    static pose and y = y0 + Re(Y e^{iωt}); no periods, no trajectory. ``dynamics``, the
-    :class:`~pneuvib.dynamics.spatial_reduced_dynamics.SpatialReducedDynamics` of the machine's
-    geometry, is reused across designs that share it (F0, Δφ, k, c and ω are its inputs).
+    """The steady state of a spatial machine's linear model (:class:`~pneuvib.linear.linear_model.LinearModel`):
+    the static pose and y = y0 + Re(Y e^{iωt}); no periods, no trajectory. ``dynamics``, the
+    machine's reduced dynamics, is reused across designs (F0, Δφ, k, c and ω are its inputs).
 
     Raises:
         UnstableEquilibriumError: The static pose is unstable: no steady state about it.
     """
-    from pneuvib.linear.spatial_linear_model import SpatialLinearModel
-
-    from pneuvib.linear.linear_model import check_stable
+    from pneuvib.linear.linear_model import LinearModel, check_stable
 
     start = clock.perf_counter()
-    model = SpatialLinearModel(machine, dynamics=dynamics)
-    check_stable(model.modes().damped, "linear steady state")
+    model = LinearModel(machine, dynamics=dynamics)
+    check_stable(model.damped_modes(), "linear steady state")
     return SpatialSteadyState.from_harmonics(
         model.equilibrium,
-        model.amplitudes(),
+        model.response().amplitudes,
         periods=None,
         change=None,
         max_constraint_violation=None,
@@ -178,50 +175,46 @@ def linear_spatial_steady_state(machine: SpatialMachine, *, dynamics=None) -> Sp
 
 
 def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optional[int] = None) -> SpatialSteadyState:
-    """The periodic orbit of a spatial machine at its nominal design, by Fourier collocation on its
-    compiled reduced dynamics in six coordinates (:class:`~pneuvib.steady_state.reduced_periodic_orbit.ReducedPeriodicOrbit`),
-    from its linear model's orbit: no transient; ``trajectory`` holds the orbit at the collocation
-    phases over one period (the first sample repeated at its end), its legs from the chart.
+    """The periodic orbit of a spatial machine at its nominal design, by Fourier collocation
+    (:class:`~pneuvib.steady_state.periodic_orbit.PeriodicOrbit`) from its linear model's orbit: no
+    transient; ``trajectory`` holds the orbit at the collocation phases over one period (the first
+    sample repeated at its end), its legs from the chart.
 
     Raises:
         PeriodicOrbitError: Newton's method did not converge (its last residual is given).
-        InvalidParameterError: The chamber drive.
         UnstableEquilibriumError: The static pose is unstable: no steady state about it.
     """
-    from pneuvib.exceptions import PeriodicOrbitError
-    from pneuvib.linear.spatial_linear_model import SpatialLinearModel
+    from pneuvib.exceptions import PeriodicOrbitError, UnstableEquilibriumError
+    from pneuvib.linear.linear_model import LinearModel, check_stable
     from pneuvib.model.assembly import closure_violation
-    from pneuvib.steady_state.periodic_orbit import default_harmonics
-    from pneuvib.steady_state.reduced_periodic_orbit import ReducedPeriodicOrbit
-
-    from pneuvib.linear.linear_model import check_stable
+    from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
 
     start = clock.perf_counter()
-    linear = SpatialLinearModel(machine)
-    check_stable(linear.modes().damped, "periodic steady state")
-    collocation = ReducedPeriodicOrbit(
-        linear.dynamics, harmonics=default_harmonics(linear.dynamics.law) if harmonics is None else harmonics
-    )
-    orbit = collocation.solve(linear.design, collocation.guess_from_harmonics(linear.equilibrium, linear.amplitudes()))
-    if not orbit.converged:
+    collocation = PeriodicOrbit(machine, harmonics=harmonics)
+    orbit = collocation.solve(sensitivities=False)
+    if orbit.stable is False:
+        check_stable(LinearModel(machine, dynamics=collocation.dynamics).damped_modes(), "periodic steady state")
+        raise UnstableEquilibriumError([], "periodic steady state")
+    if not orbit.success:
         raise PeriodicOrbitError(orbit.iterations, orbit.residual, orbit.status)
-    chart, model = linear.dynamics.chart, linear.dynamics.machine_model
-    poses, rates = np.vstack([orbit.poses, orbit.poses[:1]]), np.vstack([orbit.rates, orbit.rates[:1]])
+    chart, model = collocation.dynamics.chart, collocation.dynamics.machine_model
+    omega = float(orbit.parameters[OMEGA])
+    rates = omega * collocation.derivative @ orbit.samples
+    poses, rates = np.vstack([orbit.samples, orbit.samples[:1]]), np.vstack([rates, rates[:1]])
     q, v = chart.states(poses, rates)
     data = model.chain.model.createData()
     violation = float(max(np.max(np.abs(closure_violation(model.chain, data, configuration))) for configuration in q))
-    omega = float(linear.design[OMEGA])
     trajectory = Trajectory(
-        time=np.r_[orbit.theta, 2.0 * np.pi] / omega,
+        time=np.r_[collocation.theta, 2.0 * np.pi] / omega,
         q=q,
         v=v,
         platform_pose=poses,
         max_constraint_violation=violation,
         projections=0,
-        auxiliary=np.zeros((len(poses), 0)),
+        auxiliary=np.vstack([orbit.auxiliary, orbit.auxiliary[:1]]),
     )
     return SpatialSteadyState.from_harmonics(
-        orbit.mean,
+        orbit.samples.mean(axis=0),
         orbit.first_harmonics,
         periods=None,
         change=None,

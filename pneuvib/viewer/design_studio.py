@@ -136,9 +136,9 @@ class DesignStudy:
 
         if self.method == "linear":
             if self._spatial_dynamics is None:  # the controls change none of the geometry
-                from pneuvib.dynamics.spatial_reduced_dynamics import SpatialReducedDynamics
+                from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 
-                self._spatial_dynamics = SpatialReducedDynamics(self.machine)
+                self._spatial_dynamics = ReducedMachineDynamics(self.machine)
             steady = linear_spatial_steady_state(machine, dynamics=self._spatial_dynamics)
         else:
             steady = periodic_spatial_steady_state(machine)
