@@ -37,6 +37,7 @@ from pneuvib.ellipse.ellipse import principal_axes
 from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, StaticEquilibriumError
 
 GROWTH_TOLERANCE = 1e-9  # Re λ above this fraction of |λ| (and of 1/s) counts as growing, not round-off
+SINGULAR_LOG_RATIO = math.log(1e-12)  # below this, a Newton step is least-squares (a direction the layout leaves free)
 SWITCH_STEP = 1e-6  # [m, rad]: below this Newton step, the next evaluation is the full linearisation (quadratic convergence)
 COMPILE_AFTER = 2048  # designs of one machine, after which its functions are compiled to machine code (about 0.5 s once, cached)
 
@@ -303,7 +304,10 @@ def newton_steps(jacobians: np.ndarray, residuals: np.ndarray) -> np.ndarray:
     finite = np.all(np.isfinite(jacobians), axis=(1, 2)) & np.all(np.isfinite(residuals), axis=1)
     if not np.all(finite):
         return steps  # not finite: the caller says so
-    bad = ~np.all(np.isfinite(steps), axis=1) | (np.linalg.cond(jacobians) > 1e12)
+    # near singular where |det J| is a tiny part of Hadamard's bound, the product of its rows' norms (an LU, not an SVD)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        log_ratio = np.linalg.slogdet(jacobians)[1] - np.sum(np.log(np.linalg.norm(jacobians, axis=2)), axis=1)
+    bad = ~np.all(np.isfinite(steps), axis=1) | (log_ratio < SINGULAR_LOG_RATIO)
     for k in np.flatnonzero(bad):
         steps[k] = np.linalg.lstsq(jacobians[k], residuals[k], rcond=1e-10)[0]
     return steps
