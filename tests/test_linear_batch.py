@@ -40,7 +40,8 @@ def full_chain_linearisation(machine, pose, p):
     from pneuvib.kinematics import joint_motion
     from pneuvib.machine.design_parameters import DesignParameters
 
-    model_ = ReducedMachineDynamics(machine).machine_model
+    reduced = ReducedMachineDynamics(machine)
+    model_ = reduced.machine_model
     full = MachineDynamics(model_, DesignParameters.from_vector(p))
     full.law.ideal_drive = lambda times, p_, sinusoid=True: full.law.amplitudes(p_, len(np.atleast_1d(times)))  # the mean force only
     data = model_.model.createData()
@@ -60,7 +61,7 @@ def full_chain_linearisation(machine, pose, p):
     by_pose = central(lambda y: acceleration(y, np.zeros(3)), pose, 1e-6)
     by_rate = central(lambda r: acceleration(pose, r), np.zeros(3), 1e-4)
     q = model_.configuration_at_pose(*pose)
-    tangent = ReducedMachineDynamics(machine).chart.tangent(pose)
+    tangent = reduced.chart.tangent(pose)
     mass = tangent.T @ pin.crba(model_.model, data, q) @ tangent
     return by_pose, by_rate, mass
 

@@ -128,12 +128,15 @@ def test_the_linear_spring_is_the_gas_springs_linearisation(reference_machine):
     zero = np.zeros((1, 6))
     expected = [hand_leg_force(machine, leg, 0.0) for leg in machine.legs]
     for law in (gas, linear):
-        values = law.evaluate(zero, zero, np.zeros(1), p, sinusoid=False)
-        springs = values.values[0] - np.where(np.isin(np.arange(6), law.actuators), p[0], 0.0)
+        springs = law.forces(zero, zero, np.zeros(1), p, sinusoid=False)[0] - np.where(np.isin(np.arange(6), law.actuators), p[0], 0.0)
         assert springs == pytest.approx(expected, rel=1e-12, abs=1e-9)
-    assert linear.evaluate(zero, zero, np.zeros(1), p).d_stroke == pytest.approx(
-        gas.evaluate(zero, zero, np.zeros(1), p).d_stroke, rel=1e-12
-    )
+
+    def slopes(law, step=1e-6):  # ∂f/∂s of every leg at the reference pose, by central differences
+        return (
+            law.forces(zero + step, zero, np.zeros(1), p, sinusoid=False) - law.forces(zero - step, zero, np.zeros(1), p, sinusoid=False)
+        )[0] / (2 * step)
+
+    assert slopes(linear) == pytest.approx(slopes(gas), rel=1e-6)  # the differences' error on the gas curve: about 1e-8
     strokes, h = np.random.default_rng(3).uniform(-2e-3, 2e-3, 6), 1e-7
     for law in (gas, linear):
         forces = law.forces(strokes[None], np.zeros((1, 6)), np.zeros(1), p, sinusoid=False)[0]

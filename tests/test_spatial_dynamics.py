@@ -108,6 +108,19 @@ def test_the_reduced_time_simulation_is_the_full_chains():
     assert reduced.max_constraint_violation < 1e-12 and full.max_constraint_violation < 1e-8
 
 
+def test_the_hexapods_chamber_drive_on_the_compiled_route_is_the_full_chains():
+    """The valve-fed chamber drive in six coordinates: the reduced time simulation (CVODES, BDF, the
+    chambers' pressures among its states) against the full chain's (the same law on Pinocchio's
+    constraint dynamics, RK4 at 512 steps a period): measured 8.6e-7 (3.7e-5 at 128 steps, 7.5e-6 at
+    256: the full chain's step error, falling as h⁴)."""
+    machine = load_machine("hexapod", {"drive.model": "chamber"})
+    reduced = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced", steps_per_period=64))
+    full = simulate_spatial_machine(machine, SimulationSettings(steps_per_period=512))
+    assert reduced.trajectory.auxiliary.shape[1] == 2
+    assert np.allclose(reduced.cm_amplitude, full.cm_amplitude, rtol=1e-5)
+    assert np.allclose(reduced.rotation_amplitude, full.rotation_amplitude, rtol=1e-5)
+
+
 def test_the_spatial_routes_of_the_cli():
     outputs = {}
     for argv in (["--method", "linear"], ["--integrator", "reduced"]):

@@ -265,16 +265,11 @@ def spatial_foundation_loads(machine, poses: np.ndarray) -> Check:
     joints' forces, summed in world axes about the world origin (z up, on the base plate's top),
     are what the base pushes the machine with. Each component's mean, first-harmonic amplitude and
     phase, and the peak sample; informational, as for planar machines."""
-    from pneuvib.model.spatial_machine_model import SpatialMachineModel
-    from pneuvib.model.spatial_pose_chart import SpatialPoseChart
+    from pneuvib.model.mobility import chart_of, machine_model_of
 
-    machine_model = SpatialMachineModel(machine)
-    chart, model = SpatialPoseChart(machine_model), machine_model.model
-    n, omega = len(poses), machine.drive.angular_frequency
-    derivative = _spectral_derivative(n)
-    rates, accelerations = omega * derivative @ poses, omega**2 * derivative @ (derivative @ poses)
-    q, tangent, v, bias = chart.samples(poses, rates)
-    loads = _foundation_wrenches(model, model.createData(), q, v, np.einsum("kvc,kc->kv", tangent, accelerations) + bias)
+    machine_model = machine_model_of(machine)
+    model, n, omega = machine_model.model, len(poses), machine.drive.angular_frequency
+    loads = _foundation_wrenches(model, model.createData(), chart_of(machine_model), poses, omega)
     items = _load_figures(2.0 * np.pi * np.arange(n) / (n * omega), loads, omega, SPATIAL_FOUNDATION_COMPONENTS)
     weight = -items["force_z"]["mean"]
     horizontal = max(items["force_x"]["amplitude"], items["force_y"]["amplitude"])
@@ -456,12 +451,8 @@ def _resonance(machine: Machine, modes) -> Check:
 def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
     """The force and moment on the foundation along the orbit (see the module's notes)."""
     model, data, chart = _chain_of(geometry_of(machine))
-    n, omega = len(period.times), period.angular_frequency
-    derivative = _spectral_derivative(n)
-    rates, accelerations = omega * derivative @ period.poses, omega**2 * derivative @ (derivative @ period.poses)
-    samples = chart.samples(period.poses, rates)
-    joint_accelerations = np.einsum("kvc,kc->kv", samples.tangent, accelerations) + samples.bias
-    loads = _foundation_wrenches(model, data, samples.configuration, samples.velocity, joint_accelerations)[:, [0, 2, 4]]  # F_x, F_z, M_y
+    omega = period.angular_frequency
+    loads = _foundation_wrenches(model, data, chart, period.poses, omega)[:, [0, 2, 4]]  # F_x, F_z, M_y
     items = _load_figures(period.times, loads, omega, FOUNDATION_COMPONENTS)
     weight = -items["force_z"]["mean"]
     message = (
@@ -481,12 +472,17 @@ def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
     )
 
 
-def _foundation_wrenches(model, data, configurations: np.ndarray, velocities: np.ndarray, accelerations: np.ndarray) -> np.ndarray:
-    """The wrench on the foundation at each sample, (force, moment) in world axes about the world
-    origin [N, N m], shape (n, 6): minus the sum of the base joints' forces from Pinocchio's RNEA
-    (the base pushes the machine; the closures are internal)."""
+def _foundation_wrenches(model, data, chart, poses: np.ndarray, omega: float) -> np.ndarray:
+    """The wrench on the foundation at each of the steady poses (n, the chart's coordinates) at
+    uniform times over one period, (force, moment) in world axes about the world origin [N, N m],
+    shape (n, 6): the rates and accelerations by the spectral derivative of the poses, the joints'
+    motion from the chart, and minus the sum of the base joints' forces from Pinocchio's RNEA (the
+    base pushes the machine; the closures are internal)."""
     import pinocchio as pin
 
+    derivative = _spectral_derivative(len(poses))
+    rates = omega * derivative @ poses
+    configurations, velocities, accelerations = chart.motion(poses, rates, omega * derivative @ rates)
     roots = [j for j in range(1, model.njoints) if model.parents[j] == 0]  # the joints on the base
     wrenches = np.empty((len(configurations), 6))
     for k, (q, v, a) in enumerate(zip(configurations, velocities, accelerations)):

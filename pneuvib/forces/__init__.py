@@ -1,5 +1,5 @@
 """The legs' forces: one law of springs, dampers and drive for every dynamics route."""
 
-from pneuvib.forces.leg_force_law import LawSamples, LegForceLaw
+from pneuvib.forces.leg_force_law import LegForceLaw
 
-__all__ = ["LawSamples", "LegForceLaw"]
+__all__ = ["LegForceLaw"]

@@ -22,16 +22,14 @@ Every dynamics route takes its leg forces from here: the full chain's time
 simulation, the reduced dynamics and through them the periodic orbit and the
 linear model, and the MuJoCo cross-check's drive. Design parameters are
 p = (F0, Δφ, k, c, ω) (:mod:`pneuvib.machine.design_parameters`), one design
-for all samples (shape (5,)) or one per sample (shape (m, 5)). Derivatives
-are exact, except the chamber's (its valve and flow laws are piecewise), which
-are central differences; at the valve's closed position those average the
-filling and venting gains, which is the first-harmonic (describing-function)
-gain of that asymmetric valve for small signals.
+for all samples (shape (5,)) or one per sample (shape (m, 5)). The numbers
+serve the full chain's time simulation and the reports; the same law as CasADi
+expressions (:meth:`LegForceLaw.symbolic_forces`) serves the compiled dynamics,
+whose derivatives are CasADi's AD.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -40,8 +38,6 @@ from pneuvib.exceptions import PressureRangeError
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.chamber_drive import ChamberDrive
 from pneuvib.pneumatics.gas_spring import GasSpring, charged_stiffnesses
-
-CHAMBER_STEPS = {"pressure": 1.0, "stroke": 1e-7, "rate": 1e-6, "ideal": 1e-3}  # central-difference steps [Pa, m, m/s, N]
 
 
 def compiles(machine) -> bool:
@@ -61,32 +57,6 @@ GAS_CONSTANTS = (
     "fixed_charge",
     "fixed_rod_charge",
 )  # each gas spring's numbers in LegForceLaw.constants()
-
-
-@dataclass(frozen=True)
-class LawSamples:
-    """One output of the force law at m samples and its derivatives (n legs, n_a actuators, a
-    auxiliary states): the leg forces [N], shape (m, n), or the chambers' pressure rates [Pa/s],
-    shape (m, a). Each derivative has the output's shape followed by its argument's.
-
-    Attributes:
-        values: The output, shape (m, k).
-        d_stroke: By the legs' strokes: (m, n) for the forces (each leg's force depends on its own
-            stroke only), (m, a, n) for the pressure rates.
-        d_rate: By the legs' stroke rates, shaped as ``d_stroke``.
-        d_time: By time, shape (m, k).
-        d_parameters: By p, shape (m, k, 5).
-        d_wave: By each actuator's drive wave w = sin(ωt − φ), shape (m, k, n_a).
-        d_auxiliary: By the chambers' pressures, shape (m, k, a).
-    """
-
-    values: np.ndarray
-    d_stroke: np.ndarray
-    d_rate: np.ndarray
-    d_time: np.ndarray
-    d_parameters: np.ndarray
-    d_wave: np.ndarray
-    d_auxiliary: np.ndarray
 
 
 class LegForceLaw:
@@ -139,10 +109,6 @@ class LegForceLaw:
         p = np.broadcast_to(p, (m, 5)) if p.ndim == 1 else p
         return [p[:, i : i + 1] for i in range(5)]
 
-    def lags(self, p) -> np.ndarray:
-        """Each actuator's φ [rad] for one design p (5,): 0 (lead), Δφ (lag) or its own phase."""
-        return float(np.asarray(p, dtype=float)[1]) * self.lag + self.own_phase
-
     def amplitudes(self, p, m: int) -> np.ndarray:
         """Each actuator's F0 [N], shape (m, n_a): the design's, or its own."""
         return self._columns(p, m)[0] * self.follows + self.own_amplitude
@@ -158,12 +124,9 @@ class LegForceLaw:
         wave = np.sin(self.phases(times, p, m)) if sinusoid else 0.0
         return self.amplitudes(p, m) * (wave + 1.0)
 
-    def charge_pressures(self, p, m: int, *, checked: bool = True) -> list:
-        """Each gas spring's cap-side charge p10 [Pa abs] for the designs, as (m, 1) columns.
-
-        ``checked=False`` skips the range check: only for formulas that stay exact beyond the
-        range (at zero stroke a gas spring charged for k pushes with 0 and stiffens with the affine
-        k(p10); a leg with its own charge is checked when the law is built).
+    def charge_pressures(self, p, m: int) -> list:
+        """Each gas spring's cap-side charge p10 [Pa abs] for the designs, as (m, 1) columns (a leg
+        with its own charge is checked when the law is built).
 
         Raises:
             PressureRangeError: A design's stiffness needs a charge outside the cylinder's range.
@@ -177,29 +140,19 @@ class LegForceLaw:
             pressure = (stiffness - offset) / slope
             low, high = spring.pressure_range
             bad = (pressure < low) | (pressure > high)
-            if checked and np.any(bad):
+            if np.any(bad):
                 value = float(stiffness[np.argmax(bad), 0])
                 raise PressureRangeError(spring.leg, "stiffness", value, (slope * low + offset, slope * high + offset), "N/m")
             pressures.append(pressure)
         return pressures
 
-    def _springs(self, strokes, p, m: int, derivatives: bool, checked: bool = True):
-        """Spring forces (m, n) and, if asked, (∂f/∂s, ∂f/∂k)."""
+    def _springs(self, strokes, p, m: int) -> np.ndarray:
+        """Spring forces (m, n) [N]."""
         if self.gas is None:
             stiffness = np.where(self.free, self._columns(p, m)[2], self.fixed_stiffness)
-            forces = self.preload - stiffness * strokes
-            return (forces, -stiffness, -strokes * self.free) if derivatives else (forces,)
-        pressures = self.charge_pressures(p, m, checked=checked)
-        forces = np.hstack([spring.force(strokes[:, i : i + 1], p10) for i, (spring, p10) in enumerate(zip(self.gas, pressures))])
-        if not derivatives:
-            return (forces,)
-        d_stroke, d_stiffness = np.empty_like(forces), np.zeros_like(forces)
-        for i, (spring, p10) in enumerate(zip(self.gas, pressures)):
-            by_stroke, by_charge = spring.force_derivatives(strokes[:, i : i + 1], p10)
-            d_stroke[:, i : i + 1] = by_stroke
-            if self._fixed_charge[i] is None:
-                d_stiffness[:, i : i + 1] = by_charge / self._slopes[i][0]
-        return forces, d_stroke, d_stiffness
+            return self.preload - stiffness * strokes
+        pressures = self.charge_pressures(p, m)
+        return np.hstack([spring.force(strokes[:, i : i + 1], p10) for i, (spring, p10) in enumerate(zip(self.gas, pressures))])
 
     def reference_stiffness(self, p) -> np.ndarray:
         """Each leg's small-signal spring stiffness at the reference pose [N/m], shape (n,): the
@@ -214,7 +167,7 @@ class LegForceLaw:
         strokes, rates = np.atleast_2d(strokes), np.atleast_2d(rates)
         m = len(strokes)
         damping = self._columns(p, m)[3]
-        total = self._springs(strokes, p, m, False)[0] - damping * rates
+        total = self._springs(strokes, p, m) - damping * rates
         if self.chamber is None:
             total[:, self.actuators] += self.ideal_drive(times, p, sinusoid=sinusoid)
         else:
@@ -366,37 +319,6 @@ class LegForceLaw:
         ends = np.cumsum([n, fixed, a, a])
         return tuple([constants[i] for i in range(start, end)] for start, end in zip(np.r_[0, ends[:-1]], ends))
 
-    def evaluate(self, strokes, rates, times, p, auxiliary=None, *, sinusoid: bool = True, checked: bool = True) -> LawSamples:
-        """:meth:`forces` with their derivatives (``checked``: see :meth:`charge_pressures`)."""
-        strokes, rates = np.atleast_2d(strokes), np.atleast_2d(rates)
-        m, n, actuators = len(strokes), self.n_legs, self.actuators
-        times = np.asarray(times, dtype=float).reshape(m, 1)
-        force_amplitude, _, _, damping, omega = self._columns(p, m)
-        springs, d_stroke, d_stiffness = self._springs(strokes, p, m, True, checked)
-        forces = springs - damping * rates
-        d_parameters = np.zeros((m, n, 5))
-        d_parameters[:, :, 2] = d_stiffness
-        d_parameters[:, :, 3] = -rates
-        d_time = np.zeros((m, n))
-        d_wave = np.zeros((m, n, len(actuators)))
-        a = self.auxiliary_size
-        d_auxiliary = np.zeros((m, n, a))
-        if self.chamber is None:
-            phases = self.phases(times, p, m)
-            wave = np.sin(phases) if sinusoid else np.zeros_like(phases)
-            slope = np.cos(phases) if sinusoid else np.zeros_like(phases)  # ∂w/∂(ωt − φ)
-            amplitude = self.amplitudes(p, m)
-            forces[:, actuators] += amplitude * (wave + 1.0)
-            d_parameters[:, actuators, 0] = (wave + 1.0) * self.follows
-            d_parameters[:, actuators, 1] = -amplitude * slope * self.lag
-            d_parameters[:, actuators, 4] = amplitude * slope * times
-            d_time[:, actuators] = amplitude * slope * omega
-            d_wave[:, actuators, np.arange(len(actuators))] = amplitude
-        else:
-            forces[:, actuators] += self.chamber.forces(np.atleast_2d(auxiliary))
-            d_auxiliary[:, actuators, np.arange(a)] = self.chamber.area
-        return LawSamples(forces, d_stroke, -damping * np.ones((1, n)), d_time, d_parameters, d_wave, d_auxiliary)
-
     # -- auxiliary states (chamber pressures) ---------------------------------------------------
 
     def initial_auxiliary(self, p) -> np.ndarray:
@@ -425,52 +347,6 @@ class LegForceLaw:
         return self.chamber.pressure_rates(
             self.ideal_drive(times, p, sinusoid=sinusoid), np.atleast_2d(auxiliary), strokes[:, act], np.atleast_2d(rates)[:, act]
         )
-
-    def evaluate_auxiliary(self, strokes, rates, times, p, auxiliary, *, sinusoid: bool = True) -> LawSamples:
-        """:meth:`auxiliary_rates` with their derivatives (central differences, see the module's notes)."""
-        strokes, rates = np.atleast_2d(strokes), np.atleast_2d(rates)
-        m, n, a, n_a = len(strokes), self.n_legs, self.auxiliary_size, len(self.actuators)
-        if self.chamber is None:
-            empty = np.zeros((m, 0))
-            return LawSamples(
-                empty, np.zeros((m, 0, n)), np.zeros((m, 0, n)), empty, np.zeros((m, 0, 5)), np.zeros((m, 0, n_a)), np.zeros((m, 0, 0))
-            )
-        act, chamber = self.actuators, self.chamber
-        times = np.asarray(times, dtype=float).reshape(m, 1)
-        pressures = np.atleast_2d(auxiliary)
-        ideal = self.ideal_drive(times[:, 0], p, sinusoid=sinusoid)
-        s, r = strokes[:, act], rates[:, act]
-
-        def rates_at(ideal_, pressures_, s_, r_):
-            return chamber.pressure_rates(ideal_, pressures_, s_, r_)
-
-        def central(argument: int, step: float) -> np.ndarray:  # (m, a, a) by each chamber's own input
-            result = np.zeros((m, a, a))
-            for j in range(a):
-                shifted = [ideal, pressures, s, r]
-                up, down = [x.copy() for x in shifted], [x.copy() for x in shifted]
-                up[argument][:, j] += step
-                down[argument][:, j] -= step
-                result[:, :, j] = (rates_at(*up) - rates_at(*down)) / (2.0 * step)
-            return result
-
-        by_ideal = central(0, CHAMBER_STEPS["ideal"])
-        d_auxiliary = central(1, CHAMBER_STEPS["pressure"])
-        d_stroke, d_rate = np.zeros((m, a, n)), np.zeros((m, a, n))
-        d_stroke[:, :, act] = central(2, CHAMBER_STEPS["stroke"])
-        d_rate[:, :, act] = central(3, CHAMBER_STEPS["rate"])
-        force_amplitude, _, _, _, omega = self._columns(p, m)
-        phases = self.phases(times, p, m)
-        wave = np.sin(phases) if sinusoid else np.zeros_like(phases)
-        slope = np.cos(phases) if sinusoid else np.zeros_like(phases)
-        amplitude = self.amplitudes(p, m)
-        d_wave = by_ideal * amplitude[:, None, :]  # ideal = F0 (w + 1)
-        d_parameters = np.zeros((m, a, 5))
-        d_parameters[:, :, 0] = np.einsum("mij,mj->mi", by_ideal, (wave + 1.0) * self.follows)
-        d_parameters[:, :, 1] = np.einsum("mij,mj->mi", d_wave, -slope * self.lag)
-        d_parameters[:, :, 4] = np.einsum("mij,mj->mi", d_wave, slope * times)
-        d_time = np.einsum("mij,mj->mi", d_wave, slope * omega)
-        return LawSamples(rates_at(ideal, pressures, s, r), d_stroke, d_rate, d_time, d_parameters, d_wave, d_auxiliary)
 
     # -- energy ---------------------------------------------------------------------------------
 

@@ -207,6 +207,7 @@ class LinearBatch:
         else:
             raise StaticEquilibriumError(float(np.max(last_step[active])), iterations)
         self.equilibrium = poses
+        self._state_matrices = None  # built when first asked for
         self._response(dict(zip(names, outputs)))
 
     def _response(self, values: dict):
@@ -262,7 +263,7 @@ class LinearBatch:
     def state_matrices(self) -> np.ndarray:
         """Each design's linearised state matrix A over (δy, δẏ[, δw]), shape (N, 2n + a, 2n + a):
         δÿ = −M⁻¹ (K δy + C δẏ + R_w δw), δẇ = B_y δy + B_ẏ δẏ + B_w δw."""
-        if getattr(self, "_state_matrices", None) is not None:
+        if self._state_matrices is not None:
             return self._state_matrices
         count, n = self.mass.shape[:2]
         a = self.auxiliary_mean.shape[1]

@@ -170,6 +170,11 @@ class PoseChart:
         output = np.asarray(self._buffers[key](poses.T, rates.T, self.geometry)).T
         return output[:, : self.nq], output[:, self.nq :]
 
+    def motion(self, poses: np.ndarray, rates: np.ndarray, accelerations: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The joints' (q, v, a = Q ÿ + b) at each row of the poses, rates and accelerations (m, 3)."""
+        samples = self.samples(poses, rates)
+        return samples.configuration, samples.velocity, np.einsum("kvc,kc->kv", samples.tangent, accelerations) + samples.bias
+
     def tangent(self, pose: np.ndarray) -> np.ndarray:
         """Q = ∂q/∂y at one pose (3,), shape (nv, 3)."""
         return self.samples(np.reshape(pose, (1, 3)), np.zeros((1, 3))).tangent[0]

@@ -124,6 +124,11 @@ class SpatialPoseChart:
         )
         return q.T, tangent.reshape(self.nv, m, 6).transpose(1, 0, 2), v.T, bias.T  # Q: nv × 6m, the samples side by side
 
+    def motion(self, poses: np.ndarray, rates: np.ndarray, accelerations: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The joints' (q, v, a = Q ÿ + b) at each row of the poses, rates and accelerations (m, 6)."""
+        q, tangent, v, bias = self.samples(poses, rates)
+        return q, v, np.einsum("kvc,kc->kv", tangent, accelerations) + bias
+
     def tangent(self, pose: np.ndarray) -> np.ndarray:
         """Q = ∂q/∂y at one pose (6,), shape (nv, 6)."""
         return np.asarray(self._function(pose, np.zeros(6))[1])

@@ -362,7 +362,7 @@ class DesignProblem:
         self.layout_constraints = LegLayoutConstraints(self.space) if self.layout_varies else None
         self.condition_numbers = ConditionNumbers(self.space, self.orbit.samples) if self.layout_varies else None
         # bounds honoured exactly (IPOPT relaxes them by 1e-8 by default): a design never exceeds its supply limit
-        # with machine values, whose derivatives are central differences (about 1e-9 relative), 1e-8
+        # with machine values, whose map to the dynamics' numbers is differenced (about 1e-9 relative), 1e-8
         tolerance = 1e-8 if self.machine_variables else 1e-10
         self.solver_options = {**IPOPT_OPTIONS, "ipopt.tol": tolerance, "ipopt.bound_relax_factor": 0.0, **(solver_options or {})}
         self.samples = self.orbit.samples
@@ -770,7 +770,7 @@ class DesignProblem:
         """Leg strokes at the samples, sample-major, at the NLP's unknowns (CasADi expression) [m]."""
         p = self.parameters(scaled)
         if self.machine_residual is None:
-            return self.orbit.strokes(y, p)
+            return self.orbit.strokes(y)
         return self.machine_residual(y, p, self.machine_values(scaled))[self.orbit.state_size :]
 
     def _value(self, name: str, scaled):

@@ -61,4 +61,4 @@ class MachineResidual:
 
     def __call__(self, x, p, g):
         machine = self.values(g)
-        return casadi.vertcat(self.orbit.collocation(x, p, machine), self.orbit.strokes(x, p, machine))
+        return casadi.vertcat(self.orbit.collocation(x, p, machine), self.orbit.strokes(x, machine))

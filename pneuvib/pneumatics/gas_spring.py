@@ -186,22 +186,6 @@ class GasSpring:
         p1, p2 = self.pressures(stroke, charge_pressure)
         return p1 * self.cap_area - p2 * self.rod_area - self.atmospheric_pressure * (self.cap_area - self.rod_area)
 
-    def force_derivatives(self, stroke, charge_pressure=None):
-        """(∂F/∂s [N/m], ∂F/∂p10 [N/Pa]) at stroke(s) s, charged as in :meth:`pressures`.
-
-        With V1' = A1 and V2' = −A2: ∂F/∂s = −n (p1 A1²/V1 + p2 A2²/V2); and, as p20 follows
-        p10 with slope A1/A2, ∂F/∂p10 = A1 ((V10/V1)^n − (V20/V2)^n), or A1 (V10/V1)^n with a
-        fixed p20.
-        """
-        p1, p2 = self.pressures(stroke, charge_pressure)
-        v1, v2 = self.volumes(stroke)
-        (v10, v20), n = self.volumes_at_reference, self.polytropic_index
-        follows = 0.0 if self.rod_charge is not None else 1.0
-        return (
-            -n * (p1 * self.cap_area**2 / v1 + p2 * self.rod_area**2 / v2),
-            self.cap_area * ((v10 / v1) ** n - follows * (v20 / v2) ** n),
-        )
-
     def charge_pressure_slope(self) -> tuple[float, float]:
         """(slope [N/m per Pa], offset [N/m]) of the small-signal stiffness k = slope p10 + offset."""
         v10, v20 = self.volumes_at_reference

@@ -95,7 +95,7 @@ class ReducedTimeSimulation:
             t0: Start time [s].
             q0, v0: Start configuration and velocity of the full chain, as a trajectory's last
                 sample holds them; None starts at rest at the reference pose.
-            w0: The chambers' start pressures [Pa abs]; None takes the ideal drive's at t0.
+            w0: The chambers' start pressures [Pa abs]; None takes those of the ideal drive at t = 0.
 
         Raises:
             NumericalFailureError: CVODES failed (the state diverged or its step fell below its floor).

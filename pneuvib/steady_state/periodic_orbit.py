@@ -39,6 +39,7 @@ import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse, principal_axes
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.interruption import interruptible
 from pneuvib.machine.design_parameters import NAMES, OMEGA, nominal_vector
 
@@ -129,7 +130,7 @@ class PeriodicSteadyState:
         success: Newton converged.
         iterations: Newton iterations.
         residual: Largest collocation residual [m/s² per kilogram; the pressures' scaled, see the module].
-        evaluations: Reduced-dynamics evaluations (each with its Jacobian), per design.
+        evaluations: Samples at which the reduced dynamics were evaluated (each with its Jacobian), per design.
         wall_s: Wall time [s].
         stable: Whether the static equilibrium the orbit is about is stable, from the linear model
             that gave the start (no damped mode grows); None for an orbit solved from a given guess.
@@ -193,8 +194,6 @@ class PeriodicOrbit:
         self.solver_options = {**DEFAULT_SOLVER_OPTIONS, **(solver_options or {})}
         unknown = set(self.solver_options) - set(DEFAULT_SOLVER_OPTIONS)
         if unknown:
-            from pneuvib.exceptions import InvalidParameterError
-
             raise InvalidParameterError("solver_options", sorted(unknown), f"among {sorted(DEFAULT_SOLVER_OPTIONS)}")
         self._mapped: dict = {}
 
@@ -222,7 +221,7 @@ class PeriodicOrbit:
         balance = (omega * pressures @ self.derivative.T - auxiliary_rates) / (omega * self.pressure_scale)
         return casadi.vertcat(residual, casadi.vec(balance))
 
-    def strokes(self, x, p=None, machine=None):
+    def strokes(self, x, machine=None):
         """Leg strokes at the samples, sample-major, as a CasADi expression of the unknowns [m]
         (``machine`` as for :meth:`collocation`)."""
         n, m = self.coordinates, self.samples
@@ -385,7 +384,7 @@ class PeriodicOrbit:
                 iterations[chosen] += 1
             active = chosen
         wall = (clock.perf_counter() - start) / len(designs)
-        evaluations = (self.dynamics.evaluations - start_evaluations) // (len(designs) * m)
+        evaluations = (self.dynamics.evaluations - start_evaluations) // len(designs)
         poses = x[:, : n * m].reshape(-1, m, n)
         harmonics = 2.0 / m * np.einsum("j,kjc->kc", np.exp(-1j * self.theta), poses)  # c = (2/M) Σ y e^{−iθ}
         x_axis, z_axis = self.dynamics.chart.cm_axes[0], self.dynamics.chart.cm_axes[2]

@@ -184,7 +184,7 @@ def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optiona
         PeriodicOrbitError: Newton's method did not converge (its last residual is given).
         UnstableEquilibriumError: The static pose is unstable: no steady state about it.
     """
-    from pneuvib.exceptions import PeriodicOrbitError, UnstableEquilibriumError
+    from pneuvib.exceptions import PeriodicOrbitError
     from pneuvib.linear.linear_model import LinearModel, check_stable
     from pneuvib.model.assembly import closure_violation
     from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
@@ -192,9 +192,8 @@ def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optiona
     start = clock.perf_counter()
     collocation = PeriodicOrbit(machine, harmonics=harmonics)
     orbit = collocation.solve(sensitivities=False)
-    if orbit.stable is False:
+    if orbit.stable is False:  # about an unstable equilibrium a periodic orbit is no steady state: say why, with the rates
         check_stable(LinearModel(machine, dynamics=collocation.dynamics).damped_modes(), "periodic steady state")
-        raise UnstableEquilibriumError([], "periodic steady state")
     if not orbit.success:
         raise PeriodicOrbitError(orbit.iterations, orbit.residual, orbit.status)
     chart, model = collocation.dynamics.chart, collocation.dynamics.machine_model
