@@ -36,4 +36,4 @@ def machine_dynamics_function(machine: Machine, *, dynamics: Optional[ReducedMac
         machine: The machine.
         dynamics: Its reduced dynamics, if already built (their model and chart are reused).
     """
-    return (dynamics or ReducedMachineDynamics(machine)).function
+    return (dynamics or ReducedMachineDynamics.of(machine)).function

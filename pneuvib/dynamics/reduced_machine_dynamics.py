@@ -25,6 +25,7 @@ import numpy as np
 
 from pneuvib.dynamics.reduced_expressions import CompiledFunctions
 from pneuvib.forces.leg_force_law import LegForceLaw
+from pneuvib.machine.design_parameters import geometry_of
 from pneuvib.machine.layout import MachineLayout
 from pneuvib.model.mobility import chart_of, machine_model_of
 from pneuvib.model.symbolic_inverse_dynamics import SymbolicInverseDynamics
@@ -43,6 +44,13 @@ class ReducedMachineDynamics(CompiledFunctions):
         auxiliary_size: a, the chambers' pressures among the states (0 without the chamber drive).
         function, inverse_dynamics, rest: The compiled Functions (:class:`~pneuvib.dynamics.reduced_expressions.CompiledFunctions`).
     """
+
+    @classmethod
+    def of(cls, machine) -> "ReducedMachineDynamics":
+        """The reduced dynamics of ``machine``, shared by every machine of its geometry (the design
+        p = (F0, Δφ, k, c, ω) is their input: :func:`~pneuvib.machine.design_parameters.geometry_of`),
+        built once per process for the last ``SHARED`` geometries."""
+        return _shared_dynamics(geometry_of(machine))
 
     def __init__(self, machine, machine_model=None):
         self.machine = machine
@@ -97,3 +105,11 @@ class ReducedMachineDynamics(CompiledFunctions):
         """The dynamics of ``machine``, another geometry of this kinematic tree, its model updated
         from this one's (:meth:`MachineModel.with_geometry`) rather than built from URDF text."""
         return ReducedMachineDynamics(machine, self.machine_model.with_geometry(machine))
+
+
+SHARED = 8  # geometries whose reduced dynamics ReducedMachineDynamics.of keeps
+
+
+@functools.lru_cache(maxsize=SHARED)
+def _shared_dynamics(geometry) -> ReducedMachineDynamics:
+    return ReducedMachineDynamics(geometry)

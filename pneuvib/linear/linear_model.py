@@ -191,7 +191,7 @@ class LinearModel:
     ):
         start = clock.perf_counter()
         self.machine = machine
-        self.dynamics = dynamics or (batch.dynamics if batch is not None else ReducedMachineDynamics(machine))
+        self.dynamics = dynamics or (batch.dynamics if batch is not None else ReducedMachineDynamics.of(machine))
         self.parameters = nominal_vector(machine) if parameters is None else np.asarray(parameters, dtype=float)
         batch = batch or LinearBatch(self.dynamics, self.parameters[None, :])
         self.equilibrium = batch.equilibrium[index].copy()
@@ -207,7 +207,7 @@ class LinearModel:
         """Linear models of many designs p (rows of ``parameters``, shape (N, 5)) of the machine,
         solved together in one :class:`~pneuvib.linear.linear_batch.LinearBatch`."""
         start = clock.perf_counter()
-        dynamics = dynamics or ReducedMachineDynamics(machine)
+        dynamics = dynamics or ReducedMachineDynamics.of(machine)
         parameters = np.atleast_2d(np.asarray(parameters, dtype=float))
         batch = LinearBatch(dynamics, parameters)
         shared = (clock.perf_counter() - start) / len(parameters)

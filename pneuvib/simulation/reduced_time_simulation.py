@@ -50,7 +50,7 @@ class ReducedTimeSimulation:
 
     def __init__(self, machine: Machine, settings: Optional[SimulationSettings] = None, *, dynamics=None):
         self.settings = settings or SimulationSettings(integrator="reduced")
-        self.reduced = ReducedMachineDynamics(machine) if dynamics is None else dynamics
+        self.reduced = ReducedMachineDynamics.of(machine) if dynamics is None else dynamics
         self.machine_model = self.reduced.machine_model
         self.parameters = DesignParameters.from_machine(machine)
         self._design = self.parameters.to_vector()

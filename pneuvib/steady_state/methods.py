@@ -135,10 +135,10 @@ class SteadyStateEvaluator:
             built = [model for (_, other), model in self._models.items() if other is kind]
             if len(self._models) >= KEPT_MODELS:
                 del self._models[next(iter(self._models))]  # the oldest; the newest stays the template of the next
-            if kind is ReducedMachineDynamics and built:  # another geometry: its Pinocchio model updated, not rebuilt
-                self._models[key, kind] = built[-1].with_geometry(key)
+            if kind is ReducedMachineDynamics:  # another geometry: its Pinocchio model updated, not rebuilt
+                self._models[key, kind] = built[-1].with_geometry(key) if built else ReducedMachineDynamics.of(key)
             else:
-                self._models[key, kind] = kind(key, **options)
+                self._models[key, kind] = kind(key, dynamics=self._model(key, ReducedMachineDynamics), **options)
         return self._models[key, kind]
 
     @staticmethod

@@ -173,7 +173,7 @@ class PeriodicOrbit:
 
     def __init__(self, machine, *, harmonics: Optional[int] = None, solver_options: Optional[dict] = None, dynamics=None):
         self.machine = machine
-        self.dynamics = ReducedMachineDynamics(machine) if dynamics is None else dynamics
+        self.dynamics = ReducedMachineDynamics.of(machine) if dynamics is None else dynamics
         if harmonics is None:
             harmonics = default_harmonics(self.dynamics.law)
         self.coordinates = n = self.dynamics.coordinates

@@ -138,7 +138,7 @@ class DesignStudy:
             if self._spatial_dynamics is None:  # the controls change none of the geometry
                 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 
-                self._spatial_dynamics = ReducedMachineDynamics(self.machine)
+                self._spatial_dynamics = ReducedMachineDynamics.of(self.machine)
             steady = linear_spatial_steady_state(machine, dynamics=self._spatial_dynamics)
         else:
             steady = periodic_spatial_steady_state(machine)
