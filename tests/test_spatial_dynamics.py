@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from pneuvib.ellipse import Ellipse
 from pneuvib.machine import load_machine
 from pneuvib.model.assembly import closure_jacobian, closure_violation
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
@@ -135,6 +136,18 @@ def test_the_spatial_routes_of_the_cli():
     assert completed.returncode == 0, completed.stderr
     periodic = json.loads(completed.stdout)
     assert periodic["method"] == "periodic" and np.allclose(periodic["cm"]["amplitude"], reduced["cm"]["amplitude"], rtol=1e-4)
+    # every planar key, top level, ellipse and mean, with the 3-D ones beside them; the in-plane ellipse is the CM's x, z harmonics
+    for method, spatial in (("linear", linear), ("periodic", periodic), ("time", reduced)):
+        completed = run("simulate", "--method", method, "--json")
+        assert completed.returncode == 0, completed.stderr
+        planar = json.loads(completed.stdout)
+        assert set(planar) - {"method_note"} <= set(spatial), (method, set(planar) - set(spatial))
+        assert set(planar["ellipse"]) <= set(spatial["ellipse"]) and set(planar["mean"]) <= set(spatial["mean"]), method
+        expected = Ellipse.from_harmonics(
+            spatial["cm"]["amplitude"][0], spatial["cm"]["phase"][0], spatial["cm"]["amplitude"][2], spatial["cm"]["phase"][2]
+        )
+        assert spatial["ellipse"]["alpha_deg"] == pytest.approx(expected.alpha_deg, abs=1e-9)
+        assert spatial["ellipse"]["xa"] == spatial["cm"]["amplitude"][0] and spatial["ellipse"]["za"] == spatial["cm"]["amplitude"][2]
 
 
 def test_the_shipped_hexapod_is_its_search_result_and_meets_what_it_says():

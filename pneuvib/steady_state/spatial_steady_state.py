@@ -13,11 +13,12 @@ plane the third (each signed so that its largest component is positive).
 from __future__ import annotations
 
 import time as clock
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
 
+from pneuvib.ellipse.ellipse import Ellipse
 from pneuvib.machine.design_parameters import OMEGA
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
 from pneuvib.machine.spatial_machine import SpatialMachine
@@ -45,6 +46,8 @@ class SpatialSteadyState:
         wall_s: Wall time [s].
         trajectory: The whole simulated motion (None for the linear model).
         steps_per_period: Samples per period in ``trajectory``.
+        details: What the route adds, under the planar routes' keys: ``collocation_residual`` and
+            ``newton_iterations`` (the periodic orbit), ``linear_range`` (the linear model).
     """
 
     cm_amplitude: np.ndarray
@@ -62,6 +65,7 @@ class SpatialSteadyState:
     wall_s: float
     trajectory: Optional[Trajectory]
     steps_per_period: int = 0
+    details: dict = field(default_factory=dict)
 
     @classmethod
     def from_harmonics(cls, mean: np.ndarray, coefficients: np.ndarray, **rest) -> "SpatialSteadyState":
@@ -94,14 +98,32 @@ class SpatialSteadyState:
         return self.mean + np.real(phases[:, None] * coefficients)
 
     def as_dict(self) -> dict:
-        """The JSON of ``simulate --json`` for a spatial machine."""
+        """The JSON of ``simulate --json`` for a spatial machine: the planar result's keys (the ellipse's
+        ``xa``, ``za``, ``phase_x``, ``phase_z`` and ``alpha_deg`` of the CM's motion in the x–z plane, and
+        the route's ``details``), with the 3-D ones beside them (``a`` and ``b`` are the 3-D ellipse's)."""
+        in_plane = Ellipse.from_harmonics(
+            float(self.cm_amplitude[0]), float(self.cm_phase[0]), float(self.cm_amplitude[2]), float(self.cm_phase[2])
+        ).as_dict()
         return {
             "cm": {"amplitude": self.cm_amplitude.tolist(), "phase": self.cm_phase.tolist()},
             "rotation": {"amplitude": self.rotation_amplitude.tolist(), "phase": self.rotation_phase.tolist()},
-            "ellipse": {"a": self.a, "b": self.b, "major_axis": self.major_axis.tolist(), "normal": self.normal.tolist()},
-            "mean": {"x": float(self.mean[0]), "y": float(self.mean[1]), "z": float(self.mean[2]), "rotation": self.mean[3:].tolist()},
+            "ellipse": {
+                **{key: in_plane[key] for key in ("xa", "za", "phase_x", "phase_z", "alpha_deg")},
+                "a": self.a,
+                "b": self.b,
+                "major_axis": self.major_axis.tolist(),
+                "normal": self.normal.tolist(),
+            },
+            "mean": {
+                "x": float(self.mean[0]),
+                "y": float(self.mean[1]),
+                "z": float(self.mean[2]),
+                "tilt": float(-self.mean[4]),  # the planar tilt: about −y
+                "rotation": self.mean[3:].tolist(),
+            },
             "periods": self.periods,
             "max_constraint_violation": self.max_constraint_violation,
+            **self.details,
             "wall_s": self.wall_s,
         }
 
@@ -158,19 +180,21 @@ def linear_spatial_steady_state(machine: SpatialMachine, *, dynamics=None) -> Sp
     Raises:
         UnstableEquilibriumError: The static pose is unstable: no steady state about it.
     """
-    from pneuvib.linear.linear_model import LinearModel, check_stable
+    from pneuvib.linear.linear_model import LinearModel, check_stable, linear_range
 
     start = clock.perf_counter()
     model = LinearModel(machine, dynamics=dynamics)
     check_stable(model.damped_modes(), "linear steady state")
+    response = model.response()
     return SpatialSteadyState.from_harmonics(
         model.equilibrium,
-        model.response().amplitudes,
+        response.amplitudes,
         periods=None,
         change=None,
         max_constraint_violation=None,
         wall_s=clock.perf_counter() - start,
         trajectory=None,
+        details={"linear_range": linear_range(response, machine)},
     )
 
 
@@ -221,4 +245,5 @@ def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optiona
         wall_s=clock.perf_counter() - start,
         trajectory=trajectory,
         steps_per_period=collocation.samples,
+        details={"collocation_residual": orbit.residual, "newton_iterations": orbit.iterations},
     )
