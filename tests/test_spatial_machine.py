@@ -103,6 +103,30 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
     completed = run("sweep", "--machine", str(EXAMPLE), "--grid", "supports.stiffness=7e4:1.3e5:2", "--out", str(tmp_path / "s"))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "spatial machines run" in completed.stderr
+    completed = run("pneumatics", "--machine", "hexapod", "--pose", "tilt=1deg")
+    assert completed.returncode == 2 and "mobility" in completed.stderr and "without --pose" in completed.stderr
+
+
+def test_the_pneumatics_report_of_a_spatial_machine_is_its_legs_gas_springs():
+    """pneumatics on the hexapod: the planar report's keys, each leg's small-signal stiffness the
+    slope of its own force-stroke curve at the reference pose (central differences of the tabulated
+    polytropic curve, Boyle's law by hand), and the supply limit 2 F0 <= p A of the smallest bore."""
+    completed = run("pneumatics", "--machine", "hexapod", "--json", "--strokes", "-1e-6:1e-6:3")
+    assert completed.returncode == 0, completed.stderr
+    spatial = json.loads(completed.stdout)
+    planar = json.loads(run("pneumatics", "--json").stdout)
+    assert set(planar) == set(spatial) and set(planar["actuator"]) == set(spatial["actuator"]) and len(spatial["legs"]) == 6
+    machine = load_machine("hexapod")
+    for leg in machine.legs:
+        report = spatial["legs"][leg.name]
+        force = report["force_stroke"]["force"]
+        assert -(force[2] - force[0]) / 2e-6 == pytest.approx(report["stiffness"], rel=1e-6)
+        area, n = report["piston_area"], report["polytropic_index"]
+        p1, v1 = report["charge_pressure"], report["chamber_volume"]
+        p2, v2, area2 = report["rod_side_pressure"], report["rod_side_volume"], report["rod_side_area"]
+        assert report["stiffness"] == pytest.approx(n * (p1 * area**2 / v1 + p2 * area2**2 / v2), rel=1e-12)  # d(p V^n = const)/ds
+    smallest = min(np.pi * leg.bore**2 / 4 for leg in machine.legs if leg.is_actuator)
+    assert spatial["actuator"]["max_force"] == pytest.approx(machine.pneumatics.supply_pressure * smallest, rel=1e-12)
 
 
 def test_an_actuator_may_have_a_phase_of_its_own():

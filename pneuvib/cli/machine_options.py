@@ -43,7 +43,7 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
     return machine
 
 
-SPATIAL_COMMANDS = "simulate, modes, kinematics, optimize --problem paper, convey, view and urdf"
+SPATIAL_COMMANDS = "simulate, modes, kinematics, pneumatics (without --pose), optimize --problem paper, convey, view and urdf"
 
 
 def check_spatial_layout(machine: SpatialMachine) -> None:

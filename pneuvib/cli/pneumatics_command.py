@@ -108,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     for option in ("rod_pressure", "save_machine", "at_rest"):
         if getattr(args, option) not in (None, False) and args.pose is None:
             raise InvalidParameterError("--" + option.replace("_", "-"), getattr(args, option), "only with --pose")
-    machine = machine_from_options(args)
+    machine = machine_from_options(args, spatial=args.pose is None)
     if args.pose is not None:
         return _run_pose(args, machine, parse_pose(args.pose))
     report = pneumatics_report(machine, parse_strokes(args.strokes) if args.strokes else None)
