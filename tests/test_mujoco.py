@@ -46,3 +46,21 @@ def test_pinocchio_reads_the_mjcf_with_its_closures(reference_machine, tmp_path)
     legs = reference_machine.leg_masses
     assert masses == pytest.approx(reference_machine.platform.mass + 6 * (legs.cylinder + legs.piston))
     assert np.isfinite(pin.neutral(model)).all()
+
+
+def test_the_hexapod_in_mujoco_moves_as_its_periodic_orbit():
+    """The spatial MJCF (a free platform, universal joints at the bases, ball closures at the
+    platform pivots) stepped by MuJoCo to its steady state, against pneuvib's periodic orbit in six
+    coordinates: measured 5.4e-4 on the CM's amplitudes, 1.1e-3 on the rotation's and 1.6e-3 rad on
+    the CM's phases at a 50 µs step (2.0e-3, 4.2e-3, 6.5e-3 at 100 µs: MuJoCo's soft closures, falling
+    with its step)."""
+    from pneuvib.machine import load_machine
+    from pneuvib.steady_state.spatial_steady_state import periodic_spatial_steady_state
+
+    hexapod = load_machine("hexapod")
+    ours = periodic_spatial_steady_state(hexapod)
+    theirs, _ = MujocoMachine(hexapod, timestep=5e-5).steady_state_rollout(tolerance=1e-7)
+    assert np.allclose(theirs.cm_amplitude, ours.cm_amplitude, rtol=3e-3)
+    assert np.allclose(theirs.rotation_amplitude, ours.rotation_amplitude, rtol=6e-3)
+    assert np.max(np.abs(np.angle(np.exp(1j * (theirs.cm_phase - ours.cm_phase))))) < 8e-3
+    assert theirs.ellipse.xa == pytest.approx(ours.cm_amplitude[0], rel=3e-3)

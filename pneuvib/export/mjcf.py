@@ -1,10 +1,13 @@
 """The machine as MuJoCo MJCF, for cross-checks against an independent engine.
 
-The same bodies as the URDF (:mod:`pneuvib.machine.layout`): the platform on
-slide x, slide z and a hinge about −y (so its tilt γ has the URDF's sign),
-each leg a hinge about y at its base pivot and a slide along the leg with the
-leg's spring (``stiffness``, its small-signal k from the force law,
-``springref`` F(0)/k, 0 unless the leg's ``rod_pressure`` preloads it) and damper, and one ``<equality connect>`` per leg closing it on the platform.
+The same bodies as the URDF (:mod:`pneuvib.machine.layout`, :mod:`pneuvib.machine.spatial_layout`).
+A planar machine's platform moves on slide x, slide z and a hinge about −y (so its tilt γ has the
+URDF's sign), each leg on a hinge about y at its base pivot; a spatial machine's platform is a free
+body (``platform_joint``), each leg on a universal joint at its base pivot (hinges about the leg
+frame's x, then its turned y: the URDF's ``<leg>_base_x`` and ``<leg>_base_y``). Every leg slides
+along itself with its spring (``stiffness``, its small-signal k from the force law, ``springref``
+F(0)/k, 0 unless the leg's ``rod_pressure`` preloads it) and damper, and one ``<equality connect>``
+per leg closes it on the platform: a ball joint at the platform pivot.
 The actuators are ``<motor>``s on their slides: set ``ctrl`` to the drive
 force [N]. World frame z up; the mechanism moves in the x–z plane.
 
@@ -24,7 +27,7 @@ from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.layout import MachineLayout, RigidBody, plate_size
 from pneuvib.machine.parameters import Machine
-from pneuvib.urdf.machine_urdf import PLATFORM_LINK, leg_joint_names, leg_link_names
+from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, PLATFORM_LINK, leg_joint_names, leg_link_names, spatial_joint_names
 
 GRAVITY = 9.81  # [m/s²], Pinocchio's default
 
@@ -56,20 +59,31 @@ def machine_mjcf(
             machine.supports.model if machine.supports.model != "linear" else machine.drive.model,
             "linear springs and the ideal drive: MuJoCo's joint springs are linear and its motors ideal",
         )
-    layout = MachineLayout.from_machine(machine)
+    spatial = getattr(machine, "mobility", "planar") == "spatial"
+    if spatial:
+        from pneuvib.machine.spatial_layout import SpatialLayout
+
+        layout = SpatialLayout.from_machine(machine)
+    else:
+        layout = MachineLayout.from_machine(machine)
     law = LegForceLaw(machine)
     stiffness = law.reference_stiffness(nominal_vector(machine))  # a leg's charge pressure may fix its own
     spring_rest = law.preload / stiffness  # −k (s − s_ref) = F(0) − k s: a leg's rod_pressure preloads it
-    root = ElementTree.Element("mujoco", model="pneuvib_planar")
+    root = ElementTree.Element("mujoco", model="pneuvib_spatial" if spatial else "pneuvib_planar")
     ElementTree.SubElement(root, "compiler", angle="radian", inertiafromgeom="auto", autolimits="true")
     ElementTree.SubElement(root, "option", timestep=_number(timestep), gravity=f"0 0 {-GRAVITY!r}", integrator=integrator)
     # One root body (welded to the world, no joint) holds the rest: Pinocchio's
     # MJCF parser reads a single tree below the world.
-    world = ElementTree.SubElement(ElementTree.SubElement(root, "worldbody"), "body", name="base")
+    # A free platform must be a top-level body of its own (MuJoCo's rule).
+    top = ElementTree.SubElement(root, "worldbody")
+    world = ElementTree.SubElement(top, "body", name="base")
     _geom(world, "base_plate", "box", plate_size(machine.base) / 2.0, pos=(0.0, 0.0, -machine.base.thickness / 2.0))
-    platform = ElementTree.SubElement(world, "body", name=PLATFORM_LINK, pos=_vector(layout.platform_origin_in_world))
-    for name, kind, axis in (("platform_x", "slide", "1 0 0"), ("platform_z", "slide", "0 0 1"), ("platform_tilt", "hinge", "0 -1 0")):
-        ElementTree.SubElement(platform, "joint", name=name, type=kind, axis=axis)
+    platform = ElementTree.SubElement(top if spatial else world, "body", name=PLATFORM_LINK, pos=_vector(layout.platform_origin_in_world))
+    if spatial:
+        ElementTree.SubElement(platform, "freejoint", name=PLATFORM_JOINT)
+    else:
+        for name, kind, axis in (("platform_x", "slide", "1 0 0"), ("platform_z", "slide", "0 0 1"), ("platform_tilt", "hinge", "0 -1 0")):
+            ElementTree.SubElement(platform, "joint", name=name, type=kind, axis=axis)
     _inertial(platform, layout.platform)
     _geom(platform, "platform_plate", "box", plate_size(machine.platform) / 2.0)
     equality = ElementTree.Element("equality")
@@ -77,11 +91,16 @@ def machine_mjcf(
     supports = machine.supports
     for leg, leg_stiffness, leg_rest in zip(layout.legs, stiffness, spring_rest):
         cylinder_name, piston_name = leg_link_names(leg.name)
-        pivot_name, slide_name = leg_joint_names(leg.name)
-        cylinder = ElementTree.SubElement(
-            world, "body", name=cylinder_name, pos=_vector(leg.base_pivot_in_world), euler=f"0 {leg.pitch!r} 0"
-        )
-        ElementTree.SubElement(cylinder, "joint", name=pivot_name, type="hinge", axis="0 1 0")
+        slide_name = leg_joint_names(leg.name)[1]
+        if spatial:  # the leg frame's axes: the universal joint's two, then the leg's direction
+            turned = {"xyaxes": _vector(leg.orientation[:, :2].T.ravel())}
+            pivots = [(name, axis) for name, axis in zip(spatial_joint_names(leg.name)[:2], ("1 0 0", "0 1 0"))]
+        else:
+            turned = {"euler": f"0 {leg.pitch!r} 0"}
+            pivots = [(leg_joint_names(leg.name)[0], "0 1 0")]
+        cylinder = ElementTree.SubElement(world, "body", name=cylinder_name, pos=_vector(leg.base_pivot_in_world), **turned)
+        for name, axis in pivots:
+            ElementTree.SubElement(cylinder, "joint", name=name, type="hinge", axis=axis)
         _inertial(cylinder, leg.cylinder)
         _geom(
             cylinder,

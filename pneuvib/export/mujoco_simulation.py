@@ -12,6 +12,7 @@ import numpy as np
 
 from pneuvib.exceptions import BackendNotInstalledError
 from pneuvib.export.mjcf import actuator_name, machine_mjcf
+from pneuvib.urdf.machine_urdf import PLATFORM_JOINT
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.parameters import Machine
@@ -29,26 +30,49 @@ def _import_mujoco():
 
 @dataclass(frozen=True)
 class MujocoSteadyState:
-    """MuJoCo's periodic CM response.
+    """MuJoCo's periodic platform response (world frame, z up).
 
     Attributes:
-        ellipse: First-harmonic ellipse of the platform CM (world x–z plane).
+        ellipse: First-harmonic ellipse of the platform CM in the world x–z plane.
         mean: Centre of oscillation (x̄, z̄) [m], shape (2,).
         max_constraint_violation: Largest closure residual in the last period [m].
         wall_s: Wall time of the stepping [s].
+        cm_amplitude, cm_phase: The first harmonics A cos(ωt + φ) of the CM's x, y, z [m], [rad], shape (3,).
+        rotation_amplitude, rotation_phase: Those of the attitude's rotation vector [rad], shape (3,)
+            (a planar platform turns about −y by its tilt).
     """
 
     ellipse: Ellipse
     mean: np.ndarray
     max_constraint_violation: float
     wall_s: float
+    cm_amplitude: np.ndarray
+    cm_phase: np.ndarray
+    rotation_amplitude: np.ndarray
+    rotation_phase: np.ndarray
+
+    @classmethod
+    def from_samples(cls, times: np.ndarray, poses: np.ndarray, omega: float, violation: float, wall: float) -> "MujocoSteadyState":
+        """From the platform's poses (CM, rotation vector: (k, 6)) at ``times`` over one period."""
+        fits = [first_harmonic(times, column, omega) for column in poses.T]  # (mean, amplitude, phase) each
+        means, amplitudes, phases = (np.array(values) for values in zip(*fits))
+        return cls(
+            ellipse=Ellipse.from_harmonics(amplitudes[0], phases[0], amplitudes[2], phases[2]),
+            mean=means[[0, 2]],
+            max_constraint_violation=violation,
+            wall_s=wall,
+            cm_amplitude=amplitudes[:3],
+            cm_phase=phases[:3],
+            rotation_amplitude=amplitudes[3:],
+            rotation_phase=phases[3:],
+        )
 
 
 class MujocoMachine:
     """The machine in MuJoCo, driven by F0 (sin(ωt − φ) + 1) on its actuators.
 
     Args:
-        machine: The machine description.
+        machine: The machine description, planar or spatial (linear springs, the ideal drive).
         timestep: MuJoCo's step [s]; rounded so that a period is a whole number of steps.
         closure_time_constant: Softness of the loop closures [s]; None takes
             twice the step, MuJoCo's stiffest safe choice.
@@ -65,8 +89,29 @@ class MujocoMachine:
         self.law = LegForceLaw(machine)
         self.design = nominal_vector(machine)
         self.actuators = [self.model.actuator(actuator_name(machine.legs[i].name)).id for i in self.law.actuators]
-        self.cm_address = [self.model.joint(name).qposadr[0] for name in ("platform_x", "platform_z")]
+        self.spatial = getattr(machine, "mobility", "planar") == "spatial"
+        if self.spatial:
+            self.pose_address = int(self.model.joint(PLATFORM_JOINT).qposadr[0])  # x, y, z, then the quaternion w, x, y, z
+        else:
+            self.pose_address = [int(self.model.joint(name).qposadr[0]) for name in ("platform_x", "platform_z", "platform_tilt")]
         self.height = machine.geometry.pivot_height
+
+    def poses(self, qpos: np.ndarray) -> np.ndarray:
+        """The platform's poses (the CM's world x, y, z [m], the attitude's rotation vector [rad]) of
+        rows of MuJoCo's qpos, shape (k, 6)."""
+        qpos = np.atleast_2d(qpos)
+        poses = np.zeros((len(qpos), 6))
+        if self.spatial:
+            import pinocchio as pin
+
+            start = self.pose_address
+            poses[:, :3] = qpos[:, start : start + 3]
+            for k, (w, x, y, z) in enumerate(qpos[:, start + 3 : start + 7]):
+                poses[k, 3:] = pin.log3(pin.Quaternion(w, x, y, z).toRotationMatrix())
+        else:
+            x, z, tilt = self.pose_address
+            poses[:, 0], poses[:, 2], poses[:, 4] = qpos[:, x], self.height + qpos[:, z], -qpos[:, tilt]  # the hinge turns about −y
+        return poses
 
     def steady_state_rollout(self, tolerance: float = 1e-6, max_periods: int = 200) -> tuple[MujocoSteadyState, int]:
         """From rest, period by period, with pneuvib's own stopping rule (:func:`period_change`), each
@@ -90,34 +135,23 @@ class MujocoMachine:
         mujoco.mj_getState(model, data, state, spec)
         n, dt, omega = self.steps_per_period, self.timestep, self.machine.drive.angular_frequency
         steps = (np.arange(n) + 0.5) * dt
-        columns = [1 + address for address in self.cm_address]  # FULLPHYSICS: time, then qpos
         previous, start = None, clock.perf_counter()
         for period in range(1, max_periods + 1):
             times = (period - 1) * n * dt + steps
             control = np.zeros((1, n, model.nu))
             control[0][:, self.actuators] = self.law.ideal_drive(times, self.design)
             states, _ = rollout.rollout(model, data, state[None], control)
-            samples = np.column_stack(
-                [
-                    np.r_[state[0], states[0, :-1, 0]],
-                    np.r_[state[columns[0]], states[0, :-1, columns[0]]],
-                    np.r_[state[columns[1]], states[0, :-1, columns[1]]],
-                ]
-            )
+            samples = np.vstack([state[None], states[0, :-1]])  # FULLPHYSICS: time, then qpos
             state = states[0, -1].copy()
-            cm = samples[:, 1:]
+            poses = self.poses(samples[:, 1 : 1 + model.nq])
+            cm = poses[:, :3]
             if previous is not None and period_change(previous, cm) < tolerance:
                 break
             previous = cm
         else:
             raise SteadyStateNotReachedError(max_periods, period_change(previous, cm), tolerance)
         wall = clock.perf_counter() - start
-        x_mean, xa, phase_x = first_harmonic(samples[:, 0], samples[:, 1], omega)
-        z_mean, za, phase_z = first_harmonic(samples[:, 0], samples[:, 2], omega)
-        result = MujocoSteadyState(
-            Ellipse.from_harmonics(xa, phase_x, za, phase_z), np.array([x_mean, self.height + z_mean]), float("nan"), wall
-        )
-        return result, period
+        return MujocoSteadyState.from_samples(samples[:, 0], poses, omega, float("nan"), wall), period
 
     def steady_state(self, periods: int = 12) -> MujocoSteadyState:
         """Step ``periods`` periods from rest; fit the last one."""
@@ -125,7 +159,7 @@ class MujocoMachine:
         data = mujoco.MjData(model)
         omega, dt = self.machine.drive.angular_frequency, self.timestep
         n = self.steps_per_period
-        samples = np.empty((n, 3))
+        times, qpos = np.empty(n), np.empty((n, model.nq))
         worst = 0.0
         start = clock.perf_counter()
         for step in range(periods * n):
@@ -133,16 +167,9 @@ class MujocoMachine:
             data.ctrl[self.actuators] = self.law.ideal_drive(np.array([t + 0.5 * dt]), self.design)[0]  # at mid-step: second order in dt
             row = step - (periods - 1) * n
             if row >= 0:
-                samples[row] = (t, data.qpos[self.cm_address[0]], data.qpos[self.cm_address[1]])
+                times[row], qpos[row] = t, data.qpos
             mujoco.mj_step(model, data)
             if row >= 0 and data.nefc:
                 worst = max(worst, float(np.max(np.abs(data.efc_pos[: data.ne]))) if data.ne else 0.0)
         wall = clock.perf_counter() - start
-        x_mean, xa, phase_x = first_harmonic(samples[:, 0], samples[:, 1], omega)
-        z_mean, za, phase_z = first_harmonic(samples[:, 0], samples[:, 2], omega)
-        return MujocoSteadyState(
-            ellipse=Ellipse.from_harmonics(xa, phase_x, za, phase_z),
-            mean=np.array([x_mean, self.height + z_mean]),
-            max_constraint_violation=worst,
-            wall_s=wall,
-        )
+        return MujocoSteadyState.from_samples(times, self.poses(qpos), omega, worst, wall)
