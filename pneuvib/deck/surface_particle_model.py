@@ -198,12 +198,28 @@ class SurfaceParticleModel:
         """Slipping from t0 (w may be 0: it then starts along −(ü_t − g_t)): integrated to take-off,
         stop or the period's end. Returns (t, position, w, mode)."""
 
+        # ü_k − g_k = −ω² |C_k| cos(ωt + arg C_k) − g_k, in scalar arithmetic: the integrator calls
+        # this some 10⁵ times a profile, where numpy's per-call cost would dominate
+        omega, mu, floor = h.angular_frequency, self.mu, STOP * scale
+        amplitudes = [-(omega**2) * abs(c) for c in h.coefficients]
+        phases = [math.atan2(c.imag, c.real) for c in h.coefficients]
+        gravity = [float(g) for g in h.gravity]
+        cos, hypot = math.cos, math.hypot
+
         def rate(t, state):
-            slip = state[2:]
-            force = self._friction_needed(h, t)
-            speed = np.linalg.norm(slip)
-            direction = slip / speed if speed > STOP * scale else -force / max(np.linalg.norm(force), 1e-300)
-            return np.r_[slip, -force - self.mu * max(self._normal_force(h, t), 0.0) * direction]
+            angle = omega * t
+            f1 = amplitudes[0] * cos(angle + phases[0]) - gravity[0]
+            f2 = amplitudes[1] * cos(angle + phases[1]) - gravity[1]
+            normal = amplitudes[2] * cos(angle + phases[2]) - gravity[2]
+            w1, w2 = state[2], state[3]
+            speed = hypot(w1, w2)
+            if speed > floor:
+                d1, d2 = w1 / speed, w2 / speed
+            else:
+                size = max(hypot(f1, f2), 1e-300)
+                d1, d2 = -f1 / size, -f2 / size
+            friction = mu * max(normal, 0.0)
+            return np.array((w1, w2, -f1 - friction * d1, -f2 - friction * d2))
 
         def takeoff(t, state):
             return self._normal_force(h, t)
