@@ -25,6 +25,7 @@ from pneuvib.deck.conveying_sensitivity import HARMONIC_NAMES, ConveyingSensitiv
 from pneuvib.deck.deck_motion import deck_harmonics_expression
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.optimisation.conveying_goal import ConveyingGoal
+from pneuvib.linear import LinearModel
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
 from test_cli import run
 
@@ -120,8 +121,9 @@ def test_chained_through_the_periodic_orbit_against_the_whole_solve(reference_ma
 
 def test_optimize_convey_on_the_reference_machine(capsys, reference_machine):
     """The convey problem's optimum: converged, inside the throw window and the supply limit; better
-    than its start; its deck velocities reproduced by the independent ODE model; no better design
-    within ±2 % of Δφ and k by the event-driven model (F0 stays at its supply limit)."""
+    than its start; its deck velocities reproduced by the independent ODE model; the drive 10 % from
+    every natural frequency (the default resonance margin); no better design within ±2 % of Δφ and k
+    that keeps that margin and the throw window, by the event-driven model (F0 stays at its supply limit)."""
     assert main(["optimize", "--problem", "convey", "--target-velocity", "0.005", "--points", "7", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     conveying = data["conveying"]
@@ -157,23 +159,30 @@ def test_optimize_convey_on_the_reference_machine(capsys, reference_machine):
     optimum = np.array([data["design"][name] for name in ("force_amplitude", "phase_offset", "stiffness")])
     rest = orbit.solve().parameters[3:]
 
-    def objective(design):
+    def objective(design):  # (the squared error, whether every throw number is inside the window)
         state = orbit.solve(np.r_[design, rest])
         omega = rest[1]
         period = PlatformPeriod(2 * np.pi * np.arange(orbit.samples) / (orbit.samples * omega), state.samples, omega)
         profile = deck_profile(machine, period, goal.points)
-        return goal.squared_error(profile.velocities, profile.positions)
+        throws = np.array([point.throw_number for point in profile.points])
+        return goal.squared_error(profile.velocities, profile.positions), bool(np.all((low <= throws) & (throws <= high)))
 
-    best = objective(optimum)
+    def resonance_margin(design):  # the drive's distance from the nearest natural frequency, scipy's generalised eigh
+        modes = LinearModel(machine, np.r_[design, rest]).modes()
+        return float(np.min(np.abs(modes.drive_frequency - modes.frequencies) / modes.frequencies))
+
+    best, _ = objective(optimum)
     assert best == pytest.approx(conveying["squared_error"], rel=1e-6)
-    for index in (1, 2):
-        for sign in (-1, 1):
-            probe = optimum.copy()
-            probe[index] *= 1 + sign * 0.02
-            assert objective(probe) >= best - 1e-6, (index, sign)
-    probe = optimum.copy()
-    probe[0] *= 0.98
-    assert objective(probe) >= best - 1e-6
+    assert resonance_margin(optimum) >= 0.1 - 1e-6  # the default margin, held
+    probes = [optimum * np.where(np.arange(3) == index, 1 + sign * 0.02, 1.0) for index in (1, 2) for sign in (-1, 1)]
+    probes.append(optimum * [0.98, 1.0, 1.0])
+    compared = 0
+    for probe in probes:  # no better design that keeps the margin and the throw window
+        error, inside = objective(probe)
+        if inside and resonance_margin(probe) >= 0.1:
+            assert error >= best - 1e-6, probe
+            compared += 1
+    assert compared >= 1  # the margin and the throw window both bind: half the probes leave one of them
 
 
 @pytest.mark.parametrize(

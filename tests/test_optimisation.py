@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
+
 import pytest
 
 from pneuvib.cli.main import main
@@ -47,10 +49,11 @@ def test_paper_problem_optimum_against_grid_and_reduced_model(capsys):
 
 def test_an_interior_optimum_is_not_beaten_by_a_grid(reference_machine):
     """The major axis over k alone within ±90 % peaks inside the box, so no grid reaches it
-    through a corner: a 41-point DOE over the box must not beat it, and its best point brackets it."""
+    through a corner: a 41-point DOE over the box must not beat it, and its best point brackets it
+    (the resonance margin left free: the peak is a resonance's)."""
     from pneuvib.optimisation import grid_search
 
-    problem = DesignProblem(reference_machine, variables=("stiffness",), bounds=0.9)
+    problem = DesignProblem(reference_machine, variables=("stiffness",), bounds=0.9, resonance_margin=0.0)
     result = problem.solve_paper("a")
     low, high = result.bounds["stiffness"]
     optimum = result.design["stiffness"]
@@ -213,3 +216,23 @@ def test_a_failed_save_exits_2_and_writes_nothing(tmp_path):
     )
     assert completed.returncode == 2 and "absent" in completed.stderr and "Traceback" not in completed.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_resonance_margin_holds_the_optimum_off_the_resonance(reference_machine):
+    """The same problem with the default margin: the optimum sits on it (the feasibility report's
+    resonance item, by scipy's generalised eigenproblem of the linear model, at 0.1 to 1e-6), no
+    grid design that keeps the margin beats it, and the peak it gave up is higher (by 0.87 %: the
+    supports' heavy damping flattens the resonance)."""
+    from pneuvib.feasibility.feasibility_report import feasibility_report
+    from pneuvib.optimisation import grid_search
+
+    problem = DesignProblem(reference_machine, variables=("stiffness",), bounds=0.9)
+    result = problem.solve_paper("a")
+    assert result.success
+    machine = reference_machine.with_overrides({"supports.stiffness": result.design["stiffness"]})
+    resonance = feasibility_report(machine, problem._period(result.steady_state)).check("resonance")
+    assert resonance.value == pytest.approx(0.1, abs=1e-6)
+    grid = grid_search(problem.orbit, result.bounds, 41, "a", resonance_margin=0.1)
+    assert grid.best_objective <= result.objective * (1 + 1e-9) and np.isnan(grid.values).any()
+    free = DesignProblem(reference_machine, variables=("stiffness",), bounds=0.9, resonance_margin=0.0).solve_paper("a")
+    assert free.objective > result.objective * 1.001

@@ -19,7 +19,8 @@ from test_cli import run
 
 @pytest.fixture(scope="module")
 def problem():
-    return SpatialDesignProblem(load_machine("hexapod"))
+    """The hexapod's problem with the resonance margin left free: the bounds and strokes alone bind."""
+    return SpatialDesignProblem(load_machine("hexapod"), resonance_margin=0.0)
 
 
 def orbit_at(machine, parameters):
@@ -74,3 +75,20 @@ def test_the_cli_route():
     assert data["objective_name"] == "za" and data["success"] and data["objective"] > data["nominal_objective"]
     assert data["steady_state"]["cm"]["amplitude"][2] == pytest.approx(data["objective"], rel=1e-8)
     assert set(data["feasibility"]["items"]) >= {"strokes", "foundation_loads"}
+
+
+def test_the_default_resonance_margin_holds_the_hexapods_optimum_off_its_resonances(problem):
+    """Left free, the paper objective's optimum lands 2.1 % from a natural frequency; with the
+    default margin (10 %) it sits on the margin, by the linear model's own modes (scipy's generalised
+    eigh, not the constraint's batch), and gives up some of the amplitude for it."""
+    from pneuvib.linear import LinearModel
+
+    def margin(parameters):
+        modes = LinearModel(with_design(problem.machine, DesignParameters.from_vector(parameters))).modes()
+        return float(min(abs(modes.drive_frequency - modes.frequencies) / modes.frequencies))
+
+    free = problem.solve("xa")
+    held = SpatialDesignProblem(problem.machine).solve("xa")
+    assert free.success and held.success
+    assert margin(free.parameters) < 0.05 and margin(held.parameters) == pytest.approx(0.1, abs=1e-6)
+    assert held.objective < free.objective

@@ -91,7 +91,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
 
 # The library names its arguments; the command line names the option that sets each one.
-OPTIONS = {"variables": "--vary", "mirror": "--mirror", "points": "--points", "across": "--across", "workers": "--workers"}
+OPTIONS = {
+    "variables": "--vary",
+    "mirror": "--mirror",
+    "points": "--points",
+    "across": "--across",
+    "workers": "--workers",
+    "resonance_margin": "--resonance-margin",
+}
 
 
 def option_of(key: str) -> str:

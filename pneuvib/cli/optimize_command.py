@@ -23,6 +23,7 @@ from pneuvib.cli.output_paths import output_path
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.cli.simulate_command import feasibility_summary
 from pneuvib.exceptions import InvalidParameterError, OptimisationError
+from pneuvib.feasibility.feasibility_report import RESONANCE_MARGIN
 from pneuvib.machine.machine_file import save_machine
 from pneuvib.machine.parameters import Machine
 
@@ -149,6 +150,14 @@ def add_parser(subparsers) -> None:
         help="target and convey problems: IPOPT starts, the best designs of the linear model's screen (default 4 for target, 2 for convey)",
     )
     parser.add_argument("--verify-grid", type=int, metavar="N", help="paper problem: also evaluate an N x N x N grid over the box")
+    parser.add_argument(
+        "--resonance-margin",
+        type=float,
+        default=RESONANCE_MARGIN,
+        metavar="FRACTION",
+        help=f"every problem: keep the drive at least this fraction of each natural frequency away from it "
+        f"(default {RESONANCE_MARGIN:g}, the feasibility report's; 0 leaves it free)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_strict_option(parser)
     parser.add_argument(
@@ -291,7 +300,9 @@ def run(args: argparse.Namespace) -> int:
         if not abs(args.tilt) < 45.0:
             raise InvalidParameterError("--tilt", args.tilt, "a working angle within ±45 [deg]")
         options["tilt"] = float(np.radians(args.tilt))
-    problem = DesignProblem(machine, variables=keys, bounds=bounds, limits=limits, mirror=args.mirror, **options)
+    problem = DesignProblem(
+        machine, variables=keys, bounds=bounds, limits=limits, mirror=args.mirror, resonance_margin=args.resonance_margin, **options
+    )
     iterations = ProgressReport(describe=_iteration_figures, every_step=True)
     if args.starts is not None and args.problem == "paper":
         raise InvalidParameterError("--starts", args.starts, "no value with --problem paper: it starts from nominal")
@@ -410,11 +421,12 @@ def _verify_grid(problem, result, objective: str, points: int) -> dict:
 
     progress = ProgressReport()
     if result.target is None:  # maximise xa or a
-        grid = grid_search(problem.orbit, result.bounds, points, objective, progress=progress)
+        grid = grid_search(problem.orbit, result.bounds, points, objective, progress=progress, resonance_margin=problem.resonance_margin)
         best = grid.best_objective
         beaten = result.objective < best * (1 - 1e-4)
     else:  # minimise the squared error, within the stroke limits
-        grid = grid_search(problem.orbit, result.bounds, points, problem.target_score(result.target), progress=progress)
+        score = problem.target_score(result.target)
+        grid = grid_search(problem.orbit, result.bounds, points, score, progress=progress, resonance_margin=problem.resonance_margin)
         best = -grid.best_objective
         beaten = result.objective > best * (1 + 1e-4) + 1e-12
     progress.finish()
@@ -564,7 +576,8 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
                 option, value, "no value for a spatial machine: its design problem varies F0, the phase offset and k so far"
             )
     check_spatial_layout(machine)
-    result = SpatialDesignProblem(machine, bounds=parse_bounds(args.bounds or "30%")).solve(args.objective or "xa")
+    problem = SpatialDesignProblem(machine, bounds=parse_bounds(args.bounds or "30%"), resonance_margin=args.resonance_margin)
+    result = problem.solve(args.objective or "xa")
     feasibility = None
     if result.steady_state is not None:
         from pneuvib.machine.design_parameters import DesignParameters, with_design

@@ -21,6 +21,10 @@ steady state directly (simultaneous approach) with the exact Jacobians of
   derivatives for the fixed event sequence
   (:mod:`pneuvib.deck.conveying_sensitivity`), chained through the deck-point
   harmonics to the orbit's samples.
+
+In every problem the drive keeps a resonance margin (10 % of each natural frequency by default:
+:mod:`pneuvib.optimisation.resonance_margin`), the feasibility report's resonance item held as a
+constraint.
 """
 
 from __future__ import annotations
@@ -66,6 +70,7 @@ from pneuvib.optimisation.leg_constraints import (
     spring_ranges,
 )
 from pneuvib.optimisation.machine_residual import MachineResidual
+from pneuvib.optimisation.resonance_margin import RESONANCE_MARGIN, ResonanceMargins, checked_margin
 from pneuvib.pneumatics.actuator_supply import max_force, max_force_amplitude
 from pneuvib.pneumatics.gas_spring import GasSpring
 from pneuvib.progress import Progress, ProgressCallback
@@ -299,6 +304,8 @@ class DesignProblem:
             ``rod_pressure`` is set); None leaves it free. The deck then works at this tilt plus
             ``deck.inclination``.
         harmonics: Harmonics of the periodic orbit.
+        resonance_margin: In every problem, the drive at least this fraction of each natural
+            frequency away from it (:mod:`pneuvib.optimisation.resonance_margin`); 0 leaves it free.
         solver_options: Passed straight to IPOPT through ``casadi.nlpsol``.
 
     Raises:
@@ -318,6 +325,7 @@ class DesignProblem:
         max_condition: float = MAX_CONDITION,
         tilt: Optional[float] = None,
         harmonics: Optional[int] = None,
+        resonance_margin: float = RESONANCE_MARGIN,
         solver_options: Optional[dict] = None,
     ):
         if not 0.0 < bounds < 1.0:
@@ -345,6 +353,10 @@ class DesignProblem:
         self.tilt = tilt
         self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
         self.machine_residual = MachineResidual(self.orbit, self.space) if self.machine_variables else None
+        self.resonance_margin = margin = checked_margin(resonance_margin)
+        self.resonance_margins = (
+            ResonanceMargins(self.orbit.dynamics, margin, self.space if self.machine_variables else None) if margin > 0.0 else None
+        )
         self.layout_varies = any(re.search(r"\.(bore|base_x|platform_x|pivot_height)$", n) for n in self.machine_variables)
         self.supply_varies = any(re.search(r"(supply_pressure|\.bore|\.force_amplitude)$", n) for n in self.machine_variables)
         # legs whose spring follows k and whose bore varies: k must stay within their reach
@@ -736,7 +748,7 @@ class DesignProblem:
     def screen(self, score: Callable, bounds: dict, count: int = 1) -> np.ndarray:
         """The ``count`` designs p of least ``score(response, p)`` on a coarse grid over ``bounds``,
         by the linear model, among the designs whose linear stroke range stays within the stroke
-        limits; shape (count, 5), best first. The grid takes the centres of 12 equal cells of the
+        limits, those that keep the resonance margin first; shape (count, 5), best first. The grid takes the centres of 12 equal cells of the
         phase offset and of 3 of every other variable, so that IPOPT starts inside the bounds."""
         axes = []
         for name in self.variables:
@@ -752,7 +764,10 @@ class DesignProblem:
             strokes = np.r_[response.mean_strokes - response.stroke_amplitudes, response.mean_strokes + response.stroke_amplitudes]
             feasible = limits.shortest <= strokes.min() and strokes.max() <= limits.longest
             errors.append(score(response, design) if feasible else math.inf)
-        return designs[np.argsort(errors, kind="stable")[:count]]
+        keeps = np.ones(len(designs), dtype=bool)
+        if self.resonance_margins is not None:  # starts that keep the margin first: IPOPT seldom crosses a resonance to reach one
+            keeps = np.all(self.resonance_margins.margins(designs) >= 0.0, axis=1)
+        return designs[np.lexsort((np.array(errors), ~keeps))[:count]]
 
     @staticmethod
     def _residual_values(residuals, y: np.ndarray) -> np.ndarray:
@@ -868,6 +883,11 @@ class DesignProblem:
             constraints.append(self.condition_numbers(y[: 3 * self.samples], self.machine_values(s)))
             lower.append(np.zeros(self.samples))
             upper.append(np.full(self.samples, self.max_condition))
+        if self.resonance_margins is not None:
+            inputs = [self.parameters(s)] + ([self.machine_values(s)] if self.machine_variables else [])
+            constraints.append(self.resonance_margins(*inputs))
+            lower.append(np.zeros(self.orbit.coordinates))
+            upper.append(np.full(self.orbit.coordinates, np.inf))
         if self.tilt is not None:
             constraints.append(casadi.sum1(y[2 : 3 * self.samples : 3]) / self.samples - self.tilt)
             lower.append(np.zeros(1))

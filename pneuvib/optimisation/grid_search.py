@@ -50,6 +50,8 @@ def grid_search(
     points: int,
     objective: Union[str, Score] = "xa",
     progress: Optional[ProgressCallback] = None,
+    *,
+    resonance_margin: float = 0.0,
 ) -> GridResult:
     """Maximise ``objective`` on a points^d grid over ``bounds``.
 
@@ -60,6 +62,12 @@ def grid_search(
         objective: "xa", "za", "a" or "b", or any score of the steady state
             (e.g. minus a target's squared error, −inf where infeasible).
         progress: Called after each grid point.
+        resonance_margin: Leave out (NaN in ``values``, not solved) the designs whose drive is
+            within this fraction of a natural frequency, as the design problems' constraint does
+            (:mod:`pneuvib.optimisation.resonance_margin`); 0 keeps every design.
+
+    Raises:
+        InvalidParameterError: A bad objective or number of points, or a margin no grid design keeps.
     """
     if isinstance(objective, str):
         if objective not in LENGTH_OUTPUTS:
@@ -77,10 +85,20 @@ def grid_search(
     start, evaluations = clock.perf_counter(), orbit.dynamics.evaluations
     guess, failures = None, 0
     total = values.size
-    for count, position in enumerate(itertools.product(range(points), repeat=len(names))):
-        p = nominal.copy()
-        for name, index, k in zip(names, indices, position):
-            p[index] = axes[name][k]
+    positions = list(itertools.product(range(points), repeat=len(names)))
+    designs = np.tile(nominal, (total, 1))
+    for column, (name, index) in enumerate(zip(names, indices)):
+        designs[:, index] = axes[name][[position[column] for position in positions]]
+    keeps = np.ones(total, dtype=bool)
+    if resonance_margin > 0.0:
+        from pneuvib.optimisation.resonance_margin import ResonanceMargins
+
+        keeps = np.all(ResonanceMargins(orbit.dynamics, resonance_margin).margins(designs) >= 0.0, axis=1)
+        if not keeps.any():
+            raise InvalidParameterError("resonance_margin", resonance_margin, "a margin that some design of the grid keeps, or 0")
+    for count, (position, p, kept) in enumerate(zip(positions, designs, keeps)):
+        if not kept:
+            continue
         state = orbit.solve(p, guess=guess)
         if state.success:
             guess = state.state

@@ -10,9 +10,10 @@ through the compiled reduced dynamics mapped over the phases). The problem, as t
 problem: maximise the CM's first-harmonic amplitude along a world axis (``xa``, ``ya``, ``za``) or
 the CM ellipse's major semi-axis (``a``: the larger singular value of [Re c, −Im c], c the CM's
 complex amplitudes) within a box of ±``bounds`` around nominal; and, unlike it, every leg's stroke
-within the stroke limits at every phase. It starts from the nominal design's periodic orbit; the
-optimum's orbit is confirmed by Newton's method on its own (:func:`periodic_spatial_steady_state`).
-A failed solve returns its last iterate with IPOPT's status.
+within the stroke limits at every phase, and the drive a resonance margin from every natural
+frequency (10 % by default: :mod:`pneuvib.optimisation.resonance_margin`). It starts from the
+nominal design's periodic orbit; the optimum's orbit is confirmed by Newton's method on its own
+(:func:`periodic_spatial_steady_state`). A failed solve returns its last iterate with IPOPT's status.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from pneuvib.exceptions import InvalidParameterError
 from pneuvib.interruption import interruptible
 from pneuvib.machine.design_parameters import NAMES, DesignParameters, with_design
 from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.optimisation.resonance_margin import RESONANCE_MARGIN, ResonanceMargins, checked_margin
 from pneuvib.steady_state.periodic_orbit import IPOPT_OPTIONS
 from pneuvib.steady_state.spatial_steady_state import (
     SpatialSteadyState,
@@ -100,6 +102,8 @@ class SpatialDesignProblem:
         machine: The spatial machine (linear or gas springs, the ideal drive).
         variables: Names of p to vary (``NAMES``); default F0, Δφ and k.
         bounds: The box's relative half-width around nominal, in (0, 1).
+        resonance_margin: The drive at least this fraction of each natural frequency away from it
+            (:mod:`pneuvib.optimisation.resonance_margin`); 0 leaves it free.
         solver_options: Passed straight to ``casadi.nlpsol(..., "ipopt", ...)`` on top of the defaults.
 
     Raises:
@@ -113,6 +117,7 @@ class SpatialDesignProblem:
         *,
         variables: Sequence[str] = DEFAULT_VARIABLES,
         bounds: float = 0.3,
+        resonance_margin: float = RESONANCE_MARGIN,
         solver_options: Optional[dict] = None,
     ):
         from pneuvib.linear.linear_model import LinearModel
@@ -132,6 +137,8 @@ class SpatialDesignProblem:
             if self.nominal[index] == 0.0:
                 raise InvalidParameterError("variables", name, "a design value whose nominal is not 0 (the box is relative to it)")
         self.solver_options = {**IPOPT_OPTIONS, "ipopt.bound_relax_factor": 0.0, **(solver_options or {})}
+        margin = checked_margin(resonance_margin)
+        self.resonance_margins = ResonanceMargins(self.linear.dynamics, margin) if margin > 0.0 else None
         m, n = self.collocation.samples, self.collocation.coordinates
         poses, scaled = casadi.MX.sym("Y", m * n), casadi.MX.sym("s", len(self.indices))
         design = casadi.MX(casadi.DM(self.nominal))
@@ -180,18 +187,20 @@ class SpatialDesignProblem:
         poses = self._poses
         limits = self.machine.stroke_limits
         count = self.collocation.samples * len(self.machine.legs)
+        margins = [] if self.resonance_margins is None else [self.resonance_margins(self._design)]
         problem = {
             "x": self._unknowns,
             "f": -self.amplitudes(poses)[which] / nominal_value,
-            "g": casadi.vertcat(self.residual(poses, self._design), self.strokes(poses)),
+            "g": casadi.vertcat(self.residual(poses, self._design), self.strokes(poses), *margins),
         }
         solver = casadi.nlpsol("spatial_design", "ipopt", problem, self.solver_options)
         size = orbit.samples.size
         lower_x = np.r_[np.full(size, -np.inf), np.full(len(self.indices), 1.0 - self.bounds)]
         upper_x = np.r_[np.full(size, np.inf), np.full(len(self.indices), 1.0 + self.bounds)]
         residuals = self.collocation.samples * self.collocation.coordinates
-        lower_g = np.r_[np.zeros(residuals), np.full(count, limits.shortest)]
-        upper_g = np.r_[np.zeros(residuals), np.full(count, limits.longest)]
+        modes = len(margins) * self.collocation.coordinates
+        lower_g = np.r_[np.zeros(residuals), np.full(count, limits.shortest), np.zeros(modes)]
+        upper_g = np.r_[np.zeros(residuals), np.full(count, limits.longest), np.full(modes, np.inf)]
         with interruptible():  # an interrupt that IPOPT's callback caught is raised here
             solution = solver(
                 x0=np.r_[orbit.samples.ravel(), np.ones(len(self.indices))], lbx=lower_x, ubx=upper_x, lbg=lower_g, ubg=upper_g
