@@ -27,6 +27,8 @@ from pathlib import Path
 import casadi
 
 COMPILER_FLAGS = ("-O1", "-shared", "-fPIC")  # -O2 compiles slower and ran no faster on these Functions
+MAX_INSTRUCTIONS = 60_000  # compiled below this (the planar collocation's Jacobians, 8 699: 1 s; the hexapod's rest
+# linearisation, 49 633: 10 s); above it the virtual machine (the hexapod's collocation Jacobians, 153 683: 114 s to compile)
 _WARNED: list = []
 
 
@@ -40,7 +42,9 @@ def cache_folder() -> Path:
 
 def compiled(function: casadi.Function) -> casadi.Function:
     """``function`` compiled and loaded (the same inputs, outputs and name), or ``function`` itself
-    when it cannot be compiled here."""
+    when it cannot be compiled here or is too large to compile quickly (``MAX_INSTRUCTIONS``)."""
+    if function.n_instructions() > MAX_INSTRUCTIONS:
+        return function
     generator = casadi.CodeGenerator(f"{function.name()}_code", {"with_header": False})
     generator.add(function)
     code = generator.dump()

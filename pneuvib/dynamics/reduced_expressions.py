@@ -62,7 +62,7 @@ class CompiledFunctions:
         q = self.chart.expressions(pose, casadi.SX.zeros(self.coordinates))[0]
         return casadi.Function("strokes", [pose], [casadi.vertcat(*(q[int(i)] for i in self.slide_q))], ["pose"], ["strokes"])
 
-    compiled_jacobians = False  # whether inverse_dynamics_jacobians runs as machine code
+    compiled_jacobians = False  # whether inverse_dynamics_jacobians was handed to compiled() (machine code where it compiles)
 
     def compile_jacobians(self) -> None:
         """Run :attr:`inverse_dynamics_jacobians` as machine code from now on (:func:`~pneuvib.dynamics.compiled_function.compiled`)."""
