@@ -161,7 +161,7 @@ def summary(data: dict, label: str, plot=None) -> str:
 
 def _run_spatial(args: argparse.Namespace, machine) -> int:
     """A spatial machine's deck: a grid of points along and across it, each conveying in the deck's plane."""
-    from pneuvib.cli.machine_options import check_spatial_layout
+    from pneuvib.cli.machine_options import check_layout
     from pneuvib.deck.surface_motion import surface_positions, surface_profile
     from pneuvib.forces.leg_force_law import compiles
     from pneuvib.simulation.time_simulation import SimulationSettings
@@ -173,7 +173,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
 
     if args.plot:
         raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial deck's plot is to come; --json gives every point)")
-    check_spatial_layout(machine)
+    check_layout(machine)
     positions = surface_positions(machine, 9 if args.points is None else args.points, 3 if args.across is None else args.across)
     start = clock.perf_counter()
     if args.method == "linear":

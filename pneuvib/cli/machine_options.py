@@ -46,24 +46,27 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
 SPATIAL_COMMANDS = "simulate, modes, kinematics, pneumatics (without --pose), optimize --problem paper, convey, view and urdf"
 
 
-def check_spatial_layout(machine: SpatialMachine) -> None:
-    """Refuse a spatial layout whose legs' springs leave a direction of the platform free (a
-    singular stiffness: the dynamics have nothing to hold it), naming that direction.
+def check_layout(machine) -> None:
+    """Refuse a layout whose legs' springs leave a direction of the platform free (a singular
+    stiffness: the dynamics have nothing to hold it), naming that direction in the platform's
+    coordinates (:meth:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics.soft_direction`).
 
     Raises:
         InvalidParameterError: Such a layout.
     """
-    from pneuvib.machine.spatial_layout import soft_direction
+    from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+    from pneuvib.machine.design_parameters import nominal_vector
 
-    direction = soft_direction(machine)
+    dynamics = ReducedMachineDynamics.of(machine)
+    direction = dynamics.soft_direction(nominal_vector(machine))
     if direction is not None:
-        named = ", ".join(f"{name} {value:+.3f}" for name, value in zip(("x", "y", "z", "rx", "ry", "rz"), direction) if abs(value) > 1e-3)
+        names = dynamics.chart.coordinates
+        named = ", ".join(f"{name} {value:+.3f}" for name, value in zip(names, direction) if abs(value) > 1e-3)
         raise InvalidParameterError(
             "legs",
             f"a layout that leaves the direction ({named}) free",
-            "pivots whose legs' springs hold every direction of the platform (x, y, z and the rotations "
-            "rx, ry, rz); this one has no stiffness at the reference pose (pneuvib.optimisation."
-            "spatial_layout_search finds layouts that hold)",
+            f"pivots whose legs' springs hold every direction of the platform ({', '.join(names)}); this one has no "
+            "stiffness at the reference pose (pneuvib.optimisation.spatial_layout_search finds spatial layouts that hold)",
         )
 
 

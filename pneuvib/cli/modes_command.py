@@ -8,8 +8,7 @@ import math
 
 import numpy as np
 
-from pneuvib.cli.machine_options import add_machine_options, check_spatial_layout, machine_from_options, machine_label
-from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.cli.machine_options import add_machine_options, check_layout, machine_from_options, machine_label
 
 
 def add_parser(subparsers) -> None:
@@ -27,24 +26,22 @@ def add_parser(subparsers) -> None:
 
 
 SHAPE_NORMALISATION = "mass: shape^T M shape = 1, M the reduced mass over the platform's coordinates; largest entry positive"
-PLANAR_COORDINATES = ("x", "z", "tilt")
+FRAMES = {
+    3: ("pneuvib modes", "platform (x [m], z [m], tilt [rad]) in the world x-z plane, z up"),
+    6: ("pneuvib modes (spatial)", "the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])"),
+}  # by the number of the platform's coordinates: the title and the coordinates' frame
 UNITS = {"x": "m", "y": "m", "z": "m", "tilt": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
+    from pneuvib.linear.linear_model import LinearModel
+
     machine = machine_from_options(args, spatial=True)
-    if isinstance(machine, SpatialMachine):
-        from pneuvib.linear.linear_model import LinearModel
-
-        check_spatial_layout(machine)
-        model, coordinates, label = LinearModel(machine), ("x", "y", "z", "rx", "ry", "rz"), "pneuvib modes (spatial)"
-        frame = "the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])"
-    else:
-        from pneuvib.linear.linear_model import LinearModel
-
-        model, coordinates, label = LinearModel(machine), PLANAR_COORDINATES, "pneuvib modes"
-        frame = "platform (x [m], z [m], tilt [rad]) in the world x-z plane, z up"
+    check_layout(machine)
+    model = LinearModel(machine)
+    coordinates = model.dynamics.chart.coordinates
+    label, frame = FRAMES[len(coordinates)]
     modes = model.modes()
     data = {
         "modes": [

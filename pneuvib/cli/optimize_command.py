@@ -563,7 +563,7 @@ SPATIAL_UNSUPPORTED = ("vary", "bound", "mirror", "inclination", "max_condition"
 def _run_spatial(args: argparse.Namespace, machine) -> int:
     """The paper problem on a spatial machine (:class:`~pneuvib.optimisation.spatial_design_problem.SpatialDesignProblem`):
     F0, Δφ and k within the box and the stroke limits, on the periodic orbit in six coordinates."""
-    from pneuvib.cli.machine_options import check_spatial_layout
+    from pneuvib.cli.machine_options import check_layout
     from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
 
     if args.problem != "paper":
@@ -575,7 +575,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
             raise InvalidParameterError(
                 option, value, "no value for a spatial machine: its design problem varies F0, the phase offset and k so far"
             )
-    check_spatial_layout(machine)
+    check_layout(machine)
     problem = SpatialDesignProblem(machine, bounds=parse_bounds(args.bounds or "30%"), resonance_margin=args.resonance_margin)
     result = problem.solve(args.objective or "xa")
     feasibility = None

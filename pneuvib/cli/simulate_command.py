@@ -10,7 +10,7 @@ import sys
 from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
 from pneuvib.cli.machine_options import (
     add_machine_options,
-    check_spatial_layout,
+    check_layout,
     machine_from_options,
     machine_label,
 )
@@ -153,7 +153,7 @@ def _run_spatial(args, machine, options: dict) -> int:
         simulate_spatial_machine,
     )
 
-    check_spatial_layout(machine)
+    check_layout(machine)
     if args.plot:
         raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial machine's plot is to come)")
     if args.method == "linear":

@@ -140,7 +140,7 @@ def _playback(args, machine):
 def _spatial_playback(args, machine):
     """A spatial machine's steady state (the reduced time simulation where the compiled dynamics
     reach, else the full chain's), magnified in 3-D; its deck's particles are not drawn yet."""
-    from pneuvib.cli.machine_options import check_spatial_layout
+    from pneuvib.cli.machine_options import check_layout
     from pneuvib.forces.leg_force_law import compiles
     from pneuvib.model.spatial_machine_model import SpatialMachineModel
     from pneuvib.simulation.time_simulation import SimulationSettings
@@ -149,7 +149,7 @@ def _spatial_playback(args, machine):
 
     if args.source != "simulate":
         raise InvalidParameterError("--from", args.source, "simulate for a spatial machine (its kinematics and optimum views are to come)")
-    check_spatial_layout(machine)
+    check_layout(machine)
     steady = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiles(machine) else "full"))
     if args.particles:  # asked for: the default draws none here
         print("pneuvib: warning: --particles: the deck's particles are drawn on planar machines only so far", file=sys.stderr)

@@ -66,6 +66,20 @@ class ReducedMachineDynamics(CompiledFunctions):
         self.moving_mass = float(sum(inertia.mass for inertia in self.model.inertias))  # [kg]
         self.evaluations = 0  # samples evaluated by the collocation, for its reports
 
+    def soft_direction(self, parameters: np.ndarray, tolerance: float = 1e-9) -> Optional[np.ndarray]:
+        """The direction of the platform's coordinates that the legs' springs do not hold at the
+        reference pose, for design p: an eigenvector of Σ k_i J_iᵀ J_i (J the legs' stroke rates per
+        coordinate rate, from the chart; k_i each leg's small-signal stiffness) whose eigenvalue is
+        below ``tolerance`` times the largest, largest entry positive; or None, a layout that holds
+        every direction. (Such a layout has no static equilibrium to linearise about.)"""
+        jacobian = self.chart.tangent(self.reference_pose)[self.slide_v]
+        stiffness = self.law.reference_stiffness(parameters)
+        values, vectors = np.linalg.eigh(jacobian.T @ (stiffness[:, None] * jacobian))
+        if values[0] > tolerance * values[-1]:
+            return None
+        direction = vectors[:, 0]
+        return direction * np.sign(direction[np.argmax(np.abs(direction))])
+
     @functools.cached_property
     def structure(self) -> tuple:
         """What this machine's compiled rest Functions fix, hashable: the chart's topology, the

@@ -117,19 +117,3 @@ def condition_numbers(jacobians: np.ndarray, length: float) -> np.ndarray:
     singular = np.linalg.svd(jacobians * np.r_[np.ones(3), np.full(3, 1.0 / length)], compute_uv=False)
     with np.errstate(divide="ignore"):
         return singular[..., 0] / singular[..., -1]
-
-
-def soft_direction(machine: SpatialMachine, tolerance: float = 1e-9):
-    """The direction of the platform's six coordinates (x, y, z, r_x, r_y, r_z) that the legs'
-    springs do not hold at the reference pose (an eigenvector of Σ k_i J_iᵀ J_i with an eigenvalue
-    below ``tolerance`` times the largest, largest entry positive), or None: a layout that holds
-    every direction."""
-    base = np.array([leg.base for leg in machine.legs], dtype=float)
-    pivot = np.array([leg.platform for leg in machine.legs], dtype=float)
-    jacobian = leg_rate_jacobians(base, pivot, machine.geometry.pivot_height)
-    stiffness = np.array([machine.supports.stiffness if leg.stiffness is None else leg.stiffness for leg in machine.legs])
-    values, vectors = np.linalg.eigh(jacobian.T @ (stiffness[:, None] * jacobian))
-    if values[0] > tolerance * values[-1]:
-        return None
-    direction = vectors[:, 0]
-    return direction * np.sign(direction[np.argmax(np.abs(direction))])
