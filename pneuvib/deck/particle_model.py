@@ -184,18 +184,24 @@ class DeckKinematics:
 
     def next_rising_root(self, coefficients, t0: float) -> float:
         """The first t > t0 where P cos ωt + Q sin ωt + C crosses 0 upwards (inf if never)."""
-        p, q, c = coefficients
-        r = math.hypot(p, q)
-        if r == 0.0 or abs(c) >= r:
-            return math.inf
-        delta = math.atan2(q, p)
-        angle = delta - math.acos(-c / r)  # R cos(ωt − δ) + C = 0 with −R sin(ωt − δ) > 0
-        period = 2.0 * math.pi / self.w
-        t = angle / self.w
-        t += math.ceil((t0 - t) / period) * period
-        if t <= t0:  # a root at t0 itself is the event that began this phase
-            t += period
-        return t
+        return next_rising_root(coefficients, self.w, t0)
+
+
+def next_rising_root(coefficients, angular_frequency: float, t0: float) -> float:
+    """The first t > t0 where P cos ωt + Q sin ωt + C, ``coefficients`` = (P, Q, C), crosses 0
+    upwards at ω = ``angular_frequency`` [rad/s] (inf if never)."""
+    p, q, c = coefficients
+    r = math.hypot(p, q)
+    if r == 0.0 or abs(c) >= r:
+        return math.inf
+    delta = math.atan2(q, p)
+    angle = delta - math.acos(-c / r)  # R cos(ωt − δ) + C = 0 with −R sin(ωt − δ) > 0
+    period = 2.0 * math.pi / angular_frequency
+    t = angle / angular_frequency
+    t += math.ceil((t0 - t) / period) * period
+    if t <= t0:  # a root at t0 itself is the event that began this phase
+        t += period
+    return t
 
 
 def checked_material(friction: float, restitution: float, max_periods: int) -> tuple[float, float, int]:

@@ -17,7 +17,9 @@ with the relative tangential velocity w (2-D) and the gap h:
 
 Stick and flight are explicit in time, their events (take-off, slip start, landing) roots of
 explicit functions bracketed on a grid and refined by Brent's method; a slide, whose direction
-turns, is integrated (scipy's DOP853, tight tolerances) with take-off and stop as events. The
+turns, is integrated by ``SLIDE_STEPS`` Runge–Kutta steps to its take-off (a closed-form root of N)
+or the period's end, and stops in the first step whose constant-rate motion passes w = 0, that
+step resolved by as many again (2048 steps change the velocity by 1e-7 relative). The
 particle starts at rest on the deck at t = 0 and is followed until its state repeats at the
 period boundaries (1 to ``LONGEST_CYCLE`` periods), or its figures are averaged over the second
 half of ``max_periods`` periods. With no motion or gravity across the deck this is the planar model.
@@ -27,16 +29,45 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Optional
 
+import casadi
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from pneuvib.deck.particle_model import BOUNCE_THRESHOLD, LONGEST_CYCLE, MATCH, TRANSIENT, checked_material
+from pneuvib.deck.particle_model import BOUNCE_THRESHOLD, LONGEST_CYCLE, MATCH, TRANSIENT, checked_material, next_rising_root
 
 GRID = 64  # bracketing samples per period for the explicit roots
-STOP = 1e-8  # a slide stops at |w| below this × |C| ω (much smaller, and the solver chatters on the friction's switch at w = 0)
+STOP = 1e-8  # a slide stops at |w| below this × |C| ω
+SLIDE_STEPS = 512  # Runge–Kutta steps over a slide's horizon (at most a period)
+STOP_MISS = 0.25  # a step's constant-rate motion passing within this × |w| of w = 0 holds a stop
+
+
+@lru_cache(maxsize=1)
+def _slide_function() -> casadi.Function:
+    """(x₀ = (ξ, w, t) [m, m/s, s], p, Δt [s]) → the states after 0 … ``SLIDE_STEPS`` RK4 steps of
+    Δt, shape (5, steps + 1), with p = (ω, μ, w_floor, −ω²|C| (3), arg C (3), g (3)): in a slide
+    w' = g_t − ü_t − μ max(N, 0) w/|w|, along −(ü_t − g_t) while |w| is below the floor."""
+    state, p, step = casadi.SX.sym("x", 5), casadi.SX.sym("p", 12), casadi.SX.sym("dt")
+
+    def rate(x):
+        angle = p[0] * x[4]
+        f1, f2, normal = (p[3 + k] * casadi.cos(angle + p[6 + k]) - p[9 + k] for k in range(3))
+        speed, size = casadi.hypot(x[2], x[3]), casadi.fmax(casadi.hypot(f1, f2), 1e-300)
+        moving = speed > p[2]
+        d1, d2 = casadi.if_else(moving, x[2] / speed, -f1 / size), casadi.if_else(moving, x[3] / speed, -f2 / size)
+        friction = p[1] * casadi.fmax(normal, 0.0)
+        return casadi.vertcat(x[2], x[3], -f1 - friction * d1, -f2 - friction * d2, 1.0)
+
+    k1 = rate(state)
+    k2 = rate(state + step / 2 * k1)
+    k3 = rate(state + step / 2 * k2)
+    k4 = rate(state + step * k3)
+    one = casadi.Function("slide_step", [state, p, step], [state + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+    x0, p0, dt = casadi.MX.sym("x", 5), casadi.MX.sym("p", 12), casadi.MX.sym("dt")
+    path = one.mapaccum("slide_path", SLIDE_STEPS)(x0, casadi.repmat(p0, 1, SLIDE_STEPS), casadi.repmat(dt, 1, SLIDE_STEPS))
+    return casadi.Function("slide", [x0, p0, dt], [casadi.horzcat(x0, path)]).expand()
 
 
 @dataclass(frozen=True)
@@ -195,49 +226,50 @@ class SurfaceParticleModel:
         return min(found)
 
     def _slide(self, h: SurfaceHarmonics, t0: float, end: float, position: np.ndarray, w: np.ndarray, scale: float):
-        """Slipping from t0 (w may be 0: it then starts along −(ü_t − g_t)): integrated to take-off,
-        stop or the period's end. Returns (t, position, w, mode)."""
+        """Slipping from t0 (w may be 0: it then starts along −(ü_t − g_t)): integrated to take-off
+        (a closed-form root of N), stop or the period's end. Returns (t, position, w, mode).
 
-        # ü_k − g_k = −ω² |C_k| cos(ωt + arg C_k) − g_k, in scalar arithmetic: the integrator calls
-        # this some 10⁵ times a profile, where numpy's per-call cost would dominate
-        omega, mu, floor = h.angular_frequency, self.mu, STOP * scale
-        amplitudes = [-(omega**2) * abs(c) for c in h.coefficients]
-        phases = [math.atan2(c.imag, c.real) for c in h.coefficients]
-        gravity = [float(g) for g in h.gravity]
-        cos, hypot = math.cos, math.hypot
+        The slide is ``SLIDE_STEPS`` classical Runge–Kutta steps over that horizon in one CasADi
+        call; a stop is the first step after which w has turned against itself (or fallen below
+        twice the floor), placed within that step at the least |w| of its constant-rate motion."""
+        omega, c = h.angular_frequency, h.coefficients
+        amplitude = omega**2 * np.abs(c)
+        lift = next_rising_root(
+            (amplitude[2] * math.cos(np.angle(c[2])), -amplitude[2] * math.sin(np.angle(c[2])), float(h.gravity[2])), omega, t0
+        )  # −N = ω²|C_n| cos(ωt + arg C_n) + g_n rises through 0
+        horizon = min(end, lift)
+        parameters = np.r_[omega, self.mu, STOP * scale, -amplitude, np.angle(c), h.gravity]
+        step = (horizon - t0) / SLIDE_STEPS
+        path = np.asarray(_slide_function()(np.r_[position, w, t0], parameters, step))  # (5, steps + 1)
+        stop = self._first_stop(h, path, step, scale)
+        if stop is None:
+            return horizon, path[:2, -1], path[2:4, -1], "flight" if lift <= end else "slide"
+        k, _ = stop
+        fine = np.asarray(_slide_function()(path[:, k], parameters, step / SLIDE_STEPS))  # the step that holds it, resolved
+        j, tau = self._first_stop(h, fine, step / SLIDE_STEPS, scale) or (SLIDE_STEPS, 0.0)
+        rate = self._slide_rates(h, fine[4, j : j + 1], fine[2:4, j : j + 1], scale)[:, 0]
+        t = fine[4, j] + tau
+        moved = fine[:2, j] + fine[2:4, j] * tau + 0.5 * rate * tau**2
+        return t, moved, np.zeros(2), self._contact_mode(h, t, np.zeros(2), scale)
 
-        def rate(t, state):
-            angle = omega * t
-            f1 = amplitudes[0] * cos(angle + phases[0]) - gravity[0]
-            f2 = amplitudes[1] * cos(angle + phases[1]) - gravity[1]
-            normal = amplitudes[2] * cos(angle + phases[2]) - gravity[2]
-            w1, w2 = state[2], state[3]
-            speed = hypot(w1, w2)
-            if speed > floor:
-                d1, d2 = w1 / speed, w2 / speed
-            else:
-                size = max(hypot(f1, f2), 1e-300)
-                d1, d2 = -f1 / size, -f2 / size
-            friction = mu * max(normal, 0.0)
-            return np.array((w1, w2, -f1 - friction * d1, -f2 - friction * d2))
+    def _first_stop(self, h: SurfaceHarmonics, path: np.ndarray, step: float, scale: float) -> Optional[tuple[int, float]]:
+        """(k, τ): the slide sampled every ``step`` in ``path`` (5, n) stops τ after sample k, where the
+        k-th step's constant-rate motion passes w = 0 (within ``STOP_MISS`` of |w|); None if it does not."""
+        velocities, floor = path[2:4], 2.0 * STOP * scale
+        rates = self._slide_rates(h, path[4], velocities, scale)
+        closest = np.clip(-np.sum(velocities * rates, axis=0) / np.maximum(np.sum(rates * rates, axis=0), 1e-300), 0.0, step)
+        miss = np.hypot(*(velocities + rates * closest))
+        speeds = np.hypot(*velocities)
+        stopped = np.flatnonzero(((speeds > floor) & (closest < step) & (miss <= STOP_MISS * speeds + floor))[:-1])
+        return None if not stopped.size else (int(stopped[0]), float(closest[stopped[0]]))
 
-        def takeoff(t, state):
-            return self._normal_force(h, t)
-
-        def stop(t, state):
-            return np.linalg.norm(state[2:]) - 2.0 * STOP * scale
-
-        takeoff.terminal, takeoff.direction = True, -1
-        stop.terminal, stop.direction = True, -1
-        solution = solve_ivp(
-            rate, (t0, end), np.r_[position, w], method="DOP853", rtol=1e-11, atol=1e-14 * max(scale, 1.0), events=(takeoff, stop)
-        )
-        t, state = solution.t[-1], solution.y[:, -1]
-        if solution.status == 1 and solution.t_events[0].size:
-            return t, state[:2], state[2:], "flight"
-        if solution.status == 1 and solution.t_events[1].size:
-            return t, state[:2], np.zeros(2), self._contact_mode(h, t, np.zeros(2), scale)
-        return t, state[:2], state[2:], "slide"
+    def _slide_rates(self, h: SurfaceHarmonics, t: np.ndarray, w: np.ndarray, scale: float) -> np.ndarray:
+        """w' in a slide at times t with relative velocities w (2, n) [m/s²], shape (2, n)."""
+        needed = self._friction_needed(h, t).T  # (2, n)
+        speed = np.hypot(*w)
+        moving = speed > STOP * scale
+        direction = np.where(moving, w / np.where(moving, speed, 1.0), -needed / np.maximum(np.hypot(*needed), 1e-300))
+        return -needed - self.mu * np.maximum(self._normal_force(h, t), 0.0) * direction
 
     def _flight(
         self, h: SurfaceHarmonics, t0: float, end: float, position: np.ndarray, w: np.ndarray, gap0: float, v: float, period: float
