@@ -46,13 +46,14 @@ class ReferenceParticle:
             return "slide"
         return "stick" if abs(self.needed(t)) <= self.mu * self.normal(t) else "slide"
 
-    def run(self, periods=60, average=30):
-        """Mean relative tangential velocity over the last ``average`` periods, and the flight fraction."""
+    def run(self, periods=60, average=30, start=0.0):
+        """Mean relative tangential velocity over the last ``average`` periods, and the flight
+        fraction, of the particle placed at rest on the deck at time ``start``."""
         period = 2 * math.pi / self.w
-        t, xi, w, v = 0.0, 0.0, 0.0, 0.0
-        mode = self.mode_on_deck(0.0, 0.0)
-        end = periods * period
-        start_average = (periods - average) * period
+        t, xi, w, v = start, 0.0, 0.0, 0.0
+        mode = self.mode_on_deck(start, 0.0)
+        end = start + periods * period
+        start_average = start + (periods - average) * period
         xi_start, flight = None, 0.0
         opts = dict(method="DOP853", rtol=1e-12, atol=1e-15, dense_output=True)
 
@@ -141,5 +142,5 @@ class ReferenceParticle:
                     if mode == "slide" and w == 0.0:
                         self._sigma = -math.copysign(1.0, self.needed(t))
         if xi_start is None:  # it stuck from before the window to the end
-            return 0.0, flight / end
-        return (xi - xi_start) / (end - start_average), flight / end
+            return 0.0, flight / (end - start)
+        return (xi - xi_start) / (end - start_average), flight / (end - start)

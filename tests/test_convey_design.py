@@ -23,6 +23,7 @@ from pneuvib.cli.main import main
 from pneuvib.deck import DeckHarmonics, ParticleModel, deck_positions, deck_profile
 from pneuvib.deck.conveying_sensitivity import HARMONIC_NAMES, ConveyingSensitivity, ConveyingVelocities
 from pneuvib.deck.deck_motion import deck_harmonics_expression
+from pneuvib.deck.placement_ensemble import placement_ensemble
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.optimisation.conveying_goal import ConveyingGoal
 from pneuvib.linear import LinearModel
@@ -41,6 +42,11 @@ def random_deck(rng) -> tuple[DeckHarmonics, float, float]:
 
 
 def central_differences(model: ParticleModel, harmonics: DeckHarmonics) -> np.ndarray:
+    """∂v/∂h of the 16-placement ensemble's velocity by central differences."""
+
+    def velocity(values):
+        return placement_ensemble(model, DeckHarmonics(*values)).conveying_velocity
+
     values = np.array([getattr(harmonics, name) for name in HARMONIC_NAMES])
     gradient = []
     for i, name in enumerate(HARMONIC_NAMES):
@@ -48,9 +54,7 @@ def central_differences(model: ParticleModel, harmonics: DeckHarmonics) -> np.nd
         up, down = values.copy(), values.copy()
         up[i] += step
         down[i] -= step
-        gradient.append(
-            (model.convey(DeckHarmonics(*up)).conveying_velocity - model.convey(DeckHarmonics(*down)).conveying_velocity) / (2 * step)
-        )
+        gradient.append((velocity(up) - velocity(down)) / (2 * step))
     return np.array(gradient)
 
 

@@ -15,6 +15,7 @@ from pneuvib.cli.machine_options import (
     machine_label,
 )
 from pneuvib.cli.output_paths import FIGURE_FILE
+from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.steady_state.methods import METHODS
 
@@ -43,6 +44,15 @@ def add_parser(subparsers) -> None:
         help="spatial machines: deck points from side to side (default 3), "
         "each conveying in the deck's plane (t1 along the deck toward +x, t2 across it toward +y)",
     )
+    parser.add_argument(
+        "--placements",
+        type=int,
+        metavar="N",
+        default=DEFAULT_PLACEMENTS,
+        help=f"placement phases per deck point (default {DEFAULT_PLACEMENTS}): the particle is placed at rest at N phases "
+        "over a period, each point reports the distinct motions reached (attractors) with their shares, and its conveying "
+        "velocity is their share-weighted mean",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
         "--plot", metavar="FILE.png", type=FIGURE_FILE, help="the deck profile: throw number, conveying velocity and the local paths"
@@ -70,6 +80,18 @@ def profile_data(machine, profile, method: str, wall: float) -> dict:
                 "landing_phase": result.landing_phase,
                 "cycle": result.cycle,
                 "landings_per_period": result.landings_per_period,
+                "multistable": result.multistable,
+                "attractors": [
+                    {
+                        "conveying_velocity": a.conveying_velocity,
+                        "share": a.share,
+                        "cycle": a.cycle,
+                        "regime": a.regime,
+                        "flight_fraction": a.result.flight_fraction,
+                        "placement_phases": list(a.placement_phases),
+                    }
+                    for a in result.attractors
+                ],
             }
         )
     screening = None
@@ -92,7 +114,9 @@ def profile_data(machine, profile, method: str, wall: float) -> dict:
         "material": {"friction": material.friction, "restitution": material.restitution, "particle_size": material.particle_size},
         "frequency": machine.drive.frequency,
         "method": method,
+        "placements": profile.placements,
         "points": points,
+        "multistable_points": [p["position"] for p in points if p["multistable"]],
         "mean_conveying_velocity": profile.mean_conveying_velocity,
         "splits": [{"position": split.position, "kind": split.kind} for split in profile.splits],
         "residence_time": profile.residence_time,
@@ -114,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidParameterError("--across", args.across, "no value for a planar machine: its deck conveys along itself only")
     start = clock.perf_counter()
     steady = steady_ellipse(machine, args.method)
-    profile = deck_profile(machine, steady.period, 21 if args.points is None else args.points)
+    profile = deck_profile(machine, steady.period, 21 if args.points is None else args.points, args.placements)
     data = profile_data(machine, profile, steady.method, clock.perf_counter() - start)
     if args.plot:
         from pneuvib.plotting.deck_plot import plot_deck_profile
@@ -134,13 +158,23 @@ def summary(data: dict, label: str, plot=None) -> str:
         "deck frame: t along the deck, positive toward its +x end; n normal, away from it; world z up, x-z plane",
         f"deck working slope {math.degrees(data['deck']['working_slope']):.3f} deg, length {data['deck']['length'] * 1e3:.0f} mm; "
         f"material mu = {data['material']['friction']:g}, e = {data['material']['restitution']:g}; {data['method']} steady state",
+        f"{data['placements']} placement phases per point; v is the share-weighted mean of the motions reached, "
+        "* marks a multistable point",
         f"{'s [mm]':>8} {'A_t [mm]':>9} {'A_n [mm]':>9} {'throw':>6} {'regime':>13} {'flight':>7} {'v [mm/s]':>9}",
     ]
     for p in data["points"]:
         lines.append(
             f"{p['position'] * 1e3:8.1f} {p['tangential']['amplitude'] * 1e3:9.4f} {p['normal']['amplitude'] * 1e3:9.4f} "
             f"{p['throw_number']:6.2f} {p['regime']:>13} {p['flight_fraction']:7.2f} {p['conveying_velocity'] * 1e3:9.2f}"
+            + (" *" if p["multistable"] else "")
         )
+        if p["multistable"]:
+            lines.append(
+                " " * 10
+                + "; ".join(
+                    f"{a['conveying_velocity'] * 1e3:.2f} mm/s from {a['share'] * 100:.0f} % ({a['regime']})" for a in p["attractors"]
+                )
+            )
     lines.append(f"mean conveying velocity {data['mean_conveying_velocity'] * 1e3:.2f} mm/s")
     for split in data["splits"]:
         lines.append(f"the flow {'splits' if split['kind'] == 'split' else 'piles up'} at s = {split['position'] * 1e3:.1f} mm")

@@ -96,6 +96,7 @@ OPTIONS = {
     "mirror": "--mirror",
     "points": "--points",
     "across": "--across",
+    "placements": "--placements",
     "workers": "--workers",
     "resonance_margin": "--resonance-margin",
 }

@@ -22,18 +22,23 @@ at a regime's edge (a new event appears, a bounce drops below the threshold)
 the velocity is continuous but its derivative jumps. A motion that never
 repeats (chaos, ``ConveyingResult.cycle`` None) has no derivative: it is
 averaged, and ``gradient`` is None. A particle at rest has v = 0 and dv/dh = 0.
+
+Material placed at many phases (:mod:`placement_ensemble`) conveys at the share-weighted mean of
+the motions it reaches; its gradient is each motion's gradient (from its first placement) weighted
+by its share, the shares held fixed (they change only where a motion appears or vanishes).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
+from typing import Optional, Union
 
 import casadi
 import numpy as np
 
 from pneuvib.deck.particle_model import GRAVITY, ConveyingResult, DeckHarmonics, DeckKinematics, ParticleModel, Phase
+from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS, PlacementEnsemble, checked_placements, placement_ensemble
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
 
 HARMONIC_NAMES = ("tangential_amplitude", "tangential_phase", "normal_amplitude", "normal_phase", "angular_frequency", "inclination")
@@ -44,14 +49,14 @@ class ConveyingGradient:
     """The conveying velocity of one deck point and its derivatives.
 
     Attributes:
-        result: The event-driven model's figures.
+        result: The event-driven model's figures: one placement's, or the ensemble's.
         gradient: ∂v/∂h in ``HARMONIC_NAMES`` order ([m/s per m], [m/s per rad], …, [m/s per rad/s],
             [m/s per rad]), shape (6,); None when the motion was averaged (no cycle).
         events: The cycle's events in order (a phase's entry), empty at rest.
         residual: max |G| at the model's events, scaled to O(1): how exactly they close the cycle.
     """
 
-    result: ConveyingResult
+    result: Union[ConveyingResult, PlacementEnsemble]
     gradient: Optional[np.ndarray]
     events: tuple[str, ...]
     residual: float
@@ -62,16 +67,29 @@ class ConveyingSensitivity:
 
     Args:
         model: The particle model (its μ and e are fixed in each Function).
+        placements: Placement phases of the ensemble (1: the particle placed at t = 0 alone).
+
+    Raises:
+        InvalidParameterError: ``placements`` below 1.
     """
 
-    def __init__(self, model: ParticleModel):
+    def __init__(self, model: ParticleModel, placements: int = DEFAULT_PLACEMENTS):
         self.model = model
+        self.placements = checked_placements(placements)
         self._functions: dict = {}
 
     def gradient(self, harmonics: DeckHarmonics) -> ConveyingGradient:
-        """v and ∂v/∂h at ``harmonics``."""
+        """The ensemble's v and ∂v/∂h at ``harmonics``: each motion's, weighted by its share."""
+        ensemble = placement_ensemble(self.model, harmonics, self.placements)
+        parts = [self.placement_gradient(harmonics, ensemble.placement_start(a)) for a in ensemble.attractors]
+        missing = any(part.gradient is None for part in parts)
+        gradient = None if missing else sum(a.share * part.gradient for a, part in zip(ensemble.attractors, parts))
+        return ConveyingGradient(ensemble, gradient, parts[0].events, max(part.residual for part in parts))
+
+    def placement_gradient(self, harmonics: DeckHarmonics, start: float = 0.0) -> ConveyingGradient:
+        """v and ∂v/∂h at ``harmonics`` of the particle placed at rest at time ``start`` [s]."""
         sequence: list[Phase] = []
-        result = self.model.convey(harmonics, sequence=sequence)
+        result = self.model.convey(harmonics, sequence=sequence, start=start)
         if result.regime == "rest":
             return ConveyingGradient(result, np.zeros(len(HARMONIC_NAMES)), (), 0.0)
         if result.cycle is None:

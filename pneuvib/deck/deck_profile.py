@@ -1,7 +1,10 @@
 """Conveying and screening along the deck: the particle model at points from end to end.
 
 * **Velocity profile**: the particle model (:mod:`particle_model`) at each deck
-  point; its mean over the deck (trapezoidal, by length).
+  point, placed at rest at N phases over a period (:mod:`placement_ensemble`):
+  each point's velocity is the share-weighted mean of the motions it reaches,
+  and the point is multistable where it reaches more than one; the profile's
+  mean over the deck (trapezoidal, by length).
 * **Splits**: where the velocity changes sign between two points (linear
   interpolation): material on either side moves apart (a split, v falls
   through 0 toward +x) or together (a pile-up, v rises through 0).
@@ -24,7 +27,8 @@ import numpy as np
 
 from pneuvib.interruption import raise_if_interrupted
 from pneuvib.deck.deck_motion import DeckPoint, deck_motion, deck_positions
-from pneuvib.deck.particle_model import ConveyingResult, ParticleModel
+from pneuvib.deck.particle_model import ParticleModel
+from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS, PlacementEnsemble, checked_placements, placement_ensemble
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.machine.parameters import Machine
 
@@ -65,19 +69,26 @@ class DeckProfile:
 
     Attributes:
         points: Each deck point's motion.
-        conveying: The particle model at each point.
+        conveying: The particle model at each point, from ``placements`` placement phases.
         mean_conveying_velocity: Length-weighted mean over the deck [m/s], positive toward +x.
         splits: Where the velocity changes sign.
         residence_time: Time to cross the deck [s], or None when the flow does not run one way.
         screening: With a ``[screen]``, the passage of ``material.particle_size``; else None.
+        placements: Placement phases per point.
     """
 
     points: tuple[DeckPoint, ...]
-    conveying: tuple[ConveyingResult, ...]
+    conveying: tuple[PlacementEnsemble, ...]
     mean_conveying_velocity: float
     splits: tuple[Split, ...]
     residence_time: Optional[float]
     screening: Optional[Screening]
+    placements: int = DEFAULT_PLACEMENTS
+
+    @property
+    def multistable(self) -> np.ndarray:
+        """Which points reach more than one motion."""
+        return np.array([c.multistable for c in self.conveying], dtype=bool)
 
     @property
     def positions(self) -> np.ndarray:
@@ -90,14 +101,22 @@ class DeckProfile:
         return np.array([c.conveying_velocity for c in self.conveying])
 
 
-def deck_profile(machine: Machine, period: PlatformPeriod, points: int = DEFAULT_POINTS) -> DeckProfile:
-    """The deck profile of ``machine`` in its steady ``period``."""
+def deck_profile(
+    machine: Machine, period: PlatformPeriod, points: int = DEFAULT_POINTS, placements: int = DEFAULT_PLACEMENTS
+) -> DeckProfile:
+    """The deck profile of ``machine`` in its steady ``period``, from ``placements`` placement phases
+    per point.
+
+    Raises:
+        InvalidParameterError: ``points`` below 2 or ``placements`` below 1.
+    """
+    placements = checked_placements(placements)
     motion = deck_motion(machine, period, deck_positions(machine, points))
     model = ParticleModel(machine.material.friction, machine.material.restitution)
     conveying = []
     for point in motion:
         raise_if_interrupted()  # a signal that a library caught ends the profile at the next point
-        conveying.append(model.convey(point.harmonics))
+        conveying.append(placement_ensemble(model, point.harmonics, placements))
     conveying = tuple(conveying)
     s = np.array([p.position for p in motion])
     v = np.array([c.conveying_velocity for c in conveying])
@@ -117,4 +136,4 @@ def deck_profile(machine: Machine, period: PlatformPeriod, points: int = DEFAULT
         frequency = period.angular_frequency / (2.0 * np.pi)
         landings = float(np.trapezoid(np.array([c.landings_per_period for c in conveying]) * frequency / np.abs(v), s))
         screening = Screening(float(probability), landings, float(1.0 - (1.0 - probability) ** landings))
-    return DeckProfile(tuple(motion), conveying, mean, tuple(splits), residence, screening)
+    return DeckProfile(tuple(motion), conveying, mean, tuple(splits), residence, screening, placements)

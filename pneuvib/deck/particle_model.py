@@ -48,6 +48,9 @@ _SAMPLES_PER_PERIOD = 64  # the bracketing grid of the explicit roots
 _EARLY = np.geomspace(1.0 / 8192.0, 1.0 / 64.0, 8)  # its first, geometric steps [periods]
 _GRID = np.arange(1, _SAMPLES_PER_PERIOD + 1) / _SAMPLES_PER_PERIOD  # one period's grid [periods]
 _FIRST_GRID = np.concatenate((_EARLY[1:], _GRID))  # the first period's, after _EARLY[0] [periods]
+_ON_REGIME = "regime boundary states"  # the junctions' entry of the regimes' states at period boundaries
+_CHAOTIC = "chaotic regime"  # the junctions' entry of an averaged (chaotic) regime
+SETTLE_PERIODS = 64  # a placement not periodic after this many periods joins the chaotic regime already averaged
 
 
 @dataclass(frozen=True)
@@ -323,13 +326,38 @@ class ParticleModel:
             return "stick", 0.0
         return "slide", -math.copysign(1.0, needed)
 
-    def convey(self, harmonics: DeckHarmonics, phases: Optional[list] = None, sequence: Optional[list] = None) -> ConveyingResult:
-        """Follow a particle on ``harmonics`` to its periodic regime; its conveying figures there.
+    def convey(
+        self,
+        harmonics: DeckHarmonics,
+        phases: Optional[list] = None,
+        sequence: Optional[list] = None,
+        *,
+        start: float = 0.0,
+        junctions: Optional[dict] = None,
+    ) -> ConveyingResult:
+        """Follow a particle placed at rest on the deck at time ``start`` [s] on ``harmonics`` to its
+        periodic regime; its conveying figures there.
 
         ``phases``, if given, receives each phase as (start [s], end [s], ξ at the start [m],
         state(t) → ((mode, w, h, h'), ξ − ξ_start)), for :meth:`trajectory`; ``sequence``, if
         given, receives each phase's :class:`Phase`, for :mod:`conveying_sensitivity`.
+        ``junctions``, a dict shared by several placements on the same harmonics, maps the end of
+        each stick (its event and phase ωt mod 2π) to the regime it leads to, and holds the
+        regimes' states at period boundaries: the particle's motion after a stick depends on
+        nothing but when the stick ends, so a placement that reaches a stick end already followed,
+        or a regime's state at a period boundary (to ``MATCH``), stops there with that regime; one
+        that has not settled after ``SETTLE_PERIODS`` periods where a chaotic regime was already
+        averaged joins that regime.
         """
+        passed: list = []
+        result = self._follow(harmonics, phases, sequence, start, junctions, passed)
+        if junctions is not None:
+            for key in passed:
+                junctions.setdefault(key, result)
+        return result
+
+    def _follow(self, harmonics, phases, sequence, start, junctions, passed) -> ConveyingResult:
+        """:meth:`convey`'s event loop; ``passed`` receives the stick ends it passes."""
         d = DeckKinematics(harmonics)
         period = harmonics.period
         scale_x = max(harmonics.normal_amplitude, harmonics.tangential_amplitude) or 1.0
@@ -338,12 +366,14 @@ class ParticleModel:
         takeoff = d.harmonic(0.0, -1.0, d.gn)  # −N rises through 0 at take-off
         slip_up = d.harmonic(1.0, -self.mu, -d.gt + self.mu * d.gn)  # (ü_t − g_t) − μN
         slip_down = d.harmonic(-1.0, -self.mu, d.gt + self.mu * d.gn)  # −(ü_t − g_t) − μN
-        t, xi, w, v = 0.0, 0.0, 0.0, 0.0
-        mode, sigma = self._contact_mode(d, 0.0, 0.0)
+        if not (math.isfinite(start) and start >= 0.0):
+            raise InvalidParameterError("start", start, "a time >= 0 [s]")
+        t, xi, w, v = start, 0.0, 0.0, 0.0
+        mode, sigma = self._contact_mode(d, start, 0.0)
         records: list[_Boundary] = []
         events: list[tuple[str, float]] = []
         flight_time, landings, bouncing = 0.0, 0, False
-        next_boundary = period
+        next_boundary = (math.floor(start / period) + 1) * period
         entry, stuck, rebounded = "start", False, False
         while True:
             if sequence is not None:
@@ -364,6 +394,11 @@ class ParticleModel:
                     if phases is not None:
                         phases.append((t, math.inf, xi, state))
                     return ConveyingResult(0.0, 0.0, None, None, "rest", 1, 1, 0.0, (t, t + period))
+                if junctions is not None:
+                    junction = (kind, round((end % period) / period, 9) % 1.0)
+                    if junction in junctions:
+                        return junctions[junction]
+                    passed.append(junction)
             elif mode == "slide":
                 t0, w0, sg = t, w, sigma
                 slip_rate = self._slide_rate(d, t0, w0, sg)
@@ -395,10 +430,22 @@ class ParticleModel:
                 records.append(_Boundary(next_boundary, boundary_state, xi + dxi, flown, landings, len(events)))
                 found = self._repeats(records, events, scale_v, scale_x, period)
                 if found is not None:
+                    if junctions is not None:  # the regime's boundary states, for the placements to come
+                        known = junctions.setdefault(_ON_REGIME, [])
+                        known.extend((record.state, found) for record in records[-1 - found.cycle :])
                     return found
+                if junctions is not None:
+                    for known_state, regime in junctions.get(_ON_REGIME, ()):
+                        if _same(records[-1].state, known_state, scale_v, scale_x):
+                            return regime
+                    if len(records) >= SETTLE_PERIODS and _CHAOTIC in junctions:
+                        return junctions[_CHAOTIC]
                 if len(records) >= self.max_periods:
                     first = records[len(records) // 2]
-                    return self._figures(first, records[-1], events, period, cycle=None)
+                    averaged = self._figures(first, records[-1], events, period, cycle=None)
+                    if junctions is not None:
+                        junctions.setdefault(_CHAOTIC, averaged)
+                    return averaged
                 next_boundary += period
             (_, w_end, _, v_end), dxi = state(end)
             xi += dxi

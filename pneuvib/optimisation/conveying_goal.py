@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pneuvib.deck.deck_profile import DEFAULT_POINTS, DeckProfile
+from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS, checked_placements
 from pneuvib.exceptions import InvalidParameterError
 
 DEFAULT_THROW_WINDOW = (1.2, 3.0)  # hopping at every point, and periodic (Γ < 3.3)
@@ -30,11 +31,13 @@ class ConveyingGoal:
         velocity: v* [m/s], positive toward the deck's +x end; its sign is the direction.
         throw_window: (Γ_min, Γ_max) that every deck point's throw number keeps [-].
         points: Deck points N, from end to end.
+        placements: Placement phases per deck point (the velocity is the ensemble's).
     """
 
     velocity: float
     throw_window: tuple[float, float] = DEFAULT_THROW_WINDOW
     points: int = DEFAULT_POINTS
+    placements: int = DEFAULT_PLACEMENTS
 
     def __post_init__(self):
         if not (math.isfinite(self.velocity) and self.velocity != 0.0):
@@ -44,6 +47,7 @@ class ConveyingGoal:
             raise InvalidParameterError("throw_window", (low, high), "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
         if not (isinstance(self.points, int) and self.points >= 2):
             raise InvalidParameterError("points", self.points, "an integer >= 2")
+        checked_placements(self.placements)
 
     @staticmethod
     def weights(positions: np.ndarray) -> np.ndarray:

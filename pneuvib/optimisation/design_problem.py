@@ -595,7 +595,7 @@ class DesignProblem:
         bounds = self.physical_limits()
         positions = deck_positions(self.machine, goal.points)
         model = ParticleModel(self.machine.material.friction, self.machine.material.restitution)
-        velocities = ConveyingVelocities(ConveyingSensitivity(model), goal.points)
+        velocities = ConveyingVelocities(ConveyingSensitivity(model, goal.placements), goal.points)
         m = self.samples
 
         def deck(y, p):
@@ -613,7 +613,7 @@ class DesignProblem:
 
         def score(response, design):
             period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, design[OMEGA])
-            profile = deck_profile(self.machine, period, goal.points)
+            profile = deck_profile(self.machine, period, goal.points, goal.placements)
             throws = np.array([point.throw_number for point in profile.points])
             return goal.throw_violation(throws) * 1e6 + goal.squared_error(profile.velocities, positions)
 
@@ -634,8 +634,8 @@ class DesignProblem:
             results.append((found, reference))
         converged = [r for r in results if r[0].success] or results
         result, reference = min(converged, key=lambda r: r[0].objective)
-        profile = deck_profile(self.machine, self._period(result.steady_state), goal.points)
-        start_profile = deck_profile(self.machine, self._period(reference), goal.points)
+        profile = deck_profile(self.machine, self._period(result.steady_state), goal.points, goal.placements)
+        start_profile = deck_profile(self.machine, self._period(reference), goal.points, goal.placements)
         verdict = goal.verdict(profile)
         limiting = self.limiting(result)
         throws = np.array([point.throw_number for point in profile.points])

@@ -13,7 +13,8 @@ from pneuvib.plotting.figure_file import new_figure, save_figure
 def deck_figure(profile):
     """Three panels over the deck coordinate s [mm] (positive toward +x): each point's path in the
     deck frame drawn magnified at its position (equal scales in t and n), the throw number Γ, and
-    the conveying velocity with the splits."""
+    the conveying velocity (the placements' share-weighted mean) with the splits and, at
+    multistable points, each motion reached."""
     s = profile.positions * 1e3
     throw = np.array([p.throw_number for p in profile.points])
     figure = new_figure(figsize=(9, 8))
@@ -43,6 +44,16 @@ def deck_figure(profile):
     bottom.axhline(0.0, color="0.3", lw=0.8)
     bottom.plot(s, v, "-", color="0.5", lw=0.8)
     bottom.scatter(s, v, c=colours, zorder=3)
+    multistable = profile.multistable
+    if multistable.any():  # each motion reached at a multistable point, sized by its share
+        for position, ensemble in zip(s[multistable], np.array(profile.conveying, dtype=object)[multistable]):
+            motions = np.array([a.conveying_velocity * 1e3 for a in ensemble.attractors])
+            shares = np.array([a.share for a in ensemble.attractors])
+            bottom.scatter(
+                np.full(len(motions), position), motions, s=20 + 160 * shares, facecolors="none", edgecolors="tab:purple", zorder=4
+            )
+        bottom.scatter([], [], s=60, facecolors="none", edgecolors="tab:purple", label="multistable: each motion, sized by its share")
+        bottom.legend(fontsize="small", loc="best")
     for split in profile.splits:
         bottom.axvline(split.position * 1e3, color="tab:orange", lw=1.0, ls="--")
         bottom.annotate(f" {split.kind}", (split.position * 1e3, 0.0), color="tab:orange", fontsize="small")

@@ -42,7 +42,8 @@ class StudyResult:
         positions: Deck coordinate s of each deck point from the deck's centre [m], shape (n,).
         throw_numbers: Each point's throw number Γ [-], shape (n,).
         velocities: Each point's conveying velocity along the deck [m/s], shape (n,).
-        multistable: Each point's multistability (None until the ensemble over placement phases exists).
+        multistable: Which points reach more than one motion from the placement phases (planar
+            machines; None on a spatial one, whose particle model starts from one placement).
         feasibility: Each feasibility item's name → True when within its limit.
         error: Why there is no result (an unstable machine, a failed solve), else "".
         wall_s: Wall time of the evaluation [s].
@@ -108,8 +109,8 @@ class DesignStudy:
         except PneuvibError as error:
             empty = np.zeros(0)
             return StudyResult(overrides, {}, empty, empty, empty, None, {}, str(error), clock.perf_counter() - start)
-        positions, throws, velocities = profile
-        return StudyResult(overrides, ellipse, positions, throws, velocities, None, feasibility, "", clock.perf_counter() - start)
+        positions, throws, velocities, multistable = profile
+        return StudyResult(overrides, ellipse, positions, throws, velocities, multistable, feasibility, "", clock.perf_counter() - start)
 
     def _planar(self, machine):
         from pneuvib.deck.deck_profile import deck_profile
@@ -126,6 +127,7 @@ class DesignStudy:
             profile.positions,
             np.array([p.throw_number for p in profile.points]),
             np.array([c.conveying_velocity for c in profile.conveying]),
+            profile.multistable,
         )
         return ellipse, deck, {check.name: check.ok for check in report.checks}
 
@@ -149,6 +151,7 @@ class DesignStudy:
             np.array([p.position[0] for p in points]),
             np.array([p.throw_number for p in points]),
             np.array([p.conveying.velocity[0] for p in points]),
+            None,
         )
         return ellipse, deck, {check.name: check.ok for check in report.checks}
 
