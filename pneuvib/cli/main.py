@@ -12,7 +12,7 @@ from typing import Optional, Sequence
 
 from pneuvib.interruption import Interrupted, latched_signals, raise_if_interrupted
 
-COMMAND_MODULES = ("simulate", "kinematics", "modes", "optimize", "pneumatics", "sweep", "view", "urdf", "convey")
+COMMAND_MODULES = ("simulate", "kinematics", "modes", "optimize", "pneumatics", "sweep", "view", "urdf", "convey", "screen")
 USAGE_ERROR = 2
 EXIT_CODES = (
     "exit codes: 0 done; 1 a computation that failed (no convergence, no equilibrium, an unreachable pose); "
@@ -97,6 +97,8 @@ OPTIONS = {
     "points": "--points",
     "across": "--across",
     "placements": "--placements",
+    "target_recovery": "--target-recovery",
+    "stratification": "--stratification",
     "workers": "--workers",
     "resonance_margin": "--resonance-margin",
 }
@@ -118,6 +120,7 @@ ADVICE = {
     "allow more periods": "allow more --periods",
     "a tolerance above it": "a --tolerance above it",
     "(strict)": "(--strict)",
+    "(or a feed file)": "(or --feed FILE, or --feed gravel: the shipped 0-10 mm gravel on a 5 mm mesh)",
 }
 
 

@@ -37,6 +37,40 @@ def shipped_machine_path(name: str) -> Path:
     return Path(str(resources.files("pneuvib.machine").joinpath(SHIPPED_MACHINES[name])))
 
 
+SHIPPED_FEEDS = {"gravel": "feeds/gravel.toml"}  # names a feed file takes for the shipped ones
+FEED_SECTIONS = ("feed", "screen")  # the sections a feed file may hold
+
+
+def feed_overrides(path: Union[str, Path]) -> dict:
+    """The dotted-key overrides of a feed file: its ``[feed]`` (and ``[screen]``) sections, to set on
+    a machine (``load_machine(..., overrides)``).
+
+    Args:
+        path: A TOML file, or the name of a shipped feed (``SHIPPED_FEEDS``: ``"gravel"``, a 0–10 mm
+            gravel at 0.1 kg/s on a 5 mm mesh).
+
+    Raises:
+        MachineFileError: The file cannot be read or is not valid TOML.
+        InvalidParameterError: It holds a section other than [feed] and [screen], or no [feed].
+    """
+    if isinstance(path, str) and path in SHIPPED_FEEDS and not Path(path).exists():
+        path = Path(str(resources.files("pneuvib.machine").joinpath(SHIPPED_FEEDS[path])))
+    path = Path(path)
+    try:
+        with open(path, "rb") as stream:
+            data = tomllib.load(stream)
+    except OSError as error:
+        raise MachineFileError(str(path), error.strerror or str(error)) from None
+    except tomllib.TOMLDecodeError as error:
+        raise MachineFileError(str(path), f"invalid TOML: {error}") from None
+    extra = sorted(set(data) - set(FEED_SECTIONS))
+    if extra or "feed" not in data or not all(isinstance(data[section], dict) for section in data):
+        raise InvalidParameterError(
+            "feed", str(path), "a file of [feed] and optionally [screen] tables (or a shipped feed: " + ", ".join(SHIPPED_FEEDS) + ")"
+        )
+    return {f"{section}.{key}": value for section, table in data.items() for key, value in table.items()}
+
+
 def load_machine(
     path: Optional[Union[str, Path]] = None,
     overrides: Union[Mapping[str, Any], Iterable[str]] = (),

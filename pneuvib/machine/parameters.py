@@ -339,6 +339,7 @@ class Deck:
         height: The deck surface above the platform frame's origin (its CM) [m]; None takes half
             the platform's thickness, its top face.
         length: Length of the deck along itself [m]; None takes the platform's length.
+        width: Width of the deck across itself, the bed's width [m]; None takes the platform's width.
     """
 
     inclination: float = parameter(
@@ -346,6 +347,7 @@ class Deck:
     )
     height: Optional[float] = parameter("m", FINITE, default=None)
     length: Optional[float] = parameter("m", POSITIVE, default=None)
+    width: Optional[float] = parameter("m", POSITIVE, default=None)
 
 
 @dataclass(frozen=True)
@@ -373,10 +375,62 @@ class Screen:
     Attributes:
         aperture: Clear opening w of a mesh [m].
         wire_diameter: Wire diameter c [m].
+        open_area: The open share of the mesh's area [-]; None derives it from the square mesh,
+            (w / (w + c))².
     """
 
     aperture: float = parameter("m", POSITIVE)
     wire_diameter: float = parameter("m", POSITIVE)
+    open_area: Optional[float] = parameter("-", Rule(lambda x: 0.0 < x < 1.0, "a fraction in (0, 1)"), default=None)
+
+    @property
+    def open_fraction(self) -> float:
+        """``open_area``, or the square mesh's (w / (w + c))² [-]."""
+        return (self.aperture / (self.aperture + self.wire_diameter)) ** 2 if self.open_area is None else self.open_area
+
+
+def _increasing(values) -> bool:
+    return all(v > 0.0 for v in values[1:]) and values[0] >= 0.0 and all(b > a for a, b in zip(values, values[1:]))
+
+
+def _cumulative(values) -> bool:
+    return values[0] == 0.0 and values[-1] == 1.0 and all(b >= a for a, b in zip(values, values[1:]))
+
+
+@dataclass(frozen=True)
+class Feed:
+    """The material fed to the deck at its feed end (optional: screening needs it).
+
+    Attributes:
+        mass_flow: The feed rate ṁ [kg/s].
+        sizes: Sieve sizes, increasing (the first may be 0) [m].
+        passing: The cumulative mass fraction finer than each size, the sieve analysis: rising
+            from 0 at the first size to 1 at the last [-].
+        bulk_density: The bed's bulk density ρ_bulk [kg/m³].
+        particle_density: The particles' own density [kg/m³].
+    """
+
+    mass_flow: float = parameter("kg/s", POSITIVE)
+    sizes: tuple[float, ...] = parameter("m", Rule(_increasing, "sizes that increase, from 0 or more"))
+    passing: tuple[float, ...] = parameter("-", Rule(_cumulative, "fractions that rise from 0 at the first size to 1 at the last"))
+    bulk_density: float = parameter("kg/m^3", POSITIVE, default=1600.0)
+    particle_density: float = parameter("kg/m^3", POSITIVE, default=2650.0)
+
+    def __post_init__(self):
+        """Checks that span fields.
+
+        Raises:
+            InvalidParameterError: ``passing`` and ``sizes`` of different lengths, or a bulk density
+                above the particles'.
+        """
+        if len(self.passing) != len(self.sizes):
+            raise InvalidParameterError("feed.passing", list(self.passing), f"one fraction per size, {len(self.sizes)} of them")
+        if not self.bulk_density < self.particle_density:
+            raise InvalidParameterError(
+                "feed.bulk_density",
+                self.bulk_density,
+                f"a density below the particles', feed.particle_density = {self.particle_density} [kg/m^3]",
+            )
 
 
 class DeckCarrier:
@@ -386,6 +440,11 @@ class DeckCarrier:
     def deck_length(self) -> float:
         """The deck's length [m] (``deck.length``, or the platform's)."""
         return self.platform.length if self.deck.length is None else self.deck.length
+
+    @property
+    def deck_width(self) -> float:
+        """The deck's width [m] (``deck.width``, or the platform's)."""
+        return self.platform.width if self.deck.width is None else self.deck.width
 
     @property
     def deck_height(self) -> float:
@@ -419,6 +478,7 @@ class Machine(DeckCarrier):
         deck: The deck (optional; see :class:`Deck`).
         material: The material on it (optional; see :class:`Material`).
         screen: The screen mesh, or None for a conveying deck (optional).
+        feed: The material fed to the deck, or None (optional; ``pneuvib screen`` needs it).
     """
 
     platform: Platform
@@ -435,6 +495,7 @@ class Machine(DeckCarrier):
     deck: Deck = Deck()
     material: Material = Material()
     screen: Optional[Screen] = None
+    feed: Optional[Feed] = None
 
     def __post_init__(self):
         """Checks that span fields: pivots on their plates, unique leg names, legs of non-zero length.
@@ -460,6 +521,8 @@ class Machine(DeckCarrier):
                 )
         if self.deck.length is not None and self.deck.length > self.platform.length:
             raise InvalidParameterError("deck.length", self.deck.length, f"a length up to the platform's, {self.platform.length} m [m]")
+        if self.deck.width is not None and self.deck.width > self.platform.width:
+            raise InvalidParameterError("deck.width", self.deck.width, f"a width up to the platform's, {self.platform.width} m [m]")
         if self.screen is not None and not self.screen.aperture > self.material.particle_size:
             raise InvalidParameterError(
                 "screen.aperture",

@@ -211,7 +211,21 @@ def _convert(field_type, value: Any, key: str, field: dataclasses.Field):
     return value
 
 
+@functools.cache
+def _is_series(field_type) -> bool:
+    """A ``tuple[float, ...]`` field: a series of numbers of any length, such as sieve sizes."""
+    return typing.get_origin(field_type) is tuple and typing.get_args(field_type) == (float, Ellipsis)
+
+
 def _check_type(field_type, value: Any, key: str):
+    if _is_series(field_type):
+        if not (
+            isinstance(value, (list, tuple))
+            and len(value) >= 2
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
+        ):
+            raise InvalidParameterError(key, value, "an array of at least 2 finite numbers, e.g. [0.0, 0.005, 0.01]")
+        return tuple(float(v) for v in value)
     size = _vector_size(field_type)
     if size is not None:
         if not (

@@ -1,0 +1,204 @@
+"""``pneuvib screen``: a feed screened on the deck: the products, the partition curve, the efficiency and the capacity."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time as clock
+
+from pneuvib.cli.machine_options import add_machine_options, machine_label
+from pneuvib.cli.output_paths import FIGURE_FILE
+from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS
+from pneuvib.deck.screening import DEFAULT_TARGET_RECOVERY
+from pneuvib.steady_state.methods import METHODS
+
+
+def add_parser(subparsers) -> None:
+    """Register the command."""
+    parser = subparsers.add_parser(
+        "screen",
+        help="a feed of mixed sizes screened on the deck: products, partition curve, d50, efficiency, capacity and the bed",
+        description="The machine's [feed] (a sieve analysis at a feed rate) screened through its [screen] along the deck: "
+        "each size class's passage by a kinetic model (Ferrara et al. 1988: first order in a thin bed, one layer at the mesh "
+        "in a crowded one; the fines stratified to the mesh, Soldinger 1999; Gaudin's passage probability per landing), the "
+        "trials from the particle model's landings at each deck point (its placement ensemble); the bed's depth and mass "
+        "flow along the deck and its holdup; the partition curve, d50, imperfection, efficiency (Wills: undersize recovery "
+        "times oversize recovery) and the capacity, the largest feed rate that recovers --target-recovery of the fines. "
+        "Where the flow does not run one way over the deck it does not cross it: no products and no capacity. "
+        "SI units; world frame z up, the machine in the x-z plane.",
+    )
+    add_machine_options(parser)
+    parser.add_argument(
+        "--feed",
+        metavar="FILE",
+        help="a TOML file of [feed] (and optionally [screen]) tables set on the machine, or a shipped feed by name: gravel "
+        "(0-10 mm gravel at 0.1 kg/s on a 5 mm mesh); --set values apply after it",
+    )
+    parser.add_argument(
+        "--method", choices=METHODS, default="periodic", help="the steady state's route (default periodic: collocation, exact and fast)"
+    )
+    parser.add_argument("--points", type=int, metavar="N", help="deck points from end to end (default 21)")
+    parser.add_argument(
+        "--placements",
+        type=int,
+        metavar="N",
+        default=DEFAULT_PLACEMENTS,
+        help=f"placement phases per deck point (default {DEFAULT_PLACEMENTS})",
+    )
+    parser.add_argument(
+        "--target-recovery",
+        type=float,
+        metavar="R",
+        default=DEFAULT_TARGET_RECOVERY,
+        help=f"the undersize recovery the capacity keeps (default {DEFAULT_TARGET_RECOVERY})",
+    )
+    parser.add_argument(
+        "--stratification",
+        type=float,
+        metavar="S",
+        default=1.0,
+        help="1 (default): the fines stratify to the mesh ahead of the coarse; 0: the bed stays mixed through its depth",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        type=FIGURE_FILE,
+        help="the feed's and products' size distributions, the partition curve, and the bed's depth and velocity along the deck",
+    )
+    parser.set_defaults(run=run)
+
+
+def _product(result, rates) -> dict:
+    """A product's (or the feed's) rate, its classes and its cumulative passing at the sieve sizes."""
+    classes = result.classes
+    total = float(rates.sum())
+    cumulative = [0.0] + [float(x) for x in (rates.cumsum() / total if total > 0 else rates * 0.0)]
+    return {
+        "mass_flow": total,
+        "sizes": [float(classes.lower[0])] + [float(x) for x in classes.upper],
+        "passing": cumulative,
+        "classes": [
+            {"lower": float(lo), "upper": float(hi), "size": float(d), "mass_flow": float(rate)}
+            for lo, hi, d, rate in zip(classes.lower, classes.upper, classes.sizes, rates)
+        ],
+    }
+
+
+def screen_data(machine, result, method: str, placements: int, wall: float) -> dict:
+    """The JSON object of a screened feed (SI)."""
+    feed = machine.feed
+    crosses = result.crosses
+    return {
+        "feed": {
+            **_product(result, result.feed),
+            "bulk_density": feed.bulk_density,
+            "particle_density": feed.particle_density,
+        },
+        "screen": {
+            "aperture": machine.screen.aperture,
+            "wire_diameter": machine.screen.wire_diameter,
+            "open_area": machine.screen.open_fraction,
+        },
+        "deck": {"length": machine.deck_length, "width": machine.deck_width, "inclination": machine.deck.inclination},
+        "method": method,
+        "placements": placements,
+        "crosses": crosses,
+        "reason": result.reason,
+        "undersize": _product(result, result.undersize) if crosses else None,
+        "oversize": _product(result, result.oversize) if crosses else None,
+        "partition": (
+            [{"size": float(d), "to_oversize": float(t)} for d, t in zip(result.classes.sizes, result.to_oversize)] if crosses else None
+        ),
+        "d50": result.d50,
+        "imperfection": result.imperfection,
+        "undersize_recovery": result.undersize_recovery,
+        "oversize_recovery": result.oversize_recovery,
+        "efficiency": result.efficiency,
+        "capacity": result.capacity,
+        "target_recovery": result.target_recovery,
+        "bed": [
+            {
+                "position": b.position,
+                "depth": b.depth,
+                "mass_flow": b.mass_flow,
+                "conveying_velocity": b.conveying_velocity,
+                "regime": b.regime,
+            }
+            for b in result.bed
+        ],
+        "holdup": result.holdup,
+        "trials": result.trials,
+        "wall_s": wall,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the command; returns the exit code."""
+    from pneuvib.cli.machine_options import machine_from_options
+    from pneuvib.deck.deck_profile import deck_profile
+    from pneuvib.deck.screening import ScreeningModel
+    from pneuvib.machine.machine_file import feed_overrides
+    from pneuvib.steady_state.methods import steady_ellipse
+
+    machine = machine_from_options(args)  # a spatial machine is refused here, before its missing [feed] keys
+    if args.feed is not None:  # the feed file's values first, then --set's
+        loaded = argparse.Namespace(**vars(args))
+        loaded.overrides = [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
+        machine = machine_from_options(loaded)
+    model = ScreeningModel(machine, stratification=args.stratification)
+    start = clock.perf_counter()
+    steady = steady_ellipse(machine, args.method)
+    profile = deck_profile(machine, steady.period, 21 if args.points is None else args.points, args.placements)
+    result = model.screen_profile(profile, target_recovery=args.target_recovery)
+    data = screen_data(machine, result, steady.method, profile.placements, clock.perf_counter() - start)
+    if args.plot:
+        from pneuvib.plotting.screen_plot import plot_screening
+
+        plot_screening(result, profile, args.plot)
+    if args.json:
+        print(json.dumps(data))
+        return 0
+    print(summary(data, machine_label(args) + ("" if args.feed is None else f"; feed {args.feed}"), args.plot))
+    return 0
+
+
+def summary(data: dict, label: str, plot=None) -> str:
+    """A readable report of the screened feed."""
+    feed, screen = data["feed"], data["screen"]
+    lines = [
+        f"pneuvib screen: {label}",
+        f"feed {feed['mass_flow']:.4g} kg/s ({feed['mass_flow'] * 3.6:.3g} t/h), {feed['sizes'][0] * 1e3:g}-{feed['sizes'][-1] * 1e3:g} mm "
+        f"in {len(feed['classes'])} classes; mesh {screen['aperture'] * 1e3:g} mm, wire {screen['wire_diameter'] * 1e3:g} mm, "
+        f"open area {screen['open_area'] * 100:.1f} %; deck {data['deck']['length'] * 1e3:.0f} x {data['deck']['width'] * 1e3:.0f} mm; "
+        f"{data['method']} steady state, {data['placements']} placements a point",
+    ]
+    if not data["crosses"]:
+        lines.append(f"no products: {data['reason']}")
+    else:
+        lines.append(f"{'size [mm]':>10} {'feed [kg/s]':>12} {'under [kg/s]':>13} {'over [kg/s]':>12} {'to oversize':>12}")
+        for f, u, o, p in zip(feed["classes"], data["undersize"]["classes"], data["oversize"]["classes"], data["partition"]):
+            lines.append(
+                f"{f['size'] * 1e3:10.2f} {f['mass_flow']:12.4g} {u['mass_flow']:13.4g} {o['mass_flow']:12.4g} {p['to_oversize']:12.3f}"
+            )
+        d50 = "none (the partition curve does not cross 0.5)" if data["d50"] is None else f"{data['d50'] * 1e3:.2f} mm"
+        imperfection = "" if data["imperfection"] is None else f", imperfection {data['imperfection']:.3f}"
+        lines.append(f"d50 {d50}{imperfection}")
+        lines.append(
+            f"undersize recovery {data['undersize_recovery']:.4f}, oversize recovery {data['oversize_recovery']:.4f}, "
+            f"efficiency {data['efficiency']:.4f}"
+        )
+        capacity = data["capacity"]
+        lines.append(
+            f"capacity at {data['target_recovery']:g} recovery: {capacity:.4g} kg/s ({capacity * 3.6:.3g} t/h)"
+            + (f" ({data['reason']})" if data["reason"] else "")
+        )
+        depths = [b["depth"] for b in data["bed"]]
+        crowded = sum(b["regime"] == "crowded" for b in data["bed"])
+        lines.append(
+            f"bed depth {min(depths) * 1e3:.1f}-{max(depths) * 1e3:.1f} mm, crowded at {crowded} of {len(depths)} points; "
+            f"holdup {data['holdup']:.3g} kg; {data['trials']:.0f} trials at the mesh over the deck"
+        )
+    if plot:
+        lines.append(f"plot written to {plot}")
+    return "\n".join(lines)
