@@ -70,3 +70,4 @@ nav:
       - Conveying: notebooks/05_conveying.ipynb
       - Machine design: notebooks/06_machine_design.ipynb
       - Spatial machines: notebooks/07_spatial.ipynb
+      - Screening: notebooks/08_screening.ipynb

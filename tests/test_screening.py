@@ -5,16 +5,18 @@ curve, efficiency against feed rate, the capacity at its target, the feed's vali
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
 
 from pneuvib.deck.deck_profile import deck_profile
-from pneuvib.deck.screening import ScreeningModel
+from pneuvib.deck.screening import LOAD_TOLERANCE, ScreeningModel, bed_load, screen_loaded
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine import load_machine
 from pneuvib.machine.machine_file import feed_overrides
 from pneuvib.steady_state.methods import steady_ellipse
+from reduced_platform_model import GRAVITY, ReducedPlatformModel
 from test_cli import run
 
 ONE_WAY = {"drive.phase_offset": -0.3}  # the reference machine conveying toward -x over its whole deck, 1-12 mm/s
@@ -136,3 +138,109 @@ def test_the_cli(tmp_path):
     assert completed.returncode == 2 and "feed" in completed.stderr and "Traceback" not in completed.stderr
     completed = run("screen", "--machine", "hexapod", "--feed", "gravel")
     assert completed.returncode == 2 and "Traceback" not in completed.stderr
+
+
+# The VSMA method's basic capacity A: the undersize one square foot of a top deck passes, in short
+# tons an hour, with 25 % oversize and 40 % half-size in the feed (factors B = C = 1), at 95 %
+# efficiency, for square openings of 3/16" and 1/4" with 45 % and 46 % open area (the VSMA table
+# as reproduced in screen-sizing notes, e.g. https://smartdogmining.com/notebook/Size%20Vibratory%20Screen.html).
+VSMA_BASIC = ((0.1875 * 0.0254, 1.27, 0.45), (0.25 * 0.0254, 1.60, 0.46))  # (opening [m], A [st/h/ft^2], open area [-])
+SHORT_TON_PER_FT2 = 907.18474 / 0.09290304  # [kg/m^2] in a short ton per square foot
+
+
+def test_against_the_vsma_basic_capacity(screened):
+    """A feed of the VSMA's reference condition on the 5 mm mesh: the kinetic model's capacity at 95 %
+    recovery passes 0.59 of VSMA's A (interpolated to 5 mm, 12.9 t/h m^2, and scaled to this mesh's
+    57 % open area, 16.3 t/h m^2) per square metre of deck: the same order without a fitted
+    constant, on a deck that lands the material once a period at 16 Hz."""
+    machine, profile = screened
+    feed = machine.with_overrides(
+        {
+            "feed.sizes": [0.0, 0.00125, 0.0025, 0.00375, 0.005, 0.0075, 0.010],
+            "feed.passing": [0.0, 0.2, 0.4, 0.575, 0.75, 0.875, 1.0],  # 40 % below half the aperture, 25 % above it
+        }
+    )
+    result = ScreeningModel(feed).screen_profile(profile, target_recovery=0.95)
+    undersize = result.capacity * 0.75 * 0.95 / (machine.deck_length * machine.deck_width)  # [kg/s per m^2]
+    (d1, a1, o1), (d2, a2, o2) = VSMA_BASIC
+    w = machine.screen.aperture
+    basic = (a1 + (w - d1) / (d2 - d1) * (a2 - a1)) * SHORT_TON_PER_FT2 / 3600.0  # [kg/s per m^2]
+    open_area = o1 + (w - d1) / (d2 - d1) * (o2 - o1)
+    ratio = undersize / (basic * machine.screen.open_fraction / open_area)
+    assert 0.45 < ratio < 0.75, ratio
+
+
+class LoadedPlatformModel(ReducedPlatformModel):
+    """The hand model with a load off the platform's origin, written here: the state is the platform
+    origin O (x, z, γ); the body's centre of mass sits at r_c = R(γ) c from O, so
+    m (a_O + γ̈ J r_c − γ̇² r_c) = ΣF + m g and I_c γ̈ = Σ (r_i − r_c) × F_i about it."""
+
+    def __init__(self, machine):
+        super().__init__(machine)
+        plate, load = self.mass, machine.load
+        self.mass = plate + load.mass
+        self.centre = np.array([load.x, load.z]) * load.mass / self.mass
+        offset = np.array([load.x, load.z]) - self.centre
+        self.inertia = self.inertia + plate * self.centre @ self.centre + load.inertia + load.mass * offset @ offset
+
+    def rhs(self, t, state, sinusoid=True):
+        unit, length, rate, arm = self.leg_state(state)
+        wave = np.sin(self.omega * t - self.lag) if sinusoid else 0.0
+        drive = np.where(self.driven, self.force_amplitude * (wave + 1.0), 0.0)
+        f = (-self.stiffness * (length - self.rest_length) - self.damping * rate + drive)[:, None] * unit
+        c, s = math.cos(state[2]), math.sin(state[2])
+        centre = np.array([c * self.centre[0] - s * self.centre[1], s * self.centre[0] + c * self.centre[1]])
+        lever = arm - centre
+        angular = np.sum(lever[:, 0] * f[:, 1] - lever[:, 1] * f[:, 0]) / self.inertia
+        linear = f.sum(axis=0) / self.mass + np.array([0.0, -GRAVITY])
+        origin = linear - angular * np.array([-centre[1], centre[0]]) + state[5] ** 2 * centre
+        return np.concatenate([state[3:], origin, [angular]])
+
+
+def test_a_load_at_the_origin_is_platform_mass(reference_machine):
+    """A load at the platform's origin with the plate's own inertia per kilogram is that much more
+    platform (to 1e-12; measured: equal)."""
+    plate = reference_machine.platform
+    added = 12.0
+    loaded = reference_machine.with_overrides({"load.mass": added, "load.inertia": added * (plate.length**2 + plate.thickness**2) / 12.0})
+    heavier = reference_machine.with_overrides({"platform.mass": plate.mass + added})
+    a, b = steady_ellipse(loaded, "periodic").ellipse, steady_ellipse(heavier, "periodic").ellipse
+    for key in ("xa", "za", "a", "b", "alpha_deg"):
+        assert getattr(a, key) == pytest.approx(getattr(b, key), rel=1e-12), key
+
+
+def test_an_offset_load_against_the_hand_model(massless_legs_machine):
+    """12 kg at 0.2 m from the platform's origin and 25 mm above it: the compiled collocation (its
+    lever in the parametric inverse dynamics) against the hand model with the offset centre of mass
+    written above (measured 3e-8)."""
+    machine = massless_legs_machine.with_overrides({"load.mass": 12.0, "load.x": -0.2, "load.z": 0.025, "load.inertia": 0.3})
+    xa, _, za, _ = LoadedPlatformModel(machine).steady_harmonics(periods=14, samples=256)
+    ellipse = steady_ellipse(machine, "periodic").ellipse
+    assert ellipse.xa == pytest.approx(xa, rel=3e-7) and ellipse.za == pytest.approx(za, rel=3e-7)
+    empty = steady_ellipse(massless_legs_machine, "periodic").ellipse
+    assert abs(ellipse.xa / empty.xa - 1.0) > 0.05  # the load matters
+
+
+def test_the_loaded_machine_carries_its_own_bed():
+    """screen --loaded's fixed point: the bed on the loaded machine's deck is the load it carries
+    (to the tolerance), and the loaded ellipse differs from the empty one."""
+    machine = load_machine(None, {**feed_overrides("gravel"), "deck.inclination": -0.2, "drive.phase_offset": 0.5, "feed.mass_flow": 0.5})
+    found = screen_loaded(machine, "periodic", 11, 4)
+    (result, profile), load = found.loaded, found.machine.load
+    carried = bed_load(machine, profile, result)
+    assert carried.mass == pytest.approx(load.mass, rel=2 * LOAD_TOLERANCE) and carried.x == pytest.approx(load.x, rel=1e-2)
+    assert found.iterations <= 10
+    assert abs(found.loaded_steady.ellipse.a / found.empty_steady.ellipse.a - 1.0) > 0.01
+
+
+def test_the_cli_loaded():
+    argv = ["screen", "--feed", "gravel", "--points", "7", "--placements", "2", "--loaded", "--json"]
+    completed = run(*argv, "--set", "deck.inclination=-0.2", "--set", "drive.phase_offset=0.5")
+    assert completed.returncode == 0, completed.stderr
+    data = json.loads(completed.stdout)
+    loaded = data["loaded"]
+    assert set(loaded) >= {"load", "ellipse", "change", "iterations", "empty"} and loaded["load"]["mass"] > 0
+    assert loaded["change"]["a"] == pytest.approx(loaded["ellipse"]["a"] / data["ellipse"]["a"] - 1.0, rel=1e-12)
+    completed = run(*argv)  # nothing crosses: nothing loads
+    data = json.loads(completed.stdout)
+    assert completed.returncode == 0 and data["loaded"]["load"] is None

@@ -59,6 +59,13 @@ def add_parser(subparsers) -> None:
         default=1.0,
         help="1 (default): the fines stratify to the mesh ahead of the coarse; 0: the bed stays mixed through its depth",
     )
+    parser.add_argument(
+        "--loaded",
+        action="store_true",
+        help="the machine loaded by its own bed: the holdup along the deck, weighted by its share of time on the deck, "
+        "lumped on the platform, solved to a fixed point; the loaded ellipse is reported beside the empty one and the "
+        "products are the loaded machine's",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
         "--plot",
@@ -83,6 +90,12 @@ def _product(result, rates) -> dict:
             for lo, hi, d, rate in zip(classes.lower, classes.upper, classes.sizes, rates)
         ],
     }
+
+
+def _ellipse(steady) -> dict:
+    """The CM ellipse of a steady state (SI, degrees for its inclination)."""
+    e = steady.ellipse
+    return {"a": e.a, "b": e.b, "alpha_deg": e.alpha_deg, "xa": e.xa, "za": e.za}
 
 
 def screen_data(machine, result, method: str, placements: int, wall: float) -> dict:
@@ -135,23 +148,50 @@ def screen_data(machine, result, method: str, placements: int, wall: float) -> d
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.cli.machine_options import machine_from_options
+    from pneuvib.cli.machine_options import SPATIAL_COMMANDS, machine_from_options
+    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.machine.machine_file import machine_class, machine_data
+    from pneuvib.machine.parameters import Machine
     from pneuvib.deck.deck_profile import deck_profile
     from pneuvib.deck.screening import ScreeningModel
     from pneuvib.machine.machine_file import feed_overrides
     from pneuvib.steady_state.methods import steady_ellipse
 
-    machine = machine_from_options(args)  # a spatial machine is refused here, before its missing [feed] keys
+    if machine_class(machine_data(args.machine)) is not Machine:  # refused before its missing [feed] keys are
+        raise InvalidParameterError(
+            "mobility", "spatial", f"a planar machine for this command: spatial machines run {SPATIAL_COMMANDS} so far"
+        )
+    options = argparse.Namespace(**vars(args))
     if args.feed is not None:  # the feed file's values first, then --set's
-        loaded = argparse.Namespace(**vars(args))
-        loaded.overrides = [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
-        machine = machine_from_options(loaded)
+        options.overrides = [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
+    machine = machine_from_options(options)
     model = ScreeningModel(machine, stratification=args.stratification)
     start = clock.perf_counter()
-    steady = steady_ellipse(machine, args.method)
-    profile = deck_profile(machine, steady.period, 21 if args.points is None else args.points, args.placements)
-    result = model.screen_profile(profile, target_recovery=args.target_recovery)
+    points = 21 if args.points is None else args.points
+    if args.loaded:
+        from pneuvib.deck.screening import screen_loaded
+
+        loaded = screen_loaded(
+            machine, args.method, points, args.placements, target_recovery=args.target_recovery, stratification=args.stratification
+        )
+        (result, profile), steady, empty_steady = loaded.loaded, loaded.loaded_steady, loaded.empty_steady
+    else:
+        steady = empty_steady = steady_ellipse(machine, args.method)
+        profile = deck_profile(machine, steady.period, points, args.placements)
+        result = model.screen_profile(profile, target_recovery=args.target_recovery)
     data = screen_data(machine, result, steady.method, profile.placements, clock.perf_counter() - start)
+    data["ellipse"] = _ellipse(empty_steady)
+    data["loaded"] = None
+    if args.loaded:
+        empty, _ = loaded.empty
+        load = loaded.machine.load
+        data["loaded"] = {
+            "load": None if load is None else {"mass": load.mass, "x": load.x, "z": load.z, "inertia": load.inertia},
+            "ellipse": _ellipse(steady),
+            "change": {key: _ellipse(steady)[key] / data["ellipse"][key] - 1.0 for key in ("a", "b", "xa", "za")},
+            "iterations": loaded.iterations,
+            "empty": {"capacity": empty.capacity, "efficiency": empty.efficiency, "holdup": empty.holdup, "d50": empty.d50},
+        }
     if args.plot:
         from pneuvib.plotting.screen_plot import plot_screening
 
@@ -199,6 +239,21 @@ def summary(data: dict, label: str, plot=None) -> str:
             f"bed depth {min(depths) * 1e3:.1f}-{max(depths) * 1e3:.1f} mm, crowded at {crowded} of {len(depths)} points; "
             f"holdup {data['holdup']:.3g} kg; {data['trials']:.0f} trials at the mesh over the deck"
         )
+    e = data["ellipse"]
+    lines.append(f"CM ellipse, empty: a = {e['a'] * 1e3:.4f} mm, b = {e['b'] * 1e3:.4f} mm, alpha = {e['alpha_deg']:.2f} deg")
+    if data["loaded"] is not None:
+        loaded = data["loaded"]
+        if loaded["load"] is None:
+            lines.append("loaded: no bed on the deck (the flow does not cross it)")
+        else:
+            load, e = loaded["load"], loaded["ellipse"]
+            change = loaded["change"]
+            lines.append(
+                f"CM ellipse, loaded by its bed ({load['mass']:.3g} kg on the deck at x = {load['x'] * 1e3:+.0f} mm, "
+                f"{loaded['iterations']} steady states): a = {e['a'] * 1e3:.4f} mm ({change['a'] * 100:+.1f} %), "
+                f"b = {e['b'] * 1e3:.4f} mm ({change['b'] * 100:+.1f} %); the figures above are the loaded machine's "
+                f"(empty: capacity {loaded['empty']['capacity']:.4g} kg/s, holdup {loaded['empty']['holdup']:.3g} kg)"
+            )
     if plot:
         lines.append(f"plot written to {plot}")
     return "\n".join(lines)

@@ -52,10 +52,11 @@ import numpy as np
 
 from pneuvib.deck.deck_profile import DeckProfile
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.machine.parameters import Load
 
 DEFAULT_TARGET_RECOVERY = 0.9
 STEPS = 8  # exponential steps between two deck points
-RATES = 48  # feed rates tried at once in each pass of the capacity search
+RATES = 32  # feed rates tried at once in each pass of the capacity search
 RATE_SPAN = (1e-4, 1e4)  # the capacity search's range, × the feed's rate
 
 
@@ -251,7 +252,9 @@ class ScreeningModel:
             return ScreenResult(
                 classes, rate, False, reason, feed, None, None, None, None, None, None, None, None, None, target_recovery, (), None, None
             )
-        history, (distance, speed, trials, velocity) = self._march(profile, np.array([rate]))
+        grid = np.geomspace(RATE_SPAN[0] * rate, RATE_SPAN[1] * rate, RATES)  # the capacity search's first pass, marched along
+        history, (distance, speed, trials, velocity) = self._march(profile, np.r_[rate, grid])
+        first_pass = (grid, self._recovery(history[-1, 1:], grid[:, None] * classes.shares[None, :]))
         oversize = history[-1, 0]
         undersize = feed - oversize
         to_oversize = np.where(feed > 0.0, oversize / np.maximum(feed, 1e-300), np.nan)
@@ -262,7 +265,7 @@ class ScreeningModel:
         d50 = _size_at(classes.sizes, to_oversize, 0.5)
         d25, d75 = _size_at(classes.sizes, to_oversize, 0.25), _size_at(classes.sizes, to_oversize, 0.75)
         imperfection = None if None in (d25, d50, d75) else (d75 - d25) / (2.0 * d50)
-        capacity, reason = self._capacity(profile, target_recovery)
+        capacity, reason = self._capacity(profile, target_recovery, first_pass)
         flows = history[:, 0, :]
         totals = flows.sum(axis=1)
         depth = totals / (self.feed.bulk_density * self.width * speed)
@@ -306,14 +309,16 @@ class ScreeningModel:
         history, _ = self._march(profile, rates)
         return self._recovery(history[-1], rates[:, None] * self.classes.shares[None, :])
 
-    def _capacity(self, profile: DeckProfile, target: float) -> tuple[float, str]:
-        """(the largest feed rate with R_u ≥ target [kg/s], why there is none): a geometric grid over
-        ``RATE_SPAN`` × the feed's rate, then a finer grid in the bracket, linear in between."""
-        base = self.feed.mass_flow
-        low, high = RATE_SPAN[0] * base, RATE_SPAN[1] * base
-        for _ in range(2):
-            rates = np.geomspace(low, high, RATES)
-            found = self.recovery(profile, rates)
+    def _capacity(self, profile: DeckProfile, target: float, first_pass) -> tuple[float, str]:
+        """(the largest feed rate with R_u ≥ target [kg/s], why there is none): ``first_pass``, the
+        recoveries (rates, R_u) on a geometric grid over ``RATE_SPAN`` × the feed's rate, then a finer
+        grid in the bracket, log-linear in between."""
+        rates, found = first_pass
+        low = high = None
+        for attempt in range(2):
+            if attempt:
+                rates = np.geomspace(low, high, RATES)
+                found = self.recovery(profile, rates)
             above = np.flatnonzero(found >= target)
             if not above.size:
                 return 0.0, f"even a feed of {rates[0]:.3g} kg/s recovers {found[0]:.3f} of its fines, below the target {target:g}"
@@ -336,3 +341,112 @@ def _size_at(sizes: np.ndarray, to_oversize: np.ndarray, level: float) -> Option
             fraction = (level - a) / (b - a)
             return float(math.exp(math.log(sizes[j]) + fraction * (math.log(sizes[j + 1]) - math.log(sizes[j]))))
     return None
+
+
+def bed_load(machine, profile: DeckProfile, result: ScreenResult) -> Optional[Load]:
+    """The bed of ``result`` as a load on the platform: each deck point's mass per metre ṁ/|v|,
+    weighted by its share of time on the deck (1 − its flight fraction), at the bed's mid-depth
+    above the deck, lumped into a mass, its centre and its moment of inertia about y (platform
+    frame). None where the flow does not cross the deck."""
+    if not result.crosses:
+        return None
+    beta, height = machine.deck.inclination, machine.deck_height
+    by_position = {round(b.position, 12): b for b in result.bed}
+    s = profile.positions
+    bed = [by_position[round(float(position), 12)] for position in s]
+    contact = np.array([1.0 - c.flight_fraction for c in profile.conveying])
+    per_metre = np.array([b.mass_flow / abs(b.conveying_velocity) for b in bed]) * contact  # [kg/m]
+    depth = np.array([b.depth for b in bed])
+    x = s * math.cos(beta) - 0.5 * depth * math.sin(beta)
+    z = height + s * math.sin(beta) + 0.5 * depth * math.cos(beta)
+    mass = float(np.trapezoid(per_metre, s))
+    if not mass > 0.0:
+        return None
+    centre_x, centre_z = float(np.trapezoid(per_metre * x, s) / mass), float(np.trapezoid(per_metre * z, s) / mass)
+    inertia = float(np.trapezoid(per_metre * ((x - centre_x) ** 2 + (z - centre_z) ** 2), s))
+    return Load(mass=mass, x=centre_x, z=centre_z, inertia=inertia)
+
+
+@dataclass(frozen=True)
+class LoadedScreening:
+    """A feed screened on the machine loaded by its own bed (a fixed point: the bed's load changes the
+    deck's motion, which changes the bed).
+
+    Attributes:
+        empty: The screened feed on the empty machine, and its deck profile.
+        loaded: The screened feed on the loaded machine, and its deck profile.
+        machine: The loaded machine (its ``load`` the bed's).
+        empty_steady, loaded_steady: The two steady states.
+        iterations: Steady states solved on loaded machines until the bed's mass held to
+            ``LOAD_TOLERANCE``.
+    """
+
+    empty: tuple
+    loaded: tuple
+    machine: object
+    empty_steady: object
+    loaded_steady: object
+    iterations: int
+
+
+LOAD_TOLERANCE = 1e-4  # the loaded fixed point stops when the bed's mass changes by less than this share
+LOAD_ITERATIONS = 12
+
+
+def screen_loaded(
+    machine, method: str, points: int, placements: int, *, target_recovery: float = DEFAULT_TARGET_RECOVERY, stratification: float = 1.0
+) -> LoadedScreening:
+    """The feed screened on ``machine`` empty and loaded by its own bed, by the steady state's
+    ``method``, on ``points`` deck points with ``placements`` placement phases each.
+
+    Raises:
+        InvalidParameterError: As :class:`ScreeningModel` and the steady state.
+        NumericalFailureError: The loaded bed does not settle within ``LOAD_ITERATIONS`` steady states.
+    """
+    from pneuvib.deck.deck_profile import deck_profile
+    from pneuvib.exceptions import NumericalFailureError
+    from pneuvib.steady_state.methods import steady_ellipse
+
+    def screened(candidate):
+        steady = steady_ellipse(candidate, method)
+        profile = deck_profile(candidate, steady.period, points, placements)
+        model = ScreeningModel(candidate, stratification=stratification)
+        return steady, profile, model.screen_profile(profile, target_recovery=target_recovery)
+
+    def with_load(values):
+        mass, x, z, inertia = values
+        return machine.with_overrides({"load.mass": mass, "load.x": x, "load.z": z, "load.inertia": max(inertia, 0.0)})
+
+    def vector(load):
+        return np.array([load.mass, load.x, load.z, load.inertia])
+
+    empty_steady, empty_profile, empty = screened(machine)
+    first = bed_load(machine, empty_profile, empty)
+    steady, profile, result, loaded, iterations = empty_steady, empty_profile, empty, machine, 0
+    if first is not None:
+        # Aitken-relaxed fixed point (Küttler & Wall 2008, the partitioned coupling's usual
+        # acceleration): the bed's load overshoots back and forth as the plain iteration goes
+        values, relaxation, residual = vector(first), 0.5, None
+        scale = np.maximum(np.abs(values), [1e-9, 1e-3, 1e-3, 1e-9])
+        while True:
+            iterations += 1
+            loaded = with_load(values)
+            steady, profile, result = screened(loaded)
+            following = bed_load(machine, profile, result)
+            if following is None:
+                break
+            change = (vector(following) - values) / scale
+            if abs(following.mass - values[0]) <= LOAD_TOLERANCE * values[0]:
+                break
+            if iterations >= LOAD_ITERATIONS:
+                raise NumericalFailureError(
+                    "the loaded machine's screening",
+                    f"the bed's mass still moved from {values[0]:.4g} to {following.mass:.4g} kg after {LOAD_ITERATIONS} steady states",
+                    "a lower feed rate, or the empty machine's figures",
+                )
+            if residual is not None:
+                step = change - residual
+                relaxation = float(np.clip(-relaxation * (residual @ step) / max(step @ step, 1e-300), 0.05, 1.0))
+            residual = change
+            values = values + relaxation * change * scale
+    return LoadedScreening((empty, empty_profile), (result, profile), loaded, empty_steady, steady, iterations)

@@ -168,17 +168,32 @@ class MachineLayout:
     @classmethod
     def from_machine(cls, machine: Machine) -> "MachineLayout":
         """Place every body of ``machine``."""
-        platform = machine.platform
         return cls(
             machine=machine,
             platform_origin_in_world=np.array([0.0, 0.0, machine.geometry.pivot_height]),
-            platform=RigidBody(
-                mass=platform.mass,
-                com=np.zeros(3),
-                inertia=box_inertia(platform.mass, plate_size(platform)),
-            ),
+            platform=loaded_platform(machine),
             legs=tuple(_leg_layout(machine, leg) for leg in machine.legs),
         )
+
+
+def loaded_platform(machine: Machine) -> RigidBody:
+    """The platform's mass properties in its frame, with the ``load`` it carries (if any): the
+    plate a uniform box about the origin, the load at (x, 0, z) with its inertia about y and, as a
+    sheet in the deck's plane, m w²/12 about x (w the deck's width) and the sum of the two about z."""
+    platform = machine.platform
+    plate = RigidBody(mass=platform.mass, com=np.zeros(3), inertia=box_inertia(platform.mass, plate_size(platform)))
+    if machine.load is None:
+        return plate
+    load = machine.load
+    across = load.mass * machine.deck_width**2 / 12.0
+    carried = RigidBody(mass=load.mass, com=np.array([load.x, 0.0, load.z]), inertia=np.diag([across, load.inertia, across + load.inertia]))
+    mass = plate.mass + carried.mass
+    com = (plate.mass * plate.com + carried.mass * carried.com) / mass
+    inertia = np.zeros((3, 3))
+    for body in (plate, carried):
+        r = body.com - com
+        inertia += body.inertia + body.mass * (np.dot(r, r) * np.eye(3) - np.outer(r, r))  # the parallel axes
+    return RigidBody(mass=mass, com=com, inertia=inertia)
 
 
 def plate_size(plate: Plate) -> np.ndarray:

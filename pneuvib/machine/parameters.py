@@ -398,6 +398,26 @@ def _cumulative(values) -> bool:
 
 
 @dataclass(frozen=True)
+class Load:
+    """A load the platform carries, lumped: the bed of material on the deck (``pneuvib screen
+    --loaded`` writes it from the bed's holdup). Platform frame: x along the platform, z up from its
+    origin (the empty platform's CM), y = 0, in the machine's plane.
+
+    Attributes:
+        mass: The load's mass [kg].
+        x: Its centre of mass along the platform's x [m].
+        z: Its centre of mass above the platform's origin [m].
+        inertia: Its moment of inertia about its own centre of mass and the y axis [kg m²]; it is
+            taken as a sheet in the deck's plane for the other axes.
+    """
+
+    mass: float = parameter("kg", POSITIVE)
+    x: float = parameter("m", FINITE, default=0.0)
+    z: float = parameter("m", FINITE, default=0.0)
+    inertia: float = parameter("kg m^2", NON_NEGATIVE, default=0.0)
+
+
+@dataclass(frozen=True)
 class Feed:
     """The material fed to the deck at its feed end (optional: screening needs it).
 
@@ -479,6 +499,7 @@ class Machine(DeckCarrier):
         material: The material on it (optional; see :class:`Material`).
         screen: The screen mesh, or None for a conveying deck (optional).
         feed: The material fed to the deck, or None (optional; ``pneuvib screen`` needs it).
+        load: A load the platform carries (the bed of material), or None (optional).
     """
 
     platform: Platform
@@ -496,6 +517,7 @@ class Machine(DeckCarrier):
     material: Material = Material()
     screen: Optional[Screen] = None
     feed: Optional[Feed] = None
+    load: Optional[Load] = None
 
     def __post_init__(self):
         """Checks that span fields: pivots on their plates, unique leg names, legs of non-zero length.
