@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from pneuvib.deck.deck_profile import deck_profile
-from pneuvib.deck.screening import LOAD_TOLERANCE, ScreeningModel, bed_load, screen_loaded
+from pneuvib.deck.screening import LOAD_TOLERANCE, DeckPath, ScreeningModel, bed_load, screen_loaded
+from pneuvib.deck.screening_sensitivity import ScreeningSensitivity
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine import load_machine
 from pneuvib.machine.machine_file import feed_overrides
@@ -83,7 +84,7 @@ def test_the_capacity_is_where_the_recovery_crosses_its_target(screened):
         capacity = result.capacity
         assert capacity > 0 and result.reason == ""
         low, at, high = model.recovery(profile, [0.97 * capacity, capacity, 1.03 * capacity])
-        assert low > target > high and at == pytest.approx(target, abs=2e-3)
+        assert low > target > high and at == pytest.approx(target, abs=1e-9)
 
 
 def test_a_bed_mixed_through_its_depth_screens_worse(screened):
@@ -244,3 +245,43 @@ def test_the_cli_loaded():
     completed = run(*argv)  # nothing crosses: nothing loads
     data = json.loads(completed.stdout)
     assert completed.returncode == 0 and data["loaded"]["load"] is None
+
+
+@pytest.mark.parametrize("objective, rate", [("capacity", 0.1), ("efficiency", 2.0)])
+def test_the_screening_derivatives_against_central_differences(screened, objective, rate):
+    """∂(capacity or efficiency)/∂vᵢ and ∂/∂f, by AD of the march and the implicit function theorem
+    for the capacity, against central differences of the whole model (its capacity search included),
+    to 5e-9 of the figure per unit of each input's scale (measured 4e-10). The capacity goes with f
+    (its elasticity is 1: one layer at the mesh, landing once a period) far more than with v."""
+    machine, profile = screened
+    model = ScreeningModel(machine.with_overrides({"feed.mass_flow": rate}))
+    path = DeckPath.of_profile(profile)
+    positions, velocities = profile.positions, profile.velocities
+    landings = np.array([c.landings_per_period for c in profile.conveying])
+    value, by_velocity, by_frequency = ScreeningSensitivity(model, len(positions)).gradient(path, objective, 0.9)
+
+    def figure(v, f):
+        moved = DeckPath.of(positions, v, landings, f)
+        if objective == "capacity":
+            return model.capacity(moved, 0.9)[0]
+        return model.recovery(moved, [rate])[0] * _oversize_recovery(model, moved, rate)
+
+    scale = abs(value) or 1.0
+    for i in (0, 5, 10, 20):
+        step = 1e-6 * abs(velocities[i])
+        up, down = velocities.copy(), velocities.copy()
+        up[i] += step
+        down[i] -= step
+        reference = (figure(up, path.frequency) - figure(down, path.frequency)) / (2 * step)
+        assert abs(by_velocity[i] - reference) * abs(velocities[i]) < 5e-9 * scale, (i, by_velocity[i], reference)
+    step = 1e-6 * path.frequency
+    reference = (figure(velocities, path.frequency + step) - figure(velocities, path.frequency - step)) / (2 * step)
+    assert abs(by_frequency - reference) * path.frequency < 5e-9 * scale, (by_frequency, reference)
+    assert value == pytest.approx(figure(velocities, path.frequency), rel=1e-12)
+
+
+def _oversize_recovery(model, path, rate):
+    """R_o at the feed rate, from the march: the coarse feed's share in the oversize."""
+    oversize = model._march(path, np.array([rate]))[-1, 0]
+    coarser = 1.0 - model.classes.finer(model.screen.aperture)
+    return float(oversize @ coarser / (rate * model.classes.shares @ coarser))

@@ -43,6 +43,36 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
     return machine
 
 
+def add_feed_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--feed FILE``: a feed file's [feed] and [screen] set on the machine before ``--set``."""
+    parser.add_argument(
+        "--feed",
+        metavar="FILE",
+        help="a TOML file of [feed] (and optionally [screen]) tables set on the machine, or a shipped feed by name: gravel "
+        "(0-10 mm gravel at 0.1 kg/s on a 5 mm mesh); --set values apply after it",
+    )
+
+
+def machine_with_feed(args: argparse.Namespace) -> Machine:
+    """The planar machine the options name with ``--feed``'s tables set first, then ``--set``'s.
+
+    Raises:
+        InvalidParameterError: A spatial machine (its feed and screening are to come).
+    """
+    import json
+
+    from pneuvib.machine.machine_file import feed_overrides, machine_class, machine_data
+
+    if machine_class(machine_data(args.machine)) is not Machine:  # refused before its missing [feed] keys are
+        raise InvalidParameterError(
+            "mobility", "spatial", f"a planar machine for this command: spatial machines run {SPATIAL_COMMANDS} so far"
+        )
+    options = argparse.Namespace(**vars(args))
+    if getattr(args, "feed", None) is not None:
+        options.overrides = [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
+    return machine_from_options(options)
+
+
 SPATIAL_COMMANDS = "simulate, modes, kinematics, pneumatics (without --pose), optimize --problem paper, convey, view and urdf"
 
 

@@ -15,9 +15,11 @@ from pneuvib.atomic_file import atomic_path
 from pneuvib.cli.ellipse_option import parse_ellipse_option
 from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
 from pneuvib.cli.machine_options import (
+    add_feed_option,
     add_machine_options,
     machine_from_options,
     machine_label,
+    machine_with_feed,
 )
 from pneuvib.cli.output_paths import output_path
 from pneuvib.cli.progress_report import ProgressReport
@@ -59,18 +61,21 @@ def add_parser(subparsers) -> None:
         "nominal, as the paper's ADAMS study; 'target': match a wanted ellipse within the stroke, "
         "supply and pressure limits; 'convey': convey material at a target velocity, one way and as uniform as "
         "possible along the whole deck (the event-driven particle model at each deck point, with exact "
-        "derivatives), with every point's throw number in a window, within the target problem's limits. "
+        "derivatives), with every point's throw number in a window, within the target problem's limits; 'screen': "
+        "the screen's capacity or efficiency for the machine's [feed] (--feed), by the kinetic screening model on the "
+        "particle model's velocities and landings, with exact derivatives, the flow crossing the deck one way. "
         "World frame z up; the ellipse lies in the x-z plane; deck coordinates from the deck's centre, "
         "positive toward its +x end.",
     )
     add_machine_options(parser)
-    parser.add_argument("--problem", choices=("paper", "target", "convey"), default="paper")
+    parser.add_argument("--problem", choices=("paper", "target", "convey", "screen"), default="paper")
     parser.add_argument(
         "--objective",
-        choices=("xa", "a", "fit", "bore", "air", "ya", "za"),
+        choices=("xa", "a", "fit", "bore", "air", "ya", "za", "capacity", "efficiency"),
         help="paper problem: maximise xa or a (default "
         "xa; on a spatial machine also ya or za, the CM's amplitude along y or z, within the stroke limits too); target problem: fit (least squares, the default), or once the target is reached the least "
-        "actuator bore (bore) or the least compressed-air consumption (air, normal litres per minute)",
+        "actuator bore (bore) or the least compressed-air consumption (air, normal litres per minute); screen problem: "
+        "capacity (the largest feed rate at --target-recovery, the default) or efficiency (at the feed's rate)",
     )
     parser.add_argument(
         "--vary",
@@ -130,10 +135,27 @@ def add_parser(subparsers) -> None:
     parser.add_argument(
         "--throw-window",
         metavar="LO:HI",
-        help="convey problem only: the range every deck point's throw "
-        "number keeps (default 1.2:3.0: hopping everywhere, and periodic, below the chaos near 3.3)",
+        help="convey and screen problems: the range every deck point's throw number keeps (convey's default 1.2:3.0: "
+        "hopping everywhere, and periodic, below the chaos near 3.3; screen's 0:3.0)",
     )
-    parser.add_argument("--points", type=int, metavar="N", help="convey problem only: deck points from end to end (default 21)")
+    parser.add_argument("--points", type=int, metavar="N", help="convey and screen problems: deck points from end to end (default 21)")
+    parser.add_argument(
+        "--placements", type=int, metavar="N", help="convey and screen problems: placement phases per deck point (default 16)"
+    )
+    add_feed_option(parser)
+    parser.add_argument(
+        "--target-recovery",
+        type=float,
+        metavar="R",
+        help="screen problem only: the undersize recovery the capacity keeps (default 0.9)",
+    )
+    parser.add_argument(
+        "--max-discharge-depth",
+        type=float,
+        metavar="M",
+        help="screen problem only: the bed's deepest at the discharge end at the objective's feed rate [m] (default: no "
+        "limit; the result says where it passes 4 x the aperture, the sizing rule of thumb)",
+    )
     parser.add_argument(
         "--tilt",
         type=float,
@@ -225,24 +247,38 @@ def design_variables(args: argparse.Namespace):
 def check_problem_options(args: argparse.Namespace, *, spatial: bool = False) -> None:
     """Options that belong to the other problem are errors, not silently ignored."""
     if args.objective is not None:
-        allowed = {"paper": ("xa", "ya", "za", "a") if spatial else ("xa", "a"), "target": ("fit", "bore", "air"), "convey": ()}[
-            args.problem
-        ]
+        allowed = {
+            "paper": ("xa", "ya", "za", "a") if spatial else ("xa", "a"),
+            "target": ("fit", "bore", "air"),
+            "convey": (),
+            "screen": ("capacity", "efficiency"),
+        }[args.problem]
         if args.objective not in allowed:
             raise InvalidParameterError(
                 "--objective",
                 args.objective,
                 f"with --problem {args.problem}: " + (", ".join(allowed) if allowed else "none (it has its own goal)"),
             )
-    belongs = {"paper": ("--bounds",), "target": ("--target",), "convey": ("--target-velocity", "--throw-window", "--points")}
-    for problem, options in belongs.items():
-        for option in options:
-            value = getattr(args, option.lstrip("-").replace("-", "_"))
-            if value is not None and args.problem != problem:
-                raise InvalidParameterError(option, value, f"no value with --problem {args.problem}: it sets up --problem {problem}")
-    if args.problem == "convey" and args.verify_grid is not None:
+    belongs = {
+        "--bounds": ("paper",),
+        "--target": ("target",),
+        "--target-velocity": ("convey",),
+        "--throw-window": ("convey", "screen"),
+        "--points": ("convey", "screen"),
+        "--placements": ("convey", "screen"),
+        "--feed": ("screen",),
+        "--target-recovery": ("screen",),
+        "--max-discharge-depth": ("screen",),
+    }
+    for option, problems in belongs.items():
+        value = getattr(args, option.lstrip("-").replace("-", "_"))
+        if value is not None and args.problem not in problems:
+            raise InvalidParameterError(
+                option, value, f"no value with --problem {args.problem}: it sets up --problem {' and '.join(problems)}"
+            )
+    if args.problem in ("convey", "screen") and args.verify_grid is not None:
         raise InvalidParameterError(
-            "--verify-grid", args.verify_grid, "no value with --problem convey: it checks the paper and target problems"
+            "--verify-grid", args.verify_grid, f"no value with --problem {args.problem}: it checks the paper and target problems"
         )
 
 
@@ -258,10 +294,39 @@ def conveying_goal(args: argparse.Namespace):
     if args.throw_window is not None:
         window = parse_range(args.throw_window, "--throw-window", "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
     velocity = DEFAULT_TARGET_VELOCITY if args.target_velocity is None else args.target_velocity
+    placements = {} if args.placements is None else {"placements": args.placements}
     try:
-        return ConveyingGoal(velocity, window, DEFAULT_POINTS if args.points is None else args.points)
+        return ConveyingGoal(velocity, window, DEFAULT_POINTS if args.points is None else args.points, **placements)
     except InvalidParameterError as error:
-        option = {"target_velocity": "--target-velocity", "throw_window": "--throw-window", "points": "--points"}[error.key]
+        option = GOAL_OPTIONS[error.key]
+        raise InvalidParameterError(option, args.throw_window if option == "--throw-window" else error.value, error.allowed) from None
+
+
+GOAL_OPTIONS = {  # a goal's keys, as the options set them
+    "target_velocity": "--target-velocity",
+    "throw_window": "--throw-window",
+    "points": "--points",
+    "placements": "--placements",
+    "target_recovery": "--target-recovery",
+    "objective": "--objective",
+    "max_discharge_depth": "--max-discharge-depth",
+}
+
+
+def screen_goal(args: argparse.Namespace):
+    """The screen problem's goal from the options; a value the goal refuses is named by its option."""
+    from pneuvib.optimisation.screening_goal import ScreenGoal
+
+    values = {}
+    if args.throw_window is not None:
+        values["throw_window"] = parse_range(args.throw_window, "--throw-window", "LO:HI with 0 <= LO < HI, e.g. 0:3.0")
+    for key in ("points", "placements", "target_recovery", "objective", "max_discharge_depth"):
+        if getattr(args, key) is not None:
+            values[key] = getattr(args, key)
+    try:
+        return ScreenGoal(**values)
+    except InvalidParameterError as error:
+        option = GOAL_OPTIONS[error.key]
         raise InvalidParameterError(option, args.throw_window if option == "--throw-window" else error.value, error.allowed) from None
 
 
@@ -277,14 +342,14 @@ def run(args: argparse.Namespace) -> int:
     from pneuvib.machine.spatial_machine import SpatialMachine
     from pneuvib.optimisation.design_problem import DesignProblem
 
-    machine = machine_from_options(args, spatial=True)
+    machine = machine_with_feed(args) if args.problem == "screen" else machine_from_options(args, spatial=True)
     check_problem_options(args, spatial=isinstance(machine, SpatialMachine))
     if isinstance(machine, SpatialMachine):
         return _run_spatial(args, machine)
     bounds = parse_bounds(args.bounds or "30%")
     objective = (args.objective or "xa") if args.problem == "paper" else "xa"  # the paper's, and what the report's plot shows
     target = parse_target(args.target, machine) if args.problem == "target" else None
-    goal = conveying_goal(args) if args.problem == "convey" else None
+    goal = conveying_goal(args) if args.problem == "convey" else screen_goal(args) if args.problem == "screen" else None
     keys, limits = design_variables(args)
     inclination = parse_range(args.inclination, "--inclination", "LO:HI [deg] with 0 <= LO < HI <= 90") if args.inclination else None
     if inclination is not None and not 0.0 <= inclination[0] < inclination[1] <= 90.0:
@@ -313,8 +378,10 @@ def run(args: argparse.Namespace) -> int:
         result = problem.solve_paper(objective, progress=iterations)
     elif args.problem == "target":
         result = problem.solve_target(target, progress=iterations, objective=args.objective or "fit", **starts)
-    else:
+    elif args.problem == "convey":
         result = problem.solve_convey(goal, progress=iterations, **starts)
+    else:
+        result = problem.solve_screen(goal, progress=iterations, **starts)
     from pneuvib.ellipse.platform_period import PlatformPeriod
 
     state = result.steady_state
@@ -368,6 +435,8 @@ def _machine_header(args: argparse.Namespace, result, feasibility) -> list[str]:
     ]
     if result.target is not None:
         lines.append(_target_verdict(result) + ".")
+    elif result.screening is not None:
+        lines.extend(_screening_lines(result)[1:])
     elif result.goal is not None:
         lines.extend(_conveying_lines(result)[1:])
     else:
@@ -456,7 +525,9 @@ def _summary(result, comparison, grid, label) -> str:
     ]
     if result.target is not None:
         lines.append(_target_verdict(result))
-    if result.goal is not None:
+    if result.screening is not None:
+        lines.extend(_screening_lines(result))
+    elif result.goal is not None:
         lines.extend(_conveying_lines(result))
     for name, entry in comparison.items():
         c = entry["ellipse"]
@@ -542,6 +613,49 @@ def _conveying_lines(result) -> list[str]:
         + (f"; {c['averaged_points']} point(s) chaotic (averaged, no derivative)" if c["averaged_points"] else "")
     )
     return lines
+
+
+def _screening_lines(result) -> list[str]:
+    """The screen problem's result, in words and figures."""
+    c = result.screening_summary()
+    design, start = c["design"], c["start"]
+    low, high = (v * 1e3 for v in c["velocity_range"])
+    unit = "kg/s" if c["objective"] == "capacity" else ""
+    lines = [
+        f"deck: {c['points']} points from end to end, {c['placements']} placement phases each (deck coordinate s from its "
+        "centre, positive toward its +x end)",
+        f"screen: maximise the {c['objective']}"
+        + (
+            f" (the feed rate that recovers {c['target_recovery']:g} of the fines)"
+            if c["objective"] == "capacity"
+            else f" at {c['feed_rate']:g} kg/s"
+        )
+        + f": {_figure(start, c['objective'])} {unit} at the start, {_figure(design, c['objective'])} {unit} at the design "
+        f"(capacity {_figure(design, 'capacity')} kg/s, efficiency {_figure(design, 'efficiency')}, holdup "
+        f"{design['holdup']:.3g} kg; conveying {low:.2f} to {high:.2f} mm/s)"
+        if design["crosses"]
+        else f"screen: at the design the flow does not cross the deck ({design['reason']})",
+        f"verdict: {c['verdict']} (best of {result.starts} starts, a local search)",
+    ]
+    if c["limiting"]:
+        lines.append("held by: " + "; ".join(c["limiting"]))
+    depth, rule = c["discharge_depth"], c["discharge_depth_rule"]
+    if depth is not None and depth > rule:
+        lines.append(
+            f"warning: the bed at the discharge end is {depth * 1e3:.0f} mm deep at that feed rate, beyond 4 x the aperture "
+            f"({rule * 1e3:.0f} mm, the sizing rule of thumb): a bed that deep screens worse than the model says "
+            "(--max-discharge-depth holds it)"
+        )
+    lines.append(
+        "confirmed by the event-driven and screening models on the optimum's periodic orbit"
+        + (f"; {c['averaged_points']} point(s) chaotic (averaged, no derivative)" if c["averaged_points"] else "")
+    )
+    return lines
+
+
+def _figure(figures: dict, name: str) -> str:
+    value = figures[name]
+    return "none" if value is None else f"{value:.4g}"
 
 
 def _write_report(folder: Path, data: dict, problem, result, objective: str) -> None:

@@ -6,10 +6,11 @@ import argparse
 import json
 import time as clock
 
-from pneuvib.cli.machine_options import add_machine_options, machine_label
+from pneuvib.cli.machine_options import add_feed_option, add_machine_options, machine_label, machine_with_feed
 from pneuvib.cli.output_paths import FIGURE_FILE
 from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS
 from pneuvib.deck.screening import DEFAULT_TARGET_RECOVERY
+from pneuvib.optimisation.screening_goal import DISCHARGE_DEPTH_RATIO
 from pneuvib.steady_state.methods import METHODS
 
 
@@ -28,12 +29,7 @@ def add_parser(subparsers) -> None:
         "SI units; world frame z up, the machine in the x-z plane.",
     )
     add_machine_options(parser)
-    parser.add_argument(
-        "--feed",
-        metavar="FILE",
-        help="a TOML file of [feed] (and optionally [screen]) tables set on the machine, or a shipped feed by name: gravel "
-        "(0-10 mm gravel at 0.1 kg/s on a 5 mm mesh); --set values apply after it",
-    )
+    add_feed_option(parser)
     parser.add_argument(
         "--method", choices=METHODS, default="periodic", help="the steady state's route (default periodic: collocation, exact and fast)"
     )
@@ -142,29 +138,19 @@ def screen_data(machine, result, method: str, placements: int, wall: float) -> d
         ],
         "holdup": result.holdup,
         "trials": result.trials,
+        "discharge_depth": result.discharge_depth,
+        "discharge_depth_rule": DISCHARGE_DEPTH_RATIO * machine.screen.aperture,
         "wall_s": wall,
     }
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.cli.machine_options import SPATIAL_COMMANDS, machine_from_options
-    from pneuvib.exceptions import InvalidParameterError
-    from pneuvib.machine.machine_file import machine_class, machine_data
-    from pneuvib.machine.parameters import Machine
     from pneuvib.deck.deck_profile import deck_profile
     from pneuvib.deck.screening import ScreeningModel
-    from pneuvib.machine.machine_file import feed_overrides
     from pneuvib.steady_state.methods import steady_ellipse
 
-    if machine_class(machine_data(args.machine)) is not Machine:  # refused before its missing [feed] keys are
-        raise InvalidParameterError(
-            "mobility", "spatial", f"a planar machine for this command: spatial machines run {SPATIAL_COMMANDS} so far"
-        )
-    options = argparse.Namespace(**vars(args))
-    if args.feed is not None:  # the feed file's values first, then --set's
-        options.overrides = [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
-    machine = machine_from_options(options)
+    machine = machine_with_feed(args)
     model = ScreeningModel(machine, stratification=args.stratification)
     start = clock.perf_counter()
     points = 21 if args.points is None else args.points
@@ -239,6 +225,11 @@ def summary(data: dict, label: str, plot=None) -> str:
             f"bed depth {min(depths) * 1e3:.1f}-{max(depths) * 1e3:.1f} mm, crowded at {crowded} of {len(depths)} points; "
             f"holdup {data['holdup']:.3g} kg; {data['trials']:.0f} trials at the mesh over the deck"
         )
+        if data["discharge_depth"] > data["discharge_depth_rule"]:
+            lines.append(
+                f"warning: the bed at the discharge end is {data['discharge_depth'] * 1e3:.0f} mm deep, beyond 4 x the aperture "
+                f"({data['discharge_depth_rule'] * 1e3:.0f} mm, the sizing rule of thumb): a bed that deep screens worse than the model says"
+            )
     e = data["ellipse"]
     lines.append(f"CM ellipse, empty: a = {e['a'] * 1e3:.4f} mm, b = {e['b'] * 1e3:.4f} mm, alpha = {e['alpha_deg']:.2f} deg")
     if data["loaded"] is not None:

@@ -41,6 +41,7 @@ from pneuvib.deck.particle_model import GRAVITY, ConveyingResult, DeckHarmonics,
 from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS, PlacementEnsemble, checked_placements, placement_ensemble
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
 
+REMEMBERED = 256  # gradients kept, by their harmonics
 HARMONIC_NAMES = ("tangential_amplitude", "tangential_phase", "normal_amplitude", "normal_phase", "angular_frequency", "inclination")
 
 
@@ -77,9 +78,20 @@ class ConveyingSensitivity:
         self.model = model
         self.placements = checked_placements(placements)
         self._functions: dict = {}
+        self._remembered: dict = {}
 
     def gradient(self, harmonics: DeckHarmonics) -> ConveyingGradient:
-        """The ensemble's v and ∂v/∂h at ``harmonics``: each motion's, weighted by its share."""
+        """The ensemble's v and ∂v/∂h at ``harmonics``: each motion's, weighted by its share (the
+        last ``REMEMBERED`` asked are kept: a design problem asks for the same points twice)."""
+        if harmonics in self._remembered:
+            return self._remembered[harmonics]
+        found = self._ensemble_gradient(harmonics)
+        if len(self._remembered) >= REMEMBERED:
+            self._remembered.pop(next(iter(self._remembered)))
+        self._remembered[harmonics] = found
+        return found
+
+    def _ensemble_gradient(self, harmonics: DeckHarmonics) -> ConveyingGradient:
         ensemble = placement_ensemble(self.model, harmonics, self.placements)
         parts = [self.placement_gradient(harmonics, ensemble.placement_start(a)) for a in ensemble.attractors]
         missing = any(part.gradient is None for part in parts)

@@ -413,6 +413,9 @@ class ParticleModel:
                 t0, w0, v0 = t, w, v
                 gap = self._gap(d, t0, v0)
                 end, kind = self._first_root(gap, gap, t0, period, self.max_periods * period), "landing"
+                if end == math.inf and v0 == 0.0 and gap(t0 + _EARLY[0] * period) <= 0.0:
+                    # placed at rest where N only grazes below 0: the deck catches it before it separates
+                    end = t0 + _EARLY[0] * period
                 if end == math.inf:
                     raise InvalidParameterError(
                         "deck motion", f"throw number {harmonics.throw_number:.3g}", f"a throw that lands within {self.max_periods} periods"

@@ -46,8 +46,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Optional
 
+import casadi
 import numpy as np
 
 from pneuvib.deck.deck_profile import DeckProfile
@@ -58,6 +60,8 @@ DEFAULT_TARGET_RECOVERY = 0.9
 STEPS = 8  # exponential steps between two deck points
 RATES = 32  # feed rates tried at once in each pass of the capacity search
 RATE_SPAN = (1e-4, 1e4)  # the capacity search's range, × the feed's rate
+CROSSING_TOLERANCE = 1e-12  # the capacity's recovery matches its target to this
+CROSSING_ITERATIONS = 40
 
 
 @dataclass(frozen=True)
@@ -133,6 +137,7 @@ class ScreenResult:
         bed: The bed at each deck point, from the feed end; empty where the flow does not cross.
         holdup: The mass on the deck, ∫ ṁ / |v| dx [kg]; or None.
         trials: Trials at the mesh over the deck, ∫ n dx [-]; or None.
+        aperture: The mesh's aperture w [m].
     """
 
     classes: SizeClasses
@@ -153,6 +158,58 @@ class ScreenResult:
     bed: tuple[BedPoint, ...]
     holdup: Optional[float]
     trials: Optional[float]
+    aperture: float = 0.0
+
+    @property
+    def discharge_depth(self) -> Optional[float]:
+        """The bed's depth at the discharge end at the feed's rate [m]; None where nothing crosses."""
+        return self.bed[-1].depth if self.bed else None
+
+
+@dataclass(frozen=True)
+class DeckPath:
+    """The deck as the flow crosses it, from its feed end.
+
+    Attributes:
+        distance: Each deck point's distance from the feed end [m], shape (N,).
+        speed: Each point's |v| [m/s], shape (N,).
+        landings: Each point's landings per period [-], shape (N,).
+        velocity: Each point's conveying velocity v [m/s], shape (N,), positive toward +x.
+        order: The deck points' indices in the profile (positions from −x to +x), in this order.
+        frequency: The drive's frequency f [Hz].
+    """
+
+    distance: np.ndarray
+    speed: np.ndarray
+    landings: np.ndarray
+    velocity: np.ndarray
+    order: np.ndarray
+    frequency: float
+
+    @classmethod
+    def of(cls, positions, velocities, landings, frequency: float) -> "DeckPath":
+        """The path of deck points at ``positions`` (increasing) [m] conveying at ``velocities``
+        (one way) [m/s] with ``landings`` per period, at ``frequency`` [Hz]."""
+        s, v, n = (np.asarray(a, dtype=float) for a in (positions, velocities, landings))
+        order = np.arange(len(s)) if v[0] > 0.0 else np.arange(len(s))[::-1]  # toward −x: from the +x end
+        return cls(np.abs(s[order] - s[order[0]]), np.abs(v[order]), n[order], v[order], order, float(frequency))
+
+    @classmethod
+    def of_profile(cls, profile: DeckProfile) -> "DeckPath":
+        """The path over a deck profile's points."""
+        landings = [c.landings_per_period for c in profile.conveying]
+        return cls.of(profile.positions, profile.velocities, landings, profile.points[0].harmonics.angular_frequency / (2.0 * math.pi))
+
+    @property
+    def trials(self) -> np.ndarray:
+        """Trials per metre n = landings f / |v| at each point [1/m]."""
+        return self.landings * self.frequency / self.speed
+
+
+def one_way(velocities) -> bool:
+    """The flow runs one way over every deck point (no split, pile-up or rest)."""
+    v = np.asarray(velocities, dtype=float)
+    return bool(np.all(v > 0.0) or np.all(v < 0.0))
 
 
 class ScreeningModel:
@@ -185,49 +242,21 @@ class ScreeningModel:
         self.layer_size = (
             float(self.classes.shares[self.passable] @ self.classes.sizes[self.passable] / passable_share) if passable_share > 0 else 0.0
         )
+        self._marches: dict = {}
 
     # -- along the deck ---------------------------------------------------------------------------
 
-    def _flow(self, profile: DeckProfile):
-        """(s from the feed end [m], |v| [m/s], trials per metre n [1/m], v) at the deck points."""
-        s, v = profile.positions, profile.velocities
-        frequency = profile.points[0].harmonics.angular_frequency / (2.0 * math.pi)
-        landings = np.array([c.landings_per_period for c in profile.conveying])
-        if v[0] < 0.0:  # toward −x: from the +x end
-            s, v, landings = s[::-1], v[::-1], landings[::-1]
-        distance = np.abs(s - s[0])
-        return distance, np.abs(v), landings * frequency / np.abs(v), v
+    def march_inputs(self) -> list:
+        """The model's own inputs of :func:`march_function`: ln(1 − p_j), the shares, the passable
+        classes (1, else 0), λ₁ = ρ_bulk width d̄ [kg/m] and 1 − σ."""
+        layer = self.feed.bulk_density * self.width * self.layer_size
+        return [self.log_keep, self.classes.shares, self.passable.astype(float), layer, 1.0 - self.stratification]
 
-    def _presented_share(self, flows: np.ndarray, speed) -> np.ndarray:
-        """φ, the share of each passable class at the mesh, at mass flows (R, J) and |v| [-], shape (R,)."""
-        per_metre = flows / np.reshape(speed, (-1, 1))  # λ_j [kg/m]
-        total = per_metre.sum(axis=1)
-        passable = per_metre[:, self.passable].sum(axis=1)
-        layer = self.feed.bulk_density * self.width * self.layer_size  # λ₁ [kg/m]
-        presented = passable + (1.0 - self.stratification) * (total - passable)
-        return np.minimum(1.0, layer / np.maximum(presented, 1e-300))
-
-    def _march(self, profile: DeckProfile, feed_rates: np.ndarray):
-        """The classes' flows at every deck point, shape (points, R, J), and the path (s, |v|, n, v).
-
-        Between deck points |v| and n are linear; each of ``STEPS`` steps is exponential in the
-        classes (exact for a thin bed, and stable however fast a class passes), with φ taken at
-        the step's middle from a half step at its start's φ (second order where the bed crowds)."""
-        distance, speed, trials, velocity = self._flow(profile)
-        flows = feed_rates[:, None] * self.classes.shares[None, :]
-        history = [flows]
-        for k in range(len(distance) - 1):
-            h = (distance[k + 1] - distance[k]) / STEPS
-            for i in range(STEPS):
-                a, c = i / STEPS, (i + 1) / STEPS
-                mean_trials = trials[k] + (trials[k + 1] - trials[k]) * (a + c) / 2.0  # ∫ n over the step / h
-                exponent = self.log_keep[None, :] * mean_trials * h  # ln(1 − p_j) × the trials in the step, shape (1, J)
-                start_share = self._presented_share(flows, speed[k] + (speed[k + 1] - speed[k]) * a)
-                middle = flows * np.exp(0.5 * exponent * start_share[:, None])
-                share = self._presented_share(middle, speed[k] + (speed[k + 1] - speed[k]) * (a + c) / 2.0)
-                flows = flows * np.exp(exponent * share[:, None])
-            history.append(flows)
-        return np.array(history), (distance, speed, trials, velocity)
+    def _march(self, path: DeckPath, feed_rates: np.ndarray) -> np.ndarray:
+        """The classes' flows at every point of ``path`` at each feed rate [kg/s], shape (points, R, J)."""
+        march = march_function(len(path.distance), len(self.classes.shares)).map(len(feed_rates))
+        flows = np.array(march(feed_rates[None, :], path.distance, path.speed, path.landings, path.frequency, *self.march_inputs()))
+        return flows.reshape(len(self.classes.shares), len(feed_rates), len(path.distance)).transpose(2, 1, 0)
 
     def _recovery(self, oversize: np.ndarray, feed: np.ndarray) -> np.ndarray:
         """R_u of products with oversize rates (R, J) from feed rates (R, J)."""
@@ -245,15 +274,34 @@ class ScreeningModel:
             raise InvalidParameterError("target_recovery", target_recovery, "a fraction in (0, 1)")
         rate, classes = self.feed.mass_flow, self.classes
         feed = rate * classes.shares
-        v = profile.velocities
-        if not (np.all(v > 0.0) or np.all(v < 0.0)):
+        if not one_way(profile.velocities):
             where = ", ".join(f"{split.kind} at s = {split.position:+.3f} m" for split in profile.splits) or "material at rest"
             reason = f"the flow does not run one way over the deck ({where}): it does not cross the deck"
             return ScreenResult(
-                classes, rate, False, reason, feed, None, None, None, None, None, None, None, None, None, target_recovery, (), None, None
+                classes,
+                rate,
+                False,
+                reason,
+                feed,
+                None,
+                None,
+                None,
+                None,
+                None,
+                None,
+                None,
+                None,
+                None,
+                target_recovery,
+                (),
+                None,
+                None,
+                aperture=self.screen.aperture,
             )
+        path = DeckPath.of_profile(profile)
+        distance, speed, velocity = path.distance, path.speed, path.velocity
         grid = np.geomspace(RATE_SPAN[0] * rate, RATE_SPAN[1] * rate, RATES)  # the capacity search's first pass, marched along
-        history, (distance, speed, trials, velocity) = self._march(profile, np.r_[rate, grid])
+        history = self._march(path, np.r_[rate, grid])
         first_pass = (grid, self._recovery(history[-1, 1:], grid[:, None] * classes.shares[None, :]))
         oversize = history[-1, 0]
         undersize = feed - oversize
@@ -265,11 +313,11 @@ class ScreeningModel:
         d50 = _size_at(classes.sizes, to_oversize, 0.5)
         d25, d75 = _size_at(classes.sizes, to_oversize, 0.25), _size_at(classes.sizes, to_oversize, 0.75)
         imperfection = None if None in (d25, d50, d75) else (d75 - d25) / (2.0 * d50)
-        capacity, reason = self._capacity(profile, target_recovery, first_pass)
+        capacity, reason = self.capacity(path, target_recovery, first_pass)
         flows = history[:, 0, :]
         totals = flows.sum(axis=1)
         depth = totals / (self.feed.bulk_density * self.width * speed)
-        positions = profile.positions if velocity[0] > 0.0 else profile.positions[::-1]
+        positions = profile.positions[path.order]
         mean_size = flows @ classes.sizes / np.maximum(totals, 1e-300)  # the bed's mass-mean size there [m]
         bed = tuple(
             BedPoint(
@@ -300,25 +348,36 @@ class ScreeningModel:
             target_recovery,
             bed,
             holdup,
-            float(np.trapezoid(trials, distance)),
+            float(np.trapezoid(path.trials, distance)),
+            aperture=self.screen.aperture,
         )
 
-    def recovery(self, profile: DeckProfile, feed_rates) -> np.ndarray:
-        """R_u at each of ``feed_rates`` [kg/s] on the deck of ``profile`` (flowing one way) [-]."""
+    def recovery(self, deck, feed_rates) -> np.ndarray:
+        """R_u at each of ``feed_rates`` [kg/s] on ``deck``, a :class:`DeckPath` or a deck profile
+        flowing one way [-]."""
+        path = deck if isinstance(deck, DeckPath) else DeckPath.of_profile(deck)
         rates = np.atleast_1d(np.asarray(feed_rates, dtype=float))
-        history, _ = self._march(profile, rates)
-        return self._recovery(history[-1], rates[:, None] * self.classes.shares[None, :])
+        return self._recovery(self._march(path, rates)[-1], rates[:, None] * self.classes.shares[None, :])
 
-    def _capacity(self, profile: DeckProfile, target: float, first_pass) -> tuple[float, str]:
-        """(the largest feed rate with R_u ≥ target [kg/s], why there is none): ``first_pass``, the
-        recoveries (rates, R_u) on a geometric grid over ``RATE_SPAN`` × the feed's rate, then a finer
-        grid in the bracket, log-linear in between."""
+    def discharge_depth(self, path: DeckPath, feed_rate: float) -> float:
+        """The bed's depth at the discharge end at ``feed_rate`` [kg/s] on ``path`` [m]."""
+        oversize = self._march(path, np.array([float(feed_rate)]))[-1, 0]
+        return float(oversize.sum() / (self.feed.bulk_density * self.width * path.speed[-1]))
+
+    def capacity(self, path: DeckPath, target: float, first_pass=None) -> tuple[float, str]:
+        """(the largest feed rate with R_u ≥ target [kg/s], why there is none): on a geometric grid of
+        ``RATES`` rates over ``RATE_SPAN`` × the feed's rate (``first_pass``, (rates, R_u), if
+        already marched), then a finer grid in the bracket, and the crossing in it by the Illinois
+        method (to ``CROSSING_TOLERANCE`` in R_u)."""
+        if first_pass is None:
+            grid = np.geomspace(RATE_SPAN[0] * self.feed.mass_flow, RATE_SPAN[1] * self.feed.mass_flow, RATES)
+            first_pass = (grid, self.recovery(path, grid))
         rates, found = first_pass
         low = high = None
         for attempt in range(2):
             if attempt:
                 rates = np.geomspace(low, high, RATES)
-                found = self.recovery(profile, rates)
+                found = self.recovery(path, rates)
             above = np.flatnonzero(found >= target)
             if not above.size:
                 return 0.0, f"even a feed of {rates[0]:.3g} kg/s recovers {found[0]:.3f} of its fines, below the target {target:g}"
@@ -328,9 +387,70 @@ class ScreeningModel:
                     rates[-1]
                 ), f"the recovery stays above {target:g} up to {rates[-1]:.3g} kg/s, the search's end: the capacity is at least that"
             low, high = rates[last], rates[last + 1]
-        r_low, r_high = found[last], found[last + 1]
-        x = math.log(low) + (r_low - target) / (r_low - r_high) * (math.log(high) - math.log(low))
+        # the crossing itself, by the Illinois method in log ṁ within the last bracket
+        x_low, x_high, r_low, r_high = math.log(low), math.log(high), found[last] - target, found[last + 1] - target
+        x, side = x_low, 0
+        for _ in range(CROSSING_ITERATIONS):
+            x = x_low + r_low / (r_low - r_high) * (x_high - x_low)
+            r = float(self.recovery(path, [math.exp(x)])[0]) - target
+            if abs(r) <= CROSSING_TOLERANCE or x_high - x_low <= 1e-15 * abs(x):
+                break
+            if r > 0.0:
+                x_low, r_low = x, r
+                if side == -1:
+                    r_high *= 0.5
+                side = -1
+            else:
+                x_high, r_high = x, r
+                if side == 1:
+                    r_low *= 0.5
+                side = 1
         return float(math.exp(x)), ""
+
+
+@lru_cache(maxsize=8)
+def march_function(points: int, classes: int) -> casadi.Function:
+    """The CasADi Function 'screen_march': the kinetic model along the deck, for numbers and for
+    derivatives, shared by every feed of ``classes`` size classes on ``points`` deck points.
+
+    Inputs: the feed rate [kg/s]; each point's distance from the feed end [m], its |v| [m/s] and
+    landings per period; f [Hz]; then ln(1 − p_j), the classes' shares, the passable classes
+    (1, else 0), the layer at the mesh λ₁ [kg/m] and 1 − σ. Output: the classes' mass flows at each
+    point [kg/s], shape (classes, points).
+
+    Between deck points |v| and n = landings f / |v| are linear; each of ``STEPS`` steps is
+    exponential in the classes (exact for a thin bed, and stable however fast a class passes), with
+    φ = min(1, λ₁ / (λ_p + (1 − σ)(λ − λ_p))) taken at the step's middle from a half step at its
+    start's φ (second order where the bed crowds)."""
+    rate, frequency, layer, mixed = (casadi.SX.sym(name) for name in ("rate", "frequency", "layer", "mixed"))
+    distance, speed, landings = (casadi.SX.sym(name, points) for name in ("distance", "speed", "landings"))
+    log_keep, shares, passable = (casadi.SX.sym(name, classes) for name in ("log_keep", "shares", "passable"))
+
+    def share(flows, speed_there):
+        per_metre = flows / speed_there  # λ_j [kg/m]
+        total, fines = casadi.sum1(per_metre), casadi.dot(per_metre, passable)
+        # the ratio capped at 1e9: where the fines are gone its derivative would overflow, and 0 × inf is NaN
+        return casadi.fmin(1.0, layer / casadi.fmax(fines + mixed * (total - fines), 1e-9 * layer + 1e-300))
+
+    trials = landings * frequency / speed
+    flows = rate * shares
+    history = [flows]
+    for k in range(points - 1):
+        h = (distance[k + 1] - distance[k]) / STEPS
+        for i in range(STEPS):
+            a, c = i / STEPS, (i + 1) / STEPS
+            mean_trials = trials[k] + (trials[k + 1] - trials[k]) * (a + c) / 2.0  # ∫ n over the step / h
+            exponent = log_keep * (mean_trials * h)  # ln(1 − p_j) × the trials in the step
+            middle = flows * casadi.exp(0.5 * share(flows, speed[k] + (speed[k + 1] - speed[k]) * a) * exponent)
+            flows = flows * casadi.exp(share(middle, speed[k] + (speed[k + 1] - speed[k]) * (a + c) / 2.0) * exponent)
+        history.append(flows)
+    return casadi.Function(
+        "screen_march",
+        [rate, distance, speed, landings, frequency, log_keep, shares, passable, layer, mixed],
+        [casadi.horzcat(*history)],
+        ["rate", "distance", "speed", "landings", "frequency", "log_keep", "shares", "passable", "layer", "mixed"],
+        ["flows"],
+    )
 
 
 def _size_at(sizes: np.ndarray, to_oversize: np.ndarray, level: float) -> Optional[float]:

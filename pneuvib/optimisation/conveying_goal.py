@@ -23,6 +23,13 @@ DEFAULT_THROW_WINDOW = (1.2, 3.0)  # hopping at every point, and periodic (Γ < 
 UNIFORM_TOLERANCE = 0.1  # every point within ±10 % of the target counts as uniform
 
 
+def throw_violation(throw_numbers, window: tuple[float, float]) -> float:
+    """How far the throw numbers leave ``window`` = (Γ_min, Γ_max), at the worst point (0 inside) [-]."""
+    low, high = window
+    throws = np.asarray(throw_numbers, dtype=float)
+    return float(max(0.0, low - throws.min(), throws.max() - high))
+
+
 @dataclass(frozen=True)
 class ConveyingGoal:
     """A wanted conveying velocity along the whole deck.
@@ -66,9 +73,7 @@ class ConveyingGoal:
 
     def throw_violation(self, throw_numbers: np.ndarray) -> float:
         """How far the throw numbers leave the window, at the worst point (0 inside) [-]."""
-        low, high = self.throw_window
-        throws = np.asarray(throw_numbers, dtype=float)
-        return float(max(0.0, low - throws.min(), throws.max() - high))
+        return throw_violation(throw_numbers, self.throw_window)
 
     def deviation(self, profile: DeckProfile) -> float:
         """The largest relative deviation from the target over the deck, max |vᵢ − v*| / |v*| [-]."""

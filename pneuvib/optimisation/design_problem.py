@@ -43,6 +43,8 @@ from pneuvib.deck.conveying_sensitivity import ConveyingSensitivity, ConveyingVe
 from pneuvib.deck.deck_motion import deck_harmonics_expression, deck_positions
 from pneuvib.deck.deck_profile import DeckProfile, deck_profile
 from pneuvib.deck.particle_model import ParticleModel
+from pneuvib.deck.screening import DeckPath, ScreeningModel, ScreenResult
+from pneuvib.deck.screening_sensitivity import ScreeningObjective
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
@@ -51,7 +53,8 @@ from pneuvib.kinematics.inverse_kinematics import InverseKinematics
 from pneuvib.linear.linear_model import LinearModel
 from pneuvib.machine.design_parameters import NAMES, OMEGA, DesignParameters, nominal_vector
 from pneuvib.machine.parameters import Machine
-from pneuvib.optimisation.conveying_goal import ConveyingGoal
+from pneuvib.optimisation.conveying_goal import ConveyingGoal, throw_violation
+from pneuvib.optimisation.screening_goal import DISCHARGE_DEPTH_RATIO, ScreenGoal
 from pneuvib.optimisation.design_space import (
     PLAUSIBLE_BORES,
     DesignSpace,
@@ -167,14 +170,18 @@ class DesignResult:
         proven: For "target": the verdict is certain. A reached target is (a design meets
             it); a missed one is not (a local search over ``starts`` starts).
         starts: For "target" and "convey": IPOPT starts (the screen's best designs).
-        goal: For "convey": the conveying goal.
-        profile: For "convey": the deck profile at the design, by the event-driven model.
+        goal: For "convey": the conveying goal; for "screen": the screen goal.
+        profile: For "convey" and "screen": the deck profile at the design, by the event-driven model.
         start_profile: For "convey": the deck profile at the start IPOPT's best result came from
             (its periodic orbit), to say which points' regimes changed.
         start_parameters: For "convey": that start's design p = (F0, Δφ, k, c, ω) (its machine values
             are the machine's own).
-        averaged_points: For "convey": deck points whose motion at the design is chaotic (averaged,
-            no derivative: 0 in the gradient), by the confirming event-driven model.
+        averaged_points: For "convey" and "screen": deck points whose motion at the design is chaotic
+            (averaged, no derivative: 0 in the gradient), by the confirming event-driven model.
+        screening: For "screen": the feed screened at the design, by the confirming models.
+        start_screening: For "screen": the feed screened at the best result's start.
+        discharge_depth: For "screen": the bed's depth at the discharge end at the objective's feed
+            rate (the capacity, or the feed's rate) [m].
         overrides: Dotted machine key → value that make the design's machine (p's keys, the
             machine values and their mirrors).
         objective_name: For "target": the objective the design minimises: "fit" (the squared
@@ -213,6 +220,9 @@ class DesignResult:
     overrides: dict = field(default_factory=dict)
     objective_name: str = ""
     air_consumption: Optional[float] = None
+    screening: Optional[ScreenResult] = None
+    start_screening: Optional[ScreenResult] = None
+    discharge_depth: Optional[float] = None
 
     def as_dict(self) -> dict:
         """JSON-ready data (SI units, radians, plus ``alpha_deg``)."""
@@ -246,9 +256,46 @@ class DesignResult:
         if self.machine_values:
             data["machine_values"] = self.machine_values
             data["overrides"] = self.overrides
-        if self.goal is not None:
+        if self.screening is not None:
+            data["screening"] = self.screening_summary()
+        elif self.goal is not None:
             data["conveying"] = self.conveying_summary()
         return data
+
+    def screening_summary(self) -> dict:
+        """For "screen": the goal, the verdict and the figures at the design and at its start (SI)."""
+        goal = self.goal
+
+        def figures(result: ScreenResult) -> dict:
+            return {
+                "crosses": result.crosses,
+                "capacity": result.capacity,
+                "efficiency": result.efficiency,
+                "undersize_recovery": result.undersize_recovery,
+                "d50": result.d50,
+                "holdup": result.holdup,
+                "reason": result.reason,
+            }
+
+        return {
+            "objective": goal.objective,
+            "target_recovery": goal.target_recovery,
+            "throw_window": list(goal.throw_window),
+            "points": goal.points,
+            "placements": goal.placements,
+            "min_velocity": goal.min_velocity,
+            "feed_rate": self.screening.feed_rate,
+            "verdict": self.verdict,
+            "design": figures(self.screening),
+            "start": figures(self.start_screening),
+            "start_design": {name: float(self.start_parameters[NAMES.index(name)]) for name in self.design if name in NAMES},
+            "velocity_range": [float(self.profile.velocities.min()), float(self.profile.velocities.max())],
+            "discharge_depth": self.discharge_depth,
+            "max_discharge_depth": goal.max_discharge_depth,
+            "discharge_depth_rule": DISCHARGE_DEPTH_RATIO * self.screening.aperture,
+            "averaged_points": self.averaged_points,
+            "limiting": list(self.limiting),
+        }
 
     @property
     def machine_values(self) -> dict:
@@ -659,6 +706,122 @@ class DesignProblem:
             proven=verdict == "uniform",
             starts=len(results),
             averaged_points=sum(c.cycle is None for c in profile.conveying),
+            evaluations=self.orbit.dynamics.evaluations - since[1],
+            wall_s=clock.perf_counter() - since[0],
+        )
+
+    def solve_screen(self, goal: ScreenGoal, progress: Optional[ProgressCallback] = None, *, starts: int = CONVEY_STARTS) -> DesignResult:
+        """The screen's capacity, or its efficiency at the feed's rate (:class:`ScreenGoal`), over the
+        design within every physical limit, the throw window and a flow that crosses the deck.
+
+        The objective is the kinetic screening model on the placement ensemble's velocities and
+        landings, with exact derivatives (:mod:`pneuvib.deck.screening_sensitivity`) chained
+        through the deck-point harmonics to the orbit's samples and the design. Every deck point
+        conveys the way the start does at ``goal.min_velocity`` or more. IPOPT starts from each of
+        the ``starts`` best designs of the linear model's screen; the result is confirmed by the
+        event-driven and screening models on the optimum's periodic orbit.
+
+        Raises:
+            InvalidParameterError: No ``[feed]`` or ``[screen]`` on the machine, or ``starts`` below 1.
+        """
+        if not (isinstance(starts, int) and starts >= 1):
+            raise InvalidParameterError("starts", starts, "an integer >= 1")
+        screening = ScreeningModel(self.machine, stratification=goal.stratification)
+        since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
+        bounds = self.physical_limits()
+        positions = deck_positions(self.machine, goal.points)
+        sensitivity = ConveyingSensitivity(
+            ParticleModel(self.machine.material.friction, self.machine.material.restitution), goal.placements
+        )
+        figure = ScreeningObjective(sensitivity, screening, positions, goal.objective, goal.target_recovery)
+        velocities = ConveyingVelocities(sensitivity, goal.points)
+        m = self.samples
+
+        def deck(y, p):
+            return deck_harmonics_expression(self.machine, y[: 3 * m], p[OMEGA], positions)
+
+        def screened(period):
+            profile = deck_profile(self.machine, period, goal.points, goal.placements)
+            return profile, screening.screen_profile(profile, target_recovery=goal.target_recovery)
+
+        def value(result: ScreenResult) -> float:
+            return (result.capacity if goal.objective == "capacity" else result.efficiency) if result.crosses else 0.0
+
+        def score(response, design):
+            period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, design[OMEGA])
+            profile, result = screened(period)
+            throws = np.array([point.throw_number for point in profile.points])
+            slowest = float(np.min(np.abs(profile.velocities)))
+            crossing = 0.0 if result.crosses else 1.0 + max(0.0, goal.min_velocity - slowest)
+            return (throw_violation(throws, goal.throw_window) + crossing) * 1e6 - value(result)
+
+        results = []
+        for start in self.screen(score, bounds, count=starts):
+            reference = self.orbit.solve(start)
+            start_profile, start_result = screened(self._period(reference))
+            direction = 1.0 if start_profile.mean_conveying_velocity >= 0.0 else -1.0
+            scale = max(value(start_result), 1e-6)
+            depth = (
+                []
+                if goal.max_discharge_depth is None
+                else [(lambda y, s: figure(deck(y, self.parameters(s))[0])[1] / goal.max_discharge_depth, np.zeros(1), np.ones(1))]
+            )
+            found = self._solve(
+                "screen",
+                lambda y, s: -figure(deck(y, self.parameters(s))[0])[0] / scale,
+                lambda objective: -objective * scale,
+                bounds,
+                reference,
+                progress,
+                since,
+                stroke_limits=True,
+                extra_constraints=[
+                    (
+                        lambda y, s: deck(y, self.parameters(s))[1],
+                        np.full(goal.points, goal.throw_window[0]),
+                        np.full(goal.points, goal.throw_window[1]),
+                    ),
+                    (
+                        lambda y, s, direction=direction: direction * velocities(deck(y, self.parameters(s))[0]),
+                        np.full(goal.points, goal.min_velocity),
+                        np.full(goal.points, np.inf),
+                    ),
+                    *depth,
+                ],
+            )
+            results.append((found, reference, start_profile, start_result))
+        converged = [r for r in results if r[0].success] or results
+        result, reference, start_profile, start_result = max(converged, key=lambda r: r[0].objective)
+        profile, confirmed = screened(self._period(result.steady_state))
+        verdict = "one-way" if confirmed.crosses else "split"
+        limiting = self.limiting(result)
+        throws = np.array([point.throw_number for point in profile.points])
+        low, high = goal.throw_window
+        if throws.min() < low + 1e-6:
+            limiting += (f"the throw window's lower edge Γ = {low:g}, at s = {profile.positions[throws.argmin()]:+.3f} m",)
+        if throws.max() > high - 1e-6:
+            limiting += (f"the throw window's upper edge Γ = {high:g}, at s = {profile.positions[throws.argmax()]:+.3f} m",)
+        depth_rate = value(confirmed) if goal.objective == "capacity" else self.machine.feed.mass_flow
+        discharge_depth = screening.discharge_depth(DeckPath.of_profile(profile), depth_rate) if confirmed.crosses else None
+        if discharge_depth is not None and goal.max_discharge_depth is not None and discharge_depth > goal.max_discharge_depth * (1 - 1e-3):
+            limiting += (f"the bed at the discharge end at its deepest allowed, {goal.max_discharge_depth * 1e3:.0f} mm",)
+        slowest = int(np.argmin(np.abs(profile.velocities)))
+        if abs(profile.velocities[slowest]) < goal.min_velocity * (1.0 + 1e-4):
+            limiting += (f"the slowest conveying allowed, {goal.min_velocity * 1e3:g} mm/s, at s = {profile.positions[slowest]:+.3f} m",)
+        return replace(
+            result,
+            objective=value(confirmed),
+            goal=goal,
+            profile=profile,
+            start_profile=start_profile,
+            start_parameters=reference.parameters,
+            verdict=verdict,
+            limiting=limiting,
+            starts=len(results),
+            averaged_points=sum(c.cycle is None for c in profile.conveying),
+            screening=confirmed,
+            start_screening=start_result,
+            discharge_depth=discharge_depth,
             evaluations=self.orbit.dynamics.evaluations - since[1],
             wall_s=clock.perf_counter() - since[0],
         )
