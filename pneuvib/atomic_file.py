@@ -58,12 +58,13 @@ def check_output_path(
 
 
 @contextlib.contextmanager
-def atomic_path(path: Union[str, Path]) -> Iterator[Path]:
+def atomic_path(path: Union[str, Path], *, marked_partial: bool = False) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success it replaces ``path``.
 
     The temporary name keeps the suffix, so writers that pick a format from it
     (matplotlib) still do. Readers never see a half-written file, and a run that
-    was interrupted (:mod:`pneuvib.interruption`) renames nothing into place.
+    was interrupted (:mod:`pneuvib.interruption`) renames nothing into place, unless the
+    file is ``marked_partial``: a record of the work an interrupted run finished, that says so.
 
     Raises:
         OutputError: The folder does not exist or the file cannot be written.
@@ -75,7 +76,8 @@ def atomic_path(path: Union[str, Path]) -> Iterator[Path]:
     temporary = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
     try:
         yield temporary
-        raise_if_interrupted()
+        if not marked_partial:
+            raise_if_interrupted()
         temporary.replace(path)
     except OSError as error:
         raise OutputError(str(path), error.strerror or str(error)) from None

@@ -12,7 +12,7 @@ from typing import Optional, Sequence
 
 from pneuvib.interruption import Interrupted, latched_signals, raise_if_interrupted
 
-COMMAND_MODULES = ("simulate", "kinematics", "modes", "optimize", "pneumatics", "sweep", "view", "urdf", "convey", "screen")
+COMMAND_MODULES = ("simulate", "kinematics", "modes", "optimize", "pneumatics", "sweep", "view", "urdf", "convey", "screen", "dem")
 USAGE_ERROR = 2
 EXIT_CODES = (
     "exit codes: 0 done; 1 a computation that failed (no convergence, no equilibrium, an unreachable pose); "
@@ -99,6 +99,9 @@ OPTIONS = {
     "placements": "--placements",
     "target_recovery": "--target-recovery",
     "stratification": "--stratification",
+    "particles": "--particles",
+    "duration": "--duration",
+    "window": "--window",
     "workers": "--workers",
     "resonance_margin": "--resonance-margin",
 }

@@ -361,11 +361,20 @@ class Material:
         friction: Coulomb μ, one coefficient for stick and slide [-].
         restitution: Newton's coefficient e on the normal relative velocity at impact, in [0, 1) [-].
         particle_size: Particle diameter [m] (for screening).
+        youngs_modulus: The particles' Young's modulus, for DEM (``pneuvib dem``) [Pa]; ASSUMPTION
+            50 MPa, a soft value that keeps the time step long (rigid grains are some 50 GPa: the
+            conveying hardly depends on it where contacts are short against the period).
+        poisson_ratio: Their Poisson's ratio, for DEM [-].
+        rolling_friction: Their rolling resistance coefficient μ_r (LIGGGHTS' cdt model: a
+            torque μ_r R F_n against rolling), for DEM [-]; without it spheres roll freely.
     """
 
     friction: float = parameter("-", POSITIVE, default=0.5)
     restitution: float = parameter("-", Rule(lambda e: 0.0 <= e < 1.0, "a number in [0, 1)"), default=0.0)
     particle_size: float = parameter("m", POSITIVE, default=0.002)
+    youngs_modulus: float = parameter("Pa", POSITIVE, default=5e7)
+    poisson_ratio: float = parameter("-", Rule(lambda x: 0.0 <= x < 0.5, "a number in [0, 0.5)"), default=0.3)
+    rolling_friction: float = parameter("-", NON_NEGATIVE, default=0.3)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,36 @@
+"""pneuvib dem on LIGGGHTS: particle-steps per second on one core, and the share of the run's wall
+time spent outside the engine (the steady state, writing the inputs, starting the processes,
+reading their output, the particle model beside it).
+
+Run: python benchmarks/dem.py   (needs Debian's liggghts)
+"""
+
+from __future__ import annotations
+
+import time as clock
+
+from pneuvib.dem.dem_profile import dem_profile
+from pneuvib.dem.liggghts_engine import LiggghtsEngine
+from pneuvib.machine import load_machine
+from pneuvib.steady_state.methods import steady_ellipse
+
+
+def main():
+    machine = load_machine(None, {"material.restitution": 0.3})
+    engine = LiggghtsEngine()
+    for particles, duration, points in ((100, 1.0, 3), (196, 1.0, 1)):
+        start = clock.perf_counter()
+        period = steady_ellipse(machine, "periodic").period
+        profile = dem_profile(machine, period, engine, particles=particles, duration=duration, points=points, window=(0.1, 0.3))
+        wall = clock.perf_counter() - start
+        inside = sum(cell.wall_s for cell in profile.cells)
+        steps = sum(cell.steps * cell.cell.particles for cell in profile.cells)
+        print(
+            f"{profile.particles} particles a cell x {len(profile.cells)} cell(s), {profile.duration:.2f} s of machine time, "
+            f"steps of {profile.cells[0].cell.step * 1e6:.2f} us: {wall:.2f} s in all, {steps / inside / 1e6:.2f} M particle-steps/s "
+            f"in the engine, {100 * (wall - inside) / wall:.1f} % of the wall time outside it"
+        )
+
+
+if __name__ == "__main__":
+    main()

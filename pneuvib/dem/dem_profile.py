@@ -1,0 +1,233 @@
+"""The bed along the deck by DEM: a periodic cell at each deck point of a window, one engine run a
+cell, and what they give: the conveying velocity profile, the bed's depth and the load on the deck.
+
+Each cell (:mod:`dem_engine`) is a patch of the deck at its point, periodic along and across the
+deck, so a profile of cells samples the deck as the particle model's points do, each in its own
+motion. The deck's load is each cell's force per unit area times the deck's area it stands for
+(its share of the window's length, across the deck's width), summed into the force on the deck
+(deck frame, t along it and n normal to it) and its moment about y at the platform's origin.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from pneuvib.deck.deck_motion import deck_motion, deck_positions
+from pneuvib.dem.dem_engine import CellResult, DemCell, DemEngine, DemMaterial
+from pneuvib.ellipse.platform_period import PlatformPeriod
+from pneuvib.exceptions import InvalidParameterError
+from pneuvib.interruption import Interrupted
+from pneuvib.progress import Progress, ProgressCallback
+
+DEFAULT_PARTICLES = 100  # particles in each cell
+DEFAULT_DURATION = 1.0  # [s] of machine time
+DEFAULT_POINTS = 5  # cells along the window
+SPACING = 3.0  # the layer's lattice spacing in particle diameters: a thin layer, particles apart
+DEFAULT_DENSITY = 2650.0  # [kg/m³] a mineral's, without a [feed]
+DEFAULT_BULK_DENSITY = 1600.0  # [kg/m³] without a [feed]
+CONTACT_STEPS = 25  # time steps per Hertz contact
+MIN_RESTITUTION = 0.06  # LIGGGHTS' Hertz model needs e > 0.05
+
+
+@dataclass(frozen=True)
+class DemProfile:
+    """The DEM cells along the deck.
+
+    Attributes:
+        engine: The engine's name.
+        cells: Each cell's result, in deck order (cells not run when interrupted are missing).
+        planned: The cells the run was to have.
+        particles: Particles in each cell.
+        duration: Machine time simulated in each cell [s].
+        deck_width: The deck's width [m].
+        deck_height: The deck above the platform's origin [m].
+        bulk_density: The bed's bulk density for its depth [kg/m³].
+        partial: The run was interrupted: fewer cells than planned.
+    """
+
+    engine: str
+    cells: tuple[CellResult, ...]
+    planned: int
+    particles: int
+    duration: float
+    deck_width: float
+    deck_height: float
+    bulk_density: float
+    partial: bool
+
+    @property
+    def positions(self) -> np.ndarray:
+        """The cells' deck coordinates s [m]."""
+        return np.array([c.cell.position for c in self.cells])
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """The cells' conveying velocities [m/s]."""
+        return np.array([c.conveying_velocity for c in self.cells])
+
+    def bed_depth(self, result: CellResult) -> float:
+        """A cell's bed depth, its particles' mass per area over the bulk density [m]."""
+        cell = result.cell
+        return cell.particles * cell.material.mass / (cell.side**2 * self.bulk_density)
+
+    @property
+    def mean_conveying_velocity(self) -> Optional[float]:
+        """The length-weighted mean over the cells [m/s] (the one cell's, for one); None for none."""
+        if not self.cells:
+            return None
+        s, v = self.positions, self.velocities
+        return float(v[0]) if len(s) == 1 else float(np.trapezoid(v, s) / (s[-1] - s[0]))
+
+    def spans(self) -> np.ndarray:
+        """The deck length each cell stands for [m] (halfway to its neighbours; the window's own for one)."""
+        s = self.positions
+        if len(s) == 1:
+            return np.array([self.cells[0].cell.side])
+        edges = np.r_[s[0], (s[1:] + s[:-1]) / 2.0, s[-1]]
+        return np.diff(edges)
+
+    def deck_load(self) -> dict:
+        """The bed's load on the deck: force (t, n) [N] and moment about y at the platform's origin
+        [N m], each as its mean and its first harmonic's amplitude and phase (F = mean + A cos(ωt + φ))."""
+        force_mean, force_harmonic = np.zeros(2), np.zeros(2, dtype=complex)
+        moment_mean, moment_harmonic = 0.0, 0.0j
+        for result, span in zip(self.cells, self.spans()):
+            cell = result.cell
+            scale = span * self.deck_width / cell.side**2
+            mean, first = result.force_harmonics()
+            mean, first = mean * scale, first * scale
+            beta = cell.harmonics.inclination
+            x, z = cell.position * math.cos(beta), self.deck_height + cell.position * math.sin(beta)
+            # the deck frame's (t, n) in the platform's x-z plane: t = (cos β, sin β), n = (−sin β, cos β)
+            for f, target in ((mean, "mean"), (first, "first")):
+                fx, fz = f[0] * math.cos(beta) - f[1] * math.sin(beta), f[0] * math.sin(beta) + f[1] * math.cos(beta)
+                moment = z * fx - x * fz
+                if target == "mean":
+                    force_mean, moment_mean = force_mean + f.real, moment_mean + float(np.real(moment))
+                else:
+                    force_harmonic, moment_harmonic = force_harmonic + f, moment_harmonic + moment
+        return {
+            "force": {
+                "mean": force_mean.tolist(),
+                "amplitude": np.abs(force_harmonic).tolist(),
+                "phase": np.angle(force_harmonic).tolist(),
+                "components": ["t", "n"],
+            },
+            "moment": {"mean": moment_mean, "amplitude": float(abs(moment_harmonic)), "phase": float(np.angle(moment_harmonic))},
+        }
+
+    def bed_weight(self) -> float:
+        """The bed's weight on the deck, the cells' particles scaled to the deck [N]."""
+        return float(
+            sum(
+                r.cell.particles * r.cell.material.mass * span * self.deck_width / r.cell.side**2
+                for r, span in zip(self.cells, self.spans())
+            )
+            * 9.81
+        )
+
+
+def dem_material(machine) -> DemMaterial:
+    """The machine's ``[material]`` (and ``[feed]``'s particle density) as the DEM's particles.
+
+    Warns:
+        UserWarning: ``material.restitution`` below the engine's least, ``MIN_RESTITUTION``, which the
+            DEM then takes (its Hertz model's damping needs e > 0.05).
+    """
+    material, feed = machine.material, machine.feed
+    restitution = material.restitution
+    if restitution < MIN_RESTITUTION:
+        warnings.warn(
+            f"material.restitution = {restitution:g} is below the DEM engine's least, {MIN_RESTITUTION:g} (its Hertz damping "
+            f"needs e > 0.05): the DEM runs with e = {MIN_RESTITUTION:g}",
+            stacklevel=2,
+        )
+        restitution = MIN_RESTITUTION
+    return DemMaterial(
+        diameter=material.particle_size,
+        density=DEFAULT_DENSITY if feed is None else feed.particle_density,
+        friction=material.friction,
+        restitution=restitution,
+        youngs_modulus=material.youngs_modulus,
+        poisson_ratio=material.poisson_ratio,
+        rolling_friction=material.rolling_friction,
+    )
+
+
+def contact_step(material: DemMaterial, speed: float) -> float:
+    """A time step of 1/``CONTACT_STEPS`` of the Hertz contact time of two particles meeting at ``speed``
+    [m/s]: t_c = 2.87 (m*² / (R* E*² v))^(1/5) with m* = m/2, R* = R/2, E* = E / (2 (1 − ν²)) [s]."""
+    mass, radius = material.mass / 2.0, material.diameter / 4.0
+    modulus = material.youngs_modulus / (2.0 * (1.0 - material.poisson_ratio**2))
+    return 2.87 * (mass**2 / (radius * modulus**2 * max(speed, 0.05))) ** 0.2 / CONTACT_STEPS
+
+
+def dem_profile(
+    machine,
+    period: PlatformPeriod,
+    engine: DemEngine,
+    *,
+    particles: int = DEFAULT_PARTICLES,
+    duration: float = DEFAULT_DURATION,
+    window: Optional[tuple[float, float]] = None,
+    points: int = DEFAULT_POINTS,
+    progress: Optional[ProgressCallback] = None,
+) -> DemProfile:
+    """The bed along the deck (or its ``window`` (LO, HI) of deck coordinates [m]) by DEM, at ``points``
+    cells of ``particles`` each for ``duration`` of machine time, in the machine's steady ``period``.
+    Interrupted, it returns the cells it finished, marked ``partial``.
+
+    Raises:
+        InvalidParameterError: Particles, duration, points or the window out of range.
+        DemEngineError: The engine failed (its own last error line).
+    """
+    if not (isinstance(particles, int) and particles >= 1):
+        raise InvalidParameterError("particles", particles, "an integer >= 1")
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise InvalidParameterError("duration", duration, "a time > 0 [s]")
+    if not (isinstance(points, int) and points >= 1):
+        raise InvalidParameterError("points", points, "an integer >= 1")
+    half = machine.deck_length / 2.0
+    low, high = (-half, half) if window is None else window
+    if not (-half <= low <= high <= half):
+        raise InvalidParameterError("window", f"{low}:{high}", f"LO:HI with -{half:g} <= LO <= HI <= {half:g} [m] (the deck)")
+    positions = np.array([(low + high) / 2.0]) if points == 1 else np.linspace(low, high, points)
+    deck = deck_motion(machine, period, positions) if window is not None else deck_motion(machine, period, deck_positions(machine, points))
+    material = dem_material(machine)
+    frequency = period.angular_frequency / (2.0 * math.pi)
+    periods = max(2, int(math.ceil(duration * frequency)))
+    side = SPACING * material.diameter * math.ceil(math.sqrt(particles))
+    results = []
+    partial = False
+    for index, point in enumerate(deck):
+        h = point.harmonics
+        speed = max(h.normal_amplitude, h.tangential_amplitude) * h.angular_frequency
+        step = min(contact_step(material, 2.0 * speed), 2.0 * math.pi / h.angular_frequency / 500.0)
+        cell = DemCell(float(point.position), h, material, int(math.ceil(math.sqrt(particles))) ** 2, side, periods, step)
+        try:
+            results.append(engine.run(cell))
+        except Interrupted:
+            partial = True
+            break
+        except KeyboardInterrupt:
+            partial = True
+            break
+        if progress is not None:
+            found = results[-1]
+            progress(
+                Progress(
+                    index + 1,
+                    len(deck),
+                    "deck cells",
+                    {"s": f"{cell.position:+.3f} m", "v": f"{found.conveying_velocity * 1e3:.2f} mm/s", "engine": f"{found.wall_s:.1f} s"},
+                )
+            )
+    bulk = DEFAULT_BULK_DENSITY if machine.feed is None else machine.feed.bulk_density
+    return DemProfile(
+        engine.name, tuple(results), len(deck), cell.particles, periods / frequency, machine.deck_width, machine.deck_height, bulk, partial
+    )

@@ -1,0 +1,168 @@
+"""The LIGGGHTS backend: a cell written as a LIGGGHTS input, run by its executable, its output read.
+
+LIGGGHTS-PUBLIC 3.8 (Debian's ``liggghts`` package: ``apt-get install liggghts``). The cell is a
+box periodic along (x) and across (y) the deck with the deck the plane z = 0 (a primitive
+``wall/gran``, storing its force on each particle), Hertz contacts with tangential history and
+the ``cdt`` rolling resistance, gravity in the deck frame (``fix gravity``) and minus the deck's
+acceleration as a force m Aω² cos(ωt + φ) per axis on each particle (``fix addforce``, two
+equal-style variables: as one gravity vector of variables each step took 6× the run), the
+particles dropped from a simple-cubic lattice one layer thick. Every period the particles' mean
+velocity along the deck is averaged by ``fix ave/time``, and the wall's total force on them over
+each 64th of a period (every step's, so that no impact is missed between samples). The run's own log names the engine's last error.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+import time as clock
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from pneuvib.dem.dem_engine import CellResult, DemCell, DemEngine
+from pneuvib.exceptions import BackendNotInstalledError, ComputationError
+
+EXECUTABLE = "liggghts"
+INSTALL_HINT = "apt-get install liggghts (Debian's LIGGGHTS-PUBLIC 3.8)"
+FORCE_SAMPLES = 64  # wall-force samples per period
+
+
+class DemEngineError(ComputationError):
+    """The DEM engine failed.
+
+    Attributes:
+        engine: The engine's name.
+        line: Its own last error line.
+    """
+
+    def __init__(self, engine: str, line: str):
+        self.engine, self.line = engine, line
+        super().__init__(f"{engine} failed: {line}")
+
+
+def executable() -> str:
+    """The LIGGGHTS executable's path.
+
+    Raises:
+        BackendNotInstalledError: It is not installed.
+    """
+    path = shutil.which(os.environ.get("PNEUVIB_LIGGGHTS", EXECUTABLE))
+    if path is None:
+        raise BackendNotInstalledError(EXECUTABLE, INSTALL_HINT)
+    return path
+
+
+def cell_input(cell: DemCell) -> str:
+    """The LIGGGHTS input of ``cell`` (SI units)."""
+    h, m = cell.harmonics, cell.material
+    omega, period = h.angular_frequency, 2.0 * math.pi / h.angular_frequency
+    steps_per_period = max(int(round(period / cell.step)), FORCE_SAMPLES)
+    step = period / steps_per_period
+    sample = steps_per_period // FORCE_SAMPLES
+    g_t, g_n = cell.gravity
+    spacing = cell.side / max(int(round(math.sqrt(cell.particles))), 1)
+    return f"""# pneuvib DEM cell at s = {cell.position:+.6f} m
+atom_style granular
+atom_modify map array
+boundary p p f
+newton off
+communicate single vel yes
+units si
+region box block 0 {cell.side!r} 0 {cell.side!r} {-m.diameter!r} {cell.side + 20 * m.diameter!r} units box
+create_box 1 box
+neighbor {0.5 * m.diameter!r} bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype {m.youngs_modulus!r}
+fix m2 all property/global poissonsRatio peratomtype {m.poisson_ratio!r}
+fix m3 all property/global coefficientRestitution peratomtypepair 1 {m.restitution!r}
+fix m4 all property/global coefficientFriction peratomtypepair 1 {m.friction!r}
+fix m5 all property/global coefficientRollingFriction peratomtypepair 1 {m.rolling_friction!r}
+pair_style gran model hertz tangential history rolling_friction cdt
+pair_coeff * *
+timestep {step!r}
+fix gravi all gravity {math.hypot(g_t, g_n)!r} vector {g_t!r} 0.0 {g_n!r}
+variable w equal {omega!r}
+variable fx equal {m.mass * h.tangential_amplitude * omega**2!r}*cos(v_w*time+{h.tangential_phase!r})
+variable fz equal {m.mass * h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.normal_phase!r})
+fix deck_motion all addforce v_fx 0.0 v_fz
+fix wall all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane 0.0 store_force yes
+lattice sc {spacing!r} origin 0.5 0.5 0.5
+region layer block 0 {cell.side!r} 0 {cell.side!r} 0.0 {spacing - 1e-12!r} units box
+create_atoms 1 region layer
+set group all diameter {m.diameter!r} density {m.density!r}
+fix integr all nve/sphere
+variable vx equal vcm(all,x)
+compute fw all reduce sum f_force_wall[1] f_force_wall[3]
+fix velocities all ave/time 1 {steps_per_period} {steps_per_period} v_vx file velocities.txt
+fix forces all ave/time 1 {sample} {sample} c_fw[1] c_fw[2] file forces.txt
+thermo_style custom step time atoms v_vx
+thermo {steps_per_period}
+thermo_modify lost ignore norm no
+run {steps_per_period * cell.periods}
+"""  # noqa: E501 (one LIGGGHTS command a line)
+
+
+def _columns(path: Path, count: int) -> np.ndarray:
+    """The numeric rows of a ``fix ave/time`` file, shape (n, count)."""
+    rows = [line.split() for line in path.read_text(errors="replace").splitlines() if line.strip() and not line.startswith("#")]
+    return np.array([[float(x) for x in row[:count]] for row in rows]).reshape(-1, count)
+
+
+class LiggghtsEngine(DemEngine):
+    """Runs cells with the ``liggghts`` executable, one process a cell, in a temporary folder.
+
+    Raises:
+        BackendNotInstalledError: LIGGGHTS is not installed (at construction).
+    """
+
+    name = "LIGGGHTS-PUBLIC 3.8"
+
+    def __init__(self):
+        self.executable = executable()
+
+    def run(self, cell: DemCell, progress: Optional[callable] = None) -> CellResult:
+        """Simulate ``cell``.
+
+        Raises:
+            DemEngineError: LIGGGHTS stopped with an error (its own last error line).
+        """
+        with tempfile.TemporaryDirectory(prefix="pneuvib-dem-") as folder:
+            folder = Path(folder)
+            (folder / "in.cell").write_text(cell_input(cell))
+            start = clock.perf_counter()
+            process = subprocess.Popen(
+                [self.executable, "-in", "in.cell", "-log", "log.cell", "-screen", "none"],
+                cwd=folder,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.PIPE,
+                text=True,
+            )
+            try:
+                _, errors = process.communicate()
+            except BaseException:  # an interrupt: the engine stops with the run
+                process.kill()
+                process.wait()
+                raise
+            wall = clock.perf_counter() - start
+            log = (folder / "log.cell").read_text(errors="replace") if (folder / "log.cell").exists() else ""
+            failed = [line for line in (log + "\n" + (errors or "")).splitlines() if line.startswith("ERROR")]
+            if process.returncode != 0 or failed:
+                raise DemEngineError(self.name, failed[-1] if failed else f"exit status {process.returncode}")
+            velocities = _columns(folder / "velocities.txt", 2)
+            forces = _columns(folder / "forces.txt", 3)
+        period = 2.0 * math.pi / cell.harmonics.angular_frequency
+        steps_per_period = max(int(round(period / cell.step)), FORCE_SAMPLES)
+        step = period / steps_per_period
+        return CellResult(
+            cell=cell,
+            period_velocities=velocities[:, 1],
+            times=(forces[:, 0] - 0.5 * (steps_per_period // FORCE_SAMPLES)) * step,  # each interval's middle
+            force=-forces[:, 1:3],  # the particles push the deck as the deck pushes them, reversed
+            wall_s=wall,
+            steps=steps_per_period * cell.periods,
+        )

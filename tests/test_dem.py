@@ -1,0 +1,86 @@
+"""The bed by DEM on LIGGGHTS (#27): the bed's weight on the deck, a thin layer against the particle
+model, and the command (its JSON keys, a missing engine, bad input). CI installs Debian's liggghts."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+
+import pytest
+
+from pneuvib.deck.particle_model import GRAVITY, DeckHarmonics, ParticleModel
+from pneuvib.deck.placement_ensemble import placement_ensemble
+from pneuvib.dem.dem_engine import DemCell, DemMaterial
+from pneuvib.dem.dem_profile import contact_step
+from test_cli import run
+
+if shutil.which("liggghts") is None:
+    if os.environ.get("CI"):
+        raise RuntimeError("liggghts is missing: .ci/run installs Debian's liggghts")
+    pytest.skip("LIGGGHTS is not installed (apt-get install liggghts)", allow_module_level=True)
+
+from pneuvib.dem.liggghts_engine import LiggghtsEngine  # noqa: E402
+
+OMEGA = 2.0 * math.pi * 16.0
+
+
+def hop_cell(particles: int = 16, periods: int = 16) -> DemCell:
+    """A thin layer of 2 mm spheres on a deck point that hops it every period (Γ 1.6, e 0.1, sloped)."""
+    slope = -0.05
+    normal = 1.6 * GRAVITY * math.cos(slope) / OMEGA**2
+    harmonics = DeckHarmonics(0.8 * normal, 0.3, normal, 1.9, OMEGA, slope)
+    material = DemMaterial(0.002, 2650.0, 0.5, 0.1, 5e7, 0.3, 0.3)
+    side = 3 * material.diameter * math.ceil(math.sqrt(particles))
+    return DemCell(0.0, harmonics, material, particles, side, periods, min(contact_step(material, 2 * normal * OMEGA), 1.0 / 16 / 500))
+
+
+@pytest.fixture(scope="module")
+def hop():
+    return LiggghtsEngine().run(hop_cell())
+
+
+def test_the_bed_weighs_on_the_deck(hop):
+    """Over whole periods the particles push the deck with their weight, in the deck frame
+    m (g_t, g_n) = −m g (sin α, cos α) (measured 0.15 % of the weight normal, 1e-4 along)."""
+    cell = hop.cell
+    mean, first = hop.force_harmonics()
+    weight = cell.particles * cell.material.mass * GRAVITY
+    alpha = cell.harmonics.inclination
+    assert mean[1] == pytest.approx(-weight * math.cos(alpha), rel=0.02)
+    assert mean[0] == pytest.approx(-weight * math.sin(alpha), abs=0.02 * weight)
+    assert abs(first[1]) > 0.1 * weight  # the layer hops: the load on the deck pulses at the drive frequency
+
+
+def test_a_thin_layer_against_the_particle_model(hop):
+    """The layer conveys the particle model's way and faster (measured 28 %): what DEM adds is rolling
+    (a sphere that lands at a slip keeps 5/7 of it rolling, where a point mass sticks) and soft contacts."""
+    model = placement_ensemble(ParticleModel(0.5, 0.1), hop.cell.harmonics)
+    assert model.regime == "hop" and not model.multistable
+    ratio = hop.conveying_velocity / model.conveying_velocity
+    assert 1.1 < ratio < 1.5, (hop.conveying_velocity, model.conveying_velocity)
+    last = hop.period_velocities[len(hop.period_velocities) // 2 :]
+    assert max(last) - min(last) < 0.01 * abs(hop.conveying_velocity)  # periodic: the same every period
+
+
+def test_the_cli(tmp_path):
+    argv = ["dem", "--particles", "9", "--duration", "0.2", "--points", "2", "--window", "0.1:0.3", "--set", "material.restitution=0.3"]
+    completed = run(*argv, "--json", "--save", str(tmp_path / "out"))
+    assert completed.returncode == 0, completed.stderr
+    data = json.loads(completed.stdout)
+    assert set(data) >= {"engine", "particles", "duration", "profile", "mean_conveying_velocity", "passage", "deck_load", "partial"}
+    assert data["partial"] is False and data["passage"] is None and len(data["profile"]) == 2
+    assert set(data["profile"][0]) >= {"position", "conveying_velocity", "bed_depth"}
+    assert set(data["deck_load"]) == {"force", "moment"} and set(data["deck_load"]["force"]) >= {"mean", "amplitude", "phase"}
+    assert json.loads((tmp_path / "out" / "dem.json").read_text())["engine"] == data["engine"]
+    assert data["deck_load"]["force"]["mean"][1] == pytest.approx(-data["bed_weight"], rel=0.15)  # two periods of a bouncing layer
+    for extra, name in ((["--particles", "0"], "--particles"), (["--window", "1:2"], "--window"), (["--duration", "-1"], "--duration")):
+        completed = run(*argv, *extra)
+        assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, (extra, completed.stderr)
+
+
+def test_without_the_engine(monkeypatch):
+    monkeypatch.setenv("PNEUVIB_LIGGGHTS", "no-such-liggghts")
+    completed = run("dem", "--points", "1")
+    assert completed.returncode == 2 and "apt-get install liggghts" in completed.stderr and "Traceback" not in completed.stderr
