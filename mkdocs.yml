@@ -71,3 +71,4 @@ nav:
       - Machine design: notebooks/06_machine_design.ipynb
       - Spatial machines: notebooks/07_spatial.ipynb
       - Screening: notebooks/08_screening.ipynb
+      - DEM: notebooks/09_dem.ipynb

@@ -84,3 +84,61 @@ def test_without_the_engine(monkeypatch):
     monkeypatch.setenv("PNEUVIB_LIGGGHTS", "no-such-liggghts")
     completed = run("dem", "--points", "1")
     assert completed.returncode == 2 and "apt-get install liggghts" in completed.stderr and "Traceback" not in completed.stderr
+
+
+def test_an_interrupted_run_keeps_its_cells_marked_partial(tmp_path, monkeypatch, capsys):
+    """Ctrl-C during the second cell: the first is kept in dem.json, marked partial, exit 130, one line."""
+    from pneuvib.cli.main import main
+    from pneuvib.interruption import Interrupted
+
+    calls = []
+    original = LiggghtsEngine.run
+
+    def interrupted_second(self, cell, progress=None):
+        calls.append(cell.position)
+        if len(calls) == 2:
+            raise Interrupted()
+        return original(self, cell, progress)
+
+    monkeypatch.setattr(LiggghtsEngine, "run", interrupted_second)
+    folder = tmp_path / "out"
+    code = main(
+        ["dem", "--particles", "4", "--duration", "0.15", "--points", "3", "--set", "material.restitution=0.3", "--save", str(folder)]
+    )
+    captured = capsys.readouterr()
+    assert code == 130 and "interrupted after 1 of 3 deck cells" in captured.err and "Traceback" not in captured.err
+    data = json.loads((folder / "dem.json").read_text())
+    assert data["partial"] is True and data["cells"] == {"planned": 3, "run": 1} and len(data["profile"]) == 1
+
+
+def test_an_engine_failure_gives_its_own_last_error_line():
+    from dataclasses import replace
+
+    from pneuvib.dem.liggghts_engine import DemEngineError
+
+    cell = hop_cell(particles=4, periods=2)
+    bad = replace(cell, material=replace(cell.material, restitution=0.01))  # below the engine's least
+    with pytest.raises(DemEngineError, match="coefficientRestitution"):
+        LiggghtsEngine().run(bad)
+
+
+def test_the_coupled_bed_going_to_nothing_is_the_empty_machine(reference_machine):
+    """The bed's DEM load scaled by 1e-6 on the coupled orbit: the empty machine's ellipse to 1e-6
+    (the coupling's change is linear in the load: measured 1e-9)."""
+    from pneuvib.dem.coupling import coupled_orbit
+
+    machine = reference_machine.with_overrides({"material.restitution": 0.3})
+    found = coupled_orbit(machine, LiggghtsEngine(), particles=4, duration=0.15, points=2, load_scale=1e-6)
+    for key in ("a", "b", "xa", "za"):
+        assert getattr(found.coupled.ellipse, key) == pytest.approx(getattr(found.empty.ellipse, key), rel=1e-6), key
+    assert found.settled and found.added_mass is None
+
+
+def test_the_cli_coupled():
+    completed = run(
+        "dem", "--particles", "1", "--duration", "0.1", "--points", "2", "--set", "material.restitution=0.3", "--coupled", "--json"
+    )
+    assert completed.returncode == 0, completed.stderr
+    coupled = json.loads(completed.stdout)["coupled"]
+    assert set(coupled) >= {"empty", "coupled", "added_mass", "change", "exchanges", "settled"}
+    assert coupled["change"]["a"] == pytest.approx(coupled["coupled"]["a"] / coupled["empty"]["a"] - 1.0, rel=1e-9)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.steady_state import PeriodicOrbit
 from pneuvib.simulation import SimulationSettings
@@ -105,3 +106,21 @@ def test_the_orbit_says_whether_its_equilibrium_is_stable(reference_machine):
     assert orbit.solve(designs[1]).stable is False and orbit.solve(designs[0]).stable is True
     assert orbit.solve(designs[0], guess=orbit.initial_guess(designs[0])).stable is None
     assert LinearModel(reference_machine.with_overrides({"supports.stiffness": 1.0})).modes().stable is False
+
+
+def test_an_external_load_is_the_load_it_stands_for(reference_machine):
+    """A point mass m at the platform's origin (a [load] without inertia, through the URDF and the
+    compiled dynamics) against the same mass as an external load, d'Alembert's −m (g + a) at the
+    samples of that orbit, on the empty machine's collocation: the same orbit (measured 1e-16 m)."""
+    mass = 5.0
+    carried = PeriodicOrbit(reference_machine.with_overrides({"load.mass": mass})).solve()
+    orbit = PeriodicOrbit(reference_machine)
+    acceleration = carried.parameters[4] ** 2 * (orbit.second_derivative @ carried.samples)
+    external = np.zeros((orbit.samples, orbit.coordinates))
+    external[:, 0] = -mass * acceleration[:, 0]
+    external[:, 1] = -mass * (9.81 + acceleration[:, 1])
+    loaded = orbit.solve(external=external)
+    assert loaded.success and np.max(np.abs(loaded.samples - carried.samples)) < 1e-12
+    assert np.max(np.abs(orbit.solve().samples - carried.samples)) > 1e-4  # the load matters
+    with pytest.raises(InvalidParameterError, match="external"):
+        orbit.solve(external=np.zeros((3, 3)))

@@ -45,6 +45,19 @@ def add_parser(subparsers) -> None:
     parser.add_argument(
         "--points", type=int, metavar="N", default=DEFAULT_POINTS, help=f"cells along the window (default {DEFAULT_POINTS})"
     )
+    parser.add_argument(
+        "--cell",
+        type=float,
+        metavar="S",
+        help="the cells' side [m]: the particles stacked in as many layers as they need, a bed (default: a thin layer, "
+        "the particles 3 diameters apart in one layer)",
+    )
+    parser.add_argument(
+        "--coupled",
+        action="store_true",
+        help="co-simulate: the bed's load on the deck (mean and first harmonic) acts on the platform in the periodic "
+        "orbit, exchanged with DEM to a fixed point; the loaded ellipse beside the empty one and the added-mass estimate",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
         "--save", metavar="DIR", type=output_path(folder=True), help="write dem.json into DIR (marked partial when interrupted)"
@@ -91,6 +104,26 @@ def dem_data(machine, profile, ensembles, method: str, wall: float) -> dict:
     }
 
 
+def _ellipse(state) -> dict:
+    e = state.ellipse
+    return {"a": e.a, "b": e.b, "alpha_deg": e.alpha_deg, "xa": e.xa, "za": e.za}
+
+
+def coupled_data(coupled) -> dict:
+    """The co-simulation's JSON: the empty, coupled and added-mass ellipses and the exchanges."""
+    empty, loaded = _ellipse(coupled.empty), _ellipse(coupled.coupled)
+    return {
+        "empty": empty,
+        "coupled": loaded,
+        "added_mass": None if coupled.added_mass is None else _ellipse(coupled.added_mass),
+        "change": {key: loaded[key] / empty[key] - 1.0 for key in ("a", "b", "xa", "za")},
+        "exchanges": coupled.exchanges,
+        "changes": list(coupled.changes),
+        "settled": coupled.settled,
+        "mean_tilt": {"empty": float(coupled.empty.samples[:, 2].mean()), "coupled": float(coupled.coupled.samples[:, 2].mean())},
+    }
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.deck.particle_model import ParticleModel
@@ -110,22 +143,28 @@ def run(args: argparse.Namespace) -> int:
     machine = machine_with_feed(args)
     engine = LiggghtsEngine()  # the install hint, before any work, when it is missing
     start = clock.perf_counter()
-    steady = steady_ellipse(machine, args.method)
-    profile = dem_profile(
-        machine,
-        steady.period,
-        engine,
-        particles=args.particles,
-        duration=args.duration,
-        window=window,
-        points=args.points,
-        progress=ProgressReport(),
+    coupled = None
+    options = dict(
+        particles=args.particles, duration=args.duration, window=window, points=args.points, cell=args.cell, progress=ProgressReport()
     )
+    if args.coupled:
+        from pneuvib.dem.coupling import coupled_orbit
+
+        if args.method != "periodic":
+            raise InvalidParameterError(
+                "--method", args.method, "periodic with --coupled: the bed's load is exchanged on the periodic orbit"
+            )
+        coupled = coupled_orbit(machine, engine, **options)
+        profile, method = coupled.profile, "periodic"
+    else:
+        steady = steady_ellipse(machine, args.method)
+        profile, method = dem_profile(machine, steady.period, engine, **options), steady.method
     ensembles = [
         placement_ensemble(ParticleModel(result.cell.material.friction, result.cell.material.restitution), result.cell.harmonics)
         for result in profile.cells
     ]  # the particle model with the DEM's own μ and e
-    data = dem_data(machine, profile, ensembles, steady.method, clock.perf_counter() - start)
+    data = dem_data(machine, profile, ensembles, method, clock.perf_counter() - start)
+    data["coupled"] = None if coupled is None else coupled_data(coupled)
     if args.save:
         from pneuvib.atomic_file import atomic_path
 
@@ -166,6 +205,16 @@ def summary(data: dict, label: str) -> str:
         )
     if data["mean_conveying_velocity"] is not None:
         lines.append(f"mean conveying velocity {data['mean_conveying_velocity'] * 1e3:.2f} mm/s")
+    if data.get("coupled") is not None:
+        c = data["coupled"]
+        e0, e1, lump = c["empty"], c["coupled"], c["added_mass"]
+        lines.append(
+            f"co-simulated ({c['exchanges']} exchange(s) with the periodic orbit"
+            + ("" if c["settled"] else f", not settled: the last moved it by {c['changes'][-1] * 100:.2f} %, the DEM's scatter")
+            + f"): a {e0['a'] * 1e3:.4f} -> {e1['a'] * 1e3:.4f} mm "
+            f"({c['change']['a'] * 100:+.2f} %), b {e0['b'] * 1e3:.4f} -> {e1['b'] * 1e3:.4f} mm ({c['change']['b'] * 100:+.2f} %)"
+            + ("" if lump is None else f"; the bed as a lump (added mass): a {lump['a'] * 1e3:.4f} mm, b {lump['b'] * 1e3:.4f} mm")
+        )
     load = data["deck_load"]
     if load is not None:
         force, moment = load["force"], load["moment"]

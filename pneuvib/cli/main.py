@@ -102,6 +102,7 @@ OPTIONS = {
     "particles": "--particles",
     "duration": "--duration",
     "window": "--window",
+    "cell": "--cell",
     "workers": "--workers",
     "resonance_margin": "--resonance-margin",
 }

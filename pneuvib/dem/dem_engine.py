@@ -57,8 +57,9 @@ class DemCell:
         position: The deck point's coordinate s [m].
         harmonics: Its motion in the deck frame.
         material: The particles.
-        particles: Particles in the cell.
+        particles: Particles in the cell, on a simple-cubic lattice of ``(side / lattice)²`` a layer.
         side: The cell's side along and across the deck [m].
+        lattice: The lattice's spacing the particles are dropped from [m].
         periods: Drive periods simulated.
         step: The engine's time step [s].
     """
@@ -70,6 +71,14 @@ class DemCell:
     side: float
     periods: int
     step: float
+    lattice: float = 0.0
+
+    @property
+    def layers(self) -> int:
+        """The lattice's layers."""
+        if self.lattice <= 0.0:
+            return 1
+        return math.ceil(self.particles / round(self.side / self.lattice) ** 2)
 
     @property
     def gravity(self) -> tuple[float, float]:

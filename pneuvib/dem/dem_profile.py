@@ -91,34 +91,42 @@ class DemProfile:
         edges = np.r_[s[0], (s[1:] + s[:-1]) / 2.0, s[-1]]
         return np.diff(edges)
 
-    def deck_load(self) -> dict:
-        """The bed's load on the deck: force (t, n) [N] and moment about y at the platform's origin
-        [N m], each as its mean and its first harmonic's amplitude and phase (F = mean + A cos(ωt + φ))."""
-        force_mean, force_harmonic = np.zeros(2), np.zeros(2, dtype=complex)
-        moment_mean, moment_harmonic = 0.0, 0.0j
+    def platform_load(self) -> tuple[np.ndarray, np.ndarray]:
+        """The bed's load on the platform as generalised forces on its coordinates (x, z, tilt): the
+        force (F_x, F_z) [N] in the platform's x-z plane and, on the tilt (positive lifting the +x
+        end), x F_z − z F_x [N m] about the platform's origin; as (mean, first-harmonic complex
+        coefficients), each shape (3,), Q(t) = mean + Re(C e^{iωt})."""
+        mean, first = np.zeros(3), np.zeros(3, dtype=complex)
         for result, span in zip(self.cells, self.spans()):
             cell = result.cell
             scale = span * self.deck_width / cell.side**2
-            mean, first = result.force_harmonics()
-            mean, first = mean * scale, first * scale
             beta = cell.harmonics.inclination
             x, z = cell.position * math.cos(beta), self.deck_height + cell.position * math.sin(beta)
-            # the deck frame's (t, n) in the platform's x-z plane: t = (cos β, sin β), n = (−sin β, cos β)
-            for f, target in ((mean, "mean"), (first, "first")):
+            for total, f in zip((mean, first), result.force_harmonics()):
+                f = f * scale  # (t, n) in the deck frame: t = (cos β, sin β), n = (−sin β, cos β) in x-z
                 fx, fz = f[0] * math.cos(beta) - f[1] * math.sin(beta), f[0] * math.sin(beta) + f[1] * math.cos(beta)
-                moment = z * fx - x * fz
-                if target == "mean":
-                    force_mean, moment_mean = force_mean + f.real, moment_mean + float(np.real(moment))
-                else:
-                    force_harmonic, moment_harmonic = force_harmonic + f, moment_harmonic + moment
+                total += np.array([fx, fz, x * fz - z * fx]) if total.dtype == complex else np.real([fx, fz, x * fz - z * fx])
+        return mean, first
+
+    def deck_load(self) -> dict:
+        """The bed's load on the deck: force (t, n) in the deck frame [N] and moment about y at the
+        platform's origin [N m], each as its mean and its first harmonic's amplitude and phase
+        (F = mean + A cos(ωt + φ))."""
+        force_mean, force_first = np.zeros(2), np.zeros(2, dtype=complex)
+        for result, span in zip(self.cells, self.spans()):
+            scale = span * self.deck_width / result.cell.side**2
+            mean, first = result.force_harmonics()
+            force_mean, force_first = force_mean + mean.real * scale, force_first + first * scale
+        platform_mean, platform_first = self.platform_load()
+        moment_mean, moment_first = -platform_mean[2], -platform_first[2]  # about +y: the tilt's opposite
         return {
             "force": {
                 "mean": force_mean.tolist(),
-                "amplitude": np.abs(force_harmonic).tolist(),
-                "phase": np.angle(force_harmonic).tolist(),
+                "amplitude": np.abs(force_first).tolist(),
+                "phase": np.angle(force_first).tolist(),
                 "components": ["t", "n"],
             },
-            "moment": {"mean": moment_mean, "amplitude": float(abs(moment_harmonic)), "phase": float(np.angle(moment_harmonic))},
+            "moment": {"mean": float(moment_mean), "amplitude": float(abs(moment_first)), "phase": float(np.angle(moment_first))},
         }
 
     def bed_weight(self) -> float:
@@ -176,11 +184,15 @@ def dem_profile(
     duration: float = DEFAULT_DURATION,
     window: Optional[tuple[float, float]] = None,
     points: int = DEFAULT_POINTS,
+    cell: Optional[float] = None,
     progress: Optional[ProgressCallback] = None,
 ) -> DemProfile:
     """The bed along the deck (or its ``window`` (LO, HI) of deck coordinates [m]) by DEM, at ``points``
     cells of ``particles`` each for ``duration`` of machine time, in the machine's steady ``period``.
-    Interrupted, it returns the cells it finished, marked ``partial``.
+    ``cell`` is the cells' side [m]: None takes a thin layer's, the particles ``SPACING`` diameters
+    apart in one layer; a side given stacks the particles in as many layers as they need (a bed, at
+    least 1.2 diameters apart as they drop). Interrupted, it returns the cells it finished, marked
+    ``partial``.
 
     Raises:
         InvalidParameterError: Particles, duration, points or the window out of range.
@@ -201,16 +213,24 @@ def dem_profile(
     material = dem_material(machine)
     frequency = period.angular_frequency / (2.0 * math.pi)
     periods = max(2, int(math.ceil(duration * frequency)))
-    side = SPACING * material.diameter * math.ceil(math.sqrt(particles))
+    if cell is None:
+        side, lattice = SPACING * material.diameter * math.ceil(math.sqrt(particles)), SPACING * material.diameter
+    else:
+        if not (math.isfinite(cell) and cell >= 3.0 * material.diameter):
+            raise InvalidParameterError("cell", cell, f"a side of at least 3 particle diameters, {3 * material.diameter:g} m [m]")
+        across = max(1, min(math.ceil(math.sqrt(particles)), int(cell / (1.2 * material.diameter))))
+        side, lattice = cell, cell / across
+    per_layer = round(side / lattice) ** 2
+    count = per_layer * math.ceil(particles / per_layer)
     results = []
     partial = False
     for index, point in enumerate(deck):
         h = point.harmonics
         speed = max(h.normal_amplitude, h.tangential_amplitude) * h.angular_frequency
         step = min(contact_step(material, 2.0 * speed), 2.0 * math.pi / h.angular_frequency / 500.0)
-        cell = DemCell(float(point.position), h, material, int(math.ceil(math.sqrt(particles))) ** 2, side, periods, step)
+        patch = DemCell(float(point.position), h, material, count, side, periods, step, lattice)
         try:
-            results.append(engine.run(cell))
+            results.append(engine.run(patch))
         except Interrupted:
             partial = True
             break
@@ -224,10 +244,10 @@ def dem_profile(
                     index + 1,
                     len(deck),
                     "deck cells",
-                    {"s": f"{cell.position:+.3f} m", "v": f"{found.conveying_velocity * 1e3:.2f} mm/s", "engine": f"{found.wall_s:.1f} s"},
+                    {"s": f"{patch.position:+.3f} m", "v": f"{found.conveying_velocity * 1e3:.2f} mm/s", "engine": f"{found.wall_s:.1f} s"},
                 )
             )
     bulk = DEFAULT_BULK_DENSITY if machine.feed is None else machine.feed.bulk_density
     return DemProfile(
-        engine.name, tuple(results), len(deck), cell.particles, periods / frequency, machine.deck_width, machine.deck_height, bulk, partial
+        engine.name, tuple(results), len(deck), count, periods / frequency, machine.deck_width, machine.deck_height, bulk, partial
     )

@@ -65,7 +65,8 @@ def cell_input(cell: DemCell) -> str:
     step = period / steps_per_period
     sample = steps_per_period // FORCE_SAMPLES
     g_t, g_n = cell.gravity
-    spacing = cell.side / max(int(round(math.sqrt(cell.particles))), 1)
+    spacing = cell.lattice if cell.lattice > 0.0 else cell.side / max(int(round(math.sqrt(cell.particles))), 1)
+    top = spacing * math.ceil(cell.particles / round(cell.side / spacing) ** 2)
     return f"""# pneuvib DEM cell at s = {cell.position:+.6f} m
 atom_style granular
 atom_modify map array
@@ -73,7 +74,7 @@ boundary p p f
 newton off
 communicate single vel yes
 units si
-region box block 0 {cell.side!r} 0 {cell.side!r} {-m.diameter!r} {cell.side + 20 * m.diameter!r} units box
+region box block 0 {cell.side!r} 0 {cell.side!r} {-m.diameter!r} {top + cell.side + 20 * m.diameter!r} units box
 create_box 1 box
 neighbor {0.5 * m.diameter!r} bin
 neigh_modify delay 0
@@ -92,7 +93,7 @@ variable fz equal {m.mass * h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.nor
 fix deck_motion all addforce v_fx 0.0 v_fz
 fix wall all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane 0.0 store_force yes
 lattice sc {spacing!r} origin 0.5 0.5 0.5
-region layer block 0 {cell.side!r} 0 {cell.side!r} 0.0 {spacing - 1e-12!r} units box
+region layer block 0 {cell.side!r} 0 {cell.side!r} 0.0 {top - 1e-12!r} units box
 create_atoms 1 region layer
 set group all diameter {m.diameter!r} density {m.density!r}
 fix integr all nve/sphere

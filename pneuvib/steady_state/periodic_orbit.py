@@ -333,17 +333,35 @@ class PeriodicOrbit:
         return np.concatenate([poses.reshape(k, -1), pressures.reshape(k, -1)], axis=1), batch.stable
 
     def solve(
-        self, parameters: Optional[np.ndarray] = None, guess: Optional[np.ndarray] = None, *, sensitivities: bool = True
+        self,
+        parameters: Optional[np.ndarray] = None,
+        guess: Optional[np.ndarray] = None,
+        *,
+        sensitivities: bool = True,
+        external: Optional[np.ndarray] = None,
     ) -> PeriodicSteadyState:
         """The periodic orbit at p (default: the machine's nominal parameters), from the linear
         model's orbit or from ``guess`` (the unknowns x of a neighbour's :attr:`PeriodicSteadyState.state`).
 
+        ``external`` adds generalised forces on the platform's coordinates at the samples (a load
+        the machine carries, such as its bed of material, in the chart's coordinates: force [N] on
+        a position, moment [N m] on an angle), shape (samples, coordinates), at the phases θ_j.
         A failed solve still returns the last iterate, with its status. ``sensitivities=False``
-        leaves the ellipse's sensitivities out (NaN).
+        leaves the ellipse's sensitivities out (NaN); with ``external`` they are the orbit's at
+        that load held fixed.
+
+        Raises:
+            InvalidParameterError: ``external`` not of shape (samples, coordinates) or not finite.
         """
         p = nominal_vector(self.machine) if parameters is None else np.asarray(parameters, dtype=float)
         guess = None if guess is None else np.asarray(guess, dtype=float).reshape(1, -1)
-        return self._solve_chunk(p[None, :], sensitivities, guess)[0]
+        if external is not None:
+            external = np.asarray(external, dtype=float)
+            if external.shape != (self.samples, self.coordinates) or not np.all(np.isfinite(external)):
+                raise InvalidParameterError(
+                    "external", f"shape {external.shape}", f"finite generalised forces of shape ({self.samples}, {self.coordinates})"
+                )
+        return self._solve_chunk(p[None, :], sensitivities, guess, external)[0]
 
     def solve_batch(self, designs: np.ndarray, *, sensitivities: bool = False, chunk: int = BATCH_CHUNK) -> list[PeriodicSteadyState]:
         """The orbits of many designs p of this machine (rows of ``designs``), in order.
@@ -360,7 +378,9 @@ class PeriodicOrbit:
             results += self._solve_chunk(designs[begin : begin + chunk], sensitivities)
         return results
 
-    def _solve_chunk(self, designs: np.ndarray, sensitivities: bool, guess: Optional[np.ndarray] = None) -> list[PeriodicSteadyState]:
+    def _solve_chunk(
+        self, designs: np.ndarray, sensitivities: bool, guess: Optional[np.ndarray] = None, external: Optional[np.ndarray] = None
+    ) -> list[PeriodicSteadyState]:
         start, start_evaluations = clock.perf_counter(), self.dynamics.evaluations
         n, m, a = self.coordinates, self.samples, self.auxiliary_size
         tolerance, limit = self.solver_options["abstol"], self.solver_options["max_iter"]
@@ -375,6 +395,8 @@ class PeriodicOrbit:
         while len(active):
             with interruptible():
                 value, d_x = self.batch_residual(x[active], designs[active])
+            if external is not None:  # the load on the platform: applied, it needs that much less of the legs
+                value[:, : n * m] -= external.reshape(n * m) / self.moving_mass
             values[active], jacobians[active] = value, d_x
             converged = np.max(np.abs(value), axis=1) <= tolerance
             stepping = ~converged & (iterations[active] < limit) & np.all(np.isfinite(value), axis=1)

@@ -1,0 +1,144 @@
+"""The machine loaded by its bed, co-simulated: DEM and the periodic orbit exchanged period by period.
+
+A fixed point on the periodic orbit. The empty machine's orbit moves the deck; DEM (:func:`dem_profile`)
+gives the bed's load on the deck; its mean and first harmonic, as generalised forces on the
+platform's coordinates (:meth:`DemProfile.platform_load`), load the orbit's collocation
+(:meth:`PeriodicOrbit.solve`'s ``external``); the loaded orbit moves the deck again, and so on
+until the ellipse holds to ``tolerance``. Beside it stands the added-mass estimate: the same bed as
+a rigid lump on the platform (a ``[load]`` of its mass at its centre, each cell weighted by its
+share of time in contact with the deck, as ``screen --loaded`` takes it). The difference between
+the two is what the bed's flights and impacts do that a lump does not: a bed in flight carries no
+load, and its landings load the deck in pulses whose first harmonic is not the lump's inertia.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from pneuvib.dem.dem_engine import DemEngine
+from pneuvib.dem.dem_profile import DEFAULT_DURATION, DEFAULT_PARTICLES, DEFAULT_POINTS, DemProfile, dem_profile
+from pneuvib.ellipse.platform_period import PlatformPeriod
+from pneuvib.exceptions import InvalidParameterError
+from pneuvib.steady_state.periodic_orbit import PeriodicOrbit, PeriodicSteadyState
+
+COUPLING_TOLERANCE = 1e-3  # the ellipse's semi-axes hold to this share between exchanges
+COUPLING_EXCHANGES = 6
+
+
+@dataclass(frozen=True)
+class CoupledOrbit:
+    """The empty and the loaded machine.
+
+    Attributes:
+        empty: The empty machine's periodic orbit.
+        coupled: The orbit loaded by the bed's DEM load, at the fixed point.
+        added_mass: The orbit with the bed as a rigid lump on the platform, or None (no bed).
+        profile: The last DEM profile, on the coupled orbit's deck.
+        exchanges: DEM runs and orbit solves exchanged.
+        changes: The ellipse's largest relative change at each exchange [-].
+        settled: The last exchange moved the ellipse by at most ``COUPLING_TOLERANCE``; else the
+            DEM's own scatter (a bed's load over a finite run) is larger, and the coupled ellipse is
+            known to about the last change.
+    """
+
+    empty: PeriodicSteadyState
+    coupled: PeriodicSteadyState
+    added_mass: Optional[PeriodicSteadyState]
+    profile: DemProfile
+    exchanges: int
+    changes: tuple[float, ...]
+    settled: bool
+
+
+def period_of(state: PeriodicSteadyState) -> PlatformPeriod:
+    """The orbit's samples as one period of the platform's motion."""
+    omega = float(state.parameters[-1])
+    samples = len(state.samples)
+    return PlatformPeriod(2.0 * np.pi * np.arange(samples) / (samples * omega), state.samples, omega)
+
+
+def external_load(profile: DemProfile, orbit: PeriodicOrbit, scale: float = 1.0) -> np.ndarray:
+    """The bed's load at the orbit's sample phases, (samples, 3) generalised forces on (x, z, tilt),
+    times ``scale``."""
+    mean, first = profile.platform_load()
+    return scale * (mean[None, :] + np.real(first[None, :] * np.exp(1j * orbit.theta)[:, None]))
+
+
+def added_mass_machine(machine, profile: DemProfile):
+    """The machine with the DEM bed as a rigid lump: the cells' particles scaled to the deck, each
+    weighted by the particle model's share of time in contact there, at the bed's mid-depth."""
+    from pneuvib.deck.particle_model import ParticleModel
+    from pneuvib.deck.placement_ensemble import placement_ensemble
+
+    masses, xs, zs = [], [], []
+    for result, span in zip(profile.cells, profile.spans()):
+        cell = result.cell
+        contact = 1.0 - placement_ensemble(ParticleModel(cell.material.friction, cell.material.restitution), cell.harmonics).flight_fraction
+        masses.append(cell.particles * cell.material.mass * span * profile.deck_width / cell.side**2 * contact)
+        beta = cell.harmonics.inclination
+        lift = 0.5 * profile.bed_depth(result)
+        xs.append(cell.position * math.cos(beta) - lift * math.sin(beta))
+        zs.append(profile.deck_height + cell.position * math.sin(beta) + lift * math.cos(beta))
+    masses, xs, zs = np.array(masses), np.array(xs), np.array(zs)
+    total = float(masses.sum())
+    if not total > 0.0:
+        return None
+    x, z = float(masses @ xs / total), float(masses @ zs / total)
+    inertia = float(masses @ ((xs - x) ** 2 + (zs - z) ** 2))
+    return machine.with_overrides({"load.mass": total, "load.x": x, "load.z": z, "load.inertia": inertia})
+
+
+def coupled_orbit(
+    machine,
+    engine: DemEngine,
+    *,
+    particles: int = DEFAULT_PARTICLES,
+    duration: float = DEFAULT_DURATION,
+    window: Optional[tuple[float, float]] = None,
+    points: int = DEFAULT_POINTS,
+    cell: Optional[float] = None,
+    load_scale: float = 1.0,
+    progress=None,
+) -> CoupledOrbit:
+    """The machine loaded by its bed by DEM, exchanged to a fixed point on the periodic orbit; the bed
+    ``particles`` a cell at ``points`` cells (as :func:`dem_profile`), its load times ``load_scale``
+    (1: the bed as simulated; toward 0 the empty machine).
+
+    Raises:
+        InvalidParameterError: A spatial machine (its coupling is to come), or ``load_scale`` < 0.
+    """
+    if getattr(machine, "mobility", "planar") != "planar":
+        raise InvalidParameterError("mobility", machine.mobility, "a planar machine for the coupled bed (spatial coupling is to come)")
+    if not (math.isfinite(load_scale) and load_scale >= 0.0):
+        raise InvalidParameterError("load_scale", load_scale, "a finite number >= 0")
+    orbit = PeriodicOrbit(machine)
+    empty = state = orbit.solve()
+    changes = []
+    for exchange in range(1, COUPLING_EXCHANGES + 1):
+        profile = dem_profile(
+            machine,
+            period_of(state),
+            engine,
+            particles=particles,
+            duration=duration,
+            window=window,
+            points=points,
+            cell=cell,
+            progress=progress,
+        )
+        if profile.partial:
+            break
+        loaded = orbit.solve(guess=state.state, external=external_load(profile, orbit, load_scale))
+        change = max(abs(loaded.ellipse.a / state.ellipse.a - 1.0), abs(loaded.ellipse.b / state.ellipse.b - 1.0))
+        changes.append(float(change))
+        state = loaded
+        if change <= COUPLING_TOLERANCE:
+            break
+    lump = added_mass_machine(machine, profile) if load_scale == 1.0 else None
+    added = None if lump is None else PeriodicOrbit(lump).solve()
+    settled = bool(changes) and changes[-1] <= COUPLING_TOLERANCE
+    return CoupledOrbit(empty, state, added, profile, len(changes), tuple(changes), settled)
