@@ -1,6 +1,6 @@
 """pneuvib dem on LIGGGHTS: particle-steps per second on one core, and the share of the run's wall
 time spent outside the engine (the steady state, writing the inputs, starting the processes,
-reading their output, the particle model beside it).
+reading their output, the particle model beside it); and the coupled run against the one-way run.
 
 Run: python benchmarks/dem.py   (needs Debian's liggghts)
 """
@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time as clock
 
+from pneuvib.dem.coupling import coupled_orbit
 from pneuvib.dem.dem_profile import dem_profile
 from pneuvib.dem.liggghts_engine import LiggghtsEngine
 from pneuvib.machine import load_machine
@@ -30,6 +31,18 @@ def main():
             f"steps of {profile.cells[0].cell.step * 1e6:.2f} us: {wall:.2f} s in all, {steps / inside / 1e6:.2f} M particle-steps/s "
             f"in the engine, {100 * (wall - inside) / wall:.1f} % of the wall time outside it"
         )
+
+    start = clock.perf_counter()
+    period = steady_ellipse(machine, "periodic").period
+    dem_profile(machine, period, engine, particles=64, duration=0.5, points=3, cell=0.024)
+    one_way = clock.perf_counter() - start
+    start = clock.perf_counter()
+    coupled = coupled_orbit(machine, engine, particles=64, duration=0.5, points=3, cell=0.024)
+    both = clock.perf_counter() - start
+    print(
+        f"coupled (a 64-particle bed in 24 mm cells, 3 cells, 0.5 s): {both:.2f} s against {one_way:.2f} s one way "
+        f"({both / one_way:.2f}x), {coupled.exchanges} exchange(s), settled {coupled.settled}"
+    )
 
 
 if __name__ == "__main__":
