@@ -89,13 +89,14 @@ def dem_data(machine, profile, ensembles, method: str, wall: float) -> dict:
                 "particle_model_velocity": ensemble.conveying_velocity,
                 "throw_number": result.cell.harmonics.throw_number,
                 "period_velocities": result.period_velocities.tolist(),
+                "passage": result.passage if result.cell.aperture else None,
                 "engine_wall_s": result.wall_s,
                 "steps": result.steps,
             }
             for result, ensemble in zip(profile.cells, ensembles)
         ],
         "mean_conveying_velocity": profile.mean_conveying_velocity,
-        "passage": None,
+        "passage": profile.passage(),
         "deck_load": load,
         "bed_weight": profile.bed_weight() if profile.cells else None,
         "partial": profile.partial,
@@ -214,6 +215,12 @@ def summary(data: dict, label: str) -> str:
             + f"): a {e0['a'] * 1e3:.4f} -> {e1['a'] * 1e3:.4f} mm "
             f"({c['change']['a'] * 100:+.2f} %), b {e0['b'] * 1e3:.4f} -> {e1['b'] * 1e3:.4f} mm ({c['change']['b'] * 100:+.2f} %)"
             + ("" if lump is None else f"; the bed as a lump (added mass): a {lump['a'] * 1e3:.4f} mm, b {lump['b'] * 1e3:.4f} mm")
+        )
+    if data["passage"] is not None:
+        lines.append(
+            "through the mesh: "
+            + ", ".join(f"{p['fraction'] * 100:.1f} % of the {p['size'] * 1e3:g} mm particles" for p in data["passage"])
+            + f" in {data['duration']:.3g} s"
         )
     load = data["deck_load"]
     if load is not None:

@@ -62,6 +62,8 @@ class DemCell:
         lattice: The lattice's spacing the particles are dropped from [m].
         periods: Drive periods simulated.
         step: The engine's time step [s].
+        aperture: A square-mesh deck's clear opening w [m]; 0 for a plain deck.
+        wire: Its wire diameter c [m] (the cell's side a whole number of pitches w + c).
     """
 
     position: float
@@ -72,6 +74,8 @@ class DemCell:
     periods: int
     step: float
     lattice: float = 0.0
+    aperture: float = 0.0
+    wire: float = 0.0
 
     @property
     def layers(self) -> int:
@@ -98,6 +102,7 @@ class CellResult:
         force: The particles' force on the deck in the deck frame (t, n), shape (n, 2) [N].
         wall_s: The engine's wall time [s].
         steps: Time steps run.
+        passed: Particles that passed the mesh by the run's end (0 on a plain deck).
     """
 
     cell: DemCell
@@ -106,6 +111,12 @@ class CellResult:
     force: np.ndarray
     wall_s: float
     steps: int
+    passed: int = 0
+
+    @property
+    def passage(self) -> float:
+        """The share of the cell's particles that passed the mesh [-]."""
+        return self.passed / self.cell.particles
 
     @property
     def conveying_velocity(self) -> float:

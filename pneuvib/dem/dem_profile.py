@@ -75,6 +75,15 @@ class DemProfile:
         cell = result.cell
         return cell.particles * cell.material.mass / (cell.side**2 * self.bulk_density)
 
+    def passage(self) -> Optional[list]:
+        """With a perforated deck, the share of each size's particles that passed the mesh over the
+        cells, [{size [m], fraction [-]}] (one size: the material's); None on a plain deck."""
+        if not self.cells or not self.cells[0].cell.aperture:
+            return None
+        passed = sum(result.passed for result in self.cells)
+        total = sum(result.cell.particles for result in self.cells)
+        return [{"size": self.cells[0].cell.material.diameter, "fraction": passed / total}]
+
     @property
     def mean_conveying_velocity(self) -> Optional[float]:
         """The length-weighted mean over the cells [m/s] (the one cell's, for one); None for none."""
@@ -191,8 +200,9 @@ def dem_profile(
     cells of ``particles`` each for ``duration`` of machine time, in the machine's steady ``period``.
     ``cell`` is the cells' side [m]: None takes a thin layer's, the particles ``SPACING`` diameters
     apart in one layer; a side given stacks the particles in as many layers as they need (a bed, at
-    least 1.2 diameters apart as they drop). Interrupted, it returns the cells it finished, marked
-    ``partial``.
+    least 1.2 diameters apart as they drop). With a ``[screen]`` the deck is its square mesh (the
+    cell a whole number of pitches), and the particles that fall through it have passed.
+    Interrupted, it returns the cells it finished, marked ``partial``.
 
     Raises:
         InvalidParameterError: Particles, duration, points or the window out of range.
@@ -220,6 +230,12 @@ def dem_profile(
             raise InvalidParameterError("cell", cell, f"a side of at least 3 particle diameters, {3 * material.diameter:g} m [m]")
         across = max(1, min(math.ceil(math.sqrt(particles)), int(cell / (1.2 * material.diameter))))
         side, lattice = cell, cell / across
+    aperture = wire = 0.0
+    if machine.screen is not None:  # the deck perforated: the cell a whole number of mesh pitches, at least two
+        aperture, wire = machine.screen.aperture, machine.screen.wire_diameter
+        pitch = aperture + wire
+        side = pitch * max(2, math.ceil(side / pitch - 1e-9))
+        lattice = side / max(1, min(math.ceil(math.sqrt(particles)), int(side / (1.2 * material.diameter))))
     per_layer = round(side / lattice) ** 2
     count = per_layer * math.ceil(particles / per_layer)
     results = []
@@ -228,7 +244,7 @@ def dem_profile(
         h = point.harmonics
         speed = max(h.normal_amplitude, h.tangential_amplitude) * h.angular_frequency
         step = min(contact_step(material, 2.0 * speed), 2.0 * math.pi / h.angular_frequency / 500.0)
-        patch = DemCell(float(point.position), h, material, count, side, periods, step, lattice)
+        patch = DemCell(float(point.position), h, material, count, side, periods, step, lattice, aperture, wire)
         try:
             results.append(engine.run(patch))
         except Interrupted:

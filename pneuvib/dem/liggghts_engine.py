@@ -67,6 +67,28 @@ def cell_input(cell: DemCell) -> str:
     g_t, g_n = cell.gravity
     spacing = cell.lattice if cell.lattice > 0.0 else cell.side / max(int(round(math.sqrt(cell.particles))), 1)
     top = spacing * math.ceil(cell.particles / round(cell.side / spacing) ** 2)
+    bottom = -m.diameter if not cell.aperture else -(10.0 * m.diameter + cell.side)
+    if cell.aperture:  # the mesh's wires a fixed surface, a floor below it, the particles below it passed
+        deck = (
+            "fix deck all mesh/surface/stress file deck.stl type 1 stress on\n"
+            "fix wall all wall/gran model hertz tangential history rolling_friction cdt mesh n_meshes 1 meshes deck\n"
+            f"fix floor all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane {bottom + m.diameter!r}"
+        )
+        measures = (
+            f"region above block INF INF INF INF {-m.diameter!r} INF units box\n"
+            f"region below block INF INF INF INF INF {-m.diameter!r} units box\n"
+            "variable px atom mass*vx\n"
+            "compute momentum all reduce/region above sum v_px\n"
+            "variable ma atom mass\n"
+            "compute carried all reduce/region above sum v_ma\n"
+            "variable vx equal c_momentum/(c_carried+1e-30)\n"
+            "variable passed equal count(all,below)"
+        )
+        force = "f_deck[1] f_deck[3]"  # the particles' force on the mesh
+    else:
+        deck = "fix wall all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane 0.0 store_force yes"
+        measures = "variable vx equal vcm(all,x)\ncompute fw all reduce sum f_force_wall[1] f_force_wall[3]\nvariable passed equal 0"
+        force = "c_fw[1] c_fw[2]"  # the wall's force on the particles (the deck's is its opposite)
     return f"""# pneuvib DEM cell at s = {cell.position:+.6f} m
 atom_style granular
 atom_modify map array
@@ -74,7 +96,7 @@ boundary p p f
 newton off
 communicate single vel yes
 units si
-region box block 0 {cell.side!r} 0 {cell.side!r} {-m.diameter!r} {top + cell.side + 20 * m.diameter!r} units box
+region box block 0 {cell.side!r} 0 {cell.side!r} {bottom!r} {top + cell.side + 20 * m.diameter!r} units box
 create_box 1 box
 neighbor {0.5 * m.diameter!r} bin
 neigh_modify delay 0
@@ -91,21 +113,48 @@ variable w equal {omega!r}
 variable fx equal {m.mass * h.tangential_amplitude * omega**2!r}*cos(v_w*time+{h.tangential_phase!r})
 variable fz equal {m.mass * h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.normal_phase!r})
 fix deck_motion all addforce v_fx 0.0 v_fz
-fix wall all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane 0.0 store_force yes
+{deck}
 lattice sc {spacing!r} origin 0.5 0.5 0.5
 region layer block 0 {cell.side!r} 0 {cell.side!r} 0.0 {top - 1e-12!r} units box
 create_atoms 1 region layer
 set group all diameter {m.diameter!r} density {m.density!r}
 fix integr all nve/sphere
-variable vx equal vcm(all,x)
-compute fw all reduce sum f_force_wall[1] f_force_wall[3]
+{measures}
 fix velocities all ave/time 1 {steps_per_period} {steps_per_period} v_vx file velocities.txt
-fix forces all ave/time 1 {sample} {sample} c_fw[1] c_fw[2] file forces.txt
+fix forces all ave/time 1 {sample} {sample} {force} file forces.txt
 thermo_style custom step time atoms v_vx
 thermo {steps_per_period}
 thermo_modify lost ignore norm no
 run {steps_per_period * cell.periods}
+print "PASSED ${{passed}}"
 """  # noqa: E501 (one LIGGGHTS command a line)
+
+
+def mesh_stl(side: float, aperture: float, wire: float) -> str:
+    """An ASCII STL of a square mesh's wires over a cell of ``side`` (a whole number of pitches
+    w + c) in the plane z = 0: strips along x of width c at each pitch, and between them strips
+    along y, leaving w × w openings."""
+    pitch = aperture + wire
+    count = int(round(side / pitch))
+    facets = []
+
+    def rectangle(x0, y0, x1, y1):
+        facets.extend([((x0, y0), (x1, y0), (x1, y1)), ((x0, y0), (x1, y1), (x0, y1))])
+
+    for j in range(count):
+        rectangle(0.0, j * pitch, side, j * pitch + wire)
+        for i in range(count):
+            rectangle(i * pitch, j * pitch + wire, i * pitch + wire, (j + 1) * pitch)
+    lines = ["solid deck"]
+    for facet in facets:
+        lines += [
+            "  facet normal 0 0 1",
+            "    outer loop",
+            *(f"      vertex {x!r} {y!r} 0.0" for x, y in facet),
+            "    endloop",
+            "  endfacet",
+        ]
+    return "\n".join(lines + ["endsolid deck", ""])
 
 
 def _columns(path: Path, count: int) -> np.ndarray:
@@ -135,9 +184,11 @@ class LiggghtsEngine(DemEngine):
         with tempfile.TemporaryDirectory(prefix="pneuvib-dem-") as folder:
             folder = Path(folder)
             (folder / "in.cell").write_text(cell_input(cell))
+            if cell.aperture:
+                (folder / "deck.stl").write_text(mesh_stl(cell.side, cell.aperture, cell.wire))
             start = clock.perf_counter()
             process = subprocess.Popen(
-                [self.executable, "-in", "in.cell", "-log", "log.cell", "-screen", "none"],
+                [self.executable, "-in", "in.cell", "-log", "log.cell"],  # "-screen none" crashes the mesh reader (it prints to screen)
                 cwd=folder,
                 stdout=subprocess.DEVNULL,
                 stderr=subprocess.PIPE,
@@ -156,6 +207,7 @@ class LiggghtsEngine(DemEngine):
                 raise DemEngineError(self.name, failed[-1] if failed else f"exit status {process.returncode}")
             velocities = _columns(folder / "velocities.txt", 2)
             forces = _columns(folder / "forces.txt", 3)
+            passed = [line.split()[1] for line in log.splitlines() if line.startswith("PASSED ")]
         period = 2.0 * math.pi / cell.harmonics.angular_frequency
         steps_per_period = max(int(round(period / cell.step)), FORCE_SAMPLES)
         step = period / steps_per_period
@@ -163,7 +215,8 @@ class LiggghtsEngine(DemEngine):
             cell=cell,
             period_velocities=velocities[:, 1],
             times=(forces[:, 0] - 0.5 * (steps_per_period // FORCE_SAMPLES)) * step,  # each interval's middle
-            force=-forces[:, 1:3],  # the particles push the deck as the deck pushes them, reversed
+            force=forces[:, 1:3] if cell.aperture else -forces[:, 1:3],  # on the mesh; or the wall's on them, reversed
             wall_s=wall,
             steps=steps_per_period * cell.periods,
+            passed=int(round(float(passed[-1]))) if passed else 0,
         )
