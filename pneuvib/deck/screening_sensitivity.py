@@ -49,30 +49,18 @@ class ScreeningSensitivity:
         recovery = casadi.dot(finer, feed - oversize) / casadi.dot(finer, feed)
         coarse = float(classes.shares @ (1.0 - classes.finer(model.screen.aperture)))
         efficiency = recovery * (casadi.dot(coarser, oversize) / casadi.dot(coarser, feed) if coarse > 0.0 else 1.0)
-        inputs = [rate, distance, speed, landings, frequency]
-        names = ["rate", "distance", "speed", "landings", "frequency"]
+        inputs, names = [rate, distance, speed, landings, frequency], ["rate", "distance", "speed", "landings", "frequency"]
         depth = casadi.sum1(oversize) / (model.feed.bulk_density * model.width * speed[-1])  # at the discharge end [m]
-        self._depth = casadi.Function(
-            "screen_discharge_depth",
-            inputs,
-            [depth, casadi.jacobian(depth, rate), casadi.jacobian(depth, speed), casadi.jacobian(depth, frequency)],
-            names,
-            ["h", "h_rate", "h_speed", "h_frequency"],
-        )
-        self._recovery = casadi.Function(
-            "screen_recovery",
-            inputs,
-            [recovery, casadi.jacobian(recovery, rate), casadi.jacobian(recovery, speed), casadi.jacobian(recovery, frequency)],
-            names,
-            ["R", "R_rate", "R_speed", "R_frequency"],
-        )
-        self._efficiency = casadi.Function(
-            "screen_efficiency",
-            inputs,
-            [efficiency, casadi.jacobian(efficiency, speed), casadi.jacobian(efficiency, frequency)],
-            names,
-            ["E", "E_speed", "E_frequency"],
-        )
+
+        def with_derivatives(name: str, value, by: tuple) -> casadi.Function:
+            """``value`` and its Jacobians by ``by`` (names among the inputs), as one Function."""
+            symbols = dict(zip(names, inputs))
+            outputs = [value] + [casadi.jacobian(value, symbols[key]) for key in by]
+            return casadi.Function(name, inputs, outputs, names, [name] + [f"{name}_{key}" for key in by])
+
+        self._recovery = with_derivatives("screen_recovery", recovery, ("rate", "speed", "frequency"))
+        self._efficiency = with_derivatives("screen_efficiency", efficiency, ("speed", "frequency"))
+        self._depth = with_derivatives("screen_discharge_depth", depth, ("rate", "speed", "frequency"))
 
     def figures(self, path: DeckPath, objective: str, target: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(the objective and the bed's depth at the discharge end at the objective's feed rate [m]),

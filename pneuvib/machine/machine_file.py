@@ -56,13 +56,7 @@ def feed_overrides(path: Union[str, Path]) -> dict:
     if isinstance(path, str) and path in SHIPPED_FEEDS and not Path(path).exists():
         path = Path(str(resources.files("pneuvib.machine").joinpath(SHIPPED_FEEDS[path])))
     path = Path(path)
-    try:
-        with open(path, "rb") as stream:
-            data = tomllib.load(stream)
-    except OSError as error:
-        raise MachineFileError(str(path), error.strerror or str(error)) from None
-    except tomllib.TOMLDecodeError as error:
-        raise MachineFileError(str(path), f"invalid TOML: {error}") from None
+    data = _read_toml(path)
     extra = sorted(set(data) - set(FEED_SECTIONS))
     if extra or "feed" not in data or not all(isinstance(data[section], dict) for section in data):
         raise InvalidParameterError(
@@ -116,15 +110,22 @@ def machine_data(
         path = reference_machine_path()
     elif isinstance(path, str) and path in SHIPPED_MACHINES and not Path(path).exists():
         path = shipped_machine_path(path)  # a shipped machine by its name (a file of that name comes first)
-    path = Path(path)
+    return apply_overrides(_read_toml(Path(path)), overrides)
+
+
+def _read_toml(path: Path) -> dict:
+    """A TOML file's tables.
+
+    Raises:
+        MachineFileError: The file cannot be read or is not valid TOML.
+    """
     try:
         with open(path, "rb") as stream:
-            data = tomllib.load(stream)
+            return tomllib.load(stream)
     except OSError as error:
         raise MachineFileError(str(path), error.strerror or str(error)) from None
     except tomllib.TOMLDecodeError as error:
         raise MachineFileError(str(path), f"invalid TOML: {error}") from None
-    return apply_overrides(data, overrides)
 
 
 def save_machine(

@@ -30,6 +30,20 @@ def throw_violation(throw_numbers, window: tuple[float, float]) -> float:
     return float(max(0.0, low - throws.min(), throws.max() - high))
 
 
+def checked_deck(throw_window: tuple[float, float], points: int, placements: int) -> None:
+    """A deck goal's throw window, deck points and placements, checked.
+
+    Raises:
+        InvalidParameterError: A window not 0 <= LO < HI, fewer than 2 points or no placement.
+    """
+    low, high = throw_window
+    if not (math.isfinite(low) and math.isfinite(high) and 0.0 <= low < high):
+        raise InvalidParameterError("throw_window", (low, high), "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
+    if not (isinstance(points, int) and points >= 2):
+        raise InvalidParameterError("points", points, "an integer >= 2")
+    checked_placements(placements)
+
+
 @dataclass(frozen=True)
 class ConveyingGoal:
     """A wanted conveying velocity along the whole deck.
@@ -49,12 +63,7 @@ class ConveyingGoal:
     def __post_init__(self):
         if not (math.isfinite(self.velocity) and self.velocity != 0.0):
             raise InvalidParameterError("target_velocity", self.velocity, "a finite, nonzero velocity [m/s] (its sign is the direction)")
-        low, high = self.throw_window
-        if not (math.isfinite(low) and math.isfinite(high) and 0.0 <= low < high):
-            raise InvalidParameterError("throw_window", (low, high), "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
-        if not (isinstance(self.points, int) and self.points >= 2):
-            raise InvalidParameterError("points", self.points, "an integer >= 2")
-        checked_placements(self.placements)
+        checked_deck(self.throw_window, self.points, self.placements)
 
     @staticmethod
     def weights(positions: np.ndarray) -> np.ndarray:

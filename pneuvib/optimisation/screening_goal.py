@@ -16,10 +16,11 @@ from dataclasses import dataclass
 from typing import Optional
 
 from pneuvib.deck.deck_profile import DEFAULT_POINTS
-from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS, checked_placements
+from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS
 from pneuvib.deck.screening import DEFAULT_TARGET_RECOVERY
 from pneuvib.deck.screening_sensitivity import OBJECTIVES
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.optimisation.conveying_goal import checked_deck
 
 DEFAULT_MIN_VELOCITY = 1e-4  # [m/s] the slowest conveying that counts as crossing the deck (0.1 mm/s)
 DISCHARGE_DEPTH_RATIO = 4.0  # the bed at the discharge end at most this × the aperture (the VSMA's rule of thumb)
@@ -59,12 +60,7 @@ class ScreenGoal:
             raise InvalidParameterError("objective", self.objective, "one of " + ", ".join(OBJECTIVES))
         if not (isinstance(self.target_recovery, (int, float)) and 0.0 < self.target_recovery < 1.0):
             raise InvalidParameterError("target_recovery", self.target_recovery, "a fraction in (0, 1)")
-        low, high = self.throw_window
-        if not (math.isfinite(low) and math.isfinite(high) and 0.0 <= low < high):
-            raise InvalidParameterError("throw_window", (low, high), "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
-        if not (isinstance(self.points, int) and self.points >= 2):
-            raise InvalidParameterError("points", self.points, "an integer >= 2")
-        checked_placements(self.placements)
+        checked_deck(self.throw_window, self.points, self.placements)
         if not (math.isfinite(self.min_velocity) and self.min_velocity > 0.0):
             raise InvalidParameterError("min_velocity", self.min_velocity, "a speed > 0 [m/s]")
         if not 0.0 <= self.stratification <= 1.0:
