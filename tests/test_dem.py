@@ -162,3 +162,17 @@ def test_a_perforated_deck_passes_the_fines_and_holds_the_oversize():
     weight = coarse.cell.particles * coarse.cell.material.mass * GRAVITY
     assert coarse.force_harmonics()[0][1] == pytest.approx(-weight * math.cos(base.harmonics.inclination), rel=0.02)
     assert 0.4 < fine.passage <= 1.0
+
+
+def test_size_classes_pass_by_size():
+    """Two particle types in one cell (2 and 6 mm, half the particles each, each type's own mass in
+    the deck's motion): on the 5 mm mesh the 2 mm pass and the 6 mm never do, counted per type."""
+    aperture, wire = 0.005, 0.0016
+    side = 4 * (aperture + wire)
+    base = hop_cell()
+    material = DemMaterial(0.006, 2650.0, 0.5, 0.3, 5e7, 0.3, 0.3)  # the lattice for the largest
+    cell = DemCell(0.0, base.harmonics, material, 16, side, 6, base.step, side / 4, aperture, wire, (0.002, 0.006), (0.5, 0.5))
+    found = LiggghtsEngine().run(cell)
+    assert sum(found.count_by_type) == 16 and min(found.count_by_type) >= 4  # about half each
+    fine, coarse = (p / n for p, n in zip(found.passed_by_type, found.count_by_type))
+    assert fine > 0.4 and coarse == 0.0

@@ -219,7 +219,11 @@ def summary(data: dict, label: str) -> str:
     if data["passage"] is not None:
         lines.append(
             "through the mesh: "
-            + ", ".join(f"{p['fraction'] * 100:.1f} % of the {p['size'] * 1e3:g} mm particles" for p in data["passage"])
+            + ", ".join(
+                f"{p['fraction'] * 100:.1f} % of the {p['size'] * 1e3:.2f} mm particles"
+                for p in data["passage"]
+                if p["fraction"] is not None
+            )
             + f" in {data['duration']:.3g} s"
         )
     load = data["deck_load"]

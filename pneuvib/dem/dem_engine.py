@@ -64,6 +64,8 @@ class DemCell:
         step: The engine's time step [s].
         aperture: A square-mesh deck's clear opening w [m]; 0 for a plain deck.
         wire: Its wire diameter c [m] (the cell's side a whole number of pitches w + c).
+        sizes: The size classes' diameters [m], one particle type each; empty for the material's one size.
+        fractions: Each class's share of the particles by number [-] (summing to 1).
     """
 
     position: float
@@ -76,6 +78,13 @@ class DemCell:
     lattice: float = 0.0
     aperture: float = 0.0
     wire: float = 0.0
+    sizes: tuple = ()
+    fractions: tuple = ()
+
+    @property
+    def diameters(self) -> tuple:
+        """Each particle type's diameter [m]."""
+        return tuple(self.sizes) if self.sizes else (self.material.diameter,)
 
     @property
     def layers(self) -> int:
@@ -103,6 +112,8 @@ class CellResult:
         wall_s: The engine's wall time [s].
         steps: Time steps run.
         passed: Particles that passed the mesh by the run's end (0 on a plain deck).
+        passed_by_type: Those of each particle type.
+        count_by_type: Each particle type's particles in the cell.
     """
 
     cell: DemCell
@@ -112,11 +123,20 @@ class CellResult:
     wall_s: float
     steps: int
     passed: int = 0
+    passed_by_type: tuple = ()
+    count_by_type: tuple = ()
 
     @property
     def passage(self) -> float:
         """The share of the cell's particles that passed the mesh [-]."""
         return self.passed / self.cell.particles
+
+    @property
+    def bed_mass(self) -> float:
+        """The cell's particles' mass [kg] (each type's count and diameter)."""
+        m = self.cell.material
+        counts = self.count_by_type or (self.cell.particles,)
+        return float(sum(n * m.density * math.pi * d**3 / 6.0 for n, d in zip(counts, self.cell.diameters)))
 
     @property
     def conveying_velocity(self) -> float:

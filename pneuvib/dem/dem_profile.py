@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
@@ -32,6 +32,7 @@ DEFAULT_DENSITY = 2650.0  # [kg/m³] a mineral's, without a [feed]
 DEFAULT_BULK_DENSITY = 1600.0  # [kg/m³] without a [feed]
 CONTACT_STEPS = 25  # time steps per Hertz contact
 MIN_RESTITUTION = 0.06  # LIGGGHTS' Hertz model needs e > 0.05
+MIN_SIZE = 1e-3  # [m] the finest feed class DEM takes
 
 
 @dataclass(frozen=True)
@@ -72,17 +73,19 @@ class DemProfile:
 
     def bed_depth(self, result: CellResult) -> float:
         """A cell's bed depth, its particles' mass per area over the bulk density [m]."""
-        cell = result.cell
-        return cell.particles * cell.material.mass / (cell.side**2 * self.bulk_density)
+        return result.bed_mass / (result.cell.side**2 * self.bulk_density)
 
     def passage(self) -> Optional[list]:
         """With a perforated deck, the share of each size's particles that passed the mesh over the
         cells, [{size [m], fraction [-]}] (one size: the material's); None on a plain deck."""
         if not self.cells or not self.cells[0].cell.aperture:
             return None
-        passed = sum(result.passed for result in self.cells)
-        total = sum(result.cell.particles for result in self.cells)
-        return [{"size": self.cells[0].cell.material.diameter, "fraction": passed / total}]
+        found = []
+        for t, size in enumerate(self.cells[0].cell.diameters):
+            passed = sum(result.passed_by_type[t] for result in self.cells if result.passed_by_type)
+            total = sum(result.count_by_type[t] for result in self.cells if result.count_by_type)
+            found.append({"size": size, "fraction": passed / total if total else None, "particles": total})
+        return found
 
     @property
     def mean_conveying_velocity(self) -> Optional[float]:
@@ -140,13 +143,7 @@ class DemProfile:
 
     def bed_weight(self) -> float:
         """The bed's weight on the deck, the cells' particles scaled to the deck [N]."""
-        return float(
-            sum(
-                r.cell.particles * r.cell.material.mass * span * self.deck_width / r.cell.side**2
-                for r, span in zip(self.cells, self.spans())
-            )
-            * 9.81
-        )
+        return float(sum(r.bed_mass * span * self.deck_width / r.cell.side**2 for r, span in zip(self.cells, self.spans())) * 9.81)
 
 
 def dem_material(machine) -> DemMaterial:
@@ -174,6 +171,27 @@ def dem_material(machine) -> DemMaterial:
         poisson_ratio=material.poisson_ratio,
         rolling_friction=material.rolling_friction,
     )
+
+
+def feed_classes(machine) -> tuple[tuple, tuple]:
+    """(diameters [m], number fractions [-]) of the ``[feed]``'s size classes from ``MIN_SIZE`` up, each
+    class one particle type, by number in proportion to its mass share over d³; ((), ()) without a
+    ``[feed]``. Finer classes are left out: they would set a time step some times shorter, and on a
+    mesh they pass at once.
+
+    Raises:
+        InvalidParameterError: No class of ``MIN_SIZE`` or more.
+    """
+    if machine.feed is None:
+        return (), ()
+    from pneuvib.deck.screening import SizeClasses
+
+    classes = SizeClasses.of(machine.feed)
+    keep = (classes.sizes >= MIN_SIZE) & (classes.shares > 0.0)
+    if not keep.any():
+        raise InvalidParameterError("feed.sizes", list(machine.feed.sizes), f"a size class of {MIN_SIZE * 1e3:g} mm or more for DEM")
+    numbers = classes.shares[keep] / classes.sizes[keep] ** 3
+    return tuple(float(d) for d in classes.sizes[keep]), tuple(float(x) for x in numbers / numbers.sum())
 
 
 def contact_step(material: DemMaterial, speed: float) -> float:
@@ -221,6 +239,9 @@ def dem_profile(
     positions = np.array([(low + high) / 2.0]) if points == 1 else np.linspace(low, high, points)
     deck = deck_motion(machine, period, positions) if window is not None else deck_motion(machine, period, deck_positions(machine, points))
     material = dem_material(machine)
+    sizes, fractions = feed_classes(machine)
+    if sizes:  # the feed's size classes: the lattice for the largest, the time step for the smallest
+        material = replace(material, diameter=max(sizes))
     frequency = period.angular_frequency / (2.0 * math.pi)
     periods = max(2, int(math.ceil(duration * frequency)))
     if cell is None:
@@ -243,8 +264,9 @@ def dem_profile(
     for index, point in enumerate(deck):
         h = point.harmonics
         speed = max(h.normal_amplitude, h.tangential_amplitude) * h.angular_frequency
-        step = min(contact_step(material, 2.0 * speed), 2.0 * math.pi / h.angular_frequency / 500.0)
-        patch = DemCell(float(point.position), h, material, count, side, periods, step, lattice, aperture, wire)
+        smallest = replace(material, diameter=min(sizes)) if sizes else material
+        step = min(contact_step(smallest, 2.0 * speed), 2.0 * math.pi / h.angular_frequency / 500.0)
+        patch = DemCell(float(point.position), h, material, count, side, periods, step, lattice, aperture, wire, sizes, fractions)
         try:
             results.append(engine.run(patch))
         except Interrupted:

@@ -67,7 +67,42 @@ def cell_input(cell: DemCell) -> str:
     g_t, g_n = cell.gravity
     spacing = cell.lattice if cell.lattice > 0.0 else cell.side / max(int(round(math.sqrt(cell.particles))), 1)
     top = spacing * math.ceil(cell.particles / round(cell.side / spacing) ** 2)
-    bottom = -m.diameter if not cell.aperture else -(10.0 * m.diameter + cell.side)
+    diameters = cell.diameters
+    types = len(diameters)
+    largest = max(diameters)
+    bottom = -largest if not cell.aperture else -(10.0 * largest + cell.side)
+    pairs = " ".join  # a types × types matrix of one value
+    properties = (
+        f"fix m1 all property/global youngsModulus peratomtype {' '.join([repr(m.youngs_modulus)] * types)}\n"
+        f"fix m2 all property/global poissonsRatio peratomtype {' '.join([repr(m.poisson_ratio)] * types)}\n"
+        f"fix m3 all property/global coefficientRestitution peratomtypepair {types} {pairs([repr(m.restitution)] * types**2)}\n"
+        f"fix m4 all property/global coefficientFriction peratomtypepair {types} {pairs([repr(m.friction)] * types**2)}\n"
+        f"fix m5 all property/global coefficientRollingFriction peratomtypepair {types} {pairs([repr(m.rolling_friction)] * types**2)}"
+    )
+    kinds = []  # the lattice's atoms, all of type 1, shared out among the types by their fractions
+    fractions = list(cell.fractions) if cell.sizes else [1.0]
+    for t in range(types, 1, -1):
+        pool = sum(fractions[:t])
+        kinds.append(f"set type 1 type/fraction {t} {min(fractions[t - 1] / pool, 1.0)!r} {7919 * t}")
+    for t, diameter in enumerate(diameters, start=1):
+        kinds.append(f"set type {t} diameter {diameter!r} density {m.density!r}")
+        kinds.append(f"group kind{t} type {t}")
+    kinds = "\n".join(kinds)
+    if types == 1:  # every particle the same mass: one equal-style force, far cheaper than a per-atom one
+        motion = (
+            f"variable fx equal {m.mass * h.tangential_amplitude * omega**2!r}*cos(v_w*time+{h.tangential_phase!r})\n"
+            f"variable fz equal {m.mass * h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.normal_phase!r})"
+        )
+    else:
+        motion = (
+            f"variable fx atom mass*{h.tangential_amplitude * omega**2!r}*cos(v_w*time+{h.tangential_phase!r})\n"
+            f"variable fz atom mass*{h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.normal_phase!r})"
+        )
+    counts = " ".join(f"${{passed{t}}}" for t in range(1, types + 1))
+    totals = " ".join(f"${{total{t}}}" for t in range(1, types + 1))
+    tallies = "\n".join(
+        f"variable passed{t} equal count(kind{t},below)\nvariable total{t} equal count(kind{t})" for t in range(1, types + 1)
+    )
     if cell.aperture:  # the mesh's wires a fixed surface, a floor below it, the particles below it passed
         deck = (
             "fix deck all mesh/surface/stress file deck.stl type 1 stress on\n"
@@ -81,13 +116,15 @@ def cell_input(cell: DemCell) -> str:
             "compute momentum all reduce/region above sum v_px\n"
             "variable ma atom mass\n"
             "compute carried all reduce/region above sum v_ma\n"
-            "variable vx equal c_momentum/(c_carried+1e-30)\n"
-            "variable passed equal count(all,below)"
+            "variable vx equal c_momentum/(c_carried+1e-30)"
         )
         force = "f_deck[1] f_deck[3]"  # the particles' force on the mesh
     else:
         deck = "fix wall all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane 0.0 store_force yes"
-        measures = "variable vx equal vcm(all,x)\ncompute fw all reduce sum f_force_wall[1] f_force_wall[3]\nvariable passed equal 0"
+        measures = (
+            "variable vx equal vcm(all,x)\ncompute fw all reduce sum f_force_wall[1] f_force_wall[3]\n"
+            f"region below block INF INF INF INF INF {bottom!r} units box"
+        )
         force = "c_fw[1] c_fw[2]"  # the wall's force on the particles (the deck's is its opposite)
     return f"""# pneuvib DEM cell at s = {cell.position:+.6f} m
 atom_style granular
@@ -97,36 +134,33 @@ newton off
 communicate single vel yes
 units si
 region box block 0 {cell.side!r} 0 {cell.side!r} {bottom!r} {top + cell.side + 20 * m.diameter!r} units box
-create_box 1 box
+create_box {types} box
 neighbor {0.5 * m.diameter!r} bin
 neigh_modify delay 0
-fix m1 all property/global youngsModulus peratomtype {m.youngs_modulus!r}
-fix m2 all property/global poissonsRatio peratomtype {m.poisson_ratio!r}
-fix m3 all property/global coefficientRestitution peratomtypepair 1 {m.restitution!r}
-fix m4 all property/global coefficientFriction peratomtypepair 1 {m.friction!r}
-fix m5 all property/global coefficientRollingFriction peratomtypepair 1 {m.rolling_friction!r}
+{properties}
 pair_style gran model hertz tangential history rolling_friction cdt
 pair_coeff * *
 timestep {step!r}
 fix gravi all gravity {math.hypot(g_t, g_n)!r} vector {g_t!r} 0.0 {g_n!r}
 variable w equal {omega!r}
-variable fx equal {m.mass * h.tangential_amplitude * omega**2!r}*cos(v_w*time+{h.tangential_phase!r})
-variable fz equal {m.mass * h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.normal_phase!r})
+{motion}
 fix deck_motion all addforce v_fx 0.0 v_fz
 {deck}
 lattice sc {spacing!r} origin 0.5 0.5 0.5
 region layer block 0 {cell.side!r} 0 {cell.side!r} 0.0 {top - 1e-12!r} units box
 create_atoms 1 region layer
-set group all diameter {m.diameter!r} density {m.density!r}
+{kinds}
 fix integr all nve/sphere
 {measures}
+{tallies}
 fix velocities all ave/time 1 {steps_per_period} {steps_per_period} v_vx file velocities.txt
 fix forces all ave/time 1 {sample} {sample} {force} file forces.txt
 thermo_style custom step time atoms v_vx
 thermo {steps_per_period}
 thermo_modify lost ignore norm no
 run {steps_per_period * cell.periods}
-print "PASSED ${{passed}}"
+print "PASSED {counts}"
+print "TOTAL {totals}"
 """  # noqa: E501 (one LIGGGHTS command a line)
 
 
@@ -207,7 +241,8 @@ class LiggghtsEngine(DemEngine):
                 raise DemEngineError(self.name, failed[-1] if failed else f"exit status {process.returncode}")
             velocities = _columns(folder / "velocities.txt", 2)
             forces = _columns(folder / "forces.txt", 3)
-            passed = [line.split()[1] for line in log.splitlines() if line.startswith("PASSED ")]
+            passed = [[int(round(float(x))) for x in line.split()[1:]] for line in log.splitlines() if line.startswith("PASSED ")]
+            totals = [[int(round(float(x))) for x in line.split()[1:]] for line in log.splitlines() if line.startswith("TOTAL ")]
         period = 2.0 * math.pi / cell.harmonics.angular_frequency
         steps_per_period = max(int(round(period / cell.step)), FORCE_SAMPLES)
         step = period / steps_per_period
@@ -218,5 +253,7 @@ class LiggghtsEngine(DemEngine):
             force=forces[:, 1:3] if cell.aperture else -forces[:, 1:3],  # on the mesh; or the wall's on them, reversed
             wall_s=wall,
             steps=steps_per_period * cell.periods,
-            passed=int(round(float(passed[-1]))) if passed else 0,
+            passed=sum(passed[-1]) if passed else 0,
+            passed_by_type=tuple(passed[-1]) if passed else (),
+            count_by_type=tuple(totals[-1]) if totals else (),
         )
