@@ -230,7 +230,7 @@ def test_the_resonance_margin_holds_the_optimum_off_the_resonance(reference_mach
     result = problem.solve_paper("a")
     assert result.success
     machine = reference_machine.with_overrides({"supports.stiffness": result.design["stiffness"]})
-    resonance = feasibility_report(machine, problem._period(result.steady_state)).check("resonance")
+    resonance = feasibility_report(machine, result.steady_state.period).check("resonance")
     assert resonance.value == pytest.approx(0.1, abs=1e-6)
     grid = grid_search(problem.orbit, result.bounds, 41, "a", resonance_margin=0.1)
     assert grid.best_objective <= result.objective * (1 + 1e-9) and np.isnan(grid.values).any()

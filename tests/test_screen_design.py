@@ -80,7 +80,7 @@ def test_the_capacity_optimum(sloped):
         design = result.steady_state.parameters.copy()
         design[1] += delta
         state = problem.orbit.solve(design)
-        profile = deck_profile(sloped, DesignProblem._period(state), goal.points, goal.placements)
+        profile = deck_profile(sloped, state.period, goal.points, goal.placements)
         beside = model.screen_profile(profile)
         assert (
             not beside.crosses

@@ -105,18 +105,13 @@ def dem_data(machine, profile, ensembles, method: str, wall: float) -> dict:
     }
 
 
-def _ellipse(state) -> dict:
-    e = state.ellipse
-    return {"a": e.a, "b": e.b, "alpha_deg": e.alpha_deg, "xa": e.xa, "za": e.za}
-
-
 def coupled_data(coupled) -> dict:
     """The co-simulation's JSON: the empty, coupled and added-mass ellipses and the exchanges."""
-    empty, loaded = _ellipse(coupled.empty), _ellipse(coupled.coupled)
+    empty, loaded = coupled.empty.ellipse.as_dict(), coupled.coupled.ellipse.as_dict()
     return {
         "empty": empty,
         "coupled": loaded,
-        "added_mass": None if coupled.added_mass is None else _ellipse(coupled.added_mass),
+        "added_mass": None if coupled.added_mass is None else coupled.added_mass.ellipse.as_dict(),
         "change": {key: loaded[key] / empty[key] - 1.0 for key in ("a", "b", "xa", "za")},
         "exchanges": coupled.exchanges,
         "changes": list(coupled.changes),

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 
-from pneuvib.machine.design_parameters import OMEGA
 from pneuvib.atomic_file import atomic_path
 from pneuvib.cli.ellipse_option import parse_ellipse_option
 from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
@@ -382,12 +381,7 @@ def run(args: argparse.Namespace) -> int:
         result = problem.solve_convey(goal, progress=iterations, **starts)
     else:
         result = problem.solve_screen(goal, progress=iterations, **starts)
-    from pneuvib.ellipse.platform_period import PlatformPeriod
-
-    state = result.steady_state
-    omega = state.parameters[OMEGA]
-    optimum_period = PlatformPeriod(np.arange(len(state.samples)) * 2 * np.pi / (len(state.samples) * omega), state.samples, float(omega))
-    feasibility = check_feasibility(machine.with_overrides(result.overrides), optimum_period, strict=args.strict)
+    feasibility = check_feasibility(machine.with_overrides(result.overrides), result.steady_state.period, strict=args.strict)
     comparison = _paper_comparison(problem) if args.problem == "paper" else {}
     grid = _verify_grid(problem, result, objective, args.verify_grid) if args.verify_grid else None
     data = {

@@ -88,12 +88,6 @@ def _product(result, rates) -> dict:
     }
 
 
-def _ellipse(steady) -> dict:
-    """The CM ellipse of a steady state (SI, degrees for its inclination)."""
-    e = steady.ellipse
-    return {"a": e.a, "b": e.b, "alpha_deg": e.alpha_deg, "xa": e.xa, "za": e.za}
-
-
 def screen_data(machine, result, method: str, placements: int, wall: float) -> dict:
     """The JSON object of a screened feed (SI)."""
     feed = machine.feed
@@ -166,15 +160,16 @@ def run(args: argparse.Namespace) -> int:
         profile = deck_profile(machine, steady.period, points, args.placements)
         result = model.screen_profile(profile, target_recovery=args.target_recovery)
     data = screen_data(machine, result, steady.method, profile.placements, clock.perf_counter() - start)
-    data["ellipse"] = _ellipse(empty_steady)
+    data["ellipse"] = empty_steady.ellipse.as_dict()
     data["loaded"] = None
     if args.loaded:
         empty, _ = loaded.empty
         load = loaded.machine.load
+        ellipse = steady.ellipse.as_dict()
         data["loaded"] = {
             "load": None if load is None else {"mass": load.mass, "x": load.x, "z": load.z, "inertia": load.inertia},
-            "ellipse": _ellipse(steady),
-            "change": {key: _ellipse(steady)[key] / data["ellipse"][key] - 1.0 for key in ("a", "b", "xa", "za")},
+            "ellipse": ellipse,
+            "change": {key: ellipse[key] / data["ellipse"][key] - 1.0 for key in ("a", "b", "xa", "za")},
             "iterations": loaded.iterations,
             "empty": {"capacity": empty.capacity, "efficiency": empty.efficiency, "holdup": empty.holdup, "d50": empty.d50},
         }

@@ -12,7 +12,8 @@
   all of it (None otherwise: the material never crosses).
 * **Screening** (with a ``[screen]``): Gaudin's probability that a particle of
   size d passes a square aperture w of wire c at one landing,
-  p = ((w − d) / (w + c))²; the landings while it crosses the deck,
+  p = A₀ (1 − d/w)² with A₀ the mesh's open area (``Screen.passage_probability``;
+  ((w − d) / (w + c))² for the square mesh's own); the landings while it crosses the deck,
   n = ∫ (landings per period × f) / |v| ds; and the fraction passing,
   1 − (1 − p)ⁿ. Its limits: one particle size, no stratification through a
   bed (a thin layer), and a landing counts as one trial wherever it falls.
@@ -101,6 +102,12 @@ class DeckProfile:
         return np.array([c.conveying_velocity for c in self.conveying])
 
 
+def one_way(velocities) -> bool:
+    """The flow runs one way over every deck point (no split, pile-up or rest)."""
+    v = np.asarray(velocities, dtype=float)
+    return bool(np.all(v > 0.0) or np.all(v < 0.0))
+
+
 def deck_profile(
     machine: Machine, period: PlatformPeriod, points: int = DEFAULT_POINTS, placements: int = DEFAULT_PLACEMENTS
 ) -> DeckProfile:
@@ -127,12 +134,11 @@ def deck_profile(
             continue
         where = s[i] + (s[i + 1] - s[i]) * v[i] / (v[i] - v[i + 1])
         splits.append(Split(float(where), "split" if v[i] < 0.0 < v[i + 1] else "pile-up"))
-    one_way = bool(np.all(v > 0.0) or np.all(v < 0.0))
-    residence = float(np.trapezoid(1.0 / np.abs(v), s)) if one_way else None
+    crosses = one_way(v)
+    residence = float(np.trapezoid(1.0 / np.abs(v), s)) if crosses else None
     screening = None
-    if machine.screen is not None and one_way:
-        screen, size = machine.screen, machine.material.particle_size
-        probability = ((screen.aperture - size) / (screen.aperture + screen.wire_diameter)) ** 2
+    if machine.screen is not None and crosses:
+        probability = float(machine.screen.passage_probability(machine.material.particle_size))
         frequency = period.angular_frequency / (2.0 * np.pi)
         landings = float(np.trapezoid(np.array([c.landings_per_period for c in conveying]) * frequency / np.abs(v), s))
         screening = Screening(float(probability), landings, float(1.0 - (1.0 - probability) ** landings))

@@ -52,7 +52,7 @@ from typing import Optional
 import casadi
 import numpy as np
 
-from pneuvib.deck.deck_profile import DeckProfile
+from pneuvib.deck.deck_profile import DeckProfile, one_way
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Load
 
@@ -206,12 +206,6 @@ class DeckPath:
         return self.landings * self.frequency / self.speed
 
 
-def one_way(velocities) -> bool:
-    """The flow runs one way over every deck point (no split, pile-up or rest)."""
-    v = np.asarray(velocities, dtype=float)
-    return bool(np.all(v > 0.0) or np.all(v < 0.0))
-
-
 class ScreeningModel:
     """The kinetic screening model of a machine's deck (see the module's notes).
 
@@ -234,8 +228,7 @@ class ScreeningModel:
         self.screen, self.feed, self.width = machine.screen, machine.feed, machine.deck_width
         self.stratification = float(stratification)
         self.classes = SizeClasses.of(self.feed)
-        ratio = np.clip(1.0 - self.classes.sizes / self.screen.aperture, 0.0, 1.0)
-        self.probability = self.screen.open_fraction * ratio**2  # p_j per trial
+        self.probability = self.screen.passage_probability(self.classes.sizes)  # p_j per trial
         self.passable = self.probability > 0.0
         self.log_keep = np.log1p(-self.probability)  # ln(1 − p_j) ≤ 0
         passable_share = self.classes.shares[self.passable].sum()
@@ -471,20 +464,15 @@ def bed_load(machine, profile: DeckProfile, result: ScreenResult) -> Optional[Lo
     if not result.crosses:
         return None
     beta, height = machine.deck.inclination, machine.deck_height
-    by_position = {round(b.position, 12): b for b in result.bed}
     s = profile.positions
-    bed = [by_position[round(float(position), 12)] for position in s]
+    bed = sorted(result.bed, key=lambda point: point.position)  # the bed from the feed end, in the profile's order
     contact = np.array([1.0 - c.flight_fraction for c in profile.conveying])
     per_metre = np.array([b.mass_flow / abs(b.conveying_velocity) for b in bed]) * contact  # [kg/m]
     depth = np.array([b.depth for b in bed])
+    lengths = np.diff(np.r_[s[0], (s[1:] + s[:-1]) / 2.0, s[-1]])  # the trapezoidal rule's weights [m]
     x = s * math.cos(beta) - 0.5 * depth * math.sin(beta)
     z = height + s * math.sin(beta) + 0.5 * depth * math.cos(beta)
-    mass = float(np.trapezoid(per_metre, s))
-    if not mass > 0.0:
-        return None
-    centre_x, centre_z = float(np.trapezoid(per_metre * x, s) / mass), float(np.trapezoid(per_metre * z, s) / mass)
-    inertia = float(np.trapezoid(per_metre * ((x - centre_x) ** 2 + (z - centre_z) ** 2), s))
-    return Load(mass=mass, x=centre_x, z=centre_z, inertia=inertia)
+    return Load.lumped(per_metre * lengths, x, z)
 
 
 @dataclass(frozen=True)
@@ -535,7 +523,7 @@ def screen_loaded(
 
     def with_load(values):
         mass, x, z, inertia = values
-        return machine.with_overrides({"load.mass": mass, "load.x": x, "load.z": z, "load.inertia": max(inertia, 0.0)})
+        return machine.with_overrides(Load(mass, x, z, max(inertia, 0.0)).overrides())
 
     def vector(load):
         return np.array([load.mass, load.x, load.z, load.inertia])

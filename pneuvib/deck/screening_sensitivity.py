@@ -20,7 +20,8 @@ import numpy as np
 
 from pneuvib.deck.conveying_sensitivity import HARMONIC_NAMES, ConveyingSensitivity
 from pneuvib.deck.particle_model import DeckHarmonics
-from pneuvib.deck.screening import DeckPath, ScreeningModel, march_function, one_way
+from pneuvib.deck.deck_profile import one_way
+from pneuvib.deck.screening import DeckPath, ScreeningModel, march_function
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
 from pneuvib.exceptions import InvalidParameterError
 
@@ -67,19 +68,16 @@ class ScreeningSensitivity:
         their derivatives by each point's v in the deck's order, shape (2, N), and by f, shape (2,):
         :meth:`gradient`'s, with the depth's at the capacity (its rate moving with v and f) or at the
         feed's rate."""
-        value, by_velocity, by_frequency = self.gradient(path, objective, target)
-        arguments = (path.distance, path.speed, path.landings, path.frequency)
+        value, by_speed, by_frequency = self._by_speed(path, objective, target)
         rate = value if objective == "capacity" else self.model.feed.mass_flow
+        arguments = (path.distance, path.speed, path.landings, path.frequency)
         depth, h_rate, h_speed, h_frequency = (np.array(x).ravel() for x in self._depth(max(rate, 1e-12), *arguments))
-        depth_by_speed, depth_by_frequency = h_speed.copy(), float(h_frequency[0])
-        if objective == "capacity":  # ṁ* moves with v and f: dh = ∂h/∂v + ∂h/∂ṁ dṁ*/dv
-            speed_of = np.zeros(self.points)
-            speed_of[:] = by_velocity[path.order] * np.sign(path.velocity)  # dṁ*/d|v| in the path's order
-            depth_by_speed = depth_by_speed + h_rate[0] * speed_of
+        depth_by_speed, depth_by_frequency = h_speed, float(h_frequency[0])
+        if objective == "capacity":  # ṁ* moves with |v| and f: dh = ∂h/∂|v| + ∂h/∂ṁ dṁ*/d|v|
+            depth_by_speed = depth_by_speed + h_rate[0] * by_speed
             depth_by_frequency += float(h_rate[0]) * by_frequency
-        depth_by_velocity = np.zeros(self.points)
-        depth_by_velocity[path.order] = depth_by_speed * np.sign(path.velocity)
-        return np.array([value, float(depth[0])]), np.vstack([by_velocity, depth_by_velocity]), np.array([by_frequency, depth_by_frequency])
+        by_velocity = np.vstack([self._by_velocity(path, by_speed), self._by_velocity(path, depth_by_speed)])
+        return np.array([value, float(depth[0])]), by_velocity, np.array([by_frequency, depth_by_frequency])
 
     def gradient(self, path: DeckPath, objective: str, target: float) -> tuple[float, np.ndarray, float]:
         """(the objective, its derivatives by each point's v in the deck's order [per m/s], by f [per Hz])
@@ -89,21 +87,29 @@ class ScreeningSensitivity:
         Raises:
             InvalidParameterError: ``objective`` not one of ``OBJECTIVES``.
         """
+        value, by_speed, by_frequency = self._by_speed(path, objective, target)
+        return value, self._by_velocity(path, by_speed), by_frequency
+
+    def _by_speed(self, path: DeckPath, objective: str, target: float) -> tuple[float, np.ndarray, float]:
+        """:meth:`gradient`'s figure and its derivatives by each point's |v| in the path's order and by f."""
         if objective not in OBJECTIVES:
             raise InvalidParameterError("objective", objective, "one of " + ", ".join(OBJECTIVES))
         arguments = (path.distance, path.speed, path.landings, path.frequency)
         if objective == "efficiency":
             value, by_speed, by_frequency = (np.array(x).ravel() for x in self._efficiency(self.model.feed.mass_flow, *arguments))
-            value, by_frequency = float(value[0]), float(by_frequency[0])
-        else:
-            value, reason = self.model.capacity(path, target)
-            if reason or value == 0.0:
-                return value, np.zeros(self.points), 0.0
-            _, by_rate, by_speed, by_frequency = (np.array(x).ravel() for x in self._recovery(value, *arguments))
-            by_speed, by_frequency = -by_speed / by_rate[0], float(-by_frequency[0] / by_rate[0])
-        by_velocity = np.zeros(self.points)
-        by_velocity[path.order] = by_speed * np.sign(path.velocity)  # |v| = sign(v) v, back in the deck's order
-        return float(value), by_velocity, by_frequency
+            return float(value[0]), by_speed, float(by_frequency[0])
+        value, reason = self.model.capacity(path, target)
+        if reason or value == 0.0:
+            return value, np.zeros(self.points), 0.0
+        _, by_rate, by_speed, by_frequency = (np.array(x).ravel() for x in self._recovery(value, *arguments))
+        return value, -by_speed / by_rate[0], float(-by_frequency[0] / by_rate[0])
+
+    @staticmethod
+    def _by_velocity(path: DeckPath, by_speed: np.ndarray) -> np.ndarray:
+        """Derivatives by |v| in the path's order as derivatives by v in the deck's order (|v| = sign(v) v)."""
+        by_velocity = np.zeros(len(by_speed))
+        by_velocity[path.order] = by_speed * np.sign(path.velocity)
+        return by_velocity
 
 
 class ScreeningObjective(JacobianCallback):

@@ -21,8 +21,8 @@ import numpy as np
 
 from pneuvib.dem.dem_engine import DemEngine
 from pneuvib.dem.dem_profile import DEFAULT_DURATION, DEFAULT_PARTICLES, DEFAULT_POINTS, DemProfile, dem_profile
-from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.machine.parameters import Load
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit, PeriodicSteadyState
 
 COUPLING_TOLERANCE = 1e-3  # the ellipse's semi-axes hold to this share between exchanges
@@ -54,13 +54,6 @@ class CoupledOrbit:
     settled: bool
 
 
-def period_of(state: PeriodicSteadyState) -> PlatformPeriod:
-    """The orbit's samples as one period of the platform's motion."""
-    omega = float(state.parameters[-1])
-    samples = len(state.samples)
-    return PlatformPeriod(2.0 * np.pi * np.arange(samples) / (samples * omega), state.samples, omega)
-
-
 def external_load(profile: DemProfile, orbit: PeriodicOrbit, scale: float = 1.0) -> np.ndarray:
     """The bed's load at the orbit's sample phases, (samples, 3) generalised forces on (x, z, tilt),
     times ``scale``."""
@@ -75,21 +68,16 @@ def added_mass_machine(machine, profile: DemProfile):
     from pneuvib.deck.placement_ensemble import placement_ensemble
 
     masses, xs, zs = [], [], []
-    for result, span in zip(profile.cells, profile.spans()):
+    for result, scale in profile.shares():
         cell = result.cell
         contact = 1.0 - placement_ensemble(ParticleModel(cell.material.friction, cell.material.restitution), cell.harmonics).flight_fraction
-        masses.append(cell.particles * cell.material.mass * span * profile.deck_width / cell.side**2 * contact)
+        masses.append(result.bed_mass * scale * contact)
         beta = cell.harmonics.inclination
         lift = 0.5 * profile.bed_depth(result)
         xs.append(cell.position * math.cos(beta) - lift * math.sin(beta))
         zs.append(profile.deck_height + cell.position * math.sin(beta) + lift * math.cos(beta))
-    masses, xs, zs = np.array(masses), np.array(xs), np.array(zs)
-    total = float(masses.sum())
-    if not total > 0.0:
-        return None
-    x, z = float(masses @ xs / total), float(masses @ zs / total)
-    inertia = float(masses @ ((xs - x) ** 2 + (zs - z) ** 2))
-    return machine.with_overrides({"load.mass": total, "load.x": x, "load.z": z, "load.inertia": inertia})
+    load = Load.lumped(masses, xs, zs)
+    return None if load is None else machine.with_overrides(load.overrides())
 
 
 def coupled_orbit(
@@ -121,7 +109,7 @@ def coupled_orbit(
     for exchange in range(1, COUPLING_EXCHANGES + 1):
         profile = dem_profile(
             machine,
-            period_of(state),
+            state.period,
             engine,
             particles=particles,
             duration=duration,

@@ -87,13 +87,6 @@ class DemCell:
         return tuple(self.sizes) if self.sizes else (self.material.diameter,)
 
     @property
-    def layers(self) -> int:
-        """The lattice's layers."""
-        if self.lattice <= 0.0:
-            return 1
-        return math.ceil(self.particles / round(self.side / self.lattice) ** 2)
-
-    @property
     def gravity(self) -> tuple[float, float]:
         """Gravity in the deck frame (g_t, g_n) [m/s²]."""
         return -GRAVITY * math.sin(self.harmonics.inclination), -GRAVITY * math.cos(self.harmonics.inclination)

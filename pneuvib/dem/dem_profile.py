@@ -18,10 +18,10 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.deck.deck_motion import deck_motion, deck_positions
+from pneuvib.deck.particle_model import GRAVITY
 from pneuvib.dem.dem_engine import CellResult, DemCell, DemEngine, DemMaterial
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
-from pneuvib.interruption import Interrupted
 from pneuvib.progress import Progress, ProgressCallback
 
 DEFAULT_PARTICLES = 100  # particles in each cell
@@ -103,33 +103,42 @@ class DemProfile:
         edges = np.r_[s[0], (s[1:] + s[:-1]) / 2.0, s[-1]]
         return np.diff(edges)
 
+    def shares(self) -> list[tuple[CellResult, float]]:
+        """Each cell with the deck's area it stands for over its own (its span across the deck's width)."""
+        return [(result, span * self.deck_width / result.cell.side**2) for result, span in zip(self.cells, self.spans())]
+
+    def _loads(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The bed's load summed over the cells, scaled to the deck, as mean and first-harmonic
+        coefficients: in the deck frame (t, n), shape (2,) each, and as generalised forces on the
+        platform's (x, z, tilt), shape (3,) each (see :meth:`platform_load`)."""
+        deck_mean, deck_first = np.zeros(2), np.zeros(2, dtype=complex)
+        platform_mean, platform_first = np.zeros(3), np.zeros(3, dtype=complex)
+        for result, scale in self.shares():
+            cell = result.cell
+            beta = cell.harmonics.inclination
+            x, z = cell.position * math.cos(beta), self.deck_height + cell.position * math.sin(beta)
+            # the deck frame's t = (cos β, sin β) and n = (−sin β, cos β) in the platform's x-z plane
+            rotation = np.array([[math.cos(beta), -math.sin(beta)], [math.sin(beta), math.cos(beta)]])
+            mean, first = (f * scale for f in result.force_harmonics())
+            deck_mean, deck_first = deck_mean + mean, deck_first + first
+            for total, f in ((platform_mean, mean), (platform_first, first)):
+                fx, fz = rotation @ f
+                total += [fx, fz, x * fz - z * fx]
+        return deck_mean, deck_first, platform_mean, platform_first
+
     def platform_load(self) -> tuple[np.ndarray, np.ndarray]:
         """The bed's load on the platform as generalised forces on its coordinates (x, z, tilt): the
         force (F_x, F_z) [N] in the platform's x-z plane and, on the tilt (positive lifting the +x
         end), x F_z − z F_x [N m] about the platform's origin; as (mean, first-harmonic complex
         coefficients), each shape (3,), Q(t) = mean + Re(C e^{iωt})."""
-        mean, first = np.zeros(3), np.zeros(3, dtype=complex)
-        for result, span in zip(self.cells, self.spans()):
-            cell = result.cell
-            scale = span * self.deck_width / cell.side**2
-            beta = cell.harmonics.inclination
-            x, z = cell.position * math.cos(beta), self.deck_height + cell.position * math.sin(beta)
-            for total, f in zip((mean, first), result.force_harmonics()):
-                f = f * scale  # (t, n) in the deck frame: t = (cos β, sin β), n = (−sin β, cos β) in x-z
-                fx, fz = f[0] * math.cos(beta) - f[1] * math.sin(beta), f[0] * math.sin(beta) + f[1] * math.cos(beta)
-                total += np.array([fx, fz, x * fz - z * fx]) if total.dtype == complex else np.real([fx, fz, x * fz - z * fx])
+        _, _, mean, first = self._loads()
         return mean, first
 
     def deck_load(self) -> dict:
         """The bed's load on the deck: force (t, n) in the deck frame [N] and moment about y at the
         platform's origin [N m], each as its mean and its first harmonic's amplitude and phase
         (F = mean + A cos(ωt + φ))."""
-        force_mean, force_first = np.zeros(2), np.zeros(2, dtype=complex)
-        for result, span in zip(self.cells, self.spans()):
-            scale = span * self.deck_width / result.cell.side**2
-            mean, first = result.force_harmonics()
-            force_mean, force_first = force_mean + mean.real * scale, force_first + first * scale
-        platform_mean, platform_first = self.platform_load()
+        force_mean, force_first, platform_mean, platform_first = self._loads()
         moment_mean, moment_first = -platform_mean[2], -platform_first[2]  # about +y: the tilt's opposite
         return {
             "force": {
@@ -143,7 +152,7 @@ class DemProfile:
 
     def bed_weight(self) -> float:
         """The bed's weight on the deck, the cells' particles scaled to the deck [N]."""
-        return float(sum(r.bed_mass * span * self.deck_width / r.cell.side**2 for r, span in zip(self.cells, self.spans())) * 9.81)
+        return float(sum(result.bed_mass * scale for result, scale in self.shares()) * GRAVITY)
 
 
 def dem_material(machine) -> DemMaterial:
@@ -236,8 +245,11 @@ def dem_profile(
     low, high = (-half, half) if window is None else window
     if not (-half <= low <= high <= half):
         raise InvalidParameterError("window", f"{low}:{high}", f"LO:HI with -{half:g} <= LO <= HI <= {half:g} [m] (the deck)")
-    positions = np.array([(low + high) / 2.0]) if points == 1 else np.linspace(low, high, points)
-    deck = deck_motion(machine, period, positions) if window is not None else deck_motion(machine, period, deck_positions(machine, points))
+    if window is None:
+        positions = deck_positions(machine, points)
+    else:
+        positions = np.array([(low + high) / 2.0]) if points == 1 else np.linspace(low, high, points)
+    deck = deck_motion(machine, period, positions)
     material = dem_material(machine)
     sizes, fractions = feed_classes(machine)
     if sizes:  # the feed's size classes: the lattice for the largest, the time step for the smallest
@@ -269,10 +281,7 @@ def dem_profile(
         patch = DemCell(float(point.position), h, material, count, side, periods, step, lattice, aperture, wire, sizes, fractions)
         try:
             results.append(engine.run(patch))
-        except Interrupted:
-            partial = True
-            break
-        except KeyboardInterrupt:
+        except KeyboardInterrupt:  # Ctrl-C, or the latched signal (Interrupted) of the command line
             partial = True
             break
         if progress is not None:

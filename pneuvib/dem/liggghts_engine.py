@@ -57,12 +57,19 @@ def executable() -> str:
     return path
 
 
+def steps_of(cell: DemCell) -> tuple[int, float]:
+    """(time steps a period, the step [s]): the cell's step rounded to a whole number of steps a
+    period, at least ``FORCE_SAMPLES``."""
+    period = 2.0 * math.pi / cell.harmonics.angular_frequency
+    steps_per_period = max(int(round(period / cell.step)), FORCE_SAMPLES)
+    return steps_per_period, period / steps_per_period
+
+
 def cell_input(cell: DemCell) -> str:
     """The LIGGGHTS input of ``cell`` (SI units)."""
     h, m = cell.harmonics, cell.material
-    omega, period = h.angular_frequency, 2.0 * math.pi / h.angular_frequency
-    steps_per_period = max(int(round(period / cell.step)), FORCE_SAMPLES)
-    step = period / steps_per_period
+    omega = h.angular_frequency
+    steps_per_period, step = steps_of(cell)
     sample = steps_per_period // FORCE_SAMPLES
     g_t, g_n = cell.gravity
     spacing = cell.lattice if cell.lattice > 0.0 else cell.side / max(int(round(math.sqrt(cell.particles))), 1)
@@ -243,9 +250,7 @@ class LiggghtsEngine(DemEngine):
             forces = _columns(folder / "forces.txt", 3)
             passed = [[int(round(float(x))) for x in line.split()[1:]] for line in log.splitlines() if line.startswith("PASSED ")]
             totals = [[int(round(float(x))) for x in line.split()[1:]] for line in log.splitlines() if line.startswith("TOTAL ")]
-        period = 2.0 * math.pi / cell.harmonics.angular_frequency
-        steps_per_period = max(int(round(period / cell.step)), FORCE_SAMPLES)
-        step = period / steps_per_period
+        steps_per_period, step = steps_of(cell)
         return CellResult(
             cell=cell,
             period_velocities=velocities[:, 1],

@@ -397,6 +397,14 @@ class Screen:
         """``open_area``, or the square mesh's (w / (w + c))² [-]."""
         return (self.aperture / (self.aperture + self.wire_diameter)) ** 2 if self.open_area is None else self.open_area
 
+    def passage_probability(self, size):
+        """Gaudin's probability that a particle of ``size`` [m] (a number or an array) passes at one
+        trial, A₀ (1 − d / w)² below the aperture and 0 above it, A₀ the open fraction; with A₀ the
+        square mesh's it is ((w − d) / (w + c))² [-]."""
+        import numpy as np
+
+        return self.open_fraction * np.clip(1.0 - np.asarray(size, dtype=float) / self.aperture, 0.0, 1.0) ** 2
+
 
 def _increasing(values) -> bool:
     return all(v > 0.0 for v in values[1:]) and values[0] >= 0.0 and all(b > a for a, b in zip(values, values[1:]))
@@ -424,6 +432,23 @@ class Load:
     x: float = parameter("m", FINITE, default=0.0)
     z: float = parameter("m", FINITE, default=0.0)
     inertia: float = parameter("kg m^2", NON_NEGATIVE, default=0.0)
+
+    @classmethod
+    def lumped(cls, masses, x, z) -> Optional["Load"]:
+        """Point masses [kg] at (x, z) [m] in the platform frame as one load: their total, their
+        centre and their moment of inertia about y there; None where there is no mass."""
+        import numpy as np
+
+        masses, x, z = (np.asarray(a, dtype=float) for a in (masses, x, z))
+        total = float(masses.sum())
+        if not total > 0.0:
+            return None
+        centre_x, centre_z = float(masses @ x / total), float(masses @ z / total)
+        return cls(total, centre_x, centre_z, float(masses @ ((x - centre_x) ** 2 + (z - centre_z) ** 2)))
+
+    def overrides(self) -> dict:
+        """The machine-file values that carry this load (``Machine.with_overrides``)."""
+        return {"load.mass": self.mass, "load.x": self.x, "load.z": self.z, "load.inertia": self.inertia}
 
 
 @dataclass(frozen=True)

@@ -681,8 +681,8 @@ class DesignProblem:
             results.append((found, reference))
         converged = [r for r in results if r[0].success] or results
         result, reference = min(converged, key=lambda r: r[0].objective)
-        profile = deck_profile(self.machine, self._period(result.steady_state), goal.points, goal.placements)
-        start_profile = deck_profile(self.machine, self._period(reference), goal.points, goal.placements)
+        profile = deck_profile(self.machine, result.steady_state.period, goal.points, goal.placements)
+        start_profile = deck_profile(self.machine, reference.period, goal.points, goal.placements)
         verdict = goal.verdict(profile)
         limiting = self.limiting(result)
         throws = np.array([point.throw_number for point in profile.points])
@@ -758,7 +758,7 @@ class DesignProblem:
         results = []
         for start in self.screen(score, bounds, count=starts):
             reference = self.orbit.solve(start)
-            start_profile, start_result = screened(self._period(reference))
+            start_profile, start_result = screened(reference.period)
             direction = 1.0 if start_profile.mean_conveying_velocity >= 0.0 else -1.0
             scale = max(value(start_result), 1e-6)
             depth = (
@@ -792,7 +792,7 @@ class DesignProblem:
             results.append((found, reference, start_profile, start_result))
         converged = [r for r in results if r[0].success] or results
         result, reference, start_profile, start_result = max(converged, key=lambda r: r[0].objective)
-        profile, confirmed = screened(self._period(result.steady_state))
+        profile, confirmed = screened(result.steady_state.period)
         verdict = "one-way" if confirmed.crosses else "split"
         limiting = self.limiting(result)
         throws = np.array([point.throw_number for point in profile.points])
@@ -825,13 +825,6 @@ class DesignProblem:
             evaluations=self.orbit.dynamics.evaluations - since[1],
             wall_s=clock.perf_counter() - since[0],
         )
-
-    @staticmethod
-    def _period(state: PeriodicSteadyState) -> PlatformPeriod:
-        """The orbit's samples as one period of the platform's motion."""
-        omega = float(state.parameters[OMEGA])
-        samples = len(state.samples)
-        return PlatformPeriod(2.0 * np.pi * np.arange(samples) / (samples * omega), state.samples, omega)
 
     def limiting(self, result: DesignResult) -> tuple[str, ...]:
         """The physical limits a design presses against: its active bounds (not the phase's,

@@ -180,9 +180,7 @@ class SteadyStateEvaluator:
             "collocation_residual": state.residual,
             "newton_iterations": state.iterations,
         }
-        omega = state.parameters[OMEGA]
-        period = PlatformPeriod(np.arange(len(state.samples)) * 2.0 * np.pi / (len(state.samples) * omega), state.samples, float(omega))
-        return MethodResult(state.ellipse, state.mean, "periodic", "", details, period)
+        return MethodResult(state.ellipse, state.mean, "periodic", "", details, state.period)
 
     def _by_time_simulation(self, machine: Machine, note: str) -> MethodResult:
         result = simulate_machine(machine, self.settings, tolerance=self.tolerance, max_periods=self.max_periods)

@@ -39,6 +39,7 @@ import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse, principal_axes
+from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.interruption import interruptible
 from pneuvib.machine.design_parameters import NAMES, OMEGA, nominal_vector
@@ -152,6 +153,13 @@ class PeriodicSteadyState:
     evaluations: int
     wall_s: float
     stable: Optional[bool] = None
+
+    @property
+    def period(self) -> PlatformPeriod:
+        """The orbit's samples as one period of the platform's motion, at uniform times from 0."""
+        omega = float(self.parameters[OMEGA])
+        samples = len(self.samples)
+        return PlatformPeriod(2.0 * np.pi * np.arange(samples) / (samples * omega), self.samples, omega)
 
     def sensitivity(self, output: str, parameter: str) -> float:
         """∂output/∂parameter, by names from ``ELLIPSE_OUTPUTS`` and ``NAMES``."""
