@@ -197,28 +197,14 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     """A spatial machine's deck: a grid of points along and across it, each conveying in the deck's plane."""
     from pneuvib.cli.machine_options import check_layout
     from pneuvib.deck.surface_motion import surface_positions, surface_profile
-    from pneuvib.forces.leg_force_law import compiles
-    from pneuvib.simulation.time_simulation import SimulationSettings
-    from pneuvib.steady_state.spatial_steady_state import (
-        linear_spatial_steady_state,
-        periodic_spatial_steady_state,
-        simulate_spatial_machine,
-    )
+    from pneuvib.steady_state.spatial_steady_state import spatial_steady_state
 
     if args.plot:
         raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial deck's plot is to come; --json gives every point)")
     check_layout(machine)
     positions = surface_positions(machine, 9 if args.points is None else args.points, 3 if args.across is None else args.across)
     start = clock.perf_counter()
-    if args.method == "linear":
-        steady, method = linear_spatial_steady_state(machine), "linear"
-    elif args.method == "periodic" and compiles(machine):
-        steady, method = periodic_spatial_steady_state(machine), "periodic"
-    else:  # time, auto, or periodic beyond the compiled dynamics' reach
-        steady, method = (
-            simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiles(machine) else "full")),
-            "time",
-        )
+    steady, method = spatial_steady_state(machine, args.method)
     points = surface_profile(machine, steady.period_poses(), positions)
     velocities = np.array([point.conveying.velocity for point in points])
     data = {

@@ -8,10 +8,13 @@ import math
 import time as clock
 from pathlib import Path
 
+import numpy as np
+
 from pneuvib.cli.machine_options import add_feed_option, add_machine_options, machine_label, machine_with_feed
 from pneuvib.cli.output_paths import output_path
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.dem.dem_profile import DEFAULT_DURATION, DEFAULT_PARTICLES, DEFAULT_POINTS
+from pneuvib.dem.dem_strip import DEFAULT_BINS, FILLS, FRAMES
 from pneuvib.steady_state.methods import METHODS
 
 
@@ -32,18 +35,33 @@ def add_parser(subparsers) -> None:
     add_feed_option(parser)
     parser.add_argument("--method", choices=METHODS, default="periodic", help="the steady state's route (default periodic)")
     parser.add_argument(
-        "--particles", type=int, metavar="N", default=DEFAULT_PARTICLES, help=f"particles in each cell (default {DEFAULT_PARTICLES})"
+        "--geometry",
+        choices=("cells", "strip"),
+        default="cells",
+        help="cells: a periodic patch at each of --points deck points, each in its point's own frame (default); strip: "
+        "a strip of the deck over the whole deck or its --window, periodic across its --width, the deck a moving mesh "
+        "(translation and rotation), fed at its feed end at the [feed]'s rate or laid with a layer (--fill)",
+    )
+    parser.add_argument(
+        "--particles",
+        type=int,
+        metavar="N",
+        help=f"cells: particles in each cell (default {DEFAULT_PARTICLES}); strip: the layer's particles (default a thin layer "
+        "over the strip), or the most fed (default: no limit)",
     )
     parser.add_argument(
         "--duration",
         type=float,
         metavar="S",
         default=DEFAULT_DURATION,
-        help=f"machine time in each cell [s] (default {DEFAULT_DURATION:g})",
+        help=f"machine time simulated [s] (default {DEFAULT_DURATION:g})",
     )
     parser.add_argument("--window", metavar="LO:HI", help="deck coordinates from the deck's centre [m] (default: the whole deck)")
     parser.add_argument(
-        "--points", type=int, metavar="N", default=DEFAULT_POINTS, help=f"cells along the window (default {DEFAULT_POINTS})"
+        "--points",
+        type=int,
+        metavar="N",
+        help=f"cells along the window (default {DEFAULT_POINTS}), or the strip's bins along it (default {DEFAULT_BINS})",
     )
     parser.add_argument(
         "--cell",
@@ -53,6 +71,15 @@ def add_parser(subparsers) -> None:
         "the particles 3 diameters apart in one layer)",
     )
     parser.add_argument(
+        "--fill",
+        choices=FILLS,
+        help="the strip's particles: feed (at the feed end at the [feed]'s rate, its classes of 1 mm and more; the default "
+        "with a [feed]) or layer (laid over the strip at the start; the default without)",
+    )
+    parser.add_argument(
+        "--width", type=float, metavar="W", help="the strip's width across the deck [m] (default 6 of the largest particle diameters)"
+    )
+    parser.add_argument(
         "--coupled",
         action="store_true",
         help="co-simulate: the bed's load on the deck (mean and first harmonic) acts on the platform in the periodic "
@@ -60,47 +87,142 @@ def add_parser(subparsers) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
-        "--save", metavar="DIR", type=output_path(folder=True), help="write dem.json into DIR (marked partial when interrupted)"
+        "--save",
+        metavar="DIR",
+        type=output_path(folder=True),
+        help="write dem.json into DIR (marked partial when interrupted), and for a strip the particles over the run's last "
+        "periods, particles.npz, for pneuvib view --dem DIR",
     )
     parser.set_defaults(run=run)
 
 
-def dem_data(machine, profile, ensembles, method: str, wall: float) -> dict:
-    """The JSON object of a DEM profile (SI)."""
-    load = profile.deck_load() if profile.cells else None
+def material_data(machine, material) -> dict:
+    """The DEM's particles and contacts (SI)."""
+    return {
+        "diameter": material.diameter,
+        "friction": material.friction,
+        "restitution": material.restitution,
+        "youngs_modulus": material.youngs_modulus,
+        "poisson_ratio": material.poisson_ratio,
+        "rolling_friction": material.rolling_friction,
+    }
+
+
+def particle_model(material):
+    """The particle model with the DEM's own μ and e, and its placement ensemble at harmonics."""
+    from pneuvib.deck.particle_model import ParticleModel
+    from pneuvib.deck.placement_ensemble import placement_ensemble
+
+    model = ParticleModel(material.friction, material.restitution)
+    return lambda harmonics: placement_ensemble(model, harmonics)
+
+
+def dem_data(machine, profile, method: str, wall: float) -> dict:
+    """The JSON object of a DEM profile of cells (SI)."""
+    from pneuvib.dem.dem_profile import dem_material
+
+    material = profile.cells[0].cell.material if profile.cells else dem_material(machine)
+    ensemble = particle_model(material)
     return {
         "engine": profile.engine,
+        "geometry": "cells",
         "particles": profile.particles,
         "duration": profile.duration,
         "method": method,
-        "material": {
-            "diameter": profile.cells[0].cell.material.diameter if profile.cells else machine.material.particle_size,
-            "friction": machine.material.friction,
-            "restitution": profile.cells[0].cell.material.restitution if profile.cells else machine.material.restitution,
-            "youngs_modulus": machine.material.youngs_modulus,
-            "poisson_ratio": machine.material.poisson_ratio,
-            "rolling_friction": machine.material.rolling_friction,
-        },
+        "material": material_data(machine, material),
         "profile": [
             {
                 "position": result.cell.position,
                 "conveying_velocity": result.conveying_velocity,
                 "bed_depth": profile.bed_depth(result),
-                "particle_model_velocity": ensemble.conveying_velocity,
+                "particle_model_velocity": ensemble(result.cell.harmonics).conveying_velocity,
                 "throw_number": result.cell.harmonics.throw_number,
                 "period_velocities": result.period_velocities.tolist(),
                 "passage": result.passage if result.cell.aperture else None,
                 "engine_wall_s": result.wall_s,
                 "steps": result.steps,
             }
-            for result, ensemble in zip(profile.cells, ensembles)
+            for result in profile.cells
         ],
         "mean_conveying_velocity": profile.mean_conveying_velocity,
         "passage": profile.passage(),
-        "deck_load": load,
+        "deck_load": profile.deck_load() if profile.cells else None,
         "bed_weight": profile.bed_weight() if profile.cells else None,
         "partial": profile.partial,
         "cells": {"planned": profile.planned, "run": len(profile.cells)},
+        "wall_s": wall,
+    }
+
+
+def kinetic_passage(machine, period) -> "np.ndarray | None":
+    """The kinetic screening model's fraction through the mesh of each DEM size class (the feed's
+    classes of 1 mm and more) on the whole deck at the feed's rate; None without a [feed] and a
+    [screen], or where the flow does not cross the deck."""
+    if machine.feed is None or machine.screen is None:
+        return None
+    from pneuvib.deck.deck_profile import deck_profile
+    from pneuvib.deck.screening import ScreeningModel, SizeClasses
+    from pneuvib.dem.dem_profile import MIN_SIZE
+
+    result = ScreeningModel(machine).screen_profile(deck_profile(machine, period, 21, 16))
+    if result.to_oversize is None:
+        return None
+    classes = SizeClasses.of(machine.feed)
+    keep = (classes.sizes >= MIN_SIZE) & (classes.shares > 0.0)
+    return 1.0 - np.asarray(result.to_oversize)[keep]
+
+
+def strip_data(machine, profile, period, method: str, wall: float, *, whole_deck: bool) -> dict:
+    """The JSON object of a DEM strip (SI): the contract keys of ``pneuvib dem --json``, the strip's
+    own under ``strip``; the passage beside the kinetic model's on a whole deck with a feed."""
+    from pneuvib.deck.deck_motion import deck_motion
+
+    strip, result = profile.strip, profile.result
+    velocity, mass, depth = profile.bins()
+    points = deck_motion(machine, period, profile.positions)
+    ensemble = particle_model(strip.material)
+    kinetic = kinetic_passage(machine, period) if whole_deck and profile.fill == "feed" else None
+    steps_each = result.steps // max(1, len(result.period_velocities)) if len(result.period_velocities) else 0
+    return {
+        "engine": profile.engine,
+        "geometry": "strip",
+        "particles": profile.particles,
+        "duration": profile.duration,
+        "method": method,
+        "material": material_data(machine, strip.material),
+        "profile": [
+            {
+                "position": float(s),
+                "conveying_velocity": None if not np.isfinite(v) else float(v),
+                "bed_depth": float(d),
+                "mass": float(m),
+                "particle_model_velocity": ensemble(point.harmonics).conveying_velocity,
+                "throw_number": point.harmonics.throw_number,
+                "period_velocities": [None if not np.isfinite(x) else float(x) for x in result.period_velocities[:, k]],
+            }
+            for k, (s, v, d, m, point) in enumerate(zip(profile.positions, velocity, depth, mass, points))
+        ],
+        "mean_conveying_velocity": profile.mean_conveying_velocity,
+        "passage": profile.passage(kinetic),
+        "deck_load": profile.deck_load() if len(result.times) else None,
+        "bed_weight": profile.bed_weight(),
+        "partial": profile.partial,
+        "strip": {
+            "low": strip.low,
+            "high": strip.high,
+            "width": strip.width,
+            "fill": profile.fill,
+            "feed_end": "low" if strip.feed_end < 0 else "high",
+            "feed_rate": strip.feed_rate,
+            "deck_share": 1.0 / profile.scale,
+            "sizes": list(strip.diameters),
+            "fed": list(result.fed_by_type),
+            "passed": list(result.passed_by_type),
+            "discharged": list(result.discharged_by_type),
+            "periods": {"planned": strip.periods, "run": len(result.period_velocities)},
+            "steps_per_period": steps_each,
+            "engine_wall_s": result.wall_s,
+        },
         "wall_s": wall,
     }
 
@@ -120,29 +242,54 @@ def coupled_data(coupled) -> dict:
     }
 
 
+def _window(text):
+    """``--window LO:HI`` as deck coordinates (LO, HI) [m], or None."""
+    from pneuvib.exceptions import InvalidParameterError
+
+    if text is None:
+        return None
+    try:
+        window = tuple(float(part) for part in text.split(":"))
+        assert len(window) == 2 and all(math.isfinite(x) for x in window) and window[0] <= window[1]
+    except (ValueError, AssertionError):
+        raise InvalidParameterError("--window", text, "LO:HI deck coordinates [m] with LO <= HI, e.g. -0.2:0.2") from None
+    return window
+
+
+def bed_options(args: argparse.Namespace, window) -> dict:
+    """The options of :func:`~pneuvib.dem.dem_bed.dem_bed` the flags give, for the flags' geometry.
+
+    Raises:
+        InvalidParameterError: A flag of the other geometry.
+    """
+    from pneuvib.exceptions import InvalidParameterError
+
+    cells_only, strip_only = {"--cell": args.cell}, {"--fill": args.fill, "--width": args.width}
+    for flag, value in (strip_only if args.geometry == "cells" else cells_only).items():
+        if value is not None:
+            raise InvalidParameterError(flag, value, f"no {flag} with --geometry {args.geometry}")
+    options = dict(duration=args.duration, window=window, points=args.points, particles=args.particles)
+    if args.geometry == "cells":
+        options.update(cell=args.cell, particles=DEFAULT_PARTICLES if args.particles is None else args.particles)
+        options["points"] = DEFAULT_POINTS if args.points is None else args.points
+    else:
+        options.update(fill=args.fill, width=args.width, frames=FRAMES if args.save else 0)
+    return options
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.deck.particle_model import ParticleModel
-    from pneuvib.deck.placement_ensemble import placement_ensemble
-    from pneuvib.dem.dem_profile import dem_profile
+    from pneuvib.dem.dem_bed import dem_bed
     from pneuvib.dem.liggghts_engine import LiggghtsEngine
     from pneuvib.exceptions import InvalidParameterError, RunInterruptedError
     from pneuvib.steady_state.methods import steady_ellipse
 
-    window = None
-    if args.window is not None:
-        try:
-            window = tuple(float(part) for part in args.window.split(":"))
-            assert len(window) == 2 and all(math.isfinite(x) for x in window) and window[0] <= window[1]
-        except (ValueError, AssertionError):
-            raise InvalidParameterError("--window", args.window, "LO:HI deck coordinates [m] with LO <= HI, e.g. -0.2:0.2") from None
+    window = _window(args.window)
     machine = machine_with_feed(args)
+    options = bed_options(args, window)
     engine = LiggghtsEngine()  # the install hint, before any work, when it is missing
     start = clock.perf_counter()
     coupled = None
-    options = dict(
-        particles=args.particles, duration=args.duration, window=window, points=args.points, cell=args.cell, progress=ProgressReport()
-    )
     if args.coupled:
         from pneuvib.dem.coupling import coupled_orbit
 
@@ -150,31 +297,31 @@ def run(args: argparse.Namespace) -> int:
             raise InvalidParameterError(
                 "--method", args.method, "periodic with --coupled: the bed's load is exchanged on the periodic orbit"
             )
-        coupled = coupled_orbit(machine, engine, **options)
-        profile, method = coupled.profile, "periodic"
+        if args.geometry == "strip":
+            options["feed_end"] = feed_end_of(machine, steady_ellipse(machine, "periodic").period)
+        coupled = coupled_orbit(machine, engine, geometry=args.geometry, progress=ProgressReport(), **options)
+        profile, method, period = coupled.profile, "periodic", coupled.coupled.period
     else:
         steady = steady_ellipse(machine, args.method)
-        profile, method = dem_profile(machine, steady.period, engine, **options), steady.method
-    ensembles = [
-        placement_ensemble(ParticleModel(result.cell.material.friction, result.cell.material.restitution), result.cell.harmonics)
-        for result in profile.cells
-    ]  # the particle model with the DEM's own μ and e
-    data = dem_data(machine, profile, ensembles, method, clock.perf_counter() - start)
+        if args.geometry == "strip":
+            options["feed_end"] = feed_end_of(machine, steady.period)
+        profile = dem_bed(machine, steady.period, engine, geometry=args.geometry, progress=ProgressReport(), **options)
+        method, period = steady.method, steady.period
+    if args.geometry == "cells":
+        data = dem_data(machine, profile, method, clock.perf_counter() - start)
+    else:
+        data = strip_data(machine, profile, period, method, clock.perf_counter() - start, whole_deck=window is None)
     data["coupled"] = None if coupled is None else coupled_data(coupled)
     if args.save:
-        from pneuvib.atomic_file import atomic_path
-
-        folder = Path(args.save)
-        folder.mkdir(parents=True, exist_ok=True)
-        with atomic_path(folder / "dem.json", marked_partial=profile.partial) as temporary:
-            temporary.write_text(json.dumps(data, indent=2))
+        save(Path(args.save), data, profile, period, machine_label(args))
     if profile.partial:
+        done, planned, unit = (
+            (len(profile.cells), profile.planned, "deck cells")
+            if args.geometry == "cells"
+            else (len(profile.result.period_velocities), profile.strip.periods, "periods")
+        )
         raise RunInterruptedError(
-            len(profile.cells),
-            profile.planned,
-            2,
-            "deck cells",
-            "what was finished is kept" + (f" in {args.save}, marked partial" if args.save else ""),
+            done, planned, 2, unit, "what was finished is kept" + (f" in {args.save}, marked partial" if args.save else "")
         )
     if args.json:
         print(json.dumps(data))
@@ -183,21 +330,81 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def feed_end_of(machine, period) -> int:
+    """The strip's feed end: upstream of the particle model's mean conveying velocity over the deck."""
+    from pneuvib.deck.deck_motion import deck_motion, deck_positions
+    from pneuvib.deck.particle_model import ParticleModel
+    from pneuvib.deck.placement_ensemble import placement_ensemble
+    from pneuvib.dem.dem_profile import dem_material
+    from pneuvib.dem.dem_strip import conveying_end
+
+    material = dem_material(machine)
+    model = ParticleModel(material.friction, material.restitution)
+    points = deck_motion(machine, period, deck_positions(machine, 5))
+    return conveying_end(np.array([placement_ensemble(model, point.harmonics).conveying_velocity for point in points]))
+
+
+def save(folder: Path, data: dict, profile, period, label: str) -> None:
+    """``dem.json`` into ``folder`` and, for a strip with snapshots, ``particles.npz``: the snapshot
+    times [s], each particle's (id, type, x, y, z) in the world frame [m] a snapshot (padded with NaN),
+    the types' diameters [m] and the platform's steady period (times, poses, ω), for ``pneuvib view --dem``."""
+    from pneuvib.atomic_file import atomic_path
+
+    folder.mkdir(parents=True, exist_ok=True)
+    result = getattr(profile, "result", None)
+    if result is not None and result.frames:
+        width = max(len(rows) for rows in result.frames)
+        snapshots = np.full((len(result.frames), width, 5), np.nan)
+        for k, rows in enumerate(result.frames):
+            snapshots[k, : len(rows), :2] = rows[:, :2]
+            snapshots[k, : len(rows), 2:] = profile.frame.to_world(rows[:, 2:5])
+        with atomic_path(folder / "particles.npz", marked_partial=profile.partial) as temporary:
+            with open(temporary, "wb") as stream:
+                np.savez_compressed(
+                    stream,
+                    times=result.frame_times,
+                    particles=snapshots,
+                    diameters=np.asarray(profile.strip.diameters),
+                    period_times=np.asarray(period.times),
+                    period_poses=np.asarray(period.poses),
+                    angular_frequency=np.float64(period.angular_frequency),
+                    machine=np.str_(label),
+                )
+    with atomic_path(folder / "dem.json", marked_partial=profile.partial) as temporary:
+        temporary.write_text(json.dumps(data, indent=2))
+
+
 def summary(data: dict, label: str) -> str:
     """A readable table of the DEM profile."""
     m = data["material"]
-    lines = [
-        f"pneuvib dem: {label}",
-        f"engine {data['engine']}: {data['particles']} particles a cell, {data['duration']:.3g} s of machine time; d = "
-        f"{m['diameter'] * 1e3:g} mm, mu = {m['friction']:g}, e = {m['restitution']:g}, E = {m['youngs_modulus']:.3g} Pa, "
-        f"rolling {m['rolling_friction']:g}; {data['method']} steady state",
-        "deck frame: t along the deck toward its +x end, n normal to it; each cell a periodic patch at its deck point",
-        f"{'s [mm]':>8} {'throw':>6} {'v DEM [mm/s]':>13} {'v particle [mm/s]':>18} {'bed [mm]':>9} {'engine [s]':>11}",
-    ]
+    strip = data.get("strip")
+    contacts = (
+        f"d = {m['diameter'] * 1e3:g} mm, mu = {m['friction']:g}, e = {m['restitution']:g}, E = {m['youngs_modulus']:.3g} Pa, "
+        f"rolling {m['rolling_friction']:g}; {data['method']} steady state"
+    )
+    if strip is None:
+        lines = [
+            f"pneuvib dem: {label}",
+            f"engine {data['engine']}: {data['particles']} particles a cell, {data['duration']:.3g} s of machine time; {contacts}",
+            "deck frame: t along the deck toward its +x end, n normal to it; each cell a periodic patch at its deck point",
+        ]
+    else:
+        fill = (
+            f"fed at its {strip['feed_end']} end at {strip['feed_rate'] * 1e3:.3g} g/s" if strip["fill"] == "feed" else "laid with a layer"
+        )
+        lines = [
+            f"pneuvib dem: {label}",
+            f"engine {data['engine']}: a strip over s = {strip['low'] * 1e3:+.1f} .. {strip['high'] * 1e3:+.1f} mm, "
+            f"{strip['width'] * 1e3:.1f} mm wide ({strip['deck_share'] * 100:.1f} % of the deck's width), {fill}: "
+            f"{data['particles']} particles in {data['duration']:.3g} s of machine time ({strip['engine_wall_s']:.1f} s); {contacts}",
+            "the deck a moving mesh (its translation and rotation); each bin over the run's second half",
+        ]
+    lines.append(f"{'s [mm]':>8} {'throw':>6} {'v DEM [mm/s]':>13} {'v particle [mm/s]':>18} {'bed [mm]':>9}")
     for p in data["profile"]:
+        v = "-" if p["conveying_velocity"] is None else f"{p['conveying_velocity'] * 1e3:.2f}"
         lines.append(
-            f"{p['position'] * 1e3:8.1f} {p['throw_number']:6.2f} {p['conveying_velocity'] * 1e3:13.2f} "
-            f"{p['particle_model_velocity'] * 1e3:18.2f} {p['bed_depth'] * 1e3:9.3f} {p['engine_wall_s']:11.1f}"
+            f"{p['position'] * 1e3:8.1f} {p['throw_number']:6.2f} {v:>13} "
+            f"{p['particle_model_velocity'] * 1e3:18.2f} {p['bed_depth'] * 1e3:9.3f}"
         )
     if data["mean_conveying_velocity"] is not None:
         lines.append(f"mean conveying velocity {data['mean_conveying_velocity'] * 1e3:.2f} mm/s")
@@ -216,6 +423,7 @@ def summary(data: dict, label: str) -> str:
             "through the mesh: "
             + ", ".join(
                 f"{p['fraction'] * 100:.1f} % of the {p['size'] * 1e3:.2f} mm particles"
+                + ("" if p.get("kinetic_fraction") is None else f" (kinetic model {p['kinetic_fraction'] * 100:.1f} %)")
                 for p in data["passage"]
                 if p["fraction"] is not None
             )

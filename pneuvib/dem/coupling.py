@@ -1,6 +1,6 @@
 """The machine loaded by its bed, co-simulated: DEM and the periodic orbit exchanged period by period.
 
-A fixed point on the periodic orbit. The empty machine's orbit moves the deck; DEM (:func:`dem_profile`)
+A fixed point on the periodic orbit. The empty machine's orbit moves the deck; DEM (:func:`dem_bed`, cells or a strip)
 gives the bed's load on the deck; its mean and first harmonic, as generalised forces on the
 platform's coordinates (:meth:`DemProfile.platform_load`), load the orbit's collocation
 (:meth:`PeriodicOrbit.solve`'s ``external``); the loaded orbit moves the deck again, and so on
@@ -20,7 +20,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.dem.dem_engine import DemEngine
-from pneuvib.dem.dem_profile import DEFAULT_DURATION, DEFAULT_PARTICLES, DEFAULT_POINTS, DemProfile, dem_profile
+from pneuvib.dem.dem_bed import DemBed, dem_bed
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Load
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit, PeriodicSteadyState
@@ -37,7 +37,7 @@ class CoupledOrbit:
         empty: The empty machine's periodic orbit.
         coupled: The orbit loaded by the bed's DEM load, at the fixed point.
         added_mass: The orbit with the bed as a rigid lump on the platform, or None (no bed).
-        profile: The last DEM profile, on the coupled orbit's deck.
+        profile: The last DEM bed (cells or strip), on the coupled orbit's deck.
         exchanges: DEM runs and orbit solves exchanged.
         changes: The ellipse's largest relative change at each exchange [-].
         settled: The last exchange moved the ellipse by at most ``COUPLING_TOLERANCE``; else the
@@ -48,34 +48,40 @@ class CoupledOrbit:
     empty: PeriodicSteadyState
     coupled: PeriodicSteadyState
     added_mass: Optional[PeriodicSteadyState]
-    profile: DemProfile
+    profile: DemBed
     exchanges: int
     changes: tuple[float, ...]
     settled: bool
 
 
-def external_load(profile: DemProfile, orbit: PeriodicOrbit, scale: float = 1.0) -> np.ndarray:
+def external_load(profile: DemBed, orbit: PeriodicOrbit, scale: float = 1.0) -> np.ndarray:
     """The bed's load at the orbit's sample phases, (samples, 3) generalised forces on (x, z, tilt),
     times ``scale``."""
     mean, first = profile.platform_load()
     return scale * (mean[None, :] + np.real(first[None, :] * np.exp(1j * orbit.theta)[:, None]))
 
 
-def added_mass_machine(machine, profile: DemProfile):
-    """The machine with the DEM bed as a rigid lump: the cells' particles scaled to the deck, each
-    weighted by the particle model's share of time in contact there, at the bed's mid-depth."""
+def added_mass_machine(machine, profile: DemBed, period):
+    """The machine with the DEM bed as a rigid lump: its lumps along the deck (cells or bins), each
+    weighted by the particle model's share of time in contact there on the deck of ``period``, at
+    the bed's mid-depth."""
+    from pneuvib.deck.deck_motion import deck_motion
     from pneuvib.deck.particle_model import ParticleModel
     from pneuvib.deck.placement_ensemble import placement_ensemble
+    from pneuvib.dem.dem_profile import dem_material
 
+    lumps = profile.bed_lumps()
+    if not lumps:
+        return None
+    material = dem_material(machine)
+    model = ParticleModel(material.friction, material.restitution)
+    points = deck_motion(machine, period, np.array([s for s, _, _ in lumps]))
     masses, xs, zs = [], [], []
-    for result, scale in profile.shares():
-        cell = result.cell
-        contact = 1.0 - placement_ensemble(ParticleModel(cell.material.friction, cell.material.restitution), cell.harmonics).flight_fraction
-        masses.append(result.bed_mass * scale * contact)
-        beta = cell.harmonics.inclination
-        lift = 0.5 * profile.bed_depth(result)
-        xs.append(cell.position * math.cos(beta) - lift * math.sin(beta))
-        zs.append(profile.deck_height + cell.position * math.sin(beta) + lift * math.cos(beta))
+    for (position, mass, depth), point in zip(lumps, points):
+        masses.append(mass * (1.0 - placement_ensemble(model, point.harmonics).flight_fraction))
+        beta, lift = machine.deck.inclination, 0.5 * depth
+        xs.append(position * math.cos(beta) - lift * math.sin(beta))
+        zs.append(machine.deck_height + position * math.sin(beta) + lift * math.cos(beta))
     load = Load.lumped(masses, xs, zs)
     return None if load is None else machine.with_overrides(load.overrides())
 
@@ -84,17 +90,14 @@ def coupled_orbit(
     machine,
     engine: DemEngine,
     *,
-    particles: int = DEFAULT_PARTICLES,
-    duration: float = DEFAULT_DURATION,
-    window: Optional[tuple[float, float]] = None,
-    points: int = DEFAULT_POINTS,
-    cell: Optional[float] = None,
+    geometry: str = "cells",
     load_scale: float = 1.0,
     progress=None,
+    **options,
 ) -> CoupledOrbit:
     """The machine loaded by its bed by DEM, exchanged to a fixed point on the periodic orbit; the bed
-    ``particles`` a cell at ``points`` cells (as :func:`dem_profile`), its load times ``load_scale``
-    (1: the bed as simulated; toward 0 the empty machine).
+    on ``geometry``'s cells or strip with its ``options`` (as :func:`dem_bed`), its load times
+    ``load_scale`` (1: the bed as simulated; toward 0 the empty machine).
 
     Raises:
         InvalidParameterError: A spatial machine (its coupling is to come), or ``load_scale`` < 0.
@@ -107,17 +110,7 @@ def coupled_orbit(
     empty = state = orbit.solve()
     changes = []
     for exchange in range(1, COUPLING_EXCHANGES + 1):
-        profile = dem_profile(
-            machine,
-            state.period,
-            engine,
-            particles=particles,
-            duration=duration,
-            window=window,
-            points=points,
-            cell=cell,
-            progress=progress,
-        )
+        profile = dem_bed(machine, state.period, engine, geometry=geometry, progress=progress, **options)
         if profile.partial:
             break
         loaded = orbit.solve(guess=state.state, external=external_load(profile, orbit, load_scale))
@@ -126,7 +119,7 @@ def coupled_orbit(
         state = loaded
         if change <= COUPLING_TOLERANCE:
             break
-    lump = added_mass_machine(machine, profile) if load_scale == 1.0 else None
+    lump = added_mass_machine(machine, profile, state.period) if load_scale == 1.0 else None
     added = None if lump is None else PeriodicOrbit(lump).solve()
     settled = bool(changes) and changes[-1] <= COUPLING_TOLERANCE
     return CoupledOrbit(empty, state, added, profile, len(changes), tuple(changes), settled)

@@ -1,4 +1,4 @@
-"""What a DEM engine is asked and what it answers: one periodic cell of a deck point.
+"""What a DEM engine is asked and what it answers: a periodic cell of a deck point, or a strip of the deck.
 
 A cell is a patch of the deck at one deck point, periodic along and across the deck, on which
 particles are dropped as a layer. It is simulated in the deck point's own frame (t along the deck
@@ -8,12 +8,16 @@ acceleration, g − ü, and the deck is a fixed plane, so the cell sees the deck
 exactly and, as the particle model, leaves out its rotation (a few milliradians). What the engine
 adds to the particle model: soft (Hertz) contacts, rolling with rolling resistance, and
 collisions between particles.
+
+A strip (:class:`DemStrip`) is a length of the deck, periodic across its width, fed at one end or
+laid with a layer, in an inertial frame fixed at the deck's mean pose: the deck moves in it as a
+rigid body, translation and rotation, as the steady state has it.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
@@ -149,6 +153,164 @@ class CellResult:
         return force.mean(axis=0), 2.0 * (force * weights[:, None]).mean(axis=0)
 
 
+MOTION_ORDER = 8  # harmonics of a strip's motion
+
+
+def fourier(times: np.ndarray, samples: np.ndarray, omega: float, order: int = MOTION_ORDER) -> tuple[np.ndarray, np.ndarray]:
+    """(the mean, shape (k,), the coefficients C_m of m = 1..order, shape (order, k)) of uniform
+    ``samples`` (n, k) over one period, x(t) = mean + Σ Re(C_m e^{imωt}) (at most n/2 − 1 harmonics)."""
+    order = min(order, len(times) // 2 - 1)
+    m = np.arange(1, order + 1)
+    weights = np.exp(-1j * omega * np.outer(m, times)) * 2.0 / len(times)
+    return samples.mean(axis=0), weights @ samples
+
+
+@dataclass(frozen=True)
+class DemStrip:
+    """A strip of the deck, periodic across its width, fed at one end at a rate or laid with a layer.
+
+    The strip's frame is inertial, fixed at the deck's mean pose: x along the deck (x = s, the deck
+    coordinate), y across it, z normal to it, away from it; gravity is projected on it. The deck
+    moves in it as a rigid body: its point (s, w, 0) is at c(t) + Q(t) (s, w, 0) at time t, from the
+    steady state's samples. An engine may simulate it in the deck's own frame (with that frame's
+    body forces) and report in the strip's. A back wall stands at the feed end; the particles
+    that leave the other end are the overs, those that fall through a mesh have passed.
+
+    Attributes:
+        low: The strip's lower end, deck coordinate [m].
+        high: Its upper end [m].
+        width: Its width across the deck [m] (a whole number of mesh pitches with a screen).
+        material: The particles (``material.diameter`` the largest class's).
+        times: One steady period's sample times, uniform, endpoint excluded [s], shape (n,).
+        centre: The deck centre's position c at those times [m], shape (n, 3).
+        rotation: The deck's rotation Q at those times, shape (n, 3, 3).
+        angular_frequency: ω [rad/s].
+        gravity: Gravity in the strip's frame [m/s²], shape (3,).
+        periods: Drive periods simulated.
+        step: The engine's time step [s].
+        feed_end: -1: fed at ``low``, the overs leave at ``high``; +1: the other way round.
+        feed_rate: The mass flow fed onto the strip [kg/s]; 0 lays a layer instead.
+        particles: The layer's particles; with a feed, the most fed (0: no limit).
+        lattice: The layer's lattice spacing [m].
+        bins: Bins along the strip for the profile.
+        aperture: A square-mesh deck's clear opening w [m]; 0 for a plain deck.
+        wire: Its wire diameter c [m].
+        sizes: The size classes' diameters [m], one particle type each; empty for the material's one size.
+        fractions: Each class's share of the particles by number [-] (summing to 1).
+        frames: Snapshots of the particles a period for playback (0: none).
+    """
+
+    low: float
+    high: float
+    width: float
+    material: DemMaterial
+    times: np.ndarray
+    centre: np.ndarray
+    rotation: np.ndarray
+    angular_frequency: float
+    gravity: np.ndarray
+    periods: int
+    step: float
+    feed_end: int = -1
+    feed_rate: float = 0.0
+    particles: int = 0
+    lattice: float = 0.0
+    bins: int = 10
+    aperture: float = 0.0
+    wire: float = 0.0
+    sizes: tuple = ()
+    fractions: tuple = ()
+    frames: int = 0
+
+    @property
+    def diameters(self) -> tuple:
+        """Each particle type's diameter [m]."""
+        return tuple(self.sizes) if self.sizes else (self.material.diameter,)
+
+    @property
+    def number_fractions(self) -> tuple:
+        """Each particle type's share by number [-]."""
+        return tuple(self.fractions) if self.sizes else (1.0,)
+
+    @property
+    def mass_shares(self) -> np.ndarray:
+        """Each particle type's share by mass [-]."""
+        mass = np.asarray(self.number_fractions) * np.asarray(self.diameters) ** 3
+        return mass / mass.sum()
+
+    def particle_mass(self, diameter: float) -> float:
+        """A particle's mass [kg]."""
+        return self.material.density * math.pi * diameter**3 / 6.0
+
+    def motion_at(self, times) -> tuple[np.ndarray, np.ndarray]:
+        """(c (k, 3) [m], Q (k, 3, 3)) at ``times`` (k,) [s], from the Fourier series of the samples."""
+        omega, times = self.angular_frequency, np.atleast_1d(np.asarray(times, dtype=float))
+        centre_mean, centre = fourier(self.times, self.centre, omega)
+        rotation_mean, rotation = fourier(self.times, self.rotation.reshape(-1, 9), omega)
+        phases = np.exp(1j * omega * np.outer(times, np.arange(1, len(centre) + 1)))
+        return centre_mean + np.real(phases @ centre), (rotation_mean + np.real(phases @ rotation)).reshape(-1, 3, 3)
+
+
+@dataclass(frozen=True)
+class StripResult:
+    """What the engine found on a strip.
+
+    Attributes:
+        strip: The strip.
+        edges: The profile's bin edges along the deck [m], shape (bins + 1,).
+        period_velocities: The particles' mean velocity along the deck, relative to it, in each bin
+            over each period [m/s], shape (periods, bins) (NaN where a bin held none).
+        period_masses: The particles' mass in each bin, averaged over each period [kg], shape (periods, bins).
+        times: The sample times of the deck's load [s], shape (n,).
+        force: The particles' force on the deck, strip frame [N], shape (n, 3).
+        torque: Their moment on the deck about its centre c(t), strip frame [N m], shape (n, 3).
+        wall_s: The engine's wall time [s].
+        steps: Time steps run.
+        fed_by_type: Each particle type's particles fed or laid.
+        passed_by_type: Those that passed the mesh.
+        discharged_by_type: Those that left over the discharge end (the overs).
+        frame_times: The snapshots' times [s], shape (f,).
+        frames: Each snapshot's particles as rows (id, type, x, y, z), positions in the strip's frame [m],
+            a list of (m, 5) arrays.
+        partial: The run was interrupted: the periods it finished.
+    """
+
+    strip: DemStrip
+    edges: np.ndarray
+    period_velocities: np.ndarray
+    period_masses: np.ndarray
+    times: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+    wall_s: float
+    steps: int
+    fed_by_type: tuple
+    passed_by_type: tuple
+    discharged_by_type: tuple
+    frame_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    frames: list = field(default_factory=list)
+    partial: bool = False
+
+    def load_harmonics(self) -> tuple[np.ndarray, np.ndarray]:
+        """(the mean of (force, torque) stacked, shape (6,), its first harmonic's complex coefficients,
+        L = mean + Re(C e^{iωt})), over the whole periods of the second half of the run."""
+        omega = self.strip.angular_frequency
+        period = 2.0 * math.pi / omega
+        keep = self.times >= (self.strip.periods // 2) * period - 1e-12
+        times, load = self.times[keep], np.hstack([self.force, self.torque])[keep]
+        return load.mean(axis=0), 2.0 * (load * np.exp(-1j * omega * times)[:, None]).mean(axis=0)
+
+    def steady_profile(self) -> tuple[np.ndarray, np.ndarray]:
+        """(the bins' velocity along the deck [m/s], their mass [kg]) over the second half of the
+        run's periods, the velocity weighted by the mass present (NaN in a bin that held none)."""
+        half = self.strip.periods // 2
+        velocities, masses = self.period_velocities[half:], self.period_masses[half:]
+        held = masses.sum(axis=0)
+        weighted = np.where(masses > 0.0, np.nan_to_num(velocities) * masses, 0.0).sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(held > 0.0, weighted / held, np.nan), masses.mean(axis=0)
+
+
 class DemEngine:
     """A DEM engine that runs cells. Subclasses name themselves and implement :meth:`run`."""
 
@@ -156,4 +318,8 @@ class DemEngine:
 
     def run(self, cell: DemCell, progress: Optional[callable] = None) -> CellResult:
         """Simulate ``cell``; ``progress(fraction)`` may report how far it is [0, 1]."""
+        raise NotImplementedError
+
+    def run_strip(self, strip: DemStrip, progress: Optional[callable] = None) -> StripResult:
+        """Simulate ``strip``; ``progress(fraction)`` may report how far it is [0, 1]."""
         raise NotImplementedError

@@ -150,6 +150,16 @@ class DemProfile:
             "moment": {"mean": float(moment_mean), "amplitude": float(abs(moment_first)), "phase": float(np.angle(moment_first))},
         }
 
+    @property
+    def depths(self) -> np.ndarray:
+        """The cells' bed depths [m]."""
+        return np.array([self.bed_depth(result) for result in self.cells])
+
+    def bed_lumps(self) -> list[tuple[float, float, float]]:
+        """The bed as lumps along the deck: (deck coordinate s [m], mass over the deck's area the cell
+        stands for [kg], bed depth [m]) a cell."""
+        return [(result.cell.position, result.bed_mass * scale, self.bed_depth(result)) for result, scale in self.shares()]
+
     def bed_weight(self) -> float:
         """The bed's weight on the deck, the cells' particles scaled to the deck [N]."""
         return float(sum(result.bed_mass * scale for result, scale in self.shares()) * GRAVITY)
@@ -162,7 +172,7 @@ def dem_material(machine) -> DemMaterial:
         UserWarning: ``material.restitution`` below the engine's least, ``MIN_RESTITUTION``, which the
             DEM then takes (its Hertz model's damping needs e > 0.05).
     """
-    material, feed = machine.material, machine.feed
+    material, feed = machine.material, getattr(machine, "feed", None)
     restitution = material.restitution
     if restitution < MIN_RESTITUTION:
         warnings.warn(

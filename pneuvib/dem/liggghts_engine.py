@@ -1,35 +1,33 @@
-"""The LIGGGHTS backend: a cell written as a LIGGGHTS input, run by its executable, its output read.
+"""The LIGGGHTS backend: a cell or a strip written as a LIGGGHTS input, run by its executable, its output read.
 
-LIGGGHTS-PUBLIC 3.8 (Debian's ``liggghts`` package: ``apt-get install liggghts``). The cell is a
-box periodic along (x) and across (y) the deck with the deck the plane z = 0 (a primitive
-``wall/gran``, storing its force on each particle), Hertz contacts with tangential history and
-the ``cdt`` rolling resistance, gravity in the deck frame (``fix gravity``) and minus the deck's
-acceleration as a force m Aω² cos(ωt + φ) per axis on each particle (``fix addforce``, two
-equal-style variables: as one gravity vector of variables each step took 6× the run), the
-particles dropped from a simple-cubic lattice one layer thick. Every period the particles' mean
-velocity along the deck is averaged by ``fix ave/time``, and the wall's total force on them over
-each 64th of a period (every step's, so that no impact is missed between samples). The run's own log names the engine's last error.
+LIGGGHTS-PUBLIC 3.8 (Debian's ``liggghts`` package: ``apt-get install liggghts``), one process a
+run in a temporary folder; :mod:`liggghts_cell` and :mod:`liggghts_strip` write the inputs. The
+run's progress is read from its log as it goes, and its own log names the engine's last error.
 """
 
 from __future__ import annotations
 
-import math
 import os
 import shutil
 import subprocess
 import tempfile
 import time as clock
+import warnings
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
 
-from pneuvib.dem.dem_engine import CellResult, DemCell, DemEngine
+from pneuvib.dem.deck_meshes import stl, wire_mesh
+from pneuvib.dem.dem_engine import CellResult, DemCell, DemEngine, DemStrip, StripResult
+from pneuvib.dem.liggghts_cell import FORCE_SAMPLES, cell_input, steps_of
+from pneuvib.dem.liggghts_strip import strip_files, strip_steps
 from pneuvib.exceptions import BackendNotInstalledError, ComputationError
 
 EXECUTABLE = "liggghts"
 INSTALL_HINT = "apt-get install liggghts (Debian's LIGGGHTS-PUBLIC 3.8)"
-FORCE_SAMPLES = 64  # wall-force samples per period
+# its output unbuffered, so that an error line reaches the screen file before MPI aborts the run
+UNBUFFERED = ("stdbuf", "-o0", "-e0") if shutil.which("stdbuf") else ()
 
 
 class DemEngineError(ComputationError):
@@ -57,155 +55,66 @@ def executable() -> str:
     return path
 
 
-def steps_of(cell: DemCell) -> tuple[int, float]:
-    """(time steps a period, the step [s]): the cell's step rounded to a whole number of steps a
-    period, at least ``FORCE_SAMPLES``."""
-    period = 2.0 * math.pi / cell.harmonics.angular_frequency
-    steps_per_period = max(int(round(period / cell.step)), FORCE_SAMPLES)
-    return steps_per_period, period / steps_per_period
-
-
-def cell_input(cell: DemCell) -> str:
-    """The LIGGGHTS input of ``cell`` (SI units)."""
-    h, m = cell.harmonics, cell.material
-    omega = h.angular_frequency
-    steps_per_period, step = steps_of(cell)
-    sample = steps_per_period // FORCE_SAMPLES
-    g_t, g_n = cell.gravity
-    spacing = cell.lattice if cell.lattice > 0.0 else cell.side / max(int(round(math.sqrt(cell.particles))), 1)
-    top = spacing * math.ceil(cell.particles / round(cell.side / spacing) ** 2)
-    diameters = cell.diameters
-    types = len(diameters)
-    largest = max(diameters)
-    bottom = -largest if not cell.aperture else -(10.0 * largest + cell.side)
-    pairs = " ".join  # a types × types matrix of one value
-    properties = (
-        f"fix m1 all property/global youngsModulus peratomtype {' '.join([repr(m.youngs_modulus)] * types)}\n"
-        f"fix m2 all property/global poissonsRatio peratomtype {' '.join([repr(m.poisson_ratio)] * types)}\n"
-        f"fix m3 all property/global coefficientRestitution peratomtypepair {types} {pairs([repr(m.restitution)] * types**2)}\n"
-        f"fix m4 all property/global coefficientFriction peratomtypepair {types} {pairs([repr(m.friction)] * types**2)}\n"
-        f"fix m5 all property/global coefficientRollingFriction peratomtypepair {types} {pairs([repr(m.rolling_friction)] * types**2)}"
-    )
-    kinds = []  # the lattice's atoms, all of type 1, shared out among the types by their fractions
-    fractions = list(cell.fractions) if cell.sizes else [1.0]
-    for t in range(types, 1, -1):
-        pool = sum(fractions[:t])
-        kinds.append(f"set type 1 type/fraction {t} {min(fractions[t - 1] / pool, 1.0)!r} {7919 * t}")
-    for t, diameter in enumerate(diameters, start=1):
-        kinds.append(f"set type {t} diameter {diameter!r} density {m.density!r}")
-        kinds.append(f"group kind{t} type {t}")
-    kinds = "\n".join(kinds)
-    if types == 1:  # every particle the same mass: one equal-style force, far cheaper than a per-atom one
-        motion = (
-            f"variable fx equal {m.mass * h.tangential_amplitude * omega**2!r}*cos(v_w*time+{h.tangential_phase!r})\n"
-            f"variable fz equal {m.mass * h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.normal_phase!r})"
-        )
-    else:
-        motion = (
-            f"variable fx atom mass*{h.tangential_amplitude * omega**2!r}*cos(v_w*time+{h.tangential_phase!r})\n"
-            f"variable fz atom mass*{h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.normal_phase!r})"
-        )
-    counts = " ".join(f"${{passed{t}}}" for t in range(1, types + 1))
-    totals = " ".join(f"${{total{t}}}" for t in range(1, types + 1))
-    tallies = "\n".join(
-        f"variable passed{t} equal count(kind{t},below)\nvariable total{t} equal count(kind{t})" for t in range(1, types + 1)
-    )
-    if cell.aperture:  # the mesh's wires a fixed surface, a floor below it, the particles below it passed
-        deck = (
-            "fix deck all mesh/surface/stress file deck.stl type 1 stress on\n"
-            "fix wall all wall/gran model hertz tangential history rolling_friction cdt mesh n_meshes 1 meshes deck\n"
-            f"fix floor all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane {bottom + m.diameter!r}"
-        )
-        measures = (
-            f"region above block INF INF INF INF {-m.diameter!r} INF units box\n"
-            f"region below block INF INF INF INF INF {-m.diameter!r} units box\n"
-            "variable px atom mass*vx\n"
-            "compute momentum all reduce/region above sum v_px\n"
-            "variable ma atom mass\n"
-            "compute carried all reduce/region above sum v_ma\n"
-            "variable vx equal c_momentum/(c_carried+1e-30)"
-        )
-        force = "f_deck[1] f_deck[3]"  # the particles' force on the mesh
-    else:
-        deck = "fix wall all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane 0.0 store_force yes"
-        measures = (
-            "variable vx equal vcm(all,x)\ncompute fw all reduce sum f_force_wall[1] f_force_wall[3]\n"
-            f"region below block INF INF INF INF INF {bottom!r} units box"
-        )
-        force = "c_fw[1] c_fw[2]"  # the wall's force on the particles (the deck's is its opposite)
-    return f"""# pneuvib DEM cell at s = {cell.position:+.6f} m
-atom_style granular
-atom_modify map array
-boundary p p f
-newton off
-communicate single vel yes
-units si
-region box block 0 {cell.side!r} 0 {cell.side!r} {bottom!r} {top + cell.side + 20 * m.diameter!r} units box
-create_box {types} box
-neighbor {0.5 * m.diameter!r} bin
-neigh_modify delay 0
-{properties}
-pair_style gran model hertz tangential history rolling_friction cdt
-pair_coeff * *
-timestep {step!r}
-fix gravi all gravity {math.hypot(g_t, g_n)!r} vector {g_t!r} 0.0 {g_n!r}
-variable w equal {omega!r}
-{motion}
-fix deck_motion all addforce v_fx 0.0 v_fz
-{deck}
-lattice sc {spacing!r} origin 0.5 0.5 0.5
-region layer block 0 {cell.side!r} 0 {cell.side!r} 0.0 {top - 1e-12!r} units box
-create_atoms 1 region layer
-{kinds}
-fix integr all nve/sphere
-{measures}
-{tallies}
-fix velocities all ave/time 1 {steps_per_period} {steps_per_period} v_vx file velocities.txt
-fix forces all ave/time 1 {sample} {sample} {force} file forces.txt
-thermo_style custom step time atoms v_vx
-thermo {steps_per_period}
-thermo_modify lost ignore norm no
-run {steps_per_period * cell.periods}
-print "PASSED {counts}"
-print "TOTAL {totals}"
-"""  # noqa: E501 (one LIGGGHTS command a line)
-
-
-def mesh_stl(side: float, aperture: float, wire: float) -> str:
-    """An ASCII STL of a square mesh's wires over a cell of ``side`` (a whole number of pitches
-    w + c) in the plane z = 0: strips along x of width c at each pitch, and between them strips
-    along y, leaving w × w openings."""
-    pitch = aperture + wire
-    count = int(round(side / pitch))
-    facets = []
-
-    def rectangle(x0, y0, x1, y1):
-        facets.extend([((x0, y0), (x1, y0), (x1, y1)), ((x0, y0), (x1, y1), (x0, y1))])
-
-    for j in range(count):
-        rectangle(0.0, j * pitch, side, j * pitch + wire)
-        for i in range(count):
-            rectangle(i * pitch, j * pitch + wire, i * pitch + wire, (j + 1) * pitch)
-    lines = ["solid deck"]
-    for facet in facets:
-        lines += [
-            "  facet normal 0 0 1",
-            "    outer loop",
-            *(f"      vertex {x!r} {y!r} 0.0" for x, y in facet),
-            "    endloop",
-            "  endfacet",
-        ]
-    return "\n".join(lines + ["endsolid deck", ""])
-
-
 def _columns(path: Path, count: int) -> np.ndarray:
     """The numeric rows of a ``fix ave/time`` file, shape (n, count)."""
     rows = [line.split() for line in path.read_text(errors="replace").splitlines() if line.strip() and not line.startswith("#")]
     return np.array([[float(x) for x in row[:count]] for row in rows]).reshape(-1, count)
 
 
+def _dump_blocks(path: Path) -> list[tuple[int, np.ndarray]]:
+    """The snapshots of a ``dump custom`` file: (time step, rows (m, columns)) each."""
+    if not path.exists():
+        return []
+    blocks, lines = [], path.read_text(errors="replace").splitlines()
+    i = 0
+    while i < len(lines):
+        if lines[i].startswith("ITEM: TIMESTEP"):
+            step, count = int(lines[i + 1]), int(lines[i + 3])
+            start = i + 9  # TIMESTEP, its value, NUMBER OF ATOMS, its value, BOX BOUNDS and 3 lines, ATOMS
+            rows = [row.split() for row in lines[start : start + count]]
+            if len(rows) < count:  # cut off by an interrupt
+                break
+            blocks.append((step, np.array(rows, dtype=float).reshape(count, -1) if count else np.zeros((0, 5))))
+            i = start + count
+        else:
+            i += 1
+    return blocks
+
+
+def _crossings(path: Path) -> np.ndarray:
+    """The diameters [m] of the particles a ``fix massflow/mesh`` file lists (its rows: id, diameter, …)."""
+    if not path.exists():
+        return np.zeros(0)
+    rows = [line.split() for line in path.read_text(errors="replace").splitlines() if line.strip() and not line.startswith("#")]
+    return np.array([float(row[1]) for row in rows if len(row) >= 2])
+
+
+def _profile_blocks(path: Path) -> list[np.ndarray]:
+    """The blocks of a ``fix ave/spatial`` file, each (bins, 5): bin, coordinate, count, vx, mass density."""
+    if not path.exists():
+        return []
+    lines = [line for line in path.read_text(errors="replace").splitlines() if line.strip() and not line.startswith("#")]
+    blocks, i = [], 0
+    while i < len(lines):
+        bins = int(lines[i].split()[1])
+        rows = lines[i + 1 : i + 1 + bins]
+        if len(rows) < bins:
+            break
+        blocks.append(np.array([row.split() for row in rows], dtype=float))
+        i += 1 + bins
+    return blocks
+
+
+def _by_type(diameters: np.ndarray, types: tuple) -> tuple:
+    """How many of ``diameters`` fall to each of the particle ``types``' diameters (the nearest)."""
+    if not len(diameters):
+        return tuple(0 for _ in types)
+    nearest = np.argmin(np.abs(np.asarray(diameters)[:, None] - np.asarray(types)[None, :]), axis=1)
+    return tuple(int(np.sum(nearest == t)) for t in range(len(types)))
+
+
 class LiggghtsEngine(DemEngine):
-    """Runs cells with the ``liggghts`` executable, one process a cell, in a temporary folder.
+    """Runs cells and strips with the ``liggghts`` executable, one process a run, in a temporary folder.
 
     Raises:
         BackendNotInstalledError: LIGGGHTS is not installed (at construction).
@@ -216,41 +125,68 @@ class LiggghtsEngine(DemEngine):
     def __init__(self):
         self.executable = executable()
 
+    def _execute(self, folder: Path, files: dict, total_steps: int, progress=None) -> tuple[float, str, bool]:
+        """Run the input ``in.run`` of ``files`` in ``folder``; (wall time [s], its log, interrupted).
+        ``progress(fraction)`` is told the share of ``total_steps`` done, from the log's thermo lines.
+        An interrupt stops the engine and returns what it wrote, marked interrupted.
+
+        Raises:
+            DemEngineError: LIGGGHTS stopped with an error (its own last error line).
+        """
+        for name, text in files.items():
+            (folder / name).write_text(text)
+        start = clock.perf_counter()
+        log_path = folder / "log.run"
+        with open(folder / "screen.txt", "w") as screen:
+            process = subprocess.Popen(  # "-screen none" crashes the mesh reader (it prints to screen)
+                [*UNBUFFERED, self.executable, "-in", "in.run", "-log", "log.run"], cwd=folder, stdout=screen, stderr=subprocess.STDOUT
+            )
+            interrupted, done = False, 0
+            try:
+                while process.poll() is None:
+                    try:
+                        process.wait(timeout=0.5)
+                    except subprocess.TimeoutExpired:
+                        pass
+                    if progress is not None and log_path.exists():
+                        steps = [
+                            int(line.split()[0]) for line in log_path.read_text(errors="replace").splitlines()[-40:] if _is_thermo(line)
+                        ]
+                        if steps and steps[-1] > done:
+                            done = steps[-1]
+                            progress(min(done / total_steps, 1.0))
+            except KeyboardInterrupt:  # Ctrl-C, or the latched signal of the command line: the engine stops with the run
+                interrupted = True
+                process.kill()
+                process.wait()
+        wall = clock.perf_counter() - start
+        log = log_path.read_text(errors="replace") if log_path.exists() else ""
+        screen = (folder / "screen.txt").read_text(errors="replace")
+        failed = [line.strip() for line in (log + "\n" + screen).splitlines() if line.strip().startswith("ERROR")]
+        if not interrupted and (process.returncode != 0 or failed):
+            raise DemEngineError(self.name, failed[-1] if failed else f"exit status {process.returncode}")
+        return wall, log, interrupted
+
     def run(self, cell: DemCell, progress: Optional[callable] = None) -> CellResult:
         """Simulate ``cell``.
 
         Raises:
             DemEngineError: LIGGGHTS stopped with an error (its own last error line).
+            KeyboardInterrupt: Interrupted (a cell is kept whole or not at all).
         """
+        steps_per_period, step = steps_of(cell)
+        files = {"in.run": cell_input(cell)}
+        if cell.aperture:
+            files["deck.stl"] = stl(wire_mesh(0.0, cell.side, 0.0, cell.side, cell.aperture, cell.wire))
         with tempfile.TemporaryDirectory(prefix="pneuvib-dem-") as folder:
             folder = Path(folder)
-            (folder / "in.cell").write_text(cell_input(cell))
-            if cell.aperture:
-                (folder / "deck.stl").write_text(mesh_stl(cell.side, cell.aperture, cell.wire))
-            start = clock.perf_counter()
-            process = subprocess.Popen(
-                [self.executable, "-in", "in.cell", "-log", "log.cell"],  # "-screen none" crashes the mesh reader (it prints to screen)
-                cwd=folder,
-                stdout=subprocess.DEVNULL,
-                stderr=subprocess.PIPE,
-                text=True,
-            )
-            try:
-                _, errors = process.communicate()
-            except BaseException:  # an interrupt: the engine stops with the run
-                process.kill()
-                process.wait()
-                raise
-            wall = clock.perf_counter() - start
-            log = (folder / "log.cell").read_text(errors="replace") if (folder / "log.cell").exists() else ""
-            failed = [line for line in (log + "\n" + (errors or "")).splitlines() if line.startswith("ERROR")]
-            if process.returncode != 0 or failed:
-                raise DemEngineError(self.name, failed[-1] if failed else f"exit status {process.returncode}")
+            wall, log, interrupted = self._execute(folder, files, steps_per_period * cell.periods, progress)
+            if interrupted:
+                raise KeyboardInterrupt
             velocities = _columns(folder / "velocities.txt", 2)
             forces = _columns(folder / "forces.txt", 3)
             passed = [[int(round(float(x))) for x in line.split()[1:]] for line in log.splitlines() if line.startswith("PASSED ")]
             totals = [[int(round(float(x))) for x in line.split()[1:]] for line in log.splitlines() if line.startswith("TOTAL ")]
-        steps_per_period, step = steps_of(cell)
         return CellResult(
             cell=cell,
             period_velocities=velocities[:, 1],
@@ -262,3 +198,80 @@ class LiggghtsEngine(DemEngine):
             passed_by_type=tuple(passed[-1]) if passed else (),
             count_by_type=tuple(totals[-1]) if totals else (),
         )
+
+    def run_strip(self, strip: DemStrip, progress: Optional[callable] = None) -> StripResult:
+        """Simulate ``strip``. Interrupted, it returns the whole periods the engine finished, marked partial.
+
+        Raises:
+            DemEngineError: LIGGGHTS stopped with an error (its own last error line).
+
+        Warns:
+            UserWarning: The engine fed fewer particles than asked (its feed zone too small for the rate).
+        """
+        steps, step = strip_steps(strip)
+        files, height = strip_files(strip)
+        files["in.run"] = files.pop("in.strip")
+        with tempfile.TemporaryDirectory(prefix="pneuvib-dem-") as folder:
+            folder = Path(folder)
+            wall, log, interrupted = self._execute(folder, files, steps * strip.periods, progress)
+            blocks = _profile_blocks(folder / "profile.txt")
+            forces = _columns(folder / "forces.txt", 7)
+            census = _dump_blocks(folder / "census.txt")
+            frames = _dump_blocks(folder / "frames.txt")
+            passed, overs, spilt = (_crossings(folder / name) for name in ("passed.txt", "overs.txt", "spill.txt"))
+        if "Less insertions than requested" in log:
+            warnings.warn(
+                f"{self.name} fed fewer particles than asked: the feed zone could not hold a feed of {strip.feed_rate:g} kg/s "
+                "at once; the bed is thinner than the feed rate's",
+                stacklevel=2,
+            )
+        periods = len(blocks)
+        bin_width = (strip.high - strip.low) / strip.bins
+        centres = strip.low + bin_width * (np.arange(strip.bins) + 0.5)
+        velocities, masses = np.full((periods, strip.bins), np.nan), np.zeros((periods, strip.bins))
+        for k, block in enumerate(blocks):
+            for row in block:
+                index = int(np.argmin(np.abs(centres - row[1])))
+                if abs(centres[index] - row[1]) < 0.25 * bin_width:  # a bin over the deck (not past its ends)
+                    masses[k, index] = row[4] * bin_width * strip.width * height
+                    velocities[k, index] = row[3] if row[2] > 0.0 else np.nan
+        diameters = strip.diameters
+        present = _by_type(np.zeros(0), diameters)
+        if census:
+            kinds = census[-1][1][:, 1].astype(int) if len(census[-1][1]) else np.zeros(0, dtype=int)
+            present = tuple(int(np.sum(kinds == t)) for t in range(1, len(diameters) + 1))
+        passed_by, overs_by = _by_type(passed, diameters), _by_type(np.r_[overs, spilt], diameters)
+        fed = tuple(p + q + r for p, q, r in zip(present, passed_by, overs_by))
+        kept = forces[forces[:, 0] <= periods * steps + 0.5] if periods else forces[:0]
+        times = (kept[:, 0] - 0.5 * (steps // FORCE_SAMPLES)) * step
+        _, turn = strip.motion_at(times)  # the deck frame's force and moment in the strip's frame
+        frame_times = np.array([s * step for s, _ in frames])
+        centres, turns = strip.motion_at(frame_times) if len(frames) else (np.zeros((0, 3)), np.zeros((0, 3, 3)))
+        snapshots = [np.hstack([rows[:, :2], centre + rows[:, 2:5] @ q.T]) for (_, rows), centre, q in zip(frames, centres, turns)]
+        return StripResult(
+            strip=strip,
+            edges=strip.low + bin_width * np.arange(strip.bins + 1),
+            period_velocities=velocities,
+            period_masses=masses,
+            times=times,
+            force=np.einsum("nij,nj->ni", turn, kept[:, 1:4]),
+            torque=np.einsum("nij,nj->ni", turn, kept[:, 4:7]),
+            wall_s=wall,
+            steps=periods * steps,
+            fed_by_type=fed,
+            passed_by_type=passed_by,
+            discharged_by_type=overs_by,
+            frame_times=frame_times,
+            frames=snapshots,
+            partial=interrupted,
+        )
+
+
+def _is_thermo(line: str) -> bool:
+    """A thermo line of the log: the step, the time and the atoms, numbers."""
+    parts = line.split()
+    return (
+        len(parts) == 3
+        and parts[0].isdigit()
+        and all(p.replace(".", "", 1).replace("e-", "").replace("e+", "").isdigit() for p in parts[1:])
+    )

@@ -11,12 +11,13 @@ import numpy as np
 class PlatformPeriod:
     """Platform poses over one period of the steady state, at uniform times (endpoint excluded).
 
-    Coordinates: (x [m], z [m], γ [rad]), the platform CM in the world x–z plane (z up) and its
-    tilt; times on the same origin as every reported phase (the drive's t = 0).
+    Coordinates: a planar machine's (x [m], z [m], γ [rad]), the platform CM in the world x–z plane
+    (z up) and its tilt, or a spatial machine's (x, y, z [m], the attitude's rotation vector [rad]);
+    times on the same origin as every reported phase (the drive's t = 0).
 
     Attributes:
         times: Sample times [s], shape (n,).
-        poses: Poses at those times, shape (n, 3).
+        poses: Poses at those times, shape (n, 3) or (n, 6).
         angular_frequency: ω [rad/s].
     """
 

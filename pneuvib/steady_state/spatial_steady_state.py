@@ -19,6 +19,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.ellipse.ellipse import Ellipse
+from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.machine.design_parameters import OMEGA
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
 from pneuvib.machine.spatial_machine import SpatialMachine
@@ -247,3 +248,24 @@ def periodic_spatial_steady_state(machine: SpatialMachine, *, harmonics: Optiona
         steps_per_period=collocation.samples,
         details={"collocation_residual": orbit.residual, "newton_iterations": orbit.iterations},
     )
+
+
+def spatial_steady_state(machine: SpatialMachine, method: str) -> tuple[SpatialSteadyState, str]:
+    """(the steady state, the route taken) of a spatial machine by ``method``: the linear model, the
+    periodic orbit where the compiled dynamics reach, else (time, auto, or periodic beyond them) the
+    time simulation, of the reduced coordinates where the leg laws compile and of the full chain where not."""
+    from pneuvib.forces.leg_force_law import compiles
+    from pneuvib.simulation.time_simulation import SimulationSettings
+
+    if method == "linear":
+        return linear_spatial_steady_state(machine), "linear"
+    if method == "periodic" and compiles(machine):
+        return periodic_spatial_steady_state(machine), "periodic"
+    return simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiles(machine) else "full")), "time"
+
+
+def spatial_period(machine: SpatialMachine, steady: SpatialSteadyState, samples: int = 16) -> PlatformPeriod:
+    """The platform's poses (x, y, z, rotation vector) over one steady period, at uniform times."""
+    poses = steady.period_poses(samples)
+    omega = machine.drive.angular_frequency
+    return PlatformPeriod(2.0 * np.pi * np.arange(len(poses)) / (len(poses) * omega), poses, omega)
