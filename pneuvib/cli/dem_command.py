@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pneuvib.cli.machine_options import add_feed_option, add_machine_options, machine_label, machine_with_feed
+from pneuvib.cli.machine_options import add_feed_option, add_machine_options, machine_from_options, machine_label, machine_with_feed
 from pneuvib.cli.output_paths import output_path
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.dem.dem_profile import DEFAULT_DURATION, DEFAULT_PARTICLES, DEFAULT_POINTS
@@ -23,13 +23,17 @@ def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
         "dem",
         help="the bed of material on the deck by the discrete element method (LIGGGHTS), driven by the steady state",
-        description="A periodic cell of the deck at each of --points deck points over the deck or its --window, each a "
-        "layer of --particles spheres simulated by LIGGGHTS for --duration of machine time in the deck point's own "
-        "frame (the point's steady motion as gravity minus the deck's acceleration; the deck's rotation left out, as "
-        "in the particle model): Hertz contacts, Coulomb friction, rolling resistance (material.rolling_friction) and "
-        "collisions between particles. Out come the conveying velocity profile beside the particle model's placement "
-        "ensemble at the same points, the bed's depth, and the bed's load on the deck (mean and first harmonic). "
-        "Needs Debian's liggghts (apt-get install liggghts). SI units; world frame z up, the machine in the x-z plane.",
+        description="The bed on the deck by LIGGGHTS, driven by the machine's steady state. --geometry cells (the "
+        "default): a periodic patch at each of --points deck points over the deck or its --window, each a layer of "
+        "--particles spheres in the deck point's own frame (the point's steady motion as gravity minus the deck's "
+        "acceleration; the deck's rotation left out, as in the particle model). --geometry strip: a strip of the deck, "
+        "periodic across its --width, in the deck's own frame with that frame's exact body forces (translation and "
+        "rotation), fed at its feed end at the [feed]'s rate and size classes or laid with a layer, the screen's wires "
+        "a mesh, and the particles through it and over the discharge end counted per size class. Hertz contacts, "
+        "Coulomb friction, rolling resistance (material.rolling_friction) and collisions between particles. Out come "
+        "the conveying velocity profile beside the particle model's at the same points, the bed's depth, the passage "
+        "per size class (beside the kinetic model's on a whole fed deck) and the bed's load on the deck (mean and "
+        "first harmonic). Needs Debian's liggghts (apt-get install liggghts). SI units; world frame z up.",
     )
     add_machine_options(parser)
     add_feed_option(parser)
@@ -39,8 +43,8 @@ def add_parser(subparsers) -> None:
         choices=("cells", "strip"),
         default="cells",
         help="cells: a periodic patch at each of --points deck points, each in its point's own frame (default); strip: "
-        "a strip of the deck over the whole deck or its --window, periodic across its --width, the deck a moving mesh "
-        "(translation and rotation), fed at its feed end at the [feed]'s rate or laid with a layer (--fill)",
+        "a strip of the deck over the whole deck or its --window, periodic across its --width, in the deck's own frame "
+        "(its translation and rotation exact, as that frame's body forces), fed at its feed end at the [feed]'s rate or laid with a layer (--fill)",
     )
     parser.add_argument(
         "--particles",
@@ -158,7 +162,7 @@ def kinetic_passage(machine, period) -> "np.ndarray | None":
     """The kinetic screening model's fraction through the mesh of each DEM size class (the feed's
     classes of 1 mm and more) on the whole deck at the feed's rate; None without a [feed] and a
     [screen], or where the flow does not cross the deck."""
-    if machine.feed is None or machine.screen is None:
+    if getattr(machine, "feed", None) is None or getattr(machine, "screen", None) is None:
         return None
     from pneuvib.deck.deck_profile import deck_profile
     from pneuvib.deck.screening import ScreeningModel, SizeClasses
@@ -175,12 +179,9 @@ def kinetic_passage(machine, period) -> "np.ndarray | None":
 def strip_data(machine, profile, period, method: str, wall: float, *, whole_deck: bool) -> dict:
     """The JSON object of a DEM strip (SI): the contract keys of ``pneuvib dem --json``, the strip's
     own under ``strip``; the passage beside the kinetic model's on a whole deck with a feed."""
-    from pneuvib.deck.deck_motion import deck_motion
-
     strip, result = profile.strip, profile.result
     velocity, mass, depth = profile.bins()
-    points = deck_motion(machine, period, profile.positions)
-    ensemble = particle_model(strip.material)
+    model, throws = model_profile(machine, period, profile.positions, strip.material)
     kinetic = kinetic_passage(machine, period) if whole_deck and profile.fill == "feed" else None
     steps_each = result.steps // max(1, len(result.period_velocities)) if len(result.period_velocities) else 0
     return {
@@ -196,11 +197,11 @@ def strip_data(machine, profile, period, method: str, wall: float, *, whole_deck
                 "conveying_velocity": None if not np.isfinite(v) else float(v),
                 "bed_depth": float(d),
                 "mass": float(m),
-                "particle_model_velocity": ensemble(point.harmonics).conveying_velocity,
-                "throw_number": point.harmonics.throw_number,
+                "particle_model_velocity": float(u),
+                "throw_number": float(throw),
                 "period_velocities": [None if not np.isfinite(x) else float(x) for x in result.period_velocities[:, k]],
             }
-            for k, (s, v, d, m, point) in enumerate(zip(profile.positions, velocity, depth, mass, points))
+            for k, (s, v, d, m, u, throw) in enumerate(zip(profile.positions, velocity, depth, mass, model, throws))
         ],
         "mean_conveying_velocity": profile.mean_conveying_velocity,
         "passage": profile.passage(kinetic),
@@ -282,10 +283,20 @@ def run(args: argparse.Namespace) -> int:
     from pneuvib.dem.dem_bed import dem_bed
     from pneuvib.dem.liggghts_engine import LiggghtsEngine
     from pneuvib.exceptions import InvalidParameterError, RunInterruptedError
+    from pneuvib.machine.machine_file import machine_class, machine_data
+    from pneuvib.machine.parameters import Machine
     from pneuvib.steady_state.methods import steady_ellipse
 
     window = _window(args.window)
-    machine = machine_with_feed(args)
+    spatial = machine_class(machine_data(args.machine)) is not Machine
+    if spatial and args.geometry != "strip":
+        raise InvalidParameterError(
+            "--geometry", args.geometry, "strip for a spatial machine (its deck points' cells are to come): --geometry strip"
+        )
+    if spatial and (args.coupled or args.feed is not None):
+        flag = "--coupled" if args.coupled else "--feed"
+        raise InvalidParameterError(flag, True if args.coupled else args.feed, "a planar machine (a spatial machine's is to come)")
+    machine = machine_from_options(args, spatial=True) if spatial else machine_with_feed(args)
     options = bed_options(args, window)
     engine = LiggghtsEngine()  # the install hint, before any work, when it is missing
     start = clock.perf_counter()
@@ -302,18 +313,24 @@ def run(args: argparse.Namespace) -> int:
         coupled = coupled_orbit(machine, engine, geometry=args.geometry, progress=ProgressReport(), **options)
         profile, method, period = coupled.profile, "periodic", coupled.coupled.period
     else:
-        steady = steady_ellipse(machine, args.method)
+        if spatial:
+            from pneuvib.steady_state.spatial_steady_state import spatial_period, spatial_steady_state
+
+            state, method = spatial_steady_state(machine, args.method)
+            period = spatial_period(machine, state, 32)
+        else:
+            steady = steady_ellipse(machine, args.method)
+            method, period = steady.method, steady.period
         if args.geometry == "strip":
-            options["feed_end"] = feed_end_of(machine, steady.period)
-        profile = dem_bed(machine, steady.period, engine, geometry=args.geometry, progress=ProgressReport(), **options)
-        method, period = steady.method, steady.period
+            options["feed_end"] = feed_end_of(machine, period)
+        profile = dem_bed(machine, period, engine, geometry=args.geometry, progress=ProgressReport(), **options)
     if args.geometry == "cells":
         data = dem_data(machine, profile, method, clock.perf_counter() - start)
     else:
         data = strip_data(machine, profile, period, method, clock.perf_counter() - start, whole_deck=window is None)
     data["coupled"] = None if coupled is None else coupled_data(coupled)
     if args.save:
-        save(Path(args.save), data, profile, period, machine_label(args))
+        save(Path(args.save), data, profile, period, machine_label(args), args)
     if profile.partial:
         done, planned, unit = (
             (len(profile.cells), profile.planned, "deck cells")
@@ -330,34 +347,59 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def model_profile(machine, period, positions, material) -> tuple[np.ndarray, np.ndarray]:
+    """(the particle model's conveying velocity along the deck [m/s], the throw number [-]) at the
+    deck coordinates ``positions`` on the deck's centre line, with the DEM's μ and e: the placement
+    ensemble of a planar deck, the surface model of a spatial one."""
+    from dataclasses import replace
+
+    if np.asarray(period.poses).shape[1] == 6:
+        from pneuvib.deck.surface_motion import surface_profile
+
+        on_line = np.column_stack([positions, np.zeros(len(positions))])
+        points = surface_profile(
+            replace(machine, material=replace(machine.material, restitution=material.restitution)), period.poses, on_line
+        )
+        return np.array([p.conveying.velocity[0] for p in points]), np.array([p.throw_number for p in points])
+    from pneuvib.deck.deck_motion import deck_motion
+
+    ensemble = particle_model(material)
+    points = deck_motion(machine, period, np.asarray(positions, dtype=float))
+    return np.array([ensemble(p.harmonics).conveying_velocity for p in points]), np.array([p.harmonics.throw_number for p in points])
+
+
 def feed_end_of(machine, period) -> int:
     """The strip's feed end: upstream of the particle model's mean conveying velocity over the deck."""
-    from pneuvib.deck.deck_motion import deck_motion, deck_positions
-    from pneuvib.deck.particle_model import ParticleModel
-    from pneuvib.deck.placement_ensemble import placement_ensemble
     from pneuvib.dem.dem_profile import dem_material
     from pneuvib.dem.dem_strip import conveying_end
 
-    material = dem_material(machine)
-    model = ParticleModel(material.friction, material.restitution)
-    points = deck_motion(machine, period, deck_positions(machine, 5))
-    return conveying_end(np.array([placement_ensemble(model, point.harmonics).conveying_velocity for point in points]))
+    import warnings
+
+    half = machine.deck_length / 2.0
+    with warnings.catch_warnings():  # the DEM's material warns once, as the run takes it
+        warnings.simplefilter("ignore")
+        material = dem_material(machine)
+    velocities, _ = model_profile(machine, period, np.linspace(-half, half, 5), material)
+    return conveying_end(velocities)
 
 
-def save(folder: Path, data: dict, profile, period, label: str) -> None:
-    """``dem.json`` into ``folder`` and, for a strip with snapshots, ``particles.npz``: the snapshot
-    times [s], each particle's (id, type, x, y, z) in the world frame [m] a snapshot (padded with NaN),
-    the types' diameters [m] and the platform's steady period (times, poses, ω), for ``pneuvib view --dem``."""
+def save(folder: Path, data: dict, profile, period, label: str, args: argparse.Namespace) -> None:
+    """``dem.json`` into ``folder`` and, for a strip with snapshots, ``machine.toml`` (the machine run,
+    its overrides applied) and ``particles.npz``: the snapshot times [s], each particle's (id, type,
+    s, w, n) in the deck's frame [m] a snapshot (padded with NaN), the types' diameters [m] and the
+    platform's steady period (times, poses, ω), for ``pneuvib view --dem``."""
     from pneuvib.atomic_file import atomic_path
+    from pneuvib.cli.machine_options import feed_and_set_overrides
+    from pneuvib.machine.machine_file import save_machine
 
     folder.mkdir(parents=True, exist_ok=True)
     result = getattr(profile, "result", None)
     if result is not None and result.frames:
+        save_machine(folder / "machine.toml", args.machine, feed_and_set_overrides(args), header=[f"the machine of pneuvib dem: {label}"])
         width = max(len(rows) for rows in result.frames)
         snapshots = np.full((len(result.frames), width, 5), np.nan)
         for k, rows in enumerate(result.frames):
-            snapshots[k, : len(rows), :2] = rows[:, :2]
-            snapshots[k, : len(rows), 2:] = profile.frame.to_world(rows[:, 2:5])
+            snapshots[k, : len(rows)] = rows
         with atomic_path(folder / "particles.npz", marked_partial=profile.partial) as temporary:
             with open(temporary, "wb") as stream:
                 np.savez_compressed(
@@ -397,7 +439,7 @@ def summary(data: dict, label: str) -> str:
             f"engine {data['engine']}: a strip over s = {strip['low'] * 1e3:+.1f} .. {strip['high'] * 1e3:+.1f} mm, "
             f"{strip['width'] * 1e3:.1f} mm wide ({strip['deck_share'] * 100:.1f} % of the deck's width), {fill}: "
             f"{data['particles']} particles in {data['duration']:.3g} s of machine time ({strip['engine_wall_s']:.1f} s); {contacts}",
-            "the deck a moving mesh (its translation and rotation); each bin over the run's second half",
+            "in the deck's own frame (its translation and rotation as body forces); each bin over the run's second half",
         ]
     lines.append(f"{'s [mm]':>8} {'throw':>6} {'v DEM [mm/s]':>13} {'v particle [mm/s]':>18} {'bed [mm]':>9}")
     for p in data["profile"]:
@@ -430,7 +472,15 @@ def summary(data: dict, label: str) -> str:
             + f" in {data['duration']:.3g} s"
         )
     load = data["deck_load"]
-    if load is not None:
+    if load is not None and len(load["force"]["mean"]) == 3:  # a spatial deck: (t, w, n) and the moment's axes
+        force, moment = load["force"], load["moment"]
+        lines.append(
+            "the bed's load on the deck (t, w, n): "
+            + ", ".join(f"{m:+.4g} ± {a:.3g} N" for m, a in zip(force["mean"], force["amplitude"]))
+            + f" (its weight {data['bed_weight']:.4g} N); moment about the CM (x, y, z): "
+            + ", ".join(f"{m:+.3g} ± {a:.3g} N m" for m, a in zip(moment["mean"], moment["amplitude"]))
+        )
+    elif load is not None:
         force, moment = load["force"], load["moment"]
         lines.append(
             f"the bed's load on the deck: normal {force['mean'][1]:+.4g} N mean (its weight {data['bed_weight']:.4g} N) "

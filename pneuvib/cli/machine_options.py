@@ -59,18 +59,26 @@ def machine_with_feed(args: argparse.Namespace) -> Machine:
     Raises:
         InvalidParameterError: A spatial machine (its feed and screening are to come).
     """
-    import json
-
-    from pneuvib.machine.machine_file import feed_overrides, machine_class, machine_data
+    from pneuvib.machine.machine_file import machine_class, machine_data
 
     if machine_class(machine_data(args.machine)) is not Machine:  # refused before its missing [feed] keys are
         raise InvalidParameterError(
             "mobility", "spatial", f"a planar machine for this command: spatial machines run {SPATIAL_COMMANDS} so far"
         )
     options = argparse.Namespace(**vars(args))
-    if getattr(args, "feed", None) is not None:
-        options.overrides = [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
+    options.overrides = feed_and_set_overrides(args)
     return machine_from_options(options)
+
+
+def feed_and_set_overrides(args: argparse.Namespace) -> list[str]:
+    """The overrides ``KEY=VALUE`` of ``--feed``'s tables, then of ``--set``."""
+    import json
+
+    from pneuvib.machine.machine_file import feed_overrides
+
+    if getattr(args, "feed", None) is None:
+        return list(args.overrides)
+    return [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
 
 
 SPATIAL_COMMANDS = "simulate, modes, kinematics, pneumatics (without --pose), optimize --problem paper, convey, view and urdf"

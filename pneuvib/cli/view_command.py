@@ -55,6 +55,12 @@ def add_parser(subparsers) -> None:
         "a planar machine; 0 for none; a spatial machine's are not drawn yet)",
     )
     parser.add_argument(
+        "--dem",
+        metavar="DIR",
+        help="play a DEM run saved by pneuvib dem --geometry strip --save DIR: its particles on the moving deck over the "
+        "run's last periods, on the machine it ran (DIR/machine.toml); their heights above the deck magnified as the motion",
+    )
+    parser.add_argument(
         "--save", metavar="FILE.html", type=output_path(suffixes=(".html",)), help="write a self-contained animated page that opens offline"
     )
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser; with --save, exit after saving")
@@ -76,7 +82,10 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidParameterError("--magnify", args.magnify, "a factor > 0")
     asked = args.magnify is not None
     args.magnify = DEFAULT_MAGNIFICATION if args.magnify is None else args.magnify
-    playback, machine_model = _playback(args, machine_from_options(args, spatial=True))
+    if args.dem is not None:
+        playback, machine_model = _dem_playback(args)
+    else:
+        playback, machine_model = _playback(args, machine_from_options(args, spatial=True))
     for note in playback.notes:  # a cap of the factor asked for is a warning; of the default, it is in the caption
         if asked:
             print(f"pneuvib: warning: {note}", file=sys.stderr)
@@ -97,6 +106,47 @@ def run(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             print("stopped; meshcat server shut down")
     return 0
+
+
+def _dem_playback(args):
+    """(the DEM run saved in ``--dem DIR`` on its machine's steady motion, the model it plays on).
+
+    Raises:
+        InvalidParameterError: ``--machine``, ``--set``, ``--from`` or ``--particles`` beside it, or a
+            folder without a saved strip.
+    """
+    from pathlib import Path
+
+    import numpy as np
+
+    from pneuvib.ellipse.platform_period import PlatformPeriod
+    from pneuvib.machine.machine_file import load_machine
+    from pneuvib.model.machine_model import MachineModel
+    from pneuvib.viewer.playback import Playback
+
+    for flag, value, default in (("--machine", args.machine, None), ("--set", args.overrides, []), ("--from", args.source, "simulate")):
+        if value != default:
+            raise InvalidParameterError(flag, value, "nothing with --dem: the run's own machine (DIR/machine.toml) is played")
+    if args.particles is not None:
+        raise InvalidParameterError("--particles", args.particles, "nothing with --dem: the run's particles are played")
+    folder = Path(args.dem)
+    found = folder / "particles.npz"
+    if not (found.is_file() and (folder / "machine.toml").is_file()):
+        raise InvalidParameterError(
+            "--dem", args.dem, "a folder written by pneuvib dem --geometry strip --save DIR (particles.npz and machine.toml in it)"
+        )
+    machine = load_machine(folder / "machine.toml")
+    if getattr(machine, "mobility", "planar") != "planar":
+        raise InvalidParameterError("--dem", args.dem, "a planar machine's run (a spatial machine's playback is to come)")
+    with np.load(found) as saved:
+        times, snapshots, diameters = saved["times"], saved["particles"], saved["diameters"]
+        period = PlatformPeriod(saved["period_times"], saved["period_poses"], float(saved["angular_frequency"]))
+    model = MachineModel(machine)
+    poses = period.at(times)
+    playback = Playback.from_poses(
+        model, times, poses, centre=period.mean_pose, magnification=args.magnify, label=f"DEM bed ({len(times)} snapshots)"
+    )
+    return playback.with_dem_particles(machine, snapshots, diameters), model
 
 
 def _playback(args, machine):

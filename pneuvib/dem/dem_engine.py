@@ -23,6 +23,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.deck.particle_model import GRAVITY, DeckHarmonics
+from pneuvib.ellipse.harmonics import fourier, series_at
 
 
 @dataclass(frozen=True)
@@ -153,18 +154,6 @@ class CellResult:
         return force.mean(axis=0), 2.0 * (force * weights[:, None]).mean(axis=0)
 
 
-MOTION_ORDER = 8  # harmonics of a strip's motion
-
-
-def fourier(times: np.ndarray, samples: np.ndarray, omega: float, order: int = MOTION_ORDER) -> tuple[np.ndarray, np.ndarray]:
-    """(the mean, shape (k,), the coefficients C_m of m = 1..order, shape (order, k)) of uniform
-    ``samples`` (n, k) over one period, x(t) = mean + Σ Re(C_m e^{imωt}) (at most n/2 − 1 harmonics)."""
-    order = min(order, len(times) // 2 - 1)
-    m = np.arange(1, order + 1)
-    weights = np.exp(-1j * omega * np.outer(m, times)) * 2.0 / len(times)
-    return samples.mean(axis=0), weights @ samples
-
-
 @dataclass(frozen=True)
 class DemStrip:
     """A strip of the deck, periodic across its width, fed at one end at a rate or laid with a layer.
@@ -244,11 +233,10 @@ class DemStrip:
 
     def motion_at(self, times) -> tuple[np.ndarray, np.ndarray]:
         """(c (k, 3) [m], Q (k, 3, 3)) at ``times`` (k,) [s], from the Fourier series of the samples."""
-        omega, times = self.angular_frequency, np.atleast_1d(np.asarray(times, dtype=float))
-        centre_mean, centre = fourier(self.times, self.centre, omega)
-        rotation_mean, rotation = fourier(self.times, self.rotation.reshape(-1, 9), omega)
-        phases = np.exp(1j * omega * np.outer(times, np.arange(1, len(centre) + 1)))
-        return centre_mean + np.real(phases @ centre), (rotation_mean + np.real(phases @ rotation)).reshape(-1, 3, 3)
+        omega = self.angular_frequency
+        centre = series_at(*fourier(self.times, self.centre, omega), omega, times)
+        rotation = series_at(*fourier(self.times, self.rotation.reshape(-1, 9), omega), omega, times)
+        return centre, rotation.reshape(-1, 3, 3)
 
 
 @dataclass(frozen=True)
@@ -270,8 +258,8 @@ class StripResult:
         passed_by_type: Those that passed the mesh.
         discharged_by_type: Those that left over the discharge end (the overs).
         frame_times: The snapshots' times [s], shape (f,).
-        frames: Each snapshot's particles as rows (id, type, x, y, z), positions in the strip's frame [m],
-            a list of (m, 5) arrays.
+        frames: Each snapshot's particles as rows (id, type, s, w, n), positions in the deck's own frame
+            (along, across and normal to it, from its centre) [m], a list of (m, 5) arrays.
         partial: The run was interrupted: the periods it finished.
     """
 

@@ -245,9 +245,6 @@ class LiggghtsEngine(DemEngine):
         kept = forces[forces[:, 0] <= periods * steps + 0.5] if periods else forces[:0]
         times = (kept[:, 0] - 0.5 * (steps // FORCE_SAMPLES)) * step
         _, turn = strip.motion_at(times)  # the deck frame's force and moment in the strip's frame
-        frame_times = np.array([s * step for s, _ in frames])
-        centres, turns = strip.motion_at(frame_times) if len(frames) else (np.zeros((0, 3)), np.zeros((0, 3, 3)))
-        snapshots = [np.hstack([rows[:, :2], centre + rows[:, 2:5] @ q.T]) for (_, rows), centre, q in zip(frames, centres, turns)]
         return StripResult(
             strip=strip,
             edges=strip.low + bin_width * np.arange(strip.bins + 1),
@@ -261,8 +258,8 @@ class LiggghtsEngine(DemEngine):
             fed_by_type=fed,
             passed_by_type=passed_by,
             discharged_by_type=overs_by,
-            frame_times=frame_times,
-            frames=snapshots,
+            frame_times=np.array([s * step for s, _ in frames]),
+            frames=[rows[:, :5] for _, rows in frames],
             partial=interrupted,
         )
 

@@ -33,8 +33,9 @@ import math
 import numpy as np
 
 from pneuvib.dem.deck_meshes import plate, stl, wall, wire_mesh
-from pneuvib.dem.dem_engine import DemStrip, fourier
+from pneuvib.dem.dem_engine import DemStrip
 from pneuvib.dem.liggghts_cell import FORCE_SAMPLES, properties, steps_per_period
+from pneuvib.ellipse.harmonics import fourier
 
 PROFILE_SAMPLES = 16  # profile samples a period
 BACK_WALL = 8.0  # the back wall's height in the largest diameters

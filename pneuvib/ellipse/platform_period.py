@@ -32,6 +32,12 @@ class PlatformPeriod:
         poses = np.asarray(mean, dtype=float) + np.real(np.outer(np.exp(1j * angular_frequency * times), amplitudes))
         return cls(times, poses, float(angular_frequency))
 
+    def at(self, times) -> np.ndarray:
+        """The poses at ``times`` [s] (any, the period repeating), from the samples' Fourier series, shape (k, 3 or 6)."""
+        from pneuvib.ellipse.harmonics import fourier, series_at
+
+        return series_at(*fourier(self.times, self.poses, self.angular_frequency), self.angular_frequency, times)
+
     @property
     def mean_pose(self) -> np.ndarray:
         """The poses' mean over the period, shape (3,)."""

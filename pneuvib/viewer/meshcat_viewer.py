@@ -167,9 +167,10 @@ class MeshcatViewer:
         marker.set_object(g.Sphere(0.008), g.MeshLambertMaterial(color=_hex((0.85, 0.1, 0.1, 1.0))))
         particles = playback.particles
         if particles is not None:
+            radii = playback.particle_radii if playback.particle_radii is not None else np.full(particles.shape[1], PARTICLE_RADIUS)
             for j in range(particles.shape[1]):
                 self.visualizer[f"overlay/particle_{j}"].set_object(
-                    g.Sphere(PARTICLE_RADIUS), g.MeshLambertMaterial(color=_hex(PARTICLE_COLOUR))
+                    g.Sphere(float(radii[j])), g.MeshLambertMaterial(color=_hex(PARTICLE_COLOUR))
                 )
         live = self._pinocchio.viewer
 
@@ -177,9 +178,15 @@ class MeshcatViewer:
             self._pinocchio.viewer = frame
             self.display(playback.configurations[index])
             frame["overlay/cm_marker"].set_transform(tf.translation_matrix(self.in_front(playback.cm_path[index : index + 1])[0]))
-            if particles is not None:
+            if particles is not None and particles.shape[2] == 2:  # on the deck's surface, in the machine's plane
                 for j, (x, z) in enumerate(particles[index]):
                     frame[f"overlay/particle_{j}"].set_transform(tf.translation_matrix([x, 0.0, z + PARTICLE_RADIUS]))
+            elif particles is not None:  # centres in the world; absent ones hidden
+                for j, point in enumerate(particles[index]):
+                    shown = bool(np.all(np.isfinite(point)))
+                    frame[f"overlay/particle_{j}"].set_property("visible", "boolean", shown)
+                    if shown:
+                        frame[f"overlay/particle_{j}"].set_transform(tf.translation_matrix(point))
 
         try:
             for index in range(len(playback.configurations)):

@@ -32,6 +32,8 @@ from pneuvib.steady_state.time_domain import SteadyState
 DEFAULT_MAGNIFICATION = 50.0
 MAX_SHOWN_TILT = math.radians(5.0)  # [rad]: beyond, the platform's ends sweep through its legs and the base
 MAX_SHOWN_DISPLACEMENT = 0.4  # of the pivot height H0: beyond, the platform nears the base
+MIN_DEM_RADIUS = 0.003  # [m] a DEM particle drawn no smaller
+MAX_DEM_PARTICLES = 400  # a DEM run's particles drawn at most (each is a meshcat object and a track a frame)
 
 
 @dataclass(frozen=True)
@@ -50,8 +52,10 @@ class Playback:
         notes: What was capped and why, one sentence each.
         poses: The magnified platform poses (x, z, γ), shape (n, 3); a spatial machine's (x, y, z,
             rotation vector), shape (n, 6).
-        particles: Particles on the deck, world (x, z) per frame [m], shape (n, k, 2), or None
-            (see :meth:`with_particles`).
+        particles: Particles on the deck, world (x, z) per frame [m], shape (n, k, 2), or (x, y, z),
+            shape (n, k, 3), NaN where a particle is absent; or None (see :meth:`with_particles`
+            and :meth:`with_dem_particles`).
+        particle_radii: Each particle's drawn radius [m], shape (k,); None draws them all alike.
     """
 
     time: np.ndarray
@@ -65,6 +69,7 @@ class Playback:
     notes: tuple = ()
     poses: Optional[np.ndarray] = None
     particles: Optional[np.ndarray] = None
+    particle_radii: Optional[np.ndarray] = None
 
     @property
     def period(self) -> float:
@@ -158,6 +163,46 @@ class Playback:
             offset = self.translation_magnification * (np.outer(along, tangent) + np.outer(gap, normal))
             paths[:, j] = deck + offset
         return replace(self, particles=paths)
+
+    def with_dem_particles(
+        self, machine: Machine, snapshots: np.ndarray, diameters: np.ndarray, most: int = MAX_DEM_PARTICLES
+    ) -> "Playback":
+        """The playback with a DEM run's particles on the deck, one snapshot a frame: each particle's
+        (id, type, s, w, n) in the deck's own frame (NaN where absent), placed on the magnified deck,
+        its gap to the deck magnified like the CM's displacement (so that its hops show), at its true
+        size but no smaller than ``MIN_DEM_RADIUS`` (to be seen on the whole machine); ``most`` of them
+        at most, evenly by id.
+
+        Args:
+            machine: The machine (its deck).
+            snapshots: (frames, particles, 5), one frame of this playback each [m].
+            diameters: Each particle type's diameter [m].
+            most: Particles drawn at most.
+        """
+        snapshots = np.asarray(snapshots, dtype=float)
+        if len(snapshots) != len(self.time):
+            raise InvalidParameterError("snapshots", len(snapshots), f"one a frame, {len(self.time)}")
+        ids = np.unique(snapshots[..., 0][np.isfinite(snapshots[..., 0])]).astype(int)
+        if len(ids) > most:
+            ids = ids[np.linspace(0, len(ids) - 1, most).round().astype(int)]
+        index = {pid: j for j, pid in enumerate(ids)}
+        beta, height = machine.deck.inclination, machine.deck_height
+        c, s = np.cos(self.poses[:, 2]), np.sin(self.poses[:, 2])
+        paths = np.full((len(self.time), len(ids), 3), np.nan)
+        radii = np.zeros(len(ids))
+        for k, rows in enumerate(snapshots):
+            for pid, kind, along, across, normal in rows[np.isfinite(rows[:, 0])]:
+                j = index.get(int(pid))
+                if j is None:
+                    continue
+                radius = 0.5 * diameters[int(kind) - 1]
+                drawn = max(radius, MIN_DEM_RADIUS)
+                lift = drawn + self.translation_magnification * (normal - radius)  # its gap to the deck magnified
+                px = along * math.cos(beta) - lift * math.sin(beta)
+                pz = height + along * math.sin(beta) + lift * math.cos(beta)
+                paths[k, j] = [self.poses[k, 0] + c[k] * px - s[k] * pz, across, self.poses[k, 1] + s[k] * px + c[k] * pz]
+                radii[j] = drawn
+        return replace(self, particles=paths, particle_radii=radii)
 
     @classmethod
     def from_steady_state(
