@@ -8,6 +8,7 @@ import math
 import os
 import shutil
 
+import numpy as np
 import pytest
 
 from pneuvib.deck.particle_model import GRAVITY, DeckHarmonics, ParticleModel
@@ -176,3 +177,200 @@ def test_size_classes_pass_by_size():
     assert sum(found.count_by_type) == 16 and min(found.count_by_type) >= 4  # about half each
     fine, coarse = (p / n for p, n in zip(found.passed_by_type, found.count_by_type))
     assert fine > 0.4 and coarse == 0.0
+
+
+# -- the strip: the deck in its own frame ---------------------------------------------------------
+
+
+class _Capture:
+    """An engine that keeps the strip it is asked to run, and runs nothing."""
+
+    name = "capture"
+
+    def run_strip(self, strip, progress=None):
+        self.strip = strip
+        raise _Captured
+
+
+class _Captured(Exception):
+    pass
+
+
+def captured_strip(machine, period, **options):
+    from pneuvib.dem.dem_strip import dem_strip
+
+    engine = _Capture()
+    with pytest.raises(_Captured):
+        dem_strip(machine, period, engine, **options)
+    return engine.strip
+
+
+@pytest.fixture(scope="module")
+def reference_period():
+    from pneuvib.machine import load_machine
+    from pneuvib.steady_state.methods import steady_ellipse
+
+    machine = load_machine(None, {"material.restitution": 0.06})  # the engine's least
+    return machine, steady_ellipse(machine, "periodic").period
+
+
+def test_a_free_flight_in_the_deck_frame_is_the_ballistic_path(reference_period, tmp_path):
+    """A sphere released above the deck, at rest in the deck's own frame, flies for half a period:
+    its path there, under the frame's body forces (translation, Euler, centrifugal and Coriolis
+    terms), is the inertial parabola X0 + V0 t + g t²/2 mapped into the deck frame, D = Qᵀ (X − c),
+    written here from the strip's samples (to 1e-6 m; measured 9.4e-8 m against a deck motion of 1.4 mm)."""
+    import re
+    import subprocess
+
+    from pneuvib.dem.liggghts_engine import UNBUFFERED, executable
+    from pneuvib.dem.liggghts_strip import strip_files, strip_steps
+    from pneuvib.ellipse.harmonics import fourier
+
+    machine, period = reference_period
+    strip = captured_strip(machine, period, fill="layer", window=(0.1, 0.2), points=2)
+    files, _ = strip_files(strip)
+    steps, step = strip_steps(strip)
+    start = np.array([0.15, 0.0, 0.02])
+    text = re.sub(
+        r"region layer block.*\nfix ins all insert/pack.*\n",
+        f"create_atoms 1 single {start[0]} {start[1]} {start[2]} units box\nset atom 1 diameter 0.002 density 2650\n"
+        "velocity all set 0.0 0.0 0.0\n",
+        files.pop("in.strip"),
+    )
+    text = re.sub(r"run \d+\n", "", text)
+    text += f'dump fly all custom {steps // 16} fly.txt id x y z\ndump_modify fly format "%d %.12g %.12g %.12g"\nrun {steps // 2}\n'
+    for name, content in {**files, "in.run": text}.items():
+        (tmp_path / name).write_text(content)
+    subprocess.run([*UNBUFFERED, executable(), "-in", "in.run", "-log", "log.run"], cwd=tmp_path, check=True, capture_output=True)
+    lines = (tmp_path / "fly.txt").read_text().splitlines()
+    flight = [(int(lines[k + 1]) * step, np.array(lines[k + 9].split()[1:4], dtype=float)) for k in range(0, len(lines), 10)]
+    omega = strip.angular_frequency
+    centre_mean, centre = fourier(strip.times, strip.centre, omega)
+    turn_mean, turn = fourier(strip.times, strip.rotation.reshape(-1, 9), omega)
+    m = np.arange(1, len(centre) + 1)
+
+    def deck(t):  # c, Q and their rates at t, from the samples' Fourier series
+        phases = np.exp(1j * omega * t * m)
+        rates = 1j * omega * m[:, None]
+        return (
+            centre_mean + np.real(phases @ centre),
+            (turn_mean + np.real(phases @ turn)).reshape(3, 3),
+            np.real(phases @ (rates * centre)),
+            np.real(phases @ (rates * turn)).reshape(3, 3),
+        )
+
+    c0, q0, c0_rate, q0_rate = deck(0.0)
+    x0, v0 = c0 + q0 @ start, c0_rate + q0_rate @ start
+    errors = []
+    for t, found in flight:
+        c, q, _, _ = deck(t)
+        expected = q.T @ (x0 + v0 * t + 0.5 * np.asarray(strip.gravity) * t**2 - c)
+        errors.append(np.max(np.abs(found - expected)))
+    assert len(flight) == 9 and max(errors) < 1e-6, errors
+
+
+@pytest.fixture(scope="module")
+def layer_strip(reference_period):
+    from pneuvib.dem.dem_strip import dem_strip
+
+    machine, period = reference_period
+    return dem_strip(machine, period, LiggghtsEngine(), fill="layer", duration=0.3, window=(0.3, 0.4), points=4)
+
+
+def test_a_thin_layer_strip_conveys_as_the_particle_model(reference_period, layer_strip):
+    """A thin layer on the deck's high end (s = 0.3..0.4 m, throw numbers 3.0-3.5, e 0.06): each bin
+    conveys as the particle model's placement ensemble at its centre, to 10 % (measured 4 %; at
+    e 0.3 the bounces part them by up to 14 %); its load on the deck over whole periods is its
+    weight (to 2 %; measured 0.2 %)."""
+    from pneuvib.deck.deck_motion import deck_motion
+
+    machine, period = reference_period
+    velocity, mass, _ = layer_strip.bins()
+    model = ParticleModel(machine.material.friction, machine.material.restitution)
+    for position, v, point in zip(layer_strip.positions, velocity, deck_motion(machine, period, layer_strip.positions)):
+        expected = placement_ensemble(model, point.harmonics).conveying_velocity
+        assert v == pytest.approx(expected, rel=0.1), (position, v, expected)
+    mean, _ = layer_strip.result.load_harmonics()
+    weight = layer_strip.bed_weight() / layer_strip.scale
+    alpha = period.mean_pose[2] + machine.deck.inclination
+    assert mean[2] == pytest.approx(-weight * math.cos(alpha), rel=0.02)
+    assert layer_strip.particles == sum(layer_strip.result.fed_by_type) > 0 and not layer_strip.partial
+
+
+def test_the_cli_strip_saves_a_run_that_view_plays(tmp_path):
+    """pneuvib dem --geometry strip: the contract keys and the strip's own, dem.json, machine.toml and
+    particles.npz under --save, and pneuvib view --dem playing them; flags of the other geometry refused."""
+    argv = [
+        "dem",
+        "--geometry",
+        "strip",
+        "--window",
+        "0.3:0.36",
+        "--duration",
+        "0.15",
+        "--points",
+        "2",
+        "--set",
+        "material.restitution=0.06",
+    ]
+    folder = tmp_path / "run"
+    completed = run(*argv, "--json", "--save", str(folder))
+    assert completed.returncode == 0, completed.stderr
+    data = json.loads(completed.stdout)
+    assert set(data) >= {"engine", "particles", "duration", "profile", "mean_conveying_velocity", "passage", "deck_load", "partial"}
+    assert data["geometry"] == "strip" and data["passage"] is None and len(data["profile"]) == 2
+    assert set(data["strip"]) >= {"low", "high", "width", "fill", "feed_end", "fed", "passed", "discharged"}
+    assert data["strip"]["fill"] == "layer" and data["particles"] == sum(data["strip"]["fed"]) > 0
+    with np.load(folder / "particles.npz") as saved:
+        assert saved["particles"].shape[0] == len(saved["times"]) > 0 and saved["particles"].shape[2] == 5
+    assert (folder / "machine.toml").is_file() and json.loads((folder / "dem.json").read_text())["geometry"] == "strip"
+    completed = run("view", "--dem", str(folder), "--save", str(tmp_path / "view.html"), "--no-browser")
+    assert completed.returncode == 0, completed.stderr
+    assert (tmp_path / "view.html").stat().st_size > 10_000
+    for extra, name in ((["--cell", "0.01"], "--cell"), (["--width", "0.001"], "width"), (["--fill", "feed"], "fill")):
+        completed = run(*argv, *extra)
+        assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, (extra, completed.stderr)
+    completed = run("dem", "--machine", "hexapod", "--points", "1")
+    assert completed.returncode == 2 and "--geometry strip" in completed.stderr
+    completed = run("view", "--dem", str(tmp_path))
+    assert completed.returncode == 2 and "--dem" in completed.stderr and "Traceback" not in completed.stderr
+
+
+def test_a_fed_screen_strip_passes_the_fines_only(reference_period):
+    """The gravel fed onto a strip of the 5 mm mesh at its rate: the classes above the aperture never
+    pass, the finest do, and every particle fed is on the deck, through the mesh or over its end."""
+    from pneuvib.dem.dem_strip import dem_strip
+    from pneuvib.machine.machine_file import feed_overrides
+
+    machine, period = reference_period
+    fed = machine.with_overrides(feed_overrides("gravel"))
+    strip = dem_strip(fed, period, LiggghtsEngine(), duration=0.25, window=(0.3, 0.36), points=2)
+    result = strip.result
+    sizes = np.asarray(strip.strip.diameters)
+    assert strip.fill == "feed" and sum(result.fed_by_type) > 20
+    coarse = sizes > fed.screen.aperture
+    assert sum(np.asarray(result.passed_by_type)[coarse]) == 0
+    assert result.passed_by_type[0] > 0  # the 1.4 mm class falls through at once
+    passage = strip.passage()
+    assert [p["size"] for p in passage] == list(sizes) and all(p["fraction"] is None or 0.0 <= p["fraction"] <= 1.0 for p in passage)
+
+
+def test_an_interrupted_strip_keeps_its_periods_marked_partial(tmp_path):
+    """SIGINT while the engine runs a strip: the engine stops, the periods it finished are kept in
+    dem.json marked partial, exit 130 with one line and no traceback."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    folder = tmp_path / "run"
+    argv = ["dem", "--geometry", "strip", "--window", "0.3:0.4", "--duration", "5", "--set", "material.restitution=0.06"]
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pneuvib.cli.main", *argv, "--save", str(folder)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    time.sleep(8.0)  # the steady state, then the engine a few periods in
+    process.send_signal(signal.SIGINT)
+    _, errors = process.communicate(timeout=120)
+    assert process.returncode == 130 and "interrupted after" in errors and "Traceback" not in errors, errors
+    data = json.loads((folder / "dem.json").read_text())
+    assert data["partial"] is True and data["strip"]["periods"]["run"] < data["strip"]["periods"]["planned"]

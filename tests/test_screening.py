@@ -285,3 +285,29 @@ def _oversize_recovery(model, path, rate):
     oversize = model._march(path, np.array([rate]))[-1, 0]
     coarser = 1.0 - model.classes.finer(model.screen.aperture)
     return float(oversize @ coarser / (rate * model.classes.shares @ coarser))
+
+
+def test_a_small_restitution_lands_once_a_hop():
+    """On the reference deck's high end (Γ 3.0-3.5), a particle with e = 0.06 rebounds at every landing
+    into the next hop: each of those landings is a trial at the mesh, as a particle's that does not
+    rebound (e = 0) is, so the landings and the passage through the 5 mm mesh tend to e = 0's as e
+    does (landings equal; passage to 2 %, measured 1.5 %). Counting only the first landing of a bounce
+    sequence that never ends gave none."""
+    from pneuvib.deck.deck_motion import deck_motion
+    from pneuvib.deck.particle_model import ParticleModel
+    from pneuvib.deck.placement_ensemble import placement_ensemble
+    from pneuvib.deck.screening import DeckPath, ScreeningModel
+    from pneuvib.machine.machine_file import feed_overrides
+    from pneuvib.steady_state.methods import steady_ellipse
+
+    machine = load_machine(None, feed_overrides("gravel"))
+    period = steady_ellipse(machine, "linear").period
+    positions = np.linspace(0.3, 0.4, 5)
+    found = {}
+    for e in (0.0, 0.06):
+        ensembles = [placement_ensemble(ParticleModel(0.5, e), p.harmonics) for p in deck_motion(machine, period, positions)]
+        landings = [x.landings_per_period for x in ensembles]
+        path = DeckPath.of(positions, [x.conveying_velocity for x in ensembles], landings, machine.drive.frequency)
+        found[e] = (np.array(landings), ScreeningModel(machine).passage(path, machine.feed.mass_flow))
+    assert np.array_equal(found[0.06][0], found[0.0][0]) and np.all(found[0.0][0] == 1.0)
+    assert np.allclose(found[0.06][1], found[0.0][1], atol=0.02)

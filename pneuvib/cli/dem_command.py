@@ -14,7 +14,7 @@ from pneuvib.cli.machine_options import add_feed_option, add_machine_options, ma
 from pneuvib.cli.output_paths import output_path
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.dem.dem_profile import DEFAULT_DURATION, DEFAULT_PARTICLES, DEFAULT_POINTS
-from pneuvib.dem.dem_strip import DEFAULT_BINS, FILLS, FRAMES
+from pneuvib.dem.dem_strip import DEFAULT_BINS, FILLS, FRAMES, kinetic_passage, model_profile
 from pneuvib.steady_state.methods import METHODS
 
 
@@ -158,31 +158,13 @@ def dem_data(machine, profile, method: str, wall: float) -> dict:
     }
 
 
-def kinetic_passage(machine, period) -> "np.ndarray | None":
-    """The kinetic screening model's fraction through the mesh of each DEM size class (the feed's
-    classes of 1 mm and more) on the whole deck at the feed's rate; None without a [feed] and a
-    [screen], or where the flow does not cross the deck."""
-    if getattr(machine, "feed", None) is None or getattr(machine, "screen", None) is None:
-        return None
-    from pneuvib.deck.deck_profile import deck_profile
-    from pneuvib.deck.screening import ScreeningModel, SizeClasses
-    from pneuvib.dem.dem_profile import MIN_SIZE
-
-    result = ScreeningModel(machine).screen_profile(deck_profile(machine, period, 21, 16))
-    if result.to_oversize is None:
-        return None
-    classes = SizeClasses.of(machine.feed)
-    keep = (classes.sizes >= MIN_SIZE) & (classes.shares > 0.0)
-    return 1.0 - np.asarray(result.to_oversize)[keep]
-
-
-def strip_data(machine, profile, period, method: str, wall: float, *, whole_deck: bool) -> dict:
+def strip_data(machine, profile, period, method: str, wall: float) -> dict:
     """The JSON object of a DEM strip (SI): the contract keys of ``pneuvib dem --json``, the strip's
-    own under ``strip``; the passage beside the kinetic model's on a whole deck with a feed."""
+    own under ``strip``; a fed strip's passage beside the kinetic model's over the same length."""
     strip, result = profile.strip, profile.result
     velocity, mass, depth = profile.bins()
     model, throws = model_profile(machine, period, profile.positions, strip.material)
-    kinetic = kinetic_passage(machine, period) if whole_deck and profile.fill == "feed" else None
+    kinetic = kinetic_passage(machine, period, strip) if profile.fill == "feed" else None
     steps_each = result.steps // max(1, len(result.period_velocities)) if len(result.period_velocities) else 0
     return {
         "engine": profile.engine,
@@ -327,7 +309,7 @@ def run(args: argparse.Namespace) -> int:
     if args.geometry == "cells":
         data = dem_data(machine, profile, method, clock.perf_counter() - start)
     else:
-        data = strip_data(machine, profile, period, method, clock.perf_counter() - start, whole_deck=window is None)
+        data = strip_data(machine, profile, period, method, clock.perf_counter() - start)
     data["coupled"] = None if coupled is None else coupled_data(coupled)
     if args.save:
         save(Path(args.save), data, profile, period, machine_label(args), args)
@@ -345,27 +327,6 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(summary(data, machine_label(args) + ("" if args.feed is None else f"; feed {args.feed}")))
     return 0
-
-
-def model_profile(machine, period, positions, material) -> tuple[np.ndarray, np.ndarray]:
-    """(the particle model's conveying velocity along the deck [m/s], the throw number [-]) at the
-    deck coordinates ``positions`` on the deck's centre line, with the DEM's μ and e: the placement
-    ensemble of a planar deck, the surface model of a spatial one."""
-    from dataclasses import replace
-
-    if np.asarray(period.poses).shape[1] == 6:
-        from pneuvib.deck.surface_motion import surface_profile
-
-        on_line = np.column_stack([positions, np.zeros(len(positions))])
-        points = surface_profile(
-            replace(machine, material=replace(machine.material, restitution=material.restitution)), period.poses, on_line
-        )
-        return np.array([p.conveying.velocity[0] for p in points]), np.array([p.throw_number for p in points])
-    from pneuvib.deck.deck_motion import deck_motion
-
-    ensemble = particle_model(material)
-    points = deck_motion(machine, period, np.asarray(positions, dtype=float))
-    return np.array([ensemble(p.harmonics).conveying_velocity for p in points]), np.array([p.harmonics.throw_number for p in points])
 
 
 def feed_end_of(machine, period) -> int:

@@ -14,7 +14,11 @@ the machine's steady state). Per unit mass, relative to the deck:
 * **impact** at landing (h = 0, h' < 0): h' → −e h' (Newton), and w changes
   by at most μ (1 + e) |h'| (a Coulomb impulse), sticking if that suffices.
   A rebound slower than ``BOUNCE_THRESHOLD`` × A_n ω is taken as a landing
-  that stays (so that bouncing ends after finitely many events).
+  that stays (so that bouncing ends after finitely many events). A landing
+  counts (``landings_per_period``, the screen's trials) as the first of its
+  bounce sequence, or where the rebound before it flew at least
+  ``HOP_FLIGHT`` of a period: a hop of its own, as where every landing
+  rebounds into the next hop (a small e on a deck thrown above Γ = 1).
 
 Every piece is integrated in closed form (the deck motion is harmonic): w and
 h are explicit in time, and the events are located exactly, take-off
@@ -41,6 +45,7 @@ from pneuvib.exceptions import InvalidParameterError
 
 GRAVITY = 9.81  # [m/s²], as the dynamics' (Pinocchio's default)
 BOUNCE_THRESHOLD = 1e-3  # a rebound slower than this × A_n ω stays on the deck
+HOP_FLIGHT = 0.25  # a rebound that flies this share of a period is a hop of its own: its landing counts
 LONGEST_CYCLE = 4  # periods: a motion repeating after more is averaged as chaotic
 TRANSIENT = 2  # periods always let pass before the state may count as repeating
 MATCH = 1e-9  # relative agreement of two period-boundary states that counts as a repeat
@@ -372,7 +377,7 @@ class ParticleModel:
         mode, sigma = self._contact_mode(d, start, 0.0)
         records: list[_Boundary] = []
         events: list[tuple[str, float]] = []
-        flight_time, landings, bouncing = 0.0, 0, False
+        flight_time, landings, bouncing, lifted = 0.0, 0, False, start
         next_boundary = (math.floor(start / period) + 1) * period
         entry, stuck, rebounded = "start", False, False
         while True:
@@ -457,7 +462,7 @@ class ParticleModel:
             t = end
             entry, stuck, rebounded = kind, False, False
             if kind == "takeoff":
-                mode, w, v = "flight", w_end, 0.0
+                mode, w, v, lifted = "flight", w_end, 0.0, t
                 events.append(("takeoff", t))
             elif kind in ("slip", "stop"):
                 w = 0.0
@@ -467,7 +472,7 @@ class ParticleModel:
             elif kind == "continue":
                 w = w_end
             else:  # landing: Newton's restitution and a Coulomb impulse
-                if not bouncing:
+                if not bouncing or t - lifted >= HOP_FLIGHT * period:  # a rebound that flew a hop lands anew
                     landings += 1
                     events.append(("landing", t))
                 impact = abs(v_end)
@@ -477,12 +482,13 @@ class ParticleModel:
                 rebound = self.e * impact
                 rebounded = rebound >= threshold
                 if rebounded:
-                    mode, v, bouncing = "flight", rebound, True
+                    mode, v, bouncing, lifted = "flight", rebound, True, t
                 else:
                     mode, sigma = self._contact_mode(d, t, w)
                     v, bouncing = 0.0, False
                     if mode == "flight":  # the deck falls away faster than gravity: straight off again
                         events.append(("takeoff", t))
+                        lifted = t
 
     def trajectory(self, harmonics: DeckHarmonics, times) -> tuple[np.ndarray, np.ndarray, ConveyingResult]:
         """The particle's motion relative to its deck point over one period of its regime: (ξ [m], the

@@ -352,6 +352,12 @@ class ScreeningModel:
         rates = np.atleast_1d(np.asarray(feed_rates, dtype=float))
         return self._recovery(self._march(path, rates)[-1], rates[:, None] * self.classes.shares[None, :])
 
+    def passage(self, path: DeckPath, feed_rate: float) -> np.ndarray:
+        """Each class's fraction through the mesh over ``path`` at ``feed_rate`` [kg/s] [-], shape (J,)."""
+        oversize = self._march(path, np.array([float(feed_rate)]))[-1, 0]
+        feed = float(feed_rate) * self.classes.shares
+        return np.where(feed > 0.0, 1.0 - oversize / np.maximum(feed, 1e-300), 0.0)
+
     def discharge_depth(self, path: DeckPath, feed_rate: float) -> float:
         """The bed's depth at the discharge end at ``feed_rate`` [kg/s] on ``path`` [m]."""
         oversize = self._march(path, np.array([float(feed_rate)]))[-1, 0]

@@ -23,7 +23,7 @@ import numpy as np
 
 from pneuvib.deck.particle_model import GRAVITY
 from pneuvib.dem.dem_engine import DemEngine, DemStrip, StripResult
-from pneuvib.dem.dem_profile import DEFAULT_BULK_DENSITY, DEFAULT_DURATION, SPACING, contact_step, dem_material, feed_classes
+from pneuvib.dem.dem_profile import DEFAULT_BULK_DENSITY, DEFAULT_DURATION, MIN_SIZE, SPACING, contact_step, dem_material, feed_classes
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.progress import Progress, ProgressCallback
 
@@ -384,3 +384,50 @@ def dem_strip(
         )
     bulk = DEFAULT_BULK_DENSITY if feed is None else feed.bulk_density
     return StripProfile(engine.name, result, frame, machine.deck_width, bulk, fill)
+
+
+def model_profile(machine, period, positions, material) -> tuple[np.ndarray, np.ndarray]:
+    """(the particle model's conveying velocity along the deck [m/s], the throw number [-]) at the
+    deck coordinates ``positions`` on the deck's centre line, with the DEM's μ and e: the placement
+    ensemble of a planar deck, the surface model of a spatial one."""
+    if np.asarray(period.poses).shape[1] == 6:
+        from pneuvib.deck.surface_motion import surface_profile
+
+        on_line = np.column_stack([positions, np.zeros(len(positions))])
+        points = surface_profile(
+            replace(machine, material=replace(machine.material, restitution=material.restitution)), period.poses, on_line
+        )
+        return np.array([p.conveying.velocity[0] for p in points]), np.array([p.throw_number for p in points])
+    from pneuvib.deck.deck_motion import deck_motion
+    from pneuvib.deck.particle_model import ParticleModel
+    from pneuvib.deck.placement_ensemble import placement_ensemble
+
+    model = ParticleModel(material.friction, material.restitution)
+    points = deck_motion(machine, period, np.asarray(positions, dtype=float))
+    found = [placement_ensemble(model, p.harmonics).conveying_velocity for p in points]
+    return np.array(found), np.array([p.harmonics.throw_number for p in points])
+
+
+def kinetic_passage(machine, period, strip: DemStrip) -> Optional[np.ndarray]:
+    """The kinetic screening model's fraction through the mesh of each DEM size class (the feed's
+    classes of 1 mm and more) over the strip's length from its feed end, at the feed's rate, the
+    particle model beside it with the DEM's μ and e; None without a [feed] and a [screen], or where
+    the flow does not run one way over the strip."""
+    if getattr(machine, "feed", None) is None or getattr(machine, "screen", None) is None or np.asarray(period.poses).shape[1] != 3:
+        return None
+    from pneuvib.deck.deck_motion import deck_motion
+    from pneuvib.deck.deck_profile import one_way
+    from pneuvib.deck.particle_model import ParticleModel
+    from pneuvib.deck.placement_ensemble import placement_ensemble
+    from pneuvib.deck.screening import DeckPath, ScreeningModel, SizeClasses
+
+    model = ParticleModel(strip.material.friction, strip.material.restitution)
+    positions = np.linspace(strip.low, strip.high, 9)
+    found = [placement_ensemble(model, point.harmonics) for point in deck_motion(machine, period, positions)]
+    velocities = np.array([f.conveying_velocity for f in found])
+    if not one_way(velocities) or np.sign(velocities.mean()) != -strip.feed_end:
+        return None
+    path = DeckPath.of(positions, velocities, [f.landings_per_period for f in found], period.angular_frequency / (2.0 * np.pi))
+    classes = SizeClasses.of(machine.feed)
+    keep = (classes.sizes >= MIN_SIZE) & (classes.shares > 0.0)
+    return ScreeningModel(machine).passage(path, machine.feed.mass_flow)[keep]

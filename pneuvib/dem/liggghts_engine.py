@@ -164,7 +164,15 @@ class LiggghtsEngine(DemEngine):
         screen = (folder / "screen.txt").read_text(errors="replace")
         failed = [line.strip() for line in (log + "\n" + screen).splitlines() if line.strip().startswith("ERROR")]
         if not interrupted and (process.returncode != 0 or failed):
-            raise DemEngineError(self.name, failed[-1] if failed else f"exit status {process.returncode}")
+            if failed:
+                raise DemEngineError(self.name, failed[-1])
+            kept = Path(tempfile.mkdtemp(prefix="pneuvib-dem-failed-"))  # no error line: keep the run to look into
+            shutil.copytree(folder, kept, dirs_exist_ok=True)
+            steps = [line.split()[0] for line in log.splitlines() if _is_thermo(line)]
+            how = f"killed by signal {-process.returncode}" if process.returncode < 0 else f"exit status {process.returncode}"
+            raise DemEngineError(
+                self.name, f"{how} after step {steps[-1] if steps else 0}, no error line; its input and output are kept in {kept}"
+            )
         return wall, log, interrupted
 
     def run(self, cell: DemCell, progress: Optional[callable] = None) -> CellResult:
