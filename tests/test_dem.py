@@ -324,13 +324,17 @@ def test_the_cli_strip_saves_a_run_that_view_plays(tmp_path):
     with np.load(folder / "particles.npz") as saved:
         assert saved["particles"].shape[0] == len(saved["times"]) > 0 and saved["particles"].shape[2] == 5
     assert (folder / "machine.toml").is_file() and json.loads((folder / "dem.json").read_text())["geometry"] == "strip"
+    with np.load(folder / "deck_load.npz") as load:
+        assert load["force"].shape == load["moment"].shape == (len(load["times"]), 3)
+        mean = load["force"][len(load["times"]) // 2 :].mean(axis=0)[2]  # the normal force, over the run's second half
+        assert mean == pytest.approx(data["deck_load"]["force"]["mean"][1], rel=0.05)
     completed = run("view", "--dem", str(folder), "--save", str(tmp_path / "view.html"), "--no-browser")
     assert completed.returncode == 0, completed.stderr
     assert (tmp_path / "view.html").stat().st_size > 10_000
     for extra, name in ((["--cell", "0.01"], "--cell"), (["--width", "0.001"], "width"), (["--fill", "feed"], "fill")):
         completed = run(*argv, *extra)
         assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, (extra, completed.stderr)
-    completed = run("dem", "--machine", "hexapod", "--points", "1")
+    completed = run("dem", "--machine", "hexapod", "--geometry", "cells", "--points", "1")
     assert completed.returncode == 2 and "--geometry strip" in completed.stderr
     completed = run("view", "--dem", str(tmp_path))
     assert completed.returncode == 2 and "--dem" in completed.stderr and "Traceback" not in completed.stderr
@@ -374,3 +378,13 @@ def test_an_interrupted_strip_keeps_its_periods_marked_partial(tmp_path):
     assert process.returncode == 130 and "interrupted after" in errors and "Traceback" not in errors, errors
     data = json.loads((folder / "dem.json").read_text())
     assert data["partial"] is True and data["strip"]["periods"]["run"] < data["strip"]["periods"]["planned"]
+
+
+def test_the_cli_strip_on_the_spatial_machine():
+    """pneuvib dem on the hexapod takes a strip by default: the same top-level keys, its load in 3-D."""
+    completed = run("dem", "--machine", "hexapod", "--window", "0.0:0.05", "--duration", "0.1", "--points", "2", "--json")
+    assert completed.returncode == 0, completed.stderr
+    data = json.loads(completed.stdout)
+    assert set(data) >= {"engine", "particles", "duration", "profile", "mean_conveying_velocity", "passage", "deck_load", "partial"}
+    assert data["geometry"] == "strip" and data["deck_load"]["force"]["components"] == ["t", "w", "n"]
+    assert len(data["deck_load"]["moment"]["mean"]) == 3 and data["particles"] > 0

@@ -41,8 +41,8 @@ def add_parser(subparsers) -> None:
     parser.add_argument(
         "--geometry",
         choices=("cells", "strip"),
-        default="cells",
-        help="cells: a periodic patch at each of --points deck points, each in its point's own frame (default); strip: "
+        help="cells: a periodic patch at each of --points deck points, each in its point's own frame (a planar machine's "
+        "default); strip (a spatial machine's default): "
         "a strip of the deck over the whole deck or its --window, periodic across its --width, in the deck's own frame "
         "(its translation and rotation exact, as that frame's body forces), fed at its feed end at the [feed]'s rate or laid with a layer (--fill)",
     )
@@ -271,6 +271,8 @@ def run(args: argparse.Namespace) -> int:
 
     window = _window(args.window)
     spatial = machine_class(machine_data(args.machine)) is not Machine
+    if args.geometry is None:
+        args.geometry = "strip" if spatial else "cells"
     if spatial and args.geometry != "strip":
         raise InvalidParameterError(
             "--geometry", args.geometry, "strip for a spatial machine (its deck points' cells are to come): --geometry strip"
@@ -348,7 +350,8 @@ def save(folder: Path, data: dict, profile, period, label: str, args: argparse.N
     """``dem.json`` into ``folder`` and, for a strip with snapshots, ``machine.toml`` (the machine run,
     its overrides applied) and ``particles.npz``: the snapshot times [s], each particle's (id, type,
     s, w, n) in the deck's frame [m] a snapshot (padded with NaN), the types' diameters [m] and the
-    platform's steady period (times, poses, ω), for ``pneuvib view --dem``."""
+    platform's steady period (times, poses, ω), for ``pneuvib view --dem``; and ``deck_load.npz``, the
+    bed's load on the whole deck over the run (:meth:`StripProfile.load_series`)."""
     from pneuvib.atomic_file import atomic_path
     from pneuvib.cli.machine_options import feed_and_set_overrides
     from pneuvib.machine.machine_file import save_machine
@@ -373,6 +376,11 @@ def save(folder: Path, data: dict, profile, period, label: str, args: argparse.N
                     angular_frequency=np.float64(period.angular_frequency),
                     machine=np.str_(label),
                 )
+    if result is not None and len(result.times):  # the strip's load over time, on the whole deck
+        force, moment = profile.load_series()
+        with atomic_path(folder / "deck_load.npz", marked_partial=profile.partial) as temporary:
+            with open(temporary, "wb") as stream:
+                np.savez_compressed(stream, times=result.times, force=force, moment=moment)
     with atomic_path(folder / "dem.json", marked_partial=profile.partial) as temporary:
         temporary.write_text(json.dumps(data, indent=2))
 

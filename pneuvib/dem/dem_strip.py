@@ -210,6 +210,14 @@ class StripProfile:
 
         return about_origin(mean), about_origin(first)
 
+    def load_series(self) -> tuple[np.ndarray, np.ndarray]:
+        """The bed's load on the deck over the run, scaled to the deck's width, at ``result.times``:
+        (the force in the strip's frame (t, w, n) [N], the moment about the platform's origin, world
+        axes [N m]), each shape (n, 3)."""
+        force, torque = self.result.force * self.scale, self.result.torque * self.scale
+        moment = (torque + np.cross(self.frame.lever, force)) @ self.frame.axes.T
+        return force, moment
+
     def platform_load(self) -> tuple[np.ndarray, np.ndarray]:
         """The bed's load on a planar platform as generalised forces on (x, z, tilt): (F_x, F_z) in the
         world [N] and, on the tilt (lifting +x), minus the moment about y [N m]; (mean, first-harmonic

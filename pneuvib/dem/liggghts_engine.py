@@ -217,7 +217,7 @@ class LiggghtsEngine(DemEngine):
             UserWarning: The engine fed fewer particles than asked (its feed zone too small for the rate).
         """
         steps, step = strip_steps(strip)
-        files, height = strip_files(strip)
+        files, layout = strip_files(strip)
         files["in.run"] = files.pop("in.strip")
         with tempfile.TemporaryDirectory(prefix="pneuvib-dem-") as folder:
             folder = Path(folder)
@@ -241,12 +241,14 @@ class LiggghtsEngine(DemEngine):
             for row in block:
                 index = int(np.argmin(np.abs(centres - row[1])))
                 if abs(centres[index] - row[1]) < 0.25 * bin_width:  # a bin over the deck (not past its ends)
-                    masses[k, index] = row[4] * bin_width * strip.width * height
+                    masses[k, index] = row[4] * bin_width * strip.width * layout.height
                     velocities[k, index] = row[3] if row[2] > 0.0 else np.nan
         diameters = strip.diameters
         present = _by_type(np.zeros(0), diameters)
         if census:
-            kinds = census[-1][1][:, 1].astype(int) if len(census[-1][1]) else np.zeros(0, dtype=int)
+            rows = census[-1][1]
+            on_deck = rows[rows[:, 2] > layout.catch] if len(rows) else rows  # not those falling out below the planes
+            kinds = on_deck[:, 1].astype(int) if len(on_deck) else np.zeros(0, dtype=int)
             present = tuple(int(np.sum(kinds == t)) for t in range(1, len(diameters) + 1))
         passed_by, overs_by = _by_type(passed, diameters), _by_type(np.r_[overs, spilt], diameters)
         fed = tuple(p + q + r for p, q, r in zip(present, passed_by, overs_by))

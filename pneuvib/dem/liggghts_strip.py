@@ -21,7 +21,8 @@ The particles are fed by ``fix insert/rate/region`` above the feed end at the fe
 size classes (mass shares), or laid by ``fix insert/pack``. Fixed planes count and remove what
 leaves (``fix massflow/mesh``, each writing every particle's diameter as it crosses): one under the
 deck (the particles that passed the mesh), one past the discharge end (the overs) and one past the
-back wall (spilt). ``fix ave/spatial`` averages the particles' velocity along the deck and their
+back wall (spilt); the particles then fall out of the box, which removes them (the fix's own
+``delete_atoms`` crashes LIGGGHTS 3.8 once two of them delete in one step). ``fix ave/spatial`` averages the particles' velocity along the deck and their
 mass density in bins along it every period; ``fix ave/time`` averages the mesh's force and moment
 about the deck's centre over each 64th of a period, from every step.
 """
@@ -29,6 +30,7 @@ about the deck's centre over each 64th of a period, from every step.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -162,9 +164,21 @@ def deck_triangles(strip: DemStrip) -> list:
     return surface + wall(back, -half, half, 0.0, BACK_WALL * strip.material.diameter)
 
 
-def strip_files(strip: DemStrip) -> tuple[dict[str, str], float]:
-    """(the strip's input and meshes, file name → text; the box's height normal to the deck [m],
-    the profile's bins' depth)."""
+@dataclass(frozen=True)
+class StripLayout:
+    """Where the strip's input put things.
+
+    Attributes:
+        height: The box's height normal to the deck, the profile's bins' depth [m].
+        catch: The counting planes' height, below the deck [m]: what crossed them has left the deck.
+    """
+
+    height: float
+    catch: float
+
+
+def strip_files(strip: DemStrip) -> tuple[dict[str, str], StripLayout]:
+    """(the strip's input and meshes, file name → text; where it put things)."""
     dmax = strip.material.diameter
     half, tile = strip.width / 2.0, TILE * dmax
     highest, catch = 0.0, -1.5 * dmax  # the deck is the plane z = 0 of its own frame
@@ -242,13 +256,13 @@ fix wall all wall/gran model hertz tangential history rolling_friction cdt mesh 
 {templates}
 fix pdd all particledistribution/discrete {seeds[-2]} {types} {weights}
 {fill}
-fix passed all massflow/mesh mesh catch vec_side 0.0 0.0 -1.0 count once file passed.txt delete_atoms yes
-fix overs all massflow/mesh mesh overs_plane vec_side 0.0 0.0 -1.0 count once file overs.txt delete_atoms yes
-fix spill all massflow/mesh mesh spill_plane vec_side 0.0 0.0 -1.0 count once file spill.txt delete_atoms yes
+fix passed all massflow/mesh mesh catch vec_side 0.0 0.0 -1.0 count once file passed.txt
+fix overs all massflow/mesh mesh overs_plane vec_side 0.0 0.0 -1.0 count once file overs.txt
+fix spill all massflow/mesh mesh spill_plane vec_side 0.0 0.0 -1.0 count once file spill.txt
 fix integr all nve/sphere
 fix profile all ave/spatial {spacing} {PROFILE_SAMPLES} {steps} x {_f(strip.low)} {_f(bin_width)} vx density/mass units box file profile.txt
 fix forces all ave/time 1 {sample} {sample} f_deck[1] f_deck[2] f_deck[3] f_deck[4] f_deck[5] f_deck[6] file forces.txt
-dump census all custom {steps} census.txt id type
+dump census all custom {steps} census.txt id type z
 thermo_style custom step time atoms
 thermo {steps}
 thermo_modify lost ignore norm no
@@ -262,4 +276,4 @@ thermo_modify lost ignore norm no
         "overs.stl": stl(plate(*downstream, -half, half, catch, tile), "overs"),
         "spill.stl": stl(plate(*upstream, -half, half, catch, tile), "spill"),
     }
-    return files, top - (catch - 2.0 * dmax)
+    return files, StripLayout(top - (catch - 2.0 * dmax), catch)
