@@ -292,8 +292,6 @@ def run(args: argparse.Namespace) -> int:
             raise InvalidParameterError(
                 "--method", args.method, "periodic with --coupled: the bed's load is exchanged on the periodic orbit"
             )
-        if args.geometry == "strip":
-            options["feed_end"] = feed_end_of(machine, steady_ellipse(machine, "periodic").period)
         coupled = coupled_orbit(machine, engine, geometry=args.geometry, progress=ProgressReport(), **options)
         profile, method, period = coupled.profile, "periodic", coupled.coupled.period
     else:
@@ -305,8 +303,6 @@ def run(args: argparse.Namespace) -> int:
         else:
             steady = steady_ellipse(machine, args.method)
             method, period = steady.method, steady.period
-        if args.geometry == "strip":
-            options["feed_end"] = feed_end_of(machine, period)
         profile = dem_bed(machine, period, engine, geometry=args.geometry, progress=ProgressReport(), **options)
     if args.geometry == "cells":
         data = dem_data(machine, profile, method, clock.perf_counter() - start)
@@ -329,21 +325,6 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(summary(data, machine_label(args) + ("" if args.feed is None else f"; feed {args.feed}")))
     return 0
-
-
-def feed_end_of(machine, period) -> int:
-    """The strip's feed end: upstream of the particle model's mean conveying velocity over the deck."""
-    from pneuvib.dem.dem_profile import dem_material
-    from pneuvib.dem.dem_strip import conveying_end
-
-    import warnings
-
-    half = machine.deck_length / 2.0
-    with warnings.catch_warnings():  # the DEM's material warns once, as the run takes it
-        warnings.simplefilter("ignore")
-        material = dem_material(machine)
-    velocities, _ = model_profile(machine, period, np.linspace(-half, half, 5), material)
-    return conveying_end(velocities)
 
 
 def save(folder: Path, data: dict, profile, period, label: str, args: argparse.Namespace) -> None:

@@ -279,7 +279,7 @@ def dem_strip(
     window: Optional[tuple[float, float]] = None,
     width: Optional[float] = None,
     points: int = DEFAULT_BINS,
-    feed_end: int = -1,
+    feed_end: Optional[int] = None,
     frames: int = 0,
     progress: Optional[ProgressCallback] = None,
 ) -> StripProfile:
@@ -293,7 +293,8 @@ def dem_strip(
             (by default a thin layer, ``SPACING`` diameters apart). None: "feed" with a ``[feed]``, else "layer".
         width: The strip's width [m] (a whole number of mesh pitches with a ``[screen]``); None takes
             ``STRIP_WIDTH`` of the largest diameters.
-        feed_end: -1 feeds the low end (the overs leave at the high end), +1 the high end.
+        feed_end: -1 feeds the low end (the overs leave at the high end), +1 the high end; None
+            the end upstream of the particle model's mean conveying velocity over the strip.
         frames: Snapshots a period of the particles over the run's last periods, for playback (0: none).
 
     Raises:
@@ -311,8 +312,8 @@ def dem_strip(
         raise InvalidParameterError("duration", duration, "a time > 0 [s]")
     if not (isinstance(points, int) and points >= 1):
         raise InvalidParameterError("points", points, "an integer >= 1 (bins along the strip)")
-    if feed_end not in (-1, 1):
-        raise InvalidParameterError("feed_end", feed_end, "-1 (the low end) or +1 (the high end)")
+    if feed_end not in (-1, 1, None):
+        raise InvalidParameterError("feed_end", feed_end, "-1 (the low end), +1 (the high end) or None (upstream)")
     if particles is not None and not (isinstance(particles, int) and particles >= 1):
         raise InvalidParameterError("particles", particles, "an integer >= 1")
     half = machine.deck_length / 2.0
@@ -333,6 +334,8 @@ def dem_strip(
         pitch = aperture + wire
         side = pitch * max(2, math.ceil(side / pitch - 1e-9))
         high = low + pitch * max(2, math.floor((high - low) / pitch + 1e-9))  # the strip a whole number of pitches long
+    if feed_end is None:
+        feed_end = conveying_end(model_profile(machine, period, np.linspace(low, high, 5), material)[0])
     frame, times, centre, rotation, omega = strip_frame(machine, period)
     gravity = frame.axes.T @ np.array([0.0, 0.0, -GRAVITY])
     frequency = omega / (2.0 * math.pi)
