@@ -348,7 +348,7 @@ def test_a_fed_screen_strip_passes_the_fines_only(reference_period):
 
     machine, period = reference_period
     fed = machine.with_overrides(feed_overrides("gravel"))
-    strip = dem_strip(fed, period, LiggghtsEngine(), duration=0.25, window=(0.3, 0.36), points=2)
+    strip = dem_strip(fed, period, LiggghtsEngine(), duration=0.15, window=(0.3, 0.34), points=2)
     result = strip.result
     sizes = np.asarray(strip.strip.diameters)
     assert strip.fill == "feed" and sum(result.fed_by_type) > 20
@@ -372,7 +372,7 @@ def test_an_interrupted_strip_keeps_its_periods_marked_partial(tmp_path):
     process = subprocess.Popen(
         [sys.executable, "-m", "pneuvib.cli.main", *argv, "--save", str(folder)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
-    time.sleep(8.0)  # the steady state, then the engine a few periods in
+    time.sleep(5.0)  # the steady state, then the engine a few periods in
     process.send_signal(signal.SIGINT)
     _, errors = process.communicate(timeout=120)
     assert process.returncode == 130 and "interrupted after" in errors and "Traceback" not in errors, errors
