@@ -195,7 +195,7 @@ def test_singular_layouts_and_bad_search_input_exit_2(reference_machine, tmp_pat
         assert error.value.key == name
 
 
-def test_the_spatial_feasibility_report():
+def test_the_spatial_feasibility_report(tmp_path):
     """On the hexapod's steady state: the strokes are the chart's slide coordinates over the last
     period, the clearance the lowest underside corner by hand (Rodrigues' formula written in the
     test model), the resonance margin the modes' own, and the 2 F0 = 1300 N the 6 bar supply cannot
@@ -231,10 +231,11 @@ def test_the_spatial_feasibility_report():
     frequencies = LinearModel(machine).modes().frequencies
     assert report.check("resonance").value == pytest.approx(np.min(np.abs(frequencies - 16.0) / frequencies), rel=1e-9)
     assert spatial_feasibility_report(load_machine("hexapod", {"drive.force_amplitude": 300.0}), poses).ok
-    completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--json")
+    completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--json", "--plot", str(tmp_path / "cm.png"))
     assert completed.returncode == 0 and set(json.loads(completed.stdout)["feasibility"]["items"]) == {
         check.name for check in report.checks
     }
+    assert (tmp_path / "cm.png").stat().st_size > 10_000  # the CM path in the three planes and the rotation over a period
     completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--strict")
     assert completed.returncode == 2 and "actuator_force" in completed.stderr and "Traceback" not in completed.stderr
 

@@ -82,15 +82,17 @@ def test_the_deck_points_move_as_the_planar_decks(reference_machine):
         assert ours.throw_number == pytest.approx(h.throw_number, rel=1e-12)
 
 
-def test_the_cli():
-    completed = run("convey", "--machine", "hexapod", "--points", "2", "--across", "1", "--json")
+def test_the_cli(tmp_path):
+    plot = tmp_path / "deck.png"
+    completed = run("convey", "--machine", "hexapod", "--points", "2", "--across", "1", "--json", "--plot", str(plot))
     assert completed.returncode == 0, completed.stderr
     data = json.loads(completed.stdout)
     assert data["method"] == "periodic" and len(data["points"]) == 2
     assert set(data["points"][0]) >= {"position", "amplitude", "throw_number", "regime", "conveying_velocity"}
     assert len(data["points"][0]["conveying_velocity"]) == 2 and len(data["mean_conveying_velocity"]) == 2
+    assert plot.stat().st_size > 10_000  # the deck's plan with the velocities, and along the deck per row
     for argv, name in (
-        (["--machine", "hexapod", "--plot", "x.png"], "--plot"),
+        (["--machine", "hexapod", "--plot", "x.txt"], "--plot"),
         (["--across", "2"], "--across"),
         (["--machine", "hexapod", "--across", "0"], "--across"),
     ):

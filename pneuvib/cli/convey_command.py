@@ -199,8 +199,6 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     from pneuvib.deck.surface_motion import surface_positions, surface_profile
     from pneuvib.steady_state.spatial_steady_state import spatial_steady_state
 
-    if args.plot:
-        raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial deck's plot is to come; --json gives every point)")
     check_layout(machine)
     positions = surface_positions(machine, 9 if args.points is None else args.points, 3 if args.across is None else args.across)
     start = clock.perf_counter()
@@ -237,6 +235,10 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
         "mean_conveying_velocity": velocities.mean(axis=0).tolist(),
         "wall_s": clock.perf_counter() - start,
     }
+    if args.plot:
+        from pneuvib.plotting.deck_plot import plot_surface_deck
+
+        plot_surface_deck(points, machine.deck_length, machine.platform.width, args.plot)
     if args.json:
         print(json.dumps(data))
         return 0
@@ -258,5 +260,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     lines.append(
         f"mean conveying velocity: ({data['mean_conveying_velocity'][0] * 1e3:.2f}, {data['mean_conveying_velocity'][1] * 1e3:.2f}) mm/s"
     )
+    if args.plot:
+        lines.append(f"plot written to {args.plot}")
     print("\n".join(lines))
     return 0

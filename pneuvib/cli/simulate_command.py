@@ -154,8 +154,6 @@ def _run_spatial(args, machine, options: dict) -> int:
     )
 
     check_layout(machine)
-    if args.plot:
-        raise InvalidParameterError("--plot", args.plot, "a planar machine (a spatial machine's plot is to come)")
     if args.method == "linear":
         result = linear_spatial_steady_state(machine)
     elif args.method == "periodic":
@@ -164,6 +162,11 @@ def _run_spatial(args, machine, options: dict) -> int:
         settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
         result = simulate_spatial_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"])
     feasibility = check_feasibility(machine, result.period_poses(), strict=args.strict)
+    if args.plot:
+        from pneuvib.plotting.ellipse_plot import plot_spatial_steady_state
+        from pneuvib.steady_state.spatial_steady_state import spatial_period
+
+        plot_spatial_steady_state(result, spatial_period(machine, result, 64), args.plot)
     data = {
         **result.as_dict(),
         "method": args.method if args.method in ("linear", "periodic") else "time",
@@ -195,6 +198,7 @@ def _run_spatial(args, machine, options: dict) -> int:
                 f"CM ellipse: a = {result.a * 1e3:.4f} mm, b = {result.b * 1e3:.4f} mm, major axis "
                 f"({', '.join(f'{v:+.3f}' for v in result.major_axis)}), normal ({', '.join(f'{v:+.3f}' for v in result.normal)})",
                 feasibility_summary(feasibility),
+                *([f"plot written to {args.plot}"] if args.plot else []),
             ]
         )
     )

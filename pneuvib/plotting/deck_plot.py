@@ -1,4 +1,5 @@
-"""The deck profile at a glance: throw number and conveying velocity along the deck, with the local paths."""
+"""The deck at a glance: a planar deck's profile (throw number and conveying velocity along it, with the
+local paths), or a spatial deck's grid (the material's velocity in the deck's plane over the deck)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ from pathlib import Path
 from typing import Union
 
 import numpy as np
+from matplotlib.patches import Rectangle
 
 from pneuvib.plotting.figure_file import new_figure, save_figure
 
@@ -70,3 +72,47 @@ def deck_figure(profile):
 def plot_deck_profile(profile, path: Union[str, Path]) -> Path:
     """Write :func:`deck_figure` to ``path`` atomically."""
     return save_figure(deck_figure(profile), path)
+
+
+def surface_deck_figure(points, length: float, width: float):
+    """A spatial machine's deck (:class:`~pneuvib.deck.surface_motion.SurfacePoint` each): a plan of the
+    deck, (s, w) [mm], with each point's conveying velocity in the deck's plane as an arrow coloured
+    by its throw number; and, along the deck for each row across it, the throw number and the
+    velocity's two components (t₁ along the deck, t₂ across it)."""
+    positions = np.array([p.position for p in points]) * 1e3
+    velocity = np.array([p.conveying.velocity for p in points]) * 1e3
+    throw = np.array([p.throw_number for p in points])
+    figure = new_figure(figsize=(9, 9))
+    plan, middle, bottom = figure.subplots(3, 1, height_ratios=[1.3, 1.0, 1.0])
+    plan.add_patch(Rectangle((-length * 500.0, -width * 500.0), length * 1e3, width * 1e3, fill=False, color="0.5", lw=0.8))
+    arrows = plan.quiver(positions[:, 0], positions[:, 1], velocity[:, 0], velocity[:, 1], throw, cmap="viridis", angles="xy")
+    figure.colorbar(arrows, ax=plan, label="throw number Γ [-]")
+    plan.set_aspect("equal", adjustable="datalim")
+    plan.set_xlabel("s [mm] along the deck, toward +x")
+    plan.set_ylabel("w [mm] across it, toward +y")
+    plan.set_title("the material's conveying velocity in the deck's plane (arrows, to one scale)", fontsize="small")
+    rows = sorted(set(np.round(positions[:, 1], 6)))
+    for row in rows:
+        on_row = np.isclose(positions[:, 1], row)
+        order = np.argsort(positions[on_row, 0])
+        s = positions[on_row, 0][order]
+        middle.plot(s, throw[on_row][order], "o-", label=f"w = {row:+.0f} mm")
+        line = bottom.plot(s, velocity[on_row, 0][order], "o-", label=f"t₁, w = {row:+.0f} mm")[0]
+        bottom.plot(s, velocity[on_row, 1][order], "x--", color=line.get_color(), label=f"t₂, w = {row:+.0f} mm")
+    middle.axhline(1.0, color="0.4", lw=0.8, ls="--")
+    middle.set_ylabel("throw number Γ [-]")
+    middle.grid(True, lw=0.3)
+    middle.legend(fontsize="small", ncol=3)
+    bottom.axhline(0.0, color="0.3", lw=0.8)
+    bottom.set_ylabel("conveying velocity [mm/s]")
+    bottom.set_xlabel("deck coordinate s [mm] from the deck's centre, positive toward +x")
+    bottom.grid(True, lw=0.3)
+    bottom.legend(fontsize="small", ncol=3)
+    mean = velocity.mean(axis=0)
+    figure.suptitle(f"Spatial deck: mean conveying velocity ({mean[0]:.1f}, {mean[1]:.1f}) mm/s along and across it")
+    return figure
+
+
+def plot_surface_deck(points, length: float, width: float, path: Union[str, Path]) -> Path:
+    """Write :func:`surface_deck_figure` to ``path`` atomically."""
+    return save_figure(surface_deck_figure(points, length, width), path)

@@ -1,4 +1,4 @@
-"""Plot of the CM trajectory with its steady-state ellipse (matplotlib)."""
+"""Plot of the CM trajectory with its steady-state ellipse (matplotlib), planar or spatial."""
 
 from __future__ import annotations
 
@@ -43,3 +43,44 @@ def steady_state_figure(steady_state: SteadyState):
 def plot_steady_state(steady_state: SteadyState, path: Union[str, Path]) -> Path:
     """Write :func:`steady_state_figure` to ``path`` atomically."""
     return save_figure(steady_state_figure(steady_state), path)
+
+
+def spatial_steady_state_figure(steady_state, period):
+    """A spatial machine's steady state (:class:`~pneuvib.steady_state.spatial_steady_state.SpatialSteadyState`)
+    and its period (a :class:`~pneuvib.ellipse.platform_period.PlatformPeriod` of (x, y, z, rotation
+    vector), drawn through its samples' Fourier series): the CM's displacement from its centre of
+    oscillation [mm] in the world's three coordinate planes, with its first-harmonic ellipse, and the
+    attitude's rotation vector over the period [mrad]."""
+    millimetres = 1e3
+    angular_frequency = period.angular_frequency
+    times = np.linspace(0.0, 2.0 * np.pi / angular_frequency, 97)
+    poses = period.at(times)
+    relative = (poses[:, :3] - steady_state.mean[:3]) * millimetres
+    theta = np.linspace(0.0, 2.0 * np.pi, 97)
+    outline = steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase) * millimetres
+    figure = new_figure(figsize=(10, 7.5))
+    grid = figure.subplots(2, 2)
+    for axes, (i, j) in zip(grid.flat[:3], ((0, 2), (1, 2), (0, 1))):
+        axes.plot(relative[:, i], relative[:, j], color="tab:blue", lw=2.0, label="steady period")
+        axes.plot(outline[:, i], outline[:, j], "--", color="tab:red", lw=1.2, label="first-harmonic ellipse")
+        axes.set_aspect("equal", adjustable="datalim")
+        axes.set_xlabel(f"{'xyz'[i]} − {'xyz'[i]}̄ [mm]")
+        axes.set_ylabel(f"{'xyz'[j]} − {'xyz'[j]}̄ [mm]")
+        axes.grid(True, lw=0.3)
+    grid[0, 0].legend(loc="best", fontsize="small")
+    turns = grid[1, 1]
+    for k, axis in enumerate("xyz"):
+        turns.plot(times * 1e3, (poses[:, 3 + k] - steady_state.mean[3 + k]) * 1e3, label=f"about {axis}")
+    turns.set_xlabel("t [ms] over one period")
+    turns.set_ylabel("rotation vector − its mean [mrad]")
+    turns.grid(True, lw=0.3)
+    turns.legend(loc="best", fontsize="small")
+    figure.suptitle(
+        f"Platform CM: a = {steady_state.a * millimetres:.3f} mm, b = {steady_state.b * millimetres:.3f} mm (world frame, z up)"
+    )
+    return figure
+
+
+def plot_spatial_steady_state(steady_state, period, path: Union[str, Path]) -> Path:
+    """Write :func:`spatial_steady_state_figure` to ``path`` atomically."""
+    return save_figure(spatial_steady_state_figure(steady_state, period), path)
