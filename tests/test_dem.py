@@ -380,11 +380,17 @@ def test_an_interrupted_strip_keeps_its_periods_marked_partial(tmp_path):
     assert data["partial"] is True and data["strip"]["periods"]["run"] < data["strip"]["periods"]["planned"]
 
 
-def test_the_cli_strip_on_the_spatial_machine():
-    """pneuvib dem on the hexapod takes a strip by default: the same top-level keys, its load in 3-D."""
-    completed = run("dem", "--machine", "hexapod", "--window", "0.0:0.05", "--duration", "0.1", "--points", "2", "--json")
+def test_the_cli_strip_on_the_spatial_machine(tmp_path):
+    """pneuvib dem on the hexapod takes a strip by default: the same top-level keys, its load in 3-D;
+    pneuvib view --dem plays it on the hexapod."""
+    folder = tmp_path / "run"
+    completed = run(
+        "dem", "--machine", "hexapod", "--window", "0.0:0.05", "--duration", "0.1", "--points", "2", "--json", "--save", str(folder)
+    )
     assert completed.returncode == 0, completed.stderr
     data = json.loads(completed.stdout)
     assert set(data) >= {"engine", "particles", "duration", "profile", "mean_conveying_velocity", "passage", "deck_load", "partial"}
     assert data["geometry"] == "strip" and data["deck_load"]["force"]["components"] == ["t", "w", "n"]
     assert len(data["deck_load"]["moment"]["mean"]) == 3 and data["particles"] > 0
+    completed = run("view", "--dem", str(folder), "--save", str(tmp_path / "view.html"), "--no-browser")
+    assert completed.returncode == 0 and (tmp_path / "view.html").stat().st_size > 10_000, completed.stderr

@@ -57,7 +57,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument(
         "--dem",
         metavar="DIR",
-        help="play a DEM run saved by pneuvib dem --geometry strip --save DIR: its particles on the moving deck over the "
+        help="play a DEM run saved by pneuvib dem --geometry strip --save DIR (planar or spatial): its particles on the moving deck over the "
         "run's last periods, on the machine it ran (DIR/machine.toml); their heights above the deck magnified as the motion",
     )
     parser.add_argument(
@@ -136,16 +136,18 @@ def _dem_playback(args):
             "--dem", args.dem, "a folder written by pneuvib dem --geometry strip --save DIR (particles.npz and machine.toml in it)"
         )
     machine = load_machine(folder / "machine.toml")
-    if getattr(machine, "mobility", "planar") != "planar":
-        raise InvalidParameterError("--dem", args.dem, "a planar machine's run (a spatial machine's playback is to come)")
     with np.load(found) as saved:
         times, snapshots, diameters = saved["times"], saved["particles"], saved["diameters"]
         period = PlatformPeriod(saved["period_times"], saved["period_poses"], float(saved["angular_frequency"]))
-    model = MachineModel(machine)
-    poses = period.at(times)
-    playback = Playback.from_poses(
-        model, times, poses, centre=period.mean_pose, magnification=args.magnify, label=f"DEM bed ({len(times)} snapshots)"
-    )
+    poses, label = period.at(times), f"DEM bed ({len(times)} snapshots)"
+    if getattr(machine, "mobility", "planar") == "spatial":
+        from pneuvib.model.spatial_machine_model import SpatialMachineModel
+
+        model = SpatialMachineModel(machine)
+        playback = Playback.from_spatial_poses(model, times, poses, centre=period.mean_pose, magnification=args.magnify, label=label)
+    else:
+        model = MachineModel(machine)
+        playback = Playback.from_poses(model, times, poses, centre=period.mean_pose, magnification=args.magnify, label=label)
     return playback.with_dem_particles(machine, snapshots, diameters), model
 
 

@@ -187,7 +187,15 @@ class Playback:
             ids = ids[np.linspace(0, len(ids) - 1, most).round().astype(int)]
         index = {pid: j for j, pid in enumerate(ids)}
         beta, height = machine.deck.inclination, machine.deck_height
-        c, s = np.cos(self.poses[:, 2]), np.sin(self.poses[:, 2])
+        if self.poses.shape[1] == 6:  # a spatial machine: the CM and the attitude's rotation
+            from pneuvib.machine.spatial_layout import attitudes
+
+            origins, turns = self.poses[:, :3], attitudes(self.poses)
+        else:  # a planar one: (x, z) and the tilt, a turn about −y
+            c, s = np.cos(self.poses[:, 2]), np.sin(self.poses[:, 2])
+            zero, one = np.zeros_like(c), np.ones_like(c)
+            origins = np.column_stack([self.poses[:, 0], zero, self.poses[:, 1]])
+            turns = np.stack([np.stack([c, zero, -s], 1), np.stack([zero, one, zero], 1), np.stack([s, zero, c], 1)], 1)
         paths = np.full((len(self.time), len(ids), 3), np.nan)
         radii = np.zeros(len(ids))
         for k, rows in enumerate(snapshots):
@@ -198,9 +206,10 @@ class Playback:
                 radius = 0.5 * diameters[int(kind) - 1]
                 drawn = max(radius, MIN_DEM_RADIUS)
                 lift = drawn + self.translation_magnification * (normal - radius)  # its gap to the deck magnified
-                px = along * math.cos(beta) - lift * math.sin(beta)
-                pz = height + along * math.sin(beta) + lift * math.cos(beta)
-                paths[k, j] = [self.poses[k, 0] + c[k] * px - s[k] * pz, across, self.poses[k, 1] + s[k] * px + c[k] * pz]
+                on_platform = np.array(
+                    [along * math.cos(beta) - lift * math.sin(beta), across, height + along * math.sin(beta) + lift * math.cos(beta)]
+                )
+                paths[k, j] = origins[k] + turns[k] @ on_platform
                 radii[j] = drawn
         return replace(self, particles=paths, particle_radii=radii)
 
@@ -241,26 +250,45 @@ class Playback:
             magnification: M >= 1.
             label: Description for the caption.
         """
+        poses = steady_state.period_poses(64)
+        time = np.arange(len(poses)) * 2.0 * math.pi / (len(poses) * machine_model.machine.drive.angular_frequency)
+        theta = np.linspace(0.0, 2.0 * math.pi, 97)
+        outline = steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase)
+        return cls.from_spatial_poses(
+            machine_model, time, poses, centre=steady_state.mean, ellipse=outline, magnification=magnification, label=label
+        )
+
+    @classmethod
+    def from_spatial_poses(
+        cls,
+        machine_model,
+        time: np.ndarray,
+        poses: np.ndarray,
+        *,
+        centre: np.ndarray,
+        ellipse: Optional[np.ndarray] = None,
+        magnification: float = DEFAULT_MAGNIFICATION,
+        label: str = "motion",
+    ) -> "Playback":
+        """Magnify a spatial machine's poses (x, y, z, rotation vector) (n, 6) about ``centre`` (capped as
+        for planar machines, the rotation by its norm) and assemble them by the closed-form chart;
+        ``ellipse`` is the unmagnified CM outline relative to the centre [m], shape (k, 3), or None."""
         from pneuvib.model.spatial_pose_chart import SpatialPoseChart
 
         if not magnification >= 1.0:
             raise InvalidParameterError("magnify", magnification, "a number >= 1")
-        poses = steady_state.period_poses(64)
-        time = np.arange(len(poses)) * 2.0 * math.pi / (len(poses) * machine_model.machine.drive.angular_frequency)
-        centre = steady_state.mean
-        swing = poses - centre
+        centre = np.asarray(centre, dtype=float)
+        swing = np.asarray(poses, dtype=float) - centre
         translation_factor, tilt_factor, notes = cls._capped(
             machine_model, magnification, np.linalg.norm(swing[:, :3], axis=1), np.linalg.norm(swing[:, 3:], axis=1)
         )
         magnified = centre + swing * np.repeat([translation_factor, tilt_factor], 3)
         configurations, _ = SpatialPoseChart(machine_model).states(magnified, np.zeros_like(magnified))
-        theta = np.linspace(0.0, 2.0 * math.pi, 97)
-        outline = centre[:3] + translation_factor * steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase)
         return cls(
-            time=time,
+            time=np.asarray(time, dtype=float),
             configurations=configurations,
             cm_path=magnified[:, :3],
-            ellipse=outline,
+            ellipse=None if ellipse is None else centre[:3] + translation_factor * np.asarray(ellipse),
             magnification=magnification,
             label=label,
             translation_magnification=translation_factor,
