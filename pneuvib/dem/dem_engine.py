@@ -227,10 +227,6 @@ class DemStrip:
         mass = np.asarray(self.number_fractions) * np.asarray(self.diameters) ** 3
         return mass / mass.sum()
 
-    def particle_mass(self, diameter: float) -> float:
-        """A particle's mass [kg]."""
-        return self.material.density * math.pi * diameter**3 / 6.0
-
     def motion_at(self, times) -> tuple[np.ndarray, np.ndarray]:
         """(c (k, 3) [m], Q (k, 3, 3)) at ``times`` (k,) [s], from the Fourier series of the samples."""
         omega = self.angular_frequency

@@ -37,16 +37,9 @@ def platform_motion(machine, period) -> tuple[np.ndarray, np.ndarray, np.ndarray
     """(times [s] (n,), the platform origin's world position p (n, 3) [m], its attitude R (n, 3, 3),
     ω [rad/s]) over one steady period: a planar machine's poses (x, z, γ), the tilt γ lifting +x (a
     turn about −y), or a spatial machine's (x, y, z, rotation vector)."""
-    poses = np.asarray(period.poses, dtype=float)
-    if poses.shape[1] == 3:
-        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-        zero, one = np.zeros_like(c), np.ones_like(c)
-        rotation = np.stack([np.stack([c, zero, -s], 1), np.stack([zero, one, zero], 1), np.stack([s, zero, c], 1)], 1)
-        position = np.stack([poses[:, 0], zero, poses[:, 1]], 1)
-    else:
-        from pneuvib.machine.spatial_layout import attitudes
+    from pneuvib.machine.spatial_layout import platform_frames
 
-        rotation, position = attitudes(poses), poses[:, :3]
+    position, rotation = platform_frames(period.poses)
     return np.asarray(period.times, dtype=float), position, rotation, float(period.angular_frequency)
 
 
@@ -75,10 +68,6 @@ class StripFrame:
     axes: np.ndarray
     origin: np.ndarray
     lever: np.ndarray
-
-    def to_world(self, points: np.ndarray) -> np.ndarray:
-        """Strip-frame points (…, 3) in the world frame [m]."""
-        return self.origin + np.asarray(points) @ self.axes.T
 
 
 def strip_frame(machine, period) -> tuple[StripFrame, np.ndarray, np.ndarray, np.ndarray, float]:

@@ -96,6 +96,19 @@ def attitudes(poses: np.ndarray) -> np.ndarray:
     return np.array([pin.exp3(np.asarray(vector, dtype=float)) for vector in np.atleast_2d(poses)[:, 3:]]).reshape(-1, 3, 3)
 
 
+def platform_frames(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the platform origin's world position (n, 3) [m], its attitude (n, 3, 3)) of poses of either
+    mobility: a planar machine's (x, z, γ) (n, 3), the tilt γ lifting +x (a turn about −y), or a
+    spatial machine's (x, y, z, rotation vector) (n, 6)."""
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    if poses.shape[1] == 6:
+        return poses[:, :3].copy(), attitudes(poses)
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    zero, one = np.zeros_like(c), np.ones_like(c)
+    rotation = np.stack([np.stack([c, zero, -s], 1), np.stack([zero, one, zero], 1), np.stack([s, zero, c], 1)], 1)
+    return np.stack([poses[:, 0], zero, poses[:, 1]], 1), rotation
+
+
 def leg_rate_jacobians(base: np.ndarray, pivot: np.ndarray, pivot_height: float) -> np.ndarray:
     """∂L/∂(x, y, z, rotation) of every leg at the reference pose (:func:`leg_rate_rows`), from base
     pivots (world) and platform pivots (platform frame), shapes (..., legs, 3), to (..., legs, 6)."""

@@ -187,15 +187,9 @@ class Playback:
             ids = ids[np.linspace(0, len(ids) - 1, most).round().astype(int)]
         index = {pid: j for j, pid in enumerate(ids)}
         beta, height = machine.deck.inclination, machine.deck_height
-        if self.poses.shape[1] == 6:  # a spatial machine: the CM and the attitude's rotation
-            from pneuvib.machine.spatial_layout import attitudes
+        from pneuvib.machine.spatial_layout import platform_frames
 
-            origins, turns = self.poses[:, :3], attitudes(self.poses)
-        else:  # a planar one: (x, z) and the tilt, a turn about −y
-            c, s = np.cos(self.poses[:, 2]), np.sin(self.poses[:, 2])
-            zero, one = np.zeros_like(c), np.ones_like(c)
-            origins = np.column_stack([self.poses[:, 0], zero, self.poses[:, 1]])
-            turns = np.stack([np.stack([c, zero, -s], 1), np.stack([zero, one, zero], 1), np.stack([s, zero, c], 1)], 1)
+        origins, turns = platform_frames(self.poses)
         paths = np.full((len(self.time), len(ids), 3), np.nan)
         radii = np.zeros(len(ids))
         for k, rows in enumerate(snapshots):
