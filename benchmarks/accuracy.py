@@ -80,7 +80,7 @@ def mujoco():
 
 def drake():
     import test_drake
-    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+    from pneuvib.steady_state.time_domain import simulate_machine
     from test_spatial_machine import EXAMPLE
 
     machine = load_machine()
@@ -103,7 +103,7 @@ def drake():
         start = plant.GetBodyByName("platform").floating_positions_start()
         harmonics.append(test_drake.last_period_harmonics(spatial, step, times, states[start + 4 : start + 7])[1])
     found = 2 * harmonics[1] - harmonics[0]
-    ours = simulate_spatial_machine(spatial, SimulationSettings(integrator="reduced"), tolerance=1e-8)
+    ours = simulate_machine(spatial, SimulationSettings(integrator="reduced"), tolerance=1e-8)
     print(
         f"drake     spatial    CM amplitudes {np.max(np.abs(np.abs(found) / ours.cm_amplitude - 1)):.2e}, "
         f"phases {np.max(np.abs(np.angle(found) - ours.cm_phase)):.1e} rad"

@@ -15,7 +15,7 @@ from pneuvib.deck.placement_ensemble import placement_ensemble
 from pneuvib.machine import load_machine
 from pneuvib.optimisation.conveying_goal import ConveyingGoal
 from pneuvib.optimisation.design_problem import DesignProblem
-from pneuvib.steady_state.methods import steady_ellipse
+from pneuvib.steady_state.methods import steady_state_of
 from timing import best_of
 
 OMEGA = 2 * math.pi * 16
@@ -51,7 +51,7 @@ def main():
             f"{len(found.attractors)} motions, shares {', '.join(f'{a.share:.3f}' for a in found.attractors)}"
         )
     machine = load_machine()
-    steady = steady_ellipse(machine, "periodic")
+    steady = steady_state_of(machine, "periodic")
     deck_profile(machine, steady.period)  # warm up
     single = best_of(10, lambda: deck_profile(machine, steady.period, placements=1))
     wall = best_of(10, lambda: deck_profile(machine, steady.period))
@@ -61,12 +61,12 @@ def main():
     )
     for overrides in ({"material.restitution": 0.3, "material.friction": 0.3}, {"material.restitution": 0.3, "deck.inclination": 0.1}):
         loaded = machine.with_overrides(overrides)
-        period = steady_ellipse(loaded, "periodic").period
+        period = steady_state_of(loaded, "periodic").period
         single = best_of(3, lambda: deck_profile(loaded, period, placements=1))
         wall = best_of(3, lambda: deck_profile(loaded, period))
         label = ", ".join(f"{k}={v:g}" for k, v in overrides.items())
         print(f"  with {label}: {wall * 1e3:.1f} ms against {single * 1e3:.1f} ms ({wall / single:.1f}x)")
-    wall_steady = best_of(10, lambda: steady_ellipse(machine, "periodic"))
+    wall_steady = best_of(10, lambda: steady_state_of(machine, "periodic"))
     print(f"  the steady state itself (periodic collocation): {wall_steady * 1e3:.1f} ms")
     result = DesignProblem(machine).solve_convey(ConveyingGoal(0.005))
     print(

@@ -17,7 +17,7 @@ from pneuvib.dem.liggghts_strip import strip_steps
 from pneuvib.dem.liggghts_engine import LiggghtsEngine
 from pneuvib.machine import load_machine
 from pneuvib.machine.machine_file import feed_overrides
-from pneuvib.steady_state.methods import steady_ellipse
+from pneuvib.steady_state.methods import steady_state_of
 
 
 def main():
@@ -25,7 +25,7 @@ def main():
     engine = LiggghtsEngine()
     for particles, duration, points in ((100, 1.0, 3), (196, 1.0, 1)):
         start = clock.perf_counter()
-        period = steady_ellipse(machine, "periodic").period
+        period = steady_state_of(machine, "periodic").period
         profile = dem_profile(machine, period, engine, particles=particles, duration=duration, points=points, window=(0.1, 0.3))
         wall = clock.perf_counter() - start
         inside = sum(cell.wall_s for cell in profile.cells)
@@ -42,7 +42,7 @@ def main():
     ):
         strip_machine = machine.with_overrides(overrides)
         start = clock.perf_counter()
-        period = steady_ellipse(strip_machine, "periodic").period
+        period = steady_state_of(strip_machine, "periodic").period
         strip = dem_strip(strip_machine, period, engine, **options)
         wall = clock.perf_counter() - start
         inside = strip.result.wall_s
@@ -54,7 +54,7 @@ def main():
         )
 
     start = clock.perf_counter()
-    period = steady_ellipse(machine, "periodic").period
+    period = steady_state_of(machine, "periodic").period
     dem_profile(machine, period, engine, particles=64, duration=0.5, points=3, cell=0.024)
     one_way = clock.perf_counter() - start
     start = clock.perf_counter()

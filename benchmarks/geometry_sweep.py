@@ -67,11 +67,11 @@ def main():
         machine.with_overrides({"legs.leg2.base_x": row["legs.leg2.base_x"], "geometry.pivot_height": row["geometry.pivot_height"]})
         for _, row in rows.iterrows()
     ]
-    SteadyStateEvaluator("linear").ellipses(designs[:2])  # warm up
+    SteadyStateEvaluator("linear").steady_states(designs[:2])  # warm up
     best_update, best_build = np.inf, np.inf
     for _ in range(REPEATS):
         start = time.perf_counter()
-        SteadyStateEvaluator("linear").ellipses(designs)
+        SteadyStateEvaluator("linear").steady_states(designs)
         best_update = min(best_update, (time.perf_counter() - start) / DESIGNS)
         start = time.perf_counter()
         built = [LinearModel(m, nominal_vector(m), dynamics=ReducedMachineDynamics(m)).response() for m in designs]

@@ -14,13 +14,13 @@ from pneuvib.machine import load_machine
 from pneuvib.machine.machine_file import feed_overrides
 from pneuvib.optimisation.design_problem import DesignProblem
 from pneuvib.optimisation.screening_goal import ScreenGoal
-from pneuvib.steady_state.methods import steady_ellipse
+from pneuvib.steady_state.methods import steady_state_of
 from timing import best_of
 
 
 def main():
     machine = load_machine(None, {**feed_overrides("gravel"), "drive.phase_offset": -0.3})
-    period = steady_ellipse(machine, "periodic").period
+    period = steady_state_of(machine, "periodic").period
     model = ScreeningModel(machine)
     profile = deck_profile(machine, period)
     result = model.screen_profile(profile)

@@ -20,7 +20,8 @@ from pneuvib.machine import load_machine
 from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
 from pneuvib.simulation import SimulationSettings
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
-from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state, simulate_spatial_machine
+from pneuvib.steady_state.time_domain import simulate_machine
+from pneuvib.steady_state.methods import steady_state_of
 from timing import best_of
 
 REPEATS = 3
@@ -28,12 +29,12 @@ REPEATS = 3
 
 def main():
     machine = load_machine("hexapod")
-    reference = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-9)
+    reference = simulate_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-9)
     routes = {
-        "linear model": lambda: linear_spatial_steady_state(machine),
-        "periodic orbit (collocation, H = 3)": lambda: periodic_spatial_steady_state(machine),
-        "reduced time simulation (CVODES)": lambda: simulate_spatial_machine(machine, SimulationSettings(integrator="reduced")),
-        "full chain time simulation (RK4, 64 steps a period)": lambda: simulate_spatial_machine(machine),
+        "linear model": lambda: steady_state_of(machine, "linear"),
+        "periodic orbit (collocation, H = 3)": lambda: steady_state_of(machine, "periodic"),
+        "reduced time simulation (CVODES)": lambda: simulate_machine(machine, SimulationSettings(integrator="reduced")),
+        "full chain time simulation (RK4, 64 steps a period)": lambda: simulate_machine(machine),
     }
     print("hexapod steady state, model building included:")
     walls = {}
@@ -71,9 +72,7 @@ def main():
             f"{result.objective * 1e3:.3f} mm, {result.status}, {result.iterations} iterations, {result.wall_s:.2f} s"
         )
     positions = surface_positions(machine, 5, 3)
-    harmonics = surface_harmonics(
-        machine, periodic_spatial_steady_state(machine).period_poses(), machine.drive.angular_frequency, positions
-    )
+    harmonics = surface_harmonics(machine, steady_state_of(machine, "periodic").period_poses(), machine.drive.angular_frequency, positions)
     model = SurfaceParticleModel(machine.material.friction, machine.material.restitution)
     times = [best_of(1, lambda h=h: model.convey(h)) for h in harmonics]
     regimes = [model.convey(h).regime for h in harmonics]

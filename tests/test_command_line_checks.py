@@ -211,7 +211,7 @@ def test_text_outputs_carry_the_mean_tilt_the_centre_and_units(tmp_path):
     assert "mean tilt" in run("simulate").stdout
     assert "mean tilt" in run("simulate", "--method", "periodic").stdout
     hexapod = run("simulate", "--machine", "hexapod", "--method", "linear").stdout
-    assert "centre of oscillation [mm]" in hexapod and "mean attitude" in hexapod
+    assert "centre of oscillation  x =" in hexapod and " mm " in hexapod and "mean attitude (rotation vector) [mrad]" in hexapod
 
 
 def test_the_spatial_optimum_is_printed_with_units():

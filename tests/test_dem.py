@@ -208,10 +208,10 @@ def captured_strip(machine, period, **options):
 @pytest.fixture(scope="module")
 def reference_period():
     from pneuvib.machine import load_machine
-    from pneuvib.steady_state.methods import steady_ellipse
+    from pneuvib.steady_state.methods import steady_state_of
 
     machine = load_machine(None, {"material.restitution": 0.06})  # the engine's least
-    return machine, steady_ellipse(machine, "periodic").period
+    return machine, steady_state_of(machine, "periodic").period
 
 
 def test_a_free_flight_in_the_deck_frame_is_the_ballistic_path(reference_period, tmp_path):

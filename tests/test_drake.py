@@ -108,7 +108,7 @@ def test_drake_runs_the_spatial_urdf_as_pneuvib_does():
     model in tests/test_spatial_dynamics.py)."""
     from pneuvib.machine import load_machine
     from pneuvib.simulation import SimulationSettings
-    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+    from pneuvib.steady_state.time_domain import simulate_machine
     from test_spatial_machine import EXAMPLE
 
     machine = load_machine(EXAMPLE)
@@ -118,7 +118,7 @@ def test_drake_runs_the_spatial_urdf_as_pneuvib_does():
         start = plant.GetBodyByName("platform").floating_positions_start()  # quaternion (w, x, y, z), then the position
         harmonics.append(last_period_harmonics(machine, step, times, states[start + 4 : start + 7])[1])
     extrapolated = 2 * harmonics[1] - harmonics[0]  # first order in the step
-    ours = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-8)
+    ours = simulate_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-8)
     # measured (python benchmarks/accuracy.py drake): 3.8e-5 relative in the amplitudes, 2.2e-5 rad in the phases
     assert np.allclose(np.abs(extrapolated), ours.cm_amplitude, rtol=4e-4)
     assert np.allclose(np.angle(extrapolated), ours.cm_phase, rtol=0, atol=2e-4)

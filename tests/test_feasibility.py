@@ -11,7 +11,7 @@ import pytest
 
 from pneuvib.cli.main import main
 from pneuvib.feasibility import feasibility_report
-from pneuvib.steady_state import steady_ellipse
+from pneuvib.steady_state import steady_state_of
 from test_cli import run
 
 
@@ -36,7 +36,7 @@ def test_an_unbuildable_result_warns_and_strict_refuses_it(override, item, fragm
 
 def test_a_buildable_design_passes(reference_machine):
     machine = reference_machine.with_overrides({"drive.force_amplitude": 300.0})  # within the 6 bar supply
-    report = feasibility_report(machine, steady_ellipse(machine, "periodic").period)
+    report = feasibility_report(machine, steady_state_of(machine, "periodic").period)
     assert report.ok, [check.message for check in report.violations]
     assert {c.name for c in report.checks} == {"strokes", "actuator_force", "clearance", "leg_geometry", "resonance", "foundation_loads"}
     strokes = report.check("strokes")
@@ -52,12 +52,12 @@ def test_foundation_loads_balance_by_hand(reference_machine, massless_legs_machi
     """The mean vertical force is the weight of every moving part; with massless legs the first
     harmonics are the platform's inertia forces m ω² (x_a, z_a) at the CM's phases."""
     machine = reference_machine
-    steady = steady_ellipse(machine, "periodic")
+    steady = steady_state_of(machine, "periodic")
     loads = feasibility_report(machine, steady.period).check("foundation_loads").details
     moving = machine.platform.mass + len(machine.legs) * (machine.leg_masses.cylinder + machine.leg_masses.piston)
     assert -loads["force_z"]["mean"] == pytest.approx(moving * 9.81, rel=1e-9)
     assert abs(loads["force_x"]["mean"]) < 1e-6 * moving * 9.81
-    light = steady_ellipse(massless_legs_machine, "periodic")
+    light = steady_state_of(massless_legs_machine, "periodic")
     loads = feasibility_report(massless_legs_machine, light.period).check("foundation_loads").details
     mass, omega, e = massless_legs_machine.platform.mass, massless_legs_machine.drive.angular_frequency, light.ellipse
     for name, amplitude, phase in (("force_x", e.xa, e.phase_x), ("force_z", e.za, e.phase_z)):
@@ -67,7 +67,7 @@ def test_foundation_loads_balance_by_hand(reference_machine, massless_legs_machi
 
 def test_gas_springs_report_their_pressures(reference_machine):
     machine = reference_machine.with_overrides({"supports.model": "gas", "drive.force_amplitude": 300.0})
-    report = feasibility_report(machine, steady_ellipse(machine, "periodic").period, foundation=False)
+    report = feasibility_report(machine, steady_state_of(machine, "periodic").period, foundation=False)
     gas = report.check("gas_pressure")
     assert gas.ok and gas.limit == pytest.approx(101325.0 + 10e5)
     assert all(leg["cap_max"] <= gas.value for leg in gas.details["legs"].values())

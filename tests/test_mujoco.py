@@ -23,7 +23,7 @@ PRELOADED = [
 @pytest.mark.parametrize(
     "design", [[], ["supports.stiffness=7e4", "drive.phase_offset=2.042"], PRELOADED], ids=["nominal", "design", "preloaded"]
 )
-def test_steady_ellipse_matches_mujoco(reference_machine, design):
+def test_steady_state_of_matches_mujoco(reference_machine, design):
     machine = reference_machine.with_overrides(design)
     ours = simulate_machine(machine)
     theirs = MujocoMachine(machine, timestep=5e-5).steady_state(periods=10)
@@ -55,10 +55,10 @@ def test_the_hexapod_in_mujoco_moves_as_its_periodic_orbit():
     the CM's phases at a 50 µs step (2.0e-3, 4.2e-3, 6.5e-3 at 100 µs: MuJoCo's soft closures, falling
     with its step)."""
     from pneuvib.machine import load_machine
-    from pneuvib.steady_state.spatial_steady_state import periodic_spatial_steady_state
+    from pneuvib.steady_state.methods import steady_state_of
 
     hexapod = load_machine("hexapod")
-    ours = periodic_spatial_steady_state(hexapod)
+    ours = steady_state_of(hexapod, "periodic")
     theirs, _ = MujocoMachine(hexapod, timestep=5e-5).steady_state_rollout(tolerance=1e-7)
     assert np.allclose(theirs.cm_amplitude, ours.cm_amplitude, rtol=3e-3)
     assert np.allclose(theirs.rotation_amplitude, ours.rotation_amplitude, rtol=6e-3)

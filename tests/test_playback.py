@@ -60,9 +60,9 @@ def test_a_small_magnification_is_not_capped(model):
 
 def test_particles_ride_on_the_deck_with_the_particle_models_own_motion(reference_machine, model):
     from pneuvib.deck import DeckHarmonics, ParticleModel, deck_motion
-    from pneuvib.steady_state import steady_ellipse
+    from pneuvib.steady_state import steady_state_of
 
-    steady = steady_ellipse(reference_machine, "periodic")
+    steady = steady_state_of(reference_machine, "periodic")
     period = steady.period
     playback = Playback.from_poses(model, period.times, period.poses, magnification=20).with_particles(reference_machine, period, 3)
     assert playback.particles.shape == (len(period.times), 3, 2)

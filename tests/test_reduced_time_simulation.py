@@ -198,11 +198,12 @@ def test_a_spatial_machine_on_gas_springs_by_every_compiled_route():
     6.5e-7 in the CM amplitudes) and the collocation, with its default harmonics for gas springs,
     against the reduced time simulation (measured 2.3e-7)."""
     from pneuvib.machine import load_machine
-    from pneuvib.steady_state.spatial_steady_state import periodic_spatial_steady_state, simulate_spatial_machine
+    from pneuvib.steady_state.methods import steady_state_of
+    from pneuvib.steady_state.time_domain import simulate_machine
 
     machine = load_machine("hexapod", ["supports.model=gas"])
-    reduced = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-9)
-    full = simulate_spatial_machine(machine, SimulationSettings(steps_per_period=128), tolerance=1e-6)
+    reduced = simulate_machine(machine, SimulationSettings(integrator="reduced"), tolerance=1e-9)
+    full = simulate_machine(machine, SimulationSettings(steps_per_period=128), tolerance=1e-6)
     assert np.allclose(reduced.cm_amplitude, full.cm_amplitude, rtol=6e-6, atol=0)
-    periodic = periodic_spatial_steady_state(machine)
+    periodic = steady_state_of(machine, "periodic")
     assert np.allclose(periodic.cm_amplitude, reduced.cm_amplitude, rtol=2.5e-6, atol=0)

@@ -180,7 +180,7 @@ def test_numerical_failures_say_what_failed_and_what_to_try(reference_machine):
     evaluator._models[geometry_of(reference_machine), PeriodicOrbit] = PeriodicOrbit(
         geometry_of(reference_machine), solver_options={"max_iter": 1}
     )
-    (result,) = evaluator.ellipses([reference_machine])
+    (result,) = evaluator.steady_states([reference_machine])
     assert isinstance(result, PeriodicOrbitError) and "the 'time' method" in str(result)  # the library's words; the CLI says --method time
     from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
     from pneuvib.linear.linear_batch import LinearBatch

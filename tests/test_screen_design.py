@@ -18,7 +18,7 @@ from pneuvib.machine import load_machine
 from pneuvib.machine.machine_file import feed_overrides
 from pneuvib.optimisation.design_problem import DesignProblem
 from pneuvib.optimisation.screening_goal import ScreenGoal
-from pneuvib.steady_state.methods import steady_ellipse
+from pneuvib.steady_state.methods import steady_state_of
 from test_cli import run
 
 SLOPED = {"deck.inclination": -0.2, "drive.phase_offset": 0.5}  # the reference machine's flow crossing its deck toward +x
@@ -37,7 +37,7 @@ def test_the_objectives_jacobian_against_central_differences(sloped, objective, 
     search), to 5e-9 of the figure per unit of each input's scale (measured 5e-10)."""
     machine = sloped.with_overrides({"feed.mass_flow": rate})
     positions = deck_positions(machine, 7)
-    points = deck_motion(machine, steady_ellipse(machine, "periodic").period, positions)
+    points = deck_motion(machine, steady_state_of(machine, "periodic").period, positions)
     harmonics = np.concatenate([[getattr(p.harmonics, name) for name in HARMONIC_NAMES] for p in points])
     sensitivity = ConveyingSensitivity(ParticleModel(machine.material.friction, machine.material.restitution), 4)
     function = ScreeningObjective(sensitivity, ScreeningModel(machine), positions, objective, 0.9)

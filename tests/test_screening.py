@@ -16,7 +16,7 @@ from pneuvib.deck.screening_sensitivity import ScreeningSensitivity
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine import load_machine
 from pneuvib.machine.machine_file import feed_overrides
-from pneuvib.steady_state.methods import steady_ellipse
+from pneuvib.steady_state.methods import steady_state_of
 from reduced_platform_model import GRAVITY, ReducedPlatformModel
 from test_cli import run
 
@@ -27,7 +27,7 @@ ONE_WAY = {"drive.phase_offset": -0.3}  # the reference machine conveying toward
 def screened():
     """The shipped gravel feed on the reference machine conveying one way, and its deck profile (8 placements)."""
     machine = load_machine(None, {**feed_overrides("gravel"), **ONE_WAY})
-    profile = deck_profile(machine, steady_ellipse(machine, "periodic").period, 21, 8)
+    profile = deck_profile(machine, steady_state_of(machine, "periodic").period, 21, 8)
     assert np.all(profile.velocities < 0.0)
     return machine, profile
 
@@ -97,7 +97,7 @@ def test_a_bed_mixed_through_its_depth_screens_worse(screened):
 
 def test_a_flow_that_splits_crosses_nothing():
     machine = load_machine(None, feed_overrides("gravel"))  # the reference machine's halves convey apart
-    profile = deck_profile(machine, steady_ellipse(machine, "periodic").period, 9, 1)
+    profile = deck_profile(machine, steady_state_of(machine, "periodic").period, 9, 1)
     result = ScreeningModel(machine).screen_profile(profile)
     assert not result.crosses and result.capacity is None and result.undersize is None and "split" in result.reason
 
@@ -205,7 +205,7 @@ def test_a_load_at_the_origin_is_platform_mass(reference_machine):
     added = 12.0
     loaded = reference_machine.with_overrides({"load.mass": added, "load.inertia": added * (plate.length**2 + plate.thickness**2) / 12.0})
     heavier = reference_machine.with_overrides({"platform.mass": plate.mass + added})
-    a, b = steady_ellipse(loaded, "periodic").ellipse, steady_ellipse(heavier, "periodic").ellipse
+    a, b = steady_state_of(loaded, "periodic").ellipse, steady_state_of(heavier, "periodic").ellipse
     for key in ("xa", "za", "a", "b", "alpha_deg"):
         assert getattr(a, key) == pytest.approx(getattr(b, key), rel=1e-12), key
 
@@ -216,9 +216,9 @@ def test_an_offset_load_against_the_hand_model(massless_legs_machine):
     written above (measured 3e-8)."""
     machine = massless_legs_machine.with_overrides({"load.mass": 12.0, "load.x": -0.2, "load.z": 0.025, "load.inertia": 0.3})
     xa, _, za, _ = LoadedPlatformModel(machine).steady_harmonics(periods=14, samples=256)
-    ellipse = steady_ellipse(machine, "periodic").ellipse
+    ellipse = steady_state_of(machine, "periodic").ellipse
     assert ellipse.xa == pytest.approx(xa, rel=3e-7) and ellipse.za == pytest.approx(za, rel=3e-7)
-    empty = steady_ellipse(massless_legs_machine, "periodic").ellipse
+    empty = steady_state_of(massless_legs_machine, "periodic").ellipse
     assert abs(ellipse.xa / empty.xa - 1.0) > 0.05  # the load matters
 
 
@@ -298,10 +298,10 @@ def test_a_small_restitution_lands_once_a_hop():
     from pneuvib.deck.placement_ensemble import placement_ensemble
     from pneuvib.deck.screening import DeckPath, ScreeningModel
     from pneuvib.machine.machine_file import feed_overrides
-    from pneuvib.steady_state.methods import steady_ellipse
+    from pneuvib.steady_state.methods import steady_state_of
 
     machine = load_machine(None, feed_overrides("gravel"))
-    period = steady_ellipse(machine, "linear").period
+    period = steady_state_of(machine, "linear").period
     positions = np.linspace(0.3, 0.4, 5)
     found = {}
     for e in (0.0, 0.06):

@@ -13,7 +13,7 @@ from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinemati
 from pneuvib.machine import load_machine
 from pneuvib.machine.design_parameters import NAMES, DesignParameters, with_design
 from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
-from pneuvib.steady_state.spatial_steady_state import periodic_spatial_steady_state
+from pneuvib.steady_state.methods import steady_state_of
 from test_cli import run
 
 
@@ -24,7 +24,7 @@ def problem():
 
 
 def orbit_at(machine, parameters):
-    return periodic_spatial_steady_state(with_design(machine, DesignParameters.from_vector(parameters)))
+    return steady_state_of(with_design(machine, DesignParameters.from_vector(parameters)), "periodic")
 
 
 def test_the_major_semi_axis_at_its_optimum(problem):

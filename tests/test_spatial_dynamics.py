@@ -20,7 +20,8 @@ from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.model.spatial_pose_chart import SpatialPoseChart, quaternion, rotation_matrix
 from pneuvib.simulation import SimulationSettings
 from pneuvib.linear import LinearModel
-from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state, simulate_spatial_machine
+from pneuvib.steady_state.time_domain import simulate_machine
+from pneuvib.steady_state.methods import steady_state_of
 from spatial_platform_model import SpatialPlatformModel
 from test_cli import run
 from test_spatial_machine import EXAMPLE
@@ -78,9 +79,9 @@ def test_steady_state_against_the_independent_six_dof_model(massless):
     time simulation and the periodic orbit; the linear model's own nonlinearity error, 3e-5, for the
     linear steady state)."""
     expected = SpatialPlatformModel(massless).steady_harmonics(periods=40)
-    reduced = simulate_spatial_machine(massless, REDUCED, tolerance=1e-8)
-    periodic = periodic_spatial_steady_state(massless)
-    linear = linear_spatial_steady_state(massless)
+    reduced = simulate_machine(massless, REDUCED, tolerance=1e-8)
+    periodic = steady_state_of(massless, "periodic")
+    linear = steady_state_of(massless, "linear")
     for result, tolerance in ((reduced, 1e-5), (periodic, 1e-5), (linear, 3e-4)):
         assert np.allclose(result.cm_amplitude, np.abs(expected), rtol=tolerance)
         assert np.allclose(result.cm_phase, np.angle(expected), rtol=0, atol=tolerance)
@@ -92,8 +93,11 @@ def test_the_hexapods_periodic_orbit_is_its_reduced_time_simulation():
     harmonics the reduced time simulation's (CVODES, an independent integration of the same
     compiled dynamics, to 1e-9)."""
     hexapod = load_machine("hexapod")
-    periodic, reduced = periodic_spatial_steady_state(hexapod), simulate_spatial_machine(hexapod, REDUCED, tolerance=1e-9)
-    assert periodic.max_constraint_violation < 1e-13 and len(periodic.period_poses()) == 7
+    periodic, reduced = steady_state_of(hexapod, "periodic"), simulate_machine(hexapod, REDUCED, tolerance=1e-9)
+    model = SpatialMachineModel(hexapod)
+    q, _ = SpatialPoseChart(model).states(periodic.period.poses, np.zeros((7, 6)))
+    data = model.chain.model.createData()
+    assert max(np.max(np.abs(closure_violation(model.chain, data, c))) for c in q) < 1e-13
     assert np.allclose(periodic.cm_amplitude, reduced.cm_amplitude, rtol=1e-6)
     assert np.allclose(periodic.rotation_amplitude, reduced.rotation_amplitude, rtol=1e-6)
 
@@ -101,8 +105,8 @@ def test_the_hexapods_periodic_orbit_is_its_reduced_time_simulation():
 def test_the_reduced_time_simulation_is_the_full_chains():
     """With the legs' real masses (the full chain's RK4 at 64 steps a period, 1e-6 tolerance)."""
     machine = load_machine(EXAMPLE)
-    full = simulate_spatial_machine(machine)
-    reduced = simulate_spatial_machine(machine, REDUCED)
+    full = simulate_machine(machine)
+    reduced = simulate_machine(machine, REDUCED)
     assert np.allclose(reduced.cm_amplitude, full.cm_amplitude, rtol=3e-5)
     assert np.allclose(reduced.rotation_amplitude, full.rotation_amplitude, rtol=3e-5)
     assert np.allclose(reduced.cm_phase, full.cm_phase, rtol=0, atol=3e-5)
@@ -115,8 +119,8 @@ def test_the_hexapods_chamber_drive_on_the_compiled_route_is_the_full_chains():
     constraint dynamics, RK4 at 512 steps a period): measured 8.6e-7 (3.7e-5 at 128 steps, 7.5e-6 at
     256: the full chain's step error, falling as h⁴)."""
     machine = load_machine("hexapod", {"drive.model": "chamber"})
-    reduced = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced", steps_per_period=64))
-    full = simulate_spatial_machine(machine, SimulationSettings(steps_per_period=512))
+    reduced = simulate_machine(machine, SimulationSettings(integrator="reduced", steps_per_period=64))
+    full = simulate_machine(machine, SimulationSettings(steps_per_period=512))
     assert reduced.trajectory.auxiliary.shape[1] == 2
     assert np.allclose(reduced.cm_amplitude, full.cm_amplitude, rtol=1e-5)
     assert np.allclose(reduced.rotation_amplitude, full.rotation_amplitude, rtol=1e-5)
@@ -204,7 +208,7 @@ def test_the_spatial_feasibility_report(tmp_path):
     from spatial_platform_model import _rotation
 
     machine = load_machine("hexapod")
-    steady = simulate_spatial_machine(machine, REDUCED)
+    steady = simulate_machine(machine, REDUCED)
     poses = steady.period_poses()
     report = spatial_feasibility_report(machine, poses)
     assert [check.name for check in report.checks] == [
@@ -247,20 +251,20 @@ def test_the_spatial_foundation_loads_by_hand(massless):
     vertical load is the whole machine's weight."""
     from pneuvib.feasibility.feasibility_report import spatial_foundation_loads
 
-    steady = periodic_spatial_steady_state(massless)
+    steady = steady_state_of(massless, "periodic")
     loads = spatial_foundation_loads(massless, steady.period_poses()).details
     mass, omega, gravity = massless.platform.mass + 12e-6, massless.drive.angular_frequency, 9.81
     for axis, name in enumerate(("force_x", "force_y", "force_z")):
         assert loads[name]["amplitude"] == pytest.approx(mass * omega**2 * steady.cm_amplitude[axis], rel=3e-6)  # the legs' 1e-6 kg: 4e-7
     assert loads["force_z"]["mean"] == pytest.approx(-mass * gravity, rel=1e-12)
     legs = 12e-6 * gravity * 0.45  # [N m] at most, the legs' weight off the origin (measured 1.6e-6)
-    assert loads["moment_x"]["mean"] == pytest.approx(-mass * gravity * steady.mean[1], abs=legs)
-    assert loads["moment_y"]["mean"] == pytest.approx(mass * gravity * steady.mean[0], abs=legs)
+    assert loads["moment_x"]["mean"] == pytest.approx(-mass * gravity * steady.mean_pose[1], abs=legs)
+    assert loads["moment_y"]["mean"] == pytest.approx(mass * gravity * steady.mean_pose[0], abs=legs)
     machine = load_machine("hexapod")
     weight = (machine.platform.mass + len(machine.legs) * (machine.leg_masses.cylinder + machine.leg_masses.piston)) * gravity
-    assert spatial_foundation_loads(machine, linear_spatial_steady_state(machine).period_poses()).details["force_z"][
-        "mean"
-    ] == pytest.approx(-weight, rel=1e-12)
+    assert spatial_foundation_loads(machine, steady_state_of(machine, "linear").period_poses()).details["force_z"]["mean"] == pytest.approx(
+        -weight, rel=1e-12
+    )
 
 
 def test_the_spatial_modes_are_the_planar_modes_type_with_damped_modes():

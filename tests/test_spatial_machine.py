@@ -159,9 +159,9 @@ def test_the_planar_machine_as_a_spatial_one_moves_as_the_planar_model(reference
     path = REPOSITORY / "pneuvib" / "machine" / "reference_machine.toml"
     assert main(["simulate", "--machine", str(path), "--method", "time", "--json"]) == 0
     planar = json.loads(capsys.readouterr().out)
-    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+    from pneuvib.steady_state.time_domain import simulate_machine
 
-    spatial = simulate_spatial_machine(twin).as_dict()
+    spatial = simulate_machine(twin).as_dict()
     ellipse = planar["ellipse"]
     assert spatial["cm"]["amplitude"][0] == pytest.approx(ellipse["xa"], rel=1e-6)
     assert spatial["cm"]["amplitude"][2] == pytest.approx(ellipse["za"], rel=1e-6)
@@ -185,7 +185,7 @@ def test_modes_of_the_planar_machine_as_a_spatial_one(reference_machine, capsys)
     plane is. Its chart closes every loop, and it finds the configuration the time simulation reached."""
     from pneuvib.cli.main import main
     from pneuvib.linear.linear_model import LinearModel
-    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+    from pneuvib.steady_state.time_domain import simulate_machine
 
     twin = machine_from_dict(spatial_twin(reference_machine))
     spatial, planar = LinearModel(twin), LinearModel(reference_machine)
@@ -204,7 +204,7 @@ def test_modes_of_the_planar_machine_as_a_spatial_one(reference_machine, capsys)
         q = chart.states(pose[None], np.zeros((1, 6)))[0][0]
         assert np.max(np.abs(closure_violation(machine_model.chain, data, q))) < 1e-12
         assert np.allclose(machine_model.platform_poses(q)[0], pose, atol=1e-12)
-    trajectory = simulate_spatial_machine(load_machine(EXAMPLE)).trajectory
+    trajectory = simulate_machine(load_machine(EXAMPLE)).trajectory
     q = trajectory.q[-1]
     example = LinearModel(load_machine(EXAMPLE)).dynamics
     assert np.allclose(example.chart.states(example.machine_model.platform_poses(q), np.zeros((1, 6)))[0][0], q, atol=1e-7)

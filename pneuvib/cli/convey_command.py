@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.deck.deck_profile import deck_profile
     from pneuvib.machine.spatial_machine import SpatialMachine
-    from pneuvib.steady_state.methods import steady_ellipse
+    from pneuvib.steady_state.methods import steady_state_of
 
     machine = machine_from_options(args, spatial=True)
     if isinstance(machine, SpatialMachine):
@@ -137,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
     if args.across is not None:
         raise InvalidParameterError("--across", args.across, "no value for a planar machine: its deck conveys along itself only")
     start = clock.perf_counter()
-    steady = steady_ellipse(machine, args.method)
+    steady = steady_state_of(machine, args.method)
     profile = deck_profile(machine, steady.period, 21 if args.points is None else args.points, args.placements)
     data = profile_data(machine, profile, steady.method, clock.perf_counter() - start)
     if args.plot:
@@ -197,12 +197,13 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     """A spatial machine's deck: a grid of points along and across it, each conveying in the deck's plane."""
     from pneuvib.cli.machine_options import check_layout
     from pneuvib.deck.surface_motion import surface_positions, surface_profile
-    from pneuvib.steady_state.spatial_steady_state import spatial_steady_state
+    from pneuvib.steady_state.methods import steady_state_of
 
     check_layout(machine)
     positions = surface_positions(machine, 9 if args.points is None else args.points, 3 if args.across is None else args.across)
     start = clock.perf_counter()
-    steady, method = spatial_steady_state(machine, args.method)
+    steady = steady_state_of(machine, args.method)
+    method = steady.method
     points = surface_profile(machine, steady.period_poses(), positions)
     velocities = np.array([point.conveying.velocity for point in points])
     data = {

@@ -267,7 +267,7 @@ def run(args: argparse.Namespace) -> int:
     from pneuvib.exceptions import InvalidParameterError, RunInterruptedError
     from pneuvib.machine.machine_file import machine_class, machine_data
     from pneuvib.machine.parameters import Machine
-    from pneuvib.steady_state.methods import steady_ellipse
+    from pneuvib.steady_state.methods import steady_state_of
 
     window = _window(args.window)
     spatial = machine_class(machine_data(args.machine)) is not Machine
@@ -295,14 +295,8 @@ def run(args: argparse.Namespace) -> int:
         coupled = coupled_orbit(machine, engine, geometry=args.geometry, progress=ProgressReport(), **options)
         profile, method, period = coupled.profile, "periodic", coupled.coupled.period
     else:
-        if spatial:
-            from pneuvib.steady_state.spatial_steady_state import spatial_period, spatial_steady_state
-
-            state, method = spatial_steady_state(machine, args.method)
-            period = spatial_period(machine, state, 32)
-        else:
-            steady = steady_ellipse(machine, args.method)
-            method, period = steady.method, steady.period
+        steady = steady_state_of(machine, args.method)
+        method, period = steady.method, steady.period
         profile = dem_bed(machine, period, engine, geometry=args.geometry, progress=ProgressReport(), **options)
     if args.geometry == "cells":
         data = dem_data(machine, profile, method, clock.perf_counter() - start)

@@ -16,9 +16,8 @@ def add_strict_option(parser: argparse.ArgumentParser) -> None:
 
 
 def check_feasibility(machine, period, *, strict: bool, modes=None):
-    """The report of a steady state (``period``: a planar machine's :class:`PlatformPeriod`, or a
-    spatial machine's poses over a period, shape (n, 6)); each violation warned on stderr, naming
-    the item, the value and the limit.
+    """The report of a steady state (``period``: its :class:`PlatformPeriod`); each violation warned
+    on stderr, naming the item, the value and the limit.
 
     Raises:
         InfeasibleError: With ``strict``, when an item is violated.
@@ -27,7 +26,7 @@ def check_feasibility(machine, period, *, strict: bool, modes=None):
     from pneuvib.machine.spatial_machine import SpatialMachine
 
     if isinstance(machine, SpatialMachine):
-        report = spatial_feasibility_report(machine, period, modes=modes)
+        report = spatial_feasibility_report(machine, period.poses, modes=modes)
     else:
         report = feasibility_report(machine, period, modes=modes)
     for check in report.violations:

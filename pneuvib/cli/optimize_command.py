@@ -691,7 +691,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
         from pneuvib.machine.design_parameters import DesignParameters, with_design
 
         feasibility = check_feasibility(
-            with_design(machine, DesignParameters.from_vector(result.parameters)), result.steady_state.period_poses(), strict=args.strict
+            with_design(machine, DesignParameters.from_vector(result.parameters)), result.steady_state.period, strict=args.strict
         )
     data = {**result.as_dict(), "feasibility": None if feasibility is None else feasibility.as_dict()}
     if args.json:

@@ -142,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.deck.deck_profile import deck_profile
     from pneuvib.deck.screening import ScreeningModel
-    from pneuvib.steady_state.methods import steady_ellipse
+    from pneuvib.steady_state.methods import steady_state_of
 
     machine = machine_with_feed(args)
     model = ScreeningModel(machine, stratification=args.stratification)
@@ -156,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
         )
         (result, profile), steady, empty_steady = loaded.loaded, loaded.loaded_steady, loaded.empty_steady
     else:
-        steady = empty_steady = steady_ellipse(machine, args.method)
+        steady = empty_steady = steady_state_of(machine, args.method)
         profile = deck_profile(machine, steady.period, points, args.placements)
         result = model.screen_profile(profile, target_recovery=args.target_recovery)
     data = screen_data(machine, result, steady.method, profile.placements, clock.perf_counter() - start)

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
+import time as clock
 
 from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
 from pneuvib.cli.machine_options import (
@@ -16,10 +18,10 @@ from pneuvib.cli.machine_options import (
 )
 from pneuvib.cli.output_paths import FIGURE_FILE
 from pneuvib.exceptions import InvalidParameterError
-from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.simulation.time_simulation import INTEGRATORS, SimulationSettings
-from pneuvib.steady_state.methods import METHODS, steady_ellipse
-from pneuvib.steady_state.time_domain import SteadyState, simulate_machine
+from pneuvib.steady_state.methods import METHODS, steady_state_of
+from pneuvib.steady_state.steady_motion import SteadyState
+from pneuvib.steady_state.time_domain import simulate_machine
 
 
 def add_parser(subparsers) -> None:
@@ -113,126 +115,23 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     options = time_options(args)
     machine = machine_from_options(args, spatial=True)
-    if isinstance(machine, SpatialMachine):
-        return _run_spatial(args, machine, options)
-    if args.method != "time":
-        return _run_other_method(args, machine, options)
-    settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
-    from pneuvib.cli.progress_report import ProgressReport
-
-    progress = None if args.json or not sys.stderr.isatty() else ProgressReport()
-    try:
-        result = simulate_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"], progress=progress)
-    finally:
-        if progress is not None:
-            progress.finish()
-    from pneuvib.ellipse.platform_period import PlatformPeriod
-
-    last = result.last_period()
-    feasibility = check_feasibility(
-        machine, PlatformPeriod(last.time, last.platform_pose, machine.drive.angular_frequency), strict=args.strict
-    )
-    if args.plot:
-        from pneuvib.plotting.ellipse_plot import plot_steady_state
-
-        plot_steady_state(result, args.plot)
-    if args.json:
-        print(json.dumps({**result.as_dict(), "method": "time", "feasibility": feasibility.as_dict()}))
-    else:
-        print(summary(result, machine_label(args), options["tolerance"], args.plot))
-        print(feasibility_summary(feasibility))
-    return 0
-
-
-def _run_spatial(args, machine, options: dict) -> int:
-    """A spatial machine: its time simulation (the full chain, or the reduced coordinates), its
-    periodic orbit (collocation on the compiled reduced dynamics) or its linear model."""
-    from pneuvib.steady_state.spatial_steady_state import (
-        linear_spatial_steady_state,
-        periodic_spatial_steady_state,
-        simulate_spatial_machine,
-    )
-
+    start = clock.perf_counter()  # the other routes' wall time counts their models' building
     check_layout(machine)
-    if args.method == "linear":
-        result = linear_spatial_steady_state(machine)
-    elif args.method == "periodic":
-        result = periodic_spatial_steady_state(machine)
+    settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
+    if args.method == "time":
+        from pneuvib.cli.progress_report import ProgressReport
+
+        progress = None if args.json or not sys.stderr.isatty() else ProgressReport()
+        try:
+            result = simulate_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"], progress=progress)
+        finally:
+            if progress is not None:
+                progress.finish()
     else:
-        settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])
-        result = simulate_spatial_machine(machine, settings, tolerance=options["tolerance"], max_periods=options["periods"])
-    feasibility = check_feasibility(machine, result.period_poses(), strict=args.strict)
-    if args.plot:
-        from pneuvib.plotting.ellipse_plot import plot_spatial_steady_state
-        from pneuvib.steady_state.spatial_steady_state import spatial_period
-
-        plot_spatial_steady_state(result, spatial_period(machine, result, 64), args.plot)
-    data = {
-        **result.as_dict(),
-        "method": args.method if args.method in ("linear", "periodic") else "time",
-        "feasibility": feasibility.as_dict(),
-    }
-    if args.json:
-        print(json.dumps(data))
-        return 0
-    cm, rotation = data["cm"], data["rotation"]
-    print(
-        "\n".join(
-            [
-                f"pneuvib simulate (spatial, {data['method']}): {machine_label(args)}",
-                "coordinates: world frame, z up; the CM's x, y, z and the attitude's rotation vector",
-                (
-                    f"the linear model about the static pose, {result.wall_s:.2f} s"
-                    if data["method"] == "linear"
-                    else f"the periodic orbit by collocation ({result.steps_per_period} phases), closure violation at most "
-                    f"{result.max_constraint_violation:.1e} m, {result.wall_s:.2f} s"
-                    if data["method"] == "periodic"
-                    else f"steady after {result.periods} periods, closure violation at most {result.max_constraint_violation:.1e} m, {result.wall_s:.2f} s"
-                ),
-                "centre of oscillation [mm]: "
-                + ", ".join(f"{axis} {data['mean'][axis] * 1e3:.4f}" for axis in "xyz")
-                + "; mean attitude (rotation vector) [mrad]: "
-                + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", data["mean"]["rotation"])),
-                "CM amplitude [mm]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", cm["amplitude"])),
-                "rotation amplitude [mrad]: " + ", ".join(f"{axis} {value * 1e3:.4f}" for axis, value in zip("xyz", rotation["amplitude"])),
-                f"CM ellipse: a = {result.a * 1e3:.4f} mm, b = {result.b * 1e3:.4f} mm, major axis "
-                f"({', '.join(f'{v:+.3f}' for v in result.major_axis)}), normal ({', '.join(f'{v:+.3f}' for v in result.normal)})",
-                feasibility_summary(feasibility),
-                *([f"plot written to {args.plot}"] if args.plot else []),
-            ]
-        )
-    )
-    return 0
-
-
-def _run_other_method(args, machine, options: dict) -> int:
-    """--method periodic | linear | auto (no time history: --plot needs --method time)."""
-    import time as clock
-
-    if args.plot:
-        raise InvalidParameterError("--plot", args.plot, "--method time (the other methods give no trajectory)")
-    start = clock.perf_counter()
-    result = steady_ellipse(
-        machine,
-        args.method,
-        settings=SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"]),
-        tolerance=options["tolerance"],
-        max_periods=options["periods"],
-    )
-    ellipse, mean, method, note = result.ellipse, result.mean, result.method, result.note
-    extra = result.details
+        result = steady_state_of(machine, args.method, settings=settings, tolerance=options["tolerance"], max_periods=options["periods"])
+        result = dataclasses.replace(result, wall_s=clock.perf_counter() - start)
     feasibility = check_feasibility(machine, result.period, strict=args.strict)
-    data = {
-        "ellipse": ellipse.as_dict(),
-        "mean": {"x": float(mean[0]), "z": float(mean[1]), "tilt": float(result.period.mean_pose[2])},
-        **extra,
-        "wall_s": clock.perf_counter() - start,
-        "method": method,
-        "feasibility": feasibility.as_dict(),
-    }
-    if note:
-        data["method_note"] = note
-    reach = extra.get("linear_range")
+    reach = result.details.get("linear_range")
     if reach is not None and not reach["within_strokes"]:
         low, high = (v * 1e3 for v in reach["stroke_range"])
         print(
@@ -241,36 +140,15 @@ def _run_other_method(args, machine, options: dict) -> int:
             "(stroke_limits): no motion this machine can make; --method periodic or time gives the nonlinear machine",
             file=sys.stderr,
         )
+    if args.plot:
+        from pneuvib.plotting.ellipse_plot import plot_steady_state
+
+        plot_steady_state(result, args.plot)
     if args.json:
-        print(json.dumps(data))
+        print(json.dumps({**result.as_dict(), "feasibility": feasibility.as_dict()}))
         return 0
-    e = ellipse
-    range_line = (
-        []
-        if reach is None
-        else [
-            f"linear range: largest stroke amplitude {reach['largest_stroke_amplitude'] * 1e3:.4g} mm ("
-            + ("inside" if reach["within_validated_range"] else "OUTSIDE")
-            + f" the validated {reach['validated_stroke_amplitude'] * 1e3:g} mm); "
-            + ("within the cylinders' strokes" if reach["within_strokes"] else "BEYOND the cylinders' strokes: not this machine's motion")
-        ]
-    )
-    print(
-        "\n".join(
-            [
-                f"pneuvib simulate --method {args.method}: {machine_label(args)}",
-                "coordinates: world frame, z up; the platform moves in the x-z plane (the paper's Oy is z)",
-                f"method used: {method}" + (f" ({note})" if note else "") + f"; {data['wall_s']:.3f} s wall",
-                f"centre of oscillation  x = {mean[0] * 1e3:9.4f} mm   z = {mean[1] * 1e3:9.4f} mm   "
-                f"mean tilt = {math.degrees(data['mean']['tilt']):.4f} deg",
-                f"x amplitude  xa = {e.xa * 1e3:.4f} mm   phase_x = {math.degrees(e.phase_x):8.3f} deg",
-                f"z amplitude  za = {e.za * 1e3:.4f} mm   phase_z = {math.degrees(e.phase_z):8.3f} deg",
-                f"ellipse      a  = {e.a * 1e3:.4f} mm   b = {e.b * 1e3:.4f} mm   alpha1 = {e.alpha_deg:.3f} deg",
-                *range_line,
-                feasibility_summary(feasibility),
-            ]
-        )
-    )
+    print(summary(result, machine_label(args), options["tolerance"], args.method, args.plot))
+    print(feasibility_summary(feasibility))
     return 0
 
 
@@ -282,21 +160,51 @@ def feasibility_summary(report) -> str:
     return "\n".join(lines)
 
 
-def summary(result: SteadyState, label: str, tolerance: float, plot: str = None) -> str:
-    """A readable report of a steady state."""
+def summary(result: SteadyState, label: str, tolerance: float, asked: str = "time", plot: str = None) -> str:
+    """A readable report of a steady state, of either mobility: the CM in the world x–z plane, and
+    where it moves in 3-D its y, its ellipse in space and the attitude's rotation vector too."""
     e = result.ellipse
     mm = 1e3
+    route = {
+        "time": f"steady after {result.periods} periods (change {result.change or 0.0:.1e} < {tolerance:.0e})",
+        "periodic": f"the periodic orbit by collocation ({result.steps_per_period} phases)",
+        "linear": "the linear model about the static pose",
+    }[result.method]
     lines = [
-        f"pneuvib simulate: {label}",
-        "coordinates: world frame, z up; the platform moves in the x-z plane (the paper's Oy is z)",
-        f"steady after {result.periods} periods (change {result.change:.1e} < {tolerance:.0e}), {result.wall_s:.2f} s wall",
-        f"centre of oscillation  x = {result.mean[0] * mm:9.4f} mm   z = {result.mean[1] * mm:9.4f} mm   "
-        f"mean tilt = {math.degrees(result.as_dict()['mean']['tilt']):.4f} deg",
+        f"pneuvib simulate{'' if asked == 'time' else ' --method ' + asked}: {label}",
+        "coordinates: world frame, z up; "
+        + (
+            "the CM's x, y, z and the attitude's rotation vector"
+            if result.spatial
+            else "the platform moves in the x-z plane (the paper's Oy is z)"
+        ),
+        f"method used: {result.method}" + (f" ({result.note})" if result.note else "") + f"; {route}; {result.wall_s:.3f} s wall",
+        f"centre of oscillation  x = {result.cm_mean[0] * mm:9.4f} mm   "
+        + (f"y = {result.cm_mean[1] * mm:9.4f} mm   " if result.spatial else "")
+        + f"z = {result.cm_mean[2] * mm:9.4f} mm   mean tilt = {math.degrees(result.mean_tilt):.4f} deg",
         f"x amplitude  xa = {e.xa * mm:.4f} mm   phase_x = {math.degrees(e.phase_x):8.3f} deg",
         f"z amplitude  za = {e.za * mm:.4f} mm   phase_z = {math.degrees(e.phase_z):8.3f} deg",
-        f"ellipse      a  = {e.a * mm:.4f} mm   b = {e.b * mm:.4f} mm   alpha1 = {e.alpha_deg:.3f} deg",
-        f"largest loop-closure violation {result.max_constraint_violation:.1e} m",
+        f"ellipse      a  = {e.a * mm:.4f} mm   b = {e.b * mm:.4f} mm   alpha1 = {e.alpha_deg:.3f} deg (in the x-z plane)",
     ]
+    if result.spatial:
+        lines += [
+            "CM amplitude [mm]: " + ", ".join(f"{axis} {value * mm:.4f}" for axis, value in zip("xyz", result.cm_amplitude)),
+            "mean attitude (rotation vector) [mrad]: "
+            + ", ".join(f"{axis} {value * mm:.4f}" for axis, value in zip("xyz", result.mean_pose[result.rotation_axes])),
+            "rotation amplitude [mrad]: " + ", ".join(f"{axis} {value * mm:.4f}" for axis, value in zip("xyz", result.rotation_amplitude)),
+            f"CM ellipse in space: a = {result.a * mm:.4f} mm, b = {result.b * mm:.4f} mm, major axis "
+            f"({', '.join(f'{v:+.3f}' for v in result.major_axis)}), normal ({', '.join(f'{v:+.3f}' for v in result.normal)})",
+        ]
+    if result.max_constraint_violation is not None:
+        lines.append(f"largest loop-closure violation {result.max_constraint_violation:.1e} m")
+    reach = result.details.get("linear_range")
+    if reach is not None:
+        lines.append(
+            f"linear range: largest stroke amplitude {reach['largest_stroke_amplitude'] * 1e3:.4g} mm ("
+            + ("inside" if reach["within_validated_range"] else "OUTSIDE")
+            + f" the validated {reach['validated_stroke_amplitude'] * 1e3:g} mm); "
+            + ("within the cylinders' strokes" if reach["within_strokes"] else "BEYOND the cylinders' strokes: not this machine's motion")
+        )
     if plot:
         lines.append(f"plot written to {plot}")
     return "\n".join(lines)

@@ -179,31 +179,27 @@ def _playback(args, machine):
         optimum = DesignProblem(machine).solve_paper("xa").steady_state.parameters
         machine = with_design(machine, DesignParameters.from_vector(optimum))
         label = "optimum of the paper's problem (max xa)"
-    from pneuvib.ellipse.platform_period import PlatformPeriod
 
     model = MachineModel(machine)
     steady = simulate_machine(machine)
     playback = Playback.from_steady_state(model, steady, magnification=args.magnify, label=label)
-    last = steady.last_period()
-    period = PlatformPeriod(last.time, last.platform_pose, machine.drive.angular_frequency)
-    return playback.with_particles(machine, period, DEFAULT_PARTICLES if args.particles is None else args.particles), model
+    return playback.with_particles(machine, steady.period, DEFAULT_PARTICLES if args.particles is None else args.particles), model
 
 
 def _spatial_playback(args, machine):
-    """A spatial machine's steady state (the reduced time simulation where the compiled dynamics
-    reach, else the full chain's), magnified in 3-D; its deck's particles are not drawn yet."""
+    """A spatial machine's steady state (the reduced time simulation), magnified in 3-D; its deck's
+    particles are not drawn yet."""
     from pneuvib.cli.machine_options import check_layout
-    from pneuvib.forces.leg_force_law import compiles
     from pneuvib.model.spatial_machine_model import SpatialMachineModel
     from pneuvib.simulation.time_simulation import SimulationSettings
-    from pneuvib.steady_state.spatial_steady_state import simulate_spatial_machine
+    from pneuvib.steady_state.time_domain import simulate_machine
     from pneuvib.viewer.playback import Playback
 
     if args.source != "simulate":
         raise InvalidParameterError("--from", args.source, "simulate for a spatial machine (its kinematics and optimum views are to come)")
     check_layout(machine)
-    steady = simulate_spatial_machine(machine, SimulationSettings(integrator="reduced" if compiles(machine) else "full"))
+    steady = simulate_machine(machine, SimulationSettings(integrator="reduced"))
     if args.particles:  # asked for: the default draws none here
         print("pneuvib: warning: --particles: the deck's particles are drawn on planar machines only so far", file=sys.stderr)
     model = SpatialMachineModel(machine)
-    return Playback.from_spatial_steady_state(model, steady, magnification=args.magnify, label="steady state (spatial)"), model
+    return Playback.from_steady_state(model, steady, magnification=args.magnify, label="steady state (spatial)"), model

@@ -519,10 +519,10 @@ def screen_loaded(
     """
     from pneuvib.deck.deck_profile import deck_profile
     from pneuvib.exceptions import NumericalFailureError
-    from pneuvib.steady_state.methods import steady_ellipse
+    from pneuvib.steady_state.methods import steady_state_of
 
     def screened(candidate):
-        steady = steady_ellipse(candidate, method)
+        steady = steady_state_of(candidate, method)
         profile = deck_profile(candidate, steady.period, points, placements)
         model = ScreeningModel(candidate, stratification=stratification)
         return steady, profile, model.screen_profile(profile, target_recovery=target_recovery)

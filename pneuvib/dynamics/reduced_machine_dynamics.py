@@ -117,7 +117,10 @@ class ReducedMachineDynamics(CompiledFunctions):
 
     def with_geometry(self, machine) -> "ReducedMachineDynamics":
         """The dynamics of ``machine``, another geometry of this kinematic tree, its model updated
-        from this one's (:meth:`MachineModel.with_geometry`) rather than built from URDF text."""
+        from this one's (:meth:`MachineModel.with_geometry`) rather than built from URDF text where
+        the model can (a planar one), else built (:meth:`of`)."""
+        if not hasattr(self.machine_model, "with_geometry"):
+            return ReducedMachineDynamics.of(machine)
         return ReducedMachineDynamics(machine, self.machine_model.with_geometry(machine))
 
 

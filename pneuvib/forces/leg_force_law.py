@@ -40,12 +40,6 @@ from pneuvib.pneumatics.chamber_drive import ChamberDrive
 from pneuvib.pneumatics.gas_spring import GasSpring, charged_stiffnesses
 
 
-def compiles(machine) -> bool:
-    """Whether the machine's legs are within the compiled force law's reach
-    (:meth:`LegForceLaw.symbolic_forces`): every spring and drive model is."""
-    return True
-
-
 GAS_CONSTANTS = (
     "cap_area",
     "rod_area",

@@ -26,12 +26,17 @@ def machine_model_of(machine):
 
 def chart_of(machine_model):
     """The closed-form chart y → q of a machine's model (see the module's notes)."""
+    return chart_class(machine_model)(machine_model)
+
+
+def chart_class(machine_model):
+    """The class of :func:`chart_of`'s chart, whose attributes name the coordinates without building it."""
     from pneuvib.model.spatial_machine_model import SpatialMachineModel
 
     if isinstance(machine_model, SpatialMachineModel):
         from pneuvib.model.spatial_pose_chart import SpatialPoseChart
 
-        return SpatialPoseChart(machine_model)
+        return SpatialPoseChart
     from pneuvib.model.pose_chart import PoseChart
 
-    return PoseChart(machine_model)
+    return PoseChart

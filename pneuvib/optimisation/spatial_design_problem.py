@@ -13,7 +13,7 @@ complex amplitudes) within a box of ±``bounds`` around nominal; and, unlike it,
 within the stroke limits at every phase, and the drive a resonance margin from every natural
 frequency (10 % by default: :mod:`pneuvib.optimisation.resonance_margin`). It starts from the
 nominal design's periodic orbit; the optimum's orbit is confirmed by Newton's method on its own
-(:func:`periodic_spatial_steady_state`). A failed solve returns its last iterate with IPOPT's status.
+(:func:`~pneuvib.steady_state.methods.steady_state_of`). A failed solve returns its last iterate with IPOPT's status.
 """
 
 from __future__ import annotations
@@ -31,10 +31,8 @@ from pneuvib.machine.design_parameters import NAMES, DesignParameters, with_desi
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.optimisation.resonance_margin import RESONANCE_MARGIN, ResonanceMargins, checked_margin
 from pneuvib.steady_state.periodic_orbit import IPOPT_OPTIONS
-from pneuvib.steady_state.spatial_steady_state import (
-    SpatialSteadyState,
-    periodic_spatial_steady_state,
-)
+from pneuvib.steady_state.methods import steady_state_of
+from pneuvib.steady_state.steady_motion import SteadyState
 
 SPATIAL_OBJECTIVES = ("xa", "ya", "za", "a")
 DEFAULT_VARIABLES = ("force_amplitude", "phase_offset", "stiffness")
@@ -69,7 +67,7 @@ class SpatialDesignResult:
     upper: np.ndarray
     active: tuple
     strokes_active: bool
-    steady_state: Optional[SpatialSteadyState]
+    steady_state: Optional[SteadyState]
     status: str
     success: bool
     iterations: int
@@ -223,7 +221,7 @@ class SpatialDesignProblem:
         strokes = np.asarray(self.strokes(unknowns[:size])).ravel()
         strokes_active = bool(np.any(strokes > limits.longest - 1e-7) or np.any(strokes < limits.shortest + 1e-7))
         success = bool(stats["success"])
-        steady = periodic_spatial_steady_state(with_design(self.machine, DesignParameters.from_vector(parameters))) if success else None
+        steady = steady_state_of(with_design(self.machine, DesignParameters.from_vector(parameters)), "periodic") if success else None
         return SpatialDesignResult(
             objective_name=objective,
             objective=float(self.amplitudes(unknowns[:size])[which]),

@@ -8,23 +8,26 @@ from typing import Union
 import numpy as np
 
 from pneuvib.plotting.figure_file import new_figure, save_figure
-from pneuvib.steady_state.time_domain import SteadyState
+from pneuvib.steady_state.steady_motion import SteadyState
 
 
 def steady_state_figure(steady_state: SteadyState):
-    """The CM path (transient and steady) and the fitted ellipse.
-
-    Axes are the CM's displacement from the centre of oscillation in the world
-    x–z plane (z up) [mm].
-    """
+    """A machine's steady state: where the CM moves in the world x–z plane only, its path (the time
+    route's transient too) and the fitted ellipse, as the CM's displacement from the centre of
+    oscillation (z up) [mm]; where it moves in 3-D, :func:`spatial_steady_state_figure`."""
+    if steady_state.spatial:
+        return spatial_steady_state_figure(steady_state)
     millimetres = 1e3
-    relative = (steady_state.trajectory.cm - steady_state.mean) * millimetres
-    steady = (steady_state.last_period().cm - steady_state.mean) * millimetres
+    x_axis, _, z_axis = steady_state.cm_axes
+    steady = (steady_state.period_poses(97)[:, [x_axis, z_axis]] - steady_state.mean) * millimetres
+    steady = np.vstack([steady, steady[:1]])
     ellipse = steady_state.ellipse
     outline = ellipse.points() * millimetres
     figure = new_figure(figsize=(6.4, 5.4))
     axes = figure.subplots()
-    axes.plot(relative[:, 0], relative[:, 1], color="0.75", lw=0.8, label="transient from rest")
+    if steady_state.trajectory is not None:
+        relative = (steady_state.trajectory.platform_pose[:, [x_axis, z_axis]] - steady_state.mean) * millimetres
+        axes.plot(relative[:, 0], relative[:, 1], color="0.75", lw=0.8, label="transient from rest")
     axes.plot(steady[:, 0], steady[:, 1], color="tab:blue", lw=2.0, label="steady period")
     axes.plot(outline[:, 0], outline[:, 1], "--", color="tab:red", lw=1.2, label="first-harmonic ellipse")
     direction = np.array([np.cos(ellipse.alpha), np.sin(ellipse.alpha)]) * ellipse.a * millimetres
@@ -45,17 +48,15 @@ def plot_steady_state(steady_state: SteadyState, path: Union[str, Path]) -> Path
     return save_figure(steady_state_figure(steady_state), path)
 
 
-def spatial_steady_state_figure(steady_state, period):
-    """A spatial machine's steady state (:class:`~pneuvib.steady_state.spatial_steady_state.SpatialSteadyState`)
-    and its period (a :class:`~pneuvib.ellipse.platform_period.PlatformPeriod` of (x, y, z, rotation
-    vector), drawn through its samples' Fourier series): the CM's displacement from its centre of
-    oscillation [mm] in the world's three coordinate planes, with its first-harmonic ellipse, and the
-    attitude's rotation vector over the period [mrad]."""
+def spatial_steady_state_figure(steady_state: SteadyState):
+    """A steady state whose CM moves in 3-D, drawn through its period's Fourier series: the CM's
+    displacement from its centre of oscillation [mm] in the world's three coordinate planes, with
+    its first-harmonic ellipse, and the attitude's rotation vector over the period [mrad]."""
     millimetres = 1e3
-    angular_frequency = period.angular_frequency
-    times = np.linspace(0.0, 2.0 * np.pi / angular_frequency, 97)
-    poses = period.at(times)
-    relative = (poses[:, :3] - steady_state.mean[:3]) * millimetres
+    times = np.linspace(0.0, 2.0 * np.pi / steady_state.period.angular_frequency, 97)
+    poses = steady_state.period.at(times)
+    relative = (poses[:, list(steady_state.cm_axes)] - steady_state.cm_mean) * millimetres
+    turning = poses[:, steady_state.rotation_axes] - steady_state.mean_pose[steady_state.rotation_axes]
     theta = np.linspace(0.0, 2.0 * np.pi, 97)
     outline = steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase) * millimetres
     figure = new_figure(figsize=(10, 7.5))
@@ -70,7 +71,7 @@ def spatial_steady_state_figure(steady_state, period):
     grid[0, 0].legend(loc="best", fontsize="small")
     turns = grid[1, 1]
     for k, axis in enumerate("xyz"):
-        turns.plot(times * 1e3, (poses[:, 3 + k] - steady_state.mean[3 + k]) * 1e3, label=f"about {axis}")
+        turns.plot(times * 1e3, turning[:, k] * 1e3, label=f"about {axis}")
     turns.set_xlabel("t [ms] over one period")
     turns.set_ylabel("rotation vector − its mean [mrad]")
     turns.grid(True, lw=0.3)
@@ -79,8 +80,3 @@ def spatial_steady_state_figure(steady_state, period):
         f"Platform CM: a = {steady_state.a * millimetres:.3f} mm, b = {steady_state.b * millimetres:.3f} mm (world frame, z up)"
     )
     return figure
-
-
-def plot_spatial_steady_state(steady_state, period, path: Union[str, Path]) -> Path:
-    """Write :func:`spatial_steady_state_figure` to ``path`` atomically."""
-    return save_figure(spatial_steady_state_figure(steady_state, period), path)

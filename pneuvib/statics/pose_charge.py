@@ -229,12 +229,12 @@ def charge_for_operating_tilt(
         As :func:`charge_for_pose`; PeriodicOrbitError: The orbit of a charged machine failed;
         UnreachablePoseError: Also when the correction does not settle.
     """
-    from pneuvib.steady_state.methods import steady_ellipse
+    from pneuvib.steady_state.methods import steady_state_of
 
     aim = float(tilt)
     for _ in range(iterations):
         charge = charge_for_pose(machine, aim, x, z, rod_pressure)
-        mean = steady_ellipse(machine.with_overrides(charge.overrides), "periodic").period.mean_pose
+        mean = steady_state_of(machine.with_overrides(charge.overrides), "periodic").period.mean_pose
         if abs(mean[2] - tilt) <= tolerance:
             return dataclasses.replace(charge, mean_pose=tuple(float(v) for v in mean))
         aim -= float(mean[2]) - tilt

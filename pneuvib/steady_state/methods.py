@@ -1,4 +1,4 @@
-"""The steady-state ellipse by any of pneuvib's methods, behind one call.
+"""The steady state of any machine by any of pneuvib's methods, behind one call.
 
 ``time`` simulates transients away, ``periodic`` solves the periodic orbit
 by collocation, ``linear`` uses the linearised model, and ``auto`` takes the
@@ -7,13 +7,13 @@ linear model inside its validated range and the time simulation outside it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import dataclasses
+import time as clock
 from typing import Optional, Sequence, Union
 
 import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-from pneuvib.ellipse.ellipse import Ellipse
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, PeriodicOrbitError, PneuvibError
 from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, check_stable, linear_range, within_validated_range
@@ -21,36 +21,16 @@ from pneuvib.machine.design_parameters import OMEGA, geometry_of, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.simulation.time_simulation import SimulationSettings
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
+from pneuvib.steady_state.steady_motion import SteadyState
 from pneuvib.steady_state.time_domain import simulate_machine
 
 METHODS = ("time", "periodic", "linear", "auto")
 KEPT_MODELS = 16  # geometries whose models an evaluator keeps
 
 
-@dataclass(frozen=True)
-class MethodResult:
-    """An ellipse and how it was obtained.
-
-    Attributes:
-        ellipse: First-harmonic CM ellipse (world x–z plane, z up).
-        mean: Centre of oscillation (x̄, z̄) [m], shape (2,).
-        method: The method used ("auto" resolves to "linear" or "time").
-        note: Why "auto" chose what it did; empty otherwise.
-        details: Method-specific figures (periods, closure violation,
-            collocation residual, Newton iterations), JSON-ready.
-        period: The platform's poses over one steady period (for the deck and the viewer).
-    """
-
-    ellipse: Ellipse
-    mean: np.ndarray
-    method: str
-    note: str = ""
-    details: dict = field(default_factory=dict)
-    period: Optional[PlatformPeriod] = None
-
-
 class SteadyStateEvaluator:
-    """Steady-state ellipses of many designs by one method, each geometry's models built once.
+    """Steady states of many designs by one method, each geometry's models built once, for machines
+    of either mobility.
 
     Designs that differ only in the design parameters p = (F0, Δφ, k, c, ω)
     share one reduced model (``linear``, whose static equilibria are solved
@@ -79,9 +59,9 @@ class SteadyStateEvaluator:
         self.method = method
         self.settings, self.tolerance, self.max_periods, self.harmonics = settings, tolerance, max_periods, harmonics
         self._models = {}  # (geometry, kind) → reduced dynamics or periodic orbit
-        self._linear = {}  # machine → its linear model, from the last ellipses() (for modes())
+        self._linear = {}  # machine → its linear model, from the last steady_states() (for modes())
 
-    def ellipses(self, machines: Sequence[Machine]) -> list[Union[MethodResult, PneuvibError]]:
+    def steady_states(self, machines: Sequence[Machine]) -> list[Union[SteadyState, PneuvibError]]:
         """One result per machine, in order; a design that fails gives its error instead."""
         results: list = [None] * len(machines)
         self._linear = {}
@@ -89,8 +69,11 @@ class SteadyStateEvaluator:
         for index, machine in enumerate(machines):
             groups.setdefault(geometry_of(machine), []).append(index)
         for key, indices in groups.items():
-            for index, result in zip(indices, self._group([machines[i] for i in indices], key)):
-                results[index] = result
+            start = clock.perf_counter()
+            group = self._group([machines[i] for i in indices], key)
+            wall = (clock.perf_counter() - start) / len(indices)  # the geometry's models and its designs' solves, per design
+            for index, result in zip(indices, group):
+                results[index] = result if isinstance(result, PneuvibError) else dataclasses.replace(result, wall_s=wall)
         return results
 
     def _group(self, machines: list[Machine], key: Machine) -> list:
@@ -118,7 +101,7 @@ class SteadyStateEvaluator:
     def modes(self, machine: Machine):
         """The linear model's modes of ``machine`` (for the feasibility report's resonance item), on
         the reduced dynamics this evaluator keeps for its geometry (the linear model the last
-        :meth:`ellipses` solved for it, if any)."""
+        :meth:`steady_states` solved for it, if any)."""
         if machine in self._linear:  # solved with the design's ellipse
             return self._linear[machine].modes()
         dynamics = self._model(geometry_of(machine), ReducedMachineDynamics)
@@ -154,51 +137,54 @@ class SteadyStateEvaluator:
                 "the machine values may be out of any physical range: check them, or try another method",
             )
 
-    def _from_linear(self, machine: Machine, model) -> MethodResult:
+    def _from_linear(self, machine: Machine, model) -> SteadyState:
         check_stable(model.damped_modes(), "linear steady state")
         response = model.response()
         if self.method == "linear" or within_validated_range(response):
-            note = "inside the linear model's validated range" if self.method == "auto" else ""
-            period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, model.parameters[OMEGA])
-            details = {"periods": None, "max_constraint_violation": None, "linear_range": linear_range(response, machine)}
-            return MethodResult(response.ellipse, response.mean, "linear", note, details, period)
+            chart = model.dynamics.chart
+            return SteadyState(
+                method="linear",
+                period=PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, model.parameters[OMEGA]),
+                cm_axes=chart.cm_axes,
+                tilt_axis=chart.tilt_axis,
+                note="inside the linear model's validated range" if self.method == "auto" else "",
+                details={"linear_range": linear_range(response, machine)},
+            )
         note = (
             f"largest stroke amplitude {np.max(response.stroke_amplitudes) * 1e3:.2f} mm is beyond the linear "
             f"model's validated {VALIDATED_STROKE_AMPLITUDE * 1e3:.1f} mm"
         )
         return self._by_time_simulation(machine, note)
 
-    def _periodic(self, state, machine: Machine, key: Machine) -> MethodResult:
+    def _periodic(self, state, machine: Machine, key: Machine) -> SteadyState:
         if state.stable is False:  # about an unstable equilibrium a periodic orbit is no steady state: say why, with the rates
             dynamics = self._model(key, ReducedMachineDynamics)
             check_stable(LinearModel(machine, nominal_vector(machine), dynamics=dynamics).damped_modes(), "periodic steady state")
         if not state.success:
             raise PeriodicOrbitError(state.iterations, state.residual, state.status)
-        details = {
-            "periods": None,
-            "max_constraint_violation": None,
-            "collocation_residual": state.residual,
-            "newton_iterations": state.iterations,
-        }
-        return MethodResult(state.ellipse, state.mean, "periodic", "", details, state.period)
+        chart = self._model(key, ReducedMachineDynamics).chart
+        return SteadyState(
+            method="periodic",
+            period=state.period,
+            cm_axes=chart.cm_axes,
+            tilt_axis=chart.tilt_axis,
+            details={"collocation_residual": state.residual, "newton_iterations": state.iterations},
+        )
 
-    def _by_time_simulation(self, machine: Machine, note: str) -> MethodResult:
+    def _by_time_simulation(self, machine: Machine, note: str) -> SteadyState:
         result = simulate_machine(machine, self.settings, tolerance=self.tolerance, max_periods=self.max_periods)
-        details = {"periods": result.periods, "max_constraint_violation": result.max_constraint_violation}
-        last = result.last_period()
-        period = PlatformPeriod(last.time, last.platform_pose, float(machine.drive.angular_frequency))
-        return MethodResult(result.ellipse, result.mean, "time", note, details, period)
+        return dataclasses.replace(result, note=note)
 
 
-def steady_ellipse(
+def steady_state_of(
     machine: Machine,
     method: str,
     *,
     settings: Optional[SimulationSettings] = None,
     tolerance: float = 1e-6,
     max_periods: int = 200,
-) -> MethodResult:
-    """The steady-state ellipse of ``machine`` by ``method``.
+) -> SteadyState:
+    """The steady state of any machine, planar or spatial, by ``method``.
 
     Args:
         machine: The machine.
@@ -210,23 +196,22 @@ def steady_ellipse(
     Raises:
         SteadyStateNotReachedError: The time simulation or the periodic solve did not converge.
     """
-    (result,) = SteadyStateEvaluator(method, settings=settings, tolerance=tolerance, max_periods=max_periods).ellipses([machine])
+    (result,) = SteadyStateEvaluator(method, settings=settings, tolerance=tolerance, max_periods=max_periods).steady_states([machine])
     if isinstance(result, PneuvibError):
         raise result
     return result
 
 
-def _finite(result: MethodResult) -> MethodResult:
-    """The result, if its ellipse and mean are finite.
+def _finite(result: SteadyState) -> SteadyState:
+    """The result, if its poses are finite.
 
     Raises:
         NumericalFailureError: They are not.
     """
-    values = np.r_[result.ellipse.to_vector(), result.mean]
-    if not np.all(np.isfinite(values)):
+    if not np.all(np.isfinite(result.period.poses)):
         raise NumericalFailureError(
             f"the {result.method} steady state",
-            "a non-finite ellipse or mean",
+            "non-finite poses",
             "the machine values may be out of any physical range: check them, or try another method",
         )
     return result

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time as clock
-from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
@@ -12,59 +11,15 @@ from pneuvib.interruption import raise_if_interrupted
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
 from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, PneuvibError, SteadyStateNotReachedError
 from pneuvib.machine.parameters import Machine
-from pneuvib.model.machine_model import MachineModel
+from pneuvib.model.mobility import chart_class, machine_model_of
 from pneuvib.progress import Progress, ProgressCallback
 from pneuvib.simulation.time_simulation import SimulationSettings, TimeSimulation
 from pneuvib.simulation.trajectory import Trajectory
-from pneuvib.ellipse.ellipse import Ellipse
-from pneuvib.ellipse.harmonics import first_harmonic
+from pneuvib.ellipse.platform_period import PlatformPeriod
+from pneuvib.steady_state.steady_motion import SteadyState
 
 STALL_WINDOW = 10  # periods: the change has stalled when it fell by less than STALL_FACTOR over the last two windows
 STALL_FACTOR = 0.95
-
-
-@dataclass(frozen=True)
-class SteadyState:
-    """The periodic response of the platform's CM.
-
-    Coordinates: world x–z plane, z up.
-
-    Attributes:
-        ellipse: First-harmonic ellipse about the centre of oscillation.
-        mean: Centre of oscillation (x̄, z̄) of the CM [m], shape (2,).
-        periods: Drive periods simulated until the path repeated.
-        change: Last period-to-period change of the CM path, relative to the
-            ellipse's size [-].
-        max_constraint_violation: Largest closure violation over the run [m].
-        wall_s: Wall-clock time of the run [s].
-        trajectory: The whole simulated motion, transient included.
-        steps_per_period: Samples per period in ``trajectory``.
-    """
-
-    ellipse: Ellipse
-    mean: np.ndarray
-    periods: int
-    change: float
-    max_constraint_violation: float
-    wall_s: float
-    trajectory: Trajectory
-    steps_per_period: int
-
-    def last_period(self) -> Trajectory:
-        """The final, steady period (steps_per_period samples, endpoint excluded)."""
-        end = len(self.trajectory) - 1
-        return self.trajectory.window(slice(end - self.steps_per_period, end))
-
-    def as_dict(self) -> dict:
-        """The result as plain JSON data (SI units, radians, plus ``alpha_deg``); ``mean.tilt`` is the
-        platform's mean tilt over the steady period [rad]."""
-        return {
-            "ellipse": self.ellipse.as_dict(),
-            "mean": {"x": float(self.mean[0]), "z": float(self.mean[1]), "tilt": float(np.mean(self.last_period().platform_pose[:, 2]))},
-            "periods": self.periods,
-            "max_constraint_violation": self.max_constraint_violation,
-            "wall_s": self.wall_s,
-        }
 
 
 def steady_state_by_simulation(
@@ -92,24 +47,23 @@ def steady_state_by_simulation(
             stopped falling above ``tolerance`` (its ``stalled`` is then True).
     """
     start = clock.perf_counter()
+    chart = chart_class(simulation.machine_model)
+    cm = [axis for axis in chart.cm_axes if axis is not None]
     trajectory, periods, change = run_until_periodic(
-        simulation, lambda piece: piece.cm, tolerance=tolerance, max_periods=max_periods, progress=progress
+        simulation, lambda piece: piece.platform_pose[:, cm], tolerance=tolerance, max_periods=max_periods, progress=progress
     )
     n = simulation.settings.steps_per_period
-    omega = simulation.parameters.angular_frequency
     window = slice(len(trajectory) - 1 - n, len(trajectory) - 1)
-    t, cm = trajectory.time[window], trajectory.cm[window]
-    x_mean, xa, phase_x = first_harmonic(t, cm[:, 0], omega)
-    z_mean, za, phase_z = first_harmonic(t, cm[:, 1], omega)
     return SteadyState(
-        ellipse=Ellipse.from_harmonics(xa, phase_x, za, phase_z),
-        mean=np.array([x_mean, z_mean]),
+        method="time",
+        period=PlatformPeriod(trajectory.time[window], trajectory.platform_pose[window], simulation.parameters.angular_frequency),
+        cm_axes=chart.cm_axes,
+        tilt_axis=chart.tilt_axis,
+        wall_s=clock.perf_counter() - start,
         periods=periods,
         change=float(change),
         max_constraint_violation=trajectory.max_constraint_violation,
-        wall_s=clock.perf_counter() - start,
         trajectory=trajectory,
-        steps_per_period=n,
     )
 
 
@@ -188,7 +142,7 @@ def _simulate(
         return steady_state_by_simulation(
             ReducedTimeSimulation(machine, settings), tolerance=tolerance, max_periods=max_periods, progress=progress
         )
-    dynamics = MachineDynamics(MachineModel(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd)
+    dynamics = MachineDynamics(machine_model_of(machine), baumgarte_kp=settings.baumgarte_kp, baumgarte_kd=settings.baumgarte_kd)
     return steady_state_by_simulation(TimeSimulation(dynamics, settings), tolerance=tolerance, max_periods=max_periods, progress=progress)
 
 

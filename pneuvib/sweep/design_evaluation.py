@@ -51,7 +51,7 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
     rows = [{"design_key": key, **overrides, "method": method, "error": ""} for key, overrides in points]
     machines = _design_machines(designs, machine_data, base) if machines is None else machines
     valid = [m for m in machines if not isinstance(m, PneuvibError)]
-    results = iter(evaluator.ellipses(valid))
+    results = iter(evaluator.steady_states(valid))
     for row, machine in zip(rows, machines):
         result = machine if isinstance(machine, PneuvibError) else next(results)
         if isinstance(result, PneuvibError):
@@ -101,12 +101,11 @@ def _linear_batch_columns(points: list[tuple[str, dict]], evaluator, *, base=Non
     None when the chunk does not qualify or a design fails (the design-by-design route then says which)."""
     from pneuvib.exceptions import PneuvibError
     from pneuvib.feasibility.feasibility_report import feasibility_columns, harmonic_foundation_loads
-    from pneuvib.forces.leg_force_law import compiles
     from pneuvib.linear.linear_batch import LinearBatch
     from pneuvib.machine.design_parameters import design_vectors, geometry_of, nominal_vector
 
     first = base if base is not None else machines[0] if machines else None
-    if isinstance(first, PneuvibError) or first is None or not compiles(first) or first.supports.model != "linear":
+    if isinstance(first, PneuvibError) or first is None or first.supports.model != "linear":
         return None  # the batch's feasibility columns have no gas-pressure item: gas springs go design by design
     try:
         dynamics = evaluator.reduced_dynamics(geometry_of(first))

@@ -80,12 +80,9 @@ class DesignStudy:
         if not (isinstance(points, int) and points >= 2):
             raise InvalidParameterError("points", points, "an integer >= 2")
         self.method, self.points = method, points
-        self._evaluator = None  # a planar machine's steady-state evaluator, its models kept across moves
-        self._spatial_dynamics = None  # a spatial machine's compiled reduced dynamics, built once
-        if not self.spatial:
-            from pneuvib.steady_state.methods import SteadyStateEvaluator
+        from pneuvib.steady_state.methods import SteadyStateEvaluator
 
-            self._evaluator = SteadyStateEvaluator(method)
+        self._evaluator = SteadyStateEvaluator(method)  # its models kept across moves
 
     def nominal(self) -> dict:
         """The controls' values at the machine's own (in the sliders' units)."""
@@ -112,13 +109,17 @@ class DesignStudy:
         positions, throws, velocities, multistable = profile
         return StudyResult(overrides, ellipse, positions, throws, velocities, multistable, feasibility, "", clock.perf_counter() - start)
 
+    def _steady_state(self, machine):
+        (result,) = self._evaluator.steady_states([machine])
+        if isinstance(result, PneuvibError):
+            raise result
+        return result
+
     def _planar(self, machine):
         from pneuvib.deck.deck_profile import deck_profile
         from pneuvib.feasibility.feasibility_report import feasibility_report
 
-        (result,) = self._evaluator.ellipses([machine])
-        if isinstance(result, PneuvibError):
-            raise result
+        result = self._steady_state(machine)
         profile = deck_profile(machine, result.period, self.points)
         report = feasibility_report(machine, result.period, modes=self._evaluator.modes(machine))
         e = result.ellipse
@@ -134,16 +135,8 @@ class DesignStudy:
     def _spatial(self, machine):
         from pneuvib.deck.surface_motion import surface_positions, surface_profile
         from pneuvib.feasibility.feasibility_report import spatial_feasibility_report
-        from pneuvib.steady_state.spatial_steady_state import linear_spatial_steady_state, periodic_spatial_steady_state
 
-        if self.method == "linear":
-            if self._spatial_dynamics is None:  # the controls change none of the geometry
-                from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-
-                self._spatial_dynamics = ReducedMachineDynamics.of(self.machine)
-            steady = linear_spatial_steady_state(machine, dynamics=self._spatial_dynamics)
-        else:
-            steady = periodic_spatial_steady_state(machine)
+        steady = self._steady_state(machine)
         points = surface_profile(machine, steady.period_poses(), surface_positions(machine, self.points, 1))
         report = spatial_feasibility_report(machine, steady.period_poses())
         ellipse = {"a": steady.a, "b": steady.b, "steady_state": steady}
@@ -270,7 +263,7 @@ class DesignStudio:
             from pneuvib.model.spatial_machine_model import SpatialMachineModel
 
             model = SpatialMachineModel(machine)
-            playback = Playback.from_spatial_steady_state(model, self.result.ellipse["steady_state"])
+            playback = Playback.from_steady_state(model, self.result.ellipse["steady_state"])
         else:
             from pneuvib.model.machine_model import MachineModel
 

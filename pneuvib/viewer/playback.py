@@ -9,7 +9,7 @@ keep the picture readable, each with a note: the tilt is magnified at most so
 far that it swings ±``MAX_SHOWN_TILT``, and the CM at most so far that it
 moves ``MAX_SHOWN_DISPLACEMENT`` of the pivot height. World frame z up; a
 planar machine's motion is in the x–z plane, a spatial machine's in 3-D
-(:meth:`Playback.from_spatial_steady_state`).
+(:meth:`Playback.from_steady_state`).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 from pneuvib.kinematics.inverse_kinematics import KinematicsResult
 from pneuvib.model.machine_model import MachineModel
-from pneuvib.steady_state.time_domain import SteadyState
+from pneuvib.steady_state.steady_motion import SteadyState
 
 DEFAULT_MAGNIFICATION = 50.0
 MAX_SHOWN_TILT = math.radians(5.0)  # [rad]: beyond, the platform's ends sweep through its legs and the base
@@ -209,47 +209,42 @@ class Playback:
 
     @classmethod
     def from_steady_state(
-        cls,
-        machine_model: MachineModel,
-        steady_state: SteadyState,
-        *,
-        magnification: float = DEFAULT_MAGNIFICATION,
-        label: str = "steady state",
+        cls, machine_model, steady_state: SteadyState, *, magnification: float = DEFAULT_MAGNIFICATION, label: str = "steady state"
     ) -> "Playback":
-        """The last, steady period of a simulation with its fitted ellipse."""
-        period = steady_state.last_period()
-        centre = np.r_[steady_state.mean, np.mean(period.platform_pose[:, 2])]
-        return cls.from_poses(
-            machine_model,
-            period.time,
-            period.platform_pose,
-            centre=centre,
-            ellipse=steady_state.ellipse.points(),
-            magnification=magnification,
-            label=label,
-        )
-
-    @classmethod
-    def from_spatial_steady_state(
-        cls, machine_model, steady_state, *, magnification: float = DEFAULT_MAGNIFICATION, label: str = "steady state"
-    ) -> "Playback":
-        """A spatial machine's steady period (:class:`~pneuvib.steady_state.spatial_steady_state.SpatialSteadyState`)
-        magnified about its mean pose: the CM's displacement and the attitude's rotation vector
-        (capped as for planar machines, the rotation by its norm), the legs from the closed-form
-        chart (every loop closed), the CM path and its first-harmonic ellipse in 3-D (world x, y, z).
+        """A steady period (:class:`~pneuvib.steady_state.steady_motion.SteadyState`, any route) magnified
+        about its mean pose, with the CM's first-harmonic ellipse: in the world x–z plane, or where the
+        CM moves in 3-D, in 3-D (the CM's displacement and the attitude's rotation vector capped as
+        for planar machines, the rotation by its norm; the legs from the closed-form chart, every
+        loop closed).
 
         Args:
-            machine_model: The machine's :class:`~pneuvib.model.spatial_machine_model.SpatialMachineModel`.
-            steady_state: Its steady state (a time route's last period, or 64 samples of the harmonics).
+            machine_model: The machine's Pinocchio model.
+            steady_state: Its steady state.
             magnification: M >= 1.
             label: Description for the caption.
         """
-        poses = steady_state.period_poses(64)
-        time = np.arange(len(poses)) * 2.0 * math.pi / (len(poses) * machine_model.machine.drive.angular_frequency)
+        if not steady_state.spatial:
+            period = steady_state.period
+            return cls.from_poses(
+                machine_model,
+                period.times,
+                period.poses,
+                centre=steady_state.mean_pose,
+                ellipse=steady_state.ellipse.points(),
+                magnification=magnification,
+                label=label,
+            )
+        period = steady_state.resampled(64)
         theta = np.linspace(0.0, 2.0 * math.pi, 97)
         outline = steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase)
         return cls.from_spatial_poses(
-            machine_model, time, poses, centre=steady_state.mean, ellipse=outline, magnification=magnification, label=label
+            machine_model,
+            period.times,
+            period.poses,
+            centre=steady_state.mean_pose,
+            ellipse=outline,
+            magnification=magnification,
+            label=label,
         )
 
     @classmethod
