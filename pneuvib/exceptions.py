@@ -449,26 +449,27 @@ class UnreachablePoseError(ComputationError):
     """No charge of the supports holds the platform at the asked pose.
 
     Attributes:
-        pose: The pose asked for, (x, z, tilt) [m, m, rad].
+        pose: The pose asked for, by the chart's keys (x, z, tilt; or x, y, z, tilt_x, tilt_y,
+            tilt_z) [m, rad].
         limits: The limits that stop it, one sentence each.
-        imbalance: The last charge tried's platform acceleration (ẍ, z̈, γ̈) [m/s², m/s², rad/s²] when
+        imbalance: The last charge tried's platform acceleration per coordinate [m/s², rad/s²] when
             no charge balances the pose; None when a limit stops it (a stroke, or a chamber's range).
     """
 
-    def __init__(self, pose, limits: list[str], imbalance=None):
-        self.pose = tuple(float(v) for v in pose)
+    def __init__(self, pose: dict, limits: list[str], imbalance=None):
+        self.pose = {key: float(value) for key, value in pose.items()}
         self.limits = list(limits)
         self.imbalance = None if imbalance is None else tuple(float(v) for v in imbalance)
-        x, z, tilt = self.pose
+        angles = [key.startswith("tilt") for key in self.pose]
         far = (
             ""
             if imbalance is None
-            else (
-                f"; the last charge tried leaves the platform accelerating by "
-                f"({self.imbalance[0]:.3g} m/s², {self.imbalance[1]:.3g} m/s², {self.imbalance[2]:.3g} rad/s²)"
-            )
+            else "; the last charge tried leaves the platform accelerating by ("
+            + ", ".join(f"{value:.3g} {'rad/s²' if angle else 'm/s²'}" for value, angle in zip(self.imbalance, angles))
+            + ")"
         )
-        super().__init__(
-            f"no charge of the supports holds the platform at x = {x * 1e3:.4g} mm, z = {z * 1e3:.4g} mm, "
-            f"tilt = {math.degrees(tilt):.4g} deg: " + "; ".join(self.limits) + far
+        where = ", ".join(
+            f"{key} = {math.degrees(value):.4g} deg" if angle else f"{key} = {value * 1e3:.4g} mm"
+            for (key, value), angle in zip(self.pose.items(), angles)
         )
+        super().__init__(f"no charge of the supports holds the platform at {where}: " + "; ".join(self.limits) + far)

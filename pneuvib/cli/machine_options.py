@@ -33,7 +33,7 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
 
     Raises:
         InvalidParameterError: A spatial machine (``mobility = "spatial"``) for a command that takes
-            planar machines only (``pneumatics`` and ``sweep``; see ``SPATIAL_COMMANDS``).
+            planar machines only (see ``SPATIAL_COMMANDS``).
     """
     machine = load_machine(args.machine, args.overrides)
     if isinstance(machine, SpatialMachine) and not spatial:
@@ -81,7 +81,7 @@ def feed_and_set_overrides(args: argparse.Namespace) -> list[str]:
     return [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
 
 
-SPATIAL_COMMANDS = "simulate, modes, kinematics, pneumatics (without --pose), optimize --problem paper, convey, dem, view and urdf"
+SPATIAL_COMMANDS = "simulate, modes, kinematics, pneumatics, optimize --problem paper, convey, dem, view and urdf"
 
 
 def check_layout(machine) -> None:

@@ -41,7 +41,9 @@ def add_parser(subparsers) -> None:
         help="instead: the supports' charge pressures that hold the "
         "platform at rest at this tilt (deg or rad; positive lifts the +x end) and, if given, this CM height "
         "z or x [m, or mm with the suffix]: per leg the charges, the spring's force along the leg, the "
-        "stiffness and the stroke, and the pose (world x-z plane, z up)",
+        "stiffness and the stroke, and the pose (world x-z plane, z up). A spatial machine's pose gives "
+        "tilt_x and tilt_y, the attitude's rotation vector about world x and y (tilt_y = -tilt), and "
+        "optionally x, y, z and tilt_z: tilt_x=0.2deg,tilt_y=-0.5deg",
     )
     parser.add_argument(
         "--rod-pressure",
@@ -65,11 +67,21 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run)
 
 
-def parse_pose(text: str) -> dict:
-    """``tilt=5deg,z=0.25,x=-3mm`` → {"tilt" [rad], "z" [m], "x" [m]}."""
-    allowed = "tilt=ANGLE with deg or rad (e.g. tilt=0.5deg), then optionally z=… and x=… in m or with mm, comma-separated"
+def parse_pose(text: str, keys: tuple = ("x", "z", "tilt"), levels: tuple = ("tilt",)) -> dict:
+    """``tilt=5deg,z=0.25,x=-3mm`` → {"tilt" [rad], "z" [m], "x" [m]}: the machine's pose ``keys``
+    (:func:`~pneuvib.statics.pose_charge.pose_keys`), the tilts in deg or rad and the positions in m
+    or mm, the ``levels`` given."""
+    tilts = [key for key in keys if key.startswith("tilt")]
+    allowed = (
+        ", ".join(f"{key}=ANGLE" for key in levels)
+        + " with deg or rad (e.g. "
+        + ",".join(f"{key}=0.5deg" for key in levels)
+        + "), then optionally "
+        + ", ".join(f"{key}=…" for key in keys if key not in levels)
+        + " (positions in m or with mm), comma-separated"
+    )
     lengths = {"mm": 1e-3, "m": 1.0, "": 1.0}
-    units = {"tilt": {"deg": np.pi / 180.0, "rad": 1.0}, "x": lengths, "z": lengths}  # suffix → SI scale, longest first
+    units = {key: {"deg": np.pi / 180.0, "rad": 1.0} if key in tilts else lengths for key in keys}  # suffix → SI scale, longest first
     pose = {}
     for item in text.split(","):
         key, _, value = item.strip().partition("=")
@@ -86,7 +98,7 @@ def parse_pose(text: str) -> dict:
             raise InvalidParameterError(f"--pose {key}", value, allowed)
         if not np.isfinite(pose[key]):
             raise InvalidParameterError(f"--pose {key}", value, "a finite number")
-    if "tilt" not in pose:
+    if any(key not in pose for key in levels):
         raise InvalidParameterError("--pose", text, allowed)
     return pose
 
@@ -108,9 +120,11 @@ def run(args: argparse.Namespace) -> int:
     for option in ("rod_pressure", "save_machine", "at_rest"):
         if getattr(args, option) not in (None, False) and args.pose is None:
             raise InvalidParameterError("--" + option.replace("_", "-"), getattr(args, option), "only with --pose")
-    machine = machine_from_options(args, spatial=args.pose is None)
+    machine = machine_from_options(args, spatial=True)
     if args.pose is not None:
-        return _run_pose(args, machine, parse_pose(args.pose))
+        from pneuvib.statics import pose_keys
+
+        return _run_pose(args, machine, parse_pose(args.pose, *pose_keys(machine)))
     report = pneumatics_report(machine, parse_strokes(args.strokes) if args.strokes else None)
     if args.plot:
         from pneuvib.plotting.pneumatics_plot import plot_pneumatics
@@ -151,23 +165,21 @@ def _run_pose(args: argparse.Namespace, machine, pose: dict) -> int:
     from pneuvib.statics import charge_for_operating_tilt, charge_for_pose
 
     solve = charge_for_pose if args.at_rest else charge_for_operating_tilt
-    result = solve(machine, pose["tilt"], pose.get("x"), pose.get("z"), args.rod_pressure)
-    x, z, tilt = result.pose
+    result = solve(machine, pose, args.rod_pressure)
     if args.json:
         print(json.dumps(result.as_dict()))
     else:
+        planar = "tilt" in result.pose
         lines = [
             f"pneuvib pneumatics --pose {args.pose}: {machine_label(args)}",
-            "coordinates: world frame, z up; the platform moves in the x-z plane; tilt positive lifts the +x end",
-            f"pose held at rest (mean drive F0): x = {x * 1e3:.4f} mm, z = {z * 1e3:.4f} mm, tilt = {np.degrees(tilt):.4f} deg",
-            *(
-                []
-                if result.mean_pose is None
-                else [
-                    f"mean pose in operation (periodic steady state): x = {result.mean_pose[0] * 1e3:.4f} mm, "
-                    f"z = {result.mean_pose[1] * 1e3:.4f} mm, tilt = {np.degrees(result.mean_pose[2]):.4f} deg"
-                ]
+            "coordinates: world frame, z up; "
+            + (
+                "the platform moves in the x-z plane; tilt positive lifts the +x end"
+                if planar
+                else "tilt_x, tilt_y, tilt_z: the attitude's rotation vector (right-handed about world x, y, z)"
             ),
+            f"pose held at rest (mean drive F0): {_pose_text(result.pose)}",
+            *([] if result.mean_pose is None else [f"mean pose in operation (periodic steady state): {_pose_text(result.mean_pose)}"]),
             "pressures absolute, charged at the reference pose; force: the spring's along the leg at the pose, lengthening positive",
             f"{'leg':6} {'cap [bar]':>10} {'rod [bar]':>10} {'force [N]':>10} {'k [N/mm]':>9} {'stroke [mm]':>12}",
         ]
@@ -185,10 +197,17 @@ def _run_pose(args: argparse.Namespace, machine, pose: dict) -> int:
             + (f" --rod-pressure {args.rod_pressure:g}" if args.rod_pressure is not None else "")
             + (" --at-rest" if args.at_rest else ""),
             f"from {machine_label(args)}: the supports charged to hold the platform at rest at",
-            f"x = {x * 1e3:.4f} mm, z = {z * 1e3:.4f} mm, tilt = {np.degrees(tilt):.4f} deg (world x-z plane, z up)"
-            + ("." if result.mean_pose is None else f", mean tilt in operation {np.degrees(result.mean_pose[2]):.4f} deg."),
+            f"{_pose_text(result.pose)} (world frame, z up)"
+            + ("." if result.mean_pose is None else f"; mean pose in operation {_pose_text(result.mean_pose)}."),
             "legs.<name>.charge_pressure and rod_pressure are absolute, at the reference pose.",
         ]
         save_machine(args.save_machine, args.machine, [*args.overrides, *(f"{k}={v!r}" for k, v in result.overrides.items())], header)
         print(f"machine written to {args.save_machine}", file=sys.stderr if args.json else sys.stdout)
     return 0
+
+
+def _pose_text(pose: dict) -> str:
+    """``x = … mm, z = … mm, tilt = … deg``: positions in mm, tilts in degrees."""
+    return ", ".join(
+        f"{key} = {np.degrees(value):.4f} deg" if key.startswith("tilt") else f"{key} = {value * 1e3:.4f} mm" for key, value in pose.items()
+    )

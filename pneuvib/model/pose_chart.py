@@ -68,6 +68,8 @@ class PoseChart:
     coordinates = ("x", "z", "tilt")  # the platform's: the CM's world x and z [m] and its tilt about y [rad]
     cm_axes = (0, None, 1)  # where the CM's world x, y and z are among them (None: held)
     tilt_axis = (2, 1.0)  # (index, sign) of the tilt about −y among them (positive lifts the +x end)
+    pose_keys = ("x", "z", "tilt")  # a working pose's keys, one per coordinate (pneumatics --pose)
+    level_keys = ("tilt",)  # the ones a working pose must give: the platform's tilt
 
     _SHARED: dict = {}  # topology → (packed Function, its output blocks, the (q, v) Function, {(thread, samples): buffer, ("states", samples): the mapped (q, v) Function})
 
