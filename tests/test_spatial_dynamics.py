@@ -204,13 +204,13 @@ def test_the_spatial_feasibility_report(tmp_path):
     period, the clearance the lowest underside corner by hand (Rodrigues' formula written in the
     test model), the resonance margin the modes' own, and the 2 F0 = 1300 N the 6 bar supply cannot
     give on Ø40; at F0 = 300 N every item is within its limit. The CLI reports it and --strict refuses."""
-    from pneuvib.feasibility.feasibility_report import spatial_feasibility_report
+    from pneuvib.feasibility.feasibility_report import feasibility_report
     from spatial_platform_model import _rotation
 
     machine = load_machine("hexapod")
     steady = simulate_machine(machine, REDUCED)
     poses = steady.period_poses()
-    report = spatial_feasibility_report(machine, poses)
+    report = feasibility_report(machine, steady.period)
     assert [check.name for check in report.checks] == [
         "strokes",
         "actuator_force",
@@ -234,7 +234,7 @@ def test_the_spatial_feasibility_report(tmp_path):
     assert report.check("clearance").value == pytest.approx(lowest, abs=1e-12)
     frequencies = LinearModel(machine).modes().frequencies
     assert report.check("resonance").value == pytest.approx(np.min(np.abs(frequencies - 16.0) / frequencies), rel=1e-9)
-    assert spatial_feasibility_report(load_machine("hexapod", {"drive.force_amplitude": 300.0}), poses).ok
+    assert feasibility_report(load_machine("hexapod", {"drive.force_amplitude": 300.0}), steady.period).ok
     completed = run("simulate", "--machine", "hexapod", "--method", "linear", "--json", "--plot", str(tmp_path / "cm.png"))
     assert completed.returncode == 0 and set(json.loads(completed.stdout)["feasibility"]["items"]) == {
         check.name for check in report.checks
@@ -249,10 +249,10 @@ def test_the_spatial_foundation_loads_by_hand(massless):
     first harmonics are m ω² times the CM's amplitudes; about the world origin its mean moment is
     r̄ × m g (the momentum's rate averages to nothing over a period); with the legs' masses the mean
     vertical load is the whole machine's weight."""
-    from pneuvib.feasibility.feasibility_report import spatial_foundation_loads
+    from pneuvib.feasibility.feasibility_report import foundation_loads
 
     steady = steady_state_of(massless, "periodic")
-    loads = spatial_foundation_loads(massless, steady.period_poses()).details
+    loads = foundation_loads(massless, steady.period).details
     mass, omega, gravity = massless.platform.mass + 12e-6, massless.drive.angular_frequency, 9.81
     for axis, name in enumerate(("force_x", "force_y", "force_z")):
         assert loads[name]["amplitude"] == pytest.approx(mass * omega**2 * steady.cm_amplitude[axis], rel=3e-6)  # the legs' 1e-6 kg: 4e-7
@@ -262,7 +262,7 @@ def test_the_spatial_foundation_loads_by_hand(massless):
     assert loads["moment_y"]["mean"] == pytest.approx(mass * gravity * steady.mean_pose[0], abs=legs)
     machine = load_machine("hexapod")
     weight = (machine.platform.mass + len(machine.legs) * (machine.leg_masses.cylinder + machine.leg_masses.piston)) * gravity
-    assert spatial_foundation_loads(machine, steady_state_of(machine, "linear").period_poses()).details["force_z"]["mean"] == pytest.approx(
+    assert foundation_loads(machine, steady_state_of(machine, "linear").period).details["force_z"]["mean"] == pytest.approx(
         -weight, rel=1e-12
     )
 

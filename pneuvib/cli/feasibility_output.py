@@ -22,13 +22,9 @@ def check_feasibility(machine, period, *, strict: bool, modes=None):
     Raises:
         InfeasibleError: With ``strict``, when an item is violated.
     """
-    from pneuvib.feasibility.feasibility_report import feasibility_report, spatial_feasibility_report
-    from pneuvib.machine.spatial_machine import SpatialMachine
+    from pneuvib.feasibility.feasibility_report import feasibility_report
 
-    if isinstance(machine, SpatialMachine):
-        report = spatial_feasibility_report(machine, period.poses, modes=modes)
-    else:
-        report = feasibility_report(machine, period, modes=modes)
+    report = feasibility_report(machine, period, modes=modes)
     for check in report.violations:
         print(f"pneuvib: warning: {check.name}: {check.message}", file=sys.stderr)
     if strict and report.violations:

@@ -1,4 +1,5 @@
-"""Whether the hardware can do what a steady state asks: one report with every steady state.
+"""Whether the hardware can do what a steady state asks: one report with every steady state, of
+either mobility.
 
 Every item is computed from the platform's poses over the steady period (any
 route: time, periodic or linear), the machine's description and, for the
@@ -16,8 +17,9 @@ resonance margin, its linear model:
   frequency (a margin below ``RESONANCE_MARGIN`` is violated), with the modal
   damping ratios;
 * **foundation_loads**: the force and moment the machine puts into its
-  foundation through the base pivots (x, z, and about y at the world origin;
-  world axes, z up, the force *on* the foundation): mean, first-harmonic
+  foundation through the base pivots (a planar machine's along x and z and
+  about y, a spatial one's six, at the world origin; world axes, z up, the
+  force *on* the foundation): mean, first-harmonic
   amplitude and peak. The closure forces are internal, so the sum of the
   wrenches through the base's joints, by Pinocchio's RNEA along the orbit, is
   the whole moving system's Newton–Euler balance. Informative (no limit);
@@ -38,9 +40,10 @@ import numpy as np
 
 from pneuvib.ellipse.harmonics import first_harmonic
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, InverseKinematics
+from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION
 from pneuvib.machine.design_parameters import geometry_of
 from pneuvib.machine.parameters import Machine
+from pneuvib.model.mobility import chart_of, inverse_kinematics_of, machine_model_of
 from pneuvib.pneumatics.actuator_supply import max_force
 from pneuvib.pneumatics.gas_spring import GasSpring
 
@@ -128,22 +131,25 @@ class FeasibilityReport:
         return row
 
 
-def feasibility_report(
-    machine: Machine, period: PlatformPeriod, *, modes=None, resonance: bool = True, foundation: bool = True
-) -> FeasibilityReport:
-    """The report of ``machine`` in its steady ``period``.
+def feasibility_report(machine, period: PlatformPeriod, *, modes=None, resonance: bool = True, foundation: bool = True) -> FeasibilityReport:
+    """The report of ``machine``, planar or spatial, in its steady ``period``.
 
     Args:
         machine: The machine.
-        period: The platform's poses over the steady period.
+        period: The platform's poses over the steady period, in its chart's coordinates.
         modes: The linear model's :class:`~pneuvib.linear.Modes`; None computes them.
         resonance: Include the resonance margin (it needs the linear model).
         foundation: Include the foundation loads (Pinocchio's RNEA along the orbit).
     """
-    kinematics = InverseKinematics(machine)
+    kinematics = inverse_kinematics_of(machine)
     poses = period.poses
-    strokes = kinematics.lengths(poses) - kinematics.reference_length  # (n, legs)
-    checks = [_strokes(machine, strokes), _actuator_force(machine), _clearance(machine, poses), _leg_geometry(machine, kinematics, poses)]
+    strokes = kinematics.strokes(poses)  # (n, legs)
+    checks = [
+        _strokes(machine, strokes),
+        _actuator_force(machine),
+        _clearance_check(float(kinematics.lowest_point(poses))),
+        _leg_geometry(machine, kinematics, poses),
+    ]
     if resonance:
         checks.append(_resonance(machine, modes))
     if foundation:
@@ -182,18 +188,18 @@ def feasibility_columns(
 
     Args:
         machine: The machine the designs share (linear springs: no gas-pressure item).
-        poses: Each design's orbit, shape (d, n, 3).
+        poses: Each design's orbit, shape (d, n, the chart's coordinates).
         force_amplitude: Each design's F0 [N], shape (d,).
         frequencies: Each design's undamped natural frequencies [Hz], shape (d, modes).
         drive_frequency: Each design's drive frequency [Hz], shape (d,).
         foundation: {component: {figure: (d,)}} for ``FOUNDATION_COMPONENTS`` and ``FOUNDATION_FIGURES``
             (the load on the foundation, as :func:`foundation_loads` gives it).
     """
-    kinematics = InverseKinematics(machine)
-    strokes = kinematics.lengths(poses.reshape(-1, 3)).reshape(*poses.shape[:2], -1) - kinematics.reference_length
+    kinematics = inverse_kinematics_of(machine)
+    strokes = kinematics.strokes(poses.reshape(-1, poses.shape[-1])).reshape(*poses.shape[:2], -1)
     _, stroke_margin, stroke_ok = stroke_margins(machine, strokes.min(axis=1), strokes.max(axis=1))
     _, _, force_margins, force_ok = actuator_margins(machine, force_amplitude)
-    clearance = lowest_clearance(machine, poses)
+    clearance = kinematics.lowest_point(poses)
     condition = worst_condition(kinematics, poses)
     _, distance = resonance_margins(frequencies, drive_frequency)
     items = {
@@ -213,81 +219,7 @@ def feasibility_columns(
     return columns
 
 
-def spatial_feasibility_report(machine, poses: np.ndarray, *, modes=None, foundation: bool = True) -> FeasibilityReport:
-    """The report of a spatial machine over its steady poses (n, 6) at uniform times over one period
-    (x, y, z [m] of the CM, world frame z up, and the attitude's rotation vector [rad]): the strokes
-    (each leg's |r + R P − B| − L0), the actuators' force, the clearance of the platform's underside
-    corners above the base plate's top (z = 0), the leg geometry (each leg's inclination from the
-    horizontal, and the leg-rate Jacobian's condition number, rotation columns times half the
-    platform's length, against ``SINGULAR_CONDITION``), the resonance margin from the six undamped
-    modes (``modes``: the linear model's :class:`~pneuvib.linear.linear_model.Modes`; None computes
-    them) and, with ``foundation``, the loads on the foundation (:func:`spatial_foundation_loads`)."""
-    from pneuvib.machine.spatial_layout import SpatialLayout, condition_numbers, leg_rate_rows
-
-    layout = SpatialLayout.from_machine(machine)
-    loops, arms, rotations = layout.loops(poses)
-    lengths = np.linalg.norm(loops, axis=2)
-    strokes = lengths - np.array([leg.reference_length for leg in layout.legs])
-    plate = machine.platform
-    corners = np.array([[sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2] for sx in (-1, 1) for sy in (-1, 1)])
-    lowest = float(np.min(poses[:, None, 2] + np.einsum("nij,cj->nci", rotations, corners)[..., 2]))
-    condition = float(np.max(condition_numbers(leg_rate_rows(loops, arms), plate.length / 2.0)))
-    angles = np.degrees(np.arcsin(loops[..., 2] / lengths))
-    legs = {
-        leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
-        for i, leg in enumerate(machine.legs)
-    }
-    geometry = Check(
-        "leg_geometry",
-        condition < SINGULAR_CONDITION,
-        condition,
-        SINGULAR_CONDITION,
-        SINGULAR_CONDITION - condition,
-        "-",
-        f"the leg-rate Jacobian's condition number reaches {condition:.3g} along the orbit (singular above {SINGULAR_CONDITION:g})",
-        {"legs": legs},
-    )
-    if modes is None:
-        from pneuvib.linear.linear_model import LinearModel
-
-        modes = LinearModel(machine).modes()
-    checks = (_strokes(machine, strokes), _actuator_force(machine), _clearance_check(lowest), geometry, _resonance(machine, modes))
-    return FeasibilityReport(checks + ((spatial_foundation_loads(machine, poses),) if foundation else ()))
-
-
-SPATIAL_FOUNDATION_COMPONENTS = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
-
-
-def spatial_foundation_loads(machine, poses: np.ndarray) -> Check:
-    """The force and moment on a spatial machine's foundation along its steady poses (n, 6), at
-    uniform times over one drive period: the rates and accelerations by the spectral derivative of
-    the poses, the legs from the closed-form chart, and Pinocchio's RNEA on the tree, whose base
-    joints' forces, summed in world axes about the world origin (z up, on the base plate's top),
-    are what the base pushes the machine with. Each component's mean, first-harmonic amplitude and
-    phase, and the peak sample; informational, as for planar machines."""
-    from pneuvib.model.mobility import chart_of, machine_model_of
-
-    machine_model = machine_model_of(machine)
-    model, n, omega = machine_model.model, len(poses), machine.drive.angular_frequency
-    loads = _foundation_wrenches(model, model.createData(), chart_of(machine_model), poses, omega)
-    items = _load_figures(2.0 * np.pi * np.arange(n) / (n * omega), loads, omega, SPATIAL_FOUNDATION_COMPONENTS)
-    weight = -items["force_z"]["mean"]
-    horizontal = max(items["force_x"]["amplitude"], items["force_y"]["amplitude"])
-    moment = max(items[name]["amplitude"] for name in SPATIAL_FOUNDATION_COMPONENTS[3:])
-    message = (
-        f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and up to "
-        f"±{horizontal:.1f} N horizontally at {machine.drive.frequency:g} Hz, and up to ±{moment:.1f} N m about a world axis"
-    )
-    return Check(
-        "foundation_loads",
-        True,
-        float(abs(items["force_z"]["peak"])),
-        None,
-        None,
-        "N",
-        message,
-        {"units": {"force": "N", "moment": "N m"}, **items},
-    )
+WRENCH_COMPONENTS = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
 
 
 def harmonic_foundation_loads(wrench_mean: np.ndarray, wrench_amplitudes: np.ndarray) -> dict:
@@ -352,18 +284,6 @@ def _actuator_force(machine: Machine) -> Check:
     return Check("actuator_force", ok, float(demands[i]), float(available[i]), float(margins[i]), "N", message, {"actuators": actuators})
 
 
-def lowest_clearance(machine: Machine, poses: np.ndarray) -> np.ndarray:
-    """The smallest gap between the platform's underside and the base plate's top (z = 0) over
-    each orbit's poses (..., n, 3) [m], shape (...)."""
-    plate = machine.platform
-    lowest = poses[..., 1] - 0.5 * plate.thickness * np.cos(poses[..., 2]) - 0.5 * plate.length * np.abs(np.sin(poses[..., 2]))
-    return lowest.min(axis=-1)
-
-
-def _clearance(machine: Machine, poses: np.ndarray) -> Check:
-    return _clearance_check(float(lowest_clearance(machine, poses)))  # the base plate's top face is at z = 0
-
-
 def _clearance_check(value: float) -> Check:
     ok = value > 0.0
     message = (
@@ -374,9 +294,8 @@ def _clearance_check(value: float) -> Check:
     return Check("clearance", ok, value, 0.0, value, "m", message)
 
 
-def _leg_geometry(machine: Machine, kinematics: InverseKinematics, poses: np.ndarray) -> Check:
-    arms = kinematics._loops(poses)  # the vector loops, (n, legs, 2)
-    angles = np.degrees(np.arctan2(arms[..., 1], arms[..., 0]))
+def _leg_geometry(machine, kinematics, poses: np.ndarray) -> Check:
+    angles = kinematics.inclinations(poses)  # (n, legs): from +x in the x–z plane (planar), from the horizontal (spatial)
     legs = {
         leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
         for i, leg in enumerate(machine.legs)
@@ -387,9 +306,9 @@ def _leg_geometry(machine: Machine, kinematics: InverseKinematics, poses: np.nda
     return Check("leg_geometry", ok, condition, SINGULAR_CONDITION, SINGULAR_CONDITION - condition, "-", message, {"legs": legs})
 
 
-def worst_condition(kinematics: InverseKinematics, poses: np.ndarray) -> np.ndarray:
-    """The leg-rate Jacobian's largest condition number over each orbit's poses (..., n, 3), shape (...)."""
-    return kinematics.condition(poses.reshape(-1, 3)).reshape(poses.shape[:-1]).max(axis=-1)
+def worst_condition(kinematics, poses: np.ndarray) -> np.ndarray:
+    """The leg-rate Jacobian's largest condition number over each orbit's poses (..., n, k), shape (...)."""
+    return kinematics.condition(poses.reshape(-1, poses.shape[-1])).reshape(poses.shape[:-1]).max(axis=-1)
 
 
 def resonance_margins(frequencies: np.ndarray, drive: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -448,18 +367,30 @@ def _resonance(machine: Machine, modes) -> Check:
     return Check("resonance", ok, margin, RESONANCE_MARGIN, margin - RESONANCE_MARGIN, "-", message, details)
 
 
-def foundation_loads(machine: Machine, period: PlatformPeriod) -> Check:
-    """The force and moment on the foundation along the orbit (see the module's notes)."""
+def foundation_loads(machine, period: PlatformPeriod) -> Check:
+    """The force and moment on the foundation along the orbit (see the module's notes): the
+    components the chart's motion excites (:attr:`~pneuvib.model.pose_chart.PoseChart.wrench_axes`:
+    a planar machine's force along x and z and moment about y, a spatial one's six), world axes
+    about the world origin (z up, on the base plate's top). Informative."""
     model, data, chart = _chain_of(geometry_of(machine))
     omega = period.angular_frequency
-    loads = _foundation_wrenches(model, data, chart, period.poses, omega)[:, [0, 2, 4]]  # F_x, F_z, M_y
-    items = _load_figures(period.times, loads, omega, FOUNDATION_COMPONENTS)
+    names = tuple(WRENCH_COMPONENTS[axis] for axis in chart.wrench_axes)
+    loads = _foundation_wrenches(model, data, chart, period.poses, omega)[:, list(chart.wrench_axes)]
+    items = _load_figures(period.times, loads, omega, names)
     weight = -items["force_z"]["mean"]
-    message = (
-        f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and "
-        f"±{items['force_x']['amplitude']:.1f} N horizontally at {machine.drive.frequency:g} Hz, and "
-        f"±{items['moment_y']['amplitude']:.1f} N m about y"
-    )
+    if "force_y" in items:
+        horizontal = max(items["force_x"]["amplitude"], items["force_y"]["amplitude"])
+        moment = max(items[name]["amplitude"] for name in names if name.startswith("moment"))
+        message = (
+            f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and up to "
+            f"±{horizontal:.1f} N horizontally at {machine.drive.frequency:g} Hz, and up to ±{moment:.1f} N m about a world axis"
+        )
+    else:
+        message = (
+            f"the foundation carries {weight:.1f} N on average, ±{items['force_z']['amplitude']:.1f} N vertically and "
+            f"±{items['force_x']['amplitude']:.1f} N horizontally at {machine.drive.frequency:g} Hz, and "
+            f"±{items['moment_y']['amplitude']:.1f} N m about y"
+        )
     return Check(
         "foundation_loads",
         True,
@@ -510,15 +441,16 @@ def _load_figures(times: np.ndarray, loads: np.ndarray, omega: float, names: tup
 
 
 @functools.lru_cache(maxsize=8)
-def _chain_of(geometry: Machine):
+def _chain_of(geometry):
     """(Pinocchio model, its data, the pose chart) of a geometry, built once (a sweep's designs share
-    it; another geometry of the same tree updates the last model built rather than building anew)."""
-    from pneuvib.model.machine_model import MachineModel
-    from pneuvib.model.pose_chart import PoseChart
-
-    machine_model = _LAST_MODEL[0].with_geometry(geometry) if _LAST_MODEL else MachineModel(geometry)
+    it; another geometry of the same planar tree updates the last model built rather than building anew)."""
+    last = _LAST_MODEL[0] if _LAST_MODEL else None
+    if last is not None and type(last.machine) is type(geometry) and hasattr(last, "with_geometry"):
+        machine_model = last.with_geometry(geometry)
+    else:
+        machine_model = machine_model_of(geometry)
     _LAST_MODEL[:] = [machine_model]
-    return machine_model.model, machine_model.model.createData(), PoseChart(machine_model)
+    return machine_model.model, machine_model.model.createData(), chart_of(machine_model)
 
 
 _LAST_MODEL: list = []  # the last machine model _chain_of made, the template of the next

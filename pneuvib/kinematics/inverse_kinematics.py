@@ -136,6 +136,20 @@ class InverseKinematics:
             lengths[:, leg] = np.hypot(d_x, d_z)
         return lengths
 
+    def strokes(self, pose: np.ndarray) -> np.ndarray:
+        """Each leg's stroke, its length less its reference length, at poses (x, z, γ) [m], shape (n, m)."""
+        return self.lengths(pose) - self.reference_length
+
+    def inclinations(self, pose: np.ndarray) -> np.ndarray:
+        """Each leg's inclination from +x in the x–z plane at poses (x, z, γ) [deg], shape (n, m)."""
+        loops = self._loops(np.atleast_2d(pose))
+        return np.degrees(np.arctan2(loops[..., 1], loops[..., 0]))
+
+    def lowest_point(self, poses: np.ndarray) -> np.ndarray:
+        """The lowest point of the platform's underside over each orbit's poses (..., n, 3): its gap
+        above the base plate's top (z = 0) [m], shape (...) (:func:`lowest_clearance`)."""
+        return lowest_clearance(self.machine, np.asarray(poses, dtype=float))
+
     def velocity_jacobian(self, pose: np.ndarray) -> np.ndarray:
         """∂L/∂(x, z, γ): leg rates from the pose rate, shape (n, m, 3)."""
         return np.stack([np.stack(row, axis=1) for row in self._rows(np.atleast_2d(pose))], axis=1)
@@ -223,6 +237,14 @@ class InverseKinematics:
         c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
         x, z = pose[:, 0:1], pose[:, 1:2]
         return np.stack(vector_loop(self.base[:, 0], self.base[:, 1], self.pivot[:, 0], self.pivot[:, 1], x, z, c, s), axis=2)
+
+
+def lowest_clearance(machine: Machine, poses: np.ndarray) -> np.ndarray:
+    """The smallest gap between the platform's underside and the base plate's top (z = 0) over
+    each orbit's poses (..., n, 3) [m], shape (...)."""
+    plate = machine.platform
+    lowest = poses[..., 1] - 0.5 * plate.thickness * np.cos(poses[..., 2]) - 0.5 * plate.length * np.abs(np.sin(poses[..., 2]))
+    return lowest.min(axis=-1)
 
 
 def check_leg_limits(machine, result) -> None:

@@ -13,6 +13,7 @@ singular poses. World frame z up, SI units, radians.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,7 +90,6 @@ class SpatialInverseKinematics:
     def __init__(self, machine: SpatialMachine):
         self.machine = machine
         self.machine_model = SpatialMachineModel(machine)
-        self.chart = SpatialPoseChart(self.machine_model)
         model = self.machine_model.model
         self.names = [leg.name for leg in machine.legs]
         joints = [[model.joints[model.getJointId(name)] for name in spatial_joint_names(leg)] for leg in self.names]
@@ -100,6 +100,11 @@ class SpatialInverseKinematics:
         self.reference_length = np.array([leg.reference_length for leg in self.machine_model.layout.legs])
         self.characteristic_length = machine.platform.length / 2.0  # [m], scales the rotation columns
 
+    @functools.cached_property
+    def chart(self) -> SpatialPoseChart:
+        """The closed-form chart, built on first use (:meth:`solve`)."""
+        return SpatialPoseChart(self.machine_model)
+
     def condition(self, poses: np.ndarray) -> np.ndarray:
         """The leg-rate Jacobian's condition number at poses (n, 6), shape (n,); inf where singular."""
         loops, arms, _ = self.machine_model.layout.loops(poses)
@@ -108,6 +113,22 @@ class SpatialInverseKinematics:
     def strokes(self, poses: np.ndarray) -> np.ndarray:
         """Each leg's stroke |r + R P − B| − L0 at poses (n, 6) [m], shape (n, legs)."""
         return np.linalg.norm(self.machine_model.layout.loops(poses)[0], axis=2) - self.reference_length
+
+    def inclinations(self, poses: np.ndarray) -> np.ndarray:
+        """Each leg's inclination from the horizontal at poses (n, 6) [deg], shape (n, legs)."""
+        loops = self.machine_model.layout.loops(poses)[0]
+        return np.degrees(np.arcsin(loops[..., 2] / np.linalg.norm(loops, axis=2)))
+
+    def lowest_point(self, poses: np.ndarray) -> np.ndarray:
+        """The lowest of the platform's underside corners over each orbit's poses (..., n, 6): its gap
+        above the base plate's top (z = 0) [m], shape (...)."""
+        plate = self.machine.platform
+        corners = np.array([[sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2] for sx in (-1, 1) for sy in (-1, 1)])
+        poses = np.asarray(poses, dtype=float)
+        flat = poses.reshape(-1, 6)
+        rotations = self.machine_model.layout.loops(flat)[2]
+        heights = np.min(flat[:, None, 2] + np.einsum("nij,cj->nci", rotations, corners)[..., 2], axis=1)
+        return heights.reshape(poses.shape[:-1]).min(axis=-1)
 
     def solve(self, motion: SpatialPlatformMotion, *, check_limits: bool = True) -> KinematicsResult:
         """Every leg's motion over ``motion``.

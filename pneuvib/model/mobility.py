@@ -1,4 +1,4 @@
-"""The one place that tells a planar machine from a spatial one: its model and its chart.
+"""The one place that tells a planar machine from a spatial one: its model, its chart and its legs' closed-form kinematics.
 
 A planar machine's platform moves in three coordinates (x, z, tilt) on revolute–prismatic–revolute
 legs (:class:`~pneuvib.model.machine_model.MachineModel`, :class:`~pneuvib.model.pose_chart.PoseChart`);
@@ -22,6 +22,22 @@ def machine_model_of(machine):
     from pneuvib.model.machine_model import MachineModel
 
     return MachineModel(machine)
+
+
+def inverse_kinematics_of(machine):
+    """The closed-form inverse kinematics of any machine's legs: its strokes, inclinations,
+    leg-rate condition number and the platform's lowest point at poses
+    (:class:`~pneuvib.kinematics.inverse_kinematics.InverseKinematics`,
+    :class:`~pneuvib.kinematics.spatial_inverse_kinematics.SpatialInverseKinematics`)."""
+    from pneuvib.machine.spatial_machine import SpatialMachine
+
+    if isinstance(machine, SpatialMachine):
+        from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
+
+        return SpatialInverseKinematics(machine)
+    from pneuvib.kinematics.inverse_kinematics import InverseKinematics
+
+    return InverseKinematics(machine)
 
 
 def chart_of(machine_model):

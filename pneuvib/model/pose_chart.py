@@ -70,6 +70,7 @@ class PoseChart:
     tilt_axis = (2, 1.0)  # (index, sign) of the tilt about −y among them (positive lifts the +x end)
     pose_keys = ("x", "z", "tilt")  # a working pose's keys, one per coordinate (pneumatics --pose)
     level_keys = ("tilt",)  # the ones a working pose must give: the platform's tilt
+    wrench_axes = (0, 2, 4)  # the base wrench's components the motion excites: the force along x and z, the moment about y
 
     _SHARED: dict = {}  # topology → (packed Function, its output blocks, the (q, v) Function, {(thread, samples): buffer, ("states", samples): the mapped (q, v) Function})
 

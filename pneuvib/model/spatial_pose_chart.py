@@ -63,6 +63,7 @@ class SpatialPoseChart:
     tilt_axis = (4, -1.0)  # (index, sign) of the tilt about −y among them (positive lifts the +x end)
     pose_keys = ("x", "y", "z", "tilt_x", "tilt_y", "tilt_z")  # a working pose's keys, one per coordinate (the rotation vector's)
     level_keys = ("tilt_x", "tilt_y")  # the ones a working pose must give: the tilts about world x and y
+    wrench_axes = (0, 1, 2, 3, 4, 5)  # the base wrench's components the motion excites: every one
 
     def __init__(self, machine_model: SpatialMachineModel):
         model = machine_model.model

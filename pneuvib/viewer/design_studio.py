@@ -134,11 +134,11 @@ class DesignStudy:
 
     def _spatial(self, machine):
         from pneuvib.deck.surface_motion import surface_positions, surface_profile
-        from pneuvib.feasibility.feasibility_report import spatial_feasibility_report
+        from pneuvib.feasibility.feasibility_report import feasibility_report
 
         steady = self._steady_state(machine)
         points = surface_profile(machine, steady.period_poses(), surface_positions(machine, self.points, 1))
-        report = spatial_feasibility_report(machine, steady.period_poses())
+        report = feasibility_report(machine, steady.period, modes=self._evaluator.modes(machine))
         ellipse = {"a": steady.a, "b": steady.b, "steady_state": steady}
         deck = (
             np.array([p.position[0] for p in points]),
