@@ -248,3 +248,34 @@ def test_an_unstable_design_in_a_linear_sweep_is_refused_by_name(reference_machi
     rows = evaluate_designs(points, reference_machine.to_dict(), "linear", {}).to_pylist()
     assert rows[0]["error"] == "" and rows[0]["a"] > 0
     assert "unstable" in rows[1]["error"] and not np.isfinite(rows[1]["a"])  # an error row: its outputs NaN
+
+
+def test_a_spatial_sweep_has_the_planar_columns_with_y_beside_them(tmp_path):
+    """The hexapod over k and Δφ, one linear batch: each row's in-plane ellipse, mean and feasibility
+    columns are those of the design's own steady state by the linear model (x, z and y of its CM),
+    and the heat map draws it; a geometry sweep goes design by design (a spatial chart fixes its
+    geometry) with the same columns."""
+    from pneuvib.feasibility.feasibility_report import feasibility_report
+    from pneuvib.steady_state import steady_state_of
+
+    out = tmp_path / "hexapod.parquet"
+    grid = ["--grid", "supports.stiffness=8e4:1.2e5:2", "--grid", "drive.phase_offset=1.2:2.0:2"]
+    assert main(["sweep", "--machine", "hexapod", *grid, "--out", str(out), "--workers", "1"]) == 0
+    table = ResultStore(out).read()
+    assert len(table) == 4 and not table["error"].any() and {"mean_y", "feasible", "foundation_moment_y_peak"} <= set(table.columns)
+    for _, row in table.iterrows():
+        machine = load_machine("hexapod", {"supports.stiffness": row["supports.stiffness"], "drive.phase_offset": row["drive.phase_offset"]})
+        steady = steady_state_of(machine, "linear")
+        assert row["a"] == pytest.approx(steady.ellipse.a, rel=1e-10) and row["za"] == pytest.approx(steady.ellipse.za, rel=1e-10)
+        assert [row["mean_x"], row["mean_y"], row["mean_z"]] == pytest.approx(steady.cm_mean, rel=1e-10)
+        report = feasibility_report(machine, steady.period)
+        assert row["clearance_margin"] == pytest.approx(report.check("clearance").margin, rel=1e-9)
+        assert row["strokes_margin"] == pytest.approx(report.check("strokes").margin, rel=1e-9)
+        assert not row["actuator_force_ok"]  # 2 F0 = 1300 N against 754 N
+    plot = tmp_path / "map.png"
+    assert main(["sweep-plot", str(out), "--x", "supports.stiffness", "--y", "drive.phase_offset", "--out", str(plot)]) == 0
+    assert plot.stat().st_size > 10_000
+    heights = tmp_path / "heights.parquet"
+    assert main(["sweep", "--machine", "hexapod", "--grid", "geometry.pivot_height=0.24:0.26:2", "--out", str(heights), "--workers", "1"]) == 0
+    rows = ResultStore(heights).read()
+    assert not rows["error"].any() and set(table.columns) - {"supports.stiffness", "drive.phase_offset"} <= set(rows.columns)

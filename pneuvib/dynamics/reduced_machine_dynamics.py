@@ -96,11 +96,12 @@ class ReducedMachineDynamics(CompiledFunctions):
         the chart's geometry (:meth:`PoseChart.geometry_of`), the tree's placement and inertia entries
         (:meth:`SymbolicInverseDynamics.values`) and the force law's constants; None when ``machine``
         is not of this one's structure (another tree, a zero of the tree where this one has none,
-        another force law's structure). Planar machines, whose chart takes its geometry as an input."""
+        another force law's structure, or a chart that fixes its geometry, a spatial one's). Planar
+        machines, whose chart takes its geometry as an input."""
         if machine is None:
             return np.concatenate([self.chart.geometry, self._tree.values(self.model), self.law.constants()])
         law = LegForceLaw(machine)
-        if law.structure != self.law.structure:
+        if law.structure != self.law.structure or not hasattr(self.chart, "geometry_of"):  # a chart of fixed geometry: its own Function
             return None
         layout = MachineLayout.from_machine(machine)
         model = self.machine_model.tree_model(machine, layout, frames=False)

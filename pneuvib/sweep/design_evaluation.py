@@ -58,7 +58,9 @@ def evaluate_designs(points: list[tuple[str, dict]], machine_data: dict, method:
             row.update({key: float("nan") for key in OUTPUTS}, error=str(result))
             continue
         row.update({key: float(value) for key, value in result.ellipse.as_dict().items()})
-        row.update(mean_x=float(result.mean[0]), mean_z=float(result.mean[1]))
+        row.update(mean_x=float(result.cm_mean[0]), mean_z=float(result.cm_mean[2]))
+        if result.spatial:
+            row["mean_y"] = float(result.cm_mean[1])
         try:
             modes = evaluator.modes(machine)
         except PneuvibError:
@@ -126,7 +128,10 @@ def _linear_batch_columns(points: list[tuple[str, dict]], evaluator, *, base=Non
     ellipses = batch.ellipses()
     outputs = {name: ellipses[name] for name in ("xa", "za", "phase_x", "phase_z", "a", "b")}
     outputs["alpha_deg"] = np.degrees(ellipses["alpha"])
-    outputs["mean_x"], outputs["mean_z"] = batch.equilibrium[:, 0], batch.equilibrium[:, 1]
+    x_axis, y_axis, z_axis = dynamics.chart.cm_axes
+    outputs["mean_x"], outputs["mean_z"] = batch.equilibrium[:, x_axis], batch.equilibrium[:, z_axis]
+    if y_axis is not None:  # a CM that moves in 3-D: its y beside them
+        outputs["mean_y"] = batch.equilibrium[:, y_axis]
     if not all(np.all(np.isfinite(values)) for values in outputs.values()):
         return None
     foundation = harmonic_foundation_loads(batch.wrench_mean, batch.wrench_amplitudes)
