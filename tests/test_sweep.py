@@ -264,7 +264,9 @@ def test_a_spatial_sweep_has_the_planar_columns_with_y_beside_them(tmp_path):
     table = ResultStore(out).read()
     assert len(table) == 4 and not table["error"].any() and {"mean_y", "feasible", "foundation_moment_y_peak"} <= set(table.columns)
     for _, row in table.iterrows():
-        machine = load_machine("hexapod", {"supports.stiffness": row["supports.stiffness"], "drive.phase_offset": row["drive.phase_offset"]})
+        machine = load_machine(
+            "hexapod", {"supports.stiffness": row["supports.stiffness"], "drive.phase_offset": row["drive.phase_offset"]}
+        )
         steady = steady_state_of(machine, "linear")
         assert row["a"] == pytest.approx(steady.ellipse.a, rel=1e-10) and row["za"] == pytest.approx(steady.ellipse.za, rel=1e-10)
         assert [row["mean_x"], row["mean_y"], row["mean_z"]] == pytest.approx(steady.cm_mean, rel=1e-10)
@@ -276,6 +278,8 @@ def test_a_spatial_sweep_has_the_planar_columns_with_y_beside_them(tmp_path):
     assert main(["sweep-plot", str(out), "--x", "supports.stiffness", "--y", "drive.phase_offset", "--out", str(plot)]) == 0
     assert plot.stat().st_size > 10_000
     heights = tmp_path / "heights.parquet"
-    assert main(["sweep", "--machine", "hexapod", "--grid", "geometry.pivot_height=0.24:0.26:2", "--out", str(heights), "--workers", "1"]) == 0
+    assert (
+        main(["sweep", "--machine", "hexapod", "--grid", "geometry.pivot_height=0.24:0.26:2", "--out", str(heights), "--workers", "1"]) == 0
+    )
     rows = ResultStore(heights).read()
     assert not rows["error"].any() and set(table.columns) - {"supports.stiffness", "drive.phase_offset"} <= set(rows.columns)

@@ -17,6 +17,7 @@ in C, for every spring and drive model.
 from __future__ import annotations
 
 import functools
+import json
 
 import casadi
 import numpy as np
@@ -28,7 +29,18 @@ from pneuvib.model.symbolic_inverse_dynamics import SymbolicInverseDynamics
 class CompiledFunctions:
     """The compiled SX Functions of a machine's reduced dynamics, built once per dynamics object
     (mixed into :class:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics`, which
-    gives what :class:`ReducedExpressions` takes)."""
+    gives what :class:`ReducedExpressions` takes), and kept on disk by the machine's values
+    (:func:`~pneuvib.dynamics.function_store.stored`), so that a later process reads them back."""
+
+    def _stored(self, name: str, build):
+        from pneuvib.dynamics.function_store import stored
+
+        return stored(name, self._store_key, build)
+
+    @functools.cached_property
+    def _store_key(self) -> str:
+        """What this machine's Functions are built from besides the code: its chart's kind and every value."""
+        return json.dumps({"chart": type(self.chart).__name__, "machine": self.machine.to_dict()}, sort_keys=True, default=repr)
 
     @functools.cached_property
     def expressions(self) -> "ReducedExpressions":
@@ -38,7 +50,7 @@ class CompiledFunctions:
     @functools.cached_property
     def function(self) -> casadi.Function:
         """'machine_dynamics' (x [2n + a], t, p [5]) → ẋ [2n + a] (:func:`reduced_dynamics_function`)."""
-        return reduced_dynamics_function(self)
+        return self._stored("machine_dynamics", lambda: reduced_dynamics_function(self))
 
     @functools.cached_property
     def inverse_dynamics(self) -> casadi.Function:
@@ -46,14 +58,18 @@ class CompiledFunctions:
         Qᵀ (RNEA(q, v, Q ÿ + b) − τ) [N, N m] that the motion x, ÿ lacks, zero on a solution
         (:attr:`ReducedExpressions.inverse_residual`), and the chambers' ẇ [Pa/s] (a)): no mass
         matrix to invert, so far smaller than :attr:`function` for collocation."""
-        e = self.expressions
-        return casadi.Function(
-            "reduced_inverse_dynamics",
-            [e.state, e.trial, e.time, e.parameters],
-            e.driven(e.inverse_residual, e.auxiliary_rate),
-            ["x", "acceleration", "t", "p"],
-            ["residual", "auxiliary_rate"],
-        )
+
+        def build():
+            e = self.expressions
+            return casadi.Function(
+                "reduced_inverse_dynamics",
+                [e.state, e.trial, e.time, e.parameters],
+                e.driven(e.inverse_residual, e.auxiliary_rate),
+                ["x", "acceleration", "t", "p"],
+                ["residual", "auxiliary_rate"],
+            )
+
+        return self._stored("reduced_inverse_dynamics", build)
 
     @functools.cached_property
     def stroke_function(self) -> casadi.Function:
@@ -77,6 +93,9 @@ class CompiledFunctions:
         of :attr:`inverse_dynamics` [n], its Jacobians by x [n×(2n + a)] and by the acceleration
         [n×n], the latter the reduced mass M_r; the chambers' ẇ [a] and its Jacobian by x
         [a×(2n + a)]), dense."""
+        return self._stored("reduced_inverse_dynamics_jacobians", self._inverse_dynamics_jacobians)
+
+    def _inverse_dynamics_jacobians(self) -> casadi.Function:
         state, acceleration, time, parameters = (
             casadi.SX.sym(name, *size)
             for name, size in (
@@ -146,7 +165,7 @@ class CompiledFunctions:
     @functools.cached_property
     def rest(self) -> tuple[casadi.Function, casadi.Function]:
         """'rest_residual' and 'rest_linearisation' of (pose [n], p [5]) (:func:`rest_functions`)."""
-        return rest_functions(self)
+        return self._stored("rest", lambda: rest_functions(self))
 
     def _shared(self, what: str, build):
         key = (self.structure, what)

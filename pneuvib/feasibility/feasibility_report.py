@@ -131,7 +131,9 @@ class FeasibilityReport:
         return row
 
 
-def feasibility_report(machine, period: PlatformPeriod, *, modes=None, resonance: bool = True, foundation: bool = True) -> FeasibilityReport:
+def feasibility_report(
+    machine, period: PlatformPeriod, *, modes=None, resonance: bool = True, foundation: bool = True
+) -> FeasibilityReport:
     """The report of ``machine``, planar or spatial, in its steady ``period``.
 
     Args:
