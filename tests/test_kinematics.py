@@ -11,6 +11,7 @@ import pytest
 from pneuvib.cli.main import main
 from pneuvib.exceptions import AssemblyError, InvalidParameterError, StrokeLimitError
 from pneuvib.kinematics import InverseKinematics, PlatformMotion, forward_kinematics, joint_motion, workspace_map
+from pneuvib.machine import load_machine
 from pneuvib.model import MachineModel
 from test_cli import run
 
@@ -199,3 +200,28 @@ def test_the_plot_merges_legs_that_move_alike(reference_machine):
     assert groups == [["leg1", "leg3"], ["leg2"], ["leg5"], ["leg4", "leg6"]]
     labels = [text.get_text() for text in kinematics_figure(result).legends[0].get_texts()]
     assert len(labels) == 4 and labels[0].startswith("leg1 = leg3 (same motion)")
+
+
+def test_a_spatial_machines_kinematics_plot_draws_its_legs_motions(tmp_path):
+    """The hexapod over a tilted ellipse with a rocking attitude: one curve per leg and panel, the
+    strokes and rates the solved legs' own, the universal joint's two angles about their means."""
+    from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
+    from pneuvib.kinematics.spatial_platform_motion import SpatialPlatformMotion
+    from pneuvib.plotting.kinematics_plot import kinematics_figure
+
+    machine = load_machine("hexapod")
+    motion = SpatialPlatformMotion.ellipse(
+        2e-3, 0.5e-3, alpha=0.5, frequency=16.0, centre=(0.0, 0.0, 0.25), rotation_amplitude=(2e-3, 1e-3, 0.0), samples=32
+    )
+    result = SpatialInverseKinematics(machine).solve(motion)
+    figure = kinematics_figure(result)
+    strokes, angles, rates, _ = figure.axes[:4]
+    assert len(strokes.lines) == 6 and len(angles.lines) == 12  # no two legs of the hexapod move alike
+    for line, leg in zip(strokes.lines, result.legs):
+        assert np.allclose(line.get_ydata(), leg.stroke * 1e3, rtol=0, atol=1e-12)
+    for line, leg in zip(rates.lines, result.legs):
+        assert np.allclose(line.get_ydata(), leg.velocity, rtol=0, atol=1e-12)
+    assert np.allclose(angles.lines[1].get_ydata(), np.degrees(result.legs[0].angle_y - np.mean(result.legs[0].angle_y)), atol=1e-12)
+    plot = tmp_path / "legs.png"
+    completed = run("kinematics", "--machine", "hexapod", "--ellipse", "a=2e-3,b=0.5e-3,alpha=30", "--plot", str(plot))
+    assert completed.returncode == 0 and plot.stat().st_size > 10_000, completed.stderr

@@ -177,10 +177,6 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
             raise InvalidParameterError(
                 option, value, "0 for a spatial machine: its attitude is set by --rotation, --rotation-amplitude and --rotation-phase"
             )
-    if args.plot:
-        raise InvalidParameterError(
-            "--plot", args.plot, "a planar machine (a spatial machine's kinematics plot is to come; --csv and --json take it)"
-        )
     ellipse = parse_ellipse_option(args.ellipse, "--ellipse", machine)
     motion = SpatialPlatformMotion.ellipse(
         ellipse["a"],
@@ -197,6 +193,10 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     result = SpatialInverseKinematics(machine).solve(motion)
     selected = [leg.name for leg in result.legs] if not args.legs else [name.strip() for name in args.legs.split(",")]
     legs = [result.leg(name) for name in selected]
+    if args.plot:
+        from pneuvib.plotting.kinematics_plot import plot_kinematics
+
+        plot_kinematics(KinematicsResult(result.motion, tuple(legs), result.condition), args.plot)
     if args.csv:
         write_csv(motion.time, legs, args.csv, SPATIAL_FIELDS)
     if args.json:
@@ -219,7 +219,8 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
             f"{math.degrees(r['angle_x']['min']):9.4f} {math.degrees(r['angle_x']['max']):9.4f}  "
             f"{math.degrees(r['angle_y']['min']):9.4f} {math.degrees(r['angle_y']['max']):9.4f}"
         )
-    if args.csv:
-        lines.append(f"samples written to {args.csv}")
+    for path, what in ((args.csv, "samples"), (args.plot, "plot")):
+        if path:
+            lines.append(f"{what} written to {path}")
     print("\n".join(lines))
     return 0

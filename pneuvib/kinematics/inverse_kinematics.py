@@ -70,6 +70,10 @@ class LegMotion(LegTravel):
     angular_acceleration: np.ndarray
     platform_pivot: np.ndarray
 
+    def pivot_angles(self) -> dict:
+        """The angles its pivots turn through, by what they are [rad]: its inclination from +x."""
+        return {"inclination from +x": self.angle}
+
     def extremes(self) -> dict:
         """{"stroke", "angle", "velocity", "acceleration"} → {"min", "max"} (SI, rad)."""
         return self._ranges(

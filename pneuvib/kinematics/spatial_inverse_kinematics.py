@@ -53,6 +53,10 @@ class SpatialLegMotion(LegTravel):
         """Its second angle, about the leg frame's y [rad], shape (n,)."""
         return self.angles[:, 1]
 
+    def pivot_angles(self) -> dict:
+        """The angles its pivots turn through, by what they are [rad]: its universal joint's two."""
+        return {"universal x (solid)": self.angle_x, "y (dashed)": self.angle_y}
+
     def extremes(self) -> dict:
         """{"stroke", "velocity", "acceleration", "angle_x", "angle_y"} → {"min", "max"} (SI, rad)."""
         return self._ranges((name, getattr(self, name)) for name in ("stroke", "velocity", "acceleration", "angle_x", "angle_y"))

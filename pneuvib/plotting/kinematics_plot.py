@@ -14,14 +14,16 @@ from pneuvib.kinematics.workspace import WorkspaceMap
 
 def same_motion_groups(result: KinematicsResult) -> list[list]:
     """Legs grouped by identical motion (the front/back pairs of a planar machine move alike)."""
+
+    def alike(first, leg) -> bool:
+        series = [(getattr(first, f), getattr(leg, f)) for f in ("stroke", "velocity", "acceleration")]
+        series += list(zip(first.pivot_angles().values(), leg.pivot_angles().values()))
+        return all(np.allclose(a, b, rtol=0.0, atol=1e-12) for a, b in series)
+
     groups: list[list] = []
     for leg in result.legs:
         for group in groups:
-            first = group[0]
-            if all(
-                np.allclose(getattr(first, f), getattr(leg, f), rtol=0.0, atol=1e-12)
-                for f in ("stroke", "angle", "velocity", "acceleration")
-            ):
+            if alike(group[0], leg):
                 group.append(leg)
                 break
         else:
@@ -30,7 +32,9 @@ def same_motion_groups(result: KinematicsResult) -> list[list]:
 
 
 def kinematics_figure(result: KinematicsResult):
-    """Strokes, inclination angles, stroke velocities and accelerations over the motion.
+    """Strokes, the pivots' angles about their means, stroke velocities and accelerations over the
+    motion, planar or spatial: a planar leg's inclination from +x, a spatial leg's universal joint's
+    angles (about its leg frame's x, solid, and y, dashed).
 
     Legs that move alike (the front/back pairs) share one curve, labelled with all their names.
     """
@@ -38,26 +42,31 @@ def kinematics_figure(result: KinematicsResult):
     axes = figure.subplots(2, 2, sharex=True)
     time = result.motion.time
     degrees = 180.0 / np.pi
+    first = result.legs[0].pivot_angles()
     panels = (
-        (lambda leg: leg.stroke * 1e3, "stroke [mm]"),
-        (lambda leg: (leg.angle - np.mean(leg.angle)) * degrees, "inclination from +x, about its mean [deg]"),
-        (lambda leg: leg.velocity, "stroke velocity [m/s]"),
-        (lambda leg: leg.acceleration, "stroke acceleration [m/s²]"),
+        (lambda leg: [leg.stroke * 1e3], "stroke [mm]"),
+        (lambda leg: [(a - np.mean(a)) * degrees for a in leg.pivot_angles().values()], f"{', '.join(first)}\nabout the mean [deg]"),
+        (lambda leg: [leg.velocity], "stroke velocity [m/s]"),
+        (lambda leg: [leg.acceleration], "stroke acceleration [m/s²]"),
     )
     groups = same_motion_groups(result)
     for axis, (values, label) in zip(axes.flat, panels):
-        for group in groups:
+        for index, group in enumerate(groups):
             leg = group[0]
             names = " = ".join(member.name for member in group)
             same = " (same motion)" if len(group) > 1 else ""
-            axis.plot(time, values(leg), label=f"{names}{same}, mean inclination {np.degrees(np.mean(leg.angle)):.2f}°")
+            means = ", ".join(f"{np.degrees(np.mean(a)):.2f}°" for a in leg.pivot_angles().values())
+            for k, curve in enumerate(values(leg)):
+                axis.plot(
+                    time, curve, "-" if k == 0 else "--", color=f"C{index}", label=f"{names}{same}, mean angles {means}" if k == 0 else None
+                )
         axis.set_ylabel(label)
         axis.grid(True, lw=0.3)
     for axis in axes[1]:
         axis.set_xlabel("time t [s]")
     handles, labels = axes[0, 0].get_legend_handles_labels()
     figure.legend(handles, labels, loc="outside lower center", ncol=min(3, len(groups)), fontsize="small")
-    figure.suptitle("Inverse kinematics over one period (world x–z plane, z up)")
+    figure.suptitle("Inverse kinematics over one period (world frame, z up)")
     return figure
 
 
