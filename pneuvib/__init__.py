@@ -25,8 +25,9 @@ _LAZY = {
     "Machine": "pneuvib.machine",
     "load_machine": "pneuvib.machine",
     "PneuvibError": "pneuvib.exceptions",
-    "SteadyState": "pneuvib.steady_state.time_domain",
+    "SteadyState": "pneuvib.steady_state.steady_motion",
     "simulate_machine": "pneuvib.steady_state.time_domain",
+    "steady_state_of": "pneuvib.steady_state.methods",
 }
 
 __all__ = [*_LAZY, "__version__"]

@@ -82,3 +82,39 @@ def test_particles_ride_on_the_deck_with_the_particle_models_own_motion(referenc
     assert playback.particles[:, 2] == pytest.approx(expected, abs=1e-12)
     assert np.any(gap > 0) and np.any(gap == 0)  # it flies and lands within the period
     assert Playback.from_poses(model, period.times, period.poses).with_particles(reference_machine, period, 0).particles is None
+
+
+def test_particles_ride_on_a_spatial_deck_with_the_surface_models_own_motion():
+    """The hexapod: each particle, taken back into the magnified platform's frame by Rodrigues' formula
+    written here, sits at its deck point plus the magnified travel and gap of the surface particle
+    model's trajectory there; the travel over the period is the regime's mean velocity times the
+    period; the +x end hops (a gap above 0 and at 0 within the period)."""
+    from pneuvib.deck.surface_motion import surface_harmonics, surface_positions
+    from pneuvib.deck.surface_particle_model import SurfaceParticleModel
+    from pneuvib.machine import load_machine
+    from pneuvib.model.spatial_machine_model import SpatialMachineModel
+    from pneuvib.steady_state import steady_state_of
+    from test_working_pose import rodrigues
+
+    machine = load_machine("hexapod")
+    steady = steady_state_of(machine, "periodic")
+    playback = Playback.from_steady_state(SpatialMachineModel(machine), steady).with_surface_particles(machine, steady.period, 3)
+    assert playback.particles.shape == (64, 3, 3)
+    positions = surface_positions(machine, 5, 1)[1:-1]
+    model = SurfaceParticleModel(machine.material.friction, machine.material.restitution)
+    beta, height, scale = machine.deck.inclination, machine.deck_height, playback.translation_magnification
+    axes = np.array([[math.cos(beta), 0.0, math.sin(beta)], [0.0, 1.0, 0.0], [-math.sin(beta), 0.0, math.cos(beta)]])
+    for j, harmonics in enumerate(surface_harmonics(machine, steady.period.poses, steady.period.angular_frequency, positions)):
+        travel, gap, regime = model.trajectory(harmonics, playback.time)
+        period = 2 * math.pi / harmonics.angular_frequency
+        ends = model.trajectory(harmonics, [0.0, period * (1 - 1e-12)])[0]
+        assert (ends[1] - ends[0]) / period == pytest.approx(regime.velocity, rel=1e-9, abs=1e-12)
+        for k, pose in enumerate(playback.poses):
+            local = rodrigues(pose[3:]).T @ (playback.particles[k, j] - pose[:3])
+            expected = (
+                positions[j, 0] * axes[0]
+                + [0.0, 0.0, height]
+                + scale * (travel[k, 0] * axes[0] + travel[k, 1] * axes[1] + gap[k] * axes[2])
+            )
+            assert local == pytest.approx(expected, abs=1e-12)
+    assert regime.regime == "hop" and np.any(gap > 0) and np.any(gap == 0)

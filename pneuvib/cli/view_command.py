@@ -187,8 +187,8 @@ def _playback(args, machine):
 
 
 def _spatial_playback(args, machine):
-    """A spatial machine's steady state (the reduced time simulation), magnified in 3-D; its deck's
-    particles are not drawn yet."""
+    """A spatial machine's steady state (the reduced time simulation), magnified in 3-D, with its
+    deck's particles on the surface particle model's trajectories."""
     from pneuvib.cli.machine_options import check_layout
     from pneuvib.model.spatial_machine_model import SpatialMachineModel
     from pneuvib.simulation.time_simulation import SimulationSettings
@@ -199,7 +199,6 @@ def _spatial_playback(args, machine):
         raise InvalidParameterError("--from", args.source, "simulate for a spatial machine (its kinematics and optimum views are to come)")
     check_layout(machine)
     steady = simulate_machine(machine, SimulationSettings(integrator="reduced"))
-    if args.particles:  # asked for: the default draws none here
-        print("pneuvib: warning: --particles: the deck's particles are drawn on planar machines only so far", file=sys.stderr)
     model = SpatialMachineModel(machine)
-    return Playback.from_steady_state(model, steady, magnification=args.magnify, label="steady state (spatial)"), model
+    playback = Playback.from_steady_state(model, steady, magnification=args.magnify, label="steady state (spatial)")
+    return playback.with_surface_particles(machine, steady.period, DEFAULT_PARTICLES if args.particles is None else args.particles), model

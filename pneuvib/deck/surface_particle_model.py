@@ -139,6 +139,28 @@ class SurfaceParticleModel:
 
     def __init__(self, friction: float, restitution: float = 0.0, *, max_periods: int = 200):
         self.mu, self.e, self.max_periods = checked_material(friction, restitution, max_periods)
+        self._record: Optional[list] = None  # (t, position t₁ t₂, gap) samples of the motion, while trajectory() follows it
+
+    def trajectory(self, harmonics: SurfaceHarmonics, times) -> tuple[np.ndarray, np.ndarray, SurfaceConveying]:
+        """The particle's motion relative to its deck point over the last period of its regime: (its
+        travel in the deck's plane from that period's start (t₁, t₂) [m], shape (k, 2), the gap h [m],
+        shape (k,), the regime) at ``times`` [s] modulo the period, between the samples of each piece
+        (a stick's ends, a slide's Runge–Kutta steps, a flight's grid) linearly."""
+        self._record = []
+        try:
+            result = self.convey(harmonics)
+            samples = np.array(self._record)
+        finally:
+            self._record = None
+        period = 2.0 * math.pi / harmonics.angular_frequency
+        order = np.argsort(samples[:, 0], kind="stable")
+        samples = samples[order]
+        end = samples[-1, 0]
+        start = end - period
+        at = start + np.mod(np.asarray(times, dtype=float), period)
+        origin = np.array([np.interp(start, samples[:, 0], samples[:, k]) for k in (1, 2)])
+        travel = np.column_stack([np.interp(at, samples[:, 0], samples[:, k]) - origin[k - 1] for k in (1, 2)])
+        return travel, np.interp(at, samples[:, 0], samples[:, 3]), result
 
     def convey(self, harmonics: SurfaceHarmonics) -> SurfaceConveying:
         """The particle's regime on the deck point, from rest at t = 0."""
@@ -152,8 +174,12 @@ class SurfaceParticleModel:
             end = index * period
             while t < end:
                 if mode == "stick":
+                    if self._record is not None:
+                        self._record.append((t, *position, 0.0))
                     t, mode = self._stick(h, t, end, period)
                     v = 0.0
+                    if self._record is not None:
+                        self._record.append((t, *position, 0.0))
                 elif mode == "slide":
                     t, position, w, mode = self._slide(h, t, end, position, w, scale)
                     v = 0.0
@@ -242,6 +268,9 @@ class SurfaceParticleModel:
         step = (horizon - t0) / SLIDE_STEPS
         path = np.asarray(_slide_function()(np.r_[position, w, t0], parameters, step))  # (5, steps + 1)
         stop = self._first_stop(h, path, step, scale)
+        if self._record is not None:
+            kept = path[:, : (path.shape[1] if stop is None else stop[0] + 1)]
+            self._record.extend(zip(kept[4], kept[0], kept[1], np.zeros(kept.shape[1])))
         if stop is None:
             return horizon, path[:2, -1], path[2:4, -1], "flight" if lift <= end else "slide"
         k, _ = stop
@@ -298,6 +327,10 @@ class SurfaceParticleModel:
                 k = lifted[0] + down[0]
                 landing = brentq(lambda t: float(state(np.array([t]))[2][0]), grid[k - 1], grid[k], xtol=1e-15, rtol=1e-13)
         t = end if landing is None else landing
+        if self._record is not None:
+            flown = np.r_[t0, grid[grid < t], t]
+            path, _, heights, _ = state(flown)
+            self._record.extend(zip(flown, path[:, 0], path[:, 1], np.maximum(heights, 0.0)))
         moved, slip, gap, gap_rate = state(np.array([t]))
         return t, moved[0], slip[0], 0.0 if landing is not None else float(gap[0]), float(gap_rate[0]), landing is not None
 

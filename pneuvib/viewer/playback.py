@@ -164,6 +164,45 @@ class Playback:
             paths[:, j] = deck + offset
         return replace(self, particles=paths)
 
+    def with_surface_particles(self, machine, period: PlatformPeriod, count: int = 9) -> "Playback":
+        """A spatial machine's playback with ``count`` particles riding on its deck's centre line,
+        evenly spaced along it, each on the surface particle model's own trajectory on its deck point
+        (:meth:`~pneuvib.deck.surface_particle_model.SurfaceParticleModel.trajectory`: its travel in
+        the deck's plane and its gap, the conveyed distance over the period included), magnified like
+        the CM's displacement and carried by the magnified platform.
+
+        Args:
+            machine: The spatial machine (its deck and material).
+            period: The unmagnified steady period (x, y, z, rotation vector) this playback shows.
+            count: Particles; 0 leaves the playback as it is.
+        """
+        from pneuvib.deck.surface_motion import surface_harmonics, surface_positions
+        from pneuvib.deck.surface_particle_model import SurfaceParticleModel
+        from pneuvib.machine.spatial_layout import platform_frames
+
+        if count <= 0:
+            return self
+        positions = surface_positions(machine, count + 2, 1)[1:-1]  # not on the very ends
+        model = SurfaceParticleModel(machine.material.friction, machine.material.restitution)
+        beta, height = machine.deck.inclination, machine.deck_height
+        along, across, normal = (
+            np.array([math.cos(beta), 0.0, math.sin(beta)]),
+            np.array([0.0, 1.0, 0.0]),
+            np.array([-math.sin(beta), 0.0, math.cos(beta)]),
+        )
+        origins, turns = platform_frames(self.poses)
+        paths = np.empty((len(self.time), count, 3))
+        for j, ((s, w), harmonics) in enumerate(
+            zip(positions, surface_harmonics(machine, period.poses, period.angular_frequency, positions))
+        ):
+            travel, gap, _ = model.trajectory(harmonics, self.time)
+            point = s * along + w * across + height * np.array([0.0, 0.0, 1.0])
+            offset = self.translation_magnification * (
+                np.outer(travel[:, 0], along) + np.outer(travel[:, 1], across) + np.outer(gap, normal)
+            )
+            paths[:, j] = origins + np.einsum("kij,kj->ki", turns, point + offset)
+        return replace(self, particles=paths)
+
     def with_dem_particles(
         self, machine: Machine, snapshots: np.ndarray, diameters: np.ndarray, most: int = MAX_DEM_PARTICLES
     ) -> "Playback":
