@@ -43,7 +43,8 @@ from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION
 from pneuvib.machine.design_parameters import geometry_of
 from pneuvib.machine.parameters import Machine
-from pneuvib.model.mobility import chart_of, inverse_kinematics_of, machine_model_of
+from pneuvib.kinematics import inverse_kinematics_of
+from pneuvib.model.mobility import chart_of, machine_model_of
 from pneuvib.pneumatics.actuator_supply import max_force
 from pneuvib.pneumatics.gas_spring import GasSpring
 

@@ -1,4 +1,5 @@
-"""The one place that tells a planar machine from a spatial one: its model, its chart and its legs' closed-form kinematics.
+"""The one place that tells a planar machine from a spatial one: its model and its chart (and, above
+them, :func:`pneuvib.kinematics.inverse_kinematics_of`, its legs' closed-form kinematics).
 
 A planar machine's platform moves in three coordinates (x, z, tilt) on revolute–prismatic–revolute
 legs (:class:`~pneuvib.model.machine_model.MachineModel`, :class:`~pneuvib.model.pose_chart.PoseChart`);
@@ -11,33 +12,23 @@ number of coordinates from it.
 from __future__ import annotations
 
 
-def machine_model_of(machine):
-    """The closed-chain Pinocchio model of any machine."""
+def is_spatial(machine) -> bool:
+    """Whether ``machine`` is a spatial one (six coordinates), for the layers that pick a
+    mobility's own closed-form pieces without building its model."""
     from pneuvib.machine.spatial_machine import SpatialMachine
 
-    if isinstance(machine, SpatialMachine):
+    return isinstance(machine, SpatialMachine)
+
+
+def machine_model_of(machine):
+    """The closed-chain Pinocchio model of any machine."""
+    if is_spatial(machine):
         from pneuvib.model.spatial_machine_model import SpatialMachineModel
 
         return SpatialMachineModel(machine)
     from pneuvib.model.machine_model import MachineModel
 
     return MachineModel(machine)
-
-
-def inverse_kinematics_of(machine):
-    """The closed-form inverse kinematics of any machine's legs: its strokes, inclinations,
-    leg-rate condition number and the platform's lowest point at poses
-    (:class:`~pneuvib.kinematics.inverse_kinematics.InverseKinematics`,
-    :class:`~pneuvib.kinematics.spatial_inverse_kinematics.SpatialInverseKinematics`)."""
-    from pneuvib.machine.spatial_machine import SpatialMachine
-
-    if isinstance(machine, SpatialMachine):
-        from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
-
-        return SpatialInverseKinematics(machine)
-    from pneuvib.kinematics.inverse_kinematics import InverseKinematics
-
-    return InverseKinematics(machine)
 
 
 def chart_of(machine_model):
