@@ -248,8 +248,9 @@ def test_a_default_view_warns_of_nothing_it_was_not_asked_for(tmp_path):
         completed = run("view", "--machine", machine, "--save", str(tmp_path / f"{machine}.html"), "--no-browser")
         assert completed.returncode == 0, completed.stderr
         assert "capped" not in completed.stderr and "--particles" not in completed.stderr, completed.stderr
-    asked = run("view", "--machine", "hexapod", "--particles", "3", "--save", str(tmp_path / "p.html"), "--no-browser")
-    assert "--particles" in asked.stderr
+    asked = run("view", "--machine", "hexapod", "--from", "optimum", "--particles", "3", "--save", str(tmp_path / "p.html"), "--no-browser")
+    assert asked.returncode == 0 and "--particles" not in asked.stderr, asked.stderr  # a spatial deck's particles are drawn too
+    assert "optimum of the paper's problem" in asked.stdout
 
 
 def test_a_failed_solve_is_exit_1_and_a_strict_refusal_exit_2():

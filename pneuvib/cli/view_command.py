@@ -152,53 +152,44 @@ def _dem_playback(args):
 
 
 def _playback(args, machine):
-    """(what to play, the model it plays on) for ``--from``."""
-    from pneuvib.machine.spatial_machine import SpatialMachine
-    from pneuvib.model.machine_model import MachineModel
-    from pneuvib.viewer.playback import Playback
-
-    if isinstance(machine, SpatialMachine):
-        return _spatial_playback(args, machine)
-
-    if args.source == "kinematics":
-        if machine.kinematics is None:
-            raise InvalidParameterError("--from", "kinematics", "simulate or optimum for this machine: it has no [kinematics] path to play")
-        from pneuvib.kinematics.inverse_kinematics import InverseKinematics
-        from pneuvib.kinematics.platform_motion import PlatformMotion
-
-        model = MachineModel(machine)
-        result = InverseKinematics(machine).solve(PlatformMotion.paper_lissajous(machine, samples=64))
-        return Playback.from_kinematics(model, result, magnification=args.magnify, label="section-5 path"), model
-    from pneuvib.steady_state.time_domain import simulate_machine
-
-    label = "steady state"
-    if args.source == "optimum":
-        from pneuvib.machine.design_parameters import DesignParameters, with_design
-        from pneuvib.optimisation.design_problem import DesignProblem
-
-        optimum = DesignProblem(machine).solve_paper("xa").steady_state.parameters
-        machine = with_design(machine, DesignParameters.from_vector(optimum))
-        label = "optimum of the paper's problem (max xa)"
-
-    model = MachineModel(machine)
-    steady = simulate_machine(machine)
-    playback = Playback.from_steady_state(model, steady, magnification=args.magnify, label=label)
-    return playback.with_particles(machine, steady.period, DEFAULT_PARTICLES if args.particles is None else args.particles), model
-
-
-def _spatial_playback(args, machine):
-    """A spatial machine's steady state (the reduced time simulation), magnified in 3-D, with its
-    deck's particles on the surface particle model's trajectories."""
+    """(what to play, the model it plays on) for ``--from``, on either mobility: the steady state
+    (a planar machine's full chain, a spatial one's reduced coordinates), at the paper problem's
+    optimum if asked, with the deck's particles; or the machine's [kinematics] path."""
     from pneuvib.cli.machine_options import check_layout
-    from pneuvib.model.spatial_machine_model import SpatialMachineModel
+    from pneuvib.model.mobility import is_spatial, machine_model_of
     from pneuvib.simulation.time_simulation import SimulationSettings
     from pneuvib.steady_state.time_domain import simulate_machine
     from pneuvib.viewer.playback import Playback
 
-    if args.source != "simulate":
-        raise InvalidParameterError("--from", args.source, "simulate for a spatial machine (its kinematics and optimum views are to come)")
+    spatial = is_spatial(machine)
+    if args.source == "kinematics":
+        if getattr(machine, "kinematics", None) is None:
+            raise InvalidParameterError("--from", "kinematics", "simulate or optimum for this machine: it has no [kinematics] path to play")
+        from pneuvib.kinematics.inverse_kinematics import InverseKinematics
+        from pneuvib.kinematics.platform_motion import PlatformMotion
+
+        model = machine_model_of(machine)
+        result = InverseKinematics(machine).solve(PlatformMotion.paper_lissajous(machine, samples=64))
+        return Playback.from_kinematics(model, result, magnification=args.magnify, label="section-5 path"), model
     check_layout(machine)
-    steady = simulate_machine(machine, SimulationSettings(integrator="reduced"))
-    model = SpatialMachineModel(machine)
-    playback = Playback.from_steady_state(model, steady, magnification=args.magnify, label="steady state (spatial)")
-    return playback.with_surface_particles(machine, steady.period, DEFAULT_PARTICLES if args.particles is None else args.particles), model
+    label = "steady state" + (" (spatial)" if spatial else "")
+    if args.source == "optimum":
+        from pneuvib.machine.design_parameters import DesignParameters, with_design
+
+        if spatial:
+            from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
+
+            optimum = SpatialDesignProblem(machine).solve("xa").parameters
+        else:
+            from pneuvib.optimisation.design_problem import DesignProblem
+
+            optimum = DesignProblem(machine).solve_paper("xa").steady_state.parameters
+        machine = with_design(machine, DesignParameters.from_vector(optimum))
+        label = "optimum of the paper's problem (max xa)"
+    model = machine_model_of(machine)
+    steady = simulate_machine(machine, SimulationSettings(integrator="reduced") if spatial else None)
+    playback = Playback.from_steady_state(model, steady, magnification=args.magnify, label=label)
+    count = DEFAULT_PARTICLES if args.particles is None else args.particles
+    if spatial:
+        return playback.with_surface_particles(machine, steady.period, count), model
+    return playback.with_particles(machine, steady.period, count), model
