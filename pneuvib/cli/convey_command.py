@@ -128,11 +128,11 @@ def profile_data(machine, profile, method: str, wall: float) -> dict:
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.deck.deck_profile import deck_profile
-    from pneuvib.machine.spatial_machine import SpatialMachine
+    from pneuvib.model.mobility import is_spatial
     from pneuvib.steady_state.methods import steady_state_of
 
     machine = machine_from_options(args, spatial=True)
-    if isinstance(machine, SpatialMachine):
+    if is_spatial(machine):
         return _run_spatial(args, machine)
     if args.across is not None:
         raise InvalidParameterError("--across", args.across, "no value for a planar machine: its deck conveys along itself only")

@@ -85,10 +85,10 @@ def motion_from_options(args: argparse.Namespace, machine: Machine) -> PlatformM
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.machine.spatial_machine import SpatialMachine
+    from pneuvib.model.mobility import is_spatial
 
     machine = machine_from_options(args, spatial=True)
-    if isinstance(machine, SpatialMachine):
+    if is_spatial(machine):
         return _run_spatial(args, machine)
     for option in ("normal", "rotation", "rotation_amplitude", "rotation_phase"):
         if getattr(args, option) is not None:

@@ -7,7 +7,7 @@ import argparse
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.machine_file import load_machine, reference_machine_path
 from pneuvib.machine.parameters import Machine
-from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.model.mobility import is_spatial
 
 
 def add_machine_options(parser: argparse.ArgumentParser) -> None:
@@ -36,7 +36,7 @@ def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> 
             planar machines only (see ``SPATIAL_COMMANDS``).
     """
     machine = load_machine(args.machine, args.overrides)
-    if isinstance(machine, SpatialMachine) and not spatial:
+    if is_spatial(machine) and not spatial:
         raise InvalidParameterError(
             "mobility", machine.mobility, f"a planar machine for this command: spatial machines run {SPATIAL_COMMANDS} so far"
         )

@@ -338,12 +338,12 @@ def parse_target(text: str, machine: Machine):
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.machine.spatial_machine import SpatialMachine
+    from pneuvib.model.mobility import is_spatial
     from pneuvib.optimisation.design_problem import DesignProblem
 
     machine = machine_with_feed(args) if args.problem == "screen" else machine_from_options(args, spatial=True)
-    check_problem_options(args, spatial=isinstance(machine, SpatialMachine))
-    if isinstance(machine, SpatialMachine):
+    check_problem_options(args, spatial=is_spatial(machine))
+    if is_spatial(machine):
         return _run_spatial(args, machine)
     bounds = parse_bounds(args.bounds or "30%")
     objective = (args.objective or "xa") if args.problem == "paper" else "xa"  # the paper's, and what the report's plot shows

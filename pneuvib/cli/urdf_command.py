@@ -7,7 +7,7 @@ from pathlib import Path
 
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options
 from pneuvib.cli.output_paths import output_path
-from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.model.mobility import is_spatial
 from pneuvib.urdf.machine_urdf import write_urdf
 
 
@@ -33,7 +33,7 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     machine = machine_from_options(args, spatial=True)
-    out = Path(args.out or ("urdf/pneuvib_spatial.urdf" if isinstance(machine, SpatialMachine) else "urdf/pneuvib_planar.urdf"))
+    out = Path(args.out or ("urdf/pneuvib_spatial.urdf" if is_spatial(machine) else "urdf/pneuvib_planar.urdf"))
     out.parent.mkdir(parents=True, exist_ok=True)
     path = write_urdf(machine, out)
     print(f"wrote {path}")
