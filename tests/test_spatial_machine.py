@@ -211,3 +211,38 @@ def test_modes_of_the_planar_machine_as_a_spatial_one(reference_machine, capsys)
     assert main(["modes", "--machine", str(EXAMPLE), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert len(data["modes"]) == 6 and all(f is not None for f in data["frequencies_hz"]) and data["mode_shapes"]["coordinates"][3] == "rx"
+
+
+def test_the_planar_machine_as_a_spatial_one_gives_the_planar_results_to_1e9(reference_machine):
+    """Through the one pipeline, the planar reference machine and its spatial twin (each leg at its
+    depth, the same values): their steady states by the reduced time simulation at tight tolerances
+    (each its own chart, three or six coordinates) and the feasibility items they share agree to 1e-9:
+    the ellipse, the CM's mean and the tilt, every leg's stroke range, the clearance, the actuators'
+    demand and the foundation loads in the plane (measured: 1e-12). The twin's other items differ, as
+    they should: its legs give no lateral stiffness (an unstable mode, a singular leg-rate Jacobian)."""
+    from pneuvib.feasibility.feasibility_report import feasibility_report
+    from pneuvib.simulation import SimulationSettings
+    from pneuvib.steady_state.time_domain import simulate_machine
+
+    twin = machine_from_dict(spatial_twin(reference_machine))
+    settings = SimulationSettings(integrator="reduced", integration_tolerance=1e-12)
+    planar, spatial = (simulate_machine(machine, settings, tolerance=1e-11, max_periods=400) for machine in (reference_machine, twin))
+    assert spatial.spatial and not planar.spatial
+    assert spatial.ellipse.to_vector() == pytest.approx(planar.ellipse.to_vector(), rel=1e-9)
+    assert spatial.cm_mean == pytest.approx(planar.cm_mean, rel=1e-9, abs=1e-12)
+    assert spatial.mean_tilt == pytest.approx(planar.mean_tilt, rel=1e-9)
+    ours, theirs = (
+        feasibility_report(machine, steady.period, resonance=False) for machine, steady in ((twin, spatial), (reference_machine, planar))
+    )
+    for leg in reference_machine.legs:
+        for side in ("min", "max"):
+            assert ours.check("strokes").details["legs"][leg.name][side] == pytest.approx(
+                theirs.check("strokes").details["legs"][leg.name][side], abs=1e-12
+            )
+    for item in ("clearance", "actuator_force"):
+        assert ours.check(item).value == pytest.approx(theirs.check(item).value, rel=1e-9)
+    for component in ("force_x", "force_z", "moment_y"):
+        for figure in ("mean", "amplitude"):
+            assert ours.check("foundation_loads").details[component][figure] == pytest.approx(
+                theirs.check("foundation_loads").details[component][figure], rel=1e-9, abs=1e-9
+            )
