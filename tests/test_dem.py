@@ -381,14 +381,18 @@ def test_an_interrupted_strip_keeps_its_periods_marked_partial(tmp_path):
 
 
 def test_the_cli_strip_on_the_spatial_machine(tmp_path):
-    """pneuvib dem on the hexapod takes a strip by default: the same top-level keys, its load in 3-D;
-    pneuvib view --dem plays it on the hexapod."""
+    """pneuvib dem on the hexapod takes a strip by default, fed with --feed as a planar machine's: the
+    same top-level keys, its load in 3-D, the feed's classes of 1 mm and more on the feed's 5 mm mesh,
+    none above the aperture through it; pneuvib view --dem plays it on the hexapod."""
     folder = tmp_path / "run"
     completed = run(
-        "dem", "--machine", "hexapod", "--window", "0.0:0.05", "--duration", "0.1", "--points", "2", "--json", "--save", str(folder)
+        "dem", "--machine", "hexapod", "--feed", "gravel", "--window", "0.0:0.05", "--duration", "0.1", "--json", "--save", str(folder)
     )
     assert completed.returncode == 0, completed.stderr
     data = json.loads(completed.stdout)
+    assert data["strip"]["fill"] == "feed" and data["strip"]["feed_rate"] > 0
+    sizes = [item["size"] for item in data["passage"]]
+    assert min(sizes) >= 1e-3 and all(item["passed"] == 0 for item in data["passage"] if item["size"] > 5e-3)
     assert set(data) >= {"engine", "particles", "duration", "profile", "mean_conveying_velocity", "passage", "deck_load", "partial"}
     assert data["geometry"] == "strip" and data["deck_load"]["force"]["components"] == ["t", "w", "n"]
     assert len(data["deck_load"]["moment"]["mean"]) == 3 and data["particles"] > 0

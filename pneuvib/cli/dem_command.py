@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pneuvib.cli.machine_options import add_feed_option, add_machine_options, machine_from_options, machine_label, machine_with_feed
+from pneuvib.cli.machine_options import add_feed_option, add_machine_options, machine_label, machine_with_feed
 from pneuvib.cli.output_paths import output_path
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.dem.dem_profile import DEFAULT_DURATION, DEFAULT_PARTICLES, DEFAULT_POINTS
@@ -277,10 +277,9 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidParameterError(
             "--geometry", args.geometry, "strip for a spatial machine (its deck points' cells are to come): --geometry strip"
         )
-    if spatial and (args.coupled or args.feed is not None):
-        flag = "--coupled" if args.coupled else "--feed"
-        raise InvalidParameterError(flag, True if args.coupled else args.feed, "a planar machine (a spatial machine's is to come)")
-    machine = machine_from_options(args, spatial=True) if spatial else machine_with_feed(args)
+    if spatial and args.coupled:
+        raise InvalidParameterError("--coupled", True, "a planar machine (a spatial machine's coupling is to come)")
+    machine = machine_with_feed(args, spatial=True)
     options = bed_options(args, window)
     engine = LiggghtsEngine()  # the install hint, before any work, when it is missing
     start = clock.perf_counter()

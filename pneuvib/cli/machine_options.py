@@ -53,21 +53,22 @@ def add_feed_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def machine_with_feed(args: argparse.Namespace) -> Machine:
-    """The planar machine the options name with ``--feed``'s tables set first, then ``--set``'s.
+def machine_with_feed(args: argparse.Namespace, *, spatial: bool = False) -> Machine:
+    """The machine the options name with ``--feed``'s tables set first, then ``--set``'s.
 
     Raises:
-        InvalidParameterError: A spatial machine (its feed and screening are to come).
+        InvalidParameterError: A spatial machine for a command that takes planar ones only (``spatial``
+            False: ``screen``, whose screening of a spatial deck is to come).
     """
     from pneuvib.machine.machine_file import machine_class, machine_data
 
-    if machine_class(machine_data(args.machine)) is not Machine:  # refused before its missing [feed] keys are
+    if not spatial and machine_class(machine_data(args.machine)) is not Machine:  # refused before its missing [feed] keys are
         raise InvalidParameterError(
             "mobility", "spatial", f"a planar machine for this command: spatial machines run {SPATIAL_COMMANDS} so far"
         )
     options = argparse.Namespace(**vars(args))
     options.overrides = feed_and_set_overrides(args)
-    return machine_from_options(options)
+    return machine_from_options(options, spatial=spatial)
 
 
 def feed_and_set_overrides(args: argparse.Namespace) -> list[str]:

@@ -505,6 +505,23 @@ class DeckCarrier:
         """The deck surface above the platform frame's origin [m] (``deck.height``, or the top face)."""
         return self.platform.thickness / 2.0 if self.deck.height is None else self.deck.height
 
+    def _check_deck(self) -> None:
+        """The deck within the platform and a screen's aperture larger than the particle.
+
+        Raises:
+            InvalidParameterError: Naming the key.
+        """
+        if self.deck.length is not None and self.deck.length > self.platform.length:
+            raise InvalidParameterError("deck.length", self.deck.length, f"a length up to the platform's, {self.platform.length} m [m]")
+        if self.deck.width is not None and self.deck.width > self.platform.width:
+            raise InvalidParameterError("deck.width", self.deck.width, f"a width up to the platform's, {self.platform.width} m [m]")
+        if self.screen is not None and not self.screen.aperture > self.material.particle_size:
+            raise InvalidParameterError(
+                "screen.aperture",
+                self.screen.aperture,
+                f"an aperture larger than the particle, material.particle_size = {self.material.particle_size} m [m]",
+            )
+
 
 @dataclass(frozen=True)
 class Machine(DeckCarrier):
@@ -575,16 +592,7 @@ class Machine(DeckCarrier):
                 raise InvalidParameterError(
                     f"legs.{leg.name}", f"length {length} m", "a leg length > 0 (base and platform pivots must differ)"
                 )
-        if self.deck.length is not None and self.deck.length > self.platform.length:
-            raise InvalidParameterError("deck.length", self.deck.length, f"a length up to the platform's, {self.platform.length} m [m]")
-        if self.deck.width is not None and self.deck.width > self.platform.width:
-            raise InvalidParameterError("deck.width", self.deck.width, f"a width up to the platform's, {self.platform.width} m [m]")
-        if self.screen is not None and not self.screen.aperture > self.material.particle_size:
-            raise InvalidParameterError(
-                "screen.aperture",
-                self.screen.aperture,
-                f"an aperture larger than the particle, material.particle_size = {self.material.particle_size} m [m]",
-            )
+        self._check_deck()
 
     def leg(self, name: str) -> Leg:
         """The leg called ``name``.

@@ -14,6 +14,7 @@ sections do not apply.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine import schema
@@ -22,12 +23,14 @@ from pneuvib.machine.parameters import (
     Deck,
     DeckCarrier,
     Drive,
+    Feed,
     Geometry,
     LegMasses,
     Material,
     Plate,
     Platform,
     Pneumatics,
+    Screen,
     StrokeLimits,
     Supports,
     one_of,
@@ -70,6 +73,8 @@ class SpatialMachine(DeckCarrier):
         deck, material: As in a planar machine (optional): the deck on the platform's top, sloped
             by ``deck.inclination`` about the platform's y axis (its +x end up), as long as
             ``deck.length`` along x and as wide as the platform.
+        screen, feed: As in a planar machine (optional): the deck's mesh and the material fed to
+            it (``pneuvib dem --feed`` feeds a strip of the deck at its rate).
     """
 
     mobility: str = parameter("", one_of("spatial"))
@@ -84,6 +89,8 @@ class SpatialMachine(DeckCarrier):
     pneumatics: Pneumatics = Pneumatics()
     deck: Deck = Deck()
     material: Material = Material()
+    screen: Optional[Screen] = None
+    feed: Optional[Feed] = None
 
     def __post_init__(self):
         """Pivots on their plates, unique leg names, legs of non-zero length.
@@ -105,8 +112,7 @@ class SpatialMachine(DeckCarrier):
                     )
             if not self.leg_vector(leg) != (0.0, 0.0, 0.0):
                 raise InvalidParameterError(f"legs.{leg.name}", "length 0 m", "a leg length > 0 (base and platform pivots must differ)")
-        if self.deck.length is not None and self.deck.length > self.platform.length:
-            raise InvalidParameterError("deck.length", self.deck.length, f"a length up to the platform's, {self.platform.length} m [m]")
+        self._check_deck()
 
     def with_overrides(self, overrides) -> "SpatialMachine":
         """A copy with dotted-key overrides applied, validated again (as :meth:`Machine.with_overrides`)."""
