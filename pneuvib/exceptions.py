@@ -47,20 +47,6 @@ class ComputationError(PneuvibError):
     exit_code = 1
 
 
-class MachineFileError(InputError):
-    """A machine file cannot be read or parsed.
-
-    Attributes:
-        path: Path of the file.
-        reason: What went wrong.
-    """
-
-    def __init__(self, path: str, reason: str):
-        self.path = path
-        self.reason = reason
-        super().__init__(f"cannot read machine file '{path}': {reason}")
-
-
 class InvalidParameterError(InputError):
     """A machine parameter has a value outside what is allowed.
 
@@ -101,18 +87,6 @@ class UnknownKeyError(InputError):
         self.key = key
         self.valid_keys = sorted(valid_keys)
         super().__init__(f"unknown key '{key}'; valid keys here are: {', '.join(self.valid_keys)}")
-
-
-class OverrideSyntaxError(InputError):
-    """An override is not of the form ``KEY=VALUE``.
-
-    Attributes:
-        override: The text that was given.
-    """
-
-    def __init__(self, override: str):
-        self.override = override
-        super().__init__(f"override '{override}' is not of the form KEY=VALUE (e.g. supports.stiffness=7e4)")
 
 
 class ClosureError(InputError):
@@ -205,17 +179,17 @@ class OutputError(PneuvibError):
 
 
 class InputFileError(InputError):
-    """An input file or folder (other than a machine file) cannot be read.
+    """An input file or folder cannot be read, or a machine file parsed.
 
     Attributes:
         path: The path given.
         reason: What went wrong.
+        kind: What the file is, e.g. "machine file" (empty: said by the reason).
     """
 
-    def __init__(self, path: str, reason: str):
-        self.path = path
-        self.reason = reason
-        super().__init__(f"cannot read '{path}': {reason}")
+    def __init__(self, path: str, reason: str, kind: str = ""):
+        self.path, self.reason, self.kind = path, reason, kind
+        super().__init__(f"cannot read {kind + ' ' if kind else ''}'{path}': {reason}")
 
 
 class UnstableEquilibriumError(HardwareLimitError):
@@ -310,20 +284,6 @@ class PressureRangeError(HardwareLimitError):
             f"{leg}: {quantity} {value:.6g} {unit} is out of range; reachable: "
             f"{reachable[0]:.6g} .. {reachable[1]:.6g} {unit} (pneumatics.max_pressure sets the top)"
         )
-
-
-class SweepSpecificationError(InputError):
-    """A sweep's grid or sampling is malformed.
-
-    Attributes:
-        item: The offending text.
-        reason: What is allowed.
-    """
-
-    def __init__(self, item: str, reason: str):
-        self.item = item
-        self.reason = reason
-        super().__init__(f"sweep grid '{item}': {reason}")
 
 
 class SweepMismatchError(InputError):

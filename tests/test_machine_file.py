@@ -8,10 +8,9 @@ import pytest
 
 from conftest import REPOSITORY
 from pneuvib.exceptions import (
+    InputFileError,
     InvalidParameterError,
-    MachineFileError,
     MissingKeyError,
-    OverrideSyntaxError,
     UnknownKeyError,
 )
 from pneuvib.machine import load_machine, reference_machine_path
@@ -92,8 +91,9 @@ def test_unknown_keys_list_the_valid_ones(reference_machine, override):
 
 
 def test_override_syntax(reference_machine):
-    with pytest.raises(OverrideSyntaxError):
+    with pytest.raises(InvalidParameterError) as caught:
         reference_machine.with_overrides(["supports.stiffness"])
+    assert caught.value.key == "override" and caught.value.value == "supports.stiffness" and "KEY=VALUE" in caught.value.allowed
 
 
 def test_file_errors(tmp_path):
@@ -110,9 +110,10 @@ def test_file_errors(tmp_path):
     assert caught.value.key == "supports.spring_colour" and "supports.stiffness" in caught.value.valid_keys
     broken = tmp_path / "broken.toml"
     broken.write_text("[platform\n")
-    with pytest.raises(MachineFileError):
+    with pytest.raises(InputFileError) as caught:
         load_machine(broken)
-    with pytest.raises(MachineFileError):
+    assert caught.value.kind == "machine file" and "invalid TOML" in caught.value.reason
+    with pytest.raises(InputFileError):
         load_machine(tmp_path / "absent.toml")
 
 

@@ -105,6 +105,9 @@ OPTIONS = {
     "cell": "--cell",
     "workers": "--workers",
     "resonance_margin": "--resonance-margin",
+    "grid": "--grid",
+    "latin_hypercube": "--latin-hypercube",
+    "override": "--set",
 }
 
 

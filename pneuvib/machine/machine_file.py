@@ -18,7 +18,7 @@ from typing import Any, Optional, Union
 
 from pneuvib.machine.plausibility import warn_implausible
 from pneuvib.atomic_file import atomic_path
-from pneuvib.exceptions import InvalidParameterError, MachineFileError
+from pneuvib.exceptions import InputFileError, InvalidParameterError
 from pneuvib.machine import schema
 from pneuvib.machine.parameters import Machine
 from pneuvib.machine.spatial_machine import MOBILITIES, SpatialMachine
@@ -50,7 +50,7 @@ def feed_overrides(path: Union[str, Path]) -> dict:
             gravel at 0.1 kg/s on a 5 mm mesh).
 
     Raises:
-        MachineFileError: The file cannot be read or is not valid TOML.
+        InputFileError: The file cannot be read or is not valid TOML.
         InvalidParameterError: It holds a section other than [feed] and [screen], or no [feed].
     """
     if isinstance(path, str) and path in SHIPPED_FEEDS and not Path(path).exists():
@@ -86,7 +86,7 @@ def load_machine(
             :mod:`pneuvib.machine.plausibility` lists the thresholds).
 
     Raises:
-        MachineFileError: The file cannot be read or is not valid TOML.
+        InputFileError: The file cannot be read or is not valid TOML.
         MissingKeyError, UnknownKeyError, InvalidParameterError: The content
             does not describe a valid machine.
     """
@@ -103,7 +103,7 @@ def machine_data(
     (not yet validated: see :func:`machine_from_dict`).
 
     Raises:
-        MachineFileError: The file cannot be read or is not valid TOML.
+        InputFileError: The file cannot be read or is not valid TOML.
         UnknownKeyError, InvalidParameterError: An override names no parameter or has a bad value.
     """
     if path is None:
@@ -117,15 +117,15 @@ def _read_toml(path: Path) -> dict:
     """A TOML file's tables.
 
     Raises:
-        MachineFileError: The file cannot be read or is not valid TOML.
+        InputFileError: The file cannot be read or is not valid TOML.
     """
     try:
         with open(path, "rb") as stream:
             return tomllib.load(stream)
     except OSError as error:
-        raise MachineFileError(str(path), error.strerror or str(error)) from None
+        raise InputFileError(str(path), error.strerror or str(error), "machine file") from None
     except tomllib.TOMLDecodeError as error:
-        raise MachineFileError(str(path), f"invalid TOML: {error}") from None
+        raise InputFileError(str(path), f"invalid TOML: {error}", "machine file") from None
 
 
 def save_machine(
@@ -147,7 +147,7 @@ def save_machine(
         The machine the written file describes.
 
     Raises:
-        MachineFileError, MissingKeyError, UnknownKeyError, InvalidParameterError: As
+        InputFileError, MissingKeyError, UnknownKeyError, InvalidParameterError: As
             :func:`load_machine`; nothing is written then.
         OutputError: The file cannot be written.
     """

@@ -19,7 +19,7 @@ import typing
 from collections.abc import Iterable, Mapping
 from typing import Any, Optional, Union
 
-from pneuvib.exceptions import InvalidParameterError, MissingKeyError, OverrideSyntaxError, UnknownKeyError
+from pneuvib.exceptions import InvalidParameterError, MissingKeyError, UnknownKeyError
 
 
 @functools.cache  # type hints of the parameter classes: resolving them dominates loading a machine
@@ -75,12 +75,12 @@ def parse_override(text: str) -> tuple[str, Any]:
     """Split ``"KEY=VALUE"``; VALUE is read as a TOML value, else as a bare string.
 
     Raises:
-        OverrideSyntaxError: There is no ``=`` or no key.
+        InvalidParameterError: There is no ``=`` or no key (key ``override``).
     """
     key, sep, raw = text.partition("=")
     key, raw = key.strip(), raw.strip()
     if not sep or not key or not raw:
-        raise OverrideSyntaxError(text)
+        raise InvalidParameterError("override", text, "KEY=VALUE (e.g. supports.stiffness=7e4)")
     try:
         value = tomllib.loads(f"value = {raw}")["value"]
     except tomllib.TOMLDecodeError:
@@ -94,7 +94,7 @@ def apply_overrides(root, data: Mapping[str, Any], overrides: Union[Mapping[str,
 
     Raises:
         UnknownKeyError: A key names no parameter (the error lists the valid ones).
-        OverrideSyntaxError: A string override is not ``KEY=VALUE``.
+        InvalidParameterError: A string override is not ``KEY=VALUE``.
     """
     result = _copy(dict(data))
     items = overrides.items() if isinstance(overrides, Mapping) else map(parse_override, overrides)

@@ -8,7 +8,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from pneuvib.exceptions import SweepSpecificationError
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 
 
@@ -33,21 +33,21 @@ class GridAxis:
         """``KEY=lo:hi:n``, checked against the machine.
 
         Raises:
-            SweepSpecificationError: Malformed text, lo > hi or n <= 0.
+            InvalidParameterError: Malformed text, lo > hi or n <= 0 (key ``grid``).
             UnknownKeyError: KEY names no machine value.
         """
         key, sep, spec = text.partition("=")
         parts = spec.split(":")
         if not sep or len(parts) != 3:
-            raise SweepSpecificationError(text, "expected KEY=lo:hi:n, e.g. supports.stiffness=7e4:1.3e5:5")
+            raise InvalidParameterError("grid", text, "KEY=lo:hi:n, e.g. supports.stiffness=7e4:1.3e5:5")
         try:
             low, high, count = float(parts[0]), float(parts[1]), int(parts[2])
         except ValueError:
-            raise SweepSpecificationError(text, "lo and hi must be numbers and n an integer") from None
+            raise InvalidParameterError("grid", text, "KEY=lo:hi:n with numbers lo and hi and an integer n") from None
         if low > high:
-            raise SweepSpecificationError(text, f"lo = {low:g} is above hi = {high:g}")
+            raise InvalidParameterError("grid", text, f"lo <= hi (here lo = {low:g} is above hi = {high:g})")
         if count <= 0:
-            raise SweepSpecificationError(text, f"n = {count} must be a positive integer")
+            raise InvalidParameterError("grid", text, f"a positive number of points n (here {count})")
         machine.with_overrides({key.strip(): low})  # unknown keys and invalid values fail here
         machine.with_overrides({key.strip(): high})
         return cls(key.strip(), low, high, count)
@@ -68,11 +68,11 @@ def design_points(axes: Sequence[GridAxis], latin_hypercube: Optional[int] = Non
     """
     keys = [axis.key for axis in axes]
     if len(set(keys)) != len(keys):
-        raise SweepSpecificationError(",".join(keys), "each key may be swept once")
+        raise InvalidParameterError("grid", ",".join(keys), "each key swept once")
     if latin_hypercube is None:
         return [dict(zip(keys, map(float, combination))) for combination in itertools.product(*(a.values() for a in axes))]
     if latin_hypercube <= 0:
-        raise SweepSpecificationError(str(latin_hypercube), "the Latin hypercube needs a positive number of samples")
+        raise InvalidParameterError("latin_hypercube", latin_hypercube, "a positive number of samples")
     from scipy.stats import qmc
 
     unit = qmc.LatinHypercube(d=len(axes), seed=seed).random(latin_hypercube)

@@ -51,7 +51,7 @@ class SweepDefinition:
 
     Raises:
         InvalidParameterError: An unknown method or option.
-        SweepSpecificationError: A key swept twice, or a Latin hypercube of no samples.
+        InvalidParameterError: A key swept twice, or a Latin hypercube of no samples.
     """
 
     machine: dict
