@@ -235,7 +235,6 @@ class ScreeningModel:
         self.layer_size = (
             float(self.classes.shares[self.passable] @ self.classes.sizes[self.passable] / passable_share) if passable_share > 0 else 0.0
         )
-        self._marches: dict = {}
 
     # -- along the deck ---------------------------------------------------------------------------
 

@@ -302,11 +302,6 @@ def damped_modes(state: np.ndarray, n: int) -> tuple:
     return tuple(sorted(modes, key=lambda mode: mode.natural_frequency))
 
 
-def frequency_response(mass: np.ndarray, damping: np.ndarray, stiffness: np.ndarray, force: np.ndarray, omega: float) -> np.ndarray:
-    """Complex amplitudes Y of M ÿ + C ẏ + K y = Re(F e^{iωt}): Y = (K − ω² M + iω C)⁻¹ F."""
-    return np.linalg.solve(stiffness - omega**2 * mass + 1j * omega * damping, force)
-
-
 # The linear model's validated range (benchmarks/linear_accuracy.py): its ellipse error
 # against the nonlinear periodic orbit grows with the square of the largest stroke
 # amplitude, about 5e-6 per mm²: 1e-4 at 4.5 mm, 0.1 % near 14 mm (beyond the

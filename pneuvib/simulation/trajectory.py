@@ -12,14 +12,14 @@ import numpy as np
 class Trajectory:
     """A simulated motion, sampled at the integrator's steps.
 
-    Coordinates: the platform pose columns are (x [m], z [m], γ [rad]) in the
-    world x–z plane, z up.
+    Coordinates: the platform pose columns are the chart's, a planar machine's (x [m], z [m],
+    γ [rad]) in the world x–z plane or a spatial one's (x, y, z [m], rotation vector [rad]), z up.
 
     Attributes:
         time: Sample times [s], shape (n,).
         q: Configurations, shape (n, nq).
         v: Velocities, shape (n, nv).
-        platform_pose: Platform CM position and tilt, shape (n, 3).
+        platform_pose: Platform CM position and attitude, shape (n, 3) or (n, 6).
         max_constraint_violation: Largest loop-closure violation over the
             samples [m].
         projections: Steps after which drift was projected out.
@@ -34,11 +34,6 @@ class Trajectory:
     max_constraint_violation: float
     projections: int
     auxiliary: np.ndarray
-
-    @property
-    def cm(self) -> np.ndarray:
-        """Platform CM (x, z) [m], shape (n, 2)."""
-        return self.platform_pose[:, :2]
 
     def __len__(self) -> int:
         return len(self.time)
