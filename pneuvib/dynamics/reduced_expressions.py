@@ -291,7 +291,7 @@ class ReducedExpressions:
         self.base_wrench = base_wrench
 
     def driven(self, *expressions) -> list:
-        """``expressions`` under the drive: each actuator's wave set to sin(ωt − φ) (ω = p[4], φ = ``lags``)."""
+        """``expressions`` under the drive: each actuator's wave set to sin(ωt − φ) (ω = p[OMEGA], φ = ``lags``)."""
         waves = casadi.sin(self.parameters[OMEGA] * self.time - self.lags)
         return casadi.substitute(list(expressions), [self.waves], [waves])
 

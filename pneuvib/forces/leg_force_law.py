@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pneuvib.machine.design_parameters import PHASE_OFFSET
+from pneuvib.machine.design_parameters import FORCE_AMPLITUDE, PHASE_OFFSET
 from pneuvib.exceptions import PressureRangeError
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.chamber_drive import ChamberDrive
@@ -244,7 +244,7 @@ class LegForceLaw:
     def symbolic_ideal_drive(self, p, waves, constants=None) -> list:
         """F0 (w + 1) of each actuator [N] as expressions of p and its drive wave w (:meth:`ideal_drive`)."""
         own_amplitude = self._constant_parts(self.constants().tolist() if constants is None else constants)[2]
-        return [(p[0] * float(self.follows[j]) + own_amplitude[j]) * (waves[j] + 1.0) for j in range(len(self.actuators))]
+        return [(p[FORCE_AMPLITUDE] * float(self.follows[j]) + own_amplitude[j]) * (waves[j] + 1.0) for j in range(len(self.actuators))]
 
     def symbolic_auxiliary_rates(self, strokes, rates, p, waves, pressures, constants=None):
         """:meth:`auxiliary_rates` as CasADi expressions (arguments as for :meth:`symbolic_forces`):

@@ -51,7 +51,7 @@ from pneuvib.exceptions import InvalidParameterError
 from pneuvib.interruption import interruptible
 from pneuvib.kinematics.inverse_kinematics import InverseKinematics
 from pneuvib.linear.linear_model import LinearModel
-from pneuvib.machine.design_parameters import NAMES, OMEGA, DesignParameters, nominal_vector
+from pneuvib.machine.design_parameters import FORCE_AMPLITUDE, NAMES, OMEGA, DesignParameters, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.optimisation.conveying_goal import ConveyingGoal, throw_violation
 from pneuvib.optimisation.screening_goal import DISCHARGE_DEPTH_RATIO, ScreenGoal
@@ -960,7 +960,7 @@ class DesignProblem:
                 continue
             bore = self._value(f"legs.{leg.name}.bore", scaled)
             key = f"legs.{leg.name}.force_amplitude"
-            force = self._value(key, scaled) if (key in self.machine_variables or leg.force_amplitude is not None) else p[0]
+            force = self._value(key, scaled) if (key in self.machine_variables or leg.force_amplitude is not None) else p[FORCE_AMPLITUDE]
             margins.append(supply * math.pi * bore**2 / 4.0 - 2.0 * force)
         return casadi.vertcat(*margins)
 

@@ -104,7 +104,7 @@ def _linear_batch_columns(points: list[tuple[str, dict]], evaluator, *, base=Non
     from pneuvib.exceptions import PneuvibError
     from pneuvib.feasibility.feasibility_report import feasibility_columns, harmonic_foundation_loads
     from pneuvib.linear.linear_batch import LinearBatch
-    from pneuvib.machine.design_parameters import design_vectors, geometry_of, nominal_vector
+    from pneuvib.machine.design_parameters import OMEGA, design_vectors, geometry_of, nominal_vector
 
     first = base if base is not None else machines[0] if machines else None
     if isinstance(first, PneuvibError) or first is None or first.supports.model != "linear":
@@ -135,7 +135,7 @@ def _linear_batch_columns(points: list[tuple[str, dict]], evaluator, *, base=Non
     if not all(np.all(np.isfinite(values)) for values in outputs.values()):
         return None
     foundation = harmonic_foundation_loads(batch.wrench_mean, batch.wrench_amplitudes)
-    poses, drive_frequency = batch.poses(), parameters[:, 4] / (2.0 * np.pi)
+    poses, drive_frequency = batch.poses(), parameters[:, OMEGA] / (2.0 * np.pi)
 
     def feasibility(machine, rows):
         return feasibility_columns(
