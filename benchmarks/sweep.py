@@ -1,5 +1,6 @@
 """Sweep throughput on dask.distributed: the linear method's cost per design at the margin with one
-worker, its speed-up with two at 100 000 designs, and the periodic method with 1 and 2 workers;
+worker (the reference machine, and the hexapod over the same grid), its speed-up with two at
+100 000 designs, and the periodic method with 1 and 2 workers;
 MuJoCo's steady state of the same machine at a 0.25 ms step in the same run, for the ratio.
 
 The margin is (T(N2) − T(N1)) / (N2 − N1) of the designs' evaluation (cluster start excluded;
@@ -19,6 +20,7 @@ from pneuvib.machine import load_machine
 from pneuvib.sweep import GridAxis, ResultStore, SweepDefinition, run_sweep
 
 LINEAR_SIZES = (10_000, 100_000)
+SPATIAL_LINEAR_SIZES = (2_000, 20_000)
 PERIODIC_GRID = (16, 16)
 REPEATS = 3
 
@@ -48,7 +50,14 @@ def main():
             )
     small, large = LINEAR_SIZES
     margin = (walls[large, 1] - walls[small, 1]) / (large - small)
-    print(f"linear    at the margin, 1 worker: {margin * 1e6:.1f} us per design (goal <= 50 us)")
+    print(f"linear    at the margin, 1 worker: {margin * 1e6:.1f} us per design (goal <= 40 us)")
+    hexapod = load_machine("hexapod")
+    spatial = {size: min(sweep(hexapod, size // 20, 20, "linear", 1).evaluation_s for _ in range(REPEATS)) for size in SPATIAL_LINEAR_SIZES}
+    low, high = SPATIAL_LINEAR_SIZES
+    print(
+        f"linear    the hexapod at the margin, 1 worker: {(spatial[high] - spatial[low]) / (high - low) * 1e6:.1f} us per design "
+        f"(goal <= 100 us; {high} designs in {spatial[high]:.2f} s)"
+    )
     print(f"linear    speed-up with 2 workers at {large} designs: {walls[large, 1] / walls[large, 2]:.2f}x (goal >= 1.8x)")
     for workers in (1, 2):
         summary = sweep(machine, *PERIODIC_GRID, "periodic", workers)

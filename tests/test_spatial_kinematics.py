@@ -142,3 +142,17 @@ def test_the_cli(hexapod, tmp_path):
         SpatialInverseKinematics(hexapod).solve(
             SpatialPlatformMotion.ellipse(0.03, 0.01, frequency=16.0, centre=(0, 0, hexapod.geometry.pivot_height))
         )
+
+
+def test_the_attitudes_are_pinocchios_exponential_map():
+    """Rodrigues' formula for every pose at once against Pinocchio's exp3, pose by pose: to 2e-15 from
+    1e-7 rad (the series) to 3 rad."""
+    import pinocchio as pin
+
+    from pneuvib.machine.spatial_layout import attitudes
+
+    rng = np.random.default_rng(3)
+    for scale in (1e-7, 5e-5, 1e-3, 0.1, 3.0):
+        vectors = rng.normal(size=(50, 3)) * scale
+        ours = attitudes(np.hstack([np.zeros((50, 3)), vectors]))
+        assert np.max(np.abs(ours - np.array([pin.exp3(vector) for vector in vectors]))) < 2e-15

@@ -89,11 +89,24 @@ def _leg_layout(machine: SpatialMachine, leg: SpatialLeg) -> SpatialLegLayout:
     )
 
 
-def attitudes(poses: np.ndarray) -> np.ndarray:
-    """The rotation R = exp([r]×) of each pose's rotation vector r, poses (n, 6), shape (n, 3, 3)."""
-    import pinocchio as pin
+SERIES_ANGLE = 1e-4  # [rad] below this |r|, Rodrigues' coefficients from their series (to round-off)
 
-    return np.array([pin.exp3(np.asarray(vector, dtype=float)) for vector in np.atleast_2d(poses)[:, 3:]]).reshape(-1, 3, 3)
+
+def attitudes(poses: np.ndarray) -> np.ndarray:
+    """The rotation R = exp([r]×) of each pose's rotation vector r, poses (n, 6), shape (n, 3, 3):
+    Rodrigues' R = I + a [r]× + b [r]×², a = sin θ/θ, b = (1 − cos θ)/θ², θ = |r|, for every pose
+    at once (their series below ``SERIES_ANGLE``)."""
+    vectors = np.atleast_2d(np.asarray(poses, dtype=float))[:, 3:]
+    squared = np.einsum("ni,ni->n", vectors, vectors)
+    angle = np.sqrt(squared)
+    small = angle < SERIES_ANGLE
+    safe = np.where(small, 1.0, angle)
+    a = np.where(small, 1.0 - squared / 6.0, np.sin(safe) / safe)
+    b = np.where(small, 0.5 - squared / 24.0, (1.0 - np.cos(safe)) / safe**2)
+    x, y, z = vectors.T
+    zero = np.zeros_like(x)
+    skew = np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2)
+    return np.eye(3) + a[:, None, None] * skew + b[:, None, None] * (skew @ skew)
 
 
 def platform_frames(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
