@@ -21,7 +21,7 @@ import numpy as np
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, KinematicsResult, LegTravel, check_leg_limits
 from pneuvib.kinematics.spatial_platform_motion import SpatialPlatformMotion
-from pneuvib.machine.spatial_layout import condition_numbers, leg_rate_rows
+from pneuvib.machine.spatial_layout import SpatialLayout, attitudes, condition_numbers, leg_rate_rows
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.model.spatial_pose_chart import SpatialPoseChart
@@ -93,34 +93,45 @@ class SpatialInverseKinematics:
 
     def __init__(self, machine: SpatialMachine):
         self.machine = machine
-        self.machine_model = SpatialMachineModel(machine)
-        model = self.machine_model.model
+        self.layout = SpatialLayout.from_machine(machine)
         self.names = [leg.name for leg in machine.legs]
-        joints = [[model.joints[model.getJointId(name)] for name in spatial_joint_names(leg)] for leg in self.names]
-        self.angle_q = np.array([[first.idx_q, second.idx_q] for first, second, _ in joints])
-        self.angle_v = np.array([[first.idx_v, second.idx_v] for first, second, _ in joints])
-        self.slide_q = np.array([slide.idx_q for _, _, slide in joints])
-        self.slide_v = np.array([slide.idx_v for _, _, slide in joints])
-        self.reference_length = np.array([leg.reference_length for leg in self.machine_model.layout.legs])
+        self.reference_length = np.array([leg.reference_length for leg in self.layout.legs])
         self.characteristic_length = machine.platform.length / 2.0  # [m], scales the rotation columns
+
+    @functools.cached_property
+    def machine_model(self) -> SpatialMachineModel:
+        """The Pinocchio model, built on first use (:meth:`solve`: the poses' figures need only the layout)."""
+        return SpatialMachineModel(self.machine)
 
     @functools.cached_property
     def chart(self) -> SpatialPoseChart:
         """The closed-form chart, built on first use (:meth:`solve`)."""
         return SpatialPoseChart(self.machine_model)
 
+    @functools.cached_property
+    def _joints(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Each leg's (universal angles' q, their v, the slide's q, its v) indices in the model."""
+        model = self.machine_model.model
+        joints = [[model.joints[model.getJointId(name)] for name in spatial_joint_names(leg)] for leg in self.names]
+        return (
+            np.array([[first.idx_q, second.idx_q] for first, second, _ in joints]),
+            np.array([[first.idx_v, second.idx_v] for first, second, _ in joints]),
+            np.array([slide.idx_q for _, _, slide in joints]),
+            np.array([slide.idx_v for _, _, slide in joints]),
+        )
+
     def condition(self, poses: np.ndarray) -> np.ndarray:
         """The leg-rate Jacobian's condition number at poses (n, 6), shape (n,); inf where singular."""
-        loops, arms, _ = self.machine_model.layout.loops(poses)
+        loops, arms, _ = self.layout.loops(poses)
         return condition_numbers(leg_rate_rows(loops, arms), self.characteristic_length)
 
     def strokes(self, poses: np.ndarray) -> np.ndarray:
         """Each leg's stroke |r + R P − B| − L0 at poses (n, 6) [m], shape (n, legs)."""
-        return np.linalg.norm(self.machine_model.layout.loops(poses)[0], axis=2) - self.reference_length
+        return np.linalg.norm(self.layout.loops(poses)[0], axis=2) - self.reference_length
 
     def inclinations(self, poses: np.ndarray) -> np.ndarray:
         """Each leg's inclination from the horizontal at poses (n, 6) [deg], shape (n, legs)."""
-        loops = self.machine_model.layout.loops(poses)[0]
+        loops = self.layout.loops(poses)[0]
         return np.degrees(np.arcsin(loops[..., 2] / np.linalg.norm(loops, axis=2)))
 
     def lowest_point(self, poses: np.ndarray) -> np.ndarray:
@@ -130,7 +141,7 @@ class SpatialInverseKinematics:
         corners = np.array([[sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2] for sx in (-1, 1) for sy in (-1, 1)])
         poses = np.asarray(poses, dtype=float)
         flat = poses.reshape(-1, 6)
-        rotations = self.machine_model.layout.loops(flat)[2]
+        rotations = attitudes(flat)
         heights = np.min(flat[:, None, 2] + np.einsum("nij,cj->nci", rotations, corners)[..., 2], axis=1)
         return heights.reshape(poses.shape[:-1]).min(axis=-1)
 
@@ -141,18 +152,19 @@ class SpatialInverseKinematics:
             StrokeLimitError: A leg leaves ``stroke_limits`` (first leg and time).
             SingularPoseError: The motion passes a singular pose.
         """
+        angle_q, angle_v, slide_q, slide_v = self._joints
         q, tangent, velocity, bias = self.chart.samples(motion.pose, motion.rate)
         acceleration = np.einsum("kvc,kc->kv", tangent, motion.acceleration) + bias
-        strokes = q[:, self.slide_q]
+        strokes = q[:, slide_q]
         legs = tuple(
             SpatialLegMotion(
                 name=name,
                 length=strokes[:, i] + self.reference_length[i],
                 stroke=strokes[:, i],
-                velocity=velocity[:, self.slide_v[i]],
-                acceleration=acceleration[:, self.slide_v[i]],
-                angles=q[:, self.angle_q[i]],
-                angular_velocity=velocity[:, self.angle_v[i]],
+                velocity=velocity[:, slide_v[i]],
+                acceleration=acceleration[:, slide_v[i]],
+                angles=q[:, angle_q[i]],
+                angular_velocity=velocity[:, angle_v[i]],
             )
             for i, name in enumerate(self.names)
         )
@@ -182,7 +194,7 @@ class SpatialInverseKinematics:
                 raise InvalidParameterError(f"ranges[{axis}]", (low, high), "(lowest, highest) with lowest < highest")
         if not (isinstance(points, int) and points >= 2):
             raise InvalidParameterError("points", points, "an integer >= 2")
-        held = np.r_[self.machine_model.layout.platform_origin_in_world, np.zeros(3)] if pose is None else np.asarray(pose, dtype=float)
+        held = np.r_[self.layout.platform_origin_in_world, np.zeros(3)] if pose is None else np.asarray(pose, dtype=float)
         first, second = (np.linspace(low, high, points) for low, high in ranges)
         grid = np.tile(held, (points, points, 1))
         i, j = (COORDINATE_NAMES.index(axis) for axis in axes)
