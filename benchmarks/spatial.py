@@ -17,7 +17,7 @@ from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.deck.surface_particle_model import SurfaceParticleModel
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine import load_machine
-from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
+from pneuvib.optimisation.design_problem import DesignProblem
 from pneuvib.simulation import SimulationSettings
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
 from pneuvib.steady_state.time_domain import simulate_machine
@@ -64,9 +64,9 @@ def main():
         f"  the periodic orbit's Newton solve alone, from the linear orbit: {solve * 1e3:.1f} ms "
         f"({collocation.solve(design, guess, sensitivities=False).iterations} iterations)"
     )
-    problem = SpatialDesignProblem(machine)
+    problem = DesignProblem(machine)
     for objective in ("xa", "a"):
-        result = problem.solve(objective)
+        result = problem.solve_paper(objective)
         print(
             f"design problem, maximise {objective} (F0, dphi, k within +-30 %, the strokes): {result.nominal_objective * 1e3:.3f} -> "
             f"{result.objective * 1e3:.3f} mm, {result.status}, {result.iterations} iterations, {result.wall_s:.2f} s"

@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 from pneuvib.cli.main import main
+from pneuvib.linear import LinearModel
 from pneuvib.machine import load_machine
+from pneuvib.machine.design_parameters import DesignParameters, with_design
 from pneuvib.optimisation import DesignProblem, Target
 from pneuvib.ellipse import Ellipse
 from pneuvib.steady_state import simulate_machine
@@ -105,15 +107,23 @@ def test_unreachable_target_returns_the_closest_design(problem, capsys):
 
 
 def test_a_missed_target_with_no_limit_active_is_not_called_unreachable(problem):
-    """a = 0.6 mm, b = 0.3 mm at 10°: the closest design presses against no limit."""
-    result = problem.solve_target(Target(a=0.6e-3, b=0.3e-3, alpha=math.radians(10.0)))
+    """a = 0.6 mm, b = 0.3 mm at 10°: with the resonance margin left free the closest design presses
+    against no limit; at the default margin it sits on the margin (10 % from a mode by the linear
+    model's own eigenproblem), which the verdict names, and is farther from the target."""
+    target = Target(a=0.6e-3, b=0.3e-3, alpha=math.radians(10.0))
+    result = DesignProblem(problem.machine, resonance_margin=0.0).solve_target(target)
     assert not result.reachable and result.active_bounds == {} and result.limiting == ()
     assert result.verdict == "not reached" and result.proven is False and result.starts == 4
     assert result.errors["alpha_deg"] == pytest.approx(result.ellipse.alpha_deg - 10.0, abs=1e-9)  # degrees, not radians
+    held = problem.solve_target(target)
+    modes = LinearModel(with_design(problem.machine, DesignParameters.from_vector(held.steady_state.parameters))).modes()
+    assert min(abs(modes.drive_frequency - modes.frequencies) / modes.frequencies) == pytest.approx(0.1, abs=1e-6)
+    assert held.verdict == "unreachable" and held.limiting == (held.limiting[0],) and "resonance margin" in held.limiting[0]
+    assert held.objective > result.objective
 
 
 def test_the_angle_error_is_printed_in_degrees(capsys):
-    assert main(["optimize", "--problem", "target", "--target", "a=0.6e-3,b=0.3e-3,alpha=10"]) == 0
+    assert main(["optimize", "--problem", "target", "--target", "a=0.6e-3,b=0.3e-3,alpha=10", "--resonance-margin", "0"]) == 0
     line = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("target"))
     assert "not reached" in line and "not proven unreachable" in line and "unreachable within" not in line
     error = float(line.split("alpha ")[-1].split(" deg")[0])

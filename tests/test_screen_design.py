@@ -89,11 +89,16 @@ def test_the_capacity_optimum(sloped):
         )
 
 
-def test_the_cli():
+def test_the_cli(tmp_path):
     argv = ["optimize", "--problem", "screen", "--feed", "gravel", *(f"--set={k}={v}" for k, v in SLOPED.items())]
-    completed = run(*argv, "--points", "5", "--placements", "2", "--starts", "1", "--objective", "efficiency", "--json")
+    report = tmp_path / "report"
+    completed = run(
+        *argv, "--points", "5", "--placements", "2", "--starts", "1", "--objective", "efficiency", "--json", "--report", str(report)
+    )
     assert completed.returncode == 0, completed.stderr
     data = json.loads(completed.stdout)
+    assert json.loads((report / "result.json").read_text())["screening"] == data["screening"]
+    assert (report / "ellipse.png").stat().st_size > 10_000 and (report / "deck.png").stat().st_size > 10_000
     summary = data["screening"]
     assert summary["objective"] == "efficiency" and set(summary["design"]) >= {"capacity", "efficiency", "crosses", "holdup"}
     assert summary["design"]["efficiency"] >= summary["start"]["efficiency"] - 1e-9

@@ -1,10 +1,12 @@
-"""A spatial machine's design problem (#16: optimisation over F0, the phases and k): IPOPT's optimum
-checked by the periodic orbit solved on its own (Newton's method) at the optimum and beside it, its
-active limits, and bad input."""
+"""The design problems on a spatial machine (the one DesignProblem, #25): IPOPT's optimum checked by
+the periodic orbit solved on its own (Newton's method) at the optimum and beside it, by the legs'
+vector loops, by the supply's closed form and by the reduced time simulation; its active limits,
+and bad input."""
 
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
@@ -12,7 +14,7 @@ from pneuvib.exceptions import InvalidParameterError
 from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
 from pneuvib.machine import load_machine
 from pneuvib.machine.design_parameters import NAMES, DesignParameters, with_design
-from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
+from pneuvib.optimisation.design_problem import DesignProblem, Target
 from pneuvib.steady_state.methods import steady_state_of
 from test_cli import run
 
@@ -20,7 +22,7 @@ from test_cli import run
 @pytest.fixture(scope="module")
 def problem():
     """The hexapod's problem with the resonance margin left free: the bounds and strokes alone bind."""
-    return SpatialDesignProblem(load_machine("hexapod"), resonance_margin=0.0)
+    return DesignProblem(load_machine("hexapod"), resonance_margin=0.0)
 
 
 def orbit_at(machine, parameters):
@@ -28,14 +30,16 @@ def orbit_at(machine, parameters):
 
 
 def test_the_major_semi_axis_at_its_optimum(problem):
-    """Maximising a presses F0, Δφ and k on their upper bounds; the orbit solved on its own there has
-    that a, and stepping any of them 1 % back into the box lowers it (the bounds hold it, as KKT says)."""
-    result = problem.solve("a")
-    assert result.success and set(result.active) == {f"{name}=upper" for name in result.variables}
+    """Maximising a (the CM's ellipse in space) presses F0, Δφ and k on their upper bounds; the orbit
+    solved on its own there has that a, and stepping any of them 1 % back into the box lowers it
+    (the bounds hold it, as KKT says)."""
+    result = problem.solve_paper("a")
+    assert result.success and result.active_bounds == {name: "upper" for name in problem.variables}
     assert result.objective > 1.3 * result.nominal_objective
-    assert result.steady_state.a == pytest.approx(result.objective, rel=1e-8)
-    for name in result.variables:
-        inside = result.parameters.copy()
+    parameters = result.steady_state.parameters
+    assert orbit_at(problem.machine, parameters).a == pytest.approx(result.objective, rel=1e-8)
+    for name in problem.variables:
+        inside = parameters.copy()
         inside[NAMES.index(name)] *= 0.99
         assert orbit_at(problem.machine, inside).a < result.objective, name
 
@@ -45,9 +49,9 @@ def test_the_x_amplitude_within_the_strokes(problem):
     solved on its own there has that xa and keeps every stroke within the limits (the strokes from
     the legs' vector loops, not the chart the constraint uses)."""
     machine = problem.machine
-    result = problem.solve("xa")
-    assert result.success and result.strokes_active and result.objective > result.nominal_objective
-    steady = result.steady_state
+    result = problem.solve_paper("xa")
+    assert result.success and result.objective > result.nominal_objective
+    steady = orbit_at(machine, result.steady_state.parameters)
     assert steady.cm_amplitude[0] == pytest.approx(result.objective, rel=1e-8)
     strokes = SpatialInverseKinematics(machine).strokes(steady.period_poses())
     limits = machine.stroke_limits
@@ -55,26 +59,55 @@ def test_the_x_amplitude_within_the_strokes(problem):
     assert max(strokes.max() - limits.longest, limits.shortest - strokes.min()) > -1e-6
 
 
+def test_a_target_the_supply_holds_back(problem):
+    """A target ellipse (the CM's, projected on the x–z plane) beyond the supply: the closest design
+    sits on F0's bound, p_supply π D² / 8 of the Ø40 mm actuators at 6 bar gauge (written here), the
+    verdict names it, and the orbit solved on its own there has the result's ellipse."""
+    machine = problem.machine
+    result = problem.solve_target(Target(a=1.5e-3, b=0.4e-3, alpha=math.radians(30.0)), starts=1)
+    assert result.success and result.verdict == "unreachable"
+    assert result.design["force_amplitude"] == pytest.approx(6e5 * math.pi * 0.04**2 / 8.0, rel=1e-9)
+    assert "force_amplitude" in result.limiting[0] and "supply" in result.limiting[0]
+    steady = orbit_at(machine, result.steady_state.parameters)
+    for key in ("xa", "za", "a", "b", "alpha"):
+        assert getattr(steady.ellipse, key) == pytest.approx(getattr(result.ellipse, key), rel=1e-8), key
+
+
+def test_a_held_tilt_by_the_time_simulation(problem):
+    """Holding the mean tilt at 0.5° (about −y, lifting the +x end): the reduced time simulation of
+    the optimum's machine (another integrator, from rest) settles at that tilt."""
+    held = DesignProblem(problem.machine, tilt=math.radians(0.5), resonance_margin=0.0)
+    result = held.solve_paper("xa")
+    assert result.success and math.degrees(result.motion.mean_tilt) == pytest.approx(0.5, abs=1e-12)
+    steady = steady_state_of(with_design(problem.machine, DesignParameters.from_vector(result.steady_state.parameters)), "time")
+    assert math.degrees(steady.mean_tilt) == pytest.approx(0.5, abs=1e-5)
+
+
 def test_bad_input(problem):
     with pytest.raises(InvalidParameterError, match="objective"):
-        problem.solve("b")
+        problem.solve_paper("b")
     with pytest.raises(InvalidParameterError, match="variables"):
-        SpatialDesignProblem(problem.machine, variables=("force",))
-    completed = run("optimize", "--machine", "hexapod", "--problem", "target")
+        DesignProblem(problem.machine, variables=("force",))
+    with pytest.raises(InvalidParameterError, match="variables"):
+        DesignProblem(problem.machine, variables=("stiffness", "legs.leg1.bore"))
+    completed = run("optimize", "--machine", "hexapod", "--problem", "convey")
     assert completed.returncode == 2 and "--problem" in completed.stderr and "Traceback" not in completed.stderr
-    completed = run("optimize", "--machine", "hexapod", "--vary", "supports.damping")
+    completed = run("optimize", "--machine", "hexapod", "--vary", "legs.leg1.bore")
     assert completed.returncode == 2 and "--vary" in completed.stderr
     completed = run("optimize", "--objective", "ya")
-    assert completed.returncode == 2 and "xa, a" in completed.stderr
+    assert completed.returncode == 2 and "xa, za, a" in completed.stderr
 
 
 def test_the_cli_route():
+    """The same top-level keys as the reference machine's, and the CM's motion in 3-D in the steady state."""
     completed = run("optimize", "--machine", "hexapod", "--objective", "za", "--bounds", "10%", "--json")
     assert completed.returncode == 0, completed.stderr
     data = json.loads(completed.stdout)
     assert data["objective_name"] == "za" and data["success"] and data["objective"] > data["nominal_objective"]
     assert data["steady_state"]["cm"]["amplitude"][2] == pytest.approx(data["objective"], rel=1e-8)
     assert set(data["feasibility"]["items"]) >= {"strokes", "foundation_loads"}
+    planar = json.loads(run("optimize", "--objective", "za", "--bounds", "10%", "--json").stdout)
+    assert set(data) == set(planar)
 
 
 def test_the_default_resonance_margin_holds_the_hexapods_optimum_off_its_resonances(problem):
@@ -87,8 +120,8 @@ def test_the_default_resonance_margin_holds_the_hexapods_optimum_off_its_resonan
         modes = LinearModel(with_design(problem.machine, DesignParameters.from_vector(parameters))).modes()
         return float(min(abs(modes.drive_frequency - modes.frequencies) / modes.frequencies))
 
-    free = problem.solve("xa")
-    held = SpatialDesignProblem(problem.machine).solve("xa")
+    free = problem.solve_paper("xa")
+    held = DesignProblem(problem.machine).solve_paper("xa")
     assert free.success and held.success
-    assert margin(free.parameters) < 0.05 and margin(held.parameters) == pytest.approx(0.1, abs=1e-6)
+    assert margin(free.steady_state.parameters) < 0.05 and margin(held.steady_state.parameters) == pytest.approx(0.1, abs=1e-6)
     assert held.objective < free.objective

@@ -93,6 +93,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 # The library names its arguments; the command line names the option that sets each one.
 OPTIONS = {
     "variables": "--vary",
+    "problem": "--problem",
+    "objective": "--objective",
     "mirror": "--mirror",
     "points": "--points",
     "across": "--across",

@@ -16,6 +16,7 @@ from pneuvib.cli.feasibility_output import add_strict_option, check_feasibility
 from pneuvib.cli.machine_options import (
     add_feed_option,
     add_machine_options,
+    check_layout,
     machine_from_options,
     machine_label,
     machine_with_feed,
@@ -56,8 +57,8 @@ def add_parser(subparsers) -> None:
         help="design the drive, the supports and the machine itself on the periodic steady state: the paper's "
         "problem, a target ellipse, or conveying (CasADi + IPOPT)",
         description="Solve the periodic orbit and the design together as one CasADi NLP with IPOPT. "
-        "'paper': maximise the CM's x-amplitude (or the major semi-axis) within a box around "
-        "nominal, as the paper's ADAMS study; 'target': match a wanted ellipse within the stroke, "
+        "'paper': maximise the CM's x-amplitude (or another, or the major semi-axis) within a box around "
+        "nominal and the legs' strokes, as the paper's ADAMS study; 'target': match a wanted ellipse within the stroke, "
         "supply and pressure limits; 'convey': convey material at a target velocity, one way and as uniform as "
         "possible along the whole deck (the event-driven particle model at each deck point, with exact "
         "derivatives), with every point's throw number in a window, within the target problem's limits; 'screen': "
@@ -71,8 +72,8 @@ def add_parser(subparsers) -> None:
     parser.add_argument(
         "--objective",
         choices=("xa", "a", "fit", "bore", "air", "ya", "za", "capacity", "efficiency"),
-        help="paper problem: maximise xa or a (default "
-        "xa; on a spatial machine also ya or za, the CM's amplitude along y or z, within the stroke limits too); target problem: fit (least squares, the default), or once the target is reached the least "
+        help="paper problem: maximise the CM's amplitude along x (xa, the default) or z (za), or its ellipse's major "
+        "semi-axis (a), and on a spatial machine its amplitude along y (ya); target problem: fit (least squares, the default), or once the target is reached the least "
         "actuator bore (bore) or the least compressed-air consumption (air, normal litres per minute); screen problem: "
         "capacity (the largest feed rate at --target-recovery, the default) or efficiency (at the feed's rate)",
     )
@@ -83,7 +84,8 @@ def add_parser(subparsers) -> None:
         "drive.force_amplitude,drive.phase_offset,supports.stiffness); also supports.damping, "
         "drive.frequency, and the machine itself: legs.<name>.bore, legs.<name>.base_x, "
         "legs.<name>.platform_x, geometry.pivot_height, pneumatics.supply_pressure, legs.<name>.stiffness, "
-        "legs.<name>.charge_pressure, legs.<name>.rod_pressure, legs.<name>.force_amplitude, legs.<name>.phase",
+        "legs.<name>.charge_pressure, legs.<name>.rod_pressure, legs.<name>.force_amplitude, legs.<name>.phase "
+        "(a spatial machine: the drive and support keys)",
     )
     parser.add_argument(
         "--bound",
@@ -247,7 +249,7 @@ def check_problem_options(args: argparse.Namespace, *, spatial: bool = False) ->
     """Options that belong to the other problem are errors, not silently ignored."""
     if args.objective is not None:
         allowed = {
-            "paper": ("xa", "ya", "za", "a") if spatial else ("xa", "a"),
+            "paper": ("xa", "ya", "za", "a") if spatial else ("xa", "za", "a"),
             "target": ("fit", "bore", "air"),
             "convey": (),
             "screen": ("capacity", "efficiency"),
@@ -275,6 +277,8 @@ def check_problem_options(args: argparse.Namespace, *, spatial: bool = False) ->
             raise InvalidParameterError(
                 option, value, f"no value with --problem {args.problem}: it sets up --problem {' and '.join(problems)}"
             )
+    if args.verify_grid is not None and args.tilt is not None:
+        raise InvalidParameterError("--verify-grid", args.verify_grid, "no value with --tilt: the grid's designs do not hold the tilt")
     if args.problem in ("convey", "screen") and args.verify_grid is not None:
         raise InvalidParameterError(
             "--verify-grid", args.verify_grid, f"no value with --problem {args.problem}: it checks the paper and target problems"
@@ -343,8 +347,7 @@ def run(args: argparse.Namespace) -> int:
 
     machine = machine_with_feed(args) if args.problem == "screen" else machine_from_options(args, spatial=True)
     check_problem_options(args, spatial=is_spatial(machine))
-    if is_spatial(machine):
-        return _run_spatial(args, machine)
+    check_layout(machine)
     bounds = parse_bounds(args.bounds or "30%")
     objective = (args.objective or "xa") if args.problem == "paper" else "xa"  # the paper's, and what the report's plot shows
     target = parse_target(args.target, machine) if args.problem == "target" else None
@@ -390,8 +393,6 @@ def run(args: argparse.Namespace) -> int:
         **({"grid": grid} if grid else {}),
         "feasibility": feasibility.as_dict(),
     }
-    if args.problem == "paper":
-        data["objective_name"] = objective
     if goal is not None:
         from pneuvib.cli.convey_command import profile_data
 
@@ -427,11 +428,11 @@ def _machine_header(args: argparse.Namespace, result, feasibility) -> list[str]:
         f"Its CM ellipse (world frame, z up, in the x-z plane): a = {ellipse.a * 1e3:.4f} mm, b = {ellipse.b * 1e3:.4f} mm, "
         f"alpha1 = {ellipse.alpha_deg:.2f} deg.",
     ]
-    if result.target is not None:
+    if result.problem == "target":
         lines.append(_target_verdict(result) + ".")
-    elif result.screening is not None:
+    elif result.problem == "screen":
         lines.extend(_screening_lines(result)[1:])
-    elif result.goal is not None:
+    elif result.problem == "convey":
         lines.extend(_conveying_lines(result)[1:])
     else:
         lines.append(
@@ -483,8 +484,9 @@ def _verify_grid(problem, result, objective: str, points: int) -> dict:
     from pneuvib.optimisation.grid_search import grid_search
 
     progress = ProgressReport()
-    if result.target is None:  # maximise xa or a
-        grid = grid_search(problem.orbit, result.bounds, points, objective, progress=progress, resonance_margin=problem.resonance_margin)
+    if result.problem != "target":  # maximise xa or a
+        score = problem.paper_score(objective)
+        grid = grid_search(problem.orbit, result.bounds, points, score, progress=progress, resonance_margin=problem.resonance_margin)
         best = grid.best_objective
         beaten = result.objective < best * (1 - 1e-4)
     else:  # minimise the squared error, within the stroke limits
@@ -517,11 +519,16 @@ def _summary(result, comparison, grid, label) -> str:
         f"ellipse: xa = {e.xa * 1e3:.4f} mm, za = {e.za * 1e3:.4f} mm, a = {e.a * 1e3:.4f} mm, b = {e.b * 1e3:.4f} mm, "
         f"alpha1 = {e.alpha_deg:.2f} deg",
     ]
-    if result.target is not None:
+    if result.motion.spatial:
+        amplitudes = ", ".join(f"{axis} {value * 1e3:.4f} mm" for axis, value in zip("xyz", result.motion.cm_amplitude))
+        lines.append(
+            f"the CM in space: amplitudes {amplitudes}; its ellipse a = {result.motion.a * 1e3:.4f} mm, b = {result.motion.b * 1e3:.4f} mm"
+        )
+    if result.problem == "target":
         lines.append(_target_verdict(result))
-    if result.screening is not None:
+    if result.problem == "screen":
         lines.extend(_screening_lines(result))
-    elif result.goal is not None:
+    elif result.problem == "convey":
         lines.extend(_conveying_lines(result))
     for name, entry in comparison.items():
         c = entry["ellipse"]
@@ -530,7 +537,7 @@ def _summary(result, comparison, grid, label) -> str:
             f"k = {entry['stiffness'] / 1e3:.1f} N/mm -> xa = {c['xa'] * 1e3:.4f} mm, a = {c['a'] * 1e3:.4f} mm"
         )
     if grid:
-        best = f"squared error {grid['best_objective']:.6g}" if result.target is not None else f"{grid['best_objective'] * 1e3:.6f} mm"
+        best = f"squared error {grid['best_objective']:.6g}" if result.problem == "target" else f"{grid['best_objective'] * 1e3:.6f} mm"
         lines.append(
             f"grid {grid['points']}^3 ({grid['designs']} designs, {grid['wall_s']:.1f} s): best {best} "
             f"at {grid['best_design']}; the optimum is {'not beaten' if grid['optimum_beats_grid'] else 'BEATEN'}"
@@ -659,56 +666,7 @@ def _write_report(folder: Path, data: dict, problem, result, objective: str) -> 
     with atomic_path(folder / "result.json") as temporary:
         temporary.write_text(json.dumps(data, indent=2))
     plot_design(problem.orbit.solve(), result, folder / "ellipse.png", objective=objective, relative_bounds=problem.relative_bounds)
-    if result.profile is not None:
+    if result.problem in ("convey", "screen"):
         from pneuvib.plotting.deck_plot import plot_deck_profile
 
         plot_deck_profile(result.profile, folder / "deck.png")
-
-
-SPATIAL_UNSUPPORTED = ("vary", "bound", "mirror", "inclination", "max_condition", "tilt", "starts", "verify_grid", "report", "save_machine")
-
-
-def _run_spatial(args: argparse.Namespace, machine) -> int:
-    """The paper problem on a spatial machine (:class:`~pneuvib.optimisation.spatial_design_problem.SpatialDesignProblem`):
-    F0, Δφ and k within the box and the stroke limits, on the periodic orbit in six coordinates."""
-    from pneuvib.cli.machine_options import check_layout
-    from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
-
-    if args.problem != "paper":
-        raise InvalidParameterError("--problem", args.problem, "paper for a spatial machine (its target and convey problems are to come)")
-    for name in SPATIAL_UNSUPPORTED:
-        value = getattr(args, name)
-        if value not in (None, False, []):
-            option = "--" + name.replace("_", "-")
-            raise InvalidParameterError(
-                option, value, "no value for a spatial machine: its design problem varies F0, the phase offset and k so far"
-            )
-    check_layout(machine)
-    problem = SpatialDesignProblem(machine, bounds=parse_bounds(args.bounds or "30%"), resonance_margin=args.resonance_margin)
-    result = problem.solve(args.objective or "xa")
-    feasibility = None
-    if result.steady_state is not None:
-        from pneuvib.machine.design_parameters import DesignParameters, with_design
-
-        feasibility = check_feasibility(
-            with_design(machine, DesignParameters.from_vector(result.parameters)), result.steady_state.period, strict=args.strict
-        )
-    data = {**result.as_dict(), "feasibility": None if feasibility is None else feasibility.as_dict()}
-    if args.json:
-        print(json.dumps(data))
-    else:
-        design = _design_text({name: value for name, value in result.as_dict()["design"].items() if name in result.variables})
-        lines = [
-            f"pneuvib optimize (spatial, paper): {machine_label(args)}",
-            "coordinates: world frame, z up; the CM's first-harmonic amplitudes per axis",
-            f"maximise {result.objective_name}: {result.nominal_objective * 1e3:.4f} mm at nominal -> {result.objective * 1e3:.4f} mm "
-            f"({result.status}, {result.iterations} iterations, {result.wall_s:.2f} s)",
-            f"design: {design}",
-            f"active bounds: {', '.join(result.active) or 'none'}; a stroke at its limit: {'yes' if result.strokes_active else 'no'}",
-        ]
-        print("\n".join(lines))
-        if feasibility is not None:
-            print(feasibility_summary(feasibility))
-    if not result.success:
-        raise OptimisationError(result.status, result.iterations)
-    return 0

@@ -176,14 +176,9 @@ def _playback(args, machine):
     if args.source == "optimum":
         from pneuvib.machine.design_parameters import DesignParameters, with_design
 
-        if spatial:
-            from pneuvib.optimisation.spatial_design_problem import SpatialDesignProblem
+        from pneuvib.optimisation.design_problem import DesignProblem
 
-            optimum = SpatialDesignProblem(machine).solve("xa").parameters
-        else:
-            from pneuvib.optimisation.design_problem import DesignProblem
-
-            optimum = DesignProblem(machine).solve_paper("xa").steady_state.parameters
+        optimum = DesignProblem(machine).solve_paper("xa").steady_state.parameters
         machine = with_design(machine, DesignParameters.from_vector(optimum))
         label = "optimum of the paper's problem (max xa)"
     model = machine_model_of(machine)

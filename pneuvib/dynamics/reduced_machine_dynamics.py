@@ -91,6 +91,12 @@ class ReducedMachineDynamics(CompiledFunctions):
     def _tree(self) -> SymbolicInverseDynamics:
         return SymbolicInverseDynamics(self.model)
 
+    @property
+    def takes_machine_values(self) -> bool:
+        """Whether the parametric Functions take the machine's own values (:meth:`machine_values`):
+        a chart whose geometry is an input (a planar one's), not one that fixes it (a spatial one's)."""
+        return hasattr(self.chart, "geometry_of")
+
     def machine_values(self, machine=None) -> Optional[np.ndarray]:
         """The ``machine`` input of :attr:`parametric_rest` for this machine (None) or another one:
         the chart's geometry (:meth:`PoseChart.geometry_of`), the tree's placement and inertia entries
@@ -101,7 +107,7 @@ class ReducedMachineDynamics(CompiledFunctions):
         if machine is None:
             return np.concatenate([self.chart.geometry, self._tree.values(self.model), self.law.constants()])
         law = LegForceLaw(machine)
-        if law.structure != self.law.structure or not hasattr(self.chart, "geometry_of"):  # a chart of fixed geometry: its own Function
+        if law.structure != self.law.structure or not self.takes_machine_values:  # a chart of fixed geometry: its own Function
             return None
         layout = MachineLayout.from_machine(machine)
         model = self.machine_model.tree_model(machine, layout, frames=False)

@@ -19,6 +19,7 @@ from typing import Optional
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine import schema
 from pneuvib.machine.parameters import (
+    PaperResults,
     Cylinder,
     Deck,
     DeckCarrier,
@@ -75,6 +76,8 @@ class SpatialMachine(DeckCarrier):
             ``deck.length`` along x and as wide as the platform.
         screen, feed: As in a planar machine (optional): the deck's mesh and the material fed to
             it (``pneuvib dem --feed`` feeds a strip of the deck at its rate).
+        paper_results: As in a planar machine (optional): a published optimum of F0, Δφ and k,
+            which ``optimize --problem paper`` solves beside its own.
     """
 
     mobility: str = parameter("", one_of("spatial"))
@@ -91,6 +94,7 @@ class SpatialMachine(DeckCarrier):
     material: Material = Material()
     screen: Optional[Screen] = None
     feed: Optional[Feed] = None
+    paper_results: Optional[PaperResults] = None
 
     def __post_init__(self):
         """Pivots on their plates, unique leg names, legs of non-zero length.

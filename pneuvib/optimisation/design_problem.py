@@ -29,11 +29,12 @@ constraint.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import re
 import time as clock
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import Callable, Optional, Sequence
 
 import casadi
@@ -41,20 +42,39 @@ import numpy as np
 
 from pneuvib.deck.conveying_sensitivity import ConveyingSensitivity, ConveyingVelocities
 from pneuvib.deck.deck_motion import deck_harmonics_expression, deck_positions
-from pneuvib.deck.deck_profile import DeckProfile, deck_profile
+from pneuvib.deck.deck_profile import deck_profile
 from pneuvib.deck.particle_model import ParticleModel
 from pneuvib.deck.screening import DeckPath, ScreeningModel, ScreenResult
 from pneuvib.deck.screening_sensitivity import ScreeningObjective
-from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse
+from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.interruption import interruptible
-from pneuvib.kinematics.inverse_kinematics import InverseKinematics
 from pneuvib.linear.linear_model import LinearModel
 from pneuvib.machine.design_parameters import FORCE_AMPLITUDE, NAMES, OMEGA, DesignParameters, nominal_vector
 from pneuvib.machine.parameters import Machine
 from pneuvib.optimisation.conveying_goal import ConveyingGoal, throw_violation
-from pneuvib.optimisation.screening_goal import DISCHARGE_DEPTH_RATIO, ScreenGoal
+from pneuvib.optimisation.design_result import (
+    ConveyResult,
+    DesignResult,
+    PaperResult,
+    ScreenDesignResult,
+    Target,
+    TargetResult,
+)
+from pneuvib.optimisation.design_constraints import (
+    Collocation,
+    ConditionNumber,
+    DesignConstraint,
+    GoalConstraint,
+    LegLayout,
+    MeanTilt,
+    ResonanceMargin,
+    SpringReach,
+    StrokeLimits,
+    SupplyLimit,
+)
+from pneuvib.optimisation.screening_goal import ScreenGoal
 from pneuvib.optimisation.design_space import (
     PLAUSIBLE_BORES,
     DesignSpace,
@@ -68,13 +88,10 @@ from pneuvib.optimisation.leg_constraints import (
     ConditionNumbers,
     LegLayoutConstraints,
     SpringRanges,
-    closed_length,
-    leg_layout_values,
-    spring_ranges,
 )
 from pneuvib.optimisation.machine_residual import MachineResidual
 from pneuvib.optimisation.resonance_margin import RESONANCE_MARGIN, ResonanceMargins, checked_margin
-from pneuvib.pneumatics.actuator_supply import max_force, max_force_amplitude
+from pneuvib.pneumatics.actuator_supply import max_force_amplitude
 from pneuvib.pneumatics.gas_spring import GasSpring
 from pneuvib.progress import Progress, ProgressCallback
 from pneuvib.steady_state.periodic_orbit import (
@@ -88,248 +105,8 @@ SCREEN_PHASES = 12  # phase offsets screened for the target problem: every 30° 
 TARGET_STARTS = 4  # IPOPT starts of the target problem: the screen's best designs
 CONVEY_STARTS = 2  # IPOPT starts of the convey problem: the screen's best designs
 REACHED = 1e-6  # largest residual of a target that counts as met
-STROKE_CONTACT = 1e-6  # [m]: a stroke this close to its limit presses against it
-OBJECTIVES = ("xa", "a")
+OBJECTIVES = ("xa", "ya", "za", "a")  # the paper problem's: the CM's amplitude along world x, y or z, or its ellipse's major semi-axis
 TARGET_OBJECTIVES = ("fit", "bore", "air")  # least squares; then, once reached, the least bore or air
-
-
-@dataclass(frozen=True)
-class Target:
-    """A wanted ellipse (SI: radians here; the CLI's ``--target alpha=`` takes degrees).
-
-    Attributes:
-        a: Major semi-axis [m].
-        b: Minor semi-axis [m].
-        alpha: Inclination α1 of the major axis from +x [rad], or None to leave it free.
-    """
-
-    a: float
-    b: float
-    alpha: Optional[float] = 0.0
-
-    def __post_init__(self):
-        for key in ("a", "b"):
-            value = getattr(self, key)
-            if not (value > 0 and math.isfinite(value)):
-                raise InvalidParameterError(f"target.{key}", value, "a finite length > 0 [m]")
-        if not self.a >= self.b:
-            raise InvalidParameterError("target.b", self.b, f"a minor semi-axis <= a = {self.a} m")
-
-    def residuals(self, a, b, alpha) -> list:
-        """Relative errors of a and b, and sin(α1 − α) unless α is free (floats or CasADi expressions)."""
-        terms = [(a - self.a) / self.a, (b - self.b) / self.b]
-        if self.alpha is not None:
-            terms.append(casadi.sin(alpha - self.alpha))
-        return terms
-
-    def squared_error(self, ellipse: Ellipse) -> float:
-        """The target problem's objective at an ellipse: the sum of the squared residuals."""
-        return float(sum(r**2 for r in self.residuals(ellipse.a, ellipse.b, ellipse.alpha)))
-
-    def errors(self, ellipse: Ellipse) -> dict:
-        """How far ``ellipse`` is from the target: ``a_relative``, ``b_relative`` [-] and, unless
-        the inclination is free, ``alpha_deg``, the axis' angle error folded into (−90°, 90°] [deg]."""
-        errors = {"a_relative": (ellipse.a - self.a) / self.a, "b_relative": (ellipse.b - self.b) / self.b}
-        if self.alpha is not None:
-            folded = math.remainder(ellipse.alpha - self.alpha, math.pi)
-            errors["alpha_deg"] = math.degrees(folded if folded > -math.pi / 2 else folded + math.pi)
-        return {key: float(value) for key, value in errors.items()}
-
-
-@dataclass(frozen=True)
-class DesignResult:
-    """The outcome of a design optimisation (also when IPOPT did not converge).
-
-    Attributes:
-        problem: "paper" or "target".
-        status: IPOPT's return status.
-        success: IPOPT converged.
-        design: Design parameter name → value (SI).
-        objective: Objective value (xa or a [m] for "paper"; the weighted
-            squared relative error for "target").
-        ellipse: The ellipse at the design.
-        active_bounds: Design parameter name → "lower" or "upper", for bounds that hold.
-        kkt_residual: IPOPT's final dual infeasibility (scaled) [-].
-        constraint_violation: Largest collocation residual [m/s²].
-        iterations: IPOPT iterations.
-        evaluations: Reduced-dynamics evaluations, each with its Jacobian, from the
-            starting solve (and the target problem's screen) to the final orbit.
-        wall_s: Wall time [s], likewise.
-        steady_state: The periodic orbit at the design.
-        bounds: Design parameter name → (lower, upper).
-        target: The target, for "target".
-        reachable: For "target": the target was met (every residual below 1e-6).
-        residuals: For "target": the objective's terms, relative errors of a and b and
-            sin(α1 − α) [-].
-        errors: For "target": :meth:`Target.errors`, the angle's in degrees.
-        verdict: For "target": "reached"; "unreachable", when limits hold the closest design
-            (``limiting`` names them: relaxing any of them would bring the ellipse closer);
-            or "not reached", when the closest design found presses against no limit (a
-            local minimum: the target may still be reachable elsewhere).
-        limiting: For "target": the limits the closest design presses against.
-        proven: For "target": the verdict is certain. A reached target is (a design meets
-            it); a missed one is not (a local search over ``starts`` starts).
-        starts: For "target" and "convey": IPOPT starts (the screen's best designs).
-        goal: For "convey": the conveying goal; for "screen": the screen goal.
-        profile: For "convey" and "screen": the deck profile at the design, by the event-driven model.
-        start_profile: For "convey": the deck profile at the start IPOPT's best result came from
-            (its periodic orbit), to say which points' regimes changed.
-        start_parameters: For "convey": that start's design p = (F0, Δφ, k, c, ω) (its machine values
-            are the machine's own).
-        averaged_points: For "convey" and "screen": deck points whose motion at the design is chaotic
-            (averaged, no derivative: 0 in the gradient), by the confirming event-driven model.
-        screening: For "screen": the feed screened at the design, by the confirming models.
-        start_screening: For "screen": the feed screened at the best result's start.
-        discharge_depth: For "screen": the bed's depth at the discharge end at the objective's feed
-            rate (the capacity, or the feed's rate) [m].
-        overrides: Dotted machine key → value that make the design's machine (p's keys, the
-            machine values and their mirrors).
-        objective_name: For "target": the objective the design minimises: "fit" (the squared
-            error), or "bore" or "air" once the target was reached.
-        air_consumption: For "target": the actuators' air consumption at the design [NL/min]
-            (:meth:`DesignProblem.air_consumption`).
-    """
-
-    problem: str
-    status: str
-    success: bool
-    design: dict
-    objective: float
-    ellipse: Ellipse
-    active_bounds: dict
-    kkt_residual: float
-    constraint_violation: float
-    iterations: int
-    evaluations: int
-    wall_s: float
-    steady_state: PeriodicSteadyState
-    bounds: dict
-    target: Optional[Target] = None
-    reachable: Optional[bool] = None
-    residuals: dict = field(default_factory=dict)
-    errors: dict = field(default_factory=dict)
-    verdict: Optional[str] = None
-    limiting: tuple = ()
-    proven: Optional[bool] = None
-    starts: int = 1
-    goal: Optional[ConveyingGoal] = None
-    profile: Optional[DeckProfile] = None
-    start_profile: Optional[DeckProfile] = None
-    start_parameters: Optional[np.ndarray] = None
-    averaged_points: int = 0
-    overrides: dict = field(default_factory=dict)
-    objective_name: str = ""
-    air_consumption: Optional[float] = None
-    screening: Optional[ScreenResult] = None
-    start_screening: Optional[ScreenResult] = None
-    discharge_depth: Optional[float] = None
-
-    def as_dict(self) -> dict:
-        """JSON-ready data (SI units, radians, plus ``alpha_deg``)."""
-        data = {
-            "problem": self.problem,
-            "status": self.status,
-            "success": self.success,
-            "design": self.design,
-            "objective": self.objective,
-            "ellipse": self.ellipse.as_dict(),
-            "active_bounds": self.active_bounds,
-            "bounds": {k: list(v) for k, v in self.bounds.items()},
-            "kkt_residual": self.kkt_residual,
-            "constraint_violation": self.constraint_violation,
-            "iterations": self.iterations,
-            "evaluations": self.evaluations,
-            "wall_s": self.wall_s,
-        }
-        if self.target is not None:
-            data["target"] = {"a": self.target.a, "b": self.target.b, "alpha": self.target.alpha}
-            data["reachable"] = self.reachable
-            data["residuals"] = self.residuals
-            data["errors"] = self.errors
-            data["verdict"] = self.verdict
-            data["limiting"] = list(self.limiting)
-            data["proven"] = self.proven
-            data["starts"] = self.starts
-            data["objective_name"] = self.objective_name
-            data["air_consumption"] = self.air_consumption
-        data["mean_tilt"] = float(np.mean(self.steady_state.samples[:, 2]))
-        if self.machine_values:
-            data["machine_values"] = self.machine_values
-            data["overrides"] = self.overrides
-        if self.screening is not None:
-            data["screening"] = self.screening_summary()
-        elif self.goal is not None:
-            data["conveying"] = self.conveying_summary()
-        return data
-
-    def screening_summary(self) -> dict:
-        """For "screen": the goal, the verdict and the figures at the design and at its start (SI)."""
-        goal = self.goal
-
-        def figures(result: ScreenResult) -> dict:
-            return {
-                "crosses": result.crosses,
-                "capacity": result.capacity,
-                "efficiency": result.efficiency,
-                "undersize_recovery": result.undersize_recovery,
-                "d50": result.d50,
-                "holdup": result.holdup,
-                "reason": result.reason,
-            }
-
-        return {
-            "objective": goal.objective,
-            "target_recovery": goal.target_recovery,
-            "throw_window": list(goal.throw_window),
-            "points": goal.points,
-            "placements": goal.placements,
-            "min_velocity": goal.min_velocity,
-            "feed_rate": self.screening.feed_rate,
-            "verdict": self.verdict,
-            "design": figures(self.screening),
-            "start": figures(self.start_screening),
-            "start_design": {name: float(self.start_parameters[NAMES.index(name)]) for name in self.design if name in NAMES},
-            "velocity_range": [float(self.profile.velocities.min()), float(self.profile.velocities.max())],
-            "discharge_depth": self.discharge_depth,
-            "max_discharge_depth": goal.max_discharge_depth,
-            "discharge_depth_rule": DISCHARGE_DEPTH_RATIO * self.screening.aperture,
-            "averaged_points": self.averaged_points,
-            "limiting": list(self.limiting),
-        }
-
-    @property
-    def machine_values(self) -> dict:
-        """The design's machine values (dotted keys), without p's entries."""
-        return {name: value for name, value in self.design.items() if name not in NAMES}
-
-    def conveying_summary(self) -> dict:
-        """For "convey": the goal, the verdict and the deck's velocities (SI) at the design."""
-        goal, profile = self.goal, self.profile
-        throws = np.array([point.throw_number for point in profile.points])
-        changed = [
-            float(point.position)
-            for point, now, before in zip(profile.points, profile.conveying, self.start_profile.conveying)
-            if now.regime != before.regime
-        ]
-        return {
-            "target_velocity": goal.velocity,
-            "throw_window": list(goal.throw_window),
-            "points": goal.points,
-            "verdict": self.verdict,
-            "one_way": goal.one_way(profile),
-            "deviation": goal.deviation(profile),
-            "squared_error": float(goal.squared_error(profile.velocities, profile.positions)),
-            "mean_conveying_velocity": profile.mean_conveying_velocity,
-            "velocity_range": [float(profile.velocities.min()), float(profile.velocities.max())],
-            "throw_range": [float(throws.min()), float(throws.max())],
-            "throw_violation": goal.throw_violation(throws),
-            "regimes": [c.regime for c in profile.conveying],
-            "regime_changed_at": changed,
-            "start_design": {name: float(self.start_parameters[NAMES.index(name)]) for name in self.design if name in NAMES},
-            "start_squared_error": float(goal.squared_error(self.start_profile.velocities, self.start_profile.positions)),
-            "averaged_points": self.averaged_points,
-            "limiting": list(self.limiting),
-        }
 
 
 class DesignProblem:
@@ -381,9 +158,17 @@ class DesignProblem:
         if len(set(names)) != len(names):
             raise InvalidParameterError("variables", ",".join(variables), "each variable once")
         self.machine = machine
+        self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
         self.variables = tuple(n for n in names if n in NAMES)
         self.indices = [NAMES.index(v) for v in self.variables]
-        self.space = DesignSpace(machine, [n for n in names if n not in NAMES], mirror=mirror)
+        own = [n for n in names if n not in NAMES]
+        if own and not self.orbit.dynamics.takes_machine_values:
+            raise InvalidParameterError(
+                "variables", own[0], "p's entries (" + ", ".join(NAMES) + ") on a machine whose chart fixes its geometry (a spatial one)"
+            )
+        if mirror and not self.orbit.dynamics.takes_machine_values:
+            raise InvalidParameterError("mirror", mirror, "False on a machine whose chart fixes its geometry (no pivot varies)")
+        self.space = DesignSpace(machine, own, mirror=mirror)
         self.machine_variables = self.space.names
         self.nominal = nominal_vector(machine)
         self.relative_bounds = bounds
@@ -398,7 +183,6 @@ class DesignProblem:
         if tilt is not None and not (math.isfinite(tilt) and abs(tilt) < math.pi / 4):
             raise InvalidParameterError("tilt", tilt, "a working angle within ±45 deg [rad]")
         self.tilt = tilt
-        self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
         self.machine_residual = MachineResidual(self.orbit, self.space) if self.machine_variables else None
         self.resonance_margin = margin = checked_margin(resonance_margin)
         self.resonance_margins = (
@@ -498,35 +282,78 @@ class DesignProblem:
         result.update({name: tuple(map(float, default_machine_bounds(self.machine, name))) for name in self.machine_variables})
         return {**result, **self.limits}
 
-    def solve_paper(self, objective: str = "xa", progress: Optional[ProgressCallback] = None) -> DesignResult:
-        """Maximise xa (or a) within the box."""
-        if objective not in OBJECTIVES:
-            raise InvalidParameterError("objective", objective, "one of " + ", ".join(OBJECTIVES))
-        index = ELLIPSE_OUTPUTS.index(objective)
+    @functools.cached_property
+    def amplitudes(self) -> casadi.Function:
+        """CasADi Function 'cm_amplitudes': the orbit's unknowns x → the paper objectives in
+        :data:`OBJECTIVES` order [m]: the CM's first-harmonic amplitude |c| along world x, y and z
+        (0 along an axis the chart holds), and the major semi-axis of its ellipse in space, the
+        larger singular value of [Re c, −Im c] (c = (2/M) Σ y_j e^{−iθ_j} over the CM's axes)."""
+        orbit = self.orbit
+        n, m = orbit.coordinates, orbit.samples
+        x = casadi.MX.sym("x", orbit.state_size)
+        poses = casadi.reshape(x[: n * m], n, m)
+        axes = [axis for axis in orbit.dynamics.chart.cm_axes if axis is not None]
+        cm = casadi.vertcat(*(poses[axis, :] for axis in axes))
+        real, imaginary = 2.0 / m * cm @ np.cos(orbit.theta), -2.0 / m * cm @ np.sin(orbit.theta)
+        amplitude = casadi.sqrt(real**2 + imaginary**2)
+        gram = casadi.horzcat(real, -imaginary).T @ casadi.horzcat(real, -imaginary)
+        trace, determinant = gram[0, 0] + gram[1, 1], gram[0, 0] * gram[1, 1] - gram[0, 1] ** 2
+        major = casadi.sqrt(0.5 * (trace + casadi.sqrt(trace**2 - 4.0 * determinant)))
+        per_axis = [casadi.MX(0.0) if axis is None else amplitude[axes.index(axis)] for axis in orbit.dynamics.chart.cm_axes]
+        return casadi.Function("cm_amplitudes", [x], [casadi.vertcat(*per_axis, major)], ["x"], ["xa_ya_za_a"])
+
+    def _objective_index(self, objective: str) -> int:
+        """Where ``objective`` is among :data:`OBJECTIVES`.
+
+        Raises:
+            InvalidParameterError: Not one of them, or ``ya`` on a machine whose CM does not move in y.
+        """
+        allowed = [name for name, axis in zip(OBJECTIVES, (*self.orbit.dynamics.chart.cm_axes, 0)) if axis is not None]
+        if objective not in allowed:
+            raise InvalidParameterError("objective", objective, "one of " + ", ".join(allowed))
+        return OBJECTIVES.index(objective)
+
+    def paper_score(self, objective: str) -> Callable[[PeriodicSteadyState], float]:
+        """The paper objective at a steady state [m], −inf where a stroke leaves its limits: the
+        score a design-of-experiments grid maximises (see ``grid_search``)."""
+        index, limits = self._objective_index(objective), self.machine.stroke_limits
+
+        def score(state: PeriodicSteadyState) -> float:
+            if limits.shortest <= state.strokes.min() and state.strokes.max() <= limits.longest:
+                return float(self.amplitudes(state.state)[index])
+            return -math.inf
+
+        return score
+
+    def solve_paper(self, objective: str = "xa", progress: Optional[ProgressCallback] = None) -> PaperResult:
+        """Maximise ``objective`` (:data:`OBJECTIVES`: the CM's amplitude along world x, y or z, or
+        its ellipse's major semi-axis) within the box and the legs' strokes."""
+        index = self._objective_index(objective)
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         reference = self.orbit.solve()
-        scale = getattr(reference.ellipse, objective)  # the objective is scaled to 1 at nominal
-        return self._solve(
+        scale = float(self.amplitudes(reference.state)[index])  # the objective is scaled to 1 at nominal
+        result = self._solve(
             "paper",
-            lambda y, s: -self.orbit.ellipse(y)[index] / scale,
+            lambda y, s: -self.amplitudes(y)[index] / scale,
             lambda value: -value * scale,
             self.box(),
             reference,
             progress,
             since,
-            stroke_limits=False,
+            physical=False,
         )
+        return result.extended(PaperResult, objective_name=objective, nominal_objective=scale)
 
     def solve_target(
         self, target: Target, progress: Optional[ProgressCallback] = None, *, starts: int = TARGET_STARTS, objective: str = "fit"
-    ) -> DesignResult:
+    ) -> TargetResult:
         """Least squares between the ellipse and ``target``, within every physical limit.
 
         The problem is multimodal in the phase offset (the ellipse's
         inclination turns with it), so IPOPT starts from each of the
         ``starts`` best designs of a coarse screen of the limits by the linear
         model (see :meth:`screen`) and the closest result is kept. Its verdict
-        names the limits that stop it, if any (see :class:`DesignResult`).
+        names the limits that stop it, if any (see :class:`TargetResult`).
 
         With ``objective`` "bore" or "air", a reached target is then held as an equality while
         IPOPT minimises the actuators' bores (Σ A / A_nominal over the actuators whose bore varies)
@@ -560,7 +387,7 @@ class DesignProblem:
                     reference,
                     progress,
                     since,
-                    stroke_limits=True,
+                    physical=True,
                 )
             )
         converged = [r for r in results if r.success] or results
@@ -580,7 +407,7 @@ class DesignProblem:
                     return self.air_consumption(y, s) / nominal_air
 
             count = len(values)
-            held = (lambda y, s: residuals(y), np.zeros(count), np.zeros(count))
+            held = GoalConstraint("target", lambda y, s: residuals(y), np.zeros(count), np.zeros(count))
             minimised = self._solve(
                 "target",
                 cost,
@@ -589,8 +416,8 @@ class DesignProblem:
                 result.steady_state,
                 progress,
                 since,
-                stroke_limits=True,
-                extra_constraints=[held],
+                physical=True,
+                goal_constraints=[held],
                 start_values=[result.design[name] for name in self.machine_variables],
             )
             check = self._residual_values(residuals, minimised.steady_state.state)
@@ -599,8 +426,8 @@ class DesignProblem:
         names = ["a", "b", "alpha"][: len(values)]
         limiting = () if reachable else self.limiting(result)
         verdict = "reached" if reachable else "unreachable" if limiting else "not reached"
-        return replace(
-            result,
+        return result.extended(
+            TargetResult,
             target=target,
             reachable=reachable,
             residuals=dict(zip(names, map(float, values))),
@@ -625,7 +452,7 @@ class DesignProblem:
 
     def solve_convey(
         self, goal: ConveyingGoal, progress: Optional[ProgressCallback] = None, *, starts: int = CONVEY_STARTS
-    ) -> DesignResult:
+    ) -> ConveyResult:
         """A conveying velocity along the whole deck (:class:`ConveyingGoal`), within every physical
         limit and the throw window.
 
@@ -638,6 +465,7 @@ class DesignProblem:
         """
         if not (isinstance(starts, int) and starts >= 1):
             raise InvalidParameterError("starts", starts, "an integer >= 1")
+        self._check_deck_in_plane("convey")
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         bounds = self.physical_limits()
         positions = deck_positions(self.machine, goal.points)
@@ -652,7 +480,8 @@ class DesignProblem:
             harmonics, _ = deck(y, self.parameters(s))
             return goal.squared_error(velocities(harmonics), positions)
 
-        throw_window = (
+        throw_window = GoalConstraint(
+            "throw_window",
             lambda y, s: deck(y, self.parameters(s))[1],
             np.full(goal.points, goal.throw_window[0]),
             np.full(goal.points, goal.throw_window[1]),
@@ -675,8 +504,8 @@ class DesignProblem:
                 reference,
                 progress,
                 since,
-                stroke_limits=True,
-                extra_constraints=[throw_window],
+                physical=True,
+                goal_constraints=[throw_window],
             )
             results.append((found, reference))
         converged = [r for r in results if r[0].success] or results
@@ -695,8 +524,8 @@ class DesignProblem:
             limiting += (
                 f"the throw window's upper edge Γ = {high:g} (the throw window), at s = {profile.positions[throws.argmax()]:+.3f} m",
             )
-        return replace(
-            result,
+        return result.extended(
+            ConveyResult,
             goal=goal,
             profile=profile,
             start_profile=start_profile,
@@ -710,7 +539,23 @@ class DesignProblem:
             wall_s=clock.perf_counter() - since[0],
         )
 
-    def solve_screen(self, goal: ScreenGoal, progress: Optional[ProgressCallback] = None, *, starts: int = CONVEY_STARTS) -> DesignResult:
+    def _check_deck_in_plane(self, problem: str) -> None:
+        """The convey and screen problems march the material along the deck's centre line in the x–z plane.
+
+        Raises:
+            InvalidParameterError: A machine whose CM moves in y too (a spatial one), whose material moves across the deck as well.
+        """
+        if self.orbit.dynamics.chart.cm_axes[1] is not None:
+            raise InvalidParameterError(
+                "problem",
+                problem,
+                "paper or target on a machine whose deck moves across as well as along (a spatial one): the design "
+                "problems on the deck take the material's motion along its centre line in the x-z plane",
+            )
+
+    def solve_screen(
+        self, goal: ScreenGoal, progress: Optional[ProgressCallback] = None, *, starts: int = CONVEY_STARTS
+    ) -> ScreenDesignResult:
         """The screen's capacity, or its efficiency at the feed's rate (:class:`ScreenGoal`), over the
         design within every physical limit, the throw window and a flow that crosses the deck.
 
@@ -726,6 +571,7 @@ class DesignProblem:
         """
         if not (isinstance(starts, int) and starts >= 1):
             raise InvalidParameterError("starts", starts, "an integer >= 1")
+        self._check_deck_in_plane("screen")
         screening = ScreeningModel(self.machine, stratification=goal.stratification)
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         bounds = self.physical_limits()
@@ -764,7 +610,14 @@ class DesignProblem:
             depth = (
                 []
                 if goal.max_discharge_depth is None
-                else [(lambda y, s: figure(deck(y, self.parameters(s))[0])[1] / goal.max_discharge_depth, np.zeros(1), np.ones(1))]
+                else [
+                    GoalConstraint(
+                        "discharge_depth",
+                        lambda y, s: figure(deck(y, self.parameters(s))[0])[1] / goal.max_discharge_depth,
+                        np.zeros(1),
+                        np.ones(1),
+                    )
+                ]
             )
             found = self._solve(
                 "screen",
@@ -774,14 +627,16 @@ class DesignProblem:
                 reference,
                 progress,
                 since,
-                stroke_limits=True,
-                extra_constraints=[
-                    (
+                physical=True,
+                goal_constraints=[
+                    GoalConstraint(
+                        "throw_window",
                         lambda y, s: deck(y, self.parameters(s))[1],
                         np.full(goal.points, goal.throw_window[0]),
                         np.full(goal.points, goal.throw_window[1]),
                     ),
-                    (
+                    GoalConstraint(
+                        "conveying_direction",
                         lambda y, s, direction=direction: direction * velocities(deck(y, self.parameters(s))[0]),
                         np.full(goal.points, goal.min_velocity),
                         np.full(goal.points, np.inf),
@@ -808,8 +663,8 @@ class DesignProblem:
         slowest = int(np.argmin(np.abs(profile.velocities)))
         if abs(profile.velocities[slowest]) < goal.min_velocity * (1.0 + 1e-4):
             limiting += (f"the slowest conveying allowed, {goal.min_velocity * 1e3:g} mm/s, at s = {profile.positions[slowest]:+.3f} m",)
-        return replace(
-            result,
+        return result.extended(
+            ScreenDesignResult,
             objective=value(confirmed),
             goal=goal,
             profile=profile,
@@ -826,55 +681,37 @@ class DesignProblem:
             wall_s=clock.perf_counter() - since[0],
         )
 
+    def constraints(self, *, physical: bool) -> list[DesignConstraint]:
+        """The problem's parts (:mod:`~pneuvib.optimisation.design_constraints`), the collocation first:
+        the legs' strokes; with ``physical`` (the target, convey and screen problems: the paper's is
+        a box) the actuators' supply when it or the actuators vary, and the following springs' reach
+        when their bores vary; the leg layout and condition number when the layout varies; the
+        resonance margin unless it is 0; the mean tilt when it is held."""
+        parts = [Collocation(self), StrokeLimits(self)]
+        if physical and self.supply_varies:
+            parts.append(SupplyLimit(self))
+        if physical and self.following_legs:
+            parts.append(SpringReach(self))
+        if self.layout_varies:
+            parts += [LegLayout(self), ConditionNumber(self)]
+        if self.resonance_margins is not None:
+            parts.append(ResonanceMargin(self))
+        if self.tilt is not None:
+            parts.append(MeanTilt(self))
+        return parts
+
     def limiting(self, result: DesignResult) -> tuple[str, ...]:
         """The physical limits a design presses against: its active bounds (not the phase's,
-        which only wrap the circle) and the legs' strokes at their limits."""
+        which only wrap the circle), then each constraint's (:meth:`constraints`)."""
         found = []
         for name, side in result.active_bounds.items():
             if name == "phase_offset":
                 continue
             value = result.bounds[name][0 if side == "lower" else 1]
             found.append(self._bound_description(name, side, value))
-        limits = self.machine.stroke_limits
         designed = self.machine.with_overrides(result.overrides) if result.overrides else self.machine
-        if self.supply_varies:
-            for leg in designed.legs:
-                if leg.is_actuator:
-                    force = leg.force_amplitude if leg.force_amplitude is not None else designed.drive.force_amplitude
-                    if 2.0 * force > max_force(designed, leg) * (1.0 - 1e-4):
-                        found.append(
-                            f"{leg.name}'s supply: 2 F0 = {2 * force:.1f} N = p_supply A at "
-                            f"{designed.pneumatics.supply_pressure / 1e5:.3g} bar gauge on Ø{leg.bore * 1e3:.1f} mm"
-                        )
-        if self.following_legs:
-            stiffness = result.design["stiffness"]
-            for name, (low, high) in zip(self.following_legs, spring_ranges(designed, self.following_legs).reshape(-1, 2)):
-                for edge, word in ((low, "lowest"), (high, "highest")):
-                    if abs(stiffness - edge) < 1e-6 * edge:
-                        found.append(f"{name}'s spring at the {word} stiffness its charge reaches at its bore ({edge / 1e3:.1f} N/mm)")
-        if self.layout_varies:
-            inclinations, spare = leg_layout_values(designed)
-            for leg, angle, length in zip(designed.legs, inclinations, spare):
-                for edge in self.inclination_range:
-                    if abs(angle - edge) < 1e-6:
-                        found.append(
-                            f"{leg.name}'s inclination at {math.degrees(edge):.1f} deg (the stated range "
-                            f"{math.degrees(self.inclination_range[0]):g} to {math.degrees(self.inclination_range[1]):g} deg)"
-                        )
-                if length < 1e-6:
-                    found.append(
-                        f"{leg.name} at its cylinder's closed length ({closed_length(designed, leg.bore) * 1e3:.0f} mm, "
-                        "the stated dead length 0.09 m + 2 × bore plus the stroke)"
-                    )
-            condition = float(InverseKinematics(designed).condition(result.steady_state.samples).max())
-            if condition > self.max_condition * (1.0 - 1e-6):
-                found.append(f"the leg-rate Jacobian's condition number at its bound {self.max_condition:g}")
-        for index, leg in enumerate(self.machine.legs):
-            strokes = result.steady_state.strokes[:, index]
-            if strokes.max() > limits.longest - STROKE_CONTACT:
-                found.append(f"{leg.name} at its longest stroke ({limits.longest * 1e3:+.1f} mm, stroke_limits.longest)")
-            if strokes.min() < limits.shortest + STROKE_CONTACT:
-                found.append(f"{leg.name} at its shortest stroke ({limits.shortest * 1e3:+.1f} mm, stroke_limits.shortest)")
+        for part in self.constraints(physical=True):
+            found += part.limiting(result, designed)
         return tuple(found)
 
     def _bound_description(self, name: str, side: str, value: float) -> str:
@@ -998,60 +835,22 @@ class DesignProblem:
         progress,
         since,
         *,
-        stroke_limits: bool,
-        extra_constraints: Sequence = (),
+        physical: bool,
+        goal_constraints: Sequence[GoalConstraint] = (),
         start_values: Optional[np.ndarray] = None,
     ) -> DesignResult:
         """IPOPT from ``reference`` (and the machine values ``start_values``, default nominal); wall
-        time and evaluations count from ``since`` = (clock, evaluations). ``extra_constraints`` adds
-        (g(y, s), lower, upper) triples to the collocation (and the strokes, the supply and the leg
-        layout's constraints when they apply)."""
+        time and evaluations count from ``since`` = (clock, evaluations). The constraints are
+        :meth:`constraints` (``physical`` as there), then the problem's ``goal_constraints``."""
         start, evaluations = since
         self.space.check_bounds(bounds)  # and the machine values' differences keep within them
         n = self.orbit.state_size
         names = self.all_variables
         y = casadi.MX.sym("x", n)
         s = casadi.MX.sym("s", len(names))
-        constraints = [self.collocation(y, s)]
-        lower, upper = [np.zeros(n)], [np.zeros(n)]
-        if stroke_limits:
-            limits = self.machine.stroke_limits
-            count = self.samples * self.orbit.n_legs
-            constraints.append(self.strokes(y, s))
-            lower.append(np.full(count, limits.shortest))
-            upper.append(np.full(count, limits.longest))
-        if self.supply_varies and stroke_limits:  # the physical problems (target, convey); the paper's is a box
-            margins = self.supply_margins(s)
-            constraints.append(margins)
-            lower.append(np.zeros(margins.numel()))
-            upper.append(np.full(margins.numel(), np.inf))
-        if self.following_legs and stroke_limits:  # k within reach of the springs whose bores vary
-            ranges = self.spring_ranges(self.machine_values(s))
-            stiffness = self.parameters(s)[2]
-            constraints.append(casadi.vertcat(stiffness - ranges[0::2], ranges[1::2] - stiffness))
-            lower.append(np.zeros(2 * len(self.following_legs)))
-            upper.append(np.full(2 * len(self.following_legs), np.inf))
-        if self.layout_varies:
-            legs = len(self.machine.legs)
-            constraints.append(self.layout_constraints(self.machine_values(s)))
-            lower.append(np.r_[np.full(legs, self.inclination_range[0]), np.zeros(legs)])
-            upper.append(np.r_[np.full(legs, self.inclination_range[1]), np.full(legs, np.inf)])
-            constraints.append(self.condition_numbers(y[: 3 * self.samples], self.machine_values(s)))
-            lower.append(np.zeros(self.samples))
-            upper.append(np.full(self.samples, self.max_condition))
-        if self.resonance_margins is not None:
-            inputs = [self.parameters(s)] + ([self.machine_values(s)] if self.machine_variables else [])
-            constraints.append(self.resonance_margins(*inputs))
-            lower.append(np.zeros(self.orbit.coordinates))
-            upper.append(np.full(self.orbit.coordinates, np.inf))
-        if self.tilt is not None:
-            constraints.append(casadi.sum1(y[2 : 3 * self.samples : 3]) / self.samples - self.tilt)
-            lower.append(np.zeros(1))
-            upper.append(np.zeros(1))
-        for function, low, high in extra_constraints:
-            constraints.append(function(y, s))
-            lower.append(np.asarray(low, dtype=float))
-            upper.append(np.asarray(high, dtype=float))
+        parts = [*self.constraints(physical=physical), *goal_constraints]
+        constraints = [part.g(y, s) for part in parts]
+        lower, upper = [part.lower for part in parts], [part.upper for part in parts]
         scales = np.r_[self.nominal[self.indices], self.space.scales]
         s_bounds = np.sort(np.array([bounds[name] for name in names]) / scales[:, None], axis=1)
         options = dict(self.solver_options)
@@ -1107,6 +906,7 @@ class DesignProblem:
             evaluations=self.orbit.dynamics.evaluations - evaluations,
             wall_s=clock.perf_counter() - start,
             steady_state=steady,
+            motion=orbit.steady_state(steady),
             bounds=bounds,
             overrides={**DesignParameters.from_vector(parameters).to_overrides(), **self.space.overrides(found_values)},
         )

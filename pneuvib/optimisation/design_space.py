@@ -171,6 +171,9 @@ class DesignSpace:
         Raises:
             InvalidParameterError: Naming the key, the bounds and what is allowed.
         """
+        self.bounds = {}
+        if not self.variables:  # the machine as it is: nothing to check
+            return
         machine = self.machine
         plates = {"base_x": machine.base.length / 2.0, "platform_x": machine.platform.length / 2.0}
         for variable in self.variables:

@@ -25,12 +25,12 @@ def design_figure(nominal, result, *, objective: str = "xa", relative_bounds: fl
     for label, state in (("nominal", nominal), ("optimum", result.steady_state)):
         e = state.ellipse
         outline = e.points() * 1e3
-        if result.target is not None or result.goal is not None:
+        if result.problem != "paper":
             measure = f"a = {e.a * 1e3:.3f} mm, b = {e.b * 1e3:.3f} mm, α1 = {e.alpha_deg:.1f}°"
         else:
             measure = f"{objective} = {getattr(e, objective) * 1e3:.3f} mm"
         axes.plot(outline[:, 0], outline[:, 1], label=f"{label}: {measure}")
-    if result.target is not None:
+    if result.problem == "target":
         target = result.target
         tilt = 0.0 if target.alpha is None else target.alpha
         theta = np.linspace(0.0, 2.0 * np.pi, 200)
@@ -41,7 +41,16 @@ def design_figure(nominal, result, *, objective: str = "xa", relative_bounds: fl
             points[:, 0], points[:, 1], "k--", lw=1.2, label=f"target: a = {target.a * 1e3:.3f} mm, b = {target.b * 1e3:.3f} mm{free}"
         )
         axes.set_title(f"Target problem: {result.verdict}")
-    elif result.goal is not None:
+    elif result.problem == "screen":
+        c = result.screening_summary()
+        design, unit = c["design"], " kg/s" if c["objective"] == "capacity" else ""
+        figure_text = "none" if design[c["objective"]] is None else f"{design[c['objective']]:.4g}{unit}"
+        axes.set_title(
+            f"Screen problem: {c['verdict']}; {c['objective']} {figure_text} at the optimum\n"
+            f"conveying {c['velocity_range'][0] * 1e3:.2f} to {c['velocity_range'][1] * 1e3:.2f} mm/s along the deck",
+            fontsize="medium",
+        )
+    elif result.problem == "convey":
         c = result.conveying_summary()
         low, high = (v * 1e3 for v in c["velocity_range"])
         axes.set_title(

@@ -162,14 +162,7 @@ class SteadyStateEvaluator:
             check_stable(LinearModel(machine, nominal_vector(machine), dynamics=dynamics).damped_modes(), "periodic steady state")
         if not state.success:
             raise PeriodicOrbitError(state.iterations, state.residual, state.status)
-        chart = self._model(key, ReducedMachineDynamics).chart
-        return SteadyState(
-            method="periodic",
-            period=state.period,
-            cm_axes=chart.cm_axes,
-            tilt_axis=chart.tilt_axis,
-            details={"collocation_residual": state.residual, "newton_iterations": state.iterations},
-        )
+        return self._model(key, PeriodicOrbit, harmonics=self.harmonics).steady_state(state)
 
     def _by_time_simulation(self, machine: Machine, note: str) -> SteadyState:
         result = simulate_machine(machine, self.settings, tolerance=self.tolerance, max_periods=self.max_periods)

@@ -43,6 +43,7 @@ from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.interruption import interruptible
 from pneuvib.machine.design_parameters import NAMES, OMEGA, nominal_vector
+from pneuvib.steady_state.steady_motion import SteadyState
 
 DEFAULT_HARMONICS = 3  # enough for the ideal drive: 6e-12 against the time simulation's converged ellipse
 CHAMBER_HARMONICS = 8  # the chamber drive: 2e-5 against the converged time simulation (3 harmonics: 2e-3)
@@ -385,6 +386,17 @@ class PeriodicOrbit:
         for begin in range(0, len(designs), chunk):
             results += self._solve_chunk(designs[begin : begin + chunk], sensitivities)
         return results
+
+    def steady_state(self, state: PeriodicSteadyState) -> SteadyState:
+        """An orbit as the one steady-state result (:class:`~pneuvib.steady_state.steady_motion.SteadyState`)."""
+        chart = self.dynamics.chart
+        return SteadyState(
+            method="periodic",
+            period=state.period,
+            cm_axes=chart.cm_axes,
+            tilt_axis=chart.tilt_axis,
+            details={"collocation_residual": state.residual, "newton_iterations": state.iterations},
+        )
 
     def _solve_chunk(
         self, designs: np.ndarray, sensitivities: bool, guess: Optional[np.ndarray] = None, external: Optional[np.ndarray] = None
