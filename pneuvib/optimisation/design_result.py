@@ -72,8 +72,6 @@ class Target:
         return {key: float(value) for key, value in errors.items()}
 
 
-
-
 @dataclass(frozen=True)
 class DesignResult:
     """What every design problem's result holds (also when IPOPT did not converge: its last iterate).
