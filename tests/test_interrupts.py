@@ -146,7 +146,7 @@ def test_an_interrupted_optimize_writes_no_machine_and_exits_130(tmp_path, momen
 @pytest.mark.parametrize(
     "argv, after",
     [
-        (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 0.1),  # while importing
+        (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 0.6),  # while importing (past Python's own start, 0.26 s here)
         (["simulate", "--steps-per-period", "2048", "--tolerance", "1e-9"], 3.0),  # in the time simulation
         (["convey", "--method", "time", "--points", "4001"], 0.5),
         (["convey", "--method", "time", "--points", "4001"], 3.0),  # in the particle model (about 10 s of it)

@@ -88,12 +88,12 @@ def test_bad_input(problem):
         problem.solve_paper("b")
     with pytest.raises(InvalidParameterError, match="variables"):
         DesignProblem(problem.machine, variables=("force",))
-    with pytest.raises(InvalidParameterError, match="variables"):
-        DesignProblem(problem.machine, variables=("stiffness", "legs.leg1.bore"))
     completed = run("optimize", "--machine", "hexapod", "--problem", "convey")
     assert completed.returncode == 2 and "--problem" in completed.stderr and "Traceback" not in completed.stderr
-    completed = run("optimize", "--machine", "hexapod", "--vary", "legs.leg1.bore")
+    completed = run("optimize", "--machine", "hexapod", "--vary", "legs.leg1.depth_y")
     assert completed.returncode == 2 and "--vary" in completed.stderr
+    completed = run("optimize", "--machine", "hexapod", "--vary", "stiffness,legs.leg1.base_y", "--mirror")
+    assert completed.returncode == 2 and "--mirror" in completed.stderr and "Traceback" not in completed.stderr
     completed = run("optimize", "--objective", "ya")
     assert completed.returncode == 2 and "xa, za, a" in completed.stderr
 
@@ -125,3 +125,97 @@ def test_the_default_resonance_margin_holds_the_hexapods_optimum_off_its_resonan
     assert free.success and held.success
     assert margin(free.steady_state.parameters) < 0.05 and margin(held.steady_state.parameters) == pytest.approx(0.1, abs=1e-6)
     assert held.objective < free.objective
+
+
+def test_machine_value_derivatives_against_the_whole_periodic_solve(problem):
+    """On the hexapod with gas supports, ∂(a, b, α1)/∂g in a bore, a pivot along y and one along x,
+    the pivot height and a support's charge, through the rootfinder and the parametric Functions
+    (only the values' map to the chart's geometry and the tree differenced), against central
+    differences of the whole periodic solve, machine rebuilt at g ± h, to 1e-6 of each output's
+    scale (measured 4e-8)."""
+    import casadi
+    import numpy as np
+
+    from pneuvib.optimisation.design_space import DesignSpace
+    from pneuvib.optimisation.machine_residual import MachineResidual
+    from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
+
+    machine = problem.machine.with_overrides(
+        {f"legs.{leg.name}.charge_pressure": 4.0e5 for leg in problem.machine.legs if not leg.is_actuator}
+    )
+    keys = ["legs.leg1.bore", "legs.leg2.base_y", "legs.leg4.platform_x", "geometry.pivot_height", "legs.leg3.charge_pressure"]
+    space = DesignSpace(machine, keys)
+    orbit = PeriodicOrbit(machine, harmonics=3)
+    residual = MachineResidual(orbit, space)
+    p = orbit.solve().parameters
+    x, g = casadi.MX.sym("x", orbit.state_size), casadi.MX.sym("g", len(keys))
+    collocation = casadi.Function("collocation", [x, g], [residual(x, casadi.DM(p), g)[: orbit.state_size]])
+    solver = casadi.rootfinder("orbit", "newton", collocation, {"abstol": 1e-11})
+    ellipse = orbit.ellipse(solver(casadi.DM(orbit.initial_guess(p)), g))
+    jacobian = np.array(casadi.Function("d_ellipse_d_g", [g], [casadi.jacobian(ellipse, g)])(space.nominal))[[4, 5, 6]]
+
+    def solved(values):
+        state = PeriodicOrbit(space.machine_at(values), harmonics=3, solver_options={"abstol": 1e-11}).solve(p)
+        assert state.success
+        return np.array([state.ellipse.a, state.ellipse.b, state.ellipse.alpha])
+
+    nominal = solved(space.nominal)
+    scales = np.array([nominal[0], nominal[1], 1.0])
+    for i, variable in enumerate(space.variables):
+        step = 1e-4 * variable.scale
+        up, down = space.nominal.copy(), space.nominal.copy()
+        up[i] += step
+        down[i] -= step
+        reference = (solved(up) - solved(down)) / (2 * step)
+        assert np.all(np.abs(jacobian[:, i] - reference) * variable.scale / scales < 1e-6), (variable.name, jacobian[:, i], reference)
+        assert np.max(np.abs(reference) * variable.scale / scales) > 1e-3, variable.name  # each value matters
+
+
+def symmetric_hexapod(machine):
+    """The hexapod's first three legs and their mirror images about y = 0 (the x–z plane): a machine
+    with a plane of symmetry, its lag actuator the lead's mirror."""
+    from pneuvib.machine.machine_file import machine_from_dict
+
+    data = machine.to_dict()
+    first = data["legs"][:3]
+    mirrored = [
+        {**leg, "name": name, "base": [leg["base"][0], -leg["base"][1], 0.0], "platform": [leg["platform"][0], -leg["platform"][1], 0.0]}
+        | ({"actuator": "lag"} if "actuator" in leg else {})
+        for leg, name in zip(first, ("leg4", "leg5", "leg6"))
+    ]
+    return machine_from_dict({**data, "legs": first + mirrored})
+
+
+def test_mirrored_pivots_keep_the_plane_of_symmetry(problem):
+    """--mirror on a spatial machine with a plane of symmetry (y = 0): each varied pivot's mirror leg
+    takes the value reflected in it (opposite across, equal along), the optimum's machine keeps
+    every leg's mirror image to 1e-12 m, and the layout with its legs moved by the design is the
+    one the problem's orbit ran on (the reported ellipse, by Newton's method on its own)."""
+    from pneuvib.optimisation.design_space import DesignSpace
+
+    machine = symmetric_hexapod(problem.machine)
+    keys = ("force_amplitude", "phase_offset", "stiffness", "legs.leg1.base_y", "legs.leg3.platform_x")
+    space = DesignSpace(machine, keys[3:], mirror=True)
+    assert [(v.mirror, v.mirror_sign) for v in space.variables] == [("legs.leg4.base_y", -1.0), ("legs.leg6.platform_x", 1.0)]
+    result = DesignProblem(machine, variables=keys, mirror=True).solve_paper("xa")
+    assert result.success
+    designed = machine.with_overrides(result.overrides)
+    legs = {leg.name: leg for leg in designed.legs}
+    for name, image in (("leg1", "leg4"), ("leg2", "leg5"), ("leg3", "leg6")):
+        for pivot in ("base", "platform"):
+            here, there = getattr(legs[name], pivot), getattr(legs[image], pivot)
+            assert abs(here[0] - there[0]) < 1e-12 and abs(here[1] + there[1]) < 1e-12 and here[2] == there[2]
+    assert legs["leg1"].base_y != machine.legs[0].base_y or legs["leg3"].platform_x != machine.legs[2].platform_x
+    assert steady_state_of(designed, "periodic").cm_amplitude[0] == pytest.approx(result.objective, rel=1e-7)
+    with pytest.raises(InvalidParameterError, match="mirror"):
+        DesignSpace(problem.machine, ["legs.leg1.base_y"], mirror=True)  # the hexapod has no plane of symmetry
+
+
+def test_pivot_components_as_overrides(problem):
+    """legs.<name>.base_x (…_y, …_z, platform_…) set one component of a spatial leg's pivot; a
+    planar leg has no y to vary."""
+    machine = problem.machine.with_overrides(["legs.leg1.base_y=0.15", "legs.leg2.platform_x=0.39"])
+    assert machine.legs[0].base == (problem.machine.legs[0].base[0], 0.15, 0.0)
+    assert machine.legs[1].platform[0] == 0.39 and machine.legs[1].platform[1:] == problem.machine.legs[1].platform[1:]
+    with pytest.raises(InvalidParameterError, match="variables"):
+        DesignProblem(load_machine("reference"), variables=("legs.leg1.base_y",))

@@ -87,7 +87,7 @@ def test_the_urdf_in_drake(spatial, tmp_path):
         (EXAMPLE, "legs.leg2.platform=[0.6, 0.0, 0.0]", "legs.leg2.platform"),
         (EXAMPLE, "legs.leg3.base=[0.1, 0.9, 0.0]", "legs.leg3.base"),
         (EXAMPLE, "legs.leg1.platform=[-0.132, -0.119, -0.25]", "legs.leg1"),  # on its base pivot: a leg of length 0
-        (EXAMPLE, "legs.leg1.base_x=0.1", "legs.leg1.base_x"),  # a planar key in a spatial file
+        (EXAMPLE, "legs.leg1.depth_y=0.1", "legs.leg1.depth_y"),  # a planar key in a spatial file
         ("reference", "legs.leg1.base=[0.0, 0.0, 0.0]", "legs.leg1.base"),  # and the other way round
     ],
 )

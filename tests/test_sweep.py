@@ -253,8 +253,9 @@ def test_an_unstable_design_in_a_linear_sweep_is_refused_by_name(reference_machi
 def test_a_spatial_sweep_has_the_planar_columns_with_y_beside_them(tmp_path):
     """The hexapod over k and Δφ, one linear batch: each row's in-plane ellipse, mean and feasibility
     columns are those of the design's own steady state by the linear model (x, z and y of its CM),
-    and the heat map draws it; a geometry sweep goes design by design (a spatial chart fixes its
-    geometry) with the same columns."""
+    and the heat map draws it; a geometry sweep (the pivot height, a pivot's y component) is
+    batched too, through the parametric Functions fed each design's geometry, with the same columns,
+    each row its design's own linear steady state (the machine built from its overrides)."""
     from pneuvib.feasibility.feasibility_report import feasibility_report
     from pneuvib.steady_state import steady_state_of
 
@@ -278,8 +279,12 @@ def test_a_spatial_sweep_has_the_planar_columns_with_y_beside_them(tmp_path):
     assert main(["sweep-plot", str(out), "--x", "supports.stiffness", "--y", "drive.phase_offset", "--out", str(plot)]) == 0
     assert plot.stat().st_size > 10_000
     heights = tmp_path / "heights.parquet"
-    assert (
-        main(["sweep", "--machine", "hexapod", "--grid", "geometry.pivot_height=0.24:0.26:2", "--out", str(heights), "--workers", "1"]) == 0
-    )
+    geometry = ["--grid", "geometry.pivot_height=0.24:0.26:2", "--grid", "legs.leg1.base_y=0.16:0.18:2"]
+    assert main(["sweep", "--machine", "hexapod", *geometry, "--out", str(heights), "--workers", "1"]) == 0
     rows = ResultStore(heights).read()
     assert not rows["error"].any() and set(table.columns) - {"supports.stiffness", "drive.phase_offset"} <= set(rows.columns)
+    assert len(set(rows["wall_s"])) < len(rows)  # batched: each row its batch's share
+    for _, row in rows.iterrows():
+        keys = ("geometry.pivot_height", "legs.leg1.base_y")
+        steady = steady_state_of(load_machine("hexapod", {key: row[key] for key in keys}), "linear")
+        assert row["a"] == pytest.approx(steady.ellipse.a, rel=1e-10) and row["mean_y"] == pytest.approx(steady.cm_mean[1], rel=1e-10)

@@ -84,8 +84,8 @@ def add_parser(subparsers) -> None:
         "drive.force_amplitude,drive.phase_offset,supports.stiffness); also supports.damping, "
         "drive.frequency, and the machine itself: legs.<name>.bore, legs.<name>.base_x, "
         "legs.<name>.platform_x, geometry.pivot_height, pneumatics.supply_pressure, legs.<name>.stiffness, "
-        "legs.<name>.charge_pressure, legs.<name>.rod_pressure, legs.<name>.force_amplitude, legs.<name>.phase "
-        "(a spatial machine: the drive and support keys)",
+        "legs.<name>.charge_pressure, legs.<name>.rod_pressure, legs.<name>.force_amplitude, legs.<name>.phase, "
+        "and on a spatial machine legs.<name>.base_y, legs.<name>.platform_y",
     )
     parser.add_argument(
         "--bound",
@@ -98,7 +98,10 @@ def add_parser(subparsers) -> None:
         "supply 1 bar to pneumatics.max_pressure",
     )
     parser.add_argument(
-        "--mirror", action="store_true", help="tie each varied pivot to the leg mirrored about x = 0, which takes the opposite value"
+        "--mirror",
+        action="store_true",
+        help="tie each varied pivot to the leg mirrored about x = 0 (a spatial machine's: or else y = 0), which takes the "
+        "value mirrored in that plane",
     )
     parser.add_argument(
         "--inclination",

@@ -26,8 +26,7 @@ import numpy as np
 from pneuvib.dynamics.reduced_expressions import CompiledFunctions
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import geometry_of
-from pneuvib.machine.layout import MachineLayout
-from pneuvib.model.mobility import chart_of, machine_model_of
+from pneuvib.model.mobility import chart_of, layout_of, machine_model_of
 from pneuvib.model.symbolic_inverse_dynamics import SymbolicInverseDynamics
 
 
@@ -91,43 +90,32 @@ class ReducedMachineDynamics(CompiledFunctions):
     def _tree(self) -> SymbolicInverseDynamics:
         return SymbolicInverseDynamics(self.model)
 
-    @property
-    def takes_machine_values(self) -> bool:
-        """Whether the parametric Functions take the machine's own values (:meth:`machine_values`):
-        a chart whose geometry is an input (a planar one's), not one that fixes it (a spatial one's)."""
-        return hasattr(self.chart, "geometry_of")
-
     def machine_values(self, machine=None) -> Optional[np.ndarray]:
         """The ``machine`` input of :attr:`parametric_rest` for this machine (None) or another one:
         the chart's geometry (:meth:`PoseChart.geometry_of`), the tree's placement and inertia entries
         (:meth:`SymbolicInverseDynamics.values`) and the force law's constants; None when ``machine``
         is not of this one's structure (another tree, a zero of the tree where this one has none,
-        another force law's structure, or a chart that fixes its geometry, a spatial one's). Planar
-        machines, whose chart takes its geometry as an input."""
+        another force law's structure)."""
         if machine is None:
             return np.concatenate([self.chart.geometry, self._tree.values(self.model), self.law.constants()])
         law = LegForceLaw(machine)
-        if law.structure != self.law.structure or not self.takes_machine_values:  # a chart of fixed geometry: its own Function
+        if law.structure != self.law.structure:
             return None
-        layout = MachineLayout.from_machine(machine)
+        layout = layout_of(machine)
         model = self.machine_model.tree_model(machine, layout, frames=False)
         tree = None if model is None else self._tree.values(model)
         if tree is None:
             return None
         return np.concatenate([self.chart.geometry_of(layout), tree, law.constants()])
 
-    @staticmethod
-    def reference_poses(values: np.ndarray) -> np.ndarray:
-        """The reference pose (0, H0, 0) of each row of :meth:`machine_values`, shape (n, 3)."""
-        values = np.atleast_2d(values)
-        return np.column_stack([np.zeros(len(values)), values[:, 0], np.zeros(len(values))])
+    def reference_poses(self, values: np.ndarray) -> np.ndarray:
+        """The reference pose of each row of :meth:`machine_values`, shape (k, n) (the chart's)."""
+        return self.chart.reference_poses(values)
 
     def with_geometry(self, machine) -> "ReducedMachineDynamics":
         """The dynamics of ``machine``, another geometry of this kinematic tree, its model updated
         from this one's (:meth:`MachineModel.with_geometry`) rather than built from URDF text where
-        the model can (a planar one), else built (:meth:`of`)."""
-        if not hasattr(self.machine_model, "with_geometry"):
-            return ReducedMachineDynamics.of(machine)
+        the model can."""
         return ReducedMachineDynamics(machine, self.machine_model.with_geometry(machine))
 
 

@@ -446,9 +446,9 @@ def _load_figures(times: np.ndarray, loads: np.ndarray, omega: float, names: tup
 @functools.lru_cache(maxsize=8)
 def _chain_of(geometry):
     """(Pinocchio model, its data, the pose chart) of a geometry, built once (a sweep's designs share
-    it; another geometry of the same planar tree updates the last model built rather than building anew)."""
+    it; another geometry of the same tree updates the last model built rather than building anew)."""
     last = _LAST_MODEL[0] if _LAST_MODEL else None
-    if last is not None and type(last.machine) is type(geometry) and hasattr(last, "with_geometry"):
+    if last is not None and type(last.machine) is type(geometry):
         machine_model = last.with_geometry(geometry)
     else:
         machine_model = machine_model_of(geometry)

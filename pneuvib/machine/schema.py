@@ -90,7 +90,9 @@ def parse_override(text: str) -> tuple[str, Any]:
 
 def apply_overrides(root, data: Mapping[str, Any], overrides: Union[Mapping[str, Any], Iterable[str]]) -> dict:
     """A deep copy of ``data`` with dotted-key overrides applied, the keys checked against ``root``'s
-    schema: an override may set an optional key that the data leaves out, but not invent one.
+    schema: an override may set an optional key that the data leaves out, but not invent one. A
+    3-vector's component is set by its key with ``_x``, ``_y`` or ``_z`` (``legs.leg1.base_y``)
+    where the schema has no such key itself.
 
     Raises:
         UnknownKeyError: A key names no parameter (the error lists the valid ones).
@@ -99,9 +101,39 @@ def apply_overrides(root, data: Mapping[str, Any], overrides: Union[Mapping[str,
     result = _copy(dict(data))
     items = overrides.items() if isinstance(overrides, Mapping) else map(parse_override, overrides)
     for key, value in items:
-        table, name = _locate(root, result, key)
-        table[name] = value
+        component = _vector_component(root, key)
+        if component is None:
+            table, name = _locate(root, result, key)
+            table[name] = value
+        else:
+            try:
+                table, name = _locate(root, result, component[0])
+            except UnknownKeyError as error:  # an unknown item: named by the key as given
+                raise UnknownKeyError(key, error.valid_keys) from None
+            vector = list(table[name])
+            vector[component[1]] = value
+            table[name] = vector
     return result
+
+
+def _vector_component(root, key: str) -> Optional[tuple[str, int]]:
+    """(the 3-vector's key, the component's index) for a key that ends in ``_x``, ``_y`` or ``_z``
+    and names no parameter itself, where its stem names a 3-vector; else None."""
+    stem, sep, axis = key.rpartition("_")
+    if not sep or axis not in ("x", "y", "z"):
+        return None
+    try:
+        _field_of(root, key, None)
+        return None  # a parameter of its own (a planar leg's base_x)
+    except UnknownKeyError:
+        pass
+    try:
+        cls, name = _field_of(root, stem, None)
+    except UnknownKeyError:
+        return None
+    if typing.get_args(field_types(cls)[name]) != (float, float, float):
+        return None
+    return stem, "xyz".index(axis)
 
 
 def _copy(data):

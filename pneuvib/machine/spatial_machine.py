@@ -59,6 +59,13 @@ class SpatialLeg(Cylinder):
     base: tuple[float, float, float] = parameter("m")
     platform: tuple[float, float, float] = parameter("m")
 
+    # A pivot's components, as a planar leg's base_x and platform_x [m]: overrides set them as
+    # legs.<name>.base_x, … (:func:`~pneuvib.machine.schema.apply_overrides`).
+    base_x = property(lambda self: self.base[0])
+    base_y = property(lambda self: self.base[1])
+    platform_x = property(lambda self: self.platform[0])
+    platform_y = property(lambda self: self.platform[1])
+
 
 @dataclass(frozen=True)
 class SpatialMachine(DeckCarrier):
@@ -119,7 +126,8 @@ class SpatialMachine(DeckCarrier):
         self._check_deck()
 
     def with_overrides(self, overrides) -> "SpatialMachine":
-        """A copy with dotted-key overrides applied, validated again (as :meth:`Machine.with_overrides`)."""
+        """A copy with dotted-key overrides applied, validated again (as :meth:`Machine.with_overrides`);
+        a pivot's component by ``legs.<name>.base_x`` (``_y``, ``_z``, and ``platform_…``) too."""
         return schema.build(SpatialMachine, schema.apply_overrides(SpatialMachine, self.to_dict(), overrides))
 
     def to_dict(self) -> dict:

@@ -80,49 +80,9 @@ class MachineModel:
         return MachineModel(machine, chain, layout)
 
     def tree_model(self, machine: Machine, layout: Optional[MachineLayout] = None, *, frames: bool = True) -> Optional[pin.Model]:
-        """A copy of this Pinocchio model with the joint placements, inertias and (unless not
-        ``frames``) frames of ``machine``'s URDF description, which is built but neither written nor
-        parsed; None when ``machine``'s kinematic tree is not this one's. The placements compose the
-        URDF's fixed joints as Pinocchio's parser does (a fixed joint's child joins its parent's body)."""
-        layout = MachineLayout.from_machine(machine) if layout is None else layout
-        robot = machine_urdf(machine, layout).robot
-        model = pin.Model(self.model)
-        movable = {j.name: j for j in robot.joints if j.type != "fixed"}
-        if set(movable) != {model.names[i] for i in range(1, model.njoints)}:
-            return None
-        into = {j.child: j for j in robot.joints}
-
-        def on_body(link: str) -> tuple[str, pin.SE3]:
-            """(the movable joint whose body carries ``link``, or "universe"; link frame in that joint's frame)."""
-            placement = pin.SE3.Identity()
-            while link in into:
-                joint = into[link]
-                if joint.type != "fixed":
-                    return joint.name, placement
-                placement = pin.SE3(joint.origin) * placement
-                link = joint.parent
-            return "universe", placement
-
-        for name, joint in movable.items():
-            parent, placement = on_body(joint.parent)
-            index = model.getJointId(name)
-            if model.names[model.parents[index]] != parent:
-                return None
-            model.jointPlacements[index] = placement * pin.SE3(joint.origin)
-            model.inertias[index] = pin.Inertia.Zero()
-        for link in robot.links:
-            body, placement = on_body(link.name)
-            if link.inertial is not None and body != "universe":
-                origin = pin.SE3(link.inertial.origin)
-                inertia = pin.Inertia(link.inertial.mass, np.zeros(3), np.asarray(link.inertial.inertia))
-                index = model.getJointId(body)
-                model.inertias[index] = model.inertias[index] + (placement * origin).act(inertia)
-        for frame in model.frames if frames else ():
-            if frame.type == pin.FrameType.BODY:
-                frame.placement = on_body(frame.name)[1]
-            elif frame.type == pin.FrameType.FIXED_JOINT and frame.name in into:
-                frame.placement = on_body(into[frame.name].child)[1]
-        return model
+        """A copy of this Pinocchio model with ``machine``'s joint placements, inertias and frames
+        (:func:`tree_model_of`); None when ``machine``'s kinematic tree is not this one's."""
+        return tree_model_of(self.model, machine_urdf(machine, layout).robot, frames=frames)
 
     @property
     def model(self) -> pin.Model:
@@ -174,3 +134,47 @@ class MachineModel:
     def _leg_joints(self, name: str) -> LegJoints:
         pivot, slide = (self.model.joints[self.model.getJointId(j)] for j in leg_joint_names(name))
         return LegJoints(name, slide.idx_q, slide.idx_v, pivot.idx_q, pivot.idx_v)
+
+
+def tree_model_of(model: pin.Model, robot, *, frames: bool = True) -> Optional[pin.Model]:
+    """A copy of ``model`` with the joint placements, inertias and (unless not ``frames``) frames
+    of ``robot``, a machine's URDF description (yourdfpy), which is built but neither written nor
+    parsed; None when ``robot``'s kinematic tree is not ``model``'s. The placements compose the
+    URDF's fixed joints as Pinocchio's parser does (a fixed joint's child joins its parent's body)."""
+    model = pin.Model(model)
+    movable = {j.name: j for j in robot.joints if j.type != "fixed"}
+    if set(movable) != {model.names[i] for i in range(1, model.njoints)}:
+        return None
+    into = {j.child: j for j in robot.joints}
+
+    def on_body(link: str) -> tuple[str, pin.SE3]:
+        """(the movable joint whose body carries ``link``, or "universe"; link frame in that joint's frame)."""
+        placement = pin.SE3.Identity()
+        while link in into:
+            joint = into[link]
+            if joint.type != "fixed":
+                return joint.name, placement
+            placement = pin.SE3(joint.origin) * placement
+            link = joint.parent
+        return "universe", placement
+
+    for name, joint in movable.items():
+        parent, placement = on_body(joint.parent)
+        index = model.getJointId(name)
+        if model.names[model.parents[index]] != parent:
+            return None
+        model.jointPlacements[index] = placement * pin.SE3(joint.origin)
+        model.inertias[index] = pin.Inertia.Zero()
+    for link in robot.links:
+        body, placement = on_body(link.name)
+        if link.inertial is not None and body != "universe":
+            origin = pin.SE3(link.inertial.origin)
+            inertia = pin.Inertia(link.inertial.mass, np.zeros(3), np.asarray(link.inertial.inertia))
+            index = model.getJointId(body)
+            model.inertias[index] = model.inertias[index] + (placement * origin).act(inertia)
+    for frame in model.frames if frames else ():
+        if frame.type == pin.FrameType.BODY:
+            frame.placement = on_body(frame.name)[1]
+        elif frame.type == pin.FrameType.FIXED_JOINT and frame.name in into:
+            frame.placement = on_body(into[frame.name].child)[1]
+    return model

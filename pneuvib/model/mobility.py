@@ -47,3 +47,16 @@ def chart_class(machine_model):
     from pneuvib.model.pose_chart import PoseChart
 
     return PoseChart
+
+
+def layout_of(machine):
+    """The bodies of any machine placed at its reference pose (:class:`~pneuvib.machine.layout.MachineLayout`,
+    :class:`~pneuvib.machine.spatial_layout.SpatialLayout`): each has ``platform_origin_in_world``
+    and legs with ``base_pivot_in_world``, ``platform_pivot_in_platform`` and ``reference_length``."""
+    if is_spatial(machine):
+        from pneuvib.machine.spatial_layout import SpatialLayout
+
+        return SpatialLayout.from_machine(machine)
+    from pneuvib.machine.layout import MachineLayout
+
+    return MachineLayout.from_machine(machine)

@@ -96,6 +96,12 @@ class PoseChart:
             geometry += [*leg.base_pivot_in_world[[0, 2]], *leg.platform_pivot_in_platform[[0, 2]], leg.pitch, leg.reference_length]
         return np.array(geometry, dtype=float)
 
+    @staticmethod
+    def reference_poses(values: np.ndarray) -> np.ndarray:
+        """The reference pose (0, H0, 0) of each row of values that begin with :meth:`geometry_of`'s, shape (k, 3)."""
+        values = np.atleast_2d(values)
+        return np.column_stack([np.zeros(len(values)), values[:, 0], np.zeros(len(values))])
+
     def _build(self, iq: int, iv: int, joints: tuple):
         """The packed chart Function (pose, rate, geometry) and its output blocks."""
         pose, rate = casadi.SX.sym("pose", 3), casadi.SX.sym("rate", 3)

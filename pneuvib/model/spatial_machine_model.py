@@ -7,14 +7,16 @@ axes; the platform's axes are the world's at the reference pose).
 
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 import pinocchio as pin
 
 from pneuvib.machine.spatial_layout import SpatialLayout
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.closed_chain_model import ClosedChainModel
-from pneuvib.model.machine_model import LegJoints
-from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, spatial_joint_names, urdf_string
+from pneuvib.model.machine_model import LegJoints, tree_model_of
+from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, loop_closures, spatial_joint_names, spatial_machine_urdf, urdf_string
 
 
 class SpatialMachineModel:
@@ -22,6 +24,7 @@ class SpatialMachineModel:
 
     Args:
         machine: The spatial machine.
+        chain, layout: Its closed chain and layout, if already made (see :meth:`with_geometry`).
 
     Attributes:
         machine: The description.
@@ -31,14 +34,29 @@ class SpatialMachineModel:
         platform_q: Slice of the free flyer in q (x, y, z − H0, quaternion x, y, z, w).
     """
 
-    def __init__(self, machine: SpatialMachine):
+    def __init__(self, machine: SpatialMachine, chain: Optional[ClosedChainModel] = None, layout: Optional[SpatialLayout] = None):
         self.machine = machine
-        self.layout = SpatialLayout.from_machine(machine)
-        self.chain = ClosedChainModel.from_urdf(urdf_string(machine))
+        self.layout = SpatialLayout.from_machine(machine) if layout is None else layout
+        self.chain = ClosedChainModel.from_urdf(urdf_string(machine)) if chain is None else chain
         model = self.chain.model
         self.legs = tuple(self._leg_joints(leg.name) for leg in machine.legs)
         platform = model.joints[model.getJointId(PLATFORM_JOINT)]
         self.platform_q = slice(platform.idx_q, platform.idx_q + platform.nq)
+
+    def with_geometry(self, machine: SpatialMachine) -> "SpatialMachineModel":
+        """The model of ``machine``, whose kinematic tree is this one's, made from a copy of this
+        Pinocchio model (:meth:`tree_model`) with ``machine``'s loop closures; a machine of another
+        tree is built anew."""
+        model = self.tree_model(machine)
+        if model is None:
+            return SpatialMachineModel(machine)
+        chain = self.chain.with_closures(model, loop_closures(machine), lambda: urdf_string(machine))
+        return SpatialMachineModel(machine, chain)
+
+    def tree_model(self, machine: SpatialMachine, layout=None, *, frames: bool = True) -> Optional[pin.Model]:
+        """A copy of this Pinocchio model with ``machine``'s joint placements, inertias and frames
+        (:func:`~pneuvib.model.machine_model.tree_model_of`); None when its tree is not this one's."""
+        return tree_model_of(self.model, spatial_machine_urdf(machine).robot, frames=frames)
 
     @property
     def model(self) -> pin.Model:

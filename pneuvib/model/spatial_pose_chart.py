@@ -10,7 +10,10 @@ As the planar chart (:mod:`pneuvib.model.pose_chart`), one CasADi SX Function gi
 map Q = ∂q/∂y in Pinocchio's tangent space (the free flyer's local velocity: Rᵀ ṙ and the body
 angular velocity, vee(Rᵀ ∂R/∂y_k) per coordinate), v = Q ẏ and b = Q̇ ẏ, differentiated
 symbolically. R(y) and the quaternion are power series in |r|² (Rodrigues' coefficients), smooth
-through r = 0 and exact to round-off for |r| ≤ ``ROTATION_RANGE``.
+through r = 0 and exact to round-off for |r| ≤ ``ROTATION_RANGE``. As the planar chart's, the
+Function takes the legs' geometry (:meth:`SpatialPoseChart.geometry_of`) as an input, so machines
+of one topology share it (one per topology) and the parametric dynamics take new pivots, a new
+pivot height or new bores as numbers.
 """
 
 from __future__ import annotations
@@ -65,43 +68,72 @@ class SpatialPoseChart:
     level_keys = ("tilt_x", "tilt_y")  # the ones a working pose must give: the tilts about world x and y
     wrench_axes = (0, 1, 2, 3, 4, 5)  # the base wrench's components the motion excites: every one
 
+    _SHARED: dict = {}  # topology → the chart's Function of (pose, rate, geometry)
+
     def __init__(self, machine_model: SpatialMachineModel):
         model = machine_model.model
         self.nq, self.nv = model.nq, model.nv
         self.layout = machine_model.layout
+        self.geometry = self.geometry_of(self.layout)
         self.reference_pose = np.r_[self.layout.platform_origin_in_world, np.zeros(3)]
-        pose, rate = casadi.SX.sym("pose", 6), casadi.SX.sym("rate", 6)
-        q, tangent = self._configuration(machine_model, pose)
-        velocity = tangent @ rate
-        bias = casadi.jtimes(velocity, pose, rate)  # (∂v/∂y) ẏ by forward differentiation: a tenth of the full Jacobian's size
-        self._function = casadi.Function(
-            "spatial_pose_chart", [pose, rate], [q, tangent, velocity, bias], ["pose", "rate"], ["q", "Q", "v", "b"]
+        platform = model.joints[model.getJointId("platform_joint")]
+        joints = tuple(
+            tuple((j.idx_q, j.idx_v) for j in (model.joints[model.getJointId(name)] for name in spatial_joint_names(leg.name)))
+            for leg in self.layout.legs
         )
+        self.topology = topology = (self.nq, self.nv, platform.idx_q, platform.idx_v, joints)
+        if topology not in self._SHARED:
+            self._SHARED[topology] = self._build(platform.idx_q, platform.idx_v, joints)
+        self._function = self._SHARED[topology]
         self._mapped: dict = {}
 
-    def _configuration(self, machine_model: SpatialMachineModel, pose) -> tuple:
-        model, layout = machine_model.model, self.layout
+    @staticmethod
+    def geometry_of(layout) -> np.ndarray:
+        """The chart's geometry input for a :class:`~pneuvib.machine.spatial_layout.SpatialLayout`:
+        the platform origin's world position at the reference pose [m], then per leg its base
+        pivot in the world and its platform pivot in the platform [m], its leg frame's axes in the
+        world (``orientation``, row-major) and its reference length [m]."""
+        geometry = [layout.platform_origin_in_world]
+        for leg in layout.legs:
+            geometry += [leg.base_pivot_in_world, leg.platform_pivot_in_platform, np.ravel(leg.orientation), [leg.reference_length]]
+        return np.concatenate(geometry).astype(float)
+
+    @staticmethod
+    def reference_poses(values: np.ndarray) -> np.ndarray:
+        """The reference pose (origin, no rotation) of each row of values that begin with
+        :meth:`geometry_of`'s, shape (k, 6)."""
+        values = np.atleast_2d(values)
+        return np.column_stack([values[:, :3], np.zeros((len(values), 3))])
+
+    def _build(self, iq: int, iv: int, joints: tuple) -> casadi.Function:
+        pose, rate = casadi.SX.sym("pose", 6), casadi.SX.sym("rate", 6)
+        geometry = casadi.SX.sym("geometry", 3 + 16 * len(joints))
         position, rotation_vector = pose[:3], pose[3:]
         rotation = rotation_matrix(rotation_vector)
         q = [casadi.SX(0.0)] * self.nq
         tangent = casadi.SX.zeros(self.nv, 6)
-        platform = model.joints[model.getJointId("platform_joint")]
-        iq, iv = platform.idx_q, platform.idx_v
-        q[iq : iq + 7] = casadi.vertsplit(casadi.vertcat(position - layout.platform_origin_in_world, quaternion(rotation_vector)))
+        q[iq : iq + 7] = casadi.vertsplit(casadi.vertcat(position - geometry[:3], quaternion(rotation_vector)))
         tangent[iv : iv + 3, 0:3] = rotation.T  # the free flyer's linear velocity is the body's, in its own axes
         for k in range(3):
             turned = rotation.T @ casadi.jacobian(casadi.vec(rotation), rotation_vector[k]).reshape((3, 3))  # [ω_body]× per ṙ_k
             tangent[iv + 3 : iv + 6, 3 + k] = casadi.vertcat(turned[2, 1], turned[0, 2], turned[1, 0])
-        for leg in layout.legs:
-            first, second, slide = (model.joints[model.getJointId(name)] for name in spatial_joint_names(leg.name))
-            local = leg.orientation.T @ (position + rotation @ leg.platform_pivot_in_platform - leg.base_pivot_in_world)
+        for index, leg_joints in enumerate(joints):
+            values = geometry[3 + 16 * index : 3 + 16 * (index + 1)]
+            base, pivot, reference_length = values[0:3], values[3:6], values[15]
+            orientation = casadi.reshape(values[6:15], 3, 3).T  # row-major
+            local = orientation.T @ (position + rotation @ pivot - base)
             length = casadi.norm_2(local)
             unit = local / length
-            angles = (casadi.atan2(-unit[1], unit[2]), casadi.asin(unit[0]), length - leg.reference_length)
-            for joint, value in zip((first, second, slide), angles):
-                q[joint.idx_q] = value
-                tangent[joint.idx_v, :] = casadi.jacobian(value, pose)
-        return casadi.vertcat(*q), tangent
+            angles = (casadi.atan2(-unit[1], unit[2]), casadi.asin(unit[0]), length - reference_length)
+            for (joint_q, joint_v), value in zip(leg_joints, angles):
+                q[joint_q] = value
+                tangent[joint_v, :] = casadi.jacobian(value, pose)
+        q = casadi.vertcat(*q)
+        velocity = tangent @ rate
+        bias = casadi.jtimes(velocity, pose, rate)  # (∂v/∂y) ẏ by forward differentiation: a tenth of the full Jacobian's size
+        return casadi.Function(
+            "spatial_pose_chart", [pose, rate, geometry], [q, tangent, velocity, bias], ["pose", "rate", "geometry"], ["q", "Q", "v", "b"]
+        )
 
     @staticmethod
     def beyond_range(poses: np.ndarray) -> str:
@@ -109,9 +141,10 @@ class SpatialPoseChart:
         largest = float(np.max(np.linalg.norm(np.atleast_2d(poses)[:, 3:6], axis=1)))
         return f"a rotation of {largest:.3g} rad, beyond {ROTATION_RANGE:g} rad" if largest > ROTATION_RANGE else ""
 
-    def expressions(self, pose, rate) -> tuple:
-        """(q, Q, v, b) at a pose and rate (6,) given as CasADi symbols, as SX expressions of them."""
-        return tuple(self._function(pose, rate))
+    def expressions(self, pose, rate, geometry=None) -> tuple:
+        """(q, Q, v, b) at a pose and rate (6,) given as CasADi symbols, as SX expressions of them
+        and of ``geometry`` (a symbol shaped as :meth:`geometry_of`; None fills in this chart's)."""
+        return tuple(self._function(pose, rate, self.geometry if geometry is None else geometry))
 
     def states(self, poses: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, v) at each row of ``poses`` and ``rates`` (m, 6): shapes (m, nq), (m, nv)."""
@@ -124,7 +157,8 @@ class SpatialPoseChart:
         if m not in self._mapped:
             self._mapped[m] = self._function.map(m)
         q, tangent, v, bias = (
-            np.asarray(value) for value in self._mapped[m](np.asarray(poses, dtype=float).T, np.asarray(rates, dtype=float).T)
+            np.asarray(value)
+            for value in self._mapped[m](np.asarray(poses, dtype=float).T, np.asarray(rates, dtype=float).T, self.geometry)
         )
         return q.T, tangent.reshape(self.nv, m, 6).transpose(1, 0, 2), v.T, bias.T  # Q: nv × 6m, the samples side by side
 
@@ -135,4 +169,4 @@ class SpatialPoseChart:
 
     def tangent(self, pose: np.ndarray) -> np.ndarray:
         """Q = ∂q/∂y at one pose (6,), shape (nv, 6)."""
-        return np.asarray(self._function(pose, np.zeros(6))[1])
+        return np.asarray(self._function(pose, np.zeros(6), self.geometry)[1])

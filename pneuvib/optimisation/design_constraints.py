@@ -19,7 +19,7 @@ from typing import Callable
 import casadi
 import numpy as np
 
-from pneuvib.kinematics.inverse_kinematics import InverseKinematics
+from pneuvib.kinematics import inverse_kinematics_of
 from pneuvib.machine.design_parameters import NAMES
 from pneuvib.optimisation.leg_constraints import closed_length, leg_layout_values, spring_ranges
 from pneuvib.pneumatics.actuator_supply import max_force
@@ -189,7 +189,7 @@ class ConditionNumber(DesignConstraint):
 
     def limiting(self, result, designed):
         bound = self.problem.max_condition
-        if float(InverseKinematics(designed).condition(result.steady_state.samples).max()) > bound * (1.0 - 1e-6):
+        if float(inverse_kinematics_of(designed).condition(result.steady_state.samples).max()) > bound * (1.0 - 1e-6):
             return [f"the leg-rate Jacobian's condition number at its bound {bound:g}"]
         return []
 

@@ -161,14 +161,7 @@ class DesignProblem:
         self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
         self.variables = tuple(n for n in names if n in NAMES)
         self.indices = [NAMES.index(v) for v in self.variables]
-        own = [n for n in names if n not in NAMES]
-        if own and not self.orbit.dynamics.takes_machine_values:
-            raise InvalidParameterError(
-                "variables", own[0], "p's entries (" + ", ".join(NAMES) + ") on a machine whose chart fixes its geometry (a spatial one)"
-            )
-        if mirror and not self.orbit.dynamics.takes_machine_values:
-            raise InvalidParameterError("mirror", mirror, "False on a machine whose chart fixes its geometry (no pivot varies)")
-        self.space = DesignSpace(machine, own, mirror=mirror)
+        self.space = DesignSpace(machine, [n for n in names if n not in NAMES], mirror=mirror)
         self.machine_variables = self.space.names
         self.nominal = nominal_vector(machine)
         self.relative_bounds = bounds
@@ -188,7 +181,9 @@ class DesignProblem:
         self.resonance_margins = (
             ResonanceMargins(self.orbit.dynamics, margin, self.space if self.machine_variables else None) if margin > 0.0 else None
         )
-        self.layout_varies = any(re.search(r"\.(bore|base_x|platform_x|pivot_height)$", n) for n in self.machine_variables)
+        self.layout_varies = any(
+            re.search(r"\.(bore|base_x|platform_x|base_y|platform_y|pivot_height)$", n) for n in self.machine_variables
+        )
         self.supply_varies = any(re.search(r"(supply_pressure|\.bore|\.force_amplitude)$", n) for n in self.machine_variables)
         # legs whose spring follows k and whose bore varies: k must stay within their reach
         self.following_legs = (
@@ -203,7 +198,7 @@ class DesignProblem:
         # CasADi holds its callbacks by reference: they live as long as the problem
         self.spring_ranges = SpringRanges(self.space, self.following_legs) if self.following_legs else None
         self.layout_constraints = LegLayoutConstraints(self.space) if self.layout_varies else None
-        self.condition_numbers = ConditionNumbers(self.space, self.orbit.samples) if self.layout_varies else None
+        self.condition_numbers = ConditionNumbers(self.space, self.orbit.samples, self.orbit.coordinates) if self.layout_varies else None
         # bounds honoured exactly (IPOPT relaxes them by 1e-8 by default): a design never exceeds its supply limit
         # with machine values, whose map to the dynamics' numbers is differenced (about 1e-9 relative), 1e-8
         tolerance = 1e-8 if self.machine_variables else 1e-10

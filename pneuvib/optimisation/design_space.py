@@ -8,15 +8,17 @@ A design variable is named by its dotted machine-file key. Two kinds:
   ``stiffness`` (``supports.stiffness``), ``damping`` (``supports.damping``),
   ``angular_frequency`` (``drive.frequency``, in p as ω = 2π f). The dynamics
   give their derivatives exactly.
-* **machine values** (:data:`MACHINE_VARIABLES`): bores, pivots, the pivot
-  height, the supply pressure, per-leg springs and per-actuator drives. The
-  model, the pose chart and the force law are rebuilt from the machine with
-  those values (cached per value), and their derivatives come from central
-  differences of the dynamics at fixed samples (``GEOMETRY_STEP``), checked in
-  the tests against central differences of the whole periodic solve.
+* **machine values** (:data:`MACHINE_VARIABLES`): bores, pivots (a spatial
+  machine's along y too), the pivot height, the supply pressure, per-leg springs
+  and per-actuator drives. The dynamics take them as numbers, through the
+  parametric Functions of the machine's structure (exact derivatives); only the
+  map from the values to those numbers (pivots to the chart's geometry, bores to
+  areas and masses) is differenced (``GEOMETRY_STEP``), checked in the tests
+  against central differences of the whole periodic solve.
 
-Pivot variables may be tied in mirrored pairs (``mirror=True``): the leg
-whose pivots mirror the varied leg's about x = 0 takes the opposite value.
+Pivot variables may be tied in mirrored pairs (``mirror=True``): the leg whose
+pivots mirror the varied leg's about the plane x = 0 (a spatial machine's: or
+else y = 0) takes the mirrored value, opposite across the plane, equal along it.
 """
 
 from __future__ import annotations
@@ -43,6 +45,8 @@ MACHINE_VARIABLES = (
     "legs.<name>.bore",
     "legs.<name>.base_x",
     "legs.<name>.platform_x",
+    "legs.<name>.base_y",
+    "legs.<name>.platform_y",
     "geometry.pivot_height",
     "pneumatics.supply_pressure",
     "legs.<name>.stiffness",
@@ -57,7 +61,10 @@ PLAUSIBLE_BORES = (0.016, 0.125)  # [m] ISO 6432 / 15552 cylinder bores, Ø16 to
 ROD_MARGIN = 1.25  # a bore at least this × its rod's diameter
 CENTRE_CLEARANCE = 0.025  # [m] ASSUMPTION: a pivot's clevis half-width; mirrored pivots stay 50 mm apart
 PIVOT_HEIGHT_RANGE = (0.5, 1.5)  # × the machine's H0
-_LEG_KEY = re.compile(r"^legs\.([^.]+)\.(bore|base_x|platform_x|stiffness|charge_pressure|rod_pressure|force_amplitude|phase)$")
+_LEG_KEY = re.compile(
+    r"^legs\.([^.]+)\.(bore|base_x|platform_x|base_y|platform_y|stiffness|charge_pressure|rod_pressure|force_amplitude|phase)$"
+)
+PIVOT_FIELDS = ("base_x", "platform_x", "base_y", "platform_y")
 
 
 @dataclass(frozen=True)
@@ -67,12 +74,14 @@ class DesignVariable:
     Attributes:
         name: Its dotted machine key.
         nominal: The machine's value (SI).
-        mirror: For a tied pivot, the mirror leg's key, which takes −value.
+        mirror: For a tied pivot, the mirror leg's key, which takes ``mirror_sign`` × value.
+        mirror_sign: −1 across the plane of symmetry, +1 along it.
     """
 
     name: str
     nominal: float
     mirror: Optional[str] = None
+    mirror_sign: float = -1.0
 
     @property
     def scale(self) -> float:
@@ -101,7 +110,7 @@ class DesignSpace:
     def __init__(self, machine: Machine, names: Sequence[str], *, mirror: bool = False):
         self.machine = machine
         self.variables = tuple(
-            DesignVariable(name, machine_value(machine, name), mirror_key(machine, name) if mirror else None) for name in names
+            DesignVariable(name, machine_value(machine, name), *(mirror_key(machine, name) if mirror else (None,))) for name in names
         )
         mirrored = [v.mirror for v in self.variables if v.mirror is not None]
         for variable in self.variables:
@@ -130,7 +139,7 @@ class DesignSpace:
         for variable, value in zip(self.variables, values):
             result[variable.name] = float(value)
             if variable.mirror is not None:
-                result[variable.mirror] = -float(value)
+                result[variable.mirror] = variable.mirror_sign * float(value)
         return result
 
     def machine_at(self, values: Sequence[float]) -> Machine:
@@ -176,6 +185,7 @@ class DesignSpace:
             return
         machine = self.machine
         plates = {"base_x": machine.base.length / 2.0, "platform_x": machine.platform.length / 2.0}
+        plates.update(base_y=getattr(machine.base, "width", 0.0) / 2.0, platform_y=getattr(machine.platform, "width", 0.0) / 2.0)
         for variable in self.variables:
             low, high = bounds[variable.name]
             if not low <= variable.nominal <= high:
@@ -188,11 +198,11 @@ class DesignSpace:
             if match and match.group(2) in plates:
                 half = plates[match.group(2)]
                 if low < -half or high > half:
-                    plate = "base" if match.group(2) == "base_x" else "platform"
+                    plate, axis = match.group(2).split("_")
                     raise InvalidParameterError(
                         f"limits.{variable.name}",
                         f"{low:g}:{high:g}",
-                        f"pivots on the {plate} plate, within ±{half:g} m ({plate}.length / 2)",
+                        f"pivots on the {plate} plate, within ±{half:g} m ({plate}.{'length' if axis == 'x' else 'width'} / 2)",
                     )
         height = self._range(bounds, "geometry.pivot_height", machine.geometry.pivot_height)
         shortest = machine.stroke_limits.shortest
@@ -217,8 +227,8 @@ class DesignSpace:
             if variable.name == key:
                 return bounds[key]
             if variable.mirror == key:
-                low, high = bounds[variable.name]
-                return -high, -low
+                low, high = sorted(variable.mirror_sign * np.array(bounds[variable.name]))
+                return low, high
         return value, value
 
 
@@ -241,6 +251,8 @@ def machine_value(machine: Machine, key: str) -> float:
     if name not in legs:
         raise InvalidParameterError("variables", key, "a leg of the machine: " + ", ".join(legs))
     leg = legs[name]
+    if not hasattr(leg, field):
+        raise InvalidParameterError("variables", key, "a pivot's x on a planar machine (its legs have no y to vary)")
     value = getattr(leg, field)
     if value is not None:
         return float(value)
@@ -259,26 +271,39 @@ def machine_value(machine: Machine, key: str) -> float:
     )
 
 
-def mirror_key(machine: Machine, key: str) -> Optional[str]:
-    """The key of the leg whose pivots mirror ``key``'s leg about x = 0 (None for a non-pivot key).
+def mirror_key(machine: Machine, key: str) -> tuple[Optional[str], float]:
+    """(the key of the leg whose pivots mirror ``key``'s leg, its sign), or (None, −1) for a non-pivot
+    key: about the plane x = 0 (a base_x or platform_x opposite, the rest equal), or on a spatial
+    machine, whose legs give vectors, else about y = 0; across the plane the sign is −1, along it +1.
 
     Raises:
         InvalidParameterError: A pivot key whose leg has no mirror.
     """
     match = _LEG_KEY.match(key)
-    if not match or match.group(2) not in ("base_x", "platform_x"):
-        return None
+    if not match or match.group(2) not in PIVOT_FIELDS:
+        return None, -1.0
     legs = {leg.name: leg for leg in machine.legs}
-    leg = legs[match.group(1)]
-    for other in machine.legs:
-        if (
-            other.name != leg.name
-            and abs(other.base_x + leg.base_x) < MIRROR_TOLERANCE
-            and abs(other.platform_x + leg.platform_x) < MIRROR_TOLERANCE
-            and abs(other.depth_y - leg.depth_y) < MIRROR_TOLERANCE
-        ):
-            return f"legs.{other.name}.{match.group(2)}"
-    raise InvalidParameterError("mirror", key, "a leg with a mirror image about x = 0 (same depth_y, opposite base_x and platform_x)")
+    leg, field = legs[match.group(1)], match.group(2)
+    planes = ("x", "y") if hasattr(leg, "base_y") else ("x",)
+    for plane in planes:
+        for other in machine.legs:
+            if other.name != leg.name and all(abs(a - b) < MIRROR_TOLERANCE for a, b in zip(_pivots(other), _pivots(leg, mirrored=plane))):
+                return f"legs.{other.name}.{field}", -1.0 if field.endswith("_" + plane) else 1.0
+    where = (
+        "about x = 0 or y = 0 (opposite across the plane, equal along it)"
+        if len(planes) > 1
+        else ("about x = 0 (same depth_y, opposite base_x and platform_x)")
+    )
+    raise InvalidParameterError("mirror", key, "a leg with a mirror image " + where)
+
+
+def _pivots(leg, mirrored: Optional[str] = None) -> tuple[float, ...]:
+    """A leg's pivot coordinates (a planar leg's base_x, platform_x and depth_y; a spatial one's
+    base and platform), reflected about the plane ``mirrored`` = 0."""
+    if hasattr(leg, "depth_y"):
+        return (-leg.base_x, -leg.platform_x, leg.depth_y) if mirrored == "x" else (leg.base_x, leg.platform_x, leg.depth_y)
+    flip = np.array([-1.0, 1.0, 1.0] if mirrored == "x" else [1.0, -1.0, 1.0] if mirrored == "y" else [1.0, 1.0, 1.0])
+    return (*(flip * leg.base), *(flip * leg.platform))
 
 
 def default_machine_bounds(machine: Machine, key: str) -> tuple[float, float]:
@@ -299,8 +324,9 @@ def default_machine_bounds(machine: Machine, key: str) -> tuple[float, float]:
     if field == "bore":  # and wider than its rod, by a quarter at least
         rod = machine.pneumatics.actuator_rod_diameter if leg.is_actuator else machine.pneumatics.support_rod_diameter
         return max(PLAUSIBLE_BORES[0], ROD_MARGIN * rod), PLAUSIBLE_BORES[1]
-    if field in ("base_x", "platform_x"):  # its own half of its plate, clear of the centre line
-        half = (machine.base.length if field == "base_x" else machine.platform.length) / 2.0
+    if field in PIVOT_FIELDS:  # its own half of its plate, clear of the centre line
+        plate = machine.base if field.startswith("base") else machine.platform
+        half = (plate.length if field.endswith("_x") else plate.width) / 2.0
         return (-half, max(-CENTRE_CLEARANCE, value)) if value < 0.0 else (min(CENTRE_CLEARANCE, value), half)
     if field in ("charge_pressure", "rod_pressure"):
         atmosphere = machine.pneumatics.atmospheric_pressure

@@ -28,8 +28,8 @@ import math
 import numpy as np
 
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
-from pneuvib.kinematics.inverse_kinematics import InverseKinematics
-from pneuvib.machine.layout import MachineLayout
+from pneuvib.kinematics import inverse_kinematics_of
+from pneuvib.model.mobility import layout_of
 from pneuvib.machine.parameters import Machine
 from pneuvib.optimisation.design_space import DesignSpace
 from pneuvib.pneumatics.gas_spring import GasSpring
@@ -47,15 +47,14 @@ def closed_length(machine: Machine, bore: float) -> float:
     return DEAD_LENGTH + DEAD_LENGTH_PER_BORE * bore + (limits.longest - limits.shortest)
 
 
-def leg_layout_values(machine: Machine) -> tuple[np.ndarray, np.ndarray]:
+def leg_layout_values(machine) -> tuple[np.ndarray, np.ndarray]:
     """(inclinations [rad] from the horizontal at the reference pose, spare lengths [m] beyond the
-    closed length at the shortest stroke), one per leg in machine order."""
-    layout = MachineLayout.from_machine(machine)
-    origin = layout.platform_origin_in_world
+    closed length at the shortest stroke), one per leg in machine order, for either mobility."""
+    layout = layout_of(machine)
     inclinations, spare = [], []
     for leg in layout.legs:
-        dx, dz = leg.vector(origin[0], origin[2], 1.0, 0.0)
-        inclinations.append(math.atan2(abs(dz), abs(dx)))
+        dx, dy, dz = layout.platform_origin_in_world + leg.platform_pivot_in_platform - leg.base_pivot_in_world
+        inclinations.append(math.atan2(abs(dz), math.hypot(dx, dy)))
         spare.append(leg.reference_length + machine.stroke_limits.shortest - closed_length(machine, leg.leg.bore))
     return np.array(inclinations), np.array(spare)
 
@@ -76,29 +75,30 @@ class LegLayoutConstraints(JacobianCallback):
 
 
 class ConditionNumbers(JacobianCallback):
-    """CasADi Function 'leg_rate_condition': (Y (3 M poses, interleaved), g) → the leg-rate
-    Jacobian's condition number at each of the M poses."""
+    """CasADi Function 'leg_rate_condition': (Y (n M: the M poses of n coordinates, interleaved), g)
+    → the leg-rate Jacobian's condition number at each of the M poses."""
 
-    def __init__(self, space: DesignSpace, samples: int):
-        self.space, self.samples = space, samples
+    def __init__(self, space: DesignSpace, samples: int, coordinates: int):
+        self.space, self.samples, self.coordinates = space, samples, coordinates
         self._kinematics: dict = {}
-        super().__init__("leg_rate_condition", [3 * samples, len(space.variables)], samples, self._evaluate)
+        super().__init__("leg_rate_condition", [coordinates * samples, len(space.variables)], samples, self._evaluate)
 
     def _numbers(self, poses: np.ndarray, g) -> np.ndarray:
         key = tuple(float(v) for v in g)
         if key not in self._kinematics:
-            self._kinematics = {key: InverseKinematics(self.space.machine_at(key))}  # the current machine only
+            self._kinematics = {key: inverse_kinematics_of(self.space.machine_at(key))}  # the current machine only
         return self._kinematics[key].condition(poses)
 
     def _evaluate(self, y: np.ndarray, g: np.ndarray):
-        poses = y.reshape(self.samples, 3)
+        n = self.coordinates
+        poses = y.reshape(self.samples, n)
         value = self._numbers(poses, g)
-        d_y = np.zeros((self.samples, 3 * self.samples))
-        for k in range(3):
+        d_y = np.zeros((self.samples, n * self.samples))
+        for k in range(n):
             up, down = poses.copy(), poses.copy()
             up[:, k] += POSE_STEP
             down[:, k] -= POSE_STEP
-            d_y[np.arange(self.samples), 3 * np.arange(self.samples) + k] = (self._numbers(up, g) - self._numbers(down, g)) / (
+            d_y[np.arange(self.samples), n * np.arange(self.samples) + k] = (self._numbers(up, g) - self._numbers(down, g)) / (
                 2 * POSE_STEP
             )
         d_g = self.space.derivative(lambda values: self._numbers(poses, values), g)
