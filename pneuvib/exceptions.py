@@ -103,20 +103,6 @@ class ClosureError(InputError):
         super().__init__(f"loop closure '{closure}': {reason}")
 
 
-class AssemblyError(ComputationError):
-    """The loop closures cannot be satisfied from the given configuration.
-
-    Attributes:
-        residual: Largest closure violation reached [m].
-        iterations: Newton iterations spent.
-    """
-
-    def __init__(self, residual: float, iterations: int):
-        self.residual = residual
-        self.iterations = iterations
-        super().__init__(f"the mechanism does not assemble: closure violation {residual:.3e} m after {iterations} Newton iterations")
-
-
 class SteadyStateNotReachedError(ComputationError):
     """The time simulation did not become periodic within the allowed periods.
 
@@ -354,55 +340,37 @@ class NumericalFailureError(ComputationError):
         super().__init__(f"{what} failed numerically ({reason}); {hint}")
 
 
-class StaticEquilibriumError(ComputationError):
-    """Newton's method found no static equilibrium under gravity and the mean drive.
+class ConvergenceError(ComputationError):
+    """An iterative solver stopped short of its solution (its last iterate, where it reports one).
 
     Attributes:
-        step: The last Newton step's largest entry [m, rad].
-        iterations: Iterations spent.
+        problem: What it solved (:data:`CONVERGENCE_PROBLEMS`): "assembly" (the loop closures from a
+            configuration, Newton's method), "static equilibrium" (the loaded equilibrium, Newton's
+            method), "periodic orbit" (the collocation, Newton's method) or "design" (a design
+            problem, IPOPT).
+        iterations: The solver's iterations.
+        residual: The last iterate's largest residual: the closure violation [m], the last Newton
+            step [m, rad] or the collocation residual; NaN for "design".
+        status: The solver's status ("" where it gives none).
     """
 
-    def __init__(self, step: float, iterations: int):
-        self.step, self.iterations = step, iterations
-        super().__init__(
-            f"no static equilibrium: Newton's step is still {step:.3e} after {iterations} iterations; the legs may not "
-            "hold the platform up (too soft, or the platform too heavy for them): try a stiffer supports.stiffness, "
-            "or the 'time' method, which needs no equilibrium"
-        )
+    def __init__(self, problem: str, iterations: int, residual: float = float("nan"), status: str = ""):
+        self.problem, self.iterations, self.residual, self.status = problem, int(iterations), float(residual), status
+        message = {
+            "assembly": f"the mechanism does not assemble: closure violation {residual:.3e} m after {iterations} Newton iterations",
+            "static equilibrium": f"no static equilibrium: Newton's step is still {residual:.3e} after {iterations} iterations; the legs "
+            "may not hold the platform up (too soft, or the platform too heavy for them): try a stiffer supports.stiffness, or the "
+            "'time' method, which needs no equilibrium",
+            "periodic orbit": f"the periodic orbit was not found: Newton stopped after {iterations} iterations ({status or 'no status'}) "
+            f"with a collocation residual of {residual:.2e}; try the 'time' method, which follows the transient, or a design nearer "
+            "one whose orbit is known",
+            "design": f"IPOPT did not converge ({status}, {iterations} iterations); its last iterate is reported above. Try other "
+            "bounds or another target, or pass ipopt.max_iter through DesignProblem(solver_options=...) in Python",
+        }[problem]
+        super().__init__(message)
 
 
-class PeriodicOrbitError(ComputationError):
-    """Newton's method did not converge on the periodic orbit.
-
-    Attributes:
-        iterations: Newton iterations.
-        residual: Largest collocation residual of the last iterate.
-        status: The rootfinder's status.
-    """
-
-    def __init__(self, iterations: int, residual: float, status: str):
-        self.iterations, self.residual, self.status = iterations, residual, status
-        super().__init__(
-            f"the periodic orbit was not found: Newton stopped after {iterations} iterations ({status or 'no status'}) "
-            f"with a collocation residual of {residual:.2e}; try the 'time' method, which follows the transient, "
-            "or a design nearer one whose orbit is known"
-        )
-
-
-class OptimisationError(ComputationError):
-    """IPOPT did not converge on a design problem; its last iterate was reported.
-
-    Attributes:
-        status: IPOPT's return status.
-        iterations: Its iterations.
-    """
-
-    def __init__(self, status: str, iterations: int):
-        self.status, self.iterations = status, iterations
-        super().__init__(
-            f"IPOPT did not converge ({status}, {iterations} iterations); its last iterate is reported above. Try other "
-            "bounds or another target, or pass ipopt.max_iter through DesignProblem(solver_options=...) in Python"
-        )
+CONVERGENCE_PROBLEMS = ("assembly", "static equilibrium", "periodic orbit", "design")
 
 
 class UnreachablePoseError(ComputationError):

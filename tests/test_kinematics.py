@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pneuvib.cli.main import main
-from pneuvib.exceptions import AssemblyError, InvalidParameterError, StrokeLimitError
+from pneuvib.exceptions import ConvergenceError, InvalidParameterError, StrokeLimitError
 from pneuvib.kinematics import InverseKinematics, PlatformMotion, forward_kinematics, joint_motion, workspace_map
 from pneuvib.machine import load_machine
 from pneuvib.model import MachineModel
@@ -130,7 +130,7 @@ def test_forward_kinematics_round_trip(machine_model, reference_machine):
         three = {name: lengths[name] for name in ("leg3", "leg2", "leg5")}  # leg1 pairs with leg3
         assert forward_kinematics(machine_model, three) == pytest.approx(pose, abs=1e-11)
     lengths["leg4"] += 1e-3  # no longer consistent with the others
-    with pytest.raises(AssemblyError):
+    with pytest.raises(ConvergenceError, match="does not assemble"):
         forward_kinematics(machine_model, lengths)
     with pytest.raises(InvalidParameterError, match="3 distinct lines"):
         forward_kinematics(machine_model, {"leg1": 0.36, "leg3": 0.36, "leg2": 0.37})

@@ -24,7 +24,7 @@ from pneuvib.cli.machine_options import (
 from pneuvib.cli.output_paths import output_path
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.cli.simulate_command import feasibility_summary
-from pneuvib.exceptions import InvalidParameterError, OptimisationError
+from pneuvib.exceptions import ConvergenceError, InvalidParameterError
 from pneuvib.feasibility.feasibility_report import RESONANCE_MARGIN
 from pneuvib.machine.machine_file import save_machine
 from pneuvib.machine.parameters import Machine
@@ -411,7 +411,7 @@ def run(args: argparse.Namespace) -> int:
         files = "result.json, ellipse.png" + (", deck.png" if goal is not None else "")
         print(f"report written to {args.report}: {files}", file=sys.stderr if args.json else sys.stdout)
     if not result.success:
-        raise OptimisationError(result.status, result.iterations)
+        raise ConvergenceError("design", result.iterations, status=result.status)
     if args.save_machine:
         header = _machine_header(args, result, feasibility)
         save_machine(args.save_machine, args.machine, [*args.overrides, *(f"{k}={v!r}" for k, v in result.overrides.items())], header)

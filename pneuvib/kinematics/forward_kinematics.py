@@ -28,7 +28,7 @@ def forward_kinematics(machine_model: MachineModel, lengths: Mapping[str, float]
         UnknownKeyError: A name is not a leg.
         InvalidParameterError: A length is not positive, or the legs given
             do not fix three degrees of freedom.
-        AssemblyError: No pose has these lengths (the legs cannot be assembled).
+        ConvergenceError: No pose has these lengths (problem "assembly": the legs cannot be assembled).
     """
     layout = {leg.name: leg for leg in machine_model.layout.legs}
     for name, length in lengths.items():

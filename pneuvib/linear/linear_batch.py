@@ -34,7 +34,7 @@ import numpy as np
 from pneuvib.dynamics.compiled_function import compiled
 from pneuvib.dynamics.reduced_expressions import AUXILIARY_OUTPUTS, REST_OUTPUTS
 from pneuvib.ellipse.ellipse import principal_axes
-from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, StaticEquilibriumError
+from pneuvib.exceptions import ConvergenceError, InvalidParameterError, NumericalFailureError
 
 GROWTH_TOLERANCE = 1e-9  # Re λ above this fraction of |λ| (and of 1/s) counts as growing, not round-off
 SINGULAR_LOG_RATIO = math.log(1e-12)  # below this, a Newton step is least-squares (a direction the layout leaves free)
@@ -139,7 +139,7 @@ class LinearBatch:
 
     Raises:
         PressureRangeError: A design's k needs a gas spring's charge out of its range.
-        StaticEquilibriumError: Some design did not converge.
+        ConvergenceError: Some design did not converge (problem "static equilibrium").
         NumericalFailureError: A Newton step was not finite.
     """
 
@@ -205,7 +205,7 @@ class LinearBatch:
             if not len(active):
                 break
         else:
-            raise StaticEquilibriumError(float(np.max(last_step[active])), iterations)
+            raise ConvergenceError("static equilibrium", iterations, float(np.max(last_step[active])))
         self.equilibrium = poses
         self._state_matrices = None  # built when first asked for
         self._response(dict(zip(names, outputs)))

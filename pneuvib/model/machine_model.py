@@ -105,7 +105,7 @@ class MachineModel:
                 takes the closed form.
 
         Raises:
-            AssemblyError: The legs cannot reach that pose.
+            ConvergenceError: The legs cannot reach that pose (problem "assembly").
         """
         if guess is None:
             q = self.reference_configuration()

@@ -154,7 +154,7 @@ def check_layout(machine: SpatialMachine, aims: LayoutAims = LayoutAims()) -> La
     """A layout's figures by the full linear model (the legs' masses, geometric stiffness, exact static pose).
 
     Raises:
-        StaticEquilibriumError: The legs cannot hold the platform.
+        ConvergenceError: The legs cannot hold the platform (problem "static equilibrium").
     """
     from pneuvib.linear.linear_model import LinearModel
 

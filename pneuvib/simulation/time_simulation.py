@@ -8,7 +8,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
-from pneuvib.exceptions import AssemblyError, InvalidParameterError, NumericalFailureError
+from pneuvib.exceptions import ConvergenceError, InvalidParameterError, NumericalFailureError
 from pneuvib.model.assembly import assemble, closure_violation, project_velocity
 from pneuvib.simulation.commutator_free_rk4 import CommutatorFreeRK4
 from pneuvib.simulation.trajectory import Trajectory
@@ -140,7 +140,7 @@ class TimeSimulation:
                     )
                 try:
                     q = assemble(self.chain, q, data=self._data)
-                except AssemblyError as error:
+                except ConvergenceError as error:
                     raise NumericalFailureError(
                         "the time simulation",
                         f"its drift projection failed at t = {t0 + (i + 1) * dt:.4g} s ({error})",

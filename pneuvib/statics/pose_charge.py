@@ -307,7 +307,7 @@ def charge_for_operating_tilt(
     tilts are within ``tolerance`` [rad]. The positions, if given, are static values.
 
     Raises:
-        As :func:`charge_for_pose`; PeriodicOrbitError: The orbit of a charged machine failed;
+        As :func:`charge_for_pose`; ConvergenceError: The orbit of a charged machine failed;
         UnreachablePoseError: Also when the correction does not settle.
     """
     from pneuvib.steady_state.methods import steady_state_of

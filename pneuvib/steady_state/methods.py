@@ -15,7 +15,7 @@ import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, PeriodicOrbitError, PneuvibError
+from pneuvib.exceptions import ConvergenceError, InvalidParameterError, NumericalFailureError, PneuvibError
 from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, check_stable, linear_range, within_validated_range
 from pneuvib.machine.design_parameters import OMEGA, geometry_of, nominal_vector
 from pneuvib.machine.parameters import Machine
@@ -161,7 +161,7 @@ class SteadyStateEvaluator:
             dynamics = self._model(key, ReducedMachineDynamics)
             check_stable(LinearModel(machine, nominal_vector(machine), dynamics=dynamics).damped_modes(), "periodic steady state")
         if not state.success:
-            raise PeriodicOrbitError(state.iterations, state.residual, state.status)
+            raise ConvergenceError("periodic orbit", state.iterations, state.residual, state.status)
         return self._model(key, PeriodicOrbit, harmonics=self.harmonics).steady_state(state)
 
     def _by_time_simulation(self, machine: Machine, note: str) -> SteadyState:
