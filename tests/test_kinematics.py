@@ -206,11 +206,11 @@ def test_a_spatial_machines_kinematics_plot_draws_its_legs_motions(tmp_path):
     """The hexapod over a tilted ellipse with a rocking attitude: one curve per leg and panel, the
     strokes and rates the solved legs' own, the universal joint's two angles about their means."""
     from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
-    from pneuvib.kinematics.spatial_platform_motion import SpatialPlatformMotion
+    from pneuvib.kinematics.platform_motion import PlatformMotion
     from pneuvib.plotting.kinematics_plot import kinematics_figure
 
     machine = load_machine("hexapod")
-    motion = SpatialPlatformMotion.ellipse(
+    motion = PlatformMotion.spatial_ellipse(
         2e-3, 0.5e-3, alpha=0.5, frequency=16.0, centre=(0.0, 0.0, 0.25), rotation_amplitude=(2e-3, 1e-3, 0.0), samples=32
     )
     result = SpatialInverseKinematics(machine).solve(motion)

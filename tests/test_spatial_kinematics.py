@@ -14,7 +14,6 @@ import pytest
 from pneuvib.exceptions import InvalidParameterError, StrokeLimitError
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
-from pneuvib.kinematics.spatial_platform_motion import SpatialPlatformMotion
 from pneuvib.machine import load_machine
 from pneuvib.machine.spatial_layout import SpatialLayout
 from spatial_platform_model import _rotation
@@ -50,7 +49,7 @@ def test_the_legs_against_vector_loops(hexapod):
     accelerations = np.array(
         [(path(frequency, centre, t + step) - 2 * path(frequency, centre, t) + path(frequency, centre, t - step)) / step**2 for t in times]
     )
-    motion = SpatialPlatformMotion(time=times, pose=poses, rate=rates, acceleration=accelerations)
+    motion = PlatformMotion(time=times, pose=poses, rate=rates, acceleration=accelerations)
     kinematics = SpatialInverseKinematics(hexapod)
     result = kinematics.solve(motion)
     layout = SpatialLayout.from_machine(hexapod)
@@ -85,15 +84,15 @@ def test_the_legs_against_vector_loops(hexapod):
 
 
 def test_the_path_is_the_planar_one_in_the_x_z_plane(hexapod, reference_machine):
-    spatial = SpatialPlatformMotion.ellipse(2.5e-3, 0.5e-3, alpha=0.4, frequency=16.0, centre=(0.0, 0.0, 0.25), samples=32)
+    spatial = PlatformMotion.spatial_ellipse(2.5e-3, 0.5e-3, alpha=0.4, frequency=16.0, centre=(0.0, 0.0, 0.25), samples=32)
     planar = PlatformMotion.ellipse(a=2.5e-3, b=0.5e-3, alpha=0.4, frequency=16.0, centre=(0.0, 0.25), samples=32)
     assert np.allclose(spatial.pose[:, [0, 2]], planar.pose[:, :2], rtol=0, atol=1e-15)
     assert np.allclose(spatial.rate[:, [0, 2]], planar.rate[:, :2], rtol=1e-12, atol=1e-15)
     assert np.all(spatial.pose[:, 1] == 0.0)
-    tilted = SpatialPlatformMotion.ellipse(2e-3, 1e-3, frequency=10.0, centre=(0, 0, 0), normal=(1.0, 2.0, 3.0))
+    tilted = PlatformMotion.spatial_ellipse(2e-3, 1e-3, frequency=10.0, centre=(0, 0, 0), normal=(1.0, 2.0, 3.0))
     assert np.allclose(tilted.pose[:, :3] @ np.array([1.0, 2.0, 3.0]), 0.0, atol=1e-18)  # in the plane
     with pytest.raises(InvalidParameterError, match="normal"):
-        SpatialPlatformMotion.ellipse(1e-3, 1e-3, frequency=10.0, centre=(0, 0, 0), normal=(0, 0, 0))
+        PlatformMotion.spatial_ellipse(1e-3, 1e-3, frequency=10.0, centre=(0, 0, 0), normal=(0, 0, 0))
 
 
 def test_the_workspace_map(hexapod):
@@ -140,7 +139,7 @@ def test_the_cli(hexapod, tmp_path):
         assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, argv
     with pytest.raises(StrokeLimitError):
         SpatialInverseKinematics(hexapod).solve(
-            SpatialPlatformMotion.ellipse(0.03, 0.01, frequency=16.0, centre=(0, 0, hexapod.geometry.pivot_height))
+            PlatformMotion.spatial_ellipse(0.03, 0.01, frequency=16.0, centre=(0, 0, hexapod.geometry.pivot_height))
         )
 
 

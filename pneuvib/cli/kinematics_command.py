@@ -170,7 +170,7 @@ def _vector_option(text, option: str, default=(0.0, 0.0, 0.0), *, degrees: bool 
 def _run_spatial(args: argparse.Namespace, machine) -> int:
     """A spatial machine's legs over a CM ellipse in any plane with an oscillating attitude."""
     from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
-    from pneuvib.kinematics.spatial_platform_motion import SpatialPlatformMotion
+    from pneuvib.kinematics.platform_motion import PlatformMotion
 
     for option, value in (("--tilt", args.tilt), ("--tilt-amplitude", args.tilt_amplitude)):
         if value:
@@ -178,7 +178,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
                 option, value, "0 for a spatial machine: its attitude is set by --rotation, --rotation-amplitude and --rotation-phase"
             )
     ellipse = parse_ellipse_option(args.ellipse, "--ellipse", machine)
-    motion = SpatialPlatformMotion.ellipse(
+    motion = PlatformMotion.spatial_ellipse(
         ellipse["a"],
         ellipse["b"],
         alpha=ellipse["alpha"],

@@ -86,8 +86,7 @@ class KinematicsResult:
     """Inverse kinematics of every leg over a platform motion, planar or spatial.
 
     Attributes:
-        motion: The prescribed platform motion (a :class:`PlatformMotion`, or a spatial machine's
-            :class:`~pneuvib.kinematics.spatial_platform_motion.SpatialPlatformMotion`).
+        motion: The prescribed platform motion (:class:`PlatformMotion`, in either mobility's coordinates).
         legs: One :class:`LegMotion` (a spatial machine's :class:`~pneuvib.kinematics.spatial_inverse_kinematics.SpatialLegMotion`)
             per leg, in machine order.
         condition: Condition number of the leg-rate Jacobian at each sample

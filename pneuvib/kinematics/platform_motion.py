@@ -1,8 +1,12 @@
 """Prescribed platform motions, sampled with their first and second derivatives.
 
-Coordinates: the pose is (x [m], z [m], γ [rad]), the platform CM's world
-position in the x–z plane (z up) and its tilt, counter-clockwise with x to
-the right and z up.
+Coordinates: the pose is the chart's (:mod:`pneuvib.model.mobility`): a planar machine's
+(x [m], z [m], γ [rad]), the platform CM's world position in the x–z plane (z up) and its tilt,
+counter-clockwise with x to the right and z up; a spatial machine's (x, y, z [m], r_x, r_y,
+r_z [rad]), the CM's world position and the rotation vector of its attitude (world axes; the
+platform's axes are the world's at the reference pose). :meth:`PlatformMotion.ellipse` and
+:meth:`PlatformMotion.paper_lissajous` give a planar machine's, :meth:`PlatformMotion.spatial_ellipse`
+a spatial one's: a CM ellipse in any plane with an oscillating attitude.
 """
 
 from __future__ import annotations
@@ -23,9 +27,9 @@ class PlatformMotion:
 
     Attributes:
         time: Sample times [s], shape (n,).
-        pose: (x [m], z [m], γ [rad]), shape (n, 3).
-        rate: Time derivative of ``pose`` [m/s, m/s, rad/s], shape (n, 3).
-        acceleration: Second time derivative [m/s², m/s², rad/s²], shape (n, 3).
+        pose: The chart's coordinates (see the module's notes) [m, rad], shape (n, 3) or (n, 6).
+        rate: Time derivative of ``pose`` [m/s, rad/s], likewise.
+        acceleration: Second time derivative [m/s², rad/s²], likewise.
     """
 
     time: np.ndarray
@@ -106,12 +110,82 @@ class PlatformMotion:
         return cls.ellipse(a=kinematics.semi_axis_x, b=kinematics.semi_axis_z, alpha=0.0, **kwargs)
 
     @classmethod
+    def spatial_ellipse(
+        cls,
+        a: float,
+        b: float,
+        *,
+        frequency: float,
+        centre: Sequence[float],
+        alpha: float = 0.0,
+        normal: Sequence[float] = (0.0, 1.0, 0.0),
+        rotation: Sequence[float] = (0.0, 0.0, 0.0),
+        rotation_amplitude: Sequence[float] = (0.0, 0.0, 0.0),
+        rotation_phase: Sequence[float] = (0.0, 0.0, 0.0),
+        samples: int = 256,
+    ) -> "PlatformMotion":
+        """A spatial machine's motion, its six coordinates (x, y, z, r): one period of
+        r(t) = centre + a cos(ωt) u + b sin(ωt) v and a rotation vector
+        ρ(t) = rotation + rotation_amplitude cos(ωt + rotation_phase) per axis.
+
+        The ellipse lies in the plane through ``centre`` normal to ``normal``; its major axis is
+        u = cos α e₁ + sin α e₂ and v = −sin α e₁ + cos α e₂, with e₁ the world x axis projected on
+        the plane (y where the plane is normal to x) and e₂ = e₁ × n. The default plane is the x–z
+        plane, where this is the planar machine's ellipse (α from +x toward +z).
+
+        Args:
+            a, b: Semi-axes [m], a >= 0, b >= 0.
+            frequency: [Hz], > 0.
+            centre: The CM's mean position, world frame [m].
+            alpha: The major axis' angle from e₁ toward e₂ [rad].
+            normal: The plane's normal (any length > 0).
+            rotation, rotation_amplitude, rotation_phase: The rotation vector's mean and first
+                harmonic per world axis [rad].
+            samples: Samples over the period, >= 4.
+
+        Raises:
+            InvalidParameterError: A value out of range, naming it.
+        """
+        if not (a >= 0.0 and b >= 0.0):
+            raise InvalidParameterError("a, b", (a, b), "semi-axes >= 0 [m]")
+        if not frequency > 0.0:
+            raise InvalidParameterError("frequency", frequency, "a frequency > 0 [Hz]")
+        if not (isinstance(samples, int) and samples >= 4):
+            raise InvalidParameterError("samples", samples, "an integer >= 4")
+        n = np.asarray(normal, dtype=float)
+        if n.shape != (3,) or not np.linalg.norm(n) > 0.0:
+            raise InvalidParameterError("normal", list(np.ravel(normal)), "a 3-vector of length > 0")
+        n = n / np.linalg.norm(n)
+        axis = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 1.0 - 1e-9 else np.array([0.0, 1.0, 0.0])
+        first = axis - n * (n @ axis)
+        first /= np.linalg.norm(first)
+        second = np.cross(first, n)
+        major, minor = math.cos(alpha) * first + math.sin(alpha) * second, -math.sin(alpha) * first + math.cos(alpha) * second
+        omega = 2.0 * math.pi * frequency
+        time = np.arange(samples) / (samples * frequency)
+        phase = omega * time[:, None]
+        cos, sin = np.cos(phase), np.sin(phase)
+        position = np.asarray(centre, dtype=float) + a * cos * major + b * sin * minor
+        velocity = omega * (-a * sin * major + b * cos * minor)
+        acceleration = -(omega**2) * (position - np.asarray(centre, dtype=float))
+        amplitude, shift = np.asarray(rotation_amplitude, dtype=float), np.asarray(rotation_phase, dtype=float)
+        turning = np.asarray(rotation, dtype=float) + amplitude * np.cos(phase + shift)
+        turning_rate = -omega * amplitude * np.sin(phase + shift)
+        turning_acceleration = -(omega**2) * amplitude * np.cos(phase + shift)
+        return cls(
+            time=time,
+            pose=np.hstack([position, turning]),
+            rate=np.hstack([velocity, turning_rate]),
+            acceleration=np.hstack([acceleration, turning_acceleration]),
+        )
+
+    @classmethod
     def from_samples(cls, time: np.ndarray, pose: np.ndarray, *, periodic: bool = False) -> "PlatformMotion":
         """Any sampled pose trajectory; derivatives from a cubic spline through the samples.
 
         Args:
             time: Increasing sample times [s], shape (n,), n >= 4.
-            pose: Poses (x, z, γ), shape (n, 3).
+            pose: Poses in the chart's coordinates, shape (n, 3) or (n, 6).
             periodic: The samples cover one period, the last equal to the first.
 
         Raises:
@@ -123,8 +197,10 @@ class PlatformMotion:
         pose = np.asarray(pose, dtype=float)
         if time.ndim != 1 or len(time) < 4 or np.any(np.diff(time) <= 0):
             raise InvalidParameterError("time", f"{len(time)} samples", "at least 4 strictly increasing times")
-        if pose.shape != (len(time), 3):
-            raise InvalidParameterError("pose", f"shape {pose.shape}", f"shape ({len(time)}, 3): x, z, tilt")
+        if pose.ndim != 2 or pose.shape[0] != len(time) or pose.shape[1] not in (3, 6):
+            raise InvalidParameterError(
+                "pose", f"shape {pose.shape}", f"shape ({len(time)}, 3): x, z, tilt; or ({len(time)}, 6): x, y, z, rotation vector"
+            )
         if periodic and not np.allclose(pose[0], pose[-1], rtol=0.0, atol=1e-12):
             raise InvalidParameterError("pose", "first and last samples differ", "equal first and last poses when periodic")
         spline = CubicSpline(time, pose, axis=0, bc_type="periodic" if periodic else "not-a-knot")

@@ -1,7 +1,7 @@
 """Inverse kinematics of a spatial machine's universal–prismatic–spherical legs, and its workspace.
 
 For a prescribed platform motion y(t) = (x, y, z, rotation vector) with ẏ and ÿ
-(:class:`~pneuvib.kinematics.spatial_platform_motion.SpatialPlatformMotion`), the closed-form chart
+(:class:`~pneuvib.kinematics.platform_motion.PlatformMotion`), the closed-form chart
 (:mod:`pneuvib.model.spatial_pose_chart`) gives every joint of every leg: q(y), v = Q ẏ and
 a = Q ÿ + Q̇ ẏ, so each leg's stroke (its length minus the reference length), its rate and its
 acceleration, and its universal joint's two angles (about the leg frame's x, then y) and their
@@ -20,7 +20,7 @@ import numpy as np
 
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, KinematicsResult, LegTravel, check_leg_limits
-from pneuvib.kinematics.spatial_platform_motion import SpatialPlatformMotion
+from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.spatial_layout import SpatialLayout, attitudes, condition_numbers, leg_rate_rows
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
@@ -145,7 +145,7 @@ class SpatialInverseKinematics:
         heights = np.min(flat[:, None, 2] + np.einsum("nij,cj->nci", rotations, corners)[..., 2], axis=1)
         return heights.reshape(poses.shape[:-1]).min(axis=-1)
 
-    def solve(self, motion: SpatialPlatformMotion, *, check_limits: bool = True) -> KinematicsResult:
+    def solve(self, motion: PlatformMotion, *, check_limits: bool = True) -> KinematicsResult:
         """Every leg's motion over ``motion``.
 
         Raises:
