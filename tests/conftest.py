@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
+# No background compiles of stored Functions while the suite runs (they would share its two cores);
+# tests/test_function_store.py turns them on for its own small Functions.
+os.environ.setdefault("PNEUVIB_BACKGROUND_COMPILE", "0")
 
 from pneuvib.machine import load_machine  # noqa: E402
 

@@ -73,3 +73,30 @@ def test_a_process_writes_its_first_keys_only(store, monkeypatch):
     for key in ("a", "b", "c", "a"):
         function_store.stored("pair", key, builder(calls))
     assert len(calls) == 3 and len(list(store.iterdir())) == 2
+
+
+def test_large_functions_are_compiled_in_the_background(store, monkeypatch):
+    """With the threshold at 0, writing a record starts a background compile of each of its Functions;
+    a later read loads the libraries (machine code, no virtual machine) and they compute what was
+    built, bit for bit; with the switch off, none is started."""
+    import time
+
+    monkeypatch.setenv("PNEUVIB_BACKGROUND_COMPILE", "1")
+    monkeypatch.setattr(function_store, "BACKGROUND_INSTRUCTIONS", 0)
+    calls = []
+    built = function_store.stored("pair", "compiled", builder(calls))
+    deadline = time.monotonic() + 120
+    while len(list(store.glob("*.so"))) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    libraries = sorted(path.name for path in store.glob("*.so"))
+    assert len(libraries) == 2 and libraries[0].endswith(".0of2.f.so") and libraries[1].endswith(".1of2.g.so")
+    loaded = function_store.stored("pair", "compiled", builder(calls))
+    assert len(calls) == 1 and all(function.class_name() == "External" for function in loaded)
+    point = np.array([0.1, -0.4, 2.0])
+    for a_function, b_function in zip(built, loaded):
+        for a, b in zip(a_function.call([point]), b_function.call([point])):
+            assert np.array_equal(np.asarray(a), np.asarray(b))
+    monkeypatch.setenv("PNEUVIB_BACKGROUND_COMPILE", "0")
+    function_store.stored("pair", "not compiled", builder(calls))
+    time.sleep(1.0)
+    assert len(list(store.glob("*.so"))) == 2

@@ -43,16 +43,14 @@ def cache_folder() -> Path:
 def compiled(function: casadi.Function) -> casadi.Function:
     """``function`` compiled and loaded (the same inputs, outputs and name), or ``function`` itself
     when it cannot be compiled here or is too large to compile quickly (``MAX_INSTRUCTIONS``)."""
-    if function.n_instructions() > MAX_INSTRUCTIONS:
-        return function
-    generator = casadi.CodeGenerator(f"{function.name()}_code", {"with_header": False})
-    generator.add(function)
-    code = generator.dump()
+    if function.class_name() == "External" or function.n_instructions() > MAX_INSTRUCTIONS:
+        return function  # machine code already (a library the Function store loaded), or too large
+    code = c_code(function)
     digest = hashlib.sha256(code.encode()).hexdigest()[:20]
     library = cache_folder() / f"{function.name()}-{digest}.so"
     if not library.is_file():
         try:
-            _compile(code, library)
+            compile_library(code, library)
         except (OSError, subprocess.SubprocessError) as error:
             if not _WARNED:
                 _WARNED.append(True)
@@ -61,8 +59,20 @@ def compiled(function: casadi.Function) -> casadi.Function:
     return casadi.external(function.name(), str(library))
 
 
-def _compile(code: str, library: Path) -> None:
-    """Compile C ``code`` into ``library``, atomically (a concurrent process may do the same)."""
+def c_code(function: casadi.Function) -> str:
+    """``function``'s C, by CasADi's code generator (no header)."""
+    generator = casadi.CodeGenerator(f"{function.name()}_code", {"with_header": False})
+    generator.add(function)
+    return generator.dump()
+
+
+def compile_library(code: str, library: Path, flags: tuple = COMPILER_FLAGS) -> None:
+    """Compile C ``code`` into ``library`` with ``flags``, atomically (a concurrent process may do the same).
+
+    Raises:
+        OSError: No C compiler.
+        subprocess.SubprocessError: It failed.
+    """
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
         raise OSError("no C compiler (set CC, or install gcc)")
@@ -70,9 +80,7 @@ def _compile(code: str, library: Path) -> None:
     with tempfile.TemporaryDirectory(dir=library.parent) as folder:
         source, output = Path(folder) / "function.c", Path(folder) / library.name
         source.write_text(code, encoding="utf-8")
-        completed = subprocess.run(
-            [compiler, *COMPILER_FLAGS, "-o", str(output), str(source), "-lm"], capture_output=True, text=True, timeout=600
-        )
+        completed = subprocess.run([compiler, *flags, "-o", str(output), str(source), "-lm"], capture_output=True, text=True, timeout=600)
         if completed.returncode != 0:
             raise subprocess.SubprocessError(f"{compiler} failed: {completed.stderr.strip()[:500]}")
         os.replace(output, library)
