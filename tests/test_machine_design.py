@@ -35,20 +35,26 @@ def test_machine_value_derivatives_against_the_whole_periodic_solve(reference_ma
     differences of PeriodicOrbit(machine at g ± h).solve(), to 1e-5 of each output's scale."""
     machine = reference_machine.with_overrides(GAS_SUPPORTS)
     keys = ["legs.leg1.bore", "legs.leg2.base_x", "legs.leg4.platform_x", "geometry.pivot_height"]
-    space = DesignSpace(machine, keys, mirror=True)
-    orbit = PeriodicOrbit(machine)
+    assert_machine_value_derivatives(machine, keys, tolerance=1e-5, mirror=True)
+
+
+def assert_machine_value_derivatives(machine, keys, *, tolerance: float, mirror: bool = False, harmonics=None):
+    """∂(a, b, α1)/∂g in the machine values ``keys``, by CasADi through the collocation's rootfinder
+    on the parametric Functions, within ``tolerance`` of each output's scale of central differences
+    of the whole periodic solve, the machine rebuilt at g ± h; and each value matters."""
+    space = DesignSpace(machine, keys, mirror=mirror)
+    orbit = PeriodicOrbit(machine, harmonics=harmonics)
     residual = MachineResidual(orbit, space)
     p = orbit.solve().parameters
     x, g = casadi.MX.sym("x", orbit.state_size), casadi.MX.sym("g", len(keys))
     collocation = casadi.Function("collocation", [x, g], [residual(x, casadi.DM(p), g)[: orbit.state_size]])
     solver = casadi.rootfinder("orbit", "newton", collocation, {"abstol": 1e-11})
-    guess = orbit.initial_guess(p)
-    ellipse = orbit.ellipse(solver(casadi.DM(guess), g))
+    ellipse = orbit.ellipse(solver(casadi.DM(orbit.initial_guess(p)), g))
     outputs = [4, 5, 6]  # a, b, α1
     jacobian = np.array(casadi.Function("d_ellipse_d_g", [g], [casadi.jacobian(ellipse, g)])(space.nominal))[outputs]
 
     def solved(values):
-        state = PeriodicOrbit(space.machine_at(values), solver_options={"abstol": 1e-11}).solve(p)
+        state = PeriodicOrbit(space.machine_at(values), harmonics=harmonics, solver_options={"abstol": 1e-11}).solve(p)
         assert state.success
         return np.array([state.ellipse.a, state.ellipse.b, state.ellipse.alpha])
 
@@ -61,7 +67,7 @@ def test_machine_value_derivatives_against_the_whole_periodic_solve(reference_ma
         down[i] -= step
         reference = (solved(up) - solved(down)) / (2 * step)
         error = np.abs(jacobian[:, i] - reference) * variable.scale / scales
-        assert np.all(error < 1e-5), (variable.name, jacobian[:, i], reference)
+        assert np.all(error < tolerance), (variable.name, jacobian[:, i], reference)
         assert np.max(np.abs(reference) * variable.scale / scales) > 1e-3, variable.name  # each value matters
 
 

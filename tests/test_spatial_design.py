@@ -133,42 +133,13 @@ def test_machine_value_derivatives_against_the_whole_periodic_solve(problem):
     (only the values' map to the chart's geometry and the tree differenced), against central
     differences of the whole periodic solve, machine rebuilt at g ± h, to 1e-6 of each output's
     scale (measured 4e-8)."""
-    import casadi
-    import numpy as np
-
-    from pneuvib.optimisation.design_space import DesignSpace
-    from pneuvib.optimisation.machine_residual import MachineResidual
-    from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
+    from test_machine_design import assert_machine_value_derivatives
 
     machine = problem.machine.with_overrides(
         {f"legs.{leg.name}.charge_pressure": 4.0e5 for leg in problem.machine.legs if not leg.is_actuator}
     )
     keys = ["legs.leg1.bore", "legs.leg2.base_y", "legs.leg4.platform_x", "geometry.pivot_height", "legs.leg3.charge_pressure"]
-    space = DesignSpace(machine, keys)
-    orbit = PeriodicOrbit(machine, harmonics=3)
-    residual = MachineResidual(orbit, space)
-    p = orbit.solve().parameters
-    x, g = casadi.MX.sym("x", orbit.state_size), casadi.MX.sym("g", len(keys))
-    collocation = casadi.Function("collocation", [x, g], [residual(x, casadi.DM(p), g)[: orbit.state_size]])
-    solver = casadi.rootfinder("orbit", "newton", collocation, {"abstol": 1e-11})
-    ellipse = orbit.ellipse(solver(casadi.DM(orbit.initial_guess(p)), g))
-    jacobian = np.array(casadi.Function("d_ellipse_d_g", [g], [casadi.jacobian(ellipse, g)])(space.nominal))[[4, 5, 6]]
-
-    def solved(values):
-        state = PeriodicOrbit(space.machine_at(values), harmonics=3, solver_options={"abstol": 1e-11}).solve(p)
-        assert state.success
-        return np.array([state.ellipse.a, state.ellipse.b, state.ellipse.alpha])
-
-    nominal = solved(space.nominal)
-    scales = np.array([nominal[0], nominal[1], 1.0])
-    for i, variable in enumerate(space.variables):
-        step = 1e-4 * variable.scale
-        up, down = space.nominal.copy(), space.nominal.copy()
-        up[i] += step
-        down[i] -= step
-        reference = (solved(up) - solved(down)) / (2 * step)
-        assert np.all(np.abs(jacobian[:, i] - reference) * variable.scale / scales < 1e-6), (variable.name, jacobian[:, i], reference)
-        assert np.max(np.abs(reference) * variable.scale / scales) > 1e-3, variable.name  # each value matters
+    assert_machine_value_derivatives(machine, keys, tolerance=1e-6, harmonics=3)
 
 
 def symmetric_hexapod(machine):
