@@ -1,14 +1,16 @@
-"""Gradient-based design of the drive and the supports, as one CasADi NLP over the periodic orbit.
+"""Gradient-based design of the drive, the supports and the machine, as one CasADi NLP over the periodic orbit.
 
-The unknowns are the periodic orbit's collocation samples Y together with
-the scaled design variables s (each design parameter = nominal × s); the
-collocation residual R(Y, p(s)) = 0 is a constraint, so IPOPT optimises the
+The unknowns are the periodic orbit's collocation samples Y (in the chart's coordinates: a planar
+or a spatial machine alike) together with the scaled design variables s (each design parameter =
+nominal × s); the collocation residual R(Y, p(s)) = 0 is a constraint, so IPOPT optimises the
 steady state directly (simultaneous approach) with the exact Jacobians of
-:mod:`pneuvib.dynamics.reduced_machine_dynamics`. Problems:
+:mod:`pneuvib.dynamics.reduced_machine_dynamics`. Each constraint is one part
+(:mod:`pneuvib.optimisation.design_constraints`) and each problem has its own result
+(:mod:`pneuvib.optimisation.design_result`). Problems:
 
 * ``paper``: maximise the CM's x-amplitude ("Platform_Xposition", objective
-  ``xa``) or the major semi-axis (``a``) over F0, Δφ and k within a box
-  around nominal (±30 % in the paper's section 7).
+  ``xa``; or ``ya``, ``za``) or its ellipse's major semi-axis (``a``) over F0, Δφ and k
+  within a box around nominal (±30 % in the paper's section 7) and the legs' strokes.
 * ``target``: least squares between the ellipse (a, b, α1) and a target,
   honouring the stroke limits, the actuators' supply limit on F0 (F0 ≤
   F_max/2, so the force F0 (sin + 1) never exceeds F_max and never goes
@@ -20,7 +22,8 @@ steady state directly (simultaneous approach) with the exact Jacobians of
   from the event-driven particle model on each point's harmonics, with exact
   derivatives for the fixed event sequence
   (:mod:`pneuvib.deck.conveying_sensitivity`), chained through the deck-point
-  harmonics to the orbit's samples.
+  harmonics to the orbit's samples. Planar machines only (a spatial deck's material moves across it too).
+* ``screen``: the screen's capacity or efficiency for its feed (:mod:`screening_goal`), likewise.
 
 In every problem the drive keeps a resonance margin (10 % of each natural frequency by default:
 :mod:`pneuvib.optimisation.resonance_margin`), the feasibility report's resonance item held as a
