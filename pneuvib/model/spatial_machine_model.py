@@ -47,16 +47,17 @@ class SpatialMachineModel:
         """The model of ``machine``, whose kinematic tree is this one's, made from a copy of this
         Pinocchio model (:meth:`tree_model`) with ``machine``'s loop closures; a machine of another
         tree is built anew."""
-        model = self.tree_model(machine)
+        layout = SpatialLayout.from_machine(machine)
+        model = self.tree_model(machine, layout)
         if model is None:
-            return SpatialMachineModel(machine)
-        chain = self.chain.with_closures(model, loop_closures(machine), lambda: urdf_string(machine))
-        return SpatialMachineModel(machine, chain)
+            return SpatialMachineModel(machine, layout=layout)
+        chain = self.chain.with_closures(model, loop_closures(machine, layout), lambda: urdf_string(machine))
+        return SpatialMachineModel(machine, chain, layout)
 
-    def tree_model(self, machine: SpatialMachine, layout=None, *, frames: bool = True) -> Optional[pin.Model]:
+    def tree_model(self, machine: SpatialMachine, layout: Optional[SpatialLayout] = None, *, frames: bool = True) -> Optional[pin.Model]:
         """A copy of this Pinocchio model with ``machine``'s joint placements, inertias and frames
         (:func:`~pneuvib.model.machine_model.tree_model_of`); None when its tree is not this one's."""
-        return tree_model_of(self.model, spatial_machine_urdf(machine).robot, frames=frames)
+        return tree_model_of(self.model, spatial_machine_urdf(machine, layout).robot, frames=frames)
 
     @property
     def model(self) -> pin.Model:

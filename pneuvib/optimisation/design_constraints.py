@@ -235,9 +235,6 @@ class MeanTilt(DesignConstraint):
         axis, sign = problem.orbit.dynamics.chart.tilt_axis
         return sign * casadi.sum1(y[axis : n * m : n]) / m - problem.tilt
 
-    def limiting(self, result, designed):
-        return [f"the mean tilt held at {math.degrees(self.problem.tilt):.3g} deg (tilt)"]
-
 
 class GoalConstraint(DesignConstraint):
     """A problem's own constraint lower ≤ g(y, s) ≤ upper (a target held, a throw window, a

@@ -184,8 +184,12 @@ class DesignSpace:
         if not self.variables:  # the machine as it is: nothing to check
             return
         machine = self.machine
-        plates = {"base_x": machine.base.length / 2.0, "platform_x": machine.platform.length / 2.0}
-        plates.update(base_y=getattr(machine.base, "width", 0.0) / 2.0, platform_y=getattr(machine.platform, "width", 0.0) / 2.0)
+        plates = {
+            "base_x": machine.base.length / 2.0,
+            "platform_x": machine.platform.length / 2.0,
+            "base_y": machine.base.width / 2.0,
+            "platform_y": machine.platform.width / 2.0,
+        }
         for variable in self.variables:
             low, high = bounds[variable.name]
             if not low <= variable.nominal <= high:
@@ -284,7 +288,7 @@ def mirror_key(machine: Machine, key: str) -> tuple[Optional[str], float]:
         return None, -1.0
     legs = {leg.name: leg for leg in machine.legs}
     leg, field = legs[match.group(1)], match.group(2)
-    planes = ("x", "y") if hasattr(leg, "base_y") else ("x",)
+    planes = ("x",) if hasattr(leg, "depth_y") else ("x", "y")  # a planar leg's pivots lie in the x–z plane
     for plane in planes:
         for other in machine.legs:
             if other.name != leg.name and all(abs(a - b) < MIRROR_TOLERANCE for a, b in zip(_pivots(other), _pivots(leg, mirrored=plane))):

@@ -105,9 +105,9 @@ def machine_urdf(machine: Machine, layout: Optional[MachineLayout] = None) -> yo
     return _urdf("pneuvib_planar", materials, links, joints, [_leg_elements(leg, machine.stroke_limits) for leg in layout.legs])
 
 
-def spatial_machine_urdf(machine: SpatialMachine) -> yourdfpy.URDF:
-    """A spatial machine's kinematic tree as a yourdfpy URDF (without the loop closures)."""
-    layout = SpatialLayout.from_machine(machine)
+def spatial_machine_urdf(machine: SpatialMachine, layout: Optional[SpatialLayout] = None) -> yourdfpy.URDF:
+    """A spatial machine's kinematic tree as a yourdfpy URDF (without the loop closures; ``layout``, if already made)."""
+    layout = SpatialLayout.from_machine(machine) if layout is None else layout
     materials, links, joints = _base_elements(machine)
     links.append(
         yourdfpy.Link(
@@ -179,8 +179,8 @@ def _spatial_leg_elements(leg: SpatialLegLayout, strokes: StrokeLimits) -> tuple
 
 def loop_closures(machine: Machine, layout: Optional[MachineLayout] = None) -> list[BallConstraint]:
     """One ball constraint per leg: piston tip on the platform pivot (``layout``, if already made)."""
-    if isinstance(machine, SpatialMachine):
-        layout = SpatialLayout.from_machine(machine)
+    if layout is None:
+        layout = SpatialLayout.from_machine(machine) if isinstance(machine, SpatialMachine) else MachineLayout.from_machine(machine)
     return [
         BallConstraint(
             body_a=leg_link_names(leg.name)[1],
@@ -188,7 +188,7 @@ def loop_closures(machine: Machine, layout: Optional[MachineLayout] = None) -> l
             body_b=PLATFORM_LINK,
             point_in_b=leg.platform_pivot_in_platform,
         )
-        for leg in (MachineLayout.from_machine(machine) if layout is None else layout).legs
+        for leg in layout.legs
     ]
 
 
