@@ -20,7 +20,7 @@ from pneuvib.machine import load_machine
 from pneuvib.sweep import GridAxis, ResultStore, SweepDefinition, run_sweep
 
 LINEAR_SIZES = (10_000, 100_000)
-SPATIAL_LINEAR_SIZES = (2_000, 20_000)
+SPATIAL_LINEAR_SIZES = (4_000, 40_000)  # the fixed costs of a fresh worker (its model) spread over 36 000
 PERIODIC_GRID = (16, 16)
 REPEATS = 3
 

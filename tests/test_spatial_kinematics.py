@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 
 from pneuvib.exceptions import InvalidParameterError, StrokeLimitError
+from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
 from pneuvib.machine import load_machine
-from pneuvib.machine.spatial_layout import SpatialLayout
+from pneuvib.machine.spatial_layout import SpatialLayout, condition_numbers
 from spatial_platform_model import _rotation
 from test_cli import run
 
@@ -81,6 +82,26 @@ def test_the_legs_against_vector_loops(hexapod):
         jacobian = np.column_stack([(lengths(e[:3], e[3:]) - lengths(-e[:3], -e[3:])) / 2e-7 for e in 1e-7 * np.eye(6)])
         scaled = jacobian * np.r_[np.ones(3), np.full(3, 2.0 / hexapod.platform.length)]
         assert result.condition[index] == pytest.approx(np.linalg.cond(scaled), rel=1e-5)
+
+
+def test_condition_numbers_are_an_svds_to_round_off_up_to_the_singular_bound():
+    """From JᵀJ's extreme eigenvalues, against the singular values the Jacobians are built with
+    (J = U diag(σ) Vᵀ, random U, V), the rotation columns scaled back first: to 1e-9 relative up to a
+    condition number of SINGULAR_CONDITION (measured 1e-10); a rank-deficient J far above it."""
+    rng = np.random.default_rng(3)
+    length = 0.3
+    built = 10.0 ** rng.uniform(0.0, 3.0, size=(40, 1))
+    singular_values = np.sort(np.exp(rng.uniform(0.0, 1.0, size=(40, 6))), axis=1)
+    singular_values[:, 0] = singular_values[:, -1] / built.ravel()
+    orthogonal = [np.linalg.qr(rng.normal(size=(6, 6)))[0] for _ in range(80)]
+    jacobians = np.array([orthogonal[2 * k] @ np.diag(singular_values[k]) @ orthogonal[2 * k + 1] for k in range(40)])
+    unscaled = jacobians * np.r_[np.ones(3), np.full(3, length)]
+    expected = singular_values.max(axis=1) / singular_values.min(axis=1)
+    found = condition_numbers(unscaled.reshape(4, 10, 6, 6), length).ravel()
+    assert np.max(np.abs(found / expected - 1.0)) < 1e-9
+    deficient = jacobians[0].copy()
+    deficient[5] = deficient[4]  # two legs alike: a direction the legs do not see
+    assert condition_numbers(deficient, length) > 1e4 * SINGULAR_CONDITION
 
 
 def test_the_path_is_the_planar_one_in_the_x_z_plane(hexapod, reference_machine):

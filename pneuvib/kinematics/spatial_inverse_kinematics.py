@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pneuvib.exceptions import InvalidParameterError
-from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION, KinematicsResult, LegTravel, check_leg_limits
+from pneuvib.kinematics.inverse_kinematics import BLOCK, SINGULAR_CONDITION, KinematicsResult, LegTravel, check_leg_limits
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.spatial_layout import SpatialLayout, attitudes, condition_numbers, leg_rate_rows
 from pneuvib.machine.spatial_machine import SpatialMachine
@@ -122,6 +122,11 @@ class SpatialInverseKinematics:
 
     def condition(self, poses: np.ndarray) -> np.ndarray:
         """The leg-rate Jacobian's condition number at poses (n, 6), shape (n,); inf where singular."""
+        poses = np.atleast_2d(poses)
+        return np.concatenate([self._condition(poses[i : i + BLOCK]) for i in range(0, len(poses), BLOCK)] or [np.zeros(0)])
+
+    def _condition(self, poses: np.ndarray) -> np.ndarray:
+        """:meth:`condition` of a block of poses."""
         loops, arms, _ = self.layout.loops(poses)
         return condition_numbers(leg_rate_rows(loops, arms), self.characteristic_length)
 
@@ -142,7 +147,7 @@ class SpatialInverseKinematics:
         poses = np.asarray(poses, dtype=float)
         flat = poses.reshape(-1, 6)
         rotations = attitudes(flat)
-        heights = np.min(flat[:, None, 2] + np.einsum("nij,cj->nci", rotations, corners)[..., 2], axis=1)
+        heights = np.min(flat[:, None, 2] + rotations[:, 2, :] @ corners.T, axis=1)  # each corner's world z
         return heights.reshape(poses.shape[:-1]).min(axis=-1)
 
     def solve(self, motion: PlatformMotion, *, check_limits: bool = True) -> KinematicsResult:

@@ -18,9 +18,19 @@ from pneuvib.sweep.sweep_definition import SweepDefinition
 
 LARGEST_CHUNK = 256  # designs per Dask task; designs of one geometry in a task share their models
 LARGEST_LINEAR_CHUNK = 4096  # the linear method's: one batch of compiled linearisations a task
-# One thread per worker process: the designs' small dense algebra only loses to
-# BLAS threads fighting over the cores the other workers use.
-SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+# The workers' environment, set before they start (their C libraries read it as they load): one BLAS thread
+# each (the designs' small dense algebra only loses to BLAS threads fighting over the cores the other workers
+# use), and glibc's heap kept for the batches' arrays. Dask's nanny sets
+# MALLOC_TRIM_THRESHOLD_=65536, which also fixes malloc's mmap threshold at 128 KiB: every array above it is
+# then mapped and unmapped anew, and a hexapod linear batch ran 1.4x slower for it (168 against 120 us a
+# design in one process). These keep arrays up to 64 MiB in the heap and give its free top back above 256 MiB.
+WORKER_ENVIRONMENT = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "MALLOC_MMAP_THRESHOLD_": str(64 << 20),
+    "MALLOC_TRIM_THRESHOLD_": str(256 << 20),
+}
 
 
 @dataclass(frozen=True)
@@ -81,6 +91,7 @@ def run_sweep(
     if scheduler is None and not (isinstance(workers, int) and workers >= 1):
         raise InvalidParameterError("workers", workers, "an integer >= 1")
     try:
+        import dask
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
         raise BackendNotInstalledError("dask.distributed", "pip install 'dask[distributed]'") from None
@@ -101,14 +112,13 @@ def run_sweep(
     try:
         if todo:
             if scheduler is None:
-                with _workers_ignore_interrupts():
+                with _workers_ignore_interrupts(), dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENVIRONMENT}):
                     cluster = LocalCluster(
                         n_workers=workers,
                         threads_per_worker=1,
                         processes=True,
                         dashboard_address=None,
                         host="127.0.0.1",
-                        env=SINGLE_THREADED,
                         silence_logs=logging.CRITICAL,
                     )
                 client = Client(cluster)
