@@ -13,7 +13,9 @@ import pytest
 from pneuvib.deck.deck_motion import deck_motion
 from pneuvib.deck.particle_model import GRAVITY, DeckHarmonics, ParticleModel
 from pneuvib.deck.surface_motion import surface_harmonics
+from pneuvib.deck.placement_ensemble import placement_ensemble
 from pneuvib.deck.surface_particle_model import SurfaceHarmonics, SurfaceParticleModel
+from pneuvib.deck.surface_transport import surface_transport
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.linear import LinearModel
@@ -44,6 +46,64 @@ def test_the_planar_closed_form_model_where_nothing_moves_across(case):
     assert surface.regime == planar.regime and surface.cycle == planar.cycle
     assert surface.flight_fraction == pytest.approx(planar.flight_fraction, abs=1e-9)
     assert surface.velocity[0] == pytest.approx(planar.conveying_velocity, rel=2e-5, abs=1e-9) and surface.velocity[1] == 0.0
+    assert surface.landings_per_period == planar.landings_per_period
+
+
+@pytest.mark.parametrize("case", CASES[:3])
+def test_placements_reach_the_planar_models_motions_where_nothing_moves_across(case):
+    """Placed at rest at 8 phases: the planar ensemble's attractors (regime, cycle, share) and its
+    share-weighted velocity, flight fraction and landings."""
+    at, pt, an, pn, slope, e = case
+    planar = placement_ensemble(ParticleModel(0.5, e), DeckHarmonics(at, pt, an, pn, OMEGA, slope), 8)
+    harmonics = SurfaceHarmonics(
+        np.array([at * np.exp(1j * pt), 0.0, an * np.exp(1j * pn)]),
+        OMEGA,
+        np.array([-GRAVITY * math.sin(slope), 0.0, -GRAVITY * math.cos(slope)]),
+    )
+    surface = placement_ensemble(SurfaceParticleModel(0.5, e), harmonics, 8)
+    assert [(a.regime, a.cycle, a.share) for a in surface.attractors] == [(a.regime, a.cycle, a.share) for a in planar.attractors]
+    assert surface.conveying_velocity[0] == pytest.approx(planar.conveying_velocity, rel=2e-5, abs=1e-9)
+    assert surface.conveying_velocity[1] == 0.0
+    assert surface.flight_fraction == pytest.approx(planar.flight_fraction, abs=1e-9)
+    assert surface.landings_per_period == pytest.approx(planar.landings_per_period, abs=1e-12)
+
+
+def test_transport_over_a_deck_against_closed_forms():
+    """Streamlines of fields written here: v₁ = a + b s along the deck, τ = ln((a + b s₁)/(a + b s₀))/b
+    in every lane; a drift across, v₂ = c, carrying the lanes into the side (w = min(w₀ + c (s − s₀)/v₁,
+    W)), with landings L = λ (w + W) growing across, n = ∫ f L/v₁ ds piecewise; a field whose v₁ changes
+    sign has no crossing, and its split where the across-mean passes zero."""
+    along, across = np.linspace(-0.4, 0.4, 9), np.linspace(-0.2, 0.2, 5)
+    a, b, frequency = 0.1, 0.05, 16.0
+    velocities = np.zeros((9, 5, 2))
+    velocities[..., 0] = (a + b * along)[:, None]
+    found = surface_transport(along, across, velocities, np.ones((9, 5)), frequency, 0.2)
+    expected = math.log((a + 0.4 * b) / (a - 0.4 * b)) / b
+    assert found.residence_times == pytest.approx(np.full(5, expected), rel=1e-6)
+    assert found.screening.landings == pytest.approx(frequency * expected, rel=1e-6)
+    assert found.screening.passing_fraction == pytest.approx(1.0 - 0.8 ** (frequency * expected), rel=1e-6)
+    assert found.exits == pytest.approx(across) and found.splits == ()
+
+    v1, c, rate = 0.1, 0.02, 5.0
+    velocities = np.zeros((9, 5, 2))
+    velocities[..., 0], velocities[..., 1] = v1, c
+    landings = rate * (across + 0.2)[None, :].repeat(9, axis=0)
+    found = surface_transport(along, across, velocities, landings, frequency, 0.1)
+
+    def landings_by_hand(w0):  # ∫ f λ (w(s) + W) / v₁ ds with w reaching the side W = 0.2 at s_hit
+        hit = min(-0.4 + (0.2 - w0) * v1 / c, 0.4)
+        drifting = (w0 + 0.2) * (hit + 0.4) + 0.5 * c / v1 * (hit + 0.4) ** 2
+        return frequency * rate / v1 * (drifting + 0.4 * (0.4 - hit))
+
+    assert found.residence_times == pytest.approx(np.full(5, 0.8 / v1), rel=1e-12)
+    assert found.exits == pytest.approx([-0.2 + 0.8 * c / v1, -0.1 + 0.8 * c / v1, 0.8 * c / v1, 0.2, 0.2], abs=1e-12)
+    passing = [1.0 - 0.9 ** landings_by_hand(w0) for w0 in across]
+    assert found.screening.passing_fraction == pytest.approx(np.mean(passing), rel=1e-4)
+
+    velocities[..., 0] = along[:, None] - 0.1
+    found = surface_transport(along, across, velocities, landings, frequency, 0.1)
+    assert found.residence_time is None and found.screening is None
+    assert [(split.position, split.kind) for split in found.splits] == [(pytest.approx(0.1), "split")]
 
 
 def test_coulomb_friction_is_isotropic_on_a_level_deck():
@@ -90,6 +150,9 @@ def test_the_cli(tmp_path):
     assert data["method"] == "periodic" and len(data["points"]) == 2
     assert set(data["points"][0]) >= {"position", "amplitude", "throw_number", "regime", "conveying_velocity"}
     assert len(data["points"][0]["conveying_velocity"]) == 2 and len(data["mean_conveying_velocity"]) == 2
+    planar = json.loads(run("convey", "--points", "2", "--placements", "2", "--json").stdout)
+    assert set(data) >= set(planar) and set(data["deck"]) >= set(planar["deck"])
+    assert data["placements"] == 16 and all(len(point["attractors"]) >= 1 for point in data["points"])
     assert plot.stat().st_size > 10_000  # the deck's plan with the velocities, and along the deck per row
     for argv, name in (
         (["--machine", "hexapod", "--plot", "x.txt"], "--plot"),

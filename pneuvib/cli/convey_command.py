@@ -197,6 +197,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     """A spatial machine's deck: a grid of points along and across it, each conveying in the deck's plane."""
     from pneuvib.cli.machine_options import check_layout
     from pneuvib.deck.surface_motion import surface_positions, surface_profile
+    from pneuvib.deck.surface_transport import deck_transport
     from pneuvib.steady_state.methods import steady_state_of
 
     check_layout(machine)
@@ -204,14 +205,25 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     start = clock.perf_counter()
     steady = steady_state_of(machine, args.method)
     method = steady.method
-    points = surface_profile(machine, steady.period_poses(), positions)
-    velocities = np.array([point.conveying.velocity for point in points])
+    points = surface_profile(machine, steady.period_poses(), positions, args.placements)
+    transport = deck_transport(machine, points)
+    screening = None
+    if transport.screening is not None:
+        s = transport.screening
+        screening = {
+            "passage_probability": s.passage_probability,
+            "landings": s.landings,
+            "passing_fraction": s.passing_fraction,
+            "aperture": machine.screen.aperture,
+            "wire_diameter": machine.screen.wire_diameter,
+        }
     data = {
         "deck": {
             "inclination": machine.deck.inclination,
             "height": machine.deck_height,
             "length": machine.deck_length,
             "width": machine.platform.width,
+            "working_slope": float(math.atan2(-points[0].harmonics.gravity[0], -points[0].harmonics.gravity[2])),
         },
         "material": {
             "friction": machine.material.friction,
@@ -220,6 +232,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
         },
         "frequency": machine.drive.frequency,
         "method": method,
+        "placements": args.placements,
         "points": [
             {
                 "position": point.position.tolist(),
@@ -229,11 +242,29 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
                 "regime": point.conveying.regime,
                 "flight_fraction": point.conveying.flight_fraction,
                 "cycle": point.conveying.cycle,
-                "conveying_velocity": point.conveying.velocity.tolist(),
+                "landings_per_period": point.conveying.landings_per_period,
+                "conveying_velocity": np.asarray(point.conveying.conveying_velocity).tolist(),
+                "multistable": point.conveying.multistable,
+                "attractors": [
+                    {
+                        "share": a.share,
+                        "regime": a.regime,
+                        "cycle": a.cycle,
+                        "conveying_velocity": np.asarray(a.conveying_velocity).tolist(),
+                        "placement_phases": list(a.placement_phases),
+                    }
+                    for a in point.conveying.attractors
+                ],
             }
             for point in points
         ],
-        "mean_conveying_velocity": velocities.mean(axis=0).tolist(),
+        "multistable_points": [point.position.tolist() for point in points if point.conveying.multistable],
+        "mean_conveying_velocity": transport.mean_velocity.tolist(),
+        "splits": [{"position": split.position, "kind": split.kind} for split in transport.splits],
+        "residence_time": transport.residence_time,
+        "residence_times": transport.residence_times.tolist(),
+        "exits": transport.exits.tolist(),
+        "screening": screening,
         "wall_s": clock.perf_counter() - start,
     }
     if args.plot:
@@ -256,11 +287,26 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
         lines.append(
             f"{point.position[0] * 1e3:8.1f} {point.position[1] * 1e3:8.1f} {amplitude[0]:7.3f} {amplitude[1]:7.3f} {amplitude[2]:7.3f} "
             f"{point.throw_number:6.2f} {point.conveying.regime:>13} {point.conveying.flight_fraction:7.2f} "
-            f"{point.conveying.velocity[0] * 1e3:11.2f} {point.conveying.velocity[1] * 1e3:11.2f}"
+            f"{point.conveying.conveying_velocity[0] * 1e3:11.2f} {point.conveying.conveying_velocity[1] * 1e3:11.2f}"
+            + (" *" if point.conveying.multistable else "")
         )
     lines.append(
         f"mean conveying velocity: ({data['mean_conveying_velocity'][0] * 1e3:.2f}, {data['mean_conveying_velocity'][1] * 1e3:.2f}) mm/s"
     )
+    for split in data["splits"]:
+        lines.append(f"the flow {'splits' if split['kind'] == 'split' else 'piles up'} at s = {split['position'] * 1e3:.1f} mm")
+    if data["residence_time"] is not None:
+        lines.append(
+            f"residence time over the deck {data['residence_time']:.2f} s, the lanes' mean "
+            f"({min(data['residence_times']):.2f} to {max(data['residence_times']):.2f} s)"
+        )
+    else:
+        lines.append("no residence time: the flow does not run one way over the whole deck")
+    if screening is not None:
+        lines.append(
+            f"screening: p = {screening['passage_probability']:.3f} per landing, {screening['landings']:.1f} landings "
+            f"(the lanes' mean), {screening['passing_fraction'] * 100:.1f} % pass"
+        )
     if args.plot:
         lines.append(f"plot written to {args.plot}")
     print("\n".join(lines))

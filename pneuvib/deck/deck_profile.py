@@ -108,6 +108,20 @@ def one_way(velocities) -> bool:
     return bool(np.all(v > 0.0) or np.all(v < 0.0))
 
 
+def sign_changes(positions: np.ndarray, velocities: np.ndarray) -> list[Split]:
+    """Where ``velocities`` along the deck (at ``positions`` [m], ascending) change sign, by linear
+    interpolation: a split where v rises through 0 toward +x (the material moves apart), a
+    pile-up where it falls (it meets)."""
+    s, v = np.asarray(positions, dtype=float), np.asarray(velocities, dtype=float)
+    splits = []
+    for i in range(len(s) - 1):
+        if v[i] == 0.0 or np.sign(v[i]) == np.sign(v[i + 1]):
+            continue
+        where = s[i] + (s[i + 1] - s[i]) * v[i] / (v[i] - v[i + 1])
+        splits.append(Split(float(where), "split" if v[i] < 0.0 < v[i + 1] else "pile-up"))
+    return splits
+
+
 def deck_profile(
     machine: Machine, period: PlatformPeriod, points: int = DEFAULT_POINTS, placements: int = DEFAULT_PLACEMENTS
 ) -> DeckProfile:
@@ -128,12 +142,7 @@ def deck_profile(
     s = np.array([p.position for p in motion])
     v = np.array([c.conveying_velocity for c in conveying])
     mean = float(np.trapezoid(v, s) / (s[-1] - s[0]))
-    splits = []
-    for i in range(len(s) - 1):
-        if v[i] == 0.0 or np.sign(v[i]) == np.sign(v[i + 1]):
-            continue
-        where = s[i] + (s[i + 1] - s[i]) * v[i] / (v[i] - v[i + 1])
-        splits.append(Split(float(where), "split" if v[i] < 0.0 < v[i + 1] else "pile-up"))
+    splits = sign_changes(s, v)
     crosses = one_way(v)
     residence = float(np.trapezoid(1.0 / np.abs(v), s)) if crosses else None
     screening = None

@@ -88,6 +88,11 @@ class DeckHarmonics:
         """2π/ω [s]."""
         return 2.0 * math.pi / self.angular_frequency
 
+    @property
+    def speed(self) -> float:
+        """The deck point's larger velocity amplitude, max(A_t, A_n) ω [m/s]."""
+        return max(self.tangential_amplitude, self.normal_amplitude) * self.angular_frequency
+
 
 @dataclass(frozen=True)
 class ConveyingResult:
@@ -238,6 +243,8 @@ class ParticleModel:
     Raises:
         InvalidParameterError: μ, e or the periods out of range.
     """
+
+    same_velocity = 1e-6  # placements' velocities within this × the deck's speed are one motion (closed form: to round-off)
 
     def __init__(self, friction: float, restitution: float = 0.0, *, max_periods: int = 1000):
         self.mu, self.e, self.max_periods = checked_material(friction, restitution, max_periods)

@@ -5,8 +5,8 @@ one a particle ends in depends on the phase at which it arrives. Material arrive
 so a stream of it conveys at the mean over placements. Here a particle is placed at rest on the
 deck at N phases ωt₀ = 2π j / N (j = 0 … N − 1), each followed to its regime by
 :class:`~pneuvib.deck.particle_model.ParticleModel`; the regimes it reaches are grouped into
-distinct motions (attractors: the same regime and cycle, and the same velocity to
-``SAME_VELOCITY`` of the deck's speed), each with its share of the placements. The ensemble's
+distinct motions (attractors: the same regime and cycle, and the same velocity to the model's
+``same_velocity`` of the deck's speed), each with its share of the placements. The ensemble's
 conveying velocity, flight fraction and landings are the share-weighted means.
 
 Placements share work: a particle's motion after a stick depends only on when the stick ends, so
@@ -20,11 +20,12 @@ import math
 from dataclasses import dataclass
 from typing import Optional
 
+import numpy as np
+
 from pneuvib.deck.particle_model import ConveyingResult, DeckHarmonics, ParticleModel
 from pneuvib.exceptions import InvalidParameterError
 
 DEFAULT_PLACEMENTS = 16
-SAME_VELOCITY = 1e-6  # two regimes' velocities within this × the deck's speed A ω are one motion
 
 
 @dataclass(frozen=True)
@@ -145,21 +146,24 @@ def checked_placements(placements: int) -> int:
 
 
 def placement_ensemble(model: ParticleModel, harmonics: DeckHarmonics, placements: int = DEFAULT_PLACEMENTS) -> PlacementEnsemble:
-    """The motions a particle reaches on ``harmonics`` from ``placements`` phases over a period.
+    """The motions a particle reaches on ``harmonics`` from ``placements`` phases over a period:
+    a planar deck point's (:class:`ParticleModel`), or a spatial deck's with
+    :class:`~pneuvib.deck.surface_particle_model.SurfaceParticleModel` and its
+    :class:`~pneuvib.deck.surface_particle_model.SurfaceHarmonics` (velocities (t₁, t₂) then, their
+    distance the test of one motion).
 
     Raises:
         InvalidParameterError: ``placements`` is not an integer >= 1.
     """
     placements = checked_placements(placements)
-    omega = harmonics.angular_frequency
-    speed = max(harmonics.tangential_amplitude, harmonics.normal_amplitude) * omega
+    omega, speed = harmonics.angular_frequency, harmonics.speed
     junctions: dict = {}
     groups: list[list] = []  # [result, phases]
     for j in range(placements):
         phase = 2.0 * math.pi * j / placements
         result = model.convey(harmonics, start=phase / omega, junctions=junctions)
         for group in groups:
-            if _same_motion(group[0], result, speed):
+            if _same_motion(group[0], result, model.same_velocity * speed):
                 group[1].append(phase)
                 break
         else:
@@ -169,10 +173,11 @@ def placement_ensemble(model: ParticleModel, harmonics: DeckHarmonics, placement
     return PlacementEnsemble(attractors, placements, omega)
 
 
-def _same_motion(a: ConveyingResult, b: ConveyingResult, speed: float) -> bool:
-    """Two regimes are one motion: the same regime and cycle (chaotic ones all alike) and velocity."""
+def _same_motion(a: ConveyingResult, b: ConveyingResult, tolerance: float) -> bool:
+    """Two regimes are one motion: the same regime and cycle (chaotic ones all alike) and velocity,
+    to ``tolerance`` [m/s]."""
     if a.regime != b.regime or a.cycle != b.cycle:
         return False
     if a.cycle is None:
         return True
-    return abs(a.conveying_velocity - b.conveying_velocity) <= SAME_VELOCITY * speed
+    return float(np.linalg.norm(np.subtract(a.conveying_velocity, b.conveying_velocity))) <= tolerance

@@ -20,8 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from pneuvib.deck.particle_model import GRAVITY
-from pneuvib.deck.surface_particle_model import SurfaceConveying, SurfaceHarmonics, SurfaceParticleModel
+from pneuvib.deck.placement_ensemble import PlacementEnsemble, checked_placements, placement_ensemble
+from pneuvib.deck.surface_particle_model import SurfaceHarmonics, SurfaceParticleModel
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.interruption import raise_if_interrupted
 from pneuvib.machine.spatial_layout import attitudes
 
 
@@ -32,12 +34,15 @@ class SurfacePoint:
     Attributes:
         position: (s, w), along and across the deck from its centre [m], shape (2,).
         harmonics: Its motion and gravity in the deck frame.
-        conveying: The particle model's regime there (velocity along t₁ and t₂).
+        conveying: The particle model from its placement phases there
+            (:class:`~pneuvib.deck.placement_ensemble.PlacementEnsemble` of
+            :class:`~pneuvib.deck.surface_particle_model.SurfaceConveying`: its ``conveying_velocity``
+            along t₁ and t₂, the share-weighted mean of the motions reached).
     """
 
     position: np.ndarray
     harmonics: SurfaceHarmonics
-    conveying: SurfaceConveying
+    conveying: PlacementEnsemble
 
     @property
     def throw_number(self) -> float:
@@ -86,8 +91,18 @@ def surface_positions(machine, along: int, across: int) -> np.ndarray:
     return np.array([(s, w) for s in np.linspace(-half_length, half_length, along) for w in widths])
 
 
-def surface_profile(machine, poses: np.ndarray, positions: np.ndarray) -> list[SurfacePoint]:
-    """The material's regime at each deck point of a spatial machine's steady poses (n, 6)."""
+def surface_profile(machine, poses: np.ndarray, positions: np.ndarray, placements: int = 1) -> list[SurfacePoint]:
+    """The material's regime at each deck point of a spatial machine's steady poses (n, 6), from
+    ``placements`` placement phases a point (1: at rest at t = 0).
+
+    Raises:
+        InvalidParameterError: ``placements`` is not an integer >= 1.
+    """
+    placements = checked_placements(placements)
     model = SurfaceParticleModel(machine.material.friction, machine.material.restitution)
     harmonics = surface_harmonics(machine, poses, machine.drive.angular_frequency, positions)
-    return [SurfacePoint(np.asarray(position, dtype=float), h, model.convey(h)) for position, h in zip(np.atleast_2d(positions), harmonics)]
+    points = []
+    for position, h in zip(np.atleast_2d(positions), harmonics):
+        raise_if_interrupted()  # a signal that a library caught ends the profile at the next point
+        points.append(SurfacePoint(np.asarray(position, dtype=float), h, placement_ensemble(model, h, placements)))
+    return points

@@ -20,7 +20,8 @@ explicit functions bracketed on a grid and refined by Brent's method; a slide, w
 turns, is integrated by ``SLIDE_STEPS`` Runge–Kutta steps to its take-off (a closed-form root of N)
 or the period's end, and stops in the first step whose constant-rate motion passes w = 0, that
 step resolved by as many again (2048 steps change the velocity by 1e-7 relative). The
-particle starts at rest on the deck at t = 0 and is followed until its state repeats at the
+particle starts at rest on the deck at its placement time (t = 0 unless a placement ensemble
+(:mod:`~pneuvib.deck.placement_ensemble`) places it at N phases) and is followed until its state repeats at the
 period boundaries (1 to ``LONGEST_CYCLE`` periods), or its figures are averaged over the second
 half of ``max_periods`` periods. With no motion or gravity across the deck this is the planar model.
 """
@@ -36,7 +37,7 @@ import casadi
 import numpy as np
 from scipy.optimize import brentq
 
-from pneuvib.deck.particle_model import BOUNCE_THRESHOLD, LONGEST_CYCLE, MATCH, TRANSIENT, checked_material, next_rising_root
+from pneuvib.deck.particle_model import BOUNCE_THRESHOLD, HOP_FLIGHT, LONGEST_CYCLE, MATCH, TRANSIENT, checked_material, next_rising_root
 
 GRID = 64  # bracketing samples per period for the explicit roots
 STOP = 1e-8  # a slide stops at |w| below this × |C| ω
@@ -89,6 +90,11 @@ class SurfaceHarmonics:
         """Γ = |C_n| ω² / |g_n|: above 1 the material leaves the deck once a period."""
         return float(abs(self.coefficients[2]) * self.angular_frequency**2 / -self.gravity[2])
 
+    @property
+    def speed(self) -> float:
+        """The deck point's largest velocity amplitude, max |C| ω [m/s]."""
+        return float(np.max(np.abs(self.coefficients))) * self.angular_frequency
+
     def displacement(self, t, order: int = 0) -> np.ndarray:
         """The ``order``-th time derivative of u at times t, shape (..., 3)."""
         factor = (1j * self.angular_frequency) ** order
@@ -105,6 +111,9 @@ class SurfaceConveying:
         regime: "rest", "slide", "hop" (one flight a period, period 1) or "multi-period".
         cycle: The motion repeats every ``cycle`` periods; None when averaged (no repeat found).
         periods: Periods over which the figures are taken.
+        landings_per_period: Landings per period [-], a screen's trials, counted as the planar model
+            counts them: the first of each bounce sequence, or one whose rebound flew at least
+            ``HOP_FLIGHT`` of a period.
     """
 
     velocity: np.ndarray
@@ -112,11 +121,17 @@ class SurfaceConveying:
     regime: str
     cycle: Optional[int]
     periods: int
+    landings_per_period: float = 0.0
 
     @property
     def speed(self) -> float:
         """|velocity| [m/s]."""
         return float(np.linalg.norm(self.velocity))
+
+    @property
+    def conveying_velocity(self) -> np.ndarray:
+        """The velocity (t₁, t₂) [m/s], by the planar result's name (a placement ensemble's mean)."""
+        return self.velocity
 
 
 def _grid(t0: float, end: float, period: float) -> np.ndarray:
@@ -136,6 +151,10 @@ class SurfaceParticleModel:
     Raises:
         InvalidParameterError: μ, e or the periods out of range, naming the machine-file key.
     """
+
+    # placements' velocities within this × the deck's speed are one motion: the slides are integrated and the repeats
+    # matched to MATCH × 1e3, and on the hexapod's deck placements of one motion differed by up to 1e-3 × the speed
+    same_velocity = 1e-2
 
     def __init__(self, friction: float, restitution: float = 0.0, *, max_periods: int = 200):
         self.mu, self.e, self.max_periods = checked_material(friction, restitution, max_periods)
@@ -162,47 +181,56 @@ class SurfaceParticleModel:
         travel = np.column_stack([np.interp(at, samples[:, 0], samples[:, k]) - origin[k - 1] for k in (1, 2)])
         return travel, np.interp(at, samples[:, 0], samples[:, 3]), result
 
-    def convey(self, harmonics: SurfaceHarmonics) -> SurfaceConveying:
-        """The particle's regime on the deck point, from rest at t = 0."""
+    def convey(self, harmonics: SurfaceHarmonics, start: float = 0.0, junctions: Optional[dict] = None) -> SurfaceConveying:
+        """The particle's regime on the deck point, placed at rest at t = ``start`` [s] (the periods
+        counted from there). ``junctions`` is the planar model's share of sticks between placements
+        (:func:`~pneuvib.deck.placement_ensemble.placement_ensemble` passes it); here each placement
+        is followed in full and it is left unused."""
         h = harmonics
         period = 2.0 * math.pi / h.angular_frequency
         scale = max(float(np.max(np.abs(h.coefficients))) * h.angular_frequency, 1e-12)  # [m/s]
-        t, position, w, gap, v = 0.0, np.zeros(2), np.zeros(2), 0.0, 0.0
+        t, position, w, gap, v = float(start), np.zeros(2), np.zeros(2), 0.0, 0.0
         mode = self._contact_mode(h, t, w, scale)
-        boundaries, flight_time, flying = [], [], 0.0
+        boundaries, flight_time, landing_count, flying, landings = [], [], [], 0.0, 0
+        bouncing, lifted = False, t  # in a bounce sequence; the last lift-off [s]
         for index in range(1, self.max_periods + 1):
-            end = index * period
+            end = start + index * period
             while t < end:
                 if mode == "stick":
                     if self._record is not None:
                         self._record.append((t, *position, 0.0))
                     t, mode = self._stick(h, t, end, period)
-                    v = 0.0
+                    v, lifted = 0.0, t
                     if self._record is not None:
                         self._record.append((t, *position, 0.0))
                 elif mode == "slide":
                     t, position, w, mode = self._slide(h, t, end, position, w, scale)
-                    v = 0.0
+                    v, lifted = 0.0, t
                 else:
-                    start = t
+                    begun = t
                     t, position, w, gap, v, landed = self._flight(h, t, end, position, w, gap, v, period)
-                    flying += t - start
+                    flying += t - begun
                     if landed:
+                        if not bouncing or t - lifted >= HOP_FLIGHT * period:  # a rebound that flew a hop lands anew
+                            landings += 1
                         w, gap = self._impulse(w, v), 0.0
                         rebound = -self.e * v
                         if rebound > BOUNCE_THRESHOLD * abs(h.coefficients[2]) * h.angular_frequency:
-                            v = rebound
+                            v, bouncing, lifted = rebound, True, t
                         else:
-                            v, mode = 0.0, self._contact_mode(h, t, w, scale)
+                            v, mode, bouncing, lifted = 0.0, self._contact_mode(h, t, w, scale), False, t
             boundaries.append((mode, position.copy(), w.copy(), gap, v))
             flight_time.append(flying)
-            result = self._repeats(boundaries, flight_time, index, period, scale, scale / h.angular_frequency)
+            landing_count.append(landings)
+            result = self._repeats(boundaries, flight_time, landing_count, index, period, scale, scale / h.angular_frequency)
             if result is not None:
                 return result
         half = self.max_periods // 2
-        velocity = (boundaries[-1][1] - boundaries[half - 1][1]) / ((self.max_periods - half) * period)
-        fraction = (flight_time[-1] - flight_time[half - 1]) / ((self.max_periods - half) * period)
-        return SurfaceConveying(velocity, float(fraction), "multi-period", None, self.max_periods - half)
+        span = self.max_periods - half
+        velocity = (boundaries[-1][1] - boundaries[half - 1][1]) / (span * period)
+        fraction = (flight_time[-1] - flight_time[half - 1]) / (span * period)
+        rate = (landing_count[-1] - landing_count[half - 1]) / span
+        return SurfaceConveying(velocity, float(fraction), "multi-period", None, span, float(rate))
 
     # -- the pieces -------------------------------------------------------------------------------
 
@@ -341,7 +369,7 @@ class SurfaceParticleModel:
         return np.zeros(2) if speed <= reduction else w * (1.0 - reduction / speed)
 
     def _repeats(
-        self, boundaries: list, flight_time: list, index: int, period: float, scale: float, size: float
+        self, boundaries: list, flight_time: list, landing_count: list, index: int, period: float, scale: float, size: float
     ) -> Optional[SurfaceConveying]:
         """The figures once the state at a period boundary repeats 1..LONGEST_CYCLE periods back, to
         ``MATCH`` (× 1e3: the slides are integrated) of the motion's speed ``scale`` [m/s] and size [m]."""
@@ -360,5 +388,6 @@ class SurfaceParticleModel:
                 fraction = (flight_time[-1] - flight_time[-1 - cycle]) / (cycle * period)
                 moving = np.linalg.norm(velocity) > 1e-12 * scale
                 regime = ("hop" if cycle == 1 else "multi-period") if fraction > 0 else ("slide" if moving else "rest")
-                return SurfaceConveying(velocity, float(fraction), regime, cycle, cycle)
+                rate = (landing_count[-1] - landing_count[-1 - cycle]) / cycle
+                return SurfaceConveying(velocity, float(fraction), regime, cycle, cycle, float(rate))
         return None

@@ -397,7 +397,7 @@ def model_profile(machine, period, positions, material) -> tuple[np.ndarray, np.
         points = surface_profile(
             replace(machine, material=replace(machine.material, restitution=material.restitution)), period.poses, on_line
         )
-        return np.array([p.conveying.velocity[0] for p in points]), np.array([p.throw_number for p in points])
+        return np.array([p.conveying.conveying_velocity[0] for p in points]), np.array([p.throw_number for p in points])
     from pneuvib.deck.deck_motion import deck_motion
     from pneuvib.deck.particle_model import ParticleModel
     from pneuvib.deck.placement_ensemble import placement_ensemble

@@ -80,7 +80,7 @@ def surface_deck_figure(points, length: float, width: float):
     by its throw number; and, along the deck for each row across it, the throw number and the
     velocity's two components (t₁ along the deck, t₂ across it)."""
     positions = np.array([p.position for p in points]) * 1e3
-    velocity = np.array([p.conveying.velocity for p in points]) * 1e3
+    velocity = np.array([p.conveying.conveying_velocity for p in points]) * 1e3
     throw = np.array([p.throw_number for p in points])
     figure = new_figure(figsize=(9, 9))
     plan, middle, bottom = figure.subplots(3, 1, height_ratios=[1.3, 1.0, 1.0])

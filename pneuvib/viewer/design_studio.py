@@ -143,7 +143,7 @@ class DesignStudy:
         deck = (
             np.array([p.position[0] for p in points]),
             np.array([p.throw_number for p in points]),
-            np.array([p.conveying.velocity[0] for p in points]),
+            np.array([p.conveying.conveying_velocity[0] for p in points]),
             None,
         )
         return ellipse, deck, {check.name: check.ok for check in report.checks}
