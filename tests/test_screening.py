@@ -137,8 +137,46 @@ def test_the_cli(tmp_path):
         assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr
     completed = run("screen", "--points", "3")
     assert completed.returncode == 2 and "feed" in completed.stderr and "Traceback" not in completed.stderr
-    completed = run("screen", "--machine", "hexapod", "--feed", "gravel")
-    assert completed.returncode == 2 and "Traceback" not in completed.stderr
+    planar = json.loads(run("screen", "--feed", "gravel", "--points", "3", "--placements", "2", "--json").stdout)
+    argv = ["screen", "--machine", "hexapod", "--feed", "gravel", "--points", "3", "--across", "2", "--placements", "2", "--json"]
+    completed = run(*argv, "--set", "deck.inclination=-0.15")
+    assert completed.returncode == 0, completed.stderr
+    data = json.loads(completed.stdout)
+    assert set(data) >= set(planar) and data["crosses"] and len(data["lanes"]["residence_times"]) == 2
+    assert (
+        max(
+            abs(u["mass_flow"] + o["mass_flow"] - f["mass_flow"])
+            for u, o, f in zip(data["undersize"]["classes"], data["oversize"]["classes"], data["feed"]["classes"])
+        )
+        < 1e-12
+    )
+    for extra, name in ((["--loaded"], "--loaded"), (["--across", "0"], "--across")):
+        completed = run(*argv, *extra)
+        assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr
+    completed = run("screen", "--feed", "gravel", "--across", "2")
+    assert completed.returncode == 2 and "--across" in completed.stderr
+
+
+def test_lanes_of_a_thin_feed_pass_by_gaudins_probability_each(screened):
+    """A spatial deck's lanes (streamlines of a field written here: v₁ and the landings constant along
+    each lane, nothing across), a thin feed in equal shares: each class passes the lanes' mean of
+    1 − (1 − p_j)^N_k, N_k = f L_k ℓ / v_k, to 1e-9."""
+    from pneuvib.deck.surface_transport import surface_transport
+
+    machine, _ = screened
+    thin = machine.with_overrides({"feed.mass_flow": 1e-9})
+    model = ScreeningModel(thin)
+    along, across = np.linspace(-0.4, 0.4, 5), np.array([-0.1, 0.0, 0.1])
+    speeds, rates = np.array([0.05, 0.1, 0.2]), np.array([1.0, 0.5, 1.0])
+    velocities = np.zeros((5, 3, 2))
+    velocities[..., 0] = -speeds  # toward -x: fed at the +x end
+    transport = surface_transport(along, across, velocities, np.tile(rates, (5, 1)), machine.drive.frequency)
+    result = model.screen_surface(transport, along)
+    trials = machine.drive.frequency * rates * 0.8 / speeds
+    expected = np.mean(1.0 - (1.0 - model.probability[:, None]) ** trials[None, :], axis=1)
+    assert result.crosses and result.trials == pytest.approx(trials.mean(), rel=1e-12)
+    assert np.max(np.abs(result.undersize / result.feed - expected)) < 1e-9
+    assert [b.position for b in result.bed] == pytest.approx(along[::-1])
 
 
 # The VSMA method's basic capacity A: the undersize one square foot of a top deck passes, in short

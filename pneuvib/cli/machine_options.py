@@ -82,7 +82,9 @@ def feed_and_set_overrides(args: argparse.Namespace) -> list[str]:
     return [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
 
 
-SPATIAL_COMMANDS = "simulate, modes, kinematics, pneumatics, sweep, sweep-plot, optimize --problem paper|target, convey, dem, view and urdf"
+SPATIAL_COMMANDS = (
+    "simulate, modes, kinematics, pneumatics, sweep, sweep-plot, optimize --problem paper|target, convey, screen, dem, view and urdf"
+)
 
 
 def check_layout(machine) -> None:

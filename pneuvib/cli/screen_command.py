@@ -6,10 +6,13 @@ import argparse
 import json
 import time as clock
 
+import numpy as np
+
 from pneuvib.cli.machine_options import add_feed_option, add_machine_options, machine_label, machine_with_feed
 from pneuvib.cli.output_paths import FIGURE_FILE
 from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS
 from pneuvib.deck.screening import DEFAULT_TARGET_RECOVERY
+from pneuvib.exceptions import InvalidParameterError
 from pneuvib.optimisation.screening_goal import DISCHARGE_DEPTH_RATIO
 from pneuvib.steady_state.methods import METHODS
 
@@ -33,7 +36,14 @@ def add_parser(subparsers) -> None:
     parser.add_argument(
         "--method", choices=METHODS, default="periodic", help="the steady state's route (default periodic: collocation, exact and fast)"
     )
-    parser.add_argument("--points", type=int, metavar="N", help="deck points from end to end (default 21)")
+    parser.add_argument("--points", type=int, metavar="N", help="deck points from end to end (default 21; 9 on a spatial machine)")
+    parser.add_argument(
+        "--across",
+        type=int,
+        metavar="M",
+        help="spatial machines: deck points from side to side (default 3), the feed screened along the streamlines "
+        "of the conveying velocity from each",
+    )
     parser.add_argument(
         "--placements",
         type=int,
@@ -142,11 +152,16 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.deck.deck_profile import deck_profile
     from pneuvib.deck.screening import ScreeningModel
+    from pneuvib.model.mobility import is_spatial
     from pneuvib.steady_state.methods import steady_state_of
 
-    machine = machine_with_feed(args)
+    machine = machine_with_feed(args, spatial=True)
     model = ScreeningModel(machine, stratification=args.stratification)
     start = clock.perf_counter()
+    if is_spatial(machine):
+        return _run_spatial(args, machine, model, start)
+    if args.across is not None:
+        raise InvalidParameterError("--across", args.across, "no value for a planar machine: its deck conveys along itself only")
     points = 21 if args.points is None else args.points
     if args.loaded:
         from pneuvib.deck.screening import screen_loaded
@@ -177,6 +192,41 @@ def run(args: argparse.Namespace) -> int:
         from pneuvib.plotting.screen_plot import plot_screening
 
         plot_screening(result, profile, args.plot)
+    if args.json:
+        print(json.dumps(data))
+        return 0
+    print(summary(data, machine_label(args) + ("" if args.feed is None else f"; feed {args.feed}"), args.plot))
+    return 0
+
+
+def _run_spatial(args: argparse.Namespace, machine, model, start: float) -> int:
+    """A spatial machine's deck: its grid of points along and across it, the feed screened along
+    the streamlines of its conveying velocity (:meth:`ScreeningModel.screen_surface`)."""
+    from pneuvib.cli.machine_options import check_layout
+    from pneuvib.deck.surface_motion import deck_line, surface_positions, surface_profile
+    from pneuvib.deck.surface_transport import deck_transport
+    from pneuvib.steady_state.methods import steady_state_of
+
+    if args.loaded:
+        raise InvalidParameterError("--loaded", True, "a planar machine: a spatial deck's bed as a load on its platform is to come")
+    check_layout(machine)
+    positions = surface_positions(machine, 9 if args.points is None else args.points, 3 if args.across is None else args.across)
+    steady = steady_state_of(machine, args.method)
+    points = surface_profile(machine, steady.period_poses(), positions, args.placements)
+    transport = deck_transport(machine, points)
+    line = deck_line(points)
+    result = model.screen_surface(transport, line.positions, target_recovery=args.target_recovery)
+    data = screen_data(machine, result, steady.method, args.placements, clock.perf_counter() - start)
+    data["ellipse"] = steady.ellipse.as_dict()
+    data["loaded"] = None
+    data["lanes"] = {
+        "count": len(transport.lanes) or len(np.unique(positions[:, 1])),
+        "residence_times": transport.residence_times.tolist(),
+    }
+    if args.plot:
+        from pneuvib.plotting.screen_plot import plot_screening
+
+        plot_screening(result, line, args.plot)
     if args.json:
         print(json.dumps(data))
         return 0

@@ -226,6 +226,7 @@ class ScreeningModel:
         if not (isinstance(stratification, (int, float)) and 0.0 <= stratification <= 1.0):
             raise InvalidParameterError("stratification", stratification, "a number in [0, 1]")
         self.screen, self.feed, self.width = machine.screen, machine.feed, machine.deck_width
+        self.frequency = machine.drive.frequency  # [Hz]
         self.stratification = float(stratification)
         self.classes = SizeClasses.of(self.feed)
         self.probability = self.screen.passage_probability(self.classes.sizes)  # p_j per trial
@@ -262,38 +263,68 @@ class ScreeningModel:
         Raises:
             InvalidParameterError: ``target_recovery`` not in (0, 1).
         """
-        if not (isinstance(target_recovery, (int, float)) and 0.0 < target_recovery < 1.0):
-            raise InvalidParameterError("target_recovery", target_recovery, "a fraction in (0, 1)")
-        rate, classes = self.feed.mass_flow, self.classes
-        feed = rate * classes.shares
         if not one_way(profile.velocities):
             where = ", ".join(f"{split.kind} at s = {split.position:+.3f} m" for split in profile.splits) or "material at rest"
-            reason = f"the flow does not run one way over the deck ({where}): it does not cross the deck"
-            return ScreenResult(
-                classes,
-                rate,
-                False,
-                reason,
-                feed,
-                None,
-                None,
-                None,
-                None,
-                None,
-                None,
-                None,
-                None,
-                None,
-                target_recovery,
-                (),
-                None,
-                None,
-                aperture=self.screen.aperture,
-            )
-        path = DeckPath.of_profile(profile)
-        distance, speed, velocity = path.distance, path.speed, path.velocity
+            return self._no_crossing(where, target_recovery)
+        return self.screen_lanes((DeckPath.of_profile(profile),), profile.positions, target_recovery=target_recovery)
+
+    def screen_surface(self, transport, positions, *, target_recovery: float = DEFAULT_TARGET_RECOVERY) -> ScreenResult:
+        """The feed screened on a spatial machine's deck, along the streamlines of its
+        :class:`~pneuvib.deck.surface_transport.SurfaceTransport` (its lanes, each fed an equal share
+        over an equal share of the deck's width), at the grid's along ``positions`` [m], ascending.
+
+        Raises:
+            InvalidParameterError: ``target_recovery`` not in (0, 1).
+        """
+        if transport.residence_time is None:
+            where = ", ".join(f"{split.kind} at s = {split.position:+.3f} m" for split in transport.splits)
+            return self._no_crossing(where or "its along-deck velocity changes sign across it, or the material rests", target_recovery)
+        positions = np.asarray(positions, dtype=float)
+        distance = np.abs(positions[transport.order] - positions[transport.order[0]])
+        frequency = self.frequency
+        paths = tuple(
+            DeckPath(distance, np.abs(lane[:, 1]), lane[:, 2], lane[:, 1], transport.order, frequency) for lane in transport.lanes
+        )
+        return self.screen_lanes(paths, positions, target_recovery=target_recovery)
+
+    def _no_crossing(self, where: str, target_recovery: float) -> ScreenResult:
+        self._check_target(target_recovery)
+        reason = f"the flow does not run one way over the deck ({where}): it does not cross the deck"
+        rate = self.feed.mass_flow
+        return ScreenResult(
+            self.classes,
+            rate,
+            False,
+            reason,
+            rate * self.classes.shares,
+            *([None] * 9),
+            target_recovery,
+            (),
+            None,
+            None,
+            aperture=self.screen.aperture,
+        )
+
+    @staticmethod
+    def _check_target(target_recovery: float) -> None:
+        if not (isinstance(target_recovery, (int, float)) and 0.0 < target_recovery < 1.0):
+            raise InvalidParameterError("target_recovery", target_recovery, "a fraction in (0, 1)")
+
+    def screen_lanes(self, paths: tuple, positions, *, target_recovery: float = DEFAULT_TARGET_RECOVERY) -> ScreenResult:
+        """The feed screened along ``paths``, lanes of the deck that cross it one way, each fed an equal
+        share of the feed over an equal share of its width (one lane: a planar deck), the products
+        their sum; the deck points' ``positions`` [m] (the paths' ``order`` picks them from the feed end).
+
+        Raises:
+            InvalidParameterError: ``target_recovery`` not in (0, 1).
+        """
+        self._check_target(target_recovery)
+        rate, classes = self.feed.mass_flow, self.classes
+        feed = rate * classes.shares
         grid = np.geomspace(RATE_SPAN[0] * rate, RATE_SPAN[1] * rate, RATES)  # the capacity search's first pass, marched along
-        history = self._march(path, np.r_[rate, grid])
+        # a lane of the deck's width at the whole feed is each lane at its share of both: the lanes' mean is the deck's
+        histories = np.array([self._march(path, np.r_[rate, grid]) for path in paths])  # (lanes, points, R, J)
+        history = histories.mean(axis=0)
         first_pass = (grid, self._recovery(history[-1, 1:], grid[:, None] * classes.shares[None, :]))
         oversize = history[-1, 0]
         undersize = feed - oversize
@@ -305,23 +336,23 @@ class ScreeningModel:
         d50 = _size_at(classes.sizes, to_oversize, 0.5)
         d25, d75 = _size_at(classes.sizes, to_oversize, 0.25), _size_at(classes.sizes, to_oversize, 0.75)
         imperfection = None if None in (d25, d50, d75) else (d75 - d25) / (2.0 * d50)
-        capacity, reason = self.capacity(path, target_recovery, first_pass)
+        capacity, reason = self.capacity(paths, target_recovery, first_pass)
+        totals = histories[:, :, 0, :].sum(axis=2)  # (lanes, points)
+        speeds = np.array([path.speed for path in paths])
+        depths = totals / (self.feed.bulk_density * self.width * speeds)
+        depth, flow, velocity = depths.mean(axis=0), totals.mean(axis=0), np.array([path.velocity for path in paths]).mean(axis=0)
         flows = history[:, 0, :]
-        totals = flows.sum(axis=1)
-        depth = totals / (self.feed.bulk_density * self.width * speed)
-        positions = profile.positions[path.order]
-        mean_size = flows @ classes.sizes / np.maximum(totals, 1e-300)  # the bed's mass-mean size there [m]
+        mean_size = flows @ classes.sizes / np.maximum(flows.sum(axis=1), 1e-300)  # the bed's mass-mean size there [m]
+        points = np.asarray(positions, dtype=float)[paths[0].order]
         bed = tuple(
             BedPoint(
-                float(positions[k]),
-                float(depth[k]),
-                float(totals[k]),
-                float(velocity[k]),
-                "thin" if depth[k] <= mean_size[k] else "crowded",
+                float(points[k]), float(depth[k]), float(flow[k]), float(velocity[k]), "thin" if depth[k] <= mean_size[k] else "crowded"
             )
-            for k in range(len(positions))
+            for k in range(len(points))
         )
-        holdup = float(np.trapezoid(totals / speed, distance))
+        distance = paths[0].distance
+        holdup = float(np.mean([np.trapezoid(totals[k] / speeds[k], distance) for k in range(len(paths))]))
+        trials = float(np.mean([np.trapezoid(path.trials, distance) for path in paths]))
         return ScreenResult(
             classes,
             rate,
@@ -340,16 +371,17 @@ class ScreeningModel:
             target_recovery,
             bed,
             holdup,
-            float(np.trapezoid(path.trials, distance)),
+            trials,
             aperture=self.screen.aperture,
         )
 
     def recovery(self, deck, feed_rates) -> np.ndarray:
-        """R_u at each of ``feed_rates`` [kg/s] on ``deck``, a :class:`DeckPath` or a deck profile
-        flowing one way [-]."""
-        path = deck if isinstance(deck, DeckPath) else DeckPath.of_profile(deck)
+        """R_u at each of ``feed_rates`` [kg/s] on ``deck``: a :class:`DeckPath`, lanes of them (a
+        tuple, as :meth:`screen_lanes` takes), or a deck profile flowing one way [-]."""
+        paths = deck if isinstance(deck, tuple) else (deck if isinstance(deck, DeckPath) else DeckPath.of_profile(deck),)
         rates = np.atleast_1d(np.asarray(feed_rates, dtype=float))
-        return self._recovery(self._march(path, rates)[-1], rates[:, None] * self.classes.shares[None, :])
+        oversize = np.mean([self._march(path, rates)[-1] for path in paths], axis=0)
+        return self._recovery(oversize, rates[:, None] * self.classes.shares[None, :])
 
     def passage(self, path: DeckPath, feed_rate: float) -> np.ndarray:
         """Each class's fraction through the mesh over ``path`` at ``feed_rate`` [kg/s] [-], shape (J,)."""
@@ -362,8 +394,9 @@ class ScreeningModel:
         oversize = self._march(path, np.array([float(feed_rate)]))[-1, 0]
         return float(oversize.sum() / (self.feed.bulk_density * self.width * path.speed[-1]))
 
-    def capacity(self, path: DeckPath, target: float, first_pass=None) -> tuple[float, str]:
-        """(the largest feed rate with R_u ≥ target [kg/s], why there is none): on a geometric grid of
+    def capacity(self, path, target: float, first_pass=None) -> tuple[float, str]:
+        """(the largest feed rate with R_u ≥ target [kg/s], why there is none) on ``path``, a
+        :class:`DeckPath` or lanes of them (:meth:`recovery`): on a geometric grid of
         ``RATES`` rates over ``RATE_SPAN`` × the feed's rate (``first_pass``, (rates, R_u), if
         already marched), then a finer grid in the bracket, and the crossing in it by the Illinois
         method (to ``CROSSING_TOLERANCE`` in R_u)."""

@@ -106,3 +106,28 @@ def surface_profile(machine, poses: np.ndarray, positions: np.ndarray, placement
         raise_if_interrupted()  # a signal that a library caught ends the profile at the next point
         points.append(SurfacePoint(np.asarray(position, dtype=float), h, placement_ensemble(model, h, placements)))
     return points
+
+
+@dataclass(frozen=True)
+class DeckLine:
+    """A spatial deck along its length, the points across each of its positions taken together: what
+    a planar deck profile's plots read.
+
+    Attributes:
+        positions: The grid's positions s along the deck [m], ascending, shape (k,).
+        velocities: The across-mean of v_t₁ there [m/s], shape (k,).
+        multistable: Some point across it reaches more than one motion, shape (k,).
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    multistable: np.ndarray
+
+
+def deck_line(points: list[SurfacePoint]) -> DeckLine:
+    """The :class:`DeckLine` of deck points on a grid (:func:`surface_positions`)."""
+    s = np.array([point.position[0] for point in points])
+    positions = np.unique(s)
+    velocities = np.array([np.mean([p.conveying.conveying_velocity[0] for p, at in zip(points, s) if at == x]) for x in positions])
+    multistable = np.array([any(p.conveying.multistable for p, at in zip(points, s) if at == x) for x in positions])
+    return DeckLine(positions, velocities, multistable)

@@ -46,6 +46,9 @@ class SurfaceTransport:
         residence_times: Each lane's [s], shape (lanes,); empty without a crossing.
         exits: Where each lane's streamline leaves the deck across it, w [m], shape (lanes,).
         screening: With a ``[screen]`` and a crossing, the passage of ``material.particle_size``; else None.
+        order: The grid's along positions' indices from the feed end, shape (k,); empty without a crossing.
+        lanes: Each lane's (w [m], v₁ [m/s], landings per period [-]) at those positions, shape
+            (lanes, k, 3), the feed end first; empty without a crossing.
     """
 
     mean_velocity: np.ndarray
@@ -54,6 +57,8 @@ class SurfaceTransport:
     residence_times: np.ndarray
     exits: np.ndarray
     screening: Optional[Screening]
+    order: np.ndarray
+    lanes: np.ndarray
 
 
 def surface_transport(
@@ -80,7 +85,7 @@ def surface_transport(
     area = np.trapezoid(velocities.mean(axis=1), along, axis=0) / (along[-1] - along[0])
     splits = tuple(sign_changes(along, centre_line))
     if not one_way(velocities[..., 0]):
-        return SurfaceTransport(area, splits, None, np.zeros(0), np.zeros(0), None)
+        return SurfaceTransport(area, splits, None, np.zeros(0), np.zeros(0), None, np.zeros(0, dtype=int), np.zeros((0, 0, 3)))
     forward = velocities[0, 0, 0] > 0.0
     ends = (along[0], along[-1]) if forward else (along[-1], along[0])
     steps = STEPS * (len(along) - 1)
@@ -88,11 +93,17 @@ def surface_transport(
     w = across.copy()
     low, high = across[0], across[-1]
     time, count = np.zeros(len(w)), np.zeros(len(w))
+    field = np.dstack([velocities, landings[..., None]])
 
     def slope(s, w):  # dw/ds, 1/|v₁|, L at (s, w)
-        v1, v2, rate = _bilinear(along, across, np.dstack([velocities, landings[..., None]]), s, w).T
+        v1, v2, rate = _bilinear(along, across, field, s, w).T
         return v2 / v1, 1.0 / np.abs(v1), rate
 
+    def sample(s, w):  # (w, v₁, L) of each lane at s
+        v1, _, rate = _bilinear(along, across, field, s, w).T
+        return np.column_stack([w, v1, rate])
+
+    samples = [sample(ends[0], w)]
     for i in range(steps):
         s = ends[0] + i * h
         middle = np.clip(w + 0.5 * h * slope(s, w)[0], low, high)
@@ -100,11 +111,14 @@ def surface_transport(
         w = np.clip(w + h * drift, low, high)
         time += abs(h) * slowness
         count += abs(h) * frequency * rate * slowness
+        if (i + 1) % STEPS == 0:
+            samples.append(sample(ends[0] + (i + 1) * h, w))
     screening = None
     if passage_probability is not None:
         passing = 1.0 - (1.0 - passage_probability) ** count
         screening = Screening(float(passage_probability), float(count.mean()), float(passing.mean()))
-    return SurfaceTransport(area, splits, float(time.mean()), time, w, screening)
+    order = np.arange(len(along)) if forward else np.arange(len(along))[::-1]
+    return SurfaceTransport(area, splits, float(time.mean()), time, w, screening, order, np.stack(samples, axis=1))
 
 
 def _bilinear(along: np.ndarray, across: np.ndarray, values: np.ndarray, s: float, w: np.ndarray) -> np.ndarray:

@@ -13,7 +13,9 @@ from pneuvib.plotting.figure_file import new_figure, save_figure
 def screening_figure(result, profile):
     """Three panels: the feed's, undersize's and oversize's cumulative passing against size; the
     partition curve (fraction to oversize per class) with d50; and the bed's depth and the conveying
-    velocity along the deck, multistable points marked."""
+    velocity along the deck, multistable points marked (``profile``: a planar deck's
+    :class:`~pneuvib.deck.deck_profile.DeckProfile`, or a spatial one's
+    :class:`~pneuvib.deck.surface_motion.DeckLine`)."""
     figure = new_figure(figsize=(12, 3.8))
     sizes_panel, partition, bed = figure.subplots(1, 3)
     classes = result.classes
