@@ -135,6 +135,23 @@ def test_the_coupled_bed_going_to_nothing_is_the_empty_machine(reference_machine
     assert found.settled and found.added_mass is None
 
 
+def test_the_hexapods_coupled_strip_going_to_nothing_is_the_empty_machine():
+    """A spatial machine's strip, its DEM load (force and moment, world axes) on the orbit's six
+    coordinates, scaled by 1e-6: the empty machine's ellipse and tilt to 1e-6; a full-scale bed moves
+    them, and there is no added-mass lump (a spatial machine carries no [load])."""
+    from pneuvib.dem.coupling import coupled_orbit
+    from pneuvib.machine import load_machine
+
+    machine = load_machine("hexapod", {"material.restitution": 0.3})
+    options = {"geometry": "strip", "particles": 20, "duration": 0.1, "points": 2}
+    faint = coupled_orbit(machine, LiggghtsEngine(), load_scale=1e-6, **options)
+    for key in ("a", "b", "xa", "za"):
+        assert getattr(faint.coupled.ellipse, key) == pytest.approx(getattr(faint.empty.ellipse, key), rel=1e-6), key
+    assert faint.mean_tilt(faint.coupled) == pytest.approx(faint.mean_tilt(faint.empty), rel=1e-6)
+    full = coupled_orbit(machine, LiggghtsEngine(), **options)
+    assert full.added_mass is None and full.changes[0] > 1e3 * max(faint.changes[0], 1e-12)
+
+
 def test_the_cli_coupled():
     completed = run(
         "dem", "--particles", "1", "--duration", "0.1", "--points", "2", "--set", "material.restitution=0.3", "--coupled", "--json"

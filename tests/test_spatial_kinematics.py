@@ -104,6 +104,36 @@ def test_condition_numbers_are_an_svds_to_round_off_up_to_the_singular_bound():
     assert condition_numbers(deficient, length) > 1e4 * SINGULAR_CONDITION
 
 
+def test_generalised_forces_are_the_virtual_power_of_a_wrench(reference_machine):
+    """A force F and a moment M on the platform (about its origin, world axes) do F·ċ + M·ω work per
+    coordinate rate: ω_i = vee(∂R/∂y_i Rᵀ) by central differences of Rodrigues' formula, against the
+    charts' (F, Jᵀ M) to 1e-9 (measured 1e-11), at turns from 1e-6 rad (the series) to 0.8 rad; the
+    planar chart's (F_x, F_z, −M_y) from a tilt that lifts +x, a turn about −y."""
+    from pneuvib.machine.spatial_layout import attitudes
+    from pneuvib.model.pose_chart import PoseChart
+    from pneuvib.model.spatial_pose_chart import SpatialPoseChart
+
+    rng = np.random.default_rng(5)
+    for scale in (1e-6, 0.05, 0.8):
+        poses = np.hstack([rng.normal(size=(4, 3)), rng.normal(size=(4, 3)) * scale])
+        wrenches = rng.normal(size=(4, 6))
+        found = SpatialPoseChart.generalised_forces(poses, wrenches)
+        for pose, wrench, ours in zip(poses, wrenches, found):
+            rotation = attitudes(pose)[0]
+            by_hand = list(wrench[:3])
+            for i in range(3, 6):
+                step = np.zeros(6)
+                step[i] = 1e-6
+                turn = (attitudes(pose + step)[0] - attitudes(pose - step)[0]) / 2e-6 @ rotation.T
+                by_hand.append(wrench[3:] @ [turn[2, 1], turn[0, 2], turn[1, 0]])
+            assert np.max(np.abs(ours - by_hand)) < 1e-9 * np.max(np.abs(wrench))
+    tilt = 0.01
+    turn = (attitudes([0, 0, 0, 0, -tilt, 0])[0] - attitudes([0, 0, 0, 0, tilt, 0])[0]) / (2 * tilt)  # d R / d γ at 0: about −y
+    wrench = rng.normal(size=6)
+    planar = PoseChart.generalised_forces(np.zeros((1, 3)), wrench[None, :])[0]
+    assert planar == pytest.approx([wrench[0], wrench[2], wrench[3:] @ [turn[2, 1], turn[0, 2], turn[1, 0]]], rel=1e-4)
+
+
 def test_the_path_is_the_planar_one_in_the_x_z_plane(hexapod, reference_machine):
     spatial = PlatformMotion.spatial_ellipse(2.5e-3, 0.5e-3, alpha=0.4, frequency=16.0, centre=(0.0, 0.0, 0.25), samples=32)
     planar = PlatformMotion.ellipse(a=2.5e-3, b=0.5e-3, alpha=0.4, frequency=16.0, centre=(0.0, 0.25), samples=32)

@@ -221,7 +221,7 @@ def coupled_data(coupled) -> dict:
         "exchanges": coupled.exchanges,
         "changes": list(coupled.changes),
         "settled": coupled.settled,
-        "mean_tilt": {"empty": float(coupled.empty.samples[:, 2].mean()), "coupled": float(coupled.coupled.samples[:, 2].mean())},
+        "mean_tilt": {"empty": coupled.mean_tilt(coupled.empty), "coupled": coupled.mean_tilt(coupled.coupled)},
     }
 
 
@@ -277,8 +277,6 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidParameterError(
             "--geometry", args.geometry, "strip for a spatial machine (its deck points' cells are to come): --geometry strip"
         )
-    if spatial and args.coupled:
-        raise InvalidParameterError("--coupled", True, "a planar machine (a spatial machine's coupling is to come)")
     machine = machine_with_feed(args, spatial=True)
     options = bed_options(args, window)
     engine = LiggghtsEngine()  # the install hint, before any work, when it is missing

@@ -2,7 +2,7 @@
 
 A fixed point on the periodic orbit. The empty machine's orbit moves the deck; DEM (:func:`dem_bed`, cells or a strip)
 gives the bed's load on the deck; its mean and first harmonic, as generalised forces on the
-platform's coordinates (:meth:`DemProfile.platform_load`), load the orbit's collocation
+platform's coordinates (:meth:`DemProfile.platform_wrench`), load the orbit's collocation
 (:meth:`PeriodicOrbit.solve`'s ``external``); the loaded orbit moves the deck again, and so on
 until the ellipse holds to ``tolerance``. Beside it stands the added-mass estimate: the same bed as
 a rigid lump on the platform (a ``[load]`` of its mass at its centre, each cell weighted by its
@@ -43,6 +43,7 @@ class CoupledOrbit:
         settled: The last exchange moved the ellipse by at most ``COUPLING_TOLERANCE``; else the
             DEM's own scatter (a bed's load over a finite run) is larger, and the coupled ellipse is
             known to about the last change.
+        tilt_axis: (index, sign) of the tilt about −y among the orbit's coordinates (its chart's).
     """
 
     empty: PeriodicSteadyState
@@ -52,13 +53,21 @@ class CoupledOrbit:
     exchanges: int
     changes: tuple[float, ...]
     settled: bool
+    tilt_axis: tuple = (2, 1.0)
+
+    def mean_tilt(self, state: PeriodicSteadyState) -> float:
+        """``state``'s mean tilt about −y [rad] (positive lifts the +x end)."""
+        index, sign = self.tilt_axis
+        return float(sign * state.samples[:, index].mean())
 
 
-def external_load(profile: DemBed, orbit: PeriodicOrbit, scale: float = 1.0) -> np.ndarray:
-    """The bed's load at the orbit's sample phases, (samples, 3) generalised forces on (x, z, tilt),
-    times ``scale``."""
-    mean, first = profile.platform_load()
-    return scale * (mean[None, :] + np.real(first[None, :] * np.exp(1j * orbit.theta)[:, None]))
+def external_load(profile: DemBed, orbit: PeriodicOrbit, state: PeriodicSteadyState, scale: float = 1.0) -> np.ndarray:
+    """The bed's load at the orbit's sample phases as generalised forces on the chart's coordinates
+    at ``state``'s poses (:meth:`~pneuvib.model.pose_chart.PoseChart.generalised_forces`), times
+    ``scale``; shape (samples, n)."""
+    mean, first = profile.platform_wrench()
+    wrenches = mean[None, :] + np.real(first[None, :] * np.exp(1j * orbit.theta)[:, None])
+    return scale * orbit.dynamics.chart.generalised_forces(state.samples, wrenches)
 
 
 def added_mass_machine(machine, profile: DemBed, period):
@@ -99,11 +108,11 @@ def coupled_orbit(
     on ``geometry``'s cells or strip with its ``options`` (as :func:`dem_bed`), its load times
     ``load_scale`` (1: the bed as simulated; toward 0 the empty machine).
 
+    A spatial machine (its strip) has no added-mass estimate: it carries no ``[load]``.
+
     Raises:
-        InvalidParameterError: A spatial machine (its coupling is to come), or ``load_scale`` < 0.
+        InvalidParameterError: ``load_scale`` < 0.
     """
-    if getattr(machine, "mobility", "planar") != "planar":
-        raise InvalidParameterError("mobility", machine.mobility, "a planar machine for the coupled bed (spatial coupling is to come)")
     if not (math.isfinite(load_scale) and load_scale >= 0.0):
         raise InvalidParameterError("load_scale", load_scale, "a finite number >= 0")
     orbit = PeriodicOrbit(machine)
@@ -113,13 +122,14 @@ def coupled_orbit(
         profile = dem_bed(machine, state.period, engine, geometry=geometry, progress=progress, **options)
         if profile.partial:
             break
-        loaded = orbit.solve(guess=state.state, external=external_load(profile, orbit, load_scale))
+        loaded = orbit.solve(guess=state.state, external=external_load(profile, orbit, state, load_scale))
         change = max(abs(loaded.ellipse.a / state.ellipse.a - 1.0), abs(loaded.ellipse.b / state.ellipse.b - 1.0))
         changes.append(float(change))
         state = loaded
         if change <= COUPLING_TOLERANCE:
             break
-    lump = added_mass_machine(machine, profile, state.period) if load_scale == 1.0 else None
+    spatial = getattr(machine, "mobility", "planar") != "planar"
+    lump = added_mass_machine(machine, profile, state.period) if load_scale == 1.0 and not spatial else None
     added = None if lump is None else PeriodicOrbit(lump).solve()
     settled = bool(changes) and changes[-1] <= COUPLING_TOLERANCE
-    return CoupledOrbit(empty, state, added, profile, len(changes), tuple(changes), settled)
+    return CoupledOrbit(empty, state, added, profile, len(changes), tuple(changes), settled, orbit.dynamics.chart.tilt_axis)

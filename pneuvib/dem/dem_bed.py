@@ -2,7 +2,7 @@
 
 Both results answer the same questions: the conveying velocity and depth along the deck
 (``positions``, ``velocities``, ``depths``), the passage per size class, the load on the deck and
-on the platform (``deck_load``, ``platform_load``), the bed as lumps on the deck (``bed_lumps``)
+on the platform (``deck_load``, ``platform_wrench``), the bed as lumps on the deck (``bed_lumps``)
 and whether the run was cut short (``partial``).
 """
 

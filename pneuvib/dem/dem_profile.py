@@ -110,7 +110,7 @@ class DemProfile:
     def _loads(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The bed's load summed over the cells, scaled to the deck, as mean and first-harmonic
         coefficients: in the deck frame (t, n), shape (2,) each, and as generalised forces on the
-        platform's (x, z, tilt), shape (3,) each (see :meth:`platform_load`)."""
+        platform's (x, z, tilt), shape (3,) each (see :meth:`platform_wrench`)."""
         deck_mean, deck_first = np.zeros(2), np.zeros(2, dtype=complex)
         platform_mean, platform_first = np.zeros(3), np.zeros(3, dtype=complex)
         for result, scale in self.shares():
@@ -126,13 +126,12 @@ class DemProfile:
                 total += [fx, fz, x * fz - z * fx]
         return deck_mean, deck_first, platform_mean, platform_first
 
-    def platform_load(self) -> tuple[np.ndarray, np.ndarray]:
-        """The bed's load on the platform as generalised forces on its coordinates (x, z, tilt): the
-        force (F_x, F_z) [N] in the platform's x-z plane and, on the tilt (positive lifting the +x
-        end), x F_z − z F_x [N m] about the platform's origin; as (mean, first-harmonic complex
-        coefficients), each shape (3,), Q(t) = mean + Re(C e^{iωt})."""
+    def platform_wrench(self) -> tuple[np.ndarray, np.ndarray]:
+        """The bed's load on the platform: the force (F_x, 0, F_z) [N] in the platform's x-z plane and
+        its moment about the platform's origin, (0, z F_x − x F_z, 0) [N m], stacked (6,), as (mean,
+        first-harmonic complex coefficients), W(t) = mean + Re(C e^{iωt})."""
         _, _, mean, first = self._loads()
-        return mean, first
+        return tuple(np.array([q[0], 0.0, q[1], 0.0, -q[2], 0.0], dtype=q.dtype) for q in (mean, first))
 
     def deck_load(self) -> dict:
         """The bed's load on the deck: force (t, n) in the deck frame [N] and moment about y at the

@@ -207,16 +207,11 @@ class StripProfile:
         moment = (torque + np.cross(self.frame.lever, force)) @ self.frame.axes.T
         return force, moment
 
-    def platform_load(self) -> tuple[np.ndarray, np.ndarray]:
-        """The bed's load on a planar platform as generalised forces on (x, z, tilt): (F_x, F_z) in the
-        world [N] and, on the tilt (lifting +x), minus the moment about y [N m]; (mean, first-harmonic
-        coefficients), each (3,)."""
+    def platform_wrench(self) -> tuple[np.ndarray, np.ndarray]:
+        """The bed's load on the platform: its force [N] and moment about the platform's origin [N m],
+        world axes, stacked (6,), as (mean, first-harmonic coefficients), W(t) = mean + Re(C e^{iωt})."""
         axes = self.frame.axes
-        out = []
-        for load in self._loads():
-            force, moment = axes @ load[:3], axes @ load[3:]
-            out.append(np.array([force[0], force[2], -moment[1]]))
-        return out[0], out[1]
+        return tuple(np.r_[axes @ load[:3], axes @ load[3:]] for load in self._loads())
 
     def deck_load(self) -> dict:
         """The bed's load on the deck: the force in the strip frame (t, w, n) [N] and the moment about

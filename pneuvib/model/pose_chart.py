@@ -185,6 +185,14 @@ class PoseChart:
         samples = self.samples(poses, rates)
         return samples.configuration, samples.velocity, np.einsum("kvc,kc->kv", samples.tangent, accelerations) + samples.bias
 
+    @staticmethod
+    def generalised_forces(poses: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
+        """The generalised forces on (x, z, γ) of wrenches on the platform (force [N], moment about its
+        origin, the CM [N m], world axes; (k, 6)) at poses (k, 3), by virtual power: (F_x, F_z, −M_y),
+        the tilt γ lifting +x a turn about −y; shape (k, 3)."""
+        wrenches = np.atleast_2d(np.asarray(wrenches))
+        return np.stack([wrenches[:, 0], wrenches[:, 2], -wrenches[:, 4]], axis=1)
+
     def tangent(self, pose: np.ndarray) -> np.ndarray:
         """Q = ∂q/∂y at one pose (3,), shape (nv, 3)."""
         return self.samples(np.reshape(pose, (1, 3)), np.zeros((1, 3))).tangent[0]

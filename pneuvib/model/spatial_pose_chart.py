@@ -23,6 +23,7 @@ import math
 import casadi
 import numpy as np
 
+from pneuvib.machine.spatial_layout import SERIES_ANGLE
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.urdf.machine_urdf import spatial_joint_names
 
@@ -166,6 +167,25 @@ class SpatialPoseChart:
         """The joints' (q, v, a = Q ÿ + b) at each row of the poses, rates and accelerations (m, 6)."""
         q, tangent, v, bias = self.samples(poses, rates)
         return q, v, np.einsum("kvc,kc->kv", tangent, accelerations) + bias
+
+    @staticmethod
+    def generalised_forces(poses: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
+        """The generalised forces on (x, y, z, r) of wrenches on the platform (force F [N], moment M
+        about its origin, the CM [N m], world axes; (k, 6)) at poses (k, 6), by virtual power:
+        (F, Jᵀ M), with ω = J(r) ṙ the world angular velocity of R = exp([r]×), J the left Jacobian
+        I + (1 − cos θ)/θ² [r]× + (θ − sin θ)/θ³ [r]×² (its series below ``SERIES_ANGLE``); shape (k, 6)."""
+        poses, wrenches = np.atleast_2d(np.asarray(poses, dtype=float)), np.atleast_2d(np.asarray(wrenches))
+        r = poses[:, 3:6]
+        squared = np.einsum("ki,ki->k", r, r)
+        angle = np.sqrt(squared)
+        small = angle < SERIES_ANGLE
+        safe = np.where(small, 1.0, angle)
+        first = np.where(small, 0.5 - squared / 24.0, (1.0 - np.cos(safe)) / safe**2)
+        second = np.where(small, 1.0 / 6.0 - squared / 120.0, (safe - np.sin(safe)) / safe**3)
+        moment = wrenches[:, 3:6]
+        # Jᵀ M = M + a [r]×ᵀ M + b ([r]×²)ᵀ M = M − a r × M + b r × (r × M)
+        turned = np.cross(r, moment)
+        return np.concatenate([wrenches[:, :3], moment - first[:, None] * turned + second[:, None] * np.cross(r, turned)], axis=1)
 
     def tangent(self, pose: np.ndarray) -> np.ndarray:
         """Q = ∂q/∂y at one pose (6,), shape (nv, 6)."""
