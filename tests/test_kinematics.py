@@ -159,9 +159,13 @@ def test_stroke_limit_error_names_leg_time_and_excess(reference_machine):
 
 
 def test_workspace_map(reference_machine):
-    wide = workspace_map(reference_machine, x_range=(-0.3, 0.3), z_range=(0.0, 0.5), points=51)
+    wide = workspace_map(reference_machine, ("x", "z"), ((-0.3, 0.3), (0.0, 0.5)), points=51)
     assert wide.singular[0].all()  # z = 0: every leg horizontal, nothing holds the platform up
-    near = workspace_map(reference_machine, x_range=(-0.03, 0.03), z_range=(0.22, 0.28), points=41)
+    near = workspace_map(reference_machine, ("x", "z"), ((-0.03, 0.03), (0.22, 0.28)), points=41)
+    held = near.pose.copy()
+    assert near.condition[20, 20] == pytest.approx(InverseKinematics(reference_machine).condition(held)[0], rel=1e-12)
+    with pytest.raises(InvalidParameterError, match="axes"):
+        workspace_map(reference_machine, ("x", "rz"))  # a spatial machine's coordinate
     centre = near.reachable[20, 20]
     assert centre and not near.singular.any()
     assert near.reachable.sum() < near.reachable.size  # the stroke limits bound the region

@@ -15,6 +15,7 @@ from pneuvib.exceptions import InvalidParameterError, StrokeLimitError
 from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
+from pneuvib.kinematics.workspace import workspace_map
 from pneuvib.machine import load_machine
 from pneuvib.machine.spatial_layout import SpatialLayout, condition_numbers
 from spatial_platform_model import _rotation
@@ -148,7 +149,7 @@ def test_the_path_is_the_planar_one_in_the_x_z_plane(hexapod, reference_machine)
 
 def test_the_workspace_map(hexapod):
     kinematics = SpatialInverseKinematics(hexapod)
-    workspace = kinematics.workspace_map(("x", "rz"), ((-0.03, 0.03), (-0.1, 0.1)), points=9)
+    workspace = workspace_map(hexapod, ("x", "rz"), ((-0.03, 0.03), (-0.1, 0.1)), points=9)
     limits = hexapod.stroke_limits
     reference = np.array([leg.reference_length for leg in SpatialLayout.from_machine(hexapod).legs])
     for j, rz in enumerate(workspace.second):
@@ -160,7 +161,9 @@ def test_the_workspace_map(hexapod):
     assert workspace.reachable[4, 4] and not workspace.reachable.all()
     assert workspace.condition[4, 4] == pytest.approx(kinematics.condition(workspace.pose)[0], rel=1e-12) and not workspace.singular.any()
     with pytest.raises(InvalidParameterError, match="axes"):
-        kinematics.workspace_map(("x", "x"))
+        workspace_map(hexapod, ("x", "x"))
+    with pytest.raises(InvalidParameterError, match="axes"):
+        workspace_map(hexapod, ("x", "tilt"))  # a planar machine's coordinate
 
 
 def test_the_cli(hexapod, tmp_path):

@@ -22,6 +22,7 @@ from pneuvib.exceptions import SingularPoseError, StrokeLimitError, UnknownKeyEr
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.layout import MachineLayout, platform_arm, vector_loop
 from pneuvib.machine.parameters import Machine
+from pneuvib.model.pose_chart import PoseChart
 
 # The leg-rate Jacobian's condition number (dimensionless, tilt scaled by the half-length) above
 # which a pose counts as singular: the legs then barely control some direction of the platform,
@@ -128,6 +129,8 @@ class InverseKinematics:
         self.pivot = np.array([leg.platform_pivot_in_platform[[0, 2]] for leg in layout.legs])  # (m, 2)
         self.reference_length = np.array([leg.reference_length for leg in layout.legs])
         self.characteristic_length = machine.platform.length / 2.0  # [m], scales the tilt column
+        self.coordinate_names = PoseChart.coordinate_names
+        self.reference_pose = np.array([0.0, layout.platform_origin_in_world[2], 0.0])  # every stroke zero
 
     def lengths(self, pose: np.ndarray) -> np.ndarray:
         """Leg lengths [m] at poses (x, z, γ), shape (n, m) for poses of shape (n, 3)."""

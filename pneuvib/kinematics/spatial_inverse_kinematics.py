@@ -18,16 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError
-from pneuvib.kinematics.inverse_kinematics import BLOCK, SINGULAR_CONDITION, KinematicsResult, LegTravel, check_leg_limits
+from pneuvib.kinematics.inverse_kinematics import BLOCK, KinematicsResult, LegTravel, check_leg_limits
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.spatial_layout import SpatialLayout, attitudes, condition_numbers, leg_rate_rows
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.model.spatial_pose_chart import SpatialPoseChart
 from pneuvib.urdf.machine_urdf import spatial_joint_names
-
-COORDINATE_NAMES = ("x", "y", "z", "rx", "ry", "rz")
 
 
 @dataclass(frozen=True)
@@ -62,28 +59,6 @@ class SpatialLegMotion(LegTravel):
         return self._ranges((name, getattr(self, name)) for name in ("stroke", "velocity", "acceleration", "angle_x", "angle_y"))
 
 
-@dataclass(frozen=True)
-class SpatialWorkspaceMap:
-    """The mechanism over a grid of two of the platform's coordinates, the others held.
-
-    Attributes:
-        axes: The two coordinates varied (``COORDINATE_NAMES``).
-        first, second: Their grid values [m or rad], shapes (n1,), (n2,).
-        pose: The held pose (the varied entries as at the grid's centre), shape (6,).
-        condition: The leg-rate Jacobian's condition number, shape (n2, n1).
-        reachable: Every stroke within the stroke limits, shape (n2, n1).
-        singular: Condition number above ``SINGULAR_CONDITION``, shape (n2, n1).
-    """
-
-    axes: tuple
-    first: np.ndarray
-    second: np.ndarray
-    pose: np.ndarray
-    condition: np.ndarray
-    reachable: np.ndarray
-    singular: np.ndarray
-
-
 class SpatialInverseKinematics:
     """Leg motions of a spatial machine from platform motions (see the module's notes).
 
@@ -97,6 +72,8 @@ class SpatialInverseKinematics:
         self.names = [leg.name for leg in machine.legs]
         self.reference_length = np.array([leg.reference_length for leg in self.layout.legs])
         self.characteristic_length = machine.platform.length / 2.0  # [m], scales the rotation columns
+        self.coordinate_names = SpatialPoseChart.coordinate_names
+        self.reference_pose = np.r_[self.layout.platform_origin_in_world, np.zeros(3)]  # every stroke zero
 
     @functools.cached_property
     def machine_model(self) -> SpatialMachineModel:
@@ -177,45 +154,3 @@ class SpatialInverseKinematics:
         if check_limits:
             check_leg_limits(self.machine, result)
         return result
-
-    def workspace_map(
-        self, axes: tuple = ("x", "y"), ranges: tuple = ((-0.02, 0.02), (-0.02, 0.02)), *, pose=None, points: int = 41
-    ) -> SpatialWorkspaceMap:
-        """The condition number and reachability over a points × points grid of two coordinates.
-
-        Args:
-            axes: Two of ``COORDINATE_NAMES``.
-            ranges: Each axis' (lowest, highest) offset from ``pose`` [m or rad].
-            pose: The held pose (6,) [m, rad]; None is the reference pose (the CM at (0, 0, H0), level).
-            points: Grid points per axis, >= 2.
-
-        Raises:
-            InvalidParameterError: An unknown or repeated axis, an empty range, or too few points.
-        """
-        if len(axes) != 2 or len(set(axes)) != 2 or any(axis not in COORDINATE_NAMES for axis in axes):
-            raise InvalidParameterError("axes", list(axes), "two different of " + ", ".join(COORDINATE_NAMES))
-        for axis, (low, high) in zip(axes, ranges):
-            if not low < high:
-                raise InvalidParameterError(f"ranges[{axis}]", (low, high), "(lowest, highest) with lowest < highest")
-        if not (isinstance(points, int) and points >= 2):
-            raise InvalidParameterError("points", points, "an integer >= 2")
-        held = np.r_[self.layout.platform_origin_in_world, np.zeros(3)] if pose is None else np.asarray(pose, dtype=float)
-        first, second = (np.linspace(low, high, points) for low, high in ranges)
-        grid = np.tile(held, (points, points, 1))
-        i, j = (COORDINATE_NAMES.index(axis) for axis in axes)
-        grid[..., i] += first[None, :]
-        grid[..., j] += second[:, None]
-        poses = grid.reshape(-1, 6)
-        strokes = self.strokes(poses)
-        limits = self.machine.stroke_limits
-        reachable = np.all((strokes >= limits.shortest) & (strokes <= limits.longest), axis=1).reshape(points, points)
-        condition = self.condition(poses).reshape(points, points)
-        return SpatialWorkspaceMap(
-            axes=tuple(axes),
-            first=held[i] + first,
-            second=held[j] + second,
-            pose=held,
-            condition=condition,
-            reachable=reachable,
-            singular=~(condition < SINGULAR_CONDITION),
-        )

@@ -66,6 +66,7 @@ class PoseChart:
     """
 
     coordinates = ("x", "z", "tilt")  # the platform's: the CM's world x and z [m] and its tilt about y [rad]
+    coordinate_names = ("x", "z", "tilt")  # the CM in the world x-z plane [m] and the tilt [rad]
     cm_axes = (0, None, 1)  # where the CM's world x, y and z are among them (None: held)
     tilt_axis = (2, 1.0)  # (index, sign) of the tilt about −y among them (positive lifts the +x end)
     pose_keys = ("x", "z", "tilt")  # a working pose's keys, one per coordinate (pneumatics --pose)

@@ -63,6 +63,7 @@ class SpatialPoseChart:
     """
 
     coordinates = ("x", "y", "z", "rx", "ry", "rz")  # the CM's world position [m] and the attitude's rotation vector [rad]
+    coordinate_names = ("x", "y", "z", "rx", "ry", "rz")  # the CM [m] and the attitude's rotation vector [rad]
     cm_axes = (0, 1, 2)  # where the CM's world x, y and z are among them
     tilt_axis = (4, -1.0)  # (index, sign) of the tilt about −y among them (positive lifts the +x end)
     pose_keys = ("x", "y", "z", "tilt_x", "tilt_y", "tilt_z")  # a working pose's keys, one per coordinate (the rotation vector's)

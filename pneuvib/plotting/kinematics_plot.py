@@ -75,23 +75,28 @@ def plot_kinematics(result: KinematicsResult, path: Union[str, Path]) -> Path:
     return save_figure(kinematics_figure(result), path)
 
 
+ANGLES = ("tilt", "rx", "ry", "rz")  # the charts' coordinates in radians
+
+
 def workspace_figure(overview: WorkspaceMap, detail: WorkspaceMap):
-    """Condition number with the reachable region and the singular set, wide and close up."""
+    """Condition number with the reachable region and the singular set, wide and close up (each map's
+    two coordinates, lengths in m and mm, angles in rad and mrad)."""
     figure = new_figure(figsize=(11, 4.8))
     axes = figure.subplots(1, 2)
-    for axis, area, scale, unit in ((axes[0], overview, 1.0, "m"), (axes[1], detail, 1e3, "mm")):
-        extent = [area.x[0] * scale, area.x[-1] * scale, area.z[0] * scale, area.z[-1] * scale]
+    for axis, area, scale, unit in ((axes[0], overview, 1.0, ""), (axes[1], detail, 1e3, "m")):
+        extent = [area.first[0] * scale, area.first[-1] * scale, area.second[0] * scale, area.second[-1] * scale]
         finite = np.where(np.isfinite(area.condition), area.condition, np.nan)
         image = axis.imshow(np.log10(finite), origin="lower", extent=extent, aspect="auto", cmap="viridis")
-        grid_x, grid_z = np.meshgrid(area.x * scale, area.z * scale)
+        grid_x, grid_z = np.meshgrid(area.first * scale, area.second * scale)
         if area.reachable.any():
             axis.contour(grid_x, grid_z, area.reachable.astype(float), levels=[0.5], colors="white", linewidths=1.5)
         singular = area.singular | ~np.isfinite(area.condition)
         if singular.any():
             axis.scatter(grid_x[singular], grid_z[singular], s=4, c="red", marker="s", label=f"singular (cond > {SINGULAR_CONDITION:g})")
             axis.legend(loc="upper right", fontsize="small")
-        axis.set_xlabel(f"CM x [{unit}]")
-        axis.set_ylabel(f"CM z [{unit}] (up)")
+        for label, name in ((axis.set_xlabel, area.axes[0]), (axis.set_ylabel, area.axes[1])):
+            angle = name in ANGLES
+            label(f"{'' if angle else 'CM '}{name} [{unit}{'rad' if angle else 'm'}]" + (" (up)" if name == "z" else ""))
         figure.colorbar(image, ax=axis, label="log10 condition number")
     axes[0].set_title("whole plane: reachable region (white) is small")
     axes[1].set_title("within the stroke limits (white outline)")
