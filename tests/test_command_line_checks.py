@@ -201,7 +201,9 @@ def test_a_scheduler_with_workers_is_refused():
 def test_messages_say_what_spatial_machines_do_today():
     import pneuvib
 
-    completed = run("screen", "--machine", "hexapod")  # what a spatial machine refuses names what it runs
+    completed = run(
+        "optimize", "--problem", "screen", "--machine", "hexapod", "--feed", "gravel"
+    )  # what a spatial machine refuses names what it runs
     assert completed.returncode == 2 and "kinematics" in completed.stderr and "optimize" in completed.stderr
     assert "description, URDF" not in completed.stderr
     assert "spatial" in pneuvib.__doc__

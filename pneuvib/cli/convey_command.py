@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import time as clock
+from typing import Optional
 
 import numpy as np
 
@@ -94,16 +95,7 @@ def profile_data(machine, profile, method: str, wall: float) -> dict:
                 ],
             }
         )
-    screening = None
-    if profile.screening is not None:
-        s = profile.screening
-        screening = {
-            "passage_probability": s.passage_probability,
-            "landings": s.landings,
-            "passing_fraction": s.passing_fraction,
-            "aperture": machine.screen.aperture,
-            "wire_diameter": machine.screen.wire_diameter,
-        }
+    screening = screening_data(machine, profile.screening)
     return {
         "deck": {
             "inclination": deck.inclination,
@@ -122,6 +114,19 @@ def profile_data(machine, profile, method: str, wall: float) -> dict:
         "residence_time": profile.residence_time,
         "screening": screening,
         "wall_s": wall,
+    }
+
+
+def screening_data(machine, screening) -> Optional[dict]:
+    """The JSON of a deck's screening of ``material.particle_size`` (:class:`~pneuvib.deck.deck_profile.Screening`), or None."""
+    if screening is None:
+        return None
+    return {
+        "passage_probability": screening.passage_probability,
+        "landings": screening.landings,
+        "passing_fraction": screening.passing_fraction,
+        "aperture": machine.screen.aperture,
+        "wire_diameter": machine.screen.wire_diameter,
     }
 
 
@@ -207,16 +212,7 @@ def _run_spatial(args: argparse.Namespace, machine) -> int:
     method = steady.method
     points = surface_profile(machine, steady.period_poses(), positions, args.placements)
     transport = deck_transport(machine, points)
-    screening = None
-    if transport.screening is not None:
-        s = transport.screening
-        screening = {
-            "passage_probability": s.passage_probability,
-            "landings": s.landings,
-            "passing_fraction": s.passing_fraction,
-            "aperture": machine.screen.aperture,
-            "wire_diameter": machine.screen.wire_diameter,
-        }
+    screening = screening_data(machine, transport.screening)
     data = {
         "deck": {
             "inclination": machine.deck.inclination,

@@ -188,10 +188,16 @@ def run(args: argparse.Namespace) -> int:
             "iterations": loaded.iterations,
             "empty": {"capacity": empty.capacity, "efficiency": empty.efficiency, "holdup": empty.holdup, "d50": empty.d50},
         }
+    return _report(args, data, result, profile)
+
+
+def _report(args: argparse.Namespace, data: dict, result, along) -> int:
+    """Draw ``--plot`` (the bed along the deck of ``along``: a deck profile or a spatial deck's line),
+    then print the JSON or the summary; the exit code."""
     if args.plot:
         from pneuvib.plotting.screen_plot import plot_screening
 
-        plot_screening(result, profile, args.plot)
+        plot_screening(result, along, args.plot)
     if args.json:
         print(json.dumps(data))
         return 0
@@ -219,19 +225,8 @@ def _run_spatial(args: argparse.Namespace, machine, model, start: float) -> int:
     data = screen_data(machine, result, steady.method, args.placements, clock.perf_counter() - start)
     data["ellipse"] = steady.ellipse.as_dict()
     data["loaded"] = None
-    data["lanes"] = {
-        "count": len(transport.lanes) or len(np.unique(positions[:, 1])),
-        "residence_times": transport.residence_times.tolist(),
-    }
-    if args.plot:
-        from pneuvib.plotting.screen_plot import plot_screening
-
-        plot_screening(result, line, args.plot)
-    if args.json:
-        print(json.dumps(data))
-        return 0
-    print(summary(data, machine_label(args) + ("" if args.feed is None else f"; feed {args.feed}"), args.plot))
-    return 0
+    data["lanes"] = {"count": len(np.unique(positions[:, 1])), "residence_times": transport.residence_times.tolist()}
+    return _report(args, data, result, line)
 
 
 def summary(data: dict, label: str, plot=None) -> str:
