@@ -68,6 +68,21 @@ def test_placements_reach_the_planar_models_motions_where_nothing_moves_across(c
     assert surface.landings_per_period == pytest.approx(planar.landings_per_period, abs=1e-12)
 
 
+def test_placements_that_share_a_stick_end_reach_what_each_reaches_alone():
+    """The ensemble's shared stick ends (junctions) against each placement followed in full on its
+    own, on decks that move across too: the same regime, cycle and figures for every placement."""
+    model = SurfaceParticleModel(0.5, 0.3)
+    for coefficients in ([1e-3, 0.5e-3 * np.exp(0.7j), 1.2e-3 * np.exp(1.2j)], [1.5e-3 * np.exp(0.3j), 0.8e-3, 0.5e-3 * np.exp(-0.8j)]):
+        harmonics = SurfaceHarmonics(np.array(coefficients), OMEGA, np.array([-0.5, 0.0, -GRAVITY]))
+        ensemble = placement_ensemble(model, harmonics, 8)
+        for attractor in ensemble.attractors:
+            for phase in attractor.placement_phases:
+                alone = model.convey(harmonics, start=phase / OMEGA)
+                assert (alone.regime, alone.cycle) == (attractor.regime, attractor.cycle)
+                assert np.allclose(alone.velocity, attractor.conveying_velocity, rtol=0.0, atol=model.same_velocity * harmonics.speed)
+                assert alone.landings_per_period == attractor.result.landings_per_period
+
+
 def test_transport_over_a_deck_against_closed_forms():
     """Streamlines of fields written here: v₁ = a + b s along the deck, τ = ln((a + b s₁)/(a + b s₀))/b
     in every lane; a drift across, v₂ = c, carrying the lanes into the side (w = min(w₀ + c (s − s₀)/v₁,

@@ -29,4 +29,3 @@ def output_path(*, suffixes: Optional[Sequence[str]] = None, folder: bool = Fals
 
 
 FIGURE_FILE = output_path(suffixes=FIGURE_SUFFIXES)
-FIGURE_HELP = f"one of {', '.join(FIGURE_SUFFIXES)}"

@@ -43,6 +43,7 @@ GRID = 64  # bracketing samples per period for the explicit roots
 STOP = 1e-8  # a slide stops at |w| below this × |C| ω
 SLIDE_STEPS = 512  # Runge–Kutta steps over a slide's horizon (at most a period)
 STOP_MISS = 0.25  # a step's constant-rate motion passing within this × |w| of w = 0 holds a stop
+JUNCTION_PHASE = 1e-9  # stick ends this close in phase (× the period) are one junction
 
 
 @lru_cache(maxsize=1)
@@ -183,9 +184,13 @@ class SurfaceParticleModel:
 
     def convey(self, harmonics: SurfaceHarmonics, start: float = 0.0, junctions: Optional[dict] = None) -> SurfaceConveying:
         """The particle's regime on the deck point, placed at rest at t = ``start`` [s] (the periods
-        counted from there). ``junctions`` is the planar model's share of sticks between placements
-        (:func:`~pneuvib.deck.placement_ensemble.placement_ensemble` passes it); here each placement
-        is followed in full and it is left unused."""
+        counted from there).
+
+        ``junctions`` (a dict that :func:`~pneuvib.deck.placement_ensemble.placement_ensemble` shares
+        between its placements) holds the periodic regimes reached from each stick's end: the motion
+        after a stick depends only on its end's phase (the particle at rest on the deck, w = 0), so
+        a placement whose stick ends at a phase already followed (to ``JUNCTION_PHASE`` of a period)
+        takes that regime. An averaged (chaotic) one is not shared: its window depends on the start."""
         h = harmonics
         period = 2.0 * math.pi / h.angular_frequency
         scale = max(float(np.max(np.abs(h.coefficients))) * h.angular_frequency, 1e-12)  # [m/s]
@@ -193,6 +198,7 @@ class SurfaceParticleModel:
         mode = self._contact_mode(h, t, w, scale)
         boundaries, flight_time, landing_count, flying, landings = [], [], [], 0.0, 0
         bouncing, lifted = False, t  # in a bounce sequence; the last lift-off [s]
+        passed: list = []  # the stick ends this placement passed, to share its regime from
         for index in range(1, self.max_periods + 1):
             end = start + index * period
             while t < end:
@@ -203,6 +209,11 @@ class SurfaceParticleModel:
                     v, lifted = 0.0, t
                     if self._record is not None:
                         self._record.append((t, *position, 0.0))
+                    if junctions is not None and mode != "stick":
+                        key = ("stick end", round(math.fmod(t, period) / period / JUNCTION_PHASE))
+                        if key in junctions:
+                            return junctions[key]
+                        passed.append(key)
                 elif mode == "slide":
                     t, position, w, mode = self._slide(h, t, end, position, w, scale)
                     v, lifted = 0.0, t
@@ -224,6 +235,8 @@ class SurfaceParticleModel:
             landing_count.append(landings)
             result = self._repeats(boundaries, flight_time, landing_count, index, period, scale, scale / h.angular_frequency)
             if result is not None:
+                if junctions is not None:
+                    junctions.update((key, result) for key in passed)
                 return result
         half = self.max_periods // 2
         span = self.max_periods - half
