@@ -122,7 +122,7 @@ class SurfaceConveying:
     regime: str
     cycle: Optional[int]
     periods: int
-    landings_per_period: float = 0.0
+    landings_per_period: float
 
     @property
     def speed(self) -> float:
