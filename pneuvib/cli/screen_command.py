@@ -270,6 +270,13 @@ def summary(data: dict, label: str, plot=None) -> str:
                 f"warning: the bed at the discharge end is {data['discharge_depth'] * 1e3:.0f} mm deep, beyond 4 x the aperture "
                 f"({data['discharge_depth_rule'] * 1e3:.0f} mm, the sizing rule of thumb): a bed that deep screens worse than the model says"
             )
+    lanes = data.get("lanes")
+    if lanes is not None and lanes["residence_times"]:
+        times = lanes["residence_times"]
+        lines.append(
+            f"screened along {lanes['count']} lanes across the deck (the streamlines of its conveying velocity), "
+            f"residence {min(times):.2f} to {max(times):.2f} s"
+        )
     e = data["ellipse"]
     lines.append(f"CM ellipse, empty: a = {e['a'] * 1e3:.4f} mm, b = {e['b'] * 1e3:.4f} mm, alpha = {e['alpha_deg']:.2f} deg")
     if data["loaded"] is not None:
