@@ -166,6 +166,8 @@ def test_workspace_map(reference_machine):
     assert near.condition[20, 20] == pytest.approx(InverseKinematics(reference_machine).condition(held)[0], rel=1e-12)
     with pytest.raises(InvalidParameterError, match="axes"):
         workspace_map(reference_machine, ("x", "rz"))  # a spatial machine's coordinate
+    with pytest.raises(InvalidParameterError, match="pose"):
+        workspace_map(reference_machine, pose=np.zeros(6))  # a spatial machine's pose
     centre = near.reachable[20, 20]
     assert centre and not near.singular.any()
     assert near.reachable.sum() < near.reachable.size  # the stroke limits bound the region

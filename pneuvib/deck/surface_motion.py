@@ -125,9 +125,9 @@ class DeckLine:
 
 
 def deck_line(points: list[SurfacePoint]) -> DeckLine:
-    """The :class:`DeckLine` of deck points on a grid (:func:`surface_positions`)."""
-    s = np.array([point.position[0] for point in points])
-    positions = np.unique(s)
-    velocities = np.array([np.mean([p.conveying.conveying_velocity[0] for p, at in zip(points, s) if at == x]) for x in positions])
-    multistable = np.array([any(p.conveying.multistable for p, at in zip(points, s) if at == x) for x in positions])
-    return DeckLine(positions, velocities, multistable)
+    """The :class:`DeckLine` of deck points on a grid (:func:`surface_positions`: w varying fastest)."""
+    positions = np.unique([point.position[0] for point in points])
+    shape = (len(positions), len(points) // len(positions))
+    velocities = np.array([point.conveying.conveying_velocity[0] for point in points]).reshape(shape)
+    multistable = np.array([point.conveying.multistable for point in points]).reshape(shape)
+    return DeckLine(positions, velocities.mean(axis=1), multistable.any(axis=1))

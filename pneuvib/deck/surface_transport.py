@@ -42,9 +42,7 @@ class SurfaceTransport:
     Attributes:
         mean_velocity: The area mean of (v₁, v₂) over the deck [m/s], shape (2,).
         splits: Where the across-mean v₁ changes sign.
-        residence_time: The lanes' mean time to cross the deck [s], or None (no crossing).
-        residence_times: Each lane's [s], shape (lanes,); empty without a crossing.
-        exits: Where each lane's streamline leaves the deck across it, w [m], shape (lanes,).
+        residence_times: Each lane's time to cross the deck [s], shape (lanes,); empty without a crossing.
         screening: With a ``[screen]`` and a crossing, the passage of ``material.particle_size``; else None.
         order: The grid's along positions' indices from the feed end, shape (k,); empty without a crossing.
         lanes: Each lane's (w [m], v₁ [m/s], landings per period [-]) at those positions, shape
@@ -53,12 +51,20 @@ class SurfaceTransport:
 
     mean_velocity: np.ndarray
     splits: tuple[Split, ...]
-    residence_time: Optional[float]
     residence_times: np.ndarray
-    exits: np.ndarray
     screening: Optional[Screening]
     order: np.ndarray
     lanes: np.ndarray
+
+    @property
+    def residence_time(self) -> Optional[float]:
+        """The lanes' mean time to cross the deck [s]; None where the flow does not cross it."""
+        return float(self.residence_times.mean()) if len(self.residence_times) else None
+
+    @property
+    def exits(self) -> np.ndarray:
+        """Where each lane's streamline leaves the deck, w at its discharge end [m], shape (lanes,)."""
+        return self.lanes[:, -1, 0] if self.lanes.size else np.zeros(0)
 
 
 def surface_transport(
@@ -85,7 +91,7 @@ def surface_transport(
     area = np.trapezoid(velocities.mean(axis=1), along, axis=0) / (along[-1] - along[0])
     splits = tuple(sign_changes(along, centre_line))
     if not one_way(velocities[..., 0]):
-        return SurfaceTransport(area, splits, None, np.zeros(0), np.zeros(0), None, np.zeros(0, dtype=int), np.zeros((0, 0, 3)))
+        return SurfaceTransport(area, splits, np.zeros(0), None, np.zeros(0, dtype=int), np.zeros((0, 0, 3)))
     forward = velocities[0, 0, 0] > 0.0
     ends = (along[0], along[-1]) if forward else (along[-1], along[0])
     steps = STEPS * (len(along) - 1)
@@ -118,7 +124,7 @@ def surface_transport(
         passing = 1.0 - (1.0 - passage_probability) ** count
         screening = Screening(float(passage_probability), float(count.mean()), float(passing.mean()))
     order = np.arange(len(along)) if forward else np.arange(len(along))[::-1]
-    return SurfaceTransport(area, splits, float(time.mean()), time, w, screening, order, np.stack(samples, axis=1))
+    return SurfaceTransport(area, splits, time, screening, order, np.stack(samples, axis=1))
 
 
 def _bilinear(along: np.ndarray, across: np.ndarray, values: np.ndarray, s: float, w: np.ndarray) -> np.ndarray:

@@ -53,7 +53,7 @@ class CoupledOrbit:
     exchanges: int
     changes: tuple[float, ...]
     settled: bool
-    tilt_axis: tuple = (2, 1.0)
+    tilt_axis: tuple
 
     def mean_tilt(self, state: PeriodicSteadyState) -> float:
         """``state``'s mean tilt about −y [rad] (positive lifts the +x end)."""
@@ -73,7 +73,9 @@ def external_load(profile: DemBed, orbit: PeriodicOrbit, state: PeriodicSteadySt
 def added_mass_machine(machine, profile: DemBed, period):
     """The machine with the DEM bed as a rigid lump: its lumps along the deck (cells or bins), each
     weighted by the particle model's share of time in contact there on the deck of ``period``, at
-    the bed's mid-depth."""
+    the bed's mid-depth; None for a bed with no lumps, or a machine that carries no ``[load]``."""
+    if not hasattr(machine, "load"):
+        return None
     from pneuvib.deck.deck_motion import deck_motion
     from pneuvib.deck.particle_model import ParticleModel
     from pneuvib.deck.placement_ensemble import placement_ensemble
@@ -108,7 +110,7 @@ def coupled_orbit(
     on ``geometry``'s cells or strip with its ``options`` (as :func:`dem_bed`), its load times
     ``load_scale`` (1: the bed as simulated; toward 0 the empty machine).
 
-    A spatial machine (its strip) has no added-mass estimate: it carries no ``[load]``.
+    A machine that carries no ``[load]`` (a spatial one) has no added-mass estimate.
 
     Raises:
         InvalidParameterError: ``load_scale`` < 0.
@@ -128,8 +130,7 @@ def coupled_orbit(
         state = loaded
         if change <= COUPLING_TOLERANCE:
             break
-    spatial = getattr(machine, "mobility", "planar") != "planar"
-    lump = added_mass_machine(machine, profile, state.period) if load_scale == 1.0 and not spatial else None
+    lump = added_mass_machine(machine, profile, state.period) if load_scale == 1.0 else None
     added = None if lump is None else PeriodicOrbit(lump).solve()
     settled = bool(changes) and changes[-1] <= COUPLING_TOLERANCE
     return CoupledOrbit(empty, state, added, profile, len(changes), tuple(changes), settled, orbit.dynamics.chart.tilt_axis)

@@ -26,7 +26,7 @@ class WorkspaceMap:
     Attributes:
         axes: The two coordinates varied, by the chart's names.
         first, second: Their grid values [m or rad], shapes (n1,), (n2,).
-        pose: The held pose (the varied entries at the grid's centre), the chart's coordinates.
+        pose: The held pose, the chart's coordinates, its varied entries at the grid's index points // 2.
         condition: The leg-rate Jacobian's condition number (the inverse kinematics' ``condition``), shape (n2, n1).
         reachable: Every stroke within the stroke limits, shape (n2, n1).
         singular: Condition number above ``SINGULAR_CONDITION``, shape (n2, n1).
@@ -54,7 +54,7 @@ def workspace_map(
         points: Grid points per axis, >= 2.
 
     Raises:
-        InvalidParameterError: An unknown or repeated axis, an empty range, or too few points.
+        InvalidParameterError: An unknown or repeated axis, an empty range, a pose of another size, or too few points.
     """
     from pneuvib.kinematics import inverse_kinematics_of
 
@@ -65,6 +65,8 @@ def workspace_map(
     if not (isinstance(points, int) and points >= 2):
         raise InvalidParameterError("points", points, "an integer >= 2")
     held = kinematics.reference_pose.copy() if pose is None else np.asarray(pose, dtype=float).copy()
+    if held.shape != (len(names),):
+        raise InvalidParameterError("pose", list(np.ravel(held)), f"{len(names)} coordinates: " + ", ".join(names))
     i, j = (names.index(axis) for axis in axes)
     if ranges is None:
         ranges = tuple((held[k] - DEFAULT_SPAN, held[k] + DEFAULT_SPAN) for k in (i, j))
