@@ -203,8 +203,8 @@ def test_messages_say_what_spatial_machines_do_today():
 
     completed = run(
         "optimize", "--problem", "screen", "--machine", "hexapod", "--feed", "gravel"
-    )  # what a spatial machine refuses names what it runs
-    assert completed.returncode == 2 and "kinematics" in completed.stderr and "optimize" in completed.stderr
+    )  # what a machine whose deck leaves the x-z plane refuses names what it runs, and why
+    assert completed.returncode == 2 and "paper or target" in completed.stderr and "x-z plane" in completed.stderr
     assert "description, URDF" not in completed.stderr
     assert "spatial" in pneuvib.__doc__
 

@@ -111,14 +111,15 @@ def test_generalised_forces_are_the_virtual_power_of_a_wrench(reference_machine)
     charts' (F, Jᵀ M) to 1e-9 (measured 1e-11), at turns from 1e-6 rad (the series) to 0.8 rad; the
     planar chart's (F_x, F_z, −M_y) from a tilt that lifts +x, a turn about −y."""
     from pneuvib.machine.spatial_layout import attitudes
+    from pneuvib.model.mobility import chart_of, machine_model_of
     from pneuvib.model.pose_chart import PoseChart
-    from pneuvib.model.spatial_pose_chart import SpatialPoseChart
 
+    chart = chart_of(machine_model_of(load_machine("hexapod")))
     rng = np.random.default_rng(5)
     for scale in (1e-6, 0.05, 0.8):
         poses = np.hstack([rng.normal(size=(4, 3)), rng.normal(size=(4, 3)) * scale])
         wrenches = rng.normal(size=(4, 6))
-        found = SpatialPoseChart.generalised_forces(poses, wrenches)
+        found = chart.generalised_forces(poses, wrenches)
         for pose, wrench, ours in zip(poses, wrenches, found):
             rotation = attitudes(pose)[0]
             by_hand = list(wrench[:3])

@@ -102,7 +102,7 @@ def test_an_unknown_mobility_and_the_planar_commands_exit_2(tmp_path):
     completed = run("urdf", "--machine", str(other))
     assert completed.returncode == 2 and "mobility" in completed.stderr and "'spatial'" in completed.stderr
     completed = run("optimize", "--problem", "screen", "--machine", str(EXAMPLE), "--feed", "gravel")
-    assert completed.returncode == 2 and "mobility" in completed.stderr and "spatial machines run" in completed.stderr
+    assert completed.returncode == 2 and "--problem" in completed.stderr and "x-z plane" in completed.stderr
     completed = run("pneumatics", "--machine", "hexapod", "--pose", "tilt=1deg")  # the planar key: a spatial pose gives two tilts
     assert completed.returncode == 2 and "tilt_x=ANGLE, tilt_y=ANGLE" in completed.stderr and "Traceback" not in completed.stderr
 

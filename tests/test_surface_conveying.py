@@ -137,16 +137,15 @@ def test_coulomb_friction_is_isotropic_on_a_level_deck():
 
 
 def test_the_deck_points_move_as_the_planar_decks(reference_machine):
-    """The planar machine's steady poses written as six coordinates (x, 0, z, 0, −γ, 0): on the deck's
-    centre line the spatial deck's motion is the planar deck's, nothing across it, and gravity's
-    components are the planar slope's."""
+    """The planar machine's steady poses (x, z, γ), which the surface model reads in the world as
+    (x, 0, z, 0, −γ, 0) (its layout's world map): on the deck's centre line the spatial deck's
+    motion is the planar deck's, nothing across it, and gravity's components are the planar slope's."""
     machine = reference_machine.with_overrides({"deck.inclination": 0.1})
     response = LinearModel(machine).response()
     period = PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, machine.drive.angular_frequency, samples=32)
-    poses = np.column_stack([period.poses[:, 0], np.zeros(32), period.poses[:, 1], np.zeros(32), -period.poses[:, 2], np.zeros(32)])
     positions = np.array([-0.4, -0.1, 0.3])
     planar = deck_motion(machine, period, positions)
-    spatial = surface_harmonics(machine, poses, machine.drive.angular_frequency, np.column_stack([positions, np.zeros(3)]))
+    spatial = surface_harmonics(machine, period.poses, machine.drive.angular_frequency, np.column_stack([positions, np.zeros(3)]))
     for ours, theirs in zip(spatial, planar):
         h = theirs.harmonics
         assert abs(ours.coefficients[0]) == pytest.approx(h.tangential_amplitude, rel=1e-12)

@@ -133,14 +133,16 @@ def screening_data(machine, screening) -> Optional[dict]:
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.deck.deck_profile import deck_profile
-    from pneuvib.model.mobility import is_spatial
+    from pneuvib.model.mobility import moves_in_plane
     from pneuvib.steady_state.methods import steady_state_of
 
-    machine = machine_from_options(args, spatial=True)
-    if is_spatial(machine):
+    machine = machine_from_options(args)
+    if not moves_in_plane(machine):
         return _run_spatial(args, machine)
     if args.across is not None:
-        raise InvalidParameterError("--across", args.across, "no value for a planar machine: its deck conveys along itself only")
+        raise InvalidParameterError(
+            "--across", args.across, "no value for a machine that moves in the x-z plane: its deck conveys along itself only"
+        )
     start = clock.perf_counter()
     steady = steady_state_of(machine, args.method)
     profile = deck_profile(machine, steady.period, 21 if args.points is None else args.points, args.placements)

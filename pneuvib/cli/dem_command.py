@@ -265,19 +265,20 @@ def run(args: argparse.Namespace) -> int:
     from pneuvib.dem.dem_bed import dem_bed
     from pneuvib.dem.liggghts_engine import LiggghtsEngine
     from pneuvib.exceptions import InvalidParameterError, RunInterruptedError
-    from pneuvib.machine.machine_file import machine_class, machine_data
-    from pneuvib.machine.parameters import Machine
+    from pneuvib.model.mobility import moves_in_plane
     from pneuvib.steady_state.methods import steady_state_of
 
     window = _window(args.window)
-    spatial = machine_class(machine_data(args.machine)) is not Machine
+    machine = machine_with_feed(args)
+    in_plane = moves_in_plane(machine)
     if args.geometry is None:
-        args.geometry = "strip" if spatial else "cells"
-    if spatial and args.geometry != "strip":
+        args.geometry = "cells" if in_plane else "strip"
+    if not in_plane and args.geometry != "strip":
         raise InvalidParameterError(
-            "--geometry", args.geometry, "strip for a spatial machine (its deck points' cells are to come): --geometry strip"
+            "--geometry",
+            args.geometry,
+            "strip for a machine whose deck moves out of the x-z plane (the cells' bed is driven along x and z): --geometry strip",
         )
-    machine = machine_with_feed(args, spatial=True)
     options = bed_options(args, window)
     engine = LiggghtsEngine()  # the install hint, before any work, when it is missing
     start = clock.perf_counter()

@@ -12,13 +12,13 @@ def parse_ellipse_option(text: str, option: str, machine: Machine, *, free_alpha
     """``a=<m>,b=<m>,alpha=<deg>`` → {"a" [m], "b" [m], "alpha" [rad] or None}.
 
     Missing items default to the machine's ``[kinematics]`` path (a = x_a,
-    b = z_a, alpha = 0); a machine without one (a spatial machine) needs a and b. With ``free_alpha``, ``alpha=free`` leaves the
+    b = z_a, alpha = 0); a machine without one needs a and b. With ``free_alpha``, ``alpha=free`` leaves the
     inclination open (None).
 
     Raises:
         InvalidParameterError: An item is not one of a, b, alpha, or not a number.
     """
-    path = getattr(machine, "kinematics", None)  # a spatial machine has none: a and b are then asked for
+    path = machine.kinematics
     values = {"a": None if path is None else path.semi_axis_x, "b": None if path is None else path.semi_axis_z, "alpha": 0.0}
     allowed = "items a=<m>, b=<m>, alpha=<deg>" + ("|free" if free_alpha else "")
     for item in filter(None, (text or "").split(",")):

@@ -18,7 +18,7 @@ from pneuvib.cli.machine_options import (
 )
 from pneuvib.cli.output_paths import FIGURE_FILE, output_path
 from pneuvib.exceptions import InvalidParameterError
-from pneuvib.kinematics.inverse_kinematics import InverseKinematics, KinematicsResult
+from pneuvib.kinematics.inverse_kinematics import KinematicsResult
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.parameters import Machine
 
@@ -70,34 +70,54 @@ def add_parser(subparsers) -> None:
 
 
 def motion_from_options(args: argparse.Namespace, machine: Machine) -> PlatformMotion:
-    """The prescribed platform motion the options describe."""
+    """The prescribed platform motion the options describe, in the machine's chart's coordinates: a
+    planar machine's CM ellipse in the x–z plane with its tilt (``--tilt``, ``--tilt-amplitude``), a
+    spatial machine's in any plane with an oscillating attitude (``--normal``, ``--rotation``…)."""
+    from pneuvib.model.mobility import is_spatial
+
+    frequency = args.frequency if args.frequency is not None else machine.drive.frequency
+    planar, spatial = ("--tilt", "--tilt-amplitude"), ("--normal", "--rotation", "--rotation-amplitude", "--rotation-phase")
+    for option in planar if is_spatial(machine) else spatial:
+        value = getattr(args, option[2:].replace("-", "_"))
+        if value:
+            raise InvalidParameterError(
+                option,
+                value,
+                "0 for a spatial machine: its attitude is set by --rotation, --rotation-amplitude and --rotation-phase"
+                if is_spatial(machine)
+                else "no value for a planar machine: it sets a spatial machine's path (a planar one takes --tilt and --tilt-amplitude)",
+            )
     ellipse = parse_ellipse_option(args.ellipse, "--ellipse", machine)
-    return PlatformMotion.ellipse(
-        **ellipse,
-        frequency=args.frequency if args.frequency is not None else machine.drive.frequency,
-        centre=(0.0, machine.geometry.pivot_height),
-        tilt=math.radians(args.tilt),
-        tilt_amplitude=math.radians(args.tilt_amplitude),
-        tilt_phase=math.pi / 2.0,
+    if not is_spatial(machine):
+        return PlatformMotion.ellipse(
+            **ellipse,
+            frequency=frequency,
+            centre=(0.0, machine.geometry.pivot_height),
+            tilt=math.radians(args.tilt),
+            tilt_amplitude=math.radians(args.tilt_amplitude),
+            tilt_phase=math.pi / 2.0,
+            samples=args.samples,
+        )
+    return PlatformMotion.spatial_ellipse(
+        ellipse["a"],
+        ellipse["b"],
+        alpha=ellipse["alpha"],
+        frequency=frequency,
+        centre=(0.0, 0.0, machine.geometry.pivot_height),
+        normal=_vector_option(args.normal, "--normal", (0.0, 1.0, 0.0), degrees=False),
+        rotation=_vector_option(args.rotation, "--rotation"),
+        rotation_amplitude=_vector_option(args.rotation_amplitude, "--rotation-amplitude"),
+        rotation_phase=_vector_option(args.rotation_phase, "--rotation-phase"),
         samples=args.samples,
     )
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.model.mobility import is_spatial
+    from pneuvib.kinematics import inverse_kinematics_of
 
-    machine = machine_from_options(args, spatial=True)
-    if is_spatial(machine):
-        return _run_spatial(args, machine)
-    for option in ("normal", "rotation", "rotation_amplitude", "rotation_phase"):
-        if getattr(args, option) is not None:
-            raise InvalidParameterError(
-                "--" + option.replace("_", "-"),
-                getattr(args, option),
-                "no value for a planar machine: it sets a spatial machine's path (a planar one takes --tilt and --tilt-amplitude)",
-            )
-    result = InverseKinematics(machine).solve(motion_from_options(args, machine))
+    machine = machine_from_options(args)
+    result = inverse_kinematics_of(machine).solve(motion_from_options(args, machine))
     names = [leg.name for leg in result.legs]
     selected = names if not args.legs else [name.strip() for name in args.legs.split(",")]
     legs = [result.leg(name) for name in selected]
@@ -111,23 +131,25 @@ def run(args: argparse.Namespace) -> int:
         data = result.as_dict()
         data["legs"] = {leg.name: data["legs"][leg.name] for leg in legs}
         print(json.dumps(data))
-    else:
-        print(summary(legs, machine_label(args), result))
-        for path, what in ((args.csv, "samples"), (args.plot, "plot")):
-            if path:
-                print(f"{what} written to {path}")
+        return 0
+    print(summary(legs, machine_label(args), result))
+    for path, what in ((args.csv, "samples"), (args.plot, "plot")):
+        if path:
+            print(f"{what} written to {path}")
     return 0
 
 
-PLANAR_FIELDS = (("stroke", "m"), ("angle", "rad"), ("velocity", "m_s"), ("acceleration", "m_s2"))
-SPATIAL_FIELDS = (("stroke", "m"), ("velocity", "m_s"), ("acceleration", "m_s2"), ("angle_x", "rad"), ("angle_y", "rad"))
+UNITS = {"stroke": "m", "velocity": "m_s", "acceleration": "m_s2"}  # the CSV's; every other field is an angle [rad]
+SHOWN = {"stroke": ("mm", 1e3, "10.4f"), "velocity": ("m/s", 1.0, "9.4f"), "acceleration": ("m/s²", 1.0, "9.3f")}  # the summary's
 
 
-def write_csv(time: np.ndarray, legs, path: str, fields: tuple = PLANAR_FIELDS) -> None:
-    """One row per sample: time [s], then each leg's ``fields`` (name, unit): by default stroke [m],
-    angle [rad], velocity [m/s], acceleration [m/s²] (a spatial machine's: ``SPATIAL_FIELDS``)."""
-    header = ["time_s"] + [f"{leg.name}_{field}_{unit}" for leg in legs for field, unit in fields]
-    columns = [time] + [getattr(leg, field) for leg in legs for field, _ in fields]
+def write_csv(time: np.ndarray, legs, path: str) -> None:
+    """One row per sample: time [s], then each leg's fields, as its ``extremes`` name them: a planar
+    leg's stroke [m], angle [rad], velocity [m/s] and acceleration [m/s²], a spatial leg's stroke,
+    velocity, acceleration and its universal joint's angle_x and angle_y [rad]."""
+    fields = list(legs[0].extremes())
+    header = ["time_s"] + [f"{leg.name}_{field}_{UNITS.get(field, 'rad')}" for leg in legs for field in fields]
+    columns = [time] + [getattr(leg, field) for leg in legs for field in fields]
     with atomic_path(path) as temporary, open(temporary, "w", newline="") as stream:
         writer = csv.writer(stream)
         writer.writerow(header)
@@ -135,22 +157,21 @@ def write_csv(time: np.ndarray, legs, path: str, fields: tuple = PLANAR_FIELDS) 
 
 
 def summary(legs, label: str, result: KinematicsResult) -> str:
-    """A readable table of each leg's extremes."""
+    """A readable table of each leg's extremes (angles: a planar leg's inclination from +x, a
+    spatial leg's universal joint about its leg frame's x, then y)."""
+    fields = list(legs[0].extremes())
     lines = [
         f"pneuvib kinematics: {label}",
-        "coordinates: world frame, z up; the platform moves in the x-z plane; angles from +x",
+        "coordinates: world frame, z up; angles: a planar leg's from +x, a universal joint's about its leg frame's x, then y",
         f"{len(result.motion)} samples over one period; largest Jacobian condition number {np.max(result.condition):.3g}",
-        f"{'leg':6} {'stroke [mm]':>22} {'angle [deg]':>20} {'velocity [m/s]':>20} {'accel. [m/s²]':>20}",
+        f"{'leg':6} " + " ".join(f"{field.replace('_', ' ') + ' [' + SHOWN.get(field, ('deg',))[0] + ']':>21}" for field in fields),
     ]
     for leg in legs:
-        ranges = leg.extremes()
-        lines.append(
-            f"{leg.name:6} "
-            f"{ranges['stroke']['min'] * 1e3:10.4f} {ranges['stroke']['max'] * 1e3:10.4f}  "
-            f"{math.degrees(ranges['angle']['min']):9.4f} {math.degrees(ranges['angle']['max']):9.4f}  "
-            f"{ranges['velocity']['min']:9.4f} {ranges['velocity']['max']:9.4f}  "
-            f"{ranges['acceleration']['min']:9.3f} {ranges['acceleration']['max']:9.3f}"
-        )
+        ranges, cells = leg.extremes(), []
+        for field in fields:
+            _, scale, form = SHOWN.get(field, ("deg", math.degrees(1.0), "9.4f"))
+            cells.append(f"{ranges[field]['min'] * scale:{form}} {ranges[field]['max'] * scale:{form}}")
+        lines.append(f"{leg.name:6} " + "  ".join(f"{cell:>20}" for cell in cells))
     return "\n".join(lines)
 
 
@@ -165,62 +186,3 @@ def _vector_option(text, option: str, default=(0.0, 0.0, 0.0), *, degrees: bool 
     if len(values) != 3:
         raise InvalidParameterError(option, text, "three numbers X,Y,Z" + (" [deg]" if degrees else ""))
     return np.radians(values) if degrees else np.array(values)
-
-
-def _run_spatial(args: argparse.Namespace, machine) -> int:
-    """A spatial machine's legs over a CM ellipse in any plane with an oscillating attitude."""
-    from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
-    from pneuvib.kinematics.platform_motion import PlatformMotion
-
-    for option, value in (("--tilt", args.tilt), ("--tilt-amplitude", args.tilt_amplitude)):
-        if value:
-            raise InvalidParameterError(
-                option, value, "0 for a spatial machine: its attitude is set by --rotation, --rotation-amplitude and --rotation-phase"
-            )
-    ellipse = parse_ellipse_option(args.ellipse, "--ellipse", machine)
-    motion = PlatformMotion.spatial_ellipse(
-        ellipse["a"],
-        ellipse["b"],
-        alpha=ellipse["alpha"],
-        frequency=args.frequency if args.frequency is not None else machine.drive.frequency,
-        centre=(0.0, 0.0, machine.geometry.pivot_height),
-        normal=_vector_option(args.normal, "--normal", (0.0, 1.0, 0.0), degrees=False),
-        rotation=_vector_option(args.rotation, "--rotation"),
-        rotation_amplitude=_vector_option(args.rotation_amplitude, "--rotation-amplitude"),
-        rotation_phase=_vector_option(args.rotation_phase, "--rotation-phase"),
-        samples=args.samples,
-    )
-    result = SpatialInverseKinematics(machine).solve(motion)
-    selected = [leg.name for leg in result.legs] if not args.legs else [name.strip() for name in args.legs.split(",")]
-    legs = [result.leg(name) for name in selected]
-    if args.plot:
-        from pneuvib.plotting.kinematics_plot import plot_kinematics
-
-        plot_kinematics(KinematicsResult(result.motion, tuple(legs), result.condition), args.plot)
-    if args.csv:
-        write_csv(motion.time, legs, args.csv, SPATIAL_FIELDS)
-    if args.json:
-        data = result.as_dict()
-        data["legs"] = {leg.name: data["legs"][leg.name] for leg in legs}
-        print(json.dumps(data))
-        return 0
-    lines = [
-        f"pneuvib kinematics (spatial): {machine_label(args)}",
-        "coordinates: world frame, z up; the CM's ellipse in its plane, the attitude's rotation vector; angles of each "
-        "leg's universal joint about its leg frame's x, then y",
-        f"{len(motion)} samples over one period; largest Jacobian condition number {np.max(result.condition):.3g}",
-        f"{'leg':6} {'stroke [mm]':>22} {'velocity [m/s]':>20} {'accel. [m/s²]':>20} {'angle x [deg]':>20} {'angle y [deg]':>20}",
-    ]
-    for leg in legs:
-        r = leg.extremes()
-        lines.append(
-            f"{leg.name:6} {r['stroke']['min'] * 1e3:10.4f} {r['stroke']['max'] * 1e3:10.4f}  {r['velocity']['min']:9.4f} "
-            f"{r['velocity']['max']:9.4f}  {r['acceleration']['min']:9.3f} {r['acceleration']['max']:9.3f}  "
-            f"{math.degrees(r['angle_x']['min']):9.4f} {math.degrees(r['angle_x']['max']):9.4f}  "
-            f"{math.degrees(r['angle_y']['min']):9.4f} {math.degrees(r['angle_y']['max']):9.4f}"
-        )
-    for path, what in ((args.csv, "samples"), (args.plot, "plot")):
-        if path:
-            lines.append(f"{what} written to {path}")
-    print("\n".join(lines))
-    return 0

@@ -7,7 +7,6 @@ import argparse
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.machine_file import load_machine, reference_machine_path
 from pneuvib.machine.parameters import Machine
-from pneuvib.model.mobility import is_spatial
 
 
 def add_machine_options(parser: argparse.ArgumentParser) -> None:
@@ -15,8 +14,9 @@ def add_machine_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--machine",
         metavar="FILE",
-        help="machine TOML file, or a shipped machine by name: reference (the default, the paper's planar machine) or "
-        "hexapod (a spatial reference machine)",
+        help="machine TOML file, or a shipped machine by name: reference (the default, the paper's planar machine), "
+        "hexapod (a spatial reference machine) or planar-twin (the reference machine written as a spatial one, its "
+        "platform held in the x-z plane)",
     )
     parser.add_argument(
         "--set",
@@ -28,19 +28,9 @@ def add_machine_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def machine_from_options(args: argparse.Namespace, *, spatial: bool = False) -> Machine:
-    """The machine the options name, with the overrides applied.
-
-    Raises:
-        InvalidParameterError: A spatial machine (``mobility = "spatial"``) for a command that takes
-            planar machines only (see ``SPATIAL_COMMANDS``).
-    """
-    machine = load_machine(args.machine, args.overrides)
-    if is_spatial(machine) and not spatial:
-        raise InvalidParameterError(
-            "mobility", machine.mobility, f"a planar machine for this command: spatial machines run {SPATIAL_COMMANDS} so far"
-        )
-    return machine
+def machine_from_options(args: argparse.Namespace) -> Machine:
+    """The machine the options name (planar or spatial), with the overrides applied."""
+    return load_machine(args.machine, args.overrides)
 
 
 def add_feed_option(parser: argparse.ArgumentParser) -> None:
@@ -53,22 +43,11 @@ def add_feed_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def machine_with_feed(args: argparse.Namespace, *, spatial: bool = False) -> Machine:
-    """The machine the options name with ``--feed``'s tables set first, then ``--set``'s.
-
-    Raises:
-        InvalidParameterError: A spatial machine for a command that takes planar ones only (``spatial``
-            False: ``screen``, whose screening of a spatial deck is to come).
-    """
-    from pneuvib.machine.machine_file import machine_class, machine_data
-
-    if not spatial and machine_class(machine_data(args.machine)) is not Machine:  # refused before its missing [feed] keys are
-        raise InvalidParameterError(
-            "mobility", "spatial", f"a planar machine for this command: spatial machines run {SPATIAL_COMMANDS} so far"
-        )
+def machine_with_feed(args: argparse.Namespace) -> Machine:
+    """The machine the options name with ``--feed``'s tables set first, then ``--set``'s."""
     options = argparse.Namespace(**vars(args))
     options.overrides = feed_and_set_overrides(args)
-    return machine_from_options(options, spatial=spatial)
+    return machine_from_options(options)
 
 
 def feed_and_set_overrides(args: argparse.Namespace) -> list[str]:
@@ -80,11 +59,6 @@ def feed_and_set_overrides(args: argparse.Namespace) -> list[str]:
     if getattr(args, "feed", None) is None:
         return list(args.overrides)
     return [f"{key}={json.dumps(value)}" for key, value in feed_overrides(args.feed).items()] + list(args.overrides)
-
-
-SPATIAL_COMMANDS = (
-    "simulate, modes, kinematics, pneumatics, sweep, sweep-plot, optimize --problem paper|target, convey, screen, dem, view and urdf"
-)
 
 
 def check_layout(machine) -> None:

@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.linear.linear_model import LinearModel
 
-    machine = machine_from_options(args, spatial=True)
+    machine = machine_from_options(args)
     check_layout(machine)
     model = LinearModel(machine)
     coordinates = model.dynamics.chart.coordinates

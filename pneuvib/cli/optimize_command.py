@@ -348,7 +348,7 @@ def run(args: argparse.Namespace) -> int:
     from pneuvib.model.mobility import is_spatial
     from pneuvib.optimisation.design_problem import DesignProblem
 
-    machine = machine_with_feed(args) if args.problem == "screen" else machine_from_options(args, spatial=True)
+    machine = machine_with_feed(args) if args.problem == "screen" else machine_from_options(args)
     check_problem_options(args, spatial=is_spatial(machine))
     check_layout(machine)
     bounds = parse_bounds(args.bounds or "30%")

@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     for option in ("rod_pressure", "save_machine", "at_rest"):
         if getattr(args, option) not in (None, False) and args.pose is None:
             raise InvalidParameterError("--" + option.replace("_", "-"), getattr(args, option), "only with --pose")
-    machine = machine_from_options(args, spatial=True)
+    machine = machine_from_options(args)
     if args.pose is not None:
         from pneuvib.statics import pose_keys
 

@@ -152,16 +152,18 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.deck.deck_profile import deck_profile
     from pneuvib.deck.screening import ScreeningModel
-    from pneuvib.model.mobility import is_spatial
+    from pneuvib.model.mobility import moves_in_plane
     from pneuvib.steady_state.methods import steady_state_of
 
-    machine = machine_with_feed(args, spatial=True)
+    machine = machine_with_feed(args)
     model = ScreeningModel(machine, stratification=args.stratification)
     start = clock.perf_counter()
-    if is_spatial(machine):
+    if not moves_in_plane(machine):
         return _run_spatial(args, machine, model, start)
     if args.across is not None:
-        raise InvalidParameterError("--across", args.across, "no value for a planar machine: its deck conveys along itself only")
+        raise InvalidParameterError(
+            "--across", args.across, "no value for a machine that moves in the x-z plane: its deck conveys along itself only"
+        )
     points = 21 if args.points is None else args.points
     if args.loaded:
         from pneuvib.deck.screening import screen_loaded

@@ -114,7 +114,7 @@ def time_options(args: argparse.Namespace) -> dict:
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     options = time_options(args)
-    machine = machine_from_options(args, spatial=True)
+    machine = machine_from_options(args)
     start = clock.perf_counter()  # the other routes' wall time counts their models' building
     check_layout(machine)
     settings = SimulationSettings(steps_per_period=options["steps_per_period"], integrator=options["integrator"])

@@ -82,7 +82,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
 
     if args.scheduler is not None and args.workers is not None:
         raise InvalidParameterError("--workers", args.workers, "no value with --scheduler: the scheduler's cluster has its own workers")
-    machine = machine_from_options(args, spatial=True)
+    machine = machine_from_options(args)
     axes = [GridAxis.parse(text, machine) for text in args.grid]
     definition = SweepDefinition(machine.to_dict(), tuple(axes), args.method, latin_hypercube=args.latin_hypercube, seed=args.seed)
     store = ResultStore(args.out)

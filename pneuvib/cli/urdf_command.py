@@ -32,7 +32,7 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    machine = machine_from_options(args, spatial=True)
+    machine = machine_from_options(args)
     out = Path(args.out or ("urdf/pneuvib_spatial.urdf" if is_spatial(machine) else "urdf/pneuvib_planar.urdf"))
     out.parent.mkdir(parents=True, exist_ok=True)
     path = write_urdf(machine, out)

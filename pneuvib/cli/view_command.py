@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     if args.dem is not None:
         playback, machine_model = _dem_playback(args)
     else:
-        playback, machine_model = _playback(args, machine_from_options(args, spatial=True))
+        playback, machine_model = _playback(args, machine_from_options(args))
     for note in playback.notes:  # a cap of the factor asked for is a warning; of the default, it is in the caption
         if asked:
             print(f"pneuvib: warning: {note}", file=sys.stderr)
@@ -121,7 +121,7 @@ def _dem_playback(args):
 
     from pneuvib.ellipse.platform_period import PlatformPeriod
     from pneuvib.machine.machine_file import load_machine
-    from pneuvib.model.machine_model import MachineModel
+    from pneuvib.model.mobility import machine_model_of
     from pneuvib.viewer.playback import Playback
 
     for flag, value, default in (("--machine", args.machine, None), ("--set", args.overrides, []), ("--from", args.source, "simulate")):
@@ -140,14 +140,8 @@ def _dem_playback(args):
         times, snapshots, diameters = saved["times"], saved["particles"], saved["diameters"]
         period = PlatformPeriod(saved["period_times"], saved["period_poses"], float(saved["angular_frequency"]))
     poses, label = period.at(times), f"DEM bed ({len(times)} snapshots)"
-    if getattr(machine, "mobility", "planar") == "spatial":
-        from pneuvib.model.spatial_machine_model import SpatialMachineModel
-
-        model = SpatialMachineModel(machine)
-        playback = Playback.from_spatial_poses(model, times, poses, centre=period.mean_pose, magnification=args.magnify, label=label)
-    else:
-        model = MachineModel(machine)
-        playback = Playback.from_poses(model, times, poses, centre=period.mean_pose, magnification=args.magnify, label=label)
+    model = machine_model_of(machine)
+    playback = Playback.from_chart_poses(model, times, poses, centre=period.mean_pose, magnification=args.magnify, label=label)
     return playback.with_dem_particles(machine, snapshots, diameters), model
 
 
@@ -156,7 +150,7 @@ def _playback(args, machine):
     (a planar machine's full chain, a spatial one's reduced coordinates), at the paper problem's
     optimum if asked, with the deck's particles; or the machine's [kinematics] path."""
     from pneuvib.cli.machine_options import check_layout
-    from pneuvib.model.mobility import is_spatial, machine_model_of
+    from pneuvib.model.mobility import is_spatial, machine_model_of, moves_in_plane
     from pneuvib.simulation.time_simulation import SimulationSettings
     from pneuvib.steady_state.time_domain import simulate_machine
     from pneuvib.viewer.playback import Playback
@@ -185,6 +179,6 @@ def _playback(args, machine):
     steady = simulate_machine(machine, SimulationSettings(integrator="reduced") if spatial else None)
     playback = Playback.from_steady_state(model, steady, magnification=args.magnify, label=label)
     count = DEFAULT_PARTICLES if args.particles is None else args.particles
-    if spatial:
+    if not moves_in_plane(machine):
         return playback.with_surface_particles(machine, steady.period, count), model
     return playback.with_particles(machine, steady.period, count), model

@@ -100,7 +100,11 @@ def deck_coefficients(x, z, tilt, phases: np.ndarray, positions, inclination: fl
 
 
 def deck_motion(machine: Machine, period: PlatformPeriod, positions: np.ndarray) -> list[DeckPoint]:
-    """The steady motion of the deck points at ``positions`` [m] over ``period``."""
+    """The steady motion of the deck points at ``positions`` [m] over ``period`` (in the chart's
+    coordinates of a machine that moves in the x–z plane: :func:`~pneuvib.model.mobility.plane_period`)."""
+    from pneuvib.model.mobility import plane_period
+
+    period = plane_period(machine, period)
     omega, poses = period.angular_frequency, period.poses
     coefficients, slope = deck_coefficients(
         poses[:, 0],

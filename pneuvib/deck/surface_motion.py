@@ -58,9 +58,11 @@ def deck_frame(machine, mean_rotation: np.ndarray) -> np.ndarray:
 
 
 def surface_harmonics(machine, poses: np.ndarray, angular_frequency: float, positions: np.ndarray) -> list[SurfaceHarmonics]:
-    """The deck points' motion in the deck frame from the steady poses (n, 6) at uniform times over
-    one period, at ``positions`` (k, 2) = (s, w) [m]."""
-    poses, positions = np.asarray(poses, dtype=float), np.atleast_2d(np.asarray(positions, dtype=float))
+    """The deck points' motion in the deck frame from the steady poses (n, c) in the chart's
+    coordinates at uniform times over one period, at ``positions`` (k, 2) = (s, w) [m]."""
+    from pneuvib.model.mobility import world_poses
+
+    poses, positions = world_poses(machine, poses), np.atleast_2d(np.asarray(positions, dtype=float))
     frame = deck_frame(machine, poses[:, 3:].mean(axis=0))
     beta, height = machine.deck.inclination, machine.deck_height
     rotations = attitudes(poses)
@@ -92,7 +94,7 @@ def surface_positions(machine, along: int, across: int) -> np.ndarray:
 
 
 def surface_profile(machine, poses: np.ndarray, positions: np.ndarray, placements: int = 1) -> list[SurfacePoint]:
-    """The material's regime at each deck point of a spatial machine's steady poses (n, 6), from
+    """The material's regime at each deck point of a spatial machine's steady poses (n, c), from
     ``placements`` placement phases a point (1: at rest at t = 0).
 
     Raises:

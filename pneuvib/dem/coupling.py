@@ -23,6 +23,7 @@ from pneuvib.dem.dem_engine import DemEngine
 from pneuvib.dem.dem_bed import DemBed, dem_bed
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Load
+from pneuvib.model.mobility import moves_in_plane
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit, PeriodicSteadyState
 
 COUPLING_TOLERANCE = 1e-3  # the ellipse's semi-axes hold to this share between exchanges
@@ -73,8 +74,9 @@ def external_load(profile: DemBed, orbit: PeriodicOrbit, state: PeriodicSteadySt
 def added_mass_machine(machine, profile: DemBed, period):
     """The machine with the DEM bed as a rigid lump: its lumps along the deck (cells or bins), each
     weighted by the particle model's share of time in contact there on the deck of ``period``, at
-    the bed's mid-depth; None for a bed with no lumps, or a machine that carries no ``[load]``."""
-    if not hasattr(machine, "load"):
+    the bed's mid-depth; None for a bed with no lumps, or a deck that moves out of the x–z plane
+    (whose shares along the centre line the plane's particle model does not give)."""
+    if not moves_in_plane(machine):
         return None
     from pneuvib.deck.deck_motion import deck_motion
     from pneuvib.deck.particle_model import ParticleModel
@@ -110,7 +112,7 @@ def coupled_orbit(
     on ``geometry``'s cells or strip with its ``options`` (as :func:`dem_bed`), its load times
     ``load_scale`` (1: the bed as simulated; toward 0 the empty machine).
 
-    A machine that carries no ``[load]`` (a spatial one) has no added-mass estimate.
+    A machine whose deck moves out of the x–z plane has no added-mass estimate.
 
     Raises:
         InvalidParameterError: ``load_scale`` < 0.

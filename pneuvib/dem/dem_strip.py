@@ -25,6 +25,7 @@ from pneuvib.deck.particle_model import GRAVITY
 from pneuvib.dem.dem_engine import DemEngine, DemStrip, StripResult
 from pneuvib.dem.dem_profile import DEFAULT_BULK_DENSITY, DEFAULT_DURATION, MIN_SIZE, SPACING, contact_step, dem_material, feed_classes
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.model.mobility import moves_in_plane
 from pneuvib.progress import Progress, ProgressCallback
 
 FILLS = ("feed", "layer")
@@ -37,9 +38,9 @@ def platform_motion(machine, period) -> tuple[np.ndarray, np.ndarray, np.ndarray
     """(times [s] (n,), the platform origin's world position p (n, 3) [m], its attitude R (n, 3, 3),
     ω [rad/s]) over one steady period: a planar machine's poses (x, z, γ), the tilt γ lifting +x (a
     turn about −y), or a spatial machine's (x, y, z, rotation vector)."""
-    from pneuvib.machine.spatial_layout import platform_frames
+    from pneuvib.model.mobility import platform_frames
 
-    position, rotation = platform_frames(period.poses)
+    position, rotation = platform_frames(machine, period.poses)
     return np.asarray(period.times, dtype=float), position, rotation, float(period.angular_frequency)
 
 
@@ -384,8 +385,8 @@ def dem_strip(
 def model_profile(machine, period, positions, material) -> tuple[np.ndarray, np.ndarray]:
     """(the particle model's conveying velocity along the deck [m/s], the throw number [-]) at the
     deck coordinates ``positions`` on the deck's centre line, with the DEM's μ and e: the placement
-    ensemble of a planar deck, the surface model of a spatial one."""
-    if np.asarray(period.poses).shape[1] == 6:
+    ensemble of a deck that moves in the x–z plane, the surface model of a spatial one."""
+    if not moves_in_plane(machine):
         from pneuvib.deck.surface_motion import surface_profile
 
         on_line = np.column_stack([positions, np.zeros(len(positions))])
@@ -408,7 +409,7 @@ def kinetic_passage(machine, period, strip: DemStrip) -> Optional[np.ndarray]:
     classes of 1 mm and more) over the strip's length from its feed end, at the feed's rate, the
     particle model beside it with the DEM's μ and e; None without a [feed] and a [screen], or where
     the flow does not run one way over the strip."""
-    if getattr(machine, "feed", None) is None or getattr(machine, "screen", None) is None or np.asarray(period.poses).shape[1] != 3:
+    if getattr(machine, "feed", None) is None or getattr(machine, "screen", None) is None or not moves_in_plane(machine):
         return None
     from pneuvib.deck.deck_motion import deck_motion
     from pneuvib.deck.deck_profile import one_way

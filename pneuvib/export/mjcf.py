@@ -25,11 +25,34 @@ import numpy as np
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
-from pneuvib.machine.layout import MachineLayout, RigidBody, plate_size
+from pneuvib.machine.layout import RigidBody, plate_size
 from pneuvib.machine.parameters import Machine
-from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, PLATFORM_LINK, leg_joint_names, leg_link_names, spatial_joint_names
+from pneuvib.model.mobility import is_spatial, layout_of
+from pneuvib.urdf.machine_urdf import (
+    PLATFORM_JOINT,
+    PLATFORM_LINK,
+    leg_joint_names,
+    leg_link_names,
+    platform_joint_names,
+    spatial_joint_names,
+)
 
 GRAVITY = 9.81  # [m/s²], Pinocchio's default
+
+
+def platform_joints(machine) -> tuple:
+    """The platform's (name, type, axis) joints, one a chart coordinate, from the reference pose:
+    a planar machine's slides along x and z and its hinge about −y (the tilt lifts +x), a spatial
+    machine's that holds coordinates one slide or hinge along the world's axis per free one; empty
+    for a free spatial platform (a free joint)."""
+    if not is_spatial(machine):
+        return (("platform_x", "slide", "1 0 0"), ("platform_z", "slide", "0 0 1"), ("platform_tilt", "hinge", "0 -1 0"))
+    if not machine.held:
+        return ()
+    axes = ("1 0 0", "0 1 0", "0 0 1")
+    return tuple(
+        (name, "slide" if i < 3 else "hinge", axes[i % 3]) for name, i in zip(platform_joint_names(machine), machine.free_coordinates)
+    )
 
 
 def actuator_name(leg_name: str) -> str:
@@ -59,13 +82,8 @@ def machine_mjcf(
             machine.supports.model if machine.supports.model != "linear" else machine.drive.model,
             "linear springs and the ideal drive: MuJoCo's joint springs are linear and its motors ideal",
         )
-    spatial = getattr(machine, "mobility", "planar") == "spatial"
-    if spatial:
-        from pneuvib.machine.spatial_layout import SpatialLayout
-
-        layout = SpatialLayout.from_machine(machine)
-    else:
-        layout = MachineLayout.from_machine(machine)
+    spatial = is_spatial(machine)
+    layout = layout_of(machine)
     law = LegForceLaw(machine)
     stiffness = law.reference_stiffness(nominal_vector(machine))  # a leg's charge pressure may fix its own
     spring_rest = law.preload / stiffness  # −k (s − s_ref) = F(0) − k s: a leg's rod_pressure preloads it
@@ -78,12 +96,12 @@ def machine_mjcf(
     top = ElementTree.SubElement(root, "worldbody")
     world = ElementTree.SubElement(top, "body", name="base")
     _geom(world, "base_plate", "box", plate_size(machine.base) / 2.0, pos=(0.0, 0.0, -machine.base.thickness / 2.0))
-    platform = ElementTree.SubElement(top if spatial else world, "body", name=PLATFORM_LINK, pos=_vector(layout.platform_origin_in_world))
-    if spatial:
+    free = platform_joints(machine)
+    platform = ElementTree.SubElement(world if free else top, "body", name=PLATFORM_LINK, pos=_vector(layout.platform_origin_in_world))
+    if not free:
         ElementTree.SubElement(platform, "freejoint", name=PLATFORM_JOINT)
-    else:
-        for name, kind, axis in (("platform_x", "slide", "1 0 0"), ("platform_z", "slide", "0 0 1"), ("platform_tilt", "hinge", "0 -1 0")):
-            ElementTree.SubElement(platform, "joint", name=name, type=kind, axis=axis)
+    for name, kind, axis in free:
+        ElementTree.SubElement(platform, "joint", name=name, type=kind, axis=axis)
     _inertial(platform, layout.platform)
     _geom(platform, "platform_plate", "box", plate_size(machine.platform) / 2.0)
     equality = ElementTree.Element("equality")

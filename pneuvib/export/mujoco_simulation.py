@@ -11,7 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from pneuvib.exceptions import BackendNotInstalledError
-from pneuvib.export.mjcf import actuator_name, machine_mjcf
+from pneuvib.export.mjcf import actuator_name, machine_mjcf, platform_joints
+from pneuvib.kinematics import inverse_kinematics_of
+from pneuvib.model.mobility import layout_of
 from pneuvib.urdf.machine_urdf import PLATFORM_JOINT
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
@@ -89,28 +91,26 @@ class MujocoMachine:
         self.law = LegForceLaw(machine)
         self.design = nominal_vector(machine)
         self.actuators = [self.model.actuator(actuator_name(machine.legs[i].name)).id for i in self.law.actuators]
-        self.spatial = getattr(machine, "mobility", "planar") == "spatial"
-        if self.spatial:
-            self.pose_address = int(self.model.joint(PLATFORM_JOINT).qposadr[0])  # x, y, z, then the quaternion w, x, y, z
+        joints = platform_joints(machine)
+        self.layout = layout_of(machine)
+        if joints:  # one joint a chart coordinate, from the reference pose
+            self.pose_address = [int(self.model.joint(name).qposadr[0]) for name, _, _ in joints]
         else:
-            self.pose_address = [int(self.model.joint(name).qposadr[0]) for name in ("platform_x", "platform_z", "platform_tilt")]
-        self.height = machine.geometry.pivot_height
+            self.pose_address = int(self.model.joint(PLATFORM_JOINT).qposadr[0])  # x, y, z, then the quaternion w, x, y, z
+        self.reference_pose = inverse_kinematics_of(machine).reference_pose
 
     def poses(self, qpos: np.ndarray) -> np.ndarray:
         """The platform's poses (the CM's world x, y, z [m], the attitude's rotation vector [rad]) of
         rows of MuJoCo's qpos, shape (k, 6)."""
         qpos = np.atleast_2d(qpos)
-        poses = np.zeros((len(qpos), 6))
-        if self.spatial:
-            import pinocchio as pin
+        if isinstance(self.pose_address, list):
+            return self.layout.world_poses(self.reference_pose + qpos[:, self.pose_address])
+        import pinocchio as pin
 
-            start = self.pose_address
-            poses[:, :3] = qpos[:, start : start + 3]
-            for k, (w, x, y, z) in enumerate(qpos[:, start + 3 : start + 7]):
-                poses[k, 3:] = pin.log3(pin.Quaternion(w, x, y, z).toRotationMatrix())
-        else:
-            x, z, tilt = self.pose_address
-            poses[:, 0], poses[:, 2], poses[:, 4] = qpos[:, x], self.height + qpos[:, z], -qpos[:, tilt]  # the hinge turns about −y
+        start, poses = self.pose_address, np.zeros((len(qpos), 6))
+        poses[:, :3] = qpos[:, start : start + 3]
+        for k, (w, x, y, z) in enumerate(qpos[:, start + 3 : start + 7]):
+            poses[k, 3:] = pin.log3(pin.Quaternion(w, x, y, z).toRotationMatrix())
         return poses
 
     def steady_state_rollout(self, tolerance: float = 1e-6, max_periods: int = 200) -> tuple[MujocoSteadyState, int]:

@@ -298,7 +298,7 @@ def _clearance_check(value: float) -> Check:
 
 
 def _leg_geometry(machine, kinematics, poses: np.ndarray) -> Check:
-    angles = kinematics.inclinations(poses)  # (n, legs): from +x in the x–z plane (planar), from the horizontal (spatial)
+    angles = kinematics.inclinations(poses)  # (n, legs): from the horizontal
     legs = {
         leg.name: {"inclination_min_deg": float(angles[:, i].min()), "inclination_max_deg": float(angles[:, i].max())}
         for i, leg in enumerate(machine.legs)

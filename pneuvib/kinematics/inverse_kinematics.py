@@ -147,9 +147,10 @@ class InverseKinematics:
         return self.lengths(pose) - self.reference_length
 
     def inclinations(self, pose: np.ndarray) -> np.ndarray:
-        """Each leg's inclination from +x in the x–z plane at poses (x, z, γ) [deg], shape (n, m)."""
+        """Each leg's inclination from the horizontal at poses (x, z, γ) [deg], shape (n, m): positive
+        where it rises from its base pivot, as a spatial leg's."""
         loops = self._loops(np.atleast_2d(pose))
-        return np.degrees(np.arctan2(loops[..., 1], loops[..., 0]))
+        return np.degrees(np.arctan2(loops[..., 1], np.abs(loops[..., 0])))
 
     def lowest_point(self, poses: np.ndarray) -> np.ndarray:
         """The lowest point of the platform's underside over each orbit's poses (..., n, 3): its gap

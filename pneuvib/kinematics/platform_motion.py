@@ -206,5 +206,28 @@ class PlatformMotion:
         spline = CubicSpline(time, pose, axis=0, bc_type="periodic" if periodic else "not-a-knot")
         return cls(time=time, pose=pose, rate=spline(time, 1), acceleration=spline(time, 2))
 
+    def in_coordinates(self, free: Sequence[int], names: Sequence[str], reference: np.ndarray) -> "PlatformMotion":
+        """A spatial motion (n, 6) in a machine's free coordinates only (their places ``free`` among
+        the six, ``names`` them all), the others held at ``reference`` (6,); a motion already in them as it is.
+
+        Raises:
+            InvalidParameterError: The motion moves a held coordinate (key ``pose``).
+        """
+        free = list(free)
+        if self.pose.shape[1] == len(free):
+            return self
+        held = [i for i in range(self.pose.shape[1]) if i not in free]
+        moved = [names[i] for i in held if np.ptp(self.pose[:, i]) > HELD_TOLERANCE or abs(self.pose[0, i] - reference[i]) > HELD_TOLERANCE]
+        if moved:
+            raise InvalidParameterError(
+                "pose",
+                "moves " + ", ".join(moved),
+                "a motion that keeps the held coordinates (" + ", ".join(names[i] for i in held) + ") at the reference pose",
+            )
+        return PlatformMotion(self.time, self.pose[:, free], self.rate[:, free], self.acceleration[:, free])
+
     def __len__(self) -> int:
         return len(self.time)
+
+
+HELD_TOLERANCE = 1e-12  # [m, rad] a held coordinate's motion taken as none

@@ -21,7 +21,7 @@ import numpy as np
 from pneuvib.kinematics.inverse_kinematics import BLOCK, KinematicsResult, LegTravel, check_leg_limits
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.spatial_layout import SpatialLayout, attitudes, condition_numbers, leg_rate_rows
-from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.machine.spatial_machine import COORDINATES, SpatialMachine
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.model.spatial_pose_chart import SpatialPoseChart
 from pneuvib.urdf.machine_urdf import spatial_joint_names
@@ -72,8 +72,9 @@ class SpatialInverseKinematics:
         self.names = [leg.name for leg in machine.legs]
         self.reference_length = np.array([leg.reference_length for leg in self.layout.legs])
         self.characteristic_length = machine.platform.length / 2.0  # [m], scales the rotation columns
-        self.coordinate_names = SpatialPoseChart.coordinate_names
-        self.reference_pose = np.r_[self.layout.platform_origin_in_world, np.zeros(3)]  # every stroke zero
+        self.free = list(machine.free_coordinates)
+        self.coordinate_names = tuple(COORDINATES[i] for i in self.free)
+        self.reference_pose = self.layout.reference_pose[self.free]  # every stroke zero
 
     @functools.cached_property
     def machine_model(self) -> SpatialMachineModel:
@@ -98,43 +99,47 @@ class SpatialInverseKinematics:
         )
 
     def condition(self, poses: np.ndarray) -> np.ndarray:
-        """The leg-rate Jacobian's condition number at poses (n, 6), shape (n,); inf where singular."""
+        """The leg-rate Jacobian's condition number at poses (n, c) in the machine's free coordinates
+        (c of them: :attr:`coordinate_names`), shape (n,); inf where singular."""
         poses = np.atleast_2d(poses)
         return np.concatenate([self._condition(poses[i : i + BLOCK]) for i in range(0, len(poses), BLOCK)] or [np.zeros(0)])
 
     def _condition(self, poses: np.ndarray) -> np.ndarray:
         """:meth:`condition` of a block of poses."""
-        loops, arms, _ = self.layout.loops(poses)
-        return condition_numbers(leg_rate_rows(loops, arms), self.characteristic_length)
+        loops, arms, _ = self.layout.loops(self.layout.world_poses(poses))
+        return condition_numbers(leg_rate_rows(loops, arms), self.characteristic_length, self.free)
 
     def strokes(self, poses: np.ndarray) -> np.ndarray:
-        """Each leg's stroke |r + R P − B| − L0 at poses (n, 6) [m], shape (n, legs)."""
-        return np.linalg.norm(self.layout.loops(poses)[0], axis=2) - self.reference_length
+        """Each leg's stroke |r + R P − B| − L0 at poses (n, c) [m], shape (n, legs)."""
+        return np.linalg.norm(self.layout.loops(self.layout.world_poses(poses))[0], axis=2) - self.reference_length
 
     def inclinations(self, poses: np.ndarray) -> np.ndarray:
-        """Each leg's inclination from the horizontal at poses (n, 6) [deg], shape (n, legs)."""
-        loops = self.layout.loops(poses)[0]
+        """Each leg's inclination from the horizontal at poses (n, c) [deg], shape (n, legs)."""
+        loops = self.layout.loops(self.layout.world_poses(poses))[0]
         return np.degrees(np.arcsin(loops[..., 2] / np.linalg.norm(loops, axis=2)))
 
     def lowest_point(self, poses: np.ndarray) -> np.ndarray:
-        """The lowest of the platform's underside corners over each orbit's poses (..., n, 6): its gap
+        """The lowest of the platform's underside corners over each orbit's poses (..., n, c): its gap
         above the base plate's top (z = 0) [m], shape (...)."""
         plate = self.machine.platform
         corners = np.array([[sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2] for sx in (-1, 1) for sy in (-1, 1)])
         poses = np.asarray(poses, dtype=float)
-        flat = poses.reshape(-1, 6)
+        flat = self.layout.world_poses(poses.reshape(-1, poses.shape[-1]))
         rotations = attitudes(flat)
         heights = np.min(flat[:, None, 2] + rotations[:, 2, :] @ corners.T, axis=1)  # each corner's world z
         return heights.reshape(poses.shape[:-1]).min(axis=-1)
 
     def solve(self, motion: PlatformMotion, *, check_limits: bool = True) -> KinematicsResult:
-        """Every leg's motion over ``motion``.
+        """Every leg's motion over ``motion`` (in the machine's free coordinates, or in all six where
+        the held ones stay at the reference pose: :meth:`PlatformMotion.in_coordinates`).
 
         Raises:
+            InvalidParameterError: The motion moves a held coordinate.
             StrokeLimitError: A leg leaves ``stroke_limits`` (first leg and time).
             SingularPoseError: The motion passes a singular pose.
         """
         angle_q, angle_v, slide_q, slide_v = self._joints
+        motion = motion.in_coordinates(self.free, COORDINATES, self.layout.reference_pose)
         q, tangent, velocity, bias = self.chart.samples(motion.pose, motion.rate)
         acceleration = np.einsum("kvc,kc->kv", tangent, motion.acceleration) + bias
         strokes = q[:, slide_q]

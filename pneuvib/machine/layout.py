@@ -33,6 +33,25 @@ ROD_START_FRACTION = 0.45
 ROD_RADIUS_FRACTION = 0.25  # rod radius / bore
 
 
+PLANE = np.array([[1.0, 0, 0, 0, 0, 0], [0, 0, 1.0, 0, 0, 0], [0, 0, 0, 0, -1.0, 0]])  # a world pose's (x, z, tilt γ about −y)
+
+
+def world_poses(world_map: tuple, poses):
+    """The six (x, y, z, rotation vector) of poses in a chart's n coordinates by a layout's affine
+    ``world_map`` (offset (6,), matrix (6, n)): the platform CM's world position [m] and its
+    attitude's rotation vector [rad]. Poses (k, n) give (k, 6); CasADi columns (n, k) give (6, k)."""
+    offset, matrix = world_map
+    if isinstance(poses, np.ndarray) or not hasattr(poses, "numel"):
+        return offset + np.atleast_2d(np.asarray(poses, dtype=float)) @ matrix.T
+    return offset[:, None] + matrix @ poses  # CasADi: one column a pose
+
+
+def in_plane(world_map: tuple) -> bool:
+    """Whether a world map keeps the platform in the world x–z plane: no y, no turn but about y."""
+    offset, matrix = world_map
+    return not (np.any(matrix[[1, 3, 5]]) or np.any(offset[[1, 3, 5]]))
+
+
 @dataclass(frozen=True)
 class RigidBody:
     """Mass properties of one body, in its own frame.
@@ -164,6 +183,12 @@ class MachineLayout:
     platform_origin_in_world: np.ndarray
     platform: RigidBody
     legs: tuple[LegLayout, ...]
+
+    world_map = (np.zeros(6), PLANE.T)  # a pose (x, z, γ) in the world: (x, 0, z, 0, −γ, 0), the tilt γ lifting +x a turn about −y
+
+    def world_poses(self, poses: np.ndarray) -> np.ndarray:
+        """The six (x, y, z, rotation vector) of planar poses (x, z, γ) (k, 3), shape (k, 6) (:func:`world_poses`)."""
+        return world_poses(self.world_map, poses)
 
     @classmethod
     def from_machine(cls, machine: Machine) -> "MachineLayout":

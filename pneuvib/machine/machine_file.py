@@ -24,7 +24,11 @@ from pneuvib.machine.parameters import Machine
 from pneuvib.machine.spatial_machine import MOBILITIES, SpatialMachine
 
 REFERENCE_MACHINE_FILE = "reference_machine.toml"
-SHIPPED_MACHINES = {"reference": REFERENCE_MACHINE_FILE, "hexapod": "reference_hexapod.toml"}  # names --machine takes for them
+SHIPPED_MACHINES = {  # names --machine takes for them
+    "reference": REFERENCE_MACHINE_FILE,
+    "hexapod": "reference_hexapod.toml",
+    "planar-twin": "reference_planar_twin.toml",
+}
 
 
 def reference_machine_path() -> Path:

@@ -45,6 +45,13 @@ def one_of(*choices: str) -> Rule:
     return Rule(lambda x: x in choices, "one of " + ", ".join(repr(c) for c in choices))
 
 
+def some_of(*choices: str) -> Rule:
+    """Rule that accepts a list of the given strings that leaves at least one of them out."""
+    return Rule(
+        lambda x: set(x) <= set(choices) and len(set(x)) < len(choices), "names from " + ", ".join(repr(c) for c in choices) + ", not all"
+    )
+
+
 def parameter(unit: str, rule: Optional[Rule] = None, **kwargs):
     """Declare a dataclass field with its unit and validation rule.
 

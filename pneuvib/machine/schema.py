@@ -59,11 +59,11 @@ def build(cls, table: Any, prefix: str = ""):
 
 def plain_data(instance) -> dict:
     """A parameter dataclass as nested plain data shaped like its TOML file: tables as dicts, arrays
-    (of tables or numbers) as lists, unset optional values (None) left out."""
+    (of tables or numbers) as lists, unset optional values (None) and empty lists of names left out."""
 
     def plain(value):
         if isinstance(value, dict):
-            return {key: plain(item) for key, item in value.items() if item is not None}
+            return {key: plain(item) for key, item in value.items() if item is not None and item != ()}
         if isinstance(value, (list, tuple)):
             return [plain(item) for item in value]
         return value
@@ -249,7 +249,17 @@ def _is_series(field_type) -> bool:
     return typing.get_origin(field_type) is tuple and typing.get_args(field_type) == (float, Ellipsis)
 
 
+@functools.cache
+def _is_names(field_type) -> bool:
+    """A ``tuple[str, ...]`` field: a list of names, such as held coordinates."""
+    return typing.get_origin(field_type) is tuple and typing.get_args(field_type) == (str, Ellipsis)
+
+
 def _check_type(field_type, value: Any, key: str):
+    if _is_names(field_type):
+        if not (isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value) and len(set(value)) == len(value)):
+            raise InvalidParameterError(key, value, 'an array of distinct names, e.g. ["y", "rx", "rz"]')
+        return tuple(value)
     if _is_series(field_type):
         if not (
             isinstance(value, (list, tuple))

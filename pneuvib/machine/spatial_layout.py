@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pneuvib.machine.layout import LegFrame, RigidBody, box_inertia, leg_bodies, plate_size
+from pneuvib.machine.layout import LegFrame, RigidBody, leg_bodies, loaded_platform, world_poses
 from pneuvib.machine.spatial_machine import SpatialLeg, SpatialMachine
 
 VERTICAL = 1e-9  # |e_z × u| below this: the leg is vertical, and its first axis is e_x's
@@ -49,6 +49,25 @@ class SpatialLayout:
     platform: RigidBody
     legs: tuple[SpatialLegLayout, ...]
 
+    @property
+    def reference_pose(self) -> np.ndarray:
+        """The six (x, y, z, rotation vector) at which every stroke is zero, shape (6,)."""
+        return np.r_[self.platform_origin_in_world, np.zeros(3)]
+
+    @property
+    def world_map(self) -> tuple:
+        """(offset (6,), matrix (6, n)): a pose in the machine's free coordinates
+        (:attr:`~pneuvib.machine.spatial_machine.SpatialMachine.free_coordinates`) in the world, the
+        held ones at the reference pose's values."""
+        free = list(self.machine.free_coordinates)
+        offset = self.reference_pose.copy()
+        offset[free] = 0.0
+        return offset, np.eye(6)[:, free]
+
+    def world_poses(self, poses: np.ndarray) -> np.ndarray:
+        """The six (x, y, z, rotation vector) of poses in the machine's free coordinates (k, n), shape (k, 6) (:func:`world_poses`)."""
+        return world_poses(self.world_map, poses)
+
     def loops(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """At platform poses (n, 6) (the CM [m], world frame z up, and the attitude's rotation vector
         [rad]): each leg's vector base pivot → platform pivot r + R P − B and its platform arm R P
@@ -61,11 +80,10 @@ class SpatialLayout:
 
     @classmethod
     def from_machine(cls, machine: SpatialMachine) -> "SpatialLayout":
-        platform = machine.platform
         return cls(
             machine=machine,
             platform_origin_in_world=np.array([0.0, 0.0, machine.geometry.pivot_height]),
-            platform=RigidBody(mass=platform.mass, com=np.zeros(3), inertia=box_inertia(platform.mass, plate_size(platform))),
+            platform=loaded_platform(machine),
             legs=tuple(_leg_layout(machine, leg) for leg in machine.legs),
         )
 
@@ -116,19 +134,6 @@ def attitudes(poses: np.ndarray) -> np.ndarray:
     return rotation
 
 
-def platform_frames(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(the platform origin's world position (n, 3) [m], its attitude (n, 3, 3)) of poses of either
-    mobility: a planar machine's (x, z, γ) (n, 3), the tilt γ lifting +x (a turn about −y), or a
-    spatial machine's (x, y, z, rotation vector) (n, 6)."""
-    poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    if poses.shape[1] == 6:
-        return poses[:, :3].copy(), attitudes(poses)
-    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-    zero, one = np.zeros_like(c), np.ones_like(c)
-    rotation = np.stack([np.stack([c, zero, -s], 1), np.stack([zero, one, zero], 1), np.stack([s, zero, c], 1)], 1)
-    return np.stack([poses[:, 0], zero, poses[:, 1]], 1), rotation
-
-
 def leg_rate_jacobians(base: np.ndarray, pivot: np.ndarray, pivot_height: float) -> np.ndarray:
     """∂L/∂(x, y, z, rotation) of every leg at the reference pose (:func:`leg_rate_rows`), from base
     pivots (world) and platform pivots (platform frame), shapes (..., legs, 3), to (..., legs, 6)."""
@@ -144,15 +149,15 @@ def leg_rate_rows(loops: np.ndarray, arms: np.ndarray) -> np.ndarray:
     return np.concatenate([unit, np.cross(arms, unit)], axis=-1)
 
 
-def condition_numbers(jacobians: np.ndarray, length: float) -> np.ndarray:
-    """The condition numbers of leg-rate Jacobians (..., legs, 6), their rotation columns times
-    ``length`` [m] so that the number does not depend on units; inf where JᵀJ has no positive
-    smallest eigenvalue.
+def condition_numbers(jacobians: np.ndarray, length: float, free=slice(None)) -> np.ndarray:
+    """The condition numbers of leg-rate Jacobians (..., legs, 6) in the ``free`` coordinates' columns
+    (all six by default), their rotation columns times ``length`` [m] so that the number does not
+    depend on units; inf where JᵀJ has no positive smallest eigenvalue.
 
     From the extreme eigenvalues of JᵀJ (the singular values squared; LAPACK's symmetric solver,
     0.6× an SVD's time in batches), as the planar machine's: the smallest exact to round-off of the
     largest, so a condition number to about 1e-10 relative at ``SINGULAR_CONDITION``."""
-    scaled = jacobians * np.r_[np.ones(3), np.full(3, 1.0 / length)]
+    scaled = (jacobians * np.r_[np.ones(3), np.full(3, 1.0 / length)])[..., free]
     squared = np.linalg.eigvalsh(np.swapaxes(scaled, -1, -2) @ scaled)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(squared[..., 0] > 0.0, np.sqrt(squared[..., -1] / squared[..., 0]), np.inf)

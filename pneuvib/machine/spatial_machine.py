@@ -26,7 +26,9 @@ from pneuvib.machine.parameters import (
     Drive,
     Feed,
     Geometry,
+    Kinematics,
     LegMasses,
+    Load,
     Material,
     Plate,
     Platform,
@@ -36,9 +38,11 @@ from pneuvib.machine.parameters import (
     Supports,
     one_of,
     parameter,
+    some_of,
 )
 
 MOBILITIES = ("planar", "spatial")
+COORDINATES = ("x", "y", "z", "rx", "ry", "rz")  # the platform's: its CM [m] and its attitude's rotation vector [rad]
 
 
 @dataclass(frozen=True)
@@ -85,6 +89,13 @@ class SpatialMachine(DeckCarrier):
             it (``pneuvib dem --feed`` feeds a strip of the deck at its rate).
         paper_results: As in a planar machine (optional): a published optimum of F0, Δφ and k,
             which ``optimize --problem paper`` solves beside its own.
+        kinematics: As in a planar machine (optional): a CM path in the world x–z plane, the
+            default of ``kinematics --ellipse`` and ``optimize --target``.
+        load: As in a planar machine (optional): a lumped load on the platform, in its x–z plane
+            (``screen --loaded`` and ``dem --coupled`` write it from the bed where the deck moves in that plane).
+        held: The platform's coordinates that guides hold at their reference values, from x, y,
+            z, rx, ry and rz (the rotation vector's): ["y", "rx", "rz"] keeps the platform moving
+            in the x–z plane, as a planar machine's. None by default: all six are free.
     """
 
     mobility: str = parameter("", one_of("spatial"))
@@ -102,6 +113,9 @@ class SpatialMachine(DeckCarrier):
     screen: Optional[Screen] = None
     feed: Optional[Feed] = None
     paper_results: Optional[PaperResults] = None
+    kinematics: Optional[Kinematics] = None
+    load: Optional[Load] = None
+    held: tuple[str, ...] = parameter("", some_of(*COORDINATES), default=())
 
     def __post_init__(self):
         """Pivots on their plates, unique leg names, legs of non-zero length.
@@ -123,6 +137,12 @@ class SpatialMachine(DeckCarrier):
                     )
             if not self.leg_vector(leg) != (0.0, 0.0, 0.0):
                 raise InvalidParameterError(f"legs.{leg.name}", "length 0 m", "a leg length > 0 (base and platform pivots must differ)")
+        if self.held and sum(name not in self.held for name in COORDINATES[3:]) > 1:
+            raise InvalidParameterError(
+                "held",
+                list(self.held),
+                "none, or at least two of 'rx', 'ry', 'rz' among them (a held platform turns about one axis at most)",
+            )
         self._check_deck()
 
     def with_overrides(self, overrides) -> "SpatialMachine":
@@ -134,6 +154,31 @@ class SpatialMachine(DeckCarrier):
         """The description as nested plain data, shaped like the TOML file."""
         return schema.plain_data(self)
 
+    @property
+    def free_coordinates(self) -> tuple[int, ...]:
+        """The places among :data:`COORDINATES` of the platform's coordinates that are not ``held``."""
+        return tuple(i for i, name in enumerate(COORDINATES) if name not in self.held)
+
     def leg_vector(self, leg: SpatialLeg) -> tuple[float, float, float]:
         """From the base pivot to the platform pivot at the reference pose, world frame [m]."""
         return tuple(p + c - b for p, c, b in zip(leg.platform, (0.0, 0.0, self.geometry.pivot_height), leg.base))
+
+
+PLANE_HELD = ("y", "rx", "rz")  # what a planar machine's platform does not do: its spatial twin holds them
+
+
+def spatial_twin_data(data: dict) -> dict:
+    """A planar machine's file data (:meth:`~pneuvib.machine.parameters.Machine.to_dict`) written as
+    a spatial machine's: ``mobility = "spatial"``, each leg's pivots at its depth, base
+    (base_x, depth_y, 0) and platform (platform_x, depth_y, 0), and :data:`PLANE_HELD` held, so that
+    its platform moves in the x–z plane as the planar machine's does; every other value as it is.
+
+    """
+    twin = {"mobility": "spatial", "held": list(PLANE_HELD)}
+    twin.update({key: value for key, value in data.items() if key not in ("mobility", "legs")})
+    twin["legs"] = []
+    for leg in data["legs"]:
+        leg = dict(leg)
+        base_x, platform_x, depth = leg.pop("base_x"), leg.pop("platform_x"), leg.pop("depth_y")
+        twin["legs"].append({**leg, "base": [base_x, depth, 0.0], "platform": [platform_x, depth, 0.0]})
+    return twin

@@ -16,7 +16,7 @@ from pneuvib.machine.spatial_layout import SpatialLayout
 from pneuvib.machine.spatial_machine import SpatialMachine
 from pneuvib.model.closed_chain_model import ClosedChainModel
 from pneuvib.model.machine_model import LegJoints, tree_model_of
-from pneuvib.urdf.machine_urdf import PLATFORM_JOINT, loop_closures, spatial_joint_names, spatial_machine_urdf, urdf_string
+from pneuvib.urdf.machine_urdf import loop_closures, platform_joint_names, spatial_joint_names, spatial_machine_urdf, urdf_string
 
 
 class SpatialMachineModel:
@@ -31,7 +31,8 @@ class SpatialMachineModel:
         layout: Bodies placed at the reference pose.
         chain: Tree model, geometry and loop closures (18 equations for six legs).
         legs: Each leg's slide (and first universal revolute, as ``pivot``) in q and v.
-        platform_q: Slice of the free flyer in q (x, y, z − H0, quaternion x, y, z, w).
+        platform_joints: The platform's joints (:func:`~pneuvib.urdf.machine_urdf.platform_joint_names`):
+            the free flyer (q: x, y, z − H0, quaternion x, y, z, w), or one a free coordinate.
     """
 
     def __init__(self, machine: SpatialMachine, chain: Optional[ClosedChainModel] = None, layout: Optional[SpatialLayout] = None):
@@ -40,8 +41,7 @@ class SpatialMachineModel:
         self.chain = ClosedChainModel.from_urdf(urdf_string(machine)) if chain is None else chain
         model = self.chain.model
         self.legs = tuple(self._leg_joints(leg.name) for leg in machine.legs)
-        platform = model.joints[model.getJointId(PLATFORM_JOINT)]
-        self.platform_q = slice(platform.idx_q, platform.idx_q + platform.nq)
+        self.platform_joints = tuple(model.joints[model.getJointId(name)] for name in platform_joint_names(machine))
 
     def with_geometry(self, machine: SpatialMachine) -> "SpatialMachineModel":
         """The model of ``machine``, whose kinematic tree is this one's, made from a copy of this
@@ -68,12 +68,16 @@ class SpatialMachineModel:
         return pin.neutral(self.model)
 
     def platform_poses(self, qs: np.ndarray) -> np.ndarray:
-        """Platform poses (x, y, z, r_x, r_y, r_z) of each row of ``qs``, shape (n, 6)."""
+        """Platform poses of each row of ``qs`` in the machine's free coordinates (x, y, z, r_x, r_y,
+        r_z less the held ones), shape (n, c)."""
         qs = np.atleast_2d(qs)
-        origin = self.layout.platform_origin_in_world
+        free = list(self.machine.free_coordinates)
+        if self.machine.held:  # one joint a free coordinate, from the reference pose
+            return self.layout.reference_pose[free] + qs[:, [joint.idx_q for joint in self.platform_joints]]
+        origin, start = self.layout.platform_origin_in_world, self.platform_joints[0].idx_q
         poses = np.empty((len(qs), 6))
         for i, q in enumerate(qs):
-            values = q[self.platform_q]
+            values = q[start : start + 7]
             poses[i, :3] = origin + values[:3]
             poses[i, 3:] = pin.log3(pin.Quaternion(values[6], *values[3:6]).toRotationMatrix())
         return poses

@@ -13,7 +13,9 @@ symbolically. R(y) and the quaternion are power series in |r|² (Rodrigues' coef
 through r = 0 and exact to round-off for |r| ≤ ``ROTATION_RANGE``. As the planar chart's, the
 Function takes the legs' geometry (:meth:`SpatialPoseChart.geometry_of`) as an input, so machines
 of one topology share it (one per topology) and the parametric dynamics take new pivots, a new
-pivot height or new bores as numbers.
+pivot height or new bores as numbers. A machine that holds some of the six (``held``) has a chart
+of the others: its platform rides on one joint a free coordinate (the URDF's), whose q is that
+coordinate from the reference pose and whose v its rate.
 """
 
 from __future__ import annotations
@@ -24,9 +26,11 @@ import casadi
 import numpy as np
 
 from pneuvib.machine.spatial_layout import SERIES_ANGLE
+from pneuvib.machine.spatial_machine import COORDINATES
 from pneuvib.model.spatial_machine_model import SpatialMachineModel
 from pneuvib.urdf.machine_urdf import spatial_joint_names
 
+POSE_KEYS = ("x", "y", "z", "tilt_x", "tilt_y", "tilt_z")  # a working pose's key for each of the six
 TERMS = 12  # terms of the series in |r|²: the last one's weight at |r| = 1 rad is 1/25! ≈ 6e-26
 ROTATION_RANGE = 1.0  # [rad] the series' range of exactness (a vibrating platform turns by milliradians)
 
@@ -58,36 +62,54 @@ def quaternion(rotation_vector):
 class SpatialPoseChart:
     """q(y) and its derivatives for a spatial machine's closed chain (see the module's notes).
 
+    The chart's coordinates are the six (x, y, z, r_x, r_y, r_z) less those the machine holds
+    (``held``: guides keep them at their reference values), in that order; every attribute below
+    names them.
+
     Args:
         machine_model: The machine's Pinocchio model, whose joint indices the chart fills.
+
+    Attributes:
+        coordinates, coordinate_names: The free coordinates' names, from x, y, z [m] and rx, ry, rz [rad].
+        cm_axes: Where the CM's world x, y and z are among them (None: held).
+        tilt_axis: (index, sign) of the tilt about −y among them (positive lifts the +x end; index None: held).
+        pose_keys: A working pose's keys, one per coordinate (the rotation vector's as tilt_x, tilt_y, tilt_z).
+        level_keys: The ones a working pose must give: the free tilts about world x and y.
+        wrench_axes: The base wrench's components the motion excites (force x, y, z, moment x, y, z).
+        free: Each coordinate's place among the six, shape (n,).
+        reference_pose: The pose at which every stroke is zero, shape (n,).
     """
 
-    coordinates = ("x", "y", "z", "rx", "ry", "rz")  # the CM's world position [m] and the attitude's rotation vector [rad]
-    coordinate_names = ("x", "y", "z", "rx", "ry", "rz")  # the CM [m] and the attitude's rotation vector [rad]
-    cm_axes = (0, 1, 2)  # where the CM's world x, y and z are among them
-    tilt_axis = (4, -1.0)  # (index, sign) of the tilt about −y among them (positive lifts the +x end)
-    pose_keys = ("x", "y", "z", "tilt_x", "tilt_y", "tilt_z")  # a working pose's keys, one per coordinate (the rotation vector's)
-    level_keys = ("tilt_x", "tilt_y")  # the ones a working pose must give: the tilts about world x and y
-    wrench_axes = (0, 1, 2, 3, 4, 5)  # the base wrench's components the motion excites: every one
-
-    _SHARED: dict = {}  # topology → the chart's Function of (pose, rate, geometry)
+    _SHARED: dict = {}  # (topology, free) → the chart's Function of (pose, rate, geometry)
 
     def __init__(self, machine_model: SpatialMachineModel):
         model = machine_model.model
         self.nq, self.nv = model.nq, model.nv
         self.layout = machine_model.layout
         self.geometry = self.geometry_of(self.layout)
-        self.reference_pose = np.r_[self.layout.platform_origin_in_world, np.zeros(3)]
-        platform = model.joints[model.getJointId("platform_joint")]
+        self.free = free = np.array(machine_model.machine.free_coordinates)
+        self.coordinates = self.coordinate_names = tuple(COORDINATES[i] for i in free)
+        self.cm_axes = tuple(int(np.flatnonzero(free == i)[0]) if i in free else None for i in range(3))
+        self.tilt_axis = (int(np.flatnonzero(free == 4)[0]) if 4 in free else None, -1.0)
+        self.pose_keys = tuple(POSE_KEYS[i] for i in free)
+        self.level_keys = tuple(key for key in ("tilt_x", "tilt_y") if key in self.pose_keys)
+        self.wrench_axes = tuple(int(i) for i in free)
+        self.reference_pose = self.layout.reference_pose[free]
+        platform = tuple((joint.idx_q, joint.idx_v) for joint in machine_model.platform_joints)
         joints = tuple(
             tuple((j.idx_q, j.idx_v) for j in (model.joints[model.getJointId(name)] for name in spatial_joint_names(leg.name)))
             for leg in self.layout.legs
         )
-        self.topology = topology = (self.nq, self.nv, platform.idx_q, platform.idx_v, joints)
+        self.topology = topology = (self.nq, self.nv, platform, joints, tuple(free))
         if topology not in self._SHARED:
-            self._SHARED[topology] = self._build(platform.idx_q, platform.idx_v, joints)
+            self._SHARED[topology] = self._build(platform, joints, tuple(int(i) for i in free))
         self._function = self._SHARED[topology]
         self._mapped: dict = {}
+
+    def world_poses(self, poses: np.ndarray) -> np.ndarray:
+        """The six (x, y, z, rotation vector) of poses in this chart's coordinates (k, n), the held
+        ones at their reference values, shape (k, 6)."""
+        return self.layout.world_poses(poses)
 
     @staticmethod
     def geometry_of(layout) -> np.ndarray:
@@ -100,25 +122,34 @@ class SpatialPoseChart:
             geometry += [leg.base_pivot_in_world, leg.platform_pivot_in_platform, np.ravel(leg.orientation), [leg.reference_length]]
         return np.concatenate(geometry).astype(float)
 
-    @staticmethod
-    def reference_poses(values: np.ndarray) -> np.ndarray:
+    def reference_poses(self, values: np.ndarray) -> np.ndarray:
         """The reference pose (origin, no rotation) of each row of values that begin with
-        :meth:`geometry_of`'s, shape (k, 6)."""
+        :meth:`geometry_of`'s, in this chart's coordinates, shape (k, n)."""
         values = np.atleast_2d(values)
-        return np.column_stack([values[:, :3], np.zeros((len(values), 3))])
+        return np.column_stack([values[:, :3], np.zeros((len(values), 3))])[:, self.free]
 
-    def _build(self, iq: int, iv: int, joints: tuple) -> casadi.Function:
-        pose, rate = casadi.SX.sym("pose", 6), casadi.SX.sym("rate", 6)
+    def _build(self, platform: tuple, joints: tuple, free: tuple) -> casadi.Function:
+        n = len(free)
+        pose, rate = casadi.SX.sym("pose", n), casadi.SX.sym("rate", n)
         geometry = casadi.SX.sym("geometry", 3 + 16 * len(joints))
-        position, rotation_vector = pose[:3], pose[3:]
+        world = [geometry[i] if i < 3 else casadi.SX(0.0) for i in range(6)]  # the held ones at the reference pose
+        for k, i in enumerate(free):
+            world[i] = pose[k]
+        position, rotation_vector = casadi.vertcat(*world[:3]), casadi.vertcat(*world[3:])
         rotation = rotation_matrix(rotation_vector)
         q = [casadi.SX(0.0)] * self.nq
-        tangent = casadi.SX.zeros(self.nv, 6)
-        q[iq : iq + 7] = casadi.vertsplit(casadi.vertcat(position - geometry[:3], quaternion(rotation_vector)))
-        tangent[iv : iv + 3, 0:3] = rotation.T  # the free flyer's linear velocity is the body's, in its own axes
-        for k in range(3):
-            turned = rotation.T @ casadi.jacobian(casadi.vec(rotation), rotation_vector[k]).reshape((3, 3))  # [ω_body]× per ṙ_k
-            tangent[iv + 3 : iv + 6, 3 + k] = casadi.vertcat(turned[2, 1], turned[0, 2], turned[1, 0])
+        tangent = casadi.SX.zeros(self.nv, n)
+        if len(free) < 6:  # a joint a free coordinate: its q the coordinate from the reference pose, its v the rate
+            for k, ((joint_q, joint_v), i) in enumerate(zip(platform, free)):
+                q[joint_q] = pose[k] - geometry[i] if i < 3 else pose[k]
+                tangent[joint_v, k] = 1.0
+        else:
+            ((iq, iv),) = platform
+            q[iq : iq + 7] = casadi.vertsplit(casadi.vertcat(position - geometry[:3], quaternion(rotation_vector)))
+            tangent[iv : iv + 3, 0:3] = rotation.T  # the free flyer's linear velocity is the body's, in its own axes
+            for k in range(3):
+                turned = rotation.T @ casadi.jacobian(casadi.vec(rotation), rotation_vector[k]).reshape((3, 3))  # [ω_body]× per ṙ_k
+                tangent[iv + 3 : iv + 6, 3 + k] = casadi.vertcat(turned[2, 1], turned[0, 2], turned[1, 0])
         for index, leg_joints in enumerate(joints):
             values = geometry[3 + 16 * index : 3 + 16 * (index + 1)]
             base, pivot, reference_length = values[0:3], values[3:6], values[15]
@@ -137,24 +168,23 @@ class SpatialPoseChart:
             "spatial_pose_chart", [pose, rate, geometry], [q, tangent, velocity, bias], ["pose", "rate", "geometry"], ["q", "Q", "v", "b"]
         )
 
-    @staticmethod
-    def beyond_range(poses: np.ndarray) -> str:
-        """What in the poses (m, 6) leaves the chart's exact range (the rotation vector's series), or ""."""
-        largest = float(np.max(np.linalg.norm(np.atleast_2d(poses)[:, 3:6], axis=1)))
+    def beyond_range(self, poses: np.ndarray) -> str:
+        """What in the poses (m, n) leaves the chart's exact range (the rotation vector's series), or ""."""
+        largest = float(np.max(np.linalg.norm(self.world_poses(poses)[:, 3:6], axis=1)))
         return f"a rotation of {largest:.3g} rad, beyond {ROTATION_RANGE:g} rad" if largest > ROTATION_RANGE else ""
 
     def expressions(self, pose, rate, geometry=None) -> tuple:
-        """(q, Q, v, b) at a pose and rate (6,) given as CasADi symbols, as SX expressions of them
+        """(q, Q, v, b) at a pose and rate (n,) given as CasADi symbols, as SX expressions of them
         and of ``geometry`` (a symbol shaped as :meth:`geometry_of`; None fills in this chart's)."""
         return tuple(self._function(pose, rate, self.geometry if geometry is None else geometry))
 
     def states(self, poses: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q, v) at each row of ``poses`` and ``rates`` (m, 6): shapes (m, nq), (m, nv)."""
+        """(q, v) at each row of ``poses`` and ``rates`` (m, n): shapes (m, nq), (m, nv)."""
         q, _, v, _ = self.samples(poses, rates)
         return q, v
 
     def samples(self, poses: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(q, Q, v, b) at each row of ``poses`` and ``rates`` (m, 6): shapes (m, nq), (m, nv, 6), (m, nv), (m, nv)."""
+        """(q, Q, v, b) at each row of ``poses`` and ``rates`` (m, n): shapes (m, nq), (m, nv, n), (m, nv), (m, nv)."""
         m = len(poses)
         if m not in self._mapped:
             self._mapped[m] = self._function.map(m)
@@ -162,20 +192,20 @@ class SpatialPoseChart:
             np.asarray(value)
             for value in self._mapped[m](np.asarray(poses, dtype=float).T, np.asarray(rates, dtype=float).T, self.geometry)
         )
-        return q.T, tangent.reshape(self.nv, m, 6).transpose(1, 0, 2), v.T, bias.T  # Q: nv × 6m, the samples side by side
+        return q.T, tangent.reshape(self.nv, m, len(self.free)).transpose(1, 0, 2), v.T, bias.T  # Q: nv × nm, the samples side by side
 
     def motion(self, poses: np.ndarray, rates: np.ndarray, accelerations: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The joints' (q, v, a = Q ÿ + b) at each row of the poses, rates and accelerations (m, 6)."""
+        """The joints' (q, v, a = Q ÿ + b) at each row of the poses, rates and accelerations (m, n)."""
         q, tangent, v, bias = self.samples(poses, rates)
         return q, v, np.einsum("kvc,kc->kv", tangent, accelerations) + bias
 
-    @staticmethod
-    def generalised_forces(poses: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
-        """The generalised forces on (x, y, z, r) of wrenches on the platform (force F [N], moment M
-        about its origin, the CM [N m], world axes; (k, 6)) at poses (k, 6), by virtual power:
-        (F, Jᵀ M), with ω = J(r) ṙ the world angular velocity of R = exp([r]×), J the left Jacobian
-        I + (1 − cos θ)/θ² [r]× + (θ − sin θ)/θ³ [r]×² (its series below ``SERIES_ANGLE``); shape (k, 6)."""
-        poses, wrenches = np.atleast_2d(np.asarray(poses, dtype=float)), np.atleast_2d(np.asarray(wrenches))
+    def generalised_forces(self, poses: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
+        """The generalised forces on the chart's coordinates of wrenches on the platform (force F [N],
+        moment M about its origin, the CM [N m], world axes; (k, 6)) at poses (k, n), by virtual
+        power: the free ones of (F, Jᵀ M) on (x, y, z, r), with ω = J(r) ṙ the world angular velocity
+        of R = exp([r]×), J the left Jacobian I + (1 − cos θ)/θ² [r]× + (θ − sin θ)/θ³ [r]×² (its
+        series below ``SERIES_ANGLE``); shape (k, n)."""
+        poses, wrenches = self.world_poses(poses), np.atleast_2d(np.asarray(wrenches))
         r = poses[:, 3:6]
         squared = np.einsum("ki,ki->k", r, r)
         angle = np.sqrt(squared)
@@ -186,8 +216,9 @@ class SpatialPoseChart:
         moment = wrenches[:, 3:6]
         # Jᵀ M = M + a [r]×ᵀ M + b ([r]×²)ᵀ M = M − a r × M + b r × (r × M)
         turned = np.cross(r, moment)
-        return np.concatenate([wrenches[:, :3], moment - first[:, None] * turned + second[:, None] * np.cross(r, turned)], axis=1)
+        forces = np.concatenate([wrenches[:, :3], moment - first[:, None] * turned + second[:, None] * np.cross(r, turned)], axis=1)
+        return forces[:, self.free]
 
     def tangent(self, pose: np.ndarray) -> np.ndarray:
-        """Q = ∂q/∂y at one pose (6,), shape (nv, 6)."""
-        return np.asarray(self._function(pose, np.zeros(6), self.geometry)[1])
+        """Q = ∂q/∂y at one pose (n,), shape (nv, n)."""
+        return np.asarray(self._function(pose, np.zeros(len(self.free)), self.geometry)[1])

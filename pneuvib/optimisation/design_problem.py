@@ -45,6 +45,8 @@ import numpy as np
 
 from pneuvib.deck.conveying_sensitivity import ConveyingSensitivity, ConveyingVelocities
 from pneuvib.deck.deck_motion import deck_harmonics_expression, deck_positions
+from pneuvib.machine.layout import PLANE, world_poses
+from pneuvib.model.mobility import layout_of, moves_in_plane
 from pneuvib.deck.deck_profile import deck_profile
 from pneuvib.deck.particle_model import ParticleModel
 from pneuvib.deck.screening import DeckPath, ScreeningModel, ScreenResult
@@ -469,10 +471,9 @@ class DesignProblem:
         positions = deck_positions(self.machine, goal.points)
         model = ParticleModel(self.machine.material.friction, self.machine.material.restitution)
         velocities = ConveyingVelocities(ConveyingSensitivity(model, goal.placements), goal.points)
-        m = self.samples
 
         def deck(y, p):
-            return deck_harmonics_expression(self.machine, y[: 3 * m], p[OMEGA], positions)
+            return deck_harmonics_expression(self.machine, self._plane_poses(y), p[OMEGA], positions)
 
         def objective(y, s):
             harmonics, _ = deck(y, self.parameters(s))
@@ -537,18 +538,26 @@ class DesignProblem:
             wall_s=clock.perf_counter() - since[0],
         )
 
+    def _plane_poses(self, y):
+        """The orbit's M pose samples in y (the chart's n coordinates, interleaved) as (x, z, γ)
+        interleaved, shape (3 M, 1): what :func:`deck_harmonics_expression` takes (the layout's world map)."""
+        m, n = self.samples, self.orbit.dynamics.coordinates
+        world = world_poses(layout_of(self.machine).world_map, casadi.reshape(y[: n * m], n, m))  # 6 × M
+        return casadi.reshape(casadi.mtimes(casadi.DM(PLANE), world), 3 * m, 1)
+
     def _check_deck_in_plane(self, problem: str) -> None:
         """The convey and screen problems march the material along the deck's centre line in the x–z plane.
 
         Raises:
-            InvalidParameterError: A machine whose CM moves in y too (a spatial one), whose material moves across the deck as well.
+            InvalidParameterError: A machine whose platform moves out of the x–z plane (a spatial one
+                that holds not y, rx and rz), whose material moves across the deck as well.
         """
-        if self.orbit.dynamics.chart.cm_axes[1] is not None:
+        if not moves_in_plane(self.machine):
             raise InvalidParameterError(
                 "problem",
                 problem,
-                "paper or target on a machine whose deck moves across as well as along (a spatial one): the design "
-                "problems on the deck take the material's motion along its centre line in the x-z plane",
+                "paper or target on a machine whose platform moves out of the x-z plane (a spatial one that does not hold "
+                "y, rx and rz): the design problems on the deck take the material's motion along its centre line in that plane",
             )
 
     def solve_screen(
@@ -579,10 +588,9 @@ class DesignProblem:
         )
         figure = ScreeningObjective(sensitivity, screening, positions, goal.objective, goal.target_recovery)
         velocities = ConveyingVelocities(sensitivity, goal.points)
-        m = self.samples
 
         def deck(y, p):
-            return deck_harmonics_expression(self.machine, y[: 3 * m], p[OMEGA], positions)
+            return deck_harmonics_expression(self.machine, self._plane_poses(y), p[OMEGA], positions)
 
         def screened(period):
             profile = deck_profile(self.machine, period, goal.points, goal.placements)

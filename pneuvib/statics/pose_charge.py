@@ -85,9 +85,9 @@ class PoseCharge:
 
 def pose_keys(machine) -> tuple[tuple, tuple]:
     """(every key of a working pose, the keys it must give) for ``machine``'s chart (see the module)."""
-    from pneuvib.model.mobility import chart_class, machine_model_of
+    from pneuvib.model.mobility import chart_of, machine_model_of
 
-    chart = chart_class(machine_model_of(machine))
+    chart = chart_of(machine_model_of(machine))
     return chart.pose_keys, chart.level_keys
 
 

@@ -115,10 +115,10 @@ class SteadyStateEvaluator:
         """The geometry's model of ``kind`` (reduced dynamics or periodic orbit), built once; the
         last ``KEPT_MODELS`` geometries are kept (a geometry sweep passes through many)."""
         if (key, kind) not in self._models:
-            built = [model for (_, other), model in self._models.items() if other is kind]
+            built = [model for (other_key, other), model in self._models.items() if other is kind and type(other_key) is type(key)]
             if len(self._models) >= KEPT_MODELS:
                 del self._models[next(iter(self._models))]  # the oldest; the newest stays the template of the next
-            if kind is ReducedMachineDynamics:  # another geometry: its Pinocchio model updated, not rebuilt
+            if kind is ReducedMachineDynamics:  # another geometry of the mobility: its Pinocchio model updated, not rebuilt
                 self._models[key, kind] = built[-1].with_geometry(key) if built else ReducedMachineDynamics.of(key)
             else:
                 self._models[key, kind] = kind(key, dynamics=self._model(key, ReducedMachineDynamics), **options)

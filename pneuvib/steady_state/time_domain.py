@@ -11,7 +11,7 @@ from pneuvib.interruption import raise_if_interrupted
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
 from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, PneuvibError, SteadyStateNotReachedError
 from pneuvib.machine.parameters import Machine
-from pneuvib.model.mobility import chart_class, machine_model_of
+from pneuvib.model.mobility import chart_of, machine_model_of
 from pneuvib.progress import Progress, ProgressCallback
 from pneuvib.simulation.time_simulation import SimulationSettings, TimeSimulation
 from pneuvib.simulation.trajectory import Trajectory
@@ -47,7 +47,7 @@ def steady_state_by_simulation(
             stopped falling above ``tolerance`` (its ``stalled`` is then True).
     """
     start = clock.perf_counter()
-    chart = chart_class(simulation.machine_model)
+    chart = chart_of(simulation.machine_model)
     cm = [axis for axis in chart.cm_axes if axis is not None]
     trajectory, periods, change = run_until_periodic(
         simulation, lambda piece: piece.platform_pose[:, cm], tolerance=tolerance, max_periods=max_periods, progress=progress

@@ -23,7 +23,9 @@ The tree (world z-up, motion in the x–z plane):
 A spatial machine (:class:`~pneuvib.machine.spatial_machine.SpatialMachine`)
 has the same base, a ``floating`` ``platform_joint`` (Pinocchio's free flyer;
 Drake warns and leaves the body free) from the base to the platform at
-(0, 0, H0), and for each leg a universal joint at its base pivot,
+(0, 0, H0) (or, where the machine holds some of the platform's coordinates, one
+``platform_<coordinate>`` joint per free one: prismatic along the world's x, y or z, then the one
+revolute), and for each leg a universal joint at its base pivot,
 ``<leg>_base_x`` and ``<leg>_base_y`` (revolutes about the leg frame's x and y,
 with the ``<leg>_cross`` link between them), then ``<leg>_slide`` along its z;
 the ball constraints close the loops at the platform pivots (18 equations
@@ -44,7 +46,7 @@ from pneuvib.atomic_file import atomic_path
 from pneuvib.machine.layout import LegLayout, MachineLayout, RigidBody, plate_size
 from pneuvib.machine.parameters import Machine, StrokeLimits
 from pneuvib.machine.spatial_layout import SpatialLayout, SpatialLegLayout
-from pneuvib.machine.spatial_machine import SpatialMachine
+from pneuvib.machine.spatial_machine import COORDINATES, SpatialMachine
 from pneuvib.urdf.ball_constraint import DRAKE_NAMESPACE, BallConstraint
 
 WORLD_LINK = "world"
@@ -116,15 +118,28 @@ def spatial_machine_urdf(machine: SpatialMachine, layout: Optional[SpatialLayout
             visuals=[_box_visual("platform_plate", plate_size(machine.platform), np.eye(4), "platform")],
         )
     )
-    joints.append(
-        yourdfpy.Joint(
-            name=PLATFORM_JOINT,
-            type="floating",
-            parent=BASE_LINK,
-            child=PLATFORM_LINK,
-            origin=_transform(xyz=layout.platform_origin_in_world),
+    names = platform_joint_names(machine)
+    if names == (PLATFORM_JOINT,):
+        joints.append(
+            yourdfpy.Joint(
+                name=PLATFORM_JOINT,
+                type="floating",
+                parent=BASE_LINK,
+                child=PLATFORM_LINK,
+                origin=_transform(xyz=layout.platform_origin_in_world),
+            )
         )
-    )
+    else:  # the free coordinates one joint each, translations along the world's axes, then the one turn
+        parent, origin = BASE_LINK, _transform(xyz=layout.platform_origin_in_world)
+        for index, (name, coordinate) in enumerate(zip(names, machine.free_coordinates)):
+            child = PLATFORM_LINK if index == len(names) - 1 else f"{name}_carriage"
+            if child != PLATFORM_LINK:
+                links.append(yourdfpy.Link(name=child))
+            axis = np.eye(3)[coordinate % 3]
+            kind = "prismatic" if coordinate < 3 else "revolute"
+            limit = yourdfpy.Limit(effort=0.0, velocity=100.0, lower=-1.0, upper=1.0)
+            joints.append(yourdfpy.Joint(name=name, type=kind, parent=parent, child=child, origin=origin, axis=axis, limit=limit))
+            parent, origin = child, np.eye(4)
     return _urdf("pneuvib_spatial", materials, links, joints, [_spatial_leg_elements(leg, machine.stroke_limits) for leg in layout.legs])
 
 
@@ -144,6 +159,15 @@ def _base_elements(machine) -> tuple[list, list, list]:
     base_visual = _box_visual("base_plate", plate_size(machine.base), _transform(xyz=(0.0, 0.0, -machine.base.thickness / 2.0)), "base")
     links = [yourdfpy.Link(name=WORLD_LINK), yourdfpy.Link(name=BASE_LINK, visuals=[base_visual])]
     return materials, links, [yourdfpy.Joint(name="world_to_base", type="fixed", parent=WORLD_LINK, child=BASE_LINK, origin=np.eye(4))]
+
+
+def platform_joint_names(machine: SpatialMachine) -> tuple[str, ...]:
+    """The platform's joints of a spatial machine: ``platform_joint`` (floating) when it holds no
+    coordinate, else ``platform_<coordinate>`` for each free one (a prismatic joint along the
+    world's axis, or the one revolute), from the base to the platform in that order."""
+    if not machine.held:
+        return (PLATFORM_JOINT,)
+    return tuple(f"platform_{COORDINATES[i]}" for i in machine.free_coordinates)
 
 
 def spatial_joint_names(leg_name: str) -> tuple[str, str, str]:

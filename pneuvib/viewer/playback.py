@@ -27,6 +27,7 @@ from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 from pneuvib.kinematics.inverse_kinematics import KinematicsResult
 from pneuvib.model.machine_model import MachineModel
+from pneuvib.model.mobility import plane_period
 from pneuvib.steady_state.steady_motion import SteadyState
 
 DEFAULT_MAGNIFICATION = 50.0
@@ -154,12 +155,13 @@ class Playback:
         beta, height = machine.deck.inclination, machine.deck_height
         slope = points[0].harmonics.inclination
         tangent, normal = np.array([math.cos(slope), math.sin(slope)]), np.array([-math.sin(slope), math.cos(slope)])
-        c, s = np.cos(self.poses[:, 2]), np.sin(self.poses[:, 2])
+        poses = plane_period(machine, PlatformPeriod(self.time, self.poses, period.angular_frequency)).poses  # (x, z, γ)
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
         paths = np.empty((len(self.time), count, 2))
         for j, point in enumerate(points):
             along, gap, _ = model.trajectory(point.harmonics, self.time)
             px, pz = point.position * math.cos(beta), height + point.position * math.sin(beta)
-            deck = np.column_stack([self.poses[:, 0] + c * px - s * pz, self.poses[:, 1] + s * px + c * pz])
+            deck = np.column_stack([poses[:, 0] + c * px - s * pz, poses[:, 1] + s * px + c * pz])
             offset = self.translation_magnification * (np.outer(along, tangent) + np.outer(gap, normal))
             paths[:, j] = deck + offset
         return replace(self, particles=paths)
@@ -178,7 +180,7 @@ class Playback:
         """
         from pneuvib.deck.surface_motion import surface_harmonics, surface_positions
         from pneuvib.deck.surface_particle_model import SurfaceParticleModel
-        from pneuvib.machine.spatial_layout import platform_frames
+        from pneuvib.model.mobility import platform_frames
 
         if count <= 0:
             return self
@@ -190,7 +192,7 @@ class Playback:
             np.array([0.0, 1.0, 0.0]),
             np.array([-math.sin(beta), 0.0, math.cos(beta)]),
         )
-        origins, turns = platform_frames(self.poses)
+        origins, turns = platform_frames(machine, self.poses)
         paths = np.empty((len(self.time), count, 3))
         for j, ((s, w), harmonics) in enumerate(
             zip(positions, surface_harmonics(machine, period.poses, period.angular_frequency, positions))
@@ -226,9 +228,9 @@ class Playback:
             ids = ids[np.linspace(0, len(ids) - 1, most).round().astype(int)]
         index = {pid: j for j, pid in enumerate(ids)}
         beta, height = machine.deck.inclination, machine.deck_height
-        from pneuvib.machine.spatial_layout import platform_frames
+        from pneuvib.model.mobility import platform_frames
 
-        origins, turns = platform_frames(self.poses)
+        origins, turns = platform_frames(machine, self.poses)
         paths = np.full((len(self.time), len(ids), 3), np.nan)
         radii = np.zeros(len(ids))
         for k, rows in enumerate(snapshots):
@@ -262,32 +264,21 @@ class Playback:
             magnification: M >= 1.
             label: Description for the caption.
         """
-        if not steady_state.spatial:
-            period = steady_state.period
-            return cls.from_poses(
-                machine_model,
-                period.times,
-                period.poses,
-                centre=steady_state.mean_pose,
-                ellipse=steady_state.ellipse.points(),
-                magnification=magnification,
-                label=label,
-            )
         period = steady_state.resampled(64)
         theta = np.linspace(0.0, 2.0 * math.pi, 97)
         outline = steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase)
-        return cls.from_spatial_poses(
+        return cls.from_chart_poses(
             machine_model,
             period.times,
             period.poses,
             centre=steady_state.mean_pose,
-            ellipse=outline,
+            ellipse=outline if steady_state.cm_axes[1] is not None else outline[:, [0, 2]],
             magnification=magnification,
             label=label,
         )
 
     @classmethod
-    def from_spatial_poses(
+    def from_chart_poses(
         cls,
         machine_model,
         time: np.ndarray,
@@ -298,25 +289,33 @@ class Playback:
         magnification: float = DEFAULT_MAGNIFICATION,
         label: str = "motion",
     ) -> "Playback":
-        """Magnify a spatial machine's poses (x, y, z, rotation vector) (n, 6) about ``centre`` (capped as
-        for planar machines, the rotation by its norm) and assemble them by the closed-form chart;
-        ``ellipse`` is the unmagnified CM outline relative to the centre [m], shape (k, 3), or None."""
-        from pneuvib.model.spatial_pose_chart import SpatialPoseChart
+        """Magnify any machine's poses in its chart's coordinates (n, c) about ``centre`` (the CM's
+        coordinates by one factor, the turns by another, capped by their norms) and assemble them by
+        the closed-form chart, every loop closed; ``ellipse`` is the unmagnified CM outline relative
+        to the centre [m], (k, 2) in the x–z plane or (k, 3), or None."""
+        from pneuvib.model.mobility import chart_of
 
         if not magnification >= 1.0:
             raise InvalidParameterError("magnify", magnification, "a number >= 1")
+        chart = chart_of(machine_model)
+        cm = [axis for axis in chart.cm_axes if axis is not None]
         centre = np.asarray(centre, dtype=float)
         swing = np.asarray(poses, dtype=float) - centre
+        turns = [i for i in range(swing.shape[1]) if i not in cm]
         translation_factor, tilt_factor, notes = cls._capped(
-            machine_model, magnification, np.linalg.norm(swing[:, :3], axis=1), np.linalg.norm(swing[:, 3:], axis=1)
+            machine_model, magnification, np.linalg.norm(swing[:, cm], axis=1), np.linalg.norm(swing[:, turns], axis=1)
         )
-        magnified = centre + swing * np.repeat([translation_factor, tilt_factor], 3)
-        configurations, _ = SpatialPoseChart(machine_model).states(magnified, np.zeros_like(magnified))
+        factors = np.full(swing.shape[1], tilt_factor)
+        factors[cm] = translation_factor
+        magnified = centre + swing * factors
+        configurations, _ = chart.states(magnified, np.zeros_like(magnified))
+        axes = [0, 2] if chart.cm_axes[1] is None else [0, 1, 2]  # the CM's world axes it moves along: x–z, or all three
+        path, middle = machine_model.layout.world_poses(magnified)[:, axes], machine_model.layout.world_poses(centre)[0, axes]
         return cls(
             time=np.asarray(time, dtype=float),
             configurations=configurations,
-            cm_path=magnified[:, :3],
-            ellipse=None if ellipse is None else centre[:3] + translation_factor * np.asarray(ellipse),
+            cm_path=path,
+            ellipse=None if ellipse is None else middle + translation_factor * np.asarray(ellipse),
             magnification=magnification,
             label=label,
             translation_magnification=translation_factor,
