@@ -65,6 +65,36 @@ def test_a_thin_layer_against_the_particle_model(hop):
     assert max(last) - min(last) < 0.01 * abs(hop.conveying_velocity)  # periodic: the same every period
 
 
+def test_a_cell_that_moves_across_the_deck_is_the_planar_cell_turned(hop):
+    """The hop cell's motion and gravity turned by θ in the deck's plane (a spatial deck point's
+    three axes): the square periodic cell is the same up to its lattice's start, so the layer
+    conveys the planar cell's velocity turned by θ (to 1 % of it, measured 0.11 %), pushes the deck
+    with its weight m g along each deck axis (to 1e-4 of the weight, measured 1e-5), and the surface
+    particle model conveys along θ too (1e-6 rad, measured 1e-7)."""
+    from dataclasses import replace
+
+    from pneuvib.deck.surface_particle_model import SurfaceHarmonics, SurfaceParticleModel
+
+    theta, h = 0.6, hop.cell.harmonics
+    along, normal = h.tangential_amplitude * np.exp(1j * h.tangential_phase), h.normal_amplitude * np.exp(1j * h.normal_phase)
+    g_t, g_n = -GRAVITY * math.sin(h.inclination), -GRAVITY * math.cos(h.inclination)
+    turned = SurfaceHarmonics(
+        np.array([along * math.cos(theta), along * math.sin(theta), normal]),
+        OMEGA,
+        np.array([g_t * math.cos(theta), g_t * math.sin(theta), g_n]),
+    )
+    cell = replace(hop.cell, harmonics=turned)
+    assert cell.across and cell.speed == pytest.approx(hop.cell.speed, rel=1e-12)
+    result = LiggghtsEngine().run(cell)
+    direction = np.array([math.cos(theta), math.sin(theta)])
+    assert np.linalg.norm(np.array(result.conveying_velocity) - hop.conveying_velocity * direction) < 0.01 * abs(hop.conveying_velocity)
+    mean, _ = result.force_harmonics()
+    weight = cell.particles * cell.material.mass
+    assert mean == pytest.approx(weight * turned.gravity, abs=1e-4 * weight * GRAVITY)
+    model = placement_ensemble(SurfaceParticleModel(0.5, 0.1), turned).conveying_velocity
+    assert abs(math.atan2(model[1], model[0]) - math.atan2(*np.sign(hop.conveying_velocity) * direction[::-1])) < 1e-6
+
+
 def test_the_cli(tmp_path):
     argv = ["dem", "--particles", "9", "--duration", "0.2", "--points", "2", "--window", "0.1:0.3", "--set", "material.restitution=0.3"]
     completed = run(*argv, "--json", "--save", str(tmp_path / "out"))
@@ -351,8 +381,6 @@ def test_the_cli_strip_saves_a_run_that_view_plays(tmp_path):
     for extra, name in ((["--cell", "0.01"], "--cell"), (["--width", "0.001"], "width"), (["--fill", "feed"], "fill")):
         completed = run(*argv, *extra)
         assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, (extra, completed.stderr)
-    completed = run("dem", "--machine", "hexapod", "--geometry", "cells", "--points", "1")
-    assert completed.returncode == 2 and "--geometry strip" in completed.stderr
     completed = run("view", "--dem", str(tmp_path))
     assert completed.returncode == 2 and "--dem" in completed.stderr and "Traceback" not in completed.stderr
 
@@ -398,12 +426,25 @@ def test_an_interrupted_strip_keeps_its_periods_marked_partial(tmp_path):
 
 
 def test_the_cli_strip_on_the_spatial_machine(tmp_path):
-    """pneuvib dem on the hexapod takes a strip by default, fed with --feed as a planar machine's: the
-    same top-level keys, its load in 3-D, the feed's classes of 1 mm and more on the feed's 5 mm mesh,
+    """pneuvib dem --geometry strip on the hexapod, fed with --feed as a planar machine's: the same
+    top-level keys, its load in 3-D, the feed's classes of 1 mm and more on the feed's 5 mm mesh,
     none above the aperture through it; pneuvib view --dem plays it on the hexapod."""
     folder = tmp_path / "run"
     completed = run(
-        "dem", "--machine", "hexapod", "--feed", "gravel", "--window", "0.0:0.05", "--duration", "0.1", "--json", "--save", str(folder)
+        "dem",
+        "--machine",
+        "hexapod",
+        "--geometry",
+        "strip",
+        "--feed",
+        "gravel",
+        "--window",
+        "0.0:0.05",
+        "--duration",
+        "0.1",
+        "--json",
+        "--save",
+        str(folder),
     )
     assert completed.returncode == 0, completed.stderr
     data = json.loads(completed.stdout)
@@ -415,3 +456,18 @@ def test_the_cli_strip_on_the_spatial_machine(tmp_path):
     assert len(data["deck_load"]["moment"]["mean"]) == 3 and data["particles"] > 0
     completed = run("view", "--dem", str(folder), "--save", str(tmp_path / "view.html"), "--no-browser")
     assert completed.returncode == 0 and (tmp_path / "view.html").stat().st_size > 10_000, completed.stderr
+
+
+def test_the_cli_cells_on_the_spatial_machine():
+    """pneuvib dem on the hexapod takes cells by default, as on a planar machine: the planar JSON's
+    keys, each cell's velocity along and across the deck beside the surface particle model's, and
+    the load in 3-D (force (t, w, n), the moment's vector), the bed's weight normal to the deck."""
+    argv = ("dem", "--particles", "9", "--duration", "0.1", "--points", "2", "--set", "material.restitution=0.3", "--json")
+    planar, spatial = (json.loads(run(*argv, "--machine", machine).stdout) for machine in ("reference", "hexapod"))
+    assert set(spatial) == set(planar) and spatial["geometry"] == "cells"
+    for point in spatial["profile"]:
+        assert set(point) == set(planar["profile"][0])
+        assert len(point["conveying_velocity"]) == len(point["particle_model_velocity"]) == 2
+    load = spatial["deck_load"]
+    assert load["force"]["components"] == ["t", "w", "n"] and len(load["moment"]["mean"]) == 3
+    assert -load["force"]["mean"][2] == pytest.approx(spatial["bed_weight"], rel=0.05)

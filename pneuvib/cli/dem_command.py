@@ -112,12 +112,14 @@ def material_data(machine, material) -> dict:
     }
 
 
-def particle_model(material):
-    """The particle model with the DEM's own μ and e, and its placement ensemble at harmonics."""
+def particle_model(material, across: bool = False):
+    """The particle model with the DEM's own μ and e (the surface model for a deck that moves
+    ``across`` too), and its placement ensemble at harmonics."""
     from pneuvib.deck.particle_model import ParticleModel
     from pneuvib.deck.placement_ensemble import placement_ensemble
+    from pneuvib.deck.surface_particle_model import SurfaceParticleModel
 
-    model = ParticleModel(material.friction, material.restitution)
+    model = (SurfaceParticleModel if across else ParticleModel)(material.friction, material.restitution)
     return lambda harmonics: placement_ensemble(model, harmonics)
 
 
@@ -126,7 +128,7 @@ def dem_data(machine, profile, method: str, wall: float) -> dict:
     from pneuvib.dem.dem_profile import dem_material
 
     material = profile.cells[0].cell.material if profile.cells else dem_material(machine)
-    ensemble = particle_model(material)
+    ensemble = particle_model(material, profile.across)
     return {
         "engine": profile.engine,
         "geometry": "cells",
@@ -139,7 +141,7 @@ def dem_data(machine, profile, method: str, wall: float) -> dict:
                 "position": result.cell.position,
                 "conveying_velocity": result.conveying_velocity,
                 "bed_depth": profile.bed_depth(result),
-                "particle_model_velocity": ensemble(result.cell.harmonics).conveying_velocity,
+                "particle_model_velocity": np.asarray(ensemble(result.cell.harmonics).conveying_velocity).tolist(),
                 "throw_number": result.cell.harmonics.throw_number,
                 "period_velocities": result.period_velocities.tolist(),
                 "passage": result.passage if result.cell.aperture else None,
@@ -265,20 +267,12 @@ def run(args: argparse.Namespace) -> int:
     from pneuvib.dem.dem_bed import dem_bed
     from pneuvib.dem.liggghts_engine import LiggghtsEngine
     from pneuvib.exceptions import InvalidParameterError, RunInterruptedError
-    from pneuvib.model.mobility import moves_in_plane
     from pneuvib.steady_state.methods import steady_state_of
 
     window = _window(args.window)
     machine = machine_with_feed(args)
-    in_plane = moves_in_plane(machine)
     if args.geometry is None:
-        args.geometry = "cells" if in_plane else "strip"
-    if not in_plane and args.geometry != "strip":
-        raise InvalidParameterError(
-            "--geometry",
-            args.geometry,
-            "strip for a machine whose deck moves out of the x-z plane (the cells' bed is driven along x and z): --geometry strip",
-        )
+        args.geometry = "cells"
     options = bed_options(args, window)
     engine = LiggghtsEngine()  # the install hint, before any work, when it is missing
     start = clock.perf_counter()
@@ -358,6 +352,11 @@ def save(folder: Path, data: dict, profile, period, label: str, args: argparse.N
         temporary.write_text(json.dumps(data, indent=2))
 
 
+def _along(velocity) -> float:
+    """The along-deck component of a velocity: a number, or a spatial deck's (along, across)."""
+    return velocity[0] if isinstance(velocity, list) else velocity
+
+
 def summary(data: dict, label: str) -> str:
     """A readable table of the DEM profile."""
     m = data["material"]
@@ -370,7 +369,8 @@ def summary(data: dict, label: str) -> str:
         lines = [
             f"pneuvib dem: {label}",
             f"engine {data['engine']}: {data['particles']} particles a cell, {data['duration']:.3g} s of machine time; {contacts}",
-            "deck frame: t along the deck toward its +x end, n normal to it; each cell a periodic patch at its deck point",
+            "deck frame: t along the deck toward its +x end, w across it (a spatial deck's), n normal to it; each cell a "
+            "periodic patch at its deck point on the deck's centre line",
         ]
     else:
         fill = (
@@ -383,15 +383,15 @@ def summary(data: dict, label: str) -> str:
             f"{data['particles']} particles in {data['duration']:.3g} s of machine time ({strip['engine_wall_s']:.1f} s); {contacts}",
             "in the deck's own frame (its translation and rotation as body forces); each bin over the run's second half",
         ]
-    lines.append(f"{'s [mm]':>8} {'throw':>6} {'v DEM [mm/s]':>13} {'v particle [mm/s]':>18} {'bed [mm]':>9}")
+    lines.append(f"{'s [mm]':>8} {'throw':>6} {'v DEM [mm/s]':>13} {'v particle [mm/s]':>18} {'bed [mm]':>9}  (v along the deck)")
     for p in data["profile"]:
-        v = "-" if p["conveying_velocity"] is None else f"{p['conveying_velocity'] * 1e3:.2f}"
+        v = "-" if p["conveying_velocity"] is None else f"{_along(p['conveying_velocity']) * 1e3:.2f}"
         lines.append(
             f"{p['position'] * 1e3:8.1f} {p['throw_number']:6.2f} {v:>13} "
-            f"{p['particle_model_velocity'] * 1e3:18.2f} {p['bed_depth'] * 1e3:9.3f}"
+            f"{_along(p['particle_model_velocity']) * 1e3:18.2f} {p['bed_depth'] * 1e3:9.3f}"
         )
     if data["mean_conveying_velocity"] is not None:
-        lines.append(f"mean conveying velocity {data['mean_conveying_velocity'] * 1e3:.2f} mm/s")
+        lines.append(f"mean conveying velocity {_along(data['mean_conveying_velocity']) * 1e3:.2f} mm/s along the deck")
     if data.get("coupled") is not None:
         c = data["coupled"]
         e0, e1, lump = c["empty"], c["coupled"], c["added_mass"]

@@ -248,11 +248,11 @@ def design_variables(args: argparse.Namespace):
     return keys, limits
 
 
-def check_problem_options(args: argparse.Namespace, *, spatial: bool = False) -> None:
+def check_problem_options(args: argparse.Namespace) -> None:
     """Options that belong to the other problem are errors, not silently ignored."""
     if args.objective is not None:
         allowed = {
-            "paper": ("xa", "ya", "za", "a") if spatial else ("xa", "za", "a"),
+            "paper": ("xa", "ya", "za", "a"),  # ya where the CM moves in y: the problem says so
             "target": ("fit", "bore", "air"),
             "convey": (),
             "screen": ("capacity", "efficiency"),
@@ -345,11 +345,10 @@ def parse_target(text: str, machine: Machine):
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
-    from pneuvib.model.mobility import is_spatial
     from pneuvib.optimisation.design_problem import DesignProblem
 
     machine = machine_with_feed(args) if args.problem == "screen" else machine_from_options(args)
-    check_problem_options(args, spatial=is_spatial(machine))
+    check_problem_options(args)
     check_layout(machine)
     bounds = parse_bounds(args.bounds or "30%")
     objective = (args.objective or "xa") if args.problem == "paper" else "xa"  # the paper's, and what the report's plot shows

@@ -18,11 +18,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Optional
+from typing import Optional, Union
 
 import numpy as np
 
 from pneuvib.deck.particle_model import GRAVITY, DeckHarmonics
+from pneuvib.deck.surface_particle_model import SurfaceHarmonics
 from pneuvib.ellipse.harmonics import fourier, series_at
 
 
@@ -59,8 +60,10 @@ class DemCell:
     """One deck point's periodic cell.
 
     Attributes:
-        position: The deck point's coordinate s [m].
-        harmonics: Its motion in the deck frame.
+        position: The deck point's coordinate s [m] (on the deck's centre line).
+        harmonics: Its motion in the deck frame: a planar deck's along and normal to it
+            (:class:`~pneuvib.deck.particle_model.DeckHarmonics`), or a spatial deck's along,
+            across and normal to it (:class:`~pneuvib.deck.surface_particle_model.SurfaceHarmonics`).
         material: The particles.
         particles: Particles in the cell, on a simple-cubic lattice of ``(side / lattice)²`` a layer.
         side: The cell's side along and across the deck [m].
@@ -74,7 +77,7 @@ class DemCell:
     """
 
     position: float
-    harmonics: DeckHarmonics
+    harmonics: Union[DeckHarmonics, SurfaceHarmonics]
     material: DemMaterial
     particles: int
     side: float
@@ -92,9 +95,31 @@ class DemCell:
         return tuple(self.sizes) if self.sizes else (self.material.diameter,)
 
     @property
-    def gravity(self) -> tuple[float, float]:
-        """Gravity in the deck frame (g_t, g_n) [m/s²]."""
-        return -GRAVITY * math.sin(self.harmonics.inclination), -GRAVITY * math.cos(self.harmonics.inclination)
+    def across(self) -> bool:
+        """Whether the deck point moves, or gravity pulls, across the deck too (a spatial deck's):
+        the cell then reports the particles' velocity and their force across it as well."""
+        return isinstance(self.harmonics, SurfaceHarmonics)
+
+    @property
+    def axes(self) -> tuple[tuple[float, float], ...]:
+        """The deck point's motion u = A cos(ωt + φ) along t (along the deck), w (across it) and n
+        (normal to it), as (A [m], φ [rad]) per axis."""
+        h = self.harmonics
+        if self.across:
+            return tuple((float(abs(c)), float(np.angle(c))) for c in h.coefficients)
+        return (h.tangential_amplitude, h.tangential_phase), (0.0, 0.0), (h.normal_amplitude, h.normal_phase)
+
+    @property
+    def gravity(self) -> tuple[float, float, float]:
+        """Gravity in the deck frame (g_t, g_w, g_n) [m/s²]."""
+        if self.across:
+            return tuple(float(g) for g in self.harmonics.gravity)
+        return -GRAVITY * math.sin(self.harmonics.inclination), 0.0, -GRAVITY * math.cos(self.harmonics.inclination)
+
+    @property
+    def speed(self) -> float:
+        """The deck point's largest velocity amplitude, max A ω [m/s]."""
+        return max(amplitude for amplitude, _ in self.axes) * self.harmonics.angular_frequency
 
 
 @dataclass(frozen=True)
@@ -104,9 +129,11 @@ class CellResult:
     Attributes:
         cell: The cell.
         period_velocities: The particles' mean velocity along the deck in each period, relative
-            to the deck [m/s], shape (periods,).
+            to the deck [m/s], shape (periods,); a cell that moves ``across`` too, along and across
+            it, shape (periods, 2).
         times: The sample times of the contact force [s], shape (n,).
-        force: The particles' force on the deck in the deck frame (t, n), shape (n, 2) [N].
+        force: The particles' force on the deck in the deck frame (t, n), shape (n, 2) [N]; (t, w, n)
+            where the cell moves across too, shape (n, 3).
         wall_s: The engine's wall time [s].
         steps: Time steps run.
         passed: Particles that passed the mesh by the run's end (0 on a plain deck).
@@ -137,14 +164,16 @@ class CellResult:
         return float(sum(n * m.density * math.pi * d**3 / 6.0 for n, d in zip(counts, self.cell.diameters)))
 
     @property
-    def conveying_velocity(self) -> float:
-        """The mean of the period velocities over the second half of the run [m/s]."""
+    def conveying_velocity(self):
+        """The mean of the period velocities over the second half of the run [m/s]: a number, or
+        (along, across) where the cell moves across too."""
         half = len(self.period_velocities) // 2
-        return float(np.mean(self.period_velocities[half:]))
+        mean = np.mean(self.period_velocities[half:], axis=0)
+        return mean.tolist() if self.cell.across else float(mean)
 
     def force_harmonics(self) -> tuple[np.ndarray, np.ndarray]:
-        """(the mean force (t, n) [N], its first harmonic's complex coefficients (t, n), F = Re(C e^{iωt}))
-        over the whole periods of the second half of the run."""
+        """(the mean force [N], its first harmonic's complex coefficients, F = Re(C e^{iωt})) in the
+        deck frame, (t, n) or (t, w, n) as :attr:`force`, over the whole periods of the second half of the run."""
         omega = self.cell.harmonics.angular_frequency
         period = 2.0 * math.pi / omega
         half = len(self.period_velocities) // 2

@@ -18,10 +18,12 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.deck.deck_motion import deck_motion, deck_positions
+from pneuvib.deck.surface_motion import deck_frame, surface_harmonics
 from pneuvib.deck.particle_model import GRAVITY
 from pneuvib.dem.dem_engine import CellResult, DemCell, DemEngine, DemMaterial
 from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
+from pneuvib.model.mobility import moves_in_plane, world_poses
 from pneuvib.progress import Progress, ProgressCallback
 
 DEFAULT_PARTICLES = 100  # particles in each cell
@@ -49,6 +51,8 @@ class DemProfile:
         deck_height: The deck above the platform's origin [m].
         bulk_density: The bed's bulk density for its depth [kg/m³].
         partial: The run was interrupted: fewer cells than planned.
+        axes: The deck frame's axes (t, w, n) in the world at the mean pose, as columns, shape (3, 3).
+        inclination: The deck's mounting slope β on the platform [rad].
     """
 
     engine: str
@@ -60,6 +64,8 @@ class DemProfile:
     deck_height: float
     bulk_density: float
     partial: bool
+    axes: np.ndarray
+    inclination: float
 
     @property
     def positions(self) -> np.ndarray:
@@ -68,7 +74,7 @@ class DemProfile:
 
     @property
     def velocities(self) -> np.ndarray:
-        """The cells' conveying velocities [m/s]."""
+        """The cells' conveying velocities [m/s], shape (cells,), or (cells, 2) along and across."""
         return np.array([c.conveying_velocity for c in self.cells])
 
     def bed_depth(self, result: CellResult) -> float:
@@ -88,12 +94,14 @@ class DemProfile:
         return found
 
     @property
-    def mean_conveying_velocity(self) -> Optional[float]:
-        """The length-weighted mean over the cells [m/s] (the one cell's, for one); None for none."""
+    def mean_conveying_velocity(self):
+        """The length-weighted mean over the cells [m/s] (the one cell's, for one): a number, or
+        (along, across) where the cells move across too; None for none."""
         if not self.cells:
             return None
         s, v = self.positions, self.velocities
-        return float(v[0]) if len(s) == 1 else float(np.trapezoid(v, s) / (s[-1] - s[0]))
+        mean = v[0] if len(s) == 1 else np.trapezoid(v, s, axis=0) / (s[-1] - s[0])
+        return np.asarray(mean).tolist() if self.across else float(mean)
 
     def spans(self) -> np.ndarray:
         """The deck length each cell stands for [m] (halfway to its neighbours; the window's own for one)."""
@@ -107,46 +115,63 @@ class DemProfile:
         """Each cell with the deck's area it stands for over its own (its span across the deck's width)."""
         return [(result, span * self.deck_width / result.cell.side**2) for result, span in zip(self.cells, self.spans())]
 
+    @property
+    def across(self) -> bool:
+        """Whether the cells move across the deck too (a spatial deck's)."""
+        return bool(self.cells) and self.cells[0].cell.across
+
     def _loads(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The bed's load summed over the cells, scaled to the deck, as mean and first-harmonic
-        coefficients: in the deck frame (t, n), shape (2,) each, and as generalised forces on the
-        platform's (x, z, tilt), shape (3,) each (see :meth:`platform_wrench`)."""
-        deck_mean, deck_first = np.zeros(2), np.zeros(2, dtype=complex)
-        platform_mean, platform_first = np.zeros(3), np.zeros(3, dtype=complex)
+        coefficients: in the deck frame ((t, n), or (t, w, n) where the cells move across too) and
+        as the wrench on the platform (force, moment about its origin; world axes), shape (6,) each.
+
+        Each cell stands on the deck's centre line at s along it, at (s + h sin β, 0, h cos β) from
+        the platform's origin in the deck frame (h the deck's height above it, β its mounting slope),
+        the frame's axes those at the mean pose (``axes``)."""
+        size = 3 if self.across else 2
+        deck_mean, deck_first = np.zeros(size), np.zeros(size, dtype=complex)
+        platform_mean, platform_first = np.zeros(6), np.zeros(6, dtype=complex)
+        axes = self.axes if self.across else self.axes[:, [0, 2]]
+        height, beta = self.deck_height, self.inclination
         for result, scale in self.shares():
-            cell = result.cell
-            beta = cell.harmonics.inclination
-            x, z = cell.position * math.cos(beta), self.deck_height + cell.position * math.sin(beta)
-            # the deck frame's t = (cos β, sin β) and n = (−sin β, cos β) in the platform's x-z plane
-            rotation = np.array([[math.cos(beta), -math.sin(beta)], [math.sin(beta), math.cos(beta)]])
+            point = self.axes @ np.array([result.cell.position + height * math.sin(beta), 0.0, height * math.cos(beta)])
             mean, first = (f * scale for f in result.force_harmonics())
             deck_mean, deck_first = deck_mean + mean, deck_first + first
             for total, f in ((platform_mean, mean), (platform_first, first)):
-                fx, fz = rotation @ f
-                total += [fx, fz, x * fz - z * fx]
+                force = axes @ f
+                total += np.r_[force, np.cross(point, force)]
         return deck_mean, deck_first, platform_mean, platform_first
 
     def platform_wrench(self) -> tuple[np.ndarray, np.ndarray]:
-        """The bed's load on the platform: the force (F_x, 0, F_z) [N] in the platform's x-z plane and
-        its moment about the platform's origin, (0, z F_x − x F_z, 0) [N m], stacked (6,), as (mean,
-        first-harmonic complex coefficients), W(t) = mean + Re(C e^{iωt})."""
+        """The bed's load on the platform: its force [N] and its moment about the platform's origin
+        [N m], stacked (6,) (on a planar deck the force in the x–z plane and the moment about y), as
+        (mean, first-harmonic complex coefficients), W(t) = mean + Re(C e^{iωt})."""
         _, _, mean, first = self._loads()
-        return tuple(np.array([q[0], 0.0, q[1], 0.0, -q[2], 0.0], dtype=q.dtype) for q in (mean, first))
+        return mean, first
 
     def deck_load(self) -> dict:
-        """The bed's load on the deck: force (t, n) in the deck frame [N] and moment about y at the
-        platform's origin [N m], each as its mean and its first harmonic's amplitude and phase
-        (F = mean + A cos(ωt + φ))."""
+        """The bed's load on the deck: force in the deck frame [N] and moment at the platform's origin
+        [N m], each as its mean and its first harmonic's amplitude and phase (F = mean + A cos(ωt + φ)):
+        on a planar deck the force (t, n) and the moment about y, on a spatial one the force (t, w, n)
+        and the moment's vector in the platform's axes."""
         force_mean, force_first, platform_mean, platform_first = self._loads()
-        moment_mean, moment_first = -platform_mean[2], -platform_first[2]  # about +y: the tilt's opposite
+        if self.across:
+            moment = {"mean": platform_mean[3:].tolist(), "amplitude": np.abs(platform_first[3:]).tolist()}
+            moment["phase"] = np.angle(platform_first[3:]).tolist()
+        else:
+            moment = {
+                "mean": float(platform_mean[4]),
+                "amplitude": float(abs(platform_first[4])),
+                "phase": float(np.angle(platform_first[4])),
+            }
         return {
             "force": {
                 "mean": force_mean.tolist(),
                 "amplitude": np.abs(force_first).tolist(),
                 "phase": np.angle(force_first).tolist(),
-                "components": ["t", "n"],
+                "components": ["t", "w", "n"] if self.across else ["t", "n"],
             },
-            "moment": {"mean": float(moment_mean), "amplitude": float(abs(moment_first)), "phase": float(np.angle(moment_first))},
+            "moment": moment,
         }
 
     @property
@@ -258,7 +283,8 @@ def dem_profile(
         positions = deck_positions(machine, points)
     else:
         positions = np.array([(low + high) / 2.0]) if points == 1 else np.linspace(low, high, points)
-    deck = deck_motion(machine, period, positions)
+    harmonics = deck_harmonics(machine, period, positions)
+    world = world_poses(machine, period.poses)
     material = dem_material(machine)
     sizes, fractions = feed_classes(machine)
     if sizes:  # the feed's size classes: the lattice for the largest, the time step for the smallest
@@ -282,12 +308,10 @@ def dem_profile(
     count = per_layer * math.ceil(particles / per_layer)
     results = []
     partial = False
-    for index, point in enumerate(deck):
-        h = point.harmonics
-        speed = max(h.normal_amplitude, h.tangential_amplitude) * h.angular_frequency
+    for index, (position, h) in enumerate(zip(positions, harmonics)):
+        patch = DemCell(float(position), h, material, count, side, periods, 0.0, lattice, aperture, wire, sizes, fractions)
         smallest = replace(material, diameter=min(sizes)) if sizes else material
-        step = min(contact_step(smallest, 2.0 * speed), 2.0 * math.pi / h.angular_frequency / 500.0)
-        patch = DemCell(float(point.position), h, material, count, side, periods, step, lattice, aperture, wire, sizes, fractions)
+        patch = replace(patch, step=min(contact_step(smallest, 2.0 * patch.speed), 2.0 * math.pi / h.angular_frequency / 500.0))
         try:
             results.append(engine.run(patch))
         except KeyboardInterrupt:  # Ctrl-C, or the latched signal (Interrupted) of the command line
@@ -298,12 +322,36 @@ def dem_profile(
             progress(
                 Progress(
                     index + 1,
-                    len(deck),
+                    len(positions),
                     "deck cells",
-                    {"s": f"{patch.position:+.3f} m", "v": f"{found.conveying_velocity * 1e3:.2f} mm/s", "engine": f"{found.wall_s:.1f} s"},
+                    {
+                        "s": f"{patch.position:+.3f} m",
+                        "v": f"{np.ravel(found.conveying_velocity)[0] * 1e3:.2f} mm/s",
+                        "engine": f"{found.wall_s:.1f} s",
+                    },
                 )
             )
     bulk = DEFAULT_BULK_DENSITY if machine.feed is None else machine.feed.bulk_density
     return DemProfile(
-        engine.name, tuple(results), len(deck), count, periods / frequency, machine.deck_width, machine.deck_height, bulk, partial
+        engine.name,
+        tuple(results),
+        len(positions),
+        count,
+        periods / frequency,
+        machine.deck_width,
+        machine.deck_height,
+        bulk,
+        partial,
+        deck_frame(machine, world[:, 3:].mean(axis=0)),
+        machine.deck.inclination,
     )
+
+
+def deck_harmonics(machine, period: PlatformPeriod, positions: np.ndarray) -> list:
+    """The motion of the deck points at ``positions`` s [m] on the deck's centre line: a deck in the
+    x–z plane's along and normal to it (:func:`~pneuvib.deck.deck_motion.deck_motion`), another's
+    along, across and normal to it (:func:`~pneuvib.deck.surface_motion.surface_harmonics`)."""
+    if moves_in_plane(machine):
+        return [point.harmonics for point in deck_motion(machine, period, positions)]
+    on_line = np.column_stack([positions, np.zeros(len(positions))])
+    return surface_harmonics(machine, period.poses, period.angular_frequency, on_line)

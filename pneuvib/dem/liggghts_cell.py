@@ -3,11 +3,13 @@
 The cell is a box periodic along (x) and across (y) the deck with the deck the plane z = 0 (a primitive
 ``wall/gran``, storing its force on each particle), Hertz contacts with tangential history and
 the ``cdt`` rolling resistance, gravity in the deck frame (``fix gravity``) and minus the deck's
-acceleration as a force m Aω² cos(ωt + φ) per axis on each particle (``fix addforce``, two
-equal-style variables: as one gravity vector of variables each step took 6× the run), the
+acceleration as a force m Aω² cos(ωt + φ) per axis on each particle (``fix addforce``, one
+equal-style variable an axis: as one gravity vector of variables each step took 6× the run), the
 particles dropped from a simple-cubic lattice one layer thick. Every period the particles' mean
 velocity along the deck is averaged by ``fix ave/time``, and the wall's total force on them over
-each 64th of a period (every step's, so that no impact is missed between samples).
+each 64th of a period (every step's, so that no impact is missed between samples). A spatial
+deck's point moves across the deck too: its cell is pushed along y as well, and reports the
+velocity and the force across it beside the others.
 """
 
 from __future__ import annotations
@@ -48,11 +50,12 @@ def steps_of(cell: DemCell) -> tuple[int, float]:
 
 def cell_input(cell: DemCell) -> str:
     """The LIGGGHTS input of ``cell`` (SI units)."""
-    h, m = cell.harmonics, cell.material
+    h, m = cell.harmonics, cell.material  # the deck frame's x along the deck, y across it, z normal to it
     omega = h.angular_frequency
     steps_per_period, step = steps_of(cell)
     sample = steps_per_period // FORCE_SAMPLES
-    g_t, g_n = cell.gravity
+    g_t, g_w, g_n = cell.gravity
+    (a_t, p_t), (a_w, p_w), (a_n, p_n) = cell.axes
     spacing = cell.lattice if cell.lattice > 0.0 else cell.side / max(int(round(math.sqrt(cell.particles))), 1)
     top = spacing * math.ceil(cell.particles / round(cell.side / spacing) ** 2)
     diameters = cell.diameters
@@ -68,16 +71,13 @@ def cell_input(cell: DemCell) -> str:
         kinds.append(f"set type {t} diameter {diameter!r} density {m.density!r}")
         kinds.append(f"group kind{t} type {t}")
     kinds = "\n".join(kinds)
+    axes = (("x", a_t, p_t), ("y", a_w, p_w), ("z", a_n, p_n)) if cell.across else (("x", a_t, p_t), ("z", a_n, p_n))
     if types == 1:  # every particle the same mass: one equal-style force, far cheaper than a per-atom one
-        motion = (
-            f"variable fx equal {m.mass * h.tangential_amplitude * omega**2!r}*cos(v_w*time+{h.tangential_phase!r})\n"
-            f"variable fz equal {m.mass * h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.normal_phase!r})"
-        )
+        motion = "\n".join(f"variable f{axis} equal {m.mass * a * omega**2!r}*cos(v_w*time+{phase!r})" for axis, a, phase in axes)
     else:
-        motion = (
-            f"variable fx atom mass*{h.tangential_amplitude * omega**2!r}*cos(v_w*time+{h.tangential_phase!r})\n"
-            f"variable fz atom mass*{h.normal_amplitude * omega**2!r}*cos(v_w*time+{h.normal_phase!r})"
-        )
+        motion = "\n".join(f"variable f{axis} atom mass*{a * omega**2!r}*cos(v_w*time+{phase!r})" for axis, a, phase in axes)
+    pushed = "v_fx v_fy v_fz" if cell.across else "v_fx 0.0 v_fz"
+    velocity = "v_vx v_vy" if cell.across else "v_vx"
     counts = " ".join(f"${{passed{t}}}" for t in range(1, types + 1))
     totals = " ".join(f"${{total{t}}}" for t in range(1, types + 1))
     tallies = "\n".join(
@@ -93,19 +93,24 @@ def cell_input(cell: DemCell) -> str:
             f"region above block INF INF INF INF {-m.diameter!r} INF units box\n"
             f"region below block INF INF INF INF INF {-m.diameter!r} units box\n"
             "variable px atom mass*vx\n"
-            "compute momentum all reduce/region above sum v_px\n"
+            "variable py atom mass*vy\n"
+            "compute momentum all reduce/region above sum v_px v_py\n"
             "variable ma atom mass\n"
             "compute carried all reduce/region above sum v_ma\n"
-            "variable vx equal c_momentum/(c_carried+1e-30)"
+            "variable vx equal c_momentum[1]/(c_carried+1e-30)\n"
+            "variable vy equal c_momentum[2]/(c_carried+1e-30)"
         )
-        force = "f_deck[1] f_deck[3]"  # the particles' force on the mesh
+        force = "f_deck[1] f_deck[2] f_deck[3]" if cell.across else "f_deck[1] f_deck[3]"  # the particles' force on the mesh
     else:
         deck = "fix wall all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane 0.0 store_force yes"
         measures = (
-            "variable vx equal vcm(all,x)\ncompute fw all reduce sum f_force_wall[1] f_force_wall[3]\n"
+            "variable vx equal vcm(all,x)\nvariable vy equal vcm(all,y)\n"
+            "compute fw all reduce sum f_force_wall[1] f_force_wall[2] f_force_wall[3]\n"
             f"region below block INF INF INF INF INF {bottom!r} units box"
         )
-        force = "c_fw[1] c_fw[2]"  # the wall's force on the particles (the deck's is its opposite)
+        force = (
+            "c_fw[1] c_fw[2] c_fw[3]" if cell.across else "c_fw[1] c_fw[3]"
+        )  # the wall's force on the particles (the deck's is its opposite)
     return f"""# pneuvib DEM cell at s = {cell.position:+.6f} m
 atom_style granular
 atom_modify map array
@@ -121,10 +126,10 @@ neigh_modify delay 0
 pair_style gran model hertz tangential history rolling_friction cdt
 pair_coeff * *
 timestep {step!r}
-fix gravi all gravity {math.hypot(g_t, g_n)!r} vector {g_t!r} 0.0 {g_n!r}
+fix gravi all gravity {math.hypot(g_t, g_w, g_n)!r} vector {g_t!r} {g_w!r} {g_n!r}
 variable w equal {omega!r}
 {motion}
-fix deck_motion all addforce v_fx 0.0 v_fz
+fix deck_motion all addforce {pushed}
 {deck}
 lattice sc {spacing!r} origin 0.5 0.5 0.5
 region layer block 0 {cell.side!r} 0 {cell.side!r} 0.0 {top - 1e-12!r} units box
@@ -133,7 +138,7 @@ create_atoms 1 region layer
 fix integr all nve/sphere
 {measures}
 {tallies}
-fix velocities all ave/time 1 {steps_per_period} {steps_per_period} v_vx file velocities.txt
+fix velocities all ave/time 1 {steps_per_period} {steps_per_period} {velocity} file velocities.txt
 fix forces all ave/time 1 {sample} {sample} {force} file forces.txt
 thermo_style custom step time atoms v_vx
 thermo {steps_per_period}

@@ -191,15 +191,16 @@ class LiggghtsEngine(DemEngine):
             wall, log, interrupted = self._execute(folder, files, steps_per_period * cell.periods, progress)
             if interrupted:
                 raise KeyboardInterrupt
-            velocities = _columns(folder / "velocities.txt", 2)
-            forces = _columns(folder / "forces.txt", 3)
+            axes = 3 if cell.across else 2  # (t, w, n) or (t, n)
+            velocities = _columns(folder / "velocities.txt", axes)
+            forces = _columns(folder / "forces.txt", axes + 1)
             passed = [[int(round(float(x))) for x in line.split()[1:]] for line in log.splitlines() if line.startswith("PASSED ")]
             totals = [[int(round(float(x))) for x in line.split()[1:]] for line in log.splitlines() if line.startswith("TOTAL ")]
         return CellResult(
             cell=cell,
-            period_velocities=velocities[:, 1],
+            period_velocities=velocities[:, 1:] if cell.across else velocities[:, 1],
             times=(forces[:, 0] - 0.5 * (steps_per_period // FORCE_SAMPLES)) * step,  # each interval's middle
-            force=forces[:, 1:3] if cell.aperture else -forces[:, 1:3],  # on the mesh; or the wall's on them, reversed
+            force=forces[:, 1:] if cell.aperture else -forces[:, 1:],  # on the mesh; or the wall's on them, reversed
             wall_s=wall,
             steps=steps_per_period * cell.periods,
             passed=sum(passed[-1]) if passed else 0,

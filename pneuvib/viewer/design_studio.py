@@ -19,6 +19,7 @@ import numpy as np
 
 from pneuvib.exceptions import BackendNotInstalledError, InvalidParameterError, PneuvibError
 from pneuvib.machine import load_machine
+from pneuvib.model.mobility import machine_model_of, moves_in_plane
 
 METHODS = ("linear", "periodic")
 # control → (machine key, the slider's label, the slider's unit in SI)
@@ -75,7 +76,7 @@ class DesignStudy:
         if method not in METHODS:
             raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
         self.machine = load_machine(machine)
-        self.spatial = getattr(self.machine, "mobility", "planar") == "spatial"
+        self.spatial = not moves_in_plane(self.machine)  # its deck read by the surface model, along its centre line
         points = (5 if self.spatial else 21) if points is None else points
         if not (isinstance(points, int) and points >= 2):
             raise InvalidParameterError("points", points, "an integer >= 2")
@@ -259,16 +260,12 @@ class DesignStudio:
         from pneuvib.viewer.playback import Playback
 
         machine = self.study.machine.with_overrides(self.result.overrides)
+        model = machine_model_of(machine)
         if self.study.spatial:
-            from pneuvib.model.spatial_machine_model import SpatialMachineModel
-
-            model = SpatialMachineModel(machine)
             playback = Playback.from_steady_state(model, self.result.ellipse["steady_state"])
         else:
-            from pneuvib.model.machine_model import MachineModel
-
-            model, period = MachineModel(machine), self.result.ellipse["period"]
-            playback = Playback.from_poses(
+            period = self.result.ellipse["period"]
+            playback = Playback.from_chart_poses(
                 model, period.times, period.poses, centre=period.mean_pose, label="design studio", ellipse=_ellipse_outline(period)
             )
         if self.viewer is None:
