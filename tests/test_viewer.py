@@ -95,7 +95,8 @@ def test_view_command_saves_without_display_and_leaves_no_server(tmp_path, sourc
 def test_the_spatial_machine_in_chromium(tmp_path):
     """pneuvib view on the hexapod: its saved page shows the platform, both kinds of leg and a
     moving 3-D motion; a magnification asked for is capped with a warning (the default's cap is in
-    the caption only); --from kinematics is refused."""
+    the caption only); --from kinematics needs a [kinematics] path, and plays it where the machine
+    has one."""
     out = tmp_path / "hexapod.html"
     environment = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     completed = subprocess.run(
@@ -125,6 +126,9 @@ def test_the_spatial_machine_in_chromium(tmp_path):
         check_frames(browser, browser.open(out.as_uri()))
     completed = run("view", "--machine", "hexapod", "--from", "kinematics", "--no-browser")
     assert completed.returncode == 2 and "--from" in completed.stderr and "Traceback" not in completed.stderr
+    path = ("--set", "kinematics.semi_axis_x=0.002", "--set", "kinematics.semi_axis_z=0.0005")
+    completed = run("view", "--machine", "hexapod", *path, "--from", "kinematics", "--save", str(tmp_path / "path.html"), "--no-browser")
+    assert completed.returncode == 0 and "section-5 path" in completed.stdout, completed.stderr
     assert not meshcat_servers()
 
 

@@ -141,7 +141,7 @@ def _dem_playback(args):
         period = PlatformPeriod(saved["period_times"], saved["period_poses"], float(saved["angular_frequency"]))
     poses, label = period.at(times), f"DEM bed ({len(times)} snapshots)"
     model = machine_model_of(machine)
-    playback = Playback.from_chart_poses(model, times, poses, centre=period.mean_pose, magnification=args.magnify, label=label)
+    playback = Playback.from_poses(model, times, poses, centre=period.mean_pose, magnification=args.magnify, label=label)
     return playback.with_dem_particles(machine, snapshots, diameters), model
 
 
@@ -157,13 +157,14 @@ def _playback(args, machine):
 
     spatial = is_spatial(machine)
     if args.source == "kinematics":
-        if getattr(machine, "kinematics", None) is None:
+        if machine.kinematics is None:
             raise InvalidParameterError("--from", "kinematics", "simulate or optimum for this machine: it has no [kinematics] path to play")
-        from pneuvib.kinematics.inverse_kinematics import InverseKinematics
+        from pneuvib.kinematics import inverse_kinematics_of
         from pneuvib.kinematics.platform_motion import PlatformMotion
 
         model = machine_model_of(machine)
-        result = InverseKinematics(machine).solve(PlatformMotion.paper_lissajous(machine, samples=64))
+        path = PlatformMotion.paper_lissajous(machine, samples=64)  # (x, z, tilt) in the x-z plane
+        result = inverse_kinematics_of(machine).solve(path.in_world() if spatial else path)
         return Playback.from_kinematics(model, result, magnification=args.magnify, label="section-5 path"), model
     check_layout(machine)
     label = "steady state" + (" (spatial)" if spatial else "")

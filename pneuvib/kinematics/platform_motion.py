@@ -206,6 +206,13 @@ class PlatformMotion:
         spline = CubicSpline(time, pose, axis=0, bc_type="periodic" if periodic else "not-a-knot")
         return cls(time=time, pose=pose, rate=spline(time, 1), acceleration=spline(time, 2))
 
+    def in_world(self) -> "PlatformMotion":
+        """A planar motion (x, z, γ) (n, 3) as the six (x, y, z, rotation vector): (x, 0, z, 0, −γ, 0)
+        (:data:`~pneuvib.machine.layout.PLANE`), its rates and accelerations alike (the map is linear)."""
+        from pneuvib.machine.layout import PLANE
+
+        return PlatformMotion(self.time, self.pose @ PLANE, self.rate @ PLANE, self.acceleration @ PLANE)
+
     def in_coordinates(self, free: Sequence[int], names: Sequence[str], reference: np.ndarray) -> "PlatformMotion":
         """A spatial motion (n, 6) in a machine's free coordinates only (their places ``free`` among
         the six, ``names`` them all), the others held at ``reference`` (6,); a motion already in them as it is.

@@ -265,7 +265,7 @@ class DesignStudio:
             playback = Playback.from_steady_state(model, self.result.ellipse["steady_state"])
         else:
             period = self.result.ellipse["period"]
-            playback = Playback.from_chart_poses(
+            playback = Playback.from_poses(
                 model, period.times, period.poses, centre=period.mean_pose, label="design studio", ellipse=_ellipse_outline(period)
             )
         if self.viewer is None:

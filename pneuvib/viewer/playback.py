@@ -26,8 +26,7 @@ from pneuvib.ellipse.platform_period import PlatformPeriod
 from pneuvib.exceptions import InvalidParameterError
 from pneuvib.machine.parameters import Machine
 from pneuvib.kinematics.inverse_kinematics import KinematicsResult
-from pneuvib.model.machine_model import MachineModel
-from pneuvib.model.mobility import plane_period
+from pneuvib.model.mobility import chart_of, plane_period
 from pneuvib.steady_state.steady_motion import SteadyState
 
 DEFAULT_MAGNIFICATION = 50.0
@@ -85,57 +84,6 @@ class Playback:
         else:
             scale = f"CM displacement ×{self.translation_magnification:.3g}, tilt ×{self.tilt_magnification:.3g}"
         return f"pneuvib · {self.label} · {scale} about the centre of oscillation · {speed}"
-
-    @classmethod
-    def from_poses(
-        cls,
-        machine_model: MachineModel,
-        time: np.ndarray,
-        poses: np.ndarray,
-        *,
-        centre: Optional[np.ndarray] = None,
-        ellipse: Optional[np.ndarray] = None,
-        magnification: float = DEFAULT_MAGNIFICATION,
-        label: str = "motion",
-    ) -> "Playback":
-        """Magnify platform poses (x, z, γ) about ``centre`` (default: their mean) and assemble them.
-
-        Args:
-            machine_model: The machine's model.
-            time: Sample times [s], shape (n,).
-            poses: Platform poses, shape (n, 3).
-            centre: Pose (x, z, γ) to magnify about.
-            ellipse: Unmagnified outline (x, z) relative to the centre [m], shape (k, 2).
-            magnification: M >= 1.
-            label: Description for the caption.
-        """
-        if not magnification >= 1.0:
-            raise InvalidParameterError("magnify", magnification, "a number >= 1")
-        poses = np.asarray(poses, dtype=float)
-        centre = poses.mean(axis=0) if centre is None else np.asarray(centre, dtype=float)
-        swing = poses - centre
-        translation_factor, tilt_factor, notes = cls._capped(
-            machine_model, magnification, np.linalg.norm(swing[:, :2], axis=1), np.abs(swing[:, 2])
-        )
-        magnified = centre + swing * np.array([translation_factor, translation_factor, tilt_factor])
-        configurations = []
-        guess = None
-        for pose in magnified:
-            guess = machine_model.configuration_at_pose(*pose, guess=guess)
-            configurations.append(guess)
-        outline = None if ellipse is None else centre[:2] + translation_factor * np.asarray(ellipse)
-        return cls(
-            time=np.asarray(time, dtype=float),
-            configurations=np.array(configurations),
-            cm_path=magnified[:, :2],
-            ellipse=outline,
-            magnification=magnification,
-            label=label,
-            translation_magnification=translation_factor,
-            tilt_magnification=tilt_factor,
-            notes=notes,
-            poses=magnified,
-        )
 
     def with_particles(self, machine: Machine, period: PlatformPeriod, count: int = 9) -> "Playback":
         """The playback with ``count`` particles riding on the deck, evenly spaced along it, each
@@ -267,7 +215,7 @@ class Playback:
         period = steady_state.resampled(64)
         theta = np.linspace(0.0, 2.0 * math.pi, 97)
         outline = steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase)
-        return cls.from_chart_poses(
+        return cls.from_poses(
             machine_model,
             period.times,
             period.poses,
@@ -278,29 +226,38 @@ class Playback:
         )
 
     @classmethod
-    def from_chart_poses(
+    def from_poses(
         cls,
         machine_model,
         time: np.ndarray,
         poses: np.ndarray,
         *,
-        centre: np.ndarray,
+        centre: Optional[np.ndarray] = None,
         ellipse: Optional[np.ndarray] = None,
         magnification: float = DEFAULT_MAGNIFICATION,
         label: str = "motion",
     ) -> "Playback":
-        """Magnify any machine's poses in its chart's coordinates (n, c) about ``centre`` (the CM's
-        coordinates by one factor, the turns by another, capped by their norms) and assemble them by
-        the closed-form chart, every loop closed; ``ellipse`` is the unmagnified CM outline relative
-        to the centre [m], (k, 2) in the x–z plane or (k, 3), or None."""
-        from pneuvib.model.mobility import chart_of
+        """Magnify any machine's poses in its chart's coordinates (n, c) about ``centre`` (default:
+        their mean; the CM's coordinates by one factor, the turns by another, capped by their norms)
+        and assemble them by the closed-form chart, every loop closed.
 
+        Args:
+            machine_model: The machine's model (either mobility).
+            time: Sample times [s], shape (n,).
+            poses: Platform poses in the chart's coordinates, shape (n, c).
+            centre: The pose to magnify about, shape (c,).
+            ellipse: The unmagnified CM outline relative to the centre [m], (k, 2) in the x–z plane
+                where the CM moves in it, else (k, 3); or None.
+            magnification: M >= 1.
+            label: Description for the caption.
+        """
         if not magnification >= 1.0:
             raise InvalidParameterError("magnify", magnification, "a number >= 1")
         chart = chart_of(machine_model)
         cm = [axis for axis in chart.cm_axes if axis is not None]
-        centre = np.asarray(centre, dtype=float)
-        swing = np.asarray(poses, dtype=float) - centre
+        poses = np.asarray(poses, dtype=float)
+        centre = poses.mean(axis=0) if centre is None else np.asarray(centre, dtype=float)
+        swing = poses - centre
         turns = [i for i in range(swing.shape[1]) if i not in cm]
         translation_factor, tilt_factor, notes = cls._capped(
             machine_model, magnification, np.linalg.norm(swing[:, cm], axis=1), np.linalg.norm(swing[:, turns], axis=1)
@@ -351,16 +308,18 @@ class Playback:
     @classmethod
     def from_kinematics(
         cls,
-        machine_model: MachineModel,
+        machine_model,
         result: KinematicsResult,
         *,
         magnification: float = DEFAULT_MAGNIFICATION,
         label: str = "prescribed path",
     ) -> "Playback":
-        """A prescribed platform motion; the path itself is the outline."""
+        """A prescribed platform motion (in the chart's coordinates); the CM's path itself is the outline."""
         poses = result.motion.pose
         centre = poses.mean(axis=0)
-        outline = np.vstack([poses[:, :2], poses[:1, :2]]) - centre[:2]
+        axes = [0, 2] if chart_of(machine_model).cm_axes[1] is None else [0, 1, 2]
+        world = machine_model.layout.world_poses(np.vstack([poses, poses[:1]]))
+        outline = world[:, axes] - machine_model.layout.world_poses(centre)[0, axes]
         return cls.from_poses(
             machine_model,
             result.motion.time,
