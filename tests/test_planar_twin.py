@@ -198,3 +198,53 @@ def test_the_dem_cells_of_the_twin_are_the_planar_machines():
         pytest.skip("LIGGGHTS is not installed (apt-get install liggghts)")
     reference, twin = both("dem", "--particles", "40", "--duration", "0.1", "--points", "2")
     assert compare(reference, twin) < TOLERANCE
+
+
+@pytest.mark.parametrize("held", [("rx", "rz"), ("rx", "ry", "rz"), ("y", "rx", "rz")])
+def test_a_held_chart_is_the_free_chart_restricted(held):
+    """The hexapod with coordinates held: its reduced inverse dynamics at any state is the free
+    hexapod's at the same world state, rows and columns of the free coordinates only (the held ones
+    at the reference pose, at rest): r_held(y, ẏ, ÿ) = Sᵀ r(ref + S y, S ẏ, S ÿ), to 1e-9 of the
+    force (measured 1e-16). Its own URDF (a chain of slides and a hinge) and chart give it."""
+    from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
+    from pneuvib.machine.design_parameters import nominal_vector
+
+    free_machine = load_machine("hexapod")
+    machine = free_machine.with_overrides({"held": list(held)})
+    free, restricted = ReducedMachineDynamics(free_machine), ReducedMachineDynamics(machine)
+    select = np.eye(6)[:, list(machine.free_coordinates)]
+    assert restricted.coordinates == select.shape[1] and np.allclose(restricted.reference_pose, select.T @ free.reference_pose)
+    rng = np.random.default_rng(3)
+    p = nominal_vector(machine)
+    for t in (0.0, 0.011):
+        pose = restricted.reference_pose + rng.normal(scale=2e-3, size=select.shape[1])
+        rate, acceleration = rng.normal(scale=0.1, size=select.shape[1]), rng.normal(scale=5.0, size=select.shape[1])
+        world = free.reference_pose + select @ (pose - restricted.reference_pose)
+        ours = np.asarray(restricted.inverse_dynamics(np.r_[pose, rate], acceleration, t, p)[0]).ravel()
+        theirs = select.T @ np.asarray(free.inverse_dynamics(np.r_[world, select @ rate], select @ acceleration, t, p)[0]).ravel()
+        assert np.max(np.abs(ours - theirs)) < TOLERANCE * np.max(np.abs(theirs))
+
+
+@pytest.mark.parametrize(
+    "machine, held, says",
+    [
+        ("hexapod", '["x"]', "x and z stay free"),  # the CM's ellipse is in the x-z plane
+        ("hexapod", '["rx"]', "at least two of the turns"),  # a held platform turns about one axis at most
+        ("hexapod", '["q"]', "names from"),
+        ("reference", '["y"]', "unknown key 'held'"),  # a planar machine holds them already
+    ],
+)
+def test_held_coordinates_that_are_not_allowed_exit_2(machine, held, says):
+    completed = run("simulate", "--machine", machine, "--set", f"held={held}", "--method", "linear")
+    assert completed.returncode == 2 and says in completed.stderr and "Traceback" not in completed.stderr, completed.stderr
+
+
+def test_a_held_turn_reads_zero_per_world_axis():
+    """With rx and rz held the hexapod turns about y alone: simulate's rotation (amplitude, phase
+    and mean, per world axis) is zero about x and z, and its y is the chart's ry's."""
+    completed = run("simulate", "--machine", "hexapod", "--set", 'held=["rx", "rz"]', "--method", "linear", "--json")
+    assert completed.returncode == 0, completed.stderr
+    data = json.loads(completed.stdout)
+    amplitude, mean = data["rotation"]["amplitude"], data["mean"]["rotation"]
+    assert amplitude[0] == amplitude[2] == mean[0] == mean[2] == 0.0 and amplitude[1] > 0.0
+    assert mean[1] == pytest.approx(-data["mean"]["tilt"], rel=1e-12)  # ry = −tilt

@@ -27,9 +27,12 @@ def add_parser(subparsers) -> None:
 
 SHAPE_NORMALISATION = "mass: shape^T M shape = 1, M the reduced mass over the platform's coordinates; largest entry positive"
 FRAMES = {
-    3: ("pneuvib modes", "platform (x [m], z [m], tilt [rad]) in the world x-z plane, z up"),
-    6: ("pneuvib modes (spatial)", "the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])"),
-}  # by the number of the platform's coordinates: the title and the coordinates' frame
+    ("x", "z", "tilt"): ("pneuvib modes", "platform (x [m], z [m], tilt [rad]) in the world x-z plane, z up"),
+    ("x", "y", "z", "rx", "ry", "rz"): (
+        "pneuvib modes (spatial)",
+        "the CM (x, y, z [m], world frame, z up) and the attitude's rotation vector (rx, ry, rz [rad])",
+    ),
+}  # by the platform's coordinates: the title and the coordinates' frame (another chart's: its own names)
 UNITS = {"x": "m", "y": "m", "z": "m", "tilt": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
 
 
@@ -41,7 +44,10 @@ def run(args: argparse.Namespace) -> int:
     check_layout(machine)
     model = LinearModel(machine)
     coordinates = model.dynamics.chart.coordinates
-    label, frame = FRAMES[len(coordinates)]
+    label, frame = FRAMES.get(
+        tuple(coordinates),
+        ("pneuvib modes (spatial)", "the platform's " + ", ".join(f"{c} [{UNITS[c]}]" for c in coordinates) + ", world frame, z up"),
+    )
     modes = model.modes()
     data = {
         "modes": [

@@ -190,7 +190,7 @@ def summary(result: SteadyState, label: str, tolerance: float, asked: str = "tim
         lines += [
             "CM amplitude [mm]: " + ", ".join(f"{axis} {value * mm:.4f}" for axis, value in zip("xyz", result.cm_amplitude)),
             "mean attitude (rotation vector) [mrad]: "
-            + ", ".join(f"{axis} {value * mm:.4f}" for axis, value in zip("xyz", result.mean_pose[result.rotation_axes])),
+            + ", ".join(f"{axis} {value * mm:.4f}" for axis, value in zip("xyz", result.mean_rotation)),
             "rotation amplitude [mrad]: " + ", ".join(f"{axis} {value * mm:.4f}" for axis, value in zip("xyz", result.rotation_amplitude)),
             f"CM ellipse in space: a = {result.a * mm:.4f} mm, b = {result.b * mm:.4f} mm, major axis "
             f"({', '.join(f'{v:+.3f}' for v in result.major_axis)}), normal ({', '.join(f'{v:+.3f}' for v in result.normal)})",

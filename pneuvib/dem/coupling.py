@@ -59,7 +59,7 @@ class CoupledOrbit:
     def mean_tilt(self, state: PeriodicSteadyState) -> float:
         """``state``'s mean tilt about −y [rad] (positive lifts the +x end)."""
         index, sign = self.tilt_axis
-        return float(sign * state.samples[:, index].mean())
+        return 0.0 if index is None else float(sign * state.samples[:, index].mean())  # a held tilt is none
 
 
 def external_load(profile: DemBed, orbit: PeriodicOrbit, state: PeriodicSteadyState, scale: float = 1.0) -> np.ndarray:

@@ -191,6 +191,8 @@ def _field_of(root, key: str, data):
     if parts[0] not in sections:
         raise UnknownKeyError(key, sections)
     section_type = _optional_inner(sections[parts[0]])
+    if len(parts) == 1 and not dataclasses.is_dataclass(section_type) and _item_type(section_type) is None:
+        return root, parts[0]  # a value at the file's top, such as held
     item = _item_type(section_type)
     if item is not None:
         names = [entry.get("name") for entry in (data or {}).get(parts[0], [])] if data is not None else None
@@ -212,6 +214,8 @@ def _locate(root, data: dict, key: str) -> tuple[dict, str]:
     """The table in ``data`` that holds ``key``'s value, and the value's name there."""
     _field_of(root, key, data)
     parts = key.split(".")
+    if len(parts) == 1:
+        return data, key
     if _item_type(field_types(root)[parts[0]]) is not None:
         entries = data.get(parts[0], [])
         return entries[[entry.get("name") for entry in entries].index(parts[1])], parts[2]
@@ -239,7 +243,7 @@ def _convert(field_type, value: Any, key: str, field: dataclasses.Field):
     if rule is not None and not rule.test(value):
         unit = field.metadata.get("unit")
         allowed = rule.description + (f" [{unit}]" if unit and unit != "-" else "")
-        raise InvalidParameterError(key, value, allowed)
+        raise InvalidParameterError(key, list(value) if isinstance(value, tuple) else value, allowed)
     return value
 
 

@@ -92,10 +92,11 @@ class SpatialMachine(DeckCarrier):
         kinematics: As in a planar machine (optional): a CM path in the world x–z plane, the
             default of ``kinematics --ellipse`` and ``optimize --target``.
         load: As in a planar machine (optional): a lumped load on the platform, in its x–z plane
-            (``screen --loaded`` and ``dem --coupled`` write it from the bed where the deck moves in that plane).
-        held: The platform's coordinates that guides hold at their reference values, from x, y,
-            z, rx, ry and rz (the rotation vector's): ["y", "rx", "rz"] keeps the platform moving
-            in the x–z plane, as a planar machine's. None by default: all six are free.
+            (``screen --loaded`` sets it from the bed, where the deck moves in that plane).
+        held: The platform's coordinates that guides hold at their reference values, from y, rx,
+            ry and rz (the rotation vector's; x and z stay free), at least two of the turns:
+            ["y", "rx", "rz"] keeps the platform moving in the x–z plane, as a planar machine's.
+            Empty by default: all six are free.
     """
 
     mobility: str = parameter("", one_of("spatial"))
@@ -137,11 +138,12 @@ class SpatialMachine(DeckCarrier):
                     )
             if not self.leg_vector(leg) != (0.0, 0.0, 0.0):
                 raise InvalidParameterError(f"legs.{leg.name}", "length 0 m", "a leg length > 0 (base and platform pivots must differ)")
-        if self.held and sum(name not in self.held for name in COORDINATES[3:]) > 1:
+        if self.held and ({"x", "z"} & set(self.held) or sum(name not in self.held for name in COORDINATES[3:]) > 1):
             raise InvalidParameterError(
                 "held",
                 list(self.held),
-                "none, or at least two of 'rx', 'ry', 'rz' among them (a held platform turns about one axis at most)",
+                "none, or names from 'y', 'rx', 'ry', 'rz' with at least two of the turns (x and z stay free, for the CM's "
+                "ellipse in the x-z plane; a held platform turns about one axis at most)",
             )
         self._check_deck()
 
@@ -171,9 +173,7 @@ def spatial_twin_data(data: dict) -> dict:
     """A planar machine's file data (:meth:`~pneuvib.machine.parameters.Machine.to_dict`) written as
     a spatial machine's: ``mobility = "spatial"``, each leg's pivots at its depth, base
     (base_x, depth_y, 0) and platform (platform_x, depth_y, 0), and :data:`PLANE_HELD` held, so that
-    its platform moves in the x–z plane as the planar machine's does; every other value as it is.
-
-    """
+    its platform moves in the x–z plane as the planar machine's does; every other value as it is."""
     twin = {"mobility": "spatial", "held": list(PLANE_HELD)}
     twin.update({key: value for key, value in data.items() if key not in ("mobility", "legs")})
     twin["legs"] = []

@@ -93,13 +93,19 @@ def plane_period(machine, period):
     period itself on a planar machine.
 
     Raises:
-        ValueError: The machine's platform moves out of the x–z plane (:func:`moves_in_plane`).
+        InvalidParameterError: The machine's platform moves out of the x–z plane (:func:`moves_in_plane`):
+            the surface model reads its deck.
     """
     from pneuvib.ellipse.platform_period import PlatformPeriod
+    from pneuvib.exceptions import InvalidParameterError
     from pneuvib.machine.layout import PLANE
 
     if not moves_in_plane(machine):
-        raise ValueError("the platform does not move in the x-z plane only")
+        raise InvalidParameterError(
+            "machine",
+            "a platform that moves out of the x-z plane",
+            "a machine whose platform moves in the x-z plane only, for the deck's plane models (the surface model reads another's deck)",
+        )
     if not is_spatial(machine):
         return period
     return PlatformPeriod(period.times, world_poses(machine, period.poses) @ PLANE.T, period.angular_frequency)

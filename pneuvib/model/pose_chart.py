@@ -69,6 +69,7 @@ class PoseChart:
     coordinate_names = ("x", "z", "tilt")  # the CM in the world x-z plane [m] and the tilt [rad]
     cm_axes = (0, None, 1)  # where the CM's world x, y and z are among them (None: held)
     tilt_axis = (2, 1.0)  # (index, sign) of the tilt about −y among them (positive lifts the +x end)
+    turn_axes = (None, None, None)  # the attitude's rotation vector's x, y, z among them: none (its one turn is the tilt)
     pose_keys = ("x", "z", "tilt")  # a working pose's keys, one per coordinate (pneumatics --pose)
     level_keys = ("tilt",)  # the ones a working pose must give: the platform's tilt
     wrench_axes = (0, 2, 4)  # the base wrench's components the motion excites: the force along x and z, the moment about y

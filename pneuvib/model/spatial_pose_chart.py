@@ -73,9 +73,11 @@ class SpatialPoseChart:
         coordinates, coordinate_names: The free coordinates' names, from x, y, z [m] and rx, ry, rz [rad].
         cm_axes: Where the CM's world x, y and z are among them (None: held).
         tilt_axis: (index, sign) of the tilt about −y among them (positive lifts the +x end; index None: held).
+        turn_axes: Where the rotation vector's x, y and z are among them (None: held).
         pose_keys: A working pose's keys, one per coordinate (the rotation vector's as tilt_x, tilt_y, tilt_z).
         level_keys: The ones a working pose must give: the free tilts about world x and y.
-        wrench_axes: The base wrench's components the motion excites (force x, y, z, moment x, y, z).
+        wrench_axes: The base wrench's components the motion excites (force x, y, z, moment x, y, z):
+            every one, or those in the x–z plane where the platform moves in it alone.
         free: Each coordinate's place among the six, shape (n,).
         reference_pose: The pose at which every stroke is zero, shape (n,).
     """
@@ -91,9 +93,11 @@ class SpatialPoseChart:
         self.coordinates = self.coordinate_names = tuple(COORDINATES[i] for i in free)
         self.cm_axes = tuple(int(np.flatnonzero(free == i)[0]) if i in free else None for i in range(3))
         self.tilt_axis = (int(np.flatnonzero(free == 4)[0]) if 4 in free else None, -1.0)
+        self.turn_axes = tuple(int(np.flatnonzero(free == i)[0]) if i in free else None for i in range(3, 6))
         self.pose_keys = tuple(POSE_KEYS[i] for i in free)
         self.level_keys = tuple(key for key in ("tilt_x", "tilt_y") if key in self.pose_keys)
-        self.wrench_axes = tuple(int(i) for i in free)
+        in_plane = set(free.tolist()) <= {0, 2, 4}  # the motion in the x-z plane loads the base in it alone, as a planar machine's
+        self.wrench_axes = (0, 2, 4) if in_plane else (0, 1, 2, 3, 4, 5)
         self.reference_pose = self.layout.reference_pose[free]
         platform = tuple((joint.idx_q, joint.idx_v) for joint in machine_model.platform_joints)
         joints = tuple(

@@ -56,7 +56,7 @@ def spatial_steady_state_figure(steady_state: SteadyState):
     times = np.linspace(0.0, 2.0 * np.pi / steady_state.period.angular_frequency, 97)
     poses = steady_state.period.at(times)
     relative = (poses[:, list(steady_state.cm_axes)] - steady_state.cm_mean) * millimetres
-    turning = poses[:, steady_state.rotation_axes] - steady_state.mean_pose[steady_state.rotation_axes]
+    turning = np.array([steady_state.turns(pose) for pose in poses]) - steady_state.mean_rotation  # a held turn 0
     theta = np.linspace(0.0, 2.0 * np.pi, 97)
     outline = steady_state.cm_amplitude * np.cos(theta[:, None] + steady_state.cm_phase) * millimetres
     figure = new_figure(figsize=(10, 7.5))

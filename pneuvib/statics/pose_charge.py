@@ -244,7 +244,7 @@ class PoseBalance:
     def tilt_of(self, y) -> float:
         """The planar tilt (about −y, positive lifting the +x end) of a pose in the chart's coordinates [rad]."""
         index, sign = self.tilt_axis
-        return float(sign * y[index])
+        return 0.0 if index is None else float(sign * y[index])  # a held tilt is none
 
     def _named(self, y) -> dict:
         return {key: float(value) for key, value in zip(self.keys, y)}

@@ -147,6 +147,7 @@ class SteadyStateEvaluator:
                 period=PlatformPeriod.from_harmonics(response.equilibrium, response.amplitudes, model.parameters[OMEGA]),
                 cm_axes=chart.cm_axes,
                 tilt_axis=chart.tilt_axis,
+                turn_axes=chart.turn_axes,
                 note="inside the linear model's validated range" if self.method == "auto" else "",
                 details={"linear_range": linear_range(response, machine)},
             )

@@ -395,6 +395,7 @@ class PeriodicOrbit:
             period=state.period,
             cm_axes=chart.cm_axes,
             tilt_axis=chart.tilt_axis,
+            turn_axes=chart.turn_axes,
             details={"collocation_residual": state.residual, "newton_iterations": state.iterations},
         )
 

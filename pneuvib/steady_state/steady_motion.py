@@ -34,6 +34,8 @@ class SteadyState:
         period: The platform's poses over one steady period, in the chart's coordinates.
         cm_axes: Where the CM's world x, y and z are among those coordinates (None: held), the chart's.
         tilt_axis: (index, sign) of the tilt about −y (positive lifting the +x end) among them, the chart's.
+        turn_axes: Where the attitude's rotation vector's x, y and z are among them (None: held, or a
+            planar chart's, whose turn is its tilt), the chart's.
         wall_s: Wall time of the route [s].
         note: Why ``"auto"`` chose what it did; empty otherwise.
         periods: Drive periods simulated (the time route; else None).
@@ -49,6 +51,7 @@ class SteadyState:
     period: PlatformPeriod
     cm_axes: tuple
     tilt_axis: tuple
+    turn_axes: tuple = (None, None, None)
     wall_s: float = 0.0
     note: str = ""
     periods: Optional[int] = None
@@ -97,17 +100,16 @@ class SteadyState:
     def mean_tilt(self) -> float:
         """The platform's mean tilt about −y over the period [rad] (positive lifts the +x end)."""
         index, sign = self.tilt_axis
-        return float(sign * self.mean_pose[index])
+        return 0.0 if index is None else float(sign * self.mean_pose[index])  # a held tilt is none
 
     @property
     def spatial(self) -> bool:
         """Whether the CM moves in 3-D (no axis held), so that the 3-D figures apply."""
         return None not in self.cm_axes
 
-    @property
-    def rotation_axes(self) -> list:
-        """The coordinates that are not the CM's: the tilt, or the attitude's rotation vector."""
-        return [i for i in range(self.period.poses.shape[1]) if i not in self.cm_axes]
+    def turns(self, values: np.ndarray) -> np.ndarray:
+        """``values`` per coordinate read at the attitude's rotation vector's x, y and z (:attr:`turn_axes`; a held one 0)."""
+        return np.array([0.0 if axis is None else values[axis] for axis in self.turn_axes], dtype=values.dtype)
 
     @property
     def cm_amplitude(self) -> np.ndarray:
@@ -121,13 +123,18 @@ class SteadyState:
 
     @property
     def rotation_amplitude(self) -> np.ndarray:
-        """A of the coordinates that are not the CM's (:attr:`rotation_axes`) [rad]."""
-        return np.abs(self.first_harmonics[self.rotation_axes])
+        """A of the attitude's rotation vector per world axis [rad], shape (3,) (a held axis 0)."""
+        return np.abs(self.turns(self.first_harmonics))
 
     @property
     def rotation_phase(self) -> np.ndarray:
-        """φ of the coordinates that are not the CM's [rad]."""
-        return np.angle(self.first_harmonics[self.rotation_axes])
+        """φ of the attitude's rotation vector per world axis [rad], shape (3,)."""
+        return np.angle(self.turns(self.first_harmonics))
+
+    @property
+    def mean_rotation(self) -> np.ndarray:
+        """The attitude's mean rotation vector per world axis [rad], shape (3,) (a held axis 0)."""
+        return self.turns(self.mean_pose)
 
     @functools.cached_property
     def _space_ellipse(self) -> tuple[float, float, np.ndarray, np.ndarray]:
@@ -201,7 +208,7 @@ class SteadyState:
             ellipse = {**{key: ellipse[key] for key in ("xa", "za", "phase_x", "phase_z", "alpha_deg")}, "a": self.a, "b": self.b}
             ellipse.update(major_axis=self.major_axis.tolist(), normal=self.normal.tolist())
             mean = {"x": mean["x"], "y": float(self.cm_mean[1]), "z": mean["z"], "tilt": mean["tilt"]}
-            mean["rotation"] = self.mean_pose[self.rotation_axes].tolist()
+            mean["rotation"] = self.mean_rotation.tolist()
         data.update(ellipse=ellipse, mean=mean, periods=self.periods, max_constraint_violation=self.max_constraint_violation)
         data.update(self.details)
         data.update(wall_s=self.wall_s, method=self.method)

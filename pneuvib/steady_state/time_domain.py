@@ -59,6 +59,7 @@ def steady_state_by_simulation(
         period=PlatformPeriod(trajectory.time[window], trajectory.platform_pose[window], simulation.parameters.angular_frequency),
         cm_axes=chart.cm_axes,
         tilt_axis=chart.tilt_axis,
+        turn_axes=chart.turn_axes,
         wall_s=clock.perf_counter() - start,
         periods=periods,
         change=float(change),
