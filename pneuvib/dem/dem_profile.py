@@ -153,17 +153,11 @@ class DemProfile:
         """The bed's load on the deck: force in the deck frame [N] and moment at the platform's origin
         [N m], each as its mean and its first harmonic's amplitude and phase (F = mean + A cos(ωt + φ)):
         on a planar deck the force (t, n) and the moment about y, on a spatial one the force (t, w, n)
-        and the moment's vector in the platform's axes."""
+        and the moment's vector (world axes)."""
         force_mean, force_first, platform_mean, platform_first = self._loads()
-        if self.across:
-            moment = {"mean": platform_mean[3:].tolist(), "amplitude": np.abs(platform_first[3:]).tolist()}
-            moment["phase"] = np.angle(platform_first[3:]).tolist()
-        else:
-            moment = {
-                "mean": float(platform_mean[4]),
-                "amplitude": float(abs(platform_first[4])),
-                "phase": float(np.angle(platform_first[4])),
-            }
+        turn = slice(3, 6) if self.across else 4  # the moment's vector, or its component about y
+        first = platform_first[turn]
+        moment = {"mean": platform_mean[turn].tolist(), "amplitude": np.abs(first).tolist(), "phase": np.angle(first).tolist()}
         return {
             "force": {
                 "mean": force_mean.tolist(),

@@ -110,11 +110,6 @@ class SpatialPoseChart:
         self._function = self._SHARED[topology]
         self._mapped: dict = {}
 
-    def world_poses(self, poses: np.ndarray) -> np.ndarray:
-        """The six (x, y, z, rotation vector) of poses in this chart's coordinates (k, n), the held
-        ones at their reference values, shape (k, 6)."""
-        return self.layout.world_poses(poses)
-
     @staticmethod
     def geometry_of(layout) -> np.ndarray:
         """The chart's geometry input for a :class:`~pneuvib.machine.spatial_layout.SpatialLayout`:
@@ -174,7 +169,7 @@ class SpatialPoseChart:
 
     def beyond_range(self, poses: np.ndarray) -> str:
         """What in the poses (m, n) leaves the chart's exact range (the rotation vector's series), or ""."""
-        largest = float(np.max(np.linalg.norm(self.world_poses(poses)[:, 3:6], axis=1)))
+        largest = float(np.max(np.linalg.norm(self.layout.world_poses(poses)[:, 3:6], axis=1)))
         return f"a rotation of {largest:.3g} rad, beyond {ROTATION_RANGE:g} rad" if largest > ROTATION_RANGE else ""
 
     def expressions(self, pose, rate, geometry=None) -> tuple:
@@ -209,7 +204,7 @@ class SpatialPoseChart:
         power: the free ones of (F, Jᵀ M) on (x, y, z, r), with ω = J(r) ṙ the world angular velocity
         of R = exp([r]×), J the left Jacobian I + (1 − cos θ)/θ² [r]× + (θ − sin θ)/θ³ [r]×² (its
         series below ``SERIES_ANGLE``); shape (k, n)."""
-        poses, wrenches = self.world_poses(poses), np.atleast_2d(np.asarray(wrenches))
+        poses, wrenches = self.layout.world_poses(poses), np.atleast_2d(np.asarray(wrenches))
         r = poses[:, 3:6]
         squared = np.einsum("ki,ki->k", r, r)
         angle = np.sqrt(squared)
