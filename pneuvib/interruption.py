@@ -24,15 +24,27 @@ SIGNAL_NAMES = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM"}
 
 
 class Interrupted(KeyboardInterrupt):
-    """The run was interrupted by a signal.
+    """The run was interrupted by a signal; a long run says what it kept.
 
     Attributes:
         signal_number: The signal received (2 for SIGINT, 15 for SIGTERM).
+        done: Work items kept (None: nothing was kept).
+        total: Work items in the run (None: nothing was kept).
+        what: What the items are, e.g. "designs".
+        resume_hint: How to go on.
     """
 
-    def __init__(self, signal_number: int = signal.SIGINT):
-        super().__init__(signal_number)
+    def __init__(
+        self,
+        signal_number: int = signal.SIGINT,
+        done: Optional[int] = None,
+        total: Optional[int] = None,
+        what: str = "designs",
+        resume_hint: str = "run the same command to resume",
+    ):
+        super().__init__(signal_number, done, total, what, resume_hint)
         self.signal_number = int(signal_number)
+        self.done, self.total, self.what, self.resume_hint = done, total, what, resume_hint
 
     @property
     def exit_code(self) -> int:
@@ -40,6 +52,8 @@ class Interrupted(KeyboardInterrupt):
         return 128 + self.signal_number
 
     def __str__(self) -> str:
+        if self.done is not None:
+            return f"interrupted after {self.done} of {self.total} {self.what}; {self.resume_hint}"
         return f"interrupted ({SIGNAL_NAMES.get(self.signal_number, f'signal {self.signal_number}')})"
 
 

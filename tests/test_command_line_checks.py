@@ -256,10 +256,10 @@ def test_a_default_view_warns_of_nothing_it_was_not_asked_for(tmp_path):
 
 
 def test_a_failed_solve_is_exit_1_and_a_strict_refusal_exit_2():
-    from pneuvib.exceptions import ComputationError, ConvergenceError, HardwareLimitError, InfeasibleError, InputError
+    from pneuvib.exceptions import ComputationError, HardwareLimitError, InputError
 
-    assert ConvergenceError("periodic orbit", 3, 1.0, "x").exit_code == 1 and issubclass(ConvergenceError, ComputationError)
-    assert InfeasibleError(["strokes: too far"]).exit_code == 2 and issubclass(InfeasibleError, HardwareLimitError)
+    assert ComputationError.no_convergence("periodic orbit", 3, 1.0, "x").exit_code == 1
+    assert HardwareLimitError.infeasible(["strokes: too far"]).exit_code == 2
     strict = run("simulate", "--strict")  # the reference machine's 2 F0 needs more than the 6 bar supply
     assert strict.returncode == 2 and "--strict" in strict.stderr
     assert InputError.exit_code == 2 and not issubclass(InputError, ComputationError)

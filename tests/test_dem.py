@@ -145,11 +145,11 @@ def test_an_interrupted_run_keeps_its_cells_marked_partial(tmp_path, monkeypatch
 def test_an_engine_failure_gives_its_own_last_error_line():
     from dataclasses import replace
 
-    from pneuvib.dem.liggghts_engine import DemEngineError
+    from pneuvib.dem.liggghts_engine import ComputationError
 
     cell = hop_cell(particles=4, periods=2)
     bad = replace(cell, material=replace(cell.material, restitution=0.01))  # below the engine's least
-    with pytest.raises(DemEngineError, match="coefficientRestitution"):
+    with pytest.raises(ComputationError, match="coefficientRestitution"):
         LiggghtsEngine().run(bad)
 
 

@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from pneuvib.dynamics import ClosedChainDynamics
-from pneuvib.exceptions import ClosureError
+from pneuvib.exceptions import InputError
 from pneuvib.model import ClosedChainModel, assemble, closure_violation
 from pneuvib.simulation import CommutatorFreeRK4
 
@@ -105,12 +105,12 @@ def test_four_bar_swings_like_its_reduced_pendulum():
 
 def test_closure_on_a_missing_link_is_reported():
     broken = FOUR_BAR.replace('drake:ball_constraint_body_B name="crank2"', 'drake:ball_constraint_body_B name="crank9"')
-    with pytest.raises(ClosureError) as caught:
+    with pytest.raises(InputError) as caught:
         ClosedChainModel.from_urdf(broken)
     assert "crank9" in str(caught.value) and "crank2" in str(caught.value)
 
 
 def test_malformed_closure_is_reported():
     broken = FOUR_BAR.replace(f'p_AP value="{SPAN} 0 0"', 'p_AP value="0.5 0"')
-    with pytest.raises(ClosureError, match="three numbers"):
+    with pytest.raises(InputError, match="three numbers"):
         ClosedChainModel.from_urdf(broken)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pneuvib.cli.main import main
-from pneuvib.exceptions import ConvergenceError, InvalidParameterError, StrokeLimitError
+from pneuvib.exceptions import ComputationError, HardwareLimitError, InputError
 from pneuvib.kinematics import InverseKinematics, PlatformMotion, forward_kinematics, joint_motion, workspace_map
 from pneuvib.machine import load_machine
 from pneuvib.model import MachineModel
@@ -130,9 +130,9 @@ def test_forward_kinematics_round_trip(machine_model, reference_machine):
         three = {name: lengths[name] for name in ("leg3", "leg2", "leg5")}  # leg1 pairs with leg3
         assert forward_kinematics(machine_model, three) == pytest.approx(pose, abs=1e-11)
     lengths["leg4"] += 1e-3  # no longer consistent with the others
-    with pytest.raises(ConvergenceError, match="does not assemble"):
+    with pytest.raises(ComputationError, match="does not assemble"):
         forward_kinematics(machine_model, lengths)
-    with pytest.raises(InvalidParameterError, match="3 distinct lines"):
+    with pytest.raises(InputError, match="3 distinct lines"):
         forward_kinematics(machine_model, {"leg1": 0.36, "leg3": 0.36, "leg2": 0.37})
 
 
@@ -150,7 +150,7 @@ def test_velocity_jacobian_matches_finite_differences(reference_machine):
 
 def test_stroke_limit_error_names_leg_time_and_excess(reference_machine):
     motion = PlatformMotion.ellipse(a=0.03, b=0.0, frequency=16.0, centre=(0.0, 0.25))
-    with pytest.raises(StrokeLimitError) as caught:
+    with pytest.raises(HardwareLimitError) as caught:
         InverseKinematics(reference_machine).solve(motion)
     error = caught.value
     assert error.leg in {leg.name for leg in reference_machine.legs}
@@ -164,9 +164,9 @@ def test_workspace_map(reference_machine):
     near = workspace_map(reference_machine, ("x", "z"), ((-0.03, 0.03), (0.22, 0.28)), points=41)
     held = near.pose.copy()
     assert near.condition[20, 20] == pytest.approx(InverseKinematics(reference_machine).condition(held)[0], rel=1e-12)
-    with pytest.raises(InvalidParameterError, match="axes"):
+    with pytest.raises(InputError, match="axes"):
         workspace_map(reference_machine, ("x", "rz"))  # a spatial machine's coordinate
-    with pytest.raises(InvalidParameterError, match="pose"):
+    with pytest.raises(InputError, match="pose"):
         workspace_map(reference_machine, pose=np.zeros(6))  # a spatial machine's pose
     centre = near.reachable[20, 20]
     assert centre and not near.singular.any()

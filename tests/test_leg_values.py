@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from pneuvib.ellipse import Ellipse
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.linear import LinearModel
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.steady_state import PeriodicOrbit
@@ -59,6 +59,6 @@ def test_the_design_f0_no_longer_moves_an_actuator_with_its_own(reference_machin
     ],
 )
 def test_bad_leg_values_name_their_key(reference_machine, overrides, key):
-    with pytest.raises(InvalidParameterError) as caught:
+    with pytest.raises(InputError) as caught:
         reference_machine.with_overrides(overrides)
     assert caught.value.key == key

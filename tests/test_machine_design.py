@@ -195,7 +195,7 @@ def test_the_library_names_its_arguments_and_the_command_line_its_options(refere
     (variables, limits.KEY, mirror) and by its option on the command line (--vary, --bound, --mirror)."""
     from command_line import run
 
-    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.exceptions import InputError
     from pneuvib.optimisation.design_problem import DesignProblem
 
     cases = [
@@ -208,7 +208,7 @@ def test_the_library_names_its_arguments_and_the_command_line_its_options(refere
         ),
     ]
     for options, key, argv, option in cases:
-        with pytest.raises(InvalidParameterError) as error:
+        with pytest.raises(InputError) as error:
             DesignProblem(reference_machine, **options)
         assert error.value.key == key and "--" not in str(error.value)
         completed = run("optimize", *argv)

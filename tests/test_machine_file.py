@@ -7,12 +7,7 @@ import math
 import pytest
 
 from conftest import REPOSITORY
-from pneuvib.exceptions import (
-    InputFileError,
-    InvalidParameterError,
-    MissingKeyError,
-    UnknownKeyError,
-)
+from pneuvib.exceptions import InputError
 from pneuvib.machine import load_machine, reference_machine_path
 
 SHARED_REFERENCE = REPOSITORY.parent / "shared" / "reference_machine.toml"
@@ -70,7 +65,7 @@ def test_overrides_are_typed_and_do_not_touch_the_original(reference_machine):
     ],
 )
 def test_invalid_values_name_key_value_and_allowed(reference_machine, override, key, fragment):
-    with pytest.raises(InvalidParameterError) as caught:
+    with pytest.raises(InputError) as caught:
         reference_machine.with_overrides([override])
     assert caught.value.key == key
     assert key in str(caught.value) and fragment in str(caught.value)
@@ -78,20 +73,20 @@ def test_invalid_values_name_key_value_and_allowed(reference_machine, override, 
 
 def test_zero_length_leg_is_rejected(reference_machine):
     """A leg whose pivots coincide: zero height and equal x."""
-    with pytest.raises(InvalidParameterError) as caught:
+    with pytest.raises(InputError) as caught:
         reference_machine.with_overrides(["geometry.pivot_height=0", "legs.leg1.platform_x=-0.381905"])
     assert "pivot_height" in caught.value.key or "leg1" in caught.value.key
 
 
 @pytest.mark.parametrize("override", ["supports.stiff=1", "nothing.here=1", "legs.leg9.bore=0.03", "supports=1"])
 def test_unknown_keys_list_the_valid_ones(reference_machine, override):
-    with pytest.raises(UnknownKeyError) as caught:
+    with pytest.raises(InputError) as caught:
         reference_machine.with_overrides([override])
     assert caught.value.valid_keys
 
 
 def test_override_syntax(reference_machine):
-    with pytest.raises(InvalidParameterError) as caught:
+    with pytest.raises(InputError) as caught:
         reference_machine.with_overrides(["supports.stiffness"])
     assert caught.value.key == "override" and caught.value.value == "supports.stiffness" and "KEY=VALUE" in caught.value.allowed
 
@@ -100,20 +95,20 @@ def test_file_errors(tmp_path):
     text = reference_machine_path().read_text()
     missing = tmp_path / "missing.toml"
     missing.write_text(text.replace("damping = 1.5e3", ""))
-    with pytest.raises(MissingKeyError) as caught:
+    with pytest.raises(InputError) as caught:
         load_machine(missing)
     assert caught.value.key == "supports.damping"
     unknown = tmp_path / "unknown.toml"
     unknown.write_text(text.replace("[supports]", "[supports]\nspring_colour = 'red'"))
-    with pytest.raises(UnknownKeyError) as caught:
+    with pytest.raises(InputError) as caught:
         load_machine(unknown)
     assert caught.value.key == "supports.spring_colour" and "supports.stiffness" in caught.value.valid_keys
     broken = tmp_path / "broken.toml"
     broken.write_text("[platform\n")
-    with pytest.raises(InputFileError) as caught:
+    with pytest.raises(InputError) as caught:
         load_machine(broken)
     assert caught.value.kind == "machine file" and "invalid TOML" in caught.value.reason
-    with pytest.raises(InputFileError):
+    with pytest.raises(InputError):
         load_machine(tmp_path / "absent.toml")
 
 
@@ -134,7 +129,7 @@ def test_an_invalid_machine_is_not_saved(tmp_path):
     from pneuvib.exceptions import OutputError
     from pneuvib.machine import save_machine
 
-    with pytest.raises(InvalidParameterError):
+    with pytest.raises(InputError):
         save_machine(tmp_path / "bad.toml", None, ["supports.stiffness=-1"])
     with pytest.raises(OutputError):
         save_machine(tmp_path / "absent" / "m.toml")

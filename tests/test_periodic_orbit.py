@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.steady_state import PeriodicOrbit
 from pneuvib.simulation import SimulationSettings
@@ -122,5 +122,5 @@ def test_an_external_load_is_the_load_it_stands_for(reference_machine):
     loaded = orbit.solve(external=external)
     assert loaded.success and np.max(np.abs(loaded.samples - carried.samples)) < 1e-12
     assert np.max(np.abs(orbit.solve().samples - carried.samples)) > 1e-4  # the load matters
-    with pytest.raises(InvalidParameterError, match="external"):
+    with pytest.raises(InputError, match="external"):
         orbit.solve(external=np.zeros((3, 3)))

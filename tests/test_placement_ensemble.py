@@ -15,7 +15,7 @@ from conveying_reference import ReferenceParticle
 from pneuvib.deck import DeckHarmonics, ParticleModel
 from pneuvib.deck.conveying_sensitivity import HARMONIC_NAMES, ConveyingSensitivity
 from pneuvib.deck.placement_ensemble import placement_ensemble
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from test_cli import run
 
 OMEGA = 2.0 * math.pi * 16.0
@@ -99,7 +99,7 @@ def test_one_placement_is_the_particle_placed_at_t0():
     model = ParticleModel(MU, E)
     ensemble = placement_ensemble(model, MULTISTABLE, 1)
     assert not ensemble.multistable and ensemble.conveying_velocity == model.convey(MULTISTABLE).conveying_velocity
-    with pytest.raises(InvalidParameterError, match="placements"):
+    with pytest.raises(InputError, match="placements"):
         placement_ensemble(model, MULTISTABLE, 0)
 
 

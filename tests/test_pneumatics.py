@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from pneuvib.cli.main import main
-from pneuvib.exceptions import PressureRangeError, StrokeLimitError
+from pneuvib.exceptions import HardwareLimitError
 from pneuvib.pneumatics import ChamberDrive, GasSpring, mass_flow, max_force
 from pneuvib.steady_state import simulate_machine
 from test_cli import run
@@ -65,12 +65,12 @@ def test_pressure_for_100_n_per_mm_and_round_trip(reference_machine):
 
 def test_out_of_range_pressures(reference_machine):
     support = GasSpring.of_leg(reference_machine, reference_machine.leg("leg1"))
-    with pytest.raises(PressureRangeError) as caught:
+    with pytest.raises(HardwareLimitError) as caught:
         support.charge_pressure_for(2e5)
     assert caught.value.reachable[0] < 1e5 < caught.value.reachable[1] < 2e5
-    with pytest.raises(PressureRangeError):
+    with pytest.raises(HardwareLimitError):
         support.charged(12e5)
-    with pytest.raises(StrokeLimitError):
+    with pytest.raises(HardwareLimitError):
         support.force(0.013)
 
 

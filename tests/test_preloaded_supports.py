@@ -11,7 +11,7 @@ import pytest
 
 from pneuvib.cli.main import main
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-from pneuvib.exceptions import InvalidParameterError, PressureRangeError
+from pneuvib.exceptions import HardwareLimitError, InputError
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.linear.linear_batch import LinearBatch
 from pneuvib.machine.design_parameters import nominal_vector
@@ -151,9 +151,9 @@ def test_the_linear_spring_is_the_gas_springs_linearisation(reference_machine):
 @pytest.mark.parametrize(
     "overrides, error, fragment",
     [
-        (["legs.leg1.rod_pressure=6e5"], InvalidParameterError, "legs.leg1.rod_pressure"),
-        (["legs.leg1.charge_pressure=6e5", "legs.leg1.rod_pressure=-1"], InvalidParameterError, "legs.leg1.rod_pressure"),
-        (["legs.leg1.charge_pressure=6e5", "legs.leg1.rod_pressure=2e6"], PressureRangeError, "rod pressure"),
+        (["legs.leg1.rod_pressure=6e5"], InputError, "legs.leg1.rod_pressure"),
+        (["legs.leg1.charge_pressure=6e5", "legs.leg1.rod_pressure=-1"], InputError, "legs.leg1.rod_pressure"),
+        (["legs.leg1.charge_pressure=6e5", "legs.leg1.rod_pressure=2e6"], HardwareLimitError, "rod pressure"),
     ],
 )
 def test_bad_rod_pressures_name_their_key(reference_machine, overrides, error, fragment):

@@ -13,7 +13,7 @@ import pytest
 from pneuvib.dynamics.casadi_dynamics import machine_dynamics_function
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse import Ellipse
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine import load_machine
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.model import MachineModel
@@ -140,7 +140,7 @@ def test_the_chamber_drive_on_the_compiled_route_against_the_full_chain(referenc
     for key in ("xa", "za", "a", "b"):
         assert getattr(reduced.ellipse, key) == pytest.approx(getattr(full.ellipse, key), rel=5e-6), key
     assert reduced.trajectory.auxiliary.shape[1] == 2
-    with pytest.raises(InvalidParameterError, match="integrator"):
+    with pytest.raises(InputError, match="integrator"):
         SimulationSettings(integrator="rk45")
 
 
@@ -177,7 +177,7 @@ def test_the_compiled_gas_law_checks_what_its_expressions_cannot(reference_machi
     """A k beyond the springs' chargeable range is refused before the compiled batch solves it;
     a piston driven out of its cylinder ends the reduced time simulation, as it ends the full chain's."""
     from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-    from pneuvib.exceptions import PressureRangeError, StrokeLimitError
+    from pneuvib.exceptions import HardwareLimitError
     from pneuvib.linear.linear_batch import LinearBatch
     from pneuvib.machine.design_parameters import nominal_vector
     from pneuvib.steady_state import simulate_machine
@@ -185,11 +185,11 @@ def test_the_compiled_gas_law_checks_what_its_expressions_cannot(reference_machi
     machine = reference_machine.with_overrides(["supports.model=gas"])
     design = nominal_vector(machine)
     design[2] = 1e8  # [N/m]: beyond any charge of these cylinders
-    with pytest.raises(PressureRangeError):
+    with pytest.raises(HardwareLimitError):
         LinearBatch(ReducedMachineDynamics(machine), design[None, :])
     overdriven = machine.with_overrides(["drive.force_amplitude=8000"])  # the strokes pass ±12.5 mm
     for integrator in ("full", "reduced"):
-        with pytest.raises(StrokeLimitError):
+        with pytest.raises(HardwareLimitError):
             simulate_machine(overdriven, SimulationSettings(integrator=integrator))
 
 

@@ -167,7 +167,7 @@ def test_command_lines_give_a_result_or_one_line_error(capsys, command, argument
 def test_numerical_failures_say_what_failed_and_what_to_try(reference_machine):
     """A periodic solve that does not converge, an equilibrium that is not found, a diverging
     simulation and an IPOPT failure: each a PneuvibError (exit 2 at the CLI) naming what to try."""
-    from pneuvib.exceptions import ConvergenceError, NumericalFailureError
+    from pneuvib.exceptions import ComputationError
     from pneuvib.linear import LinearModel
     from pneuvib.simulation import SimulationSettings
     from pneuvib.steady_state import SteadyStateEvaluator, simulate_machine
@@ -182,19 +182,19 @@ def test_numerical_failures_say_what_failed_and_what_to_try(reference_machine):
     )
     (result,) = evaluator.steady_states([reference_machine])
     assert (
-        isinstance(result, ConvergenceError) and result.problem == "periodic orbit" and "the 'time' method" in str(result)
+        isinstance(result, ComputationError) and result.problem == "periodic orbit" and "the 'time' method" in str(result)
     )  # the library's words; the CLI says --method time
     from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
     from pneuvib.linear.linear_batch import LinearBatch
     from pneuvib.machine.design_parameters import nominal_vector
 
-    with pytest.raises(ConvergenceError, match="supports.stiffness"):  # Newton given one iteration only
+    with pytest.raises(ComputationError, match="supports.stiffness"):  # Newton given one iteration only
         LinearBatch(ReducedMachineDynamics(reference_machine), nominal_vector(reference_machine), iterations=1)
     heavy = reference_machine.with_overrides({"platform.mass": 1e300})
-    with pytest.raises(NumericalFailureError, match="physical range"):
+    with pytest.raises(ComputationError, match="physical range"):
         LinearModel(heavy)
-    with pytest.raises(NumericalFailureError, match="steps per period"):  # far too stiff for 16 steps a period
+    with pytest.raises(ComputationError, match="steps per period"):  # far too stiff for 16 steps a period
         simulate_machine(
             reference_machine.with_overrides({"supports.stiffness": 1e13}), SimulationSettings(steps_per_period=16), max_periods=5
         )
-    assert "last iterate" in str(ConvergenceError("design", 3, status="Maximum_Iterations_Exceeded"))
+    assert "last iterate" in str(ComputationError.no_convergence("design", 3, status="Maximum_Iterations_Exceeded"))

@@ -13,7 +13,7 @@ import pytest
 from pneuvib.deck.deck_profile import deck_profile
 from pneuvib.deck.screening import LOAD_TOLERANCE, DeckPath, ScreeningModel, bed_load, screen_loaded
 from pneuvib.deck.screening_sensitivity import ScreeningSensitivity
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine import load_machine
 from pneuvib.machine.machine_file import feed_overrides
 from pneuvib.steady_state.methods import steady_state_of
@@ -112,10 +112,10 @@ def test_the_feed_is_validated():
         ("feed.bulk_density", 3000.0, "below the particles"),
         ("screen.open_area", 1.2, "(0, 1)"),
     ):
-        with pytest.raises(InvalidParameterError, match=key.replace(".", r"\.")) as raised:
+        with pytest.raises(InputError, match=key.replace(".", r"\.")) as raised:
             load_machine(None, {**feed, key: value})
         assert words in str(raised.value)
-    with pytest.raises(InvalidParameterError, match="feed"):
+    with pytest.raises(InputError, match="feed"):
         ScreeningModel(load_machine(None, {"screen.aperture": 0.005, "screen.wire_diameter": 0.001}))
 
 

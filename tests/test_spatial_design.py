@@ -10,7 +10,7 @@ import math
 
 import pytest
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
 from pneuvib.machine import load_machine
 from pneuvib.machine.design_parameters import NAMES, DesignParameters, with_design
@@ -84,9 +84,9 @@ def test_a_held_tilt_by_the_time_simulation(problem):
 
 
 def test_bad_input(problem):
-    with pytest.raises(InvalidParameterError, match="objective"):
+    with pytest.raises(InputError, match="objective"):
         problem.solve_paper("b")
-    with pytest.raises(InvalidParameterError, match="variables"):
+    with pytest.raises(InputError, match="variables"):
         DesignProblem(problem.machine, variables=("force",))
     completed = run("optimize", "--machine", "hexapod", "--problem", "convey")
     assert completed.returncode == 2 and "--problem" in completed.stderr and "Traceback" not in completed.stderr
@@ -178,7 +178,7 @@ def test_mirrored_pivots_keep_the_plane_of_symmetry(problem):
             assert abs(here[0] - there[0]) < 1e-12 and abs(here[1] + there[1]) < 1e-12 and here[2] == there[2]
     assert legs["leg1"].base_y != machine.legs[0].base_y or legs["leg3"].platform_x != machine.legs[2].platform_x
     assert steady_state_of(designed, "periodic").cm_amplitude[0] == pytest.approx(result.objective, rel=1e-7)
-    with pytest.raises(InvalidParameterError, match="mirror"):
+    with pytest.raises(InputError, match="mirror"):
         DesignSpace(problem.machine, ["legs.leg1.base_y"], mirror=True)  # the hexapod has no plane of symmetry
 
 
@@ -188,5 +188,5 @@ def test_pivot_components_as_overrides(problem):
     machine = problem.machine.with_overrides(["legs.leg1.base_y=0.15", "legs.leg2.platform_x=0.39"])
     assert machine.legs[0].base == (problem.machine.legs[0].base[0], 0.15, 0.0)
     assert machine.legs[1].platform[0] == 0.39 and machine.legs[1].platform[1:] == problem.machine.legs[1].platform[1:]
-    with pytest.raises(InvalidParameterError, match="variables"):
+    with pytest.raises(InputError, match="variables"):
         DesignProblem(load_machine("reference"), variables=("legs.leg1.base_y",))

@@ -183,7 +183,7 @@ def test_the_shipped_hexapod_is_its_search_result_and_meets_what_it_says():
 def test_singular_layouts_and_bad_search_input_exit_2(reference_machine, tmp_path):
     import tomli_w
 
-    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.exceptions import InputError
     from pneuvib.optimisation.spatial_layout_search import search_layouts
     from test_spatial_machine import spatial_twin
 
@@ -194,7 +194,7 @@ def test_singular_layouts_and_bad_search_input_exit_2(reference_machine, tmp_pat
         assert completed.returncode == 2 and "legs" in completed.stderr and "(y +1.000)" in completed.stderr, completed.stderr
     example = load_machine(EXAMPLE)
     for options, name in (({"samples": 0}, "samples"), ({"inclination": (60.0, 30.0)}, "inclination"), ({"margin": 1.0}, "margin")):
-        with pytest.raises(InvalidParameterError) as error:
+        with pytest.raises(InputError) as error:
             search_layouts(example, **options)
         assert error.value.key == name
 

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from pneuvib.exceptions import InvalidParameterError, StrokeLimitError
+from pneuvib.exceptions import HardwareLimitError, InputError
 from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.kinematics.spatial_inverse_kinematics import SpatialInverseKinematics
@@ -144,7 +144,7 @@ def test_the_path_is_the_planar_one_in_the_x_z_plane(hexapod, reference_machine)
     assert np.all(spatial.pose[:, 1] == 0.0)
     tilted = PlatformMotion.spatial_ellipse(2e-3, 1e-3, frequency=10.0, centre=(0, 0, 0), normal=(1.0, 2.0, 3.0))
     assert np.allclose(tilted.pose[:, :3] @ np.array([1.0, 2.0, 3.0]), 0.0, atol=1e-18)  # in the plane
-    with pytest.raises(InvalidParameterError, match="normal"):
+    with pytest.raises(InputError, match="normal"):
         PlatformMotion.spatial_ellipse(1e-3, 1e-3, frequency=10.0, centre=(0, 0, 0), normal=(0, 0, 0))
 
 
@@ -161,9 +161,9 @@ def test_the_workspace_map(hexapod):
             assert workspace.reachable[j, i] == bool(np.all((strokes >= limits.shortest) & (strokes <= limits.longest)))
     assert workspace.reachable[4, 4] and not workspace.reachable.all()
     assert workspace.condition[4, 4] == pytest.approx(kinematics.condition(workspace.pose)[0], rel=1e-12) and not workspace.singular.any()
-    with pytest.raises(InvalidParameterError, match="axes"):
+    with pytest.raises(InputError, match="axes"):
         workspace_map(hexapod, ("x", "x"))
-    with pytest.raises(InvalidParameterError, match="axes"):
+    with pytest.raises(InputError, match="axes"):
         workspace_map(hexapod, ("x", "tilt"))  # a planar machine's coordinate
 
 
@@ -192,7 +192,7 @@ def test_the_cli(hexapod, tmp_path):
     ):
         completed = run("kinematics", *argv)
         assert completed.returncode == 2 and name in completed.stderr and "Traceback" not in completed.stderr, argv
-    with pytest.raises(StrokeLimitError):
+    with pytest.raises(HardwareLimitError):
         SpatialInverseKinematics(hexapod).solve(
             PlatformMotion.spatial_ellipse(0.03, 0.01, frequency=16.0, centre=(0, 0, hexapod.geometry.pivot_height))
         )

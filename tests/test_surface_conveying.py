@@ -17,7 +17,7 @@ from pneuvib.deck.placement_ensemble import placement_ensemble
 from pneuvib.deck.surface_particle_model import SurfaceHarmonics, SurfaceParticleModel
 from pneuvib.deck.surface_transport import surface_transport
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.linear import LinearModel
 from test_cli import run
 
@@ -132,7 +132,7 @@ def test_coulomb_friction_is_isotropic_on_a_level_deck():
     turned = model.convey(SurfaceHarmonics(np.r_[rotation @ coefficients[:2], coefficients[2]], OMEGA, gravity))
     assert first.regime == turned.regime == "hop" and first.speed > 1e-3
     assert np.allclose(turned.velocity, rotation @ first.velocity, rtol=1e-7, atol=1e-10)
-    with pytest.raises(InvalidParameterError, match="material.friction"):
+    with pytest.raises(InputError, match="material.friction"):
         SurfaceParticleModel(0.0)
 
 

@@ -17,7 +17,7 @@ from pneuvib.cli.machine_options import (
 )
 from pneuvib.cli.output_paths import FIGURE_FILE
 from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.steady_state.methods import METHODS
 
 
@@ -140,9 +140,7 @@ def run(args: argparse.Namespace) -> int:
     if not moves_in_plane(machine):
         return _run_spatial(args, machine)
     if args.across is not None:
-        raise InvalidParameterError(
-            "--across", args.across, "no value for a machine that moves in the x-z plane: its deck conveys along itself only"
-        )
+        raise InputError("--across", args.across, "no value for a machine that moves in the x-z plane: its deck conveys along itself only")
     start = clock.perf_counter()
     steady = steady_state_of(machine, args.method)
     profile = deck_profile(machine, steady.period, 21 if args.points is None else args.points, args.placements)

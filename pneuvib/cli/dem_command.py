@@ -229,7 +229,7 @@ def coupled_data(coupled) -> dict:
 
 def _window(text):
     """``--window LO:HI`` as deck coordinates (LO, HI) [m], or None."""
-    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.exceptions import InputError
 
     if text is None:
         return None
@@ -237,7 +237,7 @@ def _window(text):
         window = tuple(float(part) for part in text.split(":"))
         assert len(window) == 2 and all(math.isfinite(x) for x in window) and window[0] <= window[1]
     except (ValueError, AssertionError):
-        raise InvalidParameterError("--window", text, "LO:HI deck coordinates [m] with LO <= HI, e.g. -0.2:0.2") from None
+        raise InputError("--window", text, "LO:HI deck coordinates [m] with LO <= HI, e.g. -0.2:0.2") from None
     return window
 
 
@@ -245,14 +245,14 @@ def bed_options(args: argparse.Namespace, window) -> dict:
     """The options of :func:`~pneuvib.dem.dem_bed.dem_bed` the flags give, for the flags' geometry.
 
     Raises:
-        InvalidParameterError: A flag of the other geometry.
+        InputError: A flag of the other geometry.
     """
-    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.exceptions import InputError
 
     cells_only, strip_only = {"--cell": args.cell}, {"--fill": args.fill, "--width": args.width}
     for flag, value in (strip_only if args.geometry == "cells" else cells_only).items():
         if value is not None:
-            raise InvalidParameterError(flag, value, f"no {flag} with --geometry {args.geometry}")
+            raise InputError(flag, value, f"no {flag} with --geometry {args.geometry}")
     options = dict(duration=args.duration, window=window, points=args.points, particles=args.particles)
     if args.geometry == "cells":
         options.update(cell=args.cell, particles=DEFAULT_PARTICLES if args.particles is None else args.particles)
@@ -266,7 +266,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     from pneuvib.dem.dem_bed import dem_bed
     from pneuvib.dem.liggghts_engine import LiggghtsEngine
-    from pneuvib.exceptions import InvalidParameterError, RunInterruptedError
+    from pneuvib.exceptions import InputError
+    from pneuvib.interruption import Interrupted
     from pneuvib.steady_state.methods import steady_state_of
 
     window = _window(args.window)
@@ -281,9 +282,7 @@ def run(args: argparse.Namespace) -> int:
         from pneuvib.dem.coupling import coupled_orbit
 
         if args.method != "periodic":
-            raise InvalidParameterError(
-                "--method", args.method, "periodic with --coupled: the bed's load is exchanged on the periodic orbit"
-            )
+            raise InputError("--method", args.method, "periodic with --coupled: the bed's load is exchanged on the periodic orbit")
         coupled = coupled_orbit(machine, engine, geometry=args.geometry, progress=ProgressReport(), **options)
         profile, method, period = coupled.profile, "periodic", coupled.coupled.period
     else:
@@ -303,9 +302,7 @@ def run(args: argparse.Namespace) -> int:
             if args.geometry == "cells"
             else (len(profile.result.period_velocities), profile.strip.periods, "periods")
         )
-        raise RunInterruptedError(
-            done, planned, 2, unit, "what was finished is kept" + (f" in {args.save}, marked partial" if args.save else "")
-        )
+        raise Interrupted(2, done, planned, unit, "what was finished is kept" + (f" in {args.save}, marked partial" if args.save else ""))
     if args.json:
         print(json.dumps(data))
         return 0

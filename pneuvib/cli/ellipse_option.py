@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.parameters import Machine
 
 
@@ -16,7 +16,7 @@ def parse_ellipse_option(text: str, option: str, machine: Machine, *, free_alpha
     inclination open (None).
 
     Raises:
-        InvalidParameterError: An item is not one of a, b, alpha, or not a number.
+        InputError: An item is not one of a, b, alpha, or not a number.
     """
     path = machine.kinematics
     values = {"a": None if path is None else path.semi_axis_x, "b": None if path is None else path.semi_axis_z, "alpha": 0.0}
@@ -25,7 +25,7 @@ def parse_ellipse_option(text: str, option: str, machine: Machine, *, free_alpha
         key, sep, raw = item.partition("=")
         key, raw = key.strip(), raw.strip()
         if not sep or key not in values:
-            raise InvalidParameterError(option, item, allowed)
+            raise InputError(option, item, allowed)
         if key == "alpha" and free_alpha and raw == "free":
             values["alpha"] = None
             continue
@@ -33,10 +33,8 @@ def parse_ellipse_option(text: str, option: str, machine: Machine, *, free_alpha
             number = float(raw)
         except ValueError:
             prefix = "ellipse" if option == "--ellipse" else "target"
-            raise InvalidParameterError(f"{prefix}.{key}", raw, "a number") from None
+            raise InputError(f"{prefix}.{key}", raw, "a number") from None
         values[key] = math.radians(number) if key == "alpha" else number
     if values["a"] is None or values["b"] is None:
-        raise InvalidParameterError(
-            option, text or "(not given)", "a=<m>,b=<m>[,alpha=<deg>]: this machine has no [kinematics] path to default to"
-        )
+        raise InputError(option, text or "(not given)", "a=<m>,b=<m>[,alpha=<deg>]: this machine has no [kinematics] path to default to")
     return values

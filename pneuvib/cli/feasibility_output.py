@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from pneuvib.exceptions import InfeasibleError
+from pneuvib.exceptions import HardwareLimitError
 
 
 def add_strict_option(parser: argparse.ArgumentParser) -> None:
@@ -20,7 +20,7 @@ def check_feasibility(machine, period, *, strict: bool, modes=None):
     on stderr, naming the item, the value and the limit.
 
     Raises:
-        InfeasibleError: With ``strict``, when an item is violated.
+        HardwareLimitError: With ``strict``, when an item is violated.
     """
     from pneuvib.feasibility.feasibility_report import feasibility_report
 
@@ -28,5 +28,5 @@ def check_feasibility(machine, period, *, strict: bool, modes=None):
     for check in report.violations:
         print(f"pneuvib: warning: {check.name}: {check.message}", file=sys.stderr)
     if strict and report.violations:
-        raise InfeasibleError([f"{check.name}: {check.message}" for check in report.violations])
+        raise HardwareLimitError.infeasible([f"{check.name}: {check.message}" for check in report.violations])
     return report

@@ -17,7 +17,7 @@ from pneuvib.cli.machine_options import (
     machine_label,
 )
 from pneuvib.cli.output_paths import FIGURE_FILE, output_path
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.kinematics.inverse_kinematics import KinematicsResult
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.parameters import Machine
@@ -80,7 +80,7 @@ def motion_from_options(args: argparse.Namespace, machine: Machine) -> PlatformM
     for option in planar if is_spatial(machine) else spatial:
         value = getattr(args, option[2:].replace("-", "_"))
         if value:
-            raise InvalidParameterError(
+            raise InputError(
                 option,
                 value,
                 "0 for a spatial machine: its attitude is set by --rotation, --rotation-amplitude and --rotation-phase"
@@ -184,5 +184,5 @@ def _vector_option(text, option: str, default=(0.0, 0.0, 0.0), *, degrees: bool 
     except ValueError:
         values = []
     if len(values) != 3:
-        raise InvalidParameterError(option, text, "three numbers X,Y,Z" + (" [deg]" if degrees else ""))
+        raise InputError(option, text, "three numbers X,Y,Z" + (" [deg]" if degrees else ""))
     return np.radians(values) if degrees else np.array(values)

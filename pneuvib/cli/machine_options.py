@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.machine_file import load_machine, reference_machine_path
 from pneuvib.machine.parameters import Machine
 
@@ -67,7 +67,7 @@ def check_layout(machine) -> None:
     coordinates (:meth:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics.soft_direction`).
 
     Raises:
-        InvalidParameterError: Such a layout.
+        InputError: Such a layout.
     """
     from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
     from pneuvib.machine.design_parameters import nominal_vector
@@ -77,7 +77,7 @@ def check_layout(machine) -> None:
     if direction is not None:
         names = dynamics.chart.coordinates
         named = ", ".join(f"{name} {value:+.3f}" for name, value in zip(names, direction) if abs(value) > 1e-3)
-        raise InvalidParameterError(
+        raise InputError(
             "legs",
             f"a layout that leaves the direction ({named}) free",
             f"pivots whose legs' springs hold every direction of the platform ({', '.join(names)}); this one has no "

@@ -81,7 +81,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             raise_if_interrupted()  # a signal that a library caught on the way: the run did not finish as it was asked
             return code
     except Interrupted as interrupt:
-        print(f"pneuvib: {interrupt}; no result written", file=sys.stderr)
+        print(f"pneuvib: {interrupt}" + ("; no result written" if interrupt.done is None else ""), file=sys.stderr)
         return interrupt.exit_code
     except KeyboardInterrupt:  # raised before the latch was set, or by code that ignores it
         print("pneuvib: interrupted (SIGINT); no result written", file=sys.stderr)
@@ -149,24 +149,16 @@ def _report(error: Exception, command: str) -> int:
     """Print one line for ``error`` and return its exit code."""
     import numpy as np
 
-    from pneuvib.exceptions import (
-        InvalidParameterError,
-        NumericalFailureError,
-        PneuvibError,
-        RunInterruptedError,
-    )
+    from pneuvib.exceptions import ComputationError, InputError, PneuvibError
 
-    if isinstance(error, RunInterruptedError):
-        print(f"pneuvib: {error}", file=sys.stderr)
-        return error.exit_code
     if isinstance(error, (ArithmeticError, np.linalg.LinAlgError)):  # a last line: the routes name their own failures
-        error = NumericalFailureError(
+        error = ComputationError.numerical(
             command,
             f"{type(error).__name__}: {error}",
             "the machine values may be out of any physical range: check them, or try another --method",
         )
-    if isinstance(error, InvalidParameterError):
-        error = InvalidParameterError(option_of(error.key), error.value, error.allowed)
+    if isinstance(error, InputError) and error.case == "invalid":
+        error = InputError(option_of(error.key), error.value, error.allowed)
     if isinstance(error, PneuvibError):
         print(f"pneuvib: error: {in_options(str(error))}", file=sys.stderr)
         return error.exit_code

@@ -24,7 +24,7 @@ from pneuvib.cli.machine_options import (
 from pneuvib.cli.output_paths import output_path
 from pneuvib.cli.progress_report import ProgressReport
 from pneuvib.cli.simulate_command import feasibility_summary
-from pneuvib.exceptions import ConvergenceError, InvalidParameterError
+from pneuvib.exceptions import ComputationError, InputError
 from pneuvib.feasibility.feasibility_report import RESONANCE_MARGIN
 from pneuvib.machine.machine_file import save_machine
 from pneuvib.machine.parameters import Machine
@@ -214,10 +214,10 @@ def parse_bounds(text: str) -> float:
     try:
         value = float(text.strip().rstrip("%"))
     except ValueError:
-        raise InvalidParameterError("--bounds", text, BOUNDS_ALLOWED) from None
+        raise InputError("--bounds", text, BOUNDS_ALLOWED) from None
     value = value / 100.0 if percentage else value
     if not 0.0 < value < 1.0:
-        raise InvalidParameterError("--bounds", text, BOUNDS_ALLOWED)
+        raise InputError("--bounds", text, BOUNDS_ALLOWED)
     return value
 
 
@@ -226,9 +226,9 @@ def parse_range(text: str, option: str, allowed: str = "LO:HI with LO < HI") -> 
     try:
         low, high = (float(part) for part in text.split(":"))
     except ValueError:
-        raise InvalidParameterError(option, text, allowed) from None
+        raise InputError(option, text, allowed) from None
     if not low < high:
-        raise InvalidParameterError(option, text, allowed)
+        raise InputError(option, text, allowed)
     return low, high
 
 
@@ -238,12 +238,12 @@ def design_variables(args: argparse.Namespace):
 
     keys = [key.strip() for key in args.vary.split(",") if key.strip()] if args.vary else list(DESIGN_VARIABLES)
     if not keys:
-        raise InvalidParameterError("--vary", args.vary, "KEY,KEY,... with at least one key")
+        raise InputError("--vary", args.vary, "KEY,KEY,... with at least one key")
     limits = {}
     for text in args.bound:
         key, sep, span = text.partition("=")
         if not sep:
-            raise InvalidParameterError("--bound", text, "KEY=LO:HI, e.g. legs.leg2.bore=0.032:0.08")
+            raise InputError("--bound", text, "KEY=LO:HI, e.g. legs.leg2.bore=0.032:0.08")
         limits[key.strip()] = parse_range(span, f"--bound {key.strip()}")
     return keys, limits
 
@@ -258,7 +258,7 @@ def check_problem_options(args: argparse.Namespace) -> None:
             "screen": ("capacity", "efficiency"),
         }[args.problem]
         if args.objective not in allowed:
-            raise InvalidParameterError(
+            raise InputError(
                 "--objective",
                 args.objective,
                 f"with --problem {args.problem}: " + (", ".join(allowed) if allowed else "none (it has its own goal)"),
@@ -277,13 +277,11 @@ def check_problem_options(args: argparse.Namespace) -> None:
     for option, problems in belongs.items():
         value = getattr(args, option.lstrip("-").replace("-", "_"))
         if value is not None and args.problem not in problems:
-            raise InvalidParameterError(
-                option, value, f"no value with --problem {args.problem}: it sets up --problem {' and '.join(problems)}"
-            )
+            raise InputError(option, value, f"no value with --problem {args.problem}: it sets up --problem {' and '.join(problems)}")
     if args.verify_grid is not None and args.tilt is not None:
-        raise InvalidParameterError("--verify-grid", args.verify_grid, "no value with --tilt: the grid's designs do not hold the tilt")
+        raise InputError("--verify-grid", args.verify_grid, "no value with --tilt: the grid's designs do not hold the tilt")
     if args.problem in ("convey", "screen") and args.verify_grid is not None:
-        raise InvalidParameterError(
+        raise InputError(
             "--verify-grid", args.verify_grid, f"no value with --problem {args.problem}: it checks the paper and target problems"
         )
 
@@ -303,9 +301,9 @@ def conveying_goal(args: argparse.Namespace):
     placements = {} if args.placements is None else {"placements": args.placements}
     try:
         return ConveyingGoal(velocity, window, DEFAULT_POINTS if args.points is None else args.points, **placements)
-    except InvalidParameterError as error:
+    except InputError as error:
         option = GOAL_OPTIONS[error.key]
-        raise InvalidParameterError(option, args.throw_window if option == "--throw-window" else error.value, error.allowed) from None
+        raise InputError(option, args.throw_window if option == "--throw-window" else error.value, error.allowed) from None
 
 
 GOAL_OPTIONS = {  # a goal's keys, as the options set them
@@ -331,9 +329,9 @@ def screen_goal(args: argparse.Namespace):
             values[key] = getattr(args, key)
     try:
         return ScreenGoal(**values)
-    except InvalidParameterError as error:
+    except InputError as error:
         option = GOAL_OPTIONS[error.key]
-        raise InvalidParameterError(option, args.throw_window if option == "--throw-window" else error.value, error.allowed) from None
+        raise InputError(option, args.throw_window if option == "--throw-window" else error.value, error.allowed) from None
 
 
 def parse_target(text: str, machine: Machine):
@@ -357,9 +355,9 @@ def run(args: argparse.Namespace) -> int:
     keys, limits = design_variables(args)
     inclination = parse_range(args.inclination, "--inclination", "LO:HI [deg] with 0 <= LO < HI <= 90") if args.inclination else None
     if inclination is not None and not 0.0 <= inclination[0] < inclination[1] <= 90.0:
-        raise InvalidParameterError("--inclination", args.inclination, "LO:HI [deg] with 0 <= LO < HI <= 90")
+        raise InputError("--inclination", args.inclination, "LO:HI [deg] with 0 <= LO < HI <= 90")
     if args.max_condition is not None and not args.max_condition > 1.0:
-        raise InvalidParameterError("--max-condition", args.max_condition, "a condition number > 1")
+        raise InputError("--max-condition", args.max_condition, "a condition number > 1")
     options = {}
     if inclination is not None:
         options["inclination_range"] = tuple(np.radians(inclination))
@@ -367,16 +365,16 @@ def run(args: argparse.Namespace) -> int:
         options["max_condition"] = args.max_condition
     if args.tilt is not None:
         if not abs(args.tilt) < 45.0:
-            raise InvalidParameterError("--tilt", args.tilt, "a working angle within ±45 [deg]")
+            raise InputError("--tilt", args.tilt, "a working angle within ±45 [deg]")
         options["tilt"] = float(np.radians(args.tilt))
     problem = DesignProblem(
         machine, variables=keys, bounds=bounds, limits=limits, mirror=args.mirror, resonance_margin=args.resonance_margin, **options
     )
     iterations = ProgressReport(describe=_iteration_figures, every_step=True)
     if args.starts is not None and args.problem == "paper":
-        raise InvalidParameterError("--starts", args.starts, "no value with --problem paper: it starts from nominal")
+        raise InputError("--starts", args.starts, "no value with --problem paper: it starts from nominal")
     if args.starts is not None and args.starts < 1:
-        raise InvalidParameterError("--starts", args.starts, "an integer >= 1")
+        raise InputError("--starts", args.starts, "an integer >= 1")
     starts = {} if args.starts is None else {"starts": args.starts}
     if args.problem == "paper":
         result = problem.solve_paper(objective, progress=iterations)
@@ -410,7 +408,7 @@ def run(args: argparse.Namespace) -> int:
         files = "result.json, ellipse.png" + (", deck.png" if goal is not None else "")
         print(f"report written to {args.report}: {files}", file=sys.stderr if args.json else sys.stdout)
     if not result.success:
-        raise ConvergenceError("design", result.iterations, status=result.status)
+        raise ComputationError.no_convergence("design", result.iterations, status=result.status)
     if args.save_machine:
         header = _machine_header(args, result, feasibility)
         save_machine(args.save_machine, args.machine, [*args.overrides, *(f"{k}={v!r}" for k, v in result.overrides.items())], header)

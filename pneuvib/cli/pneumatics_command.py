@@ -14,7 +14,7 @@ from pneuvib.cli.machine_options import (
     machine_label,
 )
 from pneuvib.cli.output_paths import FIGURE_FILE, output_path
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.pneumatics.report import pneumatics_report
 
 BAR = 1e5
@@ -86,7 +86,7 @@ def parse_pose(text: str, keys: tuple = ("x", "z", "tilt"), levels: tuple = ("ti
     for item in text.split(","):
         key, _, value = item.strip().partition("=")
         if key not in units or key in pose:
-            raise InvalidParameterError("--pose", text, allowed)
+            raise InputError("--pose", text, allowed)
         for suffix, scale in units[key].items():
             if value.endswith(suffix):
                 try:
@@ -95,11 +95,11 @@ def parse_pose(text: str, keys: tuple = ("x", "z", "tilt"), levels: tuple = ("ti
                     continue
                 break
         else:
-            raise InvalidParameterError(f"--pose {key}", value, allowed)
+            raise InputError(f"--pose {key}", value, allowed)
         if not np.isfinite(pose[key]):
-            raise InvalidParameterError(f"--pose {key}", value, "a finite number")
+            raise InputError(f"--pose {key}", value, "a finite number")
     if any(key not in pose for key in levels):
-        raise InvalidParameterError("--pose", text, allowed)
+        raise InputError("--pose", text, allowed)
     return pose
 
 
@@ -109,9 +109,9 @@ def parse_strokes(text: str) -> np.ndarray:
     try:
         low, high, count = float(parts[0]), float(parts[1]), int(parts[2])
     except (ValueError, IndexError):
-        raise InvalidParameterError("--strokes", text, "LO:HI:N, e.g. -0.01:0.01:21") from None
+        raise InputError("--strokes", text, "LO:HI:N, e.g. -0.01:0.01:21") from None
     if len(parts) != 3 or not low < high or count < 2:
-        raise InvalidParameterError("--strokes", text, "LO:HI:N with LO < HI and N >= 2")
+        raise InputError("--strokes", text, "LO:HI:N with LO < HI and N >= 2")
     return np.linspace(low, high, count)
 
 
@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     for option in ("rod_pressure", "save_machine", "at_rest"):
         if getattr(args, option) not in (None, False) and args.pose is None:
-            raise InvalidParameterError("--" + option.replace("_", "-"), getattr(args, option), "only with --pose")
+            raise InputError("--" + option.replace("_", "-"), getattr(args, option), "only with --pose")
     machine = machine_from_options(args)
     if args.pose is not None:
         from pneuvib.statics import pose_keys

@@ -12,7 +12,7 @@ from pneuvib.cli.machine_options import add_feed_option, add_machine_options, ma
 from pneuvib.cli.output_paths import FIGURE_FILE
 from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS
 from pneuvib.deck.screening import DEFAULT_TARGET_RECOVERY
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.optimisation.screening_goal import DISCHARGE_DEPTH_RATIO
 from pneuvib.steady_state.methods import METHODS
 
@@ -161,9 +161,7 @@ def run(args: argparse.Namespace) -> int:
     if not moves_in_plane(machine):
         return _run_spatial(args, machine, model, start)
     if args.across is not None:
-        raise InvalidParameterError(
-            "--across", args.across, "no value for a machine that moves in the x-z plane: its deck conveys along itself only"
-        )
+        raise InputError("--across", args.across, "no value for a machine that moves in the x-z plane: its deck conveys along itself only")
     points = 21 if args.points is None else args.points
     if args.loaded:
         from pneuvib.deck.screening import screen_loaded
@@ -216,7 +214,7 @@ def _run_spatial(args: argparse.Namespace, machine, model, start: float) -> int:
     from pneuvib.steady_state.methods import steady_state_of
 
     if args.loaded:
-        raise InvalidParameterError("--loaded", True, "a planar machine: a spatial deck's bed as a load on its platform is to come")
+        raise InputError("--loaded", True, "a planar machine: a spatial deck's bed as a load on its platform is to come")
     check_layout(machine)
     positions = surface_positions(machine, 9 if args.points is None else args.points, 3 if args.across is None else args.across)
     steady = steady_state_of(machine, args.method)

@@ -17,7 +17,7 @@ from pneuvib.cli.machine_options import (
     machine_label,
 )
 from pneuvib.cli.output_paths import FIGURE_FILE
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.simulation.time_simulation import INTEGRATORS, SimulationSettings
 from pneuvib.steady_state.methods import METHODS, steady_state_of
 from pneuvib.steady_state.steady_motion import SteadyState
@@ -78,24 +78,24 @@ def time_options(args: argparse.Namespace) -> dict:
     """The time simulation's options, checked under their flags' names, defaults filled in.
 
     Raises:
-        InvalidParameterError: A value out of range, or a time option with ``--method periodic|linear``.
+        InputError: A value out of range, or a time option with ``--method periodic|linear``.
     """
     given = {name: getattr(args, name) for name in TIME_OPTIONS if getattr(args, name) is not None}
     if given and args.method in ("periodic", "linear"):
         name = next(iter(given))
-        raise InvalidParameterError(
+        raise InputError(
             f"--{name.replace('_', '-')}",
             given[name],
             f"no value with --method {args.method}: it sets the time simulation (--method time or auto)",
         )
     options = {**TIME_OPTIONS, **given}
     if not options["periods"] >= 2:
-        raise InvalidParameterError("--periods", options["periods"], "an integer >= 2")
+        raise InputError("--periods", options["periods"], "an integer >= 2")
     if not 0.0 < options["tolerance"] < 1.0:
-        raise InvalidParameterError("--tolerance", options["tolerance"], "a number in (0, 1)")
+        raise InputError("--tolerance", options["tolerance"], "a number in (0, 1)")
     steps = options["steps_per_period"]
     if steps < MIN_STEPS_PER_PERIOD:
-        raise InvalidParameterError(
+        raise InputError(
             "--steps-per-period",
             steps,
             f"an integer >= {MIN_STEPS_PER_PERIOD}: with 8 steps the "

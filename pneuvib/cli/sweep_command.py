@@ -7,7 +7,7 @@ from pathlib import Path
 
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options
 from pneuvib.cli.output_paths import FIGURE_FILE, output_path
-from pneuvib.exceptions import InputFileError, InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.sweep.design_evaluation import OUTPUTS
 from pneuvib.sweep.sweep_definition import METHODS
 
@@ -81,7 +81,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     from pneuvib.sweep.sweep_runner import run_sweep
 
     if args.scheduler is not None and args.workers is not None:
-        raise InvalidParameterError("--workers", args.workers, "no value with --scheduler: the scheduler's cluster has its own workers")
+        raise InputError("--workers", args.workers, "no value with --scheduler: the scheduler's cluster has its own workers")
     machine = machine_from_options(args)
     axes = [GridAxis.parse(text, machine) for text in args.grid]
     definition = SweepDefinition(machine.to_dict(), tuple(axes), args.method, latin_hypercube=args.latin_hypercube, seed=args.seed)
@@ -109,33 +109,33 @@ def run_plot_command(args: argparse.Namespace) -> int:
     from pneuvib.sweep.result_store import ResultStore
 
     if not Path(args.results).is_dir():
-        raise InputFileError(args.results, "no such folder: expected a sweep's Parquet dataset folder (pneuvib sweep --out)")
+        raise InputError.unreadable(args.results, "no such folder: expected a sweep's Parquet dataset folder (pneuvib sweep --out)")
     store = ResultStore(args.results)
     table = store.read()
     manifest = store.manifest() or {}
     inputs = manifest.get("swept_keys") or [c for c in table.columns if "." in c]
     for key in (args.x, args.y):
         if key not in inputs:
-            raise InvalidParameterError(key, key, "a swept key: " + ", ".join(inputs))
+            raise InputError(key, key, "a swept key: " + ", ".join(inputs))
     fixed = {}
     for text in args.at:
         key, sep, raw = text.partition("=")
         key = key.strip()
         if not sep or key not in inputs or key in (args.x, args.y):
-            raise InvalidParameterError(
+            raise InputError(
                 "--at", text, "KEY=VALUE with KEY another swept key: " + ", ".join(k for k in inputs if k not in (args.x, args.y))
             )
         try:
             wanted = float(raw)
         except ValueError:
-            raise InvalidParameterError("--at", text, "a number after KEY=") from None
+            raise InputError("--at", text, "a number after KEY=") from None
         values = sorted(table[key].unique())
         fixed[key] = float(min(values, key=lambda v: abs(v - wanted)))
     others = [k for k in inputs if k not in (args.x, args.y) and k not in fixed and table[k].nunique() > 1]
     hypercube = any(run.get("kind") == "latin_hypercube" for run in manifest.get("runs", []))
     if others and not hypercube:
         choices = "; ".join(f"{k}: {', '.join(f'{v:.6g}' for v in sorted(table[k].unique()))}" for k in others)
-        raise InvalidParameterError(
+        raise InputError(
             "--at",
             " ".join(args.at) or "(none)",
             f"a value for each other swept input ({choices}); the map shows one slice, it does not average",

@@ -10,7 +10,7 @@ import webbrowser
 
 from pneuvib.cli.machine_options import add_machine_options, machine_from_options
 from pneuvib.cli.output_paths import output_path
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.viewer.playback import (
     DEFAULT_MAGNIFICATION,
     MAX_SHOWN_DISPLACEMENT,
@@ -75,11 +75,11 @@ def run(args: argparse.Namespace) -> int:
     from pneuvib.viewer.meshcat_viewer import MeshcatViewer
 
     if args.particles is not None and args.particles < 0:
-        raise InvalidParameterError("--particles", args.particles, "a count >= 0")
+        raise InputError("--particles", args.particles, "a count >= 0")
     if not args.slow_motion >= 1.0:
-        raise InvalidParameterError("--slow-motion", args.slow_motion, "a factor >= 1")
+        raise InputError("--slow-motion", args.slow_motion, "a factor >= 1")
     if args.magnify is not None and not args.magnify > 0.0:
-        raise InvalidParameterError("--magnify", args.magnify, "a factor > 0")
+        raise InputError("--magnify", args.magnify, "a factor > 0")
     asked = args.magnify is not None
     args.magnify = DEFAULT_MAGNIFICATION if args.magnify is None else args.magnify
     if args.dem is not None:
@@ -112,7 +112,7 @@ def _dem_playback(args):
     """(the DEM run saved in ``--dem DIR`` on its machine's steady motion, the model it plays on).
 
     Raises:
-        InvalidParameterError: ``--machine``, ``--set``, ``--from`` or ``--particles`` beside it, or a
+        InputError: ``--machine``, ``--set``, ``--from`` or ``--particles`` beside it, or a
             folder without a saved strip.
     """
     from pathlib import Path
@@ -126,13 +126,13 @@ def _dem_playback(args):
 
     for flag, value, default in (("--machine", args.machine, None), ("--set", args.overrides, []), ("--from", args.source, "simulate")):
         if value != default:
-            raise InvalidParameterError(flag, value, "nothing with --dem: the run's own machine (DIR/machine.toml) is played")
+            raise InputError(flag, value, "nothing with --dem: the run's own machine (DIR/machine.toml) is played")
     if args.particles is not None:
-        raise InvalidParameterError("--particles", args.particles, "nothing with --dem: the run's particles are played")
+        raise InputError("--particles", args.particles, "nothing with --dem: the run's particles are played")
     folder = Path(args.dem)
     found = folder / "particles.npz"
     if not (found.is_file() and (folder / "machine.toml").is_file()):
-        raise InvalidParameterError(
+        raise InputError(
             "--dem", args.dem, "a folder written by pneuvib dem --geometry strip --save DIR (particles.npz and machine.toml in it)"
         )
     machine = load_machine(folder / "machine.toml")
@@ -158,7 +158,7 @@ def _playback(args, machine):
     spatial = is_spatial(machine)
     if args.source == "kinematics":
         if machine.kinematics is None:
-            raise InvalidParameterError("--from", "kinematics", "simulate or optimum for this machine: it has no [kinematics] path to play")
+            raise InputError("--from", "kinematics", "simulate or optimum for this machine: it has no [kinematics] path to play")
         from pneuvib.kinematics import inverse_kinematics_of
         from pneuvib.kinematics.platform_motion import PlatformMotion
 

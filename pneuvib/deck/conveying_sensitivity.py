@@ -71,7 +71,7 @@ class ConveyingSensitivity:
         placements: Placement phases of the ensemble (1: the particle placed at t = 0 alone).
 
     Raises:
-        InvalidParameterError: ``placements`` below 1.
+        InputError: ``placements`` below 1.
     """
 
     def __init__(self, model: ParticleModel, placements: int = DEFAULT_PLACEMENTS):

@@ -25,7 +25,7 @@ import numpy as np
 from pneuvib.deck.particle_model import GRAVITY, DeckHarmonics
 from pneuvib.ellipse.ellipse import Ellipse
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.parameters import Machine
 
 
@@ -54,10 +54,10 @@ def deck_positions(machine: Machine, points: int) -> np.ndarray:
     """``points`` deck coordinates from one end of the deck to the other [m].
 
     Raises:
-        InvalidParameterError: Fewer than 2 points.
+        InputError: Fewer than 2 points.
     """
     if not (isinstance(points, int) and points >= 2):
-        raise InvalidParameterError("points", points, "an integer >= 2")
+        raise InputError("points", points, "an integer >= 2")
     half = machine.deck_length / 2.0
     return np.linspace(-half, half, points)
 

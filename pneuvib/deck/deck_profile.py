@@ -129,7 +129,7 @@ def deck_profile(
     per point.
 
     Raises:
-        InvalidParameterError: ``points`` below 2 or ``placements`` below 1.
+        InputError: ``points`` below 2 or ``placements`` below 1.
     """
     placements = checked_placements(placements)
     motion = deck_motion(machine, period, deck_positions(machine, points))

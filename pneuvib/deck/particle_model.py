@@ -41,7 +41,7 @@ from typing import Optional
 import numpy as np
 from scipy.optimize import brentq
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 
 GRAVITY = 9.81  # [m/s²], as the dynamics' (Pinocchio's default)
 BOUNCE_THRESHOLD = 1e-3  # a rebound slower than this × A_n ω stays on the deck
@@ -221,14 +221,14 @@ def checked_material(friction: float, restitution: float, max_periods: int) -> t
     """(μ, e, periods) of a particle model, checked.
 
     Raises:
-        InvalidParameterError: μ, e or the periods out of range, naming the machine-file key.
+        InputError: μ, e or the periods out of range, naming the machine-file key.
     """
     if not (friction > 0 and math.isfinite(friction)):
-        raise InvalidParameterError("material.friction", friction, "a finite number > 0")
+        raise InputError("material.friction", friction, "a finite number > 0")
     if not 0.0 <= restitution < 1.0:
-        raise InvalidParameterError("material.restitution", restitution, "a number in [0, 1)")
+        raise InputError("material.restitution", restitution, "a number in [0, 1)")
     if not (isinstance(max_periods, int) and max_periods > TRANSIENT + 2 * LONGEST_CYCLE):
-        raise InvalidParameterError("max_periods", max_periods, f"an integer > {TRANSIENT + 2 * LONGEST_CYCLE}")
+        raise InputError("max_periods", max_periods, f"an integer > {TRANSIENT + 2 * LONGEST_CYCLE}")
     return friction, restitution, max_periods
 
 
@@ -241,7 +241,7 @@ class ParticleModel:
         max_periods: Periods followed at most (a chaotic motion is averaged over them).
 
     Raises:
-        InvalidParameterError: μ, e or the periods out of range.
+        InputError: μ, e or the periods out of range.
     """
 
     same_velocity = 1e-6  # placements' velocities within this × the deck's speed are one motion (closed form: to round-off)
@@ -379,7 +379,7 @@ class ParticleModel:
         slip_up = d.harmonic(1.0, -self.mu, -d.gt + self.mu * d.gn)  # (ü_t − g_t) − μN
         slip_down = d.harmonic(-1.0, -self.mu, d.gt + self.mu * d.gn)  # −(ü_t − g_t) − μN
         if not (math.isfinite(start) and start >= 0.0):
-            raise InvalidParameterError("start", start, "a time >= 0 [s]")
+            raise InputError("start", start, "a time >= 0 [s]")
         t, xi, w, v = start, 0.0, 0.0, 0.0
         mode, sigma = self._contact_mode(d, start, 0.0)
         records: list[_Boundary] = []
@@ -429,7 +429,7 @@ class ParticleModel:
                     # placed at rest where N only grazes below 0: the deck catches it before it separates
                     end = t0 + _EARLY[0] * period
                 if end == math.inf:
-                    raise InvalidParameterError(
+                    raise InputError(
                         "deck motion", f"throw number {harmonics.throw_number:.3g}", f"a throw that lands within {self.max_periods} periods"
                     )
 

@@ -23,7 +23,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.deck.particle_model import ConveyingResult, DeckHarmonics, ParticleModel
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 
 DEFAULT_PLACEMENTS = 16
 
@@ -138,10 +138,10 @@ def checked_placements(placements: int) -> int:
     """N, checked.
 
     Raises:
-        InvalidParameterError: Not an integer >= 1.
+        InputError: Not an integer >= 1.
     """
     if isinstance(placements, bool) or not isinstance(placements, int) or placements < 1:
-        raise InvalidParameterError("placements", placements, "an integer >= 1")
+        raise InputError("placements", placements, "an integer >= 1")
     return placements
 
 
@@ -153,7 +153,7 @@ def placement_ensemble(model: ParticleModel, harmonics: DeckHarmonics, placement
     distance the test of one motion).
 
     Raises:
-        InvalidParameterError: ``placements`` is not an integer >= 1.
+        InputError: ``placements`` is not an integer >= 1.
     """
     placements = checked_placements(placements)
     omega, speed = harmonics.angular_frequency, harmonics.speed

@@ -53,7 +53,7 @@ import casadi
 import numpy as np
 
 from pneuvib.deck.deck_profile import DeckProfile, one_way
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.parameters import Load
 
 DEFAULT_TARGET_RECOVERY = 0.9
@@ -215,16 +215,16 @@ class ScreeningModel:
             for a bed mixed through its depth.
 
     Raises:
-        InvalidParameterError: No ``[screen]`` or no ``[feed]``, or σ out of [0, 1].
+        InputError: No ``[screen]`` or no ``[feed]``, or σ out of [0, 1].
     """
 
     def __init__(self, machine, *, stratification: float = 1.0):
         if machine.feed is None:
-            raise InvalidParameterError("feed", None, "a [feed] section: mass_flow [kg/s], sizes [m], passing [-] (or a feed file)")
+            raise InputError("feed", None, "a [feed] section: mass_flow [kg/s], sizes [m], passing [-] (or a feed file)")
         if machine.screen is None:
-            raise InvalidParameterError("screen", None, "a [screen] section: aperture, wire_diameter [m] (or a feed file)")
+            raise InputError("screen", None, "a [screen] section: aperture, wire_diameter [m] (or a feed file)")
         if not (isinstance(stratification, (int, float)) and 0.0 <= stratification <= 1.0):
-            raise InvalidParameterError("stratification", stratification, "a number in [0, 1]")
+            raise InputError("stratification", stratification, "a number in [0, 1]")
         self.screen, self.feed, self.width = machine.screen, machine.feed, machine.deck_width
         self.frequency = machine.drive.frequency  # [Hz]
         self.stratification = float(stratification)
@@ -261,7 +261,7 @@ class ScreeningModel:
         """The feed screened on the deck of ``profile`` (the deck profile of the machine's steady state).
 
         Raises:
-            InvalidParameterError: ``target_recovery`` not in (0, 1).
+            InputError: ``target_recovery`` not in (0, 1).
         """
         if not one_way(profile.velocities):
             where = ", ".join(f"{split.kind} at s = {split.position:+.3f} m" for split in profile.splits) or "material at rest"
@@ -274,7 +274,7 @@ class ScreeningModel:
         over an equal share of the deck's width), at the grid's along ``positions`` [m], ascending.
 
         Raises:
-            InvalidParameterError: ``target_recovery`` not in (0, 1).
+            InputError: ``target_recovery`` not in (0, 1).
         """
         if transport.residence_time is None:
             where = ", ".join(f"{split.kind} at s = {split.position:+.3f} m" for split in transport.splits)
@@ -308,7 +308,7 @@ class ScreeningModel:
     @staticmethod
     def _check_target(target_recovery: float) -> None:
         if not (isinstance(target_recovery, (int, float)) and 0.0 < target_recovery < 1.0):
-            raise InvalidParameterError("target_recovery", target_recovery, "a fraction in (0, 1)")
+            raise InputError("target_recovery", target_recovery, "a fraction in (0, 1)")
 
     def screen_lanes(self, paths: tuple, positions, *, target_recovery: float = DEFAULT_TARGET_RECOVERY) -> ScreenResult:
         """The feed screened along ``paths``, lanes of the deck that cross it one way, each fed an equal
@@ -316,7 +316,7 @@ class ScreeningModel:
         their sum; the deck points' ``positions`` [m] (the paths' ``order`` picks them from the feed end).
 
         Raises:
-            InvalidParameterError: ``target_recovery`` not in (0, 1).
+            InputError: ``target_recovery`` not in (0, 1).
         """
         self._check_target(target_recovery)
         rate, classes = self.feed.mass_flow, self.classes
@@ -546,11 +546,11 @@ def screen_loaded(
     ``method``, on ``points`` deck points with ``placements`` placement phases each.
 
     Raises:
-        InvalidParameterError: As :class:`ScreeningModel` and the steady state.
-        NumericalFailureError: The loaded bed does not settle within ``LOAD_ITERATIONS`` steady states.
+        InputError: As :class:`ScreeningModel` and the steady state.
+        ComputationError: The loaded bed does not settle within ``LOAD_ITERATIONS`` steady states.
     """
     from pneuvib.deck.deck_profile import deck_profile
-    from pneuvib.exceptions import NumericalFailureError
+    from pneuvib.exceptions import ComputationError
     from pneuvib.steady_state.methods import steady_state_of
 
     def screened(candidate):
@@ -585,7 +585,7 @@ def screen_loaded(
             if abs(following.mass - values[0]) <= LOAD_TOLERANCE * values[0]:
                 break
             if iterations >= LOAD_ITERATIONS:
-                raise NumericalFailureError(
+                raise ComputationError.numerical(
                     "the loaded machine's screening",
                     f"the bed's mass still moved from {values[0]:.4g} to {following.mass:.4g} kg after {LOAD_ITERATIONS} steady states",
                     "a lower feed rate, or the empty machine's figures",

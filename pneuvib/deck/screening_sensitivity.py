@@ -23,7 +23,7 @@ from pneuvib.deck.particle_model import DeckHarmonics
 from pneuvib.deck.deck_profile import one_way
 from pneuvib.deck.screening import DeckPath, ScreeningModel, march_function
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 
 OBJECTIVES = ("capacity", "efficiency")
 OMEGA_INDEX = HARMONIC_NAMES.index("angular_frequency")
@@ -85,7 +85,7 @@ class ScreeningSensitivity:
         Where the capacity is 0 (even a thin feed falls short) or at the search's end, its derivatives are 0.
 
         Raises:
-            InvalidParameterError: ``objective`` not one of ``OBJECTIVES``.
+            InputError: ``objective`` not one of ``OBJECTIVES``.
         """
         value, by_speed, by_frequency = self._by_speed(path, objective, target)
         return value, self._by_velocity(path, by_speed), by_frequency
@@ -93,7 +93,7 @@ class ScreeningSensitivity:
     def _by_speed(self, path: DeckPath, objective: str, target: float) -> tuple[float, np.ndarray, float]:
         """:meth:`gradient`'s figure and its derivatives by each point's |v| in the path's order and by f."""
         if objective not in OBJECTIVES:
-            raise InvalidParameterError("objective", objective, "one of " + ", ".join(OBJECTIVES))
+            raise InputError("objective", objective, "one of " + ", ".join(OBJECTIVES))
         arguments = (path.distance, path.speed, path.landings, path.frequency)
         if objective == "efficiency":
             value, by_speed, by_frequency = (np.array(x).ravel() for x in self._efficiency(self.model.feed.mass_flow, *arguments))

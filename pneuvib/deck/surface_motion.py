@@ -22,7 +22,7 @@ import numpy as np
 from pneuvib.deck.particle_model import GRAVITY
 from pneuvib.deck.placement_ensemble import PlacementEnsemble, checked_placements, placement_ensemble
 from pneuvib.deck.surface_particle_model import SurfaceHarmonics, SurfaceParticleModel
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.interruption import raise_if_interrupted
 from pneuvib.machine.spatial_layout import attitudes
 
@@ -82,12 +82,12 @@ def surface_positions(machine, along: int, across: int) -> np.ndarray:
     rows [m], shape (along · across, 2), w varying fastest; the sides a particle's size in from the edge.
 
     Raises:
-        InvalidParameterError: Fewer than 2 points along, or fewer than 1 across.
+        InputError: Fewer than 2 points along, or fewer than 1 across.
     """
     if not (isinstance(along, int) and along >= 2):
-        raise InvalidParameterError("points", along, "an integer >= 2")
+        raise InputError("points", along, "an integer >= 2")
     if not (isinstance(across, int) and across >= 1):
-        raise InvalidParameterError("across", across, "an integer >= 1")
+        raise InputError("across", across, "an integer >= 1")
     half_length, half_width = machine.deck_length / 2.0, machine.platform.width / 2.0 - machine.material.particle_size
     widths = np.zeros(1) if across == 1 else np.linspace(-half_width, half_width, across)
     return np.array([(s, w) for s in np.linspace(-half_length, half_length, along) for w in widths])
@@ -98,7 +98,7 @@ def surface_profile(machine, poses: np.ndarray, positions: np.ndarray, placement
     ``placements`` placement phases a point (1: at rest at t = 0).
 
     Raises:
-        InvalidParameterError: ``placements`` is not an integer >= 1.
+        InputError: ``placements`` is not an integer >= 1.
     """
     placements = checked_placements(placements)
     model = SurfaceParticleModel(machine.material.friction, machine.material.restitution)

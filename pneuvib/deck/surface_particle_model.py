@@ -150,7 +150,7 @@ class SurfaceParticleModel:
         max_periods: Periods followed at most.
 
     Raises:
-        InvalidParameterError: μ, e or the periods out of range, naming the machine-file key.
+        InputError: μ, e or the periods out of range, naming the machine-file key.
     """
 
     # placements' velocities within this × the deck's speed are one motion: the slides are integrated and the repeats

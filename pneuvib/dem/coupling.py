@@ -21,7 +21,7 @@ import numpy as np
 
 from pneuvib.dem.dem_engine import DemEngine
 from pneuvib.dem.dem_bed import DemBed, dem_bed
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.parameters import Load
 from pneuvib.model.mobility import moves_in_plane
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit, PeriodicSteadyState
@@ -115,10 +115,10 @@ def coupled_orbit(
     A machine whose deck moves out of the x–z plane has no added-mass estimate.
 
     Raises:
-        InvalidParameterError: ``load_scale`` < 0.
+        InputError: ``load_scale`` < 0.
     """
     if not (math.isfinite(load_scale) and load_scale >= 0.0):
-        raise InvalidParameterError("load_scale", load_scale, "a finite number >= 0")
+        raise InputError("load_scale", load_scale, "a finite number >= 0")
     orbit = PeriodicOrbit(machine)
     empty = state = orbit.solve()
     changes = []

@@ -14,7 +14,7 @@ from pneuvib.dem.dem_engine import DemEngine
 from pneuvib.dem.dem_profile import DemProfile, dem_profile
 from pneuvib.dem.dem_strip import StripProfile, dem_strip
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.progress import ProgressCallback
 
 GEOMETRIES = ("cells", "strip")
@@ -29,14 +29,14 @@ def dem_bed(
     (:func:`~pneuvib.dem.dem_strip.dem_strip`, its ``options``).
 
     Raises:
-        InvalidParameterError: An unknown geometry, or an option the geometry does not take.
+        InputError: An unknown geometry, or an option the geometry does not take.
     """
     if geometry not in GEOMETRIES:
-        raise InvalidParameterError("geometry", geometry, "one of " + ", ".join(GEOMETRIES))
+        raise InputError("geometry", geometry, "one of " + ", ".join(GEOMETRIES))
     taken = {"cells": ("particles", "duration", "window", "points", "cell"), "strip": STRIP_OPTIONS}[geometry]
     for key, value in options.items():
         if value is not None and key not in taken:
-            raise InvalidParameterError(key, value, f"an option of geometry {geometry}: " + ", ".join(taken))
+            raise InputError(key, value, f"an option of geometry {geometry}: " + ", ".join(taken))
     chosen = {key: value for key, value in options.items() if value is not None}
     if geometry == "cells":
         return dem_profile(machine, period, engine, progress=progress, **chosen)

@@ -22,7 +22,7 @@ from pneuvib.deck.surface_motion import deck_frame, surface_harmonics
 from pneuvib.deck.particle_model import GRAVITY
 from pneuvib.dem.dem_engine import CellResult, DemCell, DemEngine, DemMaterial
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.model.mobility import moves_in_plane, world_poses
 from pneuvib.progress import Progress, ProgressCallback
 
@@ -217,7 +217,7 @@ def feed_classes(machine) -> tuple[tuple, tuple]:
     mesh they pass at once.
 
     Raises:
-        InvalidParameterError: No class of ``MIN_SIZE`` or more.
+        InputError: No class of ``MIN_SIZE`` or more.
     """
     if machine.feed is None:
         return (), ()
@@ -226,7 +226,7 @@ def feed_classes(machine) -> tuple[tuple, tuple]:
     classes = SizeClasses.of(machine.feed)
     keep = (classes.sizes >= MIN_SIZE) & (classes.shares > 0.0)
     if not keep.any():
-        raise InvalidParameterError("feed.sizes", list(machine.feed.sizes), f"a size class of {MIN_SIZE * 1e3:g} mm or more for DEM")
+        raise InputError("feed.sizes", list(machine.feed.sizes), f"a size class of {MIN_SIZE * 1e3:g} mm or more for DEM")
     numbers = classes.shares[keep] / classes.sizes[keep] ** 3
     return tuple(float(d) for d in classes.sizes[keep]), tuple(float(x) for x in numbers / numbers.sum())
 
@@ -260,19 +260,19 @@ def dem_profile(
     Interrupted, it returns the cells it finished, marked ``partial``.
 
     Raises:
-        InvalidParameterError: Particles, duration, points or the window out of range.
-        DemEngineError: The engine failed (its own last error line).
+        InputError: Particles, duration, points or the window out of range.
+        ComputationError: The engine failed (its own last error line).
     """
     if not (isinstance(particles, int) and particles >= 1):
-        raise InvalidParameterError("particles", particles, "an integer >= 1")
+        raise InputError("particles", particles, "an integer >= 1")
     if not (math.isfinite(duration) and duration > 0.0):
-        raise InvalidParameterError("duration", duration, "a time > 0 [s]")
+        raise InputError("duration", duration, "a time > 0 [s]")
     if not (isinstance(points, int) and points >= 1):
-        raise InvalidParameterError("points", points, "an integer >= 1")
+        raise InputError("points", points, "an integer >= 1")
     half = machine.deck_length / 2.0
     low, high = (-half, half) if window is None else window
     if not (-half <= low <= high <= half):
-        raise InvalidParameterError("window", f"{low}:{high}", f"LO:HI with -{half:g} <= LO <= HI <= {half:g} [m] (the deck)")
+        raise InputError("window", f"{low}:{high}", f"LO:HI with -{half:g} <= LO <= HI <= {half:g} [m] (the deck)")
     if window is None:
         positions = deck_positions(machine, points)
     else:
@@ -289,7 +289,7 @@ def dem_profile(
         side, lattice = SPACING * material.diameter * math.ceil(math.sqrt(particles)), SPACING * material.diameter
     else:
         if not (math.isfinite(cell) and cell >= 3.0 * material.diameter):
-            raise InvalidParameterError("cell", cell, f"a side of at least 3 particle diameters, {3 * material.diameter:g} m [m]")
+            raise InputError("cell", cell, f"a side of at least 3 particle diameters, {3 * material.diameter:g} m [m]")
         across = max(1, min(math.ceil(math.sqrt(particles)), int(cell / (1.2 * material.diameter))))
         side, lattice = cell, cell / across
     aperture = wire = 0.0

@@ -24,7 +24,7 @@ import numpy as np
 from pneuvib.deck.particle_model import GRAVITY
 from pneuvib.dem.dem_engine import DemEngine, DemStrip, StripResult
 from pneuvib.dem.dem_profile import DEFAULT_BULK_DENSITY, DEFAULT_DURATION, MIN_SIZE, SPACING, contact_step, dem_material, feed_classes
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.model.mobility import moves_in_plane
 from pneuvib.progress import Progress, ProgressCallback
 
@@ -283,28 +283,28 @@ def dem_strip(
         frames: Snapshots a period of the particles over the run's last periods, for playback (0: none).
 
     Raises:
-        InvalidParameterError: A fill, duration, width, window or count out of range.
-        DemEngineError: The engine failed (its own last error line).
+        InputError: A fill, duration, width, window or count out of range.
+        ComputationError: The engine failed (its own last error line).
     """
     feed = getattr(machine, "feed", None)
     screen = getattr(machine, "screen", None)
     fill = ("feed" if feed is not None else "layer") if fill is None else fill
     if fill not in FILLS:
-        raise InvalidParameterError("fill", fill, "one of " + ", ".join(FILLS))
+        raise InputError("fill", fill, "one of " + ", ".join(FILLS))
     if fill == "feed" and feed is None:
-        raise InvalidParameterError("fill", fill, "a machine with a [feed] to feed at its rate (or fill = layer)")
+        raise InputError("fill", fill, "a machine with a [feed] to feed at its rate (or fill = layer)")
     if not (math.isfinite(duration) and duration > 0.0):
-        raise InvalidParameterError("duration", duration, "a time > 0 [s]")
+        raise InputError("duration", duration, "a time > 0 [s]")
     if not (isinstance(points, int) and points >= 1):
-        raise InvalidParameterError("points", points, "an integer >= 1 (bins along the strip)")
+        raise InputError("points", points, "an integer >= 1 (bins along the strip)")
     if feed_end not in (-1, 1, None):
-        raise InvalidParameterError("feed_end", feed_end, "-1 (the low end), +1 (the high end) or None (upstream)")
+        raise InputError("feed_end", feed_end, "-1 (the low end), +1 (the high end) or None (upstream)")
     if particles is not None and not (isinstance(particles, int) and particles >= 1):
-        raise InvalidParameterError("particles", particles, "an integer >= 1")
+        raise InputError("particles", particles, "an integer >= 1")
     half = machine.deck_length / 2.0
     low, high = (-half, half) if window is None else window
     if not (-half <= low < high <= half):
-        raise InvalidParameterError("window", f"{low}:{high}", f"LO:HI with -{half:g} <= LO < HI <= {half:g} [m] (the deck)")
+        raise InputError("window", f"{low}:{high}", f"LO:HI with -{half:g} <= LO < HI <= {half:g} [m] (the deck)")
     material = dem_material(machine)
     sizes, fractions = feed_classes(machine) if feed is not None else ((), ())
     if sizes:  # the largest class sets the geometry, the smallest the time step
@@ -312,7 +312,7 @@ def dem_strip(
     dmax = material.diameter
     side = STRIP_WIDTH * dmax if width is None else width
     if not (math.isfinite(side) and side >= 3.0 * dmax):
-        raise InvalidParameterError("width", side, f"a width of at least 3 of the largest particle diameters, {3 * dmax:g} m [m]")
+        raise InputError("width", side, f"a width of at least 3 of the largest particle diameters, {3 * dmax:g} m [m]")
     aperture = wire = 0.0
     if screen is not None:
         aperture, wire = screen.aperture, screen.wire_diameter

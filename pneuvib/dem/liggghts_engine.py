@@ -22,7 +22,7 @@ from pneuvib.dem.deck_meshes import stl, wire_mesh
 from pneuvib.dem.dem_engine import CellResult, DemCell, DemEngine, DemStrip, StripResult
 from pneuvib.dem.liggghts_cell import FORCE_SAMPLES, cell_input, steps_of
 from pneuvib.dem.liggghts_strip import strip_files, strip_steps
-from pneuvib.exceptions import BackendNotInstalledError, ComputationError
+from pneuvib.exceptions import ComputationError, InputError
 
 EXECUTABLE = "liggghts"
 INSTALL_HINT = "apt-get install liggghts (Debian's LIGGGHTS-PUBLIC 3.8)"
@@ -30,7 +30,7 @@ INSTALL_HINT = "apt-get install liggghts (Debian's LIGGGHTS-PUBLIC 3.8)"
 UNBUFFERED = ("stdbuf", "-o0", "-e0") if shutil.which("stdbuf") else ()
 
 
-class DemEngineError(ComputationError):
+class ComputationError(ComputationError):
     """The DEM engine failed.
 
     Attributes:
@@ -47,11 +47,11 @@ def executable() -> str:
     """The LIGGGHTS executable's path.
 
     Raises:
-        BackendNotInstalledError: It is not installed.
+        InputError: It is not installed.
     """
     path = shutil.which(os.environ.get("PNEUVIB_LIGGGHTS", EXECUTABLE))
     if path is None:
-        raise BackendNotInstalledError(EXECUTABLE, INSTALL_HINT)
+        raise InputError.not_installed(EXECUTABLE, INSTALL_HINT)
     return path
 
 
@@ -117,7 +117,7 @@ class LiggghtsEngine(DemEngine):
     """Runs cells and strips with the ``liggghts`` executable, one process a run, in a temporary folder.
 
     Raises:
-        BackendNotInstalledError: LIGGGHTS is not installed (at construction).
+        InputError: LIGGGHTS is not installed (at construction).
     """
 
     name = "LIGGGHTS-PUBLIC 3.8"
@@ -131,7 +131,7 @@ class LiggghtsEngine(DemEngine):
         An interrupt stops the engine and returns what it wrote, marked interrupted.
 
         Raises:
-            DemEngineError: LIGGGHTS stopped with an error (its own last error line).
+            ComputationError: LIGGGHTS stopped with an error (its own last error line).
         """
         for name, text in files.items():
             (folder / name).write_text(text)
@@ -165,12 +165,12 @@ class LiggghtsEngine(DemEngine):
         failed = [line.strip() for line in (log + "\n" + screen).splitlines() if line.strip().startswith("ERROR")]
         if not interrupted and (process.returncode != 0 or failed):
             if failed:
-                raise DemEngineError(self.name, failed[-1])
+                raise ComputationError.engine(self.name, failed[-1])
             kept = Path(tempfile.mkdtemp(prefix="pneuvib-dem-failed-"))  # no error line: keep the run to look into
             shutil.copytree(folder, kept, dirs_exist_ok=True)
             steps = [line.split()[0] for line in log.splitlines() if _is_thermo(line)]
             how = f"killed by signal {-process.returncode}" if process.returncode < 0 else f"exit status {process.returncode}"
-            raise DemEngineError(
+            raise ComputationError.engine(
                 self.name, f"{how} after step {steps[-1] if steps else 0}, no error line; its input and output are kept in {kept}"
             )
         return wall, log, interrupted
@@ -179,7 +179,7 @@ class LiggghtsEngine(DemEngine):
         """Simulate ``cell``.
 
         Raises:
-            DemEngineError: LIGGGHTS stopped with an error (its own last error line).
+            ComputationError: LIGGGHTS stopped with an error (its own last error line).
             KeyboardInterrupt: Interrupted (a cell is kept whole or not at all).
         """
         steps_per_period, step = steps_of(cell)
@@ -212,7 +212,7 @@ class LiggghtsEngine(DemEngine):
         """Simulate ``strip``. Interrupted, it returns the whole periods the engine finished, marked partial.
 
         Raises:
-            DemEngineError: LIGGGHTS stopped with an error (its own last error line).
+            ComputationError: LIGGGHTS stopped with an error (its own last error line).
 
         Warns:
             UserWarning: The engine fed fewer particles than asked (its feed zone too small for the rate).

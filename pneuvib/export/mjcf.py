@@ -22,7 +22,7 @@ from xml.etree import ElementTree
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.forces.leg_force_law import LegForceLaw
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.machine.layout import RigidBody, plate_size
@@ -77,7 +77,7 @@ def machine_mjcf(
         integrator: MuJoCo integrator name.
     """
     if machine.supports.model != "linear" or machine.drive.model != "ideal":
-        raise InvalidParameterError(
+        raise InputError(
             "supports.model" if machine.supports.model != "linear" else "drive.model",
             machine.supports.model if machine.supports.model != "linear" else machine.drive.model,
             "linear springs and the ideal drive: MuJoCo's joint springs are linear and its motors ideal",

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pneuvib.exceptions import BackendNotInstalledError
+from pneuvib.exceptions import InputError
 from pneuvib.export.mjcf import actuator_name, machine_mjcf, platform_joints
 from pneuvib.kinematics import inverse_kinematics_of
 from pneuvib.model.mobility import layout_of
@@ -26,7 +26,7 @@ def _import_mujoco():
     try:
         import mujoco
     except ImportError:
-        raise BackendNotInstalledError("mujoco", "pip install mujoco, or pip install -e .[dev]") from None
+        raise InputError.not_installed("mujoco", "pip install mujoco, or pip install -e .[dev]") from None
     return mujoco
 
 
@@ -121,11 +121,11 @@ class MujocoMachine:
             The steady state of the last period, and the periods simulated.
 
         Raises:
-            SteadyStateNotReachedError: Still changing after ``max_periods``.
+            ComputationError: Still changing after ``max_periods``.
         """
         from mujoco import rollout
 
-        from pneuvib.exceptions import SteadyStateNotReachedError
+        from pneuvib.exceptions import ComputationError
         from pneuvib.steady_state.time_domain import period_change
 
         mujoco, model = self._mujoco, self.model
@@ -149,7 +149,7 @@ class MujocoMachine:
                 break
             previous = cm
         else:
-            raise SteadyStateNotReachedError(max_periods, period_change(previous, cm), tolerance)
+            raise ComputationError.no_steady_state(max_periods, period_change(previous, cm), tolerance)
         wall = clock.perf_counter() - start
         return MujocoSteadyState.from_samples(samples[:, 0], poses, omega, float("nan"), wall), period
 

@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from pneuvib.machine.design_parameters import FORCE_AMPLITUDE, PHASE_OFFSET
-from pneuvib.exceptions import PressureRangeError
+from pneuvib.exceptions import HardwareLimitError
 from pneuvib.machine.parameters import Machine
 from pneuvib.pneumatics.chamber_drive import ChamberDrive
 from pneuvib.pneumatics.gas_spring import GasSpring, charged_stiffnesses
@@ -60,7 +60,7 @@ class LegForceLaw:
         machine: The machine: its legs, spring and drive models and air data.
 
     Raises:
-        PressureRangeError: A leg's own charge pressure is out of range.
+        HardwareLimitError: A leg's own charge pressure is out of range.
     """
 
     def __init__(self, machine: Machine):
@@ -123,7 +123,7 @@ class LegForceLaw:
         with its own charge is checked when the law is built).
 
         Raises:
-            PressureRangeError: A design's stiffness needs a charge outside the cylinder's range.
+            HardwareLimitError: A design's stiffness needs a charge outside the cylinder's range.
         """
         stiffness = self._columns(p, m)[2]
         pressures = []
@@ -136,7 +136,7 @@ class LegForceLaw:
             bad = (pressure < low) | (pressure > high)
             if np.any(bad):
                 value = float(stiffness[np.argmax(bad), 0])
-                raise PressureRangeError(spring.leg, "stiffness", value, (slope * low + offset, slope * high + offset), "N/m")
+                raise HardwareLimitError.pressure(spring.leg, "stiffness", value, (slope * low + offset, slope * high + offset), "N/m")
             pressures.append(pressure)
         return pressures
 

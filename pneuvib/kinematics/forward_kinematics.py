@@ -6,7 +6,7 @@ from typing import Mapping
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError, UnknownKeyError
+from pneuvib.exceptions import InputError
 from pneuvib.model.assembly import assemble
 from pneuvib.model.machine_model import MachineModel
 
@@ -25,17 +25,15 @@ def forward_kinematics(machine_model: MachineModel, lengths: Mapping[str, float]
         tolerance: Largest closure violation accepted [m].
 
     Raises:
-        UnknownKeyError: A name is not a leg.
-        InvalidParameterError: A length is not positive, or the legs given
-            do not fix three degrees of freedom.
-        ConvergenceError: No pose has these lengths (problem "assembly": the legs cannot be assembled).
+        InputError: A name is not a leg; or a length is not positive, or the legs given do not fix three degrees of freedom.
+        ComputationError: No pose has these lengths (problem "assembly": the legs cannot be assembled).
     """
     layout = {leg.name: leg for leg in machine_model.layout.legs}
     for name, length in lengths.items():
         if name not in layout:
-            raise UnknownKeyError(f"legs.{name}", [f"legs.{leg}" for leg in layout])
+            raise InputError.unknown(f"legs.{name}", [f"legs.{leg}" for leg in layout])
         if not length > 0:
-            raise InvalidParameterError(f"lengths.{name}", length, "a length > 0 [m]")
+            raise InputError(f"lengths.{name}", length, "a length > 0 [m]")
     lines = {name: _line(leg) for name, leg in layout.items()}
     fixed = dict(lengths)
     for name, line in lines.items():
@@ -44,7 +42,7 @@ def forward_kinematics(machine_model: MachineModel, lengths: Mapping[str, float]
             if partner is not None:
                 fixed[name] = lengths[partner]
     if len({lines[name] for name in fixed}) < 3:
-        raise InvalidParameterError("lengths", sorted(lengths), "lengths of legs on at least 3 distinct lines in the x-z plane")
+        raise InputError("lengths", sorted(lengths), "lengths of legs on at least 3 distinct lines in the x-z plane")
     model = machine_model.model
     q = machine_model.reference_configuration()
     slides = {leg.name: leg for leg in machine_model.legs}

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pneuvib.exceptions import SingularPoseError, StrokeLimitError, UnknownKeyError
+from pneuvib.exceptions import HardwareLimitError, InputError
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.layout import MachineLayout, platform_arm, vector_loop
 from pneuvib.machine.parameters import Machine
@@ -103,7 +103,7 @@ class KinematicsResult:
         for leg in self.legs:
             if leg.name == name:
                 return leg
-        raise UnknownKeyError(f"legs.{name}", [f"legs.{leg.name}" for leg in self.legs])
+        raise InputError.unknown(f"legs.{name}", [f"legs.{leg.name}" for leg in self.legs])
 
     def as_dict(self) -> dict:
         """JSON data: per leg, the extremes of its motion (:meth:`LegMotion.extremes`), the samples and the largest condition number."""
@@ -197,8 +197,7 @@ class InverseKinematics:
         """Every leg's motion over ``motion``.
 
         Raises:
-            StrokeLimitError: A leg leaves ``stroke_limits`` (first leg and time).
-            SingularPoseError: The motion passes a singular pose.
+            HardwareLimitError: A leg leaves ``stroke_limits`` (first leg and time); or the motion passes a singular pose.
         """
         pose, rate, acceleration = motion.pose, motion.rate, motion.acceleration
         arm = self._arms(pose)  # R p, (n, m, 2)
@@ -260,8 +259,7 @@ def check_leg_limits(machine, result) -> None:
     singular pose, whichever comes first.
 
     Raises:
-        StrokeLimitError: A leg leaves ``stroke_limits`` (first leg and time).
-        SingularPoseError: The motion passes a singular pose.
+        HardwareLimitError: A leg leaves ``stroke_limits`` (first leg and time); or the motion passes a singular pose.
     """
     limits = machine.stroke_limits
     time = result.motion.time
@@ -273,10 +271,10 @@ def check_leg_limits(machine, result) -> None:
             if hits.size and hits[0] < first[0]:
                 first = (hits[0], (leg, limit))
     if singular.size and singular[0] < first[0]:
-        raise SingularPoseError(float(time[singular[0]]), float(result.condition[singular[0]]))
+        raise HardwareLimitError.singular(float(time[singular[0]]), float(result.condition[singular[0]]))
     if first[1] is not None:
         index, (leg, limit) = first
-        raise StrokeLimitError(leg.name, float(time[index]), float(leg.stroke[index]), limit)
+        raise HardwareLimitError.stroke(leg.name, float(time[index]), float(leg.stroke[index]), limit)
 
 
 def _extreme_eigenvalues(a00, a11, a22, a01, a02, a12) -> tuple[np.ndarray, np.ndarray]:

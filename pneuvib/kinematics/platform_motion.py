@@ -17,7 +17,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError, MissingKeyError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.parameters import Machine
 
 
@@ -67,16 +67,16 @@ class PlatformMotion:
             time: Sample times [s]; None samples one period uniformly.
 
         Raises:
-            InvalidParameterError: A semi-axis is negative, the frequency is not positive.
+            InputError: A semi-axis is negative, the frequency is not positive.
         """
         for key, value in (("ellipse.a", a), ("ellipse.b", b), ("tilt_amplitude", tilt_amplitude)):
             if not (value >= 0 and math.isfinite(value)):
-                raise InvalidParameterError(key, value, "a finite number >= 0")
+                raise InputError(key, value, "a finite number >= 0")
         if not frequency > 0:
-            raise InvalidParameterError("frequency", frequency, "a number > 0 [Hz]")
+            raise InputError("frequency", frequency, "a number > 0 [Hz]")
         if time is None:
             if not (isinstance(samples, int) and samples >= 4):
-                raise InvalidParameterError("samples", samples, "an integer >= 4")
+                raise InputError("samples", samples, "an integer >= 4")
             time = np.arange(samples) / (samples * frequency)
         time = np.asarray(time, dtype=float)
         omega = 2.0 * math.pi * frequency
@@ -100,11 +100,11 @@ class PlatformMotion:
         arguments go to :meth:`ellipse` (e.g. ``samples``, ``tilt``).
 
         Raises:
-            MissingKeyError: The machine has no ``[kinematics]`` path.
+            InputError: The machine has no ``[kinematics]`` path.
         """
         kinematics = machine.kinematics
         if kinematics is None:
-            raise MissingKeyError("kinematics.semi_axis_x")
+            raise InputError.missing("kinematics.semi_axis_x")
         kwargs.setdefault("frequency", machine.drive.frequency)
         kwargs.setdefault("centre", (0.0, machine.geometry.pivot_height))
         return cls.ellipse(a=kinematics.semi_axis_x, b=kinematics.semi_axis_z, alpha=0.0, **kwargs)
@@ -144,17 +144,17 @@ class PlatformMotion:
             samples: Samples over the period, >= 4.
 
         Raises:
-            InvalidParameterError: A value out of range, naming it.
+            InputError: A value out of range, naming it.
         """
         if not (a >= 0.0 and b >= 0.0):
-            raise InvalidParameterError("a, b", (a, b), "semi-axes >= 0 [m]")
+            raise InputError("a, b", (a, b), "semi-axes >= 0 [m]")
         if not frequency > 0.0:
-            raise InvalidParameterError("frequency", frequency, "a frequency > 0 [Hz]")
+            raise InputError("frequency", frequency, "a frequency > 0 [Hz]")
         if not (isinstance(samples, int) and samples >= 4):
-            raise InvalidParameterError("samples", samples, "an integer >= 4")
+            raise InputError("samples", samples, "an integer >= 4")
         n = np.asarray(normal, dtype=float)
         if n.shape != (3,) or not np.linalg.norm(n) > 0.0:
-            raise InvalidParameterError("normal", list(np.ravel(normal)), "a 3-vector of length > 0")
+            raise InputError("normal", list(np.ravel(normal)), "a 3-vector of length > 0")
         n = n / np.linalg.norm(n)
         axis = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 1.0 - 1e-9 else np.array([0.0, 1.0, 0.0])
         first = axis - n * (n @ axis)
@@ -189,20 +189,20 @@ class PlatformMotion:
             periodic: The samples cover one period, the last equal to the first.
 
         Raises:
-            InvalidParameterError: Shapes or times do not fit.
+            InputError: Shapes or times do not fit.
         """
         from scipy.interpolate import CubicSpline
 
         time = np.asarray(time, dtype=float)
         pose = np.asarray(pose, dtype=float)
         if time.ndim != 1 or len(time) < 4 or np.any(np.diff(time) <= 0):
-            raise InvalidParameterError("time", f"{len(time)} samples", "at least 4 strictly increasing times")
+            raise InputError("time", f"{len(time)} samples", "at least 4 strictly increasing times")
         if pose.ndim != 2 or pose.shape[0] != len(time) or pose.shape[1] not in (3, 6):
-            raise InvalidParameterError(
+            raise InputError(
                 "pose", f"shape {pose.shape}", f"shape ({len(time)}, 3): x, z, tilt; or ({len(time)}, 6): x, y, z, rotation vector"
             )
         if periodic and not np.allclose(pose[0], pose[-1], rtol=0.0, atol=1e-12):
-            raise InvalidParameterError("pose", "first and last samples differ", "equal first and last poses when periodic")
+            raise InputError("pose", "first and last samples differ", "equal first and last poses when periodic")
         spline = CubicSpline(time, pose, axis=0, bc_type="periodic" if periodic else "not-a-knot")
         return cls(time=time, pose=pose, rate=spline(time, 1), acceleration=spline(time, 2))
 
@@ -218,7 +218,7 @@ class PlatformMotion:
         the six, ``names`` them all), the others held at ``reference`` (6,); a motion already in them as it is.
 
         Raises:
-            InvalidParameterError: The motion moves a held coordinate (key ``pose``).
+            InputError: The motion moves a held coordinate (key ``pose``).
         """
         free = list(free)
         if self.pose.shape[1] == len(free):
@@ -226,7 +226,7 @@ class PlatformMotion:
         held = [i for i in range(self.pose.shape[1]) if i not in free]
         moved = [names[i] for i in held if np.ptp(self.pose[:, i]) > HELD_TOLERANCE or abs(self.pose[0, i] - reference[i]) > HELD_TOLERANCE]
         if moved:
-            raise InvalidParameterError(
+            raise InputError(
                 "pose",
                 "moves " + ", ".join(moved),
                 "a motion that keeps the held coordinates (" + ", ".join(names[i] for i in held) + ") at the reference pose",

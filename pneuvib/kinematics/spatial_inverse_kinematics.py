@@ -134,9 +134,8 @@ class SpatialInverseKinematics:
         the held ones stay at the reference pose: :meth:`PlatformMotion.in_coordinates`).
 
         Raises:
-            InvalidParameterError: The motion moves a held coordinate.
-            StrokeLimitError: A leg leaves ``stroke_limits`` (first leg and time).
-            SingularPoseError: The motion passes a singular pose.
+            InputError: The motion moves a held coordinate.
+            HardwareLimitError: A leg leaves ``stroke_limits`` (first leg and time); or the motion passes a singular pose.
         """
         angle_q, angle_v, slide_q, slide_v = self._joints
         motion = motion.in_coordinates(self.free, COORDINATES, self.layout.reference_pose)

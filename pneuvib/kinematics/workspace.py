@@ -13,7 +13,7 @@ from typing import Optional
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.kinematics.inverse_kinematics import SINGULAR_CONDITION
 
 DEFAULT_SPAN = 0.02  # [m or rad] each side of the held pose, where no range is given
@@ -54,25 +54,25 @@ def workspace_map(
         points: Grid points per axis, >= 2.
 
     Raises:
-        InvalidParameterError: An unknown or repeated axis, an empty range, a pose of another size, or too few points.
+        InputError: An unknown or repeated axis, an empty range, a pose of another size, or too few points.
     """
     from pneuvib.kinematics import inverse_kinematics_of
 
     kinematics = inverse_kinematics_of(machine)
     names = kinematics.coordinate_names
     if len(axes) != 2 or len(set(axes)) != 2 or any(axis not in names for axis in axes):
-        raise InvalidParameterError("axes", list(axes), "two different of " + ", ".join(names))
+        raise InputError("axes", list(axes), "two different of " + ", ".join(names))
     if not (isinstance(points, int) and points >= 2):
-        raise InvalidParameterError("points", points, "an integer >= 2")
+        raise InputError("points", points, "an integer >= 2")
     held = kinematics.reference_pose.copy() if pose is None else np.asarray(pose, dtype=float).copy()
     if held.shape != (len(names),):
-        raise InvalidParameterError("pose", list(np.ravel(held)), f"{len(names)} coordinates: " + ", ".join(names))
+        raise InputError("pose", list(np.ravel(held)), f"{len(names)} coordinates: " + ", ".join(names))
     i, j = (names.index(axis) for axis in axes)
     if ranges is None:
         ranges = tuple((held[k] - DEFAULT_SPAN, held[k] + DEFAULT_SPAN) for k in (i, j))
     for axis, (low, high) in zip(axes, ranges):
         if not low < high:
-            raise InvalidParameterError(f"ranges[{axis}]", (low, high), "(lowest, highest) with lowest < highest")
+            raise InputError(f"ranges[{axis}]", (low, high), "(lowest, highest) with lowest < highest")
     first, second = (np.linspace(low, high, points) for low, high in ranges)
     held[i], held[j] = first[points // 2], second[points // 2]
     grid = np.tile(held, (points, points, 1))

@@ -34,7 +34,7 @@ import numpy as np
 from pneuvib.dynamics.compiled_function import compiled
 from pneuvib.dynamics.reduced_expressions import AUXILIARY_OUTPUTS, REST_OUTPUTS
 from pneuvib.ellipse.ellipse import principal_axes
-from pneuvib.exceptions import ConvergenceError, InvalidParameterError, NumericalFailureError
+from pneuvib.exceptions import ComputationError, InputError
 
 GROWTH_TOLERANCE = 1e-9  # Re λ above this fraction of |λ| (and of 1/s) counts as growing, not round-off
 SINGULAR_LOG_RATIO = math.log(1e-12)  # below this, a Newton step is least-squares (a direction the layout leaves free)
@@ -138,9 +138,8 @@ class LinearBatch:
             first, which needs none, then the linearisation).
 
     Raises:
-        PressureRangeError: A design's k needs a gas spring's charge out of its range.
-        ConvergenceError: Some design did not converge (problem "static equilibrium").
-        NumericalFailureError: A Newton step was not finite.
+        HardwareLimitError: A design's k needs a gas spring's charge out of its range.
+        ComputationError: Some design did not converge (problem "static equilibrium"); or a Newton step was not finite.
     """
 
     def __init__(
@@ -167,7 +166,7 @@ class LinearBatch:
             machines = np.asarray(machines, dtype=float)
             size = dynamics.parametric_rest[0].numel_in(2)
             if machines.shape != (n, size):
-                raise InvalidParameterError(
+                raise InputError(
                     "machines", f"an array of shape {machines.shape}", f"shape ({n}, {size}): a row of machine_values() per design"
                 )
             poses, arguments = dynamics.reference_poses(machines), (parameters, machines)
@@ -191,7 +190,7 @@ class LinearBatch:
                             outputs[index] = np.empty((n, *value.shape[1:]))
                         outputs[index][members] = value
             if not np.all(np.isfinite(steps)):
-                raise NumericalFailureError(
+                raise ComputationError.numerical(
                     "the static equilibrium",
                     "a non-finite Newton step",
                     "the machine's masses, stiffnesses or forces may be out of any physical range",
@@ -205,7 +204,7 @@ class LinearBatch:
             if not len(active):
                 break
         else:
-            raise ConvergenceError("static equilibrium", iterations, float(np.max(last_step[active])))
+            raise ComputationError.no_convergence("static equilibrium", iterations, float(np.max(last_step[active])))
         self.equilibrium = poses
         self._state_matrices = None  # built when first asked for
         self._response(dict(zip(names, outputs)))

@@ -35,7 +35,7 @@ import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import Ellipse
-from pneuvib.exceptions import UnstableEquilibriumError
+from pneuvib.exceptions import HardwareLimitError
 from pneuvib.linear.linear_batch import GROWTH_TOLERANCE, LinearBatch
 from pneuvib.machine.design_parameters import OMEGA, nominal_vector
 from pneuvib.machine.parameters import Machine
@@ -127,11 +127,11 @@ def check_stable(damped: tuple, what: str = "steady state") -> None:
     """Refuse an unstable equilibrium, given its damped modes.
 
     Raises:
-        UnstableEquilibriumError: A damped mode grows, with the growth rates of all that do.
+        HardwareLimitError: A damped mode grows, with the growth rates of all that do.
     """
     growing = growing_modes(damped)
     if growing:
-        raise UnstableEquilibriumError([mode.growth_rate for mode in growing], what)
+        raise HardwareLimitError.unstable([mode.growth_rate for mode in growing], what)
 
 
 @dataclass(frozen=True)

@@ -95,14 +95,14 @@ def with_design_values(machine: Machine, values: dict) -> Machine:
     were validated once (each value lies between two validated ones, and each key's check is a range).
 
     Raises:
-        InvalidParameterError: A key that is not a design parameter's.
+        InputError: A key that is not a design parameter's.
     """
-    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.exceptions import InputError
 
     drive, supports = {}, {}
     for key, value in values.items():
         if key not in MACHINE_KEYS:
-            raise InvalidParameterError("design key", key, "one of " + ", ".join(MACHINE_KEYS))
+            raise InputError("design key", key, "one of " + ", ".join(MACHINE_KEYS))
         section, name = key.split(".")
         (drive if section == "drive" else supports)[name] = float(value)
     return dataclasses.replace(
@@ -116,15 +116,15 @@ def design_vectors(machine: Machine, designs: Sequence[dict]) -> np.ndarray:
     without a machine per design.
 
     Raises:
-        InvalidParameterError: A key that is not a design parameter's.
+        InputError: A key that is not a design parameter's.
     """
-    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.exceptions import InputError
 
     vectors = np.tile(nominal_vector(machine), (len(designs), 1))
     for row, values in zip(vectors, designs):
         for key, value in values.items():
             if key not in MACHINE_KEYS:
-                raise InvalidParameterError("design key", key, "one of " + ", ".join(MACHINE_KEYS))
+                raise InputError("design key", key, "one of " + ", ".join(MACHINE_KEYS))
             index = MACHINE_KEYS.index(key)
             row[index] = 2.0 * math.pi * float(value) if index == 4 else float(value)
     return vectors

@@ -18,7 +18,7 @@ from typing import Any, Optional, Union
 
 from pneuvib.machine.plausibility import warn_implausible
 from pneuvib.atomic_file import atomic_path
-from pneuvib.exceptions import InputFileError, InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine import schema
 from pneuvib.machine.parameters import Machine
 from pneuvib.machine.spatial_machine import MOBILITIES, SpatialMachine
@@ -54,8 +54,7 @@ def feed_overrides(path: Union[str, Path]) -> dict:
             gravel at 0.1 kg/s on a 5 mm mesh).
 
     Raises:
-        InputFileError: The file cannot be read or is not valid TOML.
-        InvalidParameterError: It holds a section other than [feed] and [screen], or no [feed].
+        InputError: The file cannot be read or is not valid TOML; or it holds a section other than [feed] and [screen], or no [feed].
     """
     if isinstance(path, str) and path in SHIPPED_FEEDS and not Path(path).exists():
         path = Path(str(resources.files("pneuvib.machine").joinpath(SHIPPED_FEEDS[path])))
@@ -63,7 +62,7 @@ def feed_overrides(path: Union[str, Path]) -> dict:
     data = _read_toml(path)
     extra = sorted(set(data) - set(FEED_SECTIONS))
     if extra or "feed" not in data or not all(isinstance(data[section], dict) for section in data):
-        raise InvalidParameterError(
+        raise InputError(
             "feed", str(path), "a file of [feed] and optionally [screen] tables (or a shipped feed: " + ", ".join(SHIPPED_FEEDS) + ")"
         )
     return {f"{section}.{key}": value for section, table in data.items() for key, value in table.items()}
@@ -90,8 +89,8 @@ def load_machine(
             :mod:`pneuvib.machine.plausibility` lists the thresholds).
 
     Raises:
-        InputFileError: The file cannot be read or is not valid TOML.
-        MissingKeyError, UnknownKeyError, InvalidParameterError: The content
+        InputError: The file cannot be read or is not valid TOML.
+        InputError, InputError, InputError: The content
             does not describe a valid machine.
     """
     machine = machine_from_dict(machine_data(path, overrides))
@@ -107,8 +106,8 @@ def machine_data(
     (not yet validated: see :func:`machine_from_dict`).
 
     Raises:
-        InputFileError: The file cannot be read or is not valid TOML.
-        UnknownKeyError, InvalidParameterError: An override names no parameter or has a bad value.
+        InputError: The file cannot be read or is not valid TOML.
+        InputError, InputError: An override names no parameter or has a bad value.
     """
     if path is None:
         path = reference_machine_path()
@@ -121,15 +120,15 @@ def _read_toml(path: Path) -> dict:
     """A TOML file's tables.
 
     Raises:
-        InputFileError: The file cannot be read or is not valid TOML.
+        InputError: The file cannot be read or is not valid TOML.
     """
     try:
         with open(path, "rb") as stream:
             return tomllib.load(stream)
     except OSError as error:
-        raise InputFileError(str(path), error.strerror or str(error), "machine file") from None
+        raise InputError.unreadable(str(path), error.strerror or str(error), "machine file") from None
     except tomllib.TOMLDecodeError as error:
-        raise InputFileError(str(path), f"invalid TOML: {error}", "machine file") from None
+        raise InputError.unreadable(str(path), f"invalid TOML: {error}", "machine file") from None
 
 
 def save_machine(
@@ -151,7 +150,7 @@ def save_machine(
         The machine the written file describes.
 
     Raises:
-        InputFileError, MissingKeyError, UnknownKeyError, InvalidParameterError: As
+        InputError, InputError, InputError, InputError: As
             :func:`load_machine`; nothing is written then.
         OutputError: The file cannot be written.
     """
@@ -170,7 +169,7 @@ def machine_from_dict(data: Mapping[str, Any]) -> Union[Machine, SpatialMachine]
     :class:`SpatialMachine` when the data say ``mobility = "spatial"``.
 
     Raises:
-        InvalidParameterError: ``mobility`` is neither "planar" (the default) nor "spatial".
+        InputError: ``mobility`` is neither "planar" (the default) nor "spatial".
     """
     root = machine_class(data)
     if root is Machine and "mobility" in data:
@@ -182,11 +181,11 @@ def machine_class(data: Mapping[str, Any]) -> type:
     """:class:`Machine` or :class:`SpatialMachine`, by the data's ``mobility``.
 
     Raises:
-        InvalidParameterError: Another ``mobility``.
+        InputError: Another ``mobility``.
     """
     mobility = data.get("mobility", "planar")
     if mobility not in MOBILITIES:
-        raise InvalidParameterError("mobility", mobility, "one of " + ", ".join(repr(m) for m in MOBILITIES))
+        raise InputError("mobility", mobility, "one of " + ", ".join(repr(m) for m in MOBILITIES))
     return SpatialMachine if mobility == "spatial" else Machine
 
 
@@ -199,6 +198,6 @@ def parameter_unit(key: str) -> str:
     """The SI unit of a dotted machine key, e.g. ``"N/m"`` for ``supports.stiffness`` ("-" if dimensionless).
 
     Raises:
-        UnknownKeyError: The key names no parameter.
+        InputError: The key names no parameter.
     """
     return schema.parameter_unit(Machine, key)

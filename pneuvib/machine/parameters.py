@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
-from pneuvib.exceptions import InvalidParameterError, UnknownKeyError
+from pneuvib.exceptions import InputError
 from pneuvib.machine import schema
 
 
@@ -120,19 +120,19 @@ class Cylinder:
 
     def __post_init__(self):
         if self.stiffness is not None and self.charge_pressure is not None:
-            raise InvalidParameterError(
+            raise InputError(
                 f"legs.{self.name}.stiffness",
                 self.stiffness,
                 "no value with legs.<name>.charge_pressure, which sets the leg's stiffness too",
             )
         if self.rod_pressure is not None and self.charge_pressure is None:
-            raise InvalidParameterError(
+            raise InputError(
                 f"legs.{self.name}.rod_pressure", self.rod_pressure, "a value only with legs.<name>.charge_pressure, the cap side's charge"
             )
         if not self.is_actuator:
             for key in ("force_amplitude", "phase"):
                 if getattr(self, key) is not None:
-                    raise InvalidParameterError(
+                    raise InputError(
                         f"legs.{self.name}.{key}", getattr(self, key), "a value on an actuator leg only (actuator = 'lead' or 'lag')"
                     )
 
@@ -481,13 +481,13 @@ class Feed:
         """Checks that span fields.
 
         Raises:
-            InvalidParameterError: ``passing`` and ``sizes`` of different lengths, or a bulk density
+            InputError: ``passing`` and ``sizes`` of different lengths, or a bulk density
                 above the particles'.
         """
         if len(self.passing) != len(self.sizes):
-            raise InvalidParameterError("feed.passing", list(self.passing), f"one fraction per size, {len(self.sizes)} of them")
+            raise InputError("feed.passing", list(self.passing), f"one fraction per size, {len(self.sizes)} of them")
         if not self.bulk_density < self.particle_density:
-            raise InvalidParameterError(
+            raise InputError(
                 "feed.bulk_density",
                 self.bulk_density,
                 f"a density below the particles', feed.particle_density = {self.particle_density} [kg/m^3]",
@@ -516,14 +516,14 @@ class DeckCarrier:
         """The deck within the platform and a screen's aperture larger than the particle.
 
         Raises:
-            InvalidParameterError: Naming the key.
+            InputError: Naming the key.
         """
         if self.deck.length is not None and self.deck.length > self.platform.length:
-            raise InvalidParameterError("deck.length", self.deck.length, f"a length up to the platform's, {self.platform.length} m [m]")
+            raise InputError("deck.length", self.deck.length, f"a length up to the platform's, {self.platform.length} m [m]")
         if self.deck.width is not None and self.deck.width > self.platform.width:
-            raise InvalidParameterError("deck.width", self.deck.width, f"a width up to the platform's, {self.platform.width} m [m]")
+            raise InputError("deck.width", self.deck.width, f"a width up to the platform's, {self.platform.width} m [m]")
         if self.screen is not None and not self.screen.aperture > self.material.particle_size:
-            raise InvalidParameterError(
+            raise InputError(
                 "screen.aperture",
                 self.screen.aperture,
                 f"an aperture larger than the particle, material.particle_size = {self.material.particle_size} m [m]",
@@ -581,7 +581,7 @@ class Machine(DeckCarrier):
         """Checks that span fields: pivots on their plates, unique leg names, legs of non-zero length.
 
         Raises:
-            InvalidParameterError: Naming the leg's key.
+            InputError: Naming the leg's key.
         """
         names = [leg.name for leg in self.legs]
         for leg in self.legs:
@@ -591,26 +591,24 @@ class Machine(DeckCarrier):
                 (f"legs.{leg.name}.depth_y", leg.depth_y, "platform", self.platform.width),
             ):
                 if not abs(value) <= size / 2.0:
-                    raise InvalidParameterError(key, value, f"a pivot on the {plate} plate, within ±{size / 2.0:g} m [m]")
+                    raise InputError(key, value, f"a pivot on the {plate} plate, within ±{size / 2.0:g} m [m]")
             if names.count(leg.name) > 1:
-                raise InvalidParameterError(f"legs.{leg.name}.name", leg.name, "a name used by one leg only")
+                raise InputError(f"legs.{leg.name}.name", leg.name, "a name used by one leg only")
             length = math.hypot(leg.platform_x - leg.base_x, self.geometry.pivot_height)
             if not length > 0.0:
-                raise InvalidParameterError(
-                    f"legs.{leg.name}", f"length {length} m", "a leg length > 0 (base and platform pivots must differ)"
-                )
+                raise InputError(f"legs.{leg.name}", f"length {length} m", "a leg length > 0 (base and platform pivots must differ)")
         self._check_deck()
 
     def leg(self, name: str) -> Leg:
         """The leg called ``name``.
 
         Raises:
-            UnknownKeyError: No leg has that name.
+            InputError: No leg has that name.
         """
         for leg in self.legs:
             if leg.name == name:
                 return leg
-        raise UnknownKeyError(f"legs.{name}", [f"legs.{leg.name}" for leg in self.legs])
+        raise InputError.unknown(f"legs.{name}", [f"legs.{leg.name}" for leg in self.legs])
 
     def with_overrides(self, overrides) -> "Machine":
         """A copy with dotted-key overrides applied, validated again.

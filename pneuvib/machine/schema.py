@@ -19,7 +19,7 @@ import typing
 from collections.abc import Iterable, Mapping
 from typing import Any, Optional, Union
 
-from pneuvib.exceptions import InvalidParameterError, MissingKeyError, UnknownKeyError
+from pneuvib.exceptions import InputError
 
 
 @functools.cache  # type hints of the parameter classes: resolving them dominates loading a machine
@@ -38,20 +38,20 @@ def build(cls, table: Any, prefix: str = ""):
     """Instantiate dataclass ``cls`` from ``table``, validating every key.
 
     Raises:
-        MissingKeyError, UnknownKeyError, InvalidParameterError: naming the dotted key.
+        InputError, InputError, InputError: naming the dotted key.
     """
     if not isinstance(table, Mapping):
-        raise InvalidParameterError(prefix.rstrip(".") or "machine", table, "a table")
+        raise InputError(prefix.rstrip(".") or "machine", table, "a table")
     types = field_types(cls)
     unknown = set(table) - set(types)
     if unknown:
-        raise UnknownKeyError(prefix + sorted(map(str, unknown))[0], [prefix + name for name in types])
+        raise InputError.unknown(prefix + sorted(map(str, unknown))[0], [prefix + name for name in types])
     values = {}
     for field in _fields(cls):
         key = prefix + field.name
         if field.name not in table:
             if field.default is dataclasses.MISSING:
-                raise MissingKeyError(key)
+                raise InputError.missing(key)
             continue
         values[field.name] = _convert(types[field.name], table[field.name], key, field)
     return cls(**values)
@@ -75,12 +75,12 @@ def parse_override(text: str) -> tuple[str, Any]:
     """Split ``"KEY=VALUE"``; VALUE is read as a TOML value, else as a bare string.
 
     Raises:
-        InvalidParameterError: There is no ``=`` or no key (key ``override``).
+        InputError: There is no ``=`` or no key (key ``override``).
     """
     key, sep, raw = text.partition("=")
     key, raw = key.strip(), raw.strip()
     if not sep or not key or not raw:
-        raise InvalidParameterError("override", text, "KEY=VALUE (e.g. supports.stiffness=7e4)")
+        raise InputError("override", text, "KEY=VALUE (e.g. supports.stiffness=7e4)")
     try:
         value = tomllib.loads(f"value = {raw}")["value"]
     except tomllib.TOMLDecodeError:
@@ -95,8 +95,7 @@ def apply_overrides(root, data: Mapping[str, Any], overrides: Union[Mapping[str,
     where the schema has no such key itself.
 
     Raises:
-        UnknownKeyError: A key names no parameter (the error lists the valid ones).
-        InvalidParameterError: A string override is not ``KEY=VALUE``.
+        InputError: A key names no parameter (the error lists the valid ones); or a string override is not ``KEY=VALUE``.
     """
     result = _copy(dict(data))
     items = overrides.items() if isinstance(overrides, Mapping) else map(parse_override, overrides)
@@ -108,8 +107,10 @@ def apply_overrides(root, data: Mapping[str, Any], overrides: Union[Mapping[str,
         else:
             try:
                 table, name = _locate(root, result, component[0])
-            except UnknownKeyError as error:  # an unknown item: named by the key as given
-                raise UnknownKeyError(key, error.valid_keys) from None
+            except InputError as error:  # an unknown item: named by the key as given
+                if error.case != "unknown":
+                    raise
+                raise InputError.unknown(key, error.valid_keys) from None
             vector = list(table[name])
             vector[component[1]] = value
             table[name] = vector
@@ -125,11 +126,11 @@ def _vector_component(root, key: str) -> Optional[tuple[str, int]]:
     try:
         _field_of(root, key, None)
         return None  # a parameter of its own (a planar leg's base_x)
-    except UnknownKeyError:
+    except InputError:
         pass
     try:
         cls, name = _field_of(root, stem, None)
-    except UnknownKeyError:
+    except InputError:
         return None
     if typing.get_args(field_types(cls)[name]) != (float, float, float):
         return None
@@ -152,7 +153,7 @@ def parameter_unit(root, key: str) -> str:
     """The SI unit of a dotted key, e.g. ``"N/m"`` ("-" if dimensionless).
 
     Raises:
-        UnknownKeyError: The key names no parameter.
+        InputError: The key names no parameter.
     """
     cls, name = _field_of(root, key, None)
     field = next(f for f in dataclasses.fields(cls) if f.name == name)
@@ -189,7 +190,7 @@ def _field_of(root, key: str, data):
     parts = key.split(".")
     sections = field_types(root)
     if parts[0] not in sections:
-        raise UnknownKeyError(key, sections)
+        raise InputError.unknown(key, sections)
     section_type = _optional_inner(sections[parts[0]])
     if len(parts) == 1 and not dataclasses.is_dataclass(section_type) and _item_type(section_type) is None:
         return root, parts[0]  # a value at the file's top, such as held
@@ -197,16 +198,16 @@ def _field_of(root, key: str, data):
     if item is not None:
         names = [entry.get("name") for entry in (data or {}).get(parts[0], [])] if data is not None else None
         if len(parts) != 3 or (names is not None and parts[1] not in names):
-            raise UnknownKeyError(key, [f"{parts[0]}.{name}.<field>" for name in (names or ["<name>"])])
+            raise InputError.unknown(key, [f"{parts[0]}.{name}.<field>" for name in (names or ["<name>"])])
         cls, name = item, parts[2]
     elif dataclasses.is_dataclass(section_type):
         if len(parts) != 2:
-            raise UnknownKeyError(key, [f"{parts[0]}.{f}" for f in field_types(section_type)])
+            raise InputError.unknown(key, [f"{parts[0]}.{f}" for f in field_types(section_type)])
         cls, name = section_type, parts[1]
     else:
-        raise UnknownKeyError(key, sections)
+        raise InputError.unknown(key, sections)
     if name not in field_types(cls):
-        raise UnknownKeyError(key, [f"{'.'.join(parts[:-1])}.{f}" for f in field_types(cls)])
+        raise InputError.unknown(key, [f"{'.'.join(parts[:-1])}.{f}" for f in field_types(cls)])
     return cls, name
 
 
@@ -228,7 +229,7 @@ def _convert(field_type, value: Any, key: str, field: dataclasses.Field):
     item_type = _item_type(field_type)
     if item_type is not None:
         if not isinstance(value, list) or not value:
-            raise InvalidParameterError(key, value, "a non-empty array of tables")
+            raise InputError(key, value, "a non-empty array of tables")
         items = []
         for index, item in enumerate(value):
             name = item.get("name", index) if isinstance(item, Mapping) else index
@@ -243,7 +244,7 @@ def _convert(field_type, value: Any, key: str, field: dataclasses.Field):
     if rule is not None and not rule.test(value):
         unit = field.metadata.get("unit")
         allowed = rule.description + (f" [{unit}]" if unit and unit != "-" else "")
-        raise InvalidParameterError(key, list(value) if isinstance(value, tuple) else value, allowed)
+        raise InputError(key, list(value) if isinstance(value, tuple) else value, allowed)
     return value
 
 
@@ -262,7 +263,7 @@ def _is_names(field_type) -> bool:
 def _check_type(field_type, value: Any, key: str):
     if _is_names(field_type):
         if not (isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value) and len(set(value)) == len(value)):
-            raise InvalidParameterError(key, value, 'an array of distinct names, e.g. ["y", "rx", "rz"]')
+            raise InputError(key, value, 'an array of distinct names, e.g. ["y", "rx", "rz"]')
         return tuple(value)
     if _is_series(field_type):
         if not (
@@ -270,7 +271,7 @@ def _check_type(field_type, value: Any, key: str):
             and len(value) >= 2
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
         ):
-            raise InvalidParameterError(key, value, "an array of at least 2 finite numbers, e.g. [0.0, 0.005, 0.01]")
+            raise InputError(key, value, "an array of at least 2 finite numbers, e.g. [0.0, 0.005, 0.01]")
         return tuple(float(v) for v in value)
     size = _vector_size(field_type)
     if size is not None:
@@ -279,19 +280,19 @@ def _check_type(field_type, value: Any, key: str):
             and len(value) == size
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
         ):
-            raise InvalidParameterError(key, value, f"an array of {size} finite numbers, e.g. [0.1, -0.2, 0.0]")
+            raise InputError(key, value, f"an array of {size} finite numbers, e.g. [0.1, -0.2, 0.0]")
         return tuple(float(v) for v in value)
     if field_type is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise InvalidParameterError(key, value, "a number")
+            raise InputError(key, value, "a number")
         return float(value)
     if field_type is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise InvalidParameterError(key, value, "an integer")
+            raise InputError(key, value, "an integer")
         return value
     if field_type is str:
         if not isinstance(value, str) or not value:
-            raise InvalidParameterError(key, value, "a non-empty string")
+            raise InputError(key, value, "a non-empty string")
         return value
     raise TypeError(f"unsupported parameter type {field_type!r} for {key}")
 

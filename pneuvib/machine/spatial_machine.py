@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine import schema
 from pneuvib.machine.parameters import (
     PaperResults,
@@ -122,24 +122,24 @@ class SpatialMachine(DeckCarrier):
         """Pivots on their plates, unique leg names, legs of non-zero length.
 
         Raises:
-            InvalidParameterError: Naming the leg's key.
+            InputError: Naming the leg's key.
         """
         names = [leg.name for leg in self.legs]
         for leg in self.legs:
             if names.count(leg.name) > 1:
-                raise InvalidParameterError(f"legs.{leg.name}.name", leg.name, "a name used by one leg only")
+                raise InputError(f"legs.{leg.name}.name", leg.name, "a name used by one leg only")
             for key, point, plate in (
                 (f"legs.{leg.name}.base", leg.base, self.base),
                 (f"legs.{leg.name}.platform", leg.platform, self.platform),
             ):
                 if not (abs(point[0]) <= plate.length / 2.0 and abs(point[1]) <= plate.width / 2.0):
-                    raise InvalidParameterError(
+                    raise InputError(
                         key, list(point), f"a pivot on the plate, |x| <= {plate.length / 2.0:g} m and |y| <= {plate.width / 2.0:g} m"
                     )
             if not self.leg_vector(leg) != (0.0, 0.0, 0.0):
-                raise InvalidParameterError(f"legs.{leg.name}", "length 0 m", "a leg length > 0 (base and platform pivots must differ)")
+                raise InputError(f"legs.{leg.name}", "length 0 m", "a leg length > 0 (base and platform pivots must differ)")
         if self.held and ({"x", "z"} & set(self.held) or sum(name not in self.held for name in COORDINATES[3:]) > 1):
-            raise InvalidParameterError(
+            raise InputError(
                 "held",
                 list(self.held),
                 "none, or names from 'y', 'rx', 'ry', 'rz' with at least two of the turns (x and z stay free, for the CM's "

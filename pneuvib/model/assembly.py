@@ -12,7 +12,7 @@ from typing import Optional, Sequence
 import numpy as np
 import pinocchio as pin
 
-from pneuvib.exceptions import ConvergenceError
+from pneuvib.exceptions import ComputationError
 from pneuvib.model.closed_chain_model import ClosedChainModel
 
 
@@ -84,7 +84,7 @@ def assemble(
         data: Pinocchio data to work in; None creates one.
 
     Raises:
-        ConvergenceError: The violation stays above ``tolerance`` (problem "assembly").
+        ComputationError: The violation stays above ``tolerance`` (problem "assembly").
     """
     model = chain.model
     data = data if data is not None else model.createData()
@@ -100,7 +100,7 @@ def assemble(
         step = np.zeros(model.nv)
         step[free] = -np.linalg.lstsq(jacobian, violation, rcond=None)[0]
         q = pin.integrate(model, q, step)
-    raise ConvergenceError("assembly", max_iterations, residual)
+    raise ComputationError.no_convergence("assembly", max_iterations, residual)
 
 
 def project_velocity(chain: ClosedChainModel, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:

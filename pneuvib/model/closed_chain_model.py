@@ -16,7 +16,7 @@ from typing import Callable, Optional, Union
 import pinocchio as pin
 from lxml import etree
 
-from pneuvib.exceptions import ClosureError
+from pneuvib.exceptions import InputError
 from pneuvib.urdf.ball_constraint import BallConstraint, find_ball_constraints
 
 
@@ -68,7 +68,7 @@ class ClosedChainModel:
             package_dirs: Where to look for meshes, as for Pinocchio.
 
         Raises:
-            ClosureError: A closure names a link the model does not have, or
+            InputError: A closure names a link the model does not have, or
                 is malformed.
         """
         text = Path(urdf).read_text(encoding="utf-8") if _is_path(urdf) else str(urdf)
@@ -111,6 +111,6 @@ def _point_on_joint(model: pin.Model, closure: BallConstraint, link: str, point)
     """(parent joint, placement in that joint's frame) of a point given in a link's frame."""
     if not model.existBodyName(link):
         links = sorted(f.name for f in model.frames if f.type == pin.FrameType.BODY)
-        raise ClosureError(closure.name, f"no link '{link}' in the model; links are: {', '.join(links)}")
+        raise InputError.closure(closure.name, f"no link '{link}' in the model; links are: {', '.join(links)}")
     frame = model.frames[model.getBodyId(link)]
     return frame.parentJoint, frame.placement * pin.SE3(pin.SE3.Identity().rotation, point)

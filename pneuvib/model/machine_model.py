@@ -105,7 +105,7 @@ class MachineModel:
                 takes the closed form.
 
         Raises:
-            ConvergenceError: The legs cannot reach that pose (problem "assembly").
+            ComputationError: The legs cannot reach that pose (problem "assembly").
         """
         if guess is None:
             q = self.reference_configuration()

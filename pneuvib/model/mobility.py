@@ -93,15 +93,15 @@ def plane_period(machine, period):
     period itself on a planar machine.
 
     Raises:
-        InvalidParameterError: The machine's platform moves out of the x–z plane (:func:`moves_in_plane`):
+        InputError: The machine's platform moves out of the x–z plane (:func:`moves_in_plane`):
             the surface model reads its deck.
     """
     from pneuvib.ellipse.platform_period import PlatformPeriod
-    from pneuvib.exceptions import InvalidParameterError
+    from pneuvib.exceptions import InputError
     from pneuvib.machine.layout import PLANE
 
     if not moves_in_plane(machine):
-        raise InvalidParameterError(
+        raise InputError(
             "machine",
             "a platform that moves out of the x-z plane",
             "a machine whose platform moves in the x-z plane only, for the deck's plane models (the surface model reads another's deck)",

@@ -27,7 +27,7 @@ import casadi
 import numpy as np
 import pinocchio as pin
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 
 ROUND_OFF = 1e-14  # placement and inertia entries below this are exact zeros written with round-off (cos(π/2) = 6e-17)
 AXIS_JOINTS = {f"JointModel{kind}{axis}": (kind, index) for kind in "RP" for index, axis in enumerate("XYZ")}  # kind, axis
@@ -87,7 +87,7 @@ class SymbolicInverseDynamics:
             one structure share a parametric expression.
 
     Raises:
-        InvalidParameterError: A joint type this module does not write (``SUPPORTED_JOINTS``).
+        InputError: A joint type this module does not write (``SUPPORTED_JOINTS``).
     """
 
     def __init__(self, model: pin.Model, *, parametric: bool = False):
@@ -99,7 +99,7 @@ class SymbolicInverseDynamics:
         for j in range(1, model.njoints):
             kind = model.joints[j].shortname()
             if kind not in SUPPORTED_JOINTS:
-                raise InvalidParameterError(f"joint '{model.names[j]}'", kind, "one of " + ", ".join(SUPPORTED_JOINTS))
+                raise InputError(f"joint '{model.names[j]}'", kind, "one of " + ", ".join(SUPPORTED_JOINTS))
             kinds.append(kind)
         self.structure = (tuple(kinds), tuple(model.parents), tuple(mask.tobytes() for mask in self._masks))
         self.parameters = casadi.SX.sym("tree", int(sum(mask.sum() for mask in self._masks))) if parametric else None

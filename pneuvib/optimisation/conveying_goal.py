@@ -17,7 +17,7 @@ import numpy as np
 
 from pneuvib.deck.deck_profile import DEFAULT_POINTS, DeckProfile
 from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS, checked_placements
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 
 DEFAULT_THROW_WINDOW = (1.2, 3.0)  # hopping at every point, and periodic (Γ < 3.3)
 UNIFORM_TOLERANCE = 0.1  # every point within ±10 % of the target counts as uniform
@@ -34,13 +34,13 @@ def checked_deck(throw_window: tuple[float, float], points: int, placements: int
     """A deck goal's throw window, deck points and placements, checked.
 
     Raises:
-        InvalidParameterError: A window not 0 <= LO < HI, fewer than 2 points or no placement.
+        InputError: A window not 0 <= LO < HI, fewer than 2 points or no placement.
     """
     low, high = throw_window
     if not (math.isfinite(low) and math.isfinite(high) and 0.0 <= low < high):
-        raise InvalidParameterError("throw_window", (low, high), "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
+        raise InputError("throw_window", (low, high), "LO:HI with 0 <= LO < HI, e.g. 1.2:3.0")
     if not (isinstance(points, int) and points >= 2):
-        raise InvalidParameterError("points", points, "an integer >= 2")
+        raise InputError("points", points, "an integer >= 2")
     checked_placements(placements)
 
 
@@ -62,7 +62,7 @@ class ConveyingGoal:
 
     def __post_init__(self):
         if not (math.isfinite(self.velocity) and self.velocity != 0.0):
-            raise InvalidParameterError("target_velocity", self.velocity, "a finite, nonzero velocity [m/s] (its sign is the direction)")
+            raise InputError("target_velocity", self.velocity, "a finite, nonzero velocity [m/s] (its sign is the direction)")
         checked_deck(self.throw_window, self.points, self.placements)
 
     @staticmethod

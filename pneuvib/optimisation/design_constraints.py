@@ -19,7 +19,7 @@ from typing import Callable
 import casadi
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.kinematics import inverse_kinematics_of
 from pneuvib.machine.design_parameters import NAMES
 from pneuvib.optimisation.leg_constraints import closed_length, leg_layout_values, spring_ranges
@@ -229,7 +229,7 @@ class MeanTilt(DesignConstraint):
     def __init__(self, problem):
         super().__init__(problem)
         if problem.orbit.dynamics.chart.tilt_axis[0] is None:
-            raise InvalidParameterError("tilt", problem.tilt, "no working angle on a machine that holds its tilt (ry)")
+            raise InputError("tilt", problem.tilt, "no working angle on a machine that holds its tilt (ry)")
         self.lower = self.upper = np.zeros(1)
 
     def g(self, y, s):

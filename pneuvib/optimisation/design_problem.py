@@ -53,7 +53,7 @@ from pneuvib.deck.screening import DeckPath, ScreeningModel, ScreenResult
 from pneuvib.deck.screening_sensitivity import ScreeningObjective
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.interruption import interruptible
 from pneuvib.linear.linear_model import LinearModel
 from pneuvib.machine.design_parameters import FORCE_AMPLITUDE, NAMES, OMEGA, DesignParameters, nominal_vector
@@ -138,7 +138,7 @@ class DesignProblem:
         solver_options: Passed straight to IPOPT through ``casadi.nlpsol``.
 
     Raises:
-        InvalidParameterError: An unknown variable, bounds out of range, or bounds that exclude a
+        InputError: An unknown variable, bounds out of range, or bounds that exclude a
             machine value's nominal, leave a plate or let a leg reach zero length.
     """
 
@@ -158,10 +158,10 @@ class DesignProblem:
         solver_options: Optional[dict] = None,
     ):
         if not 0.0 < bounds < 1.0:
-            raise InvalidParameterError("bounds", bounds, "a relative half-width in (0, 1), e.g. 0.3 for ±30 %")
+            raise InputError("bounds", bounds, "a relative half-width in (0, 1), e.g. 0.3 for ±30 %")
         names = [variable_name(v) for v in variables]
         if len(set(names)) != len(names):
-            raise InvalidParameterError("variables", ",".join(variables), "each variable once")
+            raise InputError("variables", ",".join(variables), "each variable once")
         self.machine = machine
         self.orbit = PeriodicOrbit(machine, harmonics=harmonics)
         self.variables = tuple(n for n in names if n in NAMES)
@@ -173,13 +173,13 @@ class DesignProblem:
         self.limits = {variable_name(k): tuple(map(float, v)) for k, v in (limits or {}).items()}
         for name, (low, high) in self.limits.items():
             if name not in names:
-                raise InvalidParameterError(f"limits.{name}", f"{low:g}:{high:g}", "a variable that varies: " + ", ".join(names))
+                raise InputError(f"limits.{name}", f"{low:g}:{high:g}", "a variable that varies: " + ", ".join(names))
             if not low < high:
-                raise InvalidParameterError(f"limits.{name}", f"{low:g}:{high:g}", "LO:HI with LO < HI")
+                raise InputError(f"limits.{name}", f"{low:g}:{high:g}", "LO:HI with LO < HI")
         self.inclination_range = tuple(inclination_range)
         self.max_condition = float(max_condition)
         if tilt is not None and not (math.isfinite(tilt) and abs(tilt) < math.pi / 4):
-            raise InvalidParameterError("tilt", tilt, "a working angle within ±45 deg [rad]")
+            raise InputError("tilt", tilt, "a working angle within ±45 deg [rad]")
         self.tilt = tilt
         self.machine_residual = MachineResidual(self.orbit, self.space) if self.machine_variables else None
         self.resonance_margin = margin = checked_margin(resonance_margin)
@@ -306,11 +306,11 @@ class DesignProblem:
         """Where ``objective`` is among :data:`OBJECTIVES`.
 
         Raises:
-            InvalidParameterError: Not one of them, or ``ya`` on a machine whose CM does not move in y.
+            InputError: Not one of them, or ``ya`` on a machine whose CM does not move in y.
         """
         allowed = [name for name, axis in zip(OBJECTIVES, (*self.orbit.dynamics.chart.cm_axes, 0)) if axis is not None]
         if objective not in allowed:
-            raise InvalidParameterError("objective", objective, "one of " + ", ".join(allowed))
+            raise InputError("objective", objective, "one of " + ", ".join(allowed))
         return OBJECTIVES.index(objective)
 
     def paper_score(self, objective: str) -> Callable[[PeriodicSteadyState], float]:
@@ -360,14 +360,14 @@ class DesignProblem:
         or their air consumption (:meth:`air_consumption`); a missed one keeps the closest design.
         """
         if not (isinstance(starts, int) and starts >= 1):
-            raise InvalidParameterError("starts", starts, "an integer >= 1")
+            raise InputError("starts", starts, "an integer >= 1")
         if objective not in TARGET_OBJECTIVES:
-            raise InvalidParameterError("objective", objective, "one of " + ", ".join(TARGET_OBJECTIVES))
+            raise InputError("objective", objective, "one of " + ", ".join(TARGET_OBJECTIVES))
         bores = [
             f"legs.{leg.name}.bore" for leg in self.machine.legs if leg.is_actuator and f"legs.{leg.name}.bore" in self.machine_variables
         ]
         if objective == "bore" and not bores:
-            raise InvalidParameterError("objective", objective, "an actuator's bore among the variables (legs.<name>.bore)")
+            raise InputError("objective", objective, "an actuator's bore among the variables (legs.<name>.bore)")
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         bounds = self.physical_limits()
 
@@ -464,7 +464,7 @@ class DesignProblem:
         bounds, strokes, and the throw window's edges.
         """
         if not (isinstance(starts, int) and starts >= 1):
-            raise InvalidParameterError("starts", starts, "an integer >= 1")
+            raise InputError("starts", starts, "an integer >= 1")
         self._check_deck_in_plane("convey")
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)
         bounds = self.physical_limits()
@@ -549,11 +549,11 @@ class DesignProblem:
         """The convey and screen problems march the material along the deck's centre line in the x–z plane.
 
         Raises:
-            InvalidParameterError: A machine whose platform moves out of the x–z plane (a spatial one
+            InputError: A machine whose platform moves out of the x–z plane (a spatial one
                 that holds not y, rx and rz), whose material moves across the deck as well.
         """
         if not moves_in_plane(self.machine):
-            raise InvalidParameterError(
+            raise InputError(
                 "problem",
                 problem,
                 "paper or target on a machine whose platform moves out of the x-z plane (a spatial one that does not hold "
@@ -574,10 +574,10 @@ class DesignProblem:
         event-driven and screening models on the optimum's periodic orbit.
 
         Raises:
-            InvalidParameterError: No ``[feed]`` or ``[screen]`` on the machine, or ``starts`` below 1.
+            InputError: No ``[feed]`` or ``[screen]`` on the machine, or ``starts`` below 1.
         """
         if not (isinstance(starts, int) and starts >= 1):
-            raise InvalidParameterError("starts", starts, "an integer >= 1")
+            raise InputError("starts", starts, "an integer >= 1")
         self._check_deck_in_plane("screen")
         screening = ScreeningModel(self.machine, stratification=goal.stratification)
         since = (clock.perf_counter(), self.orbit.dynamics.evaluations)

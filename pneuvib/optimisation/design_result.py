@@ -21,7 +21,7 @@ import numpy as np
 from pneuvib.deck.deck_profile import DeckProfile
 from pneuvib.deck.screening import ScreenResult
 from pneuvib.ellipse.ellipse import Ellipse
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.design_parameters import NAMES
 from pneuvib.optimisation.conveying_goal import ConveyingGoal
 from pneuvib.optimisation.screening_goal import DISCHARGE_DEPTH_RATIO, ScreenGoal
@@ -47,9 +47,9 @@ class Target:
         for key in ("a", "b"):
             value = getattr(self, key)
             if not (value > 0 and math.isfinite(value)):
-                raise InvalidParameterError(f"target.{key}", value, "a finite length > 0 [m]")
+                raise InputError(f"target.{key}", value, "a finite length > 0 [m]")
         if not self.a >= self.b:
-            raise InvalidParameterError("target.b", self.b, f"a minor semi-axis <= a = {self.a} m")
+            raise InputError("target.b", self.b, f"a minor semi-axis <= a = {self.a} m")
 
     def residuals(self, a, b, alpha) -> list:
         """Relative errors of a and b, and sin(α1 − α) unless α is free (floats or CasADi expressions)."""

@@ -30,7 +30,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.parameters import Machine
 
 # p's entries by their machine-file keys (ω enters p as 2π × drive.frequency).
@@ -103,7 +103,7 @@ class DesignSpace:
         mirror: Tie each varied pivot to its mirror leg.
 
     Raises:
-        InvalidParameterError: An unknown key, a key with no value to start from, or a pivot
+        InputError: An unknown key, a key with no value to start from, or a pivot
             with no mirror.
     """
 
@@ -115,7 +115,7 @@ class DesignSpace:
         mirrored = [v.mirror for v in self.variables if v.mirror is not None]
         for variable in self.variables:
             if variable.name in mirrored:
-                raise InvalidParameterError(
+                raise InputError(
                     "variables", variable.name, "not both legs of a mirrored pair when mirrored (the mirror follows the other)"
                 )
         self._machines: dict = {}
@@ -178,7 +178,7 @@ class DesignSpace:
         the bounds :meth:`derivative` keeps its steps within.
 
         Raises:
-            InvalidParameterError: Naming the key, the bounds and what is allowed.
+            InputError: Naming the key, the bounds and what is allowed.
         """
         self.bounds = {}
         if not self.variables:  # the machine as it is: nothing to check
@@ -193,7 +193,7 @@ class DesignSpace:
         for variable in self.variables:
             low, high = bounds[variable.name]
             if not low <= variable.nominal <= high:
-                raise InvalidParameterError(
+                raise InputError(
                     f"limits.{variable.name}",
                     f"{low:g}:{high:g}",
                     f"bounds that contain the machine's value {variable.nominal:g}, the design the optimiser starts from",
@@ -203,7 +203,7 @@ class DesignSpace:
                 half = plates[match.group(2)]
                 if low < -half or high > half:
                     plate, axis = match.group(2).split("_")
-                    raise InvalidParameterError(
+                    raise InputError(
                         f"limits.{variable.name}",
                         f"{low:g}:{high:g}",
                         f"pivots on the {plate} plate, within ±{half:g} m ({plate}.{'length' if axis == 'x' else 'width'} / 2)",
@@ -218,7 +218,7 @@ class DesignSpace:
             across = 0.0 if dx[0] <= 0.0 <= dx[1] else min(abs(dx[0]), abs(dx[1]))
             length = math.hypot(across, max(height[0], 0.0))
             if length + shortest <= 0.0:
-                raise InvalidParameterError(
+                raise InputError(
                     f"limits.legs.{leg.name}",
                     f"a reference length down to {length:g} m",
                     f"bounds that keep the leg longer than zero at its shortest stroke ({shortest:g} m, stroke_limits.shortest)",
@@ -240,7 +240,7 @@ def machine_value(machine: Machine, key: str) -> float:
     """The value a machine key has in effect (a leg's own value, or the common one it follows).
 
     Raises:
-        InvalidParameterError: Not a key in :data:`MACHINE_VARIABLES`, or a value with no default.
+        InputError: Not a key in :data:`MACHINE_VARIABLES`, or a value with no default.
     """
     allowed = "a drive or support key (" + ", ".join(DRIVE_KEYS) + ") or one of " + ", ".join(MACHINE_VARIABLES)
     if key == "geometry.pivot_height":
@@ -249,30 +249,28 @@ def machine_value(machine: Machine, key: str) -> float:
         return machine.pneumatics.supply_pressure
     match = _LEG_KEY.match(key)
     if not match:
-        raise InvalidParameterError("variables", key, allowed)
+        raise InputError("variables", key, allowed)
     name, field = match.groups()
     legs = {leg.name: leg for leg in machine.legs}
     if name not in legs:
-        raise InvalidParameterError("variables", key, "a leg of the machine: " + ", ".join(legs))
+        raise InputError("variables", key, "a leg of the machine: " + ", ".join(legs))
     leg = legs[name]
     if not hasattr(leg, field):
-        raise InvalidParameterError("variables", key, "a pivot's x on a planar machine (its legs have no y to vary)")
+        raise InputError("variables", key, "a pivot's x on a planar machine (its legs have no y to vary)")
     value = getattr(leg, field)
     if value is not None:
         return float(value)
     if field in ("force_amplitude", "phase") and not leg.is_actuator:
-        raise InvalidParameterError("variables", key, f"an actuator's drive; {name} is a support")
+        raise InputError("variables", key, f"an actuator's drive; {name} is a support")
     if field == "stiffness":
         if leg.charge_pressure is not None:
-            raise InvalidParameterError("variables", key, f"{name}.charge_pressure instead: its charge sets its stiffness")
+            raise InputError("variables", key, f"{name}.charge_pressure instead: its charge sets its stiffness")
         return machine.supports.stiffness
     if field == "force_amplitude":
         return machine.drive.force_amplitude
     if field == "phase":
         return machine.drive.phase_offset if leg.actuator == "lag" else 0.0
-    raise InvalidParameterError(
-        "variables", key, f"a value set in the machine file (legs.{name}.{field} has none to start from; set it there)"
-    )
+    raise InputError("variables", key, f"a value set in the machine file (legs.{name}.{field} has none to start from; set it there)")
 
 
 def mirror_key(machine: Machine, key: str) -> tuple[Optional[str], float]:
@@ -281,7 +279,7 @@ def mirror_key(machine: Machine, key: str) -> tuple[Optional[str], float]:
     machine, whose legs give vectors, else about y = 0; across the plane the sign is −1, along it +1.
 
     Raises:
-        InvalidParameterError: A pivot key whose leg has no mirror.
+        InputError: A pivot key whose leg has no mirror.
     """
     match = _LEG_KEY.match(key)
     if not match or match.group(2) not in PIVOT_FIELDS:
@@ -298,7 +296,7 @@ def mirror_key(machine: Machine, key: str) -> tuple[Optional[str], float]:
         if len(planes) > 1
         else ("about x = 0 (same depth_y, opposite base_x and platform_x)")
     )
-    raise InvalidParameterError("mirror", key, "a leg with a mirror image " + where)
+    raise InputError("mirror", key, "a leg with a mirror image " + where)
 
 
 def _pivots(leg, mirrored: Optional[str] = None) -> tuple[float, ...]:

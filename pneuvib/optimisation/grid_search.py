@@ -14,7 +14,7 @@ from pneuvib.steady_state.periodic_orbit import PeriodicOrbit, PeriodicSteadySta
 from pneuvib.ellipse.ellipse import LENGTH_OUTPUTS
 from pneuvib.machine.design_parameters import NAMES, nominal_vector
 from pneuvib.progress import Progress, ProgressCallback
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 
 Score = Callable[[PeriodicSteadyState], float]
 
@@ -67,16 +67,16 @@ def grid_search(
             (:mod:`pneuvib.optimisation.resonance_margin`); 0 keeps every design.
 
     Raises:
-        InvalidParameterError: A bad objective or number of points, or a margin no grid design keeps.
+        InputError: A bad objective or number of points, or a margin no grid design keeps.
     """
     if isinstance(objective, str):
         if objective not in LENGTH_OUTPUTS:
-            raise InvalidParameterError("objective", objective, "one of " + ", ".join(LENGTH_OUTPUTS))
+            raise InputError("objective", objective, "one of " + ", ".join(LENGTH_OUTPUTS))
         score = operator.attrgetter(f"ellipse.{objective}")
     else:
         score = objective
     if not (isinstance(points, int) and points >= 2):
-        raise InvalidParameterError("points", points, "an integer >= 2")
+        raise InputError("points", points, "an integer >= 2")
     names = list(bounds)
     axes = {name: np.linspace(*bounds[name], points) for name in names}
     indices = [NAMES.index(name) for name in names]
@@ -95,7 +95,7 @@ def grid_search(
 
         keeps = np.all(ResonanceMargins(orbit.dynamics, resonance_margin).margins(designs) >= 0.0, axis=1)
         if not keeps.any():
-            raise InvalidParameterError("resonance_margin", resonance_margin, "a margin that some design of the grid keeps, or 0")
+            raise InputError("resonance_margin", resonance_margin, "a margin that some design of the grid keeps, or 0")
     for count, (position, p, kept) in enumerate(zip(positions, designs, keeps)):
         if not kept:
             continue

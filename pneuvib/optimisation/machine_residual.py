@@ -16,7 +16,7 @@ import casadi
 import numpy as np
 
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.optimisation.design_space import DesignSpace
 from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
 
@@ -26,7 +26,7 @@ class MachineValues(JacobianCallback):
     (:meth:`~pneuvib.dynamics.reduced_machine_dynamics.ReducedMachineDynamics.machine_values`).
 
     Raises:
-        InvalidParameterError: A value of g gives a machine of another structure (a leg's own value
+        InputError: A value of g gives a machine of another structure (a leg's own value
             that the parametric Functions fix).
     """
 
@@ -38,7 +38,7 @@ class MachineValues(JacobianCallback):
     def values(self, g) -> np.ndarray:
         found = self.dynamics.machine_values(self.space.machine_at(g))
         if found is None:
-            raise InvalidParameterError(
+            raise InputError(
                 "variables", self.space.names, "machine values that keep the machine's structure (its legs' kinds and own values)"
             )
         return found

@@ -20,7 +20,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
-from pneuvib.exceptions import InvalidParameterError, PneuvibError
+from pneuvib.exceptions import InputError, PneuvibError
 from pneuvib.feasibility.feasibility_report import RESONANCE_MARGIN
 from pneuvib.linear.linear_batch import LinearBatch
 from pneuvib.machine.design_parameters import OMEGA
@@ -32,10 +32,10 @@ def checked_margin(margin: float) -> float:
     """``margin`` as a fraction in [0, 1), 0 turning the constraint off.
 
     Raises:
-        InvalidParameterError: Out of that range.
+        InputError: Out of that range.
     """
     if not (isinstance(margin, (int, float)) and 0.0 <= margin < 1.0):
-        raise InvalidParameterError("resonance_margin", margin, "a fraction in [0, 1), e.g. 0.1 for 10 %; 0 turns it off")
+        raise InputError("resonance_margin", margin, "a fraction in [0, 1), e.g. 0.1 for 10 %; 0 turns it off")
     return float(margin)
 
 

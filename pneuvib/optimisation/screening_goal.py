@@ -19,7 +19,7 @@ from pneuvib.deck.deck_profile import DEFAULT_POINTS
 from pneuvib.deck.placement_ensemble import DEFAULT_PLACEMENTS
 from pneuvib.deck.screening import DEFAULT_TARGET_RECOVERY
 from pneuvib.deck.screening_sensitivity import OBJECTIVES
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.optimisation.conveying_goal import checked_deck
 
 DEFAULT_MIN_VELOCITY = 1e-4  # [m/s] the slowest conveying that counts as crossing the deck (0.1 mm/s)
@@ -57,13 +57,13 @@ class ScreenGoal:
 
     def __post_init__(self):
         if self.objective not in OBJECTIVES:
-            raise InvalidParameterError("objective", self.objective, "one of " + ", ".join(OBJECTIVES))
+            raise InputError("objective", self.objective, "one of " + ", ".join(OBJECTIVES))
         if not (isinstance(self.target_recovery, (int, float)) and 0.0 < self.target_recovery < 1.0):
-            raise InvalidParameterError("target_recovery", self.target_recovery, "a fraction in (0, 1)")
+            raise InputError("target_recovery", self.target_recovery, "a fraction in (0, 1)")
         checked_deck(self.throw_window, self.points, self.placements)
         if not (math.isfinite(self.min_velocity) and self.min_velocity > 0.0):
-            raise InvalidParameterError("min_velocity", self.min_velocity, "a speed > 0 [m/s]")
+            raise InputError("min_velocity", self.min_velocity, "a speed > 0 [m/s]")
         if not 0.0 <= self.stratification <= 1.0:
-            raise InvalidParameterError("stratification", self.stratification, "a number in [0, 1]")
+            raise InputError("stratification", self.stratification, "a number in [0, 1]")
         if self.max_discharge_depth is not None and not (math.isfinite(self.max_discharge_depth) and self.max_discharge_depth > 0.0):
-            raise InvalidParameterError("max_discharge_depth", self.max_discharge_depth, "a depth > 0 [m]")
+            raise InputError("max_discharge_depth", self.max_discharge_depth, "a depth > 0 [m]")

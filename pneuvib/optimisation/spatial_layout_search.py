@@ -29,7 +29,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError, PneuvibError
+from pneuvib.exceptions import InputError, PneuvibError
 from pneuvib.machine.layout import box_inertia, plate_size
 from pneuvib.machine.spatial_layout import condition_numbers, leg_rate_jacobians
 from pneuvib.machine.spatial_machine import SpatialMachine
@@ -122,16 +122,16 @@ def search_layouts(
         The checked candidates, ranked by their shortfall, then their condition number.
 
     Raises:
-        InvalidParameterError: A bad count, range or margin.
+        InputError: A bad count, range or margin.
     """
     for name, value, least in (("samples", samples, 1), ("verify", verify, 1), ("refine", refine, 0), ("evaluations", evaluations, 1)):
         if not (isinstance(value, int) and value >= least):
-            raise InvalidParameterError(name, value, f"an integer >= {least}")
+            raise InputError(name, value, f"an integer >= {least}")
     low, high = inclination
     if not 0.0 < low < high < 90.0:
-        raise InvalidParameterError("inclination", inclination, "(low, high) degrees with 0 < low < high < 90")
+        raise InputError("inclination", inclination, "(low, high) degrees with 0 < low < high < 90")
     if not 0.0 <= margin < 0.5 * min(machine.base.width, machine.platform.width):
-        raise InvalidParameterError("margin", margin, "a distance [m] from 0 to half the narrower plate's width")
+        raise InputError("margin", margin, "a distance [m] from 0 to half the narrower plate's width")
     rng = np.random.default_rng(seed)
     base, pivot = _draw(machine, samples, rng, inclination, margin)
     screened = _screen(machine, base, pivot, aims)
@@ -154,7 +154,7 @@ def check_layout(machine: SpatialMachine, aims: LayoutAims = LayoutAims()) -> La
     """A layout's figures by the full linear model (the legs' masses, geometric stiffness, exact static pose).
 
     Raises:
-        ConvergenceError: The legs cannot hold the platform (problem "static equilibrium").
+        ComputationError: The legs cannot hold the platform (problem "static equilibrium").
     """
     from pneuvib.linear.linear_model import LinearModel
 

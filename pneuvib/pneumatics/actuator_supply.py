@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import math
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.parameters import Leg, Machine
 
 
 def max_force(machine: Machine, leg: Leg) -> float:
     """F_max = p_supply A1 of an actuator [N]."""
     if not leg.is_actuator:
-        raise InvalidParameterError(f"legs.{leg.name}.actuator", None, "an actuator leg ('lead' or 'lag')")
+        raise InputError(f"legs.{leg.name}.actuator", None, "an actuator leg ('lead' or 'lag')")
     return machine.pneumatics.supply_pressure * leg.piston_area
 
 

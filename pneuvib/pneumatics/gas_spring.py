@@ -26,7 +26,7 @@ from typing import Optional
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError, PressureRangeError, StrokeLimitError
+from pneuvib.exceptions import HardwareLimitError, InputError
 from pneuvib.machine.parameters import Leg, Machine
 
 
@@ -82,14 +82,14 @@ class GasSpring:
         or the pressure that gives ``supports.stiffness``.
 
         Raises:
-            InvalidParameterError: The rod is not thinner than the bore.
-            PressureRangeError: The pressure is out of range.
+            InputError: The rod is not thinner than the bore.
+            HardwareLimitError: The pressure is out of range.
         """
         air = machine.pneumatics
         rod = air.actuator_rod_diameter if leg.is_actuator else air.support_rod_diameter
         key = "pneumatics.actuator_rod_diameter" if leg.is_actuator else "pneumatics.support_rod_diameter"
         if not rod < leg.bore:
-            raise InvalidParameterError(key, rod, f"a diameter below {leg.name}'s bore {leg.bore} m")
+            raise InputError(key, rod, f"a diameter below {leg.name}'s bore {leg.bore} m")
         cap = leg.piston_area
         limits = machine.stroke_limits
         spring = cls(
@@ -114,14 +114,14 @@ class GasSpring:
         """The same cylinder charged to ``charge_pressure`` [Pa abs].
 
         Raises:
-            PressureRangeError: Either chamber would be below atmospheric or above the maximum.
+            HardwareLimitError: Either chamber would be below atmospheric or above the maximum.
         """
         spring = GasSpring(**{**self.__dict__, "charge_pressure": float(charge_pressure)})
         low, high = self.pressure_range
         if not (low <= charge_pressure <= high):
-            raise PressureRangeError(self.leg, "charge pressure", charge_pressure, (low, high), "Pa (absolute)")
+            raise HardwareLimitError.pressure(self.leg, "charge pressure", charge_pressure, (low, high), "Pa (absolute)")
         if self.rod_charge is not None and not (self.atmospheric_pressure <= self.rod_charge <= self.max_pressure):
-            raise PressureRangeError(
+            raise HardwareLimitError.pressure(
                 self.leg, "rod pressure", self.rod_charge, (self.atmospheric_pressure, self.max_pressure), "Pa (absolute)"
             )
         return spring
@@ -157,7 +157,7 @@ class GasSpring:
         """(V1, V2) [m³] at stroke(s) s [m].
 
         Raises:
-            StrokeLimitError: The piston would leave the cylinder.
+            HardwareLimitError: The piston would leave the cylinder.
         """
         stroke = np.asarray(stroke, dtype=float)
         position = self.reference_position + stroke
@@ -165,7 +165,7 @@ class GasSpring:
         if np.any(outside):
             bad = float(np.ravel(stroke)[np.argmax(np.ravel(outside))])  # strokes of any shape: (m,), (m, 1)
             limit = -self.reference_position if bad < 0 else self.cylinder_stroke - self.reference_position
-            raise StrokeLimitError(self.leg, None, bad, limit)
+            raise HardwareLimitError.stroke(self.leg, None, bad, limit)
         return (
             self.cap_area * position + self.dead_volume,
             self.rod_area * (self.cylinder_stroke - position) + self.dead_volume,
@@ -216,14 +216,14 @@ class GasSpring:
         k is affine in p10 (p20 is), so this is exact.
 
         Raises:
-            PressureRangeError: That pressure is outside the allowed range.
+            HardwareLimitError: That pressure is outside the allowed range.
         """
         slope, offset = self.charge_pressure_slope()
         pressure = (stiffness - offset) / slope
         low, high = self.pressure_range
         if not (low <= pressure <= high):
             reachable = (slope * low + offset, slope * high + offset)
-            raise PressureRangeError(self.leg, "stiffness", stiffness, reachable, "N/m")
+            raise HardwareLimitError.pressure(self.leg, "stiffness", stiffness, reachable, "N/m")
         return pressure
 
     def energy(self, stroke):

@@ -20,7 +20,7 @@ import casadi
 import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
-from pneuvib.exceptions import NumericalFailureError
+from pneuvib.exceptions import ComputationError
 from pneuvib.interruption import interruptible
 from pneuvib.machine.design_parameters import DesignParameters
 from pneuvib.machine.parameters import Machine
@@ -45,7 +45,7 @@ class ReducedTimeSimulation:
         dynamics: The machine's reduced dynamics, if already built.
 
     Raises:
-        PressureRangeError: A gas spring's charge for the design's k is out of its range.
+        HardwareLimitError: A gas spring's charge for the design's k is out of its range.
     """
 
     def __init__(self, machine: Machine, settings: Optional[SimulationSettings] = None, *, dynamics=None):
@@ -98,7 +98,7 @@ class ReducedTimeSimulation:
             w0: The chambers' start pressures [Pa abs]; None takes those of the ideal drive at t = 0.
 
         Raises:
-            NumericalFailureError: CVODES failed (the state diverged or its step fell below its floor).
+            ComputationError: CVODES failed (the state diverged or its step fell below its floor).
         """
         model, n = self.machine_model, self.reduced.coordinates
         if w0 is None:
@@ -115,19 +115,19 @@ class ReducedTimeSimulation:
             with interruptible():
                 states = self._integrator(steps)(x0=start, p=np.r_[self._design, t0])["xf"].full().T
         except RuntimeError as error:
-            raise NumericalFailureError(
+            raise ComputationError.numerical(
                 "the reduced time simulation",
                 f"CVODES failed after t = {t0:.4g} s ({str(error).splitlines()[0]})",
                 "check the machine's values, or use the full chain's integrator",
             ) from None
         states = np.vstack([start, states])
         if not np.all(np.isfinite(states)):
-            raise NumericalFailureError(
+            raise ComputationError.numerical(
                 "the reduced time simulation", f"its state diverged (not finite) after t = {t0:.4g} s", "check the machine's values"
             )
         beyond = self.reduced.chart.beyond_range(states[:, :n])
         if beyond:
-            raise NumericalFailureError(
+            raise ComputationError.numerical(
                 "the reduced time simulation",
                 f"the platform left the chart's exact range ({beyond}) by t = {t0 + steps * self.time_step:.4g} s",
                 "use the full chain's integrator",
@@ -136,7 +136,7 @@ class ReducedTimeSimulation:
         if self.reduced.law.gas is not None:  # the compiled gas law checks no travel: a piston may not leave its cylinder
             strokes = q[:, np.asarray(self.reduced.slide_q, dtype=int)]
             for spring, column in zip(self.reduced.law.gas, strokes.T):
-                spring.volumes(column)  # raises StrokeLimitError beyond the cylinder
+                spring.volumes(column)  # raises HardwareLimitError beyond the cylinder
         self._last = (q[-1], v[-1], states[-1])
         violation = float(np.max(np.abs(closure_violation(model.chain, self._data, q[-1]))))  # the chart's round-off
         return Trajectory(

@@ -8,7 +8,7 @@ from typing import Optional
 import numpy as np
 
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
-from pneuvib.exceptions import ConvergenceError, InvalidParameterError, NumericalFailureError
+from pneuvib.exceptions import ComputationError, InputError
 from pneuvib.model.assembly import assemble, closure_violation, project_velocity
 from pneuvib.simulation.commutator_free_rk4 import CommutatorFreeRK4
 from pneuvib.simulation.trajectory import Trajectory
@@ -47,13 +47,13 @@ class SimulationSettings:
 
     def __post_init__(self):
         if self.integrator not in INTEGRATORS:
-            raise InvalidParameterError("integrator", self.integrator, "one of " + ", ".join(INTEGRATORS))
+            raise InputError("integrator", self.integrator, "one of " + ", ".join(INTEGRATORS))
         if not 0.0 < self.integration_tolerance < 1e-2:
-            raise InvalidParameterError("integration_tolerance", self.integration_tolerance, "a number in (0, 0.01)")
+            raise InputError("integration_tolerance", self.integration_tolerance, "a number in (0, 0.01)")
         if not (isinstance(self.steps_per_period, int) and self.steps_per_period >= 8):
-            raise InvalidParameterError("steps_per_period", self.steps_per_period, "an integer >= 8")
+            raise InputError("steps_per_period", self.steps_per_period, "an integer >= 8")
         if not self.projection_tolerance > 0:
-            raise InvalidParameterError("projection_tolerance", self.projection_tolerance, "a number > 0 [m]")
+            raise InputError("projection_tolerance", self.projection_tolerance, "a number > 0 [m]")
 
 
 class TimeSimulation:
@@ -133,15 +133,15 @@ class TimeSimulation:
             violation = self._violation(q)
             if not (violation <= self.settings.projection_tolerance):
                 if not np.isfinite(violation):
-                    raise NumericalFailureError(
+                    raise ComputationError.numerical(
                         "the time simulation",
                         f"its state diverged (not finite) by t = {t0 + (i + 1) * dt:.4g} s",
                         "use more steps per period, or check the machine's values",
                     )
                 try:
                     q = assemble(self.chain, q, data=self._data)
-                except ConvergenceError as error:
-                    raise NumericalFailureError(
+                except ComputationError as error:
+                    raise ComputationError.numerical(
                         "the time simulation",
                         f"its drift projection failed at t = {t0 + (i + 1) * dt:.4g} s ({error})",
                         "the step is too long for this machine's stiffness and masses: use more steps per period",

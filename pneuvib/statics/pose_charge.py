@@ -28,7 +28,7 @@ from typing import Mapping, Optional
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError, UnreachablePoseError
+from pneuvib.exceptions import ComputationError, InputError
 from pneuvib.machine.design_parameters import nominal_vector
 from pneuvib.pneumatics.gas_spring import GasSpring
 
@@ -104,7 +104,7 @@ class PoseBalance:
         rod_pressure: Every support's rod-side charge [Pa abs]; None keeps each one's present one.
 
     Raises:
-        InvalidParameterError: A support fixes its own ``stiffness`` (charge it by pressure instead),
+        InputError: A support fixes its own ``stiffness`` (charge it by pressure instead),
             or the rod pressure is out of the chambers' range.
     """
 
@@ -117,7 +117,7 @@ class PoseBalance:
         for i in self.supports:
             leg = machine.legs[i]
             if leg.stiffness is not None:
-                raise InvalidParameterError(
+                raise InputError(
                     f"legs.{leg.name}.stiffness",
                     leg.stiffness,
                     "no value on a support charged for a pose: give its charge_pressure instead, or none",
@@ -125,7 +125,7 @@ class PoseBalance:
         springs = [GasSpring.of_leg(machine, machine.legs[i]) for i in self.supports]
         self.low, self.high = springs[0].atmospheric_pressure, springs[0].max_pressure
         if rod_pressure is not None and not self.low <= rod_pressure <= self.high:
-            raise InvalidParameterError("rod_pressure", rod_pressure, f"a pressure in [{self.low:.6g}, {self.high:.6g}] Pa absolute")
+            raise InputError("rod_pressure", rod_pressure, f"a pressure in [{self.low:.6g}, {self.high:.6g}] Pa absolute")
         self.rods = [spring.rod_side_pressure if rod_pressure is None else float(rod_pressure) for spring in springs]
         self.present_caps = np.array([spring.charge_pressure for spring in springs])
         self.names = [machine.legs[i].name for i in self.supports]
@@ -154,16 +154,16 @@ class PoseBalance:
         """``pose`` checked against the chart's keys.
 
         Raises:
-            InvalidParameterError: A key the chart has not, a tilt missing, or a value not finite.
+            InputError: A key the chart has not, a tilt missing, or a value not finite.
         """
         for key, value in pose.items():
             if key not in self.keys:
-                raise InvalidParameterError(f"pose.{key}", value, f"a key among {', '.join(self.keys)} for this machine")
+                raise InputError(f"pose.{key}", value, f"a key among {', '.join(self.keys)} for this machine")
             if not math.isfinite(value):
-                raise InvalidParameterError(f"pose.{key}", value, "a finite number")
+                raise InputError(f"pose.{key}", value, "a finite number")
         missing = [key for key in self.level_keys if key not in pose]
         if missing:
-            raise InvalidParameterError("pose", dict(pose), f"a pose that gives {' and '.join(self.level_keys)} for this machine")
+            raise InputError("pose", dict(pose), f"a pose that gives {' and '.join(self.level_keys)} for this machine")
         return {key: float(value) for key, value in pose.items()}
 
     def solve(self, pose: Mapping[str, float], *, iterations: int = 30) -> PoseCharge:
@@ -179,8 +179,8 @@ class PoseBalance:
         equations than forces, and the pose is reachable only by chance.
 
         Raises:
-            InvalidParameterError: A key the chart has not, or a tilt missing.
-            UnreachablePoseError: A stroke limit, a chamber's pressure range, or the equations left
+            InputError: A key the chart has not, or a tilt missing.
+            ComputationError: A stroke limit, a chamber's pressure range, or the equations left
                 unsolved stop the pose (each named, with the imbalance left).
         """
         given = self.checked_pose(pose)
@@ -203,9 +203,9 @@ class PoseBalance:
             if not self.low <= cap <= self.high
         ]
         if limits:  # the charges balance it, but out of the chambers' range
-            raise UnreachablePoseError(self._named(y), limits)
+            raise ComputationError.unreachable(self._named(y), limits)
         if np.max(np.abs(self.rows * acceleration)) > BALANCE_TOLERANCE:
-            raise UnreachablePoseError(
+            raise ComputationError.unreachable(
                 self._named(y),
                 [
                     "the supports' forces cannot balance the platform at this pose"
@@ -259,7 +259,7 @@ class PoseBalance:
         return at[0][0] + by_charge @ (caps - self.low), by_charge, by_pose, at[0][2]  # the strokes: the pose's alone
 
     def _check_strokes(self, strokes, y) -> None:
-        """Raises UnreachablePoseError when a leg's stroke at the pose is beyond its limits."""
+        """Raises ComputationError when a leg's stroke at the pose is beyond its limits."""
         limits = self.machine.stroke_limits
         beyond = [
             f"{leg.name}'s stroke {s * 1e3:.4g} mm is beyond [{limits.shortest * 1e3:.4g}, {limits.longest * 1e3:.4g}] mm (stroke_limits)"
@@ -267,7 +267,7 @@ class PoseBalance:
             if not limits.shortest < s < limits.longest
         ]
         if beyond:
-            raise UnreachablePoseError(self._named(y), beyond)
+            raise ComputationError.unreachable(self._named(y), beyond)
 
 
 def charge_for_pose(machine, pose: Mapping[str, float], rod_pressure: Optional[float] = None, *, iterations: int = 30) -> PoseCharge:
@@ -282,9 +282,9 @@ def charge_for_pose(machine, pose: Mapping[str, float], rod_pressure: Optional[f
         iterations: Newton iterations allowed.
 
     Raises:
-        InvalidParameterError: A key the chart has not or a tilt missing, a support that fixes its
+        InputError: A key the chart has not or a tilt missing, a support that fixes its
             own ``stiffness`` (charge it by pressure instead), or the rod pressure out of range.
-        UnreachablePoseError: A stroke limit, a chamber's pressure range, or the equations left
+        ComputationError: A stroke limit, a chamber's pressure range, or the equations left
             unsolved stop the pose (each named, with the imbalance left).
     """
     return PoseBalance(machine, rod_pressure).solve(pose, iterations=iterations)
@@ -307,8 +307,8 @@ def charge_for_operating_tilt(
     tilts are within ``tolerance`` [rad]. The positions, if given, are static values.
 
     Raises:
-        As :func:`charge_for_pose`; ConvergenceError: The orbit of a charged machine failed;
-        UnreachablePoseError: Also when the correction does not settle.
+        As :func:`charge_for_pose`; ComputationError: The orbit of a charged machine failed;
+        ComputationError: Also when the correction does not settle.
     """
     from pneuvib.steady_state.methods import steady_state_of
 
@@ -324,7 +324,7 @@ def charge_for_operating_tilt(
             return dataclasses.replace(charge, mean_pose=dict(zip(balance.keys, (float(v) for v in mean))))
         for key, value in shift.items():
             aim[key] -= value
-    raise UnreachablePoseError(
+    raise ComputationError.unreachable(
         charge.pose,
         [f"the mean tilt in operation settles no nearer than {max(abs(v) for v in shift.values()):.3g} rad after {iterations} corrections"],
     )

@@ -15,7 +15,7 @@ import numpy as np
 
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import ConvergenceError, InvalidParameterError, NumericalFailureError, PneuvibError
+from pneuvib.exceptions import ComputationError, InputError, PneuvibError
 from pneuvib.linear.linear_model import VALIDATED_STROKE_AMPLITUDE, LinearModel, check_stable, linear_range, within_validated_range
 from pneuvib.machine.design_parameters import OMEGA, geometry_of, nominal_vector
 from pneuvib.machine.parameters import Machine
@@ -55,7 +55,7 @@ class SteadyStateEvaluator:
         harmonics: Optional[int] = None,
     ):
         if method not in METHODS:
-            raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
+            raise InputError("method", method, "one of " + ", ".join(METHODS))
         self.method = method
         self.settings, self.tolerance, self.max_periods, self.harmonics = settings, tolerance, max_periods, harmonics
         self._models = {}  # (geometry, kind) → reduced dynamics or periodic orbit
@@ -131,7 +131,7 @@ class SteadyStateEvaluator:
         except PneuvibError as error:
             return error
         except (ArithmeticError, np.linalg.LinAlgError) as error:
-            return NumericalFailureError(
+            return ComputationError.numerical(
                 "the steady state",
                 f"{type(error).__name__}: {error}",
                 "the machine values may be out of any physical range: check them, or try another method",
@@ -162,7 +162,7 @@ class SteadyStateEvaluator:
             dynamics = self._model(key, ReducedMachineDynamics)
             check_stable(LinearModel(machine, nominal_vector(machine), dynamics=dynamics).damped_modes(), "periodic steady state")
         if not state.success:
-            raise ConvergenceError("periodic orbit", state.iterations, state.residual, state.status)
+            raise ComputationError.no_convergence("periodic orbit", state.iterations, state.residual, state.status)
         return self._model(key, PeriodicOrbit, harmonics=self.harmonics).steady_state(state)
 
     def _by_time_simulation(self, machine: Machine, note: str) -> SteadyState:
@@ -188,7 +188,7 @@ def steady_state_of(
         max_periods: The time simulation's most periods.
 
     Raises:
-        SteadyStateNotReachedError: The time simulation or the periodic solve did not converge.
+        ComputationError: The time simulation or the periodic solve did not converge.
     """
     (result,) = SteadyStateEvaluator(method, settings=settings, tolerance=tolerance, max_periods=max_periods).steady_states([machine])
     if isinstance(result, PneuvibError):
@@ -200,10 +200,10 @@ def _finite(result: SteadyState) -> SteadyState:
     """The result, if its poses are finite.
 
     Raises:
-        NumericalFailureError: They are not.
+        ComputationError: They are not.
     """
     if not np.all(np.isfinite(result.period.poses)):
-        raise NumericalFailureError(
+        raise ComputationError.numerical(
             f"the {result.method} steady state",
             "non-finite poses",
             "the machine values may be out of any physical range: check them, or try another method",

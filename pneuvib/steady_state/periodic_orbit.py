@@ -40,7 +40,7 @@ import numpy as np
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import ELLIPSE_OUTPUTS, Ellipse, principal_axes
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.interruption import interruptible
 from pneuvib.machine.design_parameters import NAMES, OMEGA, nominal_vector
 from pneuvib.steady_state.steady_motion import SteadyState
@@ -203,7 +203,7 @@ class PeriodicOrbit:
         self.solver_options = {**DEFAULT_SOLVER_OPTIONS, **(solver_options or {})}
         unknown = set(self.solver_options) - set(DEFAULT_SOLVER_OPTIONS)
         if unknown:
-            raise InvalidParameterError("solver_options", sorted(unknown), f"among {sorted(DEFAULT_SOLVER_OPTIONS)}")
+            raise InputError("solver_options", sorted(unknown), f"among {sorted(DEFAULT_SOLVER_OPTIONS)}")
         self._mapped: dict = {}
 
     # -- the residual ------------------------------------------------------------------------------
@@ -360,14 +360,14 @@ class PeriodicOrbit:
         that load held fixed.
 
         Raises:
-            InvalidParameterError: ``external`` not of shape (samples, coordinates) or not finite.
+            InputError: ``external`` not of shape (samples, coordinates) or not finite.
         """
         p = nominal_vector(self.machine) if parameters is None else np.asarray(parameters, dtype=float)
         guess = None if guess is None else np.asarray(guess, dtype=float).reshape(1, -1)
         if external is not None:
             external = np.asarray(external, dtype=float)
             if external.shape != (self.samples, self.coordinates) or not np.all(np.isfinite(external)):
-                raise InvalidParameterError(
+                raise InputError(
                     "external", f"shape {external.shape}", f"finite generalised forces of shape ({self.samples}, {self.coordinates})"
                 )
         return self._solve_chunk(p[None, :], sensitivities, guess, external)[0]

@@ -9,7 +9,7 @@ import numpy as np
 
 from pneuvib.interruption import raise_if_interrupted
 from pneuvib.dynamics.machine_dynamics import MachineDynamics
-from pneuvib.exceptions import InvalidParameterError, NumericalFailureError, PneuvibError, SteadyStateNotReachedError
+from pneuvib.exceptions import ComputationError, InputError, PneuvibError
 from pneuvib.machine.parameters import Machine
 from pneuvib.model.mobility import chart_of, machine_model_of
 from pneuvib.progress import Progress, ProgressCallback
@@ -43,7 +43,7 @@ def steady_state_by_simulation(
             convergence) and the figure ``change``.
 
     Raises:
-        SteadyStateNotReachedError: Still not periodic after ``max_periods``, or the change
+        ComputationError: Still not periodic after ``max_periods``, or the change
             stopped falling above ``tolerance`` (its ``stalled`` is then True).
     """
     start = clock.perf_counter()
@@ -77,13 +77,13 @@ def run_until_periodic(
     the periods simulated, the last change).
 
     Raises:
-        SteadyStateNotReachedError: Still not periodic after ``max_periods``, or the change
+        ComputationError: Still not periodic after ``max_periods``, or the change
             stopped falling above ``tolerance`` (its ``stalled`` is then True).
     """
     if not 0.0 < tolerance < 1.0:
-        raise InvalidParameterError("tolerance", tolerance, "a number in (0, 1)")
+        raise InputError("tolerance", tolerance, "a number in (0, 1)")
     if not (isinstance(max_periods, int) and max_periods >= 2):
-        raise InvalidParameterError("periods", max_periods, "an integer >= 2")
+        raise InputError("periods", max_periods, "an integer >= 2")
     n = simulation.settings.steps_per_period
     pieces: list[Trajectory] = [simulation.run(n)]
     change = np.inf
@@ -93,7 +93,7 @@ def run_until_periodic(
         last = pieces[-1]
         periods = len(pieces)
         if not np.all(np.isfinite(last.q[-1])):
-            raise NumericalFailureError(
+            raise ComputationError.numerical(
                 "the time simulation",
                 f"its state diverged (not finite) by t = {last.time[-1]:.4g} s",
                 "use more steps per period, or check the machine's values",
@@ -106,9 +106,9 @@ def run_until_periodic(
             if change < tolerance:
                 break
             if _stalled(changes):
-                raise SteadyStateNotReachedError(periods, change, tolerance, stalled=True)
+                raise ComputationError.no_steady_state(periods, change, tolerance, stalled=True)
         if periods >= max_periods:
-            raise SteadyStateNotReachedError(periods, change, tolerance)
+            raise ComputationError.no_steady_state(periods, change, tolerance)
         pieces.append(simulation.run(n, t0=float(last.time[-1]), q0=last.q[-1], v0=last.v[-1], w0=last.auxiliary[-1]))
     return Trajectory.concatenate(pieces), periods, float(change)
 
@@ -130,7 +130,9 @@ def simulate_machine(
     settings = settings or SimulationSettings()
     try:
         return _simulate(machine, settings, tolerance=tolerance, max_periods=max_periods, progress=progress)
-    except SteadyStateNotReachedError as error:
+    except ComputationError as error:
+        if error.case != "no_steady_state":
+            raise
         raise diagnosed(error, machine, settings) from None
 
 
@@ -167,7 +169,7 @@ RK4_STABLE_STEP = 2.5  # |λ| dt below RK4's stability limit on the real axis (2
 FLOOR_CHANGE = 1e-4  # a stalled change below this is the integration's accuracy floor, not a transient
 
 
-def diagnosed(error: SteadyStateNotReachedError, machine: Machine, settings: SimulationSettings) -> SteadyStateNotReachedError:
+def diagnosed(error: ComputationError, machine: Machine, settings: SimulationSettings) -> ComputationError:
     """``error`` with its cause told from the linear model's damped modes about the static equilibrium.
 
     A growing mode makes the machine unstable; a mode of (nearly) no damping never lets the
@@ -216,4 +218,4 @@ def diagnosed(error: SteadyStateNotReachedError, machine: Machine, settings: Sim
         )
     else:
         cause, detail = ("floor" if error.stalled else "periods"), ""
-    return SteadyStateNotReachedError(error.periods, error.change, error.tolerance, error.stalled, cause, detail)
+    return ComputationError.no_steady_state(error.periods, error.change, error.tolerance, error.stalled, cause, detail)

@@ -8,7 +8,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.parameters import Machine
 
 
@@ -33,21 +33,20 @@ class GridAxis:
         """``KEY=lo:hi:n``, checked against the machine.
 
         Raises:
-            InvalidParameterError: Malformed text, lo > hi or n <= 0 (key ``grid``).
-            UnknownKeyError: KEY names no machine value.
+            InputError: Malformed text, lo > hi or n <= 0 (key ``grid``); or KEY names no machine value.
         """
         key, sep, spec = text.partition("=")
         parts = spec.split(":")
         if not sep or len(parts) != 3:
-            raise InvalidParameterError("grid", text, "KEY=lo:hi:n, e.g. supports.stiffness=7e4:1.3e5:5")
+            raise InputError("grid", text, "KEY=lo:hi:n, e.g. supports.stiffness=7e4:1.3e5:5")
         try:
             low, high, count = float(parts[0]), float(parts[1]), int(parts[2])
         except ValueError:
-            raise InvalidParameterError("grid", text, "KEY=lo:hi:n with numbers lo and hi and an integer n") from None
+            raise InputError("grid", text, "KEY=lo:hi:n with numbers lo and hi and an integer n") from None
         if low > high:
-            raise InvalidParameterError("grid", text, f"lo <= hi (here lo = {low:g} is above hi = {high:g})")
+            raise InputError("grid", text, f"lo <= hi (here lo = {low:g} is above hi = {high:g})")
         if count <= 0:
-            raise InvalidParameterError("grid", text, f"a positive number of points n (here {count})")
+            raise InputError("grid", text, f"a positive number of points n (here {count})")
         machine.with_overrides({key.strip(): low})  # unknown keys and invalid values fail here
         machine.with_overrides({key.strip(): high})
         return cls(key.strip(), low, high, count)
@@ -68,11 +67,11 @@ def design_points(axes: Sequence[GridAxis], latin_hypercube: Optional[int] = Non
     """
     keys = [axis.key for axis in axes]
     if len(set(keys)) != len(keys):
-        raise InvalidParameterError("grid", ",".join(keys), "each key swept once")
+        raise InputError("grid", ",".join(keys), "each key swept once")
     if latin_hypercube is None:
         return [dict(zip(keys, map(float, combination))) for combination in itertools.product(*(a.values() for a in axes))]
     if latin_hypercube <= 0:
-        raise InvalidParameterError("latin_hypercube", latin_hypercube, "a positive number of samples")
+        raise InputError("latin_hypercube", latin_hypercube, "a positive number of samples")
     from scipy.stats import qmc
 
     unit = qmc.LatinHypercube(d=len(axes), seed=seed).random(latin_hypercube)

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Optional, Union
 
 from pneuvib.atomic_file import atomic_path
-from pneuvib.exceptions import OutputError, SweepMismatchError
+from pneuvib.exceptions import InputError, OutputError
 from pneuvib.sweep.sweep_definition import SweepDefinition
 
 MANIFEST = "_sweep.json"
@@ -57,13 +57,13 @@ class ResultStore:
         """Check that ``definition`` may add to this dataset, then record it.
 
         Raises:
-            SweepMismatchError: The dataset holds another sweep, or rows without a
+            InputError: The dataset holds another sweep, or rows without a
                 manifest; nothing is changed then.
             OutputError: The folder cannot be created or written.
         """
         stored = self.manifest()
         if stored is None and self.parts():
-            raise SweepMismatchError(str(self.path), ["it holds rows but no sweep definition (_sweep.json)"])
+            raise InputError.mismatch(str(self.path), ["it holds rows but no sweep definition (_sweep.json)"])
         runs = []
         if stored is not None:
             definition.check(stored, str(self.path))

@@ -14,7 +14,7 @@ import json
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Optional, Sequence
 
-from pneuvib.exceptions import InvalidParameterError, SweepMismatchError
+from pneuvib.exceptions import InputError
 from pneuvib.steady_state.methods import METHODS as STEADY_STATE_METHODS
 from pneuvib.sweep.design_points import GridAxis, design_points
 
@@ -50,8 +50,7 @@ class SweepDefinition:
         seed: Seed of the Latin hypercube.
 
     Raises:
-        InvalidParameterError: An unknown method or option.
-        InvalidParameterError: A key swept twice, or a Latin hypercube of no samples.
+        InputError: An unknown method or option; a key swept twice, or a Latin hypercube of no samples.
     """
 
     machine: dict
@@ -63,11 +62,11 @@ class SweepDefinition:
 
     def __post_init__(self):
         if self.method not in METHODS:
-            raise InvalidParameterError("method", self.method, "one of " + ", ".join(METHODS))
+            raise InputError("method", self.method, "one of " + ", ".join(METHODS))
         allowed = METHOD_OPTIONS[self.method]
         unknown = sorted(set(self.options) - set(allowed))
         if unknown:
-            raise InvalidParameterError(
+            raise InputError(
                 f"options.{unknown[0]}",
                 self.options[unknown[0]],
                 f"an option of the {self.method} method: {', '.join(allowed) or 'it has none'}",
@@ -137,10 +136,10 @@ class SweepDefinition:
         return found
 
     def check(self, manifest: Mapping[str, Any], path: str) -> None:
-        """Raise :class:`SweepMismatchError` unless this run may add to the dataset at ``path``."""
+        """Raise :class:`InputError` unless this run may add to the dataset at ``path``."""
         found = self.differences(manifest)
         if found:
-            raise SweepMismatchError(path, found)
+            raise InputError.mismatch(path, found)
 
 
 def flatten(data: Mapping[str, Any], prefix: str = "") -> dict:

@@ -10,7 +10,8 @@ import time as clock
 from dataclasses import dataclass
 from typing import Optional
 
-from pneuvib.exceptions import BackendNotInstalledError, InvalidParameterError, RunInterruptedError
+from pneuvib.exceptions import InputError
+from pneuvib.interruption import Interrupted
 from pneuvib.progress import Progress, ProgressCallback
 from pneuvib.sweep.design_evaluation import evaluate_designs
 from pneuvib.sweep.result_store import ResultStore
@@ -72,7 +73,7 @@ def run_sweep(
     Rows are written as they finish, at most every ``flush_every`` seconds.
     On Ctrl-C (KeyboardInterrupt, which the CLI also raises for SIGTERM) the
     rows already finished are written, the cluster is shut down and
-    :class:`RunInterruptedError` says how many of the definition's designs
+    :class:`~pneuvib.interruption.Interrupted` says how many of the definition's designs
     are stored.
 
     Args:
@@ -85,16 +86,16 @@ def run_sweep(
             far, out of all of them.
 
     Raises:
-        SweepMismatchError: The dataset holds another sweep (nothing is written).
-        RunInterruptedError: Interrupted; what was finished is stored.
+        InputError: The dataset holds another sweep (nothing is written).
+        Interrupted: Interrupted; what was finished is stored.
     """
     if scheduler is None and not (isinstance(workers, int) and workers >= 1):
-        raise InvalidParameterError("workers", workers, "an integer >= 1")
+        raise InputError("workers", workers, "an integer >= 1")
     try:
         import dask
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
-        raise BackendNotInstalledError("dask.distributed", "pip install 'dask[distributed]'") from None
+        raise InputError.not_installed("dask.distributed", "pip install 'dask[distributed]'") from None
     start = clock.perf_counter()
     store.prepare(definition)
     done = store.done_keys()
@@ -158,7 +159,7 @@ def run_sweep(
     except KeyboardInterrupt as interrupt:
         stored += _flush(store, buffer, None, stored, len(designs))
         number = getattr(interrupt, "signal_number", signal.SIGINT)
-        raise RunInterruptedError(stored, len(designs), int(number)) from None
+        raise Interrupted(int(number), stored, len(designs)) from None
     finally:
         _shut_down(client, cluster)
     return SweepSummary(

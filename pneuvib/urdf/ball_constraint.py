@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from lxml import etree
 
-from pneuvib.exceptions import ClosureError
+from pneuvib.exceptions import InputError
 
 DRAKE_NAMESPACE = "http://drake.mit.edu"
 _TAG = f"{{{DRAKE_NAMESPACE}}}ball_constraint"
@@ -68,14 +68,14 @@ class BallConstraint:
         """Parse one ``<drake:ball_constraint>`` element.
 
         Raises:
-            ClosureError: A child element or attribute is missing or malformed.
+            InputError: A child element or attribute is missing or malformed.
         """
         label = f"#{index}"
 
         def attribute(suffix: str, name: str) -> str:
             child = element.find(f"{_TAG}_{suffix}")
             if child is None or child.get(name) is None:
-                raise ClosureError(label, f"missing <drake:ball_constraint_{suffix} {name}=...>")
+                raise InputError.closure(label, f"missing <drake:ball_constraint_{suffix} {name}=...>")
             return child.get(name)
 
         def vector(suffix: str) -> np.ndarray:
@@ -85,7 +85,7 @@ class BallConstraint:
             except ValueError:
                 values = np.array([])
             if values.shape != (3,):
-                raise ClosureError(label, f"ball_constraint_{suffix} value '{text}' is not three numbers")
+                raise InputError.closure(label, f"ball_constraint_{suffix} value '{text}' is not three numbers")
             return values
 
         return cls(

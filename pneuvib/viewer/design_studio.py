@@ -17,7 +17,7 @@ from typing import Optional
 
 import numpy as np
 
-from pneuvib.exceptions import BackendNotInstalledError, InvalidParameterError, PneuvibError
+from pneuvib.exceptions import InputError, PneuvibError
 from pneuvib.machine import load_machine
 from pneuvib.model.mobility import machine_model_of, moves_in_plane
 
@@ -74,12 +74,12 @@ class DesignStudy:
 
     def __init__(self, machine: str = "reference", *, method: str = "linear", points: Optional[int] = None):
         if method not in METHODS:
-            raise InvalidParameterError("method", method, "one of " + ", ".join(METHODS))
+            raise InputError("method", method, "one of " + ", ".join(METHODS))
         self.machine = load_machine(machine)
         self.spatial = not moves_in_plane(self.machine)  # its deck read by the surface model, along its centre line
         points = (5 if self.spatial else 21) if points is None else points
         if not (isinstance(points, int) and points >= 2):
-            raise InvalidParameterError("points", points, "an integer >= 2")
+            raise InputError("points", points, "an integer >= 2")
         self.method, self.points = method, points
         from pneuvib.steady_state.methods import SteadyStateEvaluator
 
@@ -99,7 +99,7 @@ class DesignStudy:
         start = clock.perf_counter()
         unknown = sorted(set(values) - set(CONTROLS))
         if unknown:
-            raise InvalidParameterError(unknown[0], values[unknown[0]], "one of " + ", ".join(CONTROLS))
+            raise InputError(unknown[0], values[unknown[0]], "one of " + ", ".join(CONTROLS))
         overrides = {CONTROLS[name][0]: float(value) * CONTROLS[name][2] for name, value in {**self.nominal(), **values}.items()}
         machine = self.machine.with_overrides(overrides)
         try:
@@ -159,14 +159,14 @@ class DesignStudio:
         viewer: Show the machine in meshcat (a server on 127.0.0.1) under the plots.
 
     Raises:
-        BackendNotInstalledError: ipywidgets is not installed.
+        InputError: ipywidgets is not installed.
     """
 
     def __init__(self, machine: str = "reference", *, method: str = "linear", viewer: bool = True):
         try:
             import ipywidgets as widgets
         except ImportError:
-            raise BackendNotInstalledError("ipywidgets", "pip install 'pneuvib[notebooks]'") from None
+            raise InputError.not_installed("ipywidgets", "pip install 'pneuvib[notebooks]'") from None
         self._widgets = widgets
         self.method, self.show_viewer = method, viewer
         self.viewer = None

@@ -20,7 +20,7 @@ from typing import Union
 import numpy as np
 
 from pneuvib.atomic_file import atomic_path
-from pneuvib.exceptions import BackendNotInstalledError
+from pneuvib.exceptions import InputError
 from pneuvib.model.machine_model import MachineModel
 from pneuvib.urdf.machine_urdf import leg_link_names
 from pneuvib.viewer.leg_drawing import LegDrawing
@@ -43,7 +43,7 @@ def _import_meshcat():
         import meshcat.geometry
         import meshcat.transformations
     except ImportError:
-        raise BackendNotInstalledError("meshcat", "pip install meshcat") from None
+        raise InputError.not_installed("meshcat", "pip install meshcat") from None
     return meshcat
 
 

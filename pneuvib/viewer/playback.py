@@ -23,7 +23,7 @@ import numpy as np
 from pneuvib.deck.deck_motion import deck_motion, deck_positions
 from pneuvib.deck.particle_model import ParticleModel
 from pneuvib.ellipse.platform_period import PlatformPeriod
-from pneuvib.exceptions import InvalidParameterError
+from pneuvib.exceptions import InputError
 from pneuvib.machine.parameters import Machine
 from pneuvib.kinematics.inverse_kinematics import KinematicsResult
 from pneuvib.model.mobility import chart_of, plane_period
@@ -170,7 +170,7 @@ class Playback:
         """
         snapshots = np.asarray(snapshots, dtype=float)
         if len(snapshots) != len(self.time):
-            raise InvalidParameterError("snapshots", len(snapshots), f"one a frame, {len(self.time)}")
+            raise InputError("snapshots", len(snapshots), f"one a frame, {len(self.time)}")
         ids = np.unique(snapshots[..., 0][np.isfinite(snapshots[..., 0])]).astype(int)
         if len(ids) > most:
             ids = ids[np.linspace(0, len(ids) - 1, most).round().astype(int)]
@@ -252,7 +252,7 @@ class Playback:
             label: Description for the caption.
         """
         if not magnification >= 1.0:
-            raise InvalidParameterError("magnify", magnification, "a number >= 1")
+            raise InputError("magnify", magnification, "a number >= 1")
         chart = chart_of(machine_model)
         cm = [axis for axis in chart.cm_axes if axis is not None]
         poses = np.asarray(poses, dtype=float)
