@@ -74,10 +74,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         with latched_signals(), warnings.catch_warnings():
             warnings.showwarning = _show_warning
-            parser = build_parser()
-            args = parser.parse_args(join_negative_values(parser, sys.argv[1:] if argv is None else argv))
-            command = args.run.__module__.rsplit(".", 1)[-1].removesuffix("_command")
-            code = args.run(args)
+            try:
+                parser = build_parser()
+                args = parser.parse_args(join_negative_values(parser, sys.argv[1:] if argv is None else argv))
+                command = args.run.__module__.rsplit(".", 1)[-1].removesuffix("_command")
+                code = args.run(args)
+            except Interrupted:
+                raise
+            except Exception:
+                raise_if_interrupted()  # a failure after a signal is the signal's (a module whose import it cut short fails anew)
+                raise
             raise_if_interrupted()  # a signal that a library caught on the way: the run did not finish as it was asked
             return code
     except Interrupted as interrupt:
