@@ -105,6 +105,40 @@ def test_condition_numbers_are_an_svds_to_round_off_up_to_the_singular_bound():
     assert condition_numbers(deficient, length) > 1e4 * SINGULAR_CONDITION
 
 
+def test_many_poses_in_c_against_svds_of_jacobians_built_here(hexapod):
+    """The compiled route (Newton's method on det(JᵀJ − λI), many poses at once) against the SVD of
+    each leg-rate Jacobian written here (rows (u, a × u), rotation columns over the half-length):
+    near the orbit to 1e-12 (measured 2e-14); 0.2 from the reference pose, where some poses fall
+    back to LAPACK, to 1e-8 (measured 1.5e-10, conditions up to the thousands). Its strokes and
+    lowest corners against the loops and corners written here to 1e-12 m (measured 1e-16 m)."""
+    kinematics = SpatialInverseKinematics(hexapod)
+    rng = np.random.default_rng(5)
+    half = hexapod.platform.length / 2.0
+    plate = hexapod.platform
+    corners = [np.array([sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2]) for sx in (-1, 1) for sy in (-1, 1)]
+    for spread, tolerance in ((1e-3, 1e-12), (0.2, 1e-8)):
+        poses = kinematics.reference_pose + spread * rng.standard_normal((1500, 6))
+        expected, strokes, lowest = [], [], []
+        for pose in poses:
+            legs = loops(hexapod, pose)
+            rotation = _rotation(pose[3:])
+            arms = np.array([rotation @ np.asarray(leg.platform) for leg in hexapod.legs])
+            units = legs / np.linalg.norm(legs, axis=1, keepdims=True)
+            singular = np.linalg.svd(np.hstack([units, np.cross(arms, units) / half]), compute_uv=False)
+            expected.append(singular[0] / singular[-1])
+            strokes.append(
+                np.linalg.norm(legs, axis=1)
+                - [np.linalg.norm(np.subtract(leg.platform, leg.base) + [0, 0, hexapod.geometry.pivot_height]) for leg in hexapod.legs]
+            )
+            lowest.append(min(pose[2] + rotation[2] @ corner for corner in corners))
+        found = kinematics.condition(poses)
+        assert np.max(np.abs(found / np.array(expected) - 1.0)) < tolerance
+        assert np.max(np.abs(kinematics.strokes(poses) - np.array(strokes))) < 1e-12
+        assert np.max(np.abs(kinematics.lowest_point(poses[:, None, :]) - np.array(lowest))) < 1e-12
+        if spread > 0.1:
+            assert np.max(found) > 100.0 and np.any(kinematics._compiled.figures(poses)[:, 1] > 1e-12)  # some fell back
+
+
 def test_generalised_forces_are_the_virtual_power_of_a_wrench(reference_machine):
     """A force F and a moment M on the platform (about its origin, world axes) do F·ċ + M·ω work per
     coordinate rate: ω_i = vee(∂R/∂y_i Rᵀ) by central differences of Rodrigues' formula, against the

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pneuvib.kinematics.compiled_pose_figures import COMPILED_FROM, CONVERGED, CompiledPoseFigures
 from pneuvib.kinematics.inverse_kinematics import BLOCK, KinematicsResult, LegTravel, check_leg_limits
 from pneuvib.kinematics.platform_motion import PlatformMotion
 from pneuvib.machine.spatial_layout import SpatialLayout, attitudes, condition_numbers, leg_rate_rows
@@ -98,10 +99,29 @@ class SpatialInverseKinematics:
             np.array([slide.idx_v for _, _, slide in joints]),
         )
 
+    @functools.cached_property
+    def _compiled(self) -> CompiledPoseFigures:
+        return CompiledPoseFigures(self.layout, self.free, self.characteristic_length)
+
+    def _in_c(self, poses: np.ndarray) -> bool:
+        """Whether the poses' figures come from C (:mod:`~pneuvib.kinematics.compiled_pose_figures`): many poses, and a compiler."""
+        return len(poses) >= COMPILED_FROM and self._compiled.available
+
     def condition(self, poses: np.ndarray) -> np.ndarray:
         """The leg-rate Jacobian's condition number at poses (n, c) in the machine's free coordinates
-        (c of them: :attr:`coordinate_names`), shape (n,); inf where singular."""
-        poses = np.atleast_2d(poses)
+        (c of them: :attr:`coordinate_names`), shape (n,); inf where singular. Many poses at once
+        are computed in C (:mod:`~pneuvib.kinematics.compiled_pose_figures`), LAPACK's to round-off."""
+        poses = np.atleast_2d(np.asarray(poses, dtype=float))
+        if not self._in_c(poses):
+            return self._numpy_condition(poses)
+        figures = self._compiled.figures(poses)
+        condition = figures[:, 0]
+        unsure = ~(figures[:, 1] <= CONVERGED)
+        if np.any(unsure):
+            condition[unsure] = self._numpy_condition(poses[unsure])
+        return condition
+
+    def _numpy_condition(self, poses: np.ndarray) -> np.ndarray:
         return np.concatenate([self._condition(poses[i : i + BLOCK]) for i in range(0, len(poses), BLOCK)] or [np.zeros(0)])
 
     def _condition(self, poses: np.ndarray) -> np.ndarray:
@@ -111,6 +131,9 @@ class SpatialInverseKinematics:
 
     def strokes(self, poses: np.ndarray) -> np.ndarray:
         """Each leg's stroke |r + R P − B| − L0 at poses (n, c) [m], shape (n, legs)."""
+        poses = np.atleast_2d(np.asarray(poses, dtype=float))
+        if self._in_c(poses):
+            return self._compiled.figures(poses)[:, 3:]
         return np.linalg.norm(self.layout.loops(self.layout.world_poses(poses))[0], axis=2) - self.reference_length
 
     def inclinations(self, poses: np.ndarray) -> np.ndarray:
@@ -121,12 +144,15 @@ class SpatialInverseKinematics:
     def lowest_point(self, poses: np.ndarray) -> np.ndarray:
         """The lowest of the platform's underside corners over each orbit's poses (..., n, c): its gap
         above the base plate's top (z = 0) [m], shape (...)."""
-        plate = self.machine.platform
-        corners = np.array([[sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2] for sx in (-1, 1) for sy in (-1, 1)])
         poses = np.asarray(poses, dtype=float)
-        flat = self.layout.world_poses(poses.reshape(-1, poses.shape[-1]))
-        rotations = attitudes(flat)
-        heights = np.min(flat[:, None, 2] + rotations[:, 2, :] @ corners.T, axis=1)  # each corner's world z
+        flat = poses.reshape(-1, poses.shape[-1])
+        if self._in_c(flat):
+            heights = self._compiled.figures(flat)[:, 2]
+        else:
+            plate = self.machine.platform
+            corners = np.array([[sx * plate.length / 2, sy * plate.width / 2, -plate.thickness / 2] for sx in (-1, 1) for sy in (-1, 1)])
+            world = self.layout.world_poses(flat)
+            heights = np.min(world[:, None, 2] + attitudes(world)[:, 2, :] @ corners.T, axis=1)  # each corner's world z
         return heights.reshape(poses.shape[:-1]).min(axis=-1)
 
     def solve(self, motion: PlatformMotion, *, check_limits: bool = True) -> KinematicsResult:
