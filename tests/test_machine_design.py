@@ -71,6 +71,49 @@ def assert_machine_value_derivatives(machine, keys, *, tolerance: float, mirror:
         assert np.max(np.abs(reference) * variable.scale / scales) > 1e-3, variable.name  # each value matters
 
 
+@pytest.mark.parametrize("name, keys", [("reference", ["legs.leg2.base_x", "legs.leg4.platform_x"]), ("hexapod", ["legs.leg3.base_y"])])
+def test_the_condition_number_constraint_against_the_kinematics(name, keys):
+    """The design problems' condition numbers (Newton's method on det(JᵀJ − λI) in SX) at an
+    orbit's samples against each machine's own kinematics (the planar closed-form cubic, the
+    spatial LAPACK route) to 1e-12, and their derivatives in the poses and in the machine values
+    against central differences of those kinematics, the machine rebuilt at g ± h, to 1e-6 relative."""
+    from pneuvib.kinematics import inverse_kinematics_of
+    from pneuvib.machine import load_machine
+    from pneuvib.optimisation.leg_constraints import ConditionNumbers
+
+    machine = load_machine(name)
+    space = DesignSpace(machine, keys)
+    orbit = PeriodicOrbit(machine)
+    poses = orbit.solve().samples  # (M, n)
+    samples, n = poses.shape
+    numbers = ConditionNumbers(space, samples, n)
+    y, g = casadi.MX.sym("y", n * samples), casadi.MX.sym("g", len(keys))
+    expression = numbers(y, g)
+    function = casadi.Function("c", [y, g], [expression, casadi.jacobian(expression, y), casadi.jacobian(expression, g)])
+    value, d_y, d_g = (np.array(out) for out in function(poses.ravel(), space.nominal))
+
+    def condition(flat, values):
+        return inverse_kinematics_of(space.machine_at(values)).condition(flat.reshape(samples, n))
+
+    expected = condition(poses.ravel(), space.nominal)
+    assert np.max(np.abs(value.ravel() / expected - 1.0)) < 1e-12
+    scale = np.max(np.abs(expected))
+    step = 1e-6
+    for k in range(n * samples):
+        shifted = np.zeros(n * samples)
+        shifted[k] = step
+        difference = (condition(poses.ravel() + shifted, space.nominal) - condition(poses.ravel() - shifted, space.nominal)) / (2 * step)
+        assert np.max(np.abs(d_y[:, k] - difference)) < 1e-6 * scale, k
+    for i, variable in enumerate(space.variables):
+        h = 1e-6 * variable.scale
+        up, down = space.nominal.copy(), space.nominal.copy()
+        up[i] += h
+        down[i] -= h
+        difference = (condition(poses.ravel(), up) - condition(poses.ravel(), down)) / (2 * h)
+        assert np.max(np.abs(d_g[:, i] - difference)) * variable.scale < 1e-6 * scale, variable.name
+        assert np.max(np.abs(difference)) * variable.scale > 1e-6 * scale, variable.name  # each value matters
+
+
 def test_a_grid_over_two_geometry_variables_does_not_beat_the_optimum(reference_machine):
     """The paper's objective (xa) over the pivot height and the actuators' base pivots (mirrored),
     the drive fixed: the optimum against a 7 × 7 grid over the same box, the same inclination range."""

@@ -8,7 +8,7 @@ pose of a block shares (so one library serves every machine of the structure):
 
 * the world pose by the layout's affine map, the attitude by Rodrigues' formula, each leg's unit
   vector u and platform arm a, the rows (u, a × u) with the rotation columns times 1 / ``length``,
-  and G = JᵀJ in the free coordinates' columns;
+  and G = JᵀJ in the chart's coordinates (the world map's matrix times the Jacobian's six columns);
 * G's extreme eigenvalues by Newton's method on det(G − λI), whose roots are all real: its
   log-derivative Σ d′ᵢ/dᵢ comes from the pivots dᵢ of an LDLᵀ factorisation of G − λI,
   differentiated in λ alongside. From λ = 0 it climbs to the smallest eigenvalue, and from
@@ -43,7 +43,7 @@ BLOCK = 4096  # poses a block at most
 
 def geometry_vector(layout, length: float) -> np.ndarray:
     """The shared input of :func:`pose_figures_function`: base pivots (world) and platform pivots
-    (platform frame) (legs × 3 each), the world map's offset (6) and matrix (6 × c, c the free
+    (platform frame) (legs × 3 each), the world map's offset (6) and matrix (6 × c, c the chart's
     coordinates), 1 / ``length`` [1/m], the platform's length, width and thickness [m], and the
     legs' reference lengths [m]."""
     offset, matrix = layout.world_map
@@ -91,11 +91,12 @@ def _log_determinant_rate(matrix, shift):
 
 
 @functools.lru_cache(maxsize=None)
-def pose_figures_function(legs: int, coordinates: int, free: tuple) -> casadi.Function:
+def pose_figures_function(legs: int, coordinates: int, steps: tuple = (LOW_STEPS, HIGH_STEPS)) -> casadi.Function:
     """'pose_figures' (pose [c], geometry (:func:`geometry_vector`)) → (the condition number, the
     larger of its two last Newton steps relative to their eigenvalues, the lowest underside
-    corner's world z [m], each leg's stroke [m]), for ``legs`` legs and the free coordinates
-    ``free`` of 6."""
+    corner's world z [m], each leg's stroke [m]), for ``legs`` legs and a chart of ``coordinates``
+    coordinates (the Jacobian's columns are the chart's, through the world map's matrix), with
+    ``steps`` Newton steps to the smallest and the largest eigenvalue."""
     pose = casadi.SX.sym("pose", coordinates)
     geometry = casadi.SX.sym("geometry", 7 * legs + 6 + 6 * coordinates + 4)
     base = casadi.reshape(geometry[: 3 * legs], 3, legs)
@@ -112,17 +113,16 @@ def pose_figures_function(legs: int, coordinates: int, free: tuple) -> casadi.Fu
         loop = world[:3] + arm - base[:, leg]
         strokes.append(casadi.norm_2(loop) - reference_lengths[leg])
         unit = loop / (strokes[-1] + reference_lengths[leg])
-        row = casadi.vertcat(unit, inverse_length * casadi.cross(arm, unit))
-        rows.append(casadi.vertcat(*(row[i] for i in free)).T)
-    jacobian = casadi.vertcat(*rows)
+        rows.append(casadi.horzcat(unit.T, inverse_length * casadi.cross(arm, unit).T))
+    jacobian = casadi.vertcat(*rows) @ matrix  # in the chart's coordinates
     gram = jacobian.T @ jacobian
     fourth = (gram @ gram) @ (gram @ gram)
     low, high = casadi.SX(0.0), casadi.sumsqr(fourth) ** 0.125  # (tr G⁸)^{1/8} ≥ λ_max
     low_step = high_step = casadi.SX(0.0)
-    for _ in range(LOW_STEPS):
+    for _ in range(steps[0]):
         low_step = -1.0 / _log_determinant_rate(gram, low)
         low = low + low_step
-    for _ in range(HIGH_STEPS):
+    for _ in range(steps[1]):
         high_step = -1.0 / _log_determinant_rate(gram, high)
         high = high + high_step
     corners = [attitude[2, :] @ casadi.vertcat(sx * length / 2, sy * width / 2, -thickness / 2) for sx in (-1, 1) for sy in (-1, 1)]
@@ -141,25 +141,23 @@ class CompiledPoseFigures:
     """The condition numbers and lowest points of one machine's poses, by the compiled Function.
 
     Args:
-        layout: The spatial machine's layout.
-        free: Indices of its free coordinates among the six.
+        layout: The machine's layout (its world map gives the chart's coordinates).
         length: Scales the rotation columns of the condition number [m].
     """
 
     _LOCK = threading.Lock()
-    _COMPILED: dict = {}  # (legs, free) → the compiled Function
+    _COMPILED: dict = {}  # (legs, coordinates) → the compiled Function
 
-    def __init__(self, layout, free, length: float):
-        self.free = tuple(int(i) for i in free)
+    def __init__(self, layout, length: float):
         self.geometry = geometry_vector(layout, length)
-        self.key = (len(layout.legs), self.free)
+        self.key = (len(layout.legs), layout.world_map[1].shape[1])
         self._buffers: dict = {}
         self._last = None  # (poses, figures) of the last call
 
     def _function(self) -> casadi.Function:
         with self._LOCK:
             if self.key not in self._COMPILED:
-                self._COMPILED[self.key] = compiled(pose_figures_function(self.key[0], len(self.free), self.free))
+                self._COMPILED[self.key] = compiled(pose_figures_function(*self.key))
             return self._COMPILED[self.key]
 
     @property
@@ -192,7 +190,7 @@ class CompiledPoseFigures:
         if key not in self._buffers:
             mapped = self._function().map("pose_figures_map", "serial", rows, [1], [])
             buffer, call = mapped.buffer()
-            poses, output = np.zeros((rows, len(self.free))), np.zeros((rows, 3 + self.key[0]))
+            poses, output = np.zeros((rows, self.key[1])), np.zeros((rows, 3 + self.key[0]))
             geometry = np.array(self.geometry)
             buffer.set_arg(0, memoryview(poses))
             buffer.set_arg(1, memoryview(geometry))

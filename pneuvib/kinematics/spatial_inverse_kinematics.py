@@ -101,7 +101,7 @@ class SpatialInverseKinematics:
 
     @functools.cached_property
     def _compiled(self) -> CompiledPoseFigures:
-        return CompiledPoseFigures(self.layout, self.free, self.characteristic_length)
+        return CompiledPoseFigures(self.layout, self.characteristic_length)
 
     def _in_c(self, poses: np.ndarray) -> bool:
         """Whether the poses' figures come from C (:mod:`~pneuvib.kinematics.compiled_pose_figures`): many poses, and a compiler."""

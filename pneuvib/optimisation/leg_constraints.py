@@ -17,18 +17,20 @@
   ``MAX_CONDITION``, 10 (the reference machine: 1.9), away from singular poses.
 
 Their derivatives in the machine values are central differences
-(:meth:`DesignSpace.derivative`); in the orbit's poses, central differences
-per sample (each sample's number depends on its own pose only).
+(:meth:`DesignSpace.derivative`) of the leg layout, its inclinations and
+lengths; the condition numbers are CasADi expressions of the orbit's poses and
+the layout's numbers (exact derivatives in both).
 """
 
 from __future__ import annotations
 
 import math
 
+import casadi
 import numpy as np
 
 from pneuvib.dynamics.jacobian_callback import JacobianCallback
-from pneuvib.kinematics import inverse_kinematics_of
+from pneuvib.kinematics.compiled_pose_figures import geometry_vector, pose_figures_function
 from pneuvib.model.mobility import layout_of
 from pneuvib.machine.parameters import Machine
 from pneuvib.optimisation.design_space import DesignSpace
@@ -38,7 +40,7 @@ INCLINATION_RANGE = (math.radians(30.0), math.radians(60.0))  # [rad] from the h
 DEAD_LENGTH = 0.09  # [m]
 DEAD_LENGTH_PER_BORE = 2.0  # [-]
 MAX_CONDITION = 10.0  # [-]
-POSE_STEP = 1e-7  # [m, rad] central differences in the poses
+CONDITION_STEPS = (12, 12)  # Newton steps to JᵀJ's smallest and largest eigenvalue in a design problem (8 and 6 converge the hexapod's)
 
 
 def closed_length(machine: Machine, bore: float) -> float:
@@ -74,35 +76,38 @@ class LegLayoutConstraints(JacobianCallback):
         return self._values(g), [self.space.derivative(self._values, g)]
 
 
-class ConditionNumbers(JacobianCallback):
-    """CasADi Function 'leg_rate_condition': (Y (n M: the M poses of n coordinates, interleaved), g)
-    → the leg-rate Jacobian's condition number at each of the M poses."""
+class LayoutGeometry(JacobianCallback):
+    """CasADi Function 'layout_geometry': g → the layout's numbers that the leg-rate Jacobian takes
+    (:func:`~pneuvib.kinematics.compiled_pose_figures.geometry_vector`), by central differences
+    (:meth:`DesignSpace.derivative`)."""
+
+    def __init__(self, space: DesignSpace):
+        self.space = space
+        self.length = space.machine.platform.length / 2.0  # [m], scales the rotation columns, as the kinematics do
+        super().__init__("layout_geometry", [len(space.variables)], len(self._values(space.nominal)), self._evaluate)
+
+    def _values(self, g):
+        return geometry_vector(layout_of(self.space.machine_at(g)), self.length)
+
+    def _evaluate(self, g: np.ndarray):
+        return self._values(g), [self.space.derivative(self._values, g)]
+
+
+class ConditionNumbers:
+    """(Y (n M: the M poses of n coordinates, interleaved), g) → the leg-rate Jacobian's condition
+    number at each of the M poses, as CasADi expressions: the SX Function of
+    :mod:`~pneuvib.kinematics.compiled_pose_figures` (the extreme eigenvalues of JᵀJ by Newton's
+    method, ``CONDITION_STEPS`` steps each), exact in the poses and in the layout's numbers, which
+    come from g through :class:`LayoutGeometry`."""
 
     def __init__(self, space: DesignSpace, samples: int, coordinates: int):
-        self.space, self.samples, self.coordinates = space, samples, coordinates
-        self._kinematics: dict = {}
-        super().__init__("leg_rate_condition", [coordinates * samples, len(space.variables)], samples, self._evaluate)
+        self.samples, self.coordinates = samples, coordinates
+        self.geometry = LayoutGeometry(space)  # CasADi holds callbacks by reference: it lives as long as this
+        self.mapped = pose_figures_function(len(space.machine.legs), coordinates, CONDITION_STEPS).map(samples)
 
-    def _numbers(self, poses: np.ndarray, g) -> np.ndarray:
-        key = tuple(float(v) for v in g)
-        if key not in self._kinematics:
-            self._kinematics = {key: inverse_kinematics_of(self.space.machine_at(key))}  # the current machine only
-        return self._kinematics[key].condition(poses)
-
-    def _evaluate(self, y: np.ndarray, g: np.ndarray):
-        n = self.coordinates
-        poses = y.reshape(self.samples, n)
-        value = self._numbers(poses, g)
-        d_y = np.zeros((self.samples, n * self.samples))
-        for k in range(n):
-            up, down = poses.copy(), poses.copy()
-            up[:, k] += POSE_STEP
-            down[:, k] -= POSE_STEP
-            d_y[np.arange(self.samples), n * np.arange(self.samples) + k] = (self._numbers(up, g) - self._numbers(down, g)) / (
-                2 * POSE_STEP
-            )
-        d_g = self.space.derivative(lambda values: self._numbers(poses, values), g)
-        return value, [d_y, d_g]
+    def __call__(self, y, g):
+        poses = casadi.reshape(y, self.coordinates, self.samples)
+        return self.mapped(poses, casadi.repmat(self.geometry(g), 1, self.samples))[0, :].T
 
 
 def spring_ranges(machine: Machine, legs) -> np.ndarray:
