@@ -36,6 +36,8 @@ from pneuvib.dynamics.compiled_function import compiled
 LOW_STEPS, HIGH_STEPS = 8, 6  # Newton steps to the smallest and the largest eigenvalue: at an orbit's poses the last
 # steps are 2e-16 and 9e-17 of them on the hexapod
 CONVERGED = 1e-12  # a last Newton step at most this × its eigenvalue: converged (else LAPACK's)
+SETTLED = 1e-15  # a Newton step at most this × its eigenvalue is not taken: a step from a root's round-off may meet a
+# zero pivot, whose derivative is NaN (the value's step is then 0; if_else keeps the NaN out of the derivative)
 COMPILED_FROM = 512  # poses of a call from which the compiled route runs
 ROWS = 256  # a block's rows are padded to a multiple of this (each block size is a mapped Function of its own)
 BLOCK = 4096  # poses a block at most
@@ -121,10 +123,10 @@ def pose_figures_function(legs: int, coordinates: int, steps: tuple = (LOW_STEPS
     low_step = high_step = casadi.SX(0.0)
     for _ in range(steps[0]):
         low_step = -1.0 / _log_determinant_rate(gram, low)
-        low = low + low_step
+        low = low + casadi.if_else(casadi.fabs(low_step) > SETTLED * low, low_step, 0.0)
     for _ in range(steps[1]):
         high_step = -1.0 / _log_determinant_rate(gram, high)
-        high = high + high_step
+        high = high + casadi.if_else(casadi.fabs(high_step) > SETTLED * high, high_step, 0.0)
     corners = [attitude[2, :] @ casadi.vertcat(sx * length / 2, sy * width / 2, -thickness / 2) for sx in (-1, 1) for sy in (-1, 1)]
     lowest = world[2] + casadi.mmin(casadi.vertcat(*corners))
     step = casadi.fmax(casadi.fabs(low_step) / low, casadi.fabs(high_step) / high)
