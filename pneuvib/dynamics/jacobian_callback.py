@@ -7,7 +7,7 @@ CasADi's AD (and IPOPT) can use it like a native Function.
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from typing import Callable, Optional, Sequence
 
 import casadi
 import numpy as np
@@ -23,15 +23,20 @@ class JacobianCallback(casadi.Callback):
         input_sizes: Sizes of the column-vector inputs.
         output_size: Size of the column-vector output.
         evaluate: evaluate(*inputs) → (y, [∂y/∂x1, …, ∂y/∂xn]) with numpy arrays.
+        value: value(*inputs) → y alone, where it costs much less than ``evaluate`` (central
+            differences): an evaluation without the Jacobian (IPOPT's line search) then calls it.
     """
 
-    def __init__(self, name: str, input_sizes: Sequence[int], output_size: int, evaluate: ValueAndJacobians):
+    def __init__(
+        self, name: str, input_sizes: Sequence[int], output_size: int, evaluate: ValueAndJacobians, value: Optional[Callable] = None
+    ):
         casadi.Callback.__init__(self)
         self.input_sizes = list(input_sizes)
         self.output_size = output_size
-        self._evaluate = evaluate
+        self._evaluate, self._value = evaluate, value
         self._cache_key = None
         self._cache_value = None
+        self._value_cache: tuple = (None, None)  # (key, y) of the last value-only evaluation
         self._jacobian = None
         self.construct(name, {"enable_fd": False})
 
@@ -56,14 +61,23 @@ class JacobianCallback(casadi.Callback):
             self._cache_key = key
         return self._cache_value
 
+    def value_of(self, *inputs) -> np.ndarray:
+        """y alone: the cached evaluate()'s, else value()'s where given (cached too), else evaluate()'s."""
+        arrays = [np.asarray(x, dtype=float).ravel() for x in inputs]
+        key = b"".join(a.tobytes() for a in arrays)
+        if key == self._cache_key or self._value is None:
+            return self.value_and_jacobians(*arrays)[0]
+        if key != self._value_cache[0]:
+            self._value_cache = (key, np.asarray(self._value(*arrays), dtype=float))
+        return self._value_cache[1]
+
     def has_eval_buffer(self):
         return True
 
     def eval_buffer(self, arg, res):
         """Copy-free evaluation on CasADi's own buffers (column-major nonzeros)."""
         if res[0] is not None:  # None: CasADi does not need this output
-            value, _ = self.value_and_jacobians(*(np.frombuffer(a, dtype=float) for a in arg))
-            np.frombuffer(res[0], dtype=float)[:] = value
+            np.frombuffer(res[0], dtype=float)[:] = self.value_of(*(np.frombuffer(a, dtype=float) for a in arg))
         return 0
 
     def has_jacobian(self):

@@ -98,6 +98,20 @@ class ReducedMachineDynamics(CompiledFunctions):
         another force law's structure)."""
         if machine is None:
             return np.concatenate([self.chart.geometry, self._tree.values(self.model), self.law.constants()])
+        kept = self._machine_values.get(id(machine))
+        if kept is not None and kept[0] is machine:  # a design problem's constraints ask for one machine's values each
+            return kept[1]
+        found = self._values_of(machine)
+        if len(self._machine_values) >= KEPT_VALUES:
+            self._machine_values.pop(next(iter(self._machine_values)))
+        self._machine_values[id(machine)] = (machine, found)
+        return found
+
+    @functools.cached_property
+    def _machine_values(self) -> dict:
+        return {}  # id → (machine, its values), the last KEPT_VALUES machines asked for
+
+    def _values_of(self, machine) -> Optional[np.ndarray]:
         law = LegForceLaw(machine)
         if law.structure != self.law.structure:
             return None
@@ -120,6 +134,7 @@ class ReducedMachineDynamics(CompiledFunctions):
 
 
 SHARED = 8  # geometries whose reduced dynamics ReducedMachineDynamics.of keeps
+KEPT_VALUES = 64  # machines whose machine_values() a dynamics object keeps
 
 
 @functools.lru_cache(maxsize=SHARED)

@@ -67,7 +67,7 @@ class LegLayoutConstraints(JacobianCallback):
     def __init__(self, space: DesignSpace):
         self.space = space
         n = len(space.machine.legs)
-        super().__init__("leg_layout", [len(space.variables)], 2 * n, self._evaluate)
+        super().__init__("leg_layout", [len(space.variables)], 2 * n, self._evaluate, self._values)
 
     def _values(self, g):
         return np.concatenate(leg_layout_values(self.space.machine_at(g)))
@@ -84,7 +84,7 @@ class LayoutGeometry(JacobianCallback):
     def __init__(self, space: DesignSpace):
         self.space = space
         self.length = space.machine.platform.length / 2.0  # [m], scales the rotation columns, as the kinematics do
-        super().__init__("layout_geometry", [len(space.variables)], len(self._values(space.nominal)), self._evaluate)
+        super().__init__("layout_geometry", [len(space.variables)], len(self._values(space.nominal)), self._evaluate, self._values)
 
     def _values(self, g):
         return geometry_vector(layout_of(self.space.machine_at(g)), self.length)
@@ -122,7 +122,7 @@ class SpringRanges(JacobianCallback):
 
     def __init__(self, space: DesignSpace, legs):
         self.space, self.legs = space, tuple(legs)
-        super().__init__("spring_ranges", [len(space.variables)], 2 * len(self.legs), self._evaluate)
+        super().__init__("spring_ranges", [len(space.variables)], 2 * len(self.legs), self._evaluate, self._values)
 
     def _values(self, g):
         return spring_ranges(self.space.machine_at(g), self.legs)

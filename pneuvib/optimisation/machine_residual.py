@@ -33,7 +33,7 @@ class MachineValues(JacobianCallback):
     def __init__(self, orbit: PeriodicOrbit, space: DesignSpace):
         self.dynamics, self.space = orbit.dynamics, space
         size = len(self.dynamics.machine_values())
-        super().__init__("machine_values", [len(space.variables)], size, self._evaluate)
+        super().__init__("machine_values", [len(space.variables)], size, self._evaluate, self.values)
 
     def values(self, g) -> np.ndarray:
         found = self.dynamics.machine_values(self.space.machine_at(g))

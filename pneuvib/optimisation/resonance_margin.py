@@ -53,7 +53,7 @@ class ResonanceMargins(JacobianCallback):
     def __init__(self, dynamics, margin: float = RESONANCE_MARGIN, space=None):
         self.dynamics, self.margin, self.space = dynamics, checked_margin(margin), space
         inputs = [5] + ([len(space.variables)] if space is not None else [])
-        super().__init__("resonance_margins", inputs, dynamics.coordinates, self._evaluate)
+        super().__init__("resonance_margins", inputs, dynamics.coordinates, self._evaluate, self._value)
 
     def margins(self, designs: np.ndarray, values: Optional[np.ndarray] = None) -> np.ndarray:
         """g_i of each design p (rows), of the machine at the varied values ``values``, shape (k, n)."""
@@ -70,6 +70,9 @@ class ResonanceMargins(JacobianCallback):
             return np.full((len(designs), self.dynamics.coordinates), np.nan)
         ratio = designs[:, OMEGA, None] / (2.0 * np.pi * batch.frequencies)  # NaN where a mode has negative stiffness
         return (ratio - 1.0) ** 2 - self.margin**2
+
+    def _value(self, p: np.ndarray, values: Optional[np.ndarray] = None) -> np.ndarray:
+        return self.margins(p[None, :], values)[0]
 
     def _evaluate(self, p: np.ndarray, values: Optional[np.ndarray] = None):
         steps = PARAMETER_STEP * np.where(p != 0.0, np.abs(p), 1.0)
