@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pneuvib.dynamics.reduced_expressions import rest_functions
-from pneuvib.dynamics.compiled_function import compiled
+from pneuvib.compiled_function import compiled
 from pneuvib.dynamics.reduced_machine_dynamics import ReducedMachineDynamics
 from pneuvib.ellipse.ellipse import paper_axes, principal_axes
 from pneuvib.ellipse.platform_period import PlatformPeriod
@@ -161,7 +161,7 @@ def test_compiled_functions_are_the_virtual_machines(reference_machine, tmp_path
         assert np.allclose(np.array(ours), np.array(theirs), rtol=1e-13, atol=1e-13 * max(1.0, np.max(np.abs(np.array(theirs)))))
     monkeypatch.setenv("PNEUVIB_CACHE", str(tmp_path / "other"))
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
-    import pneuvib.dynamics.compiled_function as module
+    import pneuvib.compiled_function as module
 
     monkeypatch.setattr(module, "_WARNED", [])
     with warnings.catch_warnings(record=True) as caught:

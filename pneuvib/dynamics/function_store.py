@@ -4,7 +4,7 @@ Writing out a machine's reduced dynamics (Pinocchio's inverse dynamics as SX, th
 Jacobians, the rest linearisation) costs about two seconds for a spatial machine; reading the
 Functions back costs milliseconds (``casadi.Function.serialize`` and ``deserialize``).
 :func:`stored` returns what ``build`` makes the first time and saves it atomically in the cache
-folder (:func:`~pneuvib.dynamics.compiled_function.cache_folder`), in a file named by the SHA-256 of
+folder (:func:`~pneuvib.compiled_function.cache_folder`), in a file named by the SHA-256 of
 its key, of pneuvib's own source files and of CasADi's version: a change to the machine, to the code
 that writes the expressions or to CasADi makes another file, never a stale read. A file that cannot
 be read or written is rebuilt or skipped, with results unchanged. Only builds that took
@@ -16,7 +16,7 @@ written files going first. ``PNEUVIB_FUNCTION_STORE=0`` turns the store off.
 
 Functions slow to read back (``BACKGROUND_INSTRUCTIONS`` or more: a spatial machine's collocation
 Jacobians and rest linearisation) are, once written, compiled by a background process at the
-lowest priority, beside their file: as :func:`~pneuvib.dynamics.compiled_function.compiled` would
+lowest priority, beside their file: as :func:`~pneuvib.compiled_function.compiled` would
 (``cc -O1``), and those too large for that without optimisation (``cc -O0``: 10 s for the
 hexapod's collocation Jacobians, which then run 5.7 times faster than in CasADi's virtual
 machine). A later process loads those libraries (a millisecond) instead of reading the Functions
@@ -39,7 +39,7 @@ from typing import Callable, Optional, Union
 
 import casadi
 
-from pneuvib.dynamics.compiled_function import COMPILER_FLAGS, MAX_INSTRUCTIONS, c_code, cache_folder, compile_library
+from pneuvib.compiled_function import COMPILER_FLAGS, MAX_INSTRUCTIONS, c_code, cache_folder, compile_library
 
 Stored = Union[casadi.Function, tuple]  # a Function, or a tuple of them
 MIN_BUILD_S = 0.05  # [s] builds quicker than this are not kept

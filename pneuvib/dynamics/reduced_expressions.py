@@ -81,8 +81,8 @@ class CompiledFunctions:
     compiled_jacobians = False  # whether inverse_dynamics_jacobians was handed to compiled() (machine code where it compiles)
 
     def compile_jacobians(self) -> None:
-        """Run :attr:`inverse_dynamics_jacobians` as machine code from now on (:func:`~pneuvib.dynamics.compiled_function.compiled`)."""
-        from pneuvib.dynamics.compiled_function import compiled
+        """Run :attr:`inverse_dynamics_jacobians` as machine code from now on (:func:`~pneuvib.compiled_function.compiled`)."""
+        from pneuvib.compiled_function import compiled
 
         self.inverse_dynamics_jacobians = compiled(self.inverse_dynamics_jacobians)
         self.compiled_jacobians = True

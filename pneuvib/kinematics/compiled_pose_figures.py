@@ -2,7 +2,7 @@
 
 A sweep asks for them at every orbit sample of every design (16 a design): in numpy, with
 LAPACK's symmetric eigenvalues, they were half of a hexapod design's cost. Here one SX Function
-per pose gives both, compiled (:func:`~pneuvib.dynamics.compiled_function.compiled`) and mapped
+per pose gives both, compiled (:func:`~pneuvib.compiled_function.compiled`) and mapped
 over blocks of poses called into numpy buffers, with the layout's geometry an input that every
 pose of a block shares (so one library serves every machine of the structure):
 
@@ -31,7 +31,7 @@ import threading
 import casadi
 import numpy as np
 
-from pneuvib.dynamics.compiled_function import compiled
+from pneuvib.compiled_function import MappedBuffers, compiled
 
 LOW_STEPS, HIGH_STEPS = 8, 6  # Newton steps to the smallest and the largest eigenvalue: at an orbit's poses the last
 # steps are 2e-16 and 9e-17 of them on the hexapod
@@ -190,12 +190,8 @@ class CompiledPoseFigures:
         """The pose input, the output and the call of the Function mapped over ``rows`` poses (one buffer a thread)."""
         key = (threading.get_ident(), rows)
         if key not in self._buffers:
-            mapped = self._function().map("pose_figures_map", "serial", rows, [1], [])
-            buffer, call = mapped.buffer()
-            poses, output = np.zeros((rows, self.key[1])), np.zeros((rows, 3 + self.key[0]))
-            geometry = np.array(self.geometry)
-            buffer.set_arg(0, memoryview(poses))
-            buffer.set_arg(1, memoryview(geometry))
-            buffer.set_res(0, memoryview(output))
-            self._buffers[key] = (poses, output, call, buffer, geometry)
-        return self._buffers[key][:3]
+            buffers = MappedBuffers(self._function(), rows, shared=(1,))
+            buffers.inputs[1][:] = self.geometry
+            self._buffers[key] = buffers
+        buffers = self._buffers[key]
+        return buffers.inputs[0], buffers.outputs[0], buffers.call

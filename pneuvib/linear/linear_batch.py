@@ -31,7 +31,7 @@ import weakref
 
 import numpy as np
 
-from pneuvib.dynamics.compiled_function import compiled
+from pneuvib.compiled_function import MappedBuffers, compiled
 from pneuvib.dynamics.reduced_expressions import AUXILIARY_OUTPUTS, REST_OUTPUTS
 from pneuvib.ellipse.ellipse import principal_axes
 from pneuvib.exceptions import ComputationError, InputError
@@ -80,23 +80,12 @@ class _RestFunctions:
         m = len(arguments[0])
         key = (threading.get_ident(), which, m)  # a buffer per thread: CasADi's buffer is the call's memory
         if key not in self._buffers:
-            function = self.functions[which]
-            mapped = function.map(m)
-            buffer, call = mapped.buffer()
-            inputs = [np.zeros((m, function.numel_in(index))) for index in range(function.n_in())]  # C order (m, k) is CasADi's k × m
-            for index, array in enumerate(inputs):
-                buffer.set_arg(index, memoryview(array))
-            outputs = []
-            for index in range(function.n_out()):
-                rows, columns = function.size_out(index)
-                outputs.append(np.zeros((m, columns, rows)))  # column-major rows × (columns · m)
-                buffer.set_res(index, memoryview(outputs[-1]))
-            self._buffers[key] = (inputs, outputs, call, buffer)
-        inputs, outputs, call, _ = self._buffers[key]
-        for array, argument in zip(inputs, arguments):
+            self._buffers[key] = MappedBuffers(self.functions[which], m)
+        buffers = self._buffers[key]
+        for array, argument in zip(buffers.inputs, arguments):
             array[:] = argument
-        call()
-        return [output.transpose(0, 2, 1) for output in outputs]
+        buffers.call()
+        return [output[:, :, None] if output.ndim == 2 else output.transpose(0, 2, 1) for output in buffers.outputs]
 
 
 class LinearBatch:

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import casadi
 import numpy as np
 
+from pneuvib.compiled_function import MappedBuffers
 from pneuvib.machine.layout import MachineLayout, vector_loop
 from pneuvib.model.machine_model import MachineModel
 
@@ -144,21 +145,12 @@ class PoseChart:
         state = casadi.Function("pose_chart_state", [pose, rate, geometry], [casadi.densify(casadi.vertcat(outputs["q"], velocity))])
         return casadi.Function("pose_chart_packed", [pose, rate, geometry], [packed]), blocks, state
 
-    def _buffer(self, m: int):
-        """Inputs, output and call of the packed chart mapped over m samples (CasADi's FunctionBuffer,
-        shared by the charts of one topology in one thread: each call sets every input first)."""
+    def _buffer(self, m: int) -> MappedBuffers:
+        """The packed chart mapped over m samples (pose, rate; the geometry shared), shared by the
+        charts of one topology in one thread: each call sets every input first."""
         key = (threading.get_ident(), m)  # a thread of its own keeps buffers of its own
         if key not in self._buffers:
-            function = self._packed.map(m)
-            buffer, call = function.buffer()
-            poses, rates = np.zeros((m, 3)), np.zeros((m, 3))  # column-major 3 x m
-            geometry = np.zeros((m, len(self.geometry)))
-            output = np.zeros((m, self._blocks[-1].stop))
-            buffer.set_arg(0, memoryview(poses))
-            buffer.set_arg(1, memoryview(rates))
-            buffer.set_arg(2, memoryview(geometry))
-            buffer.set_res(0, memoryview(output))
-            self._buffers[key] = (function, buffer, call, poses, rates, geometry, output)
+            self._buffers[key] = MappedBuffers(self._packed, m, shared=(2,))
         return self._buffers[key]
 
     @staticmethod
@@ -202,13 +194,14 @@ class PoseChart:
     def samples(self, poses: np.ndarray, rates: np.ndarray) -> ChartSamples:
         """The chart at each row of ``poses`` and ``rates``, both shape (m, 3)."""
         m = len(poses)
-        _, _, call, pose_in, rate_in, geometry_in, output = self._buffer(m)
+        buffers = self._buffer(m)
+        pose_in, rate_in, geometry_in = buffers.inputs
         pose_in[:] = poses
         rate_in[:] = rates
         geometry_in[:] = self.geometry
-        call()
+        buffers.call()
         nv = self.nv
-        output = output.copy()  # the buffer is CasADi's and the next call overwrites it
+        output = buffers.outputs[0].copy()  # the buffer is CasADi's and the next call overwrites it
         blocks = [output[:, block] for block in self._blocks]
 
         def per_sample(block, rows, columns):  # column-major (rows x columns) per sample → (m, rows, columns)

@@ -242,7 +242,7 @@ class PeriodicOrbit:
 
     def _jacobians(self, count: int) -> casadi.Function:
         """'reduced_inverse_dynamics_jacobians' mapped over ``count`` samples: compiled to machine code
-        (:func:`~pneuvib.dynamics.compiled_function.compiled`, once, cached on disk) once the
+        (:func:`~pneuvib.compiled_function.compiled`, once, cached on disk) once the
         machine's collocations have evaluated ``COMPILE_AFTER`` samples."""
         dynamics = self.dynamics
         if not dynamics.compiled_jacobians and dynamics.evaluations >= COMPILE_AFTER:

@@ -25,6 +25,7 @@ import warnings
 from pathlib import Path
 
 import casadi
+import numpy as np
 
 COMPILER_FLAGS = ("-O1", "-shared", "-fPIC")  # -O2 compiles slower and ran no faster on these Functions
 MAX_INSTRUCTIONS = 60_000  # compiled below this (the planar collocation's Jacobians, 8 699: 1 s; the hexapod's rest
@@ -84,3 +85,31 @@ def compile_library(code: str, library: Path, flags: tuple = COMPILER_FLAGS) -> 
         if completed.returncode != 0:
             raise subprocess.SubprocessError(f"{compiler} failed: {completed.stderr.strip()[:500]}")
         os.replace(output, library)
+
+
+class MappedBuffers:
+    """``function`` mapped over ``rows`` rows and called into numpy arrays, which are its memory.
+
+    A mapped input is an array (rows, its size) (C order: CasADi's size × rows), an input in
+    ``shared`` an array of its size that every row takes; an output is (rows, its size) for a
+    column vector, else (rows, columns, rows of the matrix) (each row's matrix column-major). Set
+    the inputs, ``call()``, read the outputs: they are overwritten by the next call. Keep one per
+    thread (CasADi's buffer is the call's memory).
+
+    Attributes:
+        inputs: The input arrays, in the Function's order.
+        outputs: The output arrays, in the Function's order.
+    """
+
+    def __init__(self, function: casadi.Function, rows: int, shared: tuple = ()):
+        mapped = function.map(f"{function.name()}_map", "serial", rows, list(shared), [])
+        self._buffer, self.call = mapped.buffer()
+        self.inputs = [np.zeros(function.numel_in(i) if i in shared else (rows, function.numel_in(i))) for i in range(function.n_in())]
+        self.outputs = [
+            np.zeros((rows, function.size1_out(i)) if function.size2_out(i) == 1 else (rows, function.size2_out(i), function.size1_out(i)))
+            for i in range(function.n_out())
+        ]
+        for index, array in enumerate(self.inputs):
+            self._buffer.set_arg(index, memoryview(array))
+        for index, array in enumerate(self.outputs):
+            self._buffer.set_res(index, memoryview(array))
