@@ -246,3 +246,46 @@ def test_the_resonance_margin_holds_the_optimum_off_the_resonance(reference_mach
     assert grid.best_objective <= result.objective * (1 + 1e-9) and np.isnan(grid.values).any()
     free = DesignProblem(reference_machine, variables=("stiffness",), bounds=0.9, resonance_margin=0.0).solve_paper("a")
     assert free.objective > result.objective * 1.001
+
+
+@pytest.mark.parametrize(
+    "name, keys, overrides",
+    [
+        ("reference", ["legs.leg2.bore", "legs.leg2.base_x", "geometry.pivot_height"], {}),
+        ("reference", ["legs.leg1.charge_pressure"], {f"legs.{n}.charge_pressure": 4.0e5 for n in ("leg1", "leg3", "leg4", "leg6")}),
+        ("hexapod", ["legs.leg3.base_y", "legs.leg1.bore"], {}),
+    ],
+)
+def test_the_resonance_margins_exact_derivatives_against_central_differences(name, keys, overrides):
+    """∂g_i/∂p and ∂g_i/∂(machine values) by the mode-shape formula on the rest linearisation's AD,
+    against central differences of the whole linear solve (a LinearBatch at p ± h, the machine
+    rebuilt at g ± h), within 1e-7 of the margins' size (measured 6e-10 and 4e-10 planar, 9e-9
+    and 3e-9 on the hexapod)."""
+    from pneuvib.machine.design_parameters import nominal_vector
+    from pneuvib.optimisation.design_space import DesignSpace
+    from pneuvib.optimisation.machine_residual import MachineValues
+    from pneuvib.optimisation.resonance_margin import ResonanceMargins
+    from pneuvib.steady_state.periodic_orbit import PeriodicOrbit
+
+    machine = load_machine(name).with_overrides(overrides)
+    orbit = PeriodicOrbit(machine)
+    space = DesignSpace(machine, keys)
+    margins = ResonanceMargins(orbit.dynamics, 0.1, MachineValues(orbit, space))
+    p, g = nominal_vector(machine), space.nominal
+    value, (d_p, d_g) = margins._evaluate(p, g)
+    size = np.max(np.abs(value))
+    for j in range(5):
+        h = 1e-6 * (abs(p[j]) or 1.0)
+        up, down = p.copy(), p.copy()
+        up[j] += h
+        down[j] -= h
+        difference = (margins.margins(up, g)[0] - margins.margins(down, g)[0]) / (2 * h)
+        assert np.max(np.abs(d_p[:, j] - difference)) * (abs(p[j]) or 1.0) < 1e-7 * size, j
+    for j, variable in enumerate(space.variables):
+        h = 1e-6 * variable.scale
+        up, down = g.copy(), g.copy()
+        up[j] += h
+        down[j] -= h
+        difference = (margins.margins(p, up)[0] - margins.margins(p, down)[0]) / (2 * h)
+        assert np.max(np.abs(d_g[:, j] - difference)) * variable.scale < 1e-7 * size, variable.name
+        assert np.max(np.abs(difference)) * variable.scale > 1e-5 * size, variable.name  # each value matters

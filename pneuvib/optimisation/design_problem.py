@@ -184,7 +184,9 @@ class DesignProblem:
         self.machine_residual = MachineResidual(self.orbit, self.space) if self.machine_variables else None
         self.resonance_margin = margin = checked_margin(resonance_margin)
         self.resonance_margins = (
-            ResonanceMargins(self.orbit.dynamics, margin, self.space if self.machine_variables else None) if margin > 0.0 else None
+            ResonanceMargins(self.orbit.dynamics, margin, self.machine_residual.values if self.machine_variables else None)
+            if margin > 0.0
+            else None
         )
         self.layout_varies = any(
             re.search(r"\.(bore|base_x|platform_x|base_y|platform_y|pivot_height)$", n) for n in self.machine_variables
