@@ -102,7 +102,8 @@ class MappedBuffers:
     """
 
     def __init__(self, function: casadi.Function, rows: int, shared: tuple = ()):
-        mapped = function.map(f"{function.name()}_map", "serial", rows, list(shared), [])
+        # map(rows) where no input is shared: CasADi's virtual machine runs it as one SX, the general form call by call
+        mapped = function.map(f"{function.name()}_map", "serial", rows, list(shared), []) if shared else function.map(rows)
         self._buffer, self.call = mapped.buffer()
         self.inputs = [np.zeros(function.numel_in(i) if i in shared else (rows, function.numel_in(i))) for i in range(function.n_in())]
         self.outputs = [
