@@ -146,11 +146,11 @@ class PoseChart:
         return casadi.Function("pose_chart_packed", [pose, rate, geometry], [packed]), blocks, state
 
     def _buffer(self, m: int) -> MappedBuffers:
-        """The packed chart mapped over m samples (pose, rate; the geometry shared), shared by the
+        """The packed chart mapped over m samples (pose, rate, geometry), shared by the
         charts of one topology in one thread: each call sets every input first."""
         key = (threading.get_ident(), m)  # a thread of its own keeps buffers of its own
         if key not in self._buffers:
-            self._buffers[key] = MappedBuffers(self._packed, m, shared=(2,))
+            self._buffers[key] = MappedBuffers(self._packed, m)
         return self._buffers[key]
 
     @staticmethod
