@@ -87,7 +87,11 @@ class ResonanceMargins(JacobianCallback):
 
     @functools.cached_property
     def _sensitivity(self) -> casadi.Function:
-        return sensitivity_function(rest_functions(self.dynamics, parametric=self.values is not None)[1])  # SX (a stored one may be C)
+        parametric = self.values is not None
+        rest = (self.dynamics.parametric_rest if parametric else self.dynamics.rest)[1]
+        if rest.class_name() != "SXFunction":  # machine code from the function store: AD needs the expressions
+            rest = rest_functions(self.dynamics, parametric=parametric)[1]
+        return sensitivity_function(rest)
 
     def _evaluate(self, p: np.ndarray, values: Optional[np.ndarray] = None):
         margins, batch, machine = self._margins(p[None, :], values)
