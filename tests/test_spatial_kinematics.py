@@ -134,6 +134,8 @@ def test_many_poses_in_c_against_svds_of_jacobians_built_here(hexapod):
         found = kinematics.condition(poses)
         assert np.max(np.abs(found / np.array(expected) - 1.0)) < tolerance
         assert np.max(np.abs(kinematics.strokes(poses) - np.array(strokes))) < 1e-12
+        kinematics.strokes(poses)[:] = 0.0  # a caller's own copy: the figures kept for the next call stay
+        assert np.max(np.abs(kinematics.strokes(poses) - np.array(strokes))) < 1e-12
         assert np.max(np.abs(kinematics.lowest_point(poses[:, None, :]) - np.array(lowest))) < 1e-12
         if spread > 0.1:
             assert np.max(found) > 100.0 and np.any(kinematics._compiled.figures(poses)[:, 1] > 1e-12)  # some fell back

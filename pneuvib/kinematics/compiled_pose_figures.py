@@ -140,7 +140,7 @@ def pose_figures_function(legs: int, coordinates: int, steps: tuple = (LOW_STEPS
 
 
 class CompiledPoseFigures:
-    """The condition numbers and lowest points of one machine's poses, by the compiled Function.
+    """The condition numbers, lowest corners and strokes of one machine's poses, by the compiled Function.
 
     Args:
         layout: The machine's layout (its world map gives the chart's coordinates).

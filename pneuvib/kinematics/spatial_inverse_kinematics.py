@@ -115,7 +115,7 @@ class SpatialInverseKinematics:
         if not self._in_c(poses):
             return self._numpy_condition(poses)
         figures = self._compiled.figures(poses)
-        condition = figures[:, 0]
+        condition = figures[:, 0].copy()  # the figures are kept for the next call: not written into
         unsure = ~(figures[:, 1] <= CONVERGED)
         if np.any(unsure):
             condition[unsure] = self._numpy_condition(poses[unsure])
@@ -133,7 +133,7 @@ class SpatialInverseKinematics:
         """Each leg's stroke |r + R P − B| − L0 at poses (n, c) [m], shape (n, legs)."""
         poses = np.atleast_2d(np.asarray(poses, dtype=float))
         if self._in_c(poses):
-            return self._compiled.figures(poses)[:, 3:]
+            return self._compiled.figures(poses)[:, 3:].copy()
         return np.linalg.norm(self.layout.loops(self.layout.world_poses(poses))[0], axis=2) - self.reference_length
 
     def inclinations(self, poses: np.ndarray) -> np.ndarray:
